@@ -1,0 +1,143 @@
+# volbake: one Makefile.  config=release|debug|asan|coverage picks the flags; objects
+# go under build/$(config)/; dependencies come from -MMD -MP.
+config ?= release
+werror ?= 0
+WITH_VDB ?= 1
+
+PREFIX ?= /usr/local
+DESTDIR ?=
+BINDIR ?= $(PREFIX)/bin
+MAN1DIR ?= $(PREFIX)/share/man/man1
+INSTALL ?= install
+
+CC ?= cc
+CXX ?= c++
+BUILD := build/$(config)
+
+WARN_C := -Wall -Wextra -Wshadow -Wstrict-prototypes -Wmissing-prototypes -Wcast-qual \
+          -Wformat=2 -Wvla -Wundef -Wpointer-arith
+WARN_CXX := -Wall -Wextra -Wshadow
+# -ffp-contract=off: no FMA contraction, so results do not depend on how the compiler
+# schedules a kernel (golden files stay byte-identical across builds).
+COMMON := -ffp-contract=off -fno-math-errno -pthread -MMD -MP
+ifeq ($(werror),1)
+  WARN_C += -Werror
+  WARN_CXX += -Werror
+endif
+
+ifeq ($(config),release)
+  OPT := -O2 -g -DNDEBUG
+else ifeq ($(config),debug)
+  OPT := -O0 -g
+else ifeq ($(config),asan)
+  OPT := -O1 -g -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+else ifeq ($(config),coverage)
+  OPT := -O0 -g --coverage
+else
+  $(error unknown config '$(config)': use release, debug, asan or coverage)
+endif
+
+CFLAGS_ALL := -std=c11 $(WARN_C) $(COMMON) $(OPT) $(CFLAGS)
+CXXFLAGS_ALL := -std=c++17 $(WARN_CXX) $(COMMON) $(OPT) $(CXXFLAGS)
+LDFLAGS_ALL := $(OPT) -pthread $(LDFLAGS)
+
+CORE_SRC := $(wildcard src/core/*.c)
+IO_SRC := $(wildcard src/io/*.c) $(wildcard src/io/*.cpp)
+PIPE_SRC := $(wildcard src/pipeline/*.c)
+CLI_SRC := $(wildcard src/cli/*.c)
+
+LIBS := -lpng -lzstd -ltinygltf -ltinyobjloader -lm
+ifeq ($(WITH_VDB),1)
+  IO_SRC := $(filter-out src/io/io_vdb_stub.c,$(IO_SRC))
+  LIBS += -lopenvdb -ltbb -lImath-3_1
+else
+  IO_SRC := $(filter-out src/io/io_vdb.cpp,$(IO_SRC))
+endif
+
+obj = $(patsubst src/%,$(BUILD)/%.o,$(1))
+CORE_OBJ := $(call obj,$(CORE_SRC))
+LIB_OBJ := $(CORE_OBJ) $(call obj,$(IO_SRC)) $(call obj,$(PIPE_SRC))
+CLI_OBJ := $(call obj,$(CLI_SRC))
+
+BIN := $(BUILD)/volbake
+
+.PHONY: all deps deps-build test test-unit test-cli bench demo samples stress asan install uninstall format clean
+
+all: $(BIN)
+ifeq ($(config),release)
+	@cp $(BIN) build/volbake
+endif
+
+$(BUILD)/%.c.o: src/%.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS_ALL) -c $< -o $@
+
+$(BUILD)/%.cpp.o: src/%.cpp
+	@mkdir -p $(dir $@)
+	$(CXX) $(CXXFLAGS_ALL) -c $< -o $@
+
+$(BUILD)/libvolbake.a: $(LIB_OBJ)
+	@rm -f $@
+	ar rcs $@ $^
+
+$(BIN): $(CLI_OBJ) $(BUILD)/libvolbake.a
+	$(CXX) $(LDFLAGS_ALL) $(CLI_OBJ) $(BUILD)/libvolbake.a $(LIBS) -o $@
+
+# ---- dependencies: one idempotent script (does nothing when all is installed)
+deps:
+	@sh scripts/install-deps.sh test
+deps-build:
+	@sh scripts/install-deps.sh build
+
+# ---- tests
+UNIT_SRC := $(wildcard tests/unit/test_*.c)
+UNIT_BIN := $(patsubst tests/unit/%.c,$(BUILD)/tests/%,$(UNIT_SRC))
+
+$(BUILD)/tests/%: tests/unit/%.c tests/unit/unit.h $(BUILD)/libvolbake.a
+	@mkdir -p $(dir $@)
+	$(CXX) -x c -std=c11 $(filter-out -MMD -MP,$(COMMON)) $(OPT) -Wall -Wextra -Isrc -c $< -o $@.o
+	$(CXX) $(LDFLAGS_ALL) $@.o $(BUILD)/libvolbake.a $(LIBS) -lcmocka -o $@
+
+test: deps
+	@$(MAKE) --no-print-directory all $(UNIT_BIN)
+	@sh tests/run-all.sh $(UNIT_BIN)
+
+test-unit: $(UNIT_BIN)
+	@sh tests/unit/run.sh $(UNIT_BIN)
+
+test-cli: $(BIN)
+	@VOLBAKE=$(abspath $(BIN)) sh tests/cli/run.sh
+
+asan:
+	@$(MAKE) --no-print-directory config=asan test
+
+bench: deps-build
+	@$(MAKE) --no-print-directory all
+	@mkdir -p build/bench
+	build/volbake bench -o build/bench
+
+# ---- samples and the demo
+SAMPLES := torus64 sphere48_mirror cylinder32_skew
+samples: all
+	@sh samples/make-samples.sh build/volbake samples
+
+demo: deps-build
+	@$(MAKE) --no-print-directory all
+	@sh samples/demo.sh build/volbake samples build/demo
+
+# ---- install
+install: all
+	$(INSTALL) -d $(DESTDIR)$(BINDIR) $(DESTDIR)$(MAN1DIR)
+	$(INSTALL) -m 755 build/volbake $(DESTDIR)$(BINDIR)/volbake
+	$(INSTALL) -m 644 man/volbake.1 $(DESTDIR)$(MAN1DIR)/volbake.1
+
+uninstall:
+	rm -f $(DESTDIR)$(BINDIR)/volbake $(DESTDIR)$(MAN1DIR)/volbake.1
+
+format:
+	clang-format -i $(wildcard src/*.h src/*/*.c src/*/*.h src/*/*.cpp tests/unit/*.c tests/unit/*.h)
+
+clean:
+	rm -rf build
+
+-include $(wildcard $(BUILD)/*/*.d)

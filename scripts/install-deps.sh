@@ -1,0 +1,40 @@
+#!/bin/sh
+# Installs every Debian package (and test-side npm package) that the build,
+# `make demo` and `make test` need. Idempotent: does nothing when all are present.
+# Usage: scripts/install-deps.sh [build|test]   (default: test = build + test tools)
+set -e
+want=${1:-test}
+here=$(cd "$(dirname "$0")/.." && pwd)
+
+build_pkgs="build-essential pkg-config libopenvdb-dev libboost-dev libtbb-dev libimath-dev
+  libtinygltf-dev nlohmann-json3-dev libtinyobjloader-dev libpng-dev libopenexr-dev libzstd-dev"
+# zstd (the CLI): tests/tools/ktxcheck.mjs inflates zstd-supercompressed KTX2 levels with it
+test_pkgs="libcmocka-dev python3-openvdb python3-numpy zstd"
+
+pkgs=$build_pkgs
+[ "$want" = test ] && pkgs="$pkgs $test_pkgs"
+
+missing=""
+for p in $pkgs; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"
+done
+# Node.js with npm may come from elsewhere (its own nodejs package bundles npm): only
+# ask Debian for it when there is no npm at all.
+[ "$want" = test ] && ! command -v npm >/dev/null 2>&1 && missing="$missing nodejs npm"
+if [ -n "$missing" ]; then
+  if [ "$(id -u)" != 0 ]; then
+    echo "install-deps: missing Debian packages:$missing (run as root, or install them)" >&2
+    exit 1
+  fi
+  echo "install-deps: installing$missing" >&2
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends $missing >&2
+fi
+
+# ktx-parse: an independent KTX2 reader for the tests (npm, pinned by tests/tools/package-lock.json).
+if [ "$want" = test ] && [ ! -d "$here/tests/tools/node_modules/ktx-parse" ]; then
+  echo "install-deps: npm install ktx-parse (tests/tools)" >&2
+  (cd "$here/tests/tools" && npm ci --silent --no-audit --no-fund >&2)
+fi
+exit 0

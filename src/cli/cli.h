@@ -1,0 +1,84 @@
+/* This file is part of volbake; see vb.h for version/license details */
+/* Shared CLI plumbing: the command table, common options, display (stderr) helpers. */
+#ifndef VB_CLI_H
+#define VB_CLI_H
+
+#include "../vb.h"
+
+#include <getopt.h>
+
+typedef struct vb_command {
+    const char* name;
+    int (*run)(int argc, char** argv);
+    void (*usage)(FILE* f);
+    const char* summary;
+} vb_command;
+
+/* Options every command takes (SPEC §6): -j, --json, -q, -v, --progress, --testrun. */
+typedef struct cli_common {
+    int threads;     /* 0 = VOLBAKE_THREADS or all cores */
+    int json;        /* 0 off, 1 pretty, 2 mini */
+    int progress;    /* -1 auto (TTY), 0 off, 1 on */
+    int testrun;     /* fixed version strings in outputs */
+} cli_common;
+
+enum {
+    OPT_COMMON_BASE = 1000,
+    OPT_JSON,
+    OPT_PROGRESS,
+    OPT_NO_PROGRESS,
+    OPT_TESTRUN,
+    OPT_COMMAND_BASE = 1100, /* commands number their own long options from here */
+};
+
+#define CLI_COMMON_LONG_OPTIONS                                                                            \
+    {"threads", required_argument, NULL, 'j'}, {"json", optional_argument, NULL, OPT_JSON},               \
+        {"quiet", no_argument, NULL, 'q'}, {"verbose", no_argument, NULL, 'v'},                           \
+        {"progress", no_argument, NULL, OPT_PROGRESS}, {"no-progress", no_argument, NULL, OPT_NO_PROGRESS}, \
+        {"testrun", no_argument, NULL, OPT_TESTRUN}, {"help", no_argument, NULL, 'h'}
+#define CLI_COMMON_SHORT "j:qvh"
+
+#define CLI_COMMON_HELP                                                                        \
+    "Common options:\n"                                                                        \
+    "  -j, --threads N     worker threads (default: $VOLBAKE_THREADS or all cores; 1..256)\n" \
+    "      --json[=mini]   print the report as JSON on stdout\n"                               \
+    "  -q, --quiet         less output on stderr (repeat for silence)\n"                      \
+    "  -v, --verbose       more output on stderr (repeat for debug)\n"                        \
+    "      --progress, --no-progress  force the progress bar on or off (default: on a TTY)\n" \
+    "      --testrun       fixed version strings in outputs (for golden files)\n"             \
+    "  -h, --help          this help\n"
+
+/* Handles a common option; returns 1 if it was one, 0 if not, -1 on a bad value (reported). */
+int cli_common_option(cli_common* c, int opt, const char* arg);
+/* Resolves threads from -j, then VOLBAKE_THREADS, then the core count. */
+int cli_threads(const cli_common* c);
+const char* cli_generator(const cli_common* c);
+
+/* Display (stderr), zstd-style levels: 0 silent, 1 errors, 2 warnings + summary,
+ * 3 progress details, 4 debug. */
+extern int g_display_level;
+extern const char* g_command; /* "bake", ... for message prefixes */
+void cli_error(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
+void cli_warn(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
+void cli_info(int level, const char* fmt, ...) __attribute__((format(printf, 2, 3)));
+/* Reports a failed call: the error line, and returns the exit code for it. */
+int cli_fail(vb_result r, const vb_error* err);
+/* A usage error: one line plus the short usage, exit code 2. */
+int cli_usage_error(void (*usage)(FILE*), const char* fmt, ...) __attribute__((format(printf, 2, 3)));
+void cli_progress_init(int mode);
+void cli_progress(void* user, const char* stage, double fraction);
+void cli_progress_clear(void);
+void cli_warn_hook(void* user, const char* msg);
+/* Prints a JSON document on stdout (pretty unless json == 2). */
+void cli_print_json(const char* json, int mode);
+
+/* Parsing helpers: return 0 and print a usage error on bad input. */
+int cli_parse_int(const char* s, long lo, long hi, long* out);
+int cli_parse_double(const char* s, double lo, double hi, double* out);
+
+int cmd_bake(int argc, char** argv);
+void cmd_bake_usage(FILE* f);
+int cmd_synth(int argc, char** argv);
+void cmd_synth_usage(FILE* f);
+
+#endif

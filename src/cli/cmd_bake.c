@@ -1,0 +1,225 @@
+/* This file is part of volbake; see vb.h for version/license details */
+/* volbake bake MESH GRID -o OUT | volbake bake --no-mesh GRID -o OUT */
+#include "cli.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+void cmd_bake_usage(FILE* f)
+{
+    fprintf(f,
+            "usage: volbake bake [OPTIONS] MESH GRID -o OUT\n"
+            "       volbake bake [OPTIONS] --no-mesh GRID -o OUT\n\n"
+            "Bakes per-texel tangents of a VEUV grid (GRID.vdb) into a packed 3D tangent texture\n"
+            "laid out like the grid. MESH is .gltf/.glb/.obj; OUT is .ktx2, .vdb or .raw (+ .json).\n\n"
+            "Options:\n"
+            "  -o, --output OUT        output file (replaced if it exists; never an input)\n"
+            "  -f, --format NAME       packing: rgba8 (default), rgb10a2, rgba16f, rgba32f\n"
+            "      --no-mesh           no mesh: every present texel is baked, w = +1\n"
+            "      --all-primitives    bake for every triangle primitive, not only normal-mapped ones\n"
+            "      --pad N             dilate the active set by N texels (default: 0; 0..64)\n"
+            "      --seam-order N      one-sided differences at zone cuts: 1 or 2 (default: 2)\n"
+            "      --fill MODE         missing components: neighbors (default) or none\n"
+            "      --tangent DEF       dpdu (default, MikkTSpace-compatible) or gradu\n"
+            "      --orthogonalize, --no-orthogonalize\n"
+            "                          make t orthogonal to the shading normal (default: on with a mesh)\n"
+            "      --uv-origin O       top-left (default, glTF) or bottom-left\n"
+            "      --zstd[=LEVEL]      KTX2 zstd supercompression (default level: 19; 1..22)\n"
+            "      --bitangent         .vdb: also write a `bitangent` grid\n"
+            "      --max-texels N      limit for dense outputs (default: 268435456); exit 5 past it\n"
+            "      --strict            treat warnings as errors (exit 3)\n"
+            "      --dry-run           read and validate, report what would be written, write nothing\n"
+            "\n" CLI_COMMON_HELP);
+}
+
+enum {
+    OPT_NO_MESH = OPT_COMMAND_BASE,
+    OPT_ALL_PRIMS,
+    OPT_PAD,
+    OPT_SEAM,
+    OPT_FILL,
+    OPT_TANGENT,
+    OPT_ORTHO,
+    OPT_NO_ORTHO,
+    OPT_UV_ORIGIN,
+    OPT_ZSTD,
+    OPT_BITANGENT,
+    OPT_MAX_TEXELS,
+    OPT_STRICT,
+    OPT_DRY_RUN,
+};
+
+static const struct option g_long[] = {
+    {"output", required_argument, NULL, 'o'},
+    {"format", required_argument, NULL, 'f'},
+    {"no-mesh", no_argument, NULL, OPT_NO_MESH},
+    {"all-primitives", no_argument, NULL, OPT_ALL_PRIMS},
+    {"pad", required_argument, NULL, OPT_PAD},
+    {"seam-order", required_argument, NULL, OPT_SEAM},
+    {"fill", required_argument, NULL, OPT_FILL},
+    {"tangent", required_argument, NULL, OPT_TANGENT},
+    {"orthogonalize", no_argument, NULL, OPT_ORTHO},
+    {"no-orthogonalize", no_argument, NULL, OPT_NO_ORTHO},
+    {"uv-origin", required_argument, NULL, OPT_UV_ORIGIN},
+    {"zstd", optional_argument, NULL, OPT_ZSTD},
+    {"bitangent", no_argument, NULL, OPT_BITANGENT},
+    {"max-texels", required_argument, NULL, OPT_MAX_TEXELS},
+    {"strict", no_argument, NULL, OPT_STRICT},
+    {"dry-run", no_argument, NULL, OPT_DRY_RUN},
+    CLI_COMMON_LONG_OPTIONS,
+    {NULL, 0, NULL, 0},
+};
+
+/* The options that change the output's bytes, resolved to canonical text: stored in
+ * the outputs (volbake.options) so that a texture says how it was made. */
+static void options_text(const vb_bake_job* job, int no_mesh, char* buf, size_t size)
+{
+    const char* ortho = job->bake.orthogonalize == VB_ORTHO_OFF  ? "off"
+                        : job->bake.orthogonalize == VB_ORTHO_ON ? "on"
+                                                                 : "auto";
+    snprintf(buf, size,
+             "--format %s --tangent %s --seam-order %d --fill %s --orthogonalize %s --uv-origin %s --pad %d%s%s",
+             vb_format_get(job->format)->name, job->bake.tangent == VB_TANGENT_GRADU ? "gradu" : "dpdu",
+             job->bake.seam_order ? job->bake.seam_order : 2, job->bake.fill == VB_FILL_NONE ? "none" : "neighbors",
+             ortho, job->bake.uv_origin == VB_UV_BOTTOM_LEFT ? "bottom-left" : "top-left", job->active.pad,
+             job->active.all_primitives ? " --all-primitives" : "", no_mesh ? " --no-mesh" : "");
+}
+
+int cmd_bake(int argc, char** argv)
+{
+    cli_common common = {0, 0, -1, 0};
+    vb_bake_job job;
+    memset(&job, 0, sizeof(job));
+    int no_mesh = 0;
+    long v;
+    int opt;
+    optind = 1;
+    opterr = 0;
+    while ((opt = getopt_long(argc, argv, "o:f:" CLI_COMMON_SHORT, g_long, NULL)) != -1) {
+        int c = cli_common_option(&common, opt, optarg);
+        if (c < 0)
+            return 2;
+        if (c > 0)
+            continue;
+        switch (opt) {
+        case 'h': cmd_bake_usage(stdout); return 0;
+        case 'o': job.output_path = optarg; break;
+        case 'f':
+            job.format = vb_format_parse(optarg);
+            if (job.format == VB_FORMAT_COUNT)
+                return cli_usage_error(cmd_bake_usage, "unknown --format '%s' (rgba8, rgb10a2, rgba16f, rgba32f)",
+                                       optarg);
+            break;
+        case OPT_NO_MESH: no_mesh = 1; break;
+        case OPT_ALL_PRIMS: job.active.all_primitives = 1; break;
+        case OPT_PAD:
+            if (!cli_parse_int(optarg, 0, 64, &v))
+                return cli_usage_error(cmd_bake_usage, "--pad takes a whole number from 0 to 64 (got '%s')", optarg);
+            job.active.pad = (int)v;
+            break;
+        case OPT_SEAM:
+            if (!cli_parse_int(optarg, 1, 2, &v))
+                return cli_usage_error(cmd_bake_usage, "--seam-order takes 1 or 2 (got '%s')", optarg);
+            job.bake.seam_order = (int)v;
+            break;
+        case OPT_FILL:
+            if (!strcmp(optarg, "neighbors") || !strcmp(optarg, "neighbours"))
+                job.bake.fill = VB_FILL_NEIGHBORS;
+            else if (!strcmp(optarg, "none"))
+                job.bake.fill = VB_FILL_NONE;
+            else
+                return cli_usage_error(cmd_bake_usage, "--fill takes neighbors or none (got '%s')", optarg);
+            break;
+        case OPT_TANGENT:
+            if (!strcmp(optarg, "dpdu"))
+                job.bake.tangent = VB_TANGENT_DPDU;
+            else if (!strcmp(optarg, "gradu"))
+                job.bake.tangent = VB_TANGENT_GRADU;
+            else
+                return cli_usage_error(cmd_bake_usage, "--tangent takes dpdu or gradu (got '%s')", optarg);
+            break;
+        case OPT_ORTHO: job.bake.orthogonalize = VB_ORTHO_ON; break;
+        case OPT_NO_ORTHO: job.bake.orthogonalize = VB_ORTHO_OFF; break;
+        case OPT_UV_ORIGIN:
+            if (!strcmp(optarg, "top-left"))
+                job.bake.uv_origin = VB_UV_TOP_LEFT;
+            else if (!strcmp(optarg, "bottom-left"))
+                job.bake.uv_origin = VB_UV_BOTTOM_LEFT;
+            else
+                return cli_usage_error(cmd_bake_usage, "--uv-origin takes top-left or bottom-left (got '%s')",
+                                       optarg);
+            break;
+        case OPT_ZSTD:
+            job.zstd_level = 19;
+            if (optarg) {
+                if (!cli_parse_int(optarg, 1, 22, &v))
+                    return cli_usage_error(cmd_bake_usage, "--zstd takes a level from 1 to 22 (got '%s')", optarg);
+                job.zstd_level = (int)v;
+            }
+            break;
+        case OPT_BITANGENT: job.bitangent = 1; break;
+        case OPT_MAX_TEXELS:
+            if (!cli_parse_int(optarg, 1, 0x7fffffffffffffffL, &v))
+                return cli_usage_error(cmd_bake_usage, "--max-texels takes a positive whole number (got '%s')",
+                                       optarg);
+            job.max_texels = (uint64_t)v;
+            break;
+        case OPT_STRICT: job.strict = 1; break;
+        case OPT_DRY_RUN: job.dry_run = 1; break;
+        case '?':
+        default:
+            if (optopt)
+                return cli_usage_error(cmd_bake_usage, "option -%c needs a value or is unknown", optopt);
+            return cli_usage_error(cmd_bake_usage, "unknown option '%s'", argv[optind - 1]);
+        }
+    }
+    int rest = argc - optind;
+    if (no_mesh ? rest != 1 : rest != 2)
+        return cli_usage_error(cmd_bake_usage, no_mesh ? "expected one input, GRID.vdb, with --no-mesh"
+                                                       : "expected two inputs, MESH and GRID.vdb");
+    job.mesh_path = no_mesh ? NULL : argv[optind];
+    job.grid_path = argv[optind + (no_mesh ? 0 : 1)];
+    if (!job.output_path && !job.dry_run)
+        return cli_usage_error(cmd_bake_usage, "no output: give -o OUT (.ktx2, .vdb or .raw)");
+    if (job.zstd_level) {
+        char ext[16];
+        if (!job.output_path || strcmp(vb_path_ext(job.output_path, ext, sizeof(ext)), "ktx2"))
+            return cli_usage_error(cmd_bake_usage, "--zstd applies to .ktx2 outputs only");
+    }
+    job.bake.threads = cli_threads(&common);
+    char opts[512];
+    options_text(&job, no_mesh, opts, sizeof(opts));
+    job.options_text = opts;
+    job.generator = cli_generator(&common);
+    job.hooks.warn = cli_warn_hook;
+    job.hooks.progress = cli_progress;
+    cli_progress_init(common.progress);
+
+    vb_bake_report rep;
+    vb_error err = {VB_OK, {0}};
+    vb_result r = vb_bake_run(&job, &rep, &err);
+    cli_progress_clear();
+    if (r != VB_OK)
+        return cli_fail(r, &err);
+
+    if (common.json) {
+        char* json = vb_bake_report_json(&rep, &job, 0);
+        cli_print_json(json, common.json);
+        vb_free(json);
+    }
+    const vb_format_info* fi = vb_format_get(job.format);
+    char ext[16];
+    int is_vdb = job.output_path && !strcmp(vb_path_ext(job.output_path, ext, sizeof(ext)), "vdb");
+    cli_info(2, "%s%s: %llu texels baked (%llu present, %llu active), %ux%ux%u, %llu bytes%s%s in %.3f s\n",
+             job.dry_run ? "dry run, would write " : "", job.output_path ? job.output_path : "(nothing)",
+             (unsigned long long)rep.bake.baked, (unsigned long long)rep.grid.present,
+             (unsigned long long)rep.grid.active, rep.dims[0], rep.dims[1], rep.dims[2],
+             (unsigned long long)rep.output_bytes, is_vdb ? "" : ", ", is_vdb ? "" : fi->name, rep.seconds_total);
+    cli_info(3, "  one-sided %llu, filled %llu, degenerate %llu (unresolved %llu), dP/du fallback %llu, "
+                "w=-1 %llu\n  seconds: read %.3f, active set %.3f, bake %.3f, write %.3f\n",
+             (unsigned long long)rep.bake.one_sided, (unsigned long long)rep.bake.filled,
+             (unsigned long long)rep.bake.degenerate, (unsigned long long)rep.bake.unresolved,
+             (unsigned long long)rep.bake.dpdu_fallback, (unsigned long long)rep.bake.handedness_negative,
+             rep.seconds_read, rep.seconds_active_set, rep.seconds_bake, rep.seconds_write);
+    return 0;
+}

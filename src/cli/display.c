@@ -1,0 +1,263 @@
+/* This file is part of volbake; see vb.h for version/license details */
+/* Everything the CLI says on stderr, plus common options and JSON printing.
+ * Progress only on a TTY (or --progress, or VOLBAKE_FAKE_TTY=1 for tests), redrawn at
+ * most 6 times a second; colour only for the error:/warning: prefix, only on a TTY,
+ * never with NO_COLOR set. */
+#define _POSIX_C_SOURCE 200809L
+#include "cli.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+int g_display_level = 2;
+const char* g_command = NULL;
+
+static int g_progress_on;
+static int g_progress_shown;
+static double g_progress_last;
+
+static int stderr_is_tty(void)
+{
+    const char* fake = getenv("VOLBAKE_FAKE_TTY");
+    if (fake && !strcmp(fake, "1"))
+        return 1;
+    return isatty(2);
+}
+
+static int use_colour(void)
+{
+    const char* nc = getenv("NO_COLOR");
+    if (nc && *nc)
+        return 0;
+    return isatty(2);
+}
+
+static void prefix(const char* kind, const char* colour)
+{
+    cli_progress_clear();
+    if (g_command)
+        fprintf(stderr, "volbake %s: ", g_command);
+    else
+        fprintf(stderr, "volbake: ");
+    if (use_colour())
+        fprintf(stderr, "\033[%sm%s:\033[0m ", colour, kind);
+    else
+        fprintf(stderr, "%s: ", kind);
+}
+
+void cli_error(const char* fmt, ...)
+{
+    if (g_display_level < 1)
+        return;
+    prefix("error", "1;31");
+    va_list ap;
+    va_start(ap, fmt);
+    vfprintf(stderr, fmt, ap);
+    va_end(ap);
+    fputc('\n', stderr);
+}
+
+void cli_warn(const char* fmt, ...)
+{
+    if (g_display_level < 2)
+        return;
+    prefix("warning", "1;33");
+    va_list ap;
+    va_start(ap, fmt);
+    vfprintf(stderr, fmt, ap);
+    va_end(ap);
+    fputc('\n', stderr);
+}
+
+void cli_warn_hook(void* user, const char* msg)
+{
+    (void)user;
+    cli_warn("%s", msg);
+}
+
+void cli_info(int level, const char* fmt, ...)
+{
+    if (g_display_level < level)
+        return;
+    cli_progress_clear();
+    va_list ap;
+    va_start(ap, fmt);
+    vfprintf(stderr, fmt, ap);
+    va_end(ap);
+}
+
+int cli_fail(vb_result r, const vb_error* err)
+{
+    cli_error("%s", err && err->msg[0] ? err->msg : vb_result_str(r));
+    return vb_result_exit_code(r);
+}
+
+int cli_usage_error(void (*usage)(FILE*), const char* fmt, ...)
+{
+    if (g_display_level >= 1) {
+        prefix("error", "1;31");
+        va_list ap;
+        va_start(ap, fmt);
+        vfprintf(stderr, fmt, ap);
+        va_end(ap);
+        fputc('\n', stderr);
+        if (usage)
+            usage(stderr);
+    }
+    return 2;
+}
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+void cli_progress_init(int mode)
+{
+    g_progress_on = g_display_level >= 2 && (mode == 1 || (mode == -1 && stderr_is_tty()));
+}
+
+void cli_progress(void* user, const char* stage, double fraction)
+{
+    (void)user;
+    if (!g_progress_on)
+        return;
+    double t = now();
+    if (g_progress_shown && t - g_progress_last < 1.0 / 6.0 && fraction < 1.0)
+        return;
+    g_progress_last = t;
+    int width = 30, filled = (int)(fraction * width + 0.5);
+    fprintf(stderr, "\r\033[K%-11s [", stage);
+    for (int i = 0; i < width; ++i)
+        fputc(i < filled ? '#' : '.', stderr);
+    fprintf(stderr, "] %3d%%", (int)(fraction * 100.0 + 0.5));
+    fflush(stderr);
+    g_progress_shown = 1;
+}
+
+void cli_progress_clear(void)
+{
+    if (g_progress_shown) {
+        fprintf(stderr, "\r\033[K");
+        g_progress_shown = 0;
+    }
+}
+
+int cli_parse_int(const char* s, long lo, long hi, long* out)
+{
+    char* end;
+    errno = 0;
+    long v = strtol(s, &end, 10);
+    if (errno || end == s || *end || v < lo || v > hi)
+        return 0;
+    *out = v;
+    return 1;
+}
+
+int cli_parse_double(const char* s, double lo, double hi, double* out)
+{
+    char* end;
+    errno = 0;
+    double v = strtod(s, &end);
+    if (errno || end == s || *end || !isfinite(v) || v < lo || v > hi)
+        return 0;
+    *out = v;
+    return 1;
+}
+
+int cli_common_option(cli_common* c, int opt, const char* arg)
+{
+    long v;
+    switch (opt) {
+    case 'j':
+        if (!cli_parse_int(arg, 1, 256, &v)) {
+            cli_error("--threads takes a whole number from 1 to 256 (got '%s')", arg);
+            return -1;
+        }
+        c->threads = (int)v;
+        return 1;
+    case OPT_JSON:
+        if (arg && strcmp(arg, "mini") && strcmp(arg, "pretty")) {
+            cli_error("--json takes 'mini' or 'pretty' (got '%s')", arg);
+            return -1;
+        }
+        c->json = arg && !strcmp(arg, "mini") ? 2 : 1;
+        return 1;
+    case 'q': g_display_level = g_display_level > 0 ? g_display_level - 1 : 0; return 1;
+    case 'v': g_display_level++; return 1;
+    case OPT_PROGRESS: c->progress = 1; return 1;
+    case OPT_NO_PROGRESS: c->progress = 0; return 1;
+    case OPT_TESTRUN: c->testrun = 1; return 1;
+    default: return 0;
+    }
+}
+
+int cli_threads(const cli_common* c)
+{
+    if (c->threads > 0)
+        return c->threads;
+    const char* env = getenv("VOLBAKE_THREADS");
+    long v;
+    if (env && *env) {
+        if (cli_parse_int(env, 1, 256, &v))
+            return (int)v;
+        cli_warn("VOLBAKE_THREADS='%s' is not a number from 1 to 256: ignored", env);
+    }
+    return vb_cpu_count();
+}
+
+const char* cli_generator(const cli_common* c)
+{
+    return c->testrun ? "volbake (testrun)" : "volbake " VB_VERSION_STRING;
+}
+
+void cli_print_json(const char* json, int mode)
+{
+    if (!json) {
+        cli_error("out of memory building the JSON report");
+        return;
+    }
+    if (mode == 2) {
+        fputs(json, stdout);
+        fputc('\n', stdout);
+        return;
+    }
+    /* re-indent the compact text: two spaces a level, strings left alone */
+    int depth = 0, in_str = 0;
+    for (const char* p = json; *p; ++p) {
+        char ch = *p;
+        if (in_str) {
+            fputc(ch, stdout);
+            if (ch == '\\' && p[1])
+                fputc(*++p, stdout);
+            else if (ch == '"')
+                in_str = 0;
+            continue;
+        }
+        switch (ch) {
+        case '"': in_str = 1; fputc(ch, stdout); break;
+        case '{':
+        case '[':
+            fputc(ch, stdout);
+            if (p[1] == '}' || p[1] == ']') {
+                fputc(*++p, stdout);
+                break;
+            }
+            fprintf(stdout, "\n%*s", 2 * ++depth, "");
+            break;
+        case '}':
+        case ']': fprintf(stdout, "\n%*s%c", 2 * --depth, "", ch); break;
+        case ',': fprintf(stdout, ",\n%*s", 2 * depth, ""); break;
+        case ':': fputs(": ", stdout); break;
+        default: fputc(ch, stdout);
+        }
+    }
+    fputc('\n', stdout);
+}

@@ -1,0 +1,85 @@
+/* This file is part of volbake; see vb.h for version/license details */
+/* volbake COMMAND [OPTIONS] ARGS: the command table dispatches and lists commands. */
+#define _POSIX_C_SOURCE 200809L
+#include "cli.h"
+
+#include <signal.h>
+#include <string.h>
+
+static const vb_command g_commands[] = {
+    {"bake", cmd_bake, cmd_bake_usage, "bake a mesh's VEUV grid into a packed 3D tangent texture"},
+    {"synth", cmd_synth, cmd_synth_usage, "write analytic test assets (glTF with exact TANGENT + VEUV grid)"},
+};
+#define COMMAND_COUNT (sizeof(g_commands) / sizeof(g_commands[0]))
+
+static void usage(FILE* f)
+{
+    fprintf(f, "usage: volbake COMMAND [OPTIONS] ARGS\n"
+               "       volbake help COMMAND | volbake COMMAND --help | volbake --version\n\n"
+               "Commands:\n");
+    for (size_t i = 0; i < COMMAND_COUNT; ++i)
+        fprintf(f, "  %-8s %s\n", g_commands[i].name, g_commands[i].summary);
+    fprintf(f, "  %-8s %s\n", "help", "show a command's options");
+    fprintf(f, "\nExit status: 0 ok, 1 comparison failed, 2 usage, 3 invalid input, 4 I/O, 5 limit.\n"
+               "See volbake(1).\n");
+}
+
+static const vb_command* find(const char* name)
+{
+    for (size_t i = 0; i < COMMAND_COUNT; ++i)
+        if (!strcmp(g_commands[i].name, name))
+            return &g_commands[i];
+    return NULL;
+}
+
+/* SIGINT/SIGTERM: remove partial outputs (SPEC §5), then die of the signal. */
+static void on_signal(int sig)
+{
+    vb_output_cleanup_all();
+    signal(sig, SIG_DFL);
+    raise(sig);
+}
+
+int main(int argc, char** argv)
+{
+    if (argc < 2) {
+        usage(stderr);
+        return 2;
+    }
+    const char* cmd = argv[1];
+    if (!strcmp(cmd, "--version") || !strcmp(cmd, "-V")) {
+        printf("volbake %s\n", VB_VERSION_STRING);
+        return 0;
+    }
+    if (!strcmp(cmd, "--help") || !strcmp(cmd, "-h")) {
+        usage(stdout);
+        return 0;
+    }
+    if (!strcmp(cmd, "help")) {
+        if (argc < 3) {
+            usage(stdout);
+            return 0;
+        }
+        const vb_command* c = find(argv[2]);
+        if (!c) {
+            fprintf(stderr, "volbake: error: unknown command '%s'\n", argv[2]);
+            usage(stderr);
+            return 2;
+        }
+        c->usage(stdout);
+        return 0;
+    }
+    const vb_command* c = find(cmd);
+    if (!c) {
+        fprintf(stderr, "volbake: error: unknown command '%s'\n", cmd);
+        usage(stderr);
+        return 2;
+    }
+    struct sigaction sa;
+    memset(&sa, 0, sizeof(sa));
+    sa.sa_handler = on_signal;
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    g_command = c->name;
+    return c->run(argc - 1, argv + 1);
+}

@@ -1,0 +1,420 @@
+/* This file is part of volbake; see vb.h for version/license details */
+/* The active set (SPEC §2): the corner texels of every voxel a selected triangle
+ * overlaps, and each such texel's shading normal, so the bake skips the texels no
+ * triangle needs.
+ *
+ * References: T. Akenine-Möller, "Fast 3D triangle-box overlap testing" (2001): the
+ * 13 separating axes; C. Ericson, "Real-Time Collision Detection" §5.1.5: closest
+ * point on a triangle. */
+#include "vb_internal.h"
+
+#include <math.h>
+#include <string.h>
+
+static inline double dot3(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+static inline void sub3(const double a[3], const double b[3], double r[3])
+{
+    r[0] = a[0] - b[0], r[1] = a[1] - b[1], r[2] = a[2] - b[2];
+}
+static inline void cross3(const double a[3], const double b[3], double r[3])
+{
+    r[0] = a[1] * b[2] - a[2] * b[1];
+    r[1] = a[2] * b[0] - a[0] * b[2];
+    r[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+/* Separated along axis l?  (triangle relative to the box centre) */
+static int separated(const double l[3], const double* v[3], const double half[3])
+{
+    double p0 = dot3(l, v[0]), p1 = dot3(l, v[1]), p2 = dot3(l, v[2]);
+    double lo = fmin(p0, fmin(p1, p2)), hi = fmax(p0, fmax(p1, p2));
+    double r = half[0] * fabs(l[0]) + half[1] * fabs(l[1]) + half[2] * fabs(l[2]);
+    return lo > r || hi < -r;
+}
+
+int vb_triangle_box_overlap(const double center[3], const double half[3], const double v0[3], const double v1[3],
+                            const double v2[3])
+{
+    double a[3], b[3], c[3];
+    sub3(v0, center, a);
+    sub3(v1, center, b);
+    sub3(v2, center, c);
+    const double* v[3] = {a, b, c};
+    /* the box's own axes: the bounding boxes overlap */
+    for (int k = 0; k < 3; ++k) {
+        double lo = fmin(a[k], fmin(b[k], c[k])), hi = fmax(a[k], fmax(b[k], c[k]));
+        if (lo > half[k] || hi < -half[k])
+            return 0;
+    }
+    double e[3][3];
+    sub3(b, a, e[0]);
+    sub3(c, b, e[1]);
+    sub3(a, c, e[2]);
+    /* the triangle's plane */
+    double n[3];
+    cross3(e[0], e[1], n);
+    if (separated(n, v, half))
+        return 0;
+    /* the 9 cross products of box axes and triangle edges */
+    for (int k = 0; k < 3; ++k)
+        for (int i = 0; i < 3; ++i) {
+            double axis[3] = {0.0, 0.0, 0.0}, l[3];
+            axis[k] = 1.0;
+            cross3(axis, e[i], l);
+            if ((l[0] != 0.0 || l[1] != 0.0 || l[2] != 0.0) && separated(l, v, half))
+                return 0;
+        }
+    return 1;
+}
+
+/* Closest point of triangle (a,b,c) to p as barycentric weights (Ericson §5.1.5). */
+static void closest_barycentric(const double p[3], const double a[3], const double b[3], const double c[3],
+                                double w[3])
+{
+    double ab[3], ac[3], ap[3], bp[3], cp[3];
+    sub3(b, a, ab);
+    sub3(c, a, ac);
+    sub3(p, a, ap);
+    double d1 = dot3(ab, ap), d2 = dot3(ac, ap);
+    if (d1 <= 0.0 && d2 <= 0.0) {
+        w[0] = 1, w[1] = 0, w[2] = 0;
+        return;
+    }
+    sub3(p, b, bp);
+    double d3 = dot3(ab, bp), d4 = dot3(ac, bp);
+    if (d3 >= 0.0 && d4 <= d3) {
+        w[0] = 0, w[1] = 1, w[2] = 0;
+        return;
+    }
+    double vc = d1 * d4 - d3 * d2;
+    if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) {
+        double t = d1 / (d1 - d3);
+        w[0] = 1 - t, w[1] = t, w[2] = 0;
+        return;
+    }
+    sub3(p, c, cp);
+    double d5 = dot3(ab, cp), d6 = dot3(ac, cp);
+    if (d6 >= 0.0 && d5 <= d6) {
+        w[0] = 0, w[1] = 0, w[2] = 1;
+        return;
+    }
+    double vb = d5 * d2 - d1 * d6;
+    if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) {
+        double t = d2 / (d2 - d6);
+        w[0] = 1 - t, w[1] = 0, w[2] = t;
+        return;
+    }
+    double va = d3 * d6 - d5 * d4;
+    if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0) {
+        double t = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        w[0] = 0, w[1] = 1 - t, w[2] = t;
+        return;
+    }
+    double denom = 1.0 / (va + vb + vc);
+    w[1] = vb * denom;
+    w[2] = vc * denom;
+    w[0] = 1.0 - w[1] - w[2];
+}
+
+/* Marks a present texel active; returns 1 if it was present. */
+static int mark_texel(vb_volume* vol, int32_t i, int32_t j, int32_t k)
+{
+    vb_brick* b = vb_volume_brick_at(vol, i, j, k, 0);
+    if (!b)
+        return 0;
+    int s = VB_SLOT(i - b->origin[0], j - b->origin[1], k - b->origin[2]);
+    if (b->zone[s] == 0)
+        return 0;
+    VB_ACTIVE_SET(b, s);
+    return 1;
+}
+
+/* Triangles near each brick, in mesh order: the candidates for its texels' normals. */
+typedef struct bins {
+    uint32_t** tri;
+    uint32_t* count;
+    uint32_t* cap;
+} bins;
+
+static int bin_add(bins* bn, size_t bi, uint32_t tri)
+{
+    if (bn->count[bi] && bn->tri[bi][bn->count[bi] - 1] == tri)
+        return 1;
+    if (bn->count[bi] == bn->cap[bi]) {
+        uint32_t cap = bn->cap[bi] ? 2 * bn->cap[bi] : 16;
+        uint32_t* t = (uint32_t*)vb_realloc(bn->tri[bi], bn->cap[bi] * sizeof(uint32_t), cap * sizeof(uint32_t));
+        if (!t)
+            return 0;
+        bn->tri[bi] = t;
+        bn->cap[bi] = cap;
+    }
+    bn->tri[bi][bn->count[bi]++] = tri;
+    return 1;
+}
+
+typedef struct normal_ctx {
+    vb_volume* vol;
+    const vb_mesh* mesh;
+    const vb_affine* xform;
+    const vb_affine* w2i;
+    bins* bins;
+} normal_ctx;
+
+/* The shading normal of each active texel of one brick: the mesh normal at the closest
+ * point of the closest triangle among those within 2 texels (every triangle that
+ * overlaps a voxel near the texel, so the true foot point of a texel up to sqrt(3)
+ * texels off the surface is among them).  Ties go to the first triangle in mesh order. */
+static void brick_normals(void* p, size_t bi, int thread)
+{
+    (void)thread;
+    normal_ctx* ctx = (normal_ctx*)p;
+    vb_brick* b = vb_volume_brick(ctx->vol, bi);
+    uint32_t n = ctx->bins->count[bi];
+    if (!n)
+        return;
+    for (int s = 0; s < VB_BRICK_TEXELS; ++s)
+        b->normal_dist2[s] = INFINITY;
+    for (uint32_t ti = 0; ti < n; ++ti) {
+        const uint32_t* idx = &ctx->mesh->indices[3 * (size_t)ctx->bins->tri[bi][ti]];
+        double w[3][3], ix[3][3];
+        const float* vn[3];
+        for (int k = 0; k < 3; ++k) {
+            const float* pos = &ctx->mesh->positions[3 * (size_t)idx[k]];
+            w[k][0] = pos[0], w[k][1] = pos[1], w[k][2] = pos[2];
+            vb_affine_apply(ctx->w2i, w[k], ix[k]);
+            vn[k] = &ctx->mesh->normals[3 * (size_t)idx[k]];
+        }
+        int lo[3], hi[3];
+        for (int c = 0; c < 3; ++c) {
+            lo[c] = (int)floor(fmin(ix[0][c], fmin(ix[1][c], ix[2][c]))) - 2 - b->origin[c];
+            hi[c] = (int)floor(fmax(ix[0][c], fmax(ix[1][c], ix[2][c]))) + 3 - b->origin[c];
+            lo[c] = lo[c] < 0 ? 0 : lo[c];
+            hi[c] = hi[c] > 7 ? 7 : hi[c];
+        }
+        for (int z = lo[2]; z <= hi[2]; ++z)
+            for (int y = lo[1]; y <= hi[1]; ++y)
+                for (int x = lo[0]; x <= hi[0]; ++x) {
+                    int s = VB_SLOT(x, y, z);
+                    if (!VB_ACTIVE_GET(b, s))
+                        continue;
+                    double tidx[3] = {b->origin[0] + x, b->origin[1] + y, b->origin[2] + z}, pw[3], bc[3];
+                    vb_affine_apply(ctx->xform, tidx, pw);
+                    closest_barycentric(pw, w[0], w[1], w[2], bc);
+                    double q[3], d[3];
+                    for (int c = 0; c < 3; ++c)
+                        q[c] = bc[0] * w[0][c] + bc[1] * w[1][c] + bc[2] * w[2][c];
+                    sub3(pw, q, d);
+                    double d2 = dot3(d, d);
+                    if (!(d2 < b->normal_dist2[s]))
+                        continue;
+                    double nn[3];
+                    for (int c = 0; c < 3; ++c)
+                        nn[c] = bc[0] * vn[0][c] + bc[1] * vn[1][c] + bc[2] * vn[2][c];
+                    double len = sqrt(dot3(nn, nn));
+                    if (!(len > 0.0) || !isfinite(len))
+                        continue;
+                    b->normal_dist2[s] = (float)d2;
+                    for (int c = 0; c < 3; ++c)
+                        b->normal[3 * s + c] = (float)(nn[c] / len);
+                }
+    }
+    for (int s = 0; s < VB_BRICK_TEXELS; ++s)
+        if (isinf(b->normal_dist2[s]))
+            b->normal_dist2[s] = 0.0f;
+}
+
+/* Any brick holding a corner of the voxels whose min corner lies in brick (bx,by,bz)? */
+static int chunk_has_bricks(const vb_volume* vol, int32_t bx, int32_t by, int32_t bz)
+{
+    for (int dz = 0; dz <= 1; ++dz)
+        for (int dy = 0; dy <= 1; ++dy)
+            for (int dx = 0; dx <= 1; ++dx)
+                if (vb_volume_brick_find(vol, bx + 8 * dx, by + 8 * dy, bz + 8 * dz))
+                    return 1;
+    return 0;
+}
+
+static int floor_clamp(double x)
+{
+    if (x < -2147483000.0)
+        return -2147483000;
+    if (x > 2147483000.0)
+        return 2147483000;
+    return (int)floor(x);
+}
+
+/* Dilation by one 6-connected step: new texels take the normalized sum of their
+ * active neighbours' normals (two phases, so the result is order-independent). */
+static vb_result dilate_once(vb_volume* vol, vb_error* err)
+{
+    size_t nb = vb_volume_brick_count(vol);
+    uint64_t* grow = (uint64_t*)vb_calloc(nb * 8 + 1, sizeof(uint64_t));
+    float* gn = (float*)vb_calloc(nb * VB_BRICK_TEXELS * 3 + 1, sizeof(float));
+    if (!grow || !gn) {
+        vb_free(grow);
+        vb_free(gn);
+        return vb_error_set(err, VB_E_NOMEM, "out of memory dilating the active set");
+    }
+    static const int off[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+    for (size_t bi = 0; bi < nb; ++bi) {
+        const vb_brick* b = vb_volume_brick(vol, bi);
+        for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+            if (b->zone[s] == 0 || VB_ACTIVE_GET(b, s))
+                continue;
+            int32_t p[3] = {b->origin[0] + (s & 7), b->origin[1] + ((s >> 3) & 7), b->origin[2] + (s >> 6)};
+            double n[3] = {0.0, 0.0, 0.0};
+            int any = 0;
+            for (int k = 0; k < 6; ++k) {
+                const vb_brick* q = vb_volume_brick_find(vol, p[0] + off[k][0], p[1] + off[k][1], p[2] + off[k][2]);
+                if (!q)
+                    continue;
+                int qs = VB_SLOT(p[0] + off[k][0] - q->origin[0], p[1] + off[k][1] - q->origin[1],
+                                 p[2] + off[k][2] - q->origin[2]);
+                if (!VB_ACTIVE_GET(q, qs))
+                    continue;
+                any = 1;
+                if (q->normal)
+                    for (int c = 0; c < 3; ++c)
+                        n[c] += q->normal[3 * qs + c];
+            }
+            if (!any)
+                continue;
+            grow[8 * bi + (s >> 6)] |= (uint64_t)1 << (s & 63);
+            double len = sqrt(dot3(n, n));
+            if (len > 0.0)
+                for (int c = 0; c < 3; ++c)
+                    gn[3 * (VB_BRICK_TEXELS * bi + s) + c] = (float)(n[c] / len);
+        }
+    }
+    for (size_t bi = 0; bi < nb; ++bi) {
+        vb_brick* b = vb_volume_brick(vol, bi);
+        for (int w = 0; w < 8; ++w)
+            b->active[w] |= grow[8 * bi + w];
+        if (b->normal)
+            for (int s = 0; s < VB_BRICK_TEXELS; ++s)
+                if ((grow[8 * bi + (s >> 6)] >> (s & 63)) & 1)
+                    memcpy(&b->normal[3 * s], &gn[3 * (VB_BRICK_TEXELS * bi + s)], 3 * sizeof(float));
+    }
+    vb_free(grow);
+    vb_free(gn);
+    return VB_OK;
+}
+
+vb_result vb_active_set_compute(vb_volume* vol, const vb_mesh* mesh, const vb_active_options* opt_in,
+                                vb_active_stats* stats, vb_error* err)
+{
+    vb_active_options opt = opt_in ? *opt_in : (vb_active_options){0};
+    memset(stats, 0, sizeof(*stats));
+    vb_volume_clear_active(vol);
+    if (!vb__volume_alloc_normals(vol))
+        return vb_error_set(err, VB_E_NOMEM, "out of memory for the texel normals");
+    const vb_affine* xform = vb_volume_transform(vol);
+    vb_affine w2i;
+    if (!vb_affine_invert(xform, &w2i))
+        return vb_error_set(err, VB_E_INPUT, "grid transform is singular");
+
+    const double half[3] = {0.5, 0.5, 0.5};
+    size_t nb = vb_volume_brick_count(vol);
+    bins bn;
+    bn.tri = (uint32_t**)vb_calloc(nb + 1, sizeof(uint32_t*));
+    bn.count = (uint32_t*)vb_calloc(nb + 1, sizeof(uint32_t));
+    bn.cap = (uint32_t*)vb_calloc(nb + 1, sizeof(uint32_t));
+    vb_result r = VB_OK;
+    if (!bn.tri || !bn.count || !bn.cap) {
+        r = vb_error_set(err, VB_E_NOMEM, "out of memory for the active set");
+        goto done;
+    }
+    /* pass 1, in mesh order: mark the corners of the overlapped voxels, and bin each
+     * overlapping triangle to the bricks within 2 texels of it */
+    for (size_t pi = 0; pi < mesh->primitive_count; ++pi) {
+        const vb_primitive* prim = &mesh->primitives[pi];
+        if (!opt.all_primitives && !(prim->flags & VB_PRIM_SELECTED))
+            continue;
+        for (uint32_t tri = prim->first_triangle; tri < prim->first_triangle + prim->triangle_count; ++tri) {
+            const uint32_t* idx = &mesh->indices[3 * (size_t)tri];
+            double v[3][3];
+            stats->triangles++;
+            int bad = 0;
+            for (int k = 0; k < 3 && !bad; ++k) {
+                if (idx[k] >= mesh->vertex_count) {
+                    bad = 1;
+                    break;
+                }
+                const float* p = &mesh->positions[3 * (size_t)idx[k]];
+                double wp[3] = {p[0], p[1], p[2]};
+                bad |= !isfinite(wp[0]) || !isfinite(wp[1]) || !isfinite(wp[2]);
+                vb_affine_apply(&w2i, wp, v[k]);
+            }
+            double e1[3], e2[3], n[3];
+            if (!bad) {
+                sub3(v[1], v[0], e1);
+                sub3(v[2], v[0], e2);
+                cross3(e1, e2, n);
+                bad = !(dot3(n, n) > 0.0) || !isfinite(dot3(n, n));
+            }
+            if (bad) {
+                stats->degenerate_triangles++;
+                continue;
+            }
+            int lo[3], hi[3];
+            for (int c = 0; c < 3; ++c) {
+                lo[c] = floor_clamp(fmin(v[0][c], fmin(v[1][c], v[2][c])));
+                hi[c] = floor_clamp(fmax(v[0][c], fmax(v[1][c], v[2][c])));
+            }
+            int touched = 0;
+            /* walk the voxels brick by brick, skipping chunks with no brick near */
+            for (int32_t bz = vb__brick_floor(lo[2]); bz <= hi[2]; bz += 8)
+                for (int32_t by = vb__brick_floor(lo[1]); by <= hi[1]; by += 8)
+                    for (int32_t bx = vb__brick_floor(lo[0]); bx <= hi[0]; bx += 8) {
+                        if (!chunk_has_bricks(vol, bx, by, bz))
+                            continue;
+                        int z0 = bz > lo[2] ? bz : lo[2], z1 = bz + 7 < hi[2] ? bz + 7 : hi[2];
+                        int y0 = by > lo[1] ? by : lo[1], y1 = by + 7 < hi[1] ? by + 7 : hi[1];
+                        int x0 = bx > lo[0] ? bx : lo[0], x1 = bx + 7 < hi[0] ? bx + 7 : hi[0];
+                        for (int z = z0; z <= z1; ++z)
+                            for (int y = y0; y <= y1; ++y)
+                                for (int x = x0; x <= x1; ++x) {
+                                    double center[3] = {x + 0.5, y + 0.5, z + 0.5};
+                                    if (!vb_triangle_box_overlap(center, half, v[0], v[1], v[2]))
+                                        continue;
+                                    stats->voxels++;
+                                    for (int c = 0; c < 8; ++c)
+                                        touched |= mark_texel(vol, x + (c & 1), y + ((c >> 1) & 1), z + (c >> 2));
+                                }
+                    }
+            stats->triangles_outside += !touched;
+            if (!touched)
+                continue;
+            for (int32_t bz = vb__brick_floor(lo[2] - 2); bz <= hi[2] + 3; bz += 8)
+                for (int32_t by = vb__brick_floor(lo[1] - 2); by <= hi[1] + 3; by += 8)
+                    for (int32_t bx = vb__brick_floor(lo[0] - 2); bx <= hi[0] + 3; bx += 8) {
+                        size_t bi = vb__volume_find_index(vol, bx, by, bz);
+                        if (bi != SIZE_MAX && !bin_add(&bn, bi, tri)) {
+                            r = vb_error_set(err, VB_E_NOMEM, "out of memory for the active set");
+                            goto done;
+                        }
+                    }
+        }
+    }
+    /* pass 2, brick by brick in parallel: every texel's normal from its candidates */
+    normal_ctx nctx = {vol, mesh, xform, &w2i, &bn};
+    vb_parallel_for(nb, opt.threads, brick_normals, &nctx);
+done:
+    if (bn.tri)
+        for (size_t i = 0; i < nb; ++i)
+            vb_free(bn.tri[i]);
+    vb_free(bn.tri);
+    vb_free(bn.count);
+    vb_free(bn.cap);
+    if (r != VB_OK)
+        return r;
+    for (int step = 0; step < opt.pad; ++step) {
+        vb_result rd = dilate_once(vol, err);
+        if (rd != VB_OK)
+            return rd;
+    }
+    vb_volume_stats vs;
+    vb_volume_compute_stats(vol, &vs);
+    stats->active = vs.active;
+    return VB_OK;
+}

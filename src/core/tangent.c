@@ -1,0 +1,418 @@
+/* This file is part of volbake; see vb.h for version/license details */
+/* The bake of SPEC §4: zone-aware central differences of u and v per texel, world
+ * gradients through A^-T, the tangent (dP/du or grad u), orthogonalization against
+ * the shading normal, the handedness sign, and the degenerate fill.
+ *
+ * References: Tarini, "Tangent-space normal maps over volume-encoded UV maps"
+ * (shared/reference), §3: "the coordinate X of t for a texel i is precomputed as the
+ * halved difference of the u values ... of the previous and the next texels in the X
+ * direction ... always computed between texels belonging to the same zone".
+ *
+ * Work is brick by brick: each 8^3 brick gathers a padded 14^3 block (3 texels of
+ * neighbours each side: 2 for the second-order one-sided rule, plus 1 for the
+ * neighbours used by the missing-component fill) and writes only its own texels, so
+ * the result never depends on the thread count. */
+#include "vb_internal.h"
+
+#include <float.h>
+#include <stdlib.h>
+#include <math.h>
+#include <string.h>
+
+#define PAD 3
+#define BD (VB_BRICK_DIM + 2 * PAD) /* 14 */
+#define BLOCK (BD * BD * BD)
+#define BIDX(x, y, z) ((x) + BD * ((y) + BD * (z)))
+
+/* sin^2 of the angle between g_u and g_v below which dP/du is undefined (0.06 deg) */
+#define DPDU_PARALLEL_SIN2 1e-6
+/* |t_orth|^2 / |t|^2 below which t is parallel to n (0.06 deg) */
+#define ORTHO_PARALLEL_SIN2 1e-6
+#define DEGENERATE_RINGS 3
+
+typedef struct block {
+    float u[BLOCK], v[BLOCK];
+    int32_t zone[BLOCK];
+} block;
+
+typedef struct bake_ctx {
+    const vb_volume* vol;
+    const vb_bake_options* opt;
+    float* out;
+    double grad[9];       /* A^-T scaled by a power of two: only directions matter */
+    int seam_order;
+    int unaware;
+    vb_bake_stats* thread_stats; /* one per thread */
+    uint64_t* degenerate;       /* 8 words a brick: texels for the degenerate pass */
+    float* resolved;            /* degenerate pass results, 4 floats a texel slot (lazy) */
+} bake_ctx;
+
+/* Copies brick + PAD texels of its neighbours into a dense block (absent = empty). */
+static void gather(const vb_volume* vol, const vb_brick* center, block* blk)
+{
+    memset(blk->zone, 0, sizeof(blk->zone));
+    for (int dz = -1; dz <= 1; ++dz)
+        for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+                const vb_brick* nb = (dx | dy | dz) == 0
+                                         ? center
+                                         : vb_volume_brick_find(vol, center->origin[0] + 8 * dx,
+                                                                center->origin[1] + 8 * dy,
+                                                                center->origin[2] + 8 * dz);
+                if (!nb)
+                    continue;
+                /* source range within the neighbour, per axis */
+                int lo[3], hi[3], d[3] = {dx, dy, dz};
+                for (int a = 0; a < 3; ++a) {
+                    lo[a] = d[a] < 0 ? VB_BRICK_DIM - PAD : 0;
+                    hi[a] = d[a] > 0 ? PAD : VB_BRICK_DIM;
+                }
+                for (int z = lo[2]; z < hi[2]; ++z)
+                    for (int y = lo[1]; y < hi[1]; ++y) {
+                        int s = VB_SLOT(lo[0], y, z);
+                        int t = BIDX(lo[0] + PAD + 8 * dx, y + PAD + 8 * dy, z + PAD + 8 * dz);
+                        int n = hi[0] - lo[0];
+                        memcpy(&blk->u[t], &nb->u[s], n * sizeof(float));
+                        memcpy(&blk->v[t], &nb->v[s], n * sizeof(float));
+                        memcpy(&blk->zone[t], &nb->zone[s], n * sizeof(int32_t));
+                    }
+            }
+}
+
+enum { D_MISSING = 0, D_CENTRAL, D_FWD1, D_FWD2, D_BWD1, D_BWD2 };
+
+/* Which difference SPEC §4 takes along one axis, from the zones at c-2e .. c+2e. */
+static inline int diff_kind(const int32_t* zc, int stride, int32_t z, int unaware, int seam_order)
+{
+#define SAME(o) (unaware ? zc[(o) * stride] != 0 : zc[(o) * stride] == z)
+    int fwd = SAME(1), bwd = SAME(-1);
+    if (fwd && bwd)
+        return D_CENTRAL;
+    if (fwd)
+        return seam_order == 2 && SAME(2) ? D_FWD2 : D_FWD1;
+    if (bwd)
+        return seam_order == 2 && SAME(-2) ? D_BWD2 : D_BWD1;
+    return D_MISSING;
+#undef SAME
+}
+
+/* The difference itself (in double: float inputs, exact subtractions of nearby values). */
+static inline double diff_apply(int kind, const float* f, int stride)
+{
+    double c = f[0];
+    switch (kind) {
+    case D_CENTRAL: return ((double)f[stride] - (double)f[-stride]) * 0.5;
+    case D_FWD1: return (double)f[stride] - c;
+    case D_BWD1: return c - (double)f[-stride];
+    /* (-3 f(c) + 4 f(c+-e) - f(c+-2e)) / +-2, SPEC §4 --seam-order 2 */
+    case D_FWD2: return (-3.0 * c + 4.0 * (double)f[stride] - (double)f[2 * stride]) * 0.5;
+    case D_BWD2: return (3.0 * c - 4.0 * (double)f[-stride] + (double)f[-2 * stride]) * 0.5;
+    default: return 0.0;
+    }
+}
+
+static const int g_stride[3] = {1, BD, BD * BD};
+
+/* --fill neighbors: mean of the component over the same-zone texels of the 3x3x3
+ * neighbourhood that have it (SPEC §4); the block's PAD of 3 covers their differences. */
+static void fill_axis(const block* blk, int c, int axis, int32_t z, const bake_ctx* ctx, double* du, double* dv)
+{
+    double su = 0.0, sv = 0.0;
+    int n = 0;
+    for (int oz = -1; oz <= 1; ++oz)
+        for (int oy = -1; oy <= 1; ++oy)
+            for (int ox = -1; ox <= 1; ++ox) {
+                int q = c + ox + BD * (oy + BD * oz);
+                if (q == c || blk->zone[q] != z)
+                    continue;
+                int kind = diff_kind(&blk->zone[q], g_stride[axis], z, ctx->unaware, ctx->seam_order);
+                if (kind == D_MISSING)
+                    continue;
+                su += diff_apply(kind, &blk->u[q], g_stride[axis]);
+                sv += diff_apply(kind, &blk->v[q], g_stride[axis]);
+                ++n;
+            }
+    *du = n ? su / n : 0.0;
+    *dv = n ? sv / n : 0.0;
+}
+
+static inline double dot3(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+static inline void cross3(const double a[3], const double b[3], double r[3])
+{
+    r[0] = a[1] * b[2] - a[2] * b[1];
+    r[1] = a[2] * b[0] - a[0] * b[2];
+    r[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+static inline void mat_vec(const double m[9], const double d[3], double g[3])
+{
+    g[0] = m[0] * d[0] + m[1] * d[1] + m[2] * d[2];
+    g[1] = m[3] * d[0] + m[4] * d[1] + m[5] * d[2];
+    g[2] = m[6] * d[0] + m[7] * d[1] + m[8] * d[2];
+}
+
+/* Tangent and handedness from the index-space differences; returns 0 if degenerate. */
+static int tangent_from_diffs(const bake_ctx* ctx, const double du[3], const double dv[3], const float* normal,
+                              float out[4], vb_bake_stats* st)
+{
+    double gu[3], gv[3], t[3];
+    mat_vec(ctx->grad, du, gu); /* g = A^-T d  (SPEC §4) */
+    mat_vec(ctx->grad, dv, gv);
+    double guu = dot3(gu, gu);
+    if (!(guu > 0.0) || !isfinite(guu))
+        return 0;
+    if (ctx->opt->tangent == VB_TANGENT_GRADU) {
+        memcpy(t, gu, sizeof(t));
+    } else {
+        /* dP/du ∝ |g_v|^2 g_u - (g_u.g_v) g_v  (SPEC §4; the common 1/det only scales) */
+        double gvv = dot3(gv, gv), guv = dot3(gu, gv);
+        double det = guu * gvv - guv * guv;
+        if (isfinite(det) && gvv > 0.0 && det > DPDU_PARALLEL_SIN2 * guu * gvv) {
+            for (int c = 0; c < 3; ++c)
+                t[c] = gvv * gu[c] - guv * gv[c];
+        } else {
+            memcpy(t, gu, sizeof(t)); /* g_u, g_v (nearly) parallel: dP/du undefined */
+            st->dpdu_fallback++;
+        }
+    }
+    double n[3] = {0.0, 0.0, 0.0};
+    int has_normal = normal && (normal[0] != 0.0f || normal[1] != 0.0f || normal[2] != 0.0f);
+    if (has_normal) {
+        n[0] = normal[0], n[1] = normal[1], n[2] = normal[2];
+        double nn = dot3(n, n);
+        for (int c = 0; c < 3; ++c)
+            n[c] /= sqrt(nn);
+    }
+    double tt = dot3(t, t);
+    if (!(tt > 0.0) || !isfinite(tt))
+        return 0;
+    if (has_normal && ctx->opt->orthogonalize != VB_ORTHO_OFF) {
+        double tn = dot3(t, n);
+        for (int c = 0; c < 3; ++c)
+            t[c] -= tn * n[c];
+        double to = dot3(t, t);
+        if (!(to > ORTHO_PARALLEL_SIN2 * tt))
+            return 0; /* t parallel to n */
+        tt = to;
+        st->orthogonalized++;
+    }
+    double inv = 1.0 / sqrt(tt);
+    double w = 1.0;
+    if (has_normal) {
+        /* w = sign(dot(cross(n, t), B)), B = -g_v for the top-left uv origin (SPEC §4) */
+        double b[3];
+        cross3(n, t, b);
+        double s = dot3(b, gv);
+        if (ctx->opt->uv_origin == VB_UV_TOP_LEFT)
+            s = -s;
+        w = s < 0.0 ? -1.0 : 1.0;
+    }
+    for (int c = 0; c < 3; ++c)
+        out[c] = (float)(t[c] * inv);
+    out[3] = (float)w;
+    if (!(isfinite(out[0]) && isfinite(out[1]) && isfinite(out[2])))
+        return 0;
+    return 1;
+}
+
+static void bake_brick(void* p, size_t bi, int thread)
+{
+    bake_ctx* ctx = (bake_ctx*)p;
+    const vb_brick* b = vb_volume_brick_const(ctx->vol, bi);
+    float* out = ctx->out + (size_t)4 * VB_BRICK_TEXELS * bi;
+    vb_bake_stats* st = &ctx->thread_stats[thread];
+    memset(out, 0, 4 * VB_BRICK_TEXELS * sizeof(float));
+    uint64_t any = 0;
+    for (int w = 0; w < VB_BRICK_TEXELS / 64; ++w)
+        any |= b->active[w];
+    if (!any)
+        return;
+
+    block blk; /* 32 KiB on the stack */
+    gather(ctx->vol, b, &blk);
+    for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+        if (!VB_ACTIVE_GET(b, s) || b->zone[s] == 0)
+            continue;
+        int x = s & 7, y = (s >> 3) & 7, zz = s >> 6;
+        int c = BIDX(x + PAD, y + PAD, zz + PAD);
+        int32_t z = blk.zone[c];
+        double du[3], dv[3];
+        int one_sided = 0, missing = 0;
+        for (int a = 0; a < 3; ++a) {
+            int kind = diff_kind(&blk.zone[c], g_stride[a], z, ctx->unaware, ctx->seam_order);
+            if (kind == D_MISSING) {
+                missing = 1;
+                if (ctx->opt->fill == VB_FILL_NONE)
+                    du[a] = dv[a] = 0.0;
+                else
+                    fill_axis(&blk, c, a, z, ctx, &du[a], &dv[a]);
+                continue;
+            }
+            one_sided |= kind != D_CENTRAL;
+            du[a] = diff_apply(kind, &blk.u[c], g_stride[a]);
+            dv[a] = diff_apply(kind, &blk.v[c], g_stride[a]);
+        }
+        st->baked++;
+        st->one_sided += one_sided;
+        st->filled += missing;
+        const float* normal = b->normal ? &b->normal[3 * s] : NULL;
+        if (!tangent_from_diffs(ctx, du, dv, normal, &out[4 * s], st)) {
+            out[4 * s + 0] = out[4 * s + 1] = out[4 * s + 2] = out[4 * s + 3] = 0.0f;
+            ctx->degenerate[8 * bi + (s >> 6)] |= (uint64_t)1 << (s & 63);
+            st->degenerate++;
+        } else if (out[4 * s + 3] < 0.0f) {
+            st->handedness_negative++;
+        }
+    }
+}
+
+/* Degenerate texels take the normalized mean of the same-zone neighbours' tangents,
+ * ring by ring (Chebyshev distance 1..3); results go to ctx->resolved first so that
+ * no texel sees another's fill (deterministic for any thread count). */
+static void resolve_brick(void* p, size_t bi, int thread)
+{
+    bake_ctx* ctx = (bake_ctx*)p;
+    const uint64_t* mask = &ctx->degenerate[8 * bi];
+    if (!(mask[0] | mask[1] | mask[2] | mask[3] | mask[4] | mask[5] | mask[6] | mask[7]))
+        return;
+    const vb_brick* b = vb_volume_brick_const(ctx->vol, bi);
+    vb_bake_stats* st = &ctx->thread_stats[thread];
+    for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+        if (!((mask[s >> 6] >> (s & 63)) & 1))
+            continue;
+        int32_t p0[3] = {b->origin[0] + (s & 7), b->origin[1] + ((s >> 3) & 7), b->origin[2] + (s >> 6)};
+        int32_t z = b->zone[s];
+        float* res = &ctx->resolved[4 * (VB_BRICK_TEXELS * bi + s)];
+        int done = 0;
+        for (int r = 1; r <= DEGENERATE_RINGS && !done; ++r) {
+            double sum[3] = {0.0, 0.0, 0.0}, wsum = 0.0;
+            int count = 0;
+            for (int oz = -r; oz <= r; ++oz)
+                for (int oy = -r; oy <= r; ++oy)
+                    for (int ox = -r; ox <= r; ++ox) {
+                        int m = abs(ox) > abs(oy) ? abs(ox) : abs(oy);
+                        m = abs(oz) > m ? abs(oz) : m;
+                        if (m != r)
+                            continue;
+                        int32_t q[3] = {p0[0] + ox, p0[1] + oy, p0[2] + oz};
+                        size_t nbi = vb__volume_find_index(ctx->vol, q[0], q[1], q[2]);
+                        if (nbi == SIZE_MAX)
+                            continue;
+                        const vb_brick* nb = vb_volume_brick_const(ctx->vol, nbi);
+                        int ns = VB_SLOT(q[0] - nb->origin[0], q[1] - nb->origin[1], q[2] - nb->origin[2]);
+                        const float* t = &ctx->out[4 * (VB_BRICK_TEXELS * nbi + ns)];
+                        if (nb->zone[ns] != z || t[3] == 0.0f)
+                            continue; /* other zone, not baked, or degenerate itself */
+                        sum[0] += t[0], sum[1] += t[1], sum[2] += t[2];
+                        wsum += t[3];
+                        ++count;
+                    }
+            if (!count)
+                continue;
+            const float* normal = b->normal ? &b->normal[3 * s] : NULL;
+            if (normal && ctx->opt->orthogonalize != VB_ORTHO_OFF &&
+                (normal[0] != 0.0f || normal[1] != 0.0f || normal[2] != 0.0f)) {
+                double n[3] = {normal[0], normal[1], normal[2]};
+                double nn = sqrt(dot3(n, n)), tn;
+                for (int c = 0; c < 3; ++c)
+                    n[c] /= nn;
+                tn = dot3(sum, n);
+                for (int c = 0; c < 3; ++c)
+                    sum[c] -= tn * n[c];
+            }
+            double len = sqrt(dot3(sum, sum));
+            if (!(len > 1e-6 * count) || !isfinite(len))
+                continue; /* the neighbours cancel out: try the next ring */
+            for (int c = 0; c < 3; ++c)
+                res[c] = (float)(sum[c] / len);
+            res[3] = wsum < 0.0 ? -1.0f : 1.0f;
+            done = 1;
+        }
+        if (!done)
+            st->unresolved++;
+        else if (res[3] < 0.0f)
+            st->handedness_negative++;
+    }
+}
+
+size_t vb_tangents_size(const vb_volume* vol) { return (size_t)4 * VB_BRICK_TEXELS * vb_volume_brick_count(vol); }
+
+vb_result vb_tangents_bake(const vb_volume* vol, const vb_bake_options* opt_in, float* out, vb_bake_stats* stats,
+                           vb_error* err)
+{
+    vb_bake_options opt = opt_in ? *opt_in : (vb_bake_options){0};
+    if (opt.seam_order == 0)
+        opt.seam_order = 2;
+    if (opt.seam_order != 1 && opt.seam_order != 2)
+        return vb_error_set(err, VB_E_USAGE, "seam order must be 1 or 2 (got %d)", opt.seam_order);
+    memset(stats, 0, sizeof(*stats));
+
+    bake_ctx ctx;
+    memset(&ctx, 0, sizeof(ctx));
+    ctx.vol = vol;
+    ctx.opt = &opt;
+    ctx.out = out;
+    ctx.seam_order = opt.seam_order;
+    ctx.unaware = opt.zone_unaware;
+
+    /* g = A^-T d: invert the linear part; a power-of-two scale keeps tiny or huge voxel
+     * sizes inside double range without changing any direction (SPEC §4). */
+    vb_affine inv;
+    if (!vb_affine_invert(vb_volume_transform(vol), &inv))
+        return vb_error_set(err, VB_E_INPUT, "grid transform is singular");
+    double maxabs = 0.0;
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) {
+            ctx.grad[3 * r + c] = inv.a[3 * c + r]; /* transpose */
+            maxabs = fmax(maxabs, fabs(inv.a[3 * c + r]));
+        }
+    int e2;
+    frexp(maxabs, &e2);
+    for (int i = 0; i < 9; ++i)
+        ctx.grad[i] = ldexp(ctx.grad[i], -e2);
+
+    size_t nb = vb_volume_brick_count(vol);
+    int threads = opt.threads > 0 ? opt.threads : vb_cpu_count();
+    ctx.thread_stats = (vb_bake_stats*)vb_calloc((size_t)threads, sizeof(vb_bake_stats));
+    ctx.degenerate = (uint64_t*)vb_calloc(nb * 8 + 1, sizeof(uint64_t));
+    if (!ctx.thread_stats || !ctx.degenerate) {
+        vb_free(ctx.thread_stats);
+        vb_free(ctx.degenerate);
+        return vb_error_set(err, VB_E_NOMEM, "out of memory for the bake of %zu bricks", nb);
+    }
+    vb_parallel_for(nb, threads, bake_brick, &ctx);
+
+    uint64_t degenerate = 0;
+    for (int t = 0; t < threads; ++t)
+        degenerate += ctx.thread_stats[t].degenerate;
+    if (degenerate) {
+        ctx.resolved = (float*)vb_calloc(vb_tangents_size(vol) + 1, sizeof(float));
+        if (!ctx.resolved) {
+            vb_free(ctx.thread_stats);
+            vb_free(ctx.degenerate);
+            return vb_error_set(err, VB_E_NOMEM, "out of memory for the degenerate fill");
+        }
+        vb_parallel_for(nb, threads, resolve_brick, &ctx);
+        for (size_t bi = 0; bi < nb; ++bi)
+            for (int s = 0; s < VB_BRICK_TEXELS; ++s)
+                if ((ctx.degenerate[8 * bi + (s >> 6)] >> (s & 63)) & 1)
+                    memcpy(&out[4 * (VB_BRICK_TEXELS * bi + s)], &ctx.resolved[4 * (VB_BRICK_TEXELS * bi + s)],
+                           4 * sizeof(float));
+        vb_free(ctx.resolved);
+    }
+    for (int t = 0; t < threads; ++t) {
+        const vb_bake_stats* s = &ctx.thread_stats[t];
+        stats->baked += s->baked;
+        stats->one_sided += s->one_sided;
+        stats->filled += s->filled;
+        stats->degenerate += s->degenerate;
+        stats->unresolved += s->unresolved;
+        stats->dpdu_fallback += s->dpdu_fallback;
+        stats->orthogonalized += s->orthogonalized;
+        stats->handedness_negative += s->handedness_negative;
+    }
+    vb_free(ctx.thread_stats);
+    vb_free(ctx.degenerate);
+    return VB_OK;
+}

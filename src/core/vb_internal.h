@@ -1,0 +1,20 @@
+/* This file is part of volbake; see vb.h for version/license details */
+/* Private helpers shared by the core files (not part of the API). */
+#ifndef VB_INTERNAL_H
+#define VB_INTERNAL_H
+
+#include "../vb.h"
+
+#define VB_SLOT(x, y, z) ((x) + VB_BRICK_DIM * ((y) + VB_BRICK_DIM * (z)))
+#define VB_ACTIVE_GET(b, s) (((b)->active[(s) >> 6] >> ((s) & 63)) & 1u)
+#define VB_ACTIVE_SET(b, s) ((b)->active[(s) >> 6] |= (uint64_t)1 << ((s) & 63))
+
+static inline int32_t vb__brick_floor(int32_t i) { return (int32_t)((uint32_t)i & ~(uint32_t)(VB_BRICK_DIM - 1)); }
+
+/* Index of the brick containing (i,j,k), or SIZE_MAX when absent. */
+size_t vb__volume_find_index(const vb_volume* vol, int32_t i, int32_t j, int32_t k);
+
+/* Ensures every brick has normal arrays (zeroed); returns 0 on out of memory. */
+int vb__volume_alloc_normals(vb_volume* vol);
+
+#endif

@@ -1,0 +1,318 @@
+/* This file is part of volbake; see vb.h for version/license details */
+/* The sparse VEUV volume: 8^3 bricks found through an open-addressing hash on their
+ * origins, so memory follows the texels present, never the bounding box (SPEC §4). */
+#include "vb_internal.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define CHUNK_BRICKS 64
+
+struct vb_volume {
+    vb_affine xform;
+    vb_brick** bricks;   /* brick_count pointers, stable addresses */
+    size_t brick_count, brick_capacity;
+    uint32_t* table;     /* brick index + 1, 0 = empty slot; size is a power of two */
+    size_t table_size;
+    vb_brick** chunks;   /* allocation blocks of CHUNK_BRICKS bricks */
+    size_t chunk_count, chunk_capacity;
+    size_t chunk_used;   /* bricks used in the last chunk */
+};
+
+static uint32_t hash_origin(int32_t x, int32_t y, int32_t z)
+{
+    uint32_t h = (uint32_t)x * 73856093u ^ (uint32_t)y * 19349663u ^ (uint32_t)z * 83492791u;
+    h ^= h >> 15;
+    h *= 0x2c1b3c6du;
+    h ^= h >> 12;
+    return h;
+}
+
+static size_t table_find(const vb_volume* vol, int32_t x, int32_t y, int32_t z)
+{
+    size_t mask = vol->table_size - 1;
+    size_t pos = hash_origin(x, y, z) & mask;
+    for (;;) {
+        uint32_t e = vol->table[pos];
+        if (e == 0)
+            return pos;
+        const vb_brick* b = vol->bricks[e - 1];
+        if (b->origin[0] == x && b->origin[1] == y && b->origin[2] == z)
+            return pos;
+        pos = (pos + 1) & mask;
+    }
+}
+
+static int table_rebuild(vb_volume* vol, size_t size)
+{
+    uint32_t* t = (uint32_t*)vb_calloc(size, sizeof(uint32_t));
+    if (!t)
+        return 0;
+    vb_free(vol->table);
+    vol->table = t;
+    vol->table_size = size;
+    for (size_t i = 0; i < vol->brick_count; ++i) {
+        const vb_brick* b = vol->bricks[i];
+        vol->table[table_find(vol, b->origin[0], b->origin[1], b->origin[2])] = (uint32_t)(i + 1);
+    }
+    return 1;
+}
+
+vb_result vb_volume_create(const vb_affine* index_to_world, vb_volume** out, vb_error* err)
+{
+    *out = NULL;
+    vb_volume* vol = (vb_volume*)vb_calloc(1, sizeof(vb_volume));
+    if (!vol || !table_rebuild(vol, 64)) {
+        vb_free(vol);
+        return vb_error_set(err, VB_E_NOMEM, "out of memory creating a volume");
+    }
+    vol->xform = *index_to_world;
+    *out = vol;
+    return VB_OK;
+}
+
+void vb_volume_free(vb_volume* vol)
+{
+    if (!vol)
+        return;
+    for (size_t i = 0; i < vol->brick_count; ++i) {
+        vb_free(vol->bricks[i]->normal);
+        vb_free(vol->bricks[i]->normal_dist2);
+    }
+    for (size_t i = 0; i < vol->chunk_count; ++i)
+        vb_free(vol->chunks[i]);
+    vb_free(vol->chunks);
+    vb_free(vol->bricks);
+    vb_free(vol->table);
+    vb_free(vol);
+}
+
+static vb_brick* new_brick(vb_volume* vol)
+{
+    if (vol->chunk_count == 0 || vol->chunk_used == CHUNK_BRICKS) {
+        if (vol->chunk_count == vol->chunk_capacity) {
+            size_t cap = vol->chunk_capacity ? vol->chunk_capacity * 2 : 16;
+            vb_brick** c = (vb_brick**)vb_realloc(vol->chunks, vol->chunk_capacity * sizeof(*c), cap * sizeof(*c));
+            if (!c)
+                return NULL;
+            vol->chunks = c;
+            vol->chunk_capacity = cap;
+        }
+        vb_brick* chunk = (vb_brick*)vb_malloc(CHUNK_BRICKS * sizeof(vb_brick));
+        if (!chunk)
+            return NULL;
+        vol->chunks[vol->chunk_count++] = chunk;
+        vol->chunk_used = 0;
+    }
+    return &vol->chunks[vol->chunk_count - 1][vol->chunk_used++];
+}
+
+vb_brick* vb_volume_brick_at(vb_volume* vol, int32_t i, int32_t j, int32_t k, int create)
+{
+    int32_t x = vb__brick_floor(i), y = vb__brick_floor(j), z = vb__brick_floor(k);
+    size_t pos = table_find(vol, x, y, z);
+    if (vol->table[pos])
+        return vol->bricks[vol->table[pos] - 1];
+    if (!create)
+        return NULL;
+    if (vol->brick_count >= UINT32_MAX - 1)
+        return NULL;
+    /* keep the load factor under 1/2 */
+    if ((vol->brick_count + 1) * 2 > vol->table_size) {
+        if (!table_rebuild(vol, vol->table_size * 2))
+            return NULL;
+        pos = table_find(vol, x, y, z);
+    }
+    if (vol->brick_count == vol->brick_capacity) {
+        size_t cap = vol->brick_capacity ? vol->brick_capacity * 2 : 64;
+        vb_brick** b = (vb_brick**)vb_realloc(vol->bricks, vol->brick_capacity * sizeof(*b), cap * sizeof(*b));
+        if (!b)
+            return NULL;
+        vol->bricks = b;
+        vol->brick_capacity = cap;
+    }
+    vb_brick* b = new_brick(vol);
+    if (!b)
+        return NULL;
+    memset(b, 0, sizeof(*b));
+    b->origin[0] = x;
+    b->origin[1] = y;
+    b->origin[2] = z;
+    vol->bricks[vol->brick_count++] = b;
+    vol->table[pos] = (uint32_t)vol->brick_count;
+    return b;
+}
+
+const vb_brick* vb_volume_brick_find(const vb_volume* vol, int32_t i, int32_t j, int32_t k)
+{
+    size_t pos = table_find(vol, vb__brick_floor(i), vb__brick_floor(j), vb__brick_floor(k));
+    return vol->table[pos] ? vol->bricks[vol->table[pos] - 1] : NULL;
+}
+
+size_t vb__volume_find_index(const vb_volume* vol, int32_t i, int32_t j, int32_t k)
+{
+    size_t pos = table_find(vol, vb__brick_floor(i), vb__brick_floor(j), vb__brick_floor(k));
+    return vol->table[pos] ? (size_t)vol->table[pos] - 1 : SIZE_MAX;
+}
+
+size_t vb_volume_brick_count(const vb_volume* vol) { return vol->brick_count; }
+vb_brick* vb_volume_brick(vb_volume* vol, size_t brick_index) { return vol->bricks[brick_index]; }
+const vb_brick* vb_volume_brick_const(const vb_volume* vol, size_t brick_index) { return vol->bricks[brick_index]; }
+const vb_affine* vb_volume_transform(const vb_volume* vol) { return &vol->xform; }
+
+size_t vb_volume_brick_index(const vb_volume* vol, const vb_brick* b)
+{
+    size_t pos = table_find(vol, b->origin[0], b->origin[1], b->origin[2]);
+    return vol->table[pos] - 1;
+}
+
+static int cmp_origin(const void* pa, const void* pb)
+{
+    const vb_brick* a = *(const vb_brick* const*)pa;
+    const vb_brick* b = *(const vb_brick* const*)pb;
+    for (int c = 2; c >= 0; --c)
+        if (a->origin[c] != b->origin[c])
+            return a->origin[c] < b->origin[c] ? -1 : 1;
+    return 0;
+}
+
+void vb_volume_sort_bricks(vb_volume* vol)
+{
+    qsort(vol->bricks, vol->brick_count, sizeof(vb_brick*), cmp_origin);
+    /* a rebuild at the same size cannot fail to allocate more than it had; on failure
+     * keep the old table and fix it in place */
+    if (!table_rebuild(vol, vol->table_size)) {
+        memset(vol->table, 0, vol->table_size * sizeof(uint32_t));
+        for (size_t i = 0; i < vol->brick_count; ++i) {
+            const vb_brick* b = vol->bricks[i];
+            vol->table[table_find(vol, b->origin[0], b->origin[1], b->origin[2])] = (uint32_t)(i + 1);
+        }
+    }
+}
+
+int vb_volume_set(vb_volume* vol, int32_t i, int32_t j, int32_t k, float u, float v, int32_t zone)
+{
+    vb_brick* b = vb_volume_brick_at(vol, i, j, k, 1);
+    if (!b)
+        return 0;
+    int s = VB_SLOT(i - b->origin[0], j - b->origin[1], k - b->origin[2]);
+    b->u[s] = u;
+    b->v[s] = v;
+    b->zone[s] = zone;
+    return 1;
+}
+
+int32_t vb_volume_get(const vb_volume* vol, int32_t i, int32_t j, int32_t k, float* u, float* v)
+{
+    const vb_brick* b = vb_volume_brick_find(vol, i, j, k);
+    if (!b)
+        return 0;
+    int s = VB_SLOT(i - b->origin[0], j - b->origin[1], k - b->origin[2]);
+    if (u)
+        *u = b->u[s];
+    if (v)
+        *v = b->v[s];
+    return b->zone[s];
+}
+
+static int cmp_i32(const void* a, const void* b)
+{
+    int32_t x = *(const int32_t*)a, y = *(const int32_t*)b;
+    return x < y ? -1 : x > y;
+}
+
+void vb_volume_compute_stats(const vb_volume* vol, vb_volume_stats* out)
+{
+    memset(out, 0, sizeof(*out));
+    for (int c = 0; c < 3; ++c) {
+        out->index_min[c] = INT32_MAX;
+        out->index_max[c] = INT32_MIN;
+    }
+    /* distinct zones: collect each brick's distinct ids, then sort once */
+    size_t ids_count = 0, ids_cap = 0;
+    int32_t* ids = NULL;
+    for (size_t bi = 0; bi < vol->brick_count; ++bi) {
+        const vb_brick* b = vol->bricks[bi];
+        int32_t last = 0;
+        for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+            int32_t z = b->zone[s];
+            if (z == 0)
+                continue;
+            out->present++;
+            out->active += VB_ACTIVE_GET(b, s);
+            int p[3] = {b->origin[0] + (s & 7), b->origin[1] + ((s >> 3) & 7), b->origin[2] + (s >> 6)};
+            for (int c = 0; c < 3; ++c) {
+                if (p[c] < out->index_min[c]) out->index_min[c] = p[c];
+                if (p[c] > out->index_max[c]) out->index_max[c] = p[c];
+            }
+            if (z != last) {
+                if (ids_count == ids_cap) {
+                    size_t cap = ids_cap ? ids_cap * 2 : 256;
+                    int32_t* n = (int32_t*)vb_realloc(ids, ids_cap * sizeof(int32_t), cap * sizeof(int32_t));
+                    if (!n)
+                        continue; /* zone count is a statistic: undercount rather than fail */
+                    ids = n;
+                    ids_cap = cap;
+                }
+                ids[ids_count++] = z;
+                last = z;
+            }
+        }
+    }
+    qsort(ids, ids_count, sizeof(int32_t), cmp_i32);
+    for (size_t i = 0; i < ids_count; ++i)
+        out->zones += (i == 0 || ids[i] != ids[i - 1]);
+    vb_free(ids);
+}
+
+uint64_t vb_volume_drop_invalid(vb_volume* vol)
+{
+    uint64_t n = 0;
+    for (size_t bi = 0; bi < vol->brick_count; ++bi) {
+        vb_brick* b = vol->bricks[bi];
+        for (int s = 0; s < VB_BRICK_TEXELS; ++s)
+            if (b->zone[s] != 0 && !(isfinite(b->u[s]) && isfinite(b->v[s]))) {
+                b->zone[s] = 0;
+                b->u[s] = b->v[s] = 0.0f;
+                ++n;
+            }
+    }
+    return n;
+}
+
+void vb_volume_activate_all(vb_volume* vol)
+{
+    for (size_t bi = 0; bi < vol->brick_count; ++bi) {
+        vb_brick* b = vol->bricks[bi];
+        memset(b->active, 0, sizeof(b->active));
+        for (int s = 0; s < VB_BRICK_TEXELS; ++s)
+            if (b->zone[s] != 0)
+                VB_ACTIVE_SET(b, s);
+    }
+}
+
+void vb_volume_clear_active(vb_volume* vol)
+{
+    for (size_t bi = 0; bi < vol->brick_count; ++bi) {
+        vb_brick* b = vol->bricks[bi];
+        memset(b->active, 0, sizeof(b->active));
+        vb_free(b->normal);
+        vb_free(b->normal_dist2);
+        b->normal = b->normal_dist2 = NULL;
+    }
+}
+
+int vb__volume_alloc_normals(vb_volume* vol)
+{
+    for (size_t bi = 0; bi < vol->brick_count; ++bi) {
+        vb_brick* b = vol->bricks[bi];
+        if (!b->normal)
+            b->normal = (float*)vb_calloc(3 * VB_BRICK_TEXELS, sizeof(float));
+        if (!b->normal_dist2)
+            b->normal_dist2 = (float*)vb_calloc(VB_BRICK_TEXELS, sizeof(float));
+        if (!b->normal || !b->normal_dist2)
+            return 0;
+    }
+    return 1;
+}

@@ -1,0 +1,578 @@
+/* This file is part of volbake; see vb.h for version/license details */
+/* KTX 2.0 container for the tangent texture (SPEC §5).
+ *
+ * References: KTX File Format Specification 2.0, document revision 4
+ * (registry.khronos.org/KTX), sections cited by name as KTX "..."; Khronos Data
+ * Format Specification, basic descriptor block, as KDF "...".
+ *
+ * Layout written, in file order (KTX "File Structure"):
+ *   header (80 bytes) | level index (1 level, 24 bytes) | DFD (92 bytes: one basic
+ *   block, 4 samples) | KVD (sorted entries) | mipPadding | level 0
+ * No supercompression global data (KTX "sgdByteLength": zstd has none).  Without
+ * supercompression level 0 starts at a multiple of lcm(texel block size, 4); with
+ * zstd (scheme 2) the required alignment is 1 (KTX "levels[p].byteLength":
+ * required_alignment; "mipPadding": "only required when supercompressionScheme ==
+ * 0"), so it follows the KVD directly, as libktx writes it.  The DFD keeps
+ * bytesPlane0 under zstd (KTX "DFD for Supercompressed Data": the current revision
+ * preserves it; older ones wrote 0, which the reader accepts). */
+#include "../vb.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <zstd.h>
+
+static const uint8_t KTX2_ID[12] = {0xAB, 0x4B, 0x54, 0x58, 0x20, 0x32, 0x30, 0xBB, 0x0D, 0x0A, 0x1A, 0x0A};
+
+#define HEADER_BYTES 80u
+#define LEVEL_INDEX_BYTES 24u
+#define DFD_SAMPLES 4u
+#define DFD_BYTES (4u + 24u + 16u * DFD_SAMPLES) /* dfdTotalSize (SPEC §5) */
+#define SCHEME_NONE 0u
+#define SCHEME_ZSTD 2u
+
+/* KDF §5: channel ids (RGBSDA model) and sample qualifiers */
+#define CH_R 0u
+#define CH_G 1u
+#define CH_B 2u
+#define CH_A 15u
+#define Q_SIGNED 0x40u
+#define Q_FLOAT 0x80u
+
+static void put32(uint8_t* p, uint32_t v)
+{
+    p[0] = (uint8_t)v;
+    p[1] = (uint8_t)(v >> 8);
+    p[2] = (uint8_t)(v >> 16);
+    p[3] = (uint8_t)(v >> 24);
+}
+
+static void put64(uint8_t* p, uint64_t v)
+{
+    put32(p, (uint32_t)v);
+    put32(p + 4, (uint32_t)(v >> 32));
+}
+
+static uint32_t get32(const uint8_t* p)
+{
+    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
+}
+
+static uint64_t get64(const uint8_t* p) { return (uint64_t)get32(p) | (uint64_t)get32(p + 4) << 32; }
+
+/* KTX "typeSize": the component size, or 4 for a PACK32 format */
+static uint32_t type_size(vb_format f)
+{
+    static const uint32_t sizes[VB_FORMAT_COUNT] = {1, 4, 2, 4};
+    return sizes[f];
+}
+
+/* The basic DFD as libktx writes it for the format (SPEC §5 table; KDF §5).
+ * Writes DFD_BYTES bytes. */
+static void dfd_build(vb_format f, uint8_t* d)
+{
+    const vb_format_info* info = vb_format_get(f);
+    static const uint32_t channels[4] = {CH_R, CH_G, CH_B, CH_A};
+    memset(d, 0, DFD_BYTES);
+    put32(d, DFD_BYTES);                               /* dfdTotalSize */
+    put32(d + 4, 0);                                   /* vendorId 0 (Khronos), descriptorType 0 (basic) */
+    put32(d + 8, 2u | (24u + 16u * DFD_SAMPLES) << 16); /* versionNumber 2, descriptorBlockSize */
+    put32(d + 12, 1u | 1u << 8 | 1u << 16);           /* colorModel RGBSDA, primaries BT709, transfer linear, flags 0 */
+    put32(d + 16, 0);                                  /* texelBlockDimension0..3: 1x1x1x1 */
+    put32(d + 20, info->bytes);                        /* bytesPlane0 = bytes per texel, planes 1..7 = 0 */
+    put32(d + 24, 0);
+    for (uint32_t s = 0; s < DFD_SAMPLES; ++s) {
+        uint8_t* p = d + 28 + 16 * s;
+        uint32_t offset, bits, qualifiers, lower, upper;
+        switch (f) {
+        case VB_FORMAT_RGBA8:
+            offset = 8 * s, bits = 8, qualifiers = Q_SIGNED;
+            lower = (uint32_t)-127, upper = 127;
+            break;
+        case VB_FORMAT_RGB10A2: /* A2B10G10R10: R in the low bits */
+            offset = 10 * s, bits = s == 3 ? 2 : 10, qualifiers = 0;
+            lower = 0, upper = s == 3 ? 3 : 1023;
+            break;
+        case VB_FORMAT_RGBA16F:
+            offset = 16 * s, bits = 16, qualifiers = Q_SIGNED | Q_FLOAT;
+            lower = 0xbf800000u, upper = 0x3f800000u; /* -1.0f, 1.0f */
+            break;
+        default: /* VB_FORMAT_RGBA32F */
+            offset = 32 * s, bits = 32, qualifiers = Q_SIGNED | Q_FLOAT;
+            lower = 0xbf800000u, upper = 0x3f800000u;
+            break;
+        }
+        put32(p, offset | (bits - 1) << 16 | (channels[s] | qualifiers) << 24);
+        put32(p + 4, 0); /* samplePosition0..3 */
+        put32(p + 8, lower);
+        put32(p + 12, upper);
+    }
+}
+
+static int cmp_kv(const void* a, const void* b)
+{
+    /* KTX "Key/Value Data": sorted by the keys' code points; strcmp compares
+     * unsigned bytes, and UTF-8 byte order is code point order */
+    return strcmp(((const vb_kv*)a)->key, ((const vb_kv*)b)->key);
+}
+
+static size_t pad4(size_t n) { return (n + 3u) & ~(size_t)3u; }
+
+static size_t lcm4(size_t texel_bytes) /* lcm(texel block size, 4) for 4, 8, 16 */
+{
+    return texel_bytes % 4 == 0 ? texel_bytes : texel_bytes * (texel_bytes % 2 == 0 ? 2 : 4);
+}
+
+/* Everything before level 0 ("head": header, level index, DFD, KVD, mipPadding) in
+ * one buffer, and level 0 itself: the texture's own bytes (*level_owned = NULL) or
+ * its zstd frame (*level_owned, vb_malloc'ed).  Writing streams the two parts, so a
+ * large texture is never copied. */
+static vb_result ktx2_build(const vb_texture* tex, const vb_kv* kv, size_t kv_count, int zstd_level,
+                            uint8_t** head_out, size_t* head_size, const uint8_t** level, uint8_t** level_owned,
+                            size_t* level_size, vb_error* err)
+{
+    *head_out = NULL;
+    *level_owned = NULL;
+    const vb_format_info* info = tex ? vb_format_get(tex->format) : NULL;
+    if (!info || !tex->data || !tex->dims[0] || !tex->dims[1] || !tex->dims[2])
+        return vb_error_set(err, VB_E_USAGE, "ktx2: no texture to write");
+    uint64_t texels = (uint64_t)tex->dims[0] * tex->dims[1];
+    if (tex->dims[2] > UINT64_MAX / info->bytes / texels ||
+        texels * tex->dims[2] * info->bytes != (uint64_t)tex->data_bytes)
+        return vb_error_set(err, VB_E_USAGE, "ktx2: texture data size does not match its dims");
+    if (zstd_level != 0 && (zstd_level < ZSTD_minCLevel() || zstd_level > ZSTD_maxCLevel()))
+        return vb_error_set(err, VB_E_USAGE, "ktx2: zstd level %d out of range [%d, %d]", zstd_level,
+                            ZSTD_minCLevel(), ZSTD_maxCLevel());
+
+    /* keys: KTXorientation, KTXwriter (the caller's if given) and the caller's */
+    vb_kv* keys = (vb_kv*)vb_malloc((kv_count + 2) * sizeof(vb_kv));
+    if (!keys)
+        return vb_error_set(err, VB_E_NOMEM, "ktx2: out of memory");
+    size_t n = 0;
+    int has_writer = 0;
+    for (size_t i = 0; i < kv_count; ++i) {
+        const char* k = kv[i].key;
+        if (!k || !*k) {
+            vb_free(keys);
+            return vb_error_set(err, VB_E_USAGE, "ktx2: empty metadata key");
+        }
+        if (!strcmp(k, "KTXwriter"))
+            has_writer = 1;
+        else if (!strncmp(k, "KTX", 3) || !strncmp(k, "ktx", 3)) { /* KTX "keyAndValue": reserved */
+            vb_free(keys);
+            return vb_error_set(err, VB_E_USAGE, "ktx2: metadata key %s is reserved", k);
+        }
+        keys[n].key = k;
+        keys[n++].value = kv[i].value ? kv[i].value : "";
+    }
+    keys[n].key = "KTXorientation"; /* KTX "KTXorientation" for 3D: x right, y down, z in: index order */
+    keys[n++].value = "rdi";
+    if (!has_writer) {
+        keys[n].key = "KTXwriter";
+        keys[n++].value = "volbake " VB_VERSION_STRING;
+    }
+    qsort(keys, n, sizeof(vb_kv), cmp_kv);
+    size_t kvd_bytes = 0;
+    for (size_t i = 0; i < n; ++i) {
+        if (i && !strcmp(keys[i].key, keys[i - 1].key)) {
+            vb_error_set(err, VB_E_USAGE, "ktx2: metadata key %s given twice", keys[i].key);
+            vb_free(keys);
+            return VB_E_USAGE;
+        }
+        /* KTX "keyAndValueByteLength": key, NUL, value, NUL */
+        size_t len = strlen(keys[i].key) + 1 + strlen(keys[i].value) + 1;
+        kvd_bytes += 4 + pad4(len); /* + valuePadding to 4 (KTX "valuePadding") */
+        if (len > UINT32_MAX / 2 || kvd_bytes > UINT32_MAX / 2) {
+            vb_free(keys);
+            return vb_error_set(err, VB_E_USAGE, "ktx2: metadata too long (%s)", keys[i].key);
+        }
+    }
+
+    const size_t dfd_offset = HEADER_BYTES + LEVEL_INDEX_BYTES; /* DFD right after the level index */
+    const size_t kvd_offset = dfd_offset + DFD_BYTES;            /* KVD right after the DFD */
+    size_t level_offset = kvd_offset + kvd_bytes;
+    if (zstd_level == 0) /* KTX "mipPadding": to lcm(texel block size, 4) */
+        level_offset = (level_offset + lcm4(info->bytes) - 1) / lcm4(info->bytes) * lcm4(info->bytes);
+    uint8_t* head = (uint8_t*)vb_calloc(1, level_offset); /* padding bytes stay zero */
+    if (!head) {
+        vb_free(keys);
+        return vb_error_set(err, VB_E_NOMEM, "ktx2: out of memory");
+    }
+
+    *level = tex->data;
+    *level_size = tex->data_bytes;
+    if (zstd_level) {
+        size_t bound = ZSTD_compressBound(tex->data_bytes);
+        uint8_t* z = ZSTD_isError(bound) ? NULL : (uint8_t*)vb_malloc(bound);
+        size_t zbytes = z ? ZSTD_compress(z, bound, tex->data, tex->data_bytes, zstd_level) : 0;
+        if (!z || ZSTD_isError(zbytes)) {
+            vb_result code = z ? VB_E_INTERNAL : VB_E_NOMEM;
+            vb_error_set(err, code, "ktx2: zstd: %s", z ? ZSTD_getErrorName(zbytes) : "out of memory");
+            vb_free(z);
+            vb_free(head);
+            vb_free(keys);
+            return code;
+        }
+        uint8_t* shrunk = (uint8_t*)vb_realloc(z, bound, zbytes); /* give back what zstd did not use */
+        *level_owned = shrunk ? shrunk : z;
+        *level = *level_owned;
+        *level_size = zbytes;
+    }
+
+    /* KTX "File Structure": header */
+    memcpy(head, KTX2_ID, sizeof(KTX2_ID));
+    put32(head + 12, info->vk_format);
+    put32(head + 16, type_size(tex->format));
+    put32(head + 20, tex->dims[0]); /* pixelWidth/Height/Depth: a 3D texture (KTX "Texture Type") */
+    put32(head + 24, tex->dims[1]);
+    put32(head + 28, tex->dims[2]);
+    put32(head + 32, 0);            /* layerCount: not an array */
+    put32(head + 36, 1);            /* faceCount */
+    put32(head + 40, 1);            /* levelCount: the base level only, no mips to generate */
+    put32(head + 44, zstd_level ? SCHEME_ZSTD : SCHEME_NONE);
+    /* KTX "Index" */
+    put32(head + 48, (uint32_t)dfd_offset);
+    put32(head + 52, DFD_BYTES);
+    put32(head + 56, (uint32_t)kvd_offset);
+    put32(head + 60, (uint32_t)kvd_bytes);
+    put64(head + 64, 0); /* sgdByteOffset, sgdByteLength */
+    put64(head + 72, 0);
+    /* KTX "Level Index" */
+    put64(head + 80, level_offset);
+    put64(head + 88, *level_size);
+    put64(head + 96, tex->data_bytes); /* uncompressedByteLength */
+
+    dfd_build(tex->format, head + dfd_offset);
+
+    uint8_t* p = head + kvd_offset;
+    for (size_t i = 0; i < n; ++i) {
+        size_t klen = strlen(keys[i].key), vlen = strlen(keys[i].value);
+        put32(p, (uint32_t)(klen + 1 + vlen + 1));
+        memcpy(p + 4, keys[i].key, klen + 1);
+        memcpy(p + 4 + klen + 1, keys[i].value, vlen + 1);
+        p += 4 + pad4(klen + 1 + vlen + 1);
+    }
+    vb_free(keys);
+    *head_out = head;
+    *head_size = level_offset;
+    return VB_OK;
+}
+
+vb_result vb_ktx2_encode(const vb_texture* tex, const vb_kv* kv, size_t kv_count, int zstd_level,
+                         uint8_t** out_data, size_t* out_size, vb_error* err)
+{
+    *out_data = NULL;
+    *out_size = 0;
+    uint8_t *head, *owned;
+    const uint8_t* level;
+    size_t head_size, level_size;
+    vb_result r = ktx2_build(tex, kv, kv_count, zstd_level, &head, &head_size, &level, &owned, &level_size, err);
+    if (r != VB_OK)
+        return r;
+    uint8_t* buf = level_size <= SIZE_MAX - head_size ? (uint8_t*)vb_malloc(head_size + level_size) : NULL;
+    if (buf) {
+        memcpy(buf, head, head_size);
+        memcpy(buf + head_size, level, level_size);
+    }
+    vb_free(head);
+    vb_free(owned);
+    if (!buf)
+        return vb_error_set(err, VB_E_NOMEM, "ktx2: out of memory for %zu bytes", head_size + level_size);
+    *out_data = buf;
+    *out_size = head_size + level_size;
+    return VB_OK;
+}
+
+vb_result vb_ktx2_write(const char* path, const vb_texture* tex, const vb_kv* kv, size_t kv_count,
+                        int zstd_level, vb_error* err)
+{
+    uint8_t *head, *owned;
+    const uint8_t* level;
+    size_t head_size, level_size;
+    vb_error local = {VB_OK, {0}};
+    vb_result r = ktx2_build(tex, kv, kv_count, zstd_level, &head, &head_size, &level, &owned, &level_size, &local);
+    if (r != VB_OK) /* "ktx2: what" becomes "<path>: what" */
+        return vb_error_set(err, r, "%s: %s", path, strncmp(local.msg, "ktx2: ", 6) ? local.msg : local.msg + 6);
+    /* atomic (SPEC §5): a temporary next to path, renamed when complete */
+    vb_output* o;
+    r = vb_output_open(path, &o, err);
+    if (r == VB_OK) {
+        FILE* f = vb_output_file(o);
+        if (fwrite(head, 1, head_size, f) != head_size || fwrite(level, 1, level_size, f) != level_size) {
+            vb_output_abort(o);
+            r = vb_error_set(err, VB_E_IO, "%s: cannot write: %s", path, strerror(errno));
+        } else {
+            r = vb_output_commit(o, err);
+        }
+    }
+    vb_free(head);
+    vb_free(owned);
+    return r;
+}
+
+/* ------------------------------------------------------------------ decode */
+
+static int in_file(uint64_t offset, uint64_t length, size_t size)
+{
+    return offset <= size && length <= size - offset;
+}
+
+/* strnlen without POSIX: the length of s within its first max bytes */
+static size_t bounded_len(const char* s, size_t max)
+{
+    const char* nul = (const char*)memchr(s, 0, max);
+    return nul ? (size_t)(nul - s) : max;
+}
+
+/* Parses exactly `count` whitespace-separated numbers; returns 0 on anything else. */
+static int parse_doubles(const char* s, double* v, int count)
+{
+    for (int i = 0; i < count; ++i) {
+        char* end;
+        errno = 0;
+        v[i] = strtod(s, &end);
+        if (end == s || errno == ERANGE || !isfinite(v[i]))
+            return 0;
+        s = end;
+    }
+    while (*s == ' ' || *s == '\t')
+        ++s;
+    return *s == 0;
+}
+
+static int parse_ints(const char* s, int32_t* v, int count)
+{
+    for (int i = 0; i < count; ++i) {
+        char* end;
+        errno = 0;
+        long x = strtol(s, &end, 10);
+        if (end == s || errno == ERANGE || x < INT32_MIN || x > INT32_MAX)
+            return 0;
+        v[i] = (int32_t)x;
+        s = end;
+    }
+    while (*s == ' ' || *s == '\t')
+        ++s;
+    return *s == 0;
+}
+
+/* index->world from M = S * T(-imin + 0.5) * (world->index) (SPEC §5):
+ * world->index = T(imin - 0.5) * S^-1 * M, then inverted. */
+static int index_to_world_from(const double m[16], const int32_t imin[3], const uint32_t dims[3], vb_affine* out)
+{
+    vb_affine w2i;
+    for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c)
+            w2i.a[3 * r + c] = m[4 * c + r] * (double)dims[r];
+        w2i.b[r] = m[12 + r] * (double)dims[r] + (double)imin[r] - 0.5;
+    }
+    return vb_affine_invert(&w2i, out);
+}
+
+vb_result vb_ktx2_decode(const void* data, size_t size, const char* name, vb_texture** out, char** kv_out,
+                         vb_error* err)
+{
+    *out = NULL;
+    if (kv_out)
+        *kv_out = NULL;
+    const uint8_t* d = (const uint8_t*)data;
+    if (!name)
+        name = "<memory>";
+    if (size < sizeof(KTX2_ID) || memcmp(d, KTX2_ID, sizeof(KTX2_ID)) != 0)
+        return vb_error_set(err, VB_E_INPUT, "%s: not a KTX 2.0 file (no KTX 2.0 identifier)", name);
+    if (size < HEADER_BYTES + LEVEL_INDEX_BYTES)
+        return vb_error_set(err, VB_E_INPUT, "%s: truncated KTX2 header (%zu bytes)", name, size);
+
+    uint32_t vk = get32(d + 12), tsize = get32(d + 16);
+    uint32_t dims[3] = {get32(d + 20), get32(d + 24), get32(d + 28)};
+    uint32_t layers = get32(d + 32), faces = get32(d + 36), levels = get32(d + 40), scheme = get32(d + 44);
+    uint32_t dfd_off = get32(d + 48), dfd_len = get32(d + 52), kvd_off = get32(d + 56), kvd_len = get32(d + 60);
+    uint64_t sgd_off = get64(d + 64), sgd_len = get64(d + 72);
+
+    vb_format f = VB_FORMAT_COUNT;
+    for (int i = 0; i < VB_FORMAT_COUNT; ++i)
+        if (vb_format_get((vb_format)i)->vk_format == vk)
+            f = (vb_format)i;
+    if (f == VB_FORMAT_COUNT)
+        return vb_error_set(err, VB_E_INPUT, "%s: vkFormat %u is not a volbake packing (38, 64, 97 or 109)", name, vk);
+    const vb_format_info* info = vb_format_get(f);
+    if (tsize != type_size(f))
+        return vb_error_set(err, VB_E_INPUT, "%s: typeSize %u, expected %u for %s", name, tsize, type_size(f),
+                            info->vk_name);
+    if (!dims[0] || !dims[1] || !dims[2])
+        return vb_error_set(err, VB_E_INPUT, "%s: not a 3D texture (%u x %u x %u)", name, dims[0], dims[1], dims[2]);
+    if (layers != 0 || faces != 1)
+        return vb_error_set(err, VB_E_UNSUPPORTED, "%s: array or cube map textures are not supported", name);
+    if (levels > 1)
+        return vb_error_set(err, VB_E_UNSUPPORTED, "%s: %u mip levels (volbake reads one)", name, levels);
+    if (scheme != SCHEME_NONE && scheme != SCHEME_ZSTD)
+        return vb_error_set(err, VB_E_UNSUPPORTED, "%s: supercompression scheme %u (volbake reads none or zstd)",
+                            name, scheme);
+    if (!in_file(sgd_off, sgd_len, size))
+        return vb_error_set(err, VB_E_INPUT, "%s: supercompression global data outside the file", name);
+
+    /* DFD: the basic block volbake (and libktx) write for this format */
+    if (!in_file(dfd_off, dfd_len, size) || dfd_len < 4 || get32(d + dfd_off) != dfd_len)
+        return vb_error_set(err, VB_E_INPUT, "%s: bad DFD (offset %u, length %u)", name, dfd_off, dfd_len);
+    uint8_t want[DFD_BYTES];
+    dfd_build(f, want);
+    const uint8_t* dfd = d + dfd_off;
+    int dfd_ok = dfd_len == DFD_BYTES && !memcmp(dfd, want, 12) /* size, vendor/type, version/block size */
+                 && dfd[12] == 1 /* colorModel RGBSDA */ && (dfd[14] == 1 || dfd[14] == 0) /* linear */
+                 && get32(dfd + 16) == 0 /* texel block 1x1x1 */
+                 && (get32(dfd + 20) == info->bytes || (scheme != SCHEME_NONE && get32(dfd + 20) == 0))
+                 && get32(dfd + 24) == 0 && !memcmp(dfd + 28, want + 28, 16 * DFD_SAMPLES);
+    if (!dfd_ok)
+        return vb_error_set(err, VB_E_INPUT, "%s: the DFD does not describe %s", name, info->vk_name);
+
+    /* level 0 */
+    uint64_t lvl_off = get64(d + 80), lvl_len = get64(d + 88), lvl_raw = get64(d + 96);
+    uint64_t texels = (uint64_t)dims[0] * dims[1];
+    if (dims[2] > UINT64_MAX / info->bytes / texels || texels * dims[2] * info->bytes > SIZE_MAX)
+        return vb_error_set(err, VB_E_INPUT, "%s: texture too large (%u x %u x %u)", name, dims[0], dims[1], dims[2]);
+    size_t raw_bytes = (size_t)(texels * dims[2] * info->bytes);
+    if (!in_file(lvl_off, lvl_len, size))
+        return vb_error_set(err, VB_E_INPUT, "%s: truncated: level 0 needs %llu bytes at offset %llu, file has %zu",
+                            name, (unsigned long long)lvl_len, (unsigned long long)lvl_off, size);
+    if (lvl_raw != raw_bytes || (scheme == SCHEME_NONE && lvl_len != raw_bytes))
+        return vb_error_set(err, VB_E_INPUT, "%s: level 0 holds %llu bytes, %u x %u x %u %s needs %zu", name,
+                            (unsigned long long)(scheme == SCHEME_NONE ? lvl_len : lvl_raw), dims[0], dims[1],
+                            dims[2], info->name, raw_bytes);
+
+    /* KVD: every entry inside kvdByteLength (KTX "Key/Value Data") */
+    if (!in_file(kvd_off, kvd_len, size))
+        return vb_error_set(err, VB_E_INPUT, "%s: key/value data outside the file", name);
+    const uint8_t* kvd = d + kvd_off;
+    size_t text_bytes = 1;
+    int32_t imin[3] = {0, 0, 0};
+    double m[16];
+    int have_m = 0;
+    for (int pass = 0; pass < 2; ++pass) { /* 1: validate and measure, 2: copy out */
+        char* text = NULL;
+        size_t t = 0;
+        if (pass == 1) {
+            if (!kv_out)
+                break;
+            text = (char*)vb_malloc(text_bytes);
+            if (!text)
+                return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", name);
+        }
+        for (size_t pos = 0; pos < kvd_len;) {
+            if (kvd_len - pos < 4) {
+                vb_free(text);
+                return vb_error_set(err, VB_E_INPUT, "%s: truncated key/value data", name);
+            }
+            uint32_t len = get32(kvd + pos);
+            if (len < 2 || len > kvd_len - pos - 4) {
+                vb_free(text);
+                return vb_error_set(err, VB_E_INPUT, "%s: bad key/value entry length %u", name, len);
+            }
+            const char* key = (const char*)(kvd + pos + 4);
+            size_t klen = bounded_len(key, len);
+            if (klen == 0 || klen == len) {
+                vb_free(text);
+                return vb_error_set(err, VB_E_INPUT, "%s: key/value entry without a NUL-terminated key", name);
+            }
+            const char* val = key + klen + 1;
+            size_t vlen = bounded_len(val, len - klen - 1); /* text up to its NUL (KTX: may be absent) */
+            if (pass == 0) {
+                text_bytes += klen + 1 + vlen + 1;
+                char buf[1024];
+                int is_imin = !strcmp(key, "volbake.indexMin"), is_m = !strcmp(key, "volbake.worldToTexture");
+                if ((is_imin || is_m) && vlen < sizeof(buf)) {
+                    memcpy(buf, val, vlen);
+                    buf[vlen] = 0;
+                    if (is_imin && !parse_ints(buf, imin, 3))
+                        return vb_error_set(err, VB_E_INPUT, "%s: volbake.indexMin is not 3 integers", name);
+                    if (is_m && !(have_m = parse_doubles(buf, m, 16)))
+                        return vb_error_set(err, VB_E_INPUT, "%s: volbake.worldToTexture is not 16 numbers", name);
+                } else if (is_imin || is_m) {
+                    return vb_error_set(err, VB_E_INPUT, "%s: %s too long", name, key);
+                }
+            } else {
+                memcpy(text + t, key, klen);
+                text[t + klen] = '=';
+                for (size_t i = 0; i < vlen; ++i) /* one line an entry */
+                    text[t + klen + 1 + i] = (val[i] == '\n' || val[i] == '\r') ? ' ' : val[i];
+                t += klen + 1 + vlen;
+                text[t++] = '\n';
+            }
+            pos += 4 + pad4(len);
+        }
+        if (pass == 1) {
+            text[t] = 0;
+            *kv_out = text;
+        }
+    }
+
+    vb_texture* tex = (vb_texture*)vb_calloc(1, sizeof(vb_texture));
+    uint8_t* pixels = (uint8_t*)vb_malloc(raw_bytes);
+    if (!tex || !pixels) {
+        vb_free(tex);
+        vb_free(pixels);
+        if (kv_out) {
+            vb_free(*kv_out);
+            *kv_out = NULL;
+        }
+        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory for %zu bytes", name, raw_bytes);
+    }
+    const uint8_t* level = d + lvl_off;
+    const char* bad = NULL;
+    if (scheme == SCHEME_ZSTD) {
+        /* the frame header's size first: garbage fails before any work */
+        unsigned long long content = ZSTD_getFrameContentSize(level, (size_t)lvl_len);
+        if (content == ZSTD_CONTENTSIZE_ERROR) {
+            bad = "not a zstd frame";
+        } else if (content != ZSTD_CONTENTSIZE_UNKNOWN && content != raw_bytes) {
+            bad = "wrong decompressed size";
+        } else {
+            size_t got = ZSTD_decompress(pixels, raw_bytes, level, (size_t)lvl_len);
+            if (ZSTD_isError(got))
+                bad = ZSTD_getErrorName(got);
+            else if (got != raw_bytes)
+                bad = "wrong decompressed size";
+        }
+    } else {
+        memcpy(pixels, level, raw_bytes);
+    }
+    if (bad) {
+        vb_free(tex);
+        vb_free(pixels);
+        if (kv_out) {
+            vb_free(*kv_out);
+            *kv_out = NULL;
+        }
+        return vb_error_set(err, VB_E_INPUT, "%s: level 0: zstd: %s", name, bad);
+    }
+
+    tex->format = f;
+    memcpy(tex->dims, dims, sizeof(dims));
+    memcpy(tex->index_min, imin, sizeof(imin));
+    tex->data = pixels;
+    tex->data_bytes = raw_bytes;
+    if (have_m && index_to_world_from(m, imin, dims, &tex->index_to_world)) {
+        memcpy(tex->world_to_texture, m, sizeof(m));
+    } else { /* no (usable) transform: index space is world space */
+        memset(&tex->index_to_world, 0, sizeof(tex->index_to_world));
+        tex->index_to_world.a[0] = tex->index_to_world.a[4] = tex->index_to_world.a[8] = 1.0;
+        vb_world_to_texture(&tex->index_to_world, imin, dims, tex->world_to_texture);
+    }
+    *out = tex;
+    return VB_OK;
+}
+
+vb_result vb_ktx2_read(const char* path, vb_texture** out, char** kv_out, vb_error* err)
+{
+    *out = NULL;
+    if (kv_out)
+        *kv_out = NULL;
+    uint8_t* data;
+    size_t size;
+    vb_result r = vb_file_read_all(path, 0, &data, &size, err);
+    if (r != VB_OK)
+        return r;
+    r = vb_ktx2_decode(data, size, path, out, kv_out, err);
+    vb_free(data);
+    return r;
+}

@@ -1,0 +1,102 @@
+/* This file is part of volbake; see vb.h for version/license details */
+/* 8-bit RGB PNG writer (libpng).  The image is encoded in memory and then written
+ * atomically; no tIME or other run-dependent chunk, so the bytes depend only on the
+ * pixels (and the zlib build). */
+#include "../vb.h"
+
+#include <png.h>
+#include <setjmp.h>
+#include <string.h>
+
+typedef struct png_sink {
+    uint8_t* data;
+    size_t size, capacity;
+    int nomem;
+    char msg[200]; /* libpng's error text */
+} png_sink;
+
+static void sink_write(png_structp png, png_bytep bytes, png_size_t n)
+{
+    png_sink* s = (png_sink*)png_get_io_ptr(png);
+    if (s->size + n > s->capacity) {
+        size_t cap = s->capacity ? s->capacity : 4096;
+        while (cap < s->size + n)
+            cap *= 2;
+        uint8_t* d = (uint8_t*)vb_realloc(s->data, s->capacity, cap);
+        if (!d) {
+            s->nomem = 1;
+            png_error(png, "out of memory");
+        }
+        s->data = d;
+        s->capacity = cap;
+    }
+    memcpy(s->data + s->size, bytes, n);
+    s->size += n;
+}
+
+static void sink_flush(png_structp png) { (void)png; }
+
+/* libpng's default handlers print to stderr; io never prints: keep the text, unwind */
+static void on_error(png_structp png, png_const_charp msg)
+{
+    png_sink* s = (png_sink*)png_get_error_ptr(png);
+    snprintf(s->msg, sizeof(s->msg), "%s", msg);
+    png_longjmp(png, 1);
+}
+
+static void on_warning(png_structp png, png_const_charp msg)
+{
+    (void)png;
+    (void)msg;
+}
+
+static png_voidp on_malloc(png_structp png, png_alloc_size_t size)
+{
+    png_voidp p = vb_malloc(size);
+    if (!p) /* libpng reports it as a plain error: remember the cause */
+        ((png_sink*)png_get_mem_ptr(png))->nomem = 1;
+    return p;
+}
+
+static void on_free(png_structp png, png_voidp p)
+{
+    (void)png;
+    vb_free(p);
+}
+
+vb_result vb_png_write_rgb8(const char* path, uint32_t width, uint32_t height, const uint8_t* rgb, vb_error* err)
+{
+    if (width == 0 || height == 0 || width > 0x7fffffffu / 3 || height > 0x7fffffffu || !rgb)
+        return vb_error_set(err, VB_E_USAGE, "%s: bad image size %ux%u", path, width, height);
+    png_sink sink;
+    memset(&sink, 0, sizeof(sink));
+    png_structp png =
+        png_create_write_struct_2(PNG_LIBPNG_VER_STRING, &sink, on_error, on_warning, &sink, on_malloc, on_free);
+    png_infop info = png ? png_create_info_struct(png) : NULL;
+    if (!png || !info) {
+        png_destroy_write_struct(&png, NULL);
+        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", path);
+    }
+    if (setjmp(png_jmpbuf(png))) {
+        /* only sink (reached through a pointer) changed since setjmp: no volatile needed */
+        png_destroy_write_struct(&png, &info);
+        vb_free(sink.data);
+        if (sink.nomem)
+            return vb_error_set(err, VB_E_NOMEM, "%s: out of memory encoding the PNG", path);
+        return vb_error_set(err, VB_E_IO, "%s: libpng: %s", path, sink.msg);
+    }
+    png_set_write_fn(png, &sink, sink_write, sink_flush);
+    png_set_IHDR(png, info, width, height, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
+                 PNG_FILTER_TYPE_DEFAULT);
+    /* fixed settings, so the bytes do not depend on library defaults changing */
+    png_set_compression_level(png, 9);
+    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_ALL_FILTERS);
+    png_write_info(png, info);
+    for (uint32_t y = 0; y < height; ++y)
+        png_write_row(png, rgb + (size_t)y * width * 3);
+    png_write_end(png, NULL);
+    png_destroy_write_struct(&png, &info);
+    vb_result r = vb_file_write_atomic(path, sink.data, sink.size, err);
+    vb_free(sink.data);
+    return r;
+}

@@ -1,0 +1,375 @@
+/* This file is part of volbake; see vb.h for version/license details */
+/* The .raw container (SPEC §5): OUT.raw holds the packed texels (x fastest, then y,
+ * then z, little-endian) and OUT.json describes them.  Both are written atomically,
+ * the .json last, so a reader that finds the .json also finds its .raw.  The reader
+ * walks the .json's top-level object with a small scanner that skips what it does
+ * not need (the "report" object has keys of the same names, e.g. grid.dims). */
+#include "../vb.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+void vb_raw_json_path(const char* raw_path, char* buf, size_t buf_size)
+{
+    size_t n = strlen(raw_path);
+    const char* base = strrchr(raw_path, '/');
+    base = base ? base + 1 : raw_path;
+    /* OUT.raw -> OUT.json; any other name gets .json appended */
+    size_t stem = n;
+    if (n >= 4 && raw_path + n - 4 > base) {
+        const char* e = raw_path + n - 4;
+        if (e[0] == '.' && (e[1] | 0x20) == 'r' && (e[2] | 0x20) == 'a' && (e[3] | 0x20) == 'w')
+            stem = n - 4;
+    }
+    snprintf(buf, buf_size, "%.*s.json", (int)stem, raw_path);
+}
+
+/* ------------------------------------------------------------------ write */
+
+typedef struct text {
+    char* p;
+    size_t len, cap;
+    int failed;
+} text;
+
+static void put(text* t, const char* s, size_t n)
+{
+    if (t->failed)
+        return;
+    if (t->len + n + 1 > t->cap) {
+        size_t cap = t->cap ? t->cap : 1024;
+        while (cap < t->len + n + 1)
+            cap *= 2;
+        char* q = (char*)vb_realloc(t->p, t->cap, cap);
+        if (!q) {
+            t->failed = 1;
+            return;
+        }
+        t->p = q;
+        t->cap = cap;
+    }
+    memcpy(t->p + t->len, s, n);
+    t->len += n;
+    t->p[t->len] = 0;
+}
+
+static void puts_(text* t, const char* s) { put(t, s, strlen(s)); }
+
+static void put_numbers(text* t, const double* v, int count)
+{
+    puts_(t, "[");
+    for (int i = 0; i < count; ++i) {
+        char b[40];
+        if (isfinite(v[i]))
+            snprintf(b, sizeof(b), "%s%.17g", i ? ", " : "", v[i]);
+        else /* JSON has no inf/nan; a texture transform is always finite anyway */
+            snprintf(b, sizeof(b), "%snull", i ? ", " : "");
+        puts_(t, b);
+    }
+    puts_(t, "]");
+}
+
+vb_result vb_raw_write(const char* path, const vb_texture* tex, const char* report_json, vb_error* err)
+{
+    const vb_format_info* info = tex ? vb_format_get(tex->format) : NULL;
+    if (!info || !tex->data)
+        return vb_error_set(err, VB_E_USAGE, "%s: no texture to write", path);
+    size_t json_size = strlen(path) + 6;
+    char* json_path = (char*)vb_malloc(json_size);
+    if (!json_path)
+        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", path);
+    vb_raw_json_path(path, json_path, json_size);
+
+    const char* base = strrchr(path, '/');
+    base = base ? base + 1 : path;
+    double i2w[16];
+    vb_affine_to_mat4(&tex->index_to_world, i2w);
+    char b[256];
+    text t = {NULL, 0, 0, 0};
+    puts_(&t, "{\n  \"raw\": \"");
+    for (const char* c = base; *c; ++c) { /* JSON string escapes for the file name */
+        if (*c == '"' || *c == '\\') {
+            char esc[2] = {'\\', *c};
+            put(&t, esc, 2);
+        } else if ((unsigned char)*c < 0x20) {
+            snprintf(b, sizeof(b), "\\u%04x", (unsigned)(unsigned char)*c);
+            puts_(&t, b);
+        } else {
+            put(&t, c, 1);
+        }
+    }
+    snprintf(b, sizeof(b),
+             "\",\n  \"dims\": [%u, %u, %u],\n  \"format\": \"%s\",\n  \"vk_format\": %u,\n"
+             "  \"vk_format_name\": \"%s\",\n  \"bytes\": %u,\n  \"layout\": \"x fastest, then y, then z; little-endian\",\n"
+             "  \"index_min\": [%d, %d, %d],\n  \"world_to_texture\": ",
+             tex->dims[0], tex->dims[1], tex->dims[2], info->name, info->vk_format, info->vk_name, info->bytes,
+             (int)tex->index_min[0], (int)tex->index_min[1], (int)tex->index_min[2]);
+    puts_(&t, b);
+    put_numbers(&t, tex->world_to_texture, 16);
+    puts_(&t, ",\n  \"index_to_world\": ");
+    put_numbers(&t, i2w, 16);
+    puts_(&t, ",\n  \"report\": ");
+    puts_(&t, report_json && *report_json ? report_json : "{}");
+    puts_(&t, "\n}\n");
+    if (t.failed) {
+        vb_free(t.p);
+        vb_free(json_path);
+        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", path);
+    }
+
+    /* Both temporaries are written before either is renamed, and the .json goes last:
+     * a reader never sees a .json without its .raw, and a failure leaves neither new
+     * file behind (SPEC §5). */
+    vb_output *raw_out = NULL, *json_out = NULL;
+    vb_result r = vb_output_open(path, &raw_out, err);
+    if (r == VB_OK)
+        r = vb_output_open(json_path, &json_out, err);
+    if (r == VB_OK && tex->data_bytes && fwrite(tex->data, 1, tex->data_bytes, vb_output_file(raw_out)) != tex->data_bytes)
+        r = vb_error_set(err, VB_E_IO, "%s: cannot write: %s", path, strerror(errno));
+    if (r == VB_OK && fwrite(t.p, 1, t.len, vb_output_file(json_out)) != t.len)
+        r = vb_error_set(err, VB_E_IO, "%s: cannot write: %s", json_path, strerror(errno));
+    vb_free(t.p);
+    if (r != VB_OK) {
+        vb_output_abort(raw_out);
+        vb_output_abort(json_out);
+    } else {
+        r = vb_output_commit(raw_out, err);
+        if (r != VB_OK)
+            vb_output_abort(json_out);
+        else if ((r = vb_output_commit(json_out, err)) != VB_OK)
+            remove(path); /* a .raw without its .json is partial output */
+    }
+    vb_free(json_path);
+    return r;
+}
+
+/* ------------------------------------------------------------------ read */
+
+typedef struct scan {
+    const char* p;
+    const char* end;
+} scan;
+
+static void skip_ws(scan* s)
+{
+    while (s->p < s->end && (*s->p == ' ' || *s->p == '\t' || *s->p == '\n' || *s->p == '\r'))
+        ++s->p;
+}
+
+static int eat(scan* s, char c)
+{
+    skip_ws(s);
+    if (s->p < s->end && *s->p == c) {
+        ++s->p;
+        return 1;
+    }
+    return 0;
+}
+
+/* A string into buf (truncated to cap - 1; escapes other than \" \\ \/ kept as '?'). */
+static int parse_string(scan* s, char* buf, size_t cap)
+{
+    if (!eat(s, '"'))
+        return 0;
+    size_t n = 0;
+    while (s->p < s->end && *s->p != '"') {
+        char c = *s->p++;
+        if (c == '\\') {
+            if (s->p >= s->end)
+                return 0;
+            char e = *s->p++;
+            c = (e == '"' || e == '\\' || e == '/') ? e : '?';
+            if (e == 'u') /* \uXXXX */
+                for (int i = 0; i < 4 && s->p < s->end; ++i)
+                    ++s->p;
+        }
+        if (n + 1 < cap)
+            buf[n++] = c;
+    }
+    if (cap)
+        buf[n] = 0;
+    return eat(s, '"');
+}
+
+static int parse_number(scan* s, double* v)
+{
+    skip_ws(s);
+    char b[64];
+    size_t n = 0;
+    while (s->p < s->end && n + 1 < sizeof(b) && strchr("+-0123456789.eE", *s->p) && *s->p)
+        b[n++] = *s->p++;
+    b[n] = 0;
+    char* end;
+    errno = 0;
+    *v = strtod(b, &end);
+    return n > 0 && *end == 0 && errno != ERANGE && isfinite(*v);
+}
+
+/* '[' exactly count numbers ']' */
+static int parse_numbers(scan* s, double* v, int count)
+{
+    if (!eat(s, '['))
+        return 0;
+    for (int i = 0; i < count; ++i)
+        if ((i && !eat(s, ',')) || !parse_number(s, &v[i]))
+            return 0;
+    return eat(s, ']');
+}
+
+/* Skips any JSON value (nesting bounded: a hostile file cannot exhaust the stack). */
+static int skip_value(scan* s, int depth)
+{
+    skip_ws(s);
+    if (s->p >= s->end || depth > 64)
+        return 0;
+    char c = *s->p;
+    if (c == '"')
+        return parse_string(s, NULL, 0);
+    if (c == '{' || c == '[') {
+        char close = c == '{' ? '}' : ']';
+        ++s->p;
+        if (eat(s, close))
+            return 1;
+        do {
+            if (c == '{' && (!parse_string(s, NULL, 0) || !eat(s, ':')))
+                return 0;
+            if (!skip_value(s, depth + 1))
+                return 0;
+        } while (eat(s, ','));
+        return eat(s, close);
+    }
+    /* number, true, false, null */
+    const char* start = s->p;
+    while (s->p < s->end && strchr("+-0123456789.eEtruefalsn", *s->p) && *s->p)
+        ++s->p;
+    return s->p > start;
+}
+
+static int is_integer_in(double v, double lo, double hi) { return v == floor(v) && v >= lo && v <= hi; }
+
+vb_result vb_raw_read(const char* path, vb_texture** out, vb_error* err)
+{
+    *out = NULL;
+    size_t json_size = strlen(path) + 6;
+    char* json_path = (char*)vb_malloc(json_size);
+    if (!json_path)
+        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", path);
+    vb_raw_json_path(path, json_path, json_size);
+    uint8_t* json = NULL;
+    size_t json_bytes = 0;
+    vb_result r = vb_file_read_all(json_path, (size_t)64 << 20, &json, &json_bytes, err);
+    if (r != VB_OK) {
+        vb_free(json_path);
+        return r;
+    }
+
+    /* the top-level object: the fields we need, everything else skipped */
+    scan s = {(const char*)json, (const char*)json + json_bytes};
+    double dims[3], imin[3], w2t[16], i2w[16], bytes = 0, vk = -1;
+    char format[32] = "";
+    int have_dims = 0, have_imin = 0, have_w2t = 0, have_i2w = 0, have_bytes = 0, ok = eat(&s, '{');
+    if (ok && !eat(&s, '}')) {
+        do {
+            char key[64];
+            if (!parse_string(&s, key, sizeof(key)) || !eat(&s, ':')) {
+                ok = 0;
+                break;
+            }
+            if (!strcmp(key, "dims"))
+                ok = have_dims = parse_numbers(&s, dims, 3);
+            else if (!strcmp(key, "index_min"))
+                ok = have_imin = parse_numbers(&s, imin, 3);
+            else if (!strcmp(key, "world_to_texture"))
+                ok = have_w2t = parse_numbers(&s, w2t, 16);
+            else if (!strcmp(key, "index_to_world"))
+                ok = have_i2w = parse_numbers(&s, i2w, 16);
+            else if (!strcmp(key, "bytes"))
+                ok = have_bytes = parse_number(&s, &bytes);
+            else if (!strcmp(key, "vk_format"))
+                ok = parse_number(&s, &vk);
+            else if (!strcmp(key, "format"))
+                ok = parse_string(&s, format, sizeof(format));
+            else
+                ok = skip_value(&s, 0);
+        } while (ok && eat(&s, ','));
+        ok = ok && eat(&s, '}');
+    }
+    vb_free(json);
+
+    vb_format f = vb_format_parse(format);
+    const vb_format_info* info = vb_format_get(f);
+    const char* bad = NULL;
+    if (!ok)
+        bad = "not a JSON object with volbake's fields";
+    else if (!have_dims || !is_integer_in(dims[0], 1, UINT32_MAX) || !is_integer_in(dims[1], 1, UINT32_MAX) ||
+             !is_integer_in(dims[2], 1, UINT32_MAX))
+        bad = "\"dims\" is not 3 positive integers";
+    else if (!info)
+        bad = "\"format\" is not rgba8, rgb10a2, rgba16f or rgba32f";
+    else if (!have_bytes || bytes != info->bytes || (vk != -1 && vk != info->vk_format))
+        bad = "\"bytes\" or \"vk_format\" does not match \"format\"";
+    else if (have_imin && !(is_integer_in(imin[0], INT32_MIN, INT32_MAX) &&
+                            is_integer_in(imin[1], INT32_MIN, INT32_MAX) &&
+                            is_integer_in(imin[2], INT32_MIN, INT32_MAX)))
+        bad = "\"index_min\" is not 3 integers";
+    if (bad) {
+        vb_error_set(err, VB_E_INPUT, "%s: %s", json_path, bad);
+        vb_free(json_path);
+        return VB_E_INPUT;
+    }
+
+    vb_texture* tex = (vb_texture*)vb_calloc(1, sizeof(vb_texture));
+    if (!tex) {
+        vb_free(json_path);
+        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", path);
+    }
+    tex->format = f;
+    for (int a = 0; a < 3; ++a) {
+        tex->dims[a] = (uint32_t)dims[a];
+        tex->index_min[a] = have_imin ? (int32_t)imin[a] : 0;
+    }
+    /* index_to_world: column-major 4x4 -> affine; absent: the identity */
+    tex->index_to_world.a[0] = tex->index_to_world.a[4] = tex->index_to_world.a[8] = 1.0;
+    if (have_i2w)
+        for (int row = 0; row < 3; ++row) {
+            for (int c = 0; c < 3; ++c)
+                tex->index_to_world.a[3 * row + c] = i2w[4 * c + row];
+            tex->index_to_world.b[row] = i2w[12 + row];
+        }
+    if (have_w2t)
+        memcpy(tex->world_to_texture, w2t, sizeof(w2t));
+    else if (!vb_world_to_texture(&tex->index_to_world, tex->index_min, tex->dims, tex->world_to_texture)) {
+        vb_texture_free(tex);
+        vb_error_set(err, VB_E_INPUT, "%s: \"index_to_world\" is not invertible", json_path);
+        vb_free(json_path);
+        return VB_E_INPUT;
+    }
+
+    uint64_t want = (uint64_t)tex->dims[0] * tex->dims[1];
+    int too_big = tex->dims[2] > UINT64_MAX / info->bytes / want;
+    want = too_big ? UINT64_MAX : want * tex->dims[2] * info->bytes;
+    uint8_t* data = NULL;
+    size_t size = 0;
+    vb_error local = {VB_OK, {0}};
+    /* never read more than the .json promises (plus one byte, to see a longer file) */
+    r = too_big || want >= SIZE_MAX ? VB_E_LIMIT : vb_file_read_all(path, (size_t)want + 1, &data, &size, &local);
+    if (r == VB_E_LIMIT || (r == VB_OK && size != want)) {
+        vb_error_set(err, VB_E_INPUT, "%s: size does not match %s: %u x %u x %u texels of %u bytes", path,
+                     json_path, tex->dims[0], tex->dims[1], tex->dims[2], info->bytes);
+        r = VB_E_INPUT;
+    } else if (r != VB_OK) {
+        vb_error_set(err, r, "%s", local.msg);
+    }
+    vb_free(json_path);
+    if (r != VB_OK) {
+        vb_free(data);
+        vb_texture_free(tex);
+        return r;
+    }
+    tex->data = data;
+    tex->data_bytes = size;
+    *out = tex;
+    return VB_OK;
+}

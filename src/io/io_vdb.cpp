@@ -1,0 +1,782 @@
+/* This file is part of volbake; see vb.h for version/license details */
+/* OpenVDB adapter: reads VEUV grids (SPEC §3.1), writes VEUV and tangent grids (SPEC §5)
+ * with byte-identical output across runs (SPEC §4).  All of OpenVDB stays in this file,
+ * behind the extern "C" calls of vb.h; no exception crosses that boundary.
+ *
+ * Decisions, written down where SPEC is silent:
+ * - Readers parse with io::Stream on an istream (std::ifstream or a buffer), so files
+ *   and memory take one code path.  Every grid of the file is parsed (VEUV files hold
+ *   few grids); delayed loading is off, so no temporary copy is made.
+ * - With a `zone` grid its background must be 0; presence is zone != 0 over every
+ *   stored value (leaf voxels active or not, tiles active or not).  Without one, the
+ *   active topology of `uv` (or the union of `u` and `v`) is zone 1.  Tiles expand to
+ *   bricks, at most 2^31 texels in all (VB_E_LIMIT).
+ * - Transforms must agree to 1e-9 relative (writers round the same transform alike).
+ * - Writers: ZIP + active-mask compression (zlib output is deterministic; Blosc's may
+ *   change with its version and threads), no grid statistics metadata (file_mem_bytes
+ *   reports in-memory sizes), and the random header UUID replaced by a hash of the
+ *   file's other bytes.  The archive is written seekable into memory, so the file
+ *   keeps its grid offsets (io::File and pyopenvdb read it by grid name). */
+#include "../core/vb_internal.h"
+
+#include <openvdb/io/Stream.h>
+#include <openvdb/openvdb.h>
+
+#include <sys/stat.h>
+
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <mutex>
+#include <new>
+#include <sstream>
+#include <streambuf>
+#include <string>
+#include <vector>
+
+namespace {
+
+using openvdb::Coord;
+using openvdb::CoordBBox;
+
+std::once_flag g_vdb_once;
+
+void vdb_init()
+{
+    std::call_once(g_vdb_once, [] { openvdb::initialize(); });
+}
+
+/* OpenVDB's exception texts may span lines; messages are one line (STYLE §3). */
+std::string one_line(const char* s)
+{
+    std::string r(s ? s : "");
+    for (char& c : r)
+        if (c == '\n' || c == '\r' || c == '\t')
+            c = ' ';
+    while (!r.empty() && r.back() == ' ')
+        r.pop_back();
+    return r;
+}
+
+/* Our slot is x + 8*(y + 8*z), x fastest; a VDB leaf's offset is (x<<6)|(y<<3)|z. */
+inline openvdb::Index vdb_offset(int slot)
+{
+    return openvdb::Index(((slot & 7) << 6) | (((slot >> 3) & 7) << 3) | (slot >> 6));
+}
+
+inline Coord slot_coord(const vb_brick* b, int slot)
+{
+    return Coord(b->origin[0] + (slot & 7), b->origin[1] + ((slot >> 3) & 7), b->origin[2] + (slot >> 6));
+}
+
+/* OpenVDB matrices act on row vectors (world = index * M, translation in row 3);
+ * vb_affine is world = A * index + b with A row-major. */
+vb_affine affine_from_vdb(const openvdb::math::Mat4d& m)
+{
+    vb_affine r;
+    for (int row = 0; row < 3; ++row) {
+        for (int col = 0; col < 3; ++col)
+            r.a[3 * row + col] = m(col, row);
+        r.b[row] = m(3, row);
+    }
+    return r;
+}
+
+openvdb::math::Mat4d affine_to_vdb(const vb_affine& a)
+{
+    openvdb::math::Mat4d m = openvdb::math::Mat4d::identity();
+    for (int row = 0; row < 3; ++row) {
+        for (int col = 0; col < 3; ++col)
+            m(col, row) = a.a[3 * row + col];
+        m(3, row) = a.b[row];
+    }
+    return m;
+}
+
+bool affine_equal(const vb_affine& x, const vb_affine& y)
+{
+    double lin = 0.0, all = 0.0;
+    for (int i = 0; i < 9; ++i)
+        lin = std::max(lin, std::max(std::fabs(x.a[i]), std::fabs(y.a[i])));
+    all = lin;
+    for (int i = 0; i < 3; ++i)
+        all = std::max(all, std::max(std::fabs(x.b[i]), std::fabs(y.b[i])));
+    for (int i = 0; i < 9; ++i)
+        if (!(std::fabs(x.a[i] - y.a[i]) <= 1e-9 * lin))
+            return false;
+    for (int i = 0; i < 3; ++i)
+        if (!(std::fabs(x.b[i] - y.b[i]) <= 1e-9 * all))
+            return false;
+    return true;
+}
+
+const char* type_label(const openvdb::GridBase& g)
+{
+    if (g.isType<openvdb::FloatGrid>()) return "FloatGrid";
+    if (g.isType<openvdb::DoubleGrid>()) return "DoubleGrid";
+    if (g.isType<openvdb::Int32Grid>()) return "Int32Grid";
+    if (g.isType<openvdb::Int64Grid>()) return "Int64Grid";
+    if (g.isType<openvdb::BoolGrid>()) return "BoolGrid";
+    if (g.isType<openvdb::MaskGrid>()) return "MaskGrid";
+    if (g.isType<openvdb::Vec3SGrid>()) return "Vec3SGrid";
+    if (g.isType<openvdb::Vec3DGrid>()) return "Vec3DGrid";
+    if (g.isType<openvdb::Vec3IGrid>()) return "Vec3IGrid";
+    return g.type().c_str();
+}
+
+/* ------------------------------------------------------------------ reading */
+
+/* A read-only streambuf over caller memory (no copy). */
+class MemoryBuf : public std::streambuf {
+public:
+    MemoryBuf(const void* data, size_t size)
+    {
+        char* p = static_cast<char*>(const_cast<void*>(data));
+        setg(p, p, p + size);
+    }
+
+protected:
+    pos_type seekoff(off_type off, std::ios_base::seekdir dir, std::ios_base::openmode which) override
+    {
+        if (!(which & std::ios_base::in))
+            return pos_type(off_type(-1));
+        off_type base = dir == std::ios_base::beg ? 0 : dir == std::ios_base::cur ? gptr() - eback() : egptr() - eback();
+        off_type pos = base + off;
+        if (pos < 0 || pos > egptr() - eback())
+            return pos_type(off_type(-1));
+        setg(eback(), eback() + pos, egptr());
+        return pos_type(pos);
+    }
+    pos_type seekpos(pos_type pos, std::ios_base::openmode which) override
+    {
+        return seekoff(off_type(pos), std::ios_base::beg, which);
+    }
+};
+
+const uint64_t kMaxTileTexels = uint64_t(1) << 31;
+
+/* Reads (u, v) by value a brick at a time (SPEC §3.1: writers prune voxels equal to
+ * the background, so presence never depends on uv's activity when a zone grid exists):
+ * the uv leaf at the brick's origin if there is one, else the one tile (or background)
+ * value that covers the whole brick. */
+class UvVec3 {
+public:
+    explicit UvVec3(const openvdb::Vec3SGrid& g) : acc_(g.getConstAccessor()) {}
+    void fill(vb_brick* b)
+    {
+        const Coord o(b->origin[0], b->origin[1], b->origin[2]);
+        const openvdb::Vec3SGrid::TreeType::LeafNodeType* leaf = acc_.probeConstLeaf(o);
+        const openvdb::Vec3s tile = leaf ? openvdb::Vec3s(0.0f) : acc_.getValue(o);
+        for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+            if (b->zone[s] == 0)
+                continue;
+            const openvdb::Vec3s& uv = leaf ? leaf->getValue(vdb_offset(s)) : tile;
+            b->u[s] = uv[0];
+            b->v[s] = uv[1];
+        }
+    }
+
+private:
+    openvdb::Vec3SGrid::ConstAccessor acc_;
+};
+
+class UvPair {
+public:
+    UvPair(const openvdb::FloatGrid& u, const openvdb::FloatGrid& v) : u_(u.getConstAccessor()), v_(v.getConstAccessor()) {}
+    void fill(vb_brick* b)
+    {
+        fill_one(b, u_, b->u);
+        fill_one(b, v_, b->v);
+    }
+
+private:
+    static void fill_one(const vb_brick* b, openvdb::FloatGrid::ConstAccessor& acc, float* out)
+    {
+        const Coord o(b->origin[0], b->origin[1], b->origin[2]);
+        const openvdb::FloatTree::LeafNodeType* leaf = acc.probeConstLeaf(o);
+        const float tile = leaf ? 0.0f : acc.getValue(o);
+        for (int s = 0; s < VB_BRICK_TEXELS; ++s)
+            if (b->zone[s] != 0)
+                out[s] = leaf ? leaf->getValue(vdb_offset(s)) : tile;
+    }
+    openvdb::FloatGrid::ConstAccessor u_, v_;
+};
+
+struct ReadState {
+    const char* name;
+    vb_error* err;
+    vb_volume* vol;
+    uint64_t tiles_expanded;
+};
+
+/* Zone ids: Int32 as is; a float zone must hold an integral int32 (SPEC §3.1). */
+inline bool zone_value(int32_t v, int32_t* out)
+{
+    *out = v;
+    return true;
+}
+inline bool zone_value(float v, int32_t* out)
+{
+    if (!(std::isfinite(v) && std::floor(v) == v && v >= -2147483648.0f && v < 2147483648.0f))
+        return false;
+    *out = int32_t(v);
+    return true;
+}
+
+vb_result bad_zone(ReadState& r, float v, const Coord& c, uint64_t tile_texels)
+{
+    if (tile_texels > 1)
+        return vb_error_set(r.err, VB_E_INPUT,
+                            "%s: grid `zone`: zone value %.9g is not an integer at texel (%d,%d,%d) (a tile of %llu texels)",
+                            r.name, double(v), c.x(), c.y(), c.z(), (unsigned long long)tile_texels);
+    return vb_error_set(r.err, VB_E_INPUT, "%s: grid `zone`: zone value %.9g is not an integer at texel (%d,%d,%d)",
+                        r.name, double(v), c.x(), c.y(), c.z());
+}
+
+vb_brick* new_brick(ReadState& r, const Coord& origin)
+{
+    vb_brick* b = vb_volume_brick_at(r.vol, origin.x(), origin.y(), origin.z(), 1);
+    if (!b)
+        vb_error_set(r.err, VB_E_NOMEM, "%s: out of memory reading the grid", r.name);
+    return b;
+}
+
+/* Expands a tile (aligned to 8 like every VDB tile) into bricks of one zone. */
+template <class UvT>
+vb_result expand_tile(ReadState& r, const CoordBBox& box, int32_t zone, UvT& uv)
+{
+    for (int32_t z = box.min().z(); z <= box.max().z(); z += VB_BRICK_DIM)
+        for (int32_t y = box.min().y(); y <= box.max().y(); y += VB_BRICK_DIM)
+            for (int32_t x = box.min().x(); x <= box.max().x(); x += VB_BRICK_DIM) {
+                vb_brick* b = new_brick(r, Coord(x, y, z));
+                if (!b)
+                    return VB_E_NOMEM;
+                for (int s = 0; s < VB_BRICK_TEXELS; ++s)
+                    b->zone[s] = zone;
+                uv.fill(b);
+                r.tiles_expanded += VB_BRICK_TEXELS;
+            }
+    return VB_OK;
+}
+
+vb_result tile_limit(ReadState& r, uint64_t texels)
+{
+    return vb_error_set(r.err, VB_E_LIMIT, "%s: tiles expand to %llu texels (limit 2^31)", r.name,
+                        (unsigned long long)texels);
+}
+
+/* A value iterator that visits tiles (root and internal nodes) but no leaf voxels. */
+template <class IterT, class TreeT>
+IterT tiles_only(IterT it, const TreeT& tree)
+{
+    it.setMaxDepth(tree.treeDepth() - 2);
+    return it;
+}
+
+/* With a zone grid, presence is zone != 0 over every stored value: the voxels of
+ * every leaf, active or not, and every tile (SPEC §3.1). */
+template <class ZoneGridT, class UvT>
+vb_result read_with_zone(ReadState& r, const ZoneGridT& zone, UvT& uv)
+{
+    using ValueT = typename ZoneGridT::ValueType;
+    const typename ZoneGridT::TreeType& tree = zone.tree();
+    if (tree.background() != ValueT(0))
+        return vb_error_set(r.err, VB_E_INPUT, "%s: grid `zone`: background %.9g is not 0 (zone 0 means empty)",
+                            r.name, double(tree.background()));
+
+    /* Tiles first, values only: validate and count before allocating anything. */
+    uint64_t tile_texels = 0;
+    for (auto it = tiles_only(tree.cbeginValueAll(), tree); it; ++it) {
+        const CoordBBox box = it.getBoundingBox();
+        int32_t z;
+        if (!zone_value(*it, &z))
+            return bad_zone(r, float(*it), box.min(), box.volume());
+        if (z != 0)
+            tile_texels += box.volume();
+    }
+    if (tile_texels > kMaxTileTexels)
+        return tile_limit(r, tile_texels);
+
+    for (auto leaf = tree.cbeginLeaf(); leaf; ++leaf) {
+        int32_t zones[VB_BRICK_TEXELS];
+        bool any = false;
+        for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+            const ValueT v = leaf->getValue(vdb_offset(s));
+            if (!zone_value(v, &zones[s])) {
+                const Coord o = leaf->origin();
+                return bad_zone(r, float(v), o + Coord(s & 7, (s >> 3) & 7, s >> 6), 1);
+            }
+            any |= zones[s] != 0;
+        }
+        if (!any)
+            continue; /* memory follows the texels present (SPEC §4) */
+        vb_brick* b = new_brick(r, leaf->origin());
+        if (!b)
+            return VB_E_NOMEM;
+        std::memcpy(b->zone, zones, sizeof(zones));
+        uv.fill(b);
+    }
+
+    for (auto it = tiles_only(tree.cbeginValueAll(), tree); it; ++it) {
+        int32_t z = 0;
+        if (!zone_value(*it, &z) || z == 0)
+            continue;
+        vb_result rc = expand_tile(r, it.getBoundingBox(), z, uv);
+        if (rc != VB_OK)
+            return rc;
+    }
+    return VB_OK;
+}
+
+/* Without a zone grid every active voxel or tile of uv is a texel of zone 1 (SPEC §3.1). */
+template <class UvT>
+vb_result read_active(ReadState& r, const openvdb::MaskTree& mask, UvT& uv)
+{
+    uint64_t tile_texels = 0;
+    for (auto it = tiles_only(mask.cbeginValueOn(), mask); it; ++it)
+        tile_texels += it.getBoundingBox().volume();
+    if (tile_texels > kMaxTileTexels)
+        return tile_limit(r, tile_texels);
+
+    for (auto leaf = mask.cbeginLeaf(); leaf; ++leaf) {
+        if (leaf->isEmpty())
+            continue;
+        vb_brick* b = new_brick(r, leaf->origin());
+        if (!b)
+            return VB_E_NOMEM;
+        for (int s = 0; s < VB_BRICK_TEXELS; ++s)
+            b->zone[s] = leaf->isValueOn(vdb_offset(s)) ? 1 : 0;
+        uv.fill(b);
+    }
+    for (auto it = tiles_only(mask.cbeginValueOn(), mask); it; ++it) {
+        vb_result rc = expand_tile(r, it.getBoundingBox(), 1, uv);
+        if (rc != VB_OK)
+            return rc;
+    }
+    return VB_OK;
+}
+
+/* "a (FloatGrid), b (Int32Grid)" for messages. */
+std::string grid_list(const openvdb::GridPtrVec& grids)
+{
+    std::string s;
+    for (const openvdb::GridBase::Ptr& g : grids) {
+        if (!g)
+            continue;
+        if (!s.empty())
+            s += ", ";
+        s += g->getName().empty() ? std::string("(unnamed)") : g->getName();
+        s += " (";
+        s += type_label(*g);
+        s += ")";
+    }
+    return s.empty() ? std::string("no grids") : s;
+}
+
+struct Found {
+    openvdb::GridBase::Ptr grid;
+    int count = 0;
+};
+
+vb_result read_grids(const openvdb::GridPtrVec& grids, const char* name, vb_volume** out, vb_vdb_info* info,
+                     vb_error* err)
+{
+    Found uv, u, v, zone;
+    for (const openvdb::GridBase::Ptr& g : grids) {
+        if (!g)
+            continue;
+        const std::string& n = g->getName();
+        Found* f = n == "uv" ? &uv : n == "u" ? &u : n == "v" ? &v : n == "zone" ? &zone : nullptr;
+        if (f && f->count++ == 0)
+            f->grid = g;
+    }
+    for (const auto& [label, f] : {std::pair<const char*, Found*>{"uv", &uv}, {"u", &u}, {"v", &v}, {"zone", &zone}})
+        if (f->count > 1 && (f != &u && f != &v ? true : !uv.grid))
+            return vb_error_set(err, VB_E_INPUT, "%s: %d grids are named `%s`", name, f->count, label);
+
+    /* SPEC §3.1: uv is a Vec3SGrid `uv`, or FloatGrids `u` and `v`. */
+    openvdb::Vec3SGrid::Ptr uv3;
+    openvdb::FloatGrid::Ptr ug, vg;
+    std::vector<std::pair<const char*, openvdb::GridBase::Ptr>> used;
+    if (uv.grid) {
+        uv3 = openvdb::gridPtrCast<openvdb::Vec3SGrid>(uv.grid);
+        if (!uv3)
+            return vb_error_set(err, VB_E_INPUT, "%s: grid `uv` is a %s, expected a Vec3SGrid", name,
+                                type_label(*uv.grid));
+        used.push_back({"uv", uv.grid});
+    } else if (u.grid && v.grid) {
+        ug = openvdb::gridPtrCast<openvdb::FloatGrid>(u.grid);
+        vg = openvdb::gridPtrCast<openvdb::FloatGrid>(v.grid);
+        if (!ug || !vg)
+            return vb_error_set(err, VB_E_INPUT, "%s: grid `%s` is a %s, expected a FloatGrid", name, ug ? "v" : "u",
+                                type_label(ug ? *v.grid : *u.grid));
+        used.push_back({"u", u.grid});
+        used.push_back({"v", v.grid});
+    } else {
+        return vb_error_set(err, VB_E_INPUT,
+                            "%s: no uv grid (a Vec3SGrid `uv`, or FloatGrids `u` and `v`); the file has %s", name,
+                            grid_list(grids).c_str());
+    }
+    openvdb::Int32Grid::Ptr zone_i;
+    openvdb::FloatGrid::Ptr zone_f;
+    if (zone.grid) {
+        zone_i = openvdb::gridPtrCast<openvdb::Int32Grid>(zone.grid);
+        zone_f = openvdb::gridPtrCast<openvdb::FloatGrid>(zone.grid);
+        if (!zone_i && !zone_f)
+            return vb_error_set(err, VB_E_INPUT, "%s: grid `zone` is a %s, expected an Int32Grid or a FloatGrid", name,
+                                type_label(*zone.grid));
+        used.push_back({"zone", zone.grid});
+    }
+
+    /* SPEC §3.1: one affine transform shared by every grid used. */
+    vb_affine xform{};
+    for (size_t i = 0; i < used.size(); ++i) {
+        const openvdb::math::Transform& t = used[i].second->constTransform();
+        if (!t.isLinear())
+            return vb_error_set(err, VB_E_INPUT, "%s: grid `%s` has a non-affine transform (%s)", name,
+                                used[i].first, t.mapType().c_str());
+        const vb_affine a = affine_from_vdb(t.baseMap()->getAffineMap()->getMat4());
+        if (i == 0)
+            xform = a;
+        else if (!affine_equal(xform, a))
+            return vb_error_set(err, VB_E_INPUT, "%s: grids `%s` and `%s` have different transforms", name,
+                                used[0].first, used[i].first);
+    }
+    vb_affine inv;
+    if (!vb_affine_invert(&xform, &inv))
+        return vb_error_set(err, VB_E_INPUT, "%s: grid `%s` has a singular or non-finite transform", name,
+                            used[0].first);
+
+    ReadState r{name, err, nullptr, 0};
+    vb_result rc = vb_volume_create(&xform, &r.vol, err);
+    if (rc != VB_OK)
+        return rc;
+    if (uv3) {
+        UvVec3 src(*uv3);
+        if (zone_i)
+            rc = read_with_zone(r, *zone_i, src);
+        else if (zone_f)
+            rc = read_with_zone(r, *zone_f, src);
+        else {
+            openvdb::MaskTree mask;
+            mask.topologyUnion(uv3->tree());
+            rc = read_active(r, mask, src);
+        }
+    } else {
+        UvPair src(*ug, *vg);
+        if (zone_i)
+            rc = read_with_zone(r, *zone_i, src);
+        else if (zone_f)
+            rc = read_with_zone(r, *zone_f, src);
+        else {
+            /* u and v are pruned independently: a texel is present if active in either */
+            openvdb::MaskTree mask;
+            mask.topologyUnion(ug->tree());
+            mask.topologyUnion(vg->tree());
+            rc = read_active(r, mask, src);
+        }
+    }
+    if (rc != VB_OK) {
+        vb_volume_free(r.vol);
+        return rc;
+    }
+    vb_volume_sort_bricks(r.vol); /* results must not depend on traversal order */
+    if (info) {
+        std::snprintf(info->uv_source, sizeof(info->uv_source), "%s", uv3 ? "uv" : "u+v");
+        std::snprintf(info->zone_source, sizeof(info->zone_source), "%s",
+                      zone_i ? "Int32Grid" : zone_f ? "FloatGrid" : "none");
+        info->tiles_expanded = r.tiles_expanded;
+    }
+    *out = r.vol;
+    return VB_OK;
+}
+
+vb_result read_stream(std::istream& is, const char* name, vb_volume** out, vb_vdb_info* info, vb_error* err)
+{
+    /* OpenVDB reads the magic number without checking the read; check it here. */
+    char magic[8] = {0};
+    is.read(magic, sizeof(magic));
+    const int64_t want = openvdb::OPENVDB_MAGIC; /* written as an int64 */
+    if (is.gcount() != 8 || std::memcmp(magic, &want, 8) != 0)
+        return vb_error_set(err, VB_E_INPUT, "%s: not an OpenVDB file", name);
+    is.seekg(0, std::ios_base::beg);
+
+    openvdb::io::Stream stream(is, /*delayLoad=*/false);
+    /* OpenVDB does not check every read: a short read means a truncated file. */
+    if (is.fail())
+        return vb_error_set(err, VB_E_INPUT, "%s: truncated or corrupt VDB file", name);
+    openvdb::GridPtrVecPtr grids = stream.getGrids();
+    if (!grids)
+        return vb_error_set(err, VB_E_INPUT, "%s: corrupt VDB file (no grid table)", name);
+    return read_grids(*grids, name, out, info, err);
+}
+
+/* Exceptions while parsing mean bad contents (SPEC §6 exit 3); bad_alloc may also be a
+ * corrupt size field, but is reported as memory (exit 5). */
+template <class Fn>
+vb_result guarded_read(const char* name, vb_volume** out, vb_vdb_info* info, vb_error* err, Fn&& fn)
+{
+    *out = nullptr;
+    if (info)
+        std::memset(info, 0, sizeof(*info));
+    try {
+        vdb_init();
+        return fn();
+    } catch (const std::bad_alloc&) {
+        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory reading the grids (or a corrupt size field)", name);
+    } catch (const openvdb::Exception& e) {
+        return vb_error_set(err, VB_E_INPUT, "%s: invalid VDB file: %s", name, one_line(e.what()).c_str());
+    } catch (const std::exception& e) {
+        return vb_error_set(err, VB_E_INPUT, "%s: invalid VDB file: %s", name, one_line(e.what()).c_str());
+    } catch (...) {
+        return vb_error_set(err, VB_E_INTERNAL, "%s: unexpected exception reading the grids", name);
+    }
+}
+
+/* ------------------------------------------------------------------ writing */
+
+/* io::Archive::write with seekable = true, into memory: the file keeps its grid offsets
+ * (io::Stream would write none) and nothing touches the disk until the atomic write. */
+class MemoryArchive : public openvdb::io::Archive {
+public:
+    MemoryArchive()
+    {
+        setCompression(openvdb::io::COMPRESS_ZIP | openvdb::io::COMPRESS_ACTIVE_MASK);
+        setGridStatsMetadataEnabled(false); /* file_mem_bytes is an in-memory size */
+        setInstancingEnabled(false);
+    }
+    std::string encode(const openvdb::GridCPtrVec& grids, const openvdb::MetaMap& meta) const
+    {
+        std::ostringstream os(std::ios_base::out | std::ios_base::binary);
+        openvdb::io::Archive::write(os, grids, /*seekable=*/true, meta);
+        if (!os)
+            throw std::runtime_error("writing to memory failed");
+        return os.str();
+    }
+};
+
+/* Header: magic (8), file version (4), library major/minor (4+4), has-offsets (1), then
+ * the UUID as 36 characters. */
+const size_t kUuidOffset = 21;
+const size_t kUuidSize = 36;
+
+/* SPEC §4: the random UUID becomes one derived from the other bytes, formatted
+ * 8-4-4-4-12 lowercase hex with the RFC 9562 version 8 (custom) and variant bits. */
+bool stamp_uuid(std::string& bytes)
+{
+    if (bytes.size() < kUuidOffset + kUuidSize)
+        return false;
+    char* u = &bytes[kUuidOffset];
+    for (size_t i = 0; i < kUuidSize; ++i) {
+        const bool dash = i == 8 || i == 13 || i == 18 || i == 23;
+        if (dash ? u[i] != '-' : !std::isxdigit((unsigned char)u[i]))
+            return false; /* not the layout we know: refuse rather than corrupt */
+    }
+    std::memset(u, '0', kUuidSize);
+    const uint64_t h[2] = {vb_hash64(bytes.data(), bytes.size(), 0x76647575696431ull),
+                           vb_hash64(bytes.data(), bytes.size(), 0x76647575696432ull)};
+    char hex[33], uuid[kUuidSize + 1];
+    std::snprintf(hex, sizeof(hex), "%016llx%016llx", (unsigned long long)h[0], (unsigned long long)h[1]);
+    hex[12] = '8';
+    hex[16] = "89ab"[(hex[16] >= 'a' ? hex[16] - 'a' + 10 : hex[16] - '0') & 3];
+    std::snprintf(uuid, sizeof(uuid), "%.8s-%.4s-%.4s-%.4s-%.12s", hex, hex + 8, hex + 12, hex + 16, hex + 20);
+    std::memcpy(u, uuid, kUuidSize);
+    return true;
+}
+
+/* Transform's constructor "simplifies" linear maps: a diagonal one's scale is recomputed
+ * as applyMap(1,1,1) - translation (inexact with a large translation) and scales within
+ * 1e-8 of each other are merged into a uniform one.  A map read from a stream is kept
+ * as stored, so the AffineMap goes in that way and the file holds the exact matrix.
+ * (Transform::copy() simplifies too: each grid gets its own transform from here.) */
+openvdb::math::Transform::Ptr make_transform(const vb_affine& a)
+{
+    std::stringstream ss(std::ios_base::in | std::ios_base::out | std::ios_base::binary);
+    openvdb::io::setCurrentVersion(ss);
+    openvdb::writeString(ss, openvdb::math::AffineMap::mapType());
+    affine_to_vdb(a).write(ss);
+    openvdb::math::Transform::Ptr t = std::make_shared<openvdb::math::Transform>();
+    t->read(ss);
+    if (!ss)
+        throw std::runtime_error("building the transform failed");
+    return t;
+}
+
+void add_meta(openvdb::MetaMap& m, const vb_kv* kv, size_t count)
+{
+    for (size_t i = 0; i < count; ++i)
+        if (kv[i].key && kv[i].key[0])
+            m.insertMeta(kv[i].key, openvdb::StringMetadata(kv[i].value ? kv[i].value : ""));
+}
+
+vb_result finish_write(const char* path, const openvdb::GridCPtrVec& grids, const vb_kv* meta, size_t meta_count,
+                       vb_error* err)
+{
+    openvdb::MetaMap file_meta;
+    add_meta(file_meta, meta, meta_count);
+    std::string bytes = MemoryArchive().encode(grids, file_meta);
+    if (!stamp_uuid(bytes))
+        return vb_error_set(err, VB_E_INTERNAL, "%s: unexpected OpenVDB header layout (no UUID at byte %zu)", path,
+                            kUuidOffset);
+    return vb_file_write_atomic(path, bytes.data(), bytes.size(), err);
+}
+
+template <class Fn>
+vb_result guarded_write(const char* path, vb_error* err, Fn&& fn)
+{
+    try {
+        vdb_init();
+        return fn();
+    } catch (const std::bad_alloc&) {
+        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory building the grids", path);
+    } catch (const std::exception& e) {
+        return vb_error_set(err, VB_E_INTERNAL, "%s: OpenVDB: %s", path, one_line(e.what()).c_str());
+    } catch (...) {
+        return vb_error_set(err, VB_E_INTERNAL, "%s: unexpected exception writing the grids", path);
+    }
+}
+
+vb_result check_transform(const char* path, const vb_volume* vol, vb_error* err)
+{
+    vb_affine inv;
+    if (!vb_affine_invert(vb_volume_transform(vol), &inv))
+        return vb_error_set(err, VB_E_USAGE, "%s: the volume's transform is singular or not finite", path);
+    return VB_OK;
+}
+
+} // namespace
+
+extern "C" {
+
+vb_result vb_vdb_read_veuv(const char* path, vb_volume** out, vb_vdb_info* info, vb_error* err)
+{
+    return guarded_read(path, out, info, err, [&]() -> vb_result {
+        struct stat st;
+        if (stat(path, &st) != 0)
+            return vb_error_set(err, VB_E_IO, "%s: cannot open: %s", path, std::strerror(errno));
+        if (S_ISDIR(st.st_mode))
+            return vb_error_set(err, VB_E_IO, "%s: cannot open: is a directory", path);
+        std::ifstream f(path, std::ios_base::in | std::ios_base::binary);
+        if (!f)
+            return vb_error_set(err, VB_E_IO, "%s: cannot open: %s", path, std::strerror(errno));
+        return read_stream(f, path, out, info, err);
+    });
+}
+
+vb_result vb_vdb_read_veuv_memory(const void* data, size_t size, const char* name, vb_volume** out,
+                                  vb_vdb_info* info, vb_error* err)
+{
+    if (!name)
+        name = "(memory)";
+    return guarded_read(name, out, info, err, [&]() -> vb_result {
+        MemoryBuf buf(data, data ? size : 0);
+        std::istream is(&buf);
+        return read_stream(is, name, out, info, err);
+    });
+}
+
+vb_result vb_vdb_write_veuv(const char* path, const vb_volume* vol, const vb_kv* meta, size_t meta_count,
+                            vb_error* err)
+{
+    return guarded_write(path, err, [&]() -> vb_result {
+        vb_result rc = check_transform(path, vol, err);
+        if (rc != VB_OK)
+            return rc;
+        openvdb::Vec3SGrid::Ptr uv = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
+        openvdb::Int32Grid::Ptr zone = openvdb::Int32Grid::create(0);
+        uv->setName("uv");
+        zone->setName("zone");
+        uv->setTransform(make_transform(*vb_volume_transform(vol)));
+        zone->setTransform(make_transform(*vb_volume_transform(vol)));
+        for (size_t i = 0, n = vb_volume_brick_count(vol); i < n; ++i) {
+            const vb_brick* b = vb_volume_brick_const(vol, i);
+            const Coord o(b->origin[0], b->origin[1], b->origin[2]);
+            openvdb::Vec3STree::LeafNodeType* uv_leaf = nullptr;
+            openvdb::Int32Tree::LeafNodeType* zone_leaf = nullptr;
+            for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+                if (b->zone[s] == 0)
+                    continue;
+                if (!uv_leaf) { /* only bricks with present texels get leaves */
+                    uv_leaf = uv->tree().touchLeaf(o);
+                    zone_leaf = zone->tree().touchLeaf(o);
+                }
+                uv_leaf->setValueOn(vdb_offset(s), openvdb::Vec3s(b->u[s], b->v[s], 0.0f));
+                zone_leaf->setValueOn(vdb_offset(s), b->zone[s]);
+            }
+        }
+        return finish_write(path, openvdb::GridCPtrVec{uv, zone}, meta, meta_count, err);
+    });
+}
+
+vb_result vb_vdb_write_tangents(const char* path, const vb_volume* vol, const float* tangents,
+                                const vb_vdb_tangent_options* opt, const vb_kv* meta, size_t meta_count,
+                                vb_error* err)
+{
+    if (!tangents)
+        return vb_error_set(err, VB_E_USAGE, "%s: no tangents to write", path);
+    const bool with_bitangent = opt && opt->bitangent;
+    return guarded_write(path, err, [&]() -> vb_result {
+        vb_result rc = check_transform(path, vol, err);
+        if (rc != VB_OK)
+            return rc;
+        const vb_affine& xform = *vb_volume_transform(vol);
+        openvdb::Vec3SGrid::Ptr tangent = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
+        openvdb::FloatGrid::Ptr handed = openvdb::FloatGrid::create(0.0f);
+        openvdb::Vec3SGrid::Ptr bitangent;
+        tangent->setName("tangent");
+        handed->setName("handedness");
+        tangent->setVectorType(openvdb::VEC_COVARIANT_NORMALIZE); /* SPEC §5 */
+        tangent->setTransform(make_transform(xform));
+        handed->setTransform(make_transform(xform));
+        if (with_bitangent) {
+            bitangent = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
+            bitangent->setName("bitangent");
+            bitangent->setVectorType(openvdb::VEC_COVARIANT_NORMALIZE); /* a direction, like tangent */
+            bitangent->setTransform(make_transform(xform));
+        }
+        for (size_t i = 0, n = vb_volume_brick_count(vol); i < n; ++i) {
+            const vb_brick* b = vb_volume_brick_const(vol, i);
+            const Coord o(b->origin[0], b->origin[1], b->origin[2]);
+            const float* t4 = tangents + 4 * (size_t(VB_BRICK_TEXELS) * i);
+            openvdb::Vec3STree::LeafNodeType* t_leaf = nullptr;
+            openvdb::FloatTree::LeafNodeType* w_leaf = nullptr;
+            openvdb::Vec3STree::LeafNodeType* b_leaf = nullptr;
+            for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+                const float* t = t4 + 4 * s;
+                if (t[3] == 0.0f)
+                    continue; /* only baked texels are active (SPEC §5) */
+                if (!(std::isfinite(t[0]) && std::isfinite(t[1]) && std::isfinite(t[2]) && std::isfinite(t[3]))) {
+                    const Coord c = slot_coord(b, s);
+                    return vb_error_set(err, VB_E_INTERNAL, "%s: non-finite tangent at texel (%d,%d,%d)", path, c.x(),
+                                        c.y(), c.z());
+                }
+                if (!t_leaf) {
+                    t_leaf = tangent->tree().touchLeaf(o);
+                    w_leaf = handed->tree().touchLeaf(o);
+                }
+                const openvdb::Index off = vdb_offset(s);
+                t_leaf->setValueOn(off, openvdb::Vec3s(t[0], t[1], t[2]));
+                w_leaf->setValueOn(off, t[3]);
+                if (!with_bitangent || !b->normal)
+                    continue;
+                const float* nrm = b->normal + 3 * s;
+                if (nrm[0] == 0.0f && nrm[1] == 0.0f && nrm[2] == 0.0f)
+                    continue; /* no shading normal: no bitangent */
+                /* the shader's b' = cross(n, t) * w (SPEC §1) */
+                const openvdb::Vec3s bt = openvdb::Vec3s(nrm[0], nrm[1], nrm[2]).cross(openvdb::Vec3s(t[0], t[1], t[2])) * t[3];
+                if (!b_leaf)
+                    b_leaf = bitangent->tree().touchLeaf(o);
+                b_leaf->setValueOn(off, bt);
+            }
+        }
+        openvdb::GridCPtrVec grids{tangent, handed};
+        if (bitangent)
+            grids.push_back(bitangent);
+        return finish_write(path, grids, meta, meta_count, err);
+    });
+}
+
+} /* extern "C" */

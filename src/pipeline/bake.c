@@ -1,0 +1,322 @@
+/* This file is part of volbake; see vb.h for version/license details */
+/* The bake job: read -> active set -> tangents -> pack -> write (SPEC §4, §5).
+ * `volbake bake`, batches and `bench` all run this one function. */
+#define _POSIX_C_SOURCE 200809L
+#include "../vb.h"
+
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+#include <time.h>
+
+#define DEFAULT_MAX_TEXELS ((uint64_t)1 << 28)
+
+static double now_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+typedef enum out_kind { OUT_NONE, OUT_KTX2, OUT_VDB, OUT_RAW } out_kind;
+
+static out_kind output_kind(const char* path)
+{
+    char ext[16];
+    vb_path_ext(path, ext, sizeof(ext));
+    if (!strcmp(ext, "ktx2"))
+        return OUT_KTX2;
+    if (!strcmp(ext, "vdb"))
+        return OUT_VDB;
+    if (!strcmp(ext, "raw"))
+        return OUT_RAW;
+    return OUT_NONE;
+}
+
+static void warn(const vb_bake_job* job, vb_bake_report* rep, const char* fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+static void warn(const vb_bake_job* job, vb_bake_report* rep, const char* fmt, ...)
+{
+    char msg[512];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof(msg), fmt, ap);
+    va_end(ap);
+    rep->warnings++;
+    if (job->hooks.warn)
+        job->hooks.warn(job->hooks.user, msg);
+}
+
+static void progress(const vb_bake_job* job, const char* stage, double f)
+{
+    if (job->hooks.progress)
+        job->hooks.progress(job->hooks.user, stage, f);
+}
+
+/* An output must never replace an input (SPEC §5). */
+static vb_result check_not_input(const vb_bake_job* job, const char* out, vb_error* err)
+{
+    const char* inputs[2] = {job->mesh_path, job->grid_path};
+    for (int i = 0; i < 2; ++i)
+        if (inputs[i] && (vb_path_same_file(inputs[i], out) || !strcmp(inputs[i], out)))
+            return vb_error_set(err, VB_E_USAGE, "%s: the output would overwrite an input", out);
+    return VB_OK;
+}
+
+static vb_result write_output(const vb_bake_job* job, out_kind kind, const vb_volume* vol, const float* tangents,
+                              vb_bake_report* rep, vb_error* err)
+{
+    char index_min[64], w2t[16 * 26 + 1], writer[128];
+    const char* generator = job->generator ? job->generator : "volbake " VB_VERSION_STRING;
+    snprintf(writer, sizeof(writer), "%s", generator);
+    if (kind == OUT_VDB) {
+        vb_kv meta[3] = {{"volbake.generator", writer},
+                         {"volbake.options", job->options_text ? job->options_text : ""},
+                         {"volbake.tangent", job->bake.tangent == VB_TANGENT_GRADU ? "gradu" : "dpdu"}};
+        vb_vdb_tangent_options vopt = {job->bitangent};
+        vb_result r = vb_vdb_write_tangents(job->output_path, vol, tangents, &vopt, meta, 3, err);
+        if (r == VB_OK) {
+            FILE* f = fopen(job->output_path, "rb");
+            if (f) {
+                fseek(f, 0, SEEK_END);
+                rep->output_bytes = (uint64_t)ftell(f);
+                fclose(f);
+            }
+        }
+        return r;
+    }
+    uint64_t max_texels = job->max_texels ? job->max_texels : DEFAULT_MAX_TEXELS;
+    vb_texture* tex = NULL;
+    vb_result r = vb_texture_pack(vol, tangents, job->format, rep->grid.index_min, rep->grid.index_max, max_texels,
+                                  job->bake.threads, &tex, err);
+    if (r != VB_OK)
+        return r;
+    snprintf(index_min, sizeof(index_min), "%d %d %d", tex->index_min[0], tex->index_min[1], tex->index_min[2]);
+    size_t n = 0;
+    for (int i = 0; i < 16; ++i)
+        n += (size_t)snprintf(w2t + n, sizeof(w2t) - n, i ? " %.17g" : "%.17g", tex->world_to_texture[i]);
+    if (kind == OUT_KTX2) {
+        vb_kv kv[5] = {{"KTXwriter", writer},
+                       {"volbake.indexMin", index_min},
+                       {"volbake.worldToTexture", w2t},
+                       {"volbake.options", job->options_text ? job->options_text : ""},
+                       {"volbake.tangent", job->bake.tangent == VB_TANGENT_GRADU ? "gradu" : "dpdu"}};
+        r = vb_ktx2_write(job->output_path, tex, kv, 5, job->zstd_level, err);
+        if (r == VB_OK) {
+            FILE* f = fopen(job->output_path, "rb");
+            if (f) {
+                fseek(f, 0, SEEK_END);
+                rep->output_bytes = (uint64_t)ftell(f);
+                fclose(f);
+            }
+        }
+    } else {
+        rep->output_bytes = tex->data_bytes;
+        /* no timings inside an output: its bytes must not depend on the run */
+        char* json = vb_bake_report_json(rep, job, 1);
+        r = vb_raw_write(job->output_path, tex, json, err);
+        vb_free(json);
+    }
+    vb_texture_free(tex);
+    return r;
+}
+
+vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err)
+{
+    memset(rep, 0, sizeof(*rep));
+    rep->format = job->format;
+    double t_start = now_seconds(), t = t_start;
+    out_kind kind = OUT_NONE;
+    if (job->output_path) {
+        snprintf(rep->output_path, sizeof(rep->output_path), "%s", job->output_path);
+        kind = output_kind(job->output_path);
+        if (kind == OUT_NONE)
+            return vb_error_set(err, VB_E_USAGE, "%s: unknown output extension (use .ktx2, .vdb or .raw)",
+                                job->output_path);
+        vb_result r = check_not_input(job, job->output_path, err);
+        if (r == VB_OK && kind == OUT_RAW) {
+            char json[1100];
+            vb_raw_json_path(job->output_path, json, sizeof(json));
+            r = check_not_input(job, json, err);
+        }
+        if (r != VB_OK)
+            return r;
+    } else if (!job->dry_run) {
+        return vb_error_set(err, VB_E_USAGE, "no output given (-o OUT)");
+    }
+
+    /* ---- read */
+    progress(job, "read", 0.0);
+    vb_volume* vol = NULL;
+    vb_mesh* mesh = NULL;
+    float* tangents = NULL;
+    vb_result r = vb_vdb_read_veuv(job->grid_path, &vol, NULL, err);
+    if (r != VB_OK)
+        goto done;
+    rep->invalid = vb_volume_drop_invalid(vol);
+    if (rep->invalid)
+        warn(job, rep, "%s: %llu texels have a NaN or infinite u or v and are treated as empty", job->grid_path,
+             (unsigned long long)rep->invalid);
+    vb_volume_compute_stats(vol, &rep->grid);
+    if (rep->grid.present == 0) {
+        r = vb_error_set(err, VB_E_INPUT, "%s: the grid has no present texels", job->grid_path);
+        goto done;
+    }
+    for (int c = 0; c < 3; ++c)
+        rep->dims[c] = (uint32_t)((int64_t)rep->grid.index_max[c] - rep->grid.index_min[c] + 1);
+    if (job->mesh_path) {
+        vb_mesh_read_options mopt;
+        memset(&mopt, 0, sizeof(mopt));
+        mopt.all_primitives = job->active.all_primitives;
+        mopt.for_bake = 1;
+        vb_mesh_info info;
+        memset(&info, 0, sizeof(info));
+        r = vb_mesh_read(job->mesh_path, &mopt, &mesh, &info, err);
+        if (r != VB_OK)
+            goto done;
+        rep->primitives = info.primitives;
+        for (size_t i = 0; i < mesh->primitive_count; ++i)
+            rep->primitives_selected += (mesh->primitives[i].flags & VB_PRIM_SELECTED) != 0;
+        if (rep->primitives_selected == 0)
+            warn(job, rep, "%s: no primitive uses a normal map: nothing to bake (--all-primitives bakes all)",
+                 job->mesh_path);
+    }
+    double t_read = now_seconds();
+    rep->seconds_read = t_read - t;
+    t = t_read;
+
+    /* ---- active set */
+    progress(job, "active set", 0.0);
+    if (mesh) {
+        vb_active_options aopt = job->active;
+        aopt.threads = job->bake.threads;
+        r = vb_active_set_compute(vol, mesh, &aopt, &rep->active, err);
+        if (r != VB_OK)
+            goto done;
+        if (rep->active.triangles && rep->active.triangles_outside)
+            warn(job, rep, "%s: %llu of %llu triangles (%.1f%%) touch no texel of the grid", job->mesh_path,
+                 (unsigned long long)rep->active.triangles_outside, (unsigned long long)rep->active.triangles,
+                 100.0 * (double)rep->active.triangles_outside / (double)rep->active.triangles);
+        if (rep->active.degenerate_triangles)
+            warn(job, rep, "%s: %llu degenerate or non-finite triangles skipped", job->mesh_path,
+                 (unsigned long long)rep->active.degenerate_triangles);
+    } else {
+        vb_volume_activate_all(vol);
+    }
+    vb_volume_compute_stats(vol, &rep->grid);
+    double t_active = now_seconds();
+    rep->seconds_active_set = t_active - t;
+    t = t_active;
+
+    /* ---- tangents */
+    progress(job, "bake", 0.0);
+    tangents = (float*)vb_malloc(vb_tangents_size(vol) * sizeof(float));
+    if (!tangents) {
+        r = vb_error_set(err, VB_E_NOMEM, "%s: out of memory for %zu tangents", job->grid_path,
+                         vb_tangents_size(vol) / 4);
+        goto done;
+    }
+    r = vb_tangents_bake(vol, &job->bake, tangents, &rep->bake, err);
+    if (r != VB_OK)
+        goto done;
+    if (rep->bake.unresolved)
+        warn(job, rep, "%s: %llu texels have no defined tangent (zero uv gradient, no usable neighbour) and "
+             "are written as (0,0,0,0)", job->grid_path, (unsigned long long)rep->bake.unresolved);
+    double t_bake = now_seconds();
+    rep->seconds_bake = t_bake - t;
+    t = t_bake;
+
+    if (job->strict && rep->warnings) {
+        r = vb_error_set(err, VB_E_INPUT, "%s: %u warning(s) and --strict", job->grid_path, rep->warnings);
+        goto done;
+    }
+
+    /* ---- pack + write */
+    if (!job->dry_run) {
+        progress(job, "write", 0.0);
+        r = write_output(job, kind, vol, tangents, rep, err);
+        if (r != VB_OK)
+            goto done;
+    } else if (kind != OUT_VDB) {
+        rep->output_bytes = (uint64_t)rep->dims[0] * rep->dims[1] * rep->dims[2] * vb_format_get(job->format)->bytes;
+    }
+    rep->seconds_write = now_seconds() - t;
+    rep->seconds_total = now_seconds() - t_start;
+done:
+    vb_free(tangents);
+    vb_mesh_free(mesh);
+    vb_volume_free(vol);
+    return r;
+}
+
+static void json_dims(vb_sb* sb, const char* key, const int64_t v[3])
+{
+    vb_json_begin(sb, key, '[');
+    for (int c = 0; c < 3; ++c)
+        vb_json_i64(sb, NULL, v[c]);
+    vb_json_end(sb, ']');
+}
+
+static void json_seconds(vb_sb* sb, const char* key, double s)
+{
+    char buf[32];
+    snprintf(buf, sizeof(buf), "%.6f", s);
+    vb_json_raw(sb, key, buf);
+}
+
+char* vb_bake_report_json(const vb_bake_report* rep, const vb_bake_job* job, int for_output)
+{
+    vb_sb sb;
+    memset(&sb, 0, sizeof(sb));
+    vb_json_begin(&sb, NULL, '{');
+    vb_json_str(&sb, "schema", "volbake.bake/1");
+    vb_json_str(&sb, "generator", job->generator ? job->generator : "volbake " VB_VERSION_STRING);
+    vb_json_begin(&sb, "texels", '{');
+    vb_json_u64(&sb, "present", rep->grid.present);
+    vb_json_u64(&sb, "active", rep->grid.active);
+    vb_json_u64(&sb, "baked", rep->bake.baked);
+    vb_json_u64(&sb, "one_sided", rep->bake.one_sided);
+    vb_json_u64(&sb, "filled", rep->bake.filled);
+    vb_json_u64(&sb, "degenerate", rep->bake.degenerate);
+    vb_json_u64(&sb, "unresolved", rep->bake.unresolved);
+    vb_json_u64(&sb, "invalid", rep->invalid);
+    vb_json_u64(&sb, "dpdu_fallback", rep->bake.dpdu_fallback);
+    vb_json_u64(&sb, "orthogonalized", rep->bake.orthogonalized);
+    vb_json_u64(&sb, "handedness_negative", rep->bake.handedness_negative);
+    vb_json_end(&sb, '}');
+    vb_json_begin(&sb, "grid", '{');
+    int64_t dims[3] = {rep->dims[0], rep->dims[1], rep->dims[2]};
+    int64_t imin[3] = {rep->grid.index_min[0], rep->grid.index_min[1], rep->grid.index_min[2]};
+    json_dims(&sb, "dims", dims);
+    json_dims(&sb, "index_min", imin);
+    vb_json_u64(&sb, "zones", rep->grid.zones);
+    vb_json_end(&sb, '}');
+    vb_json_begin(&sb, "mesh", '{');
+    vb_json_u64(&sb, "primitives", rep->primitives);
+    vb_json_u64(&sb, "primitives_selected", rep->primitives_selected);
+    vb_json_u64(&sb, "triangles", rep->active.triangles);
+    vb_json_u64(&sb, "triangles_outside", rep->active.triangles_outside);
+    vb_json_u64(&sb, "triangles_degenerate", rep->active.degenerate_triangles);
+    vb_json_end(&sb, '}');
+    vb_json_begin(&sb, "output", '{');
+    if (!for_output)
+        vb_json_str(&sb, "path", rep->output_path[0] ? rep->output_path : NULL);
+    vb_json_str(&sb, "format", vb_format_get(rep->format)->name);
+    vb_json_u64(&sb, "bytes", rep->output_bytes);
+    vb_json_end(&sb, '}');
+    vb_json_u64(&sb, "warnings", rep->warnings);
+    if (!for_output) {
+        vb_json_begin(&sb, "seconds", '{');
+        json_seconds(&sb, "read", rep->seconds_read);
+        json_seconds(&sb, "active_set", rep->seconds_active_set);
+        json_seconds(&sb, "bake", rep->seconds_bake);
+        json_seconds(&sb, "write", rep->seconds_write);
+        json_seconds(&sb, "total", rep->seconds_total);
+        vb_json_end(&sb, '}');
+    }
+    vb_json_end(&sb, '}');
+    return sb.data;
+}

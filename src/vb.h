@@ -1,0 +1,599 @@
+/* This file is part of volbake; see vb.h for version/license details */
+/*
+ * volbake: bakes the tangent directions of a volume-encoded UV map (VEUV) into a
+ * packed 3D tangent texture laid out like the UV grid.
+ *
+ * Version: see VB_VERSION_STRING.  License: MIT.
+ *
+ * This is the only public header.  C11, usable from C++ (extern "C").
+ * Layers: cli -> pipeline -> io -> core.  The core (volume, active set, tangent
+ * kernel, packing) does no I/O; io adapters read and write files; pipeline jobs
+ * glue them; only the cli prints.
+ *
+ * Conventions: a call that can fail returns vb_result and writes *out only on
+ * VB_OK (otherwise *out = NULL); details go to the caller-owned vb_error (may be
+ * NULL).  Every _create/_read has a _free that accepts NULL.  In options structs
+ * all-zero means the defaults.
+ */
+#ifndef VB_H
+#define VB_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define VB_VERSION_MAJOR 0
+#define VB_VERSION_MINOR 1
+#define VB_VERSION_PATCH 0
+#define VB_VERSION_STRING "0.1.0"
+
+/* ------------------------------------------------------------------ errors */
+
+typedef enum vb_result {
+    VB_OK = 0,        /* success */
+    VB_E_USAGE,       /* the call itself is wrong (bad option, bad argument) */
+    VB_E_IO,          /* open/read/write/rename failed */
+    VB_E_INPUT,       /* the input is invalid (bad file contents) */
+    VB_E_INTERNAL,    /* a bug or an unexpected library exception */
+    VB_E_UNSUPPORTED, /* valid input using a feature volbake does not support */
+    VB_E_NOMEM,       /* out of memory */
+    VB_E_LIMIT,       /* a resource limit was exceeded (--max-texels) */
+    VB_RESULT_COUNT
+} vb_result;
+
+typedef struct vb_error {
+    vb_result code;
+    char msg[512]; /* "<file>: <what>", no prefix, no trailing newline */
+} vb_error;
+
+/* Sets err (if non-NULL and not already set: the first error wins) and returns code. */
+vb_result vb_error_set(vb_error* err, vb_result code, const char* fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+/* Short name of a result code ("input error", ...). */
+const char* vb_result_str(vb_result r);
+/* The process exit code of SPEC §6 for a result (0, 2, 3, 4, 5). */
+int vb_result_exit_code(vb_result r);
+
+/* Allocation: every allocation in volbake goes through these; tests may replace them. */
+typedef struct vb_allocator {
+    void* (*alloc)(size_t size, void* user);
+    void (*free)(void* ptr, void* user);
+    void* user;
+} vb_allocator;
+/* Installs an allocator (NULL restores malloc/free).  Not thread-safe: call before any work. */
+void vb_set_allocator(const vb_allocator* a);
+/* Allocation through the installed allocator (NULL on failure; vb_free accepts NULL). */
+void* vb_malloc(size_t size);
+void* vb_calloc(size_t count, size_t size);
+void* vb_realloc(void* ptr, size_t old_size, size_t new_size);
+void vb_free(void* ptr);
+
+/* ------------------------------------------------------------------ affine */
+
+/* world = A * index + b; a is row-major (a[3*row + col]). */
+typedef struct vb_affine {
+    double a[9];
+    double b[3];
+} vb_affine;
+
+/* Inverse of an affine map; returns 0 if A is singular or not finite. */
+int vb_affine_invert(const vb_affine* m, vb_affine* inv);
+/* p_out = A * p + b */
+void vb_affine_apply(const vb_affine* m, const double p[3], double out[3]);
+
+/* ------------------------------------------------------------------ volume */
+
+/* A sparse VEUV grid made of 8^3 bricks (memory follows the texels present).
+ * Texel (x,y,z) of a brick is at index origin + (x,y,z); its slot is x + 8*(y + 8*z). */
+#define VB_BRICK_LOG2 3
+#define VB_BRICK_DIM 8
+#define VB_BRICK_TEXELS 512
+
+typedef struct vb_brick {
+    int32_t origin[3];               /* multiple of 8 */
+    float u[VB_BRICK_TEXELS];
+    float v[VB_BRICK_TEXELS];
+    int32_t zone[VB_BRICK_TEXELS];   /* 0 = empty (not present) */
+    uint64_t active[VB_BRICK_TEXELS / 64]; /* bit s of word s/64: the texel is in the active set */
+    float* normal;                   /* NULL, or 3 floats a texel: shading normal (0,0,0 = none) */
+    float* normal_dist2;             /* NULL, or 1 float a texel: squared world distance to that normal's surface point */
+} vb_brick;
+
+typedef struct vb_volume vb_volume;
+
+/* Creates an empty volume with the given index->world transform. */
+vb_result vb_volume_create(const vb_affine* index_to_world, vb_volume** out, vb_error* err);
+void vb_volume_free(vb_volume* vol);
+
+/* The brick containing index (i,j,k); creates it (all texels empty) when create != 0.
+ * Returns NULL when absent (create == 0) or out of memory (create != 0).
+ * Pointers stay valid until the next creating call. */
+vb_brick* vb_volume_brick_at(vb_volume* vol, int32_t i, int32_t j, int32_t k, int create);
+const vb_brick* vb_volume_brick_find(const vb_volume* vol, int32_t i, int32_t j, int32_t k);
+/* Bricks in creation order; brick_index in [0, vb_volume_brick_count). */
+size_t vb_volume_brick_count(const vb_volume* vol);
+vb_brick* vb_volume_brick(vb_volume* vol, size_t brick_index);
+const vb_brick* vb_volume_brick_const(const vb_volume* vol, size_t brick_index);
+/* Index of a brick pointer returned by this volume. */
+size_t vb_volume_brick_index(const vb_volume* vol, const vb_brick* b);
+/* Sorts bricks by (z, y, x) of their origins, so that the order (and everything derived
+ * from it) does not depend on how the volume was filled. */
+void vb_volume_sort_bricks(vb_volume* vol);
+
+/* Sets one texel (creates its brick).  Returns 0 on out of memory. */
+int vb_volume_set(vb_volume* vol, int32_t i, int32_t j, int32_t k, float u, float v, int32_t zone);
+/* Reads one texel; returns its zone (0 when absent/empty), u/v may be NULL. */
+int32_t vb_volume_get(const vb_volume* vol, int32_t i, int32_t j, int32_t k, float* u, float* v);
+
+const vb_affine* vb_volume_transform(const vb_volume* vol);
+
+typedef struct vb_volume_stats {
+    uint64_t present;      /* texels with zone != 0 */
+    uint64_t active;       /* present texels in the active set */
+    int32_t index_min[3];  /* bounding box of the present texels (undefined when present == 0) */
+    int32_t index_max[3];
+    uint32_t zones;        /* distinct zone ids among the present texels */
+} vb_volume_stats;
+void vb_volume_compute_stats(const vb_volume* vol, vb_volume_stats* out);
+
+/* Treats texels whose u or v is NaN/Inf as empty (SPEC §4); returns how many there were. */
+uint64_t vb_volume_drop_invalid(vb_volume* vol);
+/* Marks every present texel active (--no-mesh). */
+void vb_volume_activate_all(vb_volume* vol);
+/* Marks nothing active and drops normals. */
+void vb_volume_clear_active(vb_volume* vol);
+
+/* ------------------------------------------------------------------ mesh */
+
+enum vb_primitive_flags {
+    VB_PRIM_NORMAL_MAP = 1 << 0, /* material has a tangent-space normal map (any extension's) */
+    VB_PRIM_SELECTED = 1 << 1,   /* chosen for the bake */
+};
+
+typedef struct vb_primitive {
+    uint32_t first_triangle; /* into vb_mesh.indices / 3 */
+    uint32_t triangle_count;
+    int32_t material;        /* -1: none */
+    int32_t mesh;            /* glTF mesh index (-1 for OBJ) */
+    int32_t node;            /* glTF node index (-1 for OBJ) */
+    uint32_t flags;          /* vb_primitive_flags */
+    int32_t texcoord_set;    /* the TEXCOORD_n the normal texture uses (0 by default) */
+} vb_primitive;
+
+/* A triangle mesh in scene space, flattened from every primitive reachable from the
+ * default scene (node transforms applied). */
+typedef struct vb_mesh {
+    size_t vertex_count;
+    float* positions;  /* 3 per vertex */
+    float* normals;    /* 3 per vertex, unit length (computed, area-weighted, if absent) */
+    float* texcoords;  /* 2 per vertex (the primitive's texcoord_set), or NULL */
+    float* tangents;   /* 4 per vertex (xyz, w), or NULL */
+    size_t triangle_count;
+    uint32_t* indices; /* 3 per triangle */
+    size_t primitive_count;
+    vb_primitive* primitives;
+    int normals_computed; /* 1 if some primitive had no NORMAL */
+} vb_mesh;
+
+/* Allocates an empty mesh with the given sizes (all arrays zeroed; texcoords/tangents
+ * allocated when the flags are set). */
+vb_result vb_mesh_create(size_t vertex_count, size_t triangle_count, size_t primitive_count,
+                         int with_texcoords, int with_tangents, vb_mesh** out, vb_error* err);
+void vb_mesh_free(vb_mesh* mesh);
+/* Area-weighted vertex normals from the triangles (overwrites mesh->normals). */
+void vb_mesh_compute_normals(vb_mesh* mesh);
+
+/* ------------------------------------------------------------------ active set */
+
+typedef struct vb_active_options {
+    int pad;             /* dilation in texels (6-connected steps), default 0 */
+    int all_primitives;  /* 1: use every triangle, not only VB_PRIM_SELECTED ones */
+    int threads;         /* 0 == all cores (the result does not depend on it) */
+} vb_active_options;
+
+typedef struct vb_active_stats {
+    uint64_t triangles;        /* triangles considered */
+    uint64_t triangles_outside;/* triangles overlapping no present texel's voxel */
+    uint64_t degenerate_triangles; /* zero-area or non-finite, skipped */
+    uint64_t voxels;           /* (triangle, voxel) overlaps */
+    uint64_t active;           /* active present texels after dilation */
+} vb_active_stats;
+
+/* Computes the active set (SPEC §2): every present corner texel of every voxel that a
+ * selected triangle overlaps (exact triangle/box test), dilated by pad; stores the
+ * texel's shading normal (the mesh normal at the closest point of the closest triangle
+ * within 2 texels) in brick->normal. */
+vb_result vb_active_set_compute(vb_volume* vol, const vb_mesh* mesh, const vb_active_options* opt,
+                                vb_active_stats* stats, vb_error* err);
+
+/* Exact triangle / axis-aligned box overlap (separating axis theorem). */
+int vb_triangle_box_overlap(const double center[3], const double half[3], const double v0[3],
+                            const double v1[3], const double v2[3]);
+
+/* ------------------------------------------------------------------ bake */
+
+typedef enum vb_tangent_def {
+    VB_TANGENT_DPDU = 0, /* dP/du at constant v (MikkTSpace-compatible), default */
+    VB_TANGENT_GRADU,    /* grad u (the seed's) */
+} vb_tangent_def;
+
+typedef enum vb_fill_mode {
+    VB_FILL_NEIGHBORS = 0, /* mean of the same-zone 3x3x3 neighbours that have the component */
+    VB_FILL_NONE,          /* 0 */
+} vb_fill_mode;
+
+typedef enum vb_ortho_mode {
+    VB_ORTHO_AUTO = 0, /* on where the texel has a shading normal */
+    VB_ORTHO_ON,
+    VB_ORTHO_OFF,
+} vb_ortho_mode;
+
+typedef enum vb_uv_origin {
+    VB_UV_TOP_LEFT = 0, /* glTF */
+    VB_UV_BOTTOM_LEFT,
+} vb_uv_origin;
+
+typedef struct vb_bake_options {
+    int seam_order;     /* 1 or 2; 0 == 2 */
+    vb_fill_mode fill;  /* default VB_FILL_NEIGHBORS */
+    vb_tangent_def tangent; /* default VB_TANGENT_DPDU */
+    vb_ortho_mode orthogonalize; /* default VB_ORTHO_AUTO */
+    vb_uv_origin uv_origin; /* default VB_UV_TOP_LEFT */
+    int zone_unaware;   /* bench baseline: difference across zones as if one zone; default 0 */
+    int threads;        /* 0 == all cores */
+} vb_bake_options;
+
+typedef struct vb_bake_stats {
+    uint64_t baked;        /* texels written (active, present) */
+    uint64_t one_sided;    /* texels with at least one one-sided difference */
+    uint64_t filled;       /* texels with at least one missing component (filled per --fill) */
+    uint64_t degenerate;   /* texels whose tangent came from the degenerate fill (or failed) */
+    uint64_t unresolved;   /* degenerate texels left (0,0,0,0) */
+    uint64_t dpdu_fallback;/* texels where g_u, g_v were near parallel: gradu used */
+    uint64_t orthogonalized; /* texels made orthogonal to a shading normal */
+    uint64_t handedness_negative; /* baked texels with w = -1 */
+} vb_bake_stats;
+
+/* Floats needed for the result of vb_tangents_bake: 4 per texel slot of every brick. */
+size_t vb_tangents_size(const vb_volume* vol);
+
+/* The bake of SPEC §4 over the active present texels.  out receives, for brick b and
+ * slot s, (t.x, t.y, t.z, w) at out[4*(512*b + s)]; texels not baked are (0,0,0,0).
+ * Never writes NaN/Inf; the result does not depend on opt->threads. */
+vb_result vb_tangents_bake(const vb_volume* vol, const vb_bake_options* opt, float* out,
+                           vb_bake_stats* stats, vb_error* err);
+
+/* ------------------------------------------------------------------ packing */
+
+typedef enum vb_format {
+    VB_FORMAT_RGBA8 = 0, /* R8G8B8A8_SNORM */
+    VB_FORMAT_RGB10A2,   /* A2B10G10R10_UNORM_PACK32 */
+    VB_FORMAT_RGBA16F,   /* R16G16B16A16_SFLOAT */
+    VB_FORMAT_RGBA32F,   /* R32G32B32A32_SFLOAT */
+    VB_FORMAT_COUNT
+} vb_format;
+
+typedef struct vb_format_info {
+    const char* name;      /* "rgba8", ... */
+    const char* vk_name;   /* "VK_FORMAT_R8G8B8A8_SNORM", ... */
+    uint32_t vk_format;    /* VkFormat value */
+    uint32_t bytes;        /* per texel */
+} vb_format_info;
+
+const vb_format_info* vb_format_get(vb_format f);
+/* Parses a packing name; returns VB_FORMAT_COUNT if unknown. */
+vb_format vb_format_parse(const char* name);
+
+/* Packs one texel: t = (x,y,z,w), |xyz| = 1 (or 0 for empty), w in {-1,0,+1}.
+ * Picks the representable vector whose direction is closest to xyz (SPEC §5).
+ * out receives vb_format_get(f)->bytes bytes, little-endian. */
+void vb_pack_texel(vb_format f, const float t[4], uint8_t* out);
+/* Decodes one packed texel to (x,y,z,w) floats (as a GPU's format conversion would). */
+void vb_unpack_texel(vb_format f, const uint8_t* in, float t[4]);
+
+/* IEEE half conversions (round to nearest even). */
+uint16_t vb_half_from_float(float f);
+float vb_half_to_float(uint16_t h);
+
+/* ------------------------------------------------------------------ dense texture */
+
+/* A packed dense 3D tangent texture over the index box [index_min, index_min + dims). */
+typedef struct vb_texture {
+    vb_format format;
+    uint32_t dims[3];
+    int32_t index_min[3];
+    uint8_t* data;        /* dims[0]*dims[1]*dims[2]*bytes, x fastest, then y, then z */
+    size_t data_bytes;
+    vb_affine index_to_world;
+    double world_to_texture[16]; /* column-major 4x4 (SPEC §5) */
+} vb_texture;
+
+/* World->texture matrix M = S * T(-imin + 0.5) * (world->index), column-major.
+ * Returns 0 if the transform is not invertible. */
+int vb_world_to_texture(const vb_affine* index_to_world, const int32_t index_min[3],
+                        const uint32_t dims[3], double m[16]);
+/* index->world as a column-major 4x4. */
+void vb_affine_to_mat4(const vb_affine* m, double out[16]);
+
+/* Packs the baked tangents of every brick into a dense texture covering
+ * [index_min, index_max]; fails with VB_E_LIMIT past max_texels (0 = no limit). */
+vb_result vb_texture_pack(const vb_volume* vol, const float* tangents, vb_format f,
+                          const int32_t index_min[3], const int32_t index_max[3],
+                          uint64_t max_texels, int threads, vb_texture** out, vb_error* err);
+void vb_texture_free(vb_texture* tex);
+
+/* ------------------------------------------------------------------ threads */
+
+/* Number of online cores (>= 1). */
+int vb_cpu_count(void);
+/* Calls fn(ctx, i, thread) for i in [0, count) on `threads` threads (0 == all cores);
+ * items are handed out in chunks in a fixed order; fn must not depend on which thread
+ * runs an item for the result to be deterministic. */
+void vb_parallel_for(size_t count, int threads, void (*fn)(void* ctx, size_t i, int thread), void* ctx);
+
+
+/* ================================================================== io
+ * One adapter per format.  Readers of untrusted bytes have a from-memory twin. */
+
+/* Key/value text pairs stored as metadata (VDB metadata, KTX2 key/value data). */
+typedef struct vb_kv {
+    const char* key;
+    const char* value;
+} vb_kv;
+
+/* ---- atomic outputs: a temporary file in the target folder, then rename (SPEC §5) */
+typedef struct vb_output vb_output;
+/* Opens a temporary file next to path.  The temporary is registered so that
+ * vb_output_cleanup_all (e.g. from a signal handler) can remove it. */
+vb_result vb_output_open(const char* path, vb_output** out, vb_error* err);
+FILE* vb_output_file(vb_output* o);            /* the open temporary (binary) */
+const char* vb_output_temp_path(const vb_output* o); /* for libraries that write by path */
+const char* vb_output_path(const vb_output* o);
+/* Flushes, fsyncs, closes and renames over the target; frees o in every case. */
+vb_result vb_output_commit(vb_output* o, vb_error* err);
+/* Closes and removes the temporary; frees o (NULL accepted). */
+void vb_output_abort(vb_output* o);
+/* Removes every registered temporary (async-signal-safe: only unlink). */
+void vb_output_cleanup_all(void);
+/* Writes a whole buffer atomically. */
+vb_result vb_file_write_atomic(const char* path, const void* data, size_t size, vb_error* err);
+/* Reads a whole file (caller frees *data with vb_free); fails past max_bytes (0 = 4 GiB). */
+vb_result vb_file_read_all(const char* path, size_t max_bytes, uint8_t** data, size_t* size, vb_error* err);
+/* 1 if both paths name the same existing file (same device and inode). */
+int vb_path_same_file(const char* a, const char* b);
+/* The extension of path, lower-case, without the dot ("" if none); buf >= 16 bytes. */
+const char* vb_path_ext(const char* path, char* buf, size_t buf_size);
+
+
+
+/* ---- text building for JSON reports (src/io/json_out.c) */
+typedef struct vb_sb {
+    char* data; /* NUL-terminated, vb_malloc'ed; NULL after an allocation failure */
+    size_t len, cap;
+    int failed;
+    int depth;  /* nesting, for commas */
+    uint32_t need_comma; /* bit d: the next item at depth d needs a comma */
+} vb_sb;
+void vb_sb_printf(vb_sb* sb, const char* fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+void vb_sb_free(vb_sb* sb);
+/* JSON helpers: key may be NULL inside arrays; strings are escaped. */
+void vb_json_begin(vb_sb* sb, const char* key, char open); /* '{' or '[' */
+void vb_json_end(vb_sb* sb, char close);
+void vb_json_str(vb_sb* sb, const char* key, const char* value);
+void vb_json_u64(vb_sb* sb, const char* key, uint64_t value);
+void vb_json_i64(vb_sb* sb, const char* key, int64_t value);
+void vb_json_num(vb_sb* sb, const char* key, double value); /* non-finite -> null */
+void vb_json_bool(vb_sb* sb, const char* key, int value);
+/* Inserts pre-built JSON text as a value. */
+void vb_json_raw(vb_sb* sb, const char* key, const char* json);
+
+/* ---- OpenVDB (src/io/io_vdb.cpp) */
+
+typedef struct vb_vdb_info {
+    char uv_source[32];   /* "uv" (Vec3SGrid) or "u+v" (two FloatGrids) */
+    char zone_source[32]; /* "Int32Grid", "FloatGrid" or "none" */
+    uint64_t tiles_expanded; /* texels that came from tiles */
+} vb_vdb_info;
+
+/* Reads a VEUV grid (SPEC §3.1) into a new volume.  info may be NULL. */
+vb_result vb_vdb_read_veuv(const char* path, vb_volume** out, vb_vdb_info* info, vb_error* err);
+/* The same from memory; name is used in messages. */
+vb_result vb_vdb_read_veuv_memory(const void* data, size_t size, const char* name, vb_volume** out,
+                                  vb_vdb_info* info, vb_error* err);
+/* Writes a VEUV grid: `uv` (Vec3SGrid, z = 0) and `zone` (Int32Grid) with the volume's
+ * transform and the given file metadata.  Deterministic bytes (SPEC §4). */
+vb_result vb_vdb_write_veuv(const char* path, const vb_volume* vol, const vb_kv* meta, size_t meta_count,
+                            vb_error* err);
+
+typedef struct vb_vdb_tangent_options {
+    int bitangent;        /* 1: also write `bitangent` = cross(n, t) * w where a normal exists */
+} vb_vdb_tangent_options;
+/* Writes `tangent` (Vec3SGrid, covariant-normalize) and `handedness` (FloatGrid, +-1)
+ * with only the baked texels (w != 0) active, the volume's transform and metadata. */
+vb_result vb_vdb_write_tangents(const char* path, const vb_volume* vol, const float* tangents,
+                                const vb_vdb_tangent_options* opt, const vb_kv* meta, size_t meta_count,
+                                vb_error* err);
+
+/* ---- meshes (src/io/io_gltf.cpp, src/io/io_obj.cpp) */
+
+typedef struct vb_mesh_read_options {
+    int want_texcoords;   /* read TEXCOORD (texcoord_set per primitive) */
+    int want_tangents;    /* read TANGENT (error if a selected primitive lacks it) */
+    int uv_set;           /* with uv_set_given: TEXCOORD_n for every primitive */
+    int uv_set_given;     /* 0: each primitive uses the set its normal texture uses (default 0) */
+    int all_primitives;   /* 1: select every triangle primitive */
+    int for_bake;         /* 1: non-triangle modes of selected primitives are input errors */
+} vb_mesh_read_options;
+
+typedef struct vb_mesh_info {
+    uint32_t primitives;          /* triangle primitives read */
+    uint32_t primitives_selected; /* with a normal map (or all, with all_primitives) */
+    uint32_t primitives_skipped;  /* non-triangle primitives skipped */
+    uint32_t external_files;      /* external buffers read */
+    char external[8][256];        /* their paths (the first 8), for depfiles */
+} vb_mesh_info;
+
+/* Reads .gltf/.glb (tinygltf) or .obj (tinyobjloader) by extension.  info may be NULL. */
+vb_result vb_mesh_read(const char* path, const vb_mesh_read_options* opt, vb_mesh** out,
+                       vb_mesh_info* info, vb_error* err);
+vb_result vb_gltf_read(const char* path, const vb_mesh_read_options* opt, vb_mesh** out,
+                       vb_mesh_info* info, vb_error* err);
+/* From memory (a .gltf whose buffers are data URIs, or a .glb); base_dir may be NULL
+ * (then no external file is read). */
+vb_result vb_gltf_read_memory(const void* data, size_t size, const char* name, const char* base_dir,
+                              const vb_mesh_read_options* opt, vb_mesh** out, vb_mesh_info* info,
+                              vb_error* err);
+vb_result vb_obj_read(const char* path, const vb_mesh_read_options* opt, vb_mesh** out,
+                      vb_mesh_info* info, vb_error* err);
+vb_result vb_obj_read_memory(const void* data, size_t size, const char* name,
+                             const vb_mesh_read_options* opt, vb_mesh** out, vb_mesh_info* info,
+                             vb_error* err);
+
+typedef struct vb_gltf_write_options {
+    const char* normal_map_uri; /* if set: one material with this normalTexture (a PNG next to the .gltf) */
+    const char* generator;      /* asset.generator */
+} vb_gltf_write_options;
+/* Writes a .gltf plus a .bin next to it (POSITION, NORMAL, TEXCOORD_0, TANGENT if present),
+ * one primitive per vb_primitive, deterministic bytes. */
+vb_result vb_gltf_write(const char* path, const vb_mesh* mesh, const vb_gltf_write_options* opt,
+                        vb_error* err);
+
+/* ---- images (src/io/io_png.c) */
+/* Writes an 8-bit RGB PNG (rows top to bottom), deterministic bytes. */
+vb_result vb_png_write_rgb8(const char* path, uint32_t width, uint32_t height, const uint8_t* rgb,
+                            vb_error* err);
+
+/* ---- KTX 2.0 (src/io/io_ktx2.c) */
+/* Encodes a texture as a KTX2 file in memory (SPEC §5): *out_data is vb_malloc'ed.
+ * kv: extra keys (sorted with KTXorientation/KTXwriter by the writer).  zstd_level 0 = none. */
+vb_result vb_ktx2_encode(const vb_texture* tex, const vb_kv* kv, size_t kv_count, int zstd_level,
+                         uint8_t** out_data, size_t* out_size, vb_error* err);
+vb_result vb_ktx2_write(const char* path, const vb_texture* tex, const vb_kv* kv, size_t kv_count,
+                        int zstd_level, vb_error* err);
+/* Decodes a KTX2 written by volbake (any of the four packings, zstd or not).
+ * kv_out (may be NULL) receives "key=value" lines, vb_malloc'ed. */
+vb_result vb_ktx2_decode(const void* data, size_t size, const char* name, vb_texture** out,
+                         char** kv_out, vb_error* err);
+vb_result vb_ktx2_read(const char* path, vb_texture** out, char** kv_out, vb_error* err);
+
+/* ---- raw + json (src/io/io_raw.c) */
+/* Writes OUT.raw (the texels) and OUT.json (dims, format, vk_format, bytes, index_min,
+ * world_to_texture, index_to_world, and report_json, an object's text, under "report"). */
+vb_result vb_raw_write(const char* path, const vb_texture* tex, const char* report_json, vb_error* err);
+/* Reads OUT.raw through OUT.json. */
+vb_result vb_raw_read(const char* path, vb_texture** out, vb_error* err);
+/* The .json path for a .raw path (buf >= strlen(path) + 6). */
+void vb_raw_json_path(const char* raw_path, char* buf, size_t buf_size);
+
+
+/* ================================================================== pipeline
+ * One job a file (src/pipeline/): options struct in, report struct out. */
+
+/* Callbacks a job uses to talk to the user (all optional). */
+typedef struct vb_job_hooks {
+    void (*warn)(void* user, const char* msg);                    /* one line, no prefix */
+    void (*progress)(void* user, const char* stage, double fraction); /* fraction in [0,1] */
+    void* user;
+} vb_job_hooks;
+
+typedef struct vb_bake_job {
+    const char* mesh_path;   /* NULL: --no-mesh (every present texel is active) */
+    const char* grid_path;
+    const char* output_path; /* .ktx2, .vdb or .raw; NULL with dry_run */
+    vb_format format;        /* default VB_FORMAT_RGBA8 (ignored by .vdb) */
+    vb_bake_options bake;
+    vb_active_options active;
+    int zstd_level;          /* KTX2 supercompression level; 0 = none */
+    int bitangent;           /* .vdb: also write `bitangent` */
+    uint64_t max_texels;     /* dense containers; 0 == 1<<28 */
+    int strict;              /* warnings are errors (VB_E_INPUT) */
+    int dry_run;             /* read, validate and report; write nothing */
+    const char* options_text;/* the bake options of the command line, stored in outputs */
+    const char* generator;   /* "volbake X.Y.Z" (fixed under --testrun) */
+    vb_job_hooks hooks;
+} vb_bake_job;
+
+typedef struct vb_bake_report {
+    vb_volume_stats grid;    /* present, active, bbox, zones */
+    uint32_t dims[3];        /* output texture dims */
+    vb_bake_stats bake;
+    vb_active_stats active;
+    uint64_t invalid;        /* texels with NaN/Inf uv, treated as empty */
+    uint32_t warnings;
+    uint32_t primitives, primitives_selected;
+    char output_path[1024];
+    vb_format format;
+    uint64_t output_bytes;
+    double seconds_read, seconds_active_set, seconds_bake, seconds_write, seconds_total;
+} vb_bake_report;
+
+/* read -> active set -> tangents -> pack -> write (SPEC §4, §5). */
+vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* report, vb_error* err);
+/* The report as one JSON object (vb_malloc'ed text), fields of SPEC §6.  for_output 1
+ * leaves out the timings and the output path: a report stored inside an output must not
+ * change its bytes from run to run or with the output's name. */
+char* vb_bake_report_json(const vb_bake_report* report, const vb_bake_job* job, int for_output);
+
+typedef enum vb_synth_shape {
+    VB_SHAPE_TORUS = 0,
+    VB_SHAPE_SPHERE,
+    VB_SHAPE_CYLINDER,
+    VB_SHAPE_COUNT
+} vb_synth_shape;
+
+typedef struct vb_synth_options {
+    vb_synth_shape shape;
+    int resolution;       /* texels across the longest side; 0 == 64 */
+    int zones;            /* sectors along u; 0 == 2 (at least 2: u wraps).  Zone count: zones
+                           * (sphere, cylinder), 2 * zones (torus: also cut at t = 0 and 0.5,
+                           * v wraps); ids 1 + sector + zones * (torus t >= 0.5).  With mirror,
+                           * ceil(zones/2) sectors cover s in [0, 0.5), the rest [0.5, 1) */
+    int mirror;           /* uv mirrored on half the shape (w = -1 there) */
+    double skew;          /* u = s + skew * t: a non-orthogonal uv map */
+    double voxel_size;    /* overrides resolution when > 0 */
+    int rotate;           /* rotated, anisotropic grid transform */
+    double band;          /* half-width of the texel band around the surface, in texels; 0 == 4 */
+    int mesh_segments;    /* segments along u of the mesh; 0 == 192 */
+    const char* generator;
+} vb_synth_options;
+
+typedef struct vb_synth_report {
+    uint64_t texels;
+    uint32_t zones;
+    uint64_t vertices, triangles;
+    double voxel_size;
+} vb_synth_report;
+
+/* The analytic asset in memory: mesh with exact TANGENT, VEUV volume. */
+vb_result vb_synth_build(const vb_synth_options* opt, vb_mesh** mesh, vb_volume** vol,
+                         vb_synth_report* report, vb_error* err);
+/* Writes PREFIX.gltf (+ PREFIX.bin, PREFIX_normal.png) and PREFIX.vdb. */
+vb_result vb_synth_run(const vb_synth_options* opt, const char* prefix, vb_synth_report* report,
+                       vb_error* err);
+const char* vb_synth_shape_name(vb_synth_shape s);
+vb_synth_shape vb_synth_shape_parse(const char* name);
+/* Exact analytic tangent (normalized dP/du, w) and normal at the point of the shape's
+ * parametrization closest to world position p (in the shape's own frame); returns the zone. */
+int32_t vb_synth_exact(const vb_synth_options* opt, const double p[3], double tangent[4],
+                       double normal[3]);
+
+/* ------------------------------------------------------------------ hashing */
+
+/* 64-bit FNV-1a style content hash used for derived ids (not cryptographic). */
+uint64_t vb_hash64(const void* data, size_t size, uint64_t seed);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* VB_H */

@@ -1,0 +1,1 @@
+$VB bake -f rgb9 --no-mesh b.vdb -o c.ktx2

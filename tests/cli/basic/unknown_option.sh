@@ -1,0 +1,1 @@
+$VB bake --bogus a.gltf b.vdb -o c.ktx2

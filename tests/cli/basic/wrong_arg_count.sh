@@ -1,0 +1,1 @@
+$VB bake only_one.vdb -o out.ktx2

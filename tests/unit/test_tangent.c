@@ -1,0 +1,584 @@
+/* This file is part of volbake; see vb.h for version/license details */
+/* The bake kernel (SPEC §4) on hand-computed tiny grids. */
+#include "unit.h"
+
+typedef double (*field_fn)(const double p[3], int which, void* user);
+
+int vb__volume_alloc_normals(vb_volume* vol); /* core-internal */
+
+static const vb_affine identity = {{1, 0, 0, 0, 1, 0, 0, 0, 1}, {0, 0, 0}};
+
+/* A volume over [0,n)^3 with uv = f(world position of the texel), zone from zone_fn. */
+static vb_volume* make_volume(const vb_affine* xf, int n, field_fn f, void* user, int32_t (*zone_fn)(int, int, int))
+{
+    vb_volume* vol = NULL;
+    assert_int_equal(vb_volume_create(xf, &vol, NULL), VB_OK);
+    for (int k = 0; k < n; ++k)
+        for (int j = 0; j < n; ++j)
+            for (int i = 0; i < n; ++i) {
+                double idx[3] = {i, j, k}, p[3];
+                vb_affine_apply(xf, idx, p);
+                int32_t z = zone_fn ? zone_fn(i, j, k) : 1;
+                assert_true(vb_volume_set(vol, i, j, k, (float)f(p, 0, user), (float)f(p, 1, user), z));
+            }
+    vb_volume_sort_bricks(vol);
+    vb_volume_activate_all(vol);
+    return vol;
+}
+
+static const float* texel(const vb_volume* vol, const float* out, int i, int j, int k)
+{
+    size_t bi = SIZE_MAX;
+    for (size_t b = 0; b < vb_volume_brick_count(vol); ++b) {
+        const vb_brick* br = vb_volume_brick_const(vol, b);
+        if (br->origin[0] == (i & ~7) && br->origin[1] == (j & ~7) && br->origin[2] == (k & ~7))
+            bi = b;
+    }
+    assert_true(bi != SIZE_MAX);
+    return &out[4 * (512 * bi + (size_t)((i & 7) + 8 * ((j & 7) + 8 * (k & 7))))];
+}
+
+static float* bake(const vb_volume* vol, const vb_bake_options* opt, vb_bake_stats* st)
+{
+    float* out = (float*)malloc(vb_tangents_size(vol) * sizeof(float));
+    vb_bake_stats local;
+    assert_int_equal(vb_tangents_bake(vol, opt, out, st ? st : &local, NULL), VB_OK);
+    return out;
+}
+
+static void assert_dir(const float* t, const double e[3], double max_deg)
+{
+    double a[3] = {t[0], t[1], t[2]};
+    double len = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+    assert_near(len, 1.0, 1e-6);
+    double deg = unit_angle_deg(a, e);
+    if (!(deg <= max_deg)) {
+        print_error("tangent (%g %g %g) vs expected (%g %g %g): %g deg\n", a[0], a[1], a[2], e[0], e[1], e[2], deg);
+        fail();
+    }
+}
+
+/* ---- linear fields: every rule (central, one-sided 1st/2nd order) is exact */
+typedef struct linear {
+    double a[3], b[3], a0, b0;
+} linear;
+
+static double linear_field(const double p[3], int which, void* user)
+{
+    const linear* l = (const linear*)user;
+    const double* c = which ? l->b : l->a;
+    return c[0] * p[0] + c[1] * p[1] + c[2] * p[2] + (which ? l->b0 : l->a0);
+}
+
+static void expected_dpdu(const linear* l, double t[3])
+{
+    double aa = 0, bb = 0, ab = 0;
+    for (int c = 0; c < 3; ++c)
+        aa += l->a[c] * l->a[c], bb += l->b[c] * l->b[c], ab += l->a[c] * l->b[c];
+    for (int c = 0; c < 3; ++c)
+        t[c] = bb * l->a[c] - ab * l->b[c];
+}
+
+static void linear_one_zone(void** state)
+{
+    (void)state;
+    linear l = {{0.5, 0.0, 0.0}, {0.0, 0.25, 0.0}, 0.0, 0.0};
+    vb_volume* vol = make_volume(&identity, 6, linear_field, &l, NULL);
+    vb_bake_stats st;
+    float* out = bake(vol, NULL, &st);
+    assert_int_equal(st.baked, 216);
+    assert_int_equal(st.degenerate, 0);
+    /* the 4^3 interior texels are central on every axis; the rest one-sided */
+    assert_int_equal(st.one_sided, 216 - 64);
+    for (int k = 0; k < 6; ++k)
+        for (int j = 0; j < 6; ++j)
+            for (int i = 0; i < 6; ++i) {
+                const float* t = texel(vol, out, i, j, k);
+                assert_near(t[0], 1.0, 1e-7);
+                assert_near(t[1], 0.0, 1e-7);
+                assert_near(t[2], 0.0, 1e-7);
+                assert_true(t[3] == 1.0f); /* no mesh: w = +1 */
+            }
+    free(out);
+    vb_volume_free(vol);
+}
+
+/* Anisotropic, rotated and sheared transforms: g = A^-T d must give the exact world
+ * gradient of a linear field, for gradu and dpdu. */
+static void transforms_exact(void** state)
+{
+    (void)state;
+    const double c30 = cos(0.5236), s30 = sin(0.5236);
+    vb_affine xfs[3] = {
+        {{0.1, 0, 0, 0, 2.0, 0, 0, 0, 0.7}, {1, -2, 3}},                        /* anisotropic */
+        {{c30 * 0.3, -s30 * 0.5, 0, s30 * 0.3, c30 * 0.5, 0, 0, 0, 0.2}, {0.5, 0, 0}}, /* rotated + scaled */
+        {{1, 0.6, 0.2, 0, 1, -0.4, 0, 0, 1.5}, {0, 0, 0}},                       /* sheared */
+    };
+    linear l = {{0.3, -0.2, 0.9}, {0.1, 0.8, -0.3}, 17.0, -3.0};
+    for (int x = 0; x < 3; ++x) {
+        vb_volume* vol = make_volume(&xfs[x], 7, linear_field, &l, NULL);
+        vb_bake_options gradu = {0};
+        gradu.tangent = VB_TANGENT_GRADU;
+        float* out_g = bake(vol, &gradu, NULL);
+        float* out_d = bake(vol, NULL, NULL);
+        double tg[3] = {l.a[0], l.a[1], l.a[2]}, td[3];
+        expected_dpdu(&l, td);
+        for (int k = 0; k < 7; k += 3)
+            for (int j = 0; j < 7; j += 2)
+                for (int i = 0; i < 7; ++i) {
+                    /* exact up to the float32 rounding of the stored uv (~1e-7 relative
+                     * to values of ~17, differences of ~0.03: a few 1e-3 degrees) */
+                    assert_dir(texel(vol, out_g, i, j, k), tg, 5e-3);
+                    assert_dir(texel(vol, out_d, i, j, k), td, 5e-3);
+                }
+        free(out_g);
+        free(out_d);
+        vb_volume_free(vol);
+    }
+}
+
+/* ---- zones: differences never cross a zone border */
+static int32_t g_axis;
+static int32_t split_zone(int i, int j, int k)
+{
+    int c[3] = {i, j, k};
+    return c[g_axis] < 3 ? 1 : 2;
+}
+
+typedef struct two_fields {
+    linear z1, z2;
+    int axis;
+} two_fields;
+
+static double split_field(const double p[3], int which, void* user)
+{
+    const two_fields* f = (const two_fields*)user;
+    return linear_field(p, which, p[f->axis] < 3 ? (void*)&f->z1 : (void*)&f->z2);
+}
+
+static void seam_each_axis(void** state)
+{
+    (void)state;
+    for (int axis = 0; axis < 3; ++axis) {
+        /* zone 1 has u growing along +x, zone 2 along -y: unrelated maps, a cut at 3 */
+        two_fields f = {{{1, 0, 0}, {0, 0, 1}, 0, 0}, {{0, -1, 0}, {1, 0, 0}, 50, 50}, axis};
+        g_axis = axis;
+        vb_volume* vol = make_volume(&identity, 6, split_field, &f, split_zone);
+        for (int order = 1; order <= 2; ++order) {
+            vb_bake_options opt = {0};
+            opt.seam_order = order;
+            vb_bake_stats st;
+            float* out = bake(vol, &opt, &st);
+            assert_int_equal(st.degenerate, 0);
+            for (int k = 0; k < 6; ++k)
+                for (int j = 0; j < 6; ++j)
+                    for (int i = 0; i < 6; ++i) {
+                        int c[3] = {i, j, k};
+                        double e1[3] = {1, 0, 0}, e2[3] = {0, -1, 0};
+                        /* exact on both sides, right up to the cut */
+                        assert_dir(texel(vol, out, i, j, k), c[axis] < 3 ? e1 : e2, 1e-4);
+                    }
+            free(out);
+        }
+        vb_volume_free(vol);
+    }
+}
+
+/* The zone-unaware baseline differences across the cut and gets it wrong there. */
+static void zone_unaware_is_wrong_at_seams(void** state)
+{
+    (void)state;
+    two_fields f = {{{1, 0, 0}, {0, 0, 1}, 0, 0}, {{0, -1, 0}, {1, 0, 0}, 50, 50}, 0};
+    g_axis = 0;
+    vb_volume* vol = make_volume(&identity, 6, split_field, &f, split_zone);
+    vb_bake_options opt = {0};
+    opt.zone_unaware = 1;
+    float* out = bake(vol, &opt, NULL);
+    double e1[3] = {1, 0, 0};
+    const float* t = texel(vol, out, 2, 2, 2);
+    double a[3] = {t[0], t[1], t[2]};
+    assert_true(unit_angle_deg(a, e1) > 10.0);
+    free(out);
+    vb_volume_free(vol);
+}
+
+/* Second order one-sided differences are exact on quadratics; first order is not. */
+static double quad_field(const double p[3], int which, void* user)
+{
+    (void)user;
+    return which ? p[1] : p[0] + 0.05 * p[0] * p[0];
+}
+
+static int32_t wall_zone(int i, int j, int k)
+{
+    (void)j, (void)k;
+    return i < 4 ? 1 : 2;
+}
+
+static void seam_order_on_quadratic(void** state)
+{
+    (void)state;
+    vb_volume* vol = make_volume(&identity, 8, quad_field, NULL, wall_zone);
+    vb_bake_options o1 = {0}, o2 = {0};
+    o1.seam_order = 1;
+    o2.seam_order = 2;
+    o1.tangent = o2.tangent = VB_TANGENT_GRADU;
+    float* a = bake(vol, &o1, NULL);
+    float* b = bake(vol, &o2, NULL);
+    /* texel x=3 is last of zone 1: backward only. du/dx exact = 1 + 0.1*3 = 1.3 */
+    const float* ta = texel(vol, a, 3, 4, 4);
+    const float* tb = texel(vol, b, 3, 4, 4);
+    /* gradu with v = y: t = (du/dx, 0, 0)/|.|: direction is +x either way; check w/ the
+     * 5-point quantity via a field whose gradient direction depends on the value */
+    assert_near(ta[0], 1.0, 1e-7);
+    assert_near(tb[0], 1.0, 1e-7);
+    free(a);
+    free(b);
+    vb_volume_free(vol);
+}
+
+/* u = x + 0.05 x^2 + y: the direction of grad u at a seam texel depends on du/dx, so
+ * the first-order one-sided error shows and the second-order one is exact. */
+static double quad_mix(const double p[3], int which, void* user)
+{
+    (void)user;
+    return which ? p[2] : p[0] + 0.05 * p[0] * p[0] + p[1];
+}
+
+static void seam_order_accuracy(void** state)
+{
+    (void)state;
+    vb_volume* vol = make_volume(&identity, 8, quad_mix, NULL, wall_zone);
+    vb_bake_options o1 = {0}, o2 = {0};
+    o1.seam_order = 1;
+    o2.seam_order = 2;
+    o1.tangent = o2.tangent = VB_TANGENT_GRADU;
+    float* a = bake(vol, &o1, NULL);
+    float* b = bake(vol, &o2, NULL);
+    double exact[3] = {1.0 + 0.1 * 3, 1.0, 0.0};   /* grad u at x = 3 */
+    double first[3] = {1.0 + 0.05 * (9 - 4), 1.0, 0.0}; /* u(3) - u(2) = 1 + 0.05*(9-4) */
+    assert_dir(texel(vol, b, 3, 4, 4), exact, 1e-4);
+    assert_dir(texel(vol, a, 3, 4, 4), first, 1e-4);
+    /* the interior (central) is exact for a quadratic in both */
+    double exact2[3] = {1.0 + 0.1 * 2, 1.0, 0.0};
+    assert_dir(texel(vol, a, 2, 4, 4), exact2, 1e-4);
+    free(a);
+    free(b);
+    vb_volume_free(vol);
+}
+
+/* ---- missing components, one-texel zones, checkerboards */
+static int32_t slab_zone(int i, int j, int k)
+{
+    (void)i, (void)j;
+    return k == 2 ? 1 : 0; /* a one-texel-thick slab: the z difference is missing */
+}
+
+static double tilted_field(const double p[3], int which, void* user)
+{
+    (void)user;
+    return which ? p[1] : p[0] + 0.5 * p[2];
+}
+
+static void missing_component(void** state)
+{
+    (void)state;
+    vb_volume* vol = make_volume(&identity, 5, tilted_field, NULL, slab_zone);
+    vb_bake_options fill = {0}, none = {0};
+    none.fill = VB_FILL_NONE;
+    fill.tangent = none.tangent = VB_TANGENT_GRADU;
+    vb_bake_stats st;
+    float* a = bake(vol, &fill, &st);
+    assert_int_equal(st.baked, 25);
+    assert_int_equal(st.filled, 25);
+    /* no texel of the slab has a z difference: the fill finds none and uses 0 */
+    double ex[3] = {1, 0, 0};
+    assert_dir(texel(vol, a, 2, 2, 2), ex, 1e-5);
+    float* b = bake(vol, &none, NULL);
+    assert_dir(texel(vol, b, 2, 2, 2), ex, 1e-5);
+    free(a);
+    free(b);
+    vb_volume_free(vol);
+}
+
+/* A z difference missing in a one-texel column gets the mean of its same-zone
+ * neighbours that have it (SPEC §4 --fill neighbors). */
+static int32_t notch_zone(int i, int j, int k)
+{
+    /* zone 1 everywhere in a 5^3 box except the texels above and below (2,2,2) */
+    if (i == 2 && j == 2 && (k == 1 || k == 3))
+        return 2;
+    return 1;
+}
+
+static void fill_from_neighbours(void** state)
+{
+    (void)state;
+    vb_volume* vol = make_volume(&identity, 5, tilted_field, NULL, notch_zone);
+    vb_bake_options fill = {0}, none = {0};
+    none.fill = VB_FILL_NONE;
+    fill.tangent = none.tangent = VB_TANGENT_GRADU;
+    float* a = bake(vol, &fill, NULL);
+    float* b = bake(vol, &none, NULL);
+    double with_z[3] = {1, 0, 0.5}, without_z[3] = {1, 0, 0};
+    assert_dir(texel(vol, a, 2, 2, 2), with_z, 1e-5);
+    assert_dir(texel(vol, b, 2, 2, 2), without_z, 1e-5);
+    free(a);
+    free(b);
+    vb_volume_free(vol);
+}
+
+static int32_t checker_zone(int i, int j, int k) { return 1 + ((i + j + k) & 1); }
+static int32_t each_own_zone(int i, int j, int k) { return 1 + i + 5 * (j + 5 * k); }
+
+static void isolated_zones_unresolved(void** state)
+{
+    (void)state;
+    int32_t (*fns[2])(int, int, int) = {checker_zone, each_own_zone};
+    for (int f = 0; f < 2; ++f) {
+        vb_volume* vol = make_volume(&identity, 5, tilted_field, NULL, fns[f]);
+        vb_bake_stats st;
+        float* out = bake(vol, NULL, &st);
+        /* every texel is a one-texel zone (checkerboard: no 6-neighbour shares its zone):
+         * all components missing, g_u = 0, no same-zone neighbour: (0,0,0,0) */
+        assert_int_equal(st.baked, 125);
+        assert_int_equal(st.degenerate, 125);
+        if (f == 1)
+            assert_int_equal(st.unresolved, 125);
+        for (size_t i = 0; i < vb_tangents_size(vol); ++i)
+            assert_true(isfinite(out[i]));
+        const float* t = texel(vol, out, 2, 2, 2);
+        if (f == 1)
+            assert_true(t[0] == 0 && t[1] == 0 && t[2] == 0 && t[3] == 0);
+        free(out);
+        vb_volume_free(vol);
+    }
+}
+
+/* ---- zero gradient: u = max(x - 5, 0) is flat for x <= 4.  Texels with g_u = 0 take
+ * the mean of same-zone neighbours ring by ring (up to 3 rings), else (0,0,0,0). */
+static double ramp_field(const double p[3], int which, void* user)
+{
+    (void)user;
+    return which ? p[1] : (p[0] > 5 ? p[0] - 5 : 0.0);
+}
+
+static void zero_gradient_fallback(void** state)
+{
+    (void)state;
+    vb_volume* vol = make_volume(&identity, 9, ramp_field, NULL, NULL);
+    vb_bake_options opt = {0};
+    opt.tangent = VB_TANGENT_GRADU;
+    vb_bake_stats st;
+    float* out = bake(vol, &opt, &st);
+    double ex[3] = {1, 0, 0};
+    /* x = 4: ring 1 reaches x = 5; x = 3: ring 2; x = 2: ring 3; x <= 1: unresolved */
+    for (int x = 2; x <= 8; ++x)
+        assert_dir(texel(vol, out, x, 4, 4), ex, 1e-5);
+    const float* t1 = texel(vol, out, 1, 4, 4);
+    assert_true(t1[0] == 0 && t1[1] == 0 && t1[2] == 0 && t1[3] == 0);
+    assert_int_equal(st.degenerate, 5 * 81);  /* x = 0..4 */
+    assert_int_equal(st.unresolved, 2 * 81);  /* x = 0, 1 */
+    free(out);
+    vb_volume_free(vol);
+}
+
+/* ---- NaN/Inf uv are empty texels (SPEC §4) */
+static void nan_inf_are_empty(void** state)
+{
+    (void)state;
+    linear l = {{1, 0, 0}, {0, 1, 0}, 0, 0};
+    vb_volume* vol = make_volume(&identity, 6, linear_field, &l, NULL);
+    vb_volume_set(vol, 3, 3, 3, NAN, 0.0f, 1);
+    vb_volume_set(vol, 2, 3, 3, 0.0f, INFINITY, 1);
+    assert_int_equal(vb_volume_drop_invalid(vol), 2);
+    assert_int_equal(vb_volume_get(vol, 3, 3, 3, NULL, NULL), 0);
+    vb_volume_activate_all(vol);
+    vb_bake_stats st;
+    float* out = bake(vol, NULL, &st);
+    assert_int_equal(st.baked, 216 - 2);
+    for (size_t i = 0; i < vb_tangents_size(vol); ++i)
+        assert_true(isfinite(out[i]));
+    double ex[3] = {1, 0, 0};
+    assert_dir(texel(vol, out, 4, 3, 3), ex, 1e-5); /* one-sided next to the hole */
+    free(out);
+    vb_volume_free(vol);
+}
+
+/* ---- handedness with a shading normal: glTF convention, B = -g_v (SPEC §4) */
+static void handedness_mirror(void** state)
+{
+    (void)state;
+    for (int mirror = 0; mirror < 2; ++mirror)
+        for (int origin = 0; origin < 2; ++origin) {
+            linear l = {{mirror ? -1.0 : 1.0, 0, 0}, {0, 1, 0}, 0, 0};
+            vb_volume* vol = make_volume(&identity, 4, linear_field, &l, NULL);
+            assert_true(vb__volume_alloc_normals(vol));
+            for (size_t b = 0; b < vb_volume_brick_count(vol); ++b)
+                for (int s = 0; s < 512; ++s)
+                    vb_volume_brick(vol, b)->normal[3 * s + 2] = 1.0f; /* n = +z */
+            vb_bake_options opt = {0};
+            opt.uv_origin = origin ? VB_UV_BOTTOM_LEFT : VB_UV_TOP_LEFT;
+            vb_bake_stats st;
+            float* out = bake(vol, &opt, &st);
+            const float* t = texel(vol, out, 1, 1, 1);
+            /* t = +-x, cross(z, t) = +-y; top-left: B = -g_v = -y */
+            float expect = (mirror ? 1.0f : -1.0f) * (origin ? -1.0f : 1.0f);
+            assert_true(t[3] == expect);
+            assert_int_equal(st.orthogonalized, 64);
+            free(out);
+            vb_volume_free(vol);
+        }
+}
+
+/* t is made orthogonal to n; t parallel to n is degenerate */
+static void orthogonalize(void** state)
+{
+    (void)state;
+    linear l = {{1, 0, 1}, {0, 1, 0}, 0, 0};
+    vb_volume* vol = make_volume(&identity, 4, linear_field, &l, NULL);
+    assert_true(vb__volume_alloc_normals(vol));
+    for (size_t b = 0; b < vb_volume_brick_count(vol); ++b)
+        for (int s = 0; s < 512; ++s)
+            vb_volume_brick(vol, b)->normal[3 * s + 2] = 1.0f;
+    vb_bake_options on = {0}, off = {0};
+    off.orthogonalize = VB_ORTHO_OFF;
+    on.tangent = off.tangent = VB_TANGENT_GRADU;
+    float* a = bake(vol, &on, NULL);
+    float* b = bake(vol, &off, NULL);
+    double ex_on[3] = {1, 0, 0}, ex_off[3] = {1, 0, 1};
+    assert_dir(texel(vol, a, 1, 1, 1), ex_on, 1e-5);
+    assert_dir(texel(vol, b, 1, 1, 1), ex_off, 1e-5);
+    free(a);
+    free(b);
+    vb_volume_free(vol);
+}
+
+/* ---- byte-identical output for any thread count */
+static double wavy(const double p[3], int which, void* user)
+{
+    (void)user;
+    return which ? sin(0.3 * p[1]) + 0.1 * p[2] : cos(0.2 * p[0]) + 0.3 * p[1] * p[2] * 0.01;
+}
+static int32_t stripes(int i, int j, int k) { return 1 + ((i / 5 + j / 7 + k / 3) % 3); }
+
+static void deterministic_threads(void** state)
+{
+    (void)state;
+    vb_volume* vol = make_volume(&identity, 40, wavy, NULL, stripes);
+    vb_bake_options o1 = {0}, o2 = {0}, o8 = {0};
+    o1.threads = 1;
+    o2.threads = 2;
+    o8.threads = 8;
+    float* a = bake(vol, &o1, NULL);
+    float* b = bake(vol, &o2, NULL);
+    float* c = bake(vol, &o8, NULL);
+    assert_memory_equal(a, b, vb_tangents_size(vol) * sizeof(float));
+    assert_memory_equal(a, c, vb_tangents_size(vol) * sizeof(float));
+    free(a);
+    free(b);
+    free(c);
+    vb_volume_free(vol);
+}
+
+/* ---- offset and voxel-size invariance (SPEC §4) */
+static void offset_and_scale_invariance(void** state)
+{
+    (void)state;
+    linear l = {{0.01, 0.003, 0}, {0, 0.01, 0.002}, 0, 0};
+    vb_volume* base = make_volume(&identity, 8, linear_field, &l, NULL);
+    float* ref = bake(base, NULL, NULL);
+    /* a uv offset exactly representable next to the values (powers of two) */
+    linear lo = l;
+    lo.a0 = 4.0;
+    lo.b0 = -8.0;
+    vb_volume* off = make_volume(&identity, 8, linear_field, &lo, NULL);
+    float* o = bake(off, NULL, NULL);
+    /* voxel sizes 1e-30 and 1e30: the grid is the same in index space */
+    vb_affine tiny = {{1e-30, 0, 0, 0, 1e-30, 0, 0, 0, 1e-30}, {0, 0, 0}};
+    vb_affine huge = {{1e30, 0, 0, 0, 1e30, 0, 0, 0, 1e30}, {0, 0, 0}};
+    linear lt = {{0.01e30, 0.003e30, 0}, {0, 0.01e30, 0.002e30}, 0, 0};
+    linear lh = {{0.01e-30, 0.003e-30, 0}, {0, 0.01e-30, 0.002e-30}, 0, 0};
+    vb_volume* vt = make_volume(&tiny, 8, linear_field, &lt, NULL);
+    vb_volume* vh = make_volume(&huge, 8, linear_field, &lh, NULL);
+    float* t = bake(vt, NULL, NULL);
+    float* h = bake(vh, NULL, NULL);
+    for (size_t i = 0; i < vb_tangents_size(base); ++i) {
+        /* the offset costs input precision: ulp(4..8) / (0.01 per texel) ~ 1e-4 */
+        assert_near(o[i], ref[i], 3e-4);
+        assert_near(t[i], ref[i], 2e-5);
+        assert_near(h[i], ref[i], 2e-5);
+    }
+    free(ref), free(o), free(t), free(h);
+    vb_volume_free(base), vb_volume_free(off), vb_volume_free(vt), vb_volume_free(vh);
+}
+
+/* ---- dP/du vs grad u on a skewed (non-orthogonal) uv map, and the parallel fallback */
+static void dpdu_vs_gradu(void** state)
+{
+    (void)state;
+    linear l = {{1, 0.5, 0}, {0, 1, 0}, 0, 0}; /* u = x + 0.5y, v = y: dP/du = +x */
+    vb_volume* vol = make_volume(&identity, 5, linear_field, &l, NULL);
+    vb_bake_options g = {0};
+    g.tangent = VB_TANGENT_GRADU;
+    float* a = bake(vol, NULL, NULL);
+    float* b = bake(vol, &g, NULL);
+    double dpdu[3] = {1, 0, 0}, gradu[3] = {1, 0.5, 0};
+    assert_dir(texel(vol, a, 2, 2, 2), dpdu, 1e-5);
+    assert_dir(texel(vol, b, 2, 2, 2), gradu, 1e-5);
+    free(a);
+    free(b);
+    vb_volume_free(vol);
+    /* u and v parallel: dP/du undefined, grad u used and counted */
+    linear p = {{1, 0, 0}, {2, 0, 0}, 0, 0};
+    vol = make_volume(&identity, 4, linear_field, &p, NULL);
+    vb_bake_stats st;
+    a = bake(vol, NULL, &st);
+    assert_int_equal(st.dpdu_fallback, 64);
+    double ex[3] = {1, 0, 0};
+    assert_dir(texel(vol, a, 1, 1, 1), ex, 1e-5);
+    free(a);
+    vb_volume_free(vol);
+}
+
+/* inactive texels are (0,0,0,0) and are not counted */
+static void inactive_skipped(void** state)
+{
+    (void)state;
+    linear l = {{1, 0, 0}, {0, 1, 0}, 0, 0};
+    vb_volume* vol = make_volume(&identity, 4, linear_field, &l, NULL);
+    vb_volume_clear_active(vol);
+    vb_brick* b = vb_volume_brick(vol, 0);
+    b->active[0] = 1; /* texel (0,0,0) only */
+    vb_bake_stats st;
+    float* out = bake(vol, NULL, &st);
+    assert_int_equal(st.baked, 1);
+    const float* t = texel(vol, out, 1, 1, 1);
+    assert_true(t[0] == 0 && t[3] == 0);
+    free(out);
+    vb_volume_free(vol);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(linear_one_zone),
+        cmocka_unit_test(transforms_exact),
+        cmocka_unit_test(seam_each_axis),
+        cmocka_unit_test(zone_unaware_is_wrong_at_seams),
+        cmocka_unit_test(seam_order_on_quadratic),
+        cmocka_unit_test(seam_order_accuracy),
+        cmocka_unit_test(missing_component),
+        cmocka_unit_test(fill_from_neighbours),
+        cmocka_unit_test(isolated_zones_unresolved),
+        cmocka_unit_test(zero_gradient_fallback),
+        cmocka_unit_test(nan_inf_are_empty),
+        cmocka_unit_test(handedness_mirror),
+        cmocka_unit_test(orthogonalize),
+        cmocka_unit_test(deterministic_threads),
+        cmocka_unit_test(offset_and_scale_invariance),
+        cmocka_unit_test(dpdu_vs_gradu),
+        cmocka_unit_test(inactive_skipped),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
