@@ -26,7 +26,7 @@ ifeq ($(werror),1)
 endif
 
 ifeq ($(config),release)
-  OPT := -O2 -g -DNDEBUG
+  OPT := -O3 -g -DNDEBUG
 else ifeq ($(config),debug)
   OPT := -O0 -g
 else ifeq ($(config),asan)

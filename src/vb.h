@@ -487,6 +487,14 @@ vb_result vb_ktx2_decode(const void* data, size_t size, const char* name, vb_tex
                          char** kv_out, vb_error* err);
 vb_result vb_ktx2_read(const char* path, vb_texture** out, char** kv_out, vb_error* err);
 
+/* ---- any tangent texture (src/io/io_texture.c): .ktx2, .raw (+ .json) or .vdb by extension.
+ * A .vdb is densified over the index box of its active `tangent` voxels as rgba32f
+ * (xyz = tangent, w = handedness, empty = 0).  kv_out as for vb_ktx2_decode (may be NULL). */
+vb_result vb_texture_read(const char* path, vb_texture** out, char** kv_out, vb_error* err);
+/* src/io/io_vdb_tangents.cpp: reads a volbake tangent .vdb (see vb_texture_read). */
+vb_result vb_vdb_read_tangents(const char* path, uint64_t max_texels, vb_texture** out, char** kv_out,
+                               vb_error* err);
+
 /* ---- raw + json (src/io/io_raw.c) */
 /* Writes OUT.raw (the texels) and OUT.json (dims, format, vk_format, bytes, index_min,
  * world_to_texture, index_to_world, and report_json, an object's text, under "report"). */
@@ -495,6 +503,205 @@ vb_result vb_raw_write(const char* path, const vb_texture* tex, const char* repo
 vb_result vb_raw_read(const char* path, vb_texture** out, vb_error* err);
 /* The .json path for a .raw path (buf >= strlen(path) + 6). */
 void vb_raw_json_path(const char* raw_path, char* buf, size_t buf_size);
+
+
+/* ---- inspect: info and diff
+ * Readers that describe a file without judging it (src/io/io_texture.c,
+ * src/io/io_vdb_tangents.cpp), texel statistics and the two jobs (src/pipeline/info.c,
+ * src/pipeline/diff.c). */
+
+/* The KTX 2.0 header, level 0 entry and basic DFD, as stored (no validation of the
+ * values beyond what is needed to read them). */
+typedef struct vb_ktx2_sample {
+    uint32_t bit_offset, bit_length; /* bit_length as a count (the file stores it - 1) */
+    uint32_t channel;                /* 0 R, 1 G, 2 B, 15 A (RGBSDA) */
+    uint32_t qualifiers;             /* 0x40 SIGNED, 0x80 FLOAT, 0x20 EXPONENT, 0x10 LINEAR */
+    uint32_t position;               /* samplePosition0..3, one byte each */
+    uint32_t lower, upper;
+} vb_ktx2_sample;
+
+#define VB_KTX2_MAX_SAMPLES 16
+typedef struct vb_ktx2_header {
+    uint32_t vk_format, type_size;
+    uint32_t pixel_width, pixel_height, pixel_depth, layer_count, face_count, level_count;
+    uint32_t supercompression; /* 0 none, 1 BasisLZ, 2 zstd, 3 zlib */
+    uint32_t dfd_offset, dfd_length, kvd_offset, kvd_length;
+    uint64_t sgd_offset, sgd_length;
+    uint64_t level_offset, level_length, level_uncompressed; /* level 0 */
+    int has_dfd;               /* 1: a DFD with a basic block was read from dfd_offset */
+    uint32_t dfd_total;        /* dfdTotalSize */
+    uint32_t dfd_vendor, dfd_type, dfd_version, dfd_block_size;
+    uint32_t color_model, primaries, transfer, flags;
+    uint32_t texel_block[4];   /* texelBlockDimension0..3 as counts (stored - 1) */
+    uint32_t bytes_plane[8];
+    uint32_t sample_count;     /* from the block size; samples[] holds the first 16 */
+    vb_ktx2_sample samples[VB_KTX2_MAX_SAMPLES];
+} vb_ktx2_header;
+
+/* Parses a KTX2 file's header and DFD; VB_E_INPUT if it is not KTX 2.0 or truncated. */
+vb_result vb_ktx2_parse_header(const void* data, size_t size, const char* name, vb_ktx2_header* out,
+                               vb_error* err);
+typedef enum vb_ktx2_field {
+    VB_KTX2_VK_FORMAT = 0, /* "VK_FORMAT_R8G8B8A8_SNORM" (volbake's four and some common others) */
+    VB_KTX2_SCHEME,        /* "none", "BasisLZ", "zstd", "zlib" */
+    VB_KTX2_COLOR_MODEL,   /* "RGBSDA", ... */
+    VB_KTX2_PRIMARIES,     /* "BT709", ... */
+    VB_KTX2_TRANSFER,      /* "linear", "sRGB", ... */
+} vb_ktx2_field;
+/* A name for a header or DFD value; one without a name is printed as its number into
+ * buf (>= 32 bytes), which is returned. */
+const char* vb_ktx2_value_name(vb_ktx2_field field, uint32_t value, char* buf, size_t buf_size);
+
+/* The value of key in "key=value\n" lines (kv_out of the readers), copied to buf
+ * (truncated); returns 0 when the key is absent. */
+int vb_kv_lookup(const char* lines, const char* key, char* buf, size_t buf_size);
+
+/* One grid of a .vdb file, as OpenVDB describes it. */
+typedef struct vb_vdb_grid_desc {
+    char name[128];
+    char type[64];         /* "FloatGrid", "Vec3SGrid", ... (the tree type for others) */
+    char value_type[32];   /* "float", "vec3s", "int32", ... */
+    char grid_class[32];   /* "unknown", "level set", "fog volume", "staggered" */
+    char vector_type[48];  /* vector grids: "covariant normalize", ...; "" for others */
+    uint64_t active_voxels;/* active voxels, tiles counted by their voxels */
+    uint64_t leaf_count, active_tiles;
+    int empty;             /* no active value: index_min/max undefined */
+    int32_t index_min[3], index_max[3]; /* the index box of the active values */
+    char map_type[32];     /* "AffineMap", "UniformScaleTranslateMap", ... */
+    int linear;            /* 1: the map is affine, index_to_world holds it */
+    vb_affine index_to_world;
+    double voxel_size[3];
+    int64_t zones;         /* a `zone` Int32Grid/FloatGrid: distinct non-zero stored values; else -1 */
+    char* metadata;        /* the grid's own metadata, "key=value\n" lines (vb_malloc'ed) */
+} vb_vdb_grid_desc;
+
+typedef struct vb_vdb_desc {
+    uint32_t file_version;             /* OpenVDB file format version (e.g. 224) */
+    uint32_t library_major, library_minor; /* of the library that wrote it */
+    char uuid[40];
+    size_t grid_count;
+    vb_vdb_grid_desc* grids;           /* in file order */
+    char* metadata;                    /* file metadata, "key=value\n" lines (vb_malloc'ed) */
+} vb_vdb_desc;
+
+/* Describes every grid of a .vdb file (src/io/io_vdb_tangents.cpp). */
+vb_result vb_vdb_describe(const char* path, vb_vdb_desc** out, vb_error* err);
+void vb_vdb_desc_free(vb_vdb_desc* desc);
+
+/* Texel statistics of a tangent texture, decoded with vb_unpack_texel; a texel is
+ * present when w != 0 (SPEC §5). */
+typedef struct vb_texture_stats {
+    uint64_t texels;          /* dims product */
+    uint64_t present;
+    uint64_t positive, negative; /* present texels with w > 0 / w < 0 */
+    uint64_t nonfinite;       /* texels with a NaN or infinite component */
+    uint64_t zero_vector;     /* present texels with xyz = 0 */
+    uint64_t non_unit;        /* present texels with | |xyz| - 1 | > 0.01 */
+    double length_min, length_max; /* |xyz| over present finite texels (0 when none) */
+    int32_t present_min[3], present_max[3]; /* index box of present texels (present > 0) */
+} vb_texture_stats;
+void vb_texture_compute_stats(const vb_texture* tex, vb_texture_stats* out);
+
+/* volbake info FILE (src/pipeline/info.c): any volbake input or output, by extension. */
+typedef enum vb_info_kind {
+    VB_INFO_VDB = 0, /* .vdb: VEUV input, tangent output or any other grids */
+    VB_INFO_KTX2,
+    VB_INFO_RAW,     /* .raw through its .json */
+    VB_INFO_MESH,    /* .gltf, .glb, .obj */
+} vb_info_kind;
+
+typedef struct vb_info_job {
+    const char* path;
+    uint64_t max_texels;  /* densifying a tangent .vdb; 0 == 1<<28 */
+    const char* generator;
+} vb_info_job;
+
+typedef struct vb_info_report {
+    vb_info_kind kind;
+    uint64_t file_bytes;
+    /* textures: .ktx2, .raw and a .vdb with a `tangent` grid */
+    int has_texture;
+    vb_texture texture;       /* data == NULL: the description only */
+    vb_texture_stats stats;
+    char tangent[8];          /* "dpdu", "gradu", "" when unknown */
+    char* keys;               /* "key=value\n": KTX2 keys, .vdb file metadata, .raw report fields */
+    vb_ktx2_header ktx2;      /* VB_INFO_KTX2 */
+    char raw_json_path[1024]; /* VB_INFO_RAW */
+    vb_vdb_desc* vdb;         /* VB_INFO_VDB */
+    int has_veuv;             /* the .vdb is a VEUV grid (uv or u+v grids): read as bake would */
+    vb_volume_stats veuv;
+    vb_vdb_info veuv_info;
+    uint64_t veuv_invalid;    /* texels with NaN/Inf uv */
+    /* VB_INFO_MESH */
+    size_t vertices, triangles;
+    size_t primitive_count;
+    vb_primitive* primitives; /* vb_malloc'ed copy */
+    vb_mesh_info mesh_info;
+    uint32_t needs_tangents;  /* primitives with a tangent-space normal map */
+    int normals_computed;
+} vb_info_report;
+
+vb_result vb_info_run(const vb_info_job* job, vb_info_report* report, vb_error* err);
+void vb_info_report_free(vb_info_report* report);
+/* The report as one JSON object, schema "volbake.info/1" (vb_malloc'ed text). */
+char* vb_info_report_json(const vb_info_report* report, const vb_info_job* job);
+
+/* volbake diff A B (src/pipeline/diff.c): two tangent textures in any containers and
+ * packings, compared texel by texel over index space (texel (x,y,z) is index
+ * index_min + (x,y,z)).  Texels outside a texture's box are empty. */
+typedef struct vb_diff_job {
+    const char* path_a;
+    const char* path_b;
+    int has_max_angle;     /* 1: fail when the largest angle exceeds max_angle_deg */
+    double max_angle_deg;
+    int has_mean_angle;    /* 1: fail when the mean angle exceeds mean_angle_deg */
+    double mean_angle_deg;
+    int allow_missing;     /* 1: texels present in only one texture are not differences */
+    const char* generator;
+} vb_diff_job;
+
+#define VB_DIFF_WORST 8
+typedef struct vb_diff_texel {
+    int32_t index[3];
+    double angle_deg;
+    float a[4], b[4];      /* decoded (x,y,z,w) */
+} vb_diff_texel;
+
+typedef struct vb_diff_side {
+    vb_format format;
+    uint32_t dims[3];
+    int32_t index_min[3];
+    char tangent[8];       /* "dpdu", "gradu", "" when unknown */
+    uint64_t present;
+} vb_diff_side;
+
+typedef struct vb_diff_report {
+    vb_diff_side a, b;
+    int dims_differ;       /* dims differ */
+    int boxes_differ;      /* dims or index_min differ */
+    int transforms_differ; /* index->world differs (beyond 1e-9 relative): warn, texels still compared by index */
+    int tangents_differ;   /* both definitions known and different: warn */
+    int32_t common_min[3]; /* the common index box; common_dims 0 when they do not overlap */
+    uint32_t common_dims[3];
+    uint64_t compared;     /* present in both */
+    uint64_t identical;    /* compared texels with equal decoded (x,y,z,w) */
+    uint64_t only_a, only_b;
+    uint64_t handedness_mismatch; /* compared texels whose w differ in sign */
+    uint64_t nonfinite;    /* compared texels with a NaN/Inf component (angle 180) */
+    double angle_mean, angle_p50, angle_p95, angle_p99, angle_max; /* degrees; NaN when compared == 0 */
+    size_t worst_count;    /* differing texels with the largest angles, largest first */
+    vb_diff_texel worst[VB_DIFF_WORST];
+    int identical_all;     /* the same present texels with equal decoded values */
+    int pass;              /* the verdict: exit 0 if 1, exit 1 if 0 */
+    char failures[512];    /* why not, "; "-separated ("" when pass) */
+} vb_diff_report;
+
+vb_result vb_diff_run(const vb_diff_job* job, vb_diff_report* report, vb_error* err);
+/* The comparison alone, in memory (kv_a/kv_b: "key=value\n" lines or NULL). */
+vb_result vb_diff_textures(const vb_texture* a, const char* kv_a, const vb_texture* b, const char* kv_b,
+                           const vb_diff_job* job, vb_diff_report* report, vb_error* err);
+/* The report as one JSON object, schema "volbake.diff/1" (vb_malloc'ed text). */
+char* vb_diff_report_json(const vb_diff_report* report, const vb_diff_job* job);
 
 
 /* ================================================================== pipeline
@@ -587,6 +794,105 @@ vb_synth_shape vb_synth_shape_parse(const char* name);
  * parametrization closest to world position p (in the shape's own frame); returns the zone. */
 int32_t vb_synth_exact(const vb_synth_options* opt, const double p[3], double tangent[4],
                        double normal[3]);
+
+/* ---- eval (src/pipeline/eval.c): the baked texture sampled on the surface (SPEC §6) */
+
+typedef enum vb_eval_ref {
+    VB_EVAL_REF_TANGENTS = 0, /* the mesh's TANGENT interpolated at p (default) */
+    VB_EVAL_REF_UV,           /* each triangle's exact tangent from the mesh's TEXCOORD */
+} vb_eval_ref;
+
+typedef struct vb_eval_options {
+    vb_eval_ref ref;          /* default VB_EVAL_REF_TANGENTS */
+    vb_tangent_def tangent;   /* the definition the texture was baked with (for VB_EVAL_REF_UV); default dpdu */
+    vb_uv_origin uv_origin;   /* the bake's uv origin (VB_EVAL_REF_UV handedness); default top-left */
+    uint64_t samples;         /* area-uniform surface points, plus every vertex; 0 == 100000 */
+    uint64_t seed;            /* of the sample positions; 0 == a fixed default */
+    int all_primitives;       /* 1: every triangle, not only VB_PRIM_SELECTED ones; default 0 */
+    int threads;              /* 0 == all cores (the result does not depend on it) */
+    uint8_t* heatmap_rgb;     /* NULL, or heatmap_size^2 RGB bytes: the error over the uv layout */
+    uint32_t heatmap_size;    /* 0 == 512 */
+    double heatmap_max_deg;   /* the top of the colour ramp; 0 == 2 */
+} vb_eval_options;
+
+/* The figures of one class of samples.  Angles are between the evaluated and the
+ * reference tangent, both made orthogonal to the shading normal, in degrees; the
+ * statistics cover the `measured` samples (percentiles: nearest rank, exact). */
+typedef struct vb_eval_stats {
+    uint64_t samples;        /* samples of this class inside the texture */
+    uint64_t measured;       /* of those, with a defined tangent and reference */
+    uint64_t nan;            /* evaluated tangent NaN or undefined (zero, or along the normal) */
+    uint64_t ref_undefined;  /* reference undefined (zero TANGENT, degenerate uv triangle) */
+    double mean_deg, p50_deg, p95_deg, p99_deg, max_deg; /* NaN when measured == 0 */
+    double handedness_agreement; /* fraction of measured with sign(w) == reference's; NaN when 0 */
+} vb_eval_stats;
+
+typedef struct vb_eval_figures {
+    vb_eval_stats all;
+    vb_eval_stats interior;  /* neither the point's voxel nor a face neighbour is a gap voxel */
+    vb_eval_stats near_seam; /* the others (SPEC §6: within one voxel of a gap voxel) */
+} vb_eval_figures;
+
+typedef struct vb_eval_report {
+    uint64_t samples;        /* area_samples + vertex_samples */
+    uint64_t area_samples, vertex_samples;
+    uint64_t outside;        /* outside the texture, or all 8 texels empty: in no figure */
+    vb_eval_figures gpu;     /* one trilinear fetch over the 8 texels, as a shader samples */
+    vb_eval_figures zone_aware; /* only the texels of the point's zone, weights renormalized */
+    uint64_t triangles;      /* triangles sampled (selected, non-degenerate) */
+    double area;             /* their total area */
+    /* filled by vb_eval_run only: */
+    vb_format format;
+    uint32_t dims[3];
+    vb_tangent_def tangent;  /* the definition used for VB_EVAL_REF_UV */
+    int tangent_source;      /* 0 default (dpdu), 1 the texture's volbake.tangent, 2 the job's */
+    uint32_t primitives, primitives_selected;
+    uint32_t warnings;
+    double seconds_read, seconds_eval, seconds_total;
+} vb_eval_report;
+
+/* Evaluates tex, baked from grid for mesh, on mesh's surface (SPEC §6 `eval`):
+ * deterministic samples (the same for any thread count), reference per opt->ref.
+ * grid gives the zones (zone-aware variant, near_seam); mesh needs tangents for
+ * VB_EVAL_REF_TANGENTS and texcoords for VB_EVAL_REF_UV or a heatmap. */
+vb_result vb_eval_memory(const vb_mesh* mesh, const vb_volume* grid, const vb_texture* tex,
+                         const vb_eval_options* opt, vb_eval_report* report, vb_error* err);
+
+typedef struct vb_eval_job {
+    const char* mesh_path;
+    const char* grid_path;     /* the VEUV grid the texture was baked from */
+    const char* tangents_path; /* .ktx2, .raw or .vdb (vb_texture_read) */
+    vb_eval_options eval;      /* heatmap_rgb is ignored (see heatmap_path) */
+    int tangent_given;         /* 1: eval.tangent overrides the texture's volbake.tangent; default 0 */
+    int uv_origin_given;       /* 1: eval.uv_origin overrides the texture's volbake.options; default 0 */
+    const char* heatmap_path;  /* NULL, or a PNG of the error over the uv layout (never an input) */
+    vb_job_hooks hooks;
+} vb_eval_job;
+
+/* read mesh, grid, texture -> vb_eval_memory -> heatmap PNG. */
+vb_result vb_eval_run(const vb_eval_job* job, vb_eval_report* report, vb_error* err);
+
+/* ---- bench (src/pipeline/bench.c; baselines in src/io/io_vdb_bench.cpp) */
+typedef struct vb_bench_options {
+    int quick;          /* small sizes, for make test: checks the files, not the timings */
+    int repeats;        /* timing repeats (median); 0 == 5 (quick: 3) */
+    int threads;        /* 0 == all cores */
+    const char* generator;
+    vb_job_hooks hooks;
+} vb_bench_options;
+
+typedef struct vb_bench_report {
+    char* markdown;     /* the tables with SPEC §7 targets marked PASS/MISS (vb_malloc'ed) */
+    char* csv;          /* one row per measurement: table,case,metric,value */
+    char* plot_data;    /* gnuplot data: time against error, one block per asset */
+    uint32_t targets_pass, targets_miss;
+} vb_bench_report;
+
+vb_result vb_bench_run(const vb_bench_options* opt, vb_bench_report* report, vb_error* err);
+void vb_bench_report_free(vb_bench_report* report);
+/* Median seconds of openvdb::tools::gradient on a dense n^3 FloatGrid holding u
+ * (x fastest), over `repeats` runs, at OpenVDB's default threading. */
+vb_result vb_vdb_bench_gradient(const float* u, int n, int repeats, double* median_seconds, vb_error* err);
 
 /* ------------------------------------------------------------------ hashing */
 

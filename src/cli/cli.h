@@ -80,5 +80,13 @@ int cmd_bake(int argc, char** argv);
 void cmd_bake_usage(FILE* f);
 int cmd_synth(int argc, char** argv);
 void cmd_synth_usage(FILE* f);
+int cmd_eval(int argc, char** argv);
+void cmd_eval_usage(FILE* f);
+int cmd_info(int argc, char** argv);
+void cmd_info_usage(FILE* f);
+int cmd_diff(int argc, char** argv);
+void cmd_diff_usage(FILE* f);
+int cmd_bench(int argc, char** argv);
+void cmd_bench_usage(FILE* f);
 
 #endif

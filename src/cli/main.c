@@ -9,6 +9,10 @@
 static const vb_command g_commands[] = {
     {"bake", cmd_bake, cmd_bake_usage, "bake a mesh's VEUV grid into a packed 3D tangent texture"},
     {"synth", cmd_synth, cmd_synth_usage, "write analytic test assets (glTF with exact TANGENT + VEUV grid)"},
+    {"eval", cmd_eval, cmd_eval_usage, "angular error of a baked texture sampled on the surface"},
+    {"info", cmd_info, cmd_info_usage, "describe a volbake input or output"},
+    {"diff", cmd_diff, cmd_diff_usage, "compare two tangent textures (angle statistics)"},
+    {"bench", cmd_bench, cmd_bench_usage, "run time against error, with in-process baselines"},
 };
 #define COMMAND_COUNT (sizeof(g_commands) / sizeof(g_commands[0]))
 

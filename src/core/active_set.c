@@ -172,18 +172,32 @@ static void brick_normals(void* p, size_t bi, int thread)
     uint32_t n = ctx->bins->count[bi];
     if (!n)
         return;
-    for (int s = 0; s < VB_BRICK_TEXELS; ++s)
+    double pos[VB_BRICK_TEXELS][3]; /* world positions of the texels, computed once */
+    for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+        double tidx[3] = {b->origin[0] + (s & 7), b->origin[1] + ((s >> 3) & 7), b->origin[2] + (s >> 6)};
+        vb_affine_apply(ctx->xform, tidx, pos[s]);
         b->normal_dist2[s] = INFINITY;
+    }
     for (uint32_t ti = 0; ti < n; ++ti) {
         const uint32_t* idx = &ctx->mesh->indices[3 * (size_t)ctx->bins->tri[bi][ti]];
         double w[3][3], ix[3][3];
         const float* vn[3];
         for (int k = 0; k < 3; ++k) {
-            const float* pos = &ctx->mesh->positions[3 * (size_t)idx[k]];
-            w[k][0] = pos[0], w[k][1] = pos[1], w[k][2] = pos[2];
+            const float* vp = &ctx->mesh->positions[3 * (size_t)idx[k]];
+            w[k][0] = vp[0], w[k][1] = vp[1], w[k][2] = vp[2];
             vb_affine_apply(ctx->w2i, w[k], ix[k]);
             vn[k] = &ctx->mesh->normals[3 * (size_t)idx[k]];
         }
+        /* the distance to the triangle's plane bounds the distance to the triangle */
+        double e1[3], e2[3], fn[3];
+        sub3(w[1], w[0], e1);
+        sub3(w[2], w[0], e2);
+        cross3(e1, e2, fn);
+        double fl = sqrt(dot3(fn, fn));
+        if (!(fl > 0.0))
+            continue;
+        for (int c = 0; c < 3; ++c)
+            fn[c] /= fl;
         int lo[3], hi[3];
         for (int c = 0; c < 3; ++c) {
             lo[c] = (int)floor(fmin(ix[0][c], fmin(ix[1][c], ix[2][c]))) - 2 - b->origin[c];
@@ -197,8 +211,12 @@ static void brick_normals(void* p, size_t bi, int thread)
                     int s = VB_SLOT(x, y, z);
                     if (!VB_ACTIVE_GET(b, s))
                         continue;
-                    double tidx[3] = {b->origin[0] + x, b->origin[1] + y, b->origin[2] + z}, pw[3], bc[3];
-                    vb_affine_apply(ctx->xform, tidx, pw);
+                    const double* pw = pos[s];
+                    double rel[3], bc[3];
+                    sub3(pw, w[0], rel);
+                    double pd = dot3(rel, fn);
+                    if (!(pd * pd < b->normal_dist2[s]))
+                        continue;
                     closest_barycentric(pw, w[0], w[1], w[2], bc);
                     double q[3], d[3];
                     for (int c = 0; c < 3; ++c)

@@ -40,9 +40,11 @@ typedef struct bake_ctx {
     const vb_bake_options* opt;
     float* out;
     double grad[9];       /* A^-T scaled by a power of two: only directions matter */
+    float grad_f[9];      /* the same, for the float fast path */
     int seam_order;
     int unaware;
     vb_bake_stats* thread_stats; /* one per thread */
+    block* blocks;              /* one per thread: 32 KiB is too much for a stack frame */
     uint64_t* degenerate;       /* 8 words a brick: texels for the degenerate pass */
     float* resolved;            /* degenerate pass results, 4 floats a texel slot (lazy) */
 } bake_ctx;
@@ -50,7 +52,6 @@ typedef struct bake_ctx {
 /* Copies brick + PAD texels of its neighbours into a dense block (absent = empty). */
 static void gather(const vb_volume* vol, const vb_brick* center, block* blk)
 {
-    memset(blk->zone, 0, sizeof(blk->zone));
     for (int dz = -1; dz <= 1; ++dz)
         for (int dy = -1; dy <= 1; ++dy)
             for (int dx = -1; dx <= 1; ++dx) {
@@ -59,19 +60,21 @@ static void gather(const vb_volume* vol, const vb_brick* center, block* blk)
                                          : vb_volume_brick_find(vol, center->origin[0] + 8 * dx,
                                                                 center->origin[1] + 8 * dy,
                                                                 center->origin[2] + 8 * dz);
-                if (!nb)
-                    continue;
                 /* source range within the neighbour, per axis */
                 int lo[3], hi[3], d[3] = {dx, dy, dz};
                 for (int a = 0; a < 3; ++a) {
                     lo[a] = d[a] < 0 ? VB_BRICK_DIM - PAD : 0;
                     hi[a] = d[a] > 0 ? PAD : VB_BRICK_DIM;
                 }
+                int n = hi[0] - lo[0];
                 for (int z = lo[2]; z < hi[2]; ++z)
                     for (int y = lo[1]; y < hi[1]; ++y) {
-                        int s = VB_SLOT(lo[0], y, z);
                         int t = BIDX(lo[0] + PAD + 8 * dx, y + PAD + 8 * dy, z + PAD + 8 * dz);
-                        int n = hi[0] - lo[0];
+                        if (!nb) { /* only the zone matters for an absent neighbour */
+                            memset(&blk->zone[t], 0, n * sizeof(int32_t));
+                            continue;
+                        }
+                        int s = VB_SLOT(lo[0], y, z);
                         memcpy(&blk->u[t], &nb->u[s], n * sizeof(float));
                         memcpy(&blk->v[t], &nb->v[s], n * sizeof(float));
                         memcpy(&blk->zone[t], &nb->zone[s], n * sizeof(int32_t));
@@ -216,6 +219,137 @@ static int tangent_from_diffs(const bake_ctx* ctx, const double du[3], const dou
     return 1;
 }
 
+/* One texel by the general rules of SPEC §4 (any zone layout). */
+static void bake_texel(bake_ctx* ctx, const block* blk, const vb_brick* b, size_t bi, int s, float* out,
+                       vb_bake_stats* st)
+{
+    int x = s & 7, y = (s >> 3) & 7, zz = s >> 6;
+    int c = BIDX(x + PAD, y + PAD, zz + PAD);
+    int32_t z = blk->zone[c];
+    double du[3], dv[3];
+    int one_sided = 0, missing = 0;
+    for (int a = 0; a < 3; ++a) {
+        int kind = diff_kind(&blk->zone[c], g_stride[a], z, ctx->unaware, ctx->seam_order);
+        if (kind == D_MISSING) {
+            missing = 1;
+            if (ctx->opt->fill == VB_FILL_NONE)
+                du[a] = dv[a] = 0.0;
+            else
+                fill_axis(blk, c, a, z, ctx, &du[a], &dv[a]);
+            continue;
+        }
+        one_sided |= kind != D_CENTRAL;
+        du[a] = diff_apply(kind, &blk->u[c], g_stride[a]);
+        dv[a] = diff_apply(kind, &blk->v[c], g_stride[a]);
+    }
+    st->baked++;
+    st->one_sided += one_sided;
+    st->filled += missing;
+    const float* normal = b->normal ? &b->normal[3 * s] : NULL;
+    if (!tangent_from_diffs(ctx, du, dv, normal, &out[4 * s], st)) {
+        out[4 * s + 0] = out[4 * s + 1] = out[4 * s + 2] = out[4 * s + 3] = 0.0f;
+        ctx->degenerate[8 * bi + (s >> 6)] |= (uint64_t)1 << (s & 63);
+        st->degenerate++;
+    } else if (out[4 * s + 3] < 0.0f) {
+        st->handedness_negative++;
+    }
+}
+
+/* Lanes of a row whose texel is active, present, and has its 6 neighbours in its own
+ * zone: those take central differences on every axis (the fast path). */
+static unsigned central_lanes(const block* blk, int c0, unsigned active, int unaware)
+{
+    unsigned lanes = 0;
+    for (int i = 0; i < VB_BRICK_DIM; ++i) {
+        const int32_t* q = &blk->zone[c0 + i];
+        int32_t z = q[0];
+        int same = unaware ? (q[1] != 0) & (q[-1] != 0) & (q[BD] != 0) & (q[-BD] != 0) & (q[BD * BD] != 0) &
+                                 (q[-BD * BD] != 0)
+                           : (q[1] == z) & (q[-1] == z) & (q[BD] == z) & (q[-BD] == z) & (q[BD * BD] == z) &
+                                 (q[-BD * BD] == z);
+        lanes |= (unsigned)(same & (z != 0)) << i;
+    }
+    return lanes & active;
+}
+
+/* The common case, a row of 8 texels in a zone's interior, as straight-line float loops
+ * the compiler can vectorize.  Lanes that come out degenerate, near-parallel or not
+ * finite in float are redone by bake_texel in double. */
+static void bake_row_fast(bake_ctx* ctx, const block* blk, const vb_brick* b, size_t bi, int s0, int c0,
+                          unsigned lanes, float* out, vb_bake_stats* st)
+{
+    enum { N = VB_BRICK_DIM };
+    const float* U = &blk->u[c0];
+    const float* V = &blk->v[c0];
+    const float* G = ctx->grad_f;
+    float gu[3][N], gv[3][N], t[3][N], w[N];
+    int ok[N];
+    for (int i = 0; i < N; ++i) {
+        /* central differences (SPEC §4), then g = A^-T d */
+        float dux = 0.5f * (U[i + 1] - U[i - 1]), duy = 0.5f * (U[i + BD] - U[i - BD]),
+              duz = 0.5f * (U[i + BD * BD] - U[i - BD * BD]);
+        float dvx = 0.5f * (V[i + 1] - V[i - 1]), dvy = 0.5f * (V[i + BD] - V[i - BD]),
+              dvz = 0.5f * (V[i + BD * BD] - V[i - BD * BD]);
+        for (int r = 0; r < 3; ++r) {
+            gu[r][i] = G[3 * r] * dux + G[3 * r + 1] * duy + G[3 * r + 2] * duz;
+            gv[r][i] = G[3 * r] * dvx + G[3 * r + 1] * dvy + G[3 * r + 2] * dvz;
+        }
+    }
+    const int gradu = ctx->opt->tangent == VB_TANGENT_GRADU;
+    for (int i = 0; i < N; ++i) {
+        float guu = gu[0][i] * gu[0][i] + gu[1][i] * gu[1][i] + gu[2][i] * gu[2][i];
+        float gvv = gv[0][i] * gv[0][i] + gv[1][i] * gv[1][i] + gv[2][i] * gv[2][i];
+        float guv = gu[0][i] * gv[0][i] + gu[1][i] * gv[1][i] + gu[2][i] * gv[2][i];
+        float det = guu * gvv - guv * guv;
+        float a = gradu ? 1.0f : gvv, c = gradu ? 0.0f : guv;
+        for (int r = 0; r < 3; ++r)
+            t[r][i] = a * gu[r][i] - c * gv[r][i];
+        /* float headroom: anything marginal goes to the double path */
+        ok[i] = guu > 1e-30f && guu < 1e30f && gvv < 1e30f &&
+                (gradu || (gvv > 1e-30f && det > 2.0f * (float)DPDU_PARALLEL_SIN2 * guu * gvv));
+    }
+    const float* nrm = b->normal ? &b->normal[3 * s0] : NULL;
+    const int ortho = ctx->opt->orthogonalize != VB_ORTHO_OFF;
+    const int top_left = ctx->opt->uv_origin == VB_UV_TOP_LEFT;
+    for (int i = 0; i < N; ++i) {
+        float tt = t[0][i] * t[0][i] + t[1][i] * t[1][i] + t[2][i] * t[2][i];
+        w[i] = 1.0f;
+        if (nrm && (nrm[3 * i] != 0.0f || nrm[3 * i + 1] != 0.0f || nrm[3 * i + 2] != 0.0f)) {
+            const float* n = &nrm[3 * i];
+            if (ortho) {
+                float tn = t[0][i] * n[0] + t[1][i] * n[1] + t[2][i] * n[2];
+                for (int r = 0; r < 3; ++r)
+                    t[r][i] -= tn * n[r];
+                float to = t[0][i] * t[0][i] + t[1][i] * t[1][i] + t[2][i] * t[2][i];
+                ok[i] &= to > 2.0f * (float)ORTHO_PARALLEL_SIN2 * tt;
+                tt = to;
+            }
+            /* w = sign(dot(cross(n, t), B)), B = -g_v for the top-left uv origin */
+            float bx = n[1] * t[2][i] - n[2] * t[1][i], by = n[2] * t[0][i] - n[0] * t[2][i],
+                  bz = n[0] * t[1][i] - n[1] * t[0][i];
+            float sgn = bx * gv[0][i] + by * gv[1][i] + bz * gv[2][i];
+            w[i] = (top_left ? -sgn : sgn) < 0.0f ? -1.0f : 1.0f;
+        }
+        ok[i] &= tt > 1e-30f && tt < 1e30f;
+        float inv = ok[i] ? 1.0f / sqrtf(tt) : 0.0f;
+        for (int r = 0; r < 3; ++r)
+            t[r][i] *= inv;
+    }
+    for (int i = 0; i < N; ++i) {
+        if (!((lanes >> i) & 1))
+            continue;
+        if (!ok[i]) {
+            bake_texel(ctx, blk, b, bi, s0 + i, out, st); /* counts itself */
+            continue;
+        }
+        float* o = &out[4 * (s0 + i)];
+        o[0] = t[0][i], o[1] = t[1][i], o[2] = t[2][i], o[3] = w[i];
+        st->baked++;
+        st->handedness_negative += w[i] < 0.0f;
+        st->orthogonalized += nrm && ortho && (nrm[3 * i] != 0.0f || nrm[3 * i + 1] != 0.0f || nrm[3 * i + 2] != 0.0f);
+    }
+}
+
 static void bake_brick(void* p, size_t bi, int thread)
 {
     bake_ctx* ctx = (bake_ctx*)p;
@@ -229,41 +363,20 @@ static void bake_brick(void* p, size_t bi, int thread)
     if (!any)
         return;
 
-    block blk; /* 32 KiB on the stack */
-    gather(ctx->vol, b, &blk);
-    for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
-        if (!VB_ACTIVE_GET(b, s) || b->zone[s] == 0)
+    block* blk = &ctx->blocks[thread];
+    gather(ctx->vol, b, blk);
+    for (int row = 0; row < VB_BRICK_DIM * VB_BRICK_DIM; ++row) {
+        int s0 = VB_BRICK_DIM * row;
+        unsigned mask = (unsigned)(b->active[s0 >> 6] >> (s0 & 63)) & 0xffu;
+        if (!mask)
             continue;
-        int x = s & 7, y = (s >> 3) & 7, zz = s >> 6;
-        int c = BIDX(x + PAD, y + PAD, zz + PAD);
-        int32_t z = blk.zone[c];
-        double du[3], dv[3];
-        int one_sided = 0, missing = 0;
-        for (int a = 0; a < 3; ++a) {
-            int kind = diff_kind(&blk.zone[c], g_stride[a], z, ctx->unaware, ctx->seam_order);
-            if (kind == D_MISSING) {
-                missing = 1;
-                if (ctx->opt->fill == VB_FILL_NONE)
-                    du[a] = dv[a] = 0.0;
-                else
-                    fill_axis(&blk, c, a, z, ctx, &du[a], &dv[a]);
-                continue;
-            }
-            one_sided |= kind != D_CENTRAL;
-            du[a] = diff_apply(kind, &blk.u[c], g_stride[a]);
-            dv[a] = diff_apply(kind, &blk.v[c], g_stride[a]);
-        }
-        st->baked++;
-        st->one_sided += one_sided;
-        st->filled += missing;
-        const float* normal = b->normal ? &b->normal[3 * s] : NULL;
-        if (!tangent_from_diffs(ctx, du, dv, normal, &out[4 * s], st)) {
-            out[4 * s + 0] = out[4 * s + 1] = out[4 * s + 2] = out[4 * s + 3] = 0.0f;
-            ctx->degenerate[8 * bi + (s >> 6)] |= (uint64_t)1 << (s & 63);
-            st->degenerate++;
-        } else if (out[4 * s + 3] < 0.0f) {
-            st->handedness_negative++;
-        }
+        int c0 = BIDX(PAD, PAD + (row & 7), PAD + (row >> 3));
+        unsigned fast = central_lanes(blk, c0, mask, ctx->unaware);
+        if (fast)
+            bake_row_fast(ctx, blk, b, bi, s0, c0, fast, out, st);
+        for (int i = 0; i < VB_BRICK_DIM; ++i)
+            if (((mask & ~fast) >> i) & 1 && b->zone[s0 + i] != 0)
+                bake_texel(ctx, blk, b, bi, s0 + i, out, st);
     }
 }
 
@@ -369,19 +482,24 @@ vb_result vb_tangents_bake(const vb_volume* vol, const vb_bake_options* opt_in, 
         }
     int e2;
     frexp(maxabs, &e2);
-    for (int i = 0; i < 9; ++i)
+    for (int i = 0; i < 9; ++i) {
         ctx.grad[i] = ldexp(ctx.grad[i], -e2);
+        ctx.grad_f[i] = (float)ctx.grad[i];
+    }
 
     size_t nb = vb_volume_brick_count(vol);
     int threads = opt.threads > 0 ? opt.threads : vb_cpu_count();
     ctx.thread_stats = (vb_bake_stats*)vb_calloc((size_t)threads, sizeof(vb_bake_stats));
     ctx.degenerate = (uint64_t*)vb_calloc(nb * 8 + 1, sizeof(uint64_t));
-    if (!ctx.thread_stats || !ctx.degenerate) {
+    ctx.blocks = (block*)vb_malloc((size_t)threads * sizeof(block));
+    if (!ctx.thread_stats || !ctx.degenerate || !ctx.blocks) {
         vb_free(ctx.thread_stats);
         vb_free(ctx.degenerate);
+        vb_free(ctx.blocks);
         return vb_error_set(err, VB_E_NOMEM, "out of memory for the bake of %zu bricks", nb);
     }
     vb_parallel_for(nb, threads, bake_brick, &ctx);
+    vb_free(ctx.blocks);
 
     uint64_t degenerate = 0;
     for (int t = 0; t < threads; ++t)

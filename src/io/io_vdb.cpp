@@ -12,11 +12,15 @@
  *   active topology of `uv` (or the union of `u` and `v`) is zone 1.  Tiles expand to
  *   bricks, at most 2^31 texels in all (VB_E_LIMIT).
  * - Transforms must agree to 1e-9 relative (writers round the same transform alike).
- * - Writers: ZIP + active-mask compression (zlib output is deterministic; Blosc's may
- *   change with its version and threads), no grid statistics metadata (file_mem_bytes
- *   reports in-memory sizes), and the random header UUID replaced by a hash of the
- *   file's other bytes.  The archive is written seekable into memory, so the file
- *   keeps its grid offsets (io::File and pyopenvdb read it by grid name). */
+ * - Writers: ZIP + active-mask compression (every OpenVDB build reads zlib, Blosc is
+ *   optional; zlib's output is deterministic), no grid statistics metadata
+ *   (file_mem_bytes reports in-memory sizes), the exact AffineMap in every grid, and the
+ *   random header UUID replaced by a hash of the file's other bytes (SPEC §4).  The
+ *   archive is written seekable into memory, so the file keeps its grid offsets
+ *   (io::File and pyopenvdb read it by grid name), then written atomically.
+ * - Known limit: OpenVDB 10 trusts the chunk sizes it reads (io::unzipFromStream copies a
+ *   "raw" chunk of any stored length into a fixed buffer), so a crafted file can still
+ *   corrupt memory inside the library; truncation and garbage counts are caught here. */
 #include "../core/vb_internal.h"
 
 #include <openvdb/io/Stream.h>
@@ -29,7 +33,6 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
-#include <limits>
 #include <mutex>
 #include <new>
 #include <sstream>
@@ -393,9 +396,12 @@ vb_result read_grids(const openvdb::GridPtrVec& grids, const char* name, vb_volu
         if (f && f->count++ == 0)
             f->grid = g;
     }
-    for (const auto& [label, f] : {std::pair<const char*, Found*>{"uv", &uv}, {"u", &u}, {"v", &v}, {"zone", &zone}})
-        if (f->count > 1 && (f != &u && f != &v ? true : !uv.grid))
-            return vb_error_set(err, VB_E_INPUT, "%s: %d grids are named `%s`", name, f->count, label);
+    /* two grids of a name we use would make the choice arbitrary (u, v only count without uv) */
+    const std::pair<const char*, const Found*> named[] = {{"uv", &uv}, {"zone", &zone}, {"u", &u}, {"v", &v}};
+    for (size_t i = 0; i < (uv.grid ? 2u : 4u); ++i)
+        if (named[i].second->count > 1)
+            return vb_error_set(err, VB_E_INPUT, "%s: %d grids are named `%s`", name, named[i].second->count,
+                                named[i].first);
 
     /* SPEC §3.1: uv is a Vec3SGrid `uv`, or FloatGrids `u` and `v`. */
     openvdb::Vec3SGrid::Ptr uv3;
@@ -504,11 +510,19 @@ vb_result read_stream(std::istream& is, const char* name, vb_volume** out, vb_vd
         return vb_error_set(err, VB_E_INPUT, "%s: not an OpenVDB file", name);
     is.seekg(0, std::ios_base::beg);
 
-    openvdb::io::Stream stream(is, /*delayLoad=*/false);
-    /* OpenVDB does not check every read: a short read means a truncated file. */
-    if (is.fail())
-        return vb_error_set(err, VB_E_INPUT, "%s: truncated or corrupt VDB file", name);
-    openvdb::GridPtrVecPtr grids = stream.getGrids();
+    /* OpenVDB does not check its reads: past the end it would keep looping over garbage
+     * counts (allocating a node per iteration).  A short read throws instead. */
+    openvdb::GridPtrVecPtr grids;
+    try {
+        is.exceptions(std::ios_base::failbit | std::ios_base::badbit | std::ios_base::eofbit);
+        openvdb::io::Stream stream(is, /*delayLoad=*/false);
+        grids = stream.getGrids();
+    } catch (const std::exception&) {
+        /* by the stream state, not the exception type: ios_base::failure has two ABIs */
+        if (is.rdstate() != std::ios_base::goodbit)
+            return vb_error_set(err, VB_E_INPUT, "%s: truncated or corrupt VDB file (read past the end)", name);
+        throw;
+    }
     if (!grids)
         return vb_error_set(err, VB_E_INPUT, "%s: corrupt VDB file (no grid table)", name);
     return read_grids(*grids, name, out, info, err);

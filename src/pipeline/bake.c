@@ -274,6 +274,8 @@ char* vb_bake_report_json(const vb_bake_report* rep, const vb_bake_job* job, int
     vb_json_begin(&sb, NULL, '{');
     vb_json_str(&sb, "schema", "volbake.bake/1");
     vb_json_str(&sb, "generator", job->generator ? job->generator : "volbake " VB_VERSION_STRING);
+    vb_json_str(&sb, "options", job->options_text ? job->options_text : "");
+    vb_json_str(&sb, "tangent", job->bake.tangent == VB_TANGENT_GRADU ? "gradu" : "dpdu");
     vb_json_begin(&sb, "texels", '{');
     vb_json_u64(&sb, "present", rep->grid.present);
     vb_json_u64(&sb, "active", rep->grid.active);

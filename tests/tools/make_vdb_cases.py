@@ -129,6 +129,18 @@ def main(out):
     uv.getAccessor().setValueOn((0, 0, 0), 1.0)
     write(p("uv_float.vdb"), [uv])
 
+    # two grids named uv
+    uv1, uv2 = grid(vdb.Vec3SGrid, "uv"), grid(vdb.Vec3SGrid, "uv")
+    uv1.getAccessor().setValueOn((0, 0, 0), (0.5, 0.5, 0.0))
+    write(p("dup_uv.vdb"), [uv1, uv2])
+
+    # a zone grid whose background is not 0 (every texel of space would be present)
+    uv, zone = grid(vdb.Vec3SGrid, "uv"), vdb.FloatGrid(1.0)
+    zone.name = "zone"
+    uv.getAccessor().setValueOn((0, 0, 0), (0.5, 0.5, 0.0))
+    zone.getAccessor().setValueOn((0, 0, 0), 1.0)
+    write(p("zone_background.vdb"), [uv, zone])
+
     # not a VDB; truncated VDBs
     with open(p("not_vdb.vdb"), "wb") as f:
         f.write(b"this is not an OpenVDB file\n")

@@ -700,9 +700,11 @@ static void case_bad_files(void** state)
     expect_error("frustum.vdb", VB_E_INPUT, "`uv`", "non-affine");
     expect_error("no_uv.vdb", VB_E_INPUT, "no uv grid", "density (FloatGrid), zone (FloatGrid)");
     expect_error("uv_float.vdb", VB_E_INPUT, "`uv` is a FloatGrid", "Vec3SGrid");
+    expect_error("dup_uv.vdb", VB_E_INPUT, "2 grids are named `uv`", NULL);
+    expect_error("zone_background.vdb", VB_E_INPUT, "`zone`: background 1 is not 0", NULL);
     expect_error("not_vdb.vdb", VB_E_INPUT, "not an OpenVDB file", NULL);
-    expect_error("truncated.vdb", VB_E_INPUT, NULL, NULL);
-    expect_error("truncated_header.vdb", VB_E_INPUT, NULL, NULL);
+    expect_error("truncated.vdb", VB_E_INPUT, "truncated", NULL);
+    expect_error("truncated_header.vdb", VB_E_INPUT, "truncated", NULL);
 }
 
 static void vdbcheck_reads_int32(void** state)

@@ -1,0 +1,44 @@
+/* This file is part of volbake; see vb.h for version/license details */
+/* The OpenVDB baseline of `volbake bench` (SPEC §7): openvdb::tools::gradient on the
+ * same dense grid the bake kernel runs on. */
+#include "../vb.h"
+
+#include <openvdb/openvdb.h>
+#include <openvdb/tools/GridOperators.h>
+
+#include <algorithm>
+#include <chrono>
+#include <mutex>
+#include <vector>
+
+extern "C" vb_result vb_vdb_bench_gradient(const float* u, int n, int repeats, double* median_seconds, vb_error* err)
+{
+    try {
+        static std::once_flag once;
+        std::call_once(once, [] { openvdb::initialize(); });
+        openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(0.0f);
+        {
+            openvdb::FloatGrid::Accessor acc = grid->getAccessor();
+            for (int k = 0; k < n; ++k)
+                for (int j = 0; j < n; ++j)
+                    for (int i = 0; i < n; ++i)
+                        acc.setValueOn(openvdb::Coord(i, j, k), u[(size_t)i + (size_t)n * ((size_t)j + (size_t)n * k)]);
+        }
+        std::vector<double> t;
+        for (int r = 0; r < (repeats > 0 ? repeats : 1); ++r) {
+            auto t0 = std::chrono::steady_clock::now();
+            openvdb::Vec3SGrid::Ptr g = openvdb::tools::gradient(*grid);
+            auto t1 = std::chrono::steady_clock::now();
+            if (g->activeVoxelCount() == 0)
+                return vb_error_set(err, VB_E_INTERNAL, "openvdb gradient produced nothing");
+            t.push_back(std::chrono::duration<double>(t1 - t0).count());
+        }
+        std::sort(t.begin(), t.end());
+        *median_seconds = t[t.size() / 2];
+        return VB_OK;
+    } catch (const std::exception& e) {
+        return vb_error_set(err, VB_E_INTERNAL, "openvdb gradient baseline: %s", e.what());
+    } catch (...) {
+        return vb_error_set(err, VB_E_INTERNAL, "openvdb gradient baseline: unknown exception");
+    }
+}

@@ -1,0 +1,632 @@
+/* This file is part of volbake; see vb.h for version/license details */
+/* `volbake bench`: run time against error, every timing a median over repeats and every
+ * comparison a ratio against a baseline run in the same process (SPEC §7):
+ *   1. kernel: dense two-zone grids vs memcpy of the same bytes, a naive scalar
+ *      kernel, and openvdb::tools::gradient;
+ *   2. scene: synth assets with their mesh over resolutions (cost follows the surface);
+ *   3. run time against error: options and packings on analytic assets. */
+#define _POSIX_C_SOURCE 200809L
+#include "../vb.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <time.h>
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int cmp_double(const void* a, const void* b)
+{
+    double x = *(const double*)a, y = *(const double*)b;
+    return x < y ? -1 : x > y;
+}
+
+static double median(double* v, int n)
+{
+    qsort(v, (size_t)n, sizeof(double), cmp_double);
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+static double peak_rss_mb(void)
+{
+    struct rusage ru;
+    getrusage(RUSAGE_SELF, &ru);
+    return (double)ru.ru_maxrss / 1024.0;
+}
+
+typedef struct bench {
+    const vb_bench_options* opt;
+    int repeats, threads;
+    vb_sb md, csv, plot;
+    uint32_t pass, miss;
+} bench;
+
+static void csv_row(bench* b, const char* table, const char* name, const char* metric, double v)
+{
+    vb_sb_printf(&b->csv, "%s,%s,%s,%.9g\n", table, name, metric, v);
+}
+
+static void target(bench* b, const char* what, double measured, const char* op, double bound)
+{
+    int ok = !strcmp(op, "<=") ? measured <= bound : measured >= bound;
+    ok ? b->pass++ : b->miss++;
+    vb_sb_printf(&b->md, "| %s | %.3g | %s %.3g | %s |\n", what, measured, op, bound, ok ? "PASS" : "MISS");
+}
+
+static void progress(bench* b, const char* stage, double f)
+{
+    if (b->opt->hooks.progress)
+        b->opt->hooks.progress(b->opt->hooks.user, stage, f);
+}
+
+/* ------------------------------------------------------------ 1. kernel */
+
+static vb_volume* dense_volume(int n)
+{
+    vb_affine xf = {{1.0 / n, 0, 0, 0, 1.0 / n, 0, 0, 0, 1.0 / n}, {0, 0, 0}};
+    vb_volume* vol = NULL;
+    if (vb_volume_create(&xf, &vol, NULL) != VB_OK)
+        return NULL;
+    for (int k = 0; k < n; ++k)
+        for (int j = 0; j < n; ++j)
+            for (int i = 0; i < n; ++i) {
+                double x = (double)i / n, y = (double)j / n, z = (double)k / n;
+                /* two zones split at x = 1/2, smooth unrelated maps in each */
+                int zone = i < n / 2 ? 1 : 2;
+                float u = (float)(zone == 1 ? x + 0.2 * sin(3 * y) + 0.1 * z : 0.5 * y - 0.3 * z * z);
+                float v = (float)(zone == 1 ? y + 0.1 * cos(2 * z) : x + 0.2 * z);
+                if (!vb_volume_set(vol, i, j, k, u, v, zone)) {
+                    vb_volume_free(vol);
+                    return NULL;
+                }
+            }
+    vb_volume_sort_bricks(vol);
+    vb_volume_activate_all(vol);
+    return vol;
+}
+
+/* The obvious scalar loop, kept here only as a baseline: one hash lookup per
+ * neighbour, first-order one-sided differences, grad u, no fill. */
+static void naive_kernel(const vb_volume* vol, const vb_affine* inv, float* out)
+{
+    size_t nb = vb_volume_brick_count(vol);
+    for (size_t bi = 0; bi < nb; ++bi) {
+        const vb_brick* b = vb_volume_brick_const(vol, bi);
+        for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+            float* t = &out[4 * (VB_BRICK_TEXELS * bi + (size_t)s)];
+            t[0] = t[1] = t[2] = t[3] = 0.0f;
+            int32_t z = b->zone[s];
+            if (!z)
+                continue;
+            int32_t p[3] = {b->origin[0] + (s & 7), b->origin[1] + ((s >> 3) & 7), b->origin[2] + (s >> 6)};
+            double d[3];
+            for (int a = 0; a < 3; ++a) {
+                int32_t q[3] = {p[0], p[1], p[2]}, r[3] = {p[0], p[1], p[2]};
+                q[a]++;
+                r[a]--;
+                float fu, bu;
+                int f = vb_volume_get(vol, q[0], q[1], q[2], &fu, NULL) == z;
+                int bw = vb_volume_get(vol, r[0], r[1], r[2], &bu, NULL) == z;
+                float cu = b->u[s];
+                d[a] = f && bw ? 0.5 * (fu - bu) : f ? fu - cu : bw ? cu - bu : 0.0;
+            }
+            double g[3], len = 0;
+            for (int r = 0; r < 3; ++r) {
+                g[r] = inv->a[r] * d[0] + inv->a[3 + r] * d[1] + inv->a[6 + r] * d[2];
+                len += g[r] * g[r];
+            }
+            len = sqrt(len);
+            if (len > 0)
+                t[0] = (float)(g[0] / len), t[1] = (float)(g[1] / len), t[2] = (float)(g[2] / len), t[3] = 1.0f;
+        }
+    }
+}
+
+static vb_result table_kernel(bench* b, vb_error* err)
+{
+    int sizes_full[3] = {64, 128, 256}, sizes_quick[2] = {32, 64};
+    const int* sizes = b->opt->quick ? sizes_quick : sizes_full;
+    int count = b->opt->quick ? 2 : 3;
+    vb_sb_printf(&b->md, "## 1. Kernel: dense grids, two zones (median of %d)\n\n"
+                         "| grid | texels | bake 1 thread | bake %d threads | ns/texel (%d thr) | memcpy | bake/memcpy "
+                         "| naive 1 thr | naive/bake(1) | vdb gradient | gradient/bake |\n"
+                         "|---|---|---|---|---|---|---|---|---|---|---|\n",
+                 b->repeats, b->threads, b->threads);
+    double last_ratio_memcpy = 0, last_ratio_vdb = 0;
+    for (int si = 0; si < count; ++si) {
+        int n = sizes[si];
+        progress(b, "kernel", (double)si / count);
+        vb_volume* vol = dense_volume(n);
+        if (!vol)
+            return vb_error_set(err, VB_E_NOMEM, "bench: out of memory for a %d^3 grid", n);
+        size_t texels = (size_t)n * n * n;
+        float* out = (float*)vb_malloc(vb_tangents_size(vol) * sizeof(float));
+        /* memcpy of the kernel's input + output bytes: u, v, zone in; 4 floats out */
+        size_t bytes = texels * (3 * 4 + 4 * 4);
+        uint8_t* src = (uint8_t*)vb_malloc(bytes);
+        uint8_t* dst = (uint8_t*)vb_malloc(bytes);
+        float* u = (float*)vb_malloc(texels * sizeof(float));
+        if (!out || !src || !dst || !u) {
+            vb_free(out), vb_free(src), vb_free(dst), vb_free(u);
+            vb_volume_free(vol);
+            return vb_error_set(err, VB_E_NOMEM, "bench: out of memory for a %d^3 grid", n);
+        }
+        memset(src, 1, bytes);
+        memset(dst, 0, bytes);
+        double t1[32], tn[32], tm[32], tv = 0, tnaive[32];
+        vb_bake_options o1, on;
+        memset(&o1, 0, sizeof(o1));
+        o1.threads = 1;
+        on = o1;
+        on.threads = b->threads;
+        vb_bake_stats st;
+        vb_affine inv;
+        vb_affine_invert(vb_volume_transform(vol), &inv);
+        int naive_repeats = b->repeats < 3 ? b->repeats : 3;
+        for (int r = 0; r < b->repeats; ++r) {
+            double t = now();
+            vb_tangents_bake(vol, &o1, out, &st, NULL);
+            t1[r] = now() - t;
+            t = now();
+            vb_tangents_bake(vol, &on, out, &st, NULL);
+            tn[r] = now() - t;
+            t = now();
+            memcpy(dst, src, bytes);
+            tm[r] = now() - t;
+            src[r] ^= dst[bytes - 1 - r]; /* keep the copy observable */
+            if (r < naive_repeats) {
+                t = now();
+                naive_kernel(vol, &inv, out);
+                tnaive[r] = now() - t;
+            }
+        }
+        for (int k = 0; k < n; ++k)
+            for (int j = 0; j < n; ++j)
+                for (int i = 0; i < n; ++i)
+                    vb_volume_get(vol, i, j, k, &u[(size_t)i + (size_t)n * ((size_t)j + (size_t)n * k)], NULL);
+        vb_result r = vb_vdb_bench_gradient(u, n, b->repeats, &tv, err);
+        double m1 = median(t1, b->repeats), mn = median(tn, b->repeats), mm = median(tm, b->repeats);
+        double mnaive = median(tnaive, naive_repeats);
+        vb_sb_printf(&b->md, "| %d^3 | %zu | %.4f s | %.4f s | %.2f | %.4f s | %.2f | %.4f s | %.1f | %.4f s | %.1f |\n", n,
+                     texels, m1, mn, 1e9 * mn / (double)texels, mm, mn / mm, mnaive, mnaive / m1, tv, tv / mn);
+        char name[32];
+        snprintf(name, sizeof(name), "dense%d", n);
+        csv_row(b, "kernel", name, "bake_1thread_s", m1);
+        csv_row(b, "kernel", name, "bake_all_s", mn);
+        csv_row(b, "kernel", name, "memcpy_s", mm);
+        csv_row(b, "kernel", name, "naive_s", mnaive);
+        csv_row(b, "kernel", name, "vdb_gradient_s", tv);
+        last_ratio_memcpy = mn / mm;
+        last_ratio_vdb = tv / mn;
+        vb_free(out), vb_free(src), vb_free(dst), vb_free(u);
+        vb_volume_free(vol);
+        if (r != VB_OK)
+            return r;
+    }
+    vb_sb_printf(&b->md, "\n| target (largest grid) | measured | bound | |\n|---|---|---|---|\n");
+    target(b, "bake kernel / memcpy of the same bytes", last_ratio_memcpy, "<=", 2.0);
+    target(b, "openvdb::tools::gradient / bake kernel (per texel)", last_ratio_vdb, ">=", 5.0);
+    vb_sb_printf(&b->md, "\n");
+    return VB_OK;
+}
+
+/* ------------------------------------------------------------ 2. scene */
+
+typedef struct scene_row {
+    double t_active, t_bake, t_pack;
+    uint64_t box, present, active, baked;
+    double rss_mb;
+} scene_row;
+
+static vb_result run_scene(bench* b, vb_synth_shape shape, int res, scene_row* row, vb_error* err)
+{
+    vb_synth_options so;
+    memset(&so, 0, sizeof(so));
+    so.shape = shape;
+    so.resolution = res;
+    vb_mesh* mesh = NULL;
+    vb_volume* vol = NULL;
+    vb_synth_report srep;
+    vb_result r = vb_synth_build(&so, &mesh, &vol, &srep, err);
+    if (r != VB_OK)
+        return r;
+    double ta[32], tb[32], tp[32];
+    vb_active_options ao;
+    memset(&ao, 0, sizeof(ao));
+    ao.threads = b->threads;
+    vb_bake_options bo;
+    memset(&bo, 0, sizeof(bo));
+    bo.threads = b->threads;
+    float* out = (float*)vb_malloc(vb_tangents_size(vol) * sizeof(float));
+    vb_active_stats as;
+    vb_bake_stats bs;
+    vb_volume_stats vs;
+    if (!out)
+        r = vb_error_set(err, VB_E_NOMEM, "bench: out of memory");
+    for (int k = 0; r == VB_OK && k < b->repeats; ++k) {
+        double t = now();
+        r = vb_active_set_compute(vol, mesh, &ao, &as, err);
+        ta[k] = now() - t;
+        t = now();
+        if (r == VB_OK)
+            r = vb_tangents_bake(vol, &bo, out, &bs, err);
+        tb[k] = now() - t;
+        vb_volume_compute_stats(vol, &vs);
+        t = now();
+        vb_texture* tex = NULL;
+        if (r == VB_OK)
+            r = vb_texture_pack(vol, out, VB_FORMAT_RGBA8, vs.index_min, vs.index_max, 0, b->threads, &tex, err);
+        tp[k] = now() - t;
+        vb_texture_free(tex);
+    }
+    if (r == VB_OK) {
+        row->t_active = median(ta, b->repeats);
+        row->t_bake = median(tb, b->repeats);
+        row->t_pack = median(tp, b->repeats);
+        row->box = 1;
+        for (int c = 0; c < 3; ++c)
+            row->box *= (uint64_t)(vs.index_max[c] - vs.index_min[c] + 1);
+        row->present = vs.present;
+        row->active = vs.active;
+        row->baked = bs.baked;
+        row->rss_mb = peak_rss_mb();
+    }
+    vb_free(out);
+    vb_mesh_free(mesh);
+    vb_volume_free(vol);
+    return r;
+}
+
+static vb_result table_scene(bench* b, vb_error* err)
+{
+    int res_full[5] = {32, 64, 128, 256, 512}, res_quick[2] = {32, 64};
+    const int* res = b->opt->quick ? res_quick : res_full;
+    int count = b->opt->quick ? 2 : 5;
+    vb_sb_printf(&b->md, "## 2. Scene: synth assets with their mesh, %d threads (median of %d)\n\n"
+                         "| asset | box texels | present | active | baked | active set | bake | pack rgba8 | "
+                         "total | x per 2x res | peak RSS |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
+                 b->threads, b->repeats);
+    double worst_growth = 0;
+    vb_synth_shape shapes[2] = {VB_SHAPE_TORUS, VB_SHAPE_SPHERE};
+    for (int sh = 0; sh < 2; ++sh) {
+        double last = 0;
+        for (int i = 0; i < count; ++i) {
+            progress(b, "scene", (double)(sh * count + i) / (2 * count));
+            scene_row row;
+            memset(&row, 0, sizeof(row));
+            vb_result r = run_scene(b, shapes[sh], res[i], &row, err);
+            if (r != VB_OK)
+                return r;
+            double total = row.t_active + row.t_bake + row.t_pack;
+            double growth = last > 0 ? total / last : 0;
+            /* growth is judged from 64 up: below, fixed costs dominate */
+            if (last > 0 && res[i] >= 128 && growth > worst_growth)
+                worst_growth = growth;
+            char name[48];
+            snprintf(name, sizeof(name), "%s%d", vb_synth_shape_name(shapes[sh]), res[i]);
+            char g[16] = "";
+            if (growth > 0)
+                snprintf(g, sizeof(g), "%.2f", growth);
+            vb_sb_printf(&b->md, "| %s | %llu | %llu | %llu | %llu | %.4f s | %.4f s | %.4f s | %.4f s | %s | %.0f MB |\n",
+                         name, (unsigned long long)row.box, (unsigned long long)row.present,
+                         (unsigned long long)row.active, (unsigned long long)row.baked, row.t_active, row.t_bake,
+                         row.t_pack, total, g, row.rss_mb);
+            csv_row(b, "scene", name, "box_texels", (double)row.box);
+            csv_row(b, "scene", name, "active", (double)row.active);
+            csv_row(b, "scene", name, "active_set_s", row.t_active);
+            csv_row(b, "scene", name, "bake_s", row.t_bake);
+            csv_row(b, "scene", name, "pack_s", row.t_pack);
+            csv_row(b, "scene", name, "peak_rss_mb", row.rss_mb);
+            last = total;
+        }
+    }
+    vb_sb_printf(&b->md, "\n| target | measured | bound | |\n|---|---|---|---|\n");
+    if (!b->opt->quick)
+        target(b, "time growth per 2x resolution (worst, from 128 up)", worst_growth, "<=", 4.5);
+    vb_sb_printf(&b->md, "\n");
+    return VB_OK;
+}
+
+/* ------------------------------------------------------------ 3. run time vs error */
+
+typedef struct error_stats {
+    double interior_mean, interior_max, seam_mean, seam_max, p99;
+    uint64_t n;
+} error_stats;
+
+static int is_interior(const vb_volume* vol, int32_t i, int32_t j, int32_t k, int32_t z)
+{
+    static const int off[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+    for (int n = 0; n < 6; ++n)
+        if (vb_volume_get(vol, i + off[n][0], j + off[n][1], k + off[n][2], NULL, NULL) != z)
+            return 0;
+    return 1;
+}
+
+static double angle_deg(const double a[3], const double b[3])
+{
+    double d = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    double c[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+    return atan2(sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]), d) * (180.0 / 3.14159265358979323846);
+}
+
+/* Texel error of a packed bake vs the analytic tangent (vb_synth_exact). */
+static void texel_error(const vb_synth_options* so, const vb_volume* vol, const vb_texture* tex, error_stats* es)
+{
+    memset(es, 0, sizeof(*es));
+    const vb_format_info* fi = vb_format_get(tex->format);
+    uint64_t ni = 0, ns = 0;
+    size_t cap = 1 << 16, count = 0;
+    double* all = (double*)vb_malloc(cap * sizeof(double));
+    for (size_t bi = 0; bi < vb_volume_brick_count(vol); ++bi) {
+        const vb_brick* br = vb_volume_brick_const(vol, bi);
+        for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+            if (!br->zone[s])
+                continue;
+            int32_t p[3] = {br->origin[0] + (s & 7), br->origin[1] + ((s >> 3) & 7), br->origin[2] + (s >> 6)};
+            size_t x = (size_t)(p[0] - tex->index_min[0]), y = (size_t)(p[1] - tex->index_min[1]),
+                   z = (size_t)(p[2] - tex->index_min[2]);
+            float t[4];
+            vb_unpack_texel(tex->format, tex->data + fi->bytes * (x + tex->dims[0] * (y + (size_t)tex->dims[1] * z)), t);
+            if (t[3] == 0.0f)
+                continue;
+            double idx[3] = {p[0], p[1], p[2]}, wp[3], ex[4], n[3], got[3] = {t[0], t[1], t[2]};
+            vb_affine_apply(vb_volume_transform(vol), idx, wp);
+            if (!vb_synth_exact(so, wp, ex, n))
+                continue;
+            double deg = angle_deg(got, ex);
+            if (is_interior(vol, p[0], p[1], p[2], br->zone[s])) {
+                es->interior_mean += deg, ni++;
+                es->interior_max = fmax(es->interior_max, deg);
+            } else {
+                es->seam_mean += deg, ns++;
+                es->seam_max = fmax(es->seam_max, deg);
+            }
+            if (all && count == cap) {
+                double* g = (double*)vb_realloc(all, cap * sizeof(double), 2 * cap * sizeof(double));
+                if (!g) {
+                    vb_free(all);
+                    all = NULL;
+                } else {
+                    all = g;
+                    cap *= 2;
+                }
+            }
+            if (all)
+                all[count++] = deg;
+        }
+    }
+    es->interior_mean /= (double)(ni ? ni : 1);
+    es->seam_mean /= (double)(ns ? ns : 1);
+    es->n = ni + ns;
+    if (all && count) {
+        qsort(all, count, sizeof(double), cmp_double);
+        es->p99 = all[(size_t)(0.99 * (double)(count - 1))];
+    }
+    vb_free(all);
+}
+
+typedef struct variant {
+    const char* name;
+    vb_format format;
+    vb_bake_options bake;
+} variant;
+
+static vb_result table_error(bench* b, vb_error* err)
+{
+    int res_full[3] = {32, 64, 128}, res_quick[1] = {32};
+    const int* res = b->opt->quick ? res_quick : res_full;
+    int rcount = b->opt->quick ? 1 : 3;
+    /* one factor at a time from the defaults, plus the zone-unaware baseline */
+    variant v[12];
+    int nv = 0;
+    memset(v, 0, sizeof(v));
+    const char* names[] = {"default (rgba8 dpdu seam2 ortho fill)", "rgb10a2", "rgba16f", "rgba32f",
+                           "--tangent gradu", "--seam-order 1", "--no-orthogonalize", "--fill none",
+                           "seed: gradu seam1 fill-none", "zone-unaware (baseline)"};
+    for (nv = 0; nv < 10; ++nv)
+        v[nv].name = names[nv];
+    v[1].format = VB_FORMAT_RGB10A2;
+    v[2].format = VB_FORMAT_RGBA16F;
+    v[3].format = VB_FORMAT_RGBA32F;
+    v[4].bake.tangent = VB_TANGENT_GRADU;
+    v[5].bake.seam_order = 1;
+    v[6].bake.orthogonalize = VB_ORTHO_OFF;
+    v[7].bake.fill = VB_FILL_NONE;
+    v[8].bake.tangent = VB_TANGENT_GRADU, v[8].bake.seam_order = 1, v[8].bake.fill = VB_FILL_NONE;
+    v[9].bake.zone_unaware = 1;
+    struct {
+        const char* name;
+        double skew;
+        int mirror;
+    } assets[3] = {{"torus", 0.0, 0}, {"torus --skew 0.5", 0.5, 0}, {"torus --mirror", 0.0, 1}};
+    int nassets = b->opt->quick ? 1 : 3;
+    vb_sb_printf(&b->md,
+                 "## 3. Run time against error (texel error vs the analytic dP/du, degrees)\n\n"
+                 "| asset | res | variant | bytes/texel | bake s | interior mean | interior max | near-seam mean "
+                 "| near-seam max | p99 |\n|---|---|---|---|---|---|---|---|---|---|\n");
+    double target_mean64 = -1, target_max64 = -1, seam_max64 = -1;
+    double conv_prev = -1, conv_worst = 1e9;
+    for (int a = 0; a < nassets; ++a) {
+        vb_sb_printf(&b->plot, "# %s\n", assets[a].name);
+        for (int ri = 0; ri < rcount; ++ri) {
+            progress(b, "error", (double)(a * rcount + ri) / (nassets * rcount));
+            vb_synth_options so;
+            memset(&so, 0, sizeof(so));
+            so.shape = VB_SHAPE_TORUS;
+            so.resolution = res[ri];
+            so.skew = assets[a].skew;
+            so.mirror = assets[a].mirror;
+            so.mesh_segments = 4 * res[ri];
+            vb_mesh* mesh = NULL;
+            vb_volume* vol = NULL;
+            vb_synth_report srep;
+            vb_result r = vb_synth_build(&so, &mesh, &vol, &srep, err);
+            vb_active_options ao;
+            memset(&ao, 0, sizeof(ao));
+            ao.threads = b->threads;
+            vb_active_stats as;
+            if (r == VB_OK)
+                r = vb_active_set_compute(vol, mesh, &ao, &as, err);
+            float* out = r == VB_OK ? (float*)vb_malloc(vb_tangents_size(vol) * sizeof(float)) : NULL;
+            if (r == VB_OK && !out)
+                r = vb_error_set(err, VB_E_NOMEM, "bench: out of memory");
+            vb_volume_stats vs;
+            if (r == VB_OK)
+                vb_volume_compute_stats(vol, &vs);
+            for (int vi = 0; r == VB_OK && vi < nv; ++vi) {
+                vb_bake_options bo = v[vi].bake;
+                bo.threads = b->threads;
+                vb_bake_stats bs;
+                double times[32];
+                for (int k = 0; r == VB_OK && k < b->repeats; ++k) {
+                    double t = now();
+                    r = vb_tangents_bake(vol, &bo, out, &bs, err);
+                    times[k] = now() - t;
+                }
+                vb_texture* tex = NULL;
+                if (r == VB_OK)
+                    r = vb_texture_pack(vol, out, v[vi].format, vs.index_min, vs.index_max, 0, b->threads, &tex, err);
+                if (r != VB_OK)
+                    break;
+                error_stats es;
+                texel_error(&so, vol, tex, &es);
+                vb_texture_free(tex);
+                double tb = median(times, b->repeats);
+                vb_sb_printf(&b->md, "| %s | %d | %s | %u | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f |\n", assets[a].name,
+                             res[ri], v[vi].name, vb_format_get(v[vi].format)->bytes, tb, es.interior_mean,
+                             es.interior_max, es.seam_mean, es.seam_max, es.p99);
+                char name[96];
+                snprintf(name, sizeof(name), "%s/%d/%s", assets[a].name, res[ri], v[vi].name);
+                csv_row(b, "error", name, "bake_s", tb);
+                csv_row(b, "error", name, "interior_mean_deg", es.interior_mean);
+                csv_row(b, "error", name, "interior_max_deg", es.interior_max);
+                csv_row(b, "error", name, "seam_mean_deg", es.seam_mean);
+                csv_row(b, "error", name, "seam_max_deg", es.seam_max);
+                if (vi == 3)
+                    vb_sb_printf(&b->plot, "%.6f %.6f %d\n", tb, es.interior_mean, res[ri]);
+                if (a == 0 && vi == 3) { /* rgba32f, the SPEC §7 accuracy targets */
+                    if (res[ri] == 64 || (b->opt->quick && ri == 0)) {
+                        target_mean64 = es.interior_mean;
+                        target_max64 = es.interior_max;
+                        seam_max64 = es.seam_max;
+                    }
+                    if (conv_prev > 0 && es.interior_mean > 0)
+                        conv_worst = fmin(conv_worst, conv_prev / es.interior_mean);
+                    conv_prev = es.interior_mean;
+                }
+            }
+            vb_free(out);
+            vb_mesh_free(mesh);
+            vb_volume_free(vol);
+            if (r != VB_OK)
+                return r;
+        }
+        vb_sb_printf(&b->plot, "\n\n");
+    }
+    vb_sb_printf(&b->md, "\n| target (torus, rgba32f) | measured | bound | |\n|---|---|---|---|\n");
+    if (!b->opt->quick) {
+        target(b, "interior mean at 64 (deg)", target_mean64, "<=", 0.05);
+        target(b, "interior max at 64 (deg)", target_max64, "<=", 0.5);
+        target(b, "near-seam max / interior max at 64", seam_max64 / fmax(target_max64, 1e-12), "<=", 3.0);
+        target(b, "convergence: error ratio per 2x resolution (worst)", conv_worst, ">=", 3.5);
+    }
+    vb_sb_printf(&b->md, "\n");
+    return VB_OK;
+}
+
+/* ------------------------------------------------------------ quantization */
+
+static vb_result table_quantization(bench* b)
+{
+    int n = b->opt->quick ? 20000 : 200000;
+    vb_sb_printf(&b->md, "## 4. Quantization alone: %d random unit vectors\n\n| format | mean deg | max deg | ns/texel |\n"
+                         "|---|---|---|---|\n", n);
+    uint64_t state = 0x9e3779b97f4a7c15ull;
+    double maxes[VB_FORMAT_COUNT], means[VB_FORMAT_COUNT];
+    for (int f = 0; f < VB_FORMAT_COUNT; ++f) {
+        double sum = 0, mx = 0, t = 0;
+        uint8_t buf[16];
+        for (int i = 0; i < n; ++i) {
+            double d[3], len;
+            do { /* uniform on the sphere by rejection, a fixed xorshift stream */
+                for (int c = 0; c < 3; ++c) {
+                    state ^= state << 13, state ^= state >> 7, state ^= state << 17;
+                    d[c] = (double)(state >> 11) / 9007199254740992.0 * 2.0 - 1.0;
+                }
+                len = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+            } while (len > 1.0 || len < 1e-3);
+            float tv[4] = {(float)(d[0] / len), (float)(d[1] / len), (float)(d[2] / len), 1.0f}, back[4];
+            double t0 = now();
+            vb_pack_texel((vb_format)f, tv, buf);
+            t += now() - t0;
+            vb_unpack_texel((vb_format)f, buf, back);
+            double a[3] = {tv[0], tv[1], tv[2]}, g[3] = {back[0], back[1], back[2]};
+            double deg = angle_deg(a, g);
+            sum += deg;
+            mx = fmax(mx, deg);
+        }
+        means[f] = sum / n;
+        maxes[f] = mx;
+        vb_sb_printf(&b->md, "| %s | %.4f | %.4f | %.0f |\n", vb_format_get((vb_format)f)->name, means[f], mx, 1e9 * t / n);
+        csv_row(b, "quantization", vb_format_get((vb_format)f)->name, "mean_deg", means[f]);
+        csv_row(b, "quantization", vb_format_get((vb_format)f)->name, "max_deg", mx);
+    }
+    vb_sb_printf(&b->md, "\n| target | measured | bound | |\n|---|---|---|---|\n");
+    target(b, "rgba8 mean (deg)", means[VB_FORMAT_RGBA8], "<=", 0.05);
+    target(b, "rgba8 max (deg)", maxes[VB_FORMAT_RGBA8], "<=", 0.32);
+    target(b, "rgb10a2 mean (deg)", means[VB_FORMAT_RGB10A2], "<=", 0.045);
+    target(b, "rgb10a2 max (deg)", maxes[VB_FORMAT_RGB10A2], "<=", 0.1);
+    target(b, "rgba16f max (deg)", maxes[VB_FORMAT_RGBA16F], "<=", 0.025);
+    vb_sb_printf(&b->md, "\n");
+    return VB_OK;
+}
+
+vb_result vb_bench_run(const vb_bench_options* opt, vb_bench_report* report, vb_error* err)
+{
+    memset(report, 0, sizeof(*report));
+    bench b;
+    memset(&b, 0, sizeof(b));
+    b.opt = opt;
+    b.repeats = opt->repeats > 0 ? opt->repeats : (opt->quick ? 3 : 5);
+    if (b.repeats > 32)
+        b.repeats = 32;
+    b.threads = opt->threads > 0 ? opt->threads : vb_cpu_count();
+    vb_sb_printf(&b.md, "# volbake bench%s\n\n%s, %d threads, medians of %d runs; ratios are measured in the same "
+                        "process and run.\n\n",
+                 opt->quick ? " --quick" : "", opt->generator ? opt->generator : "volbake " VB_VERSION_STRING,
+                 b.threads, b.repeats);
+    vb_sb_printf(&b.csv, "table,case,metric,value\n");
+    vb_result r = table_kernel(&b, err);
+    if (r == VB_OK)
+        r = table_scene(&b, err);
+    if (r == VB_OK)
+        r = table_error(&b, err);
+    if (r == VB_OK)
+        r = table_quantization(&b);
+    vb_sb_printf(&b.md, "Targets: %u PASS, %u MISS.\n", b.pass, b.miss);
+    if (r != VB_OK || b.md.failed || b.csv.failed || b.plot.failed) {
+        vb_sb_free(&b.md), vb_sb_free(&b.csv), vb_sb_free(&b.plot);
+        return r != VB_OK ? r : vb_error_set(err, VB_E_NOMEM, "bench: out of memory for the report");
+    }
+    report->markdown = b.md.data;
+    report->csv = b.csv.data;
+    report->plot_data = b.plot.data;
+    report->targets_pass = b.pass;
+    report->targets_miss = b.miss;
+    return VB_OK;
+}
+
+void vb_bench_report_free(vb_bench_report* report)
+{
+    vb_free(report->markdown);
+    vb_free(report->csv);
+    vb_free(report->plot_data);
+    memset(report, 0, sizeof(*report));
+}

@@ -1,0 +1,25 @@
+# bench --quick runs the same code as make bench on small sizes: the files are produced
+# and well-formed (timings are not judged here: the machine is noisy)
+set -e
+$VB bench --quick -o out > stdout.md 2> err.txt
+cmp stdout.md out/bench.md
+for t in "## 1. Kernel" "## 2. Scene" "## 3. Run time against error" "## 4. Quantization"; do
+  grep -q "^$t" out/bench.md
+done
+grep -q "Targets: [0-9]* PASS, [0-9]* MISS" out/bench.md
+grep -q "bench: [0-9]* targets PASS" err.txt
+$PY - <<'PY'
+import csv, math
+rows = list(csv.DictReader(open("out/bench.csv")))
+assert rows and set(rows[0]) == {"table", "case", "metric", "value"}
+tables = {r["table"] for r in rows}
+assert tables == {"kernel", "scene", "error", "quantization"}, tables
+for r in rows:
+    assert math.isfinite(float(r["value"])), r
+# the zone-unaware baseline must be far worse near seams than the zone-aware default
+e = {(r["case"], r["metric"]): float(r["value"]) for r in rows if r["table"] == "error"}
+aware = e[("torus/32/default (rgba8 dpdu seam2 ortho fill)", "seam_max_deg")]
+unaware = e[("torus/32/zone-unaware (baseline)", "seam_max_deg")]
+assert unaware > 10 * aware, (aware, unaware)
+PY
+[ -s out/error.dat ]
