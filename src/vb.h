@@ -596,8 +596,8 @@ typedef struct vb_texture_stats {
     uint64_t positive, negative; /* present texels with w > 0 / w < 0 */
     uint64_t nonfinite;       /* texels with a NaN or infinite component */
     uint64_t zero_vector;     /* present texels with xyz = 0 */
-    uint64_t non_unit;        /* present texels with | |xyz| - 1 | > 0.01 */
-    double length_min, length_max; /* |xyz| over present finite texels (0 when none) */
+    double length_min, length_max; /* |xyz| over present finite texels (0 when none); the
+                               * quantized packings trade length for direction (SPEC §5) */
     int32_t present_min[3], present_max[3]; /* index box of present texels (present > 0) */
 } vb_texture_stats;
 void vb_texture_compute_stats(const vb_texture* tex, vb_texture_stats* out);

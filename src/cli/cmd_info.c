@@ -32,7 +32,7 @@ static void print_box(const int32_t lo[3], const int32_t hi[3])
 static void print_affine(const char* label, const vb_affine* m)
 {
     for (int r = 0; r < 3; ++r)
-        printf("  %-17s[ %12.6g %12.6g %12.6g | %12.6g ]\n", r == 0 ? label : "", m->a[3 * r], m->a[3 * r + 1],
+        printf("  %-18s[ %12.6g %12.6g %12.6g | %12.6g ]\n", r == 0 ? label : "", m->a[3 * r], m->a[3 * r + 1],
                m->a[3 * r + 2], m->b[r]);
 }
 
@@ -95,19 +95,19 @@ static void print_texture(const vb_info_report* rep)
     print_box(t->index_min, hi);
     printf("\n");
     print_affine("index_to_world", &t->index_to_world);
-    printf("  %-17s", "world_to_texture");
+    printf("  %-18s", "world_to_texture");
     for (int i = 0; i < 16; ++i)
         printf("%s%.9g", i ? " " : "", t->world_to_texture[i]);
     printf(" (column-major)\n");
-    printf("  %-17s%s\n", "tangent", rep->tangent[0] ? rep->tangent : "unknown");
+    printf("  %-18s%s\n", "tangent", rep->tangent[0] ? rep->tangent : "unknown");
     printf("texels: %llu, %llu present (w +1: %llu, w -1: %llu), %llu empty\n", (unsigned long long)s->texels,
            (unsigned long long)s->present, (unsigned long long)s->positive, (unsigned long long)s->negative,
            (unsigned long long)(s->texels - s->present));
     if (s->present) {
         printf("  present box       ");
         print_box(s->present_min, s->present_max);
-        printf("\n  |xyz|             %.6g .. %.6g, %llu off unit length by > 0.01, %llu zero\n", s->length_min,
-               s->length_max, (unsigned long long)s->non_unit, (unsigned long long)s->zero_vector);
+        printf("\n  |xyz|             %.6g .. %.6g, %llu zero\n", s->length_min, s->length_max,
+               (unsigned long long)s->zero_vector);
     }
     if (s->nonfinite)
         printf("  NaN/Inf           %llu texels\n", (unsigned long long)s->nonfinite);

@@ -955,7 +955,7 @@ vb_result walk_scene(Reader* r, Builder* b)
         if (visited[n])
             return r->fail(VB_E_INPUT, "node %d is reached twice (a node has one parent at most)", n);
         visited[n] = 1;
-        Mat4 local;
+        Mat4 local = mat_identity();
         vb_result rc = node_matrix(r, n, &local);
         if (rc != VB_OK)
             return rc;

@@ -23,6 +23,7 @@
  *   corrupt memory inside the library; truncation and garbage counts are caught here. */
 #include "../core/vb_internal.h"
 
+#include <openvdb/io/GridDescriptor.h>
 #include <openvdb/io/Stream.h>
 #include <openvdb/openvdb.h>
 
@@ -500,14 +501,78 @@ vb_result read_grids(const openvdb::GridPtrVec& grids, const char* name, vb_volu
     return VB_OK;
 }
 
+/* Walks the header, the file metadata and the grid table (not the trees) and checks
+ * that every grid ends inside the file: a truncated file is refused before OpenVDB
+ * parses it, which leaks the nodes it was reading when a read throws.  Layout
+ * (file format >= 222): magic (8), format, library major, minor (4 each), has-offsets
+ * (1), UUID (36), metadata count + (name, type, sized value), grid count + per grid
+ * (unique name, type, instance parent, grid/block/end offsets (8 each)). */
+vb_result check_layout(std::istream& is, const char* name, vb_error* err)
+{
+    is.seekg(0, std::ios_base::end);
+    const int64_t size = int64_t(is.tellg());
+    is.seekg(0, std::ios_base::beg);
+    int64_t pos = 0;
+    bool ok = true;
+    auto take = [&](void* dst, int64_t n) {
+        ok = ok && n >= 0 && n <= size - pos;
+        if (ok && dst)
+            is.read(static_cast<char*>(dst), n);
+        else if (ok)
+            is.seekg(n, std::ios_base::cur);
+        ok = ok && bool(is);
+        pos += ok ? n : 0;
+        return ok;
+    };
+    auto u32 = [&]() { uint32_t v = 0; take(&v, 4); return v; };
+    auto skip_string = [&]() { return take(nullptr, int64_t(u32())); };
+
+    char magic[8] = {0};
+    const int64_t want = openvdb::OPENVDB_MAGIC; /* written as an int64 */
+    if (!take(magic, 8) || std::memcmp(magic, &want, 8) != 0)
+        return vb_error_set(err, VB_E_INPUT, "%s: not an OpenVDB file", name);
+    const uint32_t format = u32();
+    if (!ok || format < 222)
+        return VB_OK; /* older layouts differ: leave them to OpenVDB */
+    uint8_t has_offsets = 0;
+    take(nullptr, 8);
+    take(&has_offsets, 1);
+    take(nullptr, 36);
+    const uint32_t meta_count = u32();
+    for (uint32_t i = 0; ok && i < meta_count; ++i)
+        ok = skip_string() && skip_string() && skip_string(); /* a sized value reads like a string */
+    const uint32_t grid_count = u32();
+    for (uint32_t i = 0; ok && has_offsets && i < grid_count; ++i) {
+        const int64_t len = int64_t(u32());
+        if (!ok || len > size - pos) {
+            ok = false;
+            break;
+        }
+        std::string grid(size_t(len), '\0');
+        int64_t off[3] = {0, 0, 0};
+        if (!(take(&grid[0], len) && skip_string() && skip_string() && take(off, sizeof(off))))
+            break;
+        if (!(off[0] >= pos && off[1] >= off[0] && off[2] >= off[1] && off[2] <= size))
+            return vb_error_set(err, VB_E_INPUT,
+                                "%s: truncated or corrupt VDB file (grid `%s` ends at byte %lld of %lld)", name,
+                                one_line(openvdb::io::GridDescriptor::nameAsString(grid).c_str()).c_str(),
+                                (long long)off[2], (long long)size);
+        is.seekg(off[2], std::ios_base::beg);
+        pos = off[2];
+    }
+    if (!ok)
+        return vb_error_set(err, VB_E_INPUT, "%s: truncated or corrupt VDB file (header or grid table)", name);
+    is.clear();
+    is.seekg(0, std::ios_base::beg);
+    return VB_OK;
+}
+
 vb_result read_stream(std::istream& is, const char* name, vb_volume** out, vb_vdb_info* info, vb_error* err)
 {
-    /* OpenVDB reads the magic number without checking the read; check it here. */
-    char magic[8] = {0};
-    is.read(magic, sizeof(magic));
-    const int64_t want = openvdb::OPENVDB_MAGIC; /* written as an int64 */
-    if (is.gcount() != 8 || std::memcmp(magic, &want, 8) != 0)
-        return vb_error_set(err, VB_E_INPUT, "%s: not an OpenVDB file", name);
+    vb_result rc = check_layout(is, name, err);
+    if (rc != VB_OK)
+        return rc;
+    is.clear();
     is.seekg(0, std::ios_base::beg);
 
     /* OpenVDB does not check its reads: past the end it would keep looping over garbage

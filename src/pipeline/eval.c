@@ -9,8 +9,10 @@
  *               weighted, then made orthogonal to n and normalized; w = sign(sum weight * w).
  *               Weights are exact (doubles): the 8-bit sub-texel weights of common GPUs are
  *               not emulated.
- *   zone_aware: the same with only the corners of the point's zone (the zone of the
- *               nearest present corner texel of GRID), weights renormalized;
+ *   zone_aware: the same with only the corners of the point's zone, weights renormalized;
+ *               the point's zone is that of the nearest present corner texel of GRID (in
+ *               index space, as a nearest-filtered zone fetch would pick it; a vertex
+ *               sample looks it up a hair inside its own triangle, see eval_point);
  *   reference:  VB_EVAL_REF_TANGENTS: sum b_i T_i orthogonalized, w = sign(sum b_i w_i);
  *               VB_EVAL_REF_UV: the triangle's exact dP/du (or grad u) from its TEXCOORD,
  *               orthogonalized, w = sign(dot(cross(n, t), B)) with B = -dP/dv (dpdu) or
@@ -41,6 +43,8 @@
 #define RAD_TO_DEG (180.0 / 3.14159265358979323846)
 /* |t - n(n.t)| below this fraction of |t|: t is along the normal, its direction undefined */
 #define ALONG_NORMAL_EPS 1e-6
+/* vertex samples choose their zone this far (index units) inside their triangle */
+#define VERTEX_NUDGE_VOXELS 1e-4
 
 enum sample_flags {
     S_OUTSIDE = 1 << 0,    /* outside the texture or all 8 texels empty: in no figure */
@@ -67,7 +71,6 @@ typedef struct eval_ctx {
     vb_tangent_def tangent;
     double b_sign;          /* -1: B = -dP/dv (top-left uv origin), +1: bottom-left */
     vb_affine grid_w2i;
-    const double* grid_a;   /* the grid's index->world linear part (nearest corner in world units) */
     uint32_t bytes;         /* per texel */
     const uint32_t* tris;   /* the sampled triangles */
     const double* cum;      /* their cumulative areas */
@@ -237,7 +240,7 @@ static int reference(const eval_ctx* c, const uint32_t* idx, const double b[3], 
     return isfinite(s) && s != 0.0;
 }
 
-static void eval_point(const eval_ctx* c, uint32_t tri, const double b[3], sample_out* o)
+static void eval_point(const eval_ctx* c, uint32_t tri, const double b[3], int vertex, sample_out* o)
 {
     const vb_mesh* m = c->mesh;
     const uint32_t* idx = &m->indices[3 * (size_t)tri];
@@ -345,16 +348,32 @@ static void eval_point(const eval_ctx* c, uint32_t tri, const double b[3], sampl
     }
 
     /* ---- zone-aware: the corners of the nearest present corner's zone */
+    double gz[3] = {g[0], g[1], g[2]}; /* where the zone is looked up */
+    if (vertex) {
+        /* A vertex on a chart cut belongs to every chart meeting there (its copies have
+         * the same position but, across a mirror cut, opposite w): it is the corner of
+         * the triangle it was drawn from, so a tie goes to that triangle's side.  The
+         * step, 1e-4 voxel towards the centroid, changes nothing else measurably. */
+        double cen[3] = {0, 0, 0}, qc[3], dir[3];
+        for (int v = 0; v < 3; ++v)
+            for (int a = 0; a < 3; ++a)
+                cen[a] += P[v][a] / 3.0;
+        vb_affine_apply(&c->grid_w2i, cen, qc);
+        for (int a = 0; a < 3; ++a)
+            dir[a] = qc[a] - q[a];
+        if (normalize3(dir))
+            for (int a = 0; a < 3; ++a)
+                gz[a] += VERTEX_NUDGE_VOXELS * dir[a];
+    }
     int32_t zone = 0;
     double best = INFINITY;
     for (int k = 0; k < 8; ++k) {
         int32_t zk = zones[1 + (k >> 2)][1 + ((k >> 1) & 1)][1 + (k & 1)];
         if (zk == 0)
             continue;
-        double d[3] = {(double)(k & 1) - g[0], (double)((k >> 1) & 1) - g[1], (double)(k >> 2) - g[2]}, dw[3];
-        for (int r = 0; r < 3; ++r)
-            dw[r] = c->grid_a[3 * r] * d[0] + c->grid_a[3 * r + 1] * d[1] + c->grid_a[3 * r + 2] * d[2];
-        double d2 = dot3(dw, dw);
+        /* in index space, as a nearest-filtered fetch of a zone texture would pick it */
+        double d[3] = {(double)(k & 1) - gz[0], (double)((k >> 1) & 1) - gz[1], (double)(k >> 2) - gz[2]};
+        double d2 = dot3(d, d);
         if (d2 < best) { /* strict: ties go to the first corner */
             best = d2;
             zone = zk;
@@ -416,7 +435,7 @@ static void eval_item(void* p, size_t item, int thread)
                     lo = mid + 1;
             }
             tri = c->tris[lo];
-            double su = sqrt(r1); /* Osada et al. 2002, eq. (1): uniform over the triangle */
+            double su = sqrt(r1); /* Osada et al. 2002, §4.2: uniform over the triangle */
             b[0] = 1.0 - su;
             b[1] = su * (1.0 - r2);
             b[2] = su * r2;
@@ -426,7 +445,7 @@ static void eval_item(void* p, size_t item, int thread)
             b[0] = b[1] = b[2] = 0.0;
             b[c->vert_corner[j]] = 1.0;
         }
-        eval_point(c, tri, b, &c->out[i]);
+        eval_point(c, tri, b, i >= c->area_samples, &c->out[i]);
     }
 }
 
@@ -585,7 +604,6 @@ vb_result vb_eval_memory(const vb_mesh* mesh, const vb_volume* grid, const vb_te
     c.b_sign = opt.uv_origin == VB_UV_BOTTOM_LEFT ? 1.0 : -1.0;
     c.bytes = fi->bytes;
     c.seed = opt.seed ? opt.seed : DEFAULT_SEED;
-    c.grid_a = vb_volume_transform(grid)->a;
     if (!vb_affine_invert(vb_volume_transform(grid), &c.grid_w2i))
         return vb_error_set(err, VB_E_INPUT, "eval: the grid transform is not invertible");
 
@@ -609,8 +627,16 @@ vb_result vb_eval_memory(const vb_mesh* mesh, const vb_volume* grid, const vb_te
         const vb_primitive* pr = &mesh->primitives[pi];
         if (!opt.all_primitives && !(pr->flags & VB_PRIM_SELECTED))
             continue;
+        if ((size_t)pr->first_triangle + pr->triangle_count > mesh->triangle_count) {
+            r = vb_error_set(err, VB_E_USAGE, "eval: primitive %zu runs past the mesh's triangles", pi);
+            goto done;
+        }
         for (uint32_t t = pr->first_triangle; t < pr->first_triangle + pr->triangle_count; ++t) {
             const uint32_t* idx = &mesh->indices[3 * (size_t)t];
+            if (idx[0] >= mesh->vertex_count || idx[1] >= mesh->vertex_count || idx[2] >= mesh->vertex_count) {
+                r = vb_error_set(err, VB_E_USAGE, "eval: triangle %u has a vertex index out of range", t);
+                goto done;
+            }
             double e[2][3];
             for (int a = 0; a < 3; ++a) {
                 e[0][a] = (double)mesh->positions[3 * (size_t)idx[1] + a] - mesh->positions[3 * (size_t)idx[0] + a];
@@ -815,8 +841,12 @@ vb_result vb_eval_run(const vb_eval_job* job, vb_eval_report* rep, vb_error* err
     vb_mesh_info info;
     memset(&info, 0, sizeof(info));
     r = vb_mesh_read(job->mesh_path, &mopt, &mesh, &info, err);
-    if (r != VB_OK)
+    if (r != VB_OK) {
+        size_t len = err ? strlen(err->msg) : 0;
+        if (len && mopt.want_tangents && strstr(err->msg, "no TANGENT"))
+            snprintf(err->msg + len, sizeof(err->msg) - len, " (--ref uv compares with its uv map instead)");
         goto done;
+    }
     rep->primitives = info.primitives;
     for (size_t i = 0; i < mesh->primitive_count; ++i)
         rep->primitives_selected += (mesh->primitives[i].flags & VB_PRIM_SELECTED) != 0;

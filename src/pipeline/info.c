@@ -52,7 +52,6 @@ void vb_texture_compute_stats(const vb_texture* tex, vb_texture_stats* out)
                     continue;
                 double len = sqrt((double)t[0] * t[0] + (double)t[1] * t[1] + (double)t[2] * t[2]);
                 out->zero_vector += len == 0.0;
-                out->non_unit += fabs(len - 1.0) > 0.01;
                 lmin = len < lmin ? len : lmin;
                 lmax = len > lmax ? len : lmax;
             }
@@ -371,7 +370,6 @@ static void json_texture(vb_sb* sb, const vb_info_report* rep)
     vb_json_u64(sb, "handedness_negative", s->negative);
     vb_json_u64(sb, "nonfinite", s->nonfinite);
     vb_json_u64(sb, "zero_vector", s->zero_vector);
-    vb_json_u64(sb, "non_unit", s->non_unit);
     vb_json_num(sb, "length_min", s->length_min);
     vb_json_num(sb, "length_max", s->length_max);
     if (s->present) {

@@ -182,9 +182,10 @@ static void assert_bricks_sorted(const vb_volume* vol)
     for (size_t i = 1; i < vb_volume_brick_count(vol); ++i) {
         const int32_t* p = vb_volume_brick_const(vol, i - 1)->origin;
         const int32_t* q = vb_volume_brick_const(vol, i)->origin;
-        int64_t kp = ((int64_t)p[2] << 42) + ((int64_t)p[1] << 21) + p[0];
-        int64_t kq = ((int64_t)q[2] << 42) + ((int64_t)q[1] << 21) + q[0];
-        assert_true(kp < kq);
+        int c = 2;
+        while (c > 0 && p[c] == q[c])
+            --c;
+        assert_true(p[c] < q[c]); /* (z, y, x) order */
     }
 }
 

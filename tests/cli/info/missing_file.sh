@@ -1,0 +1,2 @@
+# a file that does not exist: exit 4
+$VB info missing.vdb
