@@ -448,9 +448,14 @@ static vb_result table_error(bench* b, vb_error* err)
     } assets[3] = {{"torus", 0.0, 0}, {"torus --skew 0.5", 0.5, 0}, {"torus --mirror", 0.0, 1}};
     int nassets = b->opt->quick ? 1 : 3;
     vb_sb_printf(&b->md,
-                 "## 3. Run time against error (texel error vs the analytic dP/du, degrees)\n\n"
-                 "| asset | res | variant | bytes/texel | bake s | interior mean | interior max | near-seam mean "
-                 "| near-seam max | p99 |\n|---|---|---|---|---|---|---|---|---|---|\n");
+                 "## 3. Run time against error (degrees)\n\n"
+                 "Texel columns: each baked texel vs the analytic dP/du at its closest surface point. Eval columns: "
+                 "`volbake eval` on the surface (one trilinear fetch as a shader does, orthogonalized to the "
+                 "mesh normal) vs the mesh's exact TANGENT.\n\n"
+                 "| asset | res | variant | bytes/texel | bake s | texel interior mean | texel interior max | "
+                 "texel near-seam mean | texel near-seam max | eval interior mean | eval interior p99 | "
+                 "eval near-seam mean | eval near-seam max | eval w agree |\n"
+                 "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     double target_mean64 = -1, target_max64 = -1, seam_max64 = -1;
     double conv_prev = -1, conv_worst = 1e9;
     for (int a = 0; a < nassets; ++a) {
@@ -497,11 +502,23 @@ static vb_result table_error(bench* b, vb_error* err)
                     break;
                 error_stats es;
                 texel_error(&so, vol, tex, &es);
+                vb_eval_options eo;
+                memset(&eo, 0, sizeof(eo));
+                eo.samples = b->opt->quick ? 20000 : 100000;
+                eo.threads = b->threads;
+                vb_eval_report er;
+                r = vb_eval_memory(mesh, vol, tex, &eo, &er, err);
                 vb_texture_free(tex);
+                if (r != VB_OK)
+                    break;
                 double tb = median(times, b->repeats);
-                vb_sb_printf(&b->md, "| %s | %d | %s | %u | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f |\n", assets[a].name,
-                             res[ri], v[vi].name, vb_format_get(v[vi].format)->bytes, tb, es.interior_mean,
-                             es.interior_max, es.seam_mean, es.seam_max, es.p99);
+                const vb_eval_figures* ef = &er.gpu;
+                vb_sb_printf(&b->md,
+                             "| %s | %d | %s | %u | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f |\n",
+                             assets[a].name, res[ri], v[vi].name, vb_format_get(v[vi].format)->bytes, tb,
+                             es.interior_mean, es.interior_max, es.seam_mean, es.seam_max, ef->interior.mean_deg,
+                             ef->interior.p99_deg, ef->near_seam.mean_deg, ef->near_seam.max_deg,
+                             ef->all.handedness_agreement);
                 char name[96];
                 snprintf(name, sizeof(name), "%s/%d/%s", assets[a].name, res[ri], v[vi].name);
                 csv_row(b, "error", name, "bake_s", tb);
@@ -509,6 +526,11 @@ static vb_result table_error(bench* b, vb_error* err)
                 csv_row(b, "error", name, "interior_max_deg", es.interior_max);
                 csv_row(b, "error", name, "seam_mean_deg", es.seam_mean);
                 csv_row(b, "error", name, "seam_max_deg", es.seam_max);
+                csv_row(b, "error", name, "eval_interior_mean_deg", ef->interior.mean_deg);
+                csv_row(b, "error", name, "eval_interior_p99_deg", ef->interior.p99_deg);
+                csv_row(b, "error", name, "eval_seam_mean_deg", ef->near_seam.mean_deg);
+                csv_row(b, "error", name, "eval_seam_max_deg", ef->near_seam.max_deg);
+                csv_row(b, "error", name, "eval_handedness_agreement", ef->all.handedness_agreement);
                 if (vi == 3)
                     vb_sb_printf(&b->plot, "%.6f %.6f %d\n", tb, es.interior_mean, res[ri]);
                 if (a == 0 && vi == 3) { /* rgba32f, the SPEC §7 accuracy targets */
