@@ -10,6 +10,7 @@ BINDIR ?= $(PREFIX)/bin
 MAN1DIR ?= $(PREFIX)/share/man/man1
 INSTALL ?= install
 
+JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 CC ?= cc
 CXX ?= c++
 BUILD := build/$(config)
@@ -61,11 +62,11 @@ CLI_OBJ := $(call obj,$(CLI_SRC))
 
 BIN := $(BUILD)/volbake
 
-.PHONY: all deps deps-build test test-unit test-cli bench demo samples stress asan install uninstall format clean
+.PHONY: all deps deps-build deps-bench test test-unit test-cli bench demo samples stress asan install uninstall format clean
 
 all: $(BIN)
 ifeq ($(config),release)
-	@cp $(BIN) build/volbake
+	@cp $(BIN) build/.volbake.tmp && mv -f build/.volbake.tmp build/volbake
 endif
 
 $(BUILD)/%.c.o: src/%.c
@@ -88,6 +89,8 @@ deps:
 	@sh scripts/install-deps.sh test
 deps-build:
 	@sh scripts/install-deps.sh build
+deps-bench:
+	@sh scripts/install-deps.sh bench
 
 # ---- tests
 UNIT_SRC := $(wildcard tests/unit/test_*.c)
@@ -99,7 +102,7 @@ $(BUILD)/tests/%: tests/unit/%.c tests/unit/unit.h $(BUILD)/libvolbake.a
 	$(CXX) $(LDFLAGS_ALL) $@.o $(BUILD)/libvolbake.a $(LIBS) -lcmocka -o $@
 
 test: deps
-	@$(MAKE) --no-print-directory all $(UNIT_BIN)
+	@$(MAKE) --no-print-directory -j$(JOBS) all $(UNIT_BIN)
 	@sh tests/run-all.sh $(UNIT_BIN)
 
 test-unit: $(UNIT_BIN)
@@ -111,8 +114,8 @@ test-cli: $(BIN)
 asan:
 	@$(MAKE) --no-print-directory config=asan test
 
-bench: deps-build
-	@$(MAKE) --no-print-directory all
+bench: deps-bench
+	@$(MAKE) --no-print-directory -j$(JOBS) all
 	@mkdir -p build/bench
 	build/volbake bench -o build/bench
 
@@ -122,7 +125,7 @@ samples: all
 	@sh samples/make-samples.sh build/volbake samples
 
 demo: deps-build
-	@$(MAKE) --no-print-directory all
+	@$(MAKE) --no-print-directory -j$(JOBS) all
 	@sh samples/demo.sh build/volbake samples build/demo
 
 # ---- install

@@ -1,7 +1,8 @@
 #!/bin/sh
 # Installs every Debian package (and test-side npm package) that the build,
 # `make demo` and `make test` need. Idempotent: does nothing when all are present.
-# Usage: scripts/install-deps.sh [build|test]   (default: test = build + test tools)
+# Usage: scripts/install-deps.sh [build|test|bench]   (default: test = build + test tools;
+#        bench = build + gnuplot for the plot of make bench)
 set -e
 want=${1:-test}
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -13,6 +14,7 @@ test_pkgs="libcmocka-dev python3-openvdb python3-numpy zstd"
 
 pkgs=$build_pkgs
 [ "$want" = test ] && pkgs="$pkgs $test_pkgs"
+[ "$want" = bench ] && pkgs="$pkgs gnuplot-nox"
 
 missing=""
 for p in $pkgs; do

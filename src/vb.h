@@ -854,7 +854,7 @@ typedef struct vb_eval_report {
 /* Evaluates tex, baked from grid for mesh, on mesh's surface (SPEC §6 `eval`):
  * deterministic samples (the same for any thread count), reference per opt->ref.
  * grid gives the zones (zone-aware variant, near_seam); mesh needs tangents for
- * VB_EVAL_REF_TANGENTS and texcoords for VB_EVAL_REF_UV or a heatmap. */
+ * VB_EVAL_REF_TANGENTS and texcoords for VB_EVAL_REF_UV or a heatmap; opt may be NULL. */
 vb_result vb_eval_memory(const vb_mesh* mesh, const vb_volume* grid, const vb_texture* tex,
                          const vb_eval_options* opt, vb_eval_report* report, vb_error* err);
 

@@ -74,12 +74,16 @@ static const struct option g_long[] = {
  * the outputs (volbake.options) so that a texture says how it was made. */
 static void options_text(const vb_bake_job* job, int no_mesh, char* buf, size_t size)
 {
+    char ext[16];
+    /* a .vdb stores floats: the packing does not apply to it */
+    int packed = !job->output_path || strcmp(vb_path_ext(job->output_path, ext, sizeof(ext)), "vdb");
     const char* ortho = job->bake.orthogonalize == VB_ORTHO_OFF  ? "off"
                         : job->bake.orthogonalize == VB_ORTHO_ON ? "on"
                                                                  : "auto";
     snprintf(buf, size,
-             "--format %s --tangent %s --seam-order %d --fill %s --orthogonalize %s --uv-origin %s --pad %d%s%s",
-             vb_format_get(job->format)->name, job->bake.tangent == VB_TANGENT_GRADU ? "gradu" : "dpdu",
+             "%s%s%s--tangent %s --seam-order %d --fill %s --orthogonalize %s --uv-origin %s --pad %d%s%s",
+             packed ? "--format " : "", packed ? vb_format_get(job->format)->name : "", packed ? " " : "",
+             job->bake.tangent == VB_TANGENT_GRADU ? "gradu" : "dpdu",
              job->bake.seam_order ? job->bake.seam_order : 2, job->bake.fill == VB_FILL_NONE ? "none" : "neighbors",
              ortho, job->bake.uv_origin == VB_UV_BOTTOM_LEFT ? "bottom-left" : "top-left", job->active.pad,
              job->active.all_primitives ? " --all-primitives" : "", no_mesh ? " --no-mesh" : "");

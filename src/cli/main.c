@@ -5,6 +5,9 @@
 
 #include <signal.h>
 #include <string.h>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 
 static const vb_command g_commands[] = {
     {"bake", cmd_bake, cmd_bake_usage, "bake a mesh's VEUV grid into a packed 3D tangent texture"},
@@ -79,6 +82,11 @@ int main(int argc, char** argv)
         usage(stderr);
         return 2;
     }
+#ifdef __GLIBC__
+    /* zlib inside OpenVDB's writer allocates and frees per chunk; without top padding
+     * glibc trims the heap each time (a dense 192^3 write: 13.8 s, 1.5 s with it) */
+    mallopt(M_TOP_PAD, 64 << 20);
+#endif
     struct sigaction sa;
     memset(&sa, 0, sizeof(sa));
     sa.sa_handler = on_signal;

@@ -6,7 +6,8 @@
  * Decisions, written down where SPEC is silent:
  * - Files are parsed with io::Stream on an ifstream whose reads throw, like
  *   io_vdb.cpp's reader: OpenVDB does not check its reads, so a truncated file would
- *   otherwise loop over garbage counts.
+ *   otherwise loop over garbage counts; and the grid table is checked against the file
+ *   size first, since OpenVDB leaks when a read throws.
  * - The texture covers the index box of the active `tangent` values (tiles included);
  *   w is the `handedness` value read by value there; inactive texels are (0,0,0,0).
  *   A file with no active tangent is a 1x1x1 texture holding one empty texel at index
@@ -14,6 +15,7 @@
  * - The two grids' transforms must agree to 1e-9 relative, as in io_vdb.cpp. */
 #include "../vb.h"
 
+#include <openvdb/io/GridDescriptor.h>
 #include <openvdb/io/Stream.h>
 #include <openvdb/openvdb.h>
 
@@ -126,6 +128,77 @@ struct Parsed {
     std::string uuid;
 };
 
+/* Checks, before OpenVDB parses anything, that every grid ends inside the file: OpenVDB
+ * leaks the nodes it was reading when a read throws.  The same walk as io_vdb.cpp's
+ * check_layout (header, file metadata, grid table; not the trees), kept here until the
+ * two adapters share a vb__ helper.  Layout (file format >= 222): magic (8), format,
+ * library major, minor (4 each), has-offsets (1), UUID (36), metadata count + (name,
+ * type, sized value), grid count + per grid (unique name, type, instance parent,
+ * grid/block/end offsets (8 each)). */
+vb_result check_layout(std::istream& is, const char* path, vb_error* err)
+{
+    is.seekg(0, std::ios_base::end);
+    const int64_t size = int64_t(is.tellg());
+    is.seekg(0, std::ios_base::beg);
+    int64_t pos = 0;
+    bool ok = size >= 0;
+    auto take = [&](void* dst, int64_t n) {
+        ok = ok && n >= 0 && n <= size - pos;
+        if (ok && dst)
+            is.read(static_cast<char*>(dst), n);
+        else if (ok)
+            is.seekg(n, std::ios_base::cur);
+        ok = ok && bool(is);
+        pos += ok ? n : 0;
+        return ok;
+    };
+    auto u32 = [&]() {
+        uint32_t v = 0;
+        take(&v, 4);
+        return v;
+    };
+    auto skip_string = [&]() { return take(nullptr, int64_t(u32())); };
+
+    char magic[8] = {0};
+    const int64_t want = openvdb::OPENVDB_MAGIC; /* written as an int64 */
+    if (!take(magic, 8) || std::memcmp(magic, &want, 8) != 0)
+        return vb_error_set(err, VB_E_INPUT, "%s: not an OpenVDB file", path);
+    const uint32_t format = u32();
+    if (ok && format >= 222) { /* older layouts differ: left to OpenVDB */
+        uint8_t has_offsets = 0;
+        take(nullptr, 8);
+        take(&has_offsets, 1);
+        take(nullptr, 36);
+        const uint32_t meta_count = u32();
+        for (uint32_t i = 0; ok && i < meta_count; ++i)
+            ok = skip_string() && skip_string() && skip_string(); /* a sized value reads like a string */
+        const uint32_t grid_count = u32();
+        for (uint32_t i = 0; ok && has_offsets && i < grid_count; ++i) {
+            const int64_t len = int64_t(u32());
+            if (!ok || len > size - pos) {
+                ok = false;
+                break;
+            }
+            std::string grid(size_t(len), '\0');
+            int64_t off[3] = {0, 0, 0};
+            if (!(take(&grid[0], len) && skip_string() && skip_string() && take(off, sizeof(off))))
+                break;
+            if (!(off[0] >= pos && off[1] >= off[0] && off[2] >= off[1] && off[2] <= size))
+                return vb_error_set(err, VB_E_INPUT,
+                                    "%s: truncated or corrupt VDB file (grid `%s` ends at byte %lld of %lld)", path,
+                                    one_line(openvdb::io::GridDescriptor::nameAsString(grid).c_str()).c_str(),
+                                    (long long)off[2], (long long)size);
+            is.seekg(off[2], std::ios_base::beg);
+            pos = off[2];
+        }
+    }
+    if (!ok)
+        return vb_error_set(err, VB_E_INPUT, "%s: truncated or corrupt VDB file (header or grid table)", path);
+    is.clear();
+    is.seekg(0, std::ios_base::beg);
+    return VB_OK;
+}
+
 /* Opens and parses a whole .vdb file (VB_E_IO when it cannot be opened). */
 vb_result parse_file(const char* path, Parsed& p, vb_error* err)
 {
@@ -137,12 +210,9 @@ vb_result parse_file(const char* path, Parsed& p, vb_error* err)
     std::ifstream is(path, std::ios_base::in | std::ios_base::binary);
     if (!is)
         return vb_error_set(err, VB_E_IO, "%s: cannot open: %s", path, std::strerror(errno));
-    char magic[8] = {0};
-    is.read(magic, sizeof(magic));
-    const int64_t want = openvdb::OPENVDB_MAGIC; /* written as an int64 */
-    if (is.gcount() != 8 || std::memcmp(magic, &want, 8) != 0)
-        return vb_error_set(err, VB_E_INPUT, "%s: not an OpenVDB file", path);
-    is.seekg(0, std::ios_base::beg);
+    vb_result rc = check_layout(is, path, err);
+    if (rc != VB_OK)
+        return rc;
     try {
         is.exceptions(std::ios_base::failbit | std::ios_base::badbit | std::ios_base::eofbit);
         openvdb::io::Stream stream(is, /*delayLoad=*/false);
