@@ -489,9 +489,14 @@ vb_result vb_ktx2_read(const char* path, vb_texture** out, char** kv_out, vb_err
 
 /* ---- any tangent texture (src/io/io_texture.c): .ktx2, .raw (+ .json) or .vdb by extension.
  * A .vdb is densified over the index box of its active `tangent` voxels as rgba32f
- * (xyz = tangent, w = handedness, empty = 0).  kv_out as for vb_ktx2_decode (may be NULL). */
+ * (xyz = tangent, w = handedness, empty = 0).  kv_out as for vb_ktx2_decode (may be NULL):
+ * the KTX2 keys, the .vdb file metadata, or the .raw report's volbake.generator/options/
+ * tangent; volbake.tangent=dpdu|gradu whenever the file tells (else from --tangent in
+ * volbake.options).  An unknown extension is VB_E_USAGE. */
 vb_result vb_texture_read(const char* path, vb_texture** out, char** kv_out, vb_error* err);
-/* src/io/io_vdb_tangents.cpp: reads a volbake tangent .vdb (see vb_texture_read). */
+/* src/io/io_vdb_tangents.cpp: reads a volbake tangent .vdb (`tangent` Vec3SGrid and
+ * `handedness` FloatGrid, one affine transform) as for vb_texture_read; VB_E_LIMIT past
+ * max_texels (0 == 1<<28).  No active tangent: a 1x1x1 empty texture at index (0,0,0). */
 vb_result vb_vdb_read_tangents(const char* path, uint64_t max_texels, vb_texture** out, char** kv_out,
                                vb_error* err);
 

@@ -459,7 +459,7 @@ static vb_result table_error(bench* b, vb_error* err)
     double target_mean64 = -1, target_max64 = -1, seam_max64 = -1;
     double conv_prev = -1, conv_worst = 1e9;
     for (int a = 0; a < nassets; ++a) {
-        vb_sb_printf(&b->plot, "# %s\n", assets[a].name);
+        vb_sb_printf(&b->plot, "\"%s\"\n", assets[a].name); /* gnuplot columnheader */
         for (int ri = 0; ri < rcount; ++ri) {
             progress(b, "error", (double)(a * rcount + ri) / (nassets * rcount));
             vb_synth_options so;
