@@ -41,6 +41,8 @@
 #include <string>
 #include <vector>
 
+#include "io_vdb_common.h"
+
 namespace {
 
 using openvdb::Coord;
@@ -859,3 +861,14 @@ vb_result vb_vdb_write_tangents(const char* path, const vb_volume* vol, const fl
 }
 
 } /* extern "C" */
+
+/* The pieces io_vdb_tangents.cpp shares (io_vdb_common.h). */
+namespace vbvdb {
+void init() { vdb_init(); }
+std::string one_line(const char* s) { return ::one_line(s); }
+vb_affine affine_from_vdb(const openvdb::math::Mat4d& m) { return ::affine_from_vdb(m); }
+bool affine_equal(const vb_affine& x, const vb_affine& y) { return ::affine_equal(x, y); }
+const char* type_label(const openvdb::GridBase& g) { return ::type_label(g); }
+std::string grid_list(const openvdb::GridPtrVec& grids) { return ::grid_list(grids); }
+vb_result check_layout(std::istream& is, const char* name, vb_error* err) { return ::check_layout(is, name, err); }
+} // namespace vbvdb

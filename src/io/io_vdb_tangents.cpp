@@ -31,74 +31,23 @@
 #include <set>
 #include <string>
 
+#include "io_vdb_common.h"
+
 namespace {
+
+using vbvdb::affine_equal;
+using vbvdb::affine_from_vdb;
+using vbvdb::check_layout;
+using vbvdb::grid_list;
+using vbvdb::one_line;
+using vbvdb::type_label;
+inline void vdb_init() { vbvdb::init(); }
 
 using openvdb::Coord;
 using openvdb::CoordBBox;
 
 const uint64_t kDefaultMaxTexels = uint64_t(1) << 28;
 
-std::once_flag g_once;
-
-void vdb_init()
-{
-    std::call_once(g_once, [] { openvdb::initialize(); });
-}
-
-std::string one_line(const char* s)
-{
-    std::string r(s ? s : "");
-    for (char& c : r)
-        if (c == '\n' || c == '\r' || c == '\t')
-            c = ' ';
-    while (!r.empty() && r.back() == ' ')
-        r.pop_back();
-    return r;
-}
-
-/* OpenVDB matrices act on row vectors (world = index * M, translation in row 3);
- * vb_affine is world = A * index + b with A row-major. */
-vb_affine affine_from_vdb(const openvdb::math::Mat4d& m)
-{
-    vb_affine r;
-    for (int row = 0; row < 3; ++row) {
-        for (int col = 0; col < 3; ++col)
-            r.a[3 * row + col] = m(col, row);
-        r.b[row] = m(3, row);
-    }
-    return r;
-}
-
-bool affine_equal(const vb_affine& x, const vb_affine& y)
-{
-    double lin = 0.0;
-    for (int i = 0; i < 9; ++i)
-        lin = std::max(lin, std::max(std::fabs(x.a[i]), std::fabs(y.a[i])));
-    double all = lin;
-    for (int i = 0; i < 3; ++i)
-        all = std::max(all, std::max(std::fabs(x.b[i]), std::fabs(y.b[i])));
-    for (int i = 0; i < 9; ++i)
-        if (!(std::fabs(x.a[i] - y.a[i]) <= 1e-9 * lin))
-            return false;
-    for (int i = 0; i < 3; ++i)
-        if (!(std::fabs(x.b[i] - y.b[i]) <= 1e-9 * all))
-            return false;
-    return true;
-}
-
-const char* type_label(const openvdb::GridBase& g)
-{
-    if (g.isType<openvdb::FloatGrid>()) return "FloatGrid";
-    if (g.isType<openvdb::DoubleGrid>()) return "DoubleGrid";
-    if (g.isType<openvdb::Int32Grid>()) return "Int32Grid";
-    if (g.isType<openvdb::Int64Grid>()) return "Int64Grid";
-    if (g.isType<openvdb::BoolGrid>()) return "BoolGrid";
-    if (g.isType<openvdb::MaskGrid>()) return "MaskGrid";
-    if (g.isType<openvdb::Vec3SGrid>()) return "Vec3SGrid";
-    if (g.isType<openvdb::Vec3DGrid>()) return "Vec3DGrid";
-    if (g.isType<openvdb::Vec3IGrid>()) return "Vec3IGrid";
-    return g.type().c_str();
-}
 
 /* "key=value\n" lines, one a metadata entry (newlines in values become spaces). */
 char* meta_lines(const openvdb::MetaMap& meta, const char* skip)
@@ -127,77 +76,6 @@ struct Parsed {
     openvdb::VersionId library;
     std::string uuid;
 };
-
-/* Checks, before OpenVDB parses anything, that every grid ends inside the file: OpenVDB
- * leaks the nodes it was reading when a read throws.  The same walk as io_vdb.cpp's
- * check_layout (header, file metadata, grid table; not the trees), kept here until the
- * two adapters share a vb__ helper.  Layout (file format >= 222): magic (8), format,
- * library major, minor (4 each), has-offsets (1), UUID (36), metadata count + (name,
- * type, sized value), grid count + per grid (unique name, type, instance parent,
- * grid/block/end offsets (8 each)). */
-vb_result check_layout(std::istream& is, const char* path, vb_error* err)
-{
-    is.seekg(0, std::ios_base::end);
-    const int64_t size = int64_t(is.tellg());
-    is.seekg(0, std::ios_base::beg);
-    int64_t pos = 0;
-    bool ok = size >= 0;
-    auto take = [&](void* dst, int64_t n) {
-        ok = ok && n >= 0 && n <= size - pos;
-        if (ok && dst)
-            is.read(static_cast<char*>(dst), n);
-        else if (ok)
-            is.seekg(n, std::ios_base::cur);
-        ok = ok && bool(is);
-        pos += ok ? n : 0;
-        return ok;
-    };
-    auto u32 = [&]() {
-        uint32_t v = 0;
-        take(&v, 4);
-        return v;
-    };
-    auto skip_string = [&]() { return take(nullptr, int64_t(u32())); };
-
-    char magic[8] = {0};
-    const int64_t want = openvdb::OPENVDB_MAGIC; /* written as an int64 */
-    if (!take(magic, 8) || std::memcmp(magic, &want, 8) != 0)
-        return vb_error_set(err, VB_E_INPUT, "%s: not an OpenVDB file", path);
-    const uint32_t format = u32();
-    if (ok && format >= 222) { /* older layouts differ: left to OpenVDB */
-        uint8_t has_offsets = 0;
-        take(nullptr, 8);
-        take(&has_offsets, 1);
-        take(nullptr, 36);
-        const uint32_t meta_count = u32();
-        for (uint32_t i = 0; ok && i < meta_count; ++i)
-            ok = skip_string() && skip_string() && skip_string(); /* a sized value reads like a string */
-        const uint32_t grid_count = u32();
-        for (uint32_t i = 0; ok && has_offsets && i < grid_count; ++i) {
-            const int64_t len = int64_t(u32());
-            if (!ok || len > size - pos) {
-                ok = false;
-                break;
-            }
-            std::string grid(size_t(len), '\0');
-            int64_t off[3] = {0, 0, 0};
-            if (!(take(&grid[0], len) && skip_string() && skip_string() && take(off, sizeof(off))))
-                break;
-            if (!(off[0] >= pos && off[1] >= off[0] && off[2] >= off[1] && off[2] <= size))
-                return vb_error_set(err, VB_E_INPUT,
-                                    "%s: truncated or corrupt VDB file (grid `%s` ends at byte %lld of %lld)", path,
-                                    one_line(openvdb::io::GridDescriptor::nameAsString(grid).c_str()).c_str(),
-                                    (long long)off[2], (long long)size);
-            is.seekg(off[2], std::ios_base::beg);
-            pos = off[2];
-        }
-    }
-    if (!ok)
-        return vb_error_set(err, VB_E_INPUT, "%s: truncated or corrupt VDB file (header or grid table)", path);
-    is.clear();
-    is.seekg(0, std::ios_base::beg);
-    return VB_OK;
-}
 
 /* Opens and parses a whole .vdb file (VB_E_IO when it cannot be opened). */
 vb_result parse_file(const char* path, Parsed& p, vb_error* err)
@@ -230,22 +108,6 @@ vb_result parse_file(const char* path, Parsed& p, vb_error* err)
     if (!p.grids)
         return vb_error_set(err, VB_E_INPUT, "%s: corrupt VDB file (no grid table)", path);
     return VB_OK;
-}
-
-std::string grid_list(const openvdb::GridPtrVec& grids)
-{
-    std::string s;
-    for (const openvdb::GridBase::Ptr& g : grids) {
-        if (!g)
-            continue;
-        if (!s.empty())
-            s += ", ";
-        s += g->getName().empty() ? std::string("(unnamed)") : g->getName();
-        s += " (";
-        s += type_label(*g);
-        s += ")";
-    }
-    return s.empty() ? std::string("no grids") : s;
 }
 
 /* The grid named `name`; VB_E_INPUT when absent, repeated or of another type. */

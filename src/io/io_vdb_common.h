@@ -1,0 +1,30 @@
+/* This file is part of volbake; see vb.h for version/license details */
+/* Private to the two OpenVDB adapters: what io_vdb_tangents.cpp shares with io_vdb.cpp
+ * (defined there). */
+#ifndef VB_IO_VDB_COMMON_H
+#define VB_IO_VDB_COMMON_H
+
+#include "../vb.h"
+
+#include <openvdb/openvdb.h>
+
+#include <istream>
+#include <string>
+
+namespace vbvdb {
+/* openvdb::initialize(), once per process */
+void init();
+/* OpenVDB's exception texts may span lines; messages are one line (STYLE §3) */
+std::string one_line(const char* s);
+/* OpenVDB's row-vector matrix to vb_affine (world = A * index + b), and a relative compare */
+vb_affine affine_from_vdb(const openvdb::math::Mat4d& m);
+bool affine_equal(const vb_affine& x, const vb_affine& y);
+/* "Vec3SGrid", "Int32Grid", ...: the names users know */
+const char* type_label(const openvdb::GridBase& g);
+/* "`uv` (Vec3SGrid), `zone` (Int32Grid)" for messages */
+std::string grid_list(const openvdb::GridPtrVec& grids);
+/* Header and grid table against the file size, before OpenVDB parses anything */
+vb_result check_layout(std::istream& is, const char* name, vb_error* err);
+} // namespace vbvdb
+
+#endif
