@@ -506,6 +506,9 @@ vb_result vb_vdb_read_tangents(const char* path, uint64_t max_texels, vb_texture
 vb_result vb_raw_write(const char* path, const vb_texture* tex, const char* report_json, vb_error* err);
 /* Reads OUT.raw through OUT.json. */
 vb_result vb_raw_read(const char* path, vb_texture** out, vb_error* err);
+/* The report's generator, options and tangent in OUT.json as "volbake.<field>=value\n"
+ * lines (vb_malloc'ed, possibly empty). */
+vb_result vb_raw_read_report(const char* raw_path, char** kv_out, vb_error* err);
 /* The .json path for a .raw path (buf >= strlen(path) + 6). */
 void vb_raw_json_path(const char* raw_path, char* buf, size_t buf_size);
 

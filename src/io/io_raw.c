@@ -247,6 +247,63 @@ static int skip_value(scan* s, int depth)
     return s->p > start;
 }
 
+vb_result vb_raw_read_report(const char* raw_path, char** kv_out, vb_error* err)
+{
+    *kv_out = NULL;
+    size_t n = strlen(raw_path) + 6;
+    char* json_path = (char*)vb_malloc(n);
+    if (!json_path)
+        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", raw_path);
+    vb_raw_json_path(raw_path, json_path, n);
+    uint8_t* json = NULL;
+    size_t size = 0;
+    vb_result r = vb_file_read_all(json_path, (size_t)64 << 20, &json, &size, err);
+    vb_free(json_path);
+    if (r != VB_OK)
+        return r;
+    /* only the top-level "report" object's string fields are wanted; the rest is skipped */
+    static const char* const fields[3] = {"generator", "options", "tangent"};
+    vb_sb lines;
+    memset(&lines, 0, sizeof(lines));
+    vb_sb_printf(&lines, "%s", "");
+    scan sc = {(const char*)json, (const char*)json + size};
+    int ok = eat(&sc, '{');
+    while (ok && !eat(&sc, '}')) {
+        char key[64];
+        ok = parse_string(&sc, key, sizeof(key)) && eat(&sc, ':');
+        if (ok && !strcmp(key, "report") && eat(&sc, '{')) {
+            while (ok && !eat(&sc, '}')) {
+                char k[64], value[1024];
+                ok = parse_string(&sc, k, sizeof(k)) && eat(&sc, ':');
+                int f = -1;
+                for (int i = 0; i < 3 && ok; ++i)
+                    if (!strcmp(k, fields[i]))
+                        f = i;
+                skip_ws(&sc);
+                if (ok && f >= 0 && sc.p < sc.end && *sc.p == '"') {
+                    ok = parse_string(&sc, value, sizeof(value));
+                    if (ok)
+                        vb_sb_printf(&lines, "volbake.%s=%s\n", fields[f], value);
+                } else if (ok) {
+                    ok = skip_value(&sc, 1);
+                }
+                if (ok && !eat(&sc, ',') && !(sc.p < sc.end && *sc.p == '}'))
+                    ok = 0;
+            }
+            break;
+        } else if (ok) {
+            ok = skip_value(&sc, 0);
+        }
+        if (ok && !eat(&sc, ',') && !(sc.p < sc.end && *sc.p == '}'))
+            ok = 0;
+    }
+    vb_free(json);
+    if (lines.failed)
+        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", raw_path);
+    *kv_out = lines.data; /* a report we cannot walk just gives fewer lines */
+    return VB_OK;
+}
+
 static int is_integer_in(double v, double lo, double hi) { return v == floor(v) && v >= lo && v <= hi; }
 
 vb_result vb_raw_read(const char* path, vb_texture** out, vb_error* err)

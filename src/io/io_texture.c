@@ -67,141 +67,6 @@ static char* kv_append(char* text, const char* key, const char* value)
     return t;
 }
 
-/* ------------------------------------------------------------------ .raw's report */
-
-/* A tiny scanner over the .raw's .json: only the top-level "report" object's string
- * fields generator, options and tangent are wanted; everything else is skipped
- * (nesting bounded, so a hostile file cannot exhaust the stack). */
-typedef struct scan {
-    const char* p;
-    const char* end;
-} scan;
-
-static void skip_ws(scan* s)
-{
-    while (s->p < s->end && (*s->p == ' ' || *s->p == '\t' || *s->p == '\n' || *s->p == '\r'))
-        ++s->p;
-}
-
-static int eat(scan* s, char c)
-{
-    skip_ws(s);
-    if (s->p < s->end && *s->p == c) {
-        ++s->p;
-        return 1;
-    }
-    return 0;
-}
-
-/* A string into buf (may be NULL; truncated; \uXXXX kept as '?'). */
-static int read_string(scan* s, char* buf, size_t cap)
-{
-    if (!eat(s, '"'))
-        return 0;
-    size_t n = 0;
-    while (s->p < s->end && *s->p != '"') {
-        char c = *s->p++;
-        if (c == '\\') {
-            if (s->p >= s->end)
-                return 0;
-            char e = *s->p++;
-            c = e == 'n' || e == 't' || e == 'r' ? ' ' : (e == '"' || e == '\\' || e == '/') ? e : '?';
-            if (e == 'u')
-                s->p += s->end - s->p >= 4 ? 4 : s->end - s->p;
-        }
-        if (buf && n + 1 < cap)
-            buf[n++] = c;
-    }
-    if (buf && cap)
-        buf[n] = 0;
-    return eat(s, '"');
-}
-
-static int skip_value(scan* s, int depth)
-{
-    skip_ws(s);
-    if (s->p >= s->end || depth > 64)
-        return 0;
-    char c = *s->p;
-    if (c == '"')
-        return read_string(s, NULL, 0);
-    if (c == '{' || c == '[') {
-        char close = c == '{' ? '}' : ']';
-        ++s->p;
-        if (eat(s, close))
-            return 1;
-        do {
-            if (c == '{' && (!read_string(s, NULL, 0) || !eat(s, ':')))
-                return 0;
-            if (!skip_value(s, depth + 1))
-                return 0;
-        } while (eat(s, ','));
-        return eat(s, close);
-    }
-    const char* start = s->p;
-    while (s->p < s->end && *s->p && strchr("+-0123456789.eEtruefalsn", *s->p))
-        ++s->p;
-    return s->p > start;
-}
-
-/* kv lines from the .json's report: volbake.generator/options/tangent.  A .json that
- * vb_raw_read accepted but whose report we cannot walk just gives no lines. */
-static char* raw_report_kv(const char* raw_path)
-{
-    size_t n = strlen(raw_path) + 6;
-    char* json_path = (char*)vb_malloc(n);
-    if (!json_path)
-        return NULL;
-    vb_raw_json_path(raw_path, json_path, n);
-    uint8_t* json = NULL;
-    size_t size = 0;
-    vb_result r = vb_file_read_all(json_path, (size_t)64 << 20, &json, &size, NULL);
-    vb_free(json_path);
-    if (r != VB_OK)
-        return NULL;
-    static const char* const fields[3] = {"generator", "options", "tangent"};
-    char values[3][1024] = {"", "", ""};
-    int have[3] = {0, 0, 0};
-    scan s = {(const char*)json, (const char*)json + size};
-    int ok = eat(&s, '{');
-    while (ok && !eat(&s, '}')) {
-        char key[64];
-        ok = read_string(&s, key, sizeof(key)) && eat(&s, ':');
-        if (ok && !strcmp(key, "report") && eat(&s, '{')) {
-            while (ok && !eat(&s, '}')) {
-                char k[64];
-                ok = read_string(&s, k, sizeof(k)) && eat(&s, ':');
-                int f = -1;
-                for (int i = 0; i < 3 && ok; ++i)
-                    if (!strcmp(k, fields[i]))
-                        f = i;
-                skip_ws(&s);
-                if (ok && f >= 0 && s.p < s.end && *s.p == '"')
-                    ok = have[f] = read_string(&s, values[f], sizeof(values[f]));
-                else if (ok)
-                    ok = skip_value(&s, 1);
-                if (ok && !eat(&s, ',') && !(s.p < s.end && *s.p == '}'))
-                    ok = 0;
-            }
-            break; /* the report is all we want */
-        } else if (ok) {
-            ok = skip_value(&s, 0);
-        }
-        if (ok && !eat(&s, ',') && !(s.p < s.end && *s.p == '}'))
-            ok = 0;
-    }
-    vb_free(json);
-    char* kv = NULL;
-    static const char* const keys[3] = {"volbake.generator", "volbake.options", "volbake.tangent"};
-    for (int i = 0; i < 3; ++i)
-        if (have[i]) {
-            kv = kv_append(kv, keys[i], values[i]);
-            if (!kv)
-                return NULL;
-        }
-    return kv;
-}
-
 /* ------------------------------------------------------------------ any texture */
 
 vb_result vb_texture_read(const char* path, vb_texture** out, char** kv_out, vb_error* err)
@@ -219,8 +84,8 @@ vb_result vb_texture_read(const char* path, vb_texture** out, char** kv_out, vb_
         r = vb_vdb_read_tangents(path, 0, out, kv_out ? &kv : NULL, err);
     } else if (!strcmp(ext, "raw")) {
         r = vb_raw_read(path, out, err);
-        if (r == VB_OK && kv_out)
-            kv = raw_report_kv(path);
+        if (r == VB_OK && kv_out && vb_raw_read_report(path, &kv, NULL) != VB_OK)
+            kv = NULL; /* the texels are what matter: a report we cannot read gives no keys */
     } else {
         return vb_error_set(err, VB_E_USAGE, "%s: unknown texture extension (use .ktx2, .vdb or .raw)", path);
     }

@@ -7,6 +7,7 @@
 #include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
 
 #define DEFAULT_MAX_TEXELS ((uint64_t)1 << 28)
@@ -66,6 +67,13 @@ static vb_result check_not_input(const vb_bake_job* job, const char* out, vb_err
     return VB_OK;
 }
 
+/* Bytes of a file just written (0 if it cannot be stat'ed: the report is informative). */
+static uint64_t file_size(const char* path)
+{
+    struct stat st;
+    return stat(path, &st) == 0 ? (uint64_t)st.st_size : 0;
+}
+
 static vb_result write_output(const vb_bake_job* job, out_kind kind, const vb_volume* vol, const float* tangents,
                               vb_bake_report* rep, vb_error* err)
 {
@@ -78,14 +86,8 @@ static vb_result write_output(const vb_bake_job* job, out_kind kind, const vb_vo
                          {"volbake.tangent", job->bake.tangent == VB_TANGENT_GRADU ? "gradu" : "dpdu"}};
         vb_vdb_tangent_options vopt = {job->bitangent};
         vb_result r = vb_vdb_write_tangents(job->output_path, vol, tangents, &vopt, meta, 3, err);
-        if (r == VB_OK) {
-            FILE* f = fopen(job->output_path, "rb");
-            if (f) {
-                fseek(f, 0, SEEK_END);
-                rep->output_bytes = (uint64_t)ftell(f);
-                fclose(f);
-            }
-        }
+        if (r == VB_OK)
+            rep->output_bytes = file_size(job->output_path);
         return r;
     }
     uint64_t max_texels = job->max_texels ? job->max_texels : DEFAULT_MAX_TEXELS;
@@ -105,14 +107,8 @@ static vb_result write_output(const vb_bake_job* job, out_kind kind, const vb_vo
                        {"volbake.options", job->options_text ? job->options_text : ""},
                        {"volbake.tangent", job->bake.tangent == VB_TANGENT_GRADU ? "gradu" : "dpdu"}};
         r = vb_ktx2_write(job->output_path, tex, kv, 5, job->zstd_level, err);
-        if (r == VB_OK) {
-            FILE* f = fopen(job->output_path, "rb");
-            if (f) {
-                fseek(f, 0, SEEK_END);
-                rep->output_bytes = (uint64_t)ftell(f);
-                fclose(f);
-            }
-        }
+        if (r == VB_OK)
+            rep->output_bytes = file_size(job->output_path);
     } else {
         rep->output_bytes = tex->data_bytes;
         /* no timings inside an output: its bytes must not depend on the run */
