@@ -103,7 +103,7 @@ $(BUILD)/tests/%: tests/unit/%.c tests/unit/unit.h $(BUILD)/libvolbake.a
 
 test: deps
 	@$(MAKE) --no-print-directory -j$(JOBS) all $(UNIT_BIN)
-	@sh tests/run-all.sh $(UNIT_BIN)
+	@VOLBAKE=$(abspath $(BIN)) sh tests/run-all.sh $(UNIT_BIN)
 
 test-unit: $(UNIT_BIN)
 	@sh tests/unit/run.sh $(UNIT_BIN)
