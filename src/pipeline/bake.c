@@ -3,6 +3,7 @@
  * `volbake bake`, batches and `bench` all run this one function. */
 #define _POSIX_C_SOURCE 200809L
 #include "../vb.h"
+#include "job.h"
 
 #include <stdarg.h>
 #include <stdio.h>
@@ -12,12 +13,6 @@
 
 #define DEFAULT_MAX_TEXELS ((uint64_t)1 << 28)
 
-static double now_seconds(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 typedef enum out_kind { OUT_NONE, OUT_KTX2, OUT_VDB, OUT_RAW } out_kind;
 
@@ -34,28 +29,7 @@ static out_kind output_kind(const char* path)
     return OUT_NONE;
 }
 
-static void warn(const vb_bake_job* job, vb_bake_report* rep, const char* fmt, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 3, 4)))
-#endif
-    ;
-static void warn(const vb_bake_job* job, vb_bake_report* rep, const char* fmt, ...)
-{
-    char msg[512];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(msg, sizeof(msg), fmt, ap);
-    va_end(ap);
-    rep->warnings++;
-    if (job->hooks.warn)
-        job->hooks.warn(job->hooks.user, msg);
-}
 
-static void progress(const vb_bake_job* job, const char* stage, double f)
-{
-    if (job->hooks.progress)
-        job->hooks.progress(job->hooks.user, stage, f);
-}
 
 /* An output must never replace an input (SPEC §5). */
 static vb_result check_not_input(const vb_bake_job* job, const char* out, vb_error* err)
@@ -124,7 +98,7 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
 {
     memset(rep, 0, sizeof(*rep));
     rep->format = job->format;
-    double t_start = now_seconds(), t = t_start;
+    double t_start = vb__now_seconds(), t = t_start;
     out_kind kind = OUT_NONE;
     if (job->output_path) {
         snprintf(rep->output_path, sizeof(rep->output_path), "%s", job->output_path);
@@ -145,7 +119,7 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
     }
 
     /* ---- read */
-    progress(job, "read", 0.0);
+    vb__job_progress(&job->hooks, "read", 0.0);
     vb_volume* vol = NULL;
     vb_mesh* mesh = NULL;
     float* tangents = NULL;
@@ -154,7 +128,7 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
         goto done;
     rep->invalid = vb_volume_drop_invalid(vol);
     if (rep->invalid)
-        warn(job, rep, "%s: %llu texels have a NaN or infinite u or v and are treated as empty", job->grid_path,
+        vb__job_warn(&job->hooks, &rep->warnings, "%s: %llu texels have a NaN or infinite u or v and are treated as empty", job->grid_path,
              (unsigned long long)rep->invalid);
     vb_volume_compute_stats(vol, &rep->grid);
     if (rep->grid.present == 0) {
@@ -177,15 +151,15 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
         for (size_t i = 0; i < mesh->primitive_count; ++i)
             rep->primitives_selected += (mesh->primitives[i].flags & VB_PRIM_SELECTED) != 0;
         if (rep->primitives_selected == 0)
-            warn(job, rep, "%s: no primitive uses a normal map: nothing to bake (--all-primitives bakes all)",
+            vb__job_warn(&job->hooks, &rep->warnings, "%s: no primitive uses a normal map: nothing to bake (--all-primitives bakes all)",
                  job->mesh_path);
     }
-    double t_read = now_seconds();
+    double t_read = vb__now_seconds();
     rep->seconds_read = t_read - t;
     t = t_read;
 
     /* ---- active set */
-    progress(job, "active set", 0.0);
+    vb__job_progress(&job->hooks, "active set", 0.0);
     if (mesh) {
         vb_active_options aopt = job->active;
         aopt.threads = job->bake.threads;
@@ -193,22 +167,22 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
         if (r != VB_OK)
             goto done;
         if (rep->active.triangles && rep->active.triangles_outside)
-            warn(job, rep, "%s: %llu of %llu triangles (%.1f%%) touch no texel of the grid", job->mesh_path,
+            vb__job_warn(&job->hooks, &rep->warnings, "%s: %llu of %llu triangles (%.1f%%) touch no texel of the grid", job->mesh_path,
                  (unsigned long long)rep->active.triangles_outside, (unsigned long long)rep->active.triangles,
                  100.0 * (double)rep->active.triangles_outside / (double)rep->active.triangles);
         if (rep->active.degenerate_triangles)
-            warn(job, rep, "%s: %llu degenerate or non-finite triangles skipped", job->mesh_path,
+            vb__job_warn(&job->hooks, &rep->warnings, "%s: %llu degenerate or non-finite triangles skipped", job->mesh_path,
                  (unsigned long long)rep->active.degenerate_triangles);
     } else {
         vb_volume_activate_all(vol);
     }
     vb_volume_compute_stats(vol, &rep->grid);
-    double t_active = now_seconds();
+    double t_active = vb__now_seconds();
     rep->seconds_active_set = t_active - t;
     t = t_active;
 
     /* ---- tangents */
-    progress(job, "bake", 0.0);
+    vb__job_progress(&job->hooks, "bake", 0.0);
     tangents = (float*)vb_malloc(vb_tangents_size(vol) * sizeof(float));
     if (!tangents) {
         r = vb_error_set(err, VB_E_NOMEM, "%s: out of memory for %zu tangents", job->grid_path,
@@ -219,9 +193,9 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
     if (r != VB_OK)
         goto done;
     if (rep->bake.unresolved)
-        warn(job, rep, "%s: %llu texels have no defined tangent (zero uv gradient, no usable neighbour) and "
+        vb__job_warn(&job->hooks, &rep->warnings, "%s: %llu texels have no defined tangent (zero uv gradient, no usable neighbour) and "
              "are written as (0,0,0,0)", job->grid_path, (unsigned long long)rep->bake.unresolved);
-    double t_bake = now_seconds();
+    double t_bake = vb__now_seconds();
     rep->seconds_bake = t_bake - t;
     t = t_bake;
 
@@ -232,15 +206,15 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
 
     /* ---- pack + write */
     if (!job->dry_run) {
-        progress(job, "write", 0.0);
+        vb__job_progress(&job->hooks, "write", 0.0);
         r = write_output(job, kind, vol, tangents, rep, err);
         if (r != VB_OK)
             goto done;
     } else if (kind != OUT_VDB) {
         rep->output_bytes = (uint64_t)rep->dims[0] * rep->dims[1] * rep->dims[2] * vb_format_get(job->format)->bytes;
     }
-    rep->seconds_write = now_seconds() - t;
-    rep->seconds_total = now_seconds() - t_start;
+    rep->seconds_write = vb__now_seconds() - t;
+    rep->seconds_total = vb__now_seconds() - t_start;
 done:
     vb_free(tangents);
     vb_mesh_free(mesh);

@@ -7,6 +7,7 @@
  *   3. run time against error: options and packings on analytic assets. */
 #define _POSIX_C_SOURCE 200809L
 #include "../vb.h"
+#include "job.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -14,12 +15,6 @@
 #include <sys/resource.h>
 #include <time.h>
 
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 static int cmp_double(const void* a, const void* b)
 {
@@ -170,20 +165,20 @@ static vb_result table_kernel(bench* b, vb_error* err)
         vb_affine_invert(vb_volume_transform(vol), &inv);
         int naive_repeats = b->repeats < 3 ? b->repeats : 3;
         for (int r = 0; r < b->repeats; ++r) {
-            double t = now();
+            double t = vb__now_seconds();
             vb_tangents_bake(vol, &o1, out, &st, NULL);
-            t1[r] = now() - t;
-            t = now();
+            t1[r] = vb__now_seconds() - t;
+            t = vb__now_seconds();
             vb_tangents_bake(vol, &on, out, &st, NULL);
-            tn[r] = now() - t;
-            t = now();
+            tn[r] = vb__now_seconds() - t;
+            t = vb__now_seconds();
             memcpy(dst, src, bytes);
-            tm[r] = now() - t;
+            tm[r] = vb__now_seconds() - t;
             src[r] ^= dst[bytes - 1 - r]; /* keep the copy observable */
             if (r < naive_repeats) {
-                t = now();
+                t = vb__now_seconds();
                 naive_kernel(vol, &inv, out);
-                tnaive[r] = now() - t;
+                tnaive[r] = vb__now_seconds() - t;
             }
         }
         for (int k = 0; k < n; ++k)
@@ -250,19 +245,19 @@ static vb_result run_scene(bench* b, vb_synth_shape shape, int res, scene_row* r
     if (!out)
         r = vb_error_set(err, VB_E_NOMEM, "bench: out of memory");
     for (int k = 0; r == VB_OK && k < b->repeats; ++k) {
-        double t = now();
+        double t = vb__now_seconds();
         r = vb_active_set_compute(vol, mesh, &ao, &as, err);
-        ta[k] = now() - t;
-        t = now();
+        ta[k] = vb__now_seconds() - t;
+        t = vb__now_seconds();
         if (r == VB_OK)
             r = vb_tangents_bake(vol, &bo, out, &bs, err);
-        tb[k] = now() - t;
+        tb[k] = vb__now_seconds() - t;
         vb_volume_compute_stats(vol, &vs);
-        t = now();
+        t = vb__now_seconds();
         vb_texture* tex = NULL;
         if (r == VB_OK)
             r = vb_texture_pack(vol, out, VB_FORMAT_RGBA8, vs.index_min, vs.index_max, 0, b->threads, &tex, err);
-        tp[k] = now() - t;
+        tp[k] = vb__now_seconds() - t;
         vb_texture_free(tex);
     }
     if (r == VB_OK) {
@@ -491,9 +486,9 @@ static vb_result table_error(bench* b, vb_error* err)
                 vb_bake_stats bs;
                 double times[32];
                 for (int k = 0; r == VB_OK && k < b->repeats; ++k) {
-                    double t = now();
+                    double t = vb__now_seconds();
                     r = vb_tangents_bake(vol, &bo, out, &bs, err);
-                    times[k] = now() - t;
+                    times[k] = vb__now_seconds() - t;
                 }
                 vb_texture* tex = NULL;
                 if (r == VB_OK)
@@ -585,9 +580,9 @@ static vb_result table_quantization(bench* b)
                 len = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
             } while (len > 1.0 || len < 1e-3);
             float tv[4] = {(float)(d[0] / len), (float)(d[1] / len), (float)(d[2] / len), 1.0f}, back[4];
-            double t0 = now();
+            double t0 = vb__now_seconds();
             vb_pack_texel((vb_format)f, tv, buf);
-            t += now() - t0;
+            t += vb__now_seconds() - t0;
             vb_unpack_texel((vb_format)f, buf, back);
             double a[3] = {tv[0], tv[1], tv[2]}, g[3] = {back[0], back[1], back[2]};
             double deg = angle_deg(a, g);

@@ -27,6 +27,7 @@
  */
 #define _POSIX_C_SOURCE 200809L
 #include "../vb.h"
+#include "job.h"
 
 #include <math.h>
 #include <stdarg.h>
@@ -727,35 +728,8 @@ done:
 
 /* ------------------------------------------------------------------ the job */
 
-static double now_seconds(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
-static void warn(const vb_eval_job* job, vb_eval_report* rep, const char* fmt, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 3, 4)))
-#endif
-    ;
-static void warn(const vb_eval_job* job, vb_eval_report* rep, const char* fmt, ...)
-{
-    char msg[512];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(msg, sizeof(msg), fmt, ap);
-    va_end(ap);
-    rep->warnings++;
-    if (job->hooks.warn)
-        job->hooks.warn(job->hooks.user, msg);
-}
 
-static void progress(const vb_eval_job* job, const char* stage, double f)
-{
-    if (job->hooks.progress)
-        job->hooks.progress(job->hooks.user, stage, f);
-}
 
 /* The texture's M against the one the grid's transform gives for the same box: a
  * texture baked from another grid is evaluated, but the figures then mean little. */
@@ -774,7 +748,7 @@ static int same_transform(const vb_volume* grid, const vb_texture* tex)
 vb_result vb_eval_run(const vb_eval_job* job, vb_eval_report* rep, vb_error* err)
 {
     memset(rep, 0, sizeof(*rep));
-    double t_start = now_seconds();
+    double t_start = vb__now_seconds();
     if (!job->mesh_path || !job->grid_path || !job->tangents_path)
         return vb_error_set(err, VB_E_USAGE, "eval: needs MESH, GRID and TANGENTS");
     if (job->heatmap_path) {
@@ -786,7 +760,7 @@ vb_result vb_eval_run(const vb_eval_job* job, vb_eval_report* rep, vb_error* err
     vb_eval_options opt = job->eval;
     opt.heatmap_rgb = NULL;
 
-    progress(job, "read", 0.0);
+    vb__job_progress(&job->hooks, "read", 0.0);
     vb_volume* grid = NULL;
     vb_mesh* mesh = NULL;
     vb_texture* tex = NULL;
@@ -797,7 +771,7 @@ vb_result vb_eval_run(const vb_eval_job* job, vb_eval_report* rep, vb_error* err
         goto done;
     uint64_t invalid = vb_volume_drop_invalid(grid); /* as the bake: NaN/Inf uv is empty (SPEC §4) */
     if (invalid)
-        warn(job, rep, "%s: %llu texels have a NaN or infinite u or v and are treated as empty", job->grid_path,
+        vb__job_warn(&job->hooks, &rep->warnings, "%s: %llu texels have a NaN or infinite u or v and are treated as empty", job->grid_path,
              (unsigned long long)invalid);
 
     r = vb_texture_read(job->tangents_path, &tex, &kv, err);
@@ -806,7 +780,7 @@ vb_result vb_eval_run(const vb_eval_job* job, vb_eval_report* rep, vb_error* err
     rep->format = tex->format;
     memcpy(rep->dims, tex->dims, sizeof(rep->dims));
     if (!same_transform(grid, tex))
-        warn(job, rep, "%s: its world->texture matrix is not the one %s's transform gives: was it baked from "
+        vb__job_warn(&job->hooks, &rep->warnings, "%s: its world->texture matrix is not the one %s's transform gives: was it baked from "
              "another grid?", job->tangents_path, job->grid_path);
 
     /* the definition the texture was baked with (SPEC §6: read from its metadata) */
@@ -819,10 +793,10 @@ vb_result vb_eval_run(const vb_eval_job* job, vb_eval_report* rep, vb_error* err
             if (!strcmp(value, "gradu"))
                 opt.tangent = VB_TANGENT_GRADU;
             else if (strcmp(value, "dpdu"))
-                warn(job, rep, "%s: unknown volbake.tangent '%s': dpdu assumed", job->tangents_path, value);
+                vb__job_warn(&job->hooks, &rep->warnings, "%s: unknown volbake.tangent '%s': dpdu assumed", job->tangents_path, value);
             rep->tangent_source = 1;
         } else if (opt.ref == VB_EVAL_REF_UV) {
-            warn(job, rep, "%s: no volbake.tangent in its metadata: dpdu assumed (--tangent sets it)",
+            vb__job_warn(&job->hooks, &rep->warnings, "%s: no volbake.tangent in its metadata: dpdu assumed (--tangent sets it)",
                  job->tangents_path);
         }
     }
@@ -855,10 +829,10 @@ vb_result vb_eval_run(const vb_eval_job* job, vb_eval_report* rep, vb_error* err
                          "(--all-primitives evaluates all)", job->mesh_path);
         goto done;
     }
-    double t_read = now_seconds();
+    double t_read = vb__now_seconds();
     rep->seconds_read = t_read - t_start;
 
-    progress(job, "eval", 0.0);
+    vb__job_progress(&job->hooks, "eval", 0.0);
     if (job->heatmap_path) {
         uint32_t size = opt.heatmap_size ? opt.heatmap_size : DEFAULT_HEATMAP_SIZE;
         opt.heatmap_size = size;
@@ -882,16 +856,16 @@ vb_result vb_eval_run(const vb_eval_job* job, vb_eval_report* rep, vb_error* err
     if (r != VB_OK)
         goto done;
     if (rep->outside)
-        warn(job, rep, "%s: %llu of %llu samples (%.2f%%) fall outside the texture or on empty texels", job->mesh_path,
+        vb__job_warn(&job->hooks, &rep->warnings, "%s: %llu of %llu samples (%.2f%%) fall outside the texture or on empty texels", job->mesh_path,
              (unsigned long long)rep->outside, (unsigned long long)rep->samples,
              100.0 * (double)rep->outside / (double)rep->samples);
-    double t_eval = now_seconds();
+    double t_eval = vb__now_seconds();
     rep->seconds_eval = t_eval - t_read;
     if (rgb) {
-        progress(job, "write", 0.0);
+        vb__job_progress(&job->hooks, "write", 0.0);
         r = vb_png_write_rgb8(job->heatmap_path, opt.heatmap_size, opt.heatmap_size, rgb, err);
     }
-    rep->seconds_total = now_seconds() - t_start;
+    rep->seconds_total = vb__now_seconds() - t_start;
 done:
     vb_free(rgb);
     vb_free(kv);

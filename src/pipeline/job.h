@@ -1,0 +1,18 @@
+/* This file is part of volbake; see vb.h for version/license details */
+/* Private to the pipeline jobs: the clock and the hooks every job uses the same way. */
+#ifndef VB_PIPELINE_JOB_H
+#define VB_PIPELINE_JOB_H
+
+#include "../vb.h"
+
+/* Monotonic seconds. */
+double vb__now_seconds(void);
+/* Counts a warning and hands the one-line message to the hooks (if any). */
+void vb__job_warn(const vb_job_hooks* hooks, uint32_t* warnings, const char* fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+void vb__job_progress(const vb_job_hooks* hooks, const char* stage, double fraction);
+
+#endif
