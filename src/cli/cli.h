@@ -65,6 +65,8 @@ void cli_info(int level, const char* fmt, ...) __attribute__((format(printf, 2, 
 int cli_fail(vb_result r, const vb_error* err);
 /* A usage error: one line plus the short usage, exit code 2. */
 int cli_usage_error(void (*usage)(FILE*), const char* fmt, ...) __attribute__((format(printf, 2, 3)));
+/* getopt_long's '?': an unknown option, or one missing its value; returns 2. */
+int cli_bad_option(void (*usage)(FILE*), char** argv);
 void cli_progress_init(int mode);
 void cli_progress(void* user, const char* stage, double fraction);
 void cli_progress_clear(void);

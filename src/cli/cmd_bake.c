@@ -172,9 +172,7 @@ int cmd_bake(int argc, char** argv)
         case OPT_DRY_RUN: job.dry_run = 1; break;
         case '?':
         default:
-            if (optopt)
-                return cli_usage_error(cmd_bake_usage, "option -%c needs a value or is unknown", optopt);
-            return cli_usage_error(cmd_bake_usage, "unknown option '%s'", argv[optind - 1]);
+            return cli_bad_option(cmd_bake_usage, argv);
         }
     }
     int rest = argc - optind;

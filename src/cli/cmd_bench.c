@@ -85,9 +85,7 @@ int cmd_bench(int argc, char** argv)
             bo.repeats = (int)v;
             break;
         default:
-            if (optopt)
-                return cli_usage_error(cmd_bench_usage, "option -%c needs a value or is unknown", optopt);
-            return cli_usage_error(cmd_bench_usage, "unknown option '%s'", argv[optind - 1]);
+            return cli_bad_option(cmd_bench_usage, argv);
         }
     }
     if (optind != argc)

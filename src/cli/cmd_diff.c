@@ -105,9 +105,7 @@ int cmd_diff(int argc, char** argv)
         case OPT_ALLOW_MISSING: job.allow_missing = 1; break;
         case '?':
         default:
-            if (optopt)
-                return cli_usage_error(cmd_diff_usage, "option -%c needs a value or is unknown", optopt);
-            return cli_usage_error(cmd_diff_usage, "unknown option '%s'", argv[optind - 1]);
+            return cli_bad_option(cmd_diff_usage, argv);
         }
     }
     if (argc - optind != 2)

@@ -258,9 +258,7 @@ int cmd_eval(int argc, char** argv)
             break;
         case '?':
         default:
-            if (optopt)
-                return cli_usage_error(cmd_eval_usage, "option -%c needs a value or is unknown", optopt);
-            return cli_usage_error(cmd_eval_usage, "unknown option '%s'", argv[optind - 1]);
+            return cli_bad_option(cmd_eval_usage, argv);
         }
     }
     if (argc - optind != 3)

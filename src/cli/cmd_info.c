@@ -190,9 +190,7 @@ int cmd_info(int argc, char** argv)
         case 'h': cmd_info_usage(stdout); return 0;
         case '?':
         default:
-            if (optopt)
-                return cli_usage_error(cmd_info_usage, "option -%c needs a value or is unknown", optopt);
-            return cli_usage_error(cmd_info_usage, "unknown option '%s'", argv[optind - 1]);
+            return cli_bad_option(cmd_info_usage, argv);
         }
     }
     if (argc - optind != 1)

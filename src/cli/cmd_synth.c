@@ -93,9 +93,7 @@ int cmd_synth(int argc, char** argv)
             so.mesh_segments = (int)v;
             break;
         default:
-            if (optopt)
-                return cli_usage_error(cmd_synth_usage, "option -%c needs a value or is unknown", optopt);
-            return cli_usage_error(cmd_synth_usage, "unknown option '%s'", argv[optind - 1]);
+            return cli_bad_option(cmd_synth_usage, argv);
         }
     }
     if (argc - optind != 1)

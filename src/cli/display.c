@@ -112,6 +112,17 @@ int cli_usage_error(void (*usage)(FILE*), const char* fmt, ...)
     return 2;
 }
 
+int cli_bad_option(void (*usage)(FILE*), char** argv)
+{
+    /* optopt is the short option's letter, or a long option's value (past any char) */
+    const char* arg = argv[optind - 1];
+    if (optopt > 0 && optopt < 128)
+        return cli_usage_error(usage, "option -%c is unknown or needs a value", optopt);
+    if (optopt >= 128)
+        return cli_usage_error(usage, "option '%s' needs a value", arg);
+    return cli_usage_error(usage, "unknown option '%s'", arg);
+}
+
 static double now(void)
 {
     struct timespec ts;
