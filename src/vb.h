@@ -217,6 +217,73 @@ vb_result vb_active_set_compute(vb_volume* vol, const vb_mesh* mesh, const vb_ac
 int vb_triangle_box_overlap(const double center[3], const double half[3], const double v0[3],
                             const double v1[3], const double v2[3]);
 
+/* ------------------------------------------------------------------ charts and encode
+ * `volbake encode` (issue 4): a VEUV grid from a mesh's own uvs.  The core part; the
+ * band of texels and their closest triangles come from OpenVDB (vb_vdb_mesh_band). */
+
+#define VB_CHART_NONE UINT32_MAX
+
+typedef struct vb_charts {
+    uint32_t count;
+    uint32_t* triangle_chart; /* per triangle: its chart, numbered by first triangle (VB_CHART_NONE: unused) */
+    uint32_t* triangles;      /* per chart: triangle count */
+    uint8_t* mirrored;        /* per chart: 1 when its uv winding makes w = -1 (glTF's top-left uv origin) */
+    double* self_seam_jump;   /* 2 per chart, (u, v): the smallest uv jump across a seam where the chart
+                               * meets itself (a cylinder unwrapped into one rectangle), over the seams
+                               * whose jump is mostly along u (resp. v); INFINITY if none */
+} vb_charts;
+
+/* UV charts (src/core/charts.c): triangles joined across edges whose two ends share position
+ * and uv exactly, unless their uv windings disagree (a mirror line).  use: per triangle, 0 =
+ * leave out (NULL: all).  Needs mesh->texcoords. */
+vb_result vb_mesh_charts(const vb_mesh* mesh, const uint8_t* use, vb_charts* out, vb_error* err);
+void vb_charts_free(vb_charts* charts);
+/* Twice the signed uv area of triangle t. */
+double vb_triangle_uv_area2(const vb_mesh* mesh, size_t t);
+
+/* How a texel's uv comes from its closest triangle. */
+typedef enum vb_uv_rule {
+    VB_UV_RULE_CLOSEST = 0, /* the uv of the closest point of the triangle (default: measured better) */
+    VB_UV_RULE_PLANE,       /* the triangle's affine uv map at the texel's projection onto its plane */
+    VB_UV_RULE_COUNT
+} vb_uv_rule;
+const char* vb_uv_rule_name(vb_uv_rule r);
+vb_uv_rule vb_uv_rule_parse(const char* name); /* VB_UV_RULE_COUNT if unknown */
+
+/* A texel of the band around the mesh and a triangle close to it (a candidate). */
+typedef struct vb_band_texel {
+    int32_t ijk[3];
+    uint32_t triangle;
+} vb_band_texel;
+
+typedef struct vb_encode_stats {
+    uint64_t texels;
+    uint32_t zones;
+    uint32_t charts_split;    /* charts split into uv cells because they meet themselves */
+    uint64_t reassigned;      /* texels whose closest triangle is a neighbour's candidate */
+} vb_encode_stats;
+
+/* Builds the VEUV volume (src/core/encode.c): for each band texel the closest triangle among
+ * its own and its 6 face neighbours' candidates (ties: the smaller index), uv by `rule`
+ * (alt, if non-NULL, gets the other rule's uv with the same zones), zone = the triangle's chart,
+ * split into uv cells of half its self-seam jump where the chart meets itself.
+ * Deterministic for any thread count. */
+vb_result vb_encode_volume(const vb_mesh* mesh, const vb_charts* charts, const vb_affine* index_to_world,
+                           const vb_band_texel* band, size_t band_count, vb_uv_rule rule, int threads,
+                           vb_volume** out, vb_volume** alt, vb_encode_stats* stats, vb_error* err);
+
+typedef struct vb_fidelity {
+    uint64_t vertices;        /* vertices measured */
+    uint64_t unreconstructed; /* vertices with no texel of their zone around them */
+    double mean, p99, max;    /* |uv error| in texels of a 2048^2 texture (NaN when vertices == 0) */
+} vb_fidelity;
+
+/* The uv fidelity of a grid (src/core/encode.c): each vertex's uv reconstructed by a
+ * zone-aware trilinear fetch against its mesh uv; overall and per chart (per_chart: NULL or
+ * charts->count entries). */
+vb_result vb_encode_fidelity(const vb_mesh* mesh, const vb_charts* charts, const vb_volume* vol,
+                             const uint8_t* use, vb_fidelity* all, vb_fidelity* per_chart, vb_error* err);
+
 /* ------------------------------------------------------------------ bake */
 
 typedef enum vb_tangent_def {
@@ -425,6 +492,13 @@ vb_result vb_vdb_write_tangents(const char* path, const vb_volume* vol, const fl
                                 const vb_vdb_tangent_options* opt, const vb_kv* meta, size_t meta_count,
                                 vb_error* err);
 
+/* src/io/io_vdb_mesh_band.cpp: the texels within `band` texels of the triangles (use[t] != 0,
+ * NULL: all) on the grid index_to_world, each with a closest triangle, from
+ * openvdb::tools::meshToVolume (unsigned distance, closest-polygon index grid); threads 0 ==
+ * OpenVDB's default.  *out is vb_malloc'ed. */
+vb_result vb_vdb_mesh_band(const vb_mesh* mesh, const uint8_t* use, const vb_affine* index_to_world, double band,
+                           int threads, vb_band_texel** out, size_t* count, vb_error* err);
+
 /* ---- meshes (src/io/io_gltf.cpp, src/io/io_obj.cpp) */
 
 typedef struct vb_mesh_read_options {
@@ -454,6 +528,9 @@ vb_result vb_gltf_read(const char* path, const vb_mesh_read_options* opt, vb_mes
 vb_result vb_gltf_read_memory(const void* data, size_t size, const char* name, const char* base_dir,
                               const vb_mesh_read_options* opt, vb_mesh** out, vb_mesh_info* info,
                               vb_error* err);
+/* Writes an .obj (v, vt with v flipped to OBJ's bottom-left origin, vn, f v/vt/vn), floats
+ * printed so that they read back bit-identical; deterministic bytes. */
+vb_result vb_obj_write(const char* path, const vb_mesh* mesh, const char* generator, vb_error* err);
 vb_result vb_obj_read(const char* path, const vb_mesh_read_options* opt, vb_mesh** out,
                       vb_mesh_info* info, vb_error* err);
 vb_result vb_obj_read_memory(const void* data, size_t size, const char* name,
@@ -764,8 +841,11 @@ typedef enum vb_synth_shape {
     VB_SHAPE_TORUS = 0,
     VB_SHAPE_SPHERE,
     VB_SHAPE_CYLINDER,
+    VB_SHAPE_BLOB,        /* mesh only: a bumpy cube-sphere in a 6-chart UV atlas, one chart mirrored
+                           * and one turned (src/pipeline/synth_blob.c); its grid comes from encode */
     VB_SHAPE_COUNT
 } vb_synth_shape;
+#define VB_SHAPE_ANALYTIC_COUNT 3 /* torus, sphere, cylinder: analytic grids and vb_synth_exact */
 
 typedef struct vb_synth_options {
     vb_synth_shape shape;
@@ -779,7 +859,8 @@ typedef struct vb_synth_options {
     double voxel_size;    /* overrides resolution when > 0 */
     int rotate;           /* rotated, anisotropic grid transform */
     double band;          /* half-width of the texel band around the surface, in texels; 0 == 4 */
-    int mesh_segments;    /* segments along u of the mesh; 0 == 192 */
+    int mesh_segments;    /* segments along u of the mesh; 0 == 192 (blob: segments/8 a face edge) */
+    int obj;              /* also write PREFIX.obj (positions, uvs, normals; exact round trip) */
     const char* generator;
 } vb_synth_options;
 
@@ -790,10 +871,13 @@ typedef struct vb_synth_report {
     double voxel_size;
 } vb_synth_report;
 
-/* The analytic asset in memory: mesh with exact TANGENT, VEUV volume. */
+/* The analytic asset in memory: mesh with exact TANGENT, VEUV volume (blob: *vol = NULL). */
 vb_result vb_synth_build(const vb_synth_options* opt, vb_mesh** mesh, vb_volume** vol,
                          vb_synth_report* report, vb_error* err);
-/* Writes PREFIX.gltf (+ PREFIX.bin, PREFIX_normal.png) and PREFIX.vdb. */
+/* The blob's mesh (segments a face edge; 0 == 24), with exact TANGENT. */
+vb_result vb_synth_blob_build(int segments, vb_mesh** out, vb_error* err);
+/* Writes PREFIX.gltf (+ PREFIX.bin, PREFIX_normal.png), PREFIX.vdb (not for blob) and, with
+ * opt->obj, PREFIX.obj. */
 vb_result vb_synth_run(const vb_synth_options* opt, const char* prefix, vb_synth_report* report,
                        vb_error* err);
 const char* vb_synth_shape_name(vb_synth_shape s);
@@ -879,6 +963,63 @@ typedef struct vb_eval_job {
 
 /* read mesh, grid, texture -> vb_eval_memory -> heatmap PNG. */
 vb_result vb_eval_run(const vb_eval_job* job, vb_eval_report* report, vb_error* err);
+
+/* ---- encode (src/pipeline/encode.c): a VEUV grid from a mesh's own uvs (issue 4) */
+
+typedef struct vb_encode_job {
+    const char* mesh_path;    /* .gltf, .glb, .obj (every triangle primitive) */
+    const vb_mesh* mesh;      /* non-NULL: encode this mesh (with texcoords) instead of reading mesh_path,
+                               * which then only names it in messages (bench) */
+    const char* output_path;  /* .vdb (NULL with dry_run) */
+    int resolution;           /* texels across the longest side of the mesh's box; 0 == 128 */
+    double voxel_size;        /* > 0: overrides resolution */
+    double band;              /* texels kept within band texels of the surface; 0 == 3 */
+    int uv_set;               /* with uv_set_given: TEXCOORD_n; else the set each normal texture uses */
+    int uv_set_given;
+    vb_uv_rule rule;          /* default VB_UV_RULE_CLOSEST */
+    int threads;              /* 0 == all cores (the grid does not depend on it) */
+    int strict;               /* warnings are errors (VB_E_INPUT) */
+    int dry_run;              /* everything but the write */
+    const char* generator;
+    vb_job_hooks hooks;
+} vb_encode_job;
+
+typedef struct vb_encode_chart {
+    uint32_t triangles;
+    int mirrored;             /* w = -1 on this chart */
+    int self_seam;            /* meets itself across a seam (split into uv cells) */
+    vb_fidelity fidelity;
+} vb_encode_chart;
+
+typedef struct vb_encode_report {
+    uint64_t vertices, triangles, triangles_skipped; /* skipped: zero area in space or uv */
+    uint32_t primitives;
+    uint64_t mesh_hash;       /* of the triangles' corner positions and uvs (stored in the grid) */
+    uint32_t charts, charts_mirrored, charts_split;
+    vb_encode_chart* chart_info; /* charts entries (vb_encode_report_free) */
+    double voxel_size, band;
+    uint32_t dims[3];
+    int32_t index_min[3];
+    uint64_t texels;
+    uint32_t zones;
+    uint64_t reassigned;      /* texels whose closest triangle was a neighbour's candidate */
+    uint64_t surface_voxels;  /* voxels a triangle touches */
+    uint64_t gap_voxels;      /* of those, with a corner texel missing (0 unless the band is too thin) */
+    uint64_t seam_voxels;     /* of those, with corners of more than one zone */
+    vb_uv_rule rule, alt_rule;
+    vb_fidelity fidelity;     /* of the grid written (rule) */
+    vb_fidelity fidelity_alt; /* the same texels by the other rule */
+    uint32_t warnings;
+    char output_path[1024];
+    uint64_t output_bytes;
+    double seconds_read, seconds_charts, seconds_band, seconds_texels, seconds_fidelity, seconds_write,
+        seconds_total;
+} vb_encode_report;
+
+vb_result vb_encode_run(const vb_encode_job* job, vb_encode_report* report, vb_error* err);
+void vb_encode_report_free(vb_encode_report* report);
+/* The report as one JSON object, schema "volbake.encode/1" (vb_malloc'ed text). */
+char* vb_encode_report_json(const vb_encode_report* report, const vb_encode_job* job);
 
 /* ---- bench (src/pipeline/bench.c; baselines in src/io/io_vdb_bench.cpp) */
 typedef struct vb_bench_options {

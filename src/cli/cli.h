@@ -82,6 +82,8 @@ int cmd_bake(int argc, char** argv);
 void cmd_bake_usage(FILE* f);
 int cmd_synth(int argc, char** argv);
 void cmd_synth_usage(FILE* f);
+int cmd_encode(int argc, char** argv);
+void cmd_encode_usage(FILE* f);
 int cmd_eval(int argc, char** argv);
 void cmd_eval_usage(FILE* f);
 int cmd_info(int argc, char** argv);

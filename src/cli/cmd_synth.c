@@ -10,7 +10,9 @@ void cmd_synth_usage(FILE* f)
             "usage: volbake synth [OPTIONS] SHAPE -o PREFIX\n\n"
             "Writes PREFIX.gltf (+ PREFIX.bin, PREFIX_normal.png) with positions, normals, TEXCOORD_0 and\n"
             "the exact TANGENT (normalized dP/du, w), and PREFIX.vdb, the VEUV grid of the same uv map\n"
-            "sampled in a narrow band around the surface. SHAPE: torus, sphere, cylinder.\n\n"
+            "sampled in a narrow band around the surface. SHAPE: torus, sphere, cylinder, or blob: a\n"
+            "bumpy cube-sphere in a 6-chart UV atlas (one chart mirrored, one turned) with no analytic\n"
+            "grid (make it with `volbake encode`).\n\n"
             "Options:\n"
             "  -o, --output PREFIX     output prefix\n"
             "      --resolution N      texels across the longest side (default: 64; 4..4096)\n"
@@ -20,11 +22,12 @@ void cmd_synth_usage(FILE* f)
             "      --voxel-size S      world size of a texel (overrides --resolution)\n"
             "      --rotate            rotated, anisotropic grid transform\n"
             "      --band W            texels kept within W texels of the surface (default: 4; 1..32)\n"
-            "      --mesh-segments N   mesh segments along u (default: 192; 8..4096)\n"
+            "      --mesh-segments N   mesh segments along u (default: 192; 8..4096; blob: N/8 a face edge)\n"
+            "      --obj               also write PREFIX.obj (the same mesh, without TANGENT)\n"
             "\n" CLI_COMMON_HELP);
 }
 
-enum { OPT_RES = OPT_COMMAND_BASE, OPT_ZONES, OPT_MIRROR, OPT_SKEW, OPT_VOXEL, OPT_ROTATE, OPT_BAND, OPT_SEGMENTS };
+enum { OPT_RES = OPT_COMMAND_BASE, OPT_ZONES, OPT_MIRROR, OPT_SKEW, OPT_VOXEL, OPT_ROTATE, OPT_BAND, OPT_SEGMENTS, OPT_OBJ };
 
 static const struct option g_long[] = {
     {"output", required_argument, NULL, 'o'},
@@ -36,6 +39,7 @@ static const struct option g_long[] = {
     {"rotate", no_argument, NULL, OPT_ROTATE},
     {"band", required_argument, NULL, OPT_BAND},
     {"mesh-segments", required_argument, NULL, OPT_SEGMENTS},
+    {"obj", no_argument, NULL, OPT_OBJ},
     CLI_COMMON_LONG_OPTIONS,
     {NULL, 0, NULL, 0},
 };
@@ -82,6 +86,7 @@ int cmd_synth(int argc, char** argv)
             so.voxel_size = d;
             break;
         case OPT_ROTATE: so.rotate = 1; break;
+        case OPT_OBJ: so.obj = 1; break;
         case OPT_BAND:
             if (!cli_parse_double(optarg, 1.0, 32.0, &d))
                 return cli_usage_error(cmd_synth_usage, "--band takes 1..32 (got '%s')", optarg);
@@ -97,10 +102,10 @@ int cmd_synth(int argc, char** argv)
         }
     }
     if (argc - optind != 1)
-        return cli_usage_error(cmd_synth_usage, "expected one SHAPE (torus, sphere, cylinder)");
+        return cli_usage_error(cmd_synth_usage, "expected one SHAPE (torus, sphere, cylinder, blob)");
     so.shape = vb_synth_shape_parse(argv[optind]);
     if (so.shape == VB_SHAPE_COUNT)
-        return cli_usage_error(cmd_synth_usage, "unknown shape '%s' (torus, sphere, cylinder)", argv[optind]);
+        return cli_usage_error(cmd_synth_usage, "unknown shape '%s' (torus, sphere, cylinder, blob)", argv[optind]);
     if (!prefix)
         return cli_usage_error(cmd_synth_usage, "no output: give -o PREFIX");
     so.generator = cli_generator(&common);
@@ -127,8 +132,8 @@ int cmd_synth(int argc, char** argv)
         cli_print_json(sb.data, common.json);
         vb_sb_free(&sb);
     }
-    cli_info(2, "%s.{gltf,bin,vdb}, %s_normal.png: %s, %llu texels, %u zones, %llu triangles\n", prefix, prefix,
-             vb_synth_shape_name(so.shape), (unsigned long long)rep.texels, rep.zones,
-             (unsigned long long)rep.triangles);
+    cli_info(2, "%s.{gltf,bin%s%s}, %s_normal.png: %s, %llu texels, %u zones, %llu triangles\n", prefix,
+             so.shape == VB_SHAPE_BLOB ? "" : ",vdb", so.obj ? ",obj" : "", prefix, vb_synth_shape_name(so.shape),
+             (unsigned long long)rep.texels, rep.zones, (unsigned long long)rep.triangles);
     return 0;
 }

@@ -12,6 +12,7 @@
 static const vb_command g_commands[] = {
     {"bake", cmd_bake, cmd_bake_usage, "bake a mesh's VEUV grid into a packed 3D tangent texture"},
     {"synth", cmd_synth, cmd_synth_usage, "write analytic test assets (glTF with exact TANGENT + VEUV grid)"},
+    {"encode", cmd_encode, cmd_encode_usage, "build a VEUV grid from a mesh's own uvs"},
     {"eval", cmd_eval, cmd_eval_usage, "angular error of a baked texture sampled on the surface"},
     {"info", cmd_info, cmd_info_usage, "describe a volbake input or output"},
     {"diff", cmd_diff, cmd_diff_usage, "compare two tangent textures (angle statistics)"},

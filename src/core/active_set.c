@@ -68,7 +68,7 @@ int vb_triangle_box_overlap(const double center[3], const double half[3], const 
 }
 
 /* Closest point of triangle (a,b,c) to p as barycentric weights (Ericson §5.1.5). */
-static void closest_barycentric(const double p[3], const double a[3], const double b[3], const double c[3],
+void vb__closest_barycentric(const double p[3], const double a[3], const double b[3], const double c[3],
                                 double w[3])
 {
     double ab[3], ac[3], ap[3], bp[3], cp[3];
@@ -217,7 +217,7 @@ static void brick_normals(void* p, size_t bi, int thread)
                     double pd = dot3(rel, fn);
                     if (!(pd * pd < b->normal_dist2[s]))
                         continue;
-                    closest_barycentric(pw, w[0], w[1], w[2], bc);
+                    vb__closest_barycentric(pw, w[0], w[1], w[2], bc);
                     double q[3], d[3];
                     for (int c = 0; c < 3; ++c)
                         q[c] = bc[0] * w[0][c] + bc[1] * w[1][c] + bc[2] * w[2][c];

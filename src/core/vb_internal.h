@@ -17,4 +17,8 @@ size_t vb__volume_find_index(const vb_volume* vol, int32_t i, int32_t j, int32_t
 /* Ensures every brick has normal arrays (zeroed); returns 0 on out of memory. */
 int vb__volume_alloc_normals(vb_volume* vol);
 
+/* Closest point of triangle (a,b,c) to p as barycentric weights (src/core/active_set.c). */
+void vb__closest_barycentric(const double p[3], const double a[3], const double b[3], const double c[3],
+                             double w[3]);
+
 #endif

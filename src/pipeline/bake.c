@@ -41,13 +41,6 @@ static vb_result check_not_input(const vb_bake_job* job, const char* out, vb_err
     return VB_OK;
 }
 
-/* Bytes of a file just written (0 if it cannot be stat'ed: the report is informative). */
-static uint64_t file_size(const char* path)
-{
-    struct stat st;
-    return stat(path, &st) == 0 ? (uint64_t)st.st_size : 0;
-}
-
 static vb_result write_output(const vb_bake_job* job, out_kind kind, const vb_volume* vol, const float* tangents,
                               vb_bake_report* rep, vb_error* err)
 {
@@ -61,7 +54,7 @@ static vb_result write_output(const vb_bake_job* job, out_kind kind, const vb_vo
         vb_vdb_tangent_options vopt = {job->bitangent};
         vb_result r = vb_vdb_write_tangents(job->output_path, vol, tangents, &vopt, meta, 3, err);
         if (r == VB_OK)
-            rep->output_bytes = file_size(job->output_path);
+            rep->output_bytes = vb__file_size(job->output_path);
         return r;
     }
     uint64_t max_texels = job->max_texels ? job->max_texels : DEFAULT_MAX_TEXELS;
@@ -82,7 +75,7 @@ static vb_result write_output(const vb_bake_job* job, out_kind kind, const vb_vo
                        {"volbake.tangent", job->bake.tangent == VB_TANGENT_GRADU ? "gradu" : "dpdu"}};
         r = vb_ktx2_write(job->output_path, tex, kv, 5, job->zstd_level, err);
         if (r == VB_OK)
-            rep->output_bytes = file_size(job->output_path);
+            rep->output_bytes = vb__file_size(job->output_path);
     } else {
         rep->output_bytes = tex->data_bytes;
         /* no timings inside an output: its bytes must not depend on the run */

@@ -4,7 +4,10 @@
  *   1. kernel: dense two-zone grids vs memcpy of the same bytes, a naive scalar
  *      kernel, and openvdb::tools::gradient;
  *   2. scene: synth assets with their mesh over resolutions (cost follows the surface);
- *   3. run time against error: options and packings on analytic assets. */
+ *   3. run time against error: options and packings on analytic assets;
+ *   4. quantization alone;
+ *   5. encode: the blob's UV atlas at up to 100k triangles, each stage against the
+ *      OpenVDB meshToVolume it is built on. */
 #define _POSIX_C_SOURCE 200809L
 #include "../vb.h"
 #include "job.h"
@@ -605,6 +608,63 @@ static vb_result table_quantization(bench* b)
     return VB_OK;
 }
 
+/* ------------------------------------------------------------ 5. encode */
+
+static vb_result table_encode(bench* b, vb_error* err)
+{
+    /* blob segments a face edge (12 n^2 triangles) and grid resolutions */
+    static const int full[3][2] = {{24, 128}, {92, 128}, {92, 256}}, quick[1][2] = {{8, 32}};
+    const int(*rows)[2] = b->opt->quick ? quick : full;
+    const int count = b->opt->quick ? 1 : 3, repeats = b->repeats < 3 ? b->repeats : 3;
+    vb_sb_printf(&b->md, "## 5. Encode: the blob's 6-chart UV atlas, %d threads (median of %d)\n\n"
+                         "| triangles | resolution | texels | zones | charts | band (meshToVolume) | texels | "
+                         "fidelity | total | ns/texel | total / band |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
+                 b->threads, repeats);
+    for (int i = 0; i < count; ++i) {
+        progress(b, "encode", (double)i / count);
+        vb_mesh* mesh = NULL;
+        vb_result r = vb_synth_blob_build(rows[i][0], &mesh, err);
+        if (r != VB_OK)
+            return r;
+        double tc[3], tband[3], tt[3], tf[3], tot[3];
+        vb_encode_report rep;
+        memset(&rep, 0, sizeof(rep));
+        for (int k = 0; r == VB_OK && k < repeats; ++k) {
+            vb_encode_job job;
+            memset(&job, 0, sizeof(job));
+            job.mesh_path = "blob";
+            job.mesh = mesh;
+            job.resolution = rows[i][1];
+            job.threads = b->threads;
+            job.dry_run = 1;
+            vb_encode_report_free(&rep);
+            r = vb_encode_run(&job, &rep, err);
+            tc[k] = rep.seconds_charts, tband[k] = rep.seconds_band, tt[k] = rep.seconds_texels;
+            tf[k] = rep.seconds_fidelity, tot[k] = rep.seconds_total;
+        }
+        vb_mesh_free(mesh);
+        if (r != VB_OK) {
+            vb_encode_report_free(&rep);
+            return r;
+        }
+        double c = median(tc, repeats), band = median(tband, repeats), t = median(tt, repeats),
+               f = median(tf, repeats), total = median(tot, repeats);
+        vb_sb_printf(&b->md, "| %llu | %d | %llu | %u | %.4f s | %.4f s | %.4f s | %.4f s | %.4f s | %.0f | %.2f |\n",
+                     (unsigned long long)rep.triangles, rows[i][1], (unsigned long long)rep.texels, rep.zones, c, band,
+                     t, f, total, 1e9 * total / (double)(rep.texels ? rep.texels : 1), total / band);
+        char name[48];
+        snprintf(name, sizeof(name), "blob%llu_r%d", (unsigned long long)rep.triangles, rows[i][1]);
+        csv_row(b, "encode", name, "triangles", (double)rep.triangles);
+        csv_row(b, "encode", name, "texels", (double)rep.texels);
+        csv_row(b, "encode", name, "band_s", band);
+        csv_row(b, "encode", name, "total_s", total);
+        csv_row(b, "encode", name, "fidelity_mean_texels", rep.fidelity.mean);
+        vb_encode_report_free(&rep);
+    }
+    vb_sb_printf(&b->md, "\n");
+    return VB_OK;
+}
+
 vb_result vb_bench_run(const vb_bench_options* opt, vb_bench_report* report, vb_error* err)
 {
     memset(report, 0, sizeof(*report));
@@ -627,6 +687,8 @@ vb_result vb_bench_run(const vb_bench_options* opt, vb_bench_report* report, vb_
         r = table_error(&b, err);
     if (r == VB_OK)
         r = table_quantization(&b);
+    if (r == VB_OK)
+        r = table_encode(&b, err);
     vb_sb_printf(&b.md, "Targets: %u PASS, %u MISS.\n", b.pass, b.miss);
     if (r != VB_OK || b.md.failed || b.csv.failed || b.plot.failed) {
         vb_sb_free(&b.md), vb_sb_free(&b.csv), vb_sb_free(&b.plot);

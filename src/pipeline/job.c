@@ -5,6 +5,7 @@
 
 #include <stdarg.h>
 #include <stdio.h>
+#include <sys/stat.h>
 #include <time.h>
 
 double vb__now_seconds(void)
@@ -30,4 +31,10 @@ void vb__job_progress(const vb_job_hooks* hooks, const char* stage, double fract
 {
     if (hooks->progress)
         hooks->progress(hooks->user, stage, fraction);
+}
+
+uint64_t vb__file_size(const char* path)
+{
+    struct stat st;
+    return stat(path, &st) == 0 ? (uint64_t)st.st_size : 0;
 }

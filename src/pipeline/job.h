@@ -15,4 +15,7 @@ void vb__job_warn(const vb_job_hooks* hooks, uint32_t* warnings, const char* fmt
     ;
 void vb__job_progress(const vb_job_hooks* hooks, const char* stage, double fraction);
 
+/* Bytes of a file just written (0 if it cannot be stat'ed: reports are informative). */
+uint64_t vb__file_size(const char* path);
+
 #endif

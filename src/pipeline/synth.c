@@ -66,7 +66,7 @@ typedef struct closest_point {
 
 /* ------------------------------------------------------------------ options */
 
-static const char* const shape_names[VB_SHAPE_COUNT] = {"torus", "sphere", "cylinder"};
+static const char* const shape_names[VB_SHAPE_COUNT] = {"torus", "sphere", "cylinder", "blob"};
 
 const char* vb_synth_shape_name(vb_synth_shape s)
 {
@@ -86,6 +86,7 @@ static void shape_half_extent(vb_synth_shape shape, double e[3])
     switch (shape) {
     case VB_SHAPE_TORUS: e[0] = e[1] = TORUS_R + TORUS_r; e[2] = TORUS_r; break;
     case VB_SHAPE_SPHERE: e[0] = e[1] = e[2] = 1.0; break;
+    case VB_SHAPE_BLOB: e[0] = 1.2 * 1.12, e[1] = 1.12, e[2] = 0.8 * 1.12; break; /* scale x (1 + bumps) */
     default: e[0] = e[1] = CYL_RADIUS; e[2] = CYL_HALF_HEIGHT; break;
     }
 }
@@ -283,7 +284,8 @@ int32_t vb_synth_exact(const vb_synth_options* opt, const double p[3], double ta
     closest_point cp;
     memset(tangent, 0, 4 * sizeof(double));
     memset(normal, 0, 3 * sizeof(double));
-    if (resolve(opt, &c, NULL) != VB_OK || !(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2])))
+    if (resolve(opt, &c, NULL) != VB_OK || c.shape >= VB_SHAPE_ANALYTIC_COUNT ||
+        !(isfinite(p[0]) && isfinite(p[1]) && isfinite(p[2])))
         return 0;
     shape_closest(c.shape, p, 1, &cp);
     if (ambiguous(&cp))
@@ -538,9 +540,14 @@ vb_result vb_synth_build(const vb_synth_options* opt, vb_mesh** mesh, vb_volume*
     rep.voxel_size = c.h;
     vb_mesh* m = NULL;
     vb_volume* v = NULL;
-    if (mesh && (r = build_mesh(&c, &m, err)) != VB_OK)
+    if (c.shape == VB_SHAPE_BLOB) {
+        rep.zones = 6;
+        if (mesh && (r = vb_synth_blob_build(c.segments / 8, &m, err)) != VB_OK)
+            return r;
+    } else if (mesh && (r = build_mesh(&c, &m, err)) != VB_OK) {
         return r;
-    if (vol && (r = build_volume(&c, &v, &rep.texels, err)) != VB_OK) {
+    }
+    if (vol && c.shape != VB_SHAPE_BLOB && (r = build_volume(&c, &v, &rep.texels, err)) != VB_OK) {
         vb_mesh_free(m);
         return r;
     }
@@ -612,11 +619,12 @@ vb_result vb_synth_run(const vb_synth_options* opt, const char* prefix, vb_synth
     vb_synth_report rep;
     uint8_t* rgb = NULL;
     char *vdb_path = path_join(prefix, ".vdb"), *gltf_path = path_join(prefix, ".gltf"),
-         *bin_path = path_join(prefix, ".bin"), *png_path = path_join(prefix, "_normal.png");
+         *bin_path = path_join(prefix, ".bin"), *png_path = path_join(prefix, "_normal.png"),
+         *obj_path = path_join(prefix, ".obj");
     const char* base = strrchr(prefix, '/');
     char* uri = path_join(base ? base + 1 : prefix, "_normal.png");
     int written = 0; /* outputs of this run committed so far: removed again on failure */
-    if (!vdb_path || !gltf_path || !bin_path || !png_path || !uri) {
+    if (!vdb_path || !gltf_path || !bin_path || !png_path || !obj_path || !uri) {
         r = vb_error_set(err, VB_E_NOMEM, "%s: out of memory", prefix);
         goto done;
     }
@@ -645,7 +653,7 @@ vb_result vb_synth_run(const vb_synth_options* opt, const char* prefix, vb_synth
         {"volbake.synth.zone_count", zone_count},
         {"volbake.synth.zones", zones},
     };
-    if ((r = vb_vdb_write_veuv(vdb_path, vol, meta, sizeof(meta) / sizeof(meta[0]), err)) != VB_OK)
+    if (vol && (r = vb_vdb_write_veuv(vdb_path, vol, meta, sizeof(meta) / sizeof(meta[0]), err)) != VB_OK)
         goto done;
     written = 1;
     vb_gltf_write_options gopt = {uri, generator};
@@ -660,17 +668,21 @@ vb_result vb_synth_run(const vb_synth_options* opt, const char* prefix, vb_synth
     if ((r = vb_png_write_rgb8(png_path, NORMAL_MAP_SIZE, NORMAL_MAP_SIZE, rgb, err)) != VB_OK)
         goto done;
     written = 3;
+    if (opt->obj && (r = vb_obj_write(obj_path, mesh, generator, err)) != VB_OK)
+        goto done;
     if (report)
         *report = rep;
 done:
     if (r != VB_OK) {
         /* the asset is a set: do not leave half of it behind */
-        if (written >= 1)
+        if (written >= 1 && vol)
             remove(vdb_path);
         if (written >= 2) {
             remove(gltf_path);
             remove(bin_path);
         }
+        if (written >= 3)
+            remove(png_path);
     }
     vb_free(rgb);
     vb_mesh_free(mesh);
@@ -679,6 +691,7 @@ done:
     vb_free(gltf_path);
     vb_free(bin_path);
     vb_free(png_path);
+    vb_free(obj_path);
     vb_free(uri);
     return r;
 }

@@ -5,6 +5,7 @@
 usage: vdbcheck.py dump FILE.vdb
        vdbcheck.py compare-raw TANGENT.vdb OUT.raw
        vdbcheck.py seed VEUV.vdb OUT.raw [--tol 1e-5]
+       vdbcheck.py compare-veuv A.vdb B.vdb [--wrap]
 
 Exit status: 0 success, 1 mismatch, 2 usage or read error.  Results (JSON) go to
 stdout, diagnostics to stderr.
@@ -446,6 +447,39 @@ def cmd_seed(veuv_path, raw_path, tol):
                       "mismatches": int(mismatches), "max_abs_diff": max_diff, "tol": tol}, sort_keys=True))
     return 1 if mismatches else 0
 
+def cmd_compare_veuv(a_path, b_path, wrap):
+    """uv of two VEUV grids on the texels present in both, in texels of a 2048^2 texture
+    (--wrap: differences taken modulo 1, for maps whose u or v wraps around)."""
+    with VdbFile(a_path) as fa, VdbFile(b_path) as fb:
+        la, za, ua, va, ga = load_veuv(fa)
+        lb, zb, ub, vb_, gb = load_veuv(fb)
+        # the same lattice, possibly numbered from another origin: B's index of A's texels
+        shift = np.rint(np.array(gb.transform.worldToIndex(ga.transform.indexToWorld((0, 0, 0))))).astype(np.int64)
+        for probe in [(0, 0, 0), (100, 0, 0), (0, 100, 0), (0, 0, 100)]:
+            q = np.array(gb.transform.worldToIndex(ga.transform.indexToWorld(probe)))
+            if np.max(np.abs(q - (np.array(probe) + shift))) > 1e-3:
+                raise Fail("%s and %s: the grids' lattices differ" % (a_path, b_path))
+        la = la + shift
+        lo = np.maximum(la, lb)
+        hi = np.minimum(la + np.array(za.shape), lb + np.array(zb.shape))
+        if np.any(hi <= lo):
+            raise Fail("the grids do not overlap")
+        sa = tuple(slice(lo[k] - la[k], hi[k] - la[k]) for k in range(3))
+        sb = tuple(slice(lo[k] - lb[k], hi[k] - lb[k]) for k in range(3))
+        both = (za[sa] != 0) & (zb[sb] != 0)
+        du = np.abs(ua[sa] - ub[sb])[both]
+        dv = np.abs(va[sa] - vb_[sb])[both]
+        if wrap:
+            du, dv = np.minimum(du, np.abs(1 - du)), np.minimum(dv, np.abs(1 - dv))
+        e = np.hypot(du, dv) * 2048.0
+        out = {"present_a": int(np.count_nonzero(za)), "present_b": int(np.count_nonzero(zb)),
+               "common": int(e.size), "mean": float(e.mean()) if e.size else None,
+               "p50": float(np.percentile(e, 50)) if e.size else None,
+               "p99": float(np.percentile(e, 99)) if e.size else None,
+               "max": float(e.max()) if e.size else None}
+        print(json.dumps(out, sort_keys=True))
+        return 0
+
 
 def main(argv):
     usage = __doc__.split("\n\n")[1]
@@ -454,6 +488,10 @@ def main(argv):
             return cmd_dump(argv[2])
         if len(argv) == 4 and argv[1] == "compare-raw":
             return cmd_compare_raw(argv[2], argv[3])
+        if argv[1:2] == ["compare-veuv"] and len(argv) in (4, 5):
+            if len(argv) == 5 and argv[4] != "--wrap":
+                raise Fail("unknown option " + argv[4])
+            return cmd_compare_veuv(argv[2], argv[3], len(argv) == 5)
         if argv[1:2] == ["seed"] and len(argv) in (4, 6):
             tol = 1e-5
             if len(argv) == 6:

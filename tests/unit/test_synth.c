@@ -81,7 +81,7 @@ static int vertex_mirrored(const vb_mesh* m, size_t i, vb_synth_shape shape, dou
 static void mesh_tangent_frame(void** state)
 {
     (void)state;
-    for (int shape = 0; shape < VB_SHAPE_COUNT; ++shape)
+    for (int shape = 0; shape < VB_SHAPE_ANALYTIC_COUNT; ++shape)
         for (int variant = 0; variant < 2; ++variant) {
             vb_synth_options o = {.shape = (vb_synth_shape)shape, .mirror = variant, .skew = variant ? 0.3 : 0.0,
                                   .zones = 3};
@@ -114,7 +114,7 @@ static void mesh_tangent_frame(void** state)
 static void mesh_tangent_is_dpdu(void** state)
 {
     (void)state;
-    for (int shape = 0; shape < VB_SHAPE_COUNT; ++shape) {
+    for (int shape = 0; shape < VB_SHAPE_ANALYTIC_COUNT; ++shape) {
         vb_synth_options o = {.shape = (vb_synth_shape)shape, .mirror = 1, .skew = 0.35, .zones = 4};
         vb_mesh* m;
         build(&o, &m, NULL, NULL);
@@ -217,7 +217,7 @@ static int cmp_edge(const void* x, const void* y) { return memcmp(x, y, sizeof(e
 static void mesh_is_watertight(void** state)
 {
     (void)state;
-    for (int shape = 0; shape < VB_SHAPE_COUNT; ++shape) {
+    for (int shape = 0; shape < VB_SHAPE_ANALYTIC_COUNT; ++shape) {
         vb_synth_options o = {.shape = (vb_synth_shape)shape, .zones = 3, .mirror = 1, .mesh_segments = 30};
         vb_mesh* m;
         build(&o, &m, NULL, NULL);
@@ -544,7 +544,7 @@ static void deterministic(void** state)
 static void texels_follow_surface(void** state)
 {
     (void)state;
-    for (int shape = 0; shape < VB_SHAPE_COUNT; ++shape) {
+    for (int shape = 0; shape < VB_SHAPE_ANALYTIC_COUNT; ++shape) {
         uint64_t count[3];
         for (int r = 0; r < 3; ++r) {
             vb_synth_options o = {.shape = (vb_synth_shape)shape, .resolution = 64 << r};

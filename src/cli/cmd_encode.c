@@ -1,0 +1,159 @@
+/* This file is part of volbake; see vb.h for version/license details */
+/* volbake encode MESH -o GRID.vdb: a VEUV grid from the mesh's own uvs (issue 4). */
+#include "cli.h"
+
+#include <string.h>
+
+void cmd_encode_usage(FILE* f)
+{
+    fprintf(f,
+            "usage: volbake encode [OPTIONS] MESH -o GRID.vdb\n\n"
+            "Builds the VEUV grid of a UV-mapped mesh (.gltf, .glb, .obj): texels within a band around\n"
+            "the surface, each with the uv of its closest triangle and a zone per uv chart. Then\n"
+            "`volbake bake MESH GRID.vdb -o OUT` bakes it and `volbake eval --ref uv` measures it.\n\n"
+            "Options:\n"
+            "  -o, --output GRID.vdb   the grid to write\n"
+            "      --resolution N      texels across the longest side of the mesh's box (default: 128;\n"
+            "                          4..8192)\n"
+            "      --voxel-size S      world size of a texel (overrides --resolution)\n"
+            "      --band W            keep texels within W texels of the surface (default: 3, enough for\n"
+            "                          every voxel the surface touches plus one ring; 1..32)\n"
+            "      --uv-set N          TEXCOORD_N for every primitive (default: the set each primitive's\n"
+            "                          normal texture uses, else 0)\n"
+            "      --uv-rule RULE      closest (default): the uv of the closest point of the closest\n"
+            "                          triangle; plane: that triangle's uv map at the texel's projection\n"
+            "                          onto its plane\n"
+            "      --strict            warnings are errors (exit 3)\n"
+            "      --dry-run           read, encode and report; write nothing\n"
+            "\n" CLI_COMMON_HELP);
+}
+
+enum { OPT_RES = OPT_COMMAND_BASE, OPT_VOXEL, OPT_BAND, OPT_UV_SET, OPT_UV_RULE, OPT_STRICT, OPT_DRY_RUN };
+
+static const struct option g_long[] = {
+    {"output", required_argument, NULL, 'o'},
+    {"resolution", required_argument, NULL, OPT_RES},
+    {"voxel-size", required_argument, NULL, OPT_VOXEL},
+    {"band", required_argument, NULL, OPT_BAND},
+    {"uv-set", required_argument, NULL, OPT_UV_SET},
+    {"uv-rule", required_argument, NULL, OPT_UV_RULE},
+    {"strict", no_argument, NULL, OPT_STRICT},
+    {"dry-run", no_argument, NULL, OPT_DRY_RUN},
+    CLI_COMMON_LONG_OPTIONS,
+    {NULL, 0, NULL, 0},
+};
+
+/* The charts with the largest uv error, worst first (at most n). */
+static void print_worst_charts(const vb_encode_report* rep, uint32_t n)
+{
+    uint8_t* shown = vb_calloc(rep->charts ? rep->charts : 1, 1);
+    if (!shown)
+        return;
+    for (uint32_t k = 0; k < n && k < rep->charts; ++k) {
+        uint32_t worst = UINT32_MAX;
+        for (uint32_t c = 0; c < rep->charts; ++c)
+            if (!shown[c] && rep->chart_info[c].fidelity.vertices &&
+                (worst == UINT32_MAX || rep->chart_info[c].fidelity.max > rep->chart_info[worst].fidelity.max))
+                worst = c;
+        if (worst == UINT32_MAX)
+            break;
+        shown[worst] = 1;
+        const vb_encode_chart* ci = &rep->chart_info[worst];
+        cli_info(3, "  chart %u: %u triangles%s%s, uv error mean %.3f, p99 %.3f, max %.3f texels\n", worst,
+                 ci->triangles, ci->mirrored ? ", mirrored" : "", ci->self_seam ? ", split at its own seam" : "",
+                 ci->fidelity.mean, ci->fidelity.p99, ci->fidelity.max);
+    }
+    vb_free(shown);
+}
+
+int cmd_encode(int argc, char** argv)
+{
+    cli_common common = {0, 0, -1, 0};
+    vb_encode_job job;
+    memset(&job, 0, sizeof(job));
+    long v;
+    double d;
+    int opt;
+    optind = 1;
+    opterr = 0;
+    while ((opt = getopt_long(argc, argv, "o:" CLI_COMMON_SHORT, g_long, NULL)) != -1) {
+        int c = cli_common_option(&common, opt, optarg);
+        if (c < 0)
+            return 2;
+        if (c > 0)
+            continue;
+        switch (opt) {
+        case 'h': cmd_encode_usage(stdout); return 0;
+        case 'o': job.output_path = optarg; break;
+        case OPT_RES:
+            if (!cli_parse_int(optarg, 4, 8192, &v))
+                return cli_usage_error(cmd_encode_usage, "--resolution takes 4..8192 (got '%s')", optarg);
+            job.resolution = (int)v;
+            break;
+        case OPT_VOXEL:
+            if (!cli_parse_double(optarg, 1e-30, 1e30, &d))
+                return cli_usage_error(cmd_encode_usage, "--voxel-size takes a positive number (got '%s')", optarg);
+            job.voxel_size = d;
+            break;
+        case OPT_BAND:
+            if (!cli_parse_double(optarg, 1.0, 32.0, &d))
+                return cli_usage_error(cmd_encode_usage, "--band takes 1..32 (got '%s')", optarg);
+            job.band = d;
+            break;
+        case OPT_UV_SET:
+            if (!cli_parse_int(optarg, 0, 255, &v))
+                return cli_usage_error(cmd_encode_usage, "--uv-set takes 0..255 (got '%s')", optarg);
+            job.uv_set = (int)v;
+            job.uv_set_given = 1;
+            break;
+        case OPT_UV_RULE:
+            job.rule = vb_uv_rule_parse(optarg);
+            if (job.rule == VB_UV_RULE_COUNT)
+                return cli_usage_error(cmd_encode_usage, "--uv-rule takes closest or plane (got '%s')", optarg);
+            break;
+        case OPT_STRICT: job.strict = 1; break;
+        case OPT_DRY_RUN: job.dry_run = 1; break;
+        default:
+            return cli_bad_option(cmd_encode_usage, argv);
+        }
+    }
+    if (argc - optind != 1)
+        return cli_usage_error(cmd_encode_usage, "expected one input, MESH (.gltf, .glb or .obj)");
+    job.mesh_path = argv[optind];
+    if (!job.output_path && !job.dry_run)
+        return cli_usage_error(cmd_encode_usage, "no output: give -o GRID.vdb");
+    job.threads = cli_threads(&common);
+    job.generator = cli_generator(&common);
+    job.hooks.warn = cli_warn_hook;
+    job.hooks.progress = cli_progress;
+    cli_progress_init(common.progress);
+
+    vb_encode_report rep;
+    vb_error err = {VB_OK, {0}};
+    vb_result r = vb_encode_run(&job, &rep, &err);
+    cli_progress_clear();
+    if (r != VB_OK) {
+        vb_encode_report_free(&rep);
+        return cli_fail(r, &err);
+    }
+    if (common.json) {
+        char* json = vb_encode_report_json(&rep, &job);
+        cli_print_json(json, common.json);
+        vb_free(json);
+    }
+    cli_info(2, "%s%s: %llu texels, %u zones from %u charts (%u mirrored), %ux%ux%u, %llu bytes in %.3f s\n",
+             job.dry_run ? "dry run, would write " : "", job.output_path ? job.output_path : "(nothing)",
+             (unsigned long long)rep.texels, rep.zones, rep.charts, rep.charts_mirrored, rep.dims[0], rep.dims[1],
+             rep.dims[2], (unsigned long long)rep.output_bytes, rep.seconds_total);
+    cli_info(2, "  uv fidelity (texels of 2048^2, %s): mean %.3f, p99 %.3f, max %.3f; %s: mean %.3f, max %.3f\n",
+             vb_uv_rule_name(rep.rule), rep.fidelity.mean, rep.fidelity.p99, rep.fidelity.max,
+             vb_uv_rule_name(rep.alt_rule), rep.fidelity_alt.mean, rep.fidelity_alt.max);
+    cli_info(3, "  voxels the surface touches %llu: gap %llu, seam %llu; seconds: read %.3f, charts %.3f, "
+                "band %.3f, texels %.3f, fidelity %.3f, write %.3f\n",
+             (unsigned long long)rep.surface_voxels, (unsigned long long)rep.gap_voxels,
+             (unsigned long long)rep.seam_voxels, rep.seconds_read, rep.seconds_charts, rep.seconds_band,
+             rep.seconds_texels, rep.seconds_fidelity, rep.seconds_write);
+    print_worst_charts(&rep, 5);
+    vb_encode_report_free(&rep);
+    return 0;
+}

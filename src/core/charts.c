@@ -1,0 +1,286 @@
+/* This file is part of volbake; see vb.h for version/license details */
+/* UV charts of a mesh (the zones of `volbake encode`, issue 4):
+ *   two triangles are in one chart when they share an edge whose two ends have the same
+ *   position and the same uv on both sides (a uv seam starts a new chart) and their uv
+ *   windings agree (a mirror line, where both sides share the uvs but one is flipped,
+ *   starts a new chart too).
+ * Equality is exact (bit patterns of the floats, with -0 == +0): exporters write a shared
+ * vertex once, so welding with a tolerance would only merge what the artist cut.
+ * A chart can also meet itself across a seam (a cylinder or torus unwrapped into one
+ * rectangle): the smallest uv jump across such a seam is recorded, so that encode can
+ * split the chart where a zone would otherwise span the jump. */
+#include "vb_internal.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct weld_ctx {
+    const float* pos;
+    const float* uv; /* NULL: weld by position only */
+} weld_ctx;
+
+/* qsort has no context argument; the sort is single-threaded and not reentrant. */
+static weld_ctx g_weld;
+
+static int cmp_float(float a, float b) { return a < b ? -1 : (a > b ? 1 : 0); }
+
+static int cmp_vertex(const void* pa, const void* pb)
+{
+    const uint32_t a = *(const uint32_t*)pa, b = *(const uint32_t*)pb;
+    for (int k = 0; k < 3; ++k) {
+        int c = cmp_float(g_weld.pos[3 * (size_t)a + k], g_weld.pos[3 * (size_t)b + k]);
+        if (c)
+            return c;
+    }
+    if (g_weld.uv)
+        for (int k = 0; k < 2; ++k) {
+            int c = cmp_float(g_weld.uv[2 * (size_t)a + k], g_weld.uv[2 * (size_t)b + k]);
+            if (c)
+                return c;
+        }
+    return a < b ? -1 : (a > b ? 1 : 0);
+}
+
+/* weld[v] = the smallest vertex index with the same key (position, and uv if given). */
+static int weld_vertices(const vb_mesh* m, const float* uv, uint32_t* weld)
+{
+    size_t n = m->vertex_count;
+    uint32_t* order = vb_malloc((n ? n : 1) * sizeof(uint32_t));
+    if (!order)
+        return 0;
+    for (size_t i = 0; i < n; ++i)
+        order[i] = (uint32_t)i;
+    g_weld.pos = m->positions;
+    g_weld.uv = uv;
+    qsort(order, n, sizeof(uint32_t), cmp_vertex);
+    for (size_t i = 0; i < n; ++i) {
+        if (i > 0) {
+            uint32_t a = order[i - 1], b = order[i];
+            int same = 1;
+            for (int k = 0; k < 3 && same; ++k)
+                same = m->positions[3 * (size_t)a + k] == m->positions[3 * (size_t)b + k];
+            for (int k = 0; uv && k < 2 && same; ++k)
+                same = uv[2 * (size_t)a + k] == uv[2 * (size_t)b + k];
+            if (same) {
+                weld[b] = weld[a]; /* a sorts first among equals: the smallest index */
+                continue;
+            }
+        }
+        weld[order[i]] = order[i];
+    }
+    vb_free(order);
+    return 1;
+}
+
+typedef struct edge {
+    uint32_t a, b; /* welded vertex ids, a < b */
+    uint32_t tri;
+    uint8_t corner; /* the edge runs from corner to corner+1 (mod 3) */
+} edge;
+
+static int cmp_edge(const void* pa, const void* pb)
+{
+    const edge *x = pa, *y = pb;
+    if (x->a != y->a)
+        return x->a < y->a ? -1 : 1;
+    if (x->b != y->b)
+        return x->b < y->b ? -1 : 1;
+    return x->tri < y->tri ? -1 : (x->tri > y->tri ? 1 : 0);
+}
+
+static edge* collect_edges(const vb_mesh* m, const uint8_t* use, const uint32_t* weld, size_t* count)
+{
+    edge* e = vb_malloc((3 * m->triangle_count + 1) * sizeof(edge));
+    if (!e)
+        return NULL;
+    size_t n = 0;
+    for (size_t t = 0; t < m->triangle_count; ++t) {
+        if (use && !use[t])
+            continue;
+        for (int c = 0; c < 3; ++c) {
+            uint32_t p = weld[m->indices[3 * t + c]], q = weld[m->indices[3 * t + (c + 1) % 3]];
+            if (p == q)
+                continue; /* a collapsed edge joins nothing */
+            e[n].a = p < q ? p : q;
+            e[n].b = p < q ? q : p;
+            e[n].tri = (uint32_t)t;
+            e[n].corner = (uint8_t)c;
+            ++n;
+        }
+    }
+    qsort(e, n, sizeof(edge), cmp_edge);
+    *count = n;
+    return e;
+}
+
+static uint32_t find_root(uint32_t* parent, uint32_t x)
+{
+    while (parent[x] != x) {
+        parent[x] = parent[parent[x]];
+        x = parent[x];
+    }
+    return x;
+}
+
+static void unite(uint32_t* parent, uint32_t a, uint32_t b)
+{
+    a = find_root(parent, a);
+    b = find_root(parent, b);
+    if (a != b) /* the smaller index becomes the root: deterministic */
+        parent[a < b ? b : a] = a < b ? a : b;
+}
+
+double vb_triangle_uv_area2(const vb_mesh* m, size_t t)
+{
+    const float* uv = m->texcoords;
+    const uint32_t* ix = &m->indices[3 * t];
+    double e1u = (double)uv[2 * ix[1]] - uv[2 * ix[0]], e1v = (double)uv[2 * ix[1] + 1] - uv[2 * ix[0] + 1];
+    double e2u = (double)uv[2 * ix[2]] - uv[2 * ix[0]], e2v = (double)uv[2 * ix[2] + 1] - uv[2 * ix[0] + 1];
+    return e1u * e2v - e1v * e2u;
+}
+
+static int sign_of(double x) { return x > 0.0 ? 1 : (x < 0.0 ? -1 : 0); }
+
+/* The uv difference between two triangles at the end of the edge they share by position
+ * where it is smallest (L-inf), as (|du|, |dv|). */
+static void seam_jump(const vb_mesh* m, const edge* x, const edge* y, double jump[2])
+{
+    jump[0] = jump[1] = INFINITY;
+    for (int end = 0; end < 2; ++end) {
+        uint32_t vx = m->indices[3 * x->tri + (x->corner + end) % 3];
+        const float* px = &m->positions[3 * (size_t)vx];
+        /* the vertex of y at the same position */
+        for (int c = 0; c < 3; ++c) {
+            uint32_t vy = m->indices[3 * y->tri + c];
+            const float* py = &m->positions[3 * (size_t)vy];
+            if (px[0] == py[0] && px[1] == py[1] && px[2] == py[2]) {
+                double du = fabs((double)m->texcoords[2 * vx] - m->texcoords[2 * vy]);
+                double dv = fabs((double)m->texcoords[2 * vx + 1] - m->texcoords[2 * vy + 1]);
+                if (fmax(du, dv) < fmax(jump[0], jump[1]))
+                    jump[0] = du, jump[1] = dv;
+                break;
+            }
+        }
+    }
+}
+
+vb_result vb_mesh_charts(const vb_mesh* m, const uint8_t* use, vb_charts* out, vb_error* err)
+{
+    memset(out, 0, sizeof(*out));
+    if (!m->texcoords)
+        return vb_error_set(err, VB_E_INPUT, "mesh has no texture coordinates");
+    if (m->triangle_count >= UINT32_MAX || m->vertex_count >= UINT32_MAX)
+        return vb_error_set(err, VB_E_LIMIT, "mesh: more than 2^32 triangles or vertices");
+    const size_t nt = m->triangle_count, nv = m->vertex_count;
+    uint32_t* weld = vb_malloc((nv ? nv : 1) * sizeof(uint32_t));
+    uint32_t* parent = vb_malloc((nt ? nt : 1) * sizeof(uint32_t));
+    int8_t* winding = vb_malloc(nt ? nt : 1);
+    out->triangle_chart = vb_malloc((nt ? nt : 1) * sizeof(uint32_t));
+    edge* e = NULL;
+    size_t ne = 0;
+    vb_result rc = VB_OK;
+    if (!weld || !parent || !winding || !out->triangle_chart || !weld_vertices(m, m->texcoords, weld) ||
+        !(e = collect_edges(m, use, weld, &ne))) {
+        rc = vb_error_set(err, VB_E_NOMEM, "charts: out of memory");
+        goto done;
+    }
+    for (size_t t = 0; t < nt; ++t) {
+        parent[t] = (uint32_t)t;
+        winding[t] = (int8_t)sign_of(vb_triangle_uv_area2(m, t));
+    }
+    /* union across edges shared by position and uv, unless the windings disagree */
+    for (size_t i = 0; i < ne;) {
+        size_t j = i + 1;
+        while (j < ne && e[j].a == e[i].a && e[j].b == e[i].b)
+            ++j;
+        for (size_t x = i; x < j; ++x)
+            for (size_t y = x + 1; y < j; ++y) {
+                int wx = winding[e[x].tri], wy = winding[e[y].tri];
+                if (wx == 0 || wy == 0 || wx == wy)
+                    unite(parent, e[x].tri, e[y].tri);
+            }
+        i = j;
+    }
+    /* number the charts by their first triangle */
+    uint32_t count = 0;
+    for (size_t t = 0; t < nt; ++t) {
+        if (use && !use[t]) {
+            out->triangle_chart[t] = VB_CHART_NONE;
+            continue;
+        }
+        uint32_t r = find_root(parent, (uint32_t)t);
+        if (r == t)
+            parent[t] = (uint32_t)t, out->triangle_chart[t] = count++;
+        else
+            out->triangle_chart[t] = out->triangle_chart[r];
+    }
+    out->count = count;
+    out->triangles = vb_calloc(count ? count : 1, sizeof(uint32_t));
+    out->mirrored = vb_calloc(count ? count : 1, 1);
+    out->self_seam_jump = vb_malloc((count ? 2 * (size_t)count : 2) * sizeof(double));
+    double* uv_area = vb_calloc(count ? count : 1, sizeof(double));
+    if (!out->triangles || !out->mirrored || !out->self_seam_jump || !uv_area) {
+        vb_free(uv_area);
+        rc = vb_error_set(err, VB_E_NOMEM, "charts: out of memory");
+        goto done;
+    }
+    for (uint32_t c = 0; c < 2 * count; ++c)
+        out->self_seam_jump[c] = INFINITY;
+    for (size_t t = 0; t < nt; ++t) {
+        uint32_t c = out->triangle_chart[t];
+        if (c == VB_CHART_NONE)
+            continue;
+        out->triangles[c]++;
+        uv_area[c] += vb_triangle_uv_area2(m, t);
+    }
+    /* glTF's uv origin is top-left (v down): a chart whose uv winding agrees with its
+     * geometric winding is mirrored, w = -1 (SPEC §4) */
+    for (uint32_t c = 0; c < count; ++c)
+        out->mirrored[c] = uv_area[c] > 0.0;
+    vb_free(uv_area);
+
+    /* seams where a chart meets itself: edges shared by position only */
+    vb_free(e);
+    e = NULL;
+    if (!weld_vertices(m, NULL, weld) || !(e = collect_edges(m, use, weld, &ne))) {
+        rc = vb_error_set(err, VB_E_NOMEM, "charts: out of memory");
+        goto done;
+    }
+    for (size_t i = 0; i < ne;) {
+        size_t j = i + 1;
+        while (j < ne && e[j].a == e[i].a && e[j].b == e[i].b)
+            ++j;
+        for (size_t x = i; x < j; ++x)
+            for (size_t y = x + 1; y < j; ++y) {
+                uint32_t c = out->triangle_chart[e[x].tri];
+                if (c != out->triangle_chart[e[y].tri])
+                    continue;
+                double jump[2];
+                seam_jump(m, &e[x], &e[y], jump);
+                int axis = jump[1] > jump[0]; /* cutting along the larger difference separates the sides */
+                if (jump[axis] > 0.0)         /* 0: the same uvs (an interior edge or a fold), no jump */
+                    out->self_seam_jump[2 * c + axis] = fmin(out->self_seam_jump[2 * c + axis], jump[axis]);
+            }
+        i = j;
+    }
+done:
+    vb_free(e);
+    vb_free(weld);
+    vb_free(parent);
+    vb_free(winding);
+    if (rc != VB_OK)
+        vb_charts_free(out);
+    return rc;
+}
+
+void vb_charts_free(vb_charts* c)
+{
+    if (!c)
+        return;
+    vb_free(c->triangle_chart);
+    vb_free(c->triangles);
+    vb_free(c->mirrored);
+    vb_free(c->self_seam_jump);
+    memset(c, 0, sizeof(*c));
+}

@@ -1,0 +1,511 @@
+/* This file is part of volbake; see vb.h for version/license details */
+/* The VEUV grid of a mesh's own uvs (`volbake encode`, issue 4), from a band of texels
+ * that each carry a candidate closest triangle (OpenVDB's meshToVolume gives them).
+ *
+ *   closest:  the nearest of the texel's own and its 6 face neighbours' candidates, by
+ *             exact point/triangle distance in double; ties go to the smaller index, so
+ *             the result does not depend on how the candidates were found.
+ *   uv:       VB_UV_RULE_CLOSEST (default): the uv of the closest point, a field that is
+ *             continuous everywhere off the surface; VB_UV_RULE_PLANE: the triangle's affine
+ *             uv map at the projection of the texel onto the triangle's plane (barycentrics
+ *             not clamped), which continues linearly past the edges but jumps where two
+ *             triangles are equally close (the wedge over a convex edge).  Measured with
+ *             eval --ref uv, closest is as good or better (README, "encode").
+ *   zone:     1 + the triangle's chart, except that a chart meeting itself across a seam
+ *             (a cylinder unwrapped into one rectangle) would then difference across the
+ *             seam's uv jump J.  Such a chart is cut into uv cells of size J/2: two uvs that
+ *             differ by J/2 or more in u or v fall in different cells, so both sides of the
+ *             seam get different zones.  The cuts cost one-sided differences (second order,
+ *             as accurate as the interior, SPEC §4), never a wrong one.
+ */
+#include "vb_internal.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* A chart is cut into at most this many cells a side; past it the cell grows (and the
+ * seam guarantee weakens, which the fidelity report then shows). */
+#define MAX_CELLS_PER_SIDE 256
+
+static const char* const rule_names[VB_UV_RULE_COUNT] = {"closest", "plane"};
+
+const char* vb_uv_rule_name(vb_uv_rule r) { return (unsigned)r < VB_UV_RULE_COUNT ? rule_names[r] : "unknown"; }
+
+vb_uv_rule vb_uv_rule_parse(const char* name)
+{
+    for (int i = 0; name && i < VB_UV_RULE_COUNT; ++i)
+        if (strcmp(name, rule_names[i]) == 0)
+            return (vb_uv_rule)i;
+    return VB_UV_RULE_COUNT;
+}
+
+/* ------------------------------------------------------------------ zones */
+
+typedef struct chart_cells {
+    uint32_t base;        /* zone id of cell (0,0) minus 1 */
+    double cell[2];       /* cell size along u, v; 0: no cut along that axis */
+    double lo[2];         /* the chart's smallest u, v */
+    uint32_t n[2];        /* cells along u, v */
+} chart_cells;
+
+/* A chart that meets itself across a seam whose jump is mostly along axis a (J = the
+ * smallest such jump) is cut along a into cells of J/2 from its smallest uv: two uvs that
+ * differ by J or more along a are at least one cell apart. */
+static vb_result zone_layout(const vb_mesh* m, const vb_charts* ch, chart_cells** out, uint32_t* split,
+                             vb_error* err)
+{
+    *out = NULL;
+    chart_cells* cc = vb_calloc(ch->count ? ch->count : 1, sizeof(chart_cells));
+    double* box = vb_malloc((4 * (size_t)ch->count + 1) * sizeof(double)); /* umin vmin umax vmax */
+    if (!cc || !box) {
+        vb_free(cc);
+        vb_free(box);
+        return vb_error_set(err, VB_E_NOMEM, "encode: out of memory");
+    }
+    for (uint32_t c = 0; c < ch->count; ++c)
+        box[4 * c] = box[4 * c + 1] = INFINITY, box[4 * c + 2] = box[4 * c + 3] = -INFINITY;
+    for (size_t t = 0; t < m->triangle_count; ++t) {
+        uint32_t c = ch->triangle_chart[t];
+        if (c == VB_CHART_NONE)
+            continue;
+        for (int k = 0; k < 3; ++k) {
+            const float* uv = &m->texcoords[2 * (size_t)m->indices[3 * t + k]];
+            for (int a = 0; a < 2; ++a) {
+                box[4 * c + a] = fmin(box[4 * c + a], uv[a]);
+                box[4 * c + 2 + a] = fmax(box[4 * c + 2 + a], uv[a]);
+            }
+        }
+    }
+    uint64_t next = 0;
+    *split = 0;
+    for (uint32_t c = 0; c < ch->count; ++c) {
+        chart_cells* z = &cc[c];
+        for (int a = 0; a < 2; ++a) {
+            z->n[a] = 1;
+            z->lo[a] = box[4 * c + a];
+            double jump = ch->self_seam_jump[2 * c + a];
+            if (!(isfinite(jump) && jump > 0.0))
+                continue;
+            double extent = box[4 * c + 2 + a] - box[4 * c + a];
+            double cell = fmax(jump / 2.0, extent / MAX_CELLS_PER_SIDE);
+            double n = ceil(extent / cell);
+            z->cell[a] = cell;
+            z->n[a] = n < 1.0 ? 1u : (uint32_t)n;
+        }
+        if (z->n[0] * z->n[1] > 1)
+            ++*split;
+        z->base = (uint32_t)next;
+        next += (uint64_t)z->n[0] * z->n[1];
+        if (next >= INT32_MAX) {
+            vb_free(cc);
+            vb_free(box);
+            return vb_error_set(err, VB_E_LIMIT, "encode: more than 2^31 - 1 zones (%u charts)", ch->count);
+        }
+    }
+    vb_free(box);
+    *out = cc;
+    return VB_OK;
+}
+
+/* The cell of x along one axis; texels past the chart's uv box (extrapolated) join the
+ * border cell. */
+static uint32_t cell_of(const chart_cells* z, int a, double x)
+{
+    if (z->cell[a] == 0.0)
+        return 0;
+    double k = floor((x - z->lo[a]) / z->cell[a]);
+    return k < 0.0 ? 0u : (k >= (double)z->n[a] ? z->n[a] - 1 : (uint32_t)k);
+}
+
+/* The zone of uv on chart c. */
+static int32_t zone_of(const chart_cells* cc, uint32_t c, double u, double v)
+{
+    const chart_cells* z = &cc[c];
+    return (int32_t)(z->base + 1 + cell_of(z, 0, u) + z->n[0] * cell_of(z, 1, v));
+}
+
+/* ------------------------------------------------------------------ geometry */
+
+static void corner(const vb_mesh* m, uint32_t t, int k, double p[3])
+{
+    const float* q = &m->positions[3 * (size_t)m->indices[3 * (size_t)t + k]];
+    p[0] = q[0], p[1] = q[1], p[2] = q[2];
+}
+
+static double dist2_to_triangle(const vb_mesh* m, uint32_t t, const double p[3])
+{
+    double a[3], b[3], c[3], w[3];
+    corner(m, t, 0, a);
+    corner(m, t, 1, b);
+    corner(m, t, 2, c);
+    vb__closest_barycentric(p, a, b, c, w);
+    double d2 = 0.0;
+    for (int k = 0; k < 3; ++k) {
+        double q = w[0] * a[k] + w[1] * b[k] + w[2] * c[k] - p[k];
+        d2 += q * q;
+    }
+    return d2;
+}
+
+/* Barycentrics of p's projection onto the plane of (a,b,c); 0 if the triangle has no area. */
+static int plane_barycentric(const double p[3], const double a[3], const double b[3], const double c[3],
+                             double w[3])
+{
+    double e0[3], e1[3], d[3];
+    for (int k = 0; k < 3; ++k)
+        e0[k] = b[k] - a[k], e1[k] = c[k] - a[k], d[k] = p[k] - a[k];
+    double d00 = 0, d01 = 0, d11 = 0, d20 = 0, d21 = 0;
+    for (int k = 0; k < 3; ++k) {
+        d00 += e0[k] * e0[k], d01 += e0[k] * e1[k], d11 += e1[k] * e1[k];
+        d20 += d[k] * e0[k], d21 += d[k] * e1[k];
+    }
+    double den = d00 * d11 - d01 * d01;
+    if (!(den > 1e-30 * d00 * d11) || !isfinite(den))
+        return 0;
+    w[1] = (d11 * d20 - d01 * d21) / den;
+    w[2] = (d00 * d21 - d01 * d20) / den;
+    w[0] = 1.0 - w[1] - w[2];
+    return 1;
+}
+
+/* uv of texel position p on triangle t by each rule (out[rule][0..1]). */
+static void texel_uv(const vb_mesh* m, uint32_t t, const double p[3], double out[VB_UV_RULE_COUNT][2])
+{
+    double a[3], b[3], c[3], wc[3], wp[3];
+    corner(m, t, 0, a);
+    corner(m, t, 1, b);
+    corner(m, t, 2, c);
+    vb__closest_barycentric(p, a, b, c, wc);
+    if (!plane_barycentric(p, a, b, c, wp))
+        memcpy(wp, wc, sizeof(wp)); /* no plane: the closest point is all there is */
+    const uint32_t* ix = &m->indices[3 * (size_t)t];
+    for (int k = 0; k < 2; ++k) {
+        double u0 = m->texcoords[2 * (size_t)ix[0] + k], u1 = m->texcoords[2 * (size_t)ix[1] + k],
+               u2 = m->texcoords[2 * (size_t)ix[2] + k];
+        out[VB_UV_RULE_PLANE][k] = wp[0] * u0 + wp[1] * u1 + wp[2] * u2;
+        out[VB_UV_RULE_CLOSEST][k] = wc[0] * u0 + wc[1] * u1 + wc[2] * u2;
+    }
+}
+
+/* ------------------------------------------------------------------ the volume */
+
+typedef struct encode_ctx {
+    const vb_mesh* mesh;
+    const vb_affine* xf;
+    const vb_volume* cand;   /* zone slot = candidate triangle + 1 */
+    uint32_t* best;          /* per brick slot of cand: closest triangle */
+    float* uv;               /* per brick slot: 2 * VB_UV_RULE_COUNT floats */
+    uint64_t* reassigned;    /* per brick */
+} encode_ctx;
+
+static void encode_brick(void* p, size_t bi, int thread)
+{
+    (void)thread;
+    encode_ctx* c = p;
+    const vb_brick* b = vb_volume_brick_const(c->cand, bi);
+    static const int step[7][3] = {{0, 0, 0}, {1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+    uint64_t moved = 0;
+    for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+        if (b->zone[s] == 0)
+            continue;
+        int32_t ijk[3] = {b->origin[0] + (s & 7), b->origin[1] + ((s >> 3) & 7), b->origin[2] + (s >> 6)};
+        double idx[3] = {ijk[0], ijk[1], ijk[2]}, pw[3];
+        vb_affine_apply(c->xf, idx, pw);
+        uint32_t best = (uint32_t)b->zone[s] - 1, own = best;
+        double best_d2 = dist2_to_triangle(c->mesh, best, pw);
+        for (int n = 1; n < 7; ++n) {
+            int32_t z = vb_volume_get(c->cand, ijk[0] + step[n][0], ijk[1] + step[n][1], ijk[2] + step[n][2], NULL,
+                                      NULL);
+            if (z == 0 || (uint32_t)z - 1 == best)
+                continue;
+            uint32_t t = (uint32_t)z - 1;
+            double d2 = dist2_to_triangle(c->mesh, t, pw);
+            if (d2 < best_d2 || (d2 == best_d2 && t < best))
+                best = t, best_d2 = d2;
+        }
+        moved += best != own;
+        double uv[VB_UV_RULE_COUNT][2];
+        texel_uv(c->mesh, best, pw, uv);
+        size_t at = VB_BRICK_TEXELS * bi + (size_t)s;
+        c->best[at] = best;
+        for (int r = 0; r < VB_UV_RULE_COUNT; ++r)
+            for (int k = 0; k < 2; ++k)
+                c->uv[(2 * VB_UV_RULE_COUNT) * at + 2 * r + k] = (float)uv[r][k];
+    }
+    c->reassigned[bi] = moved;
+}
+
+vb_result vb_encode_volume(const vb_mesh* m, const vb_charts* ch, const vb_affine* xf, const vb_band_texel* band,
+                           size_t band_count, vb_uv_rule rule, int threads, vb_volume** out, vb_volume** alt,
+                           vb_encode_stats* stats, vb_error* err)
+{
+    *out = NULL;
+    if (alt)
+        *alt = NULL;
+    memset(stats, 0, sizeof(*stats));
+    if ((unsigned)rule >= VB_UV_RULE_COUNT)
+        return vb_error_set(err, VB_E_USAGE, "encode: unknown uv rule %d", (int)rule);
+    if (!m->texcoords)
+        return vb_error_set(err, VB_E_INPUT, "encode: the mesh has no texture coordinates");
+    chart_cells* cells = NULL;
+    vb_volume *cand = NULL, *vol = NULL, *other = NULL;
+    encode_ctx c;
+    memset(&c, 0, sizeof(c));
+    vb_result rc = zone_layout(m, ch, &cells, &stats->charts_split, err);
+    if (rc != VB_OK)
+        return rc;
+    if ((rc = vb_volume_create(xf, &cand, err)) != VB_OK)
+        goto done;
+    for (size_t i = 0; i < band_count; ++i) {
+        const vb_band_texel* t = &band[i];
+        if (t->triangle >= m->triangle_count || ch->triangle_chart[t->triangle] == VB_CHART_NONE) {
+            rc = vb_error_set(err, VB_E_INTERNAL, "encode: band texel with triangle %u out of range", t->triangle);
+            goto done;
+        }
+        if (!vb_volume_set(cand, t->ijk[0], t->ijk[1], t->ijk[2], 0.0f, 0.0f, (int32_t)t->triangle + 1)) {
+            rc = vb_error_set(err, VB_E_NOMEM, "encode: out of memory");
+            goto done;
+        }
+    }
+    vb_volume_sort_bricks(cand);
+    size_t nb = vb_volume_brick_count(cand);
+    c.mesh = m;
+    c.xf = xf;
+    c.cand = cand;
+    c.best = vb_malloc((nb ? nb : 1) * VB_BRICK_TEXELS * sizeof(uint32_t));
+    c.uv = vb_malloc((nb ? nb : 1) * VB_BRICK_TEXELS * 2 * VB_UV_RULE_COUNT * sizeof(float));
+    c.reassigned = vb_calloc(nb ? nb : 1, sizeof(uint64_t));
+    if (!c.best || !c.uv || !c.reassigned) {
+        rc = vb_error_set(err, VB_E_NOMEM, "encode: out of memory for %zu bricks", nb);
+        goto done;
+    }
+    vb_parallel_for(nb, threads, encode_brick, &c);
+
+    if ((rc = vb_volume_create(xf, &vol, err)) != VB_OK || (alt && (rc = vb_volume_create(xf, &other, err)) != VB_OK))
+        goto done;
+    const vb_uv_rule alt_rule = rule == VB_UV_RULE_PLANE ? VB_UV_RULE_CLOSEST : VB_UV_RULE_PLANE;
+    for (size_t bi = 0; bi < nb; ++bi) {
+        const vb_brick* b = vb_volume_brick_const(cand, bi);
+        stats->reassigned += c.reassigned[bi];
+        for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+            if (b->zone[s] == 0)
+                continue;
+            size_t at = VB_BRICK_TEXELS * bi + (size_t)s;
+            const float* uv = &c.uv[(2 * VB_UV_RULE_COUNT) * at];
+            int32_t zone = zone_of(cells, ch->triangle_chart[c.best[at]], uv[2 * rule], uv[2 * rule + 1]);
+            int32_t i = b->origin[0] + (s & 7), j = b->origin[1] + ((s >> 3) & 7), k = b->origin[2] + (s >> 6);
+            if (!vb_volume_set(vol, i, j, k, uv[2 * rule], uv[2 * rule + 1], zone) ||
+                (other && !vb_volume_set(other, i, j, k, uv[2 * alt_rule], uv[2 * alt_rule + 1], zone))) {
+                rc = vb_error_set(err, VB_E_NOMEM, "encode: out of memory");
+                goto done;
+            }
+            stats->texels++;
+        }
+    }
+    vb_volume_stats vs;
+    vb_volume_compute_stats(vol, &vs);
+    stats->zones = vs.zones;
+    *out = vol;
+    vol = NULL;
+    if (alt)
+        *alt = other, other = NULL;
+done:
+    vb_free(cells);
+    vb_free(c.best);
+    vb_free(c.uv);
+    vb_free(c.reassigned);
+    vb_volume_free(cand);
+    vb_volume_free(vol);
+    vb_volume_free(other);
+    return rc;
+}
+
+/* ------------------------------------------------------------------ fidelity */
+
+static int cmp_double(const void* a, const void* b)
+{
+    double x = *(const double*)a, y = *(const double*)b;
+    return x < y ? -1 : (x > y ? 1 : 0);
+}
+
+/* Nearest-rank percentile of a sorted array. */
+static double percentile(const double* sorted, size_t n, double q)
+{
+    size_t r = (size_t)ceil(q * (double)n);
+    return sorted[r > 0 ? r - 1 : 0];
+}
+
+static void summarize(double* err_texels, size_t n, uint64_t unreconstructed, vb_fidelity* f)
+{
+    f->vertices = n;
+    f->unreconstructed = unreconstructed;
+    f->mean = f->p99 = f->max = NAN;
+    if (n == 0)
+        return;
+    qsort(err_texels, n, sizeof(double), cmp_double);
+    double sum = 0.0;
+    for (size_t i = 0; i < n; ++i)
+        sum += err_texels[i];
+    f->mean = sum / (double)n;
+    f->p99 = percentile(err_texels, n, 0.99);
+    f->max = err_texels[n - 1];
+}
+
+/* Zone-aware trilinear uv of a vertex of chart c at index position q: the texels around q
+ * of one zone of the chart, weights renormalized.  The zone is the one with the most
+ * weight among the chart's texels whose uv is within half the chart's self-seam jump of
+ * the vertex's (a vertex on a cell cut is reconstructed from its dominant side, never
+ * from across its own seam).  Returns 0 when there is no such texel. */
+static int reconstruct_uv(const vb_volume* vol, const chart_cells* cc, const vb_charts* ch, uint32_t c,
+                          const double q[3], const float uv_mesh[2], double uv[2])
+{
+    const uint32_t lo = cc[c].base + 1, hi = cc[c].base + cc[c].n[0] * cc[c].n[1];
+    const double reach_u = ch->self_seam_jump[2 * c] / 2.0, reach_v = ch->self_seam_jump[2 * c + 1] / 2.0;
+    double f[3], w[8], tu[8], tv[8];
+    int32_t base[3], zone[8];
+    for (int a = 0; a < 3; ++a) {
+        double fl = floor(q[a]);
+        base[a] = (int32_t)fl;
+        f[a] = q[a] - fl;
+    }
+    for (int k = 0; k < 8; ++k) {
+        int dx = k & 1, dy = (k >> 1) & 1, dz = k >> 2;
+        float u, v;
+        int32_t z = vb_volume_get(vol, base[0] + dx, base[1] + dy, base[2] + dz, &u, &v);
+        zone[k] = 0;
+        if (z < (int32_t)lo || z > (int32_t)hi || !(fabs(u - uv_mesh[0]) < reach_u) ||
+            !(fabs(v - uv_mesh[1]) < reach_v)) /* INFINITY without a self seam */
+            continue;
+        zone[k] = z;
+        w[k] = (dx ? f[0] : 1.0 - f[0]) * (dy ? f[1] : 1.0 - f[1]) * (dz ? f[2] : 1.0 - f[2]);
+        tu[k] = u;
+        tv[k] = v;
+    }
+    int32_t pick = 0;
+    double pick_w = -1.0;
+    for (int k = 0; k < 8; ++k) {
+        if (!zone[k])
+            continue;
+        double sum = 0.0;
+        for (int j = 0; j < 8; ++j)
+            sum += zone[j] == zone[k] ? w[j] : 0.0;
+        if (sum > pick_w || (sum == pick_w && zone[k] < pick))
+            pick = zone[k], pick_w = sum;
+    }
+    if (!pick)
+        return 0;
+    double wsum = 0.0, acc[2] = {0.0, 0.0};
+    for (int k = 0; k < 8; ++k)
+        if (zone[k] == pick) {
+            wsum += w[k];
+            acc[0] += w[k] * tu[k];
+            acc[1] += w[k] * tv[k];
+        }
+    if (!(wsum > 0.0)) { /* the vertex sits on the far face of its texels: equal weights */
+        wsum = 0.0, acc[0] = acc[1] = 0.0;
+        for (int k = 0; k < 8; ++k)
+            if (zone[k] == pick)
+                wsum += 1.0, acc[0] += tu[k], acc[1] += tv[k];
+    }
+    uv[0] = acc[0] / wsum;
+    uv[1] = acc[1] / wsum;
+    return 1;
+}
+
+vb_result vb_encode_fidelity(const vb_mesh* m, const vb_charts* ch, const vb_volume* vol, const uint8_t* use,
+                             vb_fidelity* all, vb_fidelity* per_chart, vb_error* err)
+{
+    memset(all, 0, sizeof(*all));
+    chart_cells* cells = NULL;
+    uint32_t split;
+    vb_result rc = zone_layout(m, ch, &cells, &split, err);
+    if (rc != VB_OK)
+        return rc;
+    vb_affine inv;
+    const size_t nv = m->vertex_count;
+    uint32_t* vchart = vb_malloc((nv ? nv : 1) * sizeof(uint32_t));
+    double* e = vb_malloc((nv ? nv : 1) * sizeof(double));
+    uint32_t* order = vb_malloc((nv ? nv : 1) * sizeof(uint32_t)); /* measured vertices, by chart */
+    size_t* first = vb_calloc((size_t)ch->count + 1, sizeof(size_t));
+    uint64_t* lost = vb_calloc((size_t)ch->count + 1, sizeof(uint64_t));
+    if (!vchart || !e || !order || !first || !lost) {
+        rc = vb_error_set(err, VB_E_NOMEM, "encode: out of memory");
+        goto done;
+    }
+    if (!vb_affine_invert(vb_volume_transform(vol), &inv)) {
+        rc = vb_error_set(err, VB_E_INPUT, "encode: the grid transform is not invertible");
+        goto done;
+    }
+    /* a vertex belongs to the chart of the first triangle using it */
+    for (size_t v = 0; v < nv; ++v)
+        vchart[v] = VB_CHART_NONE;
+    for (size_t t = 0; t < m->triangle_count; ++t)
+        for (int k = 0; k < 3 && (!use || use[t]); ++k) {
+            uint32_t v = m->indices[3 * t + k];
+            if (vchart[v] == VB_CHART_NONE)
+                vchart[v] = ch->triangle_chart[t];
+        }
+    /* counting sort by chart, so each chart's errors are contiguous */
+    for (size_t v = 0; v < nv; ++v)
+        if (vchart[v] != VB_CHART_NONE)
+            first[vchart[v] + 1]++;
+    for (uint32_t c = 0; c < ch->count; ++c)
+        first[c + 1] += first[c];
+    {
+        size_t* fill = vb_malloc(((size_t)ch->count + 1) * sizeof(size_t));
+        if (!fill) {
+            rc = vb_error_set(err, VB_E_NOMEM, "encode: out of memory");
+            goto done;
+        }
+        memcpy(fill, first, ((size_t)ch->count + 1) * sizeof(size_t));
+        for (size_t v = 0; v < nv; ++v)
+            if (vchart[v] != VB_CHART_NONE)
+                order[fill[vchart[v]]++] = (uint32_t)v;
+        vb_free(fill);
+    }
+    /* errors, compacted per chart (unreconstructed vertices dropped) */
+    size_t n = 0;
+    uint64_t lost_all = 0;
+    for (uint32_t c = 0; c < ch->count; ++c) {
+        size_t start = n;
+        for (size_t i = first[c]; i < first[c + 1]; ++i) {
+            uint32_t v = order[i];
+            const float* p = &m->positions[3 * (size_t)v];
+            const float* uvm = &m->texcoords[2 * (size_t)v];
+            double pw[3] = {p[0], p[1], p[2]}, q[3], uv[2];
+            vb_affine_apply(&inv, pw, q);
+            if (!reconstruct_uv(vol, cells, ch, c, q, uvm, uv)) {
+                lost[c]++;
+                continue;
+            }
+            e[n++] = hypot(uv[0] - uvm[0], uv[1] - uvm[1]) * 2048.0; /* texels of a 2048^2 texture */
+        }
+        lost_all += lost[c];
+        first[c] = start; /* reuse: where chart c's compacted errors start */
+        if (c + 1 == ch->count)
+            first[c + 1] = n;
+    }
+    if (per_chart)
+        for (uint32_t c = 0; c < ch->count; ++c) {
+            size_t end = c + 1 < ch->count ? first[c + 1] : n;
+            /* summarize sorts in place: copy so the overall figure sees every error */
+            double* tmp = vb_malloc((end - first[c] + 1) * sizeof(double));
+            if (!tmp) {
+                rc = vb_error_set(err, VB_E_NOMEM, "encode: out of memory");
+                goto done;
+            }
+            memcpy(tmp, e + first[c], (end - first[c]) * sizeof(double));
+            summarize(tmp, end - first[c], lost[c], &per_chart[c]);
+            vb_free(tmp);
+        }
+    summarize(e, n, lost_all, all);
+done:
+    vb_free(cells);
+    vb_free(vchart);
+    vb_free(e);
+    vb_free(order);
+    vb_free(first);
+    vb_free(lost);
+    return rc;
+}

@@ -1,0 +1,463 @@
+/* This file is part of volbake; see vb.h for version/license details */
+/* The encode job (`volbake encode MESH -o GRID.vdb`, issue 4): a VEUV grid (SPEC §3.1) from
+ * a mesh's own uvs.  read -> charts -> band (OpenVDB meshToVolume) -> texels (closest
+ * triangle, uv rule, zones) -> fidelity -> write.
+ *
+ * Grid: a uniform voxel h = longest side of the mesh's box / resolution, placed like synth's
+ * (the box centre on a voxel corner, so texels sit off the symmetry planes).  Band default
+ * 3 texels: a voxel a triangle touches has its 8 corners within sqrt(3) texels of the
+ * triangle, and the central differences need one ring more (sqrt(3) + 1 < 3). */
+#define _POSIX_C_SOURCE 200809L
+#include "../vb.h"
+#include "job.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define DEFAULT_RESOLUTION 128
+#define DEFAULT_BAND 3.0
+#define MAX_TEXELS_ESTIMATE ((uint64_t)1 << 31)
+
+/* The content hash stored in the grid: each triangle's corner positions and uvs in order,
+ * so that a .gltf and an .obj of the same mesh (whose loaders number the vertices
+ * differently) give the same grid bytes. */
+static uint64_t mesh_hash(const vb_mesh* m)
+{
+    uint64_t h = 0x656e636f6465ull; /* "encode" */
+    for (size_t t = 0; t < m->triangle_count; ++t)
+        for (int k = 0; k < 3; ++k) {
+            size_t v = m->indices[3 * t + k];
+            h = vb_hash64(&m->positions[3 * v], 3 * sizeof(float), h);
+            h = vb_hash64(&m->texcoords[2 * v], 2 * sizeof(float), h);
+        }
+    return h;
+}
+
+/* Triangles with area and uv area take part; the others cannot carry a uv map. */
+static uint8_t* usable_triangles(const vb_mesh* m, uint64_t* skipped)
+{
+    uint8_t* use = vb_malloc(m->triangle_count ? m->triangle_count : 1);
+    if (!use)
+        return NULL;
+    *skipped = 0;
+    for (size_t t = 0; t < m->triangle_count; ++t) {
+        const uint32_t* ix = &m->indices[3 * t];
+        double e0[3], e1[3], n[3];
+        for (int k = 0; k < 3; ++k) {
+            e0[k] = (double)m->positions[3 * (size_t)ix[1] + k] - m->positions[3 * (size_t)ix[0] + k];
+            e1[k] = (double)m->positions[3 * (size_t)ix[2] + k] - m->positions[3 * (size_t)ix[0] + k];
+        }
+        n[0] = e0[1] * e1[2] - e0[2] * e1[1];
+        n[1] = e0[2] * e1[0] - e0[0] * e1[2];
+        n[2] = e0[0] * e1[1] - e0[1] * e1[0];
+        double area2 = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        use[t] = area2 > 0.0 && vb_triangle_uv_area2(m, t) != 0.0;
+        *skipped += !use[t];
+    }
+    return use;
+}
+
+static vb_result grid_transform(const vb_encode_job* job, const vb_mesh* m, const uint8_t* use, vb_affine* xf,
+                                double* h_out, vb_error* err)
+{
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (size_t t = 0; t < m->triangle_count; ++t)
+        for (int k = 0; k < 3 && use[t]; ++k)
+            for (int a = 0; a < 3; ++a) {
+                double p = m->positions[3 * (size_t)m->indices[3 * t + k] + a];
+                lo[a] = fmin(lo[a], p);
+                hi[a] = fmax(hi[a], p);
+            }
+    double longest = fmax(hi[0] - lo[0], fmax(hi[1] - lo[1], hi[2] - lo[2]));
+    int res = job->resolution ? job->resolution : DEFAULT_RESOLUTION;
+    double h = job->voxel_size > 0.0 ? job->voxel_size : longest / res;
+    if (!(h > 0.0) || !isfinite(h))
+        return vb_error_set(err, VB_E_INPUT, "%s: the mesh has no extent to encode", job->mesh_path);
+    double band = job->band > 0.0 ? job->band : DEFAULT_BAND;
+    /* a rough count (two sheets of the band over the box's faces) before anything is allocated */
+    double cells = 1.0;
+    for (int a = 0; a < 3; ++a)
+        cells *= (hi[a] - lo[a]) / h + 2.0 * band + 2.0;
+    if (cells > 1e15 || (double)MAX_TEXELS_ESTIMATE < 2.0 * band * pow(cells, 2.0 / 3.0) * 6.0 / 4.0)
+        return vb_error_set(err, VB_E_LIMIT, "%s: voxel size %g gives too many texels for this mesh", job->mesh_path,
+                            h);
+    memset(xf, 0, sizeof(*xf));
+    xf->a[0] = xf->a[4] = xf->a[8] = h;
+    for (int a = 0; a < 3; ++a)
+        xf->b[a] = 0.5 * (lo[a] + hi[a]) - 0.5 * h;
+    *h_out = h;
+    return VB_OK;
+}
+
+/* Voxels the triangles touch (exact overlap), each once; gap = a corner texel missing,
+ * seam = all present but of more than one zone. */
+static int cmp_u64(const void* a, const void* b)
+{
+    uint64_t x = *(const uint64_t*)a, y = *(const uint64_t*)b;
+    return x < y ? -1 : (x > y ? 1 : 0);
+}
+
+static vb_result surface_voxels(const vb_mesh* m, const uint8_t* use, const vb_volume* vol, vb_encode_report* rep,
+                                vb_error* err)
+{
+    vb_affine inv;
+    vb_affine_invert(vb_volume_transform(vol), &inv);
+    size_t cap = 1024, n = 0;
+    uint64_t* keys = vb_malloc(cap * sizeof(uint64_t));
+    if (!keys)
+        return vb_error_set(err, VB_E_NOMEM, "encode: out of memory");
+    const int64_t off = (int64_t)1 << 20;
+    for (size_t t = 0; t < m->triangle_count; ++t) {
+        if (!use[t])
+            continue;
+        double v[3][3], lo[3], hi[3];
+        for (int k = 0; k < 3; ++k) {
+            const float* p = &m->positions[3 * (size_t)m->indices[3 * t + k]];
+            double pw[3] = {p[0], p[1], p[2]};
+            vb_affine_apply(&inv, pw, v[k]);
+        }
+        for (int a = 0; a < 3; ++a) {
+            lo[a] = floor(fmin(v[0][a], fmin(v[1][a], v[2][a])));
+            hi[a] = floor(fmax(v[0][a], fmax(v[1][a], v[2][a])));
+        }
+        const double half[3] = {0.5, 0.5, 0.5};
+        for (double z = lo[2]; z <= hi[2]; ++z)
+            for (double y = lo[1]; y <= hi[1]; ++y)
+                for (double x = lo[0]; x <= hi[0]; ++x) {
+                    double c[3] = {x + 0.5, y + 0.5, z + 0.5};
+                    if (!vb_triangle_box_overlap(c, half, v[0], v[1], v[2]))
+                        continue;
+                    if (n == cap) {
+                        uint64_t* grown = vb_realloc(keys, cap * sizeof(uint64_t), 2 * cap * sizeof(uint64_t));
+                        if (!grown) {
+                            vb_free(keys);
+                            return vb_error_set(err, VB_E_NOMEM, "encode: out of memory");
+                        }
+                        keys = grown;
+                        cap *= 2;
+                    }
+                    keys[n++] = ((uint64_t)((int64_t)z + off) << 42) | ((uint64_t)((int64_t)y + off) << 21) |
+                                (uint64_t)((int64_t)x + off);
+                }
+    }
+    qsort(keys, n, sizeof(uint64_t), cmp_u64);
+    const uint64_t mask = (1u << 21) - 1;
+    for (size_t i = 0; i < n; ++i) {
+        if (i && keys[i] == keys[i - 1])
+            continue;
+        int32_t x = (int32_t)((int64_t)(keys[i] & mask) - off), y = (int32_t)((int64_t)((keys[i] >> 21) & mask) - off),
+                z = (int32_t)((int64_t)(keys[i] >> 42) - off);
+        rep->surface_voxels++;
+        int32_t first = 0;
+        int gap = 0, seam = 0;
+        for (int k = 0; k < 8; ++k) {
+            int32_t zone = vb_volume_get(vol, x + (k & 1), y + ((k >> 1) & 1), z + (k >> 2), NULL, NULL);
+            if (zone == 0)
+                gap = 1;
+            else if (first == 0)
+                first = zone;
+            else if (zone != first)
+                seam = 1;
+        }
+        rep->gap_voxels += gap;
+        rep->seam_voxels += !gap && seam;
+    }
+    vb_free(keys);
+    return VB_OK;
+}
+
+static void fmt_g(char* buf, size_t size, double x) { snprintf(buf, size, "%.17g", x); }
+
+static vb_result write_grid(const vb_encode_job* job, const vb_volume* vol, const vb_encode_report* rep,
+                            vb_error* err)
+{
+    char hash[20], uv_set[16], band[40], charts[24], voxel[40], zones[24];
+    snprintf(hash, sizeof(hash), "%016llx", (unsigned long long)rep->mesh_hash);
+    if (job->uv_set_given)
+        snprintf(uv_set, sizeof(uv_set), "%d", job->uv_set);
+    else
+        snprintf(uv_set, sizeof(uv_set), "normalTexture");
+    fmt_g(band, sizeof(band), rep->band);
+    fmt_g(voxel, sizeof(voxel), rep->voxel_size);
+    snprintf(charts, sizeof(charts), "%u", rep->charts);
+    snprintf(zones, sizeof(zones), "%u", rep->zones);
+    const vb_kv meta[] = {
+        {"volbake.generator", job->generator ? job->generator : "volbake " VB_VERSION_STRING},
+        {"volbake.encode.mesh_hash", hash},
+        {"volbake.encode.uv_set", uv_set},
+        {"volbake.encode.uv_rule", vb_uv_rule_name(rep->rule)},
+        {"volbake.encode.band", band},
+        {"volbake.encode.voxel_size", voxel},
+        {"volbake.encode.charts", charts},
+        {"volbake.encode.zones", zones},
+    };
+    return vb_vdb_write_veuv(job->output_path, vol, meta, sizeof(meta) / sizeof(meta[0]), err);
+}
+
+vb_result vb_encode_run(const vb_encode_job* job, vb_encode_report* rep, vb_error* err)
+{
+    memset(rep, 0, sizeof(*rep));
+    const double t0 = vb__now_seconds();
+    rep->rule = job->rule;
+    rep->alt_rule = job->rule == VB_UV_RULE_CLOSEST ? VB_UV_RULE_PLANE : VB_UV_RULE_CLOSEST;
+    if (!job->mesh_path || (!job->output_path && !job->dry_run))
+        return vb_error_set(err, VB_E_USAGE, "encode: a mesh and an output are required");
+    if (job->output_path) {
+        char ext[16];
+        if (strcmp(vb_path_ext(job->output_path, ext, sizeof(ext)), "vdb") != 0)
+            return vb_error_set(err, VB_E_USAGE, "%s: the grid is written as OpenVDB: use a .vdb name",
+                                job->output_path);
+        if (vb_path_same_file(job->mesh_path, job->output_path) || !strcmp(job->mesh_path, job->output_path))
+            return vb_error_set(err, VB_E_USAGE, "%s: the output would overwrite an input", job->output_path);
+    }
+    vb_mesh_read_options mo;
+    memset(&mo, 0, sizeof(mo));
+    mo.want_texcoords = 1;
+    mo.all_primitives = 1;
+    mo.uv_set = job->uv_set;
+    mo.uv_set_given = job->uv_set_given;
+    vb_mesh* read_mesh = NULL;
+    vb_mesh_info mi;
+    uint8_t* use = NULL;
+    vb_charts ch;
+    memset(&ch, 0, sizeof(ch));
+    vb_band_texel* band = NULL;
+    size_t band_count = 0;
+    vb_volume *vol = NULL, *alt = NULL;
+    vb__job_progress(&job->hooks, "read", 0.0);
+    vb_result rc = VB_OK;
+    const vb_mesh* mesh = job->mesh;
+    if (mesh) {
+        memset(&mi, 0, sizeof(mi));
+        mi.primitives = (uint32_t)mesh->primitive_count;
+        if (!mesh->texcoords) {
+            rc = vb_error_set(err, VB_E_INPUT, "%s: the mesh has no texture coordinates", job->mesh_path);
+            goto done;
+        }
+    } else if ((rc = vb_mesh_read(job->mesh_path, &mo, &read_mesh, &mi, err)) != VB_OK) {
+        goto done;
+    } else {
+        mesh = read_mesh;
+    }
+    rep->vertices = mesh->vertex_count;
+    rep->triangles = mesh->triangle_count;
+    rep->primitives = mi.primitives;
+    rep->mesh_hash = mesh_hash(mesh);
+    if (mesh->triangle_count == 0) {
+        rc = vb_error_set(err, VB_E_INPUT, "%s: no triangles to encode", job->mesh_path);
+        goto done;
+    }
+    if (!(use = usable_triangles(mesh, &rep->triangles_skipped))) {
+        rc = vb_error_set(err, VB_E_NOMEM, "encode: out of memory");
+        goto done;
+    }
+    if (rep->triangles_skipped == rep->triangles) {
+        rc = vb_error_set(err, VB_E_INPUT, "%s: every triangle has zero area in space or in uv", job->mesh_path);
+        goto done;
+    }
+    if (rep->triangles_skipped)
+        vb__job_warn(&job->hooks, &rep->warnings, "%s: %llu of %llu triangles have zero area in space or uv: left out",
+                     job->mesh_path, (unsigned long long)rep->triangles_skipped, (unsigned long long)rep->triangles);
+    const double t_read = vb__now_seconds();
+    rep->seconds_read = t_read - t0;
+
+    vb__job_progress(&job->hooks, "charts", 0.0);
+    if ((rc = vb_mesh_charts(mesh, use, &ch, err)) != VB_OK)
+        goto done;
+    rep->charts = ch.count;
+    rep->chart_info = vb_calloc(ch.count ? ch.count : 1, sizeof(vb_encode_chart));
+    if (!rep->chart_info) {
+        rc = vb_error_set(err, VB_E_NOMEM, "encode: out of memory");
+        goto done;
+    }
+    for (uint32_t c = 0; c < ch.count; ++c) {
+        rep->chart_info[c].triangles = ch.triangles[c];
+        rep->chart_info[c].mirrored = ch.mirrored[c];
+        rep->chart_info[c].self_seam = isfinite(ch.self_seam_jump[2 * c]) || isfinite(ch.self_seam_jump[2 * c + 1]);
+        rep->charts_mirrored += ch.mirrored[c];
+    }
+    vb_affine xf;
+    if ((rc = grid_transform(job, mesh, use, &xf, &rep->voxel_size, err)) != VB_OK)
+        goto done;
+    rep->band = job->band > 0.0 ? job->band : DEFAULT_BAND;
+    const double t_charts = vb__now_seconds();
+    rep->seconds_charts = t_charts - t_read;
+
+    vb__job_progress(&job->hooks, "band", 0.0);
+    if ((rc = vb_vdb_mesh_band(mesh, use, &xf, rep->band, job->threads, &band, &band_count, err)) != VB_OK)
+        goto done;
+    const double t_band = vb__now_seconds();
+    rep->seconds_band = t_band - t_charts;
+
+    vb__job_progress(&job->hooks, "texels", 0.0);
+    vb_encode_stats es;
+    if ((rc = vb_encode_volume(mesh, &ch, &xf, band, band_count, job->rule, job->threads, &vol, &alt, &es, err)) !=
+        VB_OK)
+        goto done;
+    vb_free(band);
+    band = NULL;
+    rep->texels = es.texels;
+    rep->zones = es.zones;
+    rep->charts_split = es.charts_split;
+    rep->reassigned = es.reassigned;
+    vb_volume_stats vs;
+    vb_volume_compute_stats(vol, &vs);
+    for (int a = 0; a < 3; ++a) {
+        rep->index_min[a] = vs.index_min[a];
+        rep->dims[a] = es.texels ? (uint32_t)(vs.index_max[a] - vs.index_min[a] + 1) : 0;
+    }
+    const double t_texels = vb__now_seconds();
+    rep->seconds_texels = t_texels - t_band;
+
+    vb__job_progress(&job->hooks, "fidelity", 0.0);
+    vb_fidelity* per_chart = vb_calloc(ch.count ? ch.count : 1, sizeof(vb_fidelity));
+    if (!per_chart) {
+        rc = vb_error_set(err, VB_E_NOMEM, "encode: out of memory");
+        goto done;
+    }
+    rc = vb_encode_fidelity(mesh, &ch, vol, use, &rep->fidelity, per_chart, err);
+    for (uint32_t c = 0; rc == VB_OK && c < ch.count; ++c)
+        rep->chart_info[c].fidelity = per_chart[c];
+    vb_free(per_chart);
+    if (rc != VB_OK || (rc = vb_encode_fidelity(mesh, &ch, alt, use, &rep->fidelity_alt, NULL, err)) != VB_OK ||
+        (rc = surface_voxels(mesh, use, vol, rep, err)) != VB_OK)
+        goto done;
+    if (rep->gap_voxels)
+        vb__job_warn(&job->hooks, &rep->warnings,
+                     "%s: %llu of %llu voxels the surface touches miss a corner texel (band %g is too thin)",
+                     job->mesh_path, (unsigned long long)rep->gap_voxels, (unsigned long long)rep->surface_voxels,
+                     rep->band);
+    if (rep->fidelity.unreconstructed)
+        vb__job_warn(&job->hooks, &rep->warnings, "%s: %llu vertices have no texel of their zone around them",
+                     job->mesh_path, (unsigned long long)rep->fidelity.unreconstructed);
+    const double t_fid = vb__now_seconds();
+    rep->seconds_fidelity = t_fid - t_texels;
+    if (job->strict && rep->warnings) {
+        rc = vb_error_set(err, VB_E_INPUT, "%s: %u warning%s and --strict", job->mesh_path, rep->warnings,
+                          rep->warnings == 1 ? "" : "s");
+        goto done;
+    }
+
+    if (!job->dry_run) {
+        vb__job_progress(&job->hooks, "write", 0.0);
+        if ((rc = write_grid(job, vol, rep, err)) != VB_OK)
+            goto done;
+        snprintf(rep->output_path, sizeof(rep->output_path), "%s", job->output_path);
+        rep->output_bytes = vb__file_size(job->output_path);
+    }
+    rep->seconds_write = vb__now_seconds() - t_fid;
+    rep->seconds_total = vb__now_seconds() - t0;
+done:
+    vb_free(use);
+    vb_free(band);
+    vb_charts_free(&ch);
+    vb_volume_free(vol);
+    vb_volume_free(alt);
+    vb_mesh_free(read_mesh);
+    return rc;
+}
+
+void vb_encode_report_free(vb_encode_report* rep)
+{
+    if (!rep)
+        return;
+    vb_free(rep->chart_info);
+    rep->chart_info = NULL;
+}
+
+static void fidelity_json(vb_sb* sb, const char* key, const vb_fidelity* f, const char* rule)
+{
+    vb_json_begin(sb, key, '{');
+    if (rule)
+        vb_json_str(sb, "uv_rule", rule);
+    vb_json_u64(sb, "vertices", f->vertices);
+    vb_json_u64(sb, "unreconstructed", f->unreconstructed);
+    vb_json_num(sb, "mean", f->mean);
+    vb_json_num(sb, "p99", f->p99);
+    vb_json_num(sb, "max", f->max);
+    vb_json_end(sb, '}');
+}
+
+char* vb_encode_report_json(const vb_encode_report* rep, const vb_encode_job* job)
+{
+    vb_sb sb;
+    memset(&sb, 0, sizeof(sb));
+    char hash[20];
+    snprintf(hash, sizeof(hash), "%016llx", (unsigned long long)rep->mesh_hash);
+    vb_json_begin(&sb, NULL, '{');
+    vb_json_str(&sb, "schema", "volbake.encode/1");
+    vb_json_str(&sb, "generator", job->generator ? job->generator : "volbake " VB_VERSION_STRING);
+    vb_json_begin(&sb, "mesh", '{');
+    vb_json_str(&sb, "path", job->mesh_path);
+    vb_json_str(&sb, "hash", hash);
+    vb_json_u64(&sb, "vertices", rep->vertices);
+    vb_json_u64(&sb, "triangles", rep->triangles);
+    vb_json_u64(&sb, "triangles_skipped", rep->triangles_skipped);
+    vb_json_u64(&sb, "primitives", rep->primitives);
+    if (job->uv_set_given)
+        vb_json_i64(&sb, "uv_set", job->uv_set);
+    else
+        vb_json_str(&sb, "uv_set", "normalTexture");
+    vb_json_end(&sb, '}');
+    vb_json_begin(&sb, "charts", '{');
+    vb_json_u64(&sb, "count", rep->charts);
+    vb_json_u64(&sb, "mirrored", rep->charts_mirrored);
+    vb_json_u64(&sb, "split", rep->charts_split);
+    vb_json_begin(&sb, "list", '[');
+    for (uint32_t c = 0; c < rep->charts; ++c) {
+        const vb_encode_chart* ci = &rep->chart_info[c];
+        vb_json_begin(&sb, NULL, '{');
+        vb_json_u64(&sb, "chart", c);
+        vb_json_u64(&sb, "triangles", ci->triangles);
+        vb_json_bool(&sb, "mirrored", ci->mirrored);
+        vb_json_bool(&sb, "self_seam", ci->self_seam);
+        fidelity_json(&sb, "fidelity", &ci->fidelity, NULL);
+        vb_json_end(&sb, '}');
+    }
+    vb_json_end(&sb, ']');
+    vb_json_end(&sb, '}');
+    vb_json_begin(&sb, "grid", '{');
+    vb_json_num(&sb, "voxel_size", rep->voxel_size);
+    vb_json_num(&sb, "band", rep->band);
+    vb_json_begin(&sb, "dims", '[');
+    for (int a = 0; a < 3; ++a)
+        vb_json_u64(&sb, NULL, rep->dims[a]);
+    vb_json_end(&sb, ']');
+    vb_json_begin(&sb, "index_min", '[');
+    for (int a = 0; a < 3; ++a)
+        vb_json_i64(&sb, NULL, rep->index_min[a]);
+    vb_json_end(&sb, ']');
+    vb_json_u64(&sb, "texels", rep->texels);
+    vb_json_u64(&sb, "zones", rep->zones);
+    vb_json_u64(&sb, "reassigned", rep->reassigned);
+    vb_json_end(&sb, '}');
+    vb_json_begin(&sb, "voxels", '{');
+    vb_json_u64(&sb, "surface", rep->surface_voxels);
+    vb_json_u64(&sb, "gap", rep->gap_voxels);
+    vb_json_u64(&sb, "seam", rep->seam_voxels);
+    vb_json_end(&sb, '}');
+    vb_json_num(&sb, "fidelity_texture_size", 2048);
+    fidelity_json(&sb, "fidelity", &rep->fidelity, vb_uv_rule_name(rep->rule));
+    fidelity_json(&sb, "fidelity_alternative", &rep->fidelity_alt, vb_uv_rule_name(rep->alt_rule));
+    vb_json_begin(&sb, "output", '{');
+    if (rep->output_path[0])
+        vb_json_str(&sb, "path", rep->output_path);
+    else
+        vb_json_raw(&sb, "path", "null");
+    vb_json_u64(&sb, "bytes", rep->output_bytes);
+    vb_json_end(&sb, '}');
+    vb_json_u64(&sb, "warnings", rep->warnings);
+    vb_json_begin(&sb, "seconds", '{');
+    vb_json_num(&sb, "read", rep->seconds_read);
+    vb_json_num(&sb, "charts", rep->seconds_charts);
+    vb_json_num(&sb, "band", rep->seconds_band);
+    vb_json_num(&sb, "texels", rep->seconds_texels);
+    vb_json_num(&sb, "fidelity", rep->seconds_fidelity);
+    vb_json_num(&sb, "write", rep->seconds_write);
+    vb_json_num(&sb, "total", rep->seconds_total);
+    vb_json_end(&sb, '}');
+    vb_json_end(&sb, '}');
+    return sb.data;
+}

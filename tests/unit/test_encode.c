@@ -1,0 +1,361 @@
+/* This file is part of volbake; see vb.h for version/license details */
+/* encode (issue 4): charts, the uv rules on an exact linear field, the synth torus against
+ * its analytic grid, thread independence, and w = -1 on the blob's mirrored chart. */
+#include "unit.h"
+
+static vb_mesh* make_mesh(size_t nv, size_t nt, const float* pos, const float* uv, const uint32_t* idx)
+{
+    vb_mesh* m;
+    assert_int_equal(vb_mesh_create(nv, nt, 1, 1, 0, &m, NULL), VB_OK);
+    memcpy(m->positions, pos, 3 * nv * sizeof(float));
+    memcpy(m->texcoords, uv, 2 * nv * sizeof(float));
+    memcpy(m->indices, idx, 3 * nt * sizeof(uint32_t));
+    m->primitives[0].triangle_count = (uint32_t)nt;
+    m->primitives[0].flags = VB_PRIM_NORMAL_MAP | VB_PRIM_SELECTED;
+    vb_mesh_compute_normals(m);
+    return m;
+}
+
+/* The unit square (z = 0) as two CCW triangles; uv = (x, 1 - y) gives w = +1. */
+static const float g_square_pos[] = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0};
+static const uint32_t g_square_idx[] = {0, 1, 2, 0, 2, 3};
+
+static void charts_join_split_mirror(void** state)
+{
+    (void)state;
+    vb_charts ch;
+    /* shared edge, same uvs: one chart, not mirrored */
+    const float uv[] = {0, 1, 1, 1, 1, 0, 0, 0};
+    vb_mesh* m = make_mesh(4, 2, g_square_pos, uv, g_square_idx);
+    assert_int_equal(vb_mesh_charts(m, NULL, &ch, NULL), VB_OK);
+    assert_int_equal(ch.count, 1);
+    assert_int_equal(ch.triangles[0], 2);
+    assert_int_equal(ch.mirrored[0], 0);
+    assert_true(isinf(ch.self_seam_jump[0]) && isinf(ch.self_seam_jump[1]));
+    vb_charts_free(&ch);
+    vb_mesh_free(m);
+
+    /* the second triangle with its own copies of the edge's vertices at other uvs: a seam */
+    const float pos2[] = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 0, 0, 1, 1, 0, 0, 1, 0};
+    const float uv2[] = {0, 1, 1, 1, 1, 0, 0.5f, 1, 0.5f, 0, 0, 0};
+    const uint32_t idx2[] = {0, 1, 2, 3, 4, 5};
+    m = make_mesh(6, 2, pos2, uv2, idx2);
+    assert_int_equal(vb_mesh_charts(m, NULL, &ch, NULL), VB_OK);
+    assert_int_equal(ch.count, 2);
+    assert_int_equal(ch.triangle_chart[0], 0);
+    assert_int_equal(ch.triangle_chart[1], 1);
+    vb_charts_free(&ch);
+    vb_mesh_free(m);
+
+    /* mirror line: the edge (0,2) keeps its uvs on both sides, vertex 3 is reflected
+     * across it in uv, so the second triangle's uv winding flips: two charts, one mirrored */
+    const float uv3[] = {0, 1, 1, 1, 1, 0, 1, 1};
+    m = make_mesh(4, 2, g_square_pos, uv3, g_square_idx);
+    assert_int_equal(vb_mesh_charts(m, NULL, &ch, NULL), VB_OK);
+    assert_int_equal(ch.count, 2);
+    assert_int_equal(ch.mirrored[0], 0);
+    assert_int_equal(ch.mirrored[1], 1);
+    vb_charts_free(&ch);
+
+    /* triangles left out are in no chart */
+    const uint8_t use[2] = {1, 0};
+    assert_int_equal(vb_mesh_charts(m, use, &ch, NULL), VB_OK);
+    assert_int_equal(ch.count, 1);
+    assert_int_equal(ch.triangle_chart[1], VB_CHART_NONE);
+    vb_charts_free(&ch);
+    vb_mesh_free(m);
+}
+
+/* An open cylinder unwrapped into one rectangle: one chart that meets itself across the
+ * u = 0 / u = 1 seam, a jump of exactly 1 in u. */
+static vb_mesh* cylinder(int n)
+{
+    size_t nv = 2 * (size_t)(n + 1), nt = 2 * (size_t)n;
+    float* pos = calloc(3 * nv, sizeof(float));
+    float* uv = calloc(2 * nv, sizeof(float));
+    uint32_t* idx = calloc(3 * nt, sizeof(uint32_t));
+    for (int i = 0; i <= n; ++i) {
+        double a = 2.0 * 3.14159265358979323846 * (i % n) / n; /* the last column repeats the first's positions */
+        for (int r = 0; r < 2; ++r) {
+            size_t v = 2 * (size_t)i + r;
+            pos[3 * v] = (float)cos(a), pos[3 * v + 1] = (float)sin(a), pos[3 * v + 2] = (float)r;
+            uv[2 * v] = (float)i / (float)n, uv[2 * v + 1] = 1.0f - (float)r;
+        }
+    }
+    for (int i = 0; i < n; ++i) {
+        uint32_t a = 2 * (uint32_t)i, b = a + 2;
+        uint32_t t[6] = {a, b, b + 1, a, b + 1, a + 1};
+        memcpy(&idx[6 * (size_t)i], t, sizeof(t));
+    }
+    vb_mesh* m = make_mesh(nv, nt, pos, uv, idx);
+    free(pos);
+    free(uv);
+    free(idx);
+    return m;
+}
+
+static void charts_self_seam(void** state)
+{
+    (void)state;
+    vb_mesh* m = cylinder(16);
+    vb_charts ch;
+    assert_int_equal(vb_mesh_charts(m, NULL, &ch, NULL), VB_OK);
+    assert_int_equal(ch.count, 1);
+    assert_near(ch.self_seam_jump[0], 1.0, 0.0); /* along u */
+    assert_true(isinf(ch.self_seam_jump[1]));
+    assert_int_equal(ch.mirrored[0], 0);
+    vb_charts_free(&ch);
+
+    /* encode cuts it into cells of half the jump: both sides of the seam get other zones */
+    vb_affine xf = {{0.05, 0, 0, 0, 0.05, 0, 0, 0, 0.05}, {0.025, 0.025, 0.025}};
+    vb_band_texel* band;
+    size_t count;
+    assert_int_equal(vb_vdb_mesh_band(m, NULL, &xf, 3.0, 0, &band, &count, NULL), VB_OK);
+    assert_true(count > 1000);
+    assert_int_equal(vb_mesh_charts(m, NULL, &ch, NULL), VB_OK);
+    vb_volume* vol;
+    vb_encode_stats st;
+    assert_int_equal(vb_encode_volume(m, &ch, &xf, band, count, VB_UV_RULE_CLOSEST, 0, &vol, NULL, &st, NULL), VB_OK);
+    assert_int_equal(st.charts_split, 1);
+    assert_int_equal(st.zones, 2);
+    assert_int_equal(st.texels, count);
+    /* no two face neighbours of one zone differ by more than a few texels' worth of u */
+    uint64_t pairs = 0;
+    for (size_t b = 0; b < vb_volume_brick_count(vol); ++b) {
+        const vb_brick* br = vb_volume_brick_const(vol, b);
+        for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+            if (!br->zone[s])
+                continue;
+            int32_t i = br->origin[0] + (s & 7), j = br->origin[1] + ((s >> 3) & 7), k = br->origin[2] + (s >> 6);
+            float u, v;
+            if (vb_volume_get(vol, i + 1, j, k, &u, &v) == br->zone[s]) {
+                assert_true(fabs(u - br->u[s]) < 0.05);
+                ++pairs;
+            }
+        }
+    }
+    assert_true(pairs > count / 2);
+    vb_volume_free(vol);
+    vb_free(band);
+    vb_charts_free(&ch);
+    vb_mesh_free(m);
+}
+
+/* A linear uv field on a flat mesh: the plane rule reproduces it exactly at every texel;
+ * the closest rule wherever the texel projects inside the mesh. */
+static double lin_u(double x, double y) { return 0.25 * x + 0.1 * y + 0.5; }
+static double lin_v(double x, double y) { return -0.2 * x + 0.3 * y + 0.25; }
+
+static void encode_linear_field_exact(void** state)
+{
+    (void)state;
+    float uv[8];
+    for (int v = 0; v < 4; ++v) {
+        uv[2 * v] = (float)lin_u(g_square_pos[3 * v], g_square_pos[3 * v + 1]);
+        uv[2 * v + 1] = (float)lin_v(g_square_pos[3 * v], g_square_pos[3 * v + 1]);
+    }
+    vb_mesh* m = make_mesh(4, 2, g_square_pos, uv, g_square_idx);
+    vb_charts ch;
+    assert_int_equal(vb_mesh_charts(m, NULL, &ch, NULL), VB_OK);
+    vb_affine xf = {{0.03, 0, 0, 0, 0.03, 0, 0, 0, 0.03}, {0.0101, 0.0203, -0.0049}};
+    vb_band_texel* band;
+    size_t count;
+    assert_int_equal(vb_vdb_mesh_band(m, NULL, &xf, 3.0, 0, &band, &count, NULL), VB_OK);
+    vb_volume *plane, *closest;
+    vb_encode_stats st;
+    assert_int_equal(vb_encode_volume(m, &ch, &xf, band, count, VB_UV_RULE_PLANE, 0, &plane, &closest, &st, NULL),
+                     VB_OK);
+    assert_int_equal(st.zones, 1);
+    uint64_t inside = 0, outside = 0;
+    for (size_t b = 0; b < vb_volume_brick_count(plane); ++b) {
+        const vb_brick* p = vb_volume_brick_const(plane, b);
+        for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+            if (!p->zone[s])
+                continue;
+            double idx[3] = {p->origin[0] + (s & 7), p->origin[1] + ((s >> 3) & 7), p->origin[2] + (s >> 6)}, w[3];
+            vb_affine_apply(&xf, idx, w);
+            /* float32 storage: half an ulp of values below 1 */
+            assert_near(p->u[s], lin_u(w[0], w[1]), 1.2e-7);
+            assert_near(p->v[s], lin_v(w[0], w[1]), 1.2e-7);
+            float cu, cv;
+            assert_int_equal(vb_volume_get(closest, (int32_t)idx[0], (int32_t)idx[1], (int32_t)idx[2], &cu, &cv), 1);
+            if (w[0] >= 0 && w[0] <= 1 && w[1] >= 0 && w[1] <= 1) {
+                assert_near(cu, lin_u(w[0], w[1]), 1.2e-7);
+                assert_near(cv, lin_v(w[0], w[1]), 1.2e-7);
+                ++inside;
+            } else { /* clamped: the uv of a point of the square */
+                double x = fmin(fmax(w[0], 0.0), 1.0), y = fmin(fmax(w[1], 0.0), 1.0);
+                assert_near(cu, lin_u(x, y), 1e-6);
+                ++outside;
+            }
+        }
+    }
+    assert_true(inside > 1000 && outside > 100);
+    /* the fidelity of an exact linear grid: trilinear reproduces it */
+    vb_fidelity f;
+    assert_int_equal(vb_encode_fidelity(m, &ch, plane, NULL, &f, NULL, NULL), VB_OK);
+    assert_int_equal(f.vertices, 4);
+    assert_int_equal(f.unreconstructed, 0);
+    assert_true(f.max < 1e-3); /* texels of 2048^2 */
+    vb_volume_free(plane);
+    vb_volume_free(closest);
+    vb_free(band);
+    vb_charts_free(&ch);
+    vb_mesh_free(m);
+}
+
+static int volumes_equal(vb_volume* a, vb_volume* b)
+{
+    if (vb_volume_brick_count(a) != vb_volume_brick_count(b))
+        return 0;
+    vb_volume_sort_bricks(a);
+    vb_volume_sort_bricks(b);
+    for (size_t i = 0; i < vb_volume_brick_count(a); ++i) {
+        const vb_brick *x = vb_volume_brick_const(a, i), *y = vb_volume_brick_const(b, i);
+        if (memcmp(x->origin, y->origin, sizeof(x->origin)) || memcmp(x->u, y->u, sizeof(x->u)) ||
+            memcmp(x->v, y->v, sizeof(x->v)) || memcmp(x->zone, y->zone, sizeof(x->zone)))
+            return 0;
+    }
+    return 1;
+}
+
+/* The synth torus's mesh encoded on the synth grid's own lattice, against synth's analytic
+ * uv (a closed-form closest point): the difference is the mesh's faceting. */
+static void encode_torus_against_analytic(void** state)
+{
+    (void)state;
+    vb_synth_options so = {.shape = VB_SHAPE_TORUS, .resolution = 48};
+    vb_mesh* m;
+    vb_volume* ref;
+    assert_int_equal(vb_synth_build(&so, &m, &ref, NULL, NULL), VB_OK);
+    vb_charts ch;
+    assert_int_equal(vb_mesh_charts(m, NULL, &ch, NULL), VB_OK);
+    assert_int_equal(ch.count, 1); /* uv continuous across synth's sectors: one chart, cut at u and v wraps */
+    assert_near(ch.self_seam_jump[0], 1.0, 0.0);
+    assert_near(ch.self_seam_jump[1], 1.0, 0.0);
+    const vb_affine* xf = vb_volume_transform(ref);
+    vb_band_texel* band;
+    size_t count;
+    assert_int_equal(vb_vdb_mesh_band(m, NULL, xf, 3.0, 0, &band, &count, NULL), VB_OK);
+    vb_volume *vol, *vol1;
+    vb_encode_stats st;
+    assert_int_equal(vb_encode_volume(m, &ch, xf, band, count, VB_UV_RULE_CLOSEST, 2, &vol, NULL, &st, NULL), VB_OK);
+    assert_int_equal(st.zones, 4); /* cells of half the jump: quadrants of the uv square */
+    /* the same grid on one thread */
+    assert_int_equal(vb_encode_volume(m, &ch, xf, band, count, VB_UV_RULE_CLOSEST, 1, &vol1, NULL, &st, NULL), VB_OK);
+    assert_true(volumes_equal(vol, vol1));
+    vb_volume_free(vol1);
+
+    double sum = 0.0, worst = 0.0;
+    uint64_t n = 0, over4 = 0;
+    for (size_t b = 0; b < vb_volume_brick_count(vol); ++b) {
+        const vb_brick* p = vb_volume_brick_const(vol, b);
+        for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+            float ru, rv;
+            int32_t i = p->origin[0] + (s & 7), j = p->origin[1] + ((s >> 3) & 7), k = p->origin[2] + (s >> 6);
+            if (!p->zone[s] || !vb_volume_get(ref, i, j, k, &ru, &rv))
+                continue;
+            double du = fabs(p->u[s] - ru), dv = fabs(p->v[s] - rv);
+            du = fmin(du, fabs(1.0 - du)); /* u and v wrap */
+            dv = fmin(dv, fabs(1.0 - dv));
+            double e = hypot(du, dv) * 2048.0;
+            sum += e;
+            worst = fmax(worst, e);
+            over4 += e > 4.0;
+            ++n;
+        }
+    }
+    print_message("torus 48: %llu texels, uv against the analytic grid: mean %.3f, %.2f%% over 4, max %.3f\n",
+                  (unsigned long long)n, sum / (double)n, 100.0 * (double)over4 / (double)n, worst);
+    /* measured: mean 1.72, 8.8% over 4 texels, max 36.5: the mesh's 192 x 96 facets seen from
+     * texels up to 3 texels (0.18) off a tube of radius 0.4 */
+    assert_true(n > 20000);
+    assert_true(sum / (double)n < 2.2);
+    assert_true((double)over4 < 0.12 * (double)n);
+    assert_true(worst < 50.0);
+
+    vb_fidelity f;
+    assert_int_equal(vb_encode_fidelity(m, &ch, vol, NULL, &f, NULL, NULL), VB_OK);
+    assert_int_equal(f.vertices, m->vertex_count);
+    assert_int_equal(f.unreconstructed, 0);
+    print_message("torus 48: fidelity mean %.3f p99 %.3f max %.3f\n", f.mean, f.p99, f.max);
+    assert_true(f.mean < 2.5 && f.max < 40.0);
+    vb_volume_free(vol);
+    vb_volume_free(ref);
+    vb_free(band);
+    vb_charts_free(&ch);
+    vb_mesh_free(m);
+}
+
+/* The blob's mirrored chart bakes to w = -1, every other chart to +1. */
+static void encode_blob_mirrored_handedness(void** state)
+{
+    (void)state;
+    vb_mesh* m;
+    assert_int_equal(vb_synth_blob_build(12, &m, NULL), VB_OK);
+    vb_charts ch;
+    assert_int_equal(vb_mesh_charts(m, NULL, &ch, NULL), VB_OK);
+    assert_int_equal(ch.count, 6);
+    for (uint32_t c = 0; c < 6; ++c) {
+        assert_int_equal(ch.mirrored[c], c == 1); /* the -X face */
+        assert_true(isinf(ch.self_seam_jump[2 * c]) && isinf(ch.self_seam_jump[2 * c + 1]));
+        assert_int_equal(ch.triangles[c], 2 * 12 * 12);
+    }
+    vb_affine xf = {{0.04, 0, 0, 0, 0.04, 0, 0, 0, 0.04}, {-0.02, -0.02, -0.02}};
+    vb_band_texel* band;
+    size_t count;
+    assert_int_equal(vb_vdb_mesh_band(m, NULL, &xf, 3.0, 0, &band, &count, NULL), VB_OK);
+    vb_volume* vol;
+    vb_encode_stats st;
+    assert_int_equal(vb_encode_volume(m, &ch, &xf, band, count, VB_UV_RULE_CLOSEST, 0, &vol, NULL, &st, NULL), VB_OK);
+    assert_int_equal(st.zones, 6);
+    vb_active_options ao = {0};
+    vb_active_stats as;
+    assert_int_equal(vb_active_set_compute(vol, m, &ao, &as, NULL), VB_OK);
+    float* t = malloc(vb_tangents_size(vol) * sizeof(float));
+    vb_bake_options bo = {0};
+    vb_bake_stats bs;
+    assert_int_equal(vb_tangents_bake(vol, &bo, t, &bs, NULL), VB_OK);
+    uint64_t per_zone[7][2] = {{0}};
+    for (size_t b = 0; b < vb_volume_brick_count(vol); ++b) {
+        const vb_brick* p = vb_volume_brick_const(vol, b);
+        for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+            float w = t[4 * (VB_BRICK_TEXELS * b + (size_t)s) + 3];
+            if (p->zone[s] && w != 0.0f)
+                per_zone[p->zone[s]][w < 0.0f]++;
+        }
+    }
+    for (int z = 1; z <= 6; ++z) {
+        int mirrored = z == 2; /* zone = chart + 1 */
+        assert_true(per_zone[z][mirrored] > 100);
+        assert_int_equal(per_zone[z][!mirrored], 0);
+    }
+    assert_int_equal(bs.handedness_negative, per_zone[2][1]);
+    free(t);
+    vb_volume_free(vol);
+    vb_free(band);
+    vb_charts_free(&ch);
+    vb_mesh_free(m);
+}
+
+static void uv_rule_names(void** state)
+{
+    (void)state;
+    for (int r = 0; r < VB_UV_RULE_COUNT; ++r)
+        assert_int_equal(vb_uv_rule_parse(vb_uv_rule_name((vb_uv_rule)r)), r);
+    assert_int_equal(vb_uv_rule_parse("nearest"), VB_UV_RULE_COUNT);
+    assert_string_equal(vb_uv_rule_name(VB_UV_RULE_CLOSEST), "closest");
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(charts_join_split_mirror),
+        cmocka_unit_test(charts_self_seam),
+        cmocka_unit_test(encode_linear_field_exact),
+        cmocka_unit_test(encode_torus_against_analytic),
+        cmocka_unit_test(encode_blob_mirrored_handedness),
+        cmocka_unit_test(uv_rule_names),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
