@@ -508,6 +508,10 @@ typedef struct vb_mesh_read_options {
     int uv_set_given;     /* 0: each primitive uses the set its normal texture uses (default 0) */
     int all_primitives;   /* 1: select every triangle primitive */
     int for_bake;         /* 1: non-triangle modes of selected primitives are input errors */
+    /* Called with every file the reader reads (the mesh, its external buffers, an .mtl) and
+     * its bytes, in reading order: dependency files and input hashes (NULL: none). */
+    void (*on_file)(void* user, const char* path, const uint8_t* data, size_t size);
+    void* on_file_user;
 } vb_mesh_read_options;
 
 typedef struct vb_mesh_info {
@@ -563,6 +567,10 @@ vb_result vb_ktx2_write(const char* path, const vb_texture* tex, const vb_kv* kv
 vb_result vb_ktx2_decode(const void* data, size_t size, const char* name, vb_texture** out,
                          char** kv_out, vb_error* err);
 vb_result vb_ktx2_read(const char* path, vb_texture** out, char** kv_out, vb_error* err);
+/* One key's value from a KTX2 file's key/value data, without decoding the level (the
+ * up-to-date check); *found = 0 when the key is absent. */
+vb_result vb_ktx2_lookup_key(const void* data, size_t size, const char* name, const char* key, char* buf,
+                             size_t buf_size, int* found, vb_error* err);
 
 /* ---- any tangent texture (src/io/io_texture.c): .ktx2, .raw (+ .json) or .vdb by extension.
  * A .vdb is densified over the index box of its active `tangent` voxels as rgba32f
@@ -583,8 +591,8 @@ vb_result vb_vdb_read_tangents(const char* path, uint64_t max_texels, vb_texture
 vb_result vb_raw_write(const char* path, const vb_texture* tex, const char* report_json, vb_error* err);
 /* Reads OUT.raw through OUT.json. */
 vb_result vb_raw_read(const char* path, vb_texture** out, vb_error* err);
-/* The report's generator, options and tangent in OUT.json as "volbake.<field>=value\n"
- * lines (vb_malloc'ed, possibly empty). */
+/* The report's generator, options, tangent and inputs (hash) in OUT.json as
+ * "volbake.<field>=value\n" lines (vb_malloc'ed, possibly empty). */
 vb_result vb_raw_read_report(const char* raw_path, char** kv_out, vb_error* err);
 /* The .json path for a .raw path (buf >= strlen(path) + 6). */
 void vb_raw_json_path(const char* raw_path, char* buf, size_t buf_size);
@@ -811,6 +819,9 @@ typedef struct vb_bake_job {
     uint64_t max_texels;     /* dense containers; 0 == 1<<28 */
     int strict;              /* warnings are errors (VB_E_INPUT) */
     int dry_run;             /* read, validate and report; write nothing */
+    int force;               /* bake even when the output is up to date */
+    const char* depfile_path;/* NULL, or a Makefile-syntax dependency file written after the output
+                              * (also when it was up to date): OUT: MESH BUFFERS... GRID */
     const char* options_text;/* the bake options of the command line, stored in outputs */
     const char* generator;   /* "volbake X.Y.Z" (fixed under --testrun) */
     vb_job_hooks hooks;
@@ -828,14 +839,58 @@ typedef struct vb_bake_report {
     vb_format format;
     uint64_t output_bytes;
     double seconds_read, seconds_active_set, seconds_bake, seconds_write, seconds_total;
+    uint64_t inputs_hash;    /* of the inputs' bytes and the byte-changing options (stored in the output) */
+    int up_to_date;          /* the output held the same inputs hash: nothing was baked or written */
+    uint32_t input_files;    /* files read: mesh, its external files, grid */
 } vb_bake_report;
 
-/* read -> active set -> tangents -> pack -> write (SPEC §4, §5). */
+/* read -> active set -> tangents -> pack -> write (SPEC §4, §5).  Every output records
+ * inputs_hash (KTX2 key / VDB metadata volbake.inputs, the .raw report's "inputs"); when
+ * the output exists with the same hash and !force, nothing is baked (up_to_date). */
 vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* report, vb_error* err);
 /* The report as one JSON object (vb_malloc'ed text), fields of SPEC §6.  for_output 1
  * leaves out the timings and the output path: a report stored inside an output must not
  * change its bytes from run to run or with the output's name. */
 char* vb_bake_report_json(const vb_bake_report* report, const vb_bake_job* job, int for_output);
+
+/* ---- batches (src/pipeline/batch.c): many bakes in one process (issue 6) */
+
+typedef enum vb_batch_status {
+    VB_BATCH_NOT_RUN = 0, /* --fail-fast stopped before it */
+    VB_BATCH_BAKED,
+    VB_BATCH_UP_TO_DATE,  /* the output already held the same inputs hash */
+    VB_BATCH_DRY_RUN,
+    VB_BATCH_FAILED,
+} vb_batch_status;
+const char* vb_batch_status_name(vb_batch_status s); /* "baked", "up_to_date", ... */
+
+typedef struct vb_batch_item {
+    vb_bake_job job;          /* in (job.bake.threads and the hooks are set by the batch) */
+    const char* name;         /* in: the asset's name in messages */
+    vb_batch_status status;   /* out */
+    vb_bake_report report;    /* out */
+    vb_error error;           /* out: why it failed */
+    int exit_code;            /* out: SPEC §6 code of this asset */
+} vb_batch_item;
+
+typedef struct vb_batch_options {
+    int threads;              /* shared between jobs and kernels; 0 == all cores */
+    int fail_fast;            /* start no job after the first failure (default: keep going) */
+    /* called under a lock, from the worker threads */
+    void (*progress)(void* user, size_t done, size_t total, size_t failed, const char* last);
+    void (*warn)(void* user, const char* name, const char* msg);
+    void* user;
+} vb_batch_options;
+
+typedef struct vb_batch_summary {
+    size_t baked, up_to_date, dry_run, failed, not_run;
+    int exit_code;            /* the worst (largest) exit code of a failed job; 0 if none failed */
+    int concurrent, kernel_threads; /* jobs at once, threads each */
+    double seconds;
+} vb_batch_summary;
+
+/* Runs every item's bake (deterministic outputs for any thread count). */
+void vb_batch_run(vb_batch_item* items, size_t count, const vb_batch_options* opt, vb_batch_summary* summary);
 
 typedef enum vb_synth_shape {
     VB_SHAPE_TORUS = 0,

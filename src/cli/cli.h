@@ -78,6 +78,25 @@ void cli_print_json(const char* json, int mode);
 int cli_parse_int(const char* s, long lo, long hi, long* out);
 int cli_parse_double(const char* s, double lo, double hi, double* out);
 
+/* bake's options: parsed for the command line (line 0) and again over each manifest line
+ * (line 1: no common options, no batch options), on top of the defaults already in *a. */
+typedef struct cli_bake_args {
+    cli_common common;
+    vb_bake_job job;
+    int no_mesh;
+    const char* batch;  /* --batch MANIFEST */
+    const char* ext;    /* --ext (folder mode) */
+    int fail_fast;
+    const char* pos[2]; /* the inputs */
+    int npos;
+} cli_bake_args;
+/* Returns -1 to go on, else the exit code (usage errors are reported). */
+int cli_bake_parse(int argc, char** argv, cli_bake_args* a, int line);
+/* The byte-changing options as canonical text (volbake.options in the outputs). */
+void cli_bake_options_text(const vb_bake_job* job, int no_mesh, char* buf, size_t size);
+/* --batch MANIFEST, or a folder (src/cli/cmd_bake_batch.c). */
+int cmd_bake_batch(cli_bake_args* a);
+int cli_is_dir(const char* path);
 int cmd_bake(int argc, char** argv);
 void cmd_bake_usage(FILE* f);
 int cmd_synth(int argc, char** argv);

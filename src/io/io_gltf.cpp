@@ -229,6 +229,8 @@ bool fs_read(std::vector<unsigned char>* out, std::string* err, const std::strin
         vb_free(data);
         throw;
     }
+    if (r->opt.on_file)
+        r->opt.on_file(r->opt.on_file_user, file.c_str(), data, size);
     vb_free(data);
     vb_mesh_info* info = r->info;
     if (info->external_files < sizeof(info->external) / sizeof(info->external[0]))
@@ -407,7 +409,8 @@ bool component_allowed(Semantic sem, int ct, bool normalized)
  * other integers as their value (KHR_mesh_quantization: the node transform dequantizes). */
 double decode_component(const uint8_t* p, int ct, bool normalized)
 {
-    const uint32_t u16 = (uint32_t)p[0] | (uint32_t)p[1] << 8;
+    /* a 1-byte component may be the last byte of its buffer: read p[1] only for wider ones */
+    const uint32_t u16 = component_bytes(ct) >= 2 ? ((uint32_t)p[0] | (uint32_t)p[1] << 8) : p[0];
     switch (ct) {
     case TINYGLTF_COMPONENT_TYPE_BYTE: {
         const double c = (int8_t)p[0];
@@ -1137,6 +1140,8 @@ vb_result vb_gltf_read(const char* path, const vb_mesh_read_options* opt, vb_mes
     vb_result rc = vb_file_read_all(path, 0, &data, &size, err);
     if (rc != VB_OK)
         return rc;
+    if (opt && opt->on_file)
+        opt->on_file(opt->on_file_user, path, data, size);
     rc = guarded(path, err, [&]() {
         const std::string dir = dir_of(path);
         return vb_gltf_read_memory(data, size, path, dir.c_str(), opt, out, info, err);

@@ -370,6 +370,114 @@ static int index_to_world_from(const double m[16], const int32_t imin[3], const 
     return vb_affine_invert(&w2i, out);
 }
 
+/* Calls visit for every key/value entry of a KVD block after checking its bounds;
+ * visit returns VB_OK or an error it has set. */
+typedef vb_result (*kv_visit)(void* ctx, const char* key, size_t klen, const char* val, size_t vlen);
+
+static vb_result kvd_scan(const uint8_t* kvd, size_t kvd_len, const char* name, kv_visit visit, void* ctx,
+                          vb_error* err)
+{
+    for (size_t pos = 0; pos < kvd_len;) {
+        if (kvd_len - pos < 4)
+            return vb_error_set(err, VB_E_INPUT, "%s: truncated key/value data", name);
+        uint32_t len = get32(kvd + pos);
+        if (len < 2 || len > kvd_len - pos - 4)
+            return vb_error_set(err, VB_E_INPUT, "%s: bad key/value entry length %u", name, len);
+        const char* key = (const char*)(kvd + pos + 4);
+        size_t klen = bounded_len(key, len);
+        if (klen == 0 || klen == len)
+            return vb_error_set(err, VB_E_INPUT, "%s: key/value entry without a NUL-terminated key", name);
+        const char* val = key + klen + 1;
+        size_t vlen = bounded_len(val, len - klen - 1); /* text up to its NUL (KTX: may be absent) */
+        vb_result r = visit(ctx, key, klen, val, vlen);
+        if (r != VB_OK)
+            return r;
+        pos += 4 + pad4(len);
+    }
+    return VB_OK;
+}
+
+typedef struct kv_collect {
+    const char* name;
+    vb_error* err;
+    size_t text_bytes, t;
+    char* text;
+    int32_t imin[3];
+    double m[16];
+    int have_m;
+} kv_collect;
+
+/* pass 1: validate volbake's own keys and measure the "key=value\n" text */
+static vb_result kv_measure(void* p, const char* key, size_t klen, const char* val, size_t vlen)
+{
+    kv_collect* c = p;
+    c->text_bytes += klen + 1 + vlen + 1;
+    char buf[1024];
+    int is_imin = !strcmp(key, "volbake.indexMin"), is_m = !strcmp(key, "volbake.worldToTexture");
+    if (!is_imin && !is_m)
+        return VB_OK;
+    if (vlen >= sizeof(buf))
+        return vb_error_set(c->err, VB_E_INPUT, "%s: %s too long", c->name, key);
+    memcpy(buf, val, vlen);
+    buf[vlen] = 0;
+    if (is_imin && !parse_ints(buf, c->imin, 3))
+        return vb_error_set(c->err, VB_E_INPUT, "%s: volbake.indexMin is not 3 integers", c->name);
+    if (is_m && !(c->have_m = parse_doubles(buf, c->m, 16)))
+        return vb_error_set(c->err, VB_E_INPUT, "%s: volbake.worldToTexture is not 16 numbers", c->name);
+    return VB_OK;
+}
+
+/* pass 2: copy out, one line an entry */
+static vb_result kv_copy(void* p, const char* key, size_t klen, const char* val, size_t vlen)
+{
+    kv_collect* c = p;
+    memcpy(c->text + c->t, key, klen);
+    c->text[c->t + klen] = '=';
+    for (size_t i = 0; i < vlen; ++i)
+        c->text[c->t + klen + 1 + i] = (val[i] == '\n' || val[i] == '\r') ? ' ' : val[i];
+    c->t += klen + 1 + vlen;
+    c->text[c->t++] = '\n';
+    return VB_OK;
+}
+
+typedef struct kv_find {
+    const char* key;
+    char* buf;
+    size_t size;
+    int found;
+} kv_find;
+
+static vb_result kv_match(void* p, const char* key, size_t klen, const char* val, size_t vlen)
+{
+    kv_find* f = p;
+    (void)klen;
+    if (!f->found && !strcmp(key, f->key)) {
+        size_t n = vlen < f->size - 1 ? vlen : f->size - 1;
+        memcpy(f->buf, val, n);
+        f->buf[n] = 0;
+        f->found = 1;
+    }
+    return VB_OK;
+}
+
+vb_result vb_ktx2_lookup_key(const void* data, size_t size, const char* name, const char* key, char* buf,
+                             size_t buf_size, int* found, vb_error* err)
+{
+    *found = 0;
+    vb_ktx2_header h;
+    vb_result r = vb_ktx2_parse_header(data, size, name, &h, err);
+    if (r != VB_OK)
+        return r;
+    if (!in_file(h.kvd_offset, h.kvd_length, size))
+        return vb_error_set(err, VB_E_INPUT, "%s: key/value data outside the file", name);
+    kv_find f = {key, buf, buf_size, 0};
+    if (!buf_size)
+        return vb_error_set(err, VB_E_USAGE, "%s: no room for the value of %s", name, key);
+    r = kvd_scan((const uint8_t*)data + h.kvd_offset, h.kvd_length, name, kv_match, &f, err);
+    *found = f.found;
+    return r;
+}
+
 vb_result vb_ktx2_decode(const void* data, size_t size, const char* name, vb_texture** out, char** kv_out,
                          vb_error* err)
 {
@@ -443,68 +551,30 @@ vb_result vb_ktx2_decode(const void* data, size_t size, const char* name, vb_tex
     /* KVD: every entry inside kvdByteLength (KTX "Key/Value Data") */
     if (!in_file(kvd_off, kvd_len, size))
         return vb_error_set(err, VB_E_INPUT, "%s: key/value data outside the file", name);
-    const uint8_t* kvd = d + kvd_off;
-    size_t text_bytes = 1;
-    int32_t imin[3] = {0, 0, 0};
-    double m[16];
-    int have_m = 0;
-    for (int pass = 0; pass < 2; ++pass) { /* 1: validate and measure, 2: copy out */
-        char* text = NULL;
-        size_t t = 0;
-        if (pass == 1) {
-            if (!kv_out)
-                break;
-            text = (char*)vb_malloc(text_bytes);
-            if (!text)
-                return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", name);
-        }
-        for (size_t pos = 0; pos < kvd_len;) {
-            if (kvd_len - pos < 4) {
-                vb_free(text);
-                return vb_error_set(err, VB_E_INPUT, "%s: truncated key/value data", name);
-            }
-            uint32_t len = get32(kvd + pos);
-            if (len < 2 || len > kvd_len - pos - 4) {
-                vb_free(text);
-                return vb_error_set(err, VB_E_INPUT, "%s: bad key/value entry length %u", name, len);
-            }
-            const char* key = (const char*)(kvd + pos + 4);
-            size_t klen = bounded_len(key, len);
-            if (klen == 0 || klen == len) {
-                vb_free(text);
-                return vb_error_set(err, VB_E_INPUT, "%s: key/value entry without a NUL-terminated key", name);
-            }
-            const char* val = key + klen + 1;
-            size_t vlen = bounded_len(val, len - klen - 1); /* text up to its NUL (KTX: may be absent) */
-            if (pass == 0) {
-                text_bytes += klen + 1 + vlen + 1;
-                char buf[1024];
-                int is_imin = !strcmp(key, "volbake.indexMin"), is_m = !strcmp(key, "volbake.worldToTexture");
-                if ((is_imin || is_m) && vlen < sizeof(buf)) {
-                    memcpy(buf, val, vlen);
-                    buf[vlen] = 0;
-                    if (is_imin && !parse_ints(buf, imin, 3))
-                        return vb_error_set(err, VB_E_INPUT, "%s: volbake.indexMin is not 3 integers", name);
-                    if (is_m && !(have_m = parse_doubles(buf, m, 16)))
-                        return vb_error_set(err, VB_E_INPUT, "%s: volbake.worldToTexture is not 16 numbers", name);
-                } else if (is_imin || is_m) {
-                    return vb_error_set(err, VB_E_INPUT, "%s: %s too long", name, key);
-                }
-            } else {
-                memcpy(text + t, key, klen);
-                text[t + klen] = '=';
-                for (size_t i = 0; i < vlen; ++i) /* one line an entry */
-                    text[t + klen + 1 + i] = (val[i] == '\n' || val[i] == '\r') ? ' ' : val[i];
-                t += klen + 1 + vlen;
-                text[t++] = '\n';
-            }
-            pos += 4 + pad4(len);
-        }
-        if (pass == 1) {
-            text[t] = 0;
-            *kv_out = text;
-        }
+    kv_collect kc;
+    memset(&kc, 0, sizeof(kc));
+    kc.name = name;
+    kc.err = err;
+    kc.text_bytes = 1;
+    vb_result kr = kvd_scan(d + kvd_off, kvd_len, name, kv_measure, &kc, err);
+    if (kr == VB_OK && kv_out) {
+        if (!(kc.text = (char*)vb_malloc(kc.text_bytes)))
+            return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", name);
+        kr = kvd_scan(d + kvd_off, kvd_len, name, kv_copy, &kc, err);
+        kc.text[kc.t] = 0;
+        *kv_out = kc.text;
     }
+    if (kr != VB_OK) {
+        if (kv_out) {
+            vb_free(*kv_out);
+            *kv_out = NULL;
+        }
+        return kr;
+    }
+    int32_t imin[3] = {kc.imin[0], kc.imin[1], kc.imin[2]};
+    double m[16];
+    memcpy(m, kc.m, sizeof(m));
+    int have_m = kc.have_m;
 
     vb_texture* tex = (vb_texture*)vb_calloc(1, sizeof(vb_texture));
     uint8_t* pixels = (uint8_t*)vb_malloc(raw_bytes);

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <sstream>
 #include <istream>
 #include <new>
 #include <streambuf>
@@ -61,7 +62,10 @@ bool mtl_path_ok(const std::string& s)
  * tinyobjloader fall back to the default material with a warning we drop. */
 class ConfinedMtlReader : public tinyobj::MaterialReader {
   public:
-    ConfinedMtlReader(const char* base_dir, vb_mesh_info* info) : base_dir_(base_dir), info_(info) {}
+    ConfinedMtlReader(const char* base_dir, vb_mesh_info* info, const vb_mesh_read_options& opt)
+        : base_dir_(base_dir), info_(info), opt_(opt)
+    {
+    }
     bool operator()(const std::string& name, std::vector<tinyobj::material_t>* materials,
                     std::map<std::string, int>* names, std::string* warn, std::string* err) override
     {
@@ -71,9 +75,14 @@ class ConfinedMtlReader : public tinyobj::MaterialReader {
         if (path.back() != '/')
             path += '/';
         path += name;
-        std::ifstream in(path, std::ios::binary);
-        if (!in)
+        uint8_t* data = NULL;
+        size_t size = 0;
+        if (vb_file_read_all(path.c_str(), 0, &data, &size, NULL) != VB_OK)
             return false;
+        if (opt_.on_file)
+            opt_.on_file(opt_.on_file_user, path.c_str(), data, size);
+        std::istringstream in(std::string(reinterpret_cast<const char*>(data), size));
+        vb_free(data);
         tinyobj::LoadMtl(names, materials, &in, warn, err);
         if (info_->external_files < sizeof(info_->external) / sizeof(info_->external[0]))
             snprintf(info_->external[info_->external_files], sizeof(info_->external[0]), "%s", path.c_str());
@@ -84,6 +93,7 @@ class ConfinedMtlReader : public tinyobj::MaterialReader {
   private:
     const char* base_dir_;
     vb_mesh_info* info_;
+    const vb_mesh_read_options& opt_;
 };
 
 struct Corner {
@@ -108,7 +118,7 @@ vb_result read_obj(const char* data, size_t size, const char* name, const char* 
 {
     MemoryBuf buf(data, size);
     std::istream in(&buf);
-    ConfinedMtlReader mtl(base_dir, info);
+    ConfinedMtlReader mtl(base_dir, info, opt);
     tinyobj::attrib_t attrib;
     std::vector<tinyobj::shape_t> shapes;
     std::vector<tinyobj::material_t> materials;
@@ -278,6 +288,8 @@ vb_result vb_obj_read(const char* path, const vb_mesh_read_options* opt, vb_mesh
     vb_result rc = vb_file_read_all(path, 0, &data, &size, err);
     if (rc != VB_OK)
         return rc;
+    if (opt && opt->on_file)
+        opt->on_file(opt->on_file_user, path, data, size);
     try {
         const std::string dir = dir_of(path);
         rc = guarded_read(data, size, path, dir.c_str(), opt, out, info, err);

@@ -262,7 +262,7 @@ vb_result vb_raw_read_report(const char* raw_path, char** kv_out, vb_error* err)
     if (r != VB_OK)
         return r;
     /* only the top-level "report" object's string fields are wanted; the rest is skipped */
-    static const char* const fields[3] = {"generator", "options", "tangent"};
+    static const char* const fields[4] = {"generator", "options", "tangent", "inputs"};
     vb_sb lines;
     memset(&lines, 0, sizeof(lines));
     vb_sb_printf(&lines, "%s", "");
@@ -276,7 +276,7 @@ vb_result vb_raw_read_report(const char* raw_path, char** kv_out, vb_error* err)
                 char k[64], value[1024];
                 ok = parse_string(&sc, k, sizeof(k)) && eat(&sc, ':');
                 int f = -1;
-                for (int i = 0; i < 3 && ok; ++i)
+                for (int i = 0; i < 4 && ok; ++i)
                     if (!strcmp(k, fields[i]))
                         f = i;
                 skip_ws(&sc);

@@ -7,6 +7,7 @@
 
 #include <stdarg.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 #include <time.h>
@@ -41,18 +42,167 @@ static vb_result check_not_input(const vb_bake_job* job, const char* out, vb_err
     return VB_OK;
 }
 
+/* ------------------------------------------------------------------ inputs, up to date, depfile
+ * The inputs hash covers every byte the bake reads (the mesh, the files it references, the
+ * grid) and everything else the output's bytes depend on (generator, container, options),
+ * so that an output holding the same hash is what the bake would write again. */
+
+typedef struct input_files {
+    uint64_t hash;
+    char** paths;        /* the mesh and its files in reading order (the grid is added last) */
+    size_t count, cap;
+    int failed;          /* out of memory while recording */
+} input_files;
+
+static void input_add(input_files* in, const char* path, const uint8_t* data, size_t size)
+{
+    uint64_t n = size;
+    in->hash = vb_hash64(&n, sizeof(n), in->hash); /* lengths keep file boundaries apart */
+    in->hash = vb_hash64(data, size, in->hash);
+    if (in->count == in->cap) {
+        size_t cap = in->cap ? 2 * in->cap : 8;
+        char** grown = vb_realloc(in->paths, in->cap * sizeof(char*), cap * sizeof(char*));
+        if (!grown) {
+            in->failed = 1;
+            return;
+        }
+        in->paths = grown;
+        in->cap = cap;
+    }
+    size_t len = strlen(path) + 1;
+    char* copy = vb_malloc(len);
+    if (!copy) {
+        in->failed = 1;
+        return;
+    }
+    memcpy(copy, path, len);
+    in->paths[in->count++] = copy;
+}
+
+static void on_mesh_file(void* user, const char* path, const uint8_t* data, size_t size)
+{
+    input_add(user, path, data, size);
+}
+
+static void inputs_free(input_files* in)
+{
+    for (size_t i = 0; i < in->count; ++i)
+        vb_free(in->paths[i]);
+    vb_free(in->paths);
+    memset(in, 0, sizeof(*in));
+}
+
+/* Everything but the input bytes that the output's bytes depend on. */
+static uint64_t option_hash(const vb_bake_job* job, out_kind kind)
+{
+    char key[768];
+    snprintf(key, sizeof(key),
+             "volbake-inputs/1|%s|%s|kind=%d format=%d tangent=%d seam=%d fill=%d ortho=%d origin=%d pad=%d all=%d "
+             "zstd=%d bitangent=%d mesh=%d",
+             job->generator ? job->generator : "volbake " VB_VERSION_STRING, job->options_text ? job->options_text : "",
+             (int)kind, kind == OUT_VDB ? 0 : (int)job->format, (int)job->bake.tangent,
+             job->bake.seam_order ? job->bake.seam_order : 2, (int)job->bake.fill, (int)job->bake.orthogonalize,
+             (int)job->bake.uv_origin, job->active.pad, job->active.all_primitives,
+             kind == OUT_KTX2 ? job->zstd_level : 0, kind == OUT_VDB ? job->bitangent : 0, job->mesh_path != NULL);
+    return vb_hash64(key, strlen(key), 0x696e70757473ull); /* "inputs" */
+}
+
+static int parse_hex64(const char* s, uint64_t* out)
+{
+    char* end = NULL;
+    if (strlen(s) != 16)
+        return 0;
+    unsigned long long v = strtoull(s, &end, 16);
+    if (!end || *end)
+        return 0;
+    *out = (uint64_t)v;
+    return 1;
+}
+
+/* The inputs hash an existing output records; 0 when there is none or it cannot be read
+ * (then the output is simply baked again). */
+static int recorded_inputs(const char* path, out_kind kind, uint64_t* hash)
+{
+    char value[64];
+    int found = 0;
+    if (kind == OUT_KTX2) {
+        /* the key/value data sits right after the 80-byte header, the level index and the DFD */
+        FILE* f = fopen(path, "rb");
+        if (!f)
+            return 0;
+        uint8_t* head = vb_malloc(1 << 16);
+        size_t got = head ? fread(head, 1, 1 << 16, f) : 0;
+        fclose(f);
+        if (head && vb_ktx2_lookup_key(head, got, path, "volbake.inputs", value, sizeof(value), &found, NULL) != VB_OK)
+            found = 0;
+        vb_free(head);
+    } else if (kind == OUT_VDB) {
+        vb_vdb_desc* d = NULL;
+        if (vb_vdb_describe(path, &d, NULL) == VB_OK)
+            found = vb_kv_lookup(d->metadata, "volbake.inputs", value, sizeof(value));
+        vb_vdb_desc_free(d);
+    } else if (kind == OUT_RAW) {
+        char* kv = NULL;
+        if (vb_raw_read_report(path, &kv, NULL) == VB_OK)
+            found = vb_kv_lookup(kv, "volbake.inputs", value, sizeof(value));
+        vb_free(kv);
+    }
+    return found && parse_hex64(value, hash);
+}
+
+static int file_exists(const char* path)
+{
+    struct stat st;
+    return stat(path, &st) == 0 && S_ISREG(st.st_mode);
+}
+
+/* A path in Makefile syntax (as `cc -MD` writes it): spaces and # escaped, $ doubled. */
+static void depfile_path(vb_sb* sb, const char* p)
+{
+    for (; *p; ++p) {
+        if (*p == ' ' || *p == '#' || *p == '\\')
+            vb_sb_printf(sb, "\\%c", *p);
+        else if (*p == '$')
+            vb_sb_printf(sb, "$$");
+        else
+            vb_sb_printf(sb, "%c", *p);
+    }
+}
+
+static vb_result write_depfile(const vb_bake_job* job, const input_files* in, vb_error* err)
+{
+    vb_sb sb;
+    memset(&sb, 0, sizeof(sb));
+    depfile_path(&sb, job->output_path);
+    vb_sb_printf(&sb, ":");
+    for (size_t i = 0; i < in->count; ++i) {
+        vb_sb_printf(&sb, " \\\n ");
+        depfile_path(&sb, in->paths[i]);
+    }
+    vb_sb_printf(&sb, "\n");
+    if (sb.failed || !sb.data) {
+        vb_sb_free(&sb);
+        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", job->depfile_path);
+    }
+    vb_result r = vb_file_write_atomic(job->depfile_path, sb.data, sb.len, err);
+    vb_sb_free(&sb);
+    return r;
+}
+
 static vb_result write_output(const vb_bake_job* job, out_kind kind, const vb_volume* vol, const float* tangents,
                               vb_bake_report* rep, vb_error* err)
 {
-    char index_min[64], w2t[16 * 26 + 1], writer[128];
+    char index_min[64], w2t[16 * 26 + 1], writer[128], inputs[20];
     const char* generator = job->generator ? job->generator : "volbake " VB_VERSION_STRING;
     snprintf(writer, sizeof(writer), "%s", generator);
+    snprintf(inputs, sizeof(inputs), "%016llx", (unsigned long long)rep->inputs_hash);
     if (kind == OUT_VDB) {
-        vb_kv meta[3] = {{"volbake.generator", writer},
+        vb_kv meta[4] = {{"volbake.generator", writer},
+                         {"volbake.inputs", inputs},
                          {"volbake.options", job->options_text ? job->options_text : ""},
                          {"volbake.tangent", job->bake.tangent == VB_TANGENT_GRADU ? "gradu" : "dpdu"}};
         vb_vdb_tangent_options vopt = {job->bitangent};
-        vb_result r = vb_vdb_write_tangents(job->output_path, vol, tangents, &vopt, meta, 3, err);
+        vb_result r = vb_vdb_write_tangents(job->output_path, vol, tangents, &vopt, meta, 4, err);
         if (r == VB_OK)
             rep->output_bytes = vb__file_size(job->output_path);
         return r;
@@ -68,12 +218,13 @@ static vb_result write_output(const vb_bake_job* job, out_kind kind, const vb_vo
     for (int i = 0; i < 16; ++i)
         n += (size_t)snprintf(w2t + n, sizeof(w2t) - n, i ? " %.17g" : "%.17g", tex->world_to_texture[i]);
     if (kind == OUT_KTX2) {
-        vb_kv kv[5] = {{"KTXwriter", writer},
+        vb_kv kv[6] = {{"KTXwriter", writer},
                        {"volbake.indexMin", index_min},
+                       {"volbake.inputs", inputs},
                        {"volbake.worldToTexture", w2t},
                        {"volbake.options", job->options_text ? job->options_text : ""},
                        {"volbake.tangent", job->bake.tangent == VB_TANGENT_GRADU ? "gradu" : "dpdu"}};
-        r = vb_ktx2_write(job->output_path, tex, kv, 5, job->zstd_level, err);
+        r = vb_ktx2_write(job->output_path, tex, kv, 6, job->zstd_level, err);
         if (r == VB_OK)
             rep->output_bytes = vb__file_size(job->output_path);
     } else {
@@ -110,15 +261,70 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
     } else if (!job->dry_run) {
         return vb_error_set(err, VB_E_USAGE, "no output given (-o OUT)");
     }
+    if (job->depfile_path) {
+        vb_result r = job->output_path ? check_not_input(job, job->depfile_path, err)
+                                       : vb_error_set(err, VB_E_USAGE, "--depfile needs an output");
+        if (r == VB_OK && (vb_path_same_file(job->depfile_path, job->output_path) ||
+                           !strcmp(job->depfile_path, job->output_path)))
+            r = vb_error_set(err, VB_E_USAGE, "%s: the depfile would overwrite the output", job->depfile_path);
+        if (r != VB_OK)
+            return r;
+    }
 
-    /* ---- read */
+    /* ---- read: every input's bytes once, hashed on the way (up-to-date check, depfile) */
     vb__job_progress(&job->hooks, "read", 0.0);
     vb_volume* vol = NULL;
     vb_mesh* mesh = NULL;
     float* tangents = NULL;
-    vb_result r = vb_vdb_read_veuv(job->grid_path, &vol, NULL, err);
+    uint8_t* grid_bytes = NULL;
+    size_t grid_size = 0;
+    input_files in;
+    memset(&in, 0, sizeof(in));
+    in.hash = option_hash(job, kind);
+    vb_result r = vb_file_read_all(job->grid_path, 0, &grid_bytes, &grid_size, err);
     if (r != VB_OK)
         goto done;
+    if (job->mesh_path) {
+        vb_mesh_read_options mopt;
+        memset(&mopt, 0, sizeof(mopt));
+        mopt.all_primitives = job->active.all_primitives;
+        mopt.for_bake = 1;
+        mopt.on_file = on_mesh_file;
+        mopt.on_file_user = &in;
+        vb_mesh_info info;
+        memset(&info, 0, sizeof(info));
+        r = vb_mesh_read(job->mesh_path, &mopt, &mesh, &info, err);
+        if (r != VB_OK)
+            goto done;
+        rep->primitives = info.primitives;
+        for (size_t i = 0; i < mesh->primitive_count; ++i)
+            rep->primitives_selected += (mesh->primitives[i].flags & VB_PRIM_SELECTED) != 0;
+    }
+    input_add(&in, job->grid_path, grid_bytes, grid_size);
+    if (in.failed) {
+        r = vb_error_set(err, VB_E_NOMEM, "%s: out of memory", job->grid_path);
+        goto done;
+    }
+    rep->inputs_hash = in.hash;
+    rep->input_files = (uint32_t)in.count;
+    uint64_t recorded;
+    if (job->output_path && !job->force && !job->dry_run && file_exists(job->output_path) &&
+        recorded_inputs(job->output_path, kind, &recorded) && recorded == in.hash) {
+        /* the output is what this bake would write again: do no work (SPEC §5 determinism) */
+        rep->up_to_date = 1;
+        rep->output_bytes = vb__file_size(job->output_path);
+        if (job->depfile_path)
+            r = write_depfile(job, &in, err);
+        rep->seconds_read = rep->seconds_total = vb__now_seconds() - t_start;
+        goto done;
+    }
+    if ((r = vb_vdb_read_veuv_memory(grid_bytes, grid_size, job->grid_path, &vol, NULL, err)) != VB_OK)
+        goto done;
+    vb_free(grid_bytes);
+    grid_bytes = NULL;
+    if (mesh && rep->primitives_selected == 0)
+        vb__job_warn(&job->hooks, &rep->warnings,
+                     "%s: no primitive uses a normal map: nothing to bake (--all-primitives bakes all)", job->mesh_path);
     rep->invalid = vb_volume_drop_invalid(vol);
     if (rep->invalid)
         vb__job_warn(&job->hooks, &rep->warnings, "%s: %llu texels have a NaN or infinite u or v and are treated as empty", job->grid_path,
@@ -130,23 +336,6 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
     }
     for (int c = 0; c < 3; ++c)
         rep->dims[c] = (uint32_t)((int64_t)rep->grid.index_max[c] - rep->grid.index_min[c] + 1);
-    if (job->mesh_path) {
-        vb_mesh_read_options mopt;
-        memset(&mopt, 0, sizeof(mopt));
-        mopt.all_primitives = job->active.all_primitives;
-        mopt.for_bake = 1;
-        vb_mesh_info info;
-        memset(&info, 0, sizeof(info));
-        r = vb_mesh_read(job->mesh_path, &mopt, &mesh, &info, err);
-        if (r != VB_OK)
-            goto done;
-        rep->primitives = info.primitives;
-        for (size_t i = 0; i < mesh->primitive_count; ++i)
-            rep->primitives_selected += (mesh->primitives[i].flags & VB_PRIM_SELECTED) != 0;
-        if (rep->primitives_selected == 0)
-            vb__job_warn(&job->hooks, &rep->warnings, "%s: no primitive uses a normal map: nothing to bake (--all-primitives bakes all)",
-                 job->mesh_path);
-    }
     double t_read = vb__now_seconds();
     rep->seconds_read = t_read - t;
     t = t_read;
@@ -201,6 +390,8 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
     if (!job->dry_run) {
         vb__job_progress(&job->hooks, "write", 0.0);
         r = write_output(job, kind, vol, tangents, rep, err);
+        if (r == VB_OK && job->depfile_path)
+            r = write_depfile(job, &in, err);
         if (r != VB_OK)
             goto done;
     } else if (kind != OUT_VDB) {
@@ -209,6 +400,8 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
     rep->seconds_write = vb__now_seconds() - t;
     rep->seconds_total = vb__now_seconds() - t_start;
 done:
+    vb_free(grid_bytes);
+    inputs_free(&in);
     vb_free(tangents);
     vb_mesh_free(mesh);
     vb_volume_free(vol);
@@ -273,7 +466,11 @@ char* vb_bake_report_json(const vb_bake_report* rep, const vb_bake_job* job, int
     vb_json_u64(&sb, "bytes", rep->output_bytes);
     vb_json_end(&sb, '}');
     vb_json_u64(&sb, "warnings", rep->warnings);
+    char inputs[20];
+    snprintf(inputs, sizeof(inputs), "%016llx", (unsigned long long)rep->inputs_hash);
+    vb_json_str(&sb, "inputs", inputs);
     if (!for_output) {
+        vb_json_bool(&sb, "up_to_date", rep->up_to_date);
         vb_json_begin(&sb, "seconds", '{');
         json_seconds(&sb, "read", rep->seconds_read);
         json_seconds(&sb, "active_set", rep->seconds_active_set);

@@ -1,0 +1,580 @@
+/* This file is part of volbake; see vb.h for version/license details */
+/* volbake bake --batch MANIFEST | volbake bake DIR -o OUTDIR (issue 6): many assets in one
+ * process, a progress line for the batch, a summary naming every failure, the worst exit
+ * code.
+ *
+ * Manifest: one job a line, either bake's own arguments (MESH GRID -o OUT [OPTIONS], with
+ * "double" or 'single' quotes and \ escapes) or a JSON object {"mesh", "grid", "output",
+ * "depfile", "force", "options": "..." or [...]} (mesh null or absent: --no-mesh).  Blank
+ * lines and lines starting with # are skipped.  Relative paths are relative to the
+ * manifest's folder, so a manifest can be moved with its assets (stdin: the current one).
+ * Folder mode: every X.vdb of DIR with an X.gltf, X.glb or X.obj (that order) next to it
+ * becomes DIR/X.* -> OUTDIR/X.EXT; a mesh without a grid is listed as skipped. */
+#define _POSIX_C_SOURCE 200809L
+#include "cli.h"
+
+#include <ctype.h>
+#include <dirent.h>
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#define MAX_LINE_TOKENS 128
+
+int cli_is_dir(const char* path)
+{
+    struct stat st;
+    return stat(path, &st) == 0 && S_ISDIR(st.st_mode);
+}
+
+/* ------------------------------------------------------------------ strings kept for the run */
+
+typedef struct pool {
+    char** s;
+    size_t n, cap;
+} pool;
+
+static char* pool_keep(pool* p, char* s)
+{
+    if (!s)
+        return NULL;
+    if (p->n == p->cap) {
+        size_t cap = p->cap ? 2 * p->cap : 64;
+        char** g = realloc(p->s, cap * sizeof(char*));
+        if (!g) {
+            free(s);
+            return NULL;
+        }
+        p->s = g, p->cap = cap;
+    }
+    return p->s[p->n++] = s;
+}
+
+static char* pool_printf(pool* p, const char* a, const char* b, const char* c)
+{
+    size_t n = strlen(a) + strlen(b) + strlen(c) + 1;
+    char* s = malloc(n);
+    if (s)
+        snprintf(s, n, "%s%s%s", a, b, c);
+    return pool_keep(p, s);
+}
+
+static void pool_free(pool* p)
+{
+    for (size_t i = 0; i < p->n; ++i)
+        free(p->s[i]);
+    free(p->s);
+}
+
+/* dir + path for a relative path (dir "" or path absolute: path itself) */
+static const char* resolve(pool* p, const char* dir, const char* path)
+{
+    if (!path || !*dir || path[0] == '/')
+        return path;
+    return pool_printf(p, dir, "/", path);
+}
+
+/* ------------------------------------------------------------------ manifest lines */
+
+/* Splits a text line into words in place: whitespace separates, quotes group, \ escapes.
+ * Returns the count, or -1 for an unterminated quote. */
+static int split_words(char* s, char** word, int max)
+{
+    int n = 0;
+    char* out = s;
+    while (*s) {
+        while (*s && isspace((unsigned char)*s))
+            ++s;
+        if (!*s)
+            break;
+        if (n == max)
+            return -1;
+        word[n++] = out;
+        char quote = 0;
+        while (*s && (quote || !isspace((unsigned char)*s))) {
+            if (!quote && (*s == '"' || *s == '\'')) {
+                quote = *s++;
+            } else if (quote && *s == quote) {
+                quote = 0, ++s;
+            } else if (*s == '\\' && s[1] && quote != '\'') {
+                *out++ = s[1], s += 2;
+            } else {
+                *out++ = *s++;
+            }
+        }
+        if (quote)
+            return -1;
+        if (*s)
+            ++s;
+        *out++ = 0;
+    }
+    return n;
+}
+
+/* A JSON string at *p (after its opening quote) into a new text; NULL on a syntax error. */
+static char* json_string(const char** p)
+{
+    const char* s = *p;
+    size_t cap = strlen(s) + 1, n = 0;
+    char* out = malloc(cap);
+    if (!out)
+        return NULL;
+    while (*s && *s != '"') {
+        char c = *s++;
+        if (c == '\\') {
+            switch (*s++) {
+            case '"': c = '"'; break;
+            case '\\': c = '\\'; break;
+            case '/': c = '/'; break;
+            case 'n': c = '\n'; break;
+            case 't': c = '\t'; break;
+            default: free(out); return NULL; /* \u and others: not in paths or options */
+            }
+        }
+        out[n++] = c;
+    }
+    if (*s != '"') {
+        free(out);
+        return NULL;
+    }
+    out[n] = 0;
+    *p = s + 1;
+    return out;
+}
+
+static void skip_ws(const char** p)
+{
+    while (isspace((unsigned char)**p))
+        ++*p;
+}
+
+/* {"mesh": ..., "grid": ..., "output": ..., "depfile": ..., "force": true, "options": ...} as
+ * bake arguments; returns the word count or -1 with *why set. */
+static int json_words(const char* s, pool* p, char** word, int max, const char** why)
+{
+    int n = 0, have_mesh = 0;
+    char* mesh = NULL;
+    *why = "not a JSON object";
+    skip_ws(&s);
+    if (*s++ != '{')
+        return -1;
+    skip_ws(&s);
+    if (*s == '}')
+        s++;
+    else
+        for (;;) {
+            skip_ws(&s);
+            if (*s++ != '"')
+                return -1;
+            char* key = pool_keep(p, json_string(&s));
+            skip_ws(&s);
+            if (!key || *s++ != ':')
+                return -1;
+            skip_ws(&s);
+            static char none[] = "", out_flag[] = "-o", dep_flag[] = "--depfile";
+            char* opt = !strcmp(key, "grid")      ? none
+                        : !strcmp(key, "output")  ? out_flag
+                        : !strcmp(key, "depfile") ? dep_flag
+                                                  : NULL;
+            if (!strcmp(key, "mesh")) {
+                if (!strncmp(s, "null", 4))
+                    s += 4;
+                else if (*s++ == '"' && (mesh = pool_keep(p, json_string(&s))))
+                    have_mesh = 1;
+                else
+                    return -1;
+            } else if (!strcmp(key, "force")) {
+                if (!strncmp(s, "true", 4)) {
+                    if (n >= max)
+                        return -1;
+                    word[n++] = "--force", s += 4;
+                } else if (!strncmp(s, "false", 5)) {
+                    s += 5;
+                } else {
+                    return -1;
+                }
+            } else if (opt) {
+                char* v;
+                if (*s++ != '"' || !(v = pool_keep(p, json_string(&s))) || n + 2 > max)
+                    return -1;
+                if (*opt)
+                    word[n++] = opt;
+                word[n++] = v;
+            } else if (!strcmp(key, "options")) {
+                if (*s == '"') {
+                    ++s;
+                    char* v = pool_keep(p, json_string(&s));
+                    int k = v ? split_words(v, word + n, max - n) : -1;
+                    if (k < 0)
+                        return -1;
+                    n += k;
+                } else if (*s++ == '[') {
+                    for (skip_ws(&s); *s != ']';) {
+                        char* v;
+                        if (*s++ != '"' || !(v = pool_keep(p, json_string(&s))) || n >= max)
+                            return -1;
+                        word[n++] = v;
+                        skip_ws(&s);
+                        if (*s == ',')
+                            ++s, skip_ws(&s);
+                    }
+                    ++s;
+                } else {
+                    return -1;
+                }
+            } else {
+                *why = "unknown key (mesh, grid, output, depfile, force, options)";
+                return -1;
+            }
+            skip_ws(&s);
+            if (*s == ',') {
+                ++s;
+                continue;
+            }
+            if (*s++ != '}')
+                return -1;
+            break;
+        }
+    skip_ws(&s);
+    if (*s)
+        return -1;
+    if (n + 1 > max)
+        return -1;
+    if (have_mesh) { /* MESH goes first, before GRID */
+        memmove(word + 1, word, (size_t)n * sizeof(char*));
+        word[0] = mesh;
+        ++n;
+    } else {
+        word[n++] = "--no-mesh";
+    }
+    return n;
+}
+
+/* ------------------------------------------------------------------ the jobs */
+
+typedef struct batch {
+    pool strings;
+    vb_batch_item* items;
+    size_t count, cap;
+    size_t skipped_meshes; /* folder mode: meshes without a grid */
+} batch;
+
+static vb_batch_item* batch_add(batch* b)
+{
+    if (b->count == b->cap) {
+        size_t cap = b->cap ? 2 * b->cap : 32;
+        vb_batch_item* g = realloc(b->items, cap * sizeof(vb_batch_item));
+        if (!g)
+            return NULL;
+        b->items = g, b->cap = cap;
+    }
+    vb_batch_item* it = &b->items[b->count++];
+    memset(it, 0, sizeof(*it));
+    return it;
+}
+
+/* Finishes a job from its parsed arguments: inputs, output, options text. */
+static int finish_job(batch* b, vb_batch_item* it, cli_bake_args* la, const char* dir, const char* where)
+{
+    vb_bake_job* j = &la->job;
+    if (la->no_mesh ? la->npos != 1 : la->npos != 2)
+        return cli_usage_error(cmd_bake_usage, "%s: expected %s", where,
+                               la->no_mesh ? "one input, GRID.vdb, with --no-mesh" : "MESH GRID -o OUT");
+    if (!j->output_path && !j->dry_run)
+        return cli_usage_error(cmd_bake_usage, "%s: no output (-o OUT)", where);
+    j->mesh_path = la->no_mesh ? NULL : resolve(&b->strings, dir, la->pos[0]);
+    j->grid_path = resolve(&b->strings, dir, la->pos[la->no_mesh ? 0 : 1]);
+    j->output_path = resolve(&b->strings, dir, j->output_path);
+    j->depfile_path = resolve(&b->strings, dir, j->depfile_path);
+    char* opts = malloc(512);
+    if (!opts || !pool_keep(&b->strings, opts) || !j->grid_path || (la->pos[0] && !la->no_mesh && !j->mesh_path))
+        return cli_fail(VB_E_NOMEM, NULL);
+    cli_bake_options_text(j, la->no_mesh, opts, 512);
+    j->options_text = opts;
+    if (j->zstd_level) {
+        char ext[16];
+        if (!j->output_path || strcmp(vb_path_ext(j->output_path, ext, sizeof(ext)), "ktx2"))
+            return cli_usage_error(cmd_bake_usage, "%s: --zstd applies to .ktx2 outputs only", where);
+    }
+    it->job = *j;
+    it->name = j->output_path ? j->output_path : j->grid_path;
+    return -1;
+}
+
+static int read_manifest(batch* b, const cli_bake_args* defaults)
+{
+    const char* path = defaults->batch;
+    FILE* f = strcmp(path, "-") ? fopen(path, "r") : stdin;
+    if (!f) {
+        cli_error("%s: cannot open: %s", path, strerror(errno));
+        return 4;
+    }
+    const char* slash = strcmp(path, "-") ? strrchr(path, '/') : NULL;
+    char* dir = slash ? strndup(path, (size_t)(slash - path + (slash == path))) : strdup("");
+    if (!dir || !pool_keep(&b->strings, dir)) {
+        if (f != stdin)
+            fclose(f);
+        return cli_fail(VB_E_NOMEM, NULL);
+    }
+    char* line = NULL;
+    size_t cap = 0;
+    ssize_t len;
+    int rc = -1;
+    for (unsigned lineno = 1; rc < 0 && (len = getline(&line, &cap, f)) >= 0; ++lineno) {
+        char* s = line;
+        while (*s && isspace((unsigned char)*s))
+            ++s;
+        if (!*s || *s == '#')
+            continue;
+        char where[1100];
+        snprintf(where, sizeof(where), "%s:%u", path, lineno);
+        char* copy = pool_keep(&b->strings, strdup(s));
+        char* word[MAX_LINE_TOKENS + 1];
+        const char* why = "unterminated quote or too many words";
+        word[0] = "bake"; /* getopt's argv[0] */
+        int n = !copy ? -1 : *copy == '{' ? json_words(copy, &b->strings, word + 1, MAX_LINE_TOKENS, &why)
+                                          : split_words(copy, word + 1, MAX_LINE_TOKENS);
+        if (n < 0) {
+            cli_error("%s: %s", where, copy ? why : "out of memory");
+            rc = copy ? 2 : 5;
+            break;
+        }
+        word[n + 1] = NULL;
+        cli_bake_args la = *defaults;
+        vb_batch_item* it = batch_add(b);
+        if (!it) {
+            rc = cli_fail(VB_E_NOMEM, NULL);
+            break;
+        }
+        if ((rc = cli_bake_parse(n + 1, word, &la, 1)) >= 0)
+            break;
+        rc = finish_job(b, it, &la, dir, where);
+    }
+    free(line);
+    if (ferror(f) && rc < 0) {
+        cli_error("%s: read error", path);
+        rc = 4;
+    }
+    if (f != stdin)
+        fclose(f);
+    return rc;
+}
+
+static int cmp_str(const void* a, const void* b) { return strcmp(*(char* const*)a, *(char* const*)b); }
+
+static int has_file(const char* dir, const char* stem, const char* ext, char* buf, size_t size)
+{
+    snprintf(buf, size, "%s/%s.%s", dir, stem, ext);
+    struct stat st;
+    return stat(buf, &st) == 0 && S_ISREG(st.st_mode);
+}
+
+static int read_folder(batch* b, const cli_bake_args* defaults)
+{
+    const char* in = defaults->pos[0];
+    const char* out = defaults->job.output_path;
+    const char* ext = defaults->ext ? defaults->ext : "ktx2";
+    if (!out)
+        return cli_usage_error(cmd_bake_usage, "a folder needs an output folder: -o OUTDIR");
+    if (strcmp(ext, "ktx2") && strcmp(ext, "vdb") && strcmp(ext, "raw"))
+        return cli_usage_error(cmd_bake_usage, "--ext takes ktx2, vdb or raw (got '%s')", ext);
+    if (defaults->job.depfile_path)
+        return cli_usage_error(cmd_bake_usage, "--depfile names one file: use it in a manifest's lines");
+    if (mkdir(out, 0777) != 0 && errno != EEXIST) {
+        cli_error("%s: cannot create: %s", out, strerror(errno));
+        return 4;
+    }
+    if (!cli_is_dir(out)) {
+        cli_error("%s: not a folder", out);
+        return 4;
+    }
+    if (vb_path_same_file(in, out)) /* outputs would be read as inputs next time */
+        return cli_usage_error(cmd_bake_usage, "%s: the output folder must not be the input folder", out);
+    DIR* d = opendir(in);
+    if (!d) {
+        cli_error("%s: cannot open: %s", in, strerror(errno));
+        return 4;
+    }
+    char** names = NULL;
+    size_t n = 0, cap = 0;
+    struct dirent* e;
+    while ((e = readdir(d)) != NULL) {
+        if (e->d_name[0] == '.')
+            continue;
+        if (n == cap) {
+            cap = cap ? 2 * cap : 64;
+            char** g = realloc(names, cap * sizeof(char*));
+            if (!g)
+                break;
+            names = g;
+        }
+        if (n < cap && (names[n] = pool_keep(&b->strings, strdup(e->d_name))))
+            ++n;
+    }
+    closedir(d);
+    qsort(names, n, sizeof(char*), cmp_str); /* a fixed order whatever the file system's */
+    int rc = -1;
+    char path[4096];
+    static const char* const mesh_ext[3] = {"gltf", "glb", "obj"};
+    for (size_t i = 0; i < n && rc < 0; ++i) {
+        char* dot = strrchr(names[i], '.');
+        if (!dot)
+            continue;
+        char* stem = pool_keep(&b->strings, strndup(names[i], (size_t)(dot - names[i])));
+        if (!stem)
+            return cli_fail(VB_E_NOMEM, NULL);
+        if (!strcmp(dot + 1, "vdb")) {
+            cli_bake_args la = *defaults;
+            la.npos = 0;
+            const char* mesh = NULL;
+            for (int k = 0; k < 3 && !mesh; ++k)
+                if (has_file(in, stem, mesh_ext[k], path, sizeof(path)))
+                    mesh = pool_keep(&b->strings, strdup(path));
+            la.pos[la.npos++] = mesh ? mesh : pool_printf(&b->strings, in, "/", stem); /* fails in the bake, named */
+            la.pos[la.npos++] = pool_printf(&b->strings, in, "/", names[i]);
+            char* o = pool_printf(&b->strings, out, "/", stem);
+            la.job.output_path = o ? pool_printf(&b->strings, o, ".", ext) : NULL;
+            vb_batch_item* it = batch_add(b);
+            if (!it || !la.pos[0] || !la.pos[1] || !la.job.output_path)
+                return cli_fail(VB_E_NOMEM, NULL);
+            rc = finish_job(b, it, &la, "", names[i]);
+            it->name = stem;
+        } else {
+            int is_mesh = 0;
+            for (int k = 0; k < 3; ++k)
+                is_mesh |= !strcmp(dot + 1, mesh_ext[k]);
+            if (is_mesh && !has_file(in, stem, "vdb", path, sizeof(path))) {
+                b->skipped_meshes++;
+                cli_info(3, "%s/%s: no %s.vdb next to it: skipped\n", in, names[i], stem);
+            }
+        }
+    }
+    free(names);
+    return rc;
+}
+
+/* ------------------------------------------------------------------ run and report */
+
+static void batch_progress(void* user, size_t done, size_t total, size_t failed, const char* last)
+{
+    (void)user;
+    char stage[64];
+    snprintf(stage, sizeof(stage), "%zu/%zu%s", done, total, failed ? " (failures)" : "");
+    (void)last;
+    cli_progress(NULL, stage, total ? (double)done / (double)total : 1.0);
+}
+
+static void batch_warn(void* user, const char* name, const char* msg)
+{
+    (void)user;
+    (void)name; /* messages name their file already */
+    cli_warn("%s", msg);
+}
+
+static char* batch_json(const batch* b, const vb_batch_summary* sum, const char* generator, size_t skipped)
+{
+    vb_sb sb;
+    memset(&sb, 0, sizeof(sb));
+    vb_json_begin(&sb, NULL, '{');
+    vb_json_str(&sb, "schema", "volbake.batch/1");
+    vb_json_str(&sb, "generator", generator);
+    vb_json_begin(&sb, "jobs", '[');
+    for (size_t i = 0; i < b->count; ++i) {
+        const vb_batch_item* it = &b->items[i];
+        vb_json_begin(&sb, NULL, '{');
+        vb_json_str(&sb, "name", it->name);
+        vb_json_str(&sb, "mesh", it->job.mesh_path);
+        vb_json_str(&sb, "grid", it->job.grid_path);
+        vb_json_str(&sb, "output", it->job.output_path);
+        vb_json_str(&sb, "status", vb_batch_status_name(it->status));
+        vb_json_i64(&sb, "exit", it->status == VB_BATCH_FAILED ? it->exit_code : 0);
+        vb_json_str(&sb, "error", it->status == VB_BATCH_FAILED ? it->error.msg : NULL);
+        if (it->status == VB_BATCH_BAKED || it->status == VB_BATCH_UP_TO_DATE || it->status == VB_BATCH_DRY_RUN) {
+            char* r = vb_bake_report_json(&it->report, &it->job, 0);
+            vb_json_raw(&sb, "report", r ? r : "null");
+            vb_free(r);
+        } else {
+            vb_json_raw(&sb, "report", "null");
+        }
+        vb_json_end(&sb, '}');
+    }
+    vb_json_end(&sb, ']');
+    vb_json_begin(&sb, "summary", '{');
+    vb_json_u64(&sb, "jobs", b->count);
+    vb_json_u64(&sb, "baked", sum->baked);
+    vb_json_u64(&sb, "up_to_date", sum->up_to_date);
+    vb_json_u64(&sb, "dry_run", sum->dry_run);
+    vb_json_u64(&sb, "failed", sum->failed);
+    vb_json_u64(&sb, "not_run", sum->not_run);
+    vb_json_u64(&sb, "meshes_without_grid", skipped);
+    vb_json_i64(&sb, "exit", sum->exit_code);
+    vb_json_u64(&sb, "concurrent_jobs", (uint64_t)sum->concurrent);
+    vb_json_u64(&sb, "kernel_threads", (uint64_t)sum->kernel_threads);
+    vb_json_num(&sb, "seconds", sum->seconds);
+    vb_json_num(&sb, "assets_per_second", sum->seconds > 0 ? (double)b->count / sum->seconds : 0.0);
+    vb_json_end(&sb, '}');
+    vb_json_end(&sb, '}');
+    return sb.data;
+}
+
+int cmd_bake_batch(cli_bake_args* a)
+{
+    if (a->batch && a->npos)
+        return cli_usage_error(cmd_bake_usage, "--batch takes its jobs from the manifest: no inputs besides it");
+    if (a->batch && a->job.output_path)
+        return cli_usage_error(cmd_bake_usage, "--batch: each manifest line names its own output (-o)");
+    if (a->batch && a->job.depfile_path)
+        return cli_usage_error(cmd_bake_usage, "--batch: give --depfile in the manifest's lines");
+    a->job.generator = cli_generator(&a->common);
+    batch b;
+    memset(&b, 0, sizeof(b));
+    int rc = a->batch ? read_manifest(&b, a) : read_folder(&b, a);
+    if (rc < 0 && b.count == 0) {
+        cli_error("%s: no job to run", a->batch ? a->batch : a->pos[0]);
+        rc = 3;
+    }
+    if (rc >= 0) {
+        free(b.items);
+        pool_free(&b.strings);
+        return rc;
+    }
+    vb_batch_options bo;
+    memset(&bo, 0, sizeof(bo));
+    bo.threads = cli_threads(&a->common);
+    bo.fail_fast = a->fail_fast;
+    bo.progress = batch_progress;
+    bo.warn = batch_warn;
+    cli_progress_init(a->common.progress);
+    vb_batch_summary sum;
+    vb_batch_run(b.items, b.count, &bo, &sum);
+    cli_progress_clear();
+
+    if (a->common.json) {
+        char* json = batch_json(&b, &sum, a->job.generator, b.skipped_meshes);
+        if (json)
+            cli_print_json(json, a->common.json);
+        vb_free(json);
+    }
+    for (size_t i = 0; i < b.count; ++i) {
+        const vb_batch_item* it = &b.items[i];
+        const vb_bake_report* r = &it->report;
+        switch (it->status) {
+        case VB_BATCH_FAILED: cli_error("%s: %s", it->name, it->error.msg); break;
+        case VB_BATCH_NOT_RUN: cli_info(2, "  not run     %s (--fail-fast)\n", it->name); break;
+        case VB_BATCH_UP_TO_DATE: cli_info(3, "  up to date  %s\n", it->name); break;
+        default:
+            cli_info(3, "  %-11s %s: %llu texels, %.3f s, %llu bytes\n",
+                     it->status == VB_BATCH_DRY_RUN ? "dry run" : "baked", it->name,
+                     (unsigned long long)r->bake.baked, r->seconds_total, (unsigned long long)r->output_bytes);
+        }
+    }
+    cli_info(2, "batch: %zu jobs: %zu baked, %zu up to date%s%s, %zu failed%s in %.3f s (%.1f assets/s, %d at once x %d "
+                "threads)%s\n",
+             b.count, sum.baked, sum.up_to_date, sum.dry_run ? ", dry run " : "", sum.dry_run ? "all" : "", sum.failed,
+             sum.not_run ? ", some not run" : "", sum.seconds, sum.seconds > 0 ? (double)b.count / sum.seconds : 0.0,
+             sum.concurrent, sum.kernel_threads, sum.failed ? "; failures above" : "");
+    free(b.items);
+    pool_free(&b.strings);
+    return sum.exit_code;
+}
