@@ -1082,6 +1082,8 @@ typedef struct vb_bench_options {
     int repeats;        /* timing repeats (median); 0 == 5 (quick: 3) */
     int threads;        /* 0 == all cores */
     const char* generator;
+    const char* self_exe;  /* the volbake binary: table 6 runs it as separate processes (NULL: skipped) */
+    const char* work_dir;  /* scratch folder for table 6's assets (NULL: skipped) */
     vb_job_hooks hooks;
 } vb_bench_options;
 

@@ -7,13 +7,15 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 void cmd_bench_usage(FILE* f)
 {
     fprintf(f, "usage: volbake bench [OPTIONS]\n\n"
                "Run time against error on synthetic grids, every timing a median and every comparison a ratio\n"
                "against a baseline run in the same process: kernel vs memcpy / naive loop / openvdb gradient,\n"
-               "scene cost over resolutions, error of each option and packing. Prints Markdown on stdout.\n\n"
+               "scene cost over resolutions, error of each option and packing, encode, and (with -o) batch\n"
+               "throughput against separate processes. Prints Markdown on stdout.\n\n"
                "Options:\n"
                "  -o, --output DIR    also write DIR/bench.md, bench.csv, error.dat, error.png (default: none)\n"
                "      --quick         small sizes (under a minute): checks the outputs, not the timings\n"
@@ -92,6 +94,15 @@ int cmd_bench(int argc, char** argv)
         return cli_usage_error(cmd_bench_usage, "bench takes no arguments (got '%s')", argv[optind]);
     bo.threads = cli_threads(&common);
     bo.generator = cli_generator(&common);
+    /* table 6 runs this binary as separate processes, with its assets under DIR/work */
+    char self[4096], work[4096];
+    ssize_t n = readlink("/proc/self/exe", self, sizeof(self) - 1);
+    if (n > 0 && dir) {
+        self[n] = 0;
+        snprintf(work, sizeof(work), "%s/work", dir);
+        bo.self_exe = self;
+        bo.work_dir = work;
+    }
     bo.hooks.progress = cli_progress;
     cli_progress_init(common.progress);
     if (dir)

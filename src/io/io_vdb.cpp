@@ -130,7 +130,8 @@ const char* type_label(const openvdb::GridBase& g)
     if (g.isType<openvdb::Vec3SGrid>()) return "Vec3SGrid";
     if (g.isType<openvdb::Vec3DGrid>()) return "Vec3DGrid";
     if (g.isType<openvdb::Vec3IGrid>()) return "Vec3IGrid";
-    return g.type().c_str();
+    /* GridBase::type() returns a temporary; the tree's type name is a static string */
+    return g.baseTree().type().c_str();
 }
 
 /* ------------------------------------------------------------------ reading */

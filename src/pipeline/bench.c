@@ -7,7 +7,9 @@
  *   3. run time against error: options and packings on analytic assets;
  *   4. quantization alone;
  *   5. encode: the blob's UV atlas at up to 100k triangles, each stage against the
- *      OpenVDB meshToVolume it is built on. */
+ *      OpenVDB meshToVolume it is built on;
+ *   6. batch: 100 small assets in one `bake --batch` process against 100 separate
+ *      `volbake bake` processes, and the up-to-date skip path. */
 #define _POSIX_C_SOURCE 200809L
 #include "../vb.h"
 #include "job.h"
@@ -15,8 +17,15 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <fcntl.h>
+#include <spawn.h>
+#include <stdio.h>
 #include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
 #include <time.h>
+
+extern char** environ;
 
 
 static int cmp_double(const void* a, const void* b)
@@ -665,6 +674,115 @@ static vb_result table_encode(bench* b, vb_error* err)
     return VB_OK;
 }
 
+/* ------------------------------------------------------------ 6. batch */
+
+/* Runs argv (argv[0] the binary) with stdout and stderr to /dev/null; returns its exit code. */
+static int run_process(char* const* argv)
+{
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
+    pid_t pid;
+    int rc = posix_spawn(&pid, argv[0], &fa, NULL, argv, environ);
+    posix_spawn_file_actions_destroy(&fa);
+    if (rc != 0)
+        return -1;
+    int status = 0;
+    if (waitpid(pid, &status, 0) < 0 || !WIFEXITED(status))
+        return -1;
+    return WEXITSTATUS(status);
+}
+
+static vb_result table_batch(bench* b, vb_error* err)
+{
+    if (!b->opt->self_exe || !b->opt->work_dir)
+        return VB_OK;
+    const int count = b->opt->quick ? 10 : 100;
+    char dir[2048], manifest[2300], prefix[2300], mesh[2400], grid[2400], out[2400], threads[16], one[8] = "1";
+    snprintf(dir, sizeof(dir), "%s/batch", b->opt->work_dir);
+    mkdir(b->opt->work_dir, 0777);
+    mkdir(dir, 0777);
+    snprintf(manifest, sizeof(manifest), "%s/jobs.txt", dir);
+    snprintf(threads, sizeof(threads), "%d", b->threads);
+    FILE* f = fopen(manifest, "w");
+    if (!f)
+        return vb_error_set(err, VB_E_IO, "%s: cannot create", manifest);
+    for (int i = 0; i < count; ++i) {
+        progress(b, "batch", 0.25 * i / count);
+        vb_synth_options so;
+        memset(&so, 0, sizeof(so));
+        so.shape = (vb_synth_shape)(i % VB_SHAPE_ANALYTIC_COUNT);
+        so.resolution = 16;
+        so.mesh_segments = 24;
+        so.zones = 2 + i % 3;
+        so.generator = b->opt->generator;
+        snprintf(prefix, sizeof(prefix), "%s/a%03d", dir, i);
+        vb_result r = vb_synth_run(&so, prefix, NULL, err);
+        if (r != VB_OK) {
+            fclose(f);
+            return r;
+        }
+        fprintf(f, "a%03d.gltf a%03d.vdb -o a%03d.ktx2\n", i, i, i);
+    }
+    fclose(f);
+    char bake[] = "bake", batch_flag[] = "--batch", force[] = "--force", jflag[] = "-j", oflag[] = "-o", q[] = "-q";
+    char* exe = (char*)vb_malloc(strlen(b->opt->self_exe) + 1);
+    if (!exe)
+        return vb_error_set(err, VB_E_NOMEM, "bench: out of memory");
+    strcpy(exe, b->opt->self_exe);
+    double t_batch[2], t_separate[2], t_skip_batch, t_skip_one;
+    int failures = 0;
+    for (int k = 0; k < 2; ++k) { /* k = 0: -j1 everywhere; k = 1: all threads */
+        char* j = k ? threads : one;
+        char* av[] = {exe, bake, batch_flag, manifest, force, jflag, j, q, NULL};
+        double t = vb__now_seconds();
+        failures += run_process(av) != 0;
+        t_batch[k] = vb__now_seconds() - t;
+        t = vb__now_seconds();
+        for (int i = 0; i < count; ++i) {
+            progress(b, "batch", 0.25 + 0.35 * k + 0.35 * i / count);
+            snprintf(mesh, sizeof(mesh), "%s/a%03d.gltf", dir, i);
+            snprintf(grid, sizeof(grid), "%s/a%03d.vdb", dir, i);
+            snprintf(out, sizeof(out), "%s/a%03d.ktx2", dir, i);
+            char* sv[] = {exe, bake, mesh, grid, oflag, out, force, jflag, j, q, NULL};
+            failures += run_process(sv) != 0;
+        }
+        t_separate[k] = vb__now_seconds() - t;
+    }
+    /* the skip path: every output is up to date now */
+    {
+        char* av[] = {exe, bake, batch_flag, manifest, jflag, threads, q, NULL};
+        double t = vb__now_seconds();
+        failures += run_process(av) != 0;
+        t_skip_batch = vb__now_seconds() - t;
+        char* sv[] = {exe, bake, mesh, grid, oflag, out, jflag, threads, q, NULL}; /* the last asset */
+        t = vb__now_seconds();
+        for (int i = 0; i < 10; ++i)
+            failures += run_process(sv) != 0;
+        t_skip_one = (vb__now_seconds() - t) / 10;
+    }
+    vb_free(exe);
+    if (failures)
+        return vb_error_set(err, VB_E_INTERNAL, "bench: %d volbake runs failed in %s", failures, dir);
+    vb_sb_printf(&b->md, "## 6. Batch: %d small synth assets (16 texels across), one process against one each\n\n"
+                         "| threads | one batch | separate processes | assets/s batch | assets/s separate | "
+                         "batch speed-up |\n|---|---|---|---|---|---|\n",
+                 count);
+    for (int k = 0; k < 2; ++k) {
+        vb_sb_printf(&b->md, "| %s | %.3f s | %.3f s | %.1f | %.1f | %.2f |\n", k ? threads : "1", t_batch[k],
+                     t_separate[k], count / t_batch[k], count / t_separate[k], t_separate[k] / t_batch[k]);
+        csv_row(b, "batch", k ? "all_threads" : "one_thread", "batch_s", t_batch[k]);
+        csv_row(b, "batch", k ? "all_threads" : "one_thread", "separate_s", t_separate[k]);
+    }
+    vb_sb_printf(&b->md, "\nUp to date (nothing baked): %.2f ms an asset in a batch, %.1f ms for one `volbake bake` "
+                         "process (start-up included).\n\n",
+                 1e3 * t_skip_batch / count, 1e3 * t_skip_one);
+    csv_row(b, "batch", "skip", "batch_ms_per_asset", 1e3 * t_skip_batch / count);
+    csv_row(b, "batch", "skip", "process_ms", 1e3 * t_skip_one);
+    return VB_OK;
+}
+
 vb_result vb_bench_run(const vb_bench_options* opt, vb_bench_report* report, vb_error* err)
 {
     memset(report, 0, sizeof(*report));
@@ -689,6 +807,8 @@ vb_result vb_bench_run(const vb_bench_options* opt, vb_bench_report* report, vb_
         r = table_quantization(&b);
     if (r == VB_OK)
         r = table_encode(&b, err);
+    if (r == VB_OK)
+        r = table_batch(&b, err);
     vb_sb_printf(&b.md, "Targets: %u PASS, %u MISS.\n", b.pass, b.miss);
     if (r != VB_OK || b.md.failed || b.csv.failed || b.plot.failed) {
         vb_sb_free(&b.md), vb_sb_free(&b.csv), vb_sb_free(&b.plot);
