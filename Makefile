@@ -114,6 +114,12 @@ test-cli: $(BIN)
 asan:
 	@$(MAKE) --no-print-directory config=asan test
 
+# the numerical stress suite at full size (a million-triangle mesh, larger grids) and its
+# file-level cases; make test runs both at the quick size
+stress: deps $(BUILD)/tests/test_stress $(BIN)
+	VB_STRESS_FULL=1 $(BUILD)/tests/test_stress
+	@VOLBAKE=$(abspath $(BIN)) sh tests/cli/run.sh stress/file_cases
+
 bench: deps-bench
 	@$(MAKE) --no-print-directory -j$(JOBS) all
 	@mkdir -p build/bench

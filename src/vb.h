@@ -145,6 +145,16 @@ void vb_volume_compute_stats(const vb_volume* vol, vb_volume_stats* out);
 
 /* Treats texels whose u or v is NaN/Inf as empty (SPEC §4); returns how many there were. */
 uint64_t vb_volume_drop_invalid(vb_volume* vol);
+/* How many bits of float32 carry the uv's per-texel steps (a large uv offset eats them). */
+typedef struct vb_uv_precision {
+    double bits;     /* log2(step / ulp(max_abs)); 24 when there is no step; may be < 0 */
+    double step;     /* median nonzero step between same-zone neighbours */
+    double max_abs;  /* largest |u| or |v| */
+    double ulp;      /* float32 spacing at max_abs */
+} vb_uv_precision;
+/* Returns 0 on out of memory. */
+int vb_volume_uv_precision(const vb_volume* vol, vb_uv_precision* out);
+
 /* Marks every present texel active (--no-mesh). */
 void vb_volume_activate_all(vb_volume* vol);
 /* Marks nothing active and drops normals. */
@@ -429,6 +439,10 @@ vb_result vb_output_commit(vb_output* o, vb_error* err);
 void vb_output_abort(vb_output* o);
 /* Removes every registered temporary (async-signal-safe: only unlink). */
 void vb_output_cleanup_all(void);
+/* Makes an exception that escapes every adapter (e.g. bad_alloc on a library's thread)
+ * remove the temporaries and exit 5 (memory) or 3 with one line, instead of aborting
+ * (src/io/io_terminate.cpp).  Call once at start-up. */
+void vb_guard_uncaught(void);
 /* Writes a whole buffer atomically. */
 vb_result vb_file_write_atomic(const char* path, const void* data, size_t size, vb_error* err);
 /* Reads a whole file (caller frees *data with vb_free); fails past max_bytes (0 = 4 GiB). */
@@ -827,6 +841,10 @@ typedef struct vb_bake_job {
     vb_job_hooks hooks;
 } vb_bake_job;
 
+/* Fewer bits than this per texel step (angles then off by up to ~2^-bits rad, 0.22 deg at
+ * 8 bits): a warning.  A 2048-texel torus with uv in [0,1) keeps 10.4 bits. */
+#define VB_UV_MIN_BITS 8.0
+
 typedef struct vb_bake_report {
     vb_volume_stats grid;    /* present, active, bbox, zones */
     uint32_t dims[3];        /* output texture dims */
@@ -839,6 +857,7 @@ typedef struct vb_bake_report {
     vb_format format;
     uint64_t output_bytes;
     double seconds_read, seconds_active_set, seconds_bake, seconds_write, seconds_total;
+    vb_uv_precision uv_precision; /* warned about below VB_UV_MIN_BITS */
     uint64_t inputs_hash;    /* of the inputs' bytes and the byte-changing options (stored in the output) */
     int up_to_date;          /* the output held the same inputs hash: nothing was baked or written */
     uint32_t input_files;    /* files read: mesh, its external files, grid */

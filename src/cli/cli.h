@@ -28,6 +28,7 @@ enum {
     OPT_PROGRESS,
     OPT_NO_PROGRESS,
     OPT_TESTRUN,
+    OPT_MAX_MEMORY,
     OPT_COMMAND_BASE = 1100, /* commands number their own long options from here */
 };
 
@@ -35,7 +36,8 @@ enum {
     {"threads", required_argument, NULL, 'j'}, {"json", optional_argument, NULL, OPT_JSON},               \
         {"quiet", no_argument, NULL, 'q'}, {"verbose", no_argument, NULL, 'v'},                           \
         {"progress", no_argument, NULL, OPT_PROGRESS}, {"no-progress", no_argument, NULL, OPT_NO_PROGRESS}, \
-        {"testrun", no_argument, NULL, OPT_TESTRUN}, {"help", no_argument, NULL, 'h'}
+        {"testrun", no_argument, NULL, OPT_TESTRUN}, {"max-memory", required_argument, NULL, OPT_MAX_MEMORY}, \
+        {"help", no_argument, NULL, 'h'}
 #define CLI_COMMON_SHORT "j:qvh"
 
 #define CLI_COMMON_HELP                                                                        \
@@ -46,6 +48,7 @@ enum {
     "  -v, --verbose       more output on stderr (repeat for debug)\n"                        \
     "      --progress, --no-progress  force the progress bar on or off (default: on a TTY)\n" \
     "      --testrun       fixed version strings in outputs (for golden files)\n"             \
+    "      --max-memory N  a memory ceiling (bytes, or with K, M, G): past it, exit 5\n"       \
     "  -h, --help          this help\n"
 
 /* Handles a common option; returns 1 if it was one, 0 if not, -1 on a bad value (reported). */

@@ -11,10 +11,12 @@
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <time.h>
 #include <unistd.h>
 
 int g_display_level = 2;
+static int g_memory_limited; /* --max-memory was given: out of memory is that ceiling */
 const char* g_command = NULL;
 
 static int g_progress_on;
@@ -93,7 +95,8 @@ void cli_info(int level, const char* fmt, ...)
 
 int cli_fail(vb_result r, const vb_error* err)
 {
-    cli_error("%s", err && err->msg[0] ? err->msg : vb_result_str(r));
+    cli_error("%s%s", err && err->msg[0] ? err->msg : vb_result_str(r),
+              r == VB_E_NOMEM && g_memory_limited ? " (the --max-memory ceiling)" : "");
     return vb_result_exit_code(r);
 }
 
@@ -206,6 +209,27 @@ int cli_common_option(cli_common* c, int opt, const char* arg)
     case OPT_PROGRESS: c->progress = 1; return 1;
     case OPT_NO_PROGRESS: c->progress = 0; return 1;
     case OPT_TESTRUN: c->testrun = 1; return 1;
+    case OPT_MAX_MEMORY: {
+        /* the address-space limit of the whole process: C allocations fail with NULL and
+         * C++ ones (OpenVDB, tinygltf) throw bad_alloc, both reported as exit 5 */
+        char* end = NULL;
+        errno = 0;
+        double x = strtod(arg, &end);
+        double unit = !end || !*end ? 1.0 : (*end == 'K' || *end == 'k') ? 1024.0
+                                          : (*end == 'M' || *end == 'm') ? 1048576.0
+                                          : (*end == 'G' || *end == 'g') ? 1073741824.0 : 0.0;
+        if (errno || !end || end == arg || unit == 0.0 || (*end && end[1]) || !(x * unit >= 16.0 * 1048576.0)) {
+            cli_error("--max-memory takes a size of at least 16M, in bytes or with K, M, G (got '%s')", arg);
+            return -1;
+        }
+        struct rlimit rl = {(rlim_t)(x * unit), (rlim_t)(x * unit)};
+        if (setrlimit(RLIMIT_AS, &rl) != 0) {
+            cli_error("--max-memory %s: %s", arg, strerror(errno));
+            return -1;
+        }
+        g_memory_limited = 1;
+        return 1;
+    }
     default: return 0;
     }
 }

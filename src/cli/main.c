@@ -93,6 +93,7 @@ int main(int argc, char** argv)
     sa.sa_handler = on_signal;
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
+    vb_guard_uncaught();
     g_command = c->name;
     return c->run(argc - 1, argv + 1);
 }

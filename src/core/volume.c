@@ -281,6 +281,67 @@ uint64_t vb_volume_drop_invalid(vb_volume* vol)
     return n;
 }
 
+/* Effective bits: a float32 uv of magnitude M is stored to ulp(M) = 2^(e-23) with
+ * M in [2^e, 2^(e+1)); a per-texel step D is then carried by log2(D / ulp(M)) bits (SPEC
+ * §4: results do not depend on a uv offset "beyond the float32 rounding of the input").
+ * D is the median of the nonzero steps between same-zone neighbours along +x, +y, +z (in
+ * u or v, whichever is larger), M the largest |u| or |v|.  Serial and in brick order:
+ * the same figure for any thread count. */
+static int cmp_float(const void* a, const void* b)
+{
+    float x = *(const float*)a, y = *(const float*)b;
+    return x < y ? -1 : (x > y ? 1 : 0);
+}
+
+int vb_volume_uv_precision(const vb_volume* vol, vb_uv_precision* out)
+{
+    memset(out, 0, sizeof(*out));
+    const size_t cap = 1u << 16; /* a fixed sample of steps bounds time and memory */
+    float* steps = vb_malloc(cap * sizeof(float));
+    if (!steps)
+        return 0;
+    size_t n = 0;
+    uint64_t seen = 0;
+    double max_abs = 0.0;
+    for (size_t bi = 0; bi < vol->brick_count; ++bi) {
+        const vb_brick* b = vol->bricks[bi];
+        for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+            if (b->zone[s] == 0 || !isfinite(b->u[s]) || !isfinite(b->v[s]))
+                continue;
+            max_abs = fmax(max_abs, fmax(fabs(b->u[s]), fabs(b->v[s])));
+            int32_t i = b->origin[0] + (s & 7), j = b->origin[1] + ((s >> 3) & 7), k = b->origin[2] + (s >> 6);
+            for (int a = 0; a < 3; ++a) {
+                float u, v;
+                if (vb_volume_get(vol, i + (a == 0), j + (a == 1), k + (a == 2), &u, &v) != b->zone[s])
+                    continue;
+                float d = fmaxf(fabsf(u - b->u[s]), fabsf(v - b->v[s]));
+                if (!(d > 0.0f) || !isfinite(d))
+                    continue;
+                /* once the sample is full, later steps overwrite it cyclically (deterministic) */
+                if (n < cap)
+                    steps[n++] = d;
+                else
+                    steps[seen % cap] = d;
+                ++seen;
+            }
+        }
+    }
+    out->max_abs = max_abs;
+    if (n == 0 || !(max_abs > 0.0)) {
+        vb_free(steps);
+        out->bits = 24.0; /* nothing to lose */
+        return 1;
+    }
+    qsort(steps, n, sizeof(float), cmp_float);
+    out->step = steps[n / 2];
+    vb_free(steps);
+    int e;
+    frexp(max_abs, &e);                 /* max_abs = m * 2^e, m in [0.5, 1) */
+    out->ulp = ldexp(1.0, e - 1 - 23);  /* float32: 23 fraction bits below the leading one */
+    out->bits = log2(out->step / out->ulp);
+    return 1;
+}
+
 void vb_volume_activate_all(vb_volume* vol)
 {
     for (size_t bi = 0; bi < vol->brick_count; ++bi) {

@@ -5,6 +5,7 @@
 #include "../vb.h"
 #include "job.h"
 
+#include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -297,6 +298,10 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
         if (r != VB_OK)
             goto done;
         rep->primitives = info.primitives;
+        if (mesh->triangle_count == 0) { /* an empty or line-only file: surely not the mesh meant */
+            r = vb_error_set(err, VB_E_INPUT, "%s: no triangles", job->mesh_path);
+            goto done;
+        }
         for (size_t i = 0; i < mesh->primitive_count; ++i)
             rep->primitives_selected += (mesh->primitives[i].flags & VB_PRIM_SELECTED) != 0;
     }
@@ -329,6 +334,16 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
     if (rep->invalid)
         vb__job_warn(&job->hooks, &rep->warnings, "%s: %llu texels have a NaN or infinite u or v and are treated as empty", job->grid_path,
              (unsigned long long)rep->invalid);
+    if (!vb_volume_uv_precision(vol, &rep->uv_precision)) {
+        r = vb_error_set(err, VB_E_NOMEM, "%s: out of memory", job->grid_path);
+        goto done;
+    }
+    if (rep->uv_precision.bits < VB_UV_MIN_BITS)
+        vb__job_warn(&job->hooks, &rep->warnings,
+                     "%s: float32 uv keeps %.1f bits of the per-texel step (|uv| up to %g, steps ~%.3g): tangents "
+                     "lose precision; remove the uv offset (e.g. wrap to [0,1)) when writing the grid",
+                     job->grid_path, fmax(rep->uv_precision.bits, 0.0), rep->uv_precision.max_abs,
+                     rep->uv_precision.step);
     vb_volume_compute_stats(vol, &rep->grid);
     if (rep->grid.present == 0) {
         r = vb_error_set(err, VB_E_INPUT, "%s: the grid has no present texels", job->grid_path);
@@ -451,6 +466,7 @@ char* vb_bake_report_json(const vb_bake_report* rep, const vb_bake_job* job, int
     json_dims(&sb, "dims", dims);
     json_dims(&sb, "index_min", imin);
     vb_json_u64(&sb, "zones", rep->grid.zones);
+    vb_json_num(&sb, "uv_bits", rep->uv_precision.bits);
     vb_json_end(&sb, '}');
     vb_json_begin(&sb, "mesh", '{');
     vb_json_u64(&sb, "primitives", rep->primitives);
