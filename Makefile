@@ -103,6 +103,7 @@ $(BUILD)/tests/%: tests/unit/%.c tests/unit/unit.h $(BUILD)/libvolbake.a
 
 test: deps
 	@$(MAKE) --no-print-directory -j$(JOBS) all $(UNIT_BIN)
+	@$(MAKE) --no-print-directory fuzz-replay
 	@VOLBAKE=$(abspath $(BIN)) sh tests/run-all.sh $(UNIT_BIN)
 
 test-unit: $(UNIT_BIN)
@@ -150,3 +151,7 @@ clean:
 	rm -rf build
 
 -include $(wildcard $(BUILD)/*/*.d)
+
+# libFuzzer targets (make fuzz FUZZ_SECONDS=N) and the replay of their corpora that make
+# test runs (tests/fuzz/README.md)
+include tests/fuzz/fuzz.mk

@@ -179,7 +179,8 @@ static int cmp_origin(const void* pa, const void* pb)
 
 void vb_volume_sort_bricks(vb_volume* vol)
 {
-    qsort(vol->bricks, vol->brick_count, sizeof(vb_brick*), cmp_origin);
+    if (vol->brick_count) /* an empty volume may have no array: qsort's pointer must not be NULL */
+        qsort(vol->bricks, vol->brick_count, sizeof(vb_brick*), cmp_origin);
     /* a rebuild at the same size cannot fail to allocate more than it had; on failure
      * keep the old table and fix it in place */
     if (!table_rebuild(vol, vol->table_size)) {
@@ -260,7 +261,8 @@ void vb_volume_compute_stats(const vb_volume* vol, vb_volume_stats* out)
             }
         }
     }
-    qsort(ids, ids_count, sizeof(int32_t), cmp_i32);
+    if (ids_count) /* no texel present: ids is NULL, which qsort must not get */
+        qsort(ids, ids_count, sizeof(int32_t), cmp_i32);
     for (size_t i = 0; i < ids_count; ++i)
         out->zones += (i == 0 || ids[i] != ids[i - 1]);
     vb_free(ids);

@@ -58,6 +58,7 @@ struct Reader {
     vb_mesh_info* info;        /* never NULL (points to a local when the caller passed NULL) */
     vb_error* err;
     tinygltf::Model model;
+    uint64_t input_bytes = 0;  /* the file's and its buffers' bytes (bounds what zeros may fill) */
 
     /* pre-pass: decoded buffer URI -> reads still allowed (each buffer reads its file once;
      * anything else, such as an image's URI, finds nothing) */
@@ -495,7 +496,11 @@ vb_result read_accessor(Reader* r, int index, Semantic sem, int want_type, const
     if (acc.count > UINT32_MAX)
         return r->fail(VB_E_LIMIT, "%s: %zu elements is too many", what, acc.count);
     const uint64_t count = acc.count, elem = (uint64_t)csize * ncomp;
-    out->assign((size_t)count * ncomp, T(0));
+    /* without a bufferView no byte of the file backs the elements (zeros): at most as many
+     * as the file has bytes, so that a 100-byte file cannot ask for gigabytes */
+    if (acc.bufferView < 0 && count > r->input_bytes)
+        return r->fail(VB_E_LIMIT, "%s: %llu elements without a bufferView in %llu bytes of glTF", what,
+                       (unsigned long long)count, (unsigned long long)r->input_bytes);
 
     auto decode_into = [&](const uint8_t* src, uint64_t stride, uint64_t n, T* dst) {
         for (uint64_t e = 0; e < n; ++e)
@@ -516,7 +521,10 @@ vb_result read_accessor(Reader* r, int index, Semantic sem, int want_type, const
         vb_result rc = checked_view(r, acc.bufferView, acc.byteOffset, stride, count, elem, what, &src);
         if (rc != VB_OK)
             return rc;
+        out->assign((size_t)count * ncomp, T(0)); /* after the span check: count is backed by bytes */
         decode_into(src, stride, count, out->data());
+    } else {
+        out->assign((size_t)count * ncomp, T(0));
     }
 
     /* glTF 2.0 §3.6.2.3: sparse indices and values are tightly packed, indices strictly increasing */
@@ -1070,6 +1078,9 @@ vb_result read_gltf(Reader* r, const uint8_t* data, size_t size, vb_mesh** out)
             msg.replace(at, sizeof(kBaseMarker) - 1, dir);
         return r->fail(VB_E_INPUT, "%s", msg.c_str());
     }
+    r->input_bytes = size;
+    for (const tinygltf::Buffer& b : r->model.buffers)
+        r->input_bytes += b.data.size();
     return build_mesh(r, out);
 }
 

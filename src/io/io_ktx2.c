@@ -21,6 +21,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#define ZSTD_STATIC_LINKING_ONLY /* ZSTD_decompressBound (exported since zstd 1.4.0) */
 #include <zstd.h>
 
 static const uint8_t KTX2_ID[12] = {0xAB, 0x4B, 0x54, 0x58, 0x20, 0x32, 0x30, 0xBB, 0x0D, 0x0A, 0x1A, 0x0A};
@@ -576,9 +577,23 @@ vb_result vb_ktx2_decode(const void* data, size_t size, const char* name, vb_tex
     memcpy(m, kc.m, sizeof(m));
     int have_m = kc.have_m;
 
-    vb_texture* tex = (vb_texture*)vb_calloc(1, sizeof(vb_texture));
-    uint8_t* pixels = (uint8_t*)vb_malloc(raw_bytes);
-    if (!tex || !pixels) {
+    const uint8_t* level = d + lvl_off;
+    const char* bad = NULL;
+    if (scheme == SCHEME_ZSTD) {
+        /* the frame's size before allocating: the header's, else the most its blocks can
+         * hold, so that the dims of a small file cannot ask for gigabytes */
+        unsigned long long content = ZSTD_getFrameContentSize(level, (size_t)lvl_len);
+        int known = content != ZSTD_CONTENTSIZE_UNKNOWN;
+        if (!known)
+            content = ZSTD_decompressBound(level, (size_t)lvl_len);
+        if (content == ZSTD_CONTENTSIZE_ERROR)
+            bad = "not a zstd frame";
+        else if (known ? content != raw_bytes : content < raw_bytes)
+            bad = "wrong decompressed size";
+    }
+    vb_texture* tex = bad ? NULL : (vb_texture*)vb_calloc(1, sizeof(vb_texture));
+    uint8_t* pixels = bad ? NULL : (uint8_t*)vb_malloc(raw_bytes);
+    if (!bad && (!tex || !pixels)) {
         vb_free(tex);
         vb_free(pixels);
         if (kv_out) {
@@ -587,23 +602,13 @@ vb_result vb_ktx2_decode(const void* data, size_t size, const char* name, vb_tex
         }
         return vb_error_set(err, VB_E_NOMEM, "%s: out of memory for %zu bytes", name, raw_bytes);
     }
-    const uint8_t* level = d + lvl_off;
-    const char* bad = NULL;
-    if (scheme == SCHEME_ZSTD) {
-        /* the frame header's size first: garbage fails before any work */
-        unsigned long long content = ZSTD_getFrameContentSize(level, (size_t)lvl_len);
-        if (content == ZSTD_CONTENTSIZE_ERROR) {
-            bad = "not a zstd frame";
-        } else if (content != ZSTD_CONTENTSIZE_UNKNOWN && content != raw_bytes) {
+    if (!bad && scheme == SCHEME_ZSTD) {
+        size_t got = ZSTD_decompress(pixels, raw_bytes, level, (size_t)lvl_len);
+        if (ZSTD_isError(got))
+            bad = ZSTD_getErrorName(got);
+        else if (got != raw_bytes)
             bad = "wrong decompressed size";
-        } else {
-            size_t got = ZSTD_decompress(pixels, raw_bytes, level, (size_t)lvl_len);
-            if (ZSTD_isError(got))
-                bad = ZSTD_getErrorName(got);
-            else if (got != raw_bytes)
-                bad = "wrong decompressed size";
-        }
-    } else {
+    } else if (!bad) {
         memcpy(pixels, level, raw_bytes);
     }
     if (bad) {

@@ -509,16 +509,17 @@ vb_result read_grids(const openvdb::GridPtrVec& grids, const char* name, vb_volu
  * parses it, which leaks the nodes it was reading when a read throws.  Layout
  * (file format >= 222): magic (8), format, library major, minor (4 each), has-offsets
  * (1), UUID (36), metadata count + (name, type, sized value), grid count + per grid
- * (unique name, type, instance parent, grid/block/end offsets (8 each)). */
+ * (unique name, type, instance parent, grid/block/end offsets (8 each), then at the grid
+ * offset its compression (4) and metadata, before the block offset). */
 vb_result check_layout(std::istream& is, const char* name, vb_error* err)
 {
     is.seekg(0, std::ios_base::end);
     const int64_t size = int64_t(is.tellg());
     is.seekg(0, std::ios_base::beg);
-    int64_t pos = 0;
+    int64_t pos = 0, limit = size; /* limit: where the part being walked must end */
     bool ok = true;
     auto take = [&](void* dst, int64_t n) {
-        ok = ok && n >= 0 && n <= size - pos;
+        ok = ok && n >= 0 && n <= limit - pos;
         if (ok && dst)
             is.read(static_cast<char*>(dst), n);
         else if (ok)
@@ -541,11 +542,61 @@ vb_result check_layout(std::istream& is, const char* name, vb_error* err)
     take(nullptr, 8);
     take(&has_offsets, 1);
     take(nullptr, 36);
-    const uint32_t meta_count = u32();
-    for (uint32_t i = 0; ok && i < meta_count; ++i)
-        ok = skip_string() && skip_string() && skip_string(); /* a sized value reads like a string */
+    auto read_string = [&](std::string* out) {
+        const int64_t n = int64_t(u32());
+        if (!ok || n > limit - pos)
+            return ok = false;
+        out->resize(size_t(n));
+        return take(n ? &(*out)[0] : nullptr, n);
+    };
+    /* OpenVDB reads a fixed-size metadata value as sizeof(T) whatever its stored byte count
+     * says, and __delayedload by its own counts: a count that disagrees sends every read
+     * after it astray (string lengths taken from the middle of a value) */
+    static const std::pair<const char*, uint32_t> kFixedMeta[] = {
+        {"bool", 1},   {"int32", 4},  {"int64", 8},  {"float", 4},  {"double", 8}, {"vec2i", 8},
+        {"vec2s", 8},  {"vec2d", 16}, {"vec3i", 12}, {"vec3s", 12}, {"vec3d", 24}, {"vec4i", 16},
+        {"vec4s", 16}, {"vec4d", 32}, {"mat4s", 64}, {"mat4d", 128}};
+    auto skip_delayed_load = [&](uint32_t bytes) { /* leaf count, mask, compressed sizes */
+        const int64_t outer = limit, end = pos + bytes;
+        limit = end;
+        const uint32_t leaves = u32(), mask_bytes = u32();
+        /* one entry a leaf (OpenVDB resizes to it), and a leaf takes at least its 64-byte
+         * value mask in the file */
+        ok = ok && int64_t(leaves) <= size / 64;
+        take(nullptr, mask_bytes ? int64_t(mask_bytes) : int64_t(leaves));
+        const uint32_t sizes_bytes = u32();
+        if (sizes_bytes != UINT32_MAX) /* UINT32_MAX: no compressed sizes */
+            take(nullptr, sizes_bytes ? int64_t(sizes_bytes) : 8 * int64_t(leaves));
+        ok = ok && pos == end; /* as OpenVDB writes it (its readers differ on trailing bytes) */
+        limit = outer;
+        return ok;
+    };
+    auto skip_meta = [&]() { /* a MetaMap: count, then (name, type, byte count, value) entries */
+        const uint32_t count = u32();
+        std::string type;
+        for (uint32_t i = 0; ok && i < count; ++i) {
+            if (!(skip_string() && read_string(&type)))
+                break;
+            const uint32_t bytes = u32();
+            if (!ok || int64_t(bytes) > limit - pos)
+                return ok = false;
+            if (type == "__delayedload" && bytes) {
+                skip_delayed_load(bytes);
+                continue;
+            }
+            for (const auto& f : kFixedMeta)
+                if (type == f.first && bytes != f.second)
+                    ok = false;
+            take(nullptr, bytes);
+        }
+        return ok;
+    };
+    skip_meta();
     const uint32_t grid_count = u32();
-    for (uint32_t i = 0; ok && has_offsets && i < grid_count; ++i) {
+    /* OpenVDB reserves grid_count descriptors before reading one; each takes bytes */
+    if (ok && (grid_count > uint32_t(INT32_MAX) || int64_t(grid_count) > size - pos))
+        ok = false;
+    for (uint32_t i = 0; ok && i < grid_count; ++i) {
         const int64_t len = int64_t(u32());
         if (!ok || len > size - pos) {
             ok = false;
@@ -555,16 +606,26 @@ vb_result check_layout(std::istream& is, const char* name, vb_error* err)
         int64_t off[3] = {0, 0, 0};
         if (!(take(&grid[0], len) && skip_string() && skip_string() && take(off, sizeof(off))))
             break;
-        if (!(off[0] >= pos && off[1] >= off[0] && off[2] >= off[1] && off[2] <= size))
+        if (has_offsets && !(off[0] >= pos && off[1] >= off[0] && off[2] >= off[1] && off[2] <= size))
             return vb_error_set(err, VB_E_INPUT,
                                 "%s: truncated or corrupt VDB file (grid `%s` ends at byte %lld of %lld)", name,
                                 one_line(openvdb::io::GridDescriptor::nameAsString(grid).c_str()).c_str(),
                                 (long long)off[2], (long long)size);
+        /* right after its descriptor OpenVDB reads the grid's compression flags and metadata,
+         * sizing each string by its stored length before reading it: they end before the
+         * grid's block offset */
+        limit = has_offsets ? off[1] : size;
+        if (!(take(nullptr, 4) && skip_meta()))
+            break;
+        limit = size;
+        if (!has_offsets)
+            break; /* without offsets the next grid starts where this one's topology ends */
         is.seekg(off[2], std::ios_base::beg);
         pos = off[2];
     }
     if (!ok)
-        return vb_error_set(err, VB_E_INPUT, "%s: truncated or corrupt VDB file (header or grid table)", name);
+        return vb_error_set(err, VB_E_INPUT, "%s: truncated or corrupt VDB file (header, grid table or grid metadata)",
+                            name);
     is.clear();
     is.seekg(0, std::ios_base::beg);
     return VB_OK;
