@@ -459,9 +459,9 @@ static int read_folder(batch* b, const cli_bake_args* defaults)
 static void batch_progress(void* user, size_t done, size_t total, size_t failed, const char* last)
 {
     (void)user;
+    (void)last;
     char stage[64];
     snprintf(stage, sizeof(stage), "%zu/%zu%s", done, total, failed ? " (failures)" : "");
-    (void)last;
     cli_progress(NULL, stage, total ? (double)done / (double)total : 1.0);
 }
 
@@ -569,11 +569,11 @@ int cmd_bake_batch(cli_bake_args* a)
                      (unsigned long long)r->bake.baked, r->seconds_total, (unsigned long long)r->output_bytes);
         }
     }
-    cli_info(2, "batch: %zu jobs: %zu baked, %zu up to date%s%s, %zu failed%s in %.3f s (%.1f assets/s, %d at once x %d "
-                "threads)%s\n",
-             b.count, sum.baked, sum.up_to_date, sum.dry_run ? ", dry run " : "", sum.dry_run ? "all" : "", sum.failed,
-             sum.not_run ? ", some not run" : "", sum.seconds, sum.seconds > 0 ? (double)b.count / sum.seconds : 0.0,
-             sum.concurrent, sum.kernel_threads, sum.failed ? "; failures above" : "");
+    cli_info(2, "batch: %zu jobs: %zu baked, %zu up to date, %zu dry run, %zu failed, %zu not run in %.3f s (%.1f "
+                "assets/s, %d at once x %d threads)%s\n",
+             b.count, sum.baked, sum.up_to_date, sum.dry_run, sum.failed, sum.not_run, sum.seconds,
+             sum.seconds > 0 ? (double)b.count / sum.seconds : 0.0, sum.concurrent, sum.kernel_threads,
+             sum.failed ? "; failures above" : "");
     free(b.items);
     pool_free(&b.strings);
     return sum.exit_code;

@@ -286,9 +286,10 @@ uint64_t vb_volume_drop_invalid(vb_volume* vol)
 /* Effective bits: a float32 uv of magnitude M is stored to ulp(M) = 2^(e-23) with
  * M in [2^e, 2^(e+1)); a per-texel step D is then carried by log2(D / ulp(M)) bits (SPEC
  * §4: results do not depend on a uv offset "beyond the float32 rounding of the input").
- * D is the median of the nonzero steps between same-zone neighbours along +x, +y, +z (in
- * u or v, whichever is larger), M the largest |u| or |v|.  Serial and in brick order:
- * the same figure for any thread count. */
+ * D is the median of the nonzero steps between same-zone neighbours along +x, +y, +z
+ * inside a brick (in u or v, whichever is larger; no hash lookups: this runs on every
+ * bake), M the largest |u| or |v|.  Serial and in brick order: the same figure for any
+ * thread count. */
 static int cmp_float(const void* a, const void* b)
 {
     float x = *(const float*)a, y = *(const float*)b;
@@ -311,12 +312,11 @@ int vb_volume_uv_precision(const vb_volume* vol, vb_uv_precision* out)
             if (b->zone[s] == 0 || !isfinite(b->u[s]) || !isfinite(b->v[s]))
                 continue;
             max_abs = fmax(max_abs, fmax(fabs(b->u[s]), fabs(b->v[s])));
-            int32_t i = b->origin[0] + (s & 7), j = b->origin[1] + ((s >> 3) & 7), k = b->origin[2] + (s >> 6);
+            const int coord[3] = {s & 7, (s >> 3) & 7, s >> 6}, step[3] = {1, 8, 64};
             for (int a = 0; a < 3; ++a) {
-                float u, v;
-                if (vb_volume_get(vol, i + (a == 0), j + (a == 1), k + (a == 2), &u, &v) != b->zone[s])
+                if (coord[a] == VB_BRICK_DIM - 1 || b->zone[s + step[a]] != b->zone[s])
                     continue;
-                float d = fmaxf(fabsf(u - b->u[s]), fabsf(v - b->v[s]));
+                float d = fmaxf(fabsf(b->u[s + step[a]] - b->u[s]), fabsf(b->v[s + step[a]] - b->v[s]));
                 if (!(d > 0.0f) || !isfinite(d))
                     continue;
                 /* once the sample is full, later steps overwrite it cyclically (deterministic) */

@@ -17,7 +17,7 @@ set -e
 [ "$rc1" = 3 ] && [ "$rc2" = 3 ] || { cat err1.txt err2.txt; exit 7; }
 [ "$(ls out1 | wc -l)" = 19 ] && [ ! -e out1/a07.ktx2 ]
 grep -q "error: a07: assets/a07.vdb: not an OpenVDB file" err1.txt
-grep -q "batch: 20 jobs: 19 baked, 0 up to date, 1 failed" err1.txt
+grep -q "batch: 20 jobs: 19 baked, 0 up to date, 0 dry run, 1 failed, 0 not run" err1.txt
 for f in out1/*.ktx2; do cmp "$f" "out2/$(basename "$f")"; done
 $PY - <<'PY'
 import json
