@@ -62,7 +62,7 @@ CLI_OBJ := $(call obj,$(CLI_SRC))
 
 BIN := $(BUILD)/volbake
 
-.PHONY: all deps deps-build deps-bench test test-unit test-cli bench demo samples stress asan install uninstall format clean
+.PHONY: all deps deps-build deps-bench test test-unit test-cli bench demo samples stress mutate asan install uninstall format clean
 
 all: $(BIN)
 ifeq ($(config),release)
@@ -125,6 +125,12 @@ bench: deps-bench
 	@$(MAKE) --no-print-directory -j$(JOBS) all
 	@mkdir -p build/bench
 	build/volbake bench -o build/bench
+
+# the mutation round of every input kind through the real binary (tests/fuzz/mutate.py):
+# only exit codes 0-5, no signal, no hang, no temporary left; make test runs a quick round
+MUTATIONS ?= 1000
+mutate: deps $(BIN)
+	/usr/bin/python3 tests/fuzz/mutate.py $(BIN) $(BUILD)/mutate --count $(MUTATIONS)
 
 # ---- samples and the demo
 SAMPLES := torus64 sphere48_mirror cylinder32_skew
