@@ -317,8 +317,12 @@ typedef enum vb_uv_origin {
     VB_UV_BOTTOM_LEFT,
 } vb_uv_origin;
 
+/* --seam-order lsq: second-order stencils, a least-squares quadratic fit where an axis
+ * has none, and the degenerate fill extended across the whole zone (SPEC §4) */
+#define VB_SEAM_LSQ 3
+
 typedef struct vb_bake_options {
-    int seam_order;     /* 1 or 2; 0 == 2 */
+    int seam_order;     /* 1, 2 or VB_SEAM_LSQ; 0 == VB_SEAM_LSQ */
     vb_fill_mode fill;  /* default VB_FILL_NEIGHBORS */
     vb_tangent_def tangent; /* default VB_TANGENT_DPDU */
     vb_ortho_mode orthogonalize; /* default VB_ORTHO_AUTO */
@@ -972,7 +976,8 @@ typedef struct vb_eval_options {
     vb_eval_ref ref;          /* default VB_EVAL_REF_TANGENTS */
     vb_tangent_def tangent;   /* the definition the texture was baked with (for VB_EVAL_REF_UV); default dpdu */
     vb_uv_origin uv_origin;   /* the bake's uv origin (VB_EVAL_REF_UV handedness); default top-left */
-    uint64_t samples;         /* area-uniform surface points, plus every vertex; 0 == 100000 */
+    uint64_t samples;         /* area-uniform surface points; 0 == 100000 */
+    int sample_vertices;      /* 1: one sample at every vertex instead (eval --samples vertices) */
     uint64_t seed;            /* of the sample positions; 0 == a fixed default */
     int all_primitives;       /* 1: every triangle, not only VB_PRIM_SELECTED ones; default 0 */
     int threads;              /* 0 == all cores (the result does not depend on it) */
@@ -1005,6 +1010,9 @@ typedef struct vb_eval_report {
     uint64_t outside;        /* outside the texture, or all 8 texels empty: in no figure */
     vb_eval_figures gpu;     /* one trilinear fetch over the 8 texels, as a shader samples */
     vb_eval_figures zone_aware; /* only the texels of the point's zone, weights renormalized */
+    vb_eval_figures baseline;   /* the mesh's own per-vertex TANGENT, interpolated (has_baseline) */
+    vb_eval_figures coherent;   /* the README's seam-aware fetch (eval.c: coherent_fetch) */
+    int has_baseline;        /* VB_EVAL_REF_UV and the mesh has TANGENT */
     uint64_t triangles;      /* triangles sampled (selected, non-degenerate) */
     double area;             /* their total area */
     /* filled by vb_eval_run only: */

@@ -20,7 +20,9 @@ void cmd_bake_usage(FILE* f)
             "      --no-mesh           no mesh: every present texel is baked, w = +1\n"
             "      --all-primitives    bake for every triangle primitive, not only normal-mapped ones\n"
             "      --pad N             dilate the active set by N texels (default: 0; 0..64)\n"
-            "      --seam-order N      one-sided differences at zone cuts: 1 or 2 (default: 2)\n"
+            "      --seam-order N      differences at zone cuts: 1, 2 (one-sided stencils of that order)\n"
+            "                          or lsq (second order, and where a zone is too thin for that,\n"
+            "                          extrapolated from its neighbours; default)\n"
             "      --fill MODE         missing components: neighbors (default) or none\n"
             "      --tangent DEF       dpdu (default, MikkTSpace-compatible) or gradu\n"
             "      --orthogonalize, --no-orthogonalize\n"
@@ -109,10 +111,11 @@ void cli_bake_options_text(const vb_bake_job* job, int no_mesh, char* buf, size_
                         : job->bake.orthogonalize == VB_ORTHO_ON ? "on"
                                                                  : "auto";
     snprintf(buf, size,
-             "%s%s%s--tangent %s --seam-order %d --fill %s --orthogonalize %s --uv-origin %s --pad %d%s%s",
+             "%s%s%s--tangent %s --seam-order %s --fill %s --orthogonalize %s --uv-origin %s --pad %d%s%s",
              packed ? "--format " : "", packed ? vb_format_get(job->format)->name : "", packed ? " " : "",
              job->bake.tangent == VB_TANGENT_GRADU ? "gradu" : "dpdu",
-             job->bake.seam_order ? job->bake.seam_order : 2, job->bake.fill == VB_FILL_NONE ? "none" : "neighbors",
+             job->bake.seam_order == 1 ? "1" : job->bake.seam_order == 2 ? "2" : "lsq",
+             job->bake.fill == VB_FILL_NONE ? "none" : "neighbors",
              ortho, job->bake.uv_origin == VB_UV_BOTTOM_LEFT ? "bottom-left" : "top-left", job->active.pad,
              job->active.all_primitives ? " --all-primitives" : "", no_mesh ? " --no-mesh" : "");
 }
@@ -160,8 +163,10 @@ int cli_bake_parse(int argc, char** argv, cli_bake_args* a, int line)
             j->active.pad = (int)v;
             break;
         case OPT_SEAM:
-            if (!cli_parse_int(optarg, 1, 2, &v))
-                return cli_usage_error(cmd_bake_usage, "--seam-order takes 1 or 2 (got '%s')", optarg);
+            if (!strcmp(optarg, "lsq"))
+                v = VB_SEAM_LSQ;
+            else if (!cli_parse_int(optarg, 1, 2, &v))
+                return cli_usage_error(cmd_bake_usage, "--seam-order takes 1, 2 or lsq (got '%s')", optarg);
             j->bake.seam_order = (int)v;
             break;
         case OPT_FILL:

@@ -14,13 +14,14 @@ void cmd_eval_usage(FILE* f)
             "Samples the surface of MESH (.gltf/.glb/.obj) and evaluates the baked texture TANGENTS\n"
             "(.ktx2, .raw or .vdb) there as a shader does: one trilinear fetch at M*p, renormalized,\n"
             "made orthogonal to the shading normal. Reports the angle to a reference tangent, overall,\n"
-            "in the interior and near seams, and for the zone-aware variant. GRID is the VEUV grid the\n"
-            "texture was baked from (its zones).\n\n"
+            "in the interior and near seams, for the zone-aware variant and for the README shader's\n"
+            "coherent (seam-aware) fetch; with --ref uv and a mesh TANGENT, the same figures for that\n"
+            "per-vertex TANGENT (the baseline). GRID is the VEUV grid the texture was baked from.\n\n"
             "Options:\n"
             "      --ref REF           tangents (default: the mesh's TANGENT) or uv (each triangle's exact\n"
             "                          tangent from its TEXCOORD, in the texture's definition)\n"
-            "      --samples N         area-uniform surface samples, plus every vertex (default: 100000;\n"
-            "                          1..%ld)\n"
+            "      --samples N         area-uniform surface samples (default: 100000; 1..%ld), or\n"
+            "                          'vertices': one sample at every vertex instead\n"
             "      --seed N            seed of the sample positions (default: fixed; 1..2^63-1)\n"
             "      --all-primitives    sample every triangle primitive, not only normal-mapped ones\n"
             "      --tangent DEF       the texture's definition for --ref uv: dpdu or gradu (default: its\n"
@@ -128,6 +129,17 @@ static char* report_json(const vb_eval_job* job, const vb_eval_report* rep, cons
     vb_json_begin(&sb, "zone_aware", '{');
     json_figures(&sb, &rep->zone_aware, rep->samples);
     vb_json_end(&sb, '}');
+    vb_json_str(&sb, "sample_mode", job->eval.sample_vertices ? "vertices" : "area");
+    vb_json_begin(&sb, "coherent", '{');
+    json_figures(&sb, &rep->coherent, rep->samples);
+    vb_json_end(&sb, '}');
+    if (rep->has_baseline) { /* the mesh's per-vertex TANGENT against the same reference */
+        vb_json_begin(&sb, "baseline", '{');
+        json_figures(&sb, &rep->baseline, rep->samples);
+        vb_json_end(&sb, '}');
+    } else {
+        vb_json_raw(&sb, "baseline", "null");
+    }
     vb_json_begin(&sb, "thresholds", '{');
     vb_json_num(&sb, "max_mean", max_mean);
     vb_json_num(&sb, "max_p99", max_p99);
@@ -169,14 +181,17 @@ static void print_text(const vb_eval_job* job, const vb_eval_report* rep)
                rep->tangent_source == 1 ? "from its metadata" : rep->tangent_source == 2 ? "--tangent" : "default");
     printf("\n\n%-10s %-9s %9s %9s %9s %9s %9s %9s %9s %7s\n", "variant", "class", "samples", "mean", "p50", "p95",
            "p99", "max", "handed", "nan");
-    const vb_eval_figures* f[2] = {&rep->gpu, &rep->zone_aware};
-    const char* names[2] = {"gpu", "zone-aware"};
-    for (int v = 0; v < 2; ++v) {
+    const vb_eval_figures* f[4] = {&rep->gpu, &rep->zone_aware, &rep->coherent, &rep->baseline};
+    const char* names[4] = {"gpu", "zone-aware", "coherent", "TANGENT"};
+    for (int v = 0; v < (rep->has_baseline ? 4 : 3); ++v) {
         print_row(names[v], "all", &f[v]->all);
         print_row("", "interior", &f[v]->interior);
         print_row("", "near_seam", &f[v]->near_seam);
     }
-    printf("(angles in degrees; handed: fraction of samples whose sign(w) matches the reference)\n");
+    printf("(angles in degrees; handed: fraction of samples whose sign(w) matches the reference");
+    if (rep->has_baseline)
+        printf(";\n TANGENT: the mesh's own per-vertex TANGENT, interpolated, against the same reference");
+    printf(")\n");
 }
 
 int cmd_eval(int argc, char** argv)
@@ -206,10 +221,15 @@ int cmd_eval(int argc, char** argv)
                 return cli_usage_error(cmd_eval_usage, "--ref takes tangents or uv (got '%s')", optarg);
             break;
         case OPT_SAMPLES:
+            if (!strcmp(optarg, "vertices")) {
+                job.eval.sample_vertices = 1;
+                break;
+            }
             if (!cli_parse_int(optarg, 1, MAX_SAMPLES, &v))
-                return cli_usage_error(cmd_eval_usage, "--samples takes a whole number from 1 to %ld (got '%s')",
+                return cli_usage_error(cmd_eval_usage, "--samples takes a whole number from 1 to %ld or 'vertices' (got '%s')",
                                        MAX_SAMPLES, optarg);
             job.eval.samples = (uint64_t)v;
+            job.eval.sample_vertices = 0;
             break;
         case OPT_SEED:
             if (!cli_parse_int(optarg, 1, 0x7fffffffffffffffL, &v))

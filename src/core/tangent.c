@@ -92,9 +92,9 @@ static inline int diff_kind(const int32_t* zc, int stride, int32_t z, int unawar
     if (fwd && bwd)
         return D_CENTRAL;
     if (fwd)
-        return seam_order == 2 && SAME(2) ? D_FWD2 : D_FWD1;
+        return seam_order >= 2 && SAME(2) ? D_FWD2 : D_FWD1;
     if (bwd)
-        return seam_order == 2 && SAME(-2) ? D_BWD2 : D_BWD1;
+        return seam_order >= 2 && SAME(-2) ? D_BWD2 : D_BWD1;
     return D_MISSING;
 #undef SAME
 }
@@ -137,6 +137,106 @@ static void fill_axis(const block* blk, int c, int axis, int32_t z, const bake_c
             }
     *du = n ? su / n : 0.0;
     *dv = n ? sv / n : 0.0;
+}
+
+/* --seam-order lsq (the default, SPEC §4): where an axis has no second-order stencil (a
+ * first-order one-sided difference, or none: the zone is one or two texels deep along it
+ * next to a cut), that component is extrapolated from the neighbours that have one.  The
+ * second-order differences along the axis of the texels of c's zone in the 5x5x5
+ * neighbourhood, 3 deep along the axis (the block's PAD of 3 covers their stencils), are fitted, weighted least
+ * squares with weights 1 / (1 + |d|^2), by an affine model d(c + e) ~ d0 + k.e, and d0
+ * is the component.  Each neighbour's difference is second-order accurate and the affine
+ * model errs by O(|e|^2) too, so the component stays second-order next to the cut.
+ * A slope along a direction the points do not span (every point with the same offset on
+ * an axis) is left out; the others get a relative ridge of LSQ_RIDGE, so nearly collinear
+ * points extrapolate no further than they reach.  Returns 0 when no neighbour has a
+ * second-order difference along the axis (the rule of --seam-order 2 then applies). */
+#define LSQ_RADIUS 2
+#define LSQ_RIDGE 1e-3
+static int lsq_axis(const block* blk, int c, int axis, int32_t z, int unaware, double* du, double* dv)
+{
+    double N[4][4], bu[4], bv[4];
+    int seen[3][2 * LSQ_RADIUS + 1];
+    memset(N, 0, sizeof(N));
+    memset(bu, 0, sizeof(bu));
+    memset(bv, 0, sizeof(bv));
+    memset(seen, 0, sizeof(seen));
+    int points = 0;
+    for (int oz = -LSQ_RADIUS; oz <= LSQ_RADIUS; ++oz)
+        for (int oy = -LSQ_RADIUS; oy <= LSQ_RADIUS; ++oy)
+            for (int ox = -LSQ_RADIUS; ox <= LSQ_RADIUS; ++ox) {
+                int q = c + ox + BD * (oy + BD * oz), o[3] = {ox, oy, oz};
+                /* along the axis, q's stencil reaches 2 further: at most PAD from c */
+                if (o[axis] < -1 || o[axis] > 1)
+                    continue;
+                if (q == c || (unaware ? blk->zone[q] == 0 : blk->zone[q] != z))
+                    continue;
+                int kind = diff_kind(&blk->zone[q], g_stride[axis], z, unaware, 2);
+                if (kind != D_CENTRAL && kind != D_FWD2 && kind != D_BWD2)
+                    continue;
+                double phi[4] = {1.0, ox, oy, oz};
+                double r2 = 1.0 + (double)(ox * ox + oy * oy + oz * oz), wt = 1.0 / (r2 * r2 * r2);
+                double fu = diff_apply(kind, &blk->u[q], g_stride[axis]);
+                double fv = diff_apply(kind, &blk->v[q], g_stride[axis]);
+                for (int i = 0; i < 4; ++i) {
+                    double wp = wt * phi[i];
+                    for (int j = 0; j <= i; ++j)
+                        N[i][j] += wp * phi[j];
+                    bu[i] += wp * fu;
+                    bv[i] += wp * fv;
+                }
+                seen[0][ox + LSQ_RADIUS] = seen[1][oy + LSQ_RADIUS] = seen[2][oz + LSQ_RADIUS] = 1;
+                ++points;
+            }
+    if (!points)
+        return 0;
+    int map[4], m = 0;
+    map[m++] = 0;
+    for (int a = 0; a < 3; ++a) {
+        int distinct = 0;
+        for (int k = 0; k < 2 * LSQ_RADIUS + 1; ++k)
+            distinct += seen[a][k];
+        if (distinct >= 2)
+            map[m++] = 1 + a;
+    }
+    /* ridge, then Cholesky of the kept terms (N's lower triangle) */
+    double L[4][4], yu[4], yv[4];
+    for (int i = 0; i < m; ++i) {
+        for (int j = 0; j <= i; ++j)
+            L[i][j] = N[map[i]][map[j]];
+        if (i > 0)
+            L[i][i] *= 1.0 + LSQ_RIDGE;
+    }
+    for (int j = 0; j < m; ++j) {
+        double d = L[j][j];
+        for (int k = 0; k < j; ++k)
+            d -= L[j][k] * L[j][k];
+        if (!(d > 1e-12 * N[map[j]][map[j]]) || !isfinite(d))
+            return 0;
+        L[j][j] = sqrt(d);
+        for (int i = j + 1; i < m; ++i) {
+            double e = L[i][j];
+            for (int k = 0; k < j; ++k)
+                e -= L[i][k] * L[j][k];
+            L[i][j] = e / L[j][j];
+        }
+    }
+    for (int i = 0; i < m; ++i) { /* L y = b */
+        double eu = bu[map[i]], ev = bv[map[i]];
+        for (int k = 0; k < i; ++k)
+            eu -= L[i][k] * yu[k], ev -= L[i][k] * yv[k];
+        yu[i] = eu / L[i][i];
+        yv[i] = ev / L[i][i];
+    }
+    for (int i = m - 1; i >= 0; --i) { /* L^T x = y */
+        for (int k = i + 1; k < m; ++k)
+            yu[i] -= L[k][i] * yu[k], yv[i] -= L[k][i] * yv[k];
+        yu[i] /= L[i][i];
+        yv[i] /= L[i][i];
+    }
+    *du = yu[0];
+    *dv = yv[0];
+    return isfinite(*du) && isfinite(*dv);
 }
 
 static inline double dot3(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
@@ -230,6 +330,13 @@ static void bake_texel(bake_ctx* ctx, const block* blk, const vb_brick* b, size_
     int one_sided = 0, missing = 0;
     for (int a = 0; a < 3; ++a) {
         int kind = diff_kind(&blk->zone[c], g_stride[a], z, ctx->unaware, ctx->seam_order);
+        /* --fill none keeps a missing component 0 (SPEC §4) */
+        if (ctx->seam_order == VB_SEAM_LSQ &&
+            (kind == D_FWD1 || kind == D_BWD1 || (kind == D_MISSING && ctx->opt->fill != VB_FILL_NONE)) &&
+            lsq_axis(blk, c, a, z, ctx->unaware, &du[a], &dv[a])) {
+            one_sided = 1;
+            continue;
+        }
         if (kind == D_MISSING) {
             missing = 1;
             if (ctx->opt->fill == VB_FILL_NONE)
@@ -449,6 +556,42 @@ static void resolve_brick(void* p, size_t bi, int thread)
     }
 }
 
+/* --seam-order lsq: every present texel of a zone with any defined tangent gets one (SPEC
+ * §4).  The degenerate fill runs again on the texels still unresolved, reading the
+ * previous pass's results, until a pass resolves none: each pass reaches 3 texels
+ * further into the zone.  Passes read only finished passes: deterministic for any -j. */
+static void extend_fill(bake_ctx* ctx, size_t nb, int threads)
+{
+    for (;;) {
+        uint64_t left = 0;
+        for (size_t bi = 0; bi < nb; ++bi)
+            for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+                uint64_t* word = &ctx->degenerate[8 * bi + (s >> 6)];
+                if (!((*word >> (s & 63)) & 1))
+                    continue;
+                if (ctx->out[4 * (VB_BRICK_TEXELS * bi + s) + 3] != 0.0f)
+                    *word &= ~((uint64_t)1 << (s & 63)); /* resolved: a source from now on */
+                else
+                    ++left;
+            }
+        for (int t = 0; t < threads; ++t)
+            ctx->thread_stats[t].unresolved = 0; /* recounted by the pass */
+        if (!left)
+            return;
+        vb_parallel_for(nb, threads, resolve_brick, ctx);
+        uint64_t after = 0;
+        for (int t = 0; t < threads; ++t)
+            after += ctx->thread_stats[t].unresolved;
+        for (size_t bi = 0; bi < nb; ++bi)
+            for (int s = 0; s < VB_BRICK_TEXELS; ++s)
+                if ((ctx->degenerate[8 * bi + (s >> 6)] >> (s & 63)) & 1)
+                    memcpy(&ctx->out[4 * (VB_BRICK_TEXELS * bi + s)], &ctx->resolved[4 * (VB_BRICK_TEXELS * bi + s)],
+                           4 * sizeof(float));
+        if (after == left)
+            return; /* no progress: the rest have no tangent in reach (zones without one) */
+    }
+}
+
 size_t vb_tangents_size(const vb_volume* vol) { return (size_t)4 * VB_BRICK_TEXELS * vb_volume_brick_count(vol); }
 
 vb_result vb_tangents_bake(const vb_volume* vol, const vb_bake_options* opt_in, float* out, vb_bake_stats* stats,
@@ -456,9 +599,9 @@ vb_result vb_tangents_bake(const vb_volume* vol, const vb_bake_options* opt_in, 
 {
     vb_bake_options opt = opt_in ? *opt_in : (vb_bake_options){0};
     if (opt.seam_order == 0)
-        opt.seam_order = 2;
-    if (opt.seam_order != 1 && opt.seam_order != 2)
-        return vb_error_set(err, VB_E_USAGE, "seam order must be 1 or 2 (got %d)", opt.seam_order);
+        opt.seam_order = VB_SEAM_LSQ;
+    if (opt.seam_order != 1 && opt.seam_order != 2 && opt.seam_order != VB_SEAM_LSQ)
+        return vb_error_set(err, VB_E_USAGE, "seam order must be 1, 2 or lsq (got %d)", opt.seam_order);
     memset(stats, 0, sizeof(*stats));
 
     bake_ctx ctx;
@@ -517,6 +660,8 @@ vb_result vb_tangents_bake(const vb_volume* vol, const vb_bake_options* opt_in, 
                 if ((ctx.degenerate[8 * bi + (s >> 6)] >> (s & 63)) & 1)
                     memcpy(&out[4 * (VB_BRICK_TEXELS * bi + s)], &ctx.resolved[4 * (VB_BRICK_TEXELS * bi + s)],
                            4 * sizeof(float));
+        if (opt.seam_order == VB_SEAM_LSQ)
+            extend_fill(&ctx, nb, threads);
         vb_free(ctx.resolved);
     }
     for (int t = 0; t < threads; ++t) {

@@ -102,7 +102,7 @@ static uint64_t option_hash(const vb_bake_job* job, out_kind kind)
              "zstd=%d bitangent=%d mesh=%d",
              job->generator ? job->generator : "volbake " VB_VERSION_STRING, job->options_text ? job->options_text : "",
              (int)kind, kind == OUT_VDB ? 0 : (int)job->format, (int)job->bake.tangent,
-             job->bake.seam_order ? job->bake.seam_order : 2, (int)job->bake.fill, (int)job->bake.orthogonalize,
+             job->bake.seam_order ? job->bake.seam_order : VB_SEAM_LSQ, (int)job->bake.fill, (int)job->bake.orthogonalize,
              (int)job->bake.uv_origin, job->active.pad, job->active.all_primitives,
              kind == OUT_KTX2 ? job->zstd_level : 0, kind == OUT_VDB ? job->bitangent : 0, job->mesh_path != NULL);
     return vb_hash64(key, strlen(key), 0x696e70757473ull); /* "inputs" */

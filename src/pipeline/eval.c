@@ -20,10 +20,15 @@
  *   class:      near_seam when the point's voxel or one of its 6 face neighbours is a gap
  *               voxel (8 corner texels not all present and of one zone, SPEC §1), else
  *               interior; outside when c is outside [0,1]^3 or all 8 texels are empty.
+ *   coherent:   the seam-aware fetch of the README's shader (coherent_fetch): the largest
+ *               same-chart cluster of the 8 texels, weights renormalized.
+ *   baseline:   with VB_EVAL_REF_UV and a mesh TANGENT: sum b_i T_i orthogonalized,
+ *               w = sign(sum b_i w_i), against the same reference (per-vertex MikkTSpace).
  * Samples: `samples` area-uniform points (a counter-based hash of (seed, i), so the set does
  * not depend on the thread count; the triangle by binary search in the cumulative areas,
- * then the uniform barycentrics of Osada et al. 2002, "Shape distributions", §4.2), then
- * every vertex of the sampled triangles once (at its first triangle, in index order).
+ * then the uniform barycentrics of Osada et al. 2002, "Shape distributions", §4.2); or,
+ * with sample_vertices, every vertex of the sampled triangles once (at its first
+ * triangle, in index order) and no area samples.
  */
 #define _POSIX_C_SOURCE 200809L
 #include "../vb.h"
@@ -46,6 +51,8 @@
 #define ALONG_NORMAL_EPS 1e-6
 /* vertex samples choose their zone this far (index units) inside their triangle */
 #define VERTEX_NUDGE_VOXELS 1e-4
+/* the coherent fetch: corners whose tangents are within 30 degrees are of one chart */
+#define COHERENT_COS 0.8660254037844386
 
 enum sample_flags {
     S_OUTSIDE = 1 << 0,    /* outside the texture or all 8 texels empty: in no figure */
@@ -56,10 +63,17 @@ enum sample_flags {
     S_GPU_W_OK = 1 << 5,   /* sign(w) agrees with the reference */
     S_ZONE_W_OK = 1 << 6,
     S_HAS_UV = 1 << 7,     /* uv holds the point's texture coordinate (heatmap) */
+    S_BASE_NAN = 1 << 8,   /* the mesh's interpolated TANGENT is undefined */
+    S_BASE_W_OK = 1 << 9,
+    S_COH_NAN = 1 << 10,   /* the coherent fetch is undefined */
+    S_COH_W_OK = 1 << 11,
 };
 
+/* the variants of a sample, in the report's order */
+enum { V_GPU = 0, V_ZONE, V_BASE, V_COH, V_COUNT };
+
 typedef struct sample_out {
-    double gpu_deg, zone_deg;
+    double gpu_deg, zone_deg, base_deg, coh_deg;
     float uv[2];
     uint32_t flags;
 } sample_out;
@@ -81,6 +95,7 @@ typedef struct eval_ctx {
     const uint8_t* vert_corner;
     uint64_t area_samples, total;
     uint64_t seed;
+    int baseline;           /* the mesh's TANGENT against the uv reference (V_BASE) */
     sample_out* out;
 } eval_ctx;
 
@@ -241,13 +256,69 @@ static int reference(const eval_ctx* c, const uint32_t* idx, const double b[3], 
     return isfinite(s) && s != 0.0;
 }
 
+/* The seam-aware fetch the README ships (shaders/volbake_tangent.glsl), from the 8
+ * corner texels of the trilinear footprint and their weights, knowing only the shading
+ * normal n.  Corners of one chart hold nearly the same tangent (a few degrees a texel);
+ * corners of unrelated charts do not, and a mirrored chart has the other sign of w.  So:
+ * each corner's tangent is projected onto n's plane; corner k's cluster is the non-empty
+ * corners j with the same sign of w whose projected tangent is within COHERENT_COS of
+ * k's; the cluster with the largest total trilinear weight wins (the first corner on a
+ * tie) and its weighted mean, weights renormalized, is the result.  In a chart's
+ * interior every corner is in every cluster: the result is the plain trilinear fetch.
+ * Returns 0 when no corner has a tangent off the normal. */
+static int coherent_fetch(const float corner[8][4], const double wt[8], const double n[3], double out[4])
+{
+    double p[8][3];
+    int ok[8];
+    for (int k = 0; k < 8; ++k) {
+        double t[3] = {corner[k][0], corner[k][1], corner[k][2]};
+        ok[k] = corner[k][3] != 0.0f && orthonormalize(t, n, p[k]);
+    }
+    int best = -1;
+    double best_w = -1.0;
+    unsigned best_set = 0;
+    for (int k = 0; k < 8; ++k) {
+        if (!ok[k])
+            continue;
+        double sum = 0.0;
+        unsigned set = 0;
+        for (int j = 0; j < 8; ++j)
+            if (ok[j] && (corner[j][3] < 0.0f) == (corner[k][3] < 0.0f) && dot3(p[j], p[k]) >= COHERENT_COS) {
+                sum += wt[j];
+                set |= 1u << j;
+            }
+        if (sum > best_w) {
+            best_w = sum;
+            best = k;
+            best_set = set;
+        }
+    }
+    if (best < 0)
+        return 0;
+    double acc[4] = {0, 0, 0, 0}, wsum = 0.0;
+    for (int j = 0; j < 8; ++j)
+        if ((best_set >> j) & 1) {
+            wsum += wt[j];
+            for (int a = 0; a < 4; ++a)
+                acc[a] += wt[j] * (double)corner[j][a];
+        }
+    if (!(wsum > 0.0)) { /* the winner's corners all have weight 0: the winner alone */
+        for (int a = 0; a < 4; ++a)
+            acc[a] = corner[best][a];
+        wsum = 1.0;
+    }
+    for (int a = 0; a < 4; ++a)
+        out[a] = acc[a] / wsum;
+    return 1;
+}
+
 static void eval_point(const eval_ctx* c, uint32_t tri, const double b[3], int vertex, sample_out* o)
 {
     const vb_mesh* m = c->mesh;
     const uint32_t* idx = &m->indices[3 * (size_t)tri];
     double P[3][3], p[3] = {0, 0, 0}, n[3] = {0, 0, 0};
     memset(o, 0, sizeof(*o));
-    o->gpu_deg = o->zone_deg = NAN;
+    o->gpu_deg = o->zone_deg = o->base_deg = o->coh_deg = NAN;
     for (int v = 0; v < 3; ++v)
         for (int a = 0; a < 3; ++a) {
             P[v][a] = (double)m->positions[3 * (size_t)idx[v] + a];
@@ -290,15 +361,17 @@ static void eval_point(const eval_ctx* c, uint32_t tri, const double b[3], int v
         i0[r] = (int64_t)fl;
         f[r] = x - fl;
     }
-    double acc[4] = {0, 0, 0, 0};
+    double acc[4] = {0, 0, 0, 0}, corner_w[8];
+    float corner_t[8][4];
     int any = 0;
     for (int k = 0; k < 8; ++k) {
         int64_t x = clamp_i64(i0[0] + (k & 1), 0, (int64_t)tex->dims[0] - 1); /* clamp-to-edge */
         int64_t y = clamp_i64(i0[1] + ((k >> 1) & 1), 0, (int64_t)tex->dims[1] - 1);
         int64_t z = clamp_i64(i0[2] + (k >> 2), 0, (int64_t)tex->dims[2] - 1);
         double wt = ((k & 1) ? f[0] : 1.0 - f[0]) * ((k & 2) ? f[1] : 1.0 - f[1]) * ((k & 4) ? f[2] : 1.0 - f[2]);
-        float t[4];
+        float* t = corner_t[k];
         vb_unpack_texel(tex->format, texel_at(tex, c->bytes, x, y, z), t);
+        corner_w[k] = wt;
         any |= t[3] != 0.0f;
         for (int a = 0; a < 4; ++a)
             acc[a] += wt * (double)t[a];
@@ -346,6 +419,33 @@ static void eval_point(const eval_ctx* c, uint32_t tri, const double b[3], int v
             o->flags |= S_GPU_W_OK;
     } else {
         o->flags |= S_GPU_NAN;
+    }
+
+    /* ---- baseline: the mesh's own per-vertex TANGENT, interpolated as a rasterizer does */
+    if (c->baseline) {
+        double bt[4] = {0, 0, 0, 0}, bo[3];
+        for (int v = 0; v < 3; ++v)
+            for (int a = 0; a < 4; ++a)
+                bt[a] += b[v] * (double)m->tangents[4 * (size_t)idx[v] + a];
+        if (orthonormalize(bt, n, bo)) {
+            if (!(o->flags & S_REF_UNDEF))
+                o->base_deg = angle_deg(bo, ref_t);
+            if ((bt[3] < 0.0 ? -1 : 1) == ref_w)
+                o->flags |= S_BASE_W_OK;
+        } else {
+            o->flags |= S_BASE_NAN;
+        }
+    }
+
+    /* ---- coherent: the README's seam-aware fetch, from the same 8 texels */
+    double ct[4];
+    if (coherent_fetch(corner_t, corner_w, n, ct) && orthonormalize(ct, n, t)) {
+        if (!(o->flags & S_REF_UNDEF))
+            o->coh_deg = angle_deg(t, ref_t);
+        if (sign_of(ct[3]) == ref_w)
+            o->flags |= S_COH_W_OK;
+    } else {
+        o->flags |= S_COH_NAN;
     }
 
     /* ---- zone-aware: the corners of the nearest present corner's zone */
@@ -466,11 +566,13 @@ static double percentile(const double* sorted, size_t n, double q)
     return sorted[k < n ? k : n - 1];
 }
 
-/* cls: 0 all, 1 interior, 2 near seam; zone: the zone-aware variant */
-static void figures(const sample_out* out, uint64_t total, int cls, int zone, double* buf, vb_eval_stats* s)
+/* cls: 0 all, 1 interior, 2 near seam; var: V_GPU .. V_COH */
+static void figures(const sample_out* out, uint64_t total, int cls, int var, double* buf, vb_eval_stats* s)
 {
     memset(s, 0, sizeof(*s));
-    uint32_t nan_flag = zone ? S_ZONE_NAN : S_GPU_NAN, w_flag = zone ? S_ZONE_W_OK : S_GPU_W_OK;
+    static const uint32_t nan_flags[V_COUNT] = {S_GPU_NAN, S_ZONE_NAN, S_BASE_NAN, S_COH_NAN};
+    static const uint32_t w_flags[V_COUNT] = {S_GPU_W_OK, S_ZONE_W_OK, S_BASE_W_OK, S_COH_W_OK};
+    uint32_t nan_flag = nan_flags[var], w_flag = w_flags[var];
     uint64_t agree = 0;
     size_t n = 0;
     double sum = 0.0;
@@ -487,7 +589,10 @@ static void figures(const sample_out* out, uint64_t total, int cls, int zone, do
             s->ref_undefined++;
             continue;
         }
-        double d = zone ? out[i].zone_deg : out[i].gpu_deg;
+        double d = var == V_GPU ? out[i].gpu_deg
+                   : var == V_ZONE ? out[i].zone_deg
+                   : var == V_BASE ? out[i].base_deg
+                                   : out[i].coh_deg;
         buf[n++] = d;
         sum += d; /* in sample order: the same for any thread count */
         agree += (fl & w_flag) != 0;
@@ -685,7 +790,15 @@ vb_result vb_eval_memory(const vb_mesh* mesh, const vb_volume* grid, const vb_te
     c.area = area;
     c.vert_tri = vert_tri;
     c.vert_corner = vert_corner;
-    c.area_samples = opt.samples ? opt.samples : DEFAULT_SAMPLES;
+    /* area-uniform samples by default: what a user sees is area, and unwelded meshes (three
+     * vertices a triangle) would weight corners over area; vertex samples on request */
+    if (opt.sample_vertices) {
+        c.area_samples = 0;
+    } else {
+        c.area_samples = opt.samples ? opt.samples : DEFAULT_SAMPLES;
+        nv = 0;
+    }
+    c.baseline = opt.ref == VB_EVAL_REF_UV && mesh->tangents != NULL;
     c.total = c.area_samples + nv;
     if (c.total > SIZE_MAX / sizeof(sample_out)) {
         r = vb_error_set(err, VB_E_LIMIT, "eval: %llu samples do not fit in memory", (unsigned long long)c.total);
@@ -706,11 +819,17 @@ vb_result vb_eval_memory(const vb_mesh* mesh, const vb_volume* grid, const vb_te
     rep->area = area;
     for (uint64_t i = 0; i < c.total; ++i)
         rep->outside += (c.out[i].flags & S_OUTSIDE) != 0;
-    for (int zone = 0; zone < 2; ++zone) {
-        vb_eval_figures* fg = zone ? &rep->zone_aware : &rep->gpu;
-        figures(c.out, c.total, 0, zone, buf, &fg->all);
-        figures(c.out, c.total, 1, zone, buf, &fg->interior);
-        figures(c.out, c.total, 2, zone, buf, &fg->near_seam);
+    rep->has_baseline = c.baseline;
+    for (int var = 0; var < V_COUNT; ++var) {
+        vb_eval_figures* fg = var == V_GPU ? &rep->gpu
+                              : var == V_ZONE ? &rep->zone_aware
+                              : var == V_BASE ? &rep->baseline
+                                              : &rep->coherent;
+        if (var == V_BASE && !c.baseline)
+            continue;
+        figures(c.out, c.total, 0, var, buf, &fg->all);
+        figures(c.out, c.total, 1, var, buf, &fg->interior);
+        figures(c.out, c.total, 2, var, buf, &fg->near_seam);
     }
     if (opt.heatmap_rgb)
         r = heatmap(&c, &opt, err);
@@ -814,7 +933,18 @@ vb_result vb_eval_run(const vb_eval_job* job, vb_eval_report* rep, vb_error* err
     mopt.want_texcoords = opt.ref == VB_EVAL_REF_UV || job->heatmap_path != NULL;
     vb_mesh_info info;
     memset(&info, 0, sizeof(info));
-    r = vb_mesh_read(job->mesh_path, &mopt, &mesh, &info, err);
+    if (opt.ref == VB_EVAL_REF_UV) {
+        /* the baseline row: the mesh's own TANGENT, when every selected primitive has one */
+        mopt.want_tangents = 1;
+        vb_error quiet = {VB_OK, {0}};
+        r = vb_mesh_read(job->mesh_path, &mopt, &mesh, &info, &quiet);
+        if (r != VB_OK) {
+            mopt.want_tangents = 0;
+            r = vb_mesh_read(job->mesh_path, &mopt, &mesh, &info, err);
+        }
+    } else {
+        r = vb_mesh_read(job->mesh_path, &mopt, &mesh, &info, err);
+    }
     if (r != VB_OK) {
         size_t len = err ? strlen(err->msg) : 0;
         if (len && mopt.want_tangents && strstr(err->msg, "no TANGENT"))

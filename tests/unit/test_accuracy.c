@@ -114,11 +114,109 @@ static void skew_dpdu_vs_gradu(void** state)
     assert_true(g.interior_mean > 5.0);
 }
 
+/* Next to a cut: a texel within 2 texels (on an axis) of a present texel of another zone,
+ * i.e. one whose central or second-order stencil would cross the cut. */
+static int next_to_cut(const vb_volume* vol, int32_t i, int32_t j, int32_t k, int32_t z)
+{
+    for (int a = 0; a < 3; ++a)
+        for (int d = -2; d <= 2; ++d) {
+            if (d == 0)
+                continue;
+            int32_t q[3] = {i, j, k};
+            q[a] += d;
+            int32_t zq = vb_volume_get(vol, q[0], q[1], q[2], NULL, NULL);
+            if (zq != 0 && zq != z)
+                return 1;
+        }
+    return 0;
+}
+
+/* A rotated, anisotropic grid with 8 zones (4 sectors, and the t cuts) whose cuts cross
+ * the band obliquely: max error next to cuts against the interior max (issue 14). */
+static void rotated_cuts_measure(int seam_order, double* interior_max, double* cut_max, double* cut_mean)
+{
+    vb_synth_options so;
+    memset(&so, 0, sizeof(so));
+    so.shape = VB_SHAPE_TORUS;
+    so.resolution = 64;
+    so.zones = 4;
+    so.rotate = 1;
+    so.mesh_segments = 256;
+    vb_mesh* mesh = NULL;
+    vb_volume* vol = NULL;
+    vb_synth_report rep;
+    assert_int_equal(vb_synth_build(&so, &mesh, &vol, &rep, NULL), VB_OK);
+    vb_active_stats ast;
+    assert_int_equal(vb_active_set_compute(vol, mesh, NULL, &ast, NULL), VB_OK);
+    float* out = (float*)malloc(vb_tangents_size(vol) * sizeof(float));
+    vb_bake_options bo;
+    memset(&bo, 0, sizeof(bo));
+    bo.seam_order = seam_order;
+    vb_bake_stats bs;
+    assert_int_equal(vb_tangents_bake(vol, &bo, out, &bs, NULL), VB_OK);
+    double imax = 0.0, cmax = 0.0, csum = 0.0;
+    uint64_t cuts = 0, wrong_w = 0;
+    const vb_affine* xf = vb_volume_transform(vol);
+    for (size_t b = 0; b < vb_volume_brick_count(vol); ++b) {
+        const vb_brick* br = vb_volume_brick_const(vol, b);
+        for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+            const float* t = &out[4 * (512 * b + (size_t)s)];
+            assert_true(isfinite(t[0]) && isfinite(t[1]) && isfinite(t[2]) && isfinite(t[3]));
+            if (!((br->active[s >> 6] >> (s & 63)) & 1) || br->zone[s] == 0)
+                continue;
+            int32_t i = br->origin[0] + (s & 7), j = br->origin[1] + ((s >> 3) & 7), k = br->origin[2] + (s >> 6);
+            double idx[3] = {i, j, k}, p[3], ex[4], n[3];
+            vb_affine_apply(xf, idx, p);
+            if (vb_synth_exact(&so, p, ex, n) == 0)
+                continue;
+            if (seam_order == VB_SEAM_LSQ)
+                assert_true(t[3] != 0.0f); /* every active texel of a zone with a tangent has one */
+            if (t[3] == 0.0f)
+                continue;
+            double got[3] = {t[0], t[1], t[2]};
+            double deg = unit_angle_deg(got, ex);
+            wrong_w += (t[3] > 0) != (ex[3] > 0);
+            if (is_interior(vol, i, j, k, br->zone[s])) {
+                imax = fmax(imax, deg);
+            } else if (next_to_cut(vol, i, j, k, br->zone[s])) {
+                cmax = fmax(cmax, deg);
+                csum += deg;
+                cuts++;
+            }
+        }
+    }
+    assert_true(cuts > 1000);
+    assert_int_equal(wrong_w, 0);
+    print_message("rotated 8-zone torus, seam order %d: interior max %.4f deg; next to cuts %llu texels, mean %.4f "
+                  "max %.4f deg (%.2fx)\n",
+                  seam_order, imax, (unsigned long long)cuts, csum / (double)cuts, cmax, cmax / imax);
+    *interior_max = imax;
+    *cut_max = cmax;
+    *cut_mean = csum / (double)cuts;
+    free(out);
+    vb_mesh_free(mesh);
+    vb_volume_free(vol);
+}
+
+/* --seam-order lsq (the default): next to cuts <= 3x the interior max; the second-order
+ * stencils alone (--seam-order 2, the old default) are not */
+static void rotated_cuts(void** state)
+{
+    (void)state;
+    double i2, c2, m2, il, cl, ml;
+    rotated_cuts_measure(2, &i2, &c2, &m2);
+    rotated_cuts_measure(VB_SEAM_LSQ, &il, &cl, &ml);
+    assert_true(cl <= 3.0 * il);
+    assert_true(c2 > 3.0 * i2); /* what the LSQ fallback fixes */
+    assert_true(ml < m2);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(torus_convergence),
         cmocka_unit_test(skew_dpdu_vs_gradu),
+        cmocka_unit_test(rotated_cuts),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -369,6 +369,7 @@ static void zero_gradient_fallback(void** state)
     vb_volume* vol = make_volume(&identity, 9, ramp_field, NULL, NULL);
     vb_bake_options opt = {0};
     opt.tangent = VB_TANGENT_GRADU;
+    opt.seam_order = 2; /* the rings of --seam-order 1 and 2 */
     vb_bake_stats st;
     float* out = bake(vol, &opt, &st);
     double ex[3] = {1, 0, 0};
@@ -379,6 +380,14 @@ static void zero_gradient_fallback(void** state)
     assert_true(t1[0] == 0 && t1[1] == 0 && t1[2] == 0 && t1[3] == 0);
     assert_int_equal(st.degenerate, 5 * 81);  /* x = 0..4 */
     assert_int_equal(st.unresolved, 2 * 81);  /* x = 0, 1 */
+    free(out);
+    /* --seam-order lsq (the default) extends the fill across the zone: none is left */
+    opt.seam_order = 0;
+    out = bake(vol, &opt, &st);
+    for (int x = 0; x <= 8; ++x)
+        assert_dir(texel(vol, out, x, 4, 4), ex, 1e-5);
+    assert_int_equal(st.degenerate, 5 * 81);
+    assert_int_equal(st.unresolved, 0);
     free(out);
     vb_volume_free(vol);
 }
