@@ -12,7 +12,7 @@ build_pkgs="build-essential pkg-config libopenvdb-dev libboost-dev libtbb-dev li
 # zstd (the CLI): tests/tools/ktxcheck.mjs inflates zstd-supercompressed KTX2 levels with it;
 # ninja-build: tests/cli/batch/make_ninja.sh runs the README's ninja rule; gdb: tests/cli/errors/sigterm.sh
 # stops a bake at its commit to signal it there
-test_pkgs="libcmocka-dev python3-openvdb python3-numpy zstd ninja-build gdb"
+test_pkgs="libcmocka-dev python3-openvdb python3-numpy zstd ninja-build gdb glslang-tools"
 
 pkgs=$build_pkgs
 [ "$want" = test ] && pkgs="$pkgs $test_pkgs"
