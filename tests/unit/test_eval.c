@@ -157,13 +157,13 @@ static void constant_field_exact(void** state)
         vb_texture* t = make_texture((vb_format)f, fill_x);
         vb_eval_options o = options(5000);
         vb_eval_report r = run(m, g, t, &o);
-        assert_int_equal(r.samples, 5004); /* plus the 4 vertices */
+        assert_int_equal(r.samples, 5000); /* area samples only (the default) */
         assert_int_equal(r.area_samples, 5000);
-        assert_int_equal(r.vertex_samples, 4);
+        assert_int_equal(r.vertex_samples, 0);
         assert_int_equal(r.outside, 0);
-        assert_int_equal(r.gpu.interior.samples, 5004);
+        assert_int_equal(r.gpu.interior.samples, 5000);
         assert_int_equal(r.gpu.near_seam.samples, 0);
-        assert_int_equal(r.gpu.all.measured, 5004);
+        assert_int_equal(r.gpu.all.measured, 5000);
         /* rgb10a2 has no exact 0 (UNORM c / 1023 * 2 - 1): 0.08 deg off +x */
         double tol = f == VB_FORMAT_RGB10A2 ? 0.1 : 1e-6;
         assert_true(r.gpu.all.max_deg < tol);
@@ -172,6 +172,14 @@ static void constant_field_exact(void** state)
         assert_int_equal(r.gpu.all.nan, 0);
         assert_true(isnan(r.gpu.near_seam.mean_deg)); /* no sample: undefined, not 0 */
         assert_near(r.area, 4.5 * 4.5, 1e-9);
+        assert_true(r.coherent.all.max_deg < tol); /* one chart: the trilinear fetch */
+        assert_int_equal(r.has_baseline, 0);       /* --ref tangents: no baseline row */
+        vb_eval_options ov = o;
+        ov.sample_vertices = 1; /* one sample a vertex, no area samples */
+        vb_eval_report rv = run(m, g, t, &ov);
+        assert_int_equal(rv.samples, 4);
+        assert_int_equal(rv.area_samples, 0);
+        assert_int_equal(rv.vertex_samples, 4);
         vb_texture_free(t);
     }
     vb_mesh_free(m);
@@ -256,6 +264,7 @@ static void mirror_zones(void** state)
     vb_mesh* m = make_mesh(q, 2);
     vb_texture* t = make_texture(VB_FORMAT_RGBA32F, fill_mirror);
     vb_eval_options o = options(20000);
+    o.sample_vertices = 1;
     vb_eval_report r = run(m, g, t, &o);
     assert_int_equal(r.vertex_samples, 8);
     assert_true(r.zone_aware.all.max_deg < 1e-6);
@@ -264,6 +273,11 @@ static void mirror_zones(void** state)
     assert_true(r.gpu.all.max_deg < 1e-6);
     assert_int_equal(r.gpu.all.nan, 4);
     assert_int_equal(r.gpu.near_seam.nan, 4);
+    o.sample_vertices = 0; /* area samples from here on */
+    r = run(m, g, t, &o);
+    /* the coherent fetch keeps one side of the cut: exact, right handedness */
+    assert_true(r.coherent.all.max_deg < 1e-6);
+    assert_true(r.coherent.all.handedness_agreement == 1.0);
     /* voxel 3 (x in [3, 4)) is the gap voxel: near seam is x in [2, 5) */
     assert_near((double)r.gpu.near_seam.samples / (double)r.samples, 3.0 / 4.5, 0.02);
     /* --ref uv on the same mesh: each half's exact dP/du and w from its uv */
@@ -271,6 +285,11 @@ static void mirror_zones(void** state)
     vb_eval_report u = run(m, g, t, &o);
     assert_true(u.zone_aware.all.max_deg < 1e-4);
     assert_true(u.zone_aware.all.handedness_agreement == 1.0);
+    /* the baseline row: the mesh's TANGENT (+-x, w = +-1, as its uvs say) against --ref uv */
+    assert_int_equal(u.has_baseline, 1);
+    assert_true(u.baseline.all.max_deg < 1e-4);
+    assert_true(u.baseline.all.handedness_agreement == 1.0);
+    assert_int_equal(u.baseline.all.measured, u.gpu.all.measured);
     vb_texture_free(t);
     vb_mesh_free(m);
     vb_volume_free(g);
@@ -404,7 +423,7 @@ static void errors(void** state)
     vb_eval_options o = options(100);
     o.all_primitives = 1;
     r = run(m, g, t, &o);
-    assert_int_equal(r.samples, 104);
+    assert_int_equal(r.samples, 100);
     vb_free(m->tangents);
     m->tangents = NULL;
     err.code = VB_OK, err.msg[0] = 0;
