@@ -199,7 +199,9 @@ static void rotated_cuts_measure(int seam_order, double* interior_max, double* c
 }
 
 /* --seam-order lsq (the default): next to cuts <= 3x the interior max; the second-order
- * stencils alone (--seam-order 2, the old default) are not */
+ * stencils alone (--seam-order 2, the old default) are not.  Measured (max next to cuts /
+ * interior max, lsq against 2): 48 texels 2.92x / 5.60x, 64: 2.85x / 5.29x, 96: 2.74x /
+ * 8.87x, 128: 2.86x / 11.0x; 12 zones at 64: 2.92x / 5.20x. */
 static void rotated_cuts(void** state)
 {
     (void)state;
