@@ -434,10 +434,11 @@ static vb_result table_error(bench* b, vb_error* err)
     variant v[12];
     int nv = 0;
     memset(v, 0, sizeof(v));
-    const char* names[] = {"default (rgba8 dpdu seam2 ortho fill)", "rgb10a2", "rgba16f", "rgba32f",
+    const char* names[] = {"default (rgba8 dpdu lsq ortho fill)", "rgb10a2", "rgba16f", "rgba32f",
                            "--tangent gradu", "--seam-order 1", "--no-orthogonalize", "--fill none",
-                           "seed: gradu seam1 fill-none", "zone-unaware (baseline)"};
-    for (nv = 0; nv < 10; ++nv)
+                           "seed: gradu seam1 fill-none", "zone-unaware (baseline)",
+                           "--seam-order 2 (rgba32f)"};
+    for (nv = 0; nv < 11; ++nv)
         v[nv].name = names[nv];
     v[1].format = VB_FORMAT_RGB10A2;
     v[2].format = VB_FORMAT_RGBA16F;
@@ -448,21 +449,27 @@ static vb_result table_error(bench* b, vb_error* err)
     v[7].bake.fill = VB_FILL_NONE;
     v[8].bake.tangent = VB_TANGENT_GRADU, v[8].bake.seam_order = 1, v[8].bake.fill = VB_FILL_NONE;
     v[9].bake.zone_unaware = 1;
+    v[10].format = VB_FORMAT_RGBA32F, v[10].bake.seam_order = 2; /* the stencils alone: against rgba32f */
     struct {
         const char* name;
         double skew;
-        int mirror;
-    } assets[3] = {{"torus", 0.0, 0}, {"torus --skew 0.5", 0.5, 0}, {"torus --mirror", 0.0, 1}};
-    int nassets = b->opt->quick ? 1 : 3;
+        int mirror, zones, rotate;
+    } assets[4] = {{"torus", 0.0, 0, 0, 0},
+                   {"torus --skew 0.5", 0.5, 0, 0, 0},
+                   {"torus --mirror", 0.0, 1, 0, 0},
+                   {"torus --zones 4 --rotate (cuts cross the band obliquely)", 0.0, 0, 4, 1}};
+    int nassets = b->opt->quick ? 1 : 4;
     vb_sb_printf(&b->md,
                  "## 3. Run time against error (degrees)\n\n"
                  "Texel columns: each baked texel vs the analytic dP/du at its closest surface point. Eval columns: "
                  "`volbake eval` on the surface (one trilinear fetch as a shader does, orthogonalized to the "
-                 "mesh normal) vs the mesh's exact TANGENT.\n\n"
+                 "mesh normal) vs the mesh's exact TANGENT; coherent: the seam-aware fetch of "
+                 "shaders/volbake_tangent.glsl.\n\n"
                  "| asset | res | variant | bytes/texel | bake s | texel interior mean | texel interior max | "
                  "texel near-seam mean | texel near-seam max | eval interior mean | eval interior p99 | "
-                 "eval near-seam mean | eval near-seam max | eval w agree |\n"
-                 "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+                 "eval near-seam mean | eval near-seam max | eval w agree | coherent near-seam mean | "
+                 "coherent near-seam max |\n"
+                 "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     double target_mean64 = -1, target_max64 = -1, seam_max64 = -1;
     double conv_prev = -1, conv_worst = 1e9;
     for (int a = 0; a < nassets; ++a) {
@@ -475,6 +482,8 @@ static vb_result table_error(bench* b, vb_error* err)
             so.resolution = res[ri];
             so.skew = assets[a].skew;
             so.mirror = assets[a].mirror;
+            so.zones = assets[a].zones;
+            so.rotate = assets[a].rotate;
             so.mesh_segments = 4 * res[ri];
             vb_mesh* mesh = NULL;
             vb_volume* vol = NULL;
@@ -521,12 +530,14 @@ static vb_result table_error(bench* b, vb_error* err)
                 double tb = median(times, b->repeats);
                 const vb_eval_figures* ef = &er.gpu;
                 vb_sb_printf(&b->md,
-                             "| %s | %d | %s | %u | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f |\n",
+                             "| %s | %d | %s | %u | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f "
+                             "| %.4f | %.4f |\n",
                              assets[a].name, res[ri], v[vi].name, vb_format_get(v[vi].format)->bytes, tb,
                              es.interior_mean, es.interior_max, es.seam_mean, es.seam_max, ef->interior.mean_deg,
                              ef->interior.p99_deg, ef->near_seam.mean_deg, ef->near_seam.max_deg,
-                             ef->all.handedness_agreement);
-                char name[96];
+                             ef->all.handedness_agreement, er.coherent.near_seam.mean_deg,
+                             er.coherent.near_seam.max_deg);
+                char name[160];
                 snprintf(name, sizeof(name), "%s/%d/%s", assets[a].name, res[ri], v[vi].name);
                 csv_row(b, "error", name, "bake_s", tb);
                 csv_row(b, "error", name, "interior_mean_deg", es.interior_mean);
@@ -538,6 +549,8 @@ static vb_result table_error(bench* b, vb_error* err)
                 csv_row(b, "error", name, "eval_seam_mean_deg", ef->near_seam.mean_deg);
                 csv_row(b, "error", name, "eval_seam_max_deg", ef->near_seam.max_deg);
                 csv_row(b, "error", name, "eval_handedness_agreement", ef->all.handedness_agreement);
+                csv_row(b, "error", name, "coherent_seam_mean_deg", er.coherent.near_seam.mean_deg);
+                csv_row(b, "error", name, "coherent_seam_max_deg", er.coherent.near_seam.max_deg);
                 if (vi == 3)
                     vb_sb_printf(&b->plot, "%.6f %.6f %d\n", tb, es.interior_mean, res[ri]);
                 if (a == 0 && vi == 3) { /* rgba32f, the SPEC §7 accuracy targets */

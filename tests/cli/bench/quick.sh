@@ -18,8 +18,11 @@ for r in rows:
     assert math.isfinite(float(r["value"])), r
 # the zone-unaware baseline must be far worse near seams than the zone-aware default
 e = {(r["case"], r["metric"]): float(r["value"]) for r in rows if r["table"] == "error"}
-aware = e[("torus/32/default (rgba8 dpdu seam2 ortho fill)", "seam_max_deg")]
+aware = e[("torus/32/default (rgba8 dpdu lsq ortho fill)", "seam_max_deg")]
 unaware = e[("torus/32/zone-unaware (baseline)", "seam_max_deg")]
 assert unaware > 10 * aware, (aware, unaware)
+# the previous default beside it, and the coherent fetch's columns
+assert ("torus/32/--seam-order 2 (rgba32f)", "seam_max_deg") in e
+assert ("torus/32/rgba32f", "coherent_seam_mean_deg") in e
 PY
 [ -s out/error.dat ]
