@@ -142,10 +142,11 @@ static void fill_axis(const block* blk, int c, int axis, int32_t z, const bake_c
 /* --seam-order lsq (the default, SPEC §4): where an axis has no second-order stencil (a
  * first-order one-sided difference, or none: the zone is one or two texels deep along it
  * next to a cut), that component is extrapolated from the neighbours that have one.  The
- * second-order differences along the axis of the texels of c's zone in the 5x5x5
- * neighbourhood, 3 deep along the axis (the block's PAD of 3 covers their stencils), are fitted, weighted least
- * squares with weights 1 / (1 + |d|^2), by an affine model d(c + e) ~ d0 + k.e, and d0
- * is the component.  Each neighbour's difference is second-order accurate and the affine
+ * second-order differences along the axis of the texels of c's zone in the 5x5x3
+ * neighbourhood (3 deep along the axis: the block's PAD of 3 covers their stencils) are
+ * fitted, weighted least squares with weights 1 / (1 + |d|^2)^3 (the nearest dominate:
+ * the affine model holds best close to c), by an affine model d(c + e) ~ d0 + k.e, and
+ * d0 is the component.  Each neighbour's difference is second-order accurate and the affine
  * model errs by O(|e|^2) too, so the component stays second-order next to the cut.
  * A slope along a direction the points do not span (every point with the same offset on
  * an axis) is left out; the others get a relative ridge of LSQ_RIDGE, so nearly collinear
