@@ -1067,6 +1067,7 @@ typedef struct vb_encode_chart {
 
 typedef struct vb_encode_report {
     uint64_t vertices, triangles, triangles_skipped; /* skipped: zero area in space or uv */
+    uint64_t triangles_coincident; /* left out: the same corner positions as an earlier triangle */
     uint32_t primitives;
     uint64_t mesh_hash;       /* of the triangles' corner positions and uvs (stored in the grid) */
     uint32_t charts, charts_mirrored, charts_split;

@@ -194,12 +194,23 @@ vb_result vb_mesh_charts(const vb_mesh* m, const uint8_t* use, vb_charts* out, v
         size_t j = i + 1;
         while (j < ne && e[j].a == e[i].a && e[j].b == e[i].b)
             ++j;
-        for (size_t x = i; x < j; ++x)
-            for (size_t y = x + 1; y < j; ++y) {
-                int wx = winding[e[x].tri], wy = winding[e[y].tri];
-                if (wx == 0 || wy == 0 || wx == wy)
-                    unite(parent, e[x].tri, e[y].tri);
-            }
+        /* the pairwise rule (unite unless the windings are opposite) in one pass per edge: a
+         * representative per winding; a winding-0 triangle joins both (issue 10 item 13: an
+         * edge that many coincident or fin triangles share made the pairwise loop quadratic) */
+        uint32_t rep[3] = {UINT32_MAX, UINT32_MAX, UINT32_MAX}; /* winding -1, 0, +1 */
+        for (size_t x = i; x < j; ++x) {
+            int w = winding[e[x].tri] + 1;
+            if (rep[w] == UINT32_MAX)
+                rep[w] = e[x].tri;
+            else
+                unite(parent, rep[w], e[x].tri);
+        }
+        if (rep[1] != UINT32_MAX) {
+            if (rep[0] != UINT32_MAX)
+                unite(parent, rep[1], rep[0]);
+            if (rep[2] != UINT32_MAX)
+                unite(parent, rep[1], rep[2]);
+        }
         i = j;
     }
     /* number the charts by their first triangle */

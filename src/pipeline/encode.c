@@ -59,6 +59,88 @@ static uint8_t* usable_triangles(const vb_mesh* m, uint64_t* skipped)
     return use;
 }
 
+/* Coincident triangles (issue 10 item 13): a triangle whose three corner positions, as a
+ * set, equal an earlier used triangle's covers the same surface, so it can win no texel that
+ * the earlier one (the smaller index wins ties) does not already hold.  Left out before the
+ * band, the texels and the surface walk, so that their cost follows the distinct surface, not
+ * how many times a file lists it (a 60 KB glTF can list one primitive 1000 times).  Returns
+ * the count left out; *uv_differs = how many of them also had other uvs (those uvs are lost:
+ * a point in space has one uv). */
+typedef struct tri_key {
+    float p[9]; /* the three corners, sorted */
+    uint32_t t;
+} tri_key;
+
+static int cmp_corner(const float* a, const float* b)
+{
+    for (int k = 0; k < 3; ++k)
+        if (a[k] != b[k])
+            return a[k] < b[k] ? -1 : 1;
+    return 0;
+}
+
+static int cmp_tri_key(const void* pa, const void* pb)
+{
+    const tri_key *a = pa, *b = pb;
+    for (int k = 0; k < 9; ++k)
+        if (a->p[k] != b->p[k])
+            return a->p[k] < b->p[k] ? -1 : 1;
+    return a->t < b->t ? -1 : (a->t > b->t ? 1 : 0);
+}
+
+static int coincident_triangles(const vb_mesh* m, uint8_t* use, uint64_t* left_out, uint64_t* uv_differs)
+{
+    *left_out = *uv_differs = 0;
+    size_t n = 0;
+    for (size_t t = 0; t < m->triangle_count; ++t)
+        n += use[t] != 0;
+    tri_key* k = vb_malloc((n ? n : 1) * sizeof(tri_key));
+    if (!k)
+        return 0;
+    n = 0;
+    for (size_t t = 0; t < m->triangle_count; ++t) {
+        if (!use[t])
+            continue;
+        const float* c[3];
+        for (int i = 0; i < 3; ++i)
+            c[i] = &m->positions[3 * (size_t)m->indices[3 * t + i]];
+        for (int i = 1; i < 3; ++i) /* insertion sort of three corners */
+            for (int j = i; j > 0 && cmp_corner(c[j], c[j - 1]) < 0; --j) {
+                const float* x = c[j];
+                c[j] = c[j - 1], c[j - 1] = x;
+            }
+        for (int i = 0; i < 3; ++i)
+            for (int a = 0; a < 3; ++a)
+                k[n].p[3 * i + a] = c[i][a] + 0.0f; /* -0 == +0 */
+        k[n++].t = (uint32_t)t;
+    }
+    qsort(k, n, sizeof(tri_key), cmp_tri_key);
+    for (size_t i = 1, first = 0; i < n; ++i) {
+        if (memcmp(k[i].p, k[first].p, sizeof(k[i].p)) != 0) {
+            first = i;
+            continue;
+        }
+        use[k[i].t] = 0; /* k[first].t is the smallest index of the group */
+        ++*left_out;
+        /* the same uv at each position? */
+        int same = 1;
+        for (int a = 0; a < 3 && same; ++a) {
+            uint32_t va = m->indices[3 * (size_t)k[i].t + a];
+            int found = 0;
+            for (int b = 0; b < 3 && !found; ++b) {
+                uint32_t vb = m->indices[3 * (size_t)k[first].t + b];
+                found = !cmp_corner(&m->positions[3 * (size_t)va], &m->positions[3 * (size_t)vb]) &&
+                        m->texcoords[2 * (size_t)va] == m->texcoords[2 * (size_t)vb] &&
+                        m->texcoords[2 * (size_t)va + 1] == m->texcoords[2 * (size_t)vb + 1];
+            }
+            same = found;
+        }
+        *uv_differs += !same;
+    }
+    vb_free(k);
+    return 1;
+}
+
 static vb_result grid_transform(const vb_encode_job* job, const vb_mesh* m, const uint8_t* use, vb_affine* xf,
                                 double* h_out, vb_error* err)
 {
@@ -99,6 +181,52 @@ static int cmp_u64(const void* a, const void* b)
     return x < y ? -1 : (x > y ? 1 : 0);
 }
 
+/* Margin of the clips in surface_voxels: index coordinates are below 2^21, so rounding in
+ * the clip is far below it. */
+#define CLIP_MARGIN 1e-6
+
+/* Sutherland-Hodgman: the convex polygon p (n corners) clipped to lo - m <= x[axis] <= hi + m. */
+static int clip_axis(double (*p)[3], int n, int axis, double lo, double hi, double (*out)[3])
+{
+    double tmp[9][3];
+    const double bound[2] = {lo - CLIP_MARGIN, hi + CLIP_MARGIN};
+    double(*src)[3] = p;
+    int count = n;
+    for (int side = 0; side < 2; ++side) {
+        double(*dst)[3] = side ? out : tmp;
+        int m = 0;
+        for (int i = 0; i < count; ++i) {
+            const double *a = src[i], *b = src[(i + 1) % count];
+            double da = side ? bound[1] - a[axis] : a[axis] - bound[0];
+            double db = side ? bound[1] - b[axis] : b[axis] - bound[0];
+            if (da >= 0.0)
+                memcpy(dst[m++], a, sizeof(double[3]));
+            if ((da >= 0.0) != (db >= 0.0) && m < 9) {
+                double f = da / (da - db);
+                for (int k = 0; k < 3; ++k)
+                    dst[m][k] = a[k] + f * (b[k] - a[k]);
+                ++m;
+            }
+        }
+        src = dst;
+        count = m;
+        if (!count)
+            return 0;
+    }
+    return count;
+}
+
+/* The voxel range [*first, *last] along axis that polygon p spans, within [lo, hi]; 0 if none. */
+static int clip_range(double (*p)[3], int n, int axis, double lo, double hi, double* first, double* last)
+{
+    double a = INFINITY, b = -INFINITY;
+    for (int i = 0; i < n; ++i)
+        a = fmin(a, p[i][axis]), b = fmax(b, p[i][axis]);
+    *first = fmax(lo, floor(a - CLIP_MARGIN));
+    *last = fmin(hi, floor(b + CLIP_MARGIN));
+    return *first <= *last;
+}
+
 static vb_result surface_voxels(const vb_mesh* m, const uint8_t* use, const vb_volume* vol, vb_encode_report* rep,
                                 vb_error* err)
 {
@@ -123,9 +251,23 @@ static vb_result surface_voxels(const vb_mesh* m, const uint8_t* use, const vb_v
             hi[a] = floor(fmax(v[0][a], fmax(v[1][a], v[2][a])));
         }
         const double half[3] = {0.5, 0.5, 0.5};
-        for (double z = lo[2]; z <= hi[2]; ++z)
-            for (double y = lo[1]; y <= hi[1]; ++y)
-                for (double x = lo[0]; x <= hi[0]; ++x) {
+        /* Only the rows the triangle crosses (issue 10 item 13): the triangle clipped to each
+         * z slab, then to each y row of it, gives the x range; the walk of the whole bounding
+         * box was cubic in the grid for one long sliver.  The clips are widened by a margin
+         * (rounding), and the exact overlap test still decides, so the voxels are the same. */
+        double tri[9][3], slab[9][3], row[9][3];
+        memcpy(tri, v, sizeof(v));
+        for (double z = lo[2]; z <= hi[2]; ++z) {
+            int ns = clip_axis(tri, 3, 2, z, z + 1.0, slab);
+            double ylo, yhi;
+            if (!ns || !clip_range(slab, ns, 1, lo[1], hi[1], &ylo, &yhi))
+                continue;
+            for (double y = ylo; y <= yhi; ++y) {
+                int nr = clip_axis(slab, ns, 1, y, y + 1.0, row);
+                double xlo, xhi;
+                if (!nr || !clip_range(row, nr, 0, lo[0], hi[0], &xlo, &xhi))
+                    continue;
+                for (double x = xlo; x <= xhi; ++x) {
                     double c[3] = {x + 0.5, y + 0.5, z + 0.5};
                     if (!vb_triangle_box_overlap(c, half, v[0], v[1], v[2]))
                         continue;
@@ -141,6 +283,8 @@ static vb_result surface_voxels(const vb_mesh* m, const uint8_t* use, const vb_v
                     keys[n++] = ((uint64_t)((int64_t)z + off) << 42) | ((uint64_t)((int64_t)y + off) << 21) |
                                 (uint64_t)((int64_t)x + off);
                 }
+            }
+        }
     }
     qsort(keys, n, sizeof(uint64_t), cmp_u64);
     const uint64_t mask = (1u << 21) - 1;
@@ -260,6 +404,15 @@ vb_result vb_encode_run(const vb_encode_job* job, vb_encode_report* rep, vb_erro
     if (rep->triangles_skipped)
         vb__job_warn(&job->hooks, &rep->warnings, "%s: %llu of %llu triangles have zero area in space or uv: left out",
                      job->mesh_path, (unsigned long long)rep->triangles_skipped, (unsigned long long)rep->triangles);
+    uint64_t uv_differs = 0;
+    if (!coincident_triangles(mesh, use, &rep->triangles_coincident, &uv_differs)) {
+        rc = vb_error_set(err, VB_E_NOMEM, "encode: out of memory");
+        goto done;
+    }
+    if (uv_differs)
+        vb__job_warn(&job->hooks, &rep->warnings,
+                     "%s: %llu triangles lie on an earlier triangle with other uvs: the first one's uvs are kept",
+                     job->mesh_path, (unsigned long long)uv_differs);
     const double t_read = vb__now_seconds();
     rep->seconds_read = t_read - t0;
 
@@ -395,6 +548,7 @@ char* vb_encode_report_json(const vb_encode_report* rep, const vb_encode_job* jo
     vb_json_u64(&sb, "vertices", rep->vertices);
     vb_json_u64(&sb, "triangles", rep->triangles);
     vb_json_u64(&sb, "triangles_skipped", rep->triangles_skipped);
+    vb_json_u64(&sb, "triangles_coincident", rep->triangles_coincident);
     vb_json_u64(&sb, "primitives", rep->primitives);
     if (job->uv_set_given)
         vb_json_i64(&sb, "uv_set", job->uv_set);
