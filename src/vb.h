@@ -241,12 +241,26 @@ typedef struct vb_charts {
     double* self_seam_jump;   /* 2 per chart, (u, v): the smallest uv jump across a seam where the chart
                                * meets itself (a cylinder unwrapped into one rectangle), over the seams
                                * whose jump is mostly along u (resp. v); INFINITY if none */
+    float* uv;                /* per vertex, 2: the uvs after welding (the encode's uvs; issue 14) */
+    uint64_t uv_welded;       /* vertices whose uv moved to their weld cluster's mean */
+    double* area;             /* 2 per chart: world area, uv area (both unsigned) */
+    size_t seam_count;        /* self-seam edges: where a chart meets itself with other (welded) uvs */
+    struct vb_chart_seam {
+        uint32_t chart;
+        uint8_t axis;         /* 0 u, 1 v: the larger component of the jump */
+        double lo, hi;        /* along axis: the two sides' coordinates (a cut between them separates) */
+        double jump;          /* the jump (L-inf, the smaller of the edge's two ends) */
+    } * seams;
 } vb_charts;
 
 /* UV charts (src/core/charts.c): triangles joined across edges whose two ends share position
  * and uv exactly, unless their uv windings disagree (a mirror line).  use: per triangle, 0 =
  * leave out (NULL: all).  Needs mesh->texcoords. */
 vb_result vb_mesh_charts(const vb_mesh* mesh, const uint8_t* use, vb_charts* out, vb_error* err);
+/* The same with uvs welded (issue 14): vertices at the same position (exactly) whose uvs
+ * differ by at most uv_weld (L-inf, in uv units; 0: exact) are one vertex, with the mean uv. */
+vb_result vb_mesh_charts_welded(const vb_mesh* mesh, const uint8_t* use, double uv_weld, vb_charts* out,
+                                vb_error* err);
 void vb_charts_free(vb_charts* charts);
 /* Twice the signed uv area of triangle t. */
 double vb_triangle_uv_area2(const vb_mesh* mesh, size_t t);
@@ -269,7 +283,7 @@ typedef struct vb_band_texel {
 typedef struct vb_encode_stats {
     uint64_t texels;
     uint32_t zones;
-    uint32_t charts_split;    /* charts split into uv cells because they meet themselves */
+    uint32_t charts_split;    /* charts cut into more than one zone because they meet themselves */
     uint64_t reassigned;      /* texels whose closest triangle is a neighbour's candidate */
 } vb_encode_stats;
 
@@ -281,6 +295,25 @@ typedef struct vb_encode_stats {
 vb_result vb_encode_volume(const vb_mesh* mesh, const vb_charts* charts, const vb_affine* index_to_world,
                            const vb_band_texel* band, size_t band_count, vb_uv_rule rule, int threads,
                            vb_volume** out, vb_volume** alt, vb_encode_stats* stats, vb_error* err);
+
+/* How encode zones a chart (src/core/encode.c, issue 14). */
+typedef struct vb_chart_zones {
+    uint32_t zones;        /* (cuts[0] + 1) * (cuts[1] + 1) */
+    uint32_t cuts[2];      /* straight cuts across u (a line u = const), across v */
+    double first_cut[2];   /* the first cut's coordinate per axis, NaN if none */
+    uint32_t seams;        /* self-seam edges whose jump would corrupt a difference: cut */
+    uint32_t seams_small;  /* self-seam edges with a jump below a quarter texel's uv step: kept whole */
+    uint32_t seams_narrow; /* of seams: too narrow for the margins, cut in the middle of the jump */
+    double min_jump[2];    /* smallest cut jump per axis (uv), INFINITY if none */
+    double uv_step;        /* the uv change across one grid texel on this chart */
+    int too_small;         /* fewer than 2 texels across (sqrt(area) / voxel) */
+} vb_chart_zones;
+
+/* uv weld tolerances are given in texels of a texture this size a side (as the fidelity). */
+#define VB_UV_WELD_TEXTURE 2048.0
+
+/* The zones of every chart for a grid of voxel size `voxel` (per_chart: charts->count entries). */
+vb_result vb_encode_zone_plan(const vb_charts* charts, double voxel, vb_chart_zones* per_chart, vb_error* err);
 
 typedef struct vb_fidelity {
     uint64_t vertices;        /* vertices measured */
@@ -1051,6 +1084,9 @@ typedef struct vb_encode_job {
     int uv_set;               /* with uv_set_given: TEXCOORD_n; else the set each normal texture uses */
     int uv_set_given;
     vb_uv_rule rule;          /* default VB_UV_RULE_CLOSEST */
+    int resolution_auto;      /* pick the resolution from a ladder by the near-border share (issue 14) */
+    double uv_weld;           /* with uv_weld_given: uv weld tolerance in texels of a 2048^2 texture (0 exact) */
+    int uv_weld_given;        /* else the default, 0.5 */
     int threads;              /* 0 == all cores (the grid does not depend on it) */
     int strict;               /* warnings are errors (VB_E_INPUT) */
     int dry_run;              /* everything but the write */
@@ -1061,8 +1097,9 @@ typedef struct vb_encode_job {
 typedef struct vb_encode_chart {
     uint32_t triangles;
     int mirrored;             /* w = -1 on this chart */
-    int self_seam;            /* meets itself across a seam (split into uv cells) */
+    int self_seam;            /* meets itself across a seam (cut into more than one zone) */
     vb_fidelity fidelity;
+    vb_chart_zones zones;     /* its zones and why */
 } vb_encode_chart;
 
 typedef struct vb_encode_report {
@@ -1081,6 +1118,18 @@ typedef struct vb_encode_report {
     uint64_t surface_voxels;  /* voxels a triangle touches */
     uint64_t gap_voxels;      /* of those, with a corner texel missing (0 unless the band is too thin) */
     uint64_t seam_voxels;     /* of those, with corners of more than one zone */
+    double near_border_share; /* (seam + gap) / surface voxels: the surface within a texel of a zone border */
+    uint32_t charts_too_small; /* charts fewer than 2 texels across at this grid */
+    double uv_weld_texels;    /* the weld tolerance used, texels of 2048^2 */
+    uint64_t uv_welded;       /* vertices whose uv the weld moved */
+    int resolution;           /* the resolution used (0: from voxel_size) */
+    uint32_t auto_count;      /* --resolution auto: the rungs tried */
+    struct {
+        int resolution;
+        double near_border_share;
+        uint64_t texels;
+    } auto_tried[8];
+    int auto_memory_stop;     /* auto stopped before a rung over the memory cap */
     vb_uv_rule rule, alt_rule;
     vb_fidelity fidelity;     /* of the grid written (rule) */
     vb_fidelity fidelity_alt; /* the same texels by the other rule */
@@ -1093,6 +1142,8 @@ typedef struct vb_encode_report {
 
 vb_result vb_encode_run(const vb_encode_job* job, vb_encode_report* report, vb_error* err);
 void vb_encode_report_free(vb_encode_report* report);
+/* Why a chart has the zones it has, one line (the text and JSON reports). */
+void vb_encode_split_reason(const vb_chart_zones* zones, char* buf, size_t size);
 /* The report as one JSON object, schema "volbake.encode/1" (vb_malloc'ed text). */
 char* vb_encode_report_json(const vb_encode_report* report, const vb_encode_job* job);
 

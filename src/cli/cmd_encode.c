@@ -14,12 +14,15 @@ void cmd_encode_usage(FILE* f)
             "Options:\n"
             "  -o, --output GRID.vdb   the grid to write\n"
             "      --resolution N      texels across the longest side of the mesh's box (default: 128;\n"
-            "                          4..8192)\n"
+            "                          4..8192); auto: the smallest of 64..512 whose share of the surface\n"
+            "                          within a texel of a zone border is at most 10%% (memory cap 2 GiB)\n"
             "      --voxel-size S      world size of a texel (overrides --resolution)\n"
             "      --band W            keep texels within W texels of the surface (default: 3, enough for\n"
             "                          every voxel the surface touches plus one ring; 1..32)\n"
             "      --uv-set N          TEXCOORD_N for every primitive (default: the set each primitive's\n"
             "                          normal texture uses, else 0)\n"
+            "      --uv-weld T         uvs at one position within T texels of a 2048^2 texture are one\n"
+            "                          (default: 0.5; 0: exact; 0..64)\n"
             "      --uv-rule RULE      closest (default): the uv of the closest point of the closest\n"
             "                          triangle; plane: that triangle's uv map at the texel's projection\n"
             "                          onto its plane\n"
@@ -28,7 +31,7 @@ void cmd_encode_usage(FILE* f)
             "\n" CLI_COMMON_HELP);
 }
 
-enum { OPT_RES = OPT_COMMAND_BASE, OPT_VOXEL, OPT_BAND, OPT_UV_SET, OPT_UV_RULE, OPT_STRICT, OPT_DRY_RUN };
+enum { OPT_RES = OPT_COMMAND_BASE, OPT_VOXEL, OPT_BAND, OPT_UV_SET, OPT_UV_RULE, OPT_STRICT, OPT_DRY_RUN, OPT_UV_WELD };
 
 static const struct option g_long[] = {
     {"output", required_argument, NULL, 'o'},
@@ -37,6 +40,7 @@ static const struct option g_long[] = {
     {"band", required_argument, NULL, OPT_BAND},
     {"uv-set", required_argument, NULL, OPT_UV_SET},
     {"uv-rule", required_argument, NULL, OPT_UV_RULE},
+    {"uv-weld", required_argument, NULL, OPT_UV_WELD},
     {"strict", no_argument, NULL, OPT_STRICT},
     {"dry-run", no_argument, NULL, OPT_DRY_RUN},
     CLI_COMMON_LONG_OPTIONS,
@@ -86,6 +90,11 @@ int cmd_encode(int argc, char** argv)
         case 'h': cmd_encode_usage(stdout); return 0;
         case 'o': job.output_path = optarg; break;
         case OPT_RES:
+            if (!strcmp(optarg, "auto")) {
+                job.resolution_auto = 1;
+                break;
+            }
+            job.resolution_auto = 0;
             if (!cli_parse_int(optarg, 4, 8192, &v))
                 return cli_usage_error(cmd_encode_usage, "--resolution takes 4..8192 (got '%s')", optarg);
             job.resolution = (int)v;
@@ -110,6 +119,12 @@ int cmd_encode(int argc, char** argv)
             job.rule = vb_uv_rule_parse(optarg);
             if (job.rule == VB_UV_RULE_COUNT)
                 return cli_usage_error(cmd_encode_usage, "--uv-rule takes closest or plane (got '%s')", optarg);
+            break;
+        case OPT_UV_WELD:
+            if (!cli_parse_double(optarg, 0.0, 64.0, &d))
+                return cli_usage_error(cmd_encode_usage, "--uv-weld takes 0..64 texels (got '%s')", optarg);
+            job.uv_weld = d;
+            job.uv_weld_given = 1;
             break;
         case OPT_STRICT: job.strict = 1; break;
         case OPT_DRY_RUN: job.dry_run = 1; break;
@@ -148,6 +163,26 @@ int cmd_encode(int argc, char** argv)
     cli_info(2, "  uv fidelity (texels of 2048^2, %s): mean %.3f, p99 %.3f, max %.3f; %s: mean %.3f, max %.3f\n",
              vb_uv_rule_name(rep.rule), rep.fidelity.mean, rep.fidelity.p99, rep.fidelity.max,
              vb_uv_rule_name(rep.alt_rule), rep.fidelity_alt.mean, rep.fidelity_alt.max);
+    cli_info(2, "  zones %u from %u charts: %u split, %u too small for this grid (under 2 texels across); "
+                "near-border share %.1f %%%s\n",
+             rep.zones, rep.charts, rep.charts_split, rep.charts_too_small, 100.0 * rep.near_border_share,
+             job.resolution_auto ? "" : "");
+    if (job.resolution_auto)
+        cli_info(2, "  resolution auto: %d (target near-border share %.0f %%%s)\n", rep.resolution, 10.0,
+                 rep.auto_memory_stop ? ", stopped at the memory cap" : "");
+    for (uint32_t c = 0, shown = 0; c < rep.charts; ++c) {
+        const vb_encode_chart* ci = &rep.chart_info[c];
+        if (ci->zones.zones <= 1 && !(g_display_level >= 3 && ci->zones.too_small))
+            continue;
+        if (shown++ == 20 && g_display_level < 3) {
+            cli_info(2, "  ... (-v lists every split chart)\n");
+            break;
+        }
+        char why[256];
+        vb_encode_split_reason(&ci->zones, why, sizeof(why));
+        cli_info(2, "  chart %u: %u zone%s, %s%s\n", c, ci->zones.zones, ci->zones.zones == 1 ? "" : "s", why,
+                 ci->zones.too_small ? "; too small for this grid" : "");
+    }
     cli_info(3, "  voxels the surface touches %llu: gap %llu, seam %llu; seconds: read %.3f, charts %.3f, "
                 "band %.3f, texels %.3f, fidelity %.3f, write %.3f\n",
              (unsigned long long)rep.surface_voxels, (unsigned long long)rep.gap_voxels,

@@ -4,8 +4,12 @@
  *   position and the same uv on both sides (a uv seam starts a new chart) and their uv
  *   windings agree (a mirror line, where both sides share the uvs but one is flipped,
  *   starts a new chart too).
- * Equality is exact (bit patterns of the floats, with -0 == +0): exporters write a shared
- * vertex once, so welding with a tolerance would only merge what the artist cut.
+ * Positions are compared exactly (bit patterns of the floats, with -0 == +0): exporters write
+ * the copies of a seam vertex from one position, and a tolerance there would join separate
+ * geometry across thin gaps.  Uvs are welded within a tolerance (issue 14, `encode
+ * --uv-weld`): exporters write the two copies of a vertex on a seam that is no seam with uvs
+ * 1e-4..2e-3 apart (texture padding, float noise), which exact equality reads as a cut.  A
+ * weld cluster takes its members' mean uv, so the encoded uv field is continuous there.
  * A chart can also meet itself across a seam (a cylinder or torus unwrapped into one
  * rectangle): the smallest uv jump across such a seam is recorded, so that encode can
  * split the chart where a zone would otherwise span the jump. */
@@ -25,6 +29,14 @@ static weld_ctx g_weld;
 
 static int cmp_float(float a, float b) { return a < b ? -1 : (a > b ? 1 : 0); }
 
+static int memcmp_pos(const vb_mesh* m, uint32_t a, uint32_t b)
+{
+    for (int k = 0; k < 3; ++k)
+        if (m->positions[3 * (size_t)a + k] != m->positions[3 * (size_t)b + k])
+            return 1;
+    return 0;
+}
+
 static int cmp_vertex(const void* pa, const void* pb)
 {
     const uint32_t a = *(const uint32_t*)pa, b = *(const uint32_t*)pb;
@@ -40,6 +52,84 @@ static int cmp_vertex(const void* pa, const void* pb)
                 return c;
         }
     return a < b ? -1 : (a > b ? 1 : 0);
+}
+
+/* A weld cluster is compared with at most this many open clusters at one position: the
+ * copies of a seam vertex are a handful; a hostile fan of thousands of uvs at one point
+ * then costs linear time (the extra copies open clusters of their own). */
+#define MAX_OPEN_CLUSTERS 64
+
+/* weld[v] = the smallest vertex index of v's cluster: the vertices at v's position whose uv
+ * is within tol (L-inf) of the cluster's first uv (in u, v order); uv_out[v] = the cluster's
+ * mean uv.  tol 0: the same uv exactly.  Returns 0 when out of memory. */
+static int weld_uv_tolerant(const vb_mesh* m, double tol, uint32_t* weld, float* uv_out, uint64_t* moved)
+{
+    size_t n = m->vertex_count;
+    uint32_t* order = vb_malloc((n ? n : 1) * sizeof(uint32_t));
+    uint32_t* cl_first = vb_malloc((n ? n : 1) * sizeof(uint32_t)); /* per cluster: first member (sorted) */
+    uint32_t* cl_min = vb_malloc((n ? n : 1) * sizeof(uint32_t));   /* per cluster: smallest index */
+    uint32_t* member = vb_malloc((n ? n : 1) * sizeof(uint32_t));   /* per vertex: its cluster */
+    double* sum = vb_calloc(n ? 3 * n : 3, sizeof(double));         /* per cluster: u, v, count */
+    int ok = order && cl_first && cl_min && member && sum;
+    if (ok) {
+        for (size_t i = 0; i < n; ++i)
+            order[i] = (uint32_t)i;
+        g_weld.pos = m->positions;
+        g_weld.uv = m->texcoords;
+        qsort(order, n, sizeof(uint32_t), cmp_vertex);
+        const float* uv = m->texcoords;
+        size_t clusters = 0;
+        for (size_t i = 0; i < n;) {
+            size_t j = i + 1; /* [i, j): one position, sorted by u then v */
+            while (j < n && !memcmp_pos(m, order[i], order[j]))
+                ++j;
+            size_t open = clusters; /* the clusters of this position start here */
+            for (size_t k = i; k < j; ++k) {
+                uint32_t v = order[k];
+                /* clusters are opened in u order: one whose first u is below u - tol is closed */
+                while (open < clusters && uv[2 * (size_t)cl_first[open]] < uv[2 * (size_t)v] - tol)
+                    ++open;
+                size_t found = SIZE_MAX;
+                for (size_t c = open; c < clusters && c < open + MAX_OPEN_CLUSTERS; ++c) {
+                    uint32_t f = cl_first[c];
+                    if (fabs((double)uv[2 * (size_t)f] - uv[2 * (size_t)v]) <= tol &&
+                        fabs((double)uv[2 * (size_t)f + 1] - uv[2 * (size_t)v + 1]) <= tol) {
+                        found = c;
+                        break;
+                    }
+                }
+                if (found == SIZE_MAX) {
+                    found = clusters++;
+                    cl_first[found] = v;
+                    cl_min[found] = v;
+                }
+                member[v] = (uint32_t)found;
+                if (v < cl_min[found])
+                    cl_min[found] = v;
+                sum[3 * found] += uv[2 * (size_t)v];
+                sum[3 * found + 1] += uv[2 * (size_t)v + 1];
+                sum[3 * found + 2] += 1.0;
+            }
+            i = j;
+        }
+        *moved = 0;
+        for (size_t v = 0; v < n; ++v) {
+            size_t c = member[v];
+            weld[v] = cl_min[c];
+            float mu = (float)(sum[3 * c] / sum[3 * c + 2]), mv = (float)(sum[3 * c + 1] / sum[3 * c + 2]);
+            if (sum[3 * c + 2] == 1.0)
+                mu = uv[2 * v], mv = uv[2 * v + 1]; /* alone: exactly its own uv */
+            *moved += mu != uv[2 * v] || mv != uv[2 * v + 1];
+            uv_out[2 * v] = mu;
+            uv_out[2 * v + 1] = mv;
+        }
+    }
+    vb_free(order);
+    vb_free(cl_first);
+    vb_free(cl_min);
+    vb_free(member);
+    vb_free(sum);
+    return ok;
 }
 
 /* weld[v] = the smallest vertex index with the same key (position, and uv if given). */
@@ -140,13 +230,36 @@ double vb_triangle_uv_area2(const vb_mesh* m, size_t t)
     return e1u * e2v - e1v * e2u;
 }
 
+static double uv_area2(const float* uv, const vb_mesh* m, size_t t)
+{
+    const uint32_t* ix = &m->indices[3 * t];
+    double e1u = (double)uv[2 * ix[1]] - uv[2 * ix[0]], e1v = (double)uv[2 * ix[1] + 1] - uv[2 * ix[0] + 1];
+    double e2u = (double)uv[2 * ix[2]] - uv[2 * ix[0]], e2v = (double)uv[2 * ix[2] + 1] - uv[2 * ix[0] + 1];
+    return e1u * e2v - e1v * e2u;
+}
+
+static double world_area(const vb_mesh* m, size_t t)
+{
+    const uint32_t* ix = &m->indices[3 * t];
+    double e0[3], e1[3];
+    for (int k = 0; k < 3; ++k) {
+        e0[k] = (double)m->positions[3 * (size_t)ix[1] + k] - m->positions[3 * (size_t)ix[0] + k];
+        e1[k] = (double)m->positions[3 * (size_t)ix[2] + k] - m->positions[3 * (size_t)ix[0] + k];
+    }
+    double n0 = e0[1] * e1[2] - e0[2] * e1[1], n1 = e0[2] * e1[0] - e0[0] * e1[2], n2 = e0[0] * e1[1] - e0[1] * e1[0];
+    return 0.5 * sqrt(n0 * n0 + n1 * n1 + n2 * n2);
+}
+
 static int sign_of(double x) { return x > 0.0 ? 1 : (x < 0.0 ? -1 : 0); }
 
 /* The uv difference between two triangles at the end of the edge they share by position
  * where it is smallest (L-inf), as (|du|, |dv|). */
-static void seam_jump(const vb_mesh* m, const edge* x, const edge* y, double jump[2])
+static void seam_jump(const vb_mesh* m, const float* uvw, const edge* x, const edge* y, double jump[2],
+                      struct vb_chart_seam* seam)
 {
     jump[0] = jump[1] = INFINITY;
+    double a[2][2], b[2][2]; /* per end: x's uv, y's uv */
+    int ends = 0;
     for (int end = 0; end < 2; ++end) {
         uint32_t vx = m->indices[3 * x->tri + (x->corner + end) % 3];
         const float* px = &m->positions[3 * (size_t)vx];
@@ -155,17 +268,49 @@ static void seam_jump(const vb_mesh* m, const edge* x, const edge* y, double jum
             uint32_t vy = m->indices[3 * y->tri + c];
             const float* py = &m->positions[3 * (size_t)vy];
             if (px[0] == py[0] && px[1] == py[1] && px[2] == py[2]) {
-                double du = fabs((double)m->texcoords[2 * vx] - m->texcoords[2 * vy]);
-                double dv = fabs((double)m->texcoords[2 * vx + 1] - m->texcoords[2 * vy + 1]);
+                double du = fabs((double)uvw[2 * vx] - uvw[2 * vy]);
+                double dv = fabs((double)uvw[2 * vx + 1] - uvw[2 * vy + 1]);
                 if (fmax(du, dv) < fmax(jump[0], jump[1]))
                     jump[0] = du, jump[1] = dv;
+                for (int k = 0; k < 2; ++k)
+                    a[ends][k] = uvw[2 * vx + k], b[ends][k] = uvw[2 * vy + k];
+                ++ends;
                 break;
             }
         }
     }
+    /* the interval a cut must fall in: between the two sides, at both ends when the same
+     * side is the lower one at both (else at the end with the smaller jump) */
+    int axis = jump[1] > jump[0];
+    seam->axis = (uint8_t)axis;
+    seam->jump = fmax(jump[0], jump[1]);
+    seam->lo = seam->hi = 0.0;
+    if (ends == 0)
+        return;
+    double lo0 = fmin(a[0][axis], b[0][axis]), hi0 = fmax(a[0][axis], b[0][axis]);
+    seam->lo = lo0, seam->hi = hi0;
+    if (ends == 2 && (a[0][axis] < b[0][axis]) == (a[1][axis] < b[1][axis])) {
+        seam->lo = fmax(lo0, fmin(a[1][axis], b[1][axis]));
+        seam->hi = fmin(hi0, fmax(a[1][axis], b[1][axis]));
+        if (!(seam->lo < seam->hi)) /* crossed: the end with the smaller jump decides */
+            seam->lo = lo0, seam->hi = hi0;
+    }
+    if (ends == 2 && fmax(fabs(a[1][0] - b[1][0]), fabs(a[1][1] - b[1][1])) <
+                         fmax(fabs(a[0][0] - b[0][0]), fabs(a[0][1] - b[0][1])) &&
+        !((a[0][axis] < b[0][axis]) == (a[1][axis] < b[1][axis])))
+        seam->lo = fmin(a[1][axis], b[1][axis]), seam->hi = fmax(a[1][axis], b[1][axis]);
 }
 
 vb_result vb_mesh_charts(const vb_mesh* m, const uint8_t* use, vb_charts* out, vb_error* err)
+{
+    return vb_mesh_charts_welded(m, use, 0.0, out, err);
+}
+
+/* Self-seam edge pairs looked at per shared edge: the copies of one edge are two or a few;
+ * a hostile edge shared by thousands of triangles with other uvs is then linear. */
+#define MAX_SEAM_ENTRIES 16
+
+vb_result vb_mesh_charts_welded(const vb_mesh* m, const uint8_t* use, double uv_weld, vb_charts* out, vb_error* err)
 {
     memset(out, 0, sizeof(*out));
     if (!m->texcoords)
@@ -180,14 +325,16 @@ vb_result vb_mesh_charts(const vb_mesh* m, const uint8_t* use, vb_charts* out, v
     edge* e = NULL;
     size_t ne = 0;
     vb_result rc = VB_OK;
-    if (!weld || !parent || !winding || !out->triangle_chart || !weld_vertices(m, m->texcoords, weld) ||
+    out->uv = vb_malloc((nv ? 2 * nv : 2) * sizeof(float));
+    if (!weld || !parent || !winding || !out->triangle_chart || !out->uv ||
+        !weld_uv_tolerant(m, uv_weld > 0.0 ? uv_weld : 0.0, weld, out->uv, &out->uv_welded) ||
         !(e = collect_edges(m, use, weld, &ne))) {
         rc = vb_error_set(err, VB_E_NOMEM, "charts: out of memory");
         goto done;
     }
     for (size_t t = 0; t < nt; ++t) {
         parent[t] = (uint32_t)t;
-        winding[t] = (int8_t)sign_of(vb_triangle_uv_area2(m, t));
+        winding[t] = (int8_t)sign_of(uv_area2(out->uv, m, t));
     }
     /* union across edges shared by position and uv, unless the windings disagree */
     for (size_t i = 0; i < ne;) {
@@ -231,7 +378,8 @@ vb_result vb_mesh_charts(const vb_mesh* m, const uint8_t* use, vb_charts* out, v
     out->mirrored = vb_calloc(count ? count : 1, 1);
     out->self_seam_jump = vb_malloc((count ? 2 * (size_t)count : 2) * sizeof(double));
     double* uv_area = vb_calloc(count ? count : 1, sizeof(double));
-    if (!out->triangles || !out->mirrored || !out->self_seam_jump || !uv_area) {
+    out->area = vb_calloc(count ? 2 * (size_t)count : 2, sizeof(double));
+    if (!out->triangles || !out->mirrored || !out->self_seam_jump || !uv_area || !out->area) {
         vb_free(uv_area);
         rc = vb_error_set(err, VB_E_NOMEM, "charts: out of memory");
         goto done;
@@ -243,7 +391,10 @@ vb_result vb_mesh_charts(const vb_mesh* m, const uint8_t* use, vb_charts* out, v
         if (c == VB_CHART_NONE)
             continue;
         out->triangles[c]++;
-        uv_area[c] += vb_triangle_uv_area2(m, t);
+        double a2 = uv_area2(out->uv, m, t);
+        uv_area[c] += a2;
+        out->area[2 * c] += world_area(m, t);
+        out->area[2 * c + 1] += 0.5 * fabs(a2);
     }
     /* glTF's uv origin is top-left (v down): a chart whose uv winding agrees with its
      * geometric winding is mirrored, w = -1 (SPEC §4) */
@@ -258,20 +409,36 @@ vb_result vb_mesh_charts(const vb_mesh* m, const uint8_t* use, vb_charts* out, v
         rc = vb_error_set(err, VB_E_NOMEM, "charts: out of memory");
         goto done;
     }
+    size_t seam_cap = 0;
     for (size_t i = 0; i < ne;) {
         size_t j = i + 1;
         while (j < ne && e[j].a == e[i].a && e[j].b == e[i].b)
             ++j;
-        for (size_t x = i; x < j; ++x)
-            for (size_t y = x + 1; y < j; ++y) {
+        size_t last = j - i > MAX_SEAM_ENTRIES ? i + MAX_SEAM_ENTRIES : j;
+        for (size_t x = i; x < last; ++x)
+            for (size_t y = x + 1; y < last; ++y) {
                 uint32_t c = out->triangle_chart[e[x].tri];
                 if (c != out->triangle_chart[e[y].tri])
                     continue;
                 double jump[2];
-                seam_jump(m, &e[x], &e[y], jump);
-                int axis = jump[1] > jump[0]; /* cutting along the larger difference separates the sides */
-                if (jump[axis] > 0.0)         /* 0: the same uvs (an interior edge or a fold), no jump */
-                    out->self_seam_jump[2 * c + axis] = fmin(out->self_seam_jump[2 * c + axis], jump[axis]);
+                struct vb_chart_seam seam;
+                seam_jump(m, out->uv, &e[x], &e[y], jump, &seam);
+                int axis = seam.axis;   /* cutting along the larger difference separates the sides */
+                if (!(jump[axis] > 0.0)) /* 0: the same uvs (an interior edge or a fold), no jump */
+                    continue;
+                out->self_seam_jump[2 * c + axis] = fmin(out->self_seam_jump[2 * c + axis], jump[axis]);
+                if (out->seam_count == seam_cap) {
+                    size_t cap = seam_cap ? 2 * seam_cap : 64;
+                    struct vb_chart_seam* grown = vb_realloc(out->seams, seam_cap * sizeof(*grown), cap * sizeof(*grown));
+                    if (!grown) {
+                        rc = vb_error_set(err, VB_E_NOMEM, "charts: out of memory");
+                        goto done;
+                    }
+                    out->seams = grown;
+                    seam_cap = cap;
+                }
+                seam.chart = c;
+                out->seams[out->seam_count++] = seam;
             }
         i = j;
     }
@@ -293,5 +460,8 @@ void vb_charts_free(vb_charts* c)
     vb_free(c->triangles);
     vb_free(c->mirrored);
     vb_free(c->self_seam_jump);
+    vb_free(c->uv);
+    vb_free(c->area);
+    vb_free(c->seams);
     memset(c, 0, sizeof(*c));
 }

@@ -13,10 +13,11 @@
  *             eval --ref uv, closest is as good or better (README, "encode").
  *   zone:     1 + the triangle's chart, except that a chart meeting itself across a seam
  *             (a cylinder unwrapped into one rectangle) would then difference across the
- *             seam's uv jump J.  Such a chart is cut into uv cells of size J/2: two uvs that
- *             differ by J/2 or more in u or v fall in different cells, so both sides of the
- *             seam get different zones.  The cuts cost one-sided differences (second order,
- *             as accurate as the interior, SPEC §4), never a wrong one.
+ *             seam's uv jump.  Such a chart is cut by the fewest straight uv lines that put
+ *             the two sides of every significant seam in different zones (see "Zones"
+ *             below).  The cuts cost one-sided differences (SPEC §4), never a wrong one.
+ *   uv:       from the chart's welded uvs (vb_mesh_charts_welded), so a seam that is only
+ *             float noise is no jump in the field.
  */
 #include "vb_internal.h"
 
@@ -24,9 +25,28 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* A chart is cut into at most this many cells a side; past it the cell grows (and the
- * seam guarantee weakens, which the fidelity report then shows). */
-#define MAX_CELLS_PER_SIDE 256
+/* Zones (issue 14).  A chart is one zone unless it meets itself across a seam whose jump
+ * would corrupt a difference: a difference straddling a jump J sees J on top of the uv change
+ * of one texel, step = h * sqrt(uv area / world area).  Below SEAM_SIGNIFICANT * step the
+ * error stays under atan(1/4) = 14 degrees on the one ring of texels at the seam, and cutting
+ * there would cost more (a zone border, with one-sided differences and a fetch that has to
+ * pick a side); at or above it the chart is cut.
+ * The cuts are straight lines in uv, across the jump's larger axis, as few as cover every
+ * significant seam: each seam gives the interval of coordinates between its two sides, kept
+ * SEAM_MARGIN steps from both (the texels near a seam take uvs within about two steps of
+ * it: the closest point of a texel one texel away, plus the stencil), and a greedy interval
+ * stabbing (sorted by upper end) places the fewest cuts, each in the middle of the
+ * intervals it covers.  A seam too narrow for the margins is cut in the middle of its jump
+ * (reported as narrow).  The cut count follows the seams, not the resolution: a cylinder's
+ * seam gives one cut, two zones; a torus two cuts, four zones (its corner point meets all
+ * four corners of the uv rectangle). */
+#define SEAM_SIGNIFICANT 0.25
+#define SEAM_MARGIN 2.0
+/* At most this many cuts along one axis of a chart (more would mean a hostile seam set). */
+#define MAX_CUTS 64
+/* A chart is too small for the grid below this many texels across (sqrt of its area / h):
+ * it has no texel with a full second-order stencil inside. */
+#define TOO_SMALL_TEXELS 2.0
 
 static const char* const rule_names[VB_UV_RULE_COUNT] = {"closest", "plane"};
 
@@ -42,87 +62,170 @@ vb_uv_rule vb_uv_rule_parse(const char* name)
 
 /* ------------------------------------------------------------------ zones */
 
-typedef struct chart_cells {
-    uint32_t base;        /* zone id of cell (0,0) minus 1 */
-    double cell[2];       /* cell size along u, v; 0: no cut along that axis */
-    double lo[2];         /* the chart's smallest u, v */
-    uint32_t n[2];        /* cells along u, v */
-} chart_cells;
+typedef struct zone_layout {
+    vb_chart_zones* info; /* per chart */
+    uint32_t* base;       /* per chart: zone id of its first cell minus 1 */
+    size_t* cut_at;       /* per chart, 2 per chart: offset of its u cuts, v cuts in cuts */
+    double* cuts;
+} zone_layout;
 
-/* A chart that meets itself across a seam whose jump is mostly along axis a (J = the
- * smallest such jump) is cut along a into cells of J/2 from its smallest uv: two uvs that
- * differ by J or more along a are at least one cell apart. */
-static vb_result zone_layout(const vb_mesh* m, const vb_charts* ch, chart_cells** out, uint32_t* split,
-                             vb_error* err)
+static void layout_free(zone_layout* z)
 {
-    *out = NULL;
-    chart_cells* cc = vb_calloc(ch->count ? ch->count : 1, sizeof(chart_cells));
-    double* box = vb_malloc((4 * (size_t)ch->count + 1) * sizeof(double)); /* umin vmin umax vmax */
-    if (!cc || !box) {
-        vb_free(cc);
-        vb_free(box);
+    vb_free(z->info);
+    vb_free(z->base);
+    vb_free(z->cut_at);
+    vb_free(z->cuts);
+    memset(z, 0, sizeof(*z));
+}
+
+typedef struct cut_interval {
+    double lo, hi;
+} cut_interval;
+
+static int cmp_interval(const void* pa, const void* pb)
+{
+    const cut_interval *a = pa, *b = pb;
+    if (a->hi != b->hi)
+        return a->hi < b->hi ? -1 : 1;
+    return a->lo < b->lo ? -1 : (a->lo > b->lo ? 1 : 0);
+}
+
+static int cmp_seam_chart(const void* pa, const void* pb)
+{
+    const struct vb_chart_seam *a = pa, *b = pb;
+    if (a->chart != b->chart)
+        return a->chart < b->chart ? -1 : 1;
+    if (a->axis != b->axis)
+        return a->axis < b->axis ? -1 : 1;
+    if (a->hi != b->hi)
+        return a->hi < b->hi ? -1 : 1;
+    return a->lo < b->lo ? -1 : (a->lo > b->lo ? 1 : 0);
+}
+
+static double voxel_of(const vb_affine* xf)
+{
+    const double* a = xf->a;
+    double det = a[0] * (a[4] * a[8] - a[5] * a[7]) - a[1] * (a[3] * a[8] - a[5] * a[6]) +
+                 a[2] * (a[3] * a[7] - a[4] * a[6]);
+    return cbrt(fabs(det));
+}
+
+static vb_result zone_plan(const vb_charts* ch, double h, zone_layout* out, vb_error* err)
+{
+    memset(out, 0, sizeof(*out));
+    const uint32_t nc = ch->count;
+    out->info = vb_calloc(nc ? nc : 1, sizeof(vb_chart_zones));
+    out->base = vb_calloc(nc ? nc : 1, sizeof(uint32_t));
+    out->cut_at = vb_calloc(2 * (size_t)nc + 1, sizeof(size_t));
+    size_t cuts_cap = 256, ncuts = 0;
+    out->cuts = vb_malloc(cuts_cap * sizeof(double));
+    struct vb_chart_seam* seams = vb_malloc((ch->seam_count + 1) * sizeof(*seams));
+    cut_interval* iv = vb_malloc((ch->seam_count + 1) * sizeof(cut_interval));
+    if (!out->info || !out->base || !out->cut_at || !out->cuts || !seams || !iv) {
+        vb_free(seams);
+        vb_free(iv);
+        layout_free(out);
         return vb_error_set(err, VB_E_NOMEM, "encode: out of memory");
     }
-    for (uint32_t c = 0; c < ch->count; ++c)
-        box[4 * c] = box[4 * c + 1] = INFINITY, box[4 * c + 2] = box[4 * c + 3] = -INFINITY;
-    for (size_t t = 0; t < m->triangle_count; ++t) {
-        uint32_t c = ch->triangle_chart[t];
-        if (c == VB_CHART_NONE)
-            continue;
-        for (int k = 0; k < 3; ++k) {
-            const float* uv = &m->texcoords[2 * (size_t)m->indices[3 * t + k]];
-            for (int a = 0; a < 2; ++a) {
-                box[4 * c + a] = fmin(box[4 * c + a], uv[a]);
-                box[4 * c + 2 + a] = fmax(box[4 * c + 2 + a], uv[a]);
+    if (ch->seam_count)
+        memcpy(seams, ch->seams, ch->seam_count * sizeof(*seams));
+    qsort(seams, ch->seam_count, sizeof(*seams), cmp_seam_chart);
+    size_t si = 0;
+    uint64_t next = 0;
+    for (uint32_t c = 0; c < nc; ++c) {
+        vb_chart_zones* z = &out->info[c];
+        double wa = ch->area ? ch->area[2 * c] : 0.0, ua = ch->area ? ch->area[2 * c + 1] : 0.0;
+        z->uv_step = wa > 0.0 ? h * sqrt(ua / wa) : INFINITY;
+        z->too_small = !(sqrt(wa) / h >= TOO_SMALL_TEXELS);
+        z->min_jump[0] = z->min_jump[1] = INFINITY;
+        z->first_cut[0] = z->first_cut[1] = NAN;
+        for (int a = 0; a < 2; ++a) {
+            out->cut_at[2 * (size_t)c + a] = ncuts;
+            size_t n = 0;
+            for (; si < ch->seam_count && seams[si].chart == c && seams[si].axis == a; ++si) {
+                const struct vb_chart_seam* s = &seams[si];
+                if (!(s->jump >= SEAM_SIGNIFICANT * z->uv_step)) {
+                    z->seams_small++;
+                    continue;
+                }
+                z->seams++;
+                z->min_jump[a] = fmin(z->min_jump[a], s->jump);
+                double m = SEAM_MARGIN * z->uv_step;
+                cut_interval x = {s->lo + m, s->hi - m};
+                if (!(x.lo < x.hi)) { /* narrow: the middle of the jump */
+                    z->seams_narrow++;
+                    x.lo = x.hi = 0.5 * (s->lo + s->hi);
+                }
+                iv[n++] = x;
+            }
+            qsort(iv, n, sizeof(cut_interval), cmp_interval);
+            for (size_t i = 0; i < n;) {
+                double lo = iv[i].lo, hi = iv[i].hi;
+                size_t j = i + 1;
+                while (j < n && iv[j].lo <= hi) /* sorted by hi: hi stays the first's */
+                    lo = fmax(lo, iv[j].lo), ++j;
+                if (z->cuts[a] < MAX_CUTS) {
+                    if (ncuts == cuts_cap) {
+                        double* grown = vb_realloc(out->cuts, cuts_cap * sizeof(double), 2 * cuts_cap * sizeof(double));
+                        if (!grown) {
+                            vb_free(seams);
+                            vb_free(iv);
+                            layout_free(out);
+                            return vb_error_set(err, VB_E_NOMEM, "encode: out of memory");
+                        }
+                        out->cuts = grown;
+                        cuts_cap *= 2;
+                    }
+                    out->cuts[ncuts++] = 0.5 * (lo + hi);
+                    if (!z->cuts[a])
+                        z->first_cut[a] = 0.5 * (lo + hi);
+                    z->cuts[a]++;
+                }
+                i = j;
             }
         }
-    }
-    uint64_t next = 0;
-    *split = 0;
-    for (uint32_t c = 0; c < ch->count; ++c) {
-        chart_cells* z = &cc[c];
-        for (int a = 0; a < 2; ++a) {
-            z->n[a] = 1;
-            z->lo[a] = box[4 * c + a];
-            double jump = ch->self_seam_jump[2 * c + a];
-            if (!(isfinite(jump) && jump > 0.0))
-                continue;
-            double extent = box[4 * c + 2 + a] - box[4 * c + a];
-            double cell = fmax(jump / 2.0, extent / MAX_CELLS_PER_SIDE);
-            double n = ceil(extent / cell);
-            z->cell[a] = cell;
-            z->n[a] = n < 1.0 ? 1u : (uint32_t)n;
-        }
-        if (z->n[0] * z->n[1] > 1)
-            ++*split;
-        z->base = (uint32_t)next;
-        next += (uint64_t)z->n[0] * z->n[1];
+        /* seams of a chart sort by chart then axis: nothing is left for this chart */
+        z->zones = (z->cuts[0] + 1) * (z->cuts[1] + 1);
+        out->base[c] = (uint32_t)next;
+        next += z->zones;
         if (next >= INT32_MAX) {
-            vb_free(cc);
-            vb_free(box);
-            return vb_error_set(err, VB_E_LIMIT, "encode: more than 2^31 - 1 zones (%u charts)", ch->count);
+            vb_free(seams);
+            vb_free(iv);
+            layout_free(out);
+            return vb_error_set(err, VB_E_LIMIT, "encode: more than 2^31 - 1 zones (%u charts)", nc);
         }
     }
-    vb_free(box);
-    *out = cc;
+    out->cut_at[2 * (size_t)nc] = ncuts;
+    vb_free(seams);
+    vb_free(iv);
     return VB_OK;
 }
 
-/* The cell of x along one axis; texels past the chart's uv box (extrapolated) join the
- * border cell. */
-static uint32_t cell_of(const chart_cells* z, int a, double x)
+vb_result vb_encode_zone_plan(const vb_charts* ch, double voxel, vb_chart_zones* per_chart, vb_error* err)
 {
-    if (z->cell[a] == 0.0)
-        return 0;
-    double k = floor((x - z->lo[a]) / z->cell[a]);
-    return k < 0.0 ? 0u : (k >= (double)z->n[a] ? z->n[a] - 1 : (uint32_t)k);
+    zone_layout z;
+    vb_result rc = zone_plan(ch, voxel, &z, err);
+    if (rc != VB_OK)
+        return rc;
+    memcpy(per_chart, z.info, ch->count * sizeof(vb_chart_zones));
+    layout_free(&z);
+    return VB_OK;
+}
+
+/* How many of a chart's cuts along axis lie below x. */
+static uint32_t cell_of(const zone_layout* z, uint32_t c, int a, double x)
+{
+    const double* cut = &z->cuts[z->cut_at[2 * (size_t)c + a]];
+    uint32_t n = z->info[c].cuts[a], k = 0;
+    while (k < n && cut[k] <= x)
+        ++k;
+    return k;
 }
 
 /* The zone of uv on chart c. */
-static int32_t zone_of(const chart_cells* cc, uint32_t c, double u, double v)
+static int32_t zone_of(const zone_layout* z, uint32_t c, double u, double v)
 {
-    const chart_cells* z = &cc[c];
-    return (int32_t)(z->base + 1 + cell_of(z, 0, u) + z->n[0] * cell_of(z, 1, v));
+    return (int32_t)(z->base[c] + 1 + cell_of(z, c, 0, u) + (z->info[c].cuts[0] + 1) * cell_of(z, c, 1, v));
 }
 
 /* ------------------------------------------------------------------ geometry */
@@ -248,13 +351,19 @@ vb_result vb_encode_volume(const vb_mesh* m, const vb_charts* ch, const vb_affin
         return vb_error_set(err, VB_E_USAGE, "encode: unknown uv rule %d", (int)rule);
     if (!m->texcoords)
         return vb_error_set(err, VB_E_INPUT, "encode: the mesh has no texture coordinates");
-    chart_cells* cells = NULL;
+    zone_layout cells;
     vb_volume *cand = NULL, *vol = NULL, *other = NULL;
     encode_ctx c;
     memset(&c, 0, sizeof(c));
-    vb_result rc = zone_layout(m, ch, &cells, &stats->charts_split, err);
+    vb_result rc = zone_plan(ch, voxel_of(xf), &cells, err);
     if (rc != VB_OK)
         return rc;
+    for (uint32_t k = 0; k < ch->count; ++k)
+        stats->charts_split += cells.info[k].zones > 1;
+    vb_mesh welded = *m; /* the texels take the welded uvs */
+    if (ch->uv)
+        welded.texcoords = ch->uv;
+    m = &welded;
     if ((rc = vb_volume_create(xf, &cand, err)) != VB_OK)
         goto done;
     for (size_t i = 0; i < band_count; ++i) {
@@ -293,7 +402,7 @@ vb_result vb_encode_volume(const vb_mesh* m, const vb_charts* ch, const vb_affin
                 continue;
             size_t at = VB_BRICK_TEXELS * bi + (size_t)s;
             const float* uv = &c.uv[(2 * VB_UV_RULE_COUNT) * at];
-            int32_t zone = zone_of(cells, ch->triangle_chart[c.best[at]], uv[2 * rule], uv[2 * rule + 1]);
+            int32_t zone = zone_of(&cells, ch->triangle_chart[c.best[at]], uv[2 * rule], uv[2 * rule + 1]);
             int32_t i = b->origin[0] + (s & 7), j = b->origin[1] + ((s >> 3) & 7), k = b->origin[2] + (s >> 6);
             if (!vb_volume_set(vol, i, j, k, uv[2 * rule], uv[2 * rule + 1], zone) ||
                 (other && !vb_volume_set(other, i, j, k, uv[2 * alt_rule], uv[2 * alt_rule + 1], zone))) {
@@ -311,7 +420,7 @@ vb_result vb_encode_volume(const vb_mesh* m, const vb_charts* ch, const vb_affin
     if (alt)
         *alt = other, other = NULL;
 done:
-    vb_free(cells);
+    layout_free(&cells);
     vb_free(c.best);
     vb_free(c.uv);
     vb_free(c.reassigned);
@@ -357,11 +466,11 @@ static void summarize(double* err_texels, size_t n, uint64_t unreconstructed, vb
  * weight among the chart's texels whose uv is within half the chart's self-seam jump of
  * the vertex's (a vertex on a cell cut is reconstructed from its dominant side, never
  * from across its own seam).  Returns 0 when there is no such texel. */
-static int reconstruct_uv(const vb_volume* vol, const chart_cells* cc, const vb_charts* ch, uint32_t c,
-                          const double q[3], const float uv_mesh[2], double uv[2])
+static int reconstruct_uv(const vb_volume* vol, const zone_layout* cc, uint32_t c, const double q[3],
+                          const float uv_mesh[2], double uv[2])
 {
-    const uint32_t lo = cc[c].base + 1, hi = cc[c].base + cc[c].n[0] * cc[c].n[1];
-    const double reach_u = ch->self_seam_jump[2 * c] / 2.0, reach_v = ch->self_seam_jump[2 * c + 1] / 2.0;
+    const uint32_t lo = cc->base[c] + 1, hi = cc->base[c] + cc->info[c].zones;
+    const double reach_u = cc->info[c].min_jump[0] / 2.0, reach_v = cc->info[c].min_jump[1] / 2.0;
     double f[3], w[8], tu[8], tv[8];
     int32_t base[3], zone[8];
     for (int a = 0; a < 3; ++a) {
@@ -417,9 +526,8 @@ vb_result vb_encode_fidelity(const vb_mesh* m, const vb_charts* ch, const vb_vol
                              vb_fidelity* all, vb_fidelity* per_chart, vb_error* err)
 {
     memset(all, 0, sizeof(*all));
-    chart_cells* cells = NULL;
-    uint32_t split;
-    vb_result rc = zone_layout(m, ch, &cells, &split, err);
+    zone_layout cells;
+    vb_result rc = zone_plan(ch, voxel_of(vb_volume_transform(vol)), &cells, err);
     if (rc != VB_OK)
         return rc;
     vb_affine inv;
@@ -475,7 +583,7 @@ vb_result vb_encode_fidelity(const vb_mesh* m, const vb_charts* ch, const vb_vol
             const float* uvm = &m->texcoords[2 * (size_t)v];
             double pw[3] = {p[0], p[1], p[2]}, q[3], uv[2];
             vb_affine_apply(&inv, pw, q);
-            if (!reconstruct_uv(vol, cells, ch, c, q, uvm, uv)) {
+            if (!reconstruct_uv(vol, &cells, c, q, uvm, uv)) {
                 lost[c]++;
                 continue;
             }
@@ -501,7 +609,7 @@ vb_result vb_encode_fidelity(const vb_mesh* m, const vb_charts* ch, const vb_vol
         }
     summarize(e, n, lost_all, all);
 done:
-    vb_free(cells);
+    layout_free(&cells);
     vb_free(vchart);
     vb_free(e);
     vb_free(order);

@@ -19,6 +19,15 @@
 #define DEFAULT_RESOLUTION 128
 #define DEFAULT_BAND 3.0
 #define MAX_TEXELS_ESTIMATE ((uint64_t)1 << 31)
+/* --uv-weld default, in texels of a VB_UV_WELD_TEXTURE^2 texture (issue 14): half a texel, so
+ * two uvs that name the same texel of the normal map are one, and the uv moves by at most a
+ * quarter texel (the cluster's mean) */
+#define DEFAULT_UV_WELD 0.5
+/* --resolution auto (issue 14): the near-border share to reach, the cap on the estimated
+ * working set of a rung (measured: about 200 bytes per texel at the peak of encode) */
+#define AUTO_TARGET 0.10
+#define AUTO_BYTES_PER_TEXEL 200.0
+#define AUTO_MEMORY_CAP (2.0 * 1024 * 1024 * 1024)
 
 /* The content hash stored in the grid: each triangle's corner positions and uvs in order,
  * so that a .gltf and an .obj of the same mesh (whose loaders number the vertices
@@ -417,8 +426,10 @@ vb_result vb_encode_run(const vb_encode_job* job, vb_encode_report* rep, vb_erro
     rep->seconds_read = t_read - t0;
 
     vb__job_progress(&job->hooks, "charts", 0.0);
-    if ((rc = vb_mesh_charts(mesh, use, &ch, err)) != VB_OK)
+    rep->uv_weld_texels = job->uv_weld_given ? job->uv_weld : DEFAULT_UV_WELD;
+    if ((rc = vb_mesh_charts_welded(mesh, use, rep->uv_weld_texels / VB_UV_WELD_TEXTURE, &ch, err)) != VB_OK)
         goto done;
+    rep->uv_welded = ch.uv_welded;
     rep->charts = ch.count;
     rep->chart_info = vb_calloc(ch.count ? ch.count : 1, sizeof(vb_encode_chart));
     if (!rep->chart_info) {
@@ -428,41 +439,96 @@ vb_result vb_encode_run(const vb_encode_job* job, vb_encode_report* rep, vb_erro
     for (uint32_t c = 0; c < ch.count; ++c) {
         rep->chart_info[c].triangles = ch.triangles[c];
         rep->chart_info[c].mirrored = ch.mirrored[c];
-        rep->chart_info[c].self_seam = isfinite(ch.self_seam_jump[2 * c]) || isfinite(ch.self_seam_jump[2 * c + 1]);
         rep->charts_mirrored += ch.mirrored[c];
     }
-    vb_affine xf;
-    if ((rc = grid_transform(job, mesh, use, &xf, &rep->voxel_size, err)) != VB_OK)
-        goto done;
     rep->band = job->band > 0.0 ? job->band : DEFAULT_BAND;
     const double t_charts = vb__now_seconds();
     rep->seconds_charts = t_charts - t_read;
 
-    vb__job_progress(&job->hooks, "band", 0.0);
-    if ((rc = vb_vdb_mesh_band(mesh, use, &xf, rep->band, job->threads, &band, &band_count, err)) != VB_OK)
-        goto done;
-    const double t_band = vb__now_seconds();
-    rep->seconds_band = t_band - t_charts;
-
-    vb__job_progress(&job->hooks, "texels", 0.0);
-    vb_encode_stats es;
-    if ((rc = vb_encode_volume(mesh, &ch, &xf, band, band_count, job->rule, job->threads, &vol, &alt, &es, err)) !=
-        VB_OK)
-        goto done;
-    vb_free(band);
-    band = NULL;
-    rep->texels = es.texels;
-    rep->zones = es.zones;
-    rep->charts_split = es.charts_split;
-    rep->reassigned = es.reassigned;
+    /* --resolution auto (issue 14): the smallest rung of the ladder whose near-border share
+     * is at most AUTO_TARGET, stopping before a rung whose texels (extrapolated from the
+     * last, as the square of the resolution) would pass AUTO_MEMORY_CAP. */
+    static const int ladder[] = {64, 96, 128, 192, 256, 384, 512};
+    const int rungs = job->resolution_auto ? (int)(sizeof(ladder) / sizeof(ladder[0])) : 1;
+    vb_affine xf;
+    for (int r = 0; r < rungs; ++r) {
+        vb_encode_job at = *job;
+        if (job->resolution_auto) {
+            if (r > 0) {
+                double ratio = (double)ladder[r] / ladder[r - 1];
+                if ((double)rep->texels * ratio * ratio * AUTO_BYTES_PER_TEXEL > AUTO_MEMORY_CAP) {
+                    rep->auto_memory_stop = 1;
+                    break;
+                }
+            }
+            at.resolution = ladder[r];
+            at.voxel_size = 0.0;
+        }
+        vb_volume_free(vol);
+        vb_volume_free(alt);
+        vol = alt = NULL;
+        rep->surface_voxels = rep->gap_voxels = rep->seam_voxels = 0;
+        if ((rc = grid_transform(&at, mesh, use, &xf, &rep->voxel_size, err)) != VB_OK)
+            goto done;
+        rep->resolution = at.voxel_size > 0.0 ? 0 : (at.resolution ? at.resolution : DEFAULT_RESOLUTION);
+        const double t_b0 = vb__now_seconds();
+        vb__job_progress(&job->hooks, "band", 0.0);
+        if ((rc = vb_vdb_mesh_band(mesh, use, &xf, rep->band, job->threads, &band, &band_count, err)) != VB_OK)
+            goto done;
+        const double t_b1 = vb__now_seconds();
+        rep->seconds_band += t_b1 - t_b0;
+        vb__job_progress(&job->hooks, "texels", 0.0);
+        vb_encode_stats es;
+        if ((rc = vb_encode_volume(mesh, &ch, &xf, band, band_count, job->rule, job->threads, &vol, &alt, &es,
+                                   err)) != VB_OK)
+            goto done;
+        vb_free(band);
+        band = NULL;
+        rep->texels = es.texels;
+        rep->zones = es.zones;
+        rep->charts_split = es.charts_split;
+        rep->reassigned = es.reassigned;
+        if ((rc = surface_voxels(mesh, use, vol, rep, err)) != VB_OK)
+            goto done;
+        rep->near_border_share =
+            rep->surface_voxels ? (double)(rep->seam_voxels + rep->gap_voxels) / (double)rep->surface_voxels : 0.0;
+        rep->seconds_texels += vb__now_seconds() - t_b1;
+        if (job->resolution_auto) {
+            rep->auto_tried[rep->auto_count].resolution = at.resolution;
+            rep->auto_tried[rep->auto_count].near_border_share = rep->near_border_share;
+            rep->auto_tried[rep->auto_count].texels = rep->texels;
+            rep->auto_count++;
+            if (rep->near_border_share <= AUTO_TARGET)
+                break;
+        }
+    }
+    /* the zones of every chart, for the report */
+    {
+        vb_chart_zones* cz = vb_calloc(ch.count ? ch.count : 1, sizeof(vb_chart_zones));
+        if (!cz) {
+            rc = vb_error_set(err, VB_E_NOMEM, "encode: out of memory");
+            goto done;
+        }
+        if ((rc = vb_encode_zone_plan(&ch, rep->voxel_size, cz, err)) != VB_OK) {
+            vb_free(cz);
+            goto done;
+        }
+        for (uint32_t c = 0; c < ch.count; ++c) {
+            rep->chart_info[c].zones = cz[c];
+            rep->chart_info[c].self_seam = cz[c].zones > 1;
+            rep->charts_too_small += cz[c].too_small != 0;
+        }
+        vb_free(cz);
+    }
     vb_volume_stats vs;
     vb_volume_compute_stats(vol, &vs);
     for (int a = 0; a < 3; ++a) {
         rep->index_min[a] = vs.index_min[a];
-        rep->dims[a] = es.texels ? (uint32_t)(vs.index_max[a] - vs.index_min[a] + 1) : 0;
+        rep->dims[a] = rep->texels ? (uint32_t)(vs.index_max[a] - vs.index_min[a] + 1) : 0;
     }
+    const double t_band = t_charts + rep->seconds_band;
     const double t_texels = vb__now_seconds();
-    rep->seconds_texels = t_texels - t_band;
+    (void)t_band;
 
     vb__job_progress(&job->hooks, "fidelity", 0.0);
     vb_fidelity* per_chart = vb_calloc(ch.count ? ch.count : 1, sizeof(vb_fidelity));
@@ -474,8 +540,7 @@ vb_result vb_encode_run(const vb_encode_job* job, vb_encode_report* rep, vb_erro
     for (uint32_t c = 0; rc == VB_OK && c < ch.count; ++c)
         rep->chart_info[c].fidelity = per_chart[c];
     vb_free(per_chart);
-    if (rc != VB_OK || (rc = vb_encode_fidelity(mesh, &ch, alt, use, &rep->fidelity_alt, NULL, err)) != VB_OK ||
-        (rc = surface_voxels(mesh, use, vol, rep, err)) != VB_OK)
+    if (rc != VB_OK || (rc = vb_encode_fidelity(mesh, &ch, alt, use, &rep->fidelity_alt, NULL, err)) != VB_OK)
         goto done;
     if (rep->gap_voxels)
         vb__job_warn(&job->hooks, &rep->warnings,
@@ -520,6 +585,25 @@ void vb_encode_report_free(vb_encode_report* rep)
     rep->chart_info = NULL;
 }
 
+void vb_encode_split_reason(const vb_chart_zones* z, char* buf, size_t size)
+{
+    if (z->zones <= 1) {
+        snprintf(buf, size, "%s", z->seams_small ? "whole: its self-seam jumps are below a quarter texel's uv step"
+                                                 : "whole");
+        return;
+    }
+    int n = snprintf(buf, size, "meets itself across %u seam edge%s (smallest jump %.4g): %u cut%s", z->seams,
+                     z->seams == 1 ? "" : "s", fmin(z->min_jump[0], z->min_jump[1]), z->cuts[0] + z->cuts[1],
+                     z->cuts[0] + z->cuts[1] == 1 ? "" : "s");
+    for (int a = 0; a < 2 && n > 0 && (size_t)n < size; ++a)
+        if (z->cuts[a])
+            n += snprintf(buf + n, size - (size_t)n, ", %s = %.4g%s", a ? "v" : "u", z->first_cut[a],
+                          z->cuts[a] > 1 ? " and more" : "");
+    if (z->seams_narrow && n > 0 && (size_t)n < size)
+        snprintf(buf + n, size - (size_t)n, "; %u seam edge%s narrower than the margins, cut in the middle",
+                 z->seams_narrow, z->seams_narrow == 1 ? "" : "s");
+}
+
 static void fidelity_json(vb_sb* sb, const char* key, const vb_fidelity* f, const char* rule)
 {
     vb_json_begin(sb, key, '{');
@@ -559,6 +643,9 @@ char* vb_encode_report_json(const vb_encode_report* rep, const vb_encode_job* jo
     vb_json_u64(&sb, "count", rep->charts);
     vb_json_u64(&sb, "mirrored", rep->charts_mirrored);
     vb_json_u64(&sb, "split", rep->charts_split);
+    vb_json_u64(&sb, "too_small", rep->charts_too_small);
+    vb_json_num(&sb, "uv_weld_texels", rep->uv_weld_texels);
+    vb_json_u64(&sb, "vertices_welded", rep->uv_welded);
     vb_json_begin(&sb, "list", '[');
     for (uint32_t c = 0; c < rep->charts; ++c) {
         const vb_encode_chart* ci = &rep->chart_info[c];
@@ -567,6 +654,21 @@ char* vb_encode_report_json(const vb_encode_report* rep, const vb_encode_job* jo
         vb_json_u64(&sb, "triangles", ci->triangles);
         vb_json_bool(&sb, "mirrored", ci->mirrored);
         vb_json_bool(&sb, "self_seam", ci->self_seam);
+        vb_json_u64(&sb, "zones", ci->zones.zones);
+        vb_json_bool(&sb, "too_small", ci->zones.too_small);
+        if (ci->zones.zones > 1 || ci->zones.seams_small) {
+            char why[256];
+            vb_encode_split_reason(&ci->zones, why, sizeof(why));
+            vb_json_begin(&sb, "split", '{');
+            vb_json_str(&sb, "reason", why);
+            vb_json_u64(&sb, "cuts_u", ci->zones.cuts[0]);
+            vb_json_u64(&sb, "cuts_v", ci->zones.cuts[1]);
+            vb_json_u64(&sb, "seam_edges", ci->zones.seams);
+            vb_json_u64(&sb, "seam_edges_small", ci->zones.seams_small);
+            vb_json_u64(&sb, "seam_edges_narrow", ci->zones.seams_narrow);
+            vb_json_num(&sb, "uv_step", ci->zones.uv_step);
+            vb_json_end(&sb, '}');
+        }
         fidelity_json(&sb, "fidelity", &ci->fidelity, NULL);
         vb_json_end(&sb, '}');
     }
@@ -586,6 +688,26 @@ char* vb_encode_report_json(const vb_encode_report* rep, const vb_encode_job* jo
     vb_json_u64(&sb, "texels", rep->texels);
     vb_json_u64(&sb, "zones", rep->zones);
     vb_json_u64(&sb, "reassigned", rep->reassigned);
+    vb_json_num(&sb, "near_border_share", rep->near_border_share);
+    if (rep->resolution)
+        vb_json_u64(&sb, "resolution", (uint64_t)rep->resolution);
+    else
+        vb_json_raw(&sb, "resolution", "null");
+    if (job->resolution_auto) {
+        vb_json_begin(&sb, "resolution_auto", '{');
+        vb_json_num(&sb, "target_near_border_share", AUTO_TARGET);
+        vb_json_bool(&sb, "memory_cap_reached", rep->auto_memory_stop);
+        vb_json_begin(&sb, "tried", '[');
+        for (uint32_t i = 0; i < rep->auto_count; ++i) {
+            vb_json_begin(&sb, NULL, '{');
+            vb_json_u64(&sb, "resolution", (uint64_t)rep->auto_tried[i].resolution);
+            vb_json_num(&sb, "near_border_share", rep->auto_tried[i].near_border_share);
+            vb_json_u64(&sb, "texels", rep->auto_tried[i].texels);
+            vb_json_end(&sb, '}');
+        }
+        vb_json_end(&sb, ']');
+        vb_json_end(&sb, '}');
+    }
     vb_json_end(&sb, '}');
     vb_json_begin(&sb, "voxels", '{');
     vb_json_u64(&sb, "surface", rep->surface_voxels);

@@ -141,6 +141,129 @@ static void charts_self_seam(void** state)
     vb_mesh_free(m);
 }
 
+/* The same cylinder as an exporter writes it unwelded: four vertices a quad, every uv with
+ * noise of +-noise (issue 14).  Positions of the copies are bit-identical. */
+static vb_mesh* noisy_cylinder(int n, double noise)
+{
+    size_t nv = 4 * (size_t)n, nt = 2 * (size_t)n;
+    float* pos = calloc(3 * nv, sizeof(float));
+    float* uv = calloc(2 * nv, sizeof(float));
+    uint32_t* idx = calloc(3 * nt, sizeof(uint32_t));
+    uint32_t rng = 12345;
+    for (int i = 0; i < n; ++i)
+        for (int k = 0; k < 4; ++k) { /* corners (i, 0) (i+1, 0) (i+1, 1) (i, 1) */
+            int col = i + (k == 1 || k == 2), r = k >= 2;
+            double a = 2.0 * 3.14159265358979323846 * (col % n) / n;
+            size_t v = 4 * (size_t)i + k;
+            pos[3 * v] = (float)cos(a), pos[3 * v + 1] = (float)sin(a), pos[3 * v + 2] = (float)r;
+            for (int c = 0; c < 2; ++c) {
+                rng = rng * 1664525u + 1013904223u;
+                double e = noise * ((rng >> 8) / 8388608.0 - 1.0);
+                uv[2 * v + c] = (float)((c ? 1.0 - r : (double)col / n) + e);
+            }
+        }
+    for (int i = 0; i < n; ++i) {
+        uint32_t b = 4 * (uint32_t)i, t[6] = {b, b + 1, b + 2, b, b + 2, b + 3};
+        memcpy(&idx[6 * (size_t)i], t, sizeof(t));
+    }
+    vb_mesh* m = make_mesh(nv, nt, pos, uv, idx);
+    free(pos);
+    free(uv);
+    free(idx);
+    return m;
+}
+
+/* No two face neighbours of one zone differ by more than a few texels' worth of u: no
+ * difference across the seam.  Returns the number of same-zone neighbour pairs. */
+static uint64_t same_zone_pairs_without_jump(const vb_volume* vol)
+{
+    uint64_t pairs = 0;
+    for (size_t b = 0; b < vb_volume_brick_count(vol); ++b) {
+        const vb_brick* br = vb_volume_brick_const(vol, b);
+        for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+            if (!br->zone[s])
+                continue;
+            int32_t i = br->origin[0] + (s & 7), j = br->origin[1] + ((s >> 3) & 7), k = br->origin[2] + (s >> 6);
+            for (int a = 0; a < 3; ++a) {
+                float u, v;
+                if (vb_volume_get(vol, i + (a == 0), j + (a == 1), k + (a == 2), &u, &v) == br->zone[s]) {
+                    assert_true(fabs(u - br->u[s]) < 0.1);
+                    ++pairs;
+                }
+            }
+        }
+    }
+    return pairs;
+}
+
+/* issue 14: a noisy unwelded cylinder is one chart (exact joins made it 32), cut once: two
+ * zones at every resolution, and no zone spans the seam. */
+static void charts_noisy_seam_welded(void** state)
+{
+    (void)state;
+    vb_mesh* m = noisy_cylinder(32, 1e-4);
+    vb_charts ch;
+    assert_int_equal(vb_mesh_charts(m, NULL, &ch, NULL), VB_OK); /* exact: every quad alone */
+    assert_true(ch.count >= 16);
+    vb_charts_free(&ch);
+    uint32_t zones[2];
+    const double voxel[2] = {2.6 / 64, 2.6 / 256};
+    for (int r = 0; r < 2; ++r) {
+        assert_int_equal(vb_mesh_charts_welded(m, NULL, 0.5 / 2048.0, &ch, NULL), VB_OK);
+        assert_int_equal(ch.count, 1);
+        assert_true(ch.uv_welded > 0);
+        double h = voxel[r];
+        vb_affine xf = {{h, 0, 0, 0, h, 0, 0, 0, h}, {0.5 * h, 0.5 * h, 0.5 * h}};
+        vb_band_texel* band;
+        size_t count;
+        assert_int_equal(vb_vdb_mesh_band(m, NULL, &xf, 3.0, 0, &band, &count, NULL), VB_OK);
+        vb_volume* vol;
+        vb_encode_stats st;
+        assert_int_equal(vb_encode_volume(m, &ch, &xf, band, count, VB_UV_RULE_CLOSEST, 0, &vol, NULL, &st, NULL),
+                         VB_OK);
+        zones[r] = st.zones;
+        assert_true(st.zones <= 2);
+        assert_true(same_zone_pairs_without_jump(vol) > count);
+        vb_chart_zones cz;
+        assert_int_equal(vb_encode_zone_plan(&ch, h, &cz, NULL), VB_OK);
+        assert_int_equal(cz.cuts[0], 1);
+        assert_int_equal(cz.cuts[1], 0);
+        assert_true(cz.seams > 0 && cz.seams_narrow == 0);
+        vb_volume_free(vol);
+        vb_free(band);
+        vb_charts_free(&ch);
+    }
+    assert_int_equal(zones[0], zones[1]);
+    vb_mesh_free(m);
+}
+
+/* issue 14: two triangles whose shared edge's copies differ by noise are one chart once
+ * welded; a real uv seam (a jump of 0.1) stays two. */
+static void charts_weld_noise_joins(void** state)
+{
+    (void)state;
+    const float pos[] = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 0, 0, 1, 1, 0, 0, 1, 0};
+    const uint32_t idx[] = {0, 1, 2, 3, 4, 5};
+    const float uv_noise[] = {0, 0, 1, 0, 1, 1, 0.0001f, -0.0001f, 1.0001f, 1, 0, 1};
+    const float uv_seam[] = {0, 0, 1, 0, 1, 1, 0.1f, 0, 1.1f, 1, 0.1f, 1};
+    vb_charts ch;
+    vb_mesh* m = make_mesh(6, 2, pos, uv_noise, idx);
+    assert_int_equal(vb_mesh_charts(m, NULL, &ch, NULL), VB_OK);
+    assert_int_equal(ch.count, 2);
+    vb_charts_free(&ch);
+    assert_int_equal(vb_mesh_charts_welded(m, NULL, 0.5 / 2048.0, &ch, NULL), VB_OK);
+    assert_int_equal(ch.count, 1);
+    assert_int_equal(ch.uv_welded, 4); /* both copies of both shared corners moved to their mean */
+    assert_near(ch.uv[2 * 3], 0.00005, 1e-7);
+    vb_charts_free(&ch);
+    vb_mesh_free(m);
+    m = make_mesh(6, 2, pos, uv_seam, idx);
+    assert_int_equal(vb_mesh_charts_welded(m, NULL, 0.5 / 2048.0, &ch, NULL), VB_OK);
+    assert_int_equal(ch.count, 2);
+    vb_charts_free(&ch);
+    vb_mesh_free(m);
+}
+
 /* A linear uv field on a flat mesh: the plane rule reproduces it exactly at every texel;
  * the closest rule wherever the texel projects inside the mesh. */
 static double lin_u(double x, double y) { return 0.25 * x + 0.1 * y + 0.5; }
@@ -352,6 +475,8 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(charts_join_split_mirror),
         cmocka_unit_test(charts_self_seam),
+        cmocka_unit_test(charts_noisy_seam_welded),
+        cmocka_unit_test(charts_weld_noise_joins),
         cmocka_unit_test(encode_linear_field_exact),
         cmocka_unit_test(encode_torus_against_analytic),
         cmocka_unit_test(encode_blob_mirrored_handedness),
