@@ -279,26 +279,25 @@ static void seam_jump(const vb_mesh* m, const float* uvw, const edge* x, const e
             }
         }
     }
-    /* the interval a cut must fall in: between the two sides, at both ends when the same
-     * side is the lower one at both (else at the end with the smaller jump) */
+    /* the interval a cut must fall in: between the two sides along the axis, at the end
+     * with the smaller jump; where the same side is the lower one at both ends, at both
+     * (the intersection), unless that is empty (a twisted seam) */
     int axis = jump[1] > jump[0];
     seam->axis = (uint8_t)axis;
     seam->jump = fmax(jump[0], jump[1]);
     seam->lo = seam->hi = 0.0;
     if (ends == 0)
         return;
-    double lo0 = fmin(a[0][axis], b[0][axis]), hi0 = fmax(a[0][axis], b[0][axis]);
-    seam->lo = lo0, seam->hi = hi0;
+    int small = ends == 2 && fmax(fabs(a[1][0] - b[1][0]), fabs(a[1][1] - b[1][1])) <
+                                 fmax(fabs(a[0][0] - b[0][0]), fabs(a[0][1] - b[0][1]));
+    seam->lo = fmin(a[small][axis], b[small][axis]);
+    seam->hi = fmax(a[small][axis], b[small][axis]);
     if (ends == 2 && (a[0][axis] < b[0][axis]) == (a[1][axis] < b[1][axis])) {
-        seam->lo = fmax(lo0, fmin(a[1][axis], b[1][axis]));
-        seam->hi = fmin(hi0, fmax(a[1][axis], b[1][axis]));
-        if (!(seam->lo < seam->hi)) /* crossed: the end with the smaller jump decides */
-            seam->lo = lo0, seam->hi = hi0;
+        double lo = fmax(fmin(a[0][axis], b[0][axis]), fmin(a[1][axis], b[1][axis]));
+        double hi = fmin(fmax(a[0][axis], b[0][axis]), fmax(a[1][axis], b[1][axis]));
+        if (lo < hi)
+            seam->lo = lo, seam->hi = hi;
     }
-    if (ends == 2 && fmax(fabs(a[1][0] - b[1][0]), fabs(a[1][1] - b[1][1])) <
-                         fmax(fabs(a[0][0] - b[0][0]), fabs(a[0][1] - b[0][1])) &&
-        !((a[0][axis] < b[0][axis]) == (a[1][axis] < b[1][axis])))
-        seam->lo = fmin(a[1][axis], b[1][axis]), seam->hi = fmax(a[1][axis], b[1][axis]);
 }
 
 vb_result vb_mesh_charts(const vb_mesh* m, const uint8_t* use, vb_charts* out, vb_error* err)

@@ -106,7 +106,7 @@ static void charts_self_seam(void** state)
     assert_int_equal(ch.mirrored[0], 0);
     vb_charts_free(&ch);
 
-    /* encode cuts it into cells of half the jump: both sides of the seam get other zones */
+    /* encode cuts it once, across u (issue 14): both sides of the seam get other zones */
     vb_affine xf = {{0.05, 0, 0, 0, 0.05, 0, 0, 0, 0.05}, {0.025, 0.025, 0.025}};
     vb_band_texel* band;
     size_t count;
