@@ -19,6 +19,15 @@
 #define DEFAULT_RESOLUTION 128
 #define DEFAULT_BAND 3.0
 #define MAX_TEXELS_ESTIMATE ((uint64_t)1 << 31)
+/* --uv-weld default, in texels of a VB_UV_WELD_TEXTURE^2 texture (issue 14): half a texel, so
+ * two uvs that name the same texel of the normal map are one, and the uv moves by at most a
+ * quarter texel (the cluster's mean) */
+#define DEFAULT_UV_WELD 0.5
+/* --resolution auto (issue 14): the near-border share to reach, the cap on the estimated
+ * working set of a rung (measured: about 200 bytes per texel at the peak of encode) */
+#define AUTO_TARGET 0.10
+#define AUTO_BYTES_PER_TEXEL 200.0
+#define AUTO_MEMORY_CAP (2.0 * 1024 * 1024 * 1024)
 
 /* The content hash stored in the grid: each triangle's corner positions and uvs in order,
  * so that a .gltf and an .obj of the same mesh (whose loaders number the vertices
@@ -57,6 +66,88 @@ static uint8_t* usable_triangles(const vb_mesh* m, uint64_t* skipped)
         *skipped += !use[t];
     }
     return use;
+}
+
+/* Coincident triangles (issue 10 item 13): a triangle whose three corner positions, as a
+ * set, equal an earlier used triangle's covers the same surface, so it can win no texel that
+ * the earlier one (the smaller index wins ties) does not already hold.  Left out before the
+ * band, the texels and the surface walk, so that their cost follows the distinct surface, not
+ * how many times a file lists it (a 60 KB glTF can list one primitive 1000 times).  Returns
+ * the count left out; *uv_differs = how many of them also had other uvs (those uvs are lost:
+ * a point in space has one uv). */
+typedef struct tri_key {
+    float p[9]; /* the three corners, sorted */
+    uint32_t t;
+} tri_key;
+
+static int cmp_corner(const float* a, const float* b)
+{
+    for (int k = 0; k < 3; ++k)
+        if (a[k] != b[k])
+            return a[k] < b[k] ? -1 : 1;
+    return 0;
+}
+
+static int cmp_tri_key(const void* pa, const void* pb)
+{
+    const tri_key *a = pa, *b = pb;
+    for (int k = 0; k < 9; ++k)
+        if (a->p[k] != b->p[k])
+            return a->p[k] < b->p[k] ? -1 : 1;
+    return a->t < b->t ? -1 : (a->t > b->t ? 1 : 0);
+}
+
+static int coincident_triangles(const vb_mesh* m, uint8_t* use, uint64_t* left_out, uint64_t* uv_differs)
+{
+    *left_out = *uv_differs = 0;
+    size_t n = 0;
+    for (size_t t = 0; t < m->triangle_count; ++t)
+        n += use[t] != 0;
+    tri_key* k = vb_malloc((n ? n : 1) * sizeof(tri_key));
+    if (!k)
+        return 0;
+    n = 0;
+    for (size_t t = 0; t < m->triangle_count; ++t) {
+        if (!use[t])
+            continue;
+        const float* c[3];
+        for (int i = 0; i < 3; ++i)
+            c[i] = &m->positions[3 * (size_t)m->indices[3 * t + i]];
+        for (int i = 1; i < 3; ++i) /* insertion sort of three corners */
+            for (int j = i; j > 0 && cmp_corner(c[j], c[j - 1]) < 0; --j) {
+                const float* x = c[j];
+                c[j] = c[j - 1], c[j - 1] = x;
+            }
+        for (int i = 0; i < 3; ++i)
+            for (int a = 0; a < 3; ++a)
+                k[n].p[3 * i + a] = c[i][a] + 0.0f; /* -0 == +0 */
+        k[n++].t = (uint32_t)t;
+    }
+    qsort(k, n, sizeof(tri_key), cmp_tri_key);
+    for (size_t i = 1, first = 0; i < n; ++i) {
+        if (memcmp(k[i].p, k[first].p, sizeof(k[i].p)) != 0) {
+            first = i;
+            continue;
+        }
+        use[k[i].t] = 0; /* k[first].t is the smallest index of the group */
+        ++*left_out;
+        /* the same uv at each position? */
+        int same = 1;
+        for (int a = 0; a < 3 && same; ++a) {
+            uint32_t va = m->indices[3 * (size_t)k[i].t + a];
+            int found = 0;
+            for (int b = 0; b < 3 && !found; ++b) {
+                uint32_t vb = m->indices[3 * (size_t)k[first].t + b];
+                found = !cmp_corner(&m->positions[3 * (size_t)va], &m->positions[3 * (size_t)vb]) &&
+                        m->texcoords[2 * (size_t)va] == m->texcoords[2 * (size_t)vb] &&
+                        m->texcoords[2 * (size_t)va + 1] == m->texcoords[2 * (size_t)vb + 1];
+            }
+            same = found;
+        }
+        *uv_differs += !same;
+    }
+    vb_free(k);
+    return 1;
 }
 
 static vb_result grid_transform(const vb_encode_job* job, const vb_mesh* m, const uint8_t* use, vb_affine* xf,
@@ -99,6 +190,52 @@ static int cmp_u64(const void* a, const void* b)
     return x < y ? -1 : (x > y ? 1 : 0);
 }
 
+/* Margin of the clips in surface_voxels: index coordinates are below 2^21, so rounding in
+ * the clip is far below it. */
+#define CLIP_MARGIN 1e-6
+
+/* Sutherland-Hodgman: the convex polygon p (n corners) clipped to lo - m <= x[axis] <= hi + m. */
+static int clip_axis(double (*p)[3], int n, int axis, double lo, double hi, double (*out)[3])
+{
+    double tmp[9][3];
+    const double bound[2] = {lo - CLIP_MARGIN, hi + CLIP_MARGIN};
+    double(*src)[3] = p;
+    int count = n;
+    for (int side = 0; side < 2; ++side) {
+        double(*dst)[3] = side ? out : tmp;
+        int m = 0;
+        for (int i = 0; i < count; ++i) {
+            const double *a = src[i], *b = src[(i + 1) % count];
+            double da = side ? bound[1] - a[axis] : a[axis] - bound[0];
+            double db = side ? bound[1] - b[axis] : b[axis] - bound[0];
+            if (da >= 0.0)
+                memcpy(dst[m++], a, sizeof(double[3]));
+            if ((da >= 0.0) != (db >= 0.0) && m < 9) {
+                double f = da / (da - db);
+                for (int k = 0; k < 3; ++k)
+                    dst[m][k] = a[k] + f * (b[k] - a[k]);
+                ++m;
+            }
+        }
+        src = dst;
+        count = m;
+        if (!count)
+            return 0;
+    }
+    return count;
+}
+
+/* The voxel range [*first, *last] along axis that polygon p spans, within [lo, hi]; 0 if none. */
+static int clip_range(double (*p)[3], int n, int axis, double lo, double hi, double* first, double* last)
+{
+    double a = INFINITY, b = -INFINITY;
+    for (int i = 0; i < n; ++i)
+        a = fmin(a, p[i][axis]), b = fmax(b, p[i][axis]);
+    *first = fmax(lo, floor(a - CLIP_MARGIN));
+    *last = fmin(hi, floor(b + CLIP_MARGIN));
+    return *first <= *last;
+}
+
 static vb_result surface_voxels(const vb_mesh* m, const uint8_t* use, const vb_volume* vol, vb_encode_report* rep,
                                 vb_error* err)
 {
@@ -123,9 +260,23 @@ static vb_result surface_voxels(const vb_mesh* m, const uint8_t* use, const vb_v
             hi[a] = floor(fmax(v[0][a], fmax(v[1][a], v[2][a])));
         }
         const double half[3] = {0.5, 0.5, 0.5};
-        for (double z = lo[2]; z <= hi[2]; ++z)
-            for (double y = lo[1]; y <= hi[1]; ++y)
-                for (double x = lo[0]; x <= hi[0]; ++x) {
+        /* Only the rows the triangle crosses (issue 10 item 13): the triangle clipped to each
+         * z slab, then to each y row of it, gives the x range; the walk of the whole bounding
+         * box was cubic in the grid for one long sliver.  The clips are widened by a margin
+         * (rounding), and the exact overlap test still decides, so the voxels are the same. */
+        double tri[9][3], slab[9][3], row[9][3];
+        memcpy(tri, v, sizeof(v));
+        for (double z = lo[2]; z <= hi[2]; ++z) {
+            int ns = clip_axis(tri, 3, 2, z, z + 1.0, slab);
+            double ylo, yhi;
+            if (!ns || !clip_range(slab, ns, 1, lo[1], hi[1], &ylo, &yhi))
+                continue;
+            for (double y = ylo; y <= yhi; ++y) {
+                int nr = clip_axis(slab, ns, 1, y, y + 1.0, row);
+                double xlo, xhi;
+                if (!nr || !clip_range(row, nr, 0, lo[0], hi[0], &xlo, &xhi))
+                    continue;
+                for (double x = xlo; x <= xhi; ++x) {
                     double c[3] = {x + 0.5, y + 0.5, z + 0.5};
                     if (!vb_triangle_box_overlap(c, half, v[0], v[1], v[2]))
                         continue;
@@ -141,6 +292,8 @@ static vb_result surface_voxels(const vb_mesh* m, const uint8_t* use, const vb_v
                     keys[n++] = ((uint64_t)((int64_t)z + off) << 42) | ((uint64_t)((int64_t)y + off) << 21) |
                                 (uint64_t)((int64_t)x + off);
                 }
+            }
+        }
     }
     qsort(keys, n, sizeof(uint64_t), cmp_u64);
     const uint64_t mask = (1u << 21) - 1;
@@ -260,12 +413,23 @@ vb_result vb_encode_run(const vb_encode_job* job, vb_encode_report* rep, vb_erro
     if (rep->triangles_skipped)
         vb__job_warn(&job->hooks, &rep->warnings, "%s: %llu of %llu triangles have zero area in space or uv: left out",
                      job->mesh_path, (unsigned long long)rep->triangles_skipped, (unsigned long long)rep->triangles);
+    uint64_t uv_differs = 0;
+    if (!coincident_triangles(mesh, use, &rep->triangles_coincident, &uv_differs)) {
+        rc = vb_error_set(err, VB_E_NOMEM, "encode: out of memory");
+        goto done;
+    }
+    if (uv_differs)
+        vb__job_warn(&job->hooks, &rep->warnings,
+                     "%s: %llu triangles lie on an earlier triangle with other uvs: the first one's uvs are kept",
+                     job->mesh_path, (unsigned long long)uv_differs);
     const double t_read = vb__now_seconds();
     rep->seconds_read = t_read - t0;
 
     vb__job_progress(&job->hooks, "charts", 0.0);
-    if ((rc = vb_mesh_charts(mesh, use, &ch, err)) != VB_OK)
+    rep->uv_weld_texels = job->uv_weld_given ? job->uv_weld : DEFAULT_UV_WELD;
+    if ((rc = vb_mesh_charts_welded(mesh, use, rep->uv_weld_texels / VB_UV_WELD_TEXTURE, &ch, err)) != VB_OK)
         goto done;
+    rep->uv_welded = ch.uv_welded;
     rep->charts = ch.count;
     rep->chart_info = vb_calloc(ch.count ? ch.count : 1, sizeof(vb_encode_chart));
     if (!rep->chart_info) {
@@ -275,41 +439,96 @@ vb_result vb_encode_run(const vb_encode_job* job, vb_encode_report* rep, vb_erro
     for (uint32_t c = 0; c < ch.count; ++c) {
         rep->chart_info[c].triangles = ch.triangles[c];
         rep->chart_info[c].mirrored = ch.mirrored[c];
-        rep->chart_info[c].self_seam = isfinite(ch.self_seam_jump[2 * c]) || isfinite(ch.self_seam_jump[2 * c + 1]);
         rep->charts_mirrored += ch.mirrored[c];
     }
-    vb_affine xf;
-    if ((rc = grid_transform(job, mesh, use, &xf, &rep->voxel_size, err)) != VB_OK)
-        goto done;
     rep->band = job->band > 0.0 ? job->band : DEFAULT_BAND;
     const double t_charts = vb__now_seconds();
     rep->seconds_charts = t_charts - t_read;
 
-    vb__job_progress(&job->hooks, "band", 0.0);
-    if ((rc = vb_vdb_mesh_band(mesh, use, &xf, rep->band, job->threads, &band, &band_count, err)) != VB_OK)
-        goto done;
-    const double t_band = vb__now_seconds();
-    rep->seconds_band = t_band - t_charts;
-
-    vb__job_progress(&job->hooks, "texels", 0.0);
-    vb_encode_stats es;
-    if ((rc = vb_encode_volume(mesh, &ch, &xf, band, band_count, job->rule, job->threads, &vol, &alt, &es, err)) !=
-        VB_OK)
-        goto done;
-    vb_free(band);
-    band = NULL;
-    rep->texels = es.texels;
-    rep->zones = es.zones;
-    rep->charts_split = es.charts_split;
-    rep->reassigned = es.reassigned;
+    /* --resolution auto (issue 14): the smallest rung of the ladder whose near-border share
+     * is at most AUTO_TARGET, stopping before a rung whose texels (extrapolated from the
+     * last, as the square of the resolution) would pass AUTO_MEMORY_CAP. */
+    static const int ladder[] = {64, 96, 128, 192, 256, 384, 512};
+    const int rungs = job->resolution_auto ? (int)(sizeof(ladder) / sizeof(ladder[0])) : 1;
+    vb_affine xf;
+    for (int r = 0; r < rungs; ++r) {
+        vb_encode_job at = *job;
+        if (job->resolution_auto) {
+            if (r > 0) {
+                double ratio = (double)ladder[r] / ladder[r - 1];
+                if ((double)rep->texels * ratio * ratio * AUTO_BYTES_PER_TEXEL > AUTO_MEMORY_CAP) {
+                    rep->auto_memory_stop = 1;
+                    break;
+                }
+            }
+            at.resolution = ladder[r];
+            at.voxel_size = 0.0;
+        }
+        vb_volume_free(vol);
+        vb_volume_free(alt);
+        vol = alt = NULL;
+        rep->surface_voxels = rep->gap_voxels = rep->seam_voxels = 0;
+        if ((rc = grid_transform(&at, mesh, use, &xf, &rep->voxel_size, err)) != VB_OK)
+            goto done;
+        rep->resolution = at.voxel_size > 0.0 ? 0 : (at.resolution ? at.resolution : DEFAULT_RESOLUTION);
+        const double t_b0 = vb__now_seconds();
+        vb__job_progress(&job->hooks, "band", 0.0);
+        if ((rc = vb_vdb_mesh_band(mesh, use, &xf, rep->band, job->threads, &band, &band_count, err)) != VB_OK)
+            goto done;
+        const double t_b1 = vb__now_seconds();
+        rep->seconds_band += t_b1 - t_b0;
+        vb__job_progress(&job->hooks, "texels", 0.0);
+        vb_encode_stats es;
+        if ((rc = vb_encode_volume(mesh, &ch, &xf, band, band_count, job->rule, job->threads, &vol, &alt, &es,
+                                   err)) != VB_OK)
+            goto done;
+        vb_free(band);
+        band = NULL;
+        rep->texels = es.texels;
+        rep->zones = es.zones;
+        rep->charts_split = es.charts_split;
+        rep->reassigned = es.reassigned;
+        if ((rc = surface_voxels(mesh, use, vol, rep, err)) != VB_OK)
+            goto done;
+        rep->near_border_share =
+            rep->surface_voxels ? (double)(rep->seam_voxels + rep->gap_voxels) / (double)rep->surface_voxels : 0.0;
+        rep->seconds_texels += vb__now_seconds() - t_b1;
+        if (job->resolution_auto) {
+            rep->auto_tried[rep->auto_count].resolution = at.resolution;
+            rep->auto_tried[rep->auto_count].near_border_share = rep->near_border_share;
+            rep->auto_tried[rep->auto_count].texels = rep->texels;
+            rep->auto_count++;
+            if (rep->near_border_share <= AUTO_TARGET)
+                break;
+        }
+    }
+    /* the zones of every chart, for the report */
+    {
+        vb_chart_zones* cz = vb_calloc(ch.count ? ch.count : 1, sizeof(vb_chart_zones));
+        if (!cz) {
+            rc = vb_error_set(err, VB_E_NOMEM, "encode: out of memory");
+            goto done;
+        }
+        if ((rc = vb_encode_zone_plan(&ch, rep->voxel_size, cz, err)) != VB_OK) {
+            vb_free(cz);
+            goto done;
+        }
+        for (uint32_t c = 0; c < ch.count; ++c) {
+            rep->chart_info[c].zones = cz[c];
+            rep->chart_info[c].self_seam = cz[c].zones > 1;
+            rep->charts_too_small += cz[c].too_small != 0;
+        }
+        vb_free(cz);
+    }
     vb_volume_stats vs;
     vb_volume_compute_stats(vol, &vs);
     for (int a = 0; a < 3; ++a) {
         rep->index_min[a] = vs.index_min[a];
-        rep->dims[a] = es.texels ? (uint32_t)(vs.index_max[a] - vs.index_min[a] + 1) : 0;
+        rep->dims[a] = rep->texels ? (uint32_t)(vs.index_max[a] - vs.index_min[a] + 1) : 0;
     }
+    const double t_band = t_charts + rep->seconds_band;
     const double t_texels = vb__now_seconds();
-    rep->seconds_texels = t_texels - t_band;
+    (void)t_band;
 
     vb__job_progress(&job->hooks, "fidelity", 0.0);
     vb_fidelity* per_chart = vb_calloc(ch.count ? ch.count : 1, sizeof(vb_fidelity));
@@ -321,8 +540,7 @@ vb_result vb_encode_run(const vb_encode_job* job, vb_encode_report* rep, vb_erro
     for (uint32_t c = 0; rc == VB_OK && c < ch.count; ++c)
         rep->chart_info[c].fidelity = per_chart[c];
     vb_free(per_chart);
-    if (rc != VB_OK || (rc = vb_encode_fidelity(mesh, &ch, alt, use, &rep->fidelity_alt, NULL, err)) != VB_OK ||
-        (rc = surface_voxels(mesh, use, vol, rep, err)) != VB_OK)
+    if (rc != VB_OK || (rc = vb_encode_fidelity(mesh, &ch, alt, use, &rep->fidelity_alt, NULL, err)) != VB_OK)
         goto done;
     if (rep->gap_voxels)
         vb__job_warn(&job->hooks, &rep->warnings,
@@ -367,6 +585,25 @@ void vb_encode_report_free(vb_encode_report* rep)
     rep->chart_info = NULL;
 }
 
+void vb_encode_split_reason(const vb_chart_zones* z, char* buf, size_t size)
+{
+    if (z->zones <= 1) {
+        snprintf(buf, size, "%s", z->seams_small ? "whole: its self-seam jumps are below a quarter texel's uv step"
+                                                 : "whole");
+        return;
+    }
+    int n = snprintf(buf, size, "meets itself across %u seam edge%s (smallest jump %.4g): %u cut%s", z->seams,
+                     z->seams == 1 ? "" : "s", fmin(z->min_jump[0], z->min_jump[1]), z->cuts[0] + z->cuts[1],
+                     z->cuts[0] + z->cuts[1] == 1 ? "" : "s");
+    for (int a = 0; a < 2 && n > 0 && (size_t)n < size; ++a)
+        if (z->cuts[a])
+            n += snprintf(buf + n, size - (size_t)n, ", %s = %.4g%s", a ? "v" : "u", z->first_cut[a],
+                          z->cuts[a] > 1 ? " and more" : "");
+    if (z->seams_narrow && n > 0 && (size_t)n < size)
+        snprintf(buf + n, size - (size_t)n, "; %u seam edge%s narrower than the margins, cut in the middle",
+                 z->seams_narrow, z->seams_narrow == 1 ? "" : "s");
+}
+
 static void fidelity_json(vb_sb* sb, const char* key, const vb_fidelity* f, const char* rule)
 {
     vb_json_begin(sb, key, '{');
@@ -395,6 +632,7 @@ char* vb_encode_report_json(const vb_encode_report* rep, const vb_encode_job* jo
     vb_json_u64(&sb, "vertices", rep->vertices);
     vb_json_u64(&sb, "triangles", rep->triangles);
     vb_json_u64(&sb, "triangles_skipped", rep->triangles_skipped);
+    vb_json_u64(&sb, "triangles_coincident", rep->triangles_coincident);
     vb_json_u64(&sb, "primitives", rep->primitives);
     if (job->uv_set_given)
         vb_json_i64(&sb, "uv_set", job->uv_set);
@@ -405,6 +643,9 @@ char* vb_encode_report_json(const vb_encode_report* rep, const vb_encode_job* jo
     vb_json_u64(&sb, "count", rep->charts);
     vb_json_u64(&sb, "mirrored", rep->charts_mirrored);
     vb_json_u64(&sb, "split", rep->charts_split);
+    vb_json_u64(&sb, "too_small", rep->charts_too_small);
+    vb_json_num(&sb, "uv_weld_texels", rep->uv_weld_texels);
+    vb_json_u64(&sb, "vertices_welded", rep->uv_welded);
     vb_json_begin(&sb, "list", '[');
     for (uint32_t c = 0; c < rep->charts; ++c) {
         const vb_encode_chart* ci = &rep->chart_info[c];
@@ -413,6 +654,21 @@ char* vb_encode_report_json(const vb_encode_report* rep, const vb_encode_job* jo
         vb_json_u64(&sb, "triangles", ci->triangles);
         vb_json_bool(&sb, "mirrored", ci->mirrored);
         vb_json_bool(&sb, "self_seam", ci->self_seam);
+        vb_json_u64(&sb, "zones", ci->zones.zones);
+        vb_json_bool(&sb, "too_small", ci->zones.too_small);
+        if (ci->zones.zones > 1 || ci->zones.seams_small) {
+            char why[256];
+            vb_encode_split_reason(&ci->zones, why, sizeof(why));
+            vb_json_begin(&sb, "split", '{');
+            vb_json_str(&sb, "reason", why);
+            vb_json_u64(&sb, "cuts_u", ci->zones.cuts[0]);
+            vb_json_u64(&sb, "cuts_v", ci->zones.cuts[1]);
+            vb_json_u64(&sb, "seam_edges", ci->zones.seams);
+            vb_json_u64(&sb, "seam_edges_small", ci->zones.seams_small);
+            vb_json_u64(&sb, "seam_edges_narrow", ci->zones.seams_narrow);
+            vb_json_num(&sb, "uv_step", ci->zones.uv_step);
+            vb_json_end(&sb, '}');
+        }
         fidelity_json(&sb, "fidelity", &ci->fidelity, NULL);
         vb_json_end(&sb, '}');
     }
@@ -432,6 +688,26 @@ char* vb_encode_report_json(const vb_encode_report* rep, const vb_encode_job* jo
     vb_json_u64(&sb, "texels", rep->texels);
     vb_json_u64(&sb, "zones", rep->zones);
     vb_json_u64(&sb, "reassigned", rep->reassigned);
+    vb_json_num(&sb, "near_border_share", rep->near_border_share);
+    if (rep->resolution)
+        vb_json_u64(&sb, "resolution", (uint64_t)rep->resolution);
+    else
+        vb_json_raw(&sb, "resolution", "null");
+    if (job->resolution_auto) {
+        vb_json_begin(&sb, "resolution_auto", '{');
+        vb_json_num(&sb, "target_near_border_share", AUTO_TARGET);
+        vb_json_bool(&sb, "memory_cap_reached", rep->auto_memory_stop);
+        vb_json_begin(&sb, "tried", '[');
+        for (uint32_t i = 0; i < rep->auto_count; ++i) {
+            vb_json_begin(&sb, NULL, '{');
+            vb_json_u64(&sb, "resolution", (uint64_t)rep->auto_tried[i].resolution);
+            vb_json_num(&sb, "near_border_share", rep->auto_tried[i].near_border_share);
+            vb_json_u64(&sb, "texels", rep->auto_tried[i].texels);
+            vb_json_end(&sb, '}');
+        }
+        vb_json_end(&sb, ']');
+        vb_json_end(&sb, '}');
+    }
     vb_json_end(&sb, '}');
     vb_json_begin(&sb, "voxels", '{');
     vb_json_u64(&sb, "surface", rep->surface_voxels);
