@@ -75,6 +75,20 @@ void* vb_calloc(size_t count, size_t size);
 void* vb_realloc(void* ptr, size_t old_size, size_t new_size);
 void vb_free(void* ptr);
 
+/* The memory budget (src/core/budget.c, SPEC §6 exit 5): one process-wide ceiling
+ * (0 = none; source names it in messages, e.g. "--max-memory") on the bytes of the big
+ * allocations volbake counts (bricks, normals, dense textures, mesh arrays). */
+void vb_budget_set_limit(uint64_t bytes, const char* source);
+uint64_t vb_budget_limit(void);
+uint64_t vb_budget_used(void);
+void vb_budget_add(uint64_t bytes);
+void vb_budget_sub(uint64_t bytes);
+/* VB_E_LIMIT, "SUBJECT: needs X of WHAT, over the Y limit (SOURCE)", when bytes more
+ * would pass the ceiling; checked before a big allocation. */
+vb_result vb_budget_check(uint64_t bytes, const char* subject, const char* what, vb_error* err);
+/* "1.2 GiB" */
+void vb_format_bytes(uint64_t bytes, char* buf, size_t size);
+
 /* ------------------------------------------------------------------ affine */
 
 /* world = A * index + b; a is row-major (a[3*row + col]). */
@@ -133,6 +147,9 @@ int vb_volume_set(vb_volume* vol, int32_t i, int32_t j, int32_t k, float u, floa
 int32_t vb_volume_get(const vb_volume* vol, int32_t i, int32_t j, int32_t k, float* u, float* v);
 
 const vb_affine* vb_volume_transform(const vb_volume* vol);
+/* The index box of the bricks present: lo = the least brick origin, hi = the greatest
+ * origin + 7, per axis (a bound on every present texel); returns 0 for an empty volume. */
+int vb_volume_index_bounds(const vb_volume* vol, int32_t lo[3], int32_t hi[3]);
 
 typedef struct vb_volume_stats {
     uint64_t present;      /* texels with zone != 0 */

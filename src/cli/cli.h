@@ -48,11 +48,14 @@ enum {
     "  -v, --verbose       more output on stderr (repeat for debug)\n"                        \
     "      --progress, --no-progress  force the progress bar on or off (default: on a TTY)\n" \
     "      --testrun       fixed version strings in outputs (for golden files)\n"             \
-    "      --max-memory N  a memory ceiling (bytes, or with K, M, G): past it, exit 5\n"       \
+    "      --max-memory N  the memory budget (bytes, or with K, M, G; default: half of\n"    \
+    "                      physical memory): a job that needs more exits 5\n"                \
     "  -h, --help          this help\n"
 
 /* Handles a common option; returns 1 if it was one, 0 if not, -1 on a bad value (reported). */
 int cli_common_option(cli_common* c, int opt, const char* arg);
+/* The default memory ceiling: half of physical memory (SPEC §6 exit 5). */
+void cli_memory_default(void);
 /* Resolves threads from -j, then VOLBAKE_THREADS, then the core count. */
 int cli_threads(const cli_common* c);
 const char* cli_generator(const cli_common* c);

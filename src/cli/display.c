@@ -11,12 +11,10 @@
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/resource.h>
 #include <time.h>
 #include <unistd.h>
 
 int g_display_level = 2;
-static int g_memory_limited; /* --max-memory was given: out of memory is that ceiling */
 const char* g_command = NULL;
 
 static int g_progress_on;
@@ -95,8 +93,7 @@ void cli_info(int level, const char* fmt, ...)
 
 int cli_fail(vb_result r, const vb_error* err)
 {
-    cli_error("%s%s", err && err->msg[0] ? err->msg : vb_result_str(r),
-              r == VB_E_NOMEM && g_memory_limited ? " (the --max-memory ceiling)" : "");
+    cli_error("%s", err && err->msg[0] ? err->msg : vb_result_str(r));
     return vb_result_exit_code(r);
 }
 
@@ -210,8 +207,9 @@ int cli_common_option(cli_common* c, int opt, const char* arg)
     case OPT_NO_PROGRESS: c->progress = 0; return 1;
     case OPT_TESTRUN: c->testrun = 1; return 1;
     case OPT_MAX_MEMORY: {
-        /* the address-space limit of the whole process: C allocations fail with NULL and
-         * C++ ones (OpenVDB, tinygltf) throw bad_alloc, both reported as exit 5 */
+        /* the budget volbake's own accounting checks before each big allocation (bricks,
+         * dense textures, tile expansion, mesh arrays; src/core/budget.c), not an
+         * address-space limit: library thread stacks and mappings are not the input's fault */
         char* end = NULL;
         errno = 0;
         double x = strtod(arg, &end);
@@ -222,16 +220,19 @@ int cli_common_option(cli_common* c, int opt, const char* arg)
             cli_error("--max-memory takes a size of at least 16M, in bytes or with K, M, G (got '%s')", arg);
             return -1;
         }
-        struct rlimit rl = {(rlim_t)(x * unit), (rlim_t)(x * unit)};
-        if (setrlimit(RLIMIT_AS, &rl) != 0) {
-            cli_error("--max-memory %s: %s", arg, strerror(errno));
-            return -1;
-        }
-        g_memory_limited = 1;
+        vb_budget_set_limit(x * unit >= 1.8e19 ? UINT64_MAX : (uint64_t)(x * unit), "--max-memory");
         return 1;
     }
     default: return 0;
     }
+}
+
+void cli_memory_default(void)
+{
+    long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+    if (pages > 0 && page > 0)
+        vb_budget_set_limit((uint64_t)pages * (uint64_t)page / 2,
+                            "half of physical memory by default; --max-memory sets it");
 }
 
 int cli_threads(const cli_common* c)

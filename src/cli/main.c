@@ -83,6 +83,7 @@ int main(int argc, char** argv)
         usage(stderr);
         return 2;
     }
+    cli_memory_default(); /* --max-memory replaces it */
 #ifdef __GLIBC__
     /* zlib inside OpenVDB's writer allocates and frees per chunk; without top padding
      * glibc trims the heap each time (a dense 192^3 write: 13.8 s, 1.5 s with it) */

@@ -116,13 +116,18 @@ void vb__closest_barycentric(const double p[3], const double a[3], const double 
     w[0] = 1.0 - w[1] - w[2];
 }
 
-/* Marks a present texel active; returns 1 if it was present. */
-static int mark_texel(vb_volume* vol, int32_t i, int32_t j, int32_t k)
+static inline int in_i32(int64_t x) { return x >= INT32_MIN && x <= INT32_MAX; }
+
+/* Marks a present texel active; returns 1 if it was present.  Index arithmetic is int64
+ * so that a grid reaching the int32 limits cannot overflow it. */
+static int mark_texel(vb_volume* vol, int64_t i, int64_t j, int64_t k)
 {
-    vb_brick* b = vb_volume_brick_at(vol, i, j, k, 0);
+    if (!in_i32(i) || !in_i32(j) || !in_i32(k))
+        return 0;
+    vb_brick* b = vb_volume_brick_at(vol, (int32_t)i, (int32_t)j, (int32_t)k, 0);
     if (!b)
         return 0;
-    int s = VB_SLOT(i - b->origin[0], j - b->origin[1], k - b->origin[2]);
+    int s = VB_SLOT((int)(i - b->origin[0]), (int)(j - b->origin[1]), (int)(k - b->origin[2]));
     if (b->zone[s] == 0)
         return 0;
     VB_ACTIVE_SET(b, s);
@@ -150,6 +155,14 @@ static int bin_add(bins* bn, size_t bi, uint32_t tri)
     }
     bn->tri[bi][bn->count[bi]++] = tri;
     return 1;
+}
+
+/* x clamped to the brick's slots [0, 7] (NaN gives 0). */
+static int clamp_slot(double x)
+{
+    if (!(x > 0.0))
+        return 0;
+    return x > 7.0 ? 7 : (int)x;
 }
 
 typedef struct normal_ctx {
@@ -199,11 +212,9 @@ static void brick_normals(void* p, size_t bi, int thread)
         for (int c = 0; c < 3; ++c)
             fn[c] /= fl;
         int lo[3], hi[3];
-        for (int c = 0; c < 3; ++c) {
-            lo[c] = (int)floor(fmin(ix[0][c], fmin(ix[1][c], ix[2][c]))) - 2 - b->origin[c];
-            hi[c] = (int)floor(fmax(ix[0][c], fmax(ix[1][c], ix[2][c]))) + 3 - b->origin[c];
-            lo[c] = lo[c] < 0 ? 0 : lo[c];
-            hi[c] = hi[c] > 7 ? 7 : hi[c];
+        for (int c = 0; c < 3; ++c) { /* clamped in double: a huge float to int is UB */
+            lo[c] = clamp_slot(floor(fmin(ix[0][c], fmin(ix[1][c], ix[2][c]))) - 2.0 - b->origin[c]);
+            hi[c] = clamp_slot(floor(fmax(ix[0][c], fmax(ix[1][c], ix[2][c]))) + 3.0 - b->origin[c]);
         }
         for (int z = lo[2]; z <= hi[2]; ++z)
             for (int y = lo[1]; y <= hi[1]; ++y)
@@ -241,24 +252,58 @@ static void brick_normals(void* p, size_t bi, int thread)
             b->normal_dist2[s] = 0.0f;
 }
 
-/* Any brick holding a corner of the voxels whose min corner lies in brick (bx,by,bz)? */
-static int chunk_has_bricks(const vb_volume* vol, int32_t bx, int32_t by, int32_t bz)
+static int brick_exists(const vb_volume* vol, int64_t x, int64_t y, int64_t z)
 {
-    for (int dz = 0; dz <= 1; ++dz)
-        for (int dy = 0; dy <= 1; ++dy)
-            for (int dx = 0; dx <= 1; ++dx)
-                if (vb_volume_brick_find(vol, bx + 8 * dx, by + 8 * dy, bz + 8 * dz))
-                    return 1;
-    return 0;
+    return in_i32(x) && in_i32(y) && in_i32(z) && vb_volume_brick_find(vol, (int32_t)x, (int32_t)y, (int32_t)z);
 }
 
-static int floor_clamp(double x)
+/* Which of the bricks holding a corner of the voxels whose min corner lies in the chunk
+ * at (bx,by,bz) comes first (d = dx + 2 dy + 4 dz, the brick at chunk + 8 d), or -1. */
+static int chunk_first_brick(const vb_volume* vol, int64_t bx, int64_t by, int64_t bz)
 {
-    if (x < -2147483000.0)
-        return -2147483000;
-    if (x > 2147483000.0)
-        return 2147483000;
-    return (int)floor(x);
+    for (int d = 0; d < 8; ++d)
+        if (brick_exists(vol, bx + 8 * (d & 1), by + 8 * ((d >> 1) & 1), bz + 8 * (d >> 2)))
+            return d;
+    return -1;
+}
+
+/* floor(x) clamped to [lo, hi], in double first: converting a float beyond the integer
+ * range is undefined behaviour (C11 6.3.1.4), and an outlier vertex gives such values. */
+static int64_t floor_clamp(double x, int64_t lo, int64_t hi)
+{
+    double f = floor(x);
+    if (!(f >= (double)lo))
+        return lo;
+    if (f > (double)hi)
+        return hi;
+    return (int64_t)f;
+}
+
+static int64_t floor8(int64_t x) { return x >= 0 ? x / 8 * 8 : -((-x + 7) / 8) * 8; }
+
+/* The voxels of one chunk (min corners in [b, b+7]) within [lo, hi] that overlap the
+ * triangle: marks their corner texels; returns 1 if one was present. */
+static int walk_chunk(vb_volume* vol, const double v[3][3], const int64_t lo[3], const int64_t hi[3],
+                      const int64_t b[3], vb_active_stats* stats)
+{
+    static const double half[3] = {0.5, 0.5, 0.5};
+    int64_t a0[3], a1[3];
+    for (int c = 0; c < 3; ++c) {
+        a0[c] = b[c] > lo[c] ? b[c] : lo[c];
+        a1[c] = b[c] + 7 < hi[c] ? b[c] + 7 : hi[c];
+    }
+    int touched = 0;
+    for (int64_t z = a0[2]; z <= a1[2]; ++z)
+        for (int64_t y = a0[1]; y <= a1[1]; ++y)
+            for (int64_t x = a0[0]; x <= a1[0]; ++x) {
+                double center[3] = {(double)x + 0.5, (double)y + 0.5, (double)z + 0.5};
+                if (!vb_triangle_box_overlap(center, half, v[0], v[1], v[2]))
+                    continue;
+                stats->voxels++;
+                for (int c = 0; c < 8; ++c)
+                    touched |= mark_texel(vol, x + (c & 1), y + ((c >> 1) & 1), z + (c >> 2));
+            }
+    return touched;
 }
 
 /* Dilation by one 6-connected step: new texels take the normalized sum of their
@@ -279,15 +324,18 @@ static vb_result dilate_once(vb_volume* vol, vb_error* err)
         for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
             if (b->zone[s] == 0 || VB_ACTIVE_GET(b, s))
                 continue;
-            int32_t p[3] = {b->origin[0] + (s & 7), b->origin[1] + ((s >> 3) & 7), b->origin[2] + (s >> 6)};
+            int64_t p[3] = {(int64_t)b->origin[0] + (s & 7), (int64_t)b->origin[1] + ((s >> 3) & 7),
+                            (int64_t)b->origin[2] + (s >> 6)};
             double n[3] = {0.0, 0.0, 0.0};
             int any = 0;
             for (int k = 0; k < 6; ++k) {
-                const vb_brick* q = vb_volume_brick_find(vol, p[0] + off[k][0], p[1] + off[k][1], p[2] + off[k][2]);
+                int64_t t[3] = {p[0] + off[k][0], p[1] + off[k][1], p[2] + off[k][2]};
+                if (!in_i32(t[0]) || !in_i32(t[1]) || !in_i32(t[2]))
+                    continue; /* past the int32 index limits: absent */
+                const vb_brick* q = vb_volume_brick_find(vol, (int32_t)t[0], (int32_t)t[1], (int32_t)t[2]);
                 if (!q)
                     continue;
-                int qs = VB_SLOT(p[0] + off[k][0] - q->origin[0], p[1] + off[k][1] - q->origin[1],
-                                 p[2] + off[k][2] - q->origin[2]);
+                int qs = VB_SLOT((int)(t[0] - q->origin[0]), (int)(t[1] - q->origin[1]), (int)(t[2] - q->origin[2]));
                 if (!VB_ACTIVE_GET(q, qs))
                     continue;
                 any = 1;
@@ -331,8 +379,13 @@ vb_result vb_active_set_compute(vb_volume* vol, const vb_mesh* mesh, const vb_ac
     if (!vb_affine_invert(xform, &w2i))
         return vb_error_set(err, VB_E_INPUT, "grid transform is singular");
 
-    const double half[3] = {0.5, 0.5, 0.5};
     size_t nb = vb_volume_brick_count(vol);
+    int32_t g32lo[3] = {0, 0, 0}, g32hi[3] = {-1, -1, -1};
+    vb_volume_index_bounds(vol, g32lo, g32hi);
+    /* the min corners of the voxels in a chunk near a brick (see walk_chunk) */
+    int64_t glo[3], ghi[3];
+    for (int c = 0; c < 3; ++c)
+        glo[c] = (int64_t)g32lo[c] - VB_BRICK_DIM, ghi[c] = g32hi[c];
     bins bn;
     bn.tri = (uint32_t**)vb_calloc(nb + 1, sizeof(uint32_t*));
     bn.count = (uint32_t*)vb_calloc(nb + 1, sizeof(uint32_t));
@@ -374,44 +427,83 @@ vb_result vb_active_set_compute(vb_volume* vol, const vb_mesh* mesh, const vb_ac
                 stats->degenerate_triangles++;
                 continue;
             }
-            int lo[3], hi[3];
+            /* the triangle's voxels, clipped to the grid's chunks: voxels past them have
+             * no present corner, so work follows what overlaps the grid, never the size of
+             * the triangle (an outlier vertex, a node scale of 1e30) */
+            int64_t lo[3], hi[3], chunks = 1;
+            int empty = 0;
             for (int c = 0; c < 3; ++c) {
-                lo[c] = floor_clamp(fmin(v[0][c], fmin(v[1][c], v[2][c])));
-                hi[c] = floor_clamp(fmax(v[0][c], fmax(v[1][c], v[2][c])));
+                lo[c] = floor_clamp(fmin(v[0][c], fmin(v[1][c], v[2][c])), glo[c], ghi[c] + 1);
+                hi[c] = floor_clamp(fmax(v[0][c], fmax(v[1][c], v[2][c])), glo[c] - 1, ghi[c]);
+                empty |= lo[c] > hi[c];
+                if (!empty)
+                    chunks *= (hi[c] - floor8(lo[c])) / 8 + 1;
+            }
+            if (empty) {
+                stats->triangles_outside++;
+                continue;
             }
             int touched = 0;
-            /* walk the voxels brick by brick, skipping chunks with no brick near */
-            for (int32_t bz = vb__brick_floor(lo[2]); bz <= hi[2]; bz += 8)
-                for (int32_t by = vb__brick_floor(lo[1]); by <= hi[1]; by += 8)
-                    for (int32_t bx = vb__brick_floor(lo[0]); bx <= hi[0]; bx += 8) {
-                        if (!chunk_has_bricks(vol, bx, by, bz))
-                            continue;
-                        int z0 = bz > lo[2] ? bz : lo[2], z1 = bz + 7 < hi[2] ? bz + 7 : hi[2];
-                        int y0 = by > lo[1] ? by : lo[1], y1 = by + 7 < hi[1] ? by + 7 : hi[1];
-                        int x0 = bx > lo[0] ? bx : lo[0], x1 = bx + 7 < hi[0] ? bx + 7 : hi[0];
-                        for (int z = z0; z <= z1; ++z)
-                            for (int y = y0; y <= y1; ++y)
-                                for (int x = x0; x <= x1; ++x) {
-                                    double center[3] = {x + 0.5, y + 0.5, z + 0.5};
-                                    if (!vb_triangle_box_overlap(center, half, v[0], v[1], v[2]))
-                                        continue;
-                                    stats->voxels++;
-                                    for (int c = 0; c < 8; ++c)
-                                        touched |= mark_texel(vol, x + (c & 1), y + ((c >> 1) & 1), z + (c >> 2));
-                                }
+            if ((uint64_t)chunks <= 8 * (uint64_t)nb) {
+                /* walk the voxels chunk by chunk, skipping chunks with no brick near */
+                for (int64_t bz = floor8(lo[2]); bz <= hi[2]; bz += 8)
+                    for (int64_t by = floor8(lo[1]); by <= hi[1]; by += 8)
+                        for (int64_t bx = floor8(lo[0]); bx <= hi[0]; bx += 8) {
+                            const int64_t cb[3] = {bx, by, bz};
+                            if (chunk_first_brick(vol, bx, by, bz) >= 0)
+                                touched |= walk_chunk(vol, (const double(*)[3])v, lo, hi, cb, stats);
+                        }
+            } else {
+                /* more chunks in the box than near the bricks (a grid of scattered bricks):
+                 * the chunks from the bricks, each once (from its first brick) */
+                for (size_t bi = 0; bi < nb; ++bi) {
+                    const vb_brick* b = vb_volume_brick(vol, bi);
+                    for (int d = 0; d < 8; ++d) {
+                        const int64_t cb[3] = {(int64_t)b->origin[0] - 8 * (d & 1),
+                                               (int64_t)b->origin[1] - 8 * ((d >> 1) & 1),
+                                               (int64_t)b->origin[2] - 8 * (d >> 2)};
+                        int out = 0;
+                        for (int c = 0; c < 3; ++c)
+                            out |= cb[c] + 7 < lo[c] || cb[c] > hi[c];
+                        if (!out && chunk_first_brick(vol, cb[0], cb[1], cb[2]) == d)
+                            touched |= walk_chunk(vol, (const double(*)[3])v, lo, hi, cb, stats);
                     }
+                }
+            }
             stats->triangles_outside += !touched;
             if (!touched)
                 continue;
-            for (int32_t bz = vb__brick_floor(lo[2] - 2); bz <= hi[2] + 3; bz += 8)
-                for (int32_t by = vb__brick_floor(lo[1] - 2); by <= hi[1] + 3; by += 8)
-                    for (int32_t bx = vb__brick_floor(lo[0] - 2); bx <= hi[0] + 3; bx += 8) {
-                        size_t bi = vb__volume_find_index(vol, bx, by, bz);
-                        if (bi != SIZE_MAX && !bin_add(&bn, bi, tri)) {
-                            r = vb_error_set(err, VB_E_NOMEM, "out of memory for the active set");
-                            goto done;
+            /* bin to the bricks within 2 texels (brick origins, within the grid's box) */
+            int64_t blo[3], bhi[3];
+            for (int c = 0; c < 3; ++c) {
+                blo[c] = floor8(lo[c] - 2 > glo[c] ? lo[c] - 2 : glo[c]);
+                bhi[c] = hi[c] + 3 < ghi[c] ? hi[c] + 3 : ghi[c];
+            }
+            uint64_t span = 1;
+            for (int c = 0; c < 3; ++c)
+                span *= (uint64_t)((bhi[c] - blo[c]) / 8 + 1);
+            if (span <= (uint64_t)nb) {
+                for (int64_t bz = blo[2]; bz <= bhi[2]; bz += 8)
+                    for (int64_t by = blo[1]; by <= bhi[1]; by += 8)
+                        for (int64_t bx = blo[0]; bx <= bhi[0]; bx += 8) {
+                            size_t bi = vb__volume_find_index(vol, (int32_t)bx, (int32_t)by, (int32_t)bz);
+                            if (bi != SIZE_MAX && !bin_add(&bn, bi, tri)) {
+                                r = vb_error_set(err, VB_E_NOMEM, "out of memory for the active set");
+                                goto done;
+                            }
                         }
+            } else {
+                for (size_t bi = 0; bi < nb; ++bi) {
+                    const vb_brick* b = vb_volume_brick(vol, bi);
+                    int in = 1;
+                    for (int c = 0; c < 3; ++c)
+                        in &= b->origin[c] >= blo[c] && b->origin[c] <= bhi[c];
+                    if (in && !bin_add(&bn, bi, tri)) {
+                        r = vb_error_set(err, VB_E_NOMEM, "out of memory for the active set");
+                        goto done;
                     }
+                }
+            }
         }
     }
     /* pass 2, brick by brick in parallel: every texel's normal from its candidates */

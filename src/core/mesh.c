@@ -5,10 +5,22 @@
 #include <math.h>
 #include <string.h>
 
+static uint64_t mesh_bytes(size_t vertex_count, size_t triangle_count, int with_texcoords, int with_tangents)
+{
+    double per_vertex = (6.0 + (with_texcoords ? 2.0 : 0.0) + (with_tangents ? 4.0 : 0.0)) * sizeof(float);
+    double b = per_vertex * (double)vertex_count + 3.0 * sizeof(uint32_t) * (double)triangle_count;
+    return b >= 1.8e19 ? UINT64_MAX : (uint64_t)b;
+}
+
 vb_result vb_mesh_create(size_t vertex_count, size_t triangle_count, size_t primitive_count,
                          int with_texcoords, int with_tangents, vb_mesh** out, vb_error* err)
 {
     *out = NULL;
+    /* the arrays against the memory budget first (SPEC §6 exit 5); the caller names the file */
+    uint64_t bytes = mesh_bytes(vertex_count, triangle_count, with_texcoords, with_tangents);
+    vb_result rb = vb_budget_check(bytes, "mesh", "memory for its arrays", err);
+    if (rb != VB_OK)
+        return rb;
     vb_mesh* m = (vb_mesh*)vb_calloc(1, sizeof(vb_mesh));
     if (!m)
         return vb_error_set(err, VB_E_NOMEM, "out of memory allocating a mesh");

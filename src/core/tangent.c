@@ -49,6 +49,22 @@ typedef struct bake_ctx {
     float* resolved;            /* degenerate pass results, 4 floats a texel slot (lazy) */
 } bake_ctx;
 
+/* The index of the brick containing texel o + d, or SIZE_MAX when absent or past the
+ * int32 index limits (the sum is int64: a grid reaching the limits must not overflow). */
+static size_t find_at(const vb_volume* vol, const int32_t o[3], int dx, int dy, int dz)
+{
+    int64_t q[3] = {(int64_t)o[0] + dx, (int64_t)o[1] + dy, (int64_t)o[2] + dz};
+    for (int a = 0; a < 3; ++a)
+        if (q[a] < INT32_MIN || q[a] > INT32_MAX)
+            return SIZE_MAX;
+    return vb__volume_find_index(vol, (int32_t)q[0], (int32_t)q[1], (int32_t)q[2]);
+}
+
+static const vb_brick* brick_or_null(const vb_volume* vol, size_t bi)
+{
+    return bi == SIZE_MAX ? NULL : vb_volume_brick_const(vol, bi);
+}
+
 /* Copies brick + PAD texels of its neighbours into a dense block (absent = empty). */
 static void gather(const vb_volume* vol, const vb_brick* center, block* blk)
 {
@@ -57,9 +73,7 @@ static void gather(const vb_volume* vol, const vb_brick* center, block* blk)
             for (int dx = -1; dx <= 1; ++dx) {
                 const vb_brick* nb = (dx | dy | dz) == 0
                                          ? center
-                                         : vb_volume_brick_find(vol, center->origin[0] + 8 * dx,
-                                                                center->origin[1] + 8 * dy,
-                                                                center->origin[2] + 8 * dz);
+                                         : brick_or_null(vol, find_at(vol, center->origin, 8 * dx, 8 * dy, 8 * dz));
                 /* source range within the neighbour, per axis */
                 int lo[3], hi[3], d[3] = {dx, dy, dz};
                 for (int a = 0; a < 3; ++a) {
@@ -408,12 +422,12 @@ static void resolve_brick(void* p, size_t bi, int thread)
                         m = abs(oz) > m ? abs(oz) : m;
                         if (m != r)
                             continue;
-                        int32_t q[3] = {p0[0] + ox, p0[1] + oy, p0[2] + oz};
-                        size_t nbi = vb__volume_find_index(ctx->vol, q[0], q[1], q[2]);
+                        size_t nbi = find_at(ctx->vol, p0, ox, oy, oz);
                         if (nbi == SIZE_MAX)
                             continue;
                         const vb_brick* nb = vb_volume_brick_const(ctx->vol, nbi);
-                        int ns = VB_SLOT(q[0] - nb->origin[0], q[1] - nb->origin[1], q[2] - nb->origin[2]);
+                        int ns = VB_SLOT((int)((int64_t)p0[0] + ox - nb->origin[0]), (int)((int64_t)p0[1] + oy - nb->origin[1]),
+                                         (int)((int64_t)p0[2] + oz - nb->origin[2]));
                         const float* t = &ctx->out[4 * (VB_BRICK_TEXELS * nbi + ns)];
                         if (nb->zone[ns] != z || t[3] == 0.0f)
                             continue; /* other zone, not baked, or degenerate itself */

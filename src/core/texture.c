@@ -108,6 +108,9 @@ vb_result vb_texture_pack(const vb_volume* vol, const float* tangents, vb_format
         return vb_error_set(err, VB_E_LIMIT, "texture: %u x %u x %u texels do not fit in memory",
                             c.dims[0], c.dims[1], c.dims[2]);
 
+    vb_result rb = vb_budget_check(texels * info->bytes, "texture", "memory for the dense texture", err);
+    if (rb != VB_OK)
+        return rb; /* the memory budget (SPEC §6 exit 5) */
     vb_texture* tex = (vb_texture*)vb_calloc(1, sizeof(vb_texture));
     if (!tex)
         return vb_error_set(err, VB_E_NOMEM, "texture: out of memory");

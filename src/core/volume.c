@@ -8,6 +8,18 @@
 #include <string.h>
 
 #define CHUNK_BRICKS 64
+/* the bytes counted against the memory budget (src/core/budget.c) */
+#define CHUNK_BYTES ((uint64_t)CHUNK_BRICKS * sizeof(vb_brick))
+#define NORMAL_BYTES ((uint64_t)4 * VB_BRICK_TEXELS * sizeof(float))
+
+static void free_normals(vb_brick* b)
+{
+    if (b->normal || b->normal_dist2)
+        vb_budget_sub(NORMAL_BYTES);
+    vb_free(b->normal);
+    vb_free(b->normal_dist2);
+    b->normal = b->normal_dist2 = NULL;
+}
 
 struct vb_volume {
     vb_affine xform;
@@ -76,12 +88,11 @@ void vb_volume_free(vb_volume* vol)
 {
     if (!vol)
         return;
-    for (size_t i = 0; i < vol->brick_count; ++i) {
-        vb_free(vol->bricks[i]->normal);
-        vb_free(vol->bricks[i]->normal_dist2);
-    }
+    for (size_t i = 0; i < vol->brick_count; ++i)
+        free_normals(vol->bricks[i]);
     for (size_t i = 0; i < vol->chunk_count; ++i)
         vb_free(vol->chunks[i]);
+    vb_budget_sub(vol->chunk_count * CHUNK_BYTES);
     vb_free(vol->chunks);
     vb_free(vol->bricks);
     vb_free(vol->table);
@@ -102,6 +113,7 @@ static vb_brick* new_brick(vb_volume* vol)
         vb_brick* chunk = (vb_brick*)vb_malloc(CHUNK_BRICKS * sizeof(vb_brick));
         if (!chunk)
             return NULL;
+        vb_budget_add(CHUNK_BYTES);
         vol->chunks[vol->chunk_count++] = chunk;
         vol->chunk_used = 0;
     }
@@ -160,6 +172,21 @@ size_t vb_volume_brick_count(const vb_volume* vol) { return vol->brick_count; }
 vb_brick* vb_volume_brick(vb_volume* vol, size_t brick_index) { return vol->bricks[brick_index]; }
 const vb_brick* vb_volume_brick_const(const vb_volume* vol, size_t brick_index) { return vol->bricks[brick_index]; }
 const vb_affine* vb_volume_transform(const vb_volume* vol) { return &vol->xform; }
+
+int vb_volume_index_bounds(const vb_volume* vol, int32_t lo[3], int32_t hi[3])
+{
+    if (vol->brick_count == 0)
+        return 0;
+    for (int c = 0; c < 3; ++c)
+        lo[c] = INT32_MAX, hi[c] = INT32_MIN;
+    for (size_t i = 0; i < vol->brick_count; ++i)
+        for (int c = 0; c < 3; ++c) {
+            int32_t o = vol->bricks[i]->origin[c];
+            lo[c] = o < lo[c] ? o : lo[c];
+            hi[c] = o + (VB_BRICK_DIM - 1) > hi[c] ? o + (VB_BRICK_DIM - 1) : hi[c];
+        }
+    return 1;
+}
 
 size_t vb_volume_brick_index(const vb_volume* vol, const vb_brick* b)
 {
@@ -360,9 +387,7 @@ void vb_volume_clear_active(vb_volume* vol)
     for (size_t bi = 0; bi < vol->brick_count; ++bi) {
         vb_brick* b = vol->bricks[bi];
         memset(b->active, 0, sizeof(b->active));
-        vb_free(b->normal);
-        vb_free(b->normal_dist2);
-        b->normal = b->normal_dist2 = NULL;
+        free_normals(b);
     }
 }
 
@@ -370,6 +395,8 @@ int vb__volume_alloc_normals(vb_volume* vol)
 {
     for (size_t bi = 0; bi < vol->brick_count; ++bi) {
         vb_brick* b = vol->bricks[bi];
+        if (!b->normal && !b->normal_dist2)
+            vb_budget_add(NORMAL_BYTES); /* given back by free_normals */
         if (!b->normal)
             b->normal = (float*)vb_calloc(3 * VB_BRICK_TEXELS, sizeof(float));
         if (!b->normal_dist2)

@@ -591,6 +591,16 @@ vb_result vb_ktx2_decode(const void* data, size_t size, const char* name, vb_tex
         else if (known ? content != raw_bytes : content < raw_bytes)
             bad = "wrong decompressed size";
     }
+    /* the declared size against the memory budget before allocating or inflating: a small
+     * zstd file can declare gigabytes (SPEC §6 exit 5) */
+    vb_result rb = bad ? VB_OK : vb_budget_check(raw_bytes, name, "texture memory", err);
+    if (rb != VB_OK) {
+        if (kv_out) {
+            vb_free(*kv_out);
+            *kv_out = NULL;
+        }
+        return rb;
+    }
     vb_texture* tex = bad ? NULL : (vb_texture*)vb_calloc(1, sizeof(vb_texture));
     uint8_t* pixels = bad ? NULL : (uint8_t*)vb_malloc(raw_bytes);
     if (!bad && (!tex || !pixels)) {

@@ -410,6 +410,12 @@ vb_result vb_raw_read(const char* path, vb_texture** out, vb_error* err)
     uint8_t* data = NULL;
     size_t size = 0;
     vb_error local = {VB_OK, {0}};
+    /* the declared size against the memory budget before reading (SPEC §6 exit 5) */
+    if (!too_big && want < SIZE_MAX && (r = vb_budget_check(want, path, "texture memory", err)) != VB_OK) {
+        vb_free(json_path);
+        vb_texture_free(tex);
+        return r;
+    }
     /* never read more than the .json promises (plus one byte, to see a longer file) */
     r = too_big || want >= SIZE_MAX ? VB_E_LIMIT : vb_file_read_all(path, (size_t)want + 1, &data, &size, &local);
     if (r == VB_E_LIMIT || (r == VB_OK && size != want)) {

@@ -275,6 +275,15 @@ vb_result tile_limit(ReadState& r, uint64_t texels)
                         (unsigned long long)texels);
 }
 
+/* The bricks the grid will need (its leaves, and its tiles expanded at one brick per
+ * 512 texels) against the memory budget, before any is allocated (SPEC §6 exit 5): a
+ * small file can describe a huge tile. */
+vb_result brick_budget(ReadState& r, uint64_t leaves, uint64_t tile_texels)
+{
+    uint64_t bricks = leaves + tile_texels / VB_BRICK_TEXELS;
+    return vb_budget_check(bricks * uint64_t(sizeof(vb_brick)), r.name, "texel memory", r.err);
+}
+
 /* A value iterator that visits tiles (root and internal nodes) but no leaf voxels. */
 template <class IterT, class TreeT>
 IterT tiles_only(IterT it, const TreeT& tree)
@@ -306,6 +315,8 @@ vb_result read_with_zone(ReadState& r, const ZoneGridT& zone, UvT& uv)
     }
     if (tile_texels > kMaxTileTexels)
         return tile_limit(r, tile_texels);
+    if (vb_result rb = brick_budget(r, tree.leafCount(), tile_texels))
+        return rb;
 
     for (auto leaf = tree.cbeginLeaf(); leaf; ++leaf) {
         int32_t zones[VB_BRICK_TEXELS];
@@ -347,6 +358,8 @@ vb_result read_active(ReadState& r, const openvdb::MaskTree& mask, UvT& uv)
         tile_texels += it.getBoundingBox().volume();
     if (tile_texels > kMaxTileTexels)
         return tile_limit(r, tile_texels);
+    if (vb_result rb = brick_budget(r, mask.leafCount(), tile_texels))
+        return rb;
 
     for (auto leaf = mask.cbeginLeaf(); leaf; ++leaf) {
         if (leaf->isEmpty())

@@ -184,6 +184,8 @@ vb_result read_tangents(const char* path, uint64_t max_texels, vb_texture** out,
     if (texels > SIZE_MAX / 16)
         return vb_error_set(err, VB_E_LIMIT, "%s: %u x %u x %u texels do not fit in memory", path, dims[0], dims[1],
                             dims[2]);
+    if (vb_result rb = vb_budget_check(texels * 16, path, "texture memory", err))
+        return rb; /* before allocating: the memory budget (SPEC §6 exit 5) */
 
     /* owned until handed out, also when an exception unwinds */
     std::unique_ptr<vb_texture, void (*)(vb_texture*)> tex(static_cast<vb_texture*>(vb_calloc(1, sizeof(vb_texture))),

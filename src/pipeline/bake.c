@@ -31,7 +31,22 @@ static out_kind output_kind(const char* path)
     return OUT_NONE;
 }
 
-
+/* What the bake will allocate past the grid, against the memory budget before any of it
+ * (SPEC §6 exit 5): the texels' normals (16 bytes) and tangents (16 bytes) per brick
+ * texel, and the dense output (unless .vdb) with its zstd buffer; named after the grid. */
+static vb_result texel_budget(const vb_bake_job* job, const vb_volume* vol, const vb_bake_report* rep,
+                              vb_error* err)
+{
+    double bytes = 32.0 * VB_BRICK_TEXELS * (double)vb_volume_brick_count(vol);
+    const vb_format_info* fi = vb_format_get(job->format);
+    if (fi && !(job->output_path && output_kind(job->output_path) == OUT_VDB)) {
+        double texels = (double)rep->dims[0] * rep->dims[1] * rep->dims[2];
+        uint64_t max_texels = job->max_texels ? job->max_texels : DEFAULT_MAX_TEXELS;
+        if (texels <= (double)max_texels) /* else --max-texels stops it, and says so */
+            bytes += 2.0 * texels * fi->bytes;
+    }
+    return vb_budget_check(bytes >= 1.8e19 ? UINT64_MAX : (uint64_t)bytes, job->grid_path, "texel memory", err);
+}
 
 /* An output must never replace an input (SPEC §5). */
 static vb_result check_not_input(const vb_bake_job* job, const char* out, vb_error* err)
@@ -351,6 +366,8 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
     }
     for (int c = 0; c < 3; ++c)
         rep->dims[c] = (uint32_t)((int64_t)rep->grid.index_max[c] - rep->grid.index_min[c] + 1);
+    if ((r = texel_budget(job, vol, rep, err)) != VB_OK)
+        goto done;
     double t_read = vb__now_seconds();
     rep->seconds_read = t_read - t;
     t = t_read;

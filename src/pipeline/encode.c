@@ -59,6 +59,9 @@ static uint8_t* usable_triangles(const vb_mesh* m, uint64_t* skipped)
     return use;
 }
 
+/* 10x OpenVDB's least determinant of an affine map (3e-15, math/Maps.h) */
+#define MIN_VOXEL_VOLUME 3e-14
+
 static vb_result grid_transform(const vb_encode_job* job, const vb_mesh* m, const uint8_t* use, vb_affine* xf,
                                 double* h_out, vb_error* err)
 {
@@ -75,6 +78,14 @@ static vb_result grid_transform(const vb_encode_job* job, const vb_mesh* m, cons
     double h = job->voxel_size > 0.0 ? job->voxel_size : longest / res;
     if (!(h > 0.0) || !isfinite(h))
         return vb_error_set(err, VB_E_INPUT, "%s: the mesh has no extent to encode", job->mesh_path);
+    /* OpenVDB refuses an affine map whose determinant is below 3e-15 ("nearly singular
+     * matrix", Maps.h): check the voxel size here, where the mesh can be named (SPEC §6
+     * exit 3), with a margin, rather than fail writing the output */
+    if (h * h * h < MIN_VOXEL_VOLUME)
+        return vb_error_set(err, VB_E_INPUT,
+                            "%s: voxel size %g is below %g, the least an OpenVDB grid holds (the mesh is %g wide; "
+                            "scale it up or give a larger --voxel-size)",
+                            job->mesh_path, h, cbrt(MIN_VOXEL_VOLUME), longest);
     double band = job->band > 0.0 ? job->band : DEFAULT_BAND;
     /* a rough count (two sheets of the band over the box's faces) before anything is allocated */
     double cells = 1.0;
