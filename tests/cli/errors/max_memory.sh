@@ -1,14 +1,17 @@
-# --max-memory turns a bomb into exit 5 with one line naming the file, and no output;
-# with room enough the same bake succeeds.  (Not under ASan: its shadow memory needs more
-# address space than any ceiling.)
+# --max-memory is a budget volbake's own accounting checks (bricks, normals, tangents,
+# dense outputs): past it, exit 5 with one line naming the grid, the need and the limit,
+# and no output; a small bake fits in the least ceiling (16M), whatever the address space
+# libraries map (it was an address-space limit, and a 4k-texel bake failed at 64M).
 set -e
-case "$VOLBAKE" in */asan/*) exit 0 ;; esac
+$VB synth torus --resolution 16 -q -o s
+$VB bake s.gltf s.vdb -o s.ktx2 --max-memory 16M -q
+[ -s s.ktx2 ]
 $VB synth torus --resolution 128 -q -o t
 set +e
-$VB bake t.gltf t.vdb -o out.ktx2 --max-memory 40M 2> err.txt; rc=$?
+$VB bake t.gltf t.vdb -o out.ktx2 --max-memory 16M 2> err.txt; rc=$?
 set -e
 [ "$rc" = 5 ] || { echo "exit $rc"; cat err.txt; exit 1; }
-[ "$(wc -l < err.txt)" = 1 ] && grep -q "the --max-memory ceiling\|out of memory" err.txt
+[ "$(wc -l < err.txt)" = 1 ] && grep -q "t.vdb: needs .* of texel memory.*over the 16.0 MiB limit (--max-memory)" err.txt
 [ ! -e out.ktx2 ] && [ -z "$(ls -A | grep '^\.out')" ]
 $VB bake t.gltf t.vdb -o out.ktx2 --max-memory 2G -q
 [ -s out.ktx2 ]
