@@ -88,7 +88,10 @@ vb_result vb_texture_pack(const vb_volume* vol, const float* tangents, vb_format
         if (n < 1)
             return vb_error_set(err, VB_E_USAGE, "texture: empty index box (%d > %d on axis %c)",
                                 (int)index_min[a], (int)index_max[a], "xyz"[a]);
-        c.dims[a] = (uint32_t)n; /* <= 2^32 - 1: the difference of two int32 */
+        if (n > (int64_t)UINT32_MAX) /* 2^32 across the whole int32 range: no uint32 dim */
+            return vb_error_set(err, VB_E_LIMIT, "texture: the index box spans %lld texels along %c (limit 2^32 - 1)",
+                                (long long)n, "xyz"[a]);
+        c.dims[a] = (uint32_t)n;
         c.lo[a] = index_min[a];
         c.hi[a] = index_max[a];
         /* SPEC §6 exit 5: the product first, with an overflow check at each axis */

@@ -173,7 +173,13 @@ vb_result read_tangents(const char* path, uint64_t max_texels, vb_texture** out,
     uint32_t dims[3];
     uint64_t texels = 1;
     for (int a = 0; a < 3; ++a) {
-        dims[a] = uint32_t(int64_t(box.max()[a]) - int64_t(box.min()[a]) + 1);
+        /* up to 2^32 across the int32 index range: that does not fit a uint32 dim (it
+         * wrapped to 0, and the texture was written past its end) */
+        const uint64_t n = uint64_t(int64_t(box.max()[a]) - int64_t(box.min()[a]) + 1);
+        if (n > UINT32_MAX)
+            return vb_error_set(err, VB_E_LIMIT, "%s: grid `tangent` spans %llu texels along %c (limit 2^32 - 1)", path,
+                                (unsigned long long)n, "xyz"[a]);
+        dims[a] = uint32_t(n);
         texels = texels > UINT64_MAX / dims[a] ? UINT64_MAX : texels * dims[a];
     }
     if (!max_texels)
