@@ -574,6 +574,26 @@ static vb_result heatmap(const eval_ctx* c, const vb_eval_options* opt, vb_error
     return VB_OK;
 }
 
+/* All three corners beyond one face of the texture's box [0,1]^3 (c = M p, SPEC §5): the
+ * triangle lies wholly outside it (the box is convex), so every sample of it would be
+ * outside; an outlier vertex or a node scaled by 1e30 would otherwise draw them all. */
+static int off_texture(const double* M, const vb_mesh* mesh, const uint32_t idx[3])
+{
+    int below[3] = {0, 0, 0}, above[3] = {0, 0, 0};
+    for (int k = 0; k < 3; ++k) {
+        const float* p = &mesh->positions[3 * (size_t)idx[k]];
+        for (int r = 0; r < 3; ++r) {
+            double tc = M[r] * p[0] + M[4 + r] * p[1] + M[8 + r] * p[2] + M[12 + r];
+            below[r] += tc < 0.0;
+            above[r] += tc > 1.0;
+        }
+    }
+    for (int r = 0; r < 3; ++r)
+        if (below[r] == 3 || above[r] == 3)
+            return 1;
+    return 0;
+}
+
 /* ------------------------------------------------------------------ in memory */
 
 vb_result vb_eval_memory(const vb_mesh* mesh, const vb_volume* grid, const vb_texture* tex,
@@ -648,6 +668,8 @@ vb_result vb_eval_memory(const vb_mesh* mesh, const vb_volume* grid, const vb_te
             double ta = 0.5 * sqrt(dot3(x, x));
             if (!(ta > 0.0) || !isfinite(ta))
                 continue; /* degenerate: no area to sample, and no normal */
+            if (off_texture(tex->world_to_texture, mesh, idx))
+                continue; /* no sample of it can be measured: its area must not draw them */
             area += ta;
             tris[c.tri_count] = t;
             cum[c.tri_count++] = area;

@@ -15,6 +15,7 @@ def walk(x, k=""):
 walk(json.load(open(sys.argv[1])))' "$1"; }
 $VB synth torus --resolution 32 -q -o t
 $VB bake t.gltf t.vdb -o sane.ktx2 -q
+$VB eval t.gltf t.vdb sane.ktx2 -q --json=mini > sane.eval.json
 # add.py IN OUT MODE: OUT.gltf/.bin = IN with one more triangle (MODE far, flt) in the
 # same primitive, or (MODE scale) a second node of the mesh scaled by 1e30
 cat > add.py <<'PY'
@@ -63,6 +64,12 @@ for mode in far flt scale; do
   finite $mode.json
   timeout 20 $VB eval $mode.gltf t.vdb $mode.ktx2 -q --json=mini > $mode.eval.json
   finite $mode.eval.json
+  # eval samples by area: a triangle wholly off the texture must not draw the samples
+  [ $mode = flt ] || $PY -c '
+import json, sys
+a, b = (json.load(open(f)) for f in sys.argv[1:])
+for k in ("samples", "outside", "measured", "triangles", "angle_deg"):
+    assert a[k] == b[k], (k, a[k], b[k])' sane.eval.json $mode.eval.json
 done
 # one vertex of the torus itself moved far away: its triangles cross the grid, so the
 # texels change, but the bake ends fast and every figure is finite
