@@ -157,12 +157,12 @@ static int bin_add(bins* bn, size_t bi, uint32_t tri)
     return 1;
 }
 
-/* x clamped to the brick's slots [0, 7] (NaN gives 0). */
-static int clamp_slot(double x)
+/* x clamped to [lo, hi] (NaN gives lo) before it becomes an int. */
+static int clamp_slot(double x, int lo, int hi)
 {
-    if (!(x > 0.0))
-        return 0;
-    return x > 7.0 ? 7 : (int)x;
+    if (!(x > (double)lo))
+        return lo;
+    return x > (double)hi ? hi : (int)x;
 }
 
 typedef struct normal_ctx {
@@ -213,8 +213,9 @@ static void brick_normals(void* p, size_t bi, int thread)
             fn[c] /= fl;
         int lo[3], hi[3];
         for (int c = 0; c < 3; ++c) { /* clamped in double: a huge float to int is UB */
-            lo[c] = clamp_slot(floor(fmin(ix[0][c], fmin(ix[1][c], ix[2][c]))) - 2.0 - b->origin[c]);
-            hi[c] = clamp_slot(floor(fmax(ix[0][c], fmax(ix[1][c], ix[2][c]))) + 3.0 - b->origin[c]);
+            /* [0, 8] and [-1, 7]: a range past the brick stays empty */
+            lo[c] = clamp_slot(floor(fmin(ix[0][c], fmin(ix[1][c], ix[2][c]))) - 2.0 - b->origin[c], 0, 8);
+            hi[c] = clamp_slot(floor(fmax(ix[0][c], fmax(ix[1][c], ix[2][c]))) + 3.0 - b->origin[c], -1, 7);
         }
         for (int z = lo[2]; z <= hi[2]; ++z)
             for (int y = lo[1]; y <= hi[1]; ++y)
@@ -430,21 +431,22 @@ vb_result vb_active_set_compute(vb_volume* vol, const vb_mesh* mesh, const vb_ac
             /* the triangle's voxels, clipped to the grid's chunks: voxels past them have
              * no present corner, so work follows what overlaps the grid, never the size of
              * the triangle (an outlier vertex, a node scale of 1e30) */
-            int64_t lo[3], hi[3], chunks = 1;
+            int64_t lo[3], hi[3];
+            double chunks = 1.0; /* up to 2^87 for a grid spanning the int32 range */
             int empty = 0;
             for (int c = 0; c < 3; ++c) {
                 lo[c] = floor_clamp(fmin(v[0][c], fmin(v[1][c], v[2][c])), glo[c], ghi[c] + 1);
                 hi[c] = floor_clamp(fmax(v[0][c], fmax(v[1][c], v[2][c])), glo[c] - 1, ghi[c]);
                 empty |= lo[c] > hi[c];
                 if (!empty)
-                    chunks *= (hi[c] - floor8(lo[c])) / 8 + 1;
+                    chunks *= (double)((hi[c] - floor8(lo[c])) / 8 + 1);
             }
             if (empty) {
                 stats->triangles_outside++;
                 continue;
             }
             int touched = 0;
-            if ((uint64_t)chunks <= 8 * (uint64_t)nb) {
+            if (chunks <= 8.0 * (double)nb) {
                 /* walk the voxels chunk by chunk, skipping chunks with no brick near */
                 for (int64_t bz = floor8(lo[2]); bz <= hi[2]; bz += 8)
                     for (int64_t by = floor8(lo[1]); by <= hi[1]; by += 8)
@@ -479,13 +481,15 @@ vb_result vb_active_set_compute(vb_volume* vol, const vb_mesh* mesh, const vb_ac
                 blo[c] = floor8(lo[c] - 2 > glo[c] ? lo[c] - 2 : glo[c]);
                 bhi[c] = hi[c] + 3 < ghi[c] ? hi[c] + 3 : ghi[c];
             }
-            uint64_t span = 1;
+            double span = 1.0;
             for (int c = 0; c < 3; ++c)
-                span *= (uint64_t)((bhi[c] - blo[c]) / 8 + 1);
-            if (span <= (uint64_t)nb) {
+                span *= (double)((bhi[c] - blo[c]) / 8 + 1);
+            if (span <= (double)nb) {
                 for (int64_t bz = blo[2]; bz <= bhi[2]; bz += 8)
                     for (int64_t by = blo[1]; by <= bhi[1]; by += 8)
                         for (int64_t bx = blo[0]; bx <= bhi[0]; bx += 8) {
+                            if (!in_i32(bx) || !in_i32(by) || !in_i32(bz))
+                                continue;
                             size_t bi = vb__volume_find_index(vol, (int32_t)bx, (int32_t)by, (int32_t)bz);
                             if (bi != SIZE_MAX && !bin_add(&bn, bi, tri)) {
                                 r = vb_error_set(err, VB_E_NOMEM, "out of memory for the active set");
