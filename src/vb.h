@@ -447,6 +447,19 @@ void vb_guard_uncaught(void);
 vb_result vb_file_write_atomic(const char* path, const void* data, size_t size, vb_error* err);
 /* Reads a whole file (caller frees *data with vb_free); fails past max_bytes (0 = 4 GiB). */
 vb_result vb_file_read_all(const char* path, size_t max_bytes, uint8_t** data, size_t* size, vb_error* err);
+/* Opens an input for reading after checking, without blocking, that it is a regular file
+ * (a FIFO or device given as an input would block forever or never end: VB_E_IO). */
+vb_result vb_file_open_regular(const char* path, FILE** out, vb_error* err);
+/* VB_E_IO naming path unless it is a regular file (stat: follows symlinks, never opens). */
+vb_result vb_file_check_regular(const char* path, vb_error* err);
+/* VB_OK if file's real path (symlinks resolved) lies inside dir's real path, VB_E_INPUT
+ * naming both if a symlink leads out; always VB_OK after vb_set_follow_symlinks(1). */
+vb_result vb_path_confined(const char* file, const char* dir, vb_error* err);
+void vb_set_follow_symlinks(int on);
+/* Nesting limit of every JSON volbake reads (src/io/json_depth.c): VB_E_INPUT past it,
+ * checked before a recursive parser sees the text. */
+#define VB_JSON_MAX_DEPTH 64
+vb_result vb_json_check_depth(const char* text, size_t len, const char* name, vb_error* err);
 /* 1 if both paths name the same existing file (same device and inode). */
 int vb_path_same_file(const char* a, const char* b);
 /* The extension of path, lower-case, without the dot ("" if none); buf >= 16 bytes. */

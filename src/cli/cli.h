@@ -29,6 +29,7 @@ enum {
     OPT_NO_PROGRESS,
     OPT_TESTRUN,
     OPT_MAX_MEMORY,
+    OPT_FOLLOW_SYMLINKS,
     OPT_COMMAND_BASE = 1100, /* commands number their own long options from here */
 };
 
@@ -37,7 +38,7 @@ enum {
         {"quiet", no_argument, NULL, 'q'}, {"verbose", no_argument, NULL, 'v'},                           \
         {"progress", no_argument, NULL, OPT_PROGRESS}, {"no-progress", no_argument, NULL, OPT_NO_PROGRESS}, \
         {"testrun", no_argument, NULL, OPT_TESTRUN}, {"max-memory", required_argument, NULL, OPT_MAX_MEMORY}, \
-        {"help", no_argument, NULL, 'h'}
+        {"follow-symlinks", no_argument, NULL, OPT_FOLLOW_SYMLINKS}, {"help", no_argument, NULL, 'h'}
 #define CLI_COMMON_SHORT "j:qvh"
 
 #define CLI_COMMON_HELP                                                                        \
@@ -49,6 +50,7 @@ enum {
     "      --progress, --no-progress  force the progress bar on or off (default: on a TTY)\n" \
     "      --testrun       fixed version strings in outputs (for golden files)\n"             \
     "      --max-memory N  a memory ceiling (bytes, or with K, M, G): past it, exit 5\n"       \
+    "      --follow-symlinks  read a mesh's buffers/.mtl through symlinks leading out of its folder\n" \
     "  -h, --help          this help\n"
 
 /* Handles a common option; returns 1 if it was one, 0 if not, -1 on a bad value (reported). */

@@ -16,11 +16,16 @@
 #include <ctype.h>
 #include <dirent.h>
 #include <errno.h>
+#include <fcntl.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
+/* Manifest limits (man page LIMITS; exit 2 naming the line): words a line may have,
+ * bytes a line may have (a line is read into memory whole). */
 #define MAX_LINE_TOKENS 128
+#define MAX_LINE_BYTES 65536
 
 int cli_is_dir(const char* path)
 {
@@ -78,7 +83,7 @@ static const char* resolve(pool* p, const char* dir, const char* path)
 /* ------------------------------------------------------------------ manifest lines */
 
 /* Splits a text line into words in place: whitespace separates, quotes group, \ escapes.
- * Returns the count, or -1 for an unterminated quote. */
+ * Returns the count, -1 for an unterminated quote, -2 for more than max words. */
 static int split_words(char* s, char** word, int max)
 {
     int n = 0;
@@ -89,7 +94,7 @@ static int split_words(char* s, char** word, int max)
         if (!*s)
             break;
         if (n == max)
-            return -1;
+            return -2;
         word[n++] = out;
         char quote = 0;
         while (*s && (quote || !isspace((unsigned char)*s))) {
@@ -150,12 +155,23 @@ static void skip_ws(const char** p)
 }
 
 /* {"mesh": ..., "grid": ..., "output": ..., "depfile": ..., "force": true, "options": ...} as
- * bake arguments; returns the word count or -1 with *why set. */
-static int json_words(const char* s, pool* p, char** word, int max, const char** why)
+ * bake arguments; returns the word count or -1 with *why set (a key given twice, or a value
+ * of the wrong type, is named: never "last wins"). */
+static int json_words(const char* s, pool* p, char** word, int max, const char** why, char* why_buf,
+                      size_t why_size)
 {
     int n = 0, have_mesh = 0;
     char* mesh = NULL;
+    unsigned seen = 0;
+    static const char* const keys[] = {"mesh", "grid", "output", "depfile", "force", "options"};
     *why = "not a JSON object";
+    vb_error derr;
+    memset(&derr, 0, sizeof(derr));
+    if (vb_json_check_depth(s, strlen(s), "line", &derr) != VB_OK) { /* the same limit as every JSON read */
+        snprintf(why_buf, why_size, "JSON nested deeper than %d levels", VB_JSON_MAX_DEPTH);
+        *why = why_buf;
+        return -1;
+    }
     skip_ws(&s);
     if (*s++ != '{')
         return -1;
@@ -165,6 +181,7 @@ static int json_words(const char* s, pool* p, char** word, int max, const char**
     else
         for (;;) {
             skip_ws(&s);
+            *why = "not a JSON object (a key must be a \"string\")";
             if (*s++ != '"')
                 return -1;
             char* key = pool_keep(p, json_string(&s));
@@ -172,19 +189,33 @@ static int json_words(const char* s, pool* p, char** word, int max, const char**
             if (!key || *s++ != ':')
                 return -1;
             skip_ws(&s);
+            int k = 0;
+            while (k < 6 && strcmp(key, keys[k]))
+                ++k;
+            if (k == 6) {
+                *why = "unknown key (mesh, grid, output, depfile, force, options)";
+                return -1;
+            }
+            if (seen & (1u << k)) {
+                snprintf(why_buf, why_size, "key \"%s\" is given twice", key);
+                *why = why_buf;
+                return -1;
+            }
+            seen |= 1u << k;
+            static const char* const expect[] = {"a string or null", "a string", "a string", "a string",
+                                                 "true or false", "a string or an array of strings"};
+            snprintf(why_buf, why_size, "key \"%s\" must be %s", key, expect[k]);
+            *why = why_buf;
             static char none[] = "", out_flag[] = "-o", dep_flag[] = "--depfile";
-            char* opt = !strcmp(key, "grid")      ? none
-                        : !strcmp(key, "output")  ? out_flag
-                        : !strcmp(key, "depfile") ? dep_flag
-                                                  : NULL;
-            if (!strcmp(key, "mesh")) {
+            char* opt = k == 1 ? none : k == 2 ? out_flag : k == 3 ? dep_flag : NULL;
+            if (k == 0) {
                 if (!strncmp(s, "null", 4))
                     s += 4;
                 else if (*s++ == '"' && (mesh = pool_keep(p, json_string(&s))))
                     have_mesh = 1;
                 else
                     return -1;
-            } else if (!strcmp(key, "force")) {
+            } else if (k == 4) {
                 if (!strncmp(s, "true", 4)) {
                     if (n >= max)
                         return -1;
@@ -201,14 +232,14 @@ static int json_words(const char* s, pool* p, char** word, int max, const char**
                 if (*opt)
                     word[n++] = opt;
                 word[n++] = v;
-            } else if (!strcmp(key, "options")) {
+            } else {
                 if (*s == '"') {
                     ++s;
                     char* v = pool_keep(p, json_string(&s));
-                    int k = v ? split_words(v, word + n, max - n) : -1;
-                    if (k < 0)
+                    int w = v ? split_words(v, word + n, max - n) : -1;
+                    if (w < 0)
                         return -1;
-                    n += k;
+                    n += w;
                 } else if (*s++ == '[') {
                     for (skip_ws(&s); *s != ']';) {
                         char* v;
@@ -223,10 +254,8 @@ static int json_words(const char* s, pool* p, char** word, int max, const char**
                 } else {
                     return -1;
                 }
-            } else {
-                *why = "unknown key (mesh, grid, output, depfile, force, options)";
-                return -1;
             }
+            *why = "not a JSON object (expected , or } after a value)";
             skip_ws(&s);
             if (*s == ',') {
                 ++s;
@@ -236,9 +265,11 @@ static int json_words(const char* s, pool* p, char** word, int max, const char**
                 return -1;
             break;
         }
+    *why = "text after the JSON object";
     skip_ws(&s);
     if (*s)
         return -1;
+    *why = "too many words";
     if (n + 1 > max)
         return -1;
     if (have_mesh) { /* MESH goes first, before GRID */
@@ -302,26 +333,82 @@ static int finish_job(batch* b, vb_batch_item* it, cli_bake_args* la, const char
     return -1;
 }
 
+/* One manifest line into buf (at most MAX_LINE_BYTES; the newline dropped): its length,
+ * -1 at the end, -2 for a longer line (a line is never read into memory whole). */
+static long read_line(FILE* f, char* buf)
+{
+    long n = 0;
+    int c;
+    while ((c = getc_unlocked(f)) != EOF && c != '\n') {
+        if (n == MAX_LINE_BYTES)
+            return -2;
+        buf[n++] = (char)c;
+    }
+    buf[n] = 0;
+    return c == EOF && n == 0 ? -1 : n;
+}
+
+/* The manifest: "-" is stdin; any other path is opened without blocking (a FIFO with no
+ * writer must not hang the batch) and read as a stream.  Relative paths resolve against
+ * the manifest's folder for a regular file, against the current folder for anything else
+ * (stdin, /dev/stdin, a pipe, <(...)): a pipe's folder says nothing about the jobs. */
+static FILE* open_manifest(const char* path, int* regular)
+{
+    *regular = 0;
+    if (!strcmp(path, "-"))
+        return stdin;
+    int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    struct stat st;
+    if (fd < 0)
+        return NULL;
+    int flags = fcntl(fd, F_GETFL);
+    if (fstat(fd, &st) != 0 || S_ISDIR(st.st_mode) || flags < 0 || fcntl(fd, F_SETFL, flags & ~O_NONBLOCK) != 0) {
+        close(fd);
+        errno = EISDIR;
+        return NULL;
+    }
+    *regular = S_ISREG(st.st_mode);
+    FILE* f = fdopen(fd, "r");
+    if (!f)
+        close(fd);
+    return f;
+}
+
 static int read_manifest(batch* b, const cli_bake_args* defaults)
 {
     const char* path = defaults->batch;
-    FILE* f = strcmp(path, "-") ? fopen(path, "r") : stdin;
+    int regular;
+    FILE* f = open_manifest(path, &regular);
     if (!f) {
         cli_error("%s: cannot open: %s", path, strerror(errno));
         return 4;
     }
-    const char* slash = strcmp(path, "-") ? strrchr(path, '/') : NULL;
+    const char* slash = regular ? strrchr(path, '/') : NULL;
     char* dir = slash ? strndup(path, (size_t)(slash - path + (slash == path))) : strdup("");
     if (!dir || !pool_keep(&b->strings, dir)) {
         if (f != stdin)
             fclose(f);
         return cli_fail(VB_E_NOMEM, NULL);
     }
-    char* line = NULL;
-    size_t cap = 0;
-    ssize_t len;
+    char* line = malloc(MAX_LINE_BYTES + 1);
+    if (!line) {
+        if (f != stdin)
+            fclose(f);
+        return cli_fail(VB_E_NOMEM, NULL);
+    }
+    long len;
     int rc = -1;
-    for (unsigned lineno = 1; rc < 0 && (len = getline(&line, &cap, f)) >= 0; ++lineno) {
+    for (unsigned lineno = 1; rc < 0 && (len = read_line(f, line)) != -1; ++lineno) {
+        if (len == -2) {
+            cli_error("%s:%u: line longer than %d bytes", path, lineno, MAX_LINE_BYTES);
+            rc = 2;
+            break;
+        }
+        if ((size_t)len != strlen(line)) {
+            cli_error("%s:%u: line holds a NUL byte", path, lineno);
+            rc = 2;
+            break;
+        }
         char* s = line;
         while (*s && isspace((unsigned char)*s))
             ++s;
@@ -330,11 +417,17 @@ static int read_manifest(batch* b, const cli_bake_args* defaults)
         char where[1100];
         snprintf(where, sizeof(where), "%s:%u", path, lineno);
         char* copy = pool_keep(&b->strings, strdup(s));
-        char* word[MAX_LINE_TOKENS + 1];
-        const char* why = "unterminated quote or too many words";
+        char* word[MAX_LINE_TOKENS + 2]; /* "bake", the words, NULL */
+        char why_buf[128];
+        const char* why = "unterminated quote";
         word[0] = "bake"; /* getopt's argv[0] */
-        int n = !copy ? -1 : *copy == '{' ? json_words(copy, &b->strings, word + 1, MAX_LINE_TOKENS, &why)
-                                          : split_words(copy, word + 1, MAX_LINE_TOKENS);
+        int n = !copy           ? -1
+                : *copy == '{' ? json_words(copy, &b->strings, word + 1, MAX_LINE_TOKENS, &why, why_buf, sizeof(why_buf))
+                               : split_words(copy, word + 1, MAX_LINE_TOKENS);
+        if (n == -2) {
+            snprintf(why_buf, sizeof(why_buf), "more than %d words", MAX_LINE_TOKENS);
+            why = why_buf;
+        }
         if (n < 0) {
             cli_error("%s: %s", where, copy ? why : "out of memory");
             rc = copy ? 2 : 5;

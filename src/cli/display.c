@@ -209,6 +209,7 @@ int cli_common_option(cli_common* c, int opt, const char* arg)
     case OPT_PROGRESS: c->progress = 1; return 1;
     case OPT_NO_PROGRESS: c->progress = 0; return 1;
     case OPT_TESTRUN: c->testrun = 1; return 1;
+    case OPT_FOLLOW_SYMLINKS: vb_set_follow_symlinks(1); return 1; /* staged sandboxes (Bazel) */
     case OPT_MAX_MEMORY: {
         /* the address-space limit of the whole process: C allocations fail with NULL and
          * C++ ones (OpenVDB, tinygltf) throw bad_alloc, both reported as exit 5 */

@@ -1,7 +1,7 @@
 /* This file is part of volbake; see vb.h for version/license details */
 /* Atomic outputs (SPEC §5): write a temporary in the target folder, fsync, rename.
  * Temporaries are registered so a signal handler can remove them (no partial output). */
-#define _POSIX_C_SOURCE 200809L
+#define _XOPEN_SOURCE 700 /* realpath */
 #include "../vb.h"
 
 #include <ctype.h>
@@ -162,17 +162,54 @@ vb_result vb_file_write_atomic(const char* path, const void* data, size_t size, 
     return vb_output_commit(o, err);
 }
 
+/* Inputs are opened O_NONBLOCK, checked with fstat, and only then made blocking: a plain
+ * open() of a FIFO waits for a writer that may never come (issue 10), and a FIFO or device
+ * has no size to check against limits. */
+vb_result vb_file_open_regular(const char* path, FILE** out, vb_error* err)
+{
+    *out = NULL;
+    int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0)
+        return vb_error_set(err, VB_E_IO, "%s: cannot open: %s", path, strerror(errno));
+    struct stat st;
+    int flags = fcntl(fd, F_GETFL);
+    if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode) || flags < 0 || fcntl(fd, F_SETFL, flags & ~O_NONBLOCK) != 0) {
+        int dir = S_ISDIR(st.st_mode);
+        close(fd);
+        return vb_error_set(err, VB_E_IO, "%s: not a regular file%s", path, dir ? " (a directory)" : "");
+    }
+    FILE* f = fdopen(fd, "rb");
+    if (!f) {
+        int e = errno;
+        close(fd);
+        return vb_error_set(err, VB_E_IO, "%s: cannot open: %s", path, strerror(e));
+    }
+    *out = f;
+    return VB_OK;
+}
+
+vb_result vb_file_check_regular(const char* path, vb_error* err)
+{
+    struct stat st;
+    if (stat(path, &st) != 0)
+        return vb_error_set(err, VB_E_IO, "%s: cannot open: %s", path, strerror(errno));
+    if (!S_ISREG(st.st_mode))
+        return vb_error_set(err, VB_E_IO, "%s: not a regular file%s", path, S_ISDIR(st.st_mode) ? " (a directory)" : "");
+    return VB_OK;
+}
+
 vb_result vb_file_read_all(const char* path, size_t max_bytes, uint8_t** data, size_t* size, vb_error* err)
 {
     *data = NULL;
     *size = 0;
     if (max_bytes == 0)
         max_bytes = (size_t)4 << 30;
-    FILE* f = fopen(path, "rb");
-    if (!f)
-        return vb_error_set(err, VB_E_IO, "%s: cannot open: %s", path, strerror(errno));
+    FILE* f;
+    vb_result r = vb_file_open_regular(path, &f, err);
+    if (r != VB_OK)
+        return r;
     struct stat st;
-    if (fstat(fileno(f), &st) != 0 || !S_ISREG(st.st_mode)) {
+    if (fstat(fileno(f), &st) != 0) {
         fclose(f);
         return vb_error_set(err, VB_E_IO, "%s: not a regular file", path);
     }
@@ -198,6 +235,37 @@ vb_result vb_file_read_all(const char* path, size_t max_bytes, uint8_t** data, s
     *data = buf;
     *size = n;
     return VB_OK;
+}
+
+/* Process-wide (the CLI's common --follow-symlinks): see vb_path_confined. */
+static volatile int g_follow_symlinks;
+
+void vb_set_follow_symlinks(int on) { g_follow_symlinks = on; }
+
+/* SPEC §3.2: a file an asset references resolves inside the asset's directory.  The URI
+ * text is checked by the readers; this checks where the kernel really goes, after every
+ * symlink (a link to a file or a directory inside the folder can point anywhere). */
+vb_result vb_path_confined(const char* file, const char* dir, vb_error* err)
+{
+    if (g_follow_symlinks)
+        return VB_OK;
+    char* real_dir = realpath(dir, NULL);
+    char* real_file = real_dir ? realpath(file, NULL) : NULL;
+    if (!real_file) {
+        int e = errno;
+        free(real_dir);
+        return vb_error_set(err, VB_E_IO, "%s: cannot open: %s", file, strerror(e));
+    }
+    size_t n = strlen(real_dir);
+    int inside = strncmp(real_file, real_dir, n) == 0 && (real_file[n] == '/' || (n == 1 && real_dir[0] == '/'));
+    vb_result r = VB_OK;
+    if (!inside)
+        r = vb_error_set(err, VB_E_INPUT,
+                         "%s: a symlink leads outside the asset's directory (to %s); --follow-symlinks allows it",
+                         file, real_file);
+    free(real_file);
+    free(real_dir);
+    return r;
 }
 
 int vb_path_same_file(const char* a, const char* b)

@@ -47,6 +47,9 @@ using json = nlohmann::json;
  * so its built-in fallback to the current directory ("./uri") never finds a file. */
 const char kBaseMarker[] = "\x01volbake-asset-dir";
 
+/* The deepest node chain a scene may have (man page LIMITS). */
+const unsigned kMaxNodeDepth = 1024;
+
 const char kDecompressFix[] = "decompress first, e.g. gltfpack -i IN -o OUT -noq";
 
 /* ---------------------------------------------------------------- messages */
@@ -60,9 +63,14 @@ struct Reader {
     tinygltf::Model model;
     uint64_t input_bytes = 0;  /* the file's and its buffers' bytes (bounds what zeros may fill) */
 
-    /* pre-pass: decoded buffer URI -> reads still allowed (each buffer reads its file once;
-     * anything else, such as an image's URI, finds nothing) */
-    std::map<std::string, int> allowed;
+    /* pre-pass: buffer URI as tinygltf decodes it -> the file it names (RFC 3986 decoding)
+     * and the reads still allowed (each buffer reads its file once; anything else, such as
+     * an image's URI, finds nothing) */
+    struct Allowed {
+        std::string file;
+        int reads = 0;
+    };
+    std::map<std::string, Allowed> allowed;
     /* set by the file system callbacks when they refuse or fail, reported instead of
      * tinygltf's generic "File not found" */
     vb_error fs_err;
@@ -84,8 +92,8 @@ struct Reader {
 /* ---------------------------------------------------------------- URIs */
 
 /* Percent-decoding as tinygltf applies it to buffer URIs before resolving them
- * (dlib::urldecode: "%XY" -> byte, '+' -> ' '), so that the allowed set matches the
- * strings our callbacks receive.  A mismatch could only make a buffer "not found". */
+ * (dlib::urldecode: "%XY" -> byte, '+' -> ' '): only the key under which our callbacks
+ * find a buffer; the file opened is the RFC 3986 decoding (uri_decode). */
 std::string tinygltf_uri_decode(const std::string& s)
 {
     auto hex = [](unsigned char c) -> unsigned {
@@ -106,6 +114,33 @@ std::string tinygltf_uri_decode(const std::string& s)
         }
     }
     return out;
+}
+
+/* RFC 3986 §2.1: "%XY" is the byte 0xXY and nothing else is decoded ('+' is a literal
+ * plus, which form encoding, not URIs, turns into a space); false for a '%' not followed
+ * by two hex digits. */
+bool uri_decode(const std::string& s, std::string* out)
+{
+    auto hex = [](unsigned char c) -> int {
+        if (c >= '0' && c <= '9') return c - '0';
+        if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+        if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+        return -1;
+    };
+    out->clear();
+    for (size_t i = 0; i < s.size(); ++i) {
+        if (s[i] != '%') {
+            *out += s[i];
+            continue;
+        }
+        const int hi = i + 2 < s.size() ? hex((unsigned char)s[i + 1]) : -1;
+        const int lo = hi >= 0 ? hex((unsigned char)s[i + 2]) : -1;
+        if (lo < 0)
+            return false;
+        *out += (char)(hi << 4 | lo);
+        i += 2;
+    }
+    return true;
 }
 
 /* Why a relative reference may not be opened inside the asset's directory ("" if it may).
@@ -145,10 +180,16 @@ std::string path_refusal(const std::string& s)
     return "";
 }
 
-/* Checks a URI both as written and percent-decoded (SPEC §3.2: "..%2f" is an escape too). */
+/* Checks a URI both as written and percent-decoded (SPEC §3.2: "..%2f" is an escape too),
+ * in both decodings (what tinygltf asks for and what is opened). */
 std::string uri_refusal(const std::string& uri)
 {
+    std::string file;
+    if (!uri_decode(uri, &file))
+        return "has a '%' not followed by two hex digits (RFC 3986)";
     std::string why = path_refusal(uri);
+    if (why.empty())
+        why = path_refusal(file);
     if (why.empty())
         why = path_refusal(tinygltf_uri_decode(uri));
     return why;
@@ -174,13 +215,19 @@ std::string real_path(const Reader* r, const std::string& rel)
     return dir + rel;
 }
 
-/* A path our pre-pass allowed (defence in depth: the pre-pass already refused the rest). */
-bool allowed_path(Reader* r, const std::string& path, std::string* rel)
+/* A path our pre-pass allowed (defence in depth: the pre-pass already refused the rest);
+ * *rel becomes the file it names, relative to the asset's directory. */
+bool allowed_path(Reader* r, const std::string& path, std::string* rel, Reader::Allowed** entry = nullptr)
 {
     if (!r->base_dir || !strip_marker(path, rel) || !path_refusal(*rel).empty())
         return false;
     auto it = r->allowed.find(*rel);
-    return it != r->allowed.end() && it->second > 0;
+    if (it == r->allowed.end() || it->second.reads <= 0)
+        return false;
+    *rel = it->second.file;
+    if (entry)
+        *entry = &it->second;
+    return true;
 }
 
 bool fs_file_exists(const std::string& path, void* user)
@@ -200,7 +247,8 @@ bool fs_file_exists(const std::string& path, void* user)
         vb_error_set(&r->fs_err, VB_E_IO, "%s: not a regular file", file.c_str());
         return false;
     }
-    return true;
+    /* SPEC §3.2 also after symlinks (unless --follow-symlinks) */
+    return vb_path_confined(file.c_str(), r->base_dir, &r->fs_err) == VB_OK;
 }
 
 /* No "~" or environment expansion (tinygltf's default runs wordexp on URIs). */
@@ -210,16 +258,18 @@ bool fs_read(std::vector<unsigned char>* out, std::string* err, const std::strin
 {
     Reader* r = static_cast<Reader*>(user);
     std::string rel;
-    if (!allowed_path(r, path, &rel)) {
+    Reader::Allowed* entry = nullptr;
+    if (!allowed_path(r, path, &rel, &entry)) {
         if (err)
             *err = "refused";
         return false;
     }
-    r->allowed[rel]--;
+    entry->reads--;
     const std::string file = real_path(r, rel);
     uint8_t* data = NULL;
     size_t size = 0;
-    if (vb_file_read_all(file.c_str(), 0, &data, &size, &r->fs_err) != VB_OK) {
+    if (vb_path_confined(file.c_str(), r->base_dir, &r->fs_err) != VB_OK ||
+        vb_file_read_all(file.c_str(), 0, &data, &size, &r->fs_err) != VB_OK) {
         if (err)
             *err = r->fs_err.msg;
         return false;
@@ -289,6 +339,12 @@ vb_result json_text(Reader* r, const uint8_t* data, size_t size, bool glb, const
         return r->fail(VB_E_INPUT, "not a valid glTF 2.0 binary (GLB header or JSON chunk)");
     *text = reinterpret_cast<const char*>(data + 20);
     *len = u32(12);
+    /* glTF 2.0 §4.4.3: the chunk after the JSON (BIN) must lie inside the declared length
+     * (tinygltf does not check it against the bytes there) */
+    const uint64_t total = u32(8), bin = 20 + (uint64_t)*len;
+    if (bin + 8 <= total && (uint64_t)u32((size_t)bin) > total - bin - 8)
+        return r->fail(VB_E_INPUT, "GLB chunk at byte %llu declares %llu bytes, past the end of the file (%llu bytes)",
+                       (unsigned long long)bin, (unsigned long long)u32((size_t)bin), (unsigned long long)total);
     return VB_OK;
 }
 
@@ -301,10 +357,73 @@ bool json_uint(const json& o, const char* key, uint64_t* v)
     return true;
 }
 
+/* An integer property the readers rely on, checked in the JSON itself: tinygltf silently
+ * replaces a negative value by its default and truncates a large one to its int fields
+ * (issue 10: a sparse byteOffset of 2^62, a bufferView byteOffset of -4). */
+vb_result check_uint(Reader* r, const json& o, const char* key, uint64_t max, const char* what, size_t index)
+{
+    auto it = o.find(key);
+    if (it == o.end() || (it->is_number_unsigned() && it->get<uint64_t>() <= max))
+        return VB_OK;
+    std::string v = it->dump();
+    if (v.size() > 40)
+        v = v.substr(0, 40) + "...";
+    return r->fail(VB_E_INPUT, "%s %zu: %s %s is not an integer from 0 to %llu", what, index, key, v.c_str(),
+                   (unsigned long long)max);
+}
+
+vb_result check_integers(Reader* r, const json& doc)
+{
+    const uint64_t kSize = UINT32_MAX, kInt = INT32_MAX; /* files are < 4 GiB; tinygltf's int fields */
+    vb_result rc = VB_OK;
+    auto views = doc.find("bufferViews");
+    if (views != doc.end() && views->is_array())
+        for (size_t v = 0; v < views->size() && rc == VB_OK; ++v) {
+            const json& view = (*views)[v];
+            if (!view.is_object())
+                continue;
+            for (const char* k : {"buffer", "byteStride", "target"})
+                if (rc == VB_OK)
+                    rc = check_uint(r, view, k, kInt, "bufferView", v);
+            for (const char* k : {"byteOffset", "byteLength"})
+                if (rc == VB_OK)
+                    rc = check_uint(r, view, k, kSize, "bufferView", v);
+        }
+    auto accessors = doc.find("accessors");
+    if (accessors != doc.end() && accessors->is_array())
+        for (size_t a = 0; a < accessors->size() && rc == VB_OK; ++a) {
+            const json& acc = (*accessors)[a];
+            if (!acc.is_object())
+                continue;
+            for (const char* k : {"bufferView", "componentType"})
+                if (rc == VB_OK)
+                    rc = check_uint(r, acc, k, kInt, "accessor", a);
+            if (rc == VB_OK)
+                rc = check_uint(r, acc, "byteOffset", kSize, "accessor", a);
+            auto sp = acc.find("sparse");
+            if (rc != VB_OK || sp == acc.end() || !sp->is_object())
+                continue;
+            rc = check_uint(r, *sp, "count", kInt, "accessor (sparse)", a);
+            for (const char* part : {"indices", "values"}) {
+                auto p = sp->find(part);
+                if (rc != VB_OK || p == sp->end() || !p->is_object())
+                    continue;
+                const std::string what = std::string("accessor (sparse ") + part + ")";
+                for (const char* k : {"bufferView", "byteOffset", "componentType"})
+                    if (rc == VB_OK)
+                        rc = check_uint(r, *p, k, kInt, what.c_str(), a);
+            }
+        }
+    return rc;
+}
+
 vb_result prepass(Reader* r, const json& doc)
 {
     if (!doc.is_object())
         return VB_OK; /* tinygltf reports it */
+    vb_result irc = check_integers(r, doc);
+    if (irc != VB_OK)
+        return irc;
 
     /* SPEC §3.2: unsupported content is an error that names it and the fix */
     auto req = doc.find("extensionsRequired");
@@ -342,7 +461,14 @@ vb_result prepass(Reader* r, const json& doc)
             if (!r->base_dir)
                 return r->fail(VB_E_INPUT, "buffer %zu uri \"%s\" names an external file, which is not read from memory",
                                b, uri.c_str());
-            r->allowed[tinygltf_uri_decode(uri)]++;
+            std::string file;
+            uri_decode(uri, &file); /* valid: uri_refusal checked it */
+            Reader::Allowed& a = r->allowed[tinygltf_uri_decode(uri)];
+            if (a.reads > 0 && a.file != file) /* "a+b" and "a%20b": tinygltf asks for both as "a b" */
+                return r->fail(VB_E_INPUT, "buffer %zu uri \"%s\" cannot be told apart from another buffer's uri by tinygltf",
+                               b, uri.c_str());
+            a.file = file;
+            a.reads++;
         }
     }
 
@@ -951,17 +1077,26 @@ vb_result walk_scene(Reader* r, Builder* b)
                 roots.push_back((int)i);
     }
 
-    /* an explicit stack: node chains in files can be deeper than the C stack */
-    std::vector<std::pair<int, Mat4>> stack;
+    /* an explicit stack: node chains in files can be deeper than the C stack; the depth is
+     * bounded too (man page LIMITS), as a product of that many matrices means nothing */
+    struct Item {
+        int node;
+        unsigned depth;
+        Mat4 parent;
+    };
+    std::vector<Item> stack;
     for (auto it = roots.rbegin(); it != roots.rend(); ++it)
-        stack.emplace_back(*it, mat_identity());
+        stack.push_back({*it, 1, mat_identity()});
     std::vector<char> visited(m.nodes.size(), 0);
     while (!stack.empty()) {
-        const int n = stack.back().first;
-        const Mat4 parent = stack.back().second;
+        const int n = stack.back().node;
+        const unsigned depth = stack.back().depth;
+        const Mat4 parent = stack.back().parent;
         stack.pop_back();
         if (n < 0 || (size_t)n >= m.nodes.size())
             return r->fail(VB_E_INPUT, "node %d does not exist", n);
+        if (depth > kMaxNodeDepth)
+            return r->fail(VB_E_INPUT, "node %d: the scene graph is deeper than %u levels", n, kMaxNodeDepth);
         /* glTF 2.0 §3.5.1: nodes form disjoint trees; this also stops cycles */
         if (visited[n])
             return r->fail(VB_E_INPUT, "node %d is reached twice (a node has one parent at most)", n);
@@ -978,7 +1113,7 @@ vb_result walk_scene(Reader* r, Builder* b)
         }
         const std::vector<int>& ch = m.nodes[n].children;
         for (auto it = ch.rbegin(); it != ch.rend(); ++it)
-            stack.emplace_back(*it, world);
+            stack.push_back({*it, depth + 1, world});
     }
     return VB_OK;
 }
@@ -1048,6 +1183,10 @@ vb_result read_gltf(Reader* r, const uint8_t* data, size_t size, vb_mesh** out)
     const char* text = nullptr;
     size_t len = 0;
     vb_result rc = json_text(r, data, size, glb, &text, &len);
+    if (rc != VB_OK)
+        return rc;
+    /* before nlohmann and tinygltf: tinygltf converts JSON to its Value recursively */
+    rc = vb_json_check_depth(text, len, r->name, r->err);
     if (rc != VB_OK)
         return rc;
     json doc;

@@ -3,6 +3,7 @@
  * so TINYOBJLOADER_USE_DOUBLE stays undefined to match the library). */
 #include "../vb.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -77,7 +78,9 @@ class ConfinedMtlReader : public tinyobj::MaterialReader {
         path += name;
         uint8_t* data = NULL;
         size_t size = 0;
-        if (vb_file_read_all(path.c_str(), 0, &data, &size, NULL) != VB_OK)
+        /* SPEC §3.2 after symlinks too, unless --follow-symlinks (a refused .mtl is a missing one) */
+        if (vb_path_confined(path.c_str(), base_dir_, NULL) != VB_OK ||
+            vb_file_read_all(path.c_str(), 0, &data, &size, NULL) != VB_OK)
             return false;
         if (opt_.on_file)
             opt_.on_file(opt_.on_file_user, path.c_str(), data, size);
@@ -113,9 +116,61 @@ std::string first_line(const std::string& s)
     return l.empty() ? "tinyobjloader could not parse it" : l;
 }
 
+/* tinyobjloader reads a number it cannot parse ("nan", "inf", "1x") as 0 without a word,
+ * so every number of a v, vt and vn line is checked first: a finite decimal number in
+ * full (strtod syntax without its nan/inf/hex forms), else an input error naming the line. */
+vb_result check_numbers(const char* data, size_t size, const char* name, vb_error* err)
+{
+    size_t line = 1;
+    for (size_t i = 0; i < size; ++line) {
+        size_t end = i;
+        while (end < size && data[end] != '\n')
+            ++end;
+        size_t p = i;
+        auto blank = [&](size_t k) { return data[k] == ' ' || data[k] == '\t' || data[k] == '\r'; };
+        while (p < end && blank(p))
+            ++p;
+        const bool vertex = end - p >= 2 && data[p] == 'v' &&
+                            (blank(p + 1) || ((data[p + 1] == 't' || data[p + 1] == 'n') && end - p >= 3 && blank(p + 2)));
+        if (vertex) {
+            p += data[p + 1] == 't' || data[p + 1] == 'n' ? 2 : 1;
+            for (;;) {
+                while (p < end && blank(p))
+                    ++p;
+                if (p == end || data[p] == '#')
+                    break;
+                size_t q = p;
+                while (q < end && !blank(q) && data[q] != '#')
+                    ++q;
+                char tok[64];
+                const size_t n = q - p;
+                bool ok = n < sizeof(tok);
+                for (size_t k = p; ok && k < q; ++k)
+                    ok = strchr("0123456789+-.eE", data[k]) != nullptr;
+                if (ok) {
+                    memcpy(tok, data + p, n);
+                    tok[n] = 0;
+                    char* stop = nullptr;
+                    const double v = strtod(tok, &stop);
+                    ok = stop == tok + n && std::isfinite(v) && std::isfinite((float)v);
+                }
+                if (!ok)
+                    return vb_error_set(err, VB_E_INPUT, "%s: line %zu: \"%.*s\" is not a finite number", name, line,
+                                        (int)std::min<size_t>(n, 32), data + p);
+                p = q;
+            }
+        }
+        i = end + 1;
+    }
+    return VB_OK;
+}
+
 vb_result read_obj(const char* data, size_t size, const char* name, const char* base_dir,
                    const vb_mesh_read_options& opt, vb_mesh** out, vb_mesh_info* info, vb_error* err)
 {
+    vb_result nrc = check_numbers(data, size, name, err);
+    if (nrc != VB_OK)
+        return nrc;
     MemoryBuf buf(data, size);
     std::istream in(&buf);
     ConfinedMtlReader mtl(base_dir, info, opt);

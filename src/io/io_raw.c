@@ -222,7 +222,7 @@ static int parse_numbers(scan* s, double* v, int count)
 static int skip_value(scan* s, int depth)
 {
     skip_ws(s);
-    if (s->p >= s->end || depth > 64)
+    if (s->p >= s->end || depth > VB_JSON_MAX_DEPTH)
         return 0;
     char c = *s->p;
     if (c == '"')
@@ -317,7 +317,10 @@ vb_result vb_raw_read(const char* path, vb_texture** out, vb_error* err)
     uint8_t* json = NULL;
     size_t json_bytes = 0;
     vb_result r = vb_file_read_all(json_path, (size_t)64 << 20, &json, &json_bytes, err);
+    if (r == VB_OK) /* the limit every JSON read has (skip_value is bounded too) */
+        r = vb_json_check_depth((const char*)json, json_bytes, json_path, err);
     if (r != VB_OK) {
+        vb_free(json);
         vb_free(json_path);
         return r;
     }

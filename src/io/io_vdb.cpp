@@ -802,6 +802,8 @@ vb_result vb_vdb_read_veuv(const char* path, vb_volume** out, vb_vdb_info* info,
             return vb_error_set(err, VB_E_IO, "%s: cannot open: %s", path, std::strerror(errno));
         if (S_ISDIR(st.st_mode))
             return vb_error_set(err, VB_E_IO, "%s: cannot open: is a directory", path);
+        if (!S_ISREG(st.st_mode)) /* a FIFO would block the ifstream forever (issue 10) */
+            return vb_error_set(err, VB_E_IO, "%s: not a regular file", path);
         std::ifstream f(path, std::ios_base::in | std::ios_base::binary);
         if (!f)
             return vb_error_set(err, VB_E_IO, "%s: cannot open: %s", path, std::strerror(errno));

@@ -85,6 +85,8 @@ vb_result parse_file(const char* path, Parsed& p, vb_error* err)
         return vb_error_set(err, VB_E_IO, "%s: cannot open: %s", path, std::strerror(errno));
     if (S_ISDIR(st.st_mode))
         return vb_error_set(err, VB_E_IO, "%s: cannot open: is a directory", path);
+    if (!S_ISREG(st.st_mode)) /* a FIFO would block the ifstream forever (issue 10) */
+        return vb_error_set(err, VB_E_IO, "%s: not a regular file", path);
     std::ifstream is(path, std::ios_base::in | std::ios_base::binary);
     if (!is)
         return vb_error_set(err, VB_E_IO, "%s: cannot open: %s", path, std::strerror(errno));

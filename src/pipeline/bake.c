@@ -157,11 +157,56 @@ static int file_exists(const char* path)
     return stat(path, &st) == 0 && S_ISREG(st.st_mode);
 }
 
-/* A path in Makefile syntax (as `cc -MD` writes it): spaces and # escaped, $ doubled. */
+/* The bytes a depfile path may hold: those GNU make and ninja both read back as the same
+ * one file name (tested with make 4.3 and ninja 1.11, tests/cli/hostile/depfile_*.sh).
+ * Letters, digits, bytes >= 0x80 (UTF-8) and "+,-./_@!(){}~" are written as they are;
+ * space, '#' and ':' escaped with '\\', '$' doubled.  Anything else could start a recipe
+ * (';', a newline), assign a variable ('='), end the word for ninja ("|&<>*?'\"`^"), glob
+ * in make ("*?[]") or mean a pattern ('%'), so the bake refuses it (issue 10). */
+static int depfile_char_ok(unsigned char c)
+{
+    return c >= 0x80 || (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+           (c && strchr("+,-./_@!(){}~ #:$", c));
+}
+
+/* VB_E_INPUT naming the path and the first byte a depfile cannot hold; make also expands
+ * a '~' that starts a path and reads "x(y)" as an archive member, so those are refused. */
+static vb_result depfile_check_path(const vb_bake_job* job, const char* p, vb_error* err)
+{
+    const size_t len = strlen(p);
+    for (const char* c = p; *c; ++c)
+        if (!depfile_char_ok((unsigned char)*c) || (c == p && *c == '~') || (*c == ')' && c == p + len - 1)) {
+            char shown[300];
+            size_t n = 0;
+            for (const char* d = p; *d && n + 1 < sizeof(shown); ++d) /* one printable line */
+                shown[n++] = (unsigned char)*d < 0x20 || *d == 0x7f ? '?' : *d;
+            shown[n] = 0;
+            unsigned char b = (unsigned char)*c;
+            char what[16];
+            snprintf(what, sizeof(what), b > 0x20 && b < 0x7f ? "'%c'" : "byte 0x%02x", b);
+            return vb_error_set(err, VB_E_INPUT,
+                                "%s: --depfile %s cannot name this file: it holds %s, which make or ninja would "
+                                "misread",
+                                shown, job->depfile_path, what);
+        }
+    return VB_OK;
+}
+
+/* Before any work: every path the depfile will name can be written safely. */
+static vb_result depfile_check(const vb_bake_job* job, const input_files* in, vb_error* err)
+{
+    vb_result r = depfile_check_path(job, job->output_path, err);
+    for (size_t i = 0; r == VB_OK && i < in->count; ++i)
+        r = depfile_check_path(job, in->paths[i], err);
+    return r;
+}
+
+/* A path in Makefile syntax (as `cc -MD` writes it): space, # and : escaped, $ doubled
+ * (depfile_check refused every other special byte). */
 static void depfile_path(vb_sb* sb, const char* p)
 {
     for (; *p; ++p) {
-        if (*p == ' ' || *p == '#' || *p == '\\')
+        if (*p == ' ' || *p == '#' || *p == ':')
             vb_sb_printf(sb, "\\%c", *p);
         else if (*p == '$')
             vb_sb_printf(sb, "$$");
@@ -312,6 +357,8 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
     }
     rep->inputs_hash = in.hash;
     rep->input_files = (uint32_t)in.count;
+    if (job->depfile_path && job->output_path && (r = depfile_check(job, &in, err)) != VB_OK)
+        goto done;
     uint64_t recorded;
     if (job->output_path && !job->force && !job->dry_run && file_exists(job->output_path) &&
         recorded_inputs(job->output_path, kind, &recorded) && recorded == in.hash) {
