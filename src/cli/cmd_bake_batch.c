@@ -351,7 +351,8 @@ static long read_line(FILE* f, char* buf)
 /* The manifest: "-" is stdin; any other path is opened without blocking (a FIFO with no
  * writer must not hang the batch) and read as a stream.  Relative paths resolve against
  * the manifest's folder for a regular file, against the current folder for anything else
- * (stdin, /dev/stdin, a pipe, <(...)): a pipe's folder says nothing about the jobs. */
+ * (stdin, a pipe, <(...), any path under /dev/ or /proc/): their folder says nothing about
+ * the jobs. */
 static FILE* open_manifest(const char* path, int* regular)
 {
     *regular = 0;
@@ -367,7 +368,8 @@ static FILE* open_manifest(const char* path, int* regular)
         errno = EISDIR;
         return NULL;
     }
-    *regular = S_ISREG(st.st_mode);
+    /* /dev/stdin, /dev/fd/N, /proc/self/fd/N name a stream even when it is a redirected file */
+    *regular = S_ISREG(st.st_mode) && strncmp(path, "/dev/", 5) && strncmp(path, "/proc/", 6);
     FILE* f = fdopen(fd, "r");
     if (!f)
         close(fd);
