@@ -348,11 +348,11 @@ static long read_line(FILE* f, char* buf)
     return c == EOF && n == 0 ? -1 : n;
 }
 
-/* The manifest: "-" is stdin; any other path is opened without blocking (a FIFO with no
- * writer must not hang the batch) and read as a stream.  Relative paths resolve against
- * the manifest's folder for a regular file, against the current folder for anything else
- * (stdin, a pipe, <(...), any path under /dev/ or /proc/): their folder says nothing about
- * the jobs. */
+/* The manifest: "-" is stdin; a path under /dev/ or /proc/ (/dev/stdin, <(...)) is a
+ * stream; any other path must be a regular file, checked without blocking (a FIFO nobody
+ * writes must not hang the batch; *regular = -1 then).  Relative paths resolve against the
+ * manifest's folder for a regular file, against the current folder for a stream: its
+ * folder says nothing about the jobs. */
 static FILE* open_manifest(const char* path, int* regular)
 {
     *regular = 0;
@@ -363,13 +363,16 @@ static FILE* open_manifest(const char* path, int* regular)
     if (fd < 0)
         return NULL;
     int flags = fcntl(fd, F_GETFL);
-    if (fstat(fd, &st) != 0 || S_ISDIR(st.st_mode) || flags < 0 || fcntl(fd, F_SETFL, flags & ~O_NONBLOCK) != 0) {
+    /* /dev/stdin, /dev/fd/N (<(...)), /proc/self/fd/N name a stream someone already writes,
+     * even when it is a redirected file; any other path must be a regular file */
+    const int stream = !strncmp(path, "/dev/", 5) || !strncmp(path, "/proc/", 6);
+    if (fstat(fd, &st) != 0 || S_ISDIR(st.st_mode) || (!stream && !S_ISREG(st.st_mode)) || flags < 0 ||
+        fcntl(fd, F_SETFL, flags & ~O_NONBLOCK) != 0) {
         close(fd);
-        errno = EISDIR;
+        *regular = -1;
         return NULL;
     }
-    /* /dev/stdin, /dev/fd/N, /proc/self/fd/N name a stream even when it is a redirected file */
-    *regular = S_ISREG(st.st_mode) && strncmp(path, "/dev/", 5) && strncmp(path, "/proc/", 6);
+    *regular = S_ISREG(st.st_mode) && !stream;
     FILE* f = fdopen(fd, "r");
     if (!f)
         close(fd);
@@ -382,7 +385,10 @@ static int read_manifest(batch* b, const cli_bake_args* defaults)
     int regular;
     FILE* f = open_manifest(path, &regular);
     if (!f) {
-        cli_error("%s: cannot open: %s", path, strerror(errno));
+        if (regular < 0)
+            cli_error("%s: not a regular file (a stream is read as - or /dev/stdin)", path);
+        else
+            cli_error("%s: cannot open: %s", path, strerror(errno));
         return 4;
     }
     const char* slash = regular ? strrchr(path, '/') : NULL;
