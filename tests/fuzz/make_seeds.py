@@ -287,6 +287,117 @@ f 3/3/1 2/2/1 1/1/1
 }
 
 
+# ---------------------------------------------------------------- structure-aware cases
+# What random mutation rarely builds (issue 10): deep nesting (just under, at and far past
+# the 64-level JSON limit, in .gltf, GLB and .raw JSON), deep node chains (the 1024-level
+# scene-graph limit), many primitives, huge or non-finite coordinates, out-of-range
+# integers tinygltf would truncate, a GLB chunk past the end, '+' and bad % in URIs.
+
+def triangle_doc():
+    """A normal-mapped triangle with data: URI buffers (reads from memory)."""
+    f32 = lambda *v: struct.pack("<%df" % len(v), *v)  # noqa: E731
+    buf = f32(0, 0, 0, 1, 0, 0, 0, 1, 0) + f32(0, 0, 1, 0, 0, 1) + f32(*([0, 0, 1] * 3)) + f32(*([1, 0, 0, 1] * 3))
+    return {
+        "asset": {"version": "2.0"},
+        "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "TEXCOORD_0": 1, "NORMAL": 2, "TANGENT": 3},
+                                    "material": 0}]}],
+        "materials": [{"normalTexture": {"index": 0}}], "textures": [{}],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"},
+            {"bufferView": 1, "componentType": 5126, "count": 3, "type": "VEC2"},
+            {"bufferView": 2, "componentType": 5126, "count": 3, "type": "VEC3"},
+            {"bufferView": 3, "componentType": 5126, "count": 3, "type": "VEC4"},
+        ],
+        "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 24},
+                        {"buffer": 0, "byteOffset": 60, "byteLength": 36}, {"buffer": 0, "byteOffset": 96, "byteLength": 48}],
+        "buffers": [{"byteLength": len(buf), "uri": data_uri(buf)}],
+    }, buf
+
+
+def with_extras(doc, depth, open_="[", close="]"):
+    """doc's JSON text with asset.extras nested `depth` levels deep."""
+    text = json.dumps(doc, separators=(",", ":"))
+    return text.replace('"asset":{', '"asset":{"extras":%s,' % (open_ * depth + close * depth), 1)
+
+
+def structure_gltf():
+    """(name, options byte, bytes) of the structure-aware glTF seeds."""
+    out = []
+    doc, buf = triangle_doc()
+    copy = lambda: json.loads(json.dumps(doc))  # noqa: E731
+    # the whole document nests 1 level, asset 2, extras 3..: 62 more is 64 in all
+    for name, depth in (("deep_62.gltf", 62), ("deep_63.gltf", 63), ("deep_20000.gltf", 20000)):
+        out.append((name, 0x07, with_extras(doc, depth).encode()))
+    out.append(("deep_objects.gltf", 0x07, with_extras(doc, 5000, '{"a":', "}").replace(
+        "}" * 5000, "null" + "}" * 5000, 1).encode()))
+    g = copy()
+    del g["buffers"][0]["uri"]
+    js = pad4(with_extras(g, 20000).encode(), b" ")
+    body = struct.pack("<II", len(js), 0x4E4F534A) + js + struct.pack("<II", len(buf), 0x004E4942) + buf
+    out.append(("deep_20000.glb", 0x07, struct.pack("<III", 0x46546C67, 2, 12 + len(body)) + body))
+    js = pad4(json.dumps(g, separators=(",", ":")).encode(), b" ")  # a GLB BIN chunk 4 bytes past the end
+    body = struct.pack("<II", len(js), 0x4E4F534A) + js + struct.pack("<II", len(buf) + 4, 0x004E4942) + buf
+    out.append(("bin_past_end.glb", 0x07, struct.pack("<III", 0x46546C67, 2, 12 + len(body)) + body))
+    for name, depth in (("node_chain_1024.gltf", 1024), ("node_chain_1025.gltf", 1025)):
+        n = copy()
+        n["nodes"] = [{"children": [i + 1]} for i in range(depth - 1)] + [{"mesh": 0}]
+        out.append((name, 0x07, json.dumps(n, separators=(",", ":")).encode()))
+    m = copy()  # many primitives and instances of the same accessors
+    m["meshes"][0]["primitives"] *= 300
+    m["scenes"][0]["nodes"] = list(range(20))
+    m["nodes"] = [{"mesh": 0, "translation": [i, 0, 0]} for i in range(20)]
+    out.append(("many_primitives.gltf", 0x07, json.dumps(m, separators=(",", ":")).encode()))
+    for name, node in (("scale_1e30.gltf", {"mesh": 0, "scale": [1e30, 1e30, 1e30]}),
+                       ("translate_1e38.gltf", {"mesh": 0, "translation": [3e38, -3e38, 1e38]})):
+        h = copy()
+        h["nodes"] = [node]
+        out.append((name, 0x07, json.dumps(h).encode()))
+    f32 = lambda *v: struct.pack("<%df" % len(v), *v)  # noqa: E731
+    big = copy()
+    big_buf = f32(0, 0, 0, 3.4e38, 0, 0, 0, -3.4e38, 1e-38) + buf[36:]
+    big["buffers"][0]["uri"] = data_uri(big_buf)
+    out.append(("coords_huge.gltf", 0x07, json.dumps(big).encode()))
+    for name, where, key, value in (("sparse_offset_2e62.gltf", "sparse", "byteOffset", 2 ** 62),
+                                    ("view_offset_neg.gltf", "view", "byteOffset", -4),
+                                    ("accessor_offset_float.gltf", "accessor", "byteOffset", 1.5),
+                                    ("count_2e40.gltf", "accessor", "count", 2 ** 40)):
+        b = copy()
+        if where == "sparse":
+            b["accessors"][0]["sparse"] = {"count": 1, "indices": {"bufferView": 0, "byteOffset": value,
+                                                                   "componentType": 5125},
+                                           "values": {"bufferView": 0}}
+        elif where == "view":
+            b["bufferViews"][1][key] = value
+        else:
+            b["accessors"][1][key] = value
+        out.append((name, 0x07, json.dumps(b).encode()))
+    for name, uri in (("uri_plus.gltf", "a+b.bin"), ("uri_bad_pct.gltf", "a%zz.bin"), ("uri_nl.gltf", "a%0Ab.bin")):
+        u = copy()
+        u["buffers"].append({"byteLength": 4, "uri": uri})
+        out.append((name, 0x07, json.dumps(u).encode()))
+    return out
+
+
+STRUCTURE_OBJ = {
+    "nan.obj": (0x01, b"v nan 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n"),
+    "inf_vt.obj": (0x01, b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 inf\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n"),
+    "garbage_number.obj": (0x00, b"v 0 0 0\nv 1x 0 0\nv 0 1 0\nvn 0 0 1e999\nf 1//1 2//1 3//1\n"),
+    "coords_huge.obj": (0x00, b"v 3.4e38 0 0\nv -3.4e38 0 0\nv 0 1e-38 1e30\nf 1 2 3\n"),
+}
+
+
+def structure_raw(json_text, raw_bytes):
+    """.raw seeds whose .json nests past the limit (a valid .json plus a deep key)."""
+    t = json_text.rstrip()
+    assert t.endswith(b"}")
+    out = []
+    for name, depth in (("deep_63.bin", 63), ("deep_20000.bin", 20000)):
+        j = t[:-1] + b',"x":' + b"[" * depth + b"]" * depth + b"}\n"
+        out.append((name, struct.pack("<I", len(j)) + j + raw_bytes))
+    return out
+
+
 # ---------------------------------------------------------------- raw
 
 def raw_seed(json_path, raw_path):
@@ -321,6 +432,15 @@ def tiny_vdbs(work):
     vdb.write(p, [u, v])
     paths.append(p)
     return paths
+
+
+def put_structure(out, raw_json, raw_bytes):
+    for name, opt, data in structure_gltf():
+        out.put("gltf", "st_" + name, bytes([opt]) + data)
+    for name, (opt, data) in STRUCTURE_OBJ.items():
+        out.put("obj", "st_" + name, bytes([opt]) + data)
+    for name, data in structure_raw(raw_json, raw_bytes):
+        out.put("raw", "st_" + name, data)
 
 
 def main():
@@ -385,6 +505,7 @@ def main():
         out.put("obj", name + ".obj", bytes([opt]) + read(w(name + ".obj")))
     for name, (opt, data) in HANDMADE_OBJ.items():
         out.put("obj", name, bytes([opt]) + data)
+    put_structure(out, read(w("one_rgba8.json")), read(w("one_rgba8.raw")))
 
     # vdb: VEUV grids (Int32 and float zones, u+v, tiles), a tangent output, truncations
     vb("bake", "--no-mesh", one_texel, "-o", w("one_tangent.vdb"))
