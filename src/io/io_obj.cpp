@@ -4,6 +4,7 @@
 #include "../vb.h"
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -152,7 +153,7 @@ vb_result check_numbers(const char* data, size_t size, const char* name, vb_erro
                     tok[n] = 0;
                     char* stop = nullptr;
                     const double v = strtod(tok, &stop);
-                    ok = stop == tok + n && std::isfinite(v) && std::isfinite((float)v);
+                    ok = stop == tok + n && std::isfinite(v) && std::fabs(v) <= FLT_MAX;
                 }
                 if (!ok)
                     return vb_error_set(err, VB_E_INPUT, "%s: line %zu: \"%.*s\" is not a finite number", name, line,
