@@ -50,7 +50,7 @@ enum {
     "      --progress, --no-progress  force the progress bar on or off (default: on a TTY)\n" \
     "      --testrun       fixed version strings in outputs (for golden files)\n"             \
     "      --max-memory N  a memory ceiling (bytes, or with K, M, G): past it, exit 5\n"       \
-    "      --follow-symlinks  read a mesh's buffers/.mtl through symlinks leading out of its folder\n" \
+    "      --follow-symlinks  read buffers/.mtl through symlinks out of the mesh's folder\n" \
     "  -h, --help          this help\n"
 
 /* Handles a common option; returns 1 if it was one, 0 if not, -1 on a bad value (reported). */
