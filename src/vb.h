@@ -439,6 +439,11 @@ vb_result vb_output_commit(vb_output* o, vb_error* err);
 void vb_output_abort(vb_output* o);
 /* Removes every registered temporary (async-signal-safe: only unlink). */
 void vb_output_cleanup_all(void);
+/* Call once at start-up, before any thread: caches the umask (outputs get 0666 & ~umask)
+ * and installs the handler that removes the temporaries on SIGINT, SIGTERM, SIGHUP,
+ * SIGQUIT, SIGALRM, SIGUSR1, SIGUSR2, SIGPIPE, SIGXFSZ and SIGXCPU, then dies of the
+ * signal (signals already ignored stay ignored). */
+void vb_output_init(void);
 /* Makes an exception that escapes every adapter (e.g. bad_alloc on a library's thread)
  * remove the temporaries and exit 5 (memory) or 3 with one line, instead of aborting
  * (src/io/io_terminate.cpp).  Call once at start-up. */
@@ -449,6 +454,12 @@ vb_result vb_file_write_atomic(const char* path, const void* data, size_t size, 
 vb_result vb_file_read_all(const char* path, size_t max_bytes, uint8_t** data, size_t* size, vb_error* err);
 /* 1 if both paths name the same existing file (same device and inode). */
 int vb_path_same_file(const char* a, const char* b);
+/* 1 and the file's device and inode if path names an existing file (symlinks followed). */
+int vb_path_identity(const char* path, uint64_t* dev, uint64_t* ino);
+/* An absolute text for path that does not need the file to exist: the folder through
+ * realpath (when it exists), the last name as given, "." and ".." resolved.  vb_free it;
+ * NULL on out of memory. */
+char* vb_path_canonical(const char* path);
 /* The extension of path, lower-case, without the dot ("" if none); buf >= 16 bytes. */
 const char* vb_path_ext(const char* path, char* buf, size_t buf_size);
 
@@ -600,14 +611,23 @@ vb_result vb_vdb_read_tangents(const char* path, uint64_t max_texels, vb_texture
                                vb_error* err);
 
 /* ---- raw + json (src/io/io_raw.c) */
-/* Writes OUT.raw (the texels) and OUT.json (dims, format, vk_format, bytes, index_min,
- * world_to_texture, index_to_world, and report_json, an object's text, under "report"). */
+/* Writes OUT.raw (the texels) and OUT.json (raw_size and raw_crc32 of OUT.raw, dims,
+ * format, vk_format, bytes, index_min, world_to_texture, index_to_world, and report_json,
+ * an object's text, under "report"); OUT.raw is renamed first, OUT.json last. */
 vb_result vb_raw_write(const char* path, const vb_texture* tex, const char* report_json, vb_error* err);
-/* Reads OUT.raw through OUT.json. */
+/* Reads OUT.raw through OUT.json; a .raw whose size or CRC-32 is not the one OUT.json
+ * records is VB_E_INPUT naming both files. */
 vb_result vb_raw_read(const char* path, vb_texture** out, vb_error* err);
 /* The report's generator, options, tangent and inputs (hash) in OUT.json as
- * "volbake.<field>=value\n" lines (vb_malloc'ed, possibly empty). */
+ * "volbake.<field>=value\n" lines (vb_malloc'ed, possibly empty), after the pair check
+ * of vb_raw_verify_pair (the up-to-date check: a mixed pair is not up to date). */
 vb_result vb_raw_read_report(const char* raw_path, char** kv_out, vb_error* err);
+/* The same keys without the pair check (for a caller that has just read the .raw with
+ * vb_raw_read, which checks it). */
+vb_result vb_raw_read_keys(const char* raw_path, char** kv_out, vb_error* err);
+/* VB_OK when OUT.json records OUT.raw's size and CRC-32 ("raw_size", "raw_crc32") and they
+ * match, or records none; else VB_E_INPUT naming both files (an interrupted write). */
+vb_result vb_raw_verify_pair(const char* raw_path, vb_error* err);
 /* The .json path for a .raw path (buf >= strlen(path) + 6). */
 void vb_raw_json_path(const char* raw_path, char* buf, size_t buf_size);
 

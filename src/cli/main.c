@@ -40,14 +40,6 @@ static const vb_command* find(const char* name)
     return NULL;
 }
 
-/* SIGINT/SIGTERM: remove partial outputs (SPEC §5), then die of the signal. */
-static void on_signal(int sig)
-{
-    vb_output_cleanup_all();
-    signal(sig, SIG_DFL);
-    raise(sig);
-}
-
 int main(int argc, char** argv)
 {
     if (argc < 2) {
@@ -88,11 +80,7 @@ int main(int argc, char** argv)
      * glibc trims the heap each time (a dense 192^3 write: 13.8 s, 1.5 s with it) */
     mallopt(M_TOP_PAD, 64 << 20);
 #endif
-    struct sigaction sa;
-    memset(&sa, 0, sizeof(sa));
-    sa.sa_handler = on_signal;
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
+    vb_output_init(); /* signals remove partial outputs (SPEC §5), then the process dies of them */
     vb_guard_uncaught();
     g_command = c->name;
     return c->run(argc - 1, argv + 1);

@@ -2,6 +2,7 @@
 /* Atomic outputs (SPEC §5): write a temporary in the target folder, fsync, rename.
  * Temporaries are registered so a signal handler can remove them (no partial output). */
 #define _POSIX_C_SOURCE 200809L
+#define _XOPEN_SOURCE 700 /* realpath */
 #include "../vb.h"
 
 #include <ctype.h>
@@ -18,42 +19,134 @@ struct vb_output {
     FILE* f;
     char* path;
     char* temp;
-    int slot;
+    long slot; /* -1: not registered (never 0, which is a real slot) */
 };
 
-/* Registered temporaries: fixed slots so that the signal handler needs no locks. */
-#define MAX_TEMPS 64
-static char* volatile g_temps[MAX_TEMPS];
+/* Registered temporaries, read by the signal handler without locks: chunks of slots that
+ * are linked once and never freed, so the handler always walks valid memory, and there is
+ * no fixed limit (a full registry grows by a chunk; only an out-of-memory fails the open). */
+#define TEMP_CHUNK 64
+typedef struct temp_chunk {
+    char* volatile slot[TEMP_CHUNK];
+    struct temp_chunk* volatile next;
+} temp_chunk;
+static temp_chunk g_temps;
 static pthread_mutex_t g_temps_lock = PTHREAD_MUTEX_INITIALIZER;
 
-static int register_temp(char* path)
+/* Returns the slot, or -1 when no chunk can be added (out of memory). */
+static long register_temp(char* path)
 {
     pthread_mutex_lock(&g_temps_lock);
-    int slot = -1;
-    for (int i = 0; i < MAX_TEMPS && slot < 0; ++i)
-        if (!g_temps[i]) {
-            g_temps[i] = path;
-            slot = i;
+    long slot = -1, base = 0;
+    for (temp_chunk* c = &g_temps; slot < 0; c = c->next, base += TEMP_CHUNK) {
+        for (int i = 0; i < TEMP_CHUNK; ++i)
+            if (!c->slot[i]) {
+                c->slot[i] = path;
+                slot = base + i;
+                break;
+            }
+        if (slot < 0 && !c->next) {
+            /* plain calloc: the registry outlives any allocator a library user installs */
+            temp_chunk* grown = (temp_chunk*)calloc(1, sizeof(temp_chunk));
+            if (!grown)
+                break;
+            c->next = grown;
         }
+    }
     pthread_mutex_unlock(&g_temps_lock);
     return slot;
 }
 
-static void unregister_temp(int slot)
+static void unregister_temp(long slot)
 {
     if (slot < 0)
         return;
     pthread_mutex_lock(&g_temps_lock);
-    g_temps[slot] = NULL;
+    temp_chunk* c = &g_temps;
+    for (; slot >= TEMP_CHUNK && c; slot -= TEMP_CHUNK)
+        c = c->next;
+    if (c)
+        c->slot[slot] = NULL;
     pthread_mutex_unlock(&g_temps_lock);
 }
 
 void vb_output_cleanup_all(void)
 {
-    for (int i = 0; i < MAX_TEMPS; ++i) {
-        char* p = g_temps[i];
-        if (p)
-            unlink(p);
+    for (temp_chunk* c = &g_temps; c; c = c->next)
+        for (int i = 0; i < TEMP_CHUNK; ++i) {
+            char* p = c->slot[i];
+            if (p)
+                unlink(p);
+        }
+}
+
+/* ------------------------------------------------------------------ the process umask
+ * umask() can only be read by setting it, which would change the mode of files other
+ * threads create meanwhile.  It is read once: by vb_output_init at start-up (before any
+ * thread), else from /proc/self/status (Linux), else with umask() under a once-guard. */
+static mode_t g_umask;
+static int g_umask_known;
+static pthread_once_t g_umask_once = PTHREAD_ONCE_INIT;
+
+static void umask_lazy(void)
+{
+    if (g_umask_known)
+        return;
+    FILE* f = fopen("/proc/self/status", "r");
+    char line[256];
+    while (f && fgets(line, sizeof(line), f))
+        if (!strncmp(line, "Umask:", 6)) {
+            g_umask = (mode_t)strtoul(line + 6, NULL, 8) & 0777;
+            g_umask_known = 1;
+            break;
+        }
+    if (f)
+        fclose(f);
+    if (!g_umask_known) {
+        g_umask = umask(022);
+        umask(g_umask);
+        g_umask_known = 1;
+    }
+}
+
+static mode_t process_umask(void)
+{
+    pthread_once(&g_umask_once, umask_lazy);
+    return g_umask;
+}
+
+/* SIGINT and SIGTERM, and every other signal whose default action ends the process and
+ * that a user or the system sends in practice: SIGHUP (a closed terminal or ssh session),
+ * SIGQUIT, SIGALRM (timeout(1), alarm), SIGUSR1/2, SIGPIPE (a closed reader), SIGXFSZ
+ * (ulimit -f), SIGXCPU (ulimit -t).  The handler removes the temporaries (SPEC §5) and
+ * re-raises with the default action, so the exit status is the signal's. */
+static const int g_cleanup_signals[] = {SIGINT,  SIGTERM, SIGHUP,  SIGQUIT, SIGALRM,
+                                        SIGUSR1, SIGUSR2, SIGPIPE, SIGXFSZ, SIGXCPU};
+
+static void on_signal(int sig)
+{
+    int saved = errno;
+    vb_output_cleanup_all();
+    signal(sig, SIG_DFL);
+    raise(sig); /* blocked inside the handler: delivered on return, with the default action */
+    errno = saved;
+}
+
+void vb_output_init(void)
+{
+    g_umask = umask(022);
+    umask(g_umask);
+    g_umask_known = 1;
+    struct sigaction sa;
+    memset(&sa, 0, sizeof(sa));
+    sa.sa_handler = on_signal;
+    sigfillset(&sa.sa_mask); /* one cleanup at a time */
+    for (size_t i = 0; i < sizeof(g_cleanup_signals) / sizeof(g_cleanup_signals[0]); ++i) {
+        struct sigaction old;
+        /* a signal ignored by the parent (nohup, a shell's background job) stays ignored */
+        if (sigaction(g_cleanup_signals[i], NULL, &old) == 0 && old.sa_handler == SIG_IGN)
+            continue;
+        sigaction(g_cleanup_signals[i], &sa, NULL);
     }
 }
 
@@ -66,40 +159,58 @@ static char* dup_str(const char* s)
     return d;
 }
 
+/* The temporary's name: short and fixed (not derived from the output's name), so that any
+ * name the file system accepts for the output works, 255 bytes included (issue 10). */
+#define TEMP_NAME ".volbake-XXXXXX"
+
 vb_result vb_output_open(const char* path, vb_output** out, vb_error* err)
 {
     *out = NULL;
     vb_output* o = (vb_output*)vb_calloc(1, sizeof(vb_output));
-    size_t n = strlen(path);
-    if (!o || !(o->path = dup_str(path)) || !(o->temp = (char*)vb_malloc(n + 32))) {
-        vb_output_abort(o);
-        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", path);
-    }
+    if (o)
+        o->slot = -1;
     /* the temporary sits next to the target so that rename() stays on one file system */
     const char* slash = strrchr(path, '/');
     size_t dir_len = slash ? (size_t)(slash - path) + 1 : 0;
+    size_t temp_size = dir_len + sizeof(TEMP_NAME);
+    if (!o || !(o->path = dup_str(path)) || !(o->temp = (char*)vb_malloc(temp_size))) {
+        vb_output_abort(o);
+        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", path);
+    }
     memcpy(o->temp, path, dir_len);
-    snprintf(o->temp + dir_len, n + 32 - dir_len, ".%s.XXXXXX", path + dir_len);
+    memcpy(o->temp + dir_len, TEMP_NAME, sizeof(TEMP_NAME));
+    /* registered before it exists (mkstemp only fills in the X's), so that no signal
+     * between the creation and the registration can leave it behind */
+    if ((o->slot = register_temp(o->temp)) < 0) {
+        vb_output_abort(o);
+        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory registering its temporary", path);
+    }
     int fd = mkstemp(o->temp);
     if (fd < 0) {
         int e = errno;
-        vb_free(o->temp);
+        unregister_temp(o->slot); /* before the name is freed: the handler may read it */
+        o->slot = -1;
+        vb_free(o->temp); /* not created: nothing to remove */
         o->temp = NULL;
         vb_output_abort(o);
         return vb_error_set(err, VB_E_IO, "%s: cannot create a file in its folder: %s", path, strerror(e));
     }
-    /* mkstemp makes 0600; outputs get the usual umask-respecting mode */
-    mode_t mask = umask(0);
-    umask(mask);
-    fchmod(fd, 0666 & ~mask);
+    /* mkstemp makes 0600; outputs get the usual umask-respecting mode.  A file system that
+     * has no modes (vfat, some network mounts) refuses the change: the output is still
+     * written; any other failure is an I/O error. */
+    if (fchmod(fd, 0666 & ~process_umask()) != 0 && errno != EPERM && errno != ENOTSUP && errno != EOPNOTSUPP) {
+        int e = errno;
+        close(fd);
+        vb_output_abort(o);
+        return vb_error_set(err, VB_E_IO, "%s: cannot set the mode of its temporary: %s", path, strerror(e));
+    }
     o->f = fdopen(fd, "wb");
     if (!o->f) {
+        int e = errno;
         close(fd);
-        unlink(o->temp);
         vb_output_abort(o);
-        return vb_error_set(err, VB_E_IO, "%s: cannot open: %s", path, strerror(errno));
+        return vb_error_set(err, VB_E_IO, "%s: cannot open: %s", path, strerror(e));
     }
-    o->slot = register_temp(o->temp);
     *out = o;
     return VB_OK;
 }
@@ -219,4 +330,78 @@ const char* vb_path_ext(const char* path, char* buf, size_t buf_size)
     if (buf_size)
         buf[i] = 0;
     return buf;
+}
+
+/* ------------------------------------------------------------------ which file a path names */
+
+int vb_path_identity(const char* path, uint64_t* dev, uint64_t* ino)
+{
+    struct stat st;
+    if (!path || stat(path, &st) != 0)
+        return 0;
+    *dev = (uint64_t)st.st_dev;
+    *ino = (uint64_t)st.st_ino;
+    return 1;
+}
+
+/* Lexical clean-up of an absolute path: "//" and "/./" collapse, "/x/.." goes. */
+static void normalize_abs(char* p)
+{
+    char* out = p;
+    const char* s = p;
+    while (*s) {
+        while (*s == '/')
+            ++s;
+        if (!*s)
+            break;
+        const char* e = s;
+        while (*e && *e != '/')
+            ++e;
+        size_t len = (size_t)(e - s);
+        if (len == 1 && s[0] == '.') {
+        } else if (len == 2 && s[0] == '.' && s[1] == '.') {
+            while (out > p && *--out != '/') {
+            }
+        } else {
+            *out++ = '/';
+            memmove(out, s, len);
+            out += len;
+        }
+        s = e;
+    }
+    if (out == p)
+        *out++ = '/';
+    *out = 0;
+}
+
+char* vb_path_canonical(const char* path)
+{
+    /* the folder through realpath (symlinked folders meet), the last name as written */
+    const char* slash = strrchr(path, '/');
+    const char* base = slash ? slash + 1 : path;
+    char* dir = slash ? (slash == path ? strdup("/") : strndup(path, (size_t)(slash - path))) : strdup(".");
+    if (!dir)
+        return NULL;
+    char* real = realpath(dir, NULL);
+    char* abs = NULL;
+    if (!real && dir[0] != '/') { /* a folder that does not exist yet: relative to the cwd */
+        char cwd[4096];
+        if (getcwd(cwd, sizeof(cwd))) {
+            size_t n = strlen(cwd) + strlen(dir) + 2;
+            if ((abs = (char*)malloc(n)))
+                snprintf(abs, n, "%s/%s", cwd, dir);
+        }
+    }
+    const char* d = real ? real : abs ? abs : dir;
+    size_t n = strlen(d) + strlen(base) + 2;
+    char* out = (char*)vb_malloc(n);
+    if (out) {
+        snprintf(out, n, "%s/%s", d, base);
+        if (out[0] == '/')
+            normalize_abs(out);
+    }
+    free(real);
+    free(abs);
+    free(dir);
+    return out;
 }

@@ -1,13 +1,20 @@
 /* This file is part of volbake; see vb.h for version/license details */
 /* The .raw container (SPEC §5): OUT.raw holds the packed texels (x fastest, then y,
- * then z, little-endian) and OUT.json describes them.  Both are written atomically,
- * the .json last, so a reader that finds the .json also finds its .raw.  The reader
+ * then z, little-endian) and OUT.json describes them.  Each is written atomically
+ * (temporary + rename), the .raw first, then the .json.  Two renames are not one: an
+ * interruption between them (a signal, SIGKILL, a full disk, a crash) leaves a new .raw
+ * next to the old .json.  So the .json records the .raw's size and CRC-32 ("raw_size",
+ * "raw_crc32"), and every reader checks them: a pair that does not match is invalid input
+ * (exit 3, naming both files), never silently mixed texels, and the up-to-date check bakes
+ * such an output again.  A .json without the two fields (hand-written, or older volbake)
+ * is read without the check.  The reader
  * walks the .json's top-level object with a small scanner that skips what it does
  * not need (the "report" object has keys of the same names, e.g. grid.dims). */
 #include "../vb.h"
 
 #include <errno.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -24,6 +31,40 @@ void vb_raw_json_path(const char* raw_path, char* buf, size_t buf_size)
             stem = n - 4;
     }
     snprintf(buf, buf_size, "%.*s.json", (int)stem, raw_path);
+}
+
+/* ------------------------------------------------------------------ CRC-32
+ * The CRC-32 of zlib, gzip and PNG (reflected polynomial 0xEDB88320; Python's
+ * zlib.crc32), slice-by-8: about 2 GB/s, so a pair check costs little beside the read. */
+
+static uint32_t g_crc[8][256];
+static pthread_once_t g_crc_once = PTHREAD_ONCE_INIT;
+
+static void crc_tables(void)
+{
+    for (uint32_t i = 0; i < 256; ++i) {
+        uint32_t c = i;
+        for (int k = 0; k < 8; ++k)
+            c = c & 1 ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+        g_crc[0][i] = c;
+    }
+    for (int t = 1; t < 8; ++t)
+        for (int i = 0; i < 256; ++i)
+            g_crc[t][i] = (g_crc[t - 1][i] >> 8) ^ g_crc[0][g_crc[t - 1][i] & 0xff];
+}
+
+static uint32_t crc32_update(uint32_t crc, const uint8_t* p, size_t n)
+{
+    pthread_once(&g_crc_once, crc_tables);
+    uint32_t c = ~crc;
+    for (; n >= 8; p += 8, n -= 8) {
+        uint32_t a = c ^ ((uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24);
+        c = g_crc[7][a & 0xff] ^ g_crc[6][(a >> 8) & 0xff] ^ g_crc[5][(a >> 16) & 0xff] ^ g_crc[4][a >> 24] ^
+            g_crc[3][p[4]] ^ g_crc[2][p[5]] ^ g_crc[1][p[6]] ^ g_crc[0][p[7]];
+    }
+    while (n--)
+        c = g_crc[0][(c ^ *p++) & 0xff] ^ (c >> 8);
+    return ~c;
 }
 
 /* ------------------------------------------------------------------ write */
@@ -86,7 +127,7 @@ vb_result vb_raw_write(const char* path, const vb_texture* tex, const char* repo
     base = base ? base + 1 : path;
     double i2w[16];
     vb_affine_to_mat4(&tex->index_to_world, i2w);
-    char b[256];
+    char b[512];
     text t = {NULL, 0, 0, 0};
     puts_(&t, "{\n  \"raw\": \"");
     for (const char* c = base; *c; ++c) { /* JSON string escapes for the file name */
@@ -101,9 +142,10 @@ vb_result vb_raw_write(const char* path, const vb_texture* tex, const char* repo
         }
     }
     snprintf(b, sizeof(b),
-             "\",\n  \"dims\": [%u, %u, %u],\n  \"format\": \"%s\",\n  \"vk_format\": %u,\n"
+             "\",\n  \"raw_size\": %llu,\n  \"raw_crc32\": \"%08x\",\n  \"dims\": [%u, %u, %u],\n  \"format\": \"%s\",\n  \"vk_format\": %u,\n"
              "  \"vk_format_name\": \"%s\",\n  \"bytes\": %u,\n  \"layout\": \"x fastest, then y, then z; little-endian\",\n"
              "  \"index_min\": [%d, %d, %d],\n  \"world_to_texture\": ",
+             (unsigned long long)tex->data_bytes, (unsigned)crc32_update(0, tex->data, tex->data_bytes),
              tex->dims[0], tex->dims[1], tex->dims[2], info->name, info->vk_format, info->vk_name, info->bytes,
              (int)tex->index_min[0], (int)tex->index_min[1], (int)tex->index_min[2]);
     puts_(&t, b);
@@ -120,8 +162,9 @@ vb_result vb_raw_write(const char* path, const vb_texture* tex, const char* repo
     }
 
     /* Both temporaries are written before either is renamed, and the .json goes last:
-     * a reader never sees a .json without its .raw, and a failure leaves neither new
-     * file behind (SPEC §5). */
+     * a failure before the renames leaves the old pair; an interruption between them
+     * leaves a new .raw with the old .json, which the recorded CRC-32 tells apart (see
+     * the top of this file). */
     vb_output *raw_out = NULL, *json_out = NULL;
     vb_result r = vb_output_open(path, &raw_out, err);
     if (r == VB_OK)
@@ -247,7 +290,107 @@ static int skip_value(scan* s, int depth)
     return s->p > start;
 }
 
-vb_result vb_raw_read_report(const char* raw_path, char** kv_out, vb_error* err)
+/* The pair check's two fields from a .json's top level: *have is 0 when the .json records
+ * no checksum (then there is nothing to check), -1 when the fields are malformed. */
+typedef struct pair_record {
+    int have;
+    uint64_t size;
+    uint32_t crc;
+} pair_record;
+
+static int parse_crc(const char* hex, uint32_t* crc)
+{
+    if (strlen(hex) != 8 || strspn(hex, "0123456789abcdefABCDEF") != 8)
+        return 0;
+    *crc = (uint32_t)strtoul(hex, NULL, 16);
+    return 1;
+}
+
+static vb_result mismatch(vb_error* err, const char* raw_path, const char* json_path)
+{
+    return vb_error_set(err, VB_E_INPUT,
+                        "%s: does not belong with %s (its size or CRC-32 is not the one the .json records: an "
+                        "interrupted or mixed write; bake it again)",
+                        raw_path, json_path);
+}
+
+/* Streams the .raw through the CRC (no copy in memory) and compares with the record. */
+static vb_result verify_pair_file(const char* raw_path, const char* json_path, const pair_record* rec, vb_error* err)
+{
+    if (!rec->have)
+        return VB_OK;
+    if (rec->have < 0)
+        return vb_error_set(err, VB_E_INPUT, "%s: \"raw_size\" or \"raw_crc32\" is malformed", json_path);
+    FILE* f = fopen(raw_path, "rb");
+    if (!f)
+        return vb_error_set(err, VB_E_IO, "%s: cannot open: %s", raw_path, strerror(errno));
+    uint8_t* buf = (uint8_t*)vb_malloc((size_t)1 << 20);
+    if (!buf) {
+        fclose(f);
+        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", raw_path);
+    }
+    uint32_t crc = 0;
+    uint64_t total = 0;
+    size_t got;
+    while ((got = fread(buf, 1, (size_t)1 << 20, f)) > 0 && total <= rec->size) {
+        crc = crc32_update(crc, buf, got);
+        total += got;
+    }
+    int bad_read = ferror(f);
+    fclose(f);
+    vb_free(buf);
+    if (bad_read)
+        return vb_error_set(err, VB_E_IO, "%s: read error", raw_path);
+    return total != rec->size || crc != rec->crc ? mismatch(err, raw_path, json_path) : VB_OK;
+}
+
+/* The "raw_size"/"raw_crc32" of a .json's text (top level only; "report" is skipped). */
+static void find_pair_record(const uint8_t* json, size_t size, pair_record* rec)
+{
+    memset(rec, 0, sizeof(*rec));
+    scan sc = {(const char*)json, (const char*)json + size};
+    int have_size = 0, have_crc = 0, ok = eat(&sc, '{');
+    while (ok && !eat(&sc, '}')) {
+        char key[64], hex[16];
+        double v;
+        ok = parse_string(&sc, key, sizeof(key)) && eat(&sc, ':');
+        if (ok && !strcmp(key, "raw_size")) {
+            have_size = parse_number(&sc, &v) && v >= 0 && v == floor(v) && v < 18446744073709551616.0 ? 1 : -1;
+            rec->size = have_size > 0 ? (uint64_t)v : 0;
+            ok = have_size > 0;
+        } else if (ok && !strcmp(key, "raw_crc32")) {
+            have_crc = parse_string(&sc, hex, sizeof(hex)) && parse_crc(hex, &rec->crc) ? 1 : -1;
+            ok = have_crc > 0;
+        } else if (ok) {
+            ok = skip_value(&sc, 0);
+        }
+        if (ok && !eat(&sc, ',') && !(sc.p < sc.end && *sc.p == '}'))
+            ok = 0;
+    }
+    rec->have = have_size < 0 || have_crc < 0 ? -1 : have_size && have_crc ? 1 : have_size || have_crc ? -1 : 0;
+}
+
+vb_result vb_raw_verify_pair(const char* raw_path, vb_error* err)
+{
+    size_t n = strlen(raw_path) + 6;
+    char* json_path = (char*)vb_malloc(n);
+    if (!json_path)
+        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", raw_path);
+    vb_raw_json_path(raw_path, json_path, n);
+    uint8_t* json = NULL;
+    size_t size = 0;
+    vb_result r = vb_file_read_all(json_path, (size_t)64 << 20, &json, &size, err);
+    if (r == VB_OK) {
+        pair_record rec;
+        find_pair_record(json, size, &rec);
+        r = verify_pair_file(raw_path, json_path, &rec, err);
+    }
+    vb_free(json);
+    vb_free(json_path);
+    return r;
+}
+
+static vb_result read_report(const char* raw_path, char** kv_out, vb_error* err)
 {
     *kv_out = NULL;
     size_t n = strlen(raw_path) + 6;
@@ -304,6 +447,18 @@ vb_result vb_raw_read_report(const char* raw_path, char** kv_out, vb_error* err)
     return VB_OK;
 }
 
+vb_result vb_raw_read_report(const char* raw_path, char** kv_out, vb_error* err)
+{
+    *kv_out = NULL;
+    vb_result r = vb_raw_verify_pair(raw_path, err); /* the keys of a mixed pair describe other texels */
+    return r == VB_OK ? read_report(raw_path, kv_out, err) : r;
+}
+
+vb_result vb_raw_read_keys(const char* raw_path, char** kv_out, vb_error* err)
+{
+    return read_report(raw_path, kv_out, err);
+}
+
 static int is_integer_in(double v, double lo, double hi) { return v == floor(v) && v >= lo && v <= hi; }
 
 vb_result vb_raw_read(const char* path, vb_texture** out, vb_error* err)
@@ -353,6 +508,8 @@ vb_result vb_raw_read(const char* path, vb_texture** out, vb_error* err)
         } while (ok && eat(&s, ','));
         ok = ok && eat(&s, '}');
     }
+    pair_record rec;
+    find_pair_record(json, json_bytes, &rec);
     vb_free(json);
 
     vb_format f = vb_format_parse(format);
@@ -418,6 +575,10 @@ vb_result vb_raw_read(const char* path, vb_texture** out, vb_error* err)
         r = VB_E_INPUT;
     } else if (r != VB_OK) {
         vb_error_set(err, r, "%s", local.msg);
+    } else if (rec.have < 0) {
+        r = vb_error_set(err, VB_E_INPUT, "%s: \"raw_size\" or \"raw_crc32\" is malformed", json_path);
+    } else if (rec.have && (size != rec.size || crc32_update(0, data, size) != rec.crc)) {
+        r = mismatch(err, path, json_path);
     }
     vb_free(json_path);
     if (r != VB_OK) {

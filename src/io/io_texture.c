@@ -84,7 +84,7 @@ vb_result vb_texture_read(const char* path, vb_texture** out, char** kv_out, vb_
         r = vb_vdb_read_tangents(path, 0, out, kv_out ? &kv : NULL, err);
     } else if (!strcmp(ext, "raw")) {
         r = vb_raw_read(path, out, err);
-        if (r == VB_OK && kv_out && vb_raw_read_report(path, &kv, NULL) != VB_OK)
+        if (r == VB_OK && kv_out && vb_raw_read_keys(path, &kv, NULL) != VB_OK) /* the pair is checked */
             kv = NULL; /* the texels are what matter: a report we cannot read gives no keys */
     } else {
         return vb_error_set(err, VB_E_USAGE, "%s: unknown texture extension (use .ktx2, .vdb or .raw)", path);

@@ -33,13 +33,64 @@ static out_kind output_kind(const char* path)
 
 
 
-/* An output must never replace an input (SPEC §5). */
-static vb_result check_not_input(const vb_bake_job* job, const char* out, vb_error* err)
+/* An output must never replace an input (SPEC §5).  Every file the job writes (OUT, a
+ * .raw's .json, the depfile) is compared with every file it reads (the grid, the mesh
+ * and each file the mesh references: glTF buffers, an OBJ's .mtl) by identity (device +
+ * inode: symlinks and hard links meet) and by path text; a path that does not exist yet
+ * cannot be an input.  The writes are compared with each other too (the depfile must not
+ * be OUT or its .json).  Called before the read with MESH and GRID, and after the read
+ * with every file read, before anything is written. */
+typedef struct job_writes {
+    const char* path[3];
+    const char* what[3]; /* "output", "output's .json", "depfile" */
+    int count;
+    char json[1100];
+} job_writes;
+
+static void job_writes_list(const vb_bake_job* job, out_kind kind, job_writes* w)
 {
-    const char* inputs[2] = {job->mesh_path, job->grid_path};
-    for (int i = 0; i < 2; ++i)
-        if (inputs[i] && (vb_path_same_file(inputs[i], out) || !strcmp(inputs[i], out)))
-            return vb_error_set(err, VB_E_USAGE, "%s: the output would overwrite an input", out);
+    memset(w, 0, sizeof(*w));
+    if (job->output_path) {
+        w->path[w->count] = job->output_path, w->what[w->count++] = "output";
+        if (kind == OUT_RAW) {
+            vb_raw_json_path(job->output_path, w->json, sizeof(w->json));
+            w->path[w->count] = w->json, w->what[w->count++] = "output's .json";
+        }
+    }
+    if (job->depfile_path)
+        w->path[w->count] = job->depfile_path, w->what[w->count++] = "depfile";
+}
+
+static int same_path(const char* a, const char* b)
+{
+    if (!strcmp(a, b) || vb_path_same_file(a, b))
+        return 1;
+    char* ca = vb_path_canonical(a);
+    char* cb = vb_path_canonical(b);
+    int same = ca && cb && !strcmp(ca, cb);
+    vb_free(ca);
+    vb_free(cb);
+    return same;
+}
+
+static vb_result check_not_input(const vb_bake_job* job, out_kind kind, const char* const* reads, size_t nreads,
+                                 vb_error* err)
+{
+    job_writes w;
+    job_writes_list(job, kind, &w);
+    for (int i = 0; i < w.count; ++i) {
+        uint64_t dev, ino, d2, i2;
+        int exists = vb_path_identity(w.path[i], &dev, &ino);
+        for (size_t k = 0; k < nreads; ++k)
+            if (reads[k] && (!strcmp(reads[k], w.path[i]) ||
+                             (exists && vb_path_identity(reads[k], &d2, &i2) && d2 == dev && i2 == ino)))
+                return vb_error_set(err, VB_E_USAGE, "%s: the %s would overwrite an input (%s)", w.path[i],
+                                    w.what[i], reads[k]);
+        for (int k = 0; k < i; ++k)
+            if (same_path(w.path[i], w.path[k]))
+                return vb_error_set(err, VB_E_USAGE, "%s: the %s would overwrite the %s (%s)", w.path[i], w.what[i],
+                                    w.what[k], w.path[k]);
+    }
     return VB_OK;
 }
 
@@ -251,23 +302,14 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
         if (kind == OUT_NONE)
             return vb_error_set(err, VB_E_USAGE, "%s: unknown output extension (use .ktx2, .vdb or .raw)",
                                 job->output_path);
-        vb_result r = check_not_input(job, job->output_path, err);
-        if (r == VB_OK && kind == OUT_RAW) {
-            char json[1100];
-            vb_raw_json_path(job->output_path, json, sizeof(json));
-            r = check_not_input(job, json, err);
-        }
-        if (r != VB_OK)
-            return r;
     } else if (!job->dry_run) {
         return vb_error_set(err, VB_E_USAGE, "no output given (-o OUT)");
     }
-    if (job->depfile_path) {
-        vb_result r = job->output_path ? check_not_input(job, job->depfile_path, err)
-                                       : vb_error_set(err, VB_E_USAGE, "--depfile needs an output");
-        if (r == VB_OK && (vb_path_same_file(job->depfile_path, job->output_path) ||
-                           !strcmp(job->depfile_path, job->output_path)))
-            r = vb_error_set(err, VB_E_USAGE, "%s: the depfile would overwrite the output", job->depfile_path);
+    if (job->depfile_path && !job->output_path)
+        return vb_error_set(err, VB_E_USAGE, "--depfile needs an output");
+    {
+        const char* named[2] = {job->mesh_path, job->grid_path};
+        vb_result r = check_not_input(job, kind, named, 2, err);
         if (r != VB_OK)
             return r;
     }
@@ -310,6 +352,9 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
         r = vb_error_set(err, VB_E_NOMEM, "%s: out of memory", job->grid_path);
         goto done;
     }
+    /* every file read is known now: none may be written (before any write, SPEC §5) */
+    if ((r = check_not_input(job, kind, (const char* const*)in.paths, in.count, err)) != VB_OK)
+        goto done;
     rep->inputs_hash = in.hash;
     rep->input_files = (uint32_t)in.count;
     uint64_t recorded;
