@@ -910,6 +910,7 @@ typedef struct vb_batch_item {
     vb_bake_report report;    /* out */
     vb_error error;           /* out: why it failed */
     int exit_code;            /* out: SPEC §6 code of this asset */
+    const char* origin;       /* in, may be NULL: where the job comes from (MANIFEST:LINE) */
 } vb_batch_item;
 
 typedef struct vb_batch_options {
@@ -928,6 +929,12 @@ typedef struct vb_batch_summary {
     double seconds;
 } vb_batch_summary;
 
+/* Before any job runs: VB_E_USAGE naming both jobs (origin, else name) when a file one job
+ * writes (output, .raw's .json, depfile; none with dry_run) is one another job writes or
+ * reads as MESH or GRID.  Existing files are compared by identity (device + inode), the
+ * others by vb_path_canonical text.  A mesh's own files (glTF buffers, .mtl) are known only
+ * once it is read: each bake checks its own (vb_bake_run), not against other jobs. */
+vb_result vb_batch_check_collisions(const vb_batch_item* items, size_t count, vb_error* err);
 /* Runs every item's bake (deterministic outputs for any thread count). */
 void vb_batch_run(vb_batch_item* items, size_t count, const vb_batch_options* opt, vb_batch_summary* summary);
 

@@ -299,6 +299,7 @@ static int finish_job(batch* b, vb_batch_item* it, cli_bake_args* la, const char
     }
     it->job = *j;
     it->name = j->output_path ? j->output_path : j->grid_path;
+    it->origin = pool_printf(&b->strings, where, "", ""); /* NULL (out of memory): the name is used */
     return -1;
 }
 
@@ -518,6 +519,18 @@ static char* batch_json(const batch* b, const vb_batch_summary* sum, const char*
     return sb.data;
 }
 
+/* No job may write a file another job writes or reads (MESH, GRID): refused before any job
+ * starts, exit 2 naming both lines (vb_batch_check_collisions; man: BATCHES). */
+static int check_collisions(const batch* b)
+{
+    vb_error err = {VB_OK, {0}};
+    vb_result r = vb_batch_check_collisions(b->items, b->count, &err);
+    if (r == VB_OK)
+        return -1;
+    cli_error("%s", err.msg);
+    return vb_result_exit_code(r);
+}
+
 int cmd_bake_batch(cli_bake_args* a)
 {
     if (a->batch && a->npos)
@@ -535,6 +548,11 @@ int cmd_bake_batch(cli_bake_args* a)
         rc = 3;
     }
     if (rc >= 0) {
+        free(b.items);
+        pool_free(&b.strings);
+        return rc;
+    }
+    if ((rc = check_collisions(&b)) >= 0) {
         free(b.items);
         pool_free(&b.strings);
         return rc;

@@ -9,6 +9,8 @@
 
 #include <pthread.h>
 #include <stdatomic.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 typedef struct batch_ctx {
@@ -113,4 +115,119 @@ const char* vb_batch_status_name(vb_batch_status s)
     case VB_BATCH_FAILED: return "failed";
     default: return "not_run";
     }
+}
+
+/* ------------------------------------------------------------------ jobs against each other
+ * One job's output as another's input destroys the input and makes the result depend on
+ * -j; two jobs writing one file leave whichever finished last.  Both are refused before
+ * any job starts (issue 10).  Every path gets a key: "i<dev>:<ino>" for an existing file,
+ * so symlinks and hard links meet, else "p<canonical text>" (a file that does not exist
+ * cannot be read, and any other spelling of it does not exist either).  Sorting the keys
+ * puts the paths naming one file next to each other. */
+
+typedef struct path_use {
+    char* key;
+    const char* path;
+    const char* what; /* "output", "output's .json", "depfile", "mesh", "grid" */
+    size_t job;
+    int writes;
+} path_use;
+
+static int cmp_use(const void* a, const void* b)
+{
+    const path_use* x = a;
+    const path_use* y = b;
+    int c = strcmp(x->key, y->key);
+    if (c)
+        return c;
+    if (x->job != y->job)
+        return x->job < y->job ? -1 : 1;
+    return y->writes - x->writes;
+}
+
+static char* use_key(const char* path)
+{
+    uint64_t dev, ino;
+    if (vb_path_identity(path, &dev, &ino)) {
+        char* k = vb_malloc(48);
+        if (k)
+            snprintf(k, 48, "i%llu:%llu", (unsigned long long)dev, (unsigned long long)ino);
+        return k;
+    }
+    char* c = vb_path_canonical(path);
+    if (!c)
+        return NULL;
+    size_t n = strlen(c) + 2;
+    char* k = vb_malloc(n);
+    if (k)
+        snprintf(k, n, "p%s", c);
+    vb_free(c);
+    return k;
+}
+
+static const char* job_where(const vb_batch_item* it)
+{
+    return it->origin ? it->origin : it->name ? it->name : "?";
+}
+
+vb_result vb_batch_check_collisions(const vb_batch_item* items, size_t count, vb_error* err)
+{
+    size_t cap = count * 5, n = 0;
+    path_use* use = cap ? vb_calloc(cap, sizeof(path_use)) : NULL;
+    char* jsons = cap ? vb_calloc(count, 1100) : NULL; /* the .raw outputs' .json paths */
+    vb_result r = VB_OK;
+    if (count && (!use || !jsons))
+        r = vb_error_set(err, VB_E_NOMEM, "out of memory checking %zu jobs", count);
+    for (size_t i = 0; i < count && r == VB_OK; ++i) {
+        const vb_bake_job* j = &items[i].job;
+        const char* path[5] = {j->mesh_path, j->grid_path, NULL, NULL, NULL};
+        static const char* const what[5] = {"mesh", "grid", "output", "output's .json", "depfile"};
+        if (!j->dry_run) {
+            path[2] = j->output_path;
+            char ext[16];
+            if (j->output_path && !strcmp(vb_path_ext(j->output_path, ext, sizeof(ext)), "raw")) {
+                vb_raw_json_path(j->output_path, jsons + 1100 * i, 1100);
+                path[3] = jsons + 1100 * i;
+            }
+            path[4] = j->depfile_path;
+        }
+        for (int k = 0; k < 5 && r == VB_OK; ++k) {
+            if (!path[k])
+                continue;
+            path_use* u = &use[n];
+            u->key = use_key(path[k]);
+            if (!u->key) {
+                r = vb_error_set(err, VB_E_NOMEM, "%s: out of memory", path[k]);
+                break;
+            }
+            u->path = path[k], u->what = what[k], u->job = i, u->writes = k >= 2;
+            ++n;
+        }
+    }
+    if (r == VB_OK && n)
+        qsort(use, n, sizeof(path_use), cmp_use);
+    /* in each run of one key: a write of one job against any use by another job */
+    for (size_t a = 0; a < n && r == VB_OK;) {
+        size_t b = a;
+        while (b < n && !strcmp(use[b].key, use[a].key))
+            ++b;
+        for (size_t x = a; x < b && r == VB_OK; ++x)
+            for (size_t y = a; y < b; ++y) {
+                if (use[x].job == use[y].job || !use[y].writes || (use[x].writes && x > y))
+                    continue;
+                /* use[y] writes the file use[x] reads or writes: name the earlier line first */
+                const path_use* first = use[x].job < use[y].job ? &use[x] : &use[y];
+                const path_use* second = first == &use[x] ? &use[y] : &use[x];
+                r = vb_error_set(err, VB_E_USAGE, "%s: its %s %s is the %s of %s (%s): jobs must not share a file "
+                                 "one of them writes", job_where(&items[second->job]), second->what, second->path,
+                                 first->what, job_where(&items[first->job]), first->path);
+                break;
+            }
+        a = b;
+    }
+    for (size_t i = 0; i < n; ++i)
+        vb_free(use[i].key);
+    vb_free(use);
+    vb_free(jsons);
+    return r;
 }
