@@ -182,6 +182,8 @@ vb_result vb_output_open(const char* path, vb_output** out, vb_error* err)
     /* registered before it exists (mkstemp only fills in the X's), so that no signal
      * between the creation and the registration can leave it behind */
     if ((o->slot = register_temp(o->temp)) < 0) {
+        vb_free(o->temp); /* not created: nothing to remove */
+        o->temp = NULL;
         vb_output_abort(o);
         return vb_error_set(err, VB_E_NOMEM, "%s: out of memory registering its temporary", path);
     }

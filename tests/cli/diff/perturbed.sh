@@ -1,6 +1,8 @@
 # one texel of a .raw turned by 1 degree: exit 1, the JSON names that one texel and its
 # angle; a flipped w is a handedness mismatch even with --allow-missing
 set -e
+# b.json records b.raw's size and CRC-32 (a hand-edited .raw must update them, man: FILES)
+fix_json='import json, zlib; j = json.load(open("b.json")); d = open("b.raw", "rb").read(); j["raw_size"] = len(d); j["raw_crc32"] = "%08x" % zlib.crc32(d); json.dump(j, open("b.json", "w"))'
 $VB synth torus --resolution 16 -q -o t
 $VB bake t.gltf t.vdb -o a.raw -f rgba32f -q
 cp a.raw b.raw
@@ -26,6 +28,7 @@ imin = j["index_min"]
 json.dump({"index": [imin[0] + i % nx, imin[1] + (i // nx) % ny, imin[2] + i // (nx * ny)], "flip": i},
           open("where.json", "w"))
 PY
+$PY -c "$fix_json"
 rc=0; $VB diff a.raw b.raw --json > r.json || rc=$?
 [ $rc = 1 ]
 rc=0; $VB diff a.raw b.raw --max-angle 1.01 > /dev/null || rc=$?
@@ -52,6 +55,7 @@ w = struct.unpack_from("<f", data, 16 * i + 12)[0]
 struct.pack_into("<f", data, 16 * i + 12, -w)
 open("b.raw", "wb").write(data)
 PY
+$PY -c "$fix_json"
 rc=0; $VB diff a.raw b.raw --max-angle 180 --allow-missing --json > h.json || rc=$?
 [ $rc = 1 ]
 $PY -c "import json; r = json.load(open('h.json')); assert r['texels']['handedness_mismatch'] == 1, r['texels']"
