@@ -370,16 +370,30 @@ static void find_pair_record(const uint8_t* json, size_t size, pair_record* rec)
     rec->have = have_size < 0 || have_crc < 0 ? -1 : have_size && have_crc ? 1 : have_size || have_crc ? -1 : 0;
 }
 
-vb_result vb_raw_verify_pair(const char* raw_path, vb_error* err)
+/* The sidecar OUT.json of OUT.raw, read whole (at most 64 MiB); *json_path_out (may be NULL)
+ * gets its path, owned by the caller. */
+static vb_result read_sidecar(const char* raw_path, char** json_path_out, uint8_t** json, size_t* size,
+                              vb_error* err)
 {
     size_t n = strlen(raw_path) + 6;
     char* json_path = (char*)vb_malloc(n);
     if (!json_path)
         return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", raw_path);
     vb_raw_json_path(raw_path, json_path, n);
+    vb_result r = vb_file_read_all(json_path, (size_t)64 << 20, json, size, err);
+    if (json_path_out && r == VB_OK)
+        *json_path_out = json_path;
+    else
+        vb_free(json_path);
+    return r;
+}
+
+vb_result vb_raw_verify_pair(const char* raw_path, vb_error* err)
+{
+    char* json_path = NULL;
     uint8_t* json = NULL;
     size_t size = 0;
-    vb_result r = vb_file_read_all(json_path, (size_t)64 << 20, &json, &size, err);
+    vb_result r = read_sidecar(raw_path, &json_path, &json, &size, err);
     if (r == VB_OK) {
         pair_record rec;
         find_pair_record(json, size, &rec);
@@ -393,15 +407,9 @@ vb_result vb_raw_verify_pair(const char* raw_path, vb_error* err)
 static vb_result read_report(const char* raw_path, char** kv_out, vb_error* err)
 {
     *kv_out = NULL;
-    size_t n = strlen(raw_path) + 6;
-    char* json_path = (char*)vb_malloc(n);
-    if (!json_path)
-        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", raw_path);
-    vb_raw_json_path(raw_path, json_path, n);
     uint8_t* json = NULL;
     size_t size = 0;
-    vb_result r = vb_file_read_all(json_path, (size_t)64 << 20, &json, &size, err);
-    vb_free(json_path);
+    vb_result r = read_sidecar(raw_path, NULL, &json, &size, err);
     if (r != VB_OK)
         return r;
     /* only the top-level "report" object's string fields are wanted; the rest is skipped */
