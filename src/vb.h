@@ -695,6 +695,22 @@ typedef struct vb_vdb_desc {
 vb_result vb_vdb_describe(const char* path, vb_vdb_desc** out, vb_error* err);
 void vb_vdb_desc_free(vb_vdb_desc* desc);
 
+/* src/io/io_vdb_isolate.c: OpenVDB can corrupt memory on a corrupt file, so with a helper
+ * registered every .vdb reader above (vb_vdb_read_veuv[_memory], vb_vdb_read_tangents,
+ * vb_vdb_describe) parses in a helper process: helper_exe run with argv[1] ==
+ * VB_VDB_HELPER_COMMAND, which must call vb_vdb_helper_main(argc - 1, argv + 1).  A crash
+ * there is VB_E_INPUT "FILE: corrupt OpenVDB file (the reader crashed: signal N, ...)".
+ * Call once before starting threads; NULL (the default) parses in this process. */
+#define VB_VDB_HELPER_COMMAND "__vdb-read"
+void vb_vdb_isolate(const char* helper_exe);
+/* The helper's side: argv[0] == VB_VDB_HELPER_COMMAND; returns the exit status. */
+int vb_vdb_helper_main(int argc, char** argv);
+/* src/io/io_vdb_stamp.c, no OpenVDB: the file metadata string `key` of a .vdb that
+ * volbake wrote and nobody changed since (its header UUID is the hash of its other bytes),
+ * copied to buf (truncated); *found = 0 when absent.  VB_E_INPUT for any other file. */
+vb_result vb_vdb_stamped_key(const char* path, const char* key, char* buf, size_t buf_size, int* found,
+                             vb_error* err);
+
 /* Texel statistics of a tangent texture, decoded with vb_unpack_texel; a texel is
  * present when w != 0 (SPEC §5). */
 typedef struct vb_texture_stats {

@@ -4,6 +4,7 @@
 #include "cli.h"
 
 #include <signal.h>
+#include <stdlib.h>
 #include <string.h>
 #ifdef __GLIBC__
 #include <malloc.h>
@@ -55,6 +56,8 @@ int main(int argc, char** argv)
         return 2;
     }
     const char* cmd = argv[1];
+    if (!strcmp(cmd, VB_VDB_HELPER_COMMAND)) /* internal: the isolated OpenVDB reader */
+        return vb_vdb_helper_main(argc - 1, argv + 1);
     if (!strcmp(cmd, "--version") || !strcmp(cmd, "-V")) {
         printf("volbake %s\n", VB_VERSION_STRING);
         return 0;
@@ -94,6 +97,11 @@ int main(int argc, char** argv)
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
     vb_guard_uncaught();
+    /* every .vdb is parsed in a helper process, this executable again (io_vdb_isolate.c);
+     * VOLBAKE_VDB_IN_PROCESS=1 parses here (profiling, debuggers) */
+    const char* in_process = getenv("VOLBAKE_VDB_IN_PROCESS");
+    if (!(in_process && !strcmp(in_process, "1")))
+        vb_vdb_isolate("/proc/self/exe");
     g_command = c->name;
     return c->run(argc - 1, argv + 1);
 }

@@ -42,6 +42,7 @@
 #include <vector>
 
 #include "io_vdb_common.h"
+#include "io_vdb_isolate.h"
 
 namespace {
 
@@ -796,6 +797,8 @@ extern "C" {
 
 vb_result vb_vdb_read_veuv(const char* path, vb_volume** out, vb_vdb_info* info, vb_error* err)
 {
+    if (vb__vdb_isolated()) /* OpenVDB may corrupt memory on a corrupt file: io_vdb_isolate.c */
+        return vb__vdb_isolated_veuv(path, nullptr, 0, path, out, info, err);
     return guarded_read(path, out, info, err, [&]() -> vb_result {
         struct stat st;
         if (stat(path, &st) != 0)
@@ -814,6 +817,8 @@ vb_result vb_vdb_read_veuv_memory(const void* data, size_t size, const char* nam
 {
     if (!name)
         name = "(memory)";
+    if (vb__vdb_isolated())
+        return vb__vdb_isolated_veuv(nullptr, data, data ? size : 0, name, out, info, err);
     return guarded_read(name, out, info, err, [&]() -> vb_result {
         MemoryBuf buf(data, data ? size : 0);
         std::istream is(&buf);

@@ -32,6 +32,7 @@
 #include <string>
 
 #include "io_vdb_common.h"
+#include "io_vdb_isolate.h"
 
 namespace {
 
@@ -339,12 +340,16 @@ vb_result vb_vdb_read_tangents(const char* path, uint64_t max_texels, vb_texture
     *out = nullptr;
     if (kv_out)
         *kv_out = nullptr;
+    if (vb__vdb_isolated()) /* OpenVDB may corrupt memory on a corrupt file: io_vdb_isolate.c */
+        return vb__vdb_isolated_tangents(path, max_texels, out, kv_out, err);
     return guarded(path, err, [&] { return read_tangents(path, max_texels, out, kv_out, err); });
 }
 
 vb_result vb_vdb_describe(const char* path, vb_vdb_desc** out, vb_error* err)
 {
     *out = nullptr;
+    if (vb__vdb_isolated())
+        return vb__vdb_isolated_describe(path, out, err);
     return guarded(path, err, [&] { return describe(path, out, err); });
 }
 

@@ -138,10 +138,11 @@ static int recorded_inputs(const char* path, out_kind kind, uint64_t* hash)
             found = 0;
         vb_free(head);
     } else if (kind == OUT_VDB) {
-        vb_vdb_desc* d = NULL;
-        if (vb_vdb_describe(path, &d, NULL) == VB_OK)
-            found = vb_kv_lookup(d->metadata, "volbake.inputs", value, sizeof(value));
-        vb_vdb_desc_free(d);
+        /* never an OpenVDB parse: a corrupt output would fail every later bake until
+         * --force.  A file not stamped by volbake (another writer, any corruption) is
+         * simply out of date (io_vdb_stamp.c). */
+        if (vb_vdb_stamped_key(path, "volbake.inputs", value, sizeof(value), &found, NULL) != VB_OK)
+            found = 0;
     } else if (kind == OUT_RAW) {
         char* kv = NULL;
         if (vb_raw_read_report(path, &kv, NULL) == VB_OK)

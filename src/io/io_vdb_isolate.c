@@ -1,0 +1,603 @@
+/* This file is part of volbake; see vb.h for version/license details */
+/* Isolated OpenVDB parsing: a corrupt .vdb is exit 3 whatever the library does (SPEC §6).
+ *
+ * OpenVDB 10 trusts the chunk sizes inside tree data (io::unzipFromStream copies a "raw"
+ * chunk of any stored length into a fixed-size leaf buffer): one bit flipped in a valid
+ * file can corrupt the heap ("double free or corruption", SIGSEGV).  The chunks lie inside
+ * the leaf buffers of every grid type OpenVDB knows, so validating them would mean parsing
+ * the whole format ourselves.  Instead, with a helper registered (vb_vdb_isolate, done by
+ * the CLI), every reader entry point (vb_vdb_read_veuv[_memory], vb_vdb_read_tangents,
+ * vb_vdb_describe) runs in a helper process:
+ * - the helper is this same executable (/proc/self/exe: the same inode even if the file
+ *   was replaced since, so the same struct layouts), started with posix_spawn (safe while
+ *   other threads run, unlike fork with TBB), argv {exe, VB_VDB_HELPER_COMMAND, kind, path,
+ *   arg}, stdin/stdout/stderr on /dev/null, fd 3 a memfd for the result, fd 4 a memfd with
+ *   the input bytes for the from-memory reader, no other descriptor;
+ * - the helper calls the in-process reader and writes its result (the error, or the
+ *   volume / texture / description) to fd 3, framed by a magic and an end marker;
+ * - the parent waits, maps the result and rebuilds the object, checking every count and
+ *   size against the bytes it got (a corrupted helper may write anything): the parent's
+ *   own memory never sees OpenVDB's parse;
+ * - a helper killed by SIGSEGV, SIGABRT, SIGBUS, SIGFPE, SIGILL, SIGSYS or SIGTRAP, or that
+ *   exits without a complete result, means a corrupt file: VB_E_INPUT "FILE: corrupt
+ *   OpenVDB file (the reader crashed: signal N, NAME)".  Another signal (SIGKILL from the
+ *   OOM killer, a SIGTERM meant for the process group) is VB_E_NOMEM or VB_E_IO.
+ * Cost: one process start (OpenVDB, TBB and Boost are loaded again) and one copy of the
+ * result; measured in man/volbake.1 (ENVIRONMENT, VOLBAKE_VDB_IN_PROCESS). */
+#define _GNU_SOURCE
+#include "io_vdb_isolate.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/mman.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+extern char** environ;
+
+static const char* volatile g_helper; /* set once, before any thread starts */
+
+void vb_vdb_isolate(const char* helper_exe)
+{
+    g_helper = helper_exe;
+}
+
+int vb__vdb_isolated(void)
+{
+    return g_helper != NULL;
+}
+
+/* ------------------------------------------------------------------ the result format
+ * Same executable on both sides: native byte order and struct layouts.
+ *   "VBVDBR1\n", int32 result, uint32 message bytes, message,
+ *   then on VB_OK the payload of the kind, then "VBVDBEND". */
+static const char kMagic[8] = {'V', 'B', 'V', 'D', 'B', 'R', '1', '\n'};
+static const char kEnd[8] = {'V', 'B', 'V', 'D', 'B', 'E', 'N', 'D'};
+
+typedef struct writer {
+    FILE* f;
+} writer;
+
+static void put(writer* w, const void* p, size_t n)
+{
+    if (n)
+        fwrite(p, 1, n, w->f);
+}
+static void put_u64(writer* w, uint64_t v)
+{
+    put(w, &v, sizeof(v));
+}
+/* a string, or NULL (length UINT64_MAX) */
+static void put_text(writer* w, const char* s)
+{
+    put_u64(w, s ? (uint64_t)strlen(s) : UINT64_MAX);
+    if (s)
+        put(w, s, strlen(s));
+}
+
+typedef struct reader {
+    const uint8_t* p;
+    size_t left;
+    int ok;
+} reader;
+
+static int get(reader* r, void* dst, size_t n)
+{
+    if (!r->ok || n > r->left)
+        return r->ok = 0;
+    if (n)
+        memcpy(dst, r->p, n);
+    r->p += n;
+    r->left -= n;
+    return 1;
+}
+static uint64_t get_u64(reader* r)
+{
+    uint64_t v = 0;
+    get(r, &v, sizeof(v));
+    return v;
+}
+/* *out: a vb_malloc'ed copy, or NULL for a NULL string; 0 on a short or huge length */
+static int get_text(reader* r, char** out)
+{
+    *out = NULL;
+    uint64_t n = get_u64(r);
+    if (!r->ok || n == UINT64_MAX)
+        return r->ok;
+    if (n > r->left)
+        return r->ok = 0;
+    char* s = (char*)vb_malloc((size_t)n + 1);
+    if (!s)
+        return r->ok = 0;
+    get(r, s, (size_t)n);
+    s[n] = 0;
+    if (memchr(s, 0, (size_t)n)) /* a NUL inside: not what the helper would write */
+        r->ok = 0;
+    *out = s;
+    return r->ok;
+}
+
+/* ------------------------------------------------------------------ the helper */
+
+static void put_volume(writer* w, const vb_volume* vol, const vb_vdb_info* info)
+{
+    put(w, vb_volume_transform(vol), sizeof(vb_affine));
+    put(w, info, sizeof(*info));
+    const size_t n = vb_volume_brick_count(vol);
+    put_u64(w, n);
+    for (size_t i = 0; i < n; ++i) {
+        const vb_brick* b = vb_volume_brick_const(vol, i);
+        put(w, b->origin, sizeof(b->origin));
+        put(w, b->u, sizeof(b->u));
+        put(w, b->v, sizeof(b->v));
+        put(w, b->zone, sizeof(b->zone));
+    }
+}
+
+static void put_texture(writer* w, const vb_texture* t, const char* kv)
+{
+    const int32_t format = (int32_t)t->format;
+    put(w, &format, sizeof(format));
+    put(w, t->dims, sizeof(t->dims));
+    put(w, t->index_min, sizeof(t->index_min));
+    put(w, &t->index_to_world, sizeof(t->index_to_world));
+    put(w, t->world_to_texture, sizeof(t->world_to_texture));
+    put_u64(w, t->data_bytes);
+    put(w, t->data, t->data_bytes);
+    put_text(w, kv);
+}
+
+static void put_desc(writer* w, const vb_vdb_desc* d)
+{
+    put(w, &d->file_version, sizeof(d->file_version));
+    put(w, &d->library_major, sizeof(d->library_major));
+    put(w, &d->library_minor, sizeof(d->library_minor));
+    put(w, d->uuid, sizeof(d->uuid));
+    put_u64(w, d->grid_count);
+    for (size_t i = 0; i < d->grid_count; ++i) {
+        put(w, &d->grids[i], sizeof(d->grids[i])); /* the metadata pointer is replaced on reading */
+        put_text(w, d->grids[i].metadata);
+    }
+    put_text(w, d->metadata);
+}
+
+int vb_vdb_helper_main(int argc, char** argv)
+{
+    /* argv: VB_VDB_HELPER_COMMAND kind path arg */
+    if (argc != 4)
+        return 2;
+    /* a crash here is an expected outcome on a corrupt file: no core dump */
+    struct rlimit no_core = {0, 0};
+    setrlimit(RLIMIT_CORE, &no_core);
+    const char* fault = getenv("VOLBAKE_TEST_VDB_READER_SIGNAL"); /* tests: a reader that crashes */
+    if (fault && atoi(fault) > 0)
+        raise(atoi(fault));
+
+    const char* kind = argv[1];
+    const char* path = argv[2];
+    const unsigned long long arg = strtoull(argv[3], NULL, 10);
+    FILE* f = fdopen(3, "wb");
+    if (!f)
+        return 3;
+    static char buf[1 << 20];
+    setvbuf(f, buf, _IOFBF, sizeof(buf));
+    writer w = {f};
+    vb_error err = {VB_OK, {0}};
+    vb_result r = VB_E_USAGE;
+    vb_volume* vol = NULL;
+    vb_vdb_info info;
+    memset(&info, 0, sizeof(info));
+    vb_texture* tex = NULL;
+    char* kv = NULL;
+    vb_vdb_desc* desc = NULL;
+    if (!strcmp(kind, "veuv")) {
+        r = vb_vdb_read_veuv(path, &vol, &info, &err);
+    } else if (!strcmp(kind, "veuv-memory")) {
+        struct stat st;
+        if (fstat(4, &st) != 0)
+            return 3;
+        const size_t size = (size_t)st.st_size;
+        void* data = size ? mmap(NULL, size, PROT_READ, MAP_PRIVATE, 4, 0) : NULL;
+        if (data == MAP_FAILED)
+            return 3;
+        r = vb_vdb_read_veuv_memory(data, size, path, &vol, &info, &err);
+        if (data)
+            munmap(data, size);
+    } else if (!strcmp(kind, "tangents")) {
+        r = vb_vdb_read_tangents(path, arg >> 1, &tex, (arg & 1) ? &kv : NULL, &err);
+    } else if (!strcmp(kind, "describe")) {
+        r = vb_vdb_describe(path, &desc, &err);
+    } else {
+        vb_error_set(&err, VB_E_USAGE, "%s: unknown reader kind '%s'", path, kind);
+    }
+    const int32_t code = (int32_t)r;
+    const uint32_t msg_bytes = r == VB_OK ? 0 : (uint32_t)strlen(err.msg);
+    put(&w, kMagic, sizeof(kMagic));
+    put(&w, &code, sizeof(code));
+    put(&w, &msg_bytes, sizeof(msg_bytes));
+    put(&w, err.msg, msg_bytes);
+    if (r == VB_OK) {
+        if (vol)
+            put_volume(&w, vol, &info);
+        else if (tex)
+            put_texture(&w, tex, kv);
+        else if (desc)
+            put_desc(&w, desc);
+    }
+    put(&w, kEnd, sizeof(kEnd));
+    const int failed = fflush(f) != 0 || ferror(f);
+    vb_volume_free(vol);
+    vb_texture_free(tex);
+    vb_free(kv);
+    vb_vdb_desc_free(desc);
+    return failed ? 3 : 0;
+}
+
+/* ------------------------------------------------------------------ the parent */
+
+/* A memfd (else an unlinked temporary), close-on-exec, numbered above the helper's 0..4. */
+static int scratch_fd(const char* name)
+{
+    int fd = -1;
+#ifdef MFD_CLOEXEC
+    fd = memfd_create(name, MFD_CLOEXEC);
+#endif
+    if (fd < 0) {
+        FILE* t = tmpfile();
+        fd = t ? dup(fileno(t)) : -1;
+        if (t)
+            fclose(t);
+        if (fd >= 0)
+            fcntl(fd, F_SETFD, FD_CLOEXEC);
+    }
+    (void)name;
+    if (fd >= 0 && fd < 10) {
+        int high = fcntl(fd, F_DUPFD_CLOEXEC, 10);
+        close(fd);
+        fd = high;
+    }
+    return fd;
+}
+
+static int write_all(int fd, const void* data, size_t size)
+{
+    const uint8_t* p = (const uint8_t*)data;
+    while (size) {
+        ssize_t n = write(fd, p, size > (1u << 30) ? (1u << 30) : size);
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n <= 0)
+            return 0;
+        p += n;
+        size -= (size_t)n;
+    }
+    return 1;
+}
+
+static int is_crash(int sig)
+{
+    return sig == SIGSEGV || sig == SIGABRT || sig == SIGBUS || sig == SIGFPE || sig == SIGILL || sig == SIGSYS ||
+           sig == SIGTRAP;
+}
+
+/* The mapped result of a helper run; r->ok == 0 when there is none. */
+typedef struct run {
+    void* map;
+    size_t size;
+    reader rd;
+} run;
+
+static void run_free(run* x)
+{
+    if (x->map && x->map != MAP_FAILED)
+        munmap(x->map, x->size);
+    memset(x, 0, sizeof(*x));
+}
+
+/* Runs the helper on (kind, path, arg) and maps its result; on VB_OK x->rd is at the
+ * payload.  Every failure of the helper itself becomes a message naming `name`. */
+static vb_result run_helper(const char* kind, const char* path, const char* name, unsigned long long arg,
+                            const void* data, size_t size, run* x, vb_error* err)
+{
+    memset(x, 0, sizeof(*x));
+    int out_fd = scratch_fd("volbake-vdb-result"), in_fd = -1;
+    if (out_fd < 0)
+        return vb_error_set(err, VB_E_IO, "%s: cannot create the OpenVDB reader's result file: %s", name,
+                            strerror(errno));
+    if (!path) {
+        in_fd = scratch_fd("volbake-vdb-input");
+        if (in_fd < 0 || !write_all(in_fd, data, size)) {
+            int e = errno;
+            close(out_fd);
+            if (in_fd >= 0)
+                close(in_fd);
+            return vb_error_set(err, e == ENOMEM ? VB_E_NOMEM : VB_E_IO,
+                                "%s: cannot hand the grid to the OpenVDB reader: %s", name, strerror(e));
+        }
+    }
+    char arg_text[32];
+    snprintf(arg_text, sizeof(arg_text), "%llu", arg);
+    /* execve takes char*: writable copies */
+    char exe_name[] = "volbake", command[] = VB_VDB_HELPER_COMMAND, kind_text[16];
+    snprintf(kind_text, sizeof(kind_text), "%s", kind);
+    const char* target = path ? path : name;
+    char* target_text = (char*)vb_malloc(strlen(target) + 1);
+    if (!target_text) {
+        close(out_fd);
+        if (in_fd >= 0)
+            close(in_fd);
+        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", name);
+    }
+    memcpy(target_text, target, strlen(target) + 1);
+    char* argv[] = {exe_name, command, kind_text, target_text, arg_text, NULL};
+
+    posix_spawn_file_actions_t fa;
+    posix_spawnattr_t attr;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawnattr_init(&attr);
+    posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
+    posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_adddup2(&fa, out_fd, 3);
+    if (in_fd >= 0)
+        posix_spawn_file_actions_adddup2(&fa, in_fd, 4);
+#if defined(__GLIBC__) && (__GLIBC__ > 2 || (__GLIBC__ == 2 && __GLIBC_MINOR__ >= 34))
+    /* other threads' descriptors (outputs being written) stay out of the helper */
+    posix_spawn_file_actions_addclosefrom_np(&fa, 5);
+#endif
+    sigset_t none, all;
+    sigemptyset(&none);
+    sigfillset(&all);
+    posix_spawnattr_setsigmask(&attr, &none);
+    posix_spawnattr_setsigdefault(&attr, &all);
+    posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
+    pid_t pid = 0;
+    int rc = posix_spawn(&pid, g_helper, &fa, &attr, argv, environ);
+    posix_spawn_file_actions_destroy(&fa);
+    posix_spawnattr_destroy(&attr);
+    vb_free(target_text);
+    if (in_fd >= 0)
+        close(in_fd);
+    if (rc != 0) {
+        close(out_fd);
+        return vb_error_set(err, rc == ENOMEM || rc == EAGAIN ? VB_E_NOMEM : VB_E_IO,
+                            "%s: cannot start the OpenVDB reader (%s): %s", name, g_helper, strerror(rc));
+    }
+    int status = 0;
+    while (waitpid(pid, &status, 0) < 0) {
+        if (errno != EINTR) {
+            close(out_fd);
+            return vb_error_set(err, VB_E_IO, "%s: lost the OpenVDB reader: %s", name, strerror(errno));
+        }
+    }
+    if (WIFSIGNALED(status)) {
+        close(out_fd);
+        const int sig = WTERMSIG(status);
+        if (is_crash(sig))
+            return vb_error_set(err, VB_E_INPUT, "%s: corrupt OpenVDB file (the reader crashed: signal %d, %s)", name,
+                                sig, strsignal(sig));
+        if (sig == SIGKILL)
+            return vb_error_set(err, VB_E_NOMEM, "%s: the OpenVDB reader was killed (signal 9: out of memory?)", name);
+        return vb_error_set(err, VB_E_IO, "%s: the OpenVDB reader was stopped by signal %d (%s)", name, sig,
+                            strsignal(sig));
+    }
+    struct stat st;
+    if (fstat(out_fd, &st) == 0 && st.st_size > 0) {
+        x->size = (size_t)st.st_size;
+        x->map = mmap(NULL, x->size, PROT_READ, MAP_PRIVATE, out_fd, 0);
+    }
+    close(out_fd);
+    if (!x->map || x->map == MAP_FAILED) {
+        x->map = NULL;
+        const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+        return vb_error_set(err, VB_E_INPUT, "%s: corrupt OpenVDB file (the reader exited with status %d, no result)",
+                            name, code);
+    }
+    /* a complete result: magic, code, message, ..., end marker last */
+    x->rd.p = (const uint8_t*)x->map;
+    x->rd.left = x->size;
+    x->rd.ok = 1;
+    char magic[8];
+    int32_t code = 0;
+    uint32_t msg_bytes = 0;
+    get(&x->rd, magic, 8);
+    get(&x->rd, &code, 4);
+    get(&x->rd, &msg_bytes, 4);
+    const int framed = x->rd.ok && !memcmp(magic, kMagic, 8) && x->size >= 8 &&
+                       !memcmp((const uint8_t*)x->map + x->size - 8, kEnd, 8) && msg_bytes < x->rd.left &&
+                       code >= 0 && code < VB_RESULT_COUNT;
+    if (!framed || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+        const int ex = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+        run_free(x);
+        return vb_error_set(err, VB_E_INPUT, "%s: corrupt OpenVDB file (the reader exited with status %d%s)", name, ex,
+                            framed ? "" : ", no complete result");
+    }
+    x->rd.left -= 8; /* the end marker */
+    if (code != VB_OK) {
+        char msg[sizeof(err->msg)];
+        const size_t n = msg_bytes < sizeof(msg) - 1 ? msg_bytes : sizeof(msg) - 1;
+        get(&x->rd, msg, n);
+        msg[n] = 0;
+        for (size_t i = 0; i < n; ++i)
+            if (msg[i] == '\n' || msg[i] == '\r' || msg[i] == 0)
+                msg[i] = ' ';
+        run_free(x);
+        return vb_error_set(err, (vb_result)code, "%s", n ? msg : "unknown error in the OpenVDB reader");
+    }
+    x->rd.p += msg_bytes;
+    x->rd.left -= msg_bytes;
+    return VB_OK;
+}
+
+static vb_result bad_result(run* x, const char* name, vb_error* err)
+{
+    run_free(x);
+    return vb_error_set(err, VB_E_INPUT, "%s: corrupt OpenVDB file (the reader's result is inconsistent)", name);
+}
+
+vb_result vb__vdb_isolated_veuv(const char* path, const void* data, size_t size, const char* name, vb_volume** out,
+                                vb_vdb_info* info, vb_error* err)
+{
+    *out = NULL;
+    if (info)
+        memset(info, 0, sizeof(*info));
+    if (!name)
+        name = path ? path : "(memory)";
+    run x;
+    vb_result r = run_helper(path ? "veuv" : "veuv-memory", path, name, 0, data, size, &x, err);
+    if (r != VB_OK)
+        return r;
+    vb_affine xform;
+    vb_vdb_info got;
+    get(&x.rd, &xform, sizeof(xform));
+    get(&x.rd, &got, sizeof(got));
+    const uint64_t n = get_u64(&x.rd);
+    const size_t brick_bytes = 3 * sizeof(int32_t) + 3 * VB_BRICK_TEXELS * 4;
+    if (!x.rd.ok || n > x.rd.left / brick_bytes || n * brick_bytes != x.rd.left)
+        return bad_result(&x, name, err);
+    got.uv_source[sizeof(got.uv_source) - 1] = 0;
+    got.zone_source[sizeof(got.zone_source) - 1] = 0;
+    vb_volume* vol = NULL;
+    if ((r = vb_volume_create(&xform, &vol, err)) != VB_OK) {
+        run_free(&x);
+        return r;
+    }
+    for (uint64_t i = 0; i < n; ++i) {
+        int32_t o[3];
+        get(&x.rd, o, sizeof(o));
+        if ((o[0] | o[1] | o[2]) & (VB_BRICK_DIM - 1) || vb_volume_brick_find(vol, o[0], o[1], o[2])) {
+            vb_volume_free(vol);
+            return bad_result(&x, name, err);
+        }
+        vb_brick* b = vb_volume_brick_at(vol, o[0], o[1], o[2], 1);
+        if (!b) {
+            vb_volume_free(vol);
+            run_free(&x);
+            return vb_error_set(err, VB_E_NOMEM, "%s: out of memory reading the grid", name);
+        }
+        get(&x.rd, b->u, sizeof(b->u));
+        get(&x.rd, b->v, sizeof(b->v));
+        get(&x.rd, b->zone, sizeof(b->zone));
+    }
+    run_free(&x);
+    vb_volume_sort_bricks(vol);
+    if (info)
+        *info = got;
+    *out = vol;
+    return VB_OK;
+}
+
+vb_result vb__vdb_isolated_tangents(const char* path, uint64_t max_texels, vb_texture** out, char** kv_out,
+                                    vb_error* err)
+{
+    *out = NULL;
+    if (kv_out)
+        *kv_out = NULL;
+    if (max_texels > (UINT64_MAX >> 2))
+        max_texels = UINT64_MAX >> 2;
+    run x;
+    vb_result r = run_helper("tangents", path, path, (unsigned long long)(max_texels << 1 | (kv_out ? 1 : 0)), NULL,
+                             0, &x, err);
+    if (r != VB_OK)
+        return r;
+    vb_texture* t = (vb_texture*)vb_calloc(1, sizeof(vb_texture));
+    if (!t) {
+        run_free(&x);
+        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", path);
+    }
+    int32_t format = 0;
+    get(&x.rd, &format, sizeof(format));
+    get(&x.rd, t->dims, sizeof(t->dims));
+    get(&x.rd, t->index_min, sizeof(t->index_min));
+    get(&x.rd, &t->index_to_world, sizeof(t->index_to_world));
+    get(&x.rd, t->world_to_texture, sizeof(t->world_to_texture));
+    const uint64_t bytes = get_u64(&x.rd);
+    const vb_format_info* fi = x.rd.ok && format >= 0 ? vb_format_get((vb_format)format) : NULL;
+    uint64_t want = fi ? fi->bytes : 0;
+    for (int a = 0; a < 3 && want; ++a)
+        want = t->dims[a] && want <= UINT64_MAX / t->dims[a] ? want * t->dims[a] : 0;
+    if (!fi || !want || want != bytes || bytes > x.rd.left) {
+        vb_texture_free(t);
+        return bad_result(&x, path, err);
+    }
+    t->format = (vb_format)format;
+    t->data_bytes = (size_t)bytes;
+    t->data = (uint8_t*)vb_malloc((size_t)bytes);
+    if (!t->data) {
+        vb_texture_free(t);
+        run_free(&x);
+        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory for %llu texels", path,
+                            (unsigned long long)(bytes / fi->bytes));
+    }
+    get(&x.rd, t->data, (size_t)bytes);
+    char* kv = NULL;
+    get_text(&x.rd, &kv);
+    if (!x.rd.ok || x.rd.left) {
+        vb_free(kv);
+        vb_texture_free(t);
+        return bad_result(&x, path, err);
+    }
+    run_free(&x);
+    if (kv_out)
+        *kv_out = kv;
+    else
+        vb_free(kv);
+    *out = t;
+    return VB_OK;
+}
+
+vb_result vb__vdb_isolated_describe(const char* path, vb_vdb_desc** out, vb_error* err)
+{
+    *out = NULL;
+    run x;
+    vb_result r = run_helper("describe", path, path, 0, NULL, 0, &x, err);
+    if (r != VB_OK)
+        return r;
+    vb_vdb_desc* d = (vb_vdb_desc*)vb_calloc(1, sizeof(vb_vdb_desc));
+    if (!d) {
+        run_free(&x);
+        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", path);
+    }
+    get(&x.rd, &d->file_version, sizeof(d->file_version));
+    get(&x.rd, &d->library_major, sizeof(d->library_major));
+    get(&x.rd, &d->library_minor, sizeof(d->library_minor));
+    get(&x.rd, d->uuid, sizeof(d->uuid));
+    d->uuid[sizeof(d->uuid) - 1] = 0;
+    const uint64_t n = get_u64(&x.rd);
+    if (!x.rd.ok || n > x.rd.left / (sizeof(vb_vdb_grid_desc) + 8)) {
+        vb_vdb_desc_free(d);
+        return bad_result(&x, path, err);
+    }
+    if (n && !(d->grids = (vb_vdb_grid_desc*)vb_calloc((size_t)n, sizeof(vb_vdb_grid_desc)))) {
+        vb_vdb_desc_free(d);
+        run_free(&x);
+        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", path);
+    }
+    for (uint64_t i = 0; i < n && x.rd.ok; ++i) {
+        vb_vdb_grid_desc* g = &d->grids[d->grid_count++];
+        get(&x.rd, g, sizeof(*g));
+        g->metadata = NULL;
+        g->name[sizeof(g->name) - 1] = 0;
+        g->type[sizeof(g->type) - 1] = 0;
+        g->value_type[sizeof(g->value_type) - 1] = 0;
+        g->grid_class[sizeof(g->grid_class) - 1] = 0;
+        g->vector_type[sizeof(g->vector_type) - 1] = 0;
+        g->map_type[sizeof(g->map_type) - 1] = 0;
+        get_text(&x.rd, &g->metadata);
+    }
+    get_text(&x.rd, &d->metadata);
+    if (!x.rd.ok || x.rd.left) {
+        vb_vdb_desc_free(d);
+        return bad_result(&x, path, err);
+    }
+    run_free(&x);
+    *out = d;
+    return VB_OK;
+}

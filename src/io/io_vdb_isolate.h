@@ -1,0 +1,28 @@
+/* This file is part of volbake; see vb.h for version/license details */
+/* Private to the OpenVDB adapters: the isolated parse of src/io/io_vdb_isolate.c.  When a
+ * helper is registered (vb_vdb_isolate), each reader entry point hands its whole call to a
+ * helper process and returns what it sends back; in the helper (and without one) the
+ * entry points parse in this process. */
+#ifndef VB_IO_VDB_ISOLATE_H
+#define VB_IO_VDB_ISOLATE_H
+
+#include "../vb.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* 1 when a helper is registered: the entry points call the functions below */
+int vb__vdb_isolated(void);
+/* path != NULL: the file; else data/size (copied to the helper), name in messages */
+vb_result vb__vdb_isolated_veuv(const char* path, const void* data, size_t size, const char* name, vb_volume** out,
+                                vb_vdb_info* info, vb_error* err);
+vb_result vb__vdb_isolated_tangents(const char* path, uint64_t max_texels, vb_texture** out, char** kv_out,
+                                    vb_error* err);
+vb_result vb__vdb_isolated_describe(const char* path, vb_vdb_desc** out, vb_error* err);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif
