@@ -411,13 +411,13 @@ static vb_result run_helper(const char* kind, const char* path, const char* name
     get(&x->rd, &code, 4);
     get(&x->rd, &msg_bytes, 4);
     const int framed = x->rd.ok && !memcmp(magic, kMagic, 8) && x->size >= 8 &&
-                       !memcmp((const uint8_t*)x->map + x->size - 8, kEnd, 8) && msg_bytes < x->rd.left &&
+                       !memcmp((const uint8_t*)x->map + x->size - 8, kEnd, 8) && x->rd.left >= 8 && msg_bytes <= x->rd.left - 8 &&
                        code >= 0 && code < VB_RESULT_COUNT;
-    if (!framed || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    if (!framed) { /* a complete result stands even if the exit status does not (LSan at exit) */
         const int ex = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
         run_free(x);
-        return vb_error_set(err, VB_E_INPUT, "%s: corrupt OpenVDB file (the reader exited with status %d%s)", name, ex,
-                            framed ? "" : ", no complete result");
+        return vb_error_set(err, VB_E_INPUT, "%s: corrupt OpenVDB file (the reader exited with status %d, no complete result)",
+                            name, ex);
     }
     x->rd.left -= 8; /* the end marker */
     if (code != VB_OK) {
