@@ -164,6 +164,12 @@ fuzz-replay: $(FUZZ_REPLAY_BINS) $(FUZZ_LSAN)
 	  else \
 	    printf '%s\n' "$$out"; echo "FAIL fuzz-replay $$t (exit $$rc)"; fail=1; \
 	  fi; \
-	done; exit $$fail
+	done; \
+	out=$$($(FUZZ_ENV) $(FUZZ_REPLAY_DIR)/vdb --isolate tests/fuzz/isolated/vdb 2>&1); rc=$$?; \
+	if [ $$rc = 0 ]; then \
+	  echo "ok   fuzz-replay vdb --isolate: $$(printf '%s\n' "$$out" | tail -n1)"; \
+	else \
+	  printf '%s\n' "$$out"; echo "FAIL fuzz-replay vdb --isolate (exit $$rc)"; fail=1; \
+	fi; exit $$fail
 
 -include $(wildcard $(FUZZ_DIR)/obj/*.d $(FUZZ_DIR)/obj/*/*.d $(FUZZ_REPLAY_DIR)/*.d)

@@ -1,11 +1,13 @@
 /* This file is part of volbake; see vb.h for version/license details */
 /* Replays inputs through a fuzz target without libFuzzer (make fuzz-replay, make test):
- *   replay PATH...
+ *   replay [--isolate] PATH...
  * Each PATH is a file, or a directory whose regular files (not those starting with '.',
  * such as .gitkeep) are read in sorted (strcmp) order.  Every input goes to
  * LLVMFuzzerTestOneInput once; a finding aborts the process (or a sanitizer reports it).
  * Prints "replay: N inputs" and exits 0; 2 when a path cannot be read. */
 #define _POSIX_C_SOURCE 200809L
+#include "vb.h"
+
 #include <dirent.h>
 #include <errno.h>
 #include <stdint.h>
@@ -115,7 +117,16 @@ int main(int argc, char** argv)
 {
     size_t count = 0;
     int ok = 1;
-    for (int i = 1; i < argc && ok; ++i) {
+    int first = 1;
+    /* --isolate: the .vdb readers parse in a helper process, this binary again, as in the
+     * CLI (inputs that crash OpenVDB itself, tests/fuzz/isolated/) */
+    if (argc > 1 && !strcmp(argv[1], VB_VDB_HELPER_COMMAND))
+        return vb_vdb_helper_main(argc - 1, argv + 1);
+    if (argc > 1 && !strcmp(argv[1], "--isolate")) {
+        vb_vdb_isolate("/proc/self/exe");
+        first = 2;
+    }
+    for (int i = first; i < argc && ok; ++i) {
         struct stat st;
         if (stat(argv[i], &st) != 0) {
             fprintf(stderr, "replay: %s: %s\n", argv[i], strerror(errno));
