@@ -396,6 +396,10 @@ typedef struct vb_texture {
  * Returns 0 if the transform is not invertible. */
 int vb_world_to_texture(const vb_affine* index_to_world, const int32_t index_min[3],
                         const uint32_t dims[3], double m[16]);
+/* src/io/io_texture.c: NULL when a stored world->texture matrix (column-major) is usable
+ * (finite, affine: bottom row 0 0 0 1, invertible 3x3 part), else what is wrong with it;
+ * readers refuse the others (VB_E_INPUT) rather than measure nothing. */
+const char* vb_world_to_texture_problem(const double m[16]);
 /* index->world as a column-major 4x4. */
 void vb_affine_to_mat4(const vb_affine* m, double out[16]);
 

@@ -425,6 +425,9 @@ static vb_result kv_measure(void* p, const char* key, size_t klen, const char* v
         return vb_error_set(c->err, VB_E_INPUT, "%s: volbake.indexMin is not 3 integers", c->name);
     if (is_m && !(c->have_m = parse_doubles(buf, c->m, 16)))
         return vb_error_set(c->err, VB_E_INPUT, "%s: volbake.worldToTexture is not 16 numbers", c->name);
+    const char* bad_m = is_m ? vb_world_to_texture_problem(c->m) : NULL;
+    if (bad_m) /* else eval would measure nothing and diff compare other places */
+        return vb_error_set(c->err, VB_E_INPUT, "%s: volbake.worldToTexture %s", c->name, bad_m);
     return VB_OK;
 }
 

@@ -395,6 +395,13 @@ vb_result vb_raw_read(const char* path, vb_texture** out, vb_error* err)
                 tex->index_to_world.a[3 * row + c] = i2w[4 * c + row];
             tex->index_to_world.b[row] = i2w[12 + row];
         }
+    const char* bad_w2t = have_w2t ? vb_world_to_texture_problem(w2t) : NULL;
+    if (bad_w2t) {
+        vb_texture_free(tex);
+        vb_error_set(err, VB_E_INPUT, "%s: \"world_to_texture\" %s", json_path, bad_w2t);
+        vb_free(json_path);
+        return VB_E_INPUT;
+    }
     if (have_w2t)
         memcpy(tex->world_to_texture, w2t, sizeof(w2t));
     else if (!vb_world_to_texture(&tex->index_to_world, tex->index_min, tex->dims, tex->world_to_texture)) {

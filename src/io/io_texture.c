@@ -12,6 +12,7 @@
  * Khronos Data Format Specification 1.3, basic descriptor block (KDF §5). */
 #include "../vb.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -65,6 +66,33 @@ static char* kv_append(char* text, const char* key, const char* value)
     }
     snprintf(t + old, add + 1, "%s=%s\n", key, value);
     return t;
+}
+
+/* ------------------------------------------------------------------ world->texture */
+
+const char* vb_world_to_texture_problem(const double m[16])
+{
+    double scale = 0.0;
+    for (int i = 0; i < 16; ++i) {
+        if (!isfinite(m[i]))
+            return "holds a NaN or infinite number";
+        if (i % 4 != 3)
+            scale = fmax(scale, fabs(m[i]));
+    }
+    if (scale == 0.0 && m[15] == 0.0)
+        return "is all zero";
+    /* SPEC §5: M = S * T * (world->index) is affine; a shader divides by nothing */
+    if (fabs(m[3]) + fabs(m[7]) + fabs(m[11]) > 1e-9 * scale || fabs(m[15] - 1.0) > 1e-9)
+        return "is projective (its bottom row is not 0 0 0 1)";
+    vb_affine a, inv;
+    for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c)
+            a.a[3 * r + c] = m[4 * c + r];
+        a.b[r] = m[12 + r];
+    }
+    if (!vb_affine_invert(&a, &inv))
+        return "is singular (no texel has a world position)";
+    return NULL;
 }
 
 /* ------------------------------------------------------------------ any texture */

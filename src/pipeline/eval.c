@@ -855,6 +855,22 @@ vb_result vb_eval_run(const vb_eval_job* job, vb_eval_report* rep, vb_error* err
     rep->seconds_read = files.seconds_read;
     if (r != VB_OK)
         goto done;
+    if (rep->gpu.all.measured == 0 && rep->zone_aware.all.measured == 0) {
+        /* no figure to compare with a threshold: passing would be a lie (exit 3, not 0) */
+        if (rep->outside == rep->samples)
+            r = vb_error_set(err, VB_E_INPUT,
+                             "%s: none of %llu samples falls inside the texture on a present texel: nothing measured "
+                             "(is it baked from %s?)",
+                             job->tangents_path, (unsigned long long)rep->samples, job->grid_path);
+        else
+            r = vb_error_set(err, VB_E_INPUT,
+                             "%s: no sample could be measured (%llu samples: %llu outside, %llu NaN, %llu without a "
+                             "reference tangent)",
+                             job->tangents_path, (unsigned long long)rep->samples, (unsigned long long)rep->outside,
+                             (unsigned long long)rep->zone_aware.all.nan,
+                             (unsigned long long)rep->zone_aware.all.ref_undefined);
+        goto done;
+    }
     if (rep->outside)
         vb__job_warn(&job->hooks, &rep->warnings, "%s: %llu of %llu samples (%.2f%%) fall outside the texture or on empty texels", job->mesh_path,
              (unsigned long long)rep->outside, (unsigned long long)rep->samples,
