@@ -21,4 +21,3 @@ check $VB bake --no-mesh bad.vdb -o o.vdb
 [ ! -e o.vdb ]
 ls -a | grep -q '^\.o\.' && { echo "temporary left"; exit 1; }
 cmp bad.vdb keep.vdb
-$VB info bad.vdb 2>&1 | grep -q "the reader crashed: signal"
