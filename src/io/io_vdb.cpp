@@ -29,9 +29,11 @@
 
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <mutex>
@@ -658,10 +660,31 @@ vb_result read_stream(std::istream& is, const char* name, vb_volume** out, vb_vd
     return read_grids(*grids, name, out, info, err);
 }
 
-/* Exceptions while parsing mean bad contents (SPEC §6 exit 3); bad_alloc may also be a
- * corrupt size field, but is reported as memory (exit 5). */
+/* A std::bad_alloc while reading a file of file_bytes (0: unknown).  OpenVDB sizes chunk
+ * buffers by the lengths stored in the tree data (tests/fuzz/README.md, K2): a flipped bit
+ * asks for terabytes.  No single allocation of a valid file's parse exceeds the file (a
+ * compressed chunk) or a node's fixed tables (under 1 MB), so when max(4 x file, 64 MB)
+ * can still be allocated, the one that failed asked for more than any valid file needs: a
+ * corrupt size field, exit 3 (SPEC §6); otherwise memory is short, exit 5. */
+vb_result read_bad_alloc(const char* name, uint64_t file_bytes, vb_error* err)
+{
+    static void* volatile probe; /* volatile: the compiler may not elide the allocation */
+    const uint64_t want = std::max<uint64_t>(file_bytes > UINT64_MAX / 4 ? UINT64_MAX : 4 * file_bytes, 64u << 20);
+    probe = want <= SIZE_MAX ? std::malloc(size_t(want)) : nullptr;
+    const bool room = probe != nullptr;
+    std::free(probe);
+    probe = nullptr;
+    if (room && file_bytes)
+        return vb_error_set(err, VB_E_INPUT,
+                            "%s: corrupt VDB file (a stored size asks for more memory than any valid file needs)", name);
+    return vb_error_set(err, VB_E_NOMEM, "%s: out of memory reading the grids", name);
+}
+
+/* Exceptions while parsing mean bad contents (SPEC §6 exit 3); bad_alloc is memory
+ * (exit 5) unless it can only be a corrupt size field (read_bad_alloc). */
 template <class Fn>
-vb_result guarded_read(const char* name, vb_volume** out, vb_vdb_info* info, vb_error* err, Fn&& fn)
+vb_result guarded_read(const char* name, uint64_t file_bytes, vb_volume** out, vb_vdb_info* info, vb_error* err,
+                       Fn&& fn)
 {
     *out = nullptr;
     if (info)
@@ -670,7 +693,7 @@ vb_result guarded_read(const char* name, vb_volume** out, vb_vdb_info* info, vb_
         vdb_init();
         return fn();
     } catch (const std::bad_alloc&) {
-        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory reading the grids (or a corrupt size field)", name);
+        return read_bad_alloc(name, file_bytes, err);
     } catch (const openvdb::Exception& e) {
         return vb_error_set(err, VB_E_INPUT, "%s: invalid VDB file: %s", name, one_line(e.what()).c_str());
     } catch (const std::exception& e) {
@@ -799,7 +822,9 @@ vb_result vb_vdb_read_veuv(const char* path, vb_volume** out, vb_vdb_info* info,
 {
     if (vb__vdb_isolated()) /* OpenVDB may corrupt memory on a corrupt file: io_vdb_isolate.c */
         return vb__vdb_isolated_veuv(path, nullptr, 0, path, out, info, err);
-    return guarded_read(path, out, info, err, [&]() -> vb_result {
+    struct stat file_st;
+    const uint64_t file_bytes = stat(path, &file_st) == 0 ? uint64_t(file_st.st_size) : 0;
+    return guarded_read(path, file_bytes, out, info, err, [&]() -> vb_result {
         struct stat st;
         if (stat(path, &st) != 0)
             return vb_error_set(err, VB_E_IO, "%s: cannot open: %s", path, std::strerror(errno));
@@ -819,7 +844,7 @@ vb_result vb_vdb_read_veuv_memory(const void* data, size_t size, const char* nam
         name = "(memory)";
     if (vb__vdb_isolated())
         return vb__vdb_isolated_veuv(nullptr, data, data ? size : 0, name, out, info, err);
-    return guarded_read(name, out, info, err, [&]() -> vb_result {
+    return guarded_read(name, data ? size : 0, out, info, err, [&]() -> vb_result {
         MemoryBuf buf(data, data ? size : 0);
         std::istream is(&buf);
         return read_stream(is, name, out, info, err);
@@ -938,4 +963,8 @@ bool affine_equal(const vb_affine& x, const vb_affine& y) { return ::affine_equa
 const char* type_label(const openvdb::GridBase& g) { return ::type_label(g); }
 std::string grid_list(const openvdb::GridPtrVec& grids) { return ::grid_list(grids); }
 vb_result check_layout(std::istream& is, const char* name, vb_error* err) { return ::check_layout(is, name, err); }
+vb_result read_bad_alloc(const char* name, uint64_t file_bytes, vb_error* err)
+{
+    return ::read_bad_alloc(name, file_bytes, err);
+}
 } // namespace vbvdb

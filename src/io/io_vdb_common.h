@@ -25,6 +25,9 @@ const char* type_label(const openvdb::GridBase& g);
 std::string grid_list(const openvdb::GridPtrVec& grids);
 /* Header and grid table against the file size, before OpenVDB parses anything */
 vb_result check_layout(std::istream& is, const char* name, vb_error* err);
+/* A std::bad_alloc while reading a file of file_bytes: a corrupt size field (VB_E_INPUT)
+ * when memory is not short, else VB_E_NOMEM */
+vb_result read_bad_alloc(const char* name, uint64_t file_bytes, vb_error* err);
 } // namespace vbvdb
 
 #endif
