@@ -11,11 +11,11 @@
  * - the helper is this same executable (/proc/self/exe: the same inode even if the file
  *   was replaced since, so the same struct layouts), started with posix_spawn (safe while
  *   other threads run, unlike fork with TBB), argv {exe, VB_VDB_HELPER_COMMAND, kind, path,
- *   arg}, stdin/stdout/stderr on /dev/null, fd 3 a memfd for the result, fd 4 a memfd with
- *   the input bytes for the from-memory reader, no other descriptor;
+ *   arg}, stdin/stdout/stderr on /dev/null, fd 3 a socket for the result, fd 4 one that
+ *   sends the input bytes for the from-memory reader, no other descriptor;
  * - the helper calls the in-process reader and writes its result (the error, or the
  *   volume / texture / description) to fd 3, framed by a magic and an end marker;
- * - the parent waits, maps the result and rebuilds the object, checking every count and
+ * - the parent reads the result, waits, and rebuilds the object, checking every count and
  *   size against the bytes it got (a corrupted helper may write anything): the parent's
  *   own memory never sees OpenVDB's parse;
  * - a helper killed by SIGSEGV, SIGABRT, SIGBUS, SIGFPE, SIGILL, SIGSYS or SIGTRAP, or that
@@ -34,7 +34,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/mman.h>
+#include <sys/socket.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -200,16 +200,29 @@ int vb_vdb_helper_main(int argc, char** argv)
     if (!strcmp(kind, "veuv")) {
         r = vb_vdb_read_veuv(path, &vol, &info, &err);
     } else if (!strcmp(kind, "veuv-memory")) {
-        struct stat st;
-        if (fstat(4, &st) != 0)
-            return 3;
-        const size_t size = (size_t)st.st_size;
-        void* data = size ? mmap(NULL, size, PROT_READ, MAP_PRIVATE, 4, 0) : NULL;
-        if (data == MAP_FAILED)
-            return 3;
+        size_t size = 0, cap = 0;
+        uint8_t* data = NULL;
+        for (;;) {
+            if (size == cap) {
+                size_t grown = cap ? 2 * cap : (1u << 20);
+                uint8_t* p = (uint8_t*)vb_realloc(data, cap, grown);
+                if (!p)
+                    return 3;
+                data = p;
+                cap = grown;
+            }
+            ssize_t n = read(4, data + size, cap - size);
+            if (n < 0 && errno == EINTR)
+                continue;
+            if (n < 0)
+                return 3;
+            if (n == 0)
+                break;
+            size += (size_t)n;
+        }
+        close(4);
         r = vb_vdb_read_veuv_memory(data, size, path, &vol, &info, &err);
-        if (data)
-            munmap(data, size);
+        vb_free(data);
     } else if (!strcmp(kind, "tangents")) {
         r = vb_vdb_read_tangents(path, arg >> 1, &tex, (arg & 1) ? &kv : NULL, &err);
     } else if (!strcmp(kind, "describe")) {
@@ -242,35 +255,35 @@ int vb_vdb_helper_main(int argc, char** argv)
 
 /* ------------------------------------------------------------------ the parent */
 
-/* A memfd (else an unlinked temporary), close-on-exec, numbered above the helper's 0..4. */
-static int scratch_fd(const char* name)
+/* A connected socket pair, close-on-exec, both ends numbered above the helper's 0..4.
+ * Sockets, not files: a file-size limit (RLIMIT_FSIZE, ulimit -f) applies to memfds and
+ * temporaries, and send(MSG_NOSIGNAL) cannot raise SIGPIPE when the helper dies. */
+static int socket_pair(int fd[2])
 {
-    int fd = -1;
-#ifdef MFD_CLOEXEC
-    fd = memfd_create(name, MFD_CLOEXEC);
-#endif
-    if (fd < 0) {
-        FILE* t = tmpfile();
-        fd = t ? dup(fileno(t)) : -1;
-        if (t)
-            fclose(t);
-        if (fd >= 0)
-            fcntl(fd, F_SETFD, FD_CLOEXEC);
+    int raw[2];
+    if (socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, raw) != 0)
+        return 0;
+    for (int i = 0; i < 2; ++i) {
+        fd[i] = raw[i] < 10 ? fcntl(raw[i], F_DUPFD_CLOEXEC, 10) : raw[i];
+        if (fd[i] != raw[i])
+            close(raw[i]);
     }
-    (void)name;
-    if (fd >= 0 && fd < 10) {
-        int high = fcntl(fd, F_DUPFD_CLOEXEC, 10);
-        close(fd);
-        fd = high;
+    if (fd[0] < 0 || fd[1] < 0) {
+        if (fd[0] >= 0)
+            close(fd[0]);
+        if (fd[1] >= 0)
+            close(fd[1]);
+        fd[0] = fd[1] = -1;
+        return 0;
     }
-    return fd;
+    return 1;
 }
 
-static int write_all(int fd, const void* data, size_t size)
+static int send_all(int fd, const void* data, size_t size)
 {
     const uint8_t* p = (const uint8_t*)data;
     while (size) {
-        ssize_t n = write(fd, p, size > (1u << 30) ? (1u << 30) : size);
+        ssize_t n = send(fd, p, size > (1u << 30) ? (1u << 30) : size, MSG_NOSIGNAL);
         if (n < 0 && errno == EINTR)
             continue;
         if (n <= 0)
@@ -287,40 +300,56 @@ static int is_crash(int sig)
            sig == SIGTRAP;
 }
 
-/* The mapped result of a helper run; r->ok == 0 when there is none. */
+/* The result of a helper run, read until the helper closed its end. */
 typedef struct run {
-    void* map;
-    size_t size;
+    uint8_t* buf;
+    size_t size, cap;
     reader rd;
 } run;
 
 static void run_free(run* x)
 {
-    if (x->map && x->map != MAP_FAILED)
-        munmap(x->map, x->size);
+    vb_free(x->buf);
     memset(x, 0, sizeof(*x));
 }
 
-/* Runs the helper on (kind, path, arg) and maps its result; on VB_OK x->rd is at the
+/* 0 on out of memory or a read error (the helper's death is seen by waitpid) */
+static int receive_all(int fd, run* x)
+{
+    for (;;) {
+        if (x->size == x->cap) {
+            size_t grown = x->cap ? 2 * x->cap : (1u << 16);
+            uint8_t* p = (uint8_t*)vb_realloc(x->buf, x->cap, grown);
+            if (!p)
+                return 0;
+            x->buf = p;
+            x->cap = grown;
+        }
+        ssize_t n = recv(fd, x->buf + x->size, x->cap - x->size, 0);
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n <= 0)
+            return n == 0;
+        x->size += (size_t)n;
+    }
+}
+
+/* Runs the helper on (kind, path, arg) and reads its result; on VB_OK x->rd is at the
  * payload.  Every failure of the helper itself becomes a message naming `name`. */
 static vb_result run_helper(const char* kind, const char* path, const char* name, unsigned long long arg,
                             const void* data, size_t size, run* x, vb_error* err)
 {
     memset(x, 0, sizeof(*x));
-    int out_fd = scratch_fd("volbake-vdb-result"), in_fd = -1;
-    if (out_fd < 0)
-        return vb_error_set(err, VB_E_IO, "%s: cannot create the OpenVDB reader's result file: %s", name,
-                            strerror(errno));
-    if (!path) {
-        in_fd = scratch_fd("volbake-vdb-input");
-        if (in_fd < 0 || !write_all(in_fd, data, size)) {
-            int e = errno;
-            close(out_fd);
-            if (in_fd >= 0)
-                close(in_fd);
-            return vb_error_set(err, e == ENOMEM ? VB_E_NOMEM : VB_E_IO,
-                                "%s: cannot hand the grid to the OpenVDB reader: %s", name, strerror(e));
+    int out_fd[2] = {-1, -1}, in_fd[2] = {-1, -1}; /* [0] ours, [1] the helper's */
+    if (!socket_pair(out_fd) || (!path && !socket_pair(in_fd))) {
+        int e = errno;
+        for (int i = 0; i < 2; ++i) {
+            if (out_fd[i] >= 0)
+                close(out_fd[i]);
+            if (in_fd[i] >= 0)
+                close(in_fd[i]);
         }
+        return vb_error_set(err, VB_E_IO, "%s: cannot connect to the OpenVDB reader: %s", name, strerror(e));
     }
     char arg_text[32];
     snprintf(arg_text, sizeof(arg_text), "%llu", arg);
@@ -330,9 +359,11 @@ static vb_result run_helper(const char* kind, const char* path, const char* name
     const char* target = path ? path : name;
     char* target_text = (char*)vb_malloc(strlen(target) + 1);
     if (!target_text) {
-        close(out_fd);
-        if (in_fd >= 0)
-            close(in_fd);
+        for (int i = 0; i < 2; ++i) {
+            close(out_fd[i]);
+            if (in_fd[i] >= 0)
+                close(in_fd[i]);
+        }
         return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", name);
     }
     memcpy(target_text, target, strlen(target) + 1);
@@ -345,9 +376,9 @@ static vb_result run_helper(const char* kind, const char* path, const char* name
     posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
     posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
     posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
-    posix_spawn_file_actions_adddup2(&fa, out_fd, 3);
-    if (in_fd >= 0)
-        posix_spawn_file_actions_adddup2(&fa, in_fd, 4);
+    posix_spawn_file_actions_adddup2(&fa, out_fd[1], 3);
+    if (in_fd[1] >= 0)
+        posix_spawn_file_actions_adddup2(&fa, in_fd[1], 4);
 #if defined(__GLIBC__) && (__GLIBC__ > 2 || (__GLIBC__ == 2 && __GLIBC_MINOR__ >= 34))
     /* other threads' descriptors (outputs being written) stay out of the helper */
     posix_spawn_file_actions_addclosefrom_np(&fa, 5);
@@ -363,22 +394,33 @@ static vb_result run_helper(const char* kind, const char* path, const char* name
     posix_spawn_file_actions_destroy(&fa);
     posix_spawnattr_destroy(&attr);
     vb_free(target_text);
-    if (in_fd >= 0)
-        close(in_fd);
+    close(out_fd[1]);
+    if (in_fd[1] >= 0)
+        close(in_fd[1]);
     if (rc != 0) {
-        close(out_fd);
+        close(out_fd[0]);
+        if (in_fd[0] >= 0)
+            close(in_fd[0]);
         return vb_error_set(err, rc == ENOMEM || rc == EAGAIN ? VB_E_NOMEM : VB_E_IO,
                             "%s: cannot start the OpenVDB reader (%s): %s", name, g_helper, strerror(rc));
     }
+    /* the helper reads all of its input before it writes: no deadlock; a helper that dies
+     * early makes send fail (EPIPE), and waitpid tells why */
+    if (in_fd[0] >= 0) {
+        (void)send_all(in_fd[0], data, size);
+        close(in_fd[0]);
+    }
+    const int received = receive_all(out_fd[0], x);
+    close(out_fd[0]);
     int status = 0;
     while (waitpid(pid, &status, 0) < 0) {
         if (errno != EINTR) {
-            close(out_fd);
+            run_free(x);
             return vb_error_set(err, VB_E_IO, "%s: lost the OpenVDB reader: %s", name, strerror(errno));
         }
     }
     if (WIFSIGNALED(status)) {
-        close(out_fd);
+        run_free(x);
         const int sig = WTERMSIG(status);
         if (is_crash(sig))
             return vb_error_set(err, VB_E_INPUT, "%s: corrupt OpenVDB file (the reader crashed: signal %d, %s)", name,
@@ -388,20 +430,18 @@ static vb_result run_helper(const char* kind, const char* path, const char* name
         return vb_error_set(err, VB_E_IO, "%s: the OpenVDB reader was stopped by signal %d (%s)", name, sig,
                             strsignal(sig));
     }
-    struct stat st;
-    if (fstat(out_fd, &st) == 0 && st.st_size > 0) {
-        x->size = (size_t)st.st_size;
-        x->map = mmap(NULL, x->size, PROT_READ, MAP_PRIVATE, out_fd, 0);
+    if (!received) {
+        run_free(x);
+        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory receiving the grids from the OpenVDB reader", name);
     }
-    close(out_fd);
-    if (!x->map || x->map == MAP_FAILED) {
-        x->map = NULL;
+    if (x->size == 0) {
         const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+        run_free(x);
         return vb_error_set(err, VB_E_INPUT, "%s: corrupt OpenVDB file (the reader exited with status %d, no result)",
                             name, code);
     }
     /* a complete result: magic, code, message, ..., end marker last */
-    x->rd.p = (const uint8_t*)x->map;
+    x->rd.p = x->buf;
     x->rd.left = x->size;
     x->rd.ok = 1;
     char magic[8];
@@ -411,7 +451,7 @@ static vb_result run_helper(const char* kind, const char* path, const char* name
     get(&x->rd, &code, 4);
     get(&x->rd, &msg_bytes, 4);
     const int framed = x->rd.ok && !memcmp(magic, kMagic, 8) && x->size >= 8 &&
-                       !memcmp((const uint8_t*)x->map + x->size - 8, kEnd, 8) && x->rd.left >= 8 && msg_bytes <= x->rd.left - 8 &&
+                       !memcmp(x->buf + x->size - 8, kEnd, 8) && x->rd.left >= 8 && msg_bytes <= x->rd.left - 8 &&
                        code >= 0 && code < VB_RESULT_COUNT;
     if (!framed) { /* a complete result stands even if the exit status does not (LSan at exit) */
         const int ex = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
