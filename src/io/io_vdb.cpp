@@ -20,7 +20,9 @@
  *   (io::File and pyopenvdb read it by grid name), then written atomically.
  * - Known limit: OpenVDB 10 trusts the chunk sizes it reads (io::unzipFromStream copies a
  *   "raw" chunk of any stored length into a fixed buffer), so a crafted file can still
- *   corrupt memory inside the library; truncation and garbage counts are caught here. */
+ *   corrupt memory inside the library; truncation and garbage counts are caught here, and
+ *   the CLI runs every reader below in a helper process (io_vdb_isolate.c), so such a
+ *   crash is exit 3 there. */
 #include "../core/vb_internal.h"
 
 #include <openvdb/io/GridDescriptor.h>
