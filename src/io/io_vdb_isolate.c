@@ -419,6 +419,10 @@ static vb_result run_helper(const char* kind, const char* path, const char* name
             return vb_error_set(err, VB_E_IO, "%s: lost the OpenVDB reader: %s", name, strerror(errno));
         }
     }
+    if (!received) { /* we stopped reading: the helper died of SIGPIPE, not of the file */
+        run_free(x);
+        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory receiving the grids from the OpenVDB reader", name);
+    }
     if (WIFSIGNALED(status)) {
         run_free(x);
         const int sig = WTERMSIG(status);
@@ -429,10 +433,6 @@ static vb_result run_helper(const char* kind, const char* path, const char* name
             return vb_error_set(err, VB_E_NOMEM, "%s: the OpenVDB reader was killed (signal 9: out of memory?)", name);
         return vb_error_set(err, VB_E_IO, "%s: the OpenVDB reader was stopped by signal %d (%s)", name, sig,
                             strsignal(sig));
-    }
-    if (!received) {
-        run_free(x);
-        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory receiving the grids from the OpenVDB reader", name);
     }
     if (x->size == 0) {
         const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
