@@ -450,6 +450,10 @@ typedef struct vb_texture {
  * Returns 0 if the transform is not invertible. */
 int vb_world_to_texture(const vb_affine* index_to_world, const int32_t index_min[3],
                         const uint32_t dims[3], double m[16]);
+/* src/io/io_texture.c: NULL when a stored world->texture matrix (column-major) is usable
+ * (finite, affine: bottom row 0 0 0 1, invertible 3x3 part), else what is wrong with it;
+ * readers refuse the others (VB_E_INPUT) rather than measure nothing. */
+const char* vb_world_to_texture_problem(const double m[16]);
 /* index->world as a column-major 4x4. */
 void vb_affine_to_mat4(const vb_affine* m, double out[16]);
 
@@ -781,6 +785,22 @@ typedef struct vb_vdb_desc {
 /* Describes every grid of a .vdb file (src/io/io_vdb_tangents.cpp). */
 vb_result vb_vdb_describe(const char* path, vb_vdb_desc** out, vb_error* err);
 void vb_vdb_desc_free(vb_vdb_desc* desc);
+
+/* src/io/io_vdb_isolate.c: OpenVDB can corrupt memory on a corrupt file, so with a helper
+ * registered every .vdb reader above (vb_vdb_read_veuv[_memory], vb_vdb_read_tangents,
+ * vb_vdb_describe) parses in a helper process: helper_exe run with argv[1] ==
+ * VB_VDB_HELPER_COMMAND, which must call vb_vdb_helper_main(argc - 1, argv + 1).  A crash
+ * there is VB_E_INPUT "FILE: corrupt OpenVDB file (the reader crashed: signal N, ...)".
+ * Call once before starting threads; NULL (the default) parses in this process. */
+#define VB_VDB_HELPER_COMMAND "__vdb-read"
+void vb_vdb_isolate(const char* helper_exe);
+/* The helper's side: argv[0] == VB_VDB_HELPER_COMMAND; returns the exit status. */
+int vb_vdb_helper_main(int argc, char** argv);
+/* src/io/io_vdb_stamp.c, no OpenVDB: the file metadata string `key` of a .vdb that
+ * volbake wrote and nobody changed since (its header UUID is the hash of its other bytes),
+ * copied to buf (truncated); *found = 0 when absent.  VB_E_INPUT for any other file. */
+vb_result vb_vdb_stamped_key(const char* path, const char* key, char* buf, size_t buf_size, int* found,
+                             vb_error* err);
 
 /* Texel statistics of a tangent texture, decoded with vb_unpack_texel; a texel is
  * present when w != 0 (SPEC §5). */

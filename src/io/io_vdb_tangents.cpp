@@ -32,6 +32,7 @@
 #include <string>
 
 #include "io_vdb_common.h"
+#include "io_vdb_isolate.h"
 
 namespace {
 
@@ -324,7 +325,8 @@ vb_result describe(const char* path, vb_vdb_desc** out, vb_error* err)
     return VB_OK;
 }
 
-/* Exceptions while parsing mean bad contents (exit 3); bad_alloc is memory (exit 5). */
+/* Exceptions while parsing mean bad contents (exit 3); bad_alloc is memory (exit 5) unless
+ * it can only be a corrupt size field (vbvdb::read_bad_alloc). */
 template <class Fn>
 vb_result guarded(const char* path, vb_error* err, Fn&& fn)
 {
@@ -332,7 +334,8 @@ vb_result guarded(const char* path, vb_error* err, Fn&& fn)
         vdb_init();
         return fn();
     } catch (const std::bad_alloc&) {
-        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory reading the grids (or a corrupt size field)", path);
+        struct stat st;
+        return vbvdb::read_bad_alloc(path, stat(path, &st) == 0 ? uint64_t(st.st_size) : 0, err);
     } catch (const std::exception& e) {
         return vb_error_set(err, VB_E_INPUT, "%s: invalid VDB file: %s", path, one_line(e.what()).c_str());
     } catch (...) {
@@ -349,12 +352,16 @@ vb_result vb_vdb_read_tangents(const char* path, uint64_t max_texels, vb_texture
     *out = nullptr;
     if (kv_out)
         *kv_out = nullptr;
+    if (vb__vdb_isolated()) /* OpenVDB may corrupt memory on a corrupt file: io_vdb_isolate.c */
+        return vb__vdb_isolated_tangents(path, max_texels, out, kv_out, err);
     return guarded(path, err, [&] { return read_tangents(path, max_texels, out, kv_out, err); });
 }
 
 vb_result vb_vdb_describe(const char* path, vb_vdb_desc** out, vb_error* err)
 {
     *out = nullptr;
+    if (vb__vdb_isolated())
+        return vb__vdb_isolated_describe(path, out, err);
     return guarded(path, err, [&] { return describe(path, out, err); });
 }
 
