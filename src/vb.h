@@ -80,6 +80,7 @@ void vb_free(void* ptr);
  * allocations volbake counts (bricks, normals, dense textures, mesh arrays). */
 void vb_budget_set_limit(uint64_t bytes, const char* source);
 uint64_t vb_budget_limit(void);
+const char* vb_budget_source(void); /* the source given with the limit ("" if none) */
 uint64_t vb_budget_used(void);
 void vb_budget_add(uint64_t bytes);
 void vb_budget_sub(uint64_t bytes);

@@ -21,6 +21,7 @@ void vb_budget_set_limit(uint64_t bytes, const char* source)
 }
 
 uint64_t vb_budget_limit(void) { return g_limit; }
+const char* vb_budget_source(void) { return g_source; }
 uint64_t vb_budget_used(void) { return atomic_load(&g_used); }
 
 void vb_budget_add(uint64_t bytes) { atomic_fetch_add(&g_used, bytes); }

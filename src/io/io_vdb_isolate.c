@@ -170,9 +170,13 @@ static void put_desc(writer* w, const vb_vdb_desc* d)
 
 int vb_vdb_helper_main(int argc, char** argv)
 {
-    /* argv: VB_VDB_HELPER_COMMAND kind path arg */
-    if (argc != 4)
+    /* argv: VB_VDB_HELPER_COMMAND kind path arg budget-limit budget-used budget-source */
+    if (argc != 7)
         return 2;
+    /* the parent's memory budget (exit 5 on a tile that expands past it), with what the
+     * parent already holds counted */
+    vb_budget_set_limit(strtoull(argv[4], NULL, 10), argv[6]);
+    vb_budget_add(strtoull(argv[5], NULL, 10));
     /* a crash here is an expected outcome on a corrupt file: no core dump */
     struct rlimit no_core = {0, 0};
     setrlimit(RLIMIT_CORE, &no_core);
@@ -367,7 +371,11 @@ static vb_result run_helper(const char* kind, const char* path, const char* name
         return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", name);
     }
     memcpy(target_text, target, strlen(target) + 1);
-    char* argv[] = {exe_name, command, kind_text, target_text, arg_text, NULL};
+    char limit_text[32], used_text[32], source_text[128];
+    snprintf(limit_text, sizeof(limit_text), "%llu", (unsigned long long)vb_budget_limit());
+    snprintf(used_text, sizeof(used_text), "%llu", (unsigned long long)vb_budget_used());
+    snprintf(source_text, sizeof(source_text), "%s", vb_budget_source());
+    char* argv[] = {exe_name, command, kind_text, target_text, arg_text, limit_text, used_text, source_text, NULL};
 
     posix_spawn_file_actions_t fa;
     posix_spawnattr_t attr;
