@@ -1119,6 +1119,7 @@ typedef struct vb_eval_report {
     uint64_t samples;        /* area_samples + vertex_samples */
     uint64_t area_samples, vertex_samples;
     uint64_t outside;        /* outside the texture, or all 8 texels empty: in no figure */
+    uint64_t triangles_off_texture; /* sampled primitives' triangles wholly outside the texture's box */
     vb_eval_figures gpu;     /* one trilinear fetch over the 8 texels, as a shader samples */
     vb_eval_figures zone_aware; /* only the texels of the point's zone, weights renormalized */
     vb_eval_figures baseline;   /* the mesh's own per-vertex TANGENT, interpolated (has_baseline) */

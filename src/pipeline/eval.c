@@ -78,6 +78,15 @@ typedef struct sample_out {
     uint32_t flags;
 } sample_out;
 
+/* The part of a triangle inside the texture's box, as a convex polygon in the triangle's
+ * barycentrics (b1, b2), with the cumulative areas of its fan (p[0], p[i], p[i+1]). */
+#define CLIP_MAX 9 /* a triangle clipped by six planes: at most 3 + 6 vertices */
+typedef struct clip_poly {
+    int n;
+    double p[CLIP_MAX][2];
+    double fan_cum[CLIP_MAX - 2];
+} clip_poly;
+
 typedef struct eval_ctx {
     const vb_mesh* mesh;
     const vb_volume* grid;
@@ -88,7 +97,9 @@ typedef struct eval_ctx {
     vb_affine grid_w2i;
     uint32_t bytes;         /* per texel */
     const uint32_t* tris;   /* the sampled triangles */
-    const double* cum;      /* their cumulative areas */
+    const double* cum;      /* their cumulative areas (the part inside the texture's box) */
+    const int32_t* clip;    /* per sampled triangle: -1 whole, else its entry in polys */
+    const clip_poly* polys; /* the parts inside the box of triangles that cross its faces */
     size_t tri_count;
     double area;
     const uint32_t* vert_tri; /* vertex sample j: its triangle (index into mesh) and corner */
@@ -537,9 +548,26 @@ static void eval_item(void* p, size_t item, int thread)
             }
             tri = c->tris[lo];
             double su = sqrt(r1); /* Osada et al. 2002, §4.2: uniform over the triangle */
-            b[0] = 1.0 - su;
-            b[1] = su * (1.0 - r2);
-            b[2] = su * r2;
+            if (c->clip[lo] < 0) {
+                b[0] = 1.0 - su;
+                b[1] = su * (1.0 - r2);
+                b[2] = su * r2;
+            } else {
+                /* uniform over the part inside the box: the fan triangle from where r0 fell
+                 * within this triangle's share, then uniform within it */
+                const clip_poly* q = &c->polys[c->clip[lo]];
+                double before = lo ? c->cum[lo - 1] : 0.0, share = c->cum[lo] - before;
+                double f = share > 0.0 ? (target - before) / share : 0.0;
+                double at = f * q->fan_cum[q->n - 3];
+                int fan = 0;
+                while (fan < q->n - 3 && q->fan_cum[fan] <= at)
+                    ++fan;
+                const double *p0 = q->p[0], *p1 = q->p[fan + 1], *p2 = q->p[fan + 2];
+                double w0 = 1.0 - su, w1 = su * (1.0 - r2), w2 = su * r2;
+                b[1] = w0 * p0[0] + w1 * p1[0] + w2 * p2[0];
+                b[2] = w0 * p0[1] + w1 * p1[1] + w2 * p2[1];
+                b[0] = 1.0 - b[1] - b[2];
+            }
         } else {
             uint64_t j = i - c->area_samples;
             tri = c->vert_tri[j];
@@ -679,24 +707,66 @@ static vb_result heatmap(const eval_ctx* c, const vb_eval_options* opt, vb_error
     return VB_OK;
 }
 
-/* All three corners beyond one face of the texture's box [0,1]^3 (c = M p, SPEC §5): the
- * triangle lies wholly outside it (the box is convex), so every sample of it would be
- * outside; an outlier vertex or a node scaled by 1e30 would otherwise draw them all. */
-static int off_texture(const double* M, const vb_mesh* mesh, const uint32_t idx[3])
+/* The part of triangle idx inside the texture's box [0,1]^3 (c = M p, SPEC §5), by
+ * Sutherland-Hodgman against its six faces in the triangle's own barycentrics (an affine
+ * map keeps area ratios within a plane, so the fraction is the same in world space).
+ * Returns the fraction of the area inside (0: wholly outside, 1: wholly inside); for a
+ * triangle in between, *poly gets the part and its fan.  Samples follow what overlaps the
+ * texture: an outlier vertex or a node scaled by 1e30 cannot take them all. */
+static double inside_part(const double* M, const vb_mesh* mesh, const uint32_t idx[3], clip_poly* poly)
 {
-    int below[3] = {0, 0, 0}, above[3] = {0, 0, 0};
+    double tc[3][3];
     for (int k = 0; k < 3; ++k) {
         const float* p = &mesh->positions[3 * (size_t)idx[k]];
-        for (int r = 0; r < 3; ++r) {
-            double tc = M[r] * p[0] + M[4 + r] * p[1] + M[8 + r] * p[2] + M[12 + r];
-            below[r] += tc < 0.0;
-            above[r] += tc > 1.0;
-        }
+        for (int r = 0; r < 3; ++r)
+            tc[k][r] = M[r] * p[0] + M[4 + r] * p[1] + M[8 + r] * p[2] + M[12 + r];
     }
-    for (int r = 0; r < 3; ++r)
-        if (below[r] == 3 || above[r] == 3)
-            return 1;
-    return 0;
+    int inside = 1;
+    for (int k = 0; k < 3; ++k)
+        for (int r = 0; r < 3; ++r)
+            inside &= tc[k][r] >= 0.0 && tc[k][r] <= 1.0;
+    if (inside)
+        return 1.0;
+    double cur[CLIP_MAX + 1][2] = {{0.0, 0.0}, {1.0, 0.0}, {0.0, 1.0}}, next[CLIP_MAX + 1][2];
+    int n = 3;
+    for (int plane = 0; plane < 6 && n > 0; ++plane) {
+        const int r = plane >> 1;
+        const double sgn = plane & 1 ? -1.0 : 1.0, off = plane & 1 ? 1.0 : 0.0; /* sgn * (c_r - off) >= 0 */
+        double f[CLIP_MAX + 1];
+        for (int i = 0; i < n; ++i) {
+            double c = tc[0][r] + cur[i][0] * (tc[1][r] - tc[0][r]) + cur[i][1] * (tc[2][r] - tc[0][r]);
+            f[i] = sgn * (c - off);
+            if (!isfinite(f[i]))
+                return 0.0; /* coordinates past double's range: nothing to measure there */
+        }
+        int m = 0;
+        for (int i = 0; i < n && m < CLIP_MAX; ++i) {
+            int j = (i + 1) % n;
+            if (f[i] >= 0.0)
+                next[m][0] = cur[i][0], next[m][1] = cur[i][1], ++m;
+            if ((f[i] >= 0.0) != (f[j] >= 0.0) && m < CLIP_MAX) {
+                double t = f[i] / (f[i] - f[j]);
+                next[m][0] = cur[i][0] + t * (cur[j][0] - cur[i][0]);
+                next[m][1] = cur[i][1] + t * (cur[j][1] - cur[i][1]);
+                ++m;
+            }
+        }
+        memcpy(cur, next, sizeof(next[0]) * (size_t)m);
+        n = m;
+    }
+    if (n < 3)
+        return 0.0;
+    double total = 0.0;
+    for (int i = 1; i + 1 < n; ++i) {
+        double fan = 0.5 * fabs((cur[i][0] - cur[0][0]) * (cur[i + 1][1] - cur[0][1]) -
+                                (cur[i + 1][0] - cur[0][0]) * (cur[i][1] - cur[0][1]));
+        total += fan;
+        poly->fan_cum[i - 1] = total;
+    }
+    poly->n = n;
+    memcpy(poly->p, cur, sizeof(cur[0]) * (size_t)n);
+    double fraction = 2.0 * total; /* the whole triangle is 1/2 in (b1, b2) */
+    return fraction > 1.0 ? 1.0 : fraction;
 }
 
 /* ------------------------------------------------------------------ in memory */
@@ -736,13 +806,17 @@ vb_result vb_eval_memory(const vb_mesh* mesh, const vb_volume* grid, const vb_te
     /* the sampled triangles: selected (or all), with a positive finite area */
     vb_result r = VB_OK;
     uint32_t* tris = (uint32_t*)vb_malloc((mesh->triangle_count + 1) * sizeof(uint32_t));
+    int32_t* clip = (int32_t*)vb_malloc((mesh->triangle_count + 1) * sizeof(int32_t));
+    clip_poly* polys = NULL;
+    size_t poly_count = 0, poly_cap = 0;
+    uint64_t off_box = 0;
     double* cum = (double*)vb_malloc((mesh->triangle_count + 1) * sizeof(double));
     uint32_t* first_tri = (uint32_t*)vb_malloc((mesh->vertex_count + 1) * sizeof(uint32_t));
     uint8_t* first_corner = (uint8_t*)vb_malloc(mesh->vertex_count + 1);
     uint32_t* vert_tri = NULL;
     uint8_t* vert_corner = NULL;
     double* buf = NULL;
-    if (!tris || !cum || !first_tri || !first_corner) {
+    if (!tris || !clip || !cum || !first_tri || !first_corner) {
         r = vb_error_set(err, VB_E_NOMEM, "eval: out of memory for %zu triangles", mesh->triangle_count);
         goto done;
     }
@@ -773,9 +847,27 @@ vb_result vb_eval_memory(const vb_mesh* mesh, const vb_volume* grid, const vb_te
             double ta = 0.5 * sqrt(dot3(x, x));
             if (!(ta > 0.0) || !isfinite(ta))
                 continue; /* degenerate: no area to sample, and no normal */
-            if (off_texture(tex->world_to_texture, mesh, idx))
-                continue; /* no sample of it can be measured: its area must not draw them */
-            area += ta;
+            clip_poly part;
+            double fraction = inside_part(tex->world_to_texture, mesh, idx, &part);
+            if (!(fraction > 0.0)) {
+                ++off_box; /* no sample of it can be measured: its area must not draw them */
+                continue;
+            }
+            clip[c.tri_count] = -1;
+            if (fraction < 1.0) {
+                if (poly_count == poly_cap) {
+                    size_t cap = poly_cap ? 2 * poly_cap : 64;
+                    clip_poly* grown = (clip_poly*)vb_realloc(polys, poly_cap * sizeof(clip_poly), cap * sizeof(clip_poly));
+                    if (!grown) {
+                        r = vb_error_set(err, VB_E_NOMEM, "eval: out of memory for %zu clipped triangles", cap);
+                        goto done;
+                    }
+                    polys = grown, poly_cap = cap;
+                }
+                polys[poly_count] = part;
+                clip[c.tri_count] = (int32_t)poly_count++;
+            }
+            area += ta * fraction;
             tris[c.tri_count] = t;
             cum[c.tri_count++] = area;
             for (int k = 0; k < 3; ++k)
@@ -785,9 +877,14 @@ vb_result vb_eval_memory(const vb_mesh* mesh, const vb_volume* grid, const vb_te
                 }
         }
     }
+    rep->triangles_off_texture = off_box;
     if (c.tri_count == 0) {
-        r = vb_error_set(err, VB_E_INPUT, "eval: no triangle to sample (no primitive with a normal map and a "
-                                          "non-zero area; --all-primitives samples all)");
+        if (off_box)
+            r = vb_error_set(err, VB_E_INPUT, "eval: none of %llu triangles reaches the texture's box: nothing "
+                                              "measured", (unsigned long long)off_box);
+        else
+            r = vb_error_set(err, VB_E_INPUT, "eval: no triangle to sample (no primitive with a normal map and a "
+                                              "non-zero area; --all-primitives samples all)");
         goto done;
     }
     /* vertex samples in vertex-index order */
@@ -809,6 +906,8 @@ vb_result vb_eval_memory(const vb_mesh* mesh, const vb_volume* grid, const vb_te
 
     c.tris = tris;
     c.cum = cum;
+    c.clip = clip;
+    c.polys = polys;
     c.area = area;
     c.vert_tri = vert_tri;
     c.vert_corner = vert_corner;
@@ -859,6 +958,8 @@ done:
     vb_free(c.out);
     vb_free(buf);
     vb_free(tris);
+    vb_free(clip);
+    vb_free(polys);
     vb_free(cum);
     vb_free(first_tri);
     vb_free(first_corner);
@@ -1005,6 +1106,14 @@ vb_result vb_eval_run(const vb_eval_job* job, vb_eval_report* rep, vb_error* err
     rep->primitives_selected = files.primitives_selected;
     rep->warnings = files.warnings;
     rep->seconds_read = files.seconds_read;
+    if (r == VB_E_INPUT && rep->triangles == 0 && rep->triangles_off_texture && err) {
+        err->code = VB_OK; /* the same failure, said with the files it concerns */
+        r = vb_error_set(err, VB_E_INPUT,
+                         "%s: none of %llu triangles of %s reaches the texture's box: nothing measured (is it "
+                         "baked from %s?)",
+                         job->tangents_path, (unsigned long long)rep->triangles_off_texture, job->mesh_path,
+                         job->grid_path);
+    }
     if (r != VB_OK)
         goto done;
     if (rep->gpu.all.measured == 0 && rep->zone_aware.all.measured == 0) {

@@ -1,4 +1,4 @@
-# eval with no sample measured (every sample outside the texture: here a texture whose
+# eval with no sample measured (every triangle outside the texture: here a texture whose
 # valid world->texture matrix puts it 1000 units away) is an error, exit 3 naming the
 # texture and why, not a silent pass (issue 10 item 15).
 set -e
@@ -16,5 +16,6 @@ json.dump(r, open('far.json', 'w'))
 "
 rc=0; $VB eval t.gltf t.vdb far.raw > out.txt 2> err.txt || rc=$?
 [ "$rc" = 3 ] || { echo "eval exited $rc"; cat out.txt err.txt; exit 1; }
-grep -q "error: far.raw: none of [0-9]* samples falls inside the texture on a present texel: nothing measured" err.txt
+# the texture's box misses every triangle (eval samples only what overlaps the box)
+grep -q "error: far.raw: none of [0-9]* triangles of t.gltf reaches the texture's box: nothing measured (is it baked from t.vdb?)" err.txt
 $VB eval t.gltf t.vdb o.raw > /dev/null
