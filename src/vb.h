@@ -1126,7 +1126,8 @@ typedef struct vb_eval_report {
     vb_eval_figures coherent;   /* the README's seam-aware fetch (eval.c: coherent_fetch) */
     int has_baseline;        /* VB_EVAL_REF_UV and the mesh has TANGENT */
     uint64_t triangles;      /* triangles sampled (selected, non-degenerate) */
-    double area;             /* their total area */
+    double area;             /* their total area inside the texture's box (what is sampled) */
+    double area_outside;     /* their area outside the texture's box: not sampled, warned about */
     /* filled by vb_eval_run only: */
     vb_format format;
     uint32_t dims[3];

@@ -124,6 +124,10 @@ static char* report_json(const vb_eval_job* job, const vb_eval_report* rep, cons
     vb_json_u64(&sb, "vertex_samples", rep->vertex_samples);
     vb_json_u64(&sb, "outside", rep->outside);
     vb_json_u64(&sb, "triangles", rep->triangles);
+    vb_json_u64(&sb, "triangles_off_texture", rep->triangles_off_texture);
+    /* the share of the sampled primitives' area outside the texture's box (not sampled) */
+    vb_json_num(&sb, "area_outside_share",
+                rep->area + rep->area_outside > 0.0 ? rep->area_outside / (rep->area + rep->area_outside) : 0.0);
     /* samples = interior.samples + near_seam.samples + outside */
     json_figures(&sb, &rep->gpu, rep->samples);
     vb_json_begin(&sb, "zone_aware", '{');

@@ -810,6 +810,7 @@ vb_result vb_eval_memory(const vb_mesh* mesh, const vb_volume* grid, const vb_te
     clip_poly* polys = NULL;
     size_t poly_count = 0, poly_cap = 0;
     uint64_t off_box = 0;
+    double area_outside = 0.0;
     double* cum = (double*)vb_malloc((mesh->triangle_count + 1) * sizeof(double));
     uint32_t* first_tri = (uint32_t*)vb_malloc((mesh->vertex_count + 1) * sizeof(uint32_t));
     uint8_t* first_corner = (uint8_t*)vb_malloc(mesh->vertex_count + 1);
@@ -849,6 +850,7 @@ vb_result vb_eval_memory(const vb_mesh* mesh, const vb_volume* grid, const vb_te
                 continue; /* degenerate: no area to sample, and no normal */
             clip_poly part;
             double fraction = inside_part(tex->world_to_texture, mesh, idx, &part);
+            area_outside += ta * (1.0 - fraction);
             if (!(fraction > 0.0)) {
                 ++off_box; /* no sample of it can be measured: its area must not draw them */
                 continue;
@@ -938,6 +940,7 @@ vb_result vb_eval_memory(const vb_mesh* mesh, const vb_volume* grid, const vb_te
     rep->vertex_samples = nv;
     rep->triangles = c.tri_count;
     rep->area = area;
+    rep->area_outside = area_outside;
     for (uint64_t i = 0; i < c.total; ++i)
         rep->outside += (c.out[i].flags & S_OUTSIDE) != 0;
     rep->has_baseline = c.baseline;
@@ -1132,6 +1135,10 @@ vb_result vb_eval_run(const vb_eval_job* job, vb_eval_report* rep, vb_error* err
                              (unsigned long long)rep->zone_aware.all.ref_undefined);
         goto done;
     }
+    if (rep->area_outside > 0.0) /* a texture that covers only part of the mesh says so */
+        vb__job_warn(&job->hooks, &rep->warnings,
+                     "%s: %.2f%% of the sampled surface lies outside the texture's box (not sampled)", job->mesh_path,
+                     100.0 * rep->area_outside / (rep->area + rep->area_outside));
     if (rep->outside)
         vb__job_warn(&job->hooks, &rep->warnings, "%s: %llu of %llu samples (%.2f%%) fall outside the texture or on empty texels", job->mesh_path,
              (unsigned long long)rep->outside, (unsigned long long)rep->samples,

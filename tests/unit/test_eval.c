@@ -228,8 +228,8 @@ static void orthogonalized_and_nan(void** state)
     vb_volume_free(g);
 }
 
-/* Points outside the texture box are counted, in no figure; points inside but near
- * the grid's edge are near_seam (their voxel's face neighbour is a gap voxel). */
+/* Area outside the texture box is not sampled but reported (area_outside); points inside
+ * but near the grid's edge are near_seam (their voxel's face neighbour is a gap voxel). */
 static void outside_and_edges(void** state)
 {
     (void)state;
@@ -239,12 +239,14 @@ static void outside_and_edges(void** state)
     vb_texture* t = make_texture(VB_FORMAT_RGBA8, fill_x);
     vb_eval_options o = options(20000);
     vb_eval_report r = run(m, g, t, &o);
-    /* texture coordinates run to (7 + 0.5) / 8 * 8 = x 7.5: outside is x in (7.5, 12] */
+    /* texture coordinates run to (7 + 0.5) / 8 * 8 = x 7.5: outside is x in (7.5, 12], a
+     * share of the area known exactly (the clip is exact), and no sample falls there */
     double expect = (12.0 - 7.5) / (12.0 - 1.25);
-    assert_near((double)r.outside / (double)r.area_samples, expect, 0.02);
-    assert_int_equal(r.outside + r.gpu.interior.samples + r.gpu.near_seam.samples, r.samples);
+    assert_near(r.area_outside / (r.area + r.area_outside), expect, 1e-9);
+    assert_int_equal(r.outside, 0);
+    assert_int_equal(r.gpu.interior.samples + r.gpu.near_seam.samples, r.samples);
     /* x in [6, 7.5]: voxel 6 has face neighbour 7, whose corners 8 are absent */
-    assert_near((double)r.gpu.near_seam.samples / (double)r.area_samples, (7.5 - 6.0) / (12.0 - 1.25), 0.02);
+    assert_near((double)r.gpu.near_seam.samples / (double)r.area_samples, (7.5 - 6.0) / (7.5 - 1.25), 0.02);
     assert_true(r.gpu.all.max_deg < 1e-6);
     vb_texture_free(t);
     vb_mesh_free(m);
