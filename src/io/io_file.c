@@ -9,6 +9,7 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <pthread.h>
+#include <stdatomic.h>
 #include <signal.h>
 #include <stdlib.h>
 #include <string.h>
@@ -27,30 +28,35 @@ struct vb_output {
  * no fixed limit (a full registry grows by a chunk; only an out-of-memory fails the open). */
 #define TEMP_CHUNK 64
 typedef struct temp_chunk {
-    char* volatile slot[TEMP_CHUNK];
-    struct temp_chunk* volatile next;
+    _Atomic(char*) slot[TEMP_CHUNK];
+    _Atomic(struct temp_chunk*) next;
 } temp_chunk;
 static temp_chunk g_temps;
 static pthread_mutex_t g_temps_lock = PTHREAD_MUTEX_INITIALIZER;
+/* Set by the signal handler before it reads any slot.  A thread frees a temporary's name
+ * only after clearing its slot and then seeing this still 0 (both sequentially consistent),
+ * so the handler never unlinks through a freed name: once it runs, names are kept (the
+ * process is ending). */
+static atomic_int g_cleaning;
 
 /* Returns the slot, or -1 when no chunk can be added (out of memory). */
 static long register_temp(char* path)
 {
     pthread_mutex_lock(&g_temps_lock);
     long slot = -1, base = 0;
-    for (temp_chunk* c = &g_temps; slot < 0; c = c->next, base += TEMP_CHUNK) {
+    for (temp_chunk* c = &g_temps; slot < 0; c = atomic_load(&c->next), base += TEMP_CHUNK) {
         for (int i = 0; i < TEMP_CHUNK; ++i)
-            if (!c->slot[i]) {
-                c->slot[i] = path;
+            if (!atomic_load(&c->slot[i])) {
+                atomic_store(&c->slot[i], path);
                 slot = base + i;
                 break;
             }
-        if (slot < 0 && !c->next) {
+        if (slot < 0 && !atomic_load(&c->next)) {
             /* plain calloc: the registry outlives any allocator a library user installs */
             temp_chunk* grown = (temp_chunk*)calloc(1, sizeof(temp_chunk));
             if (!grown)
                 break;
-            c->next = grown;
+            atomic_store(&c->next, grown);
         }
     }
     pthread_mutex_unlock(&g_temps_lock);
@@ -64,17 +70,26 @@ static void unregister_temp(long slot)
     pthread_mutex_lock(&g_temps_lock);
     temp_chunk* c = &g_temps;
     for (; slot >= TEMP_CHUNK && c; slot -= TEMP_CHUNK)
-        c = c->next;
+        c = atomic_load(&c->next);
     if (c)
-        c->slot[slot] = NULL;
+        atomic_store(&c->slot[slot], NULL);
     pthread_mutex_unlock(&g_temps_lock);
+}
+
+/* Frees a temporary's name after unregister_temp, unless a signal's cleanup may be reading
+ * it (then it is left: the process is ending). */
+static void free_temp_name(char* name)
+{
+    if (!atomic_load(&g_cleaning))
+        vb_free(name);
 }
 
 void vb_output_cleanup_all(void)
 {
-    for (temp_chunk* c = &g_temps; c; c = c->next)
+    atomic_store(&g_cleaning, 1);
+    for (temp_chunk* c = &g_temps; c; c = atomic_load(&c->next))
         for (int i = 0; i < TEMP_CHUNK; ++i) {
-            char* p = c->slot[i];
+            char* p = atomic_load(&c->slot[i]);
             if (p)
                 unlink(p);
         }
@@ -188,11 +203,13 @@ vb_result vb_output_open(const char* path, vb_output** out, vb_error* err)
         return vb_error_set(err, VB_E_NOMEM, "%s: out of memory registering its temporary", path);
     }
     int fd = mkstemp(o->temp);
+    if (fd >= 0)
+        (void)fcntl(fd, F_SETFD, FD_CLOEXEC); /* no helper process (io_vdb_isolate.c) inherits it */
     if (fd < 0) {
         int e = errno;
         unregister_temp(o->slot); /* before the name is freed: the handler may read it */
         o->slot = -1;
-        vb_free(o->temp); /* not created: nothing to remove */
+        free_temp_name(o->temp); /* not created: nothing to remove */
         o->temp = NULL;
         vb_output_abort(o);
         return vb_error_set(err, VB_E_IO, "%s: cannot create a file in its folder: %s", path, strerror(e));
@@ -224,7 +241,7 @@ const char* vb_output_path(const vb_output* o) { return o->path; }
 static void output_free(vb_output* o)
 {
     unregister_temp(o->slot);
-    vb_free(o->temp);
+    free_temp_name(o->temp);
     vb_free(o->path);
     vb_free(o);
 }
@@ -285,6 +302,7 @@ vb_result vb_file_open_regular(const char* path, FILE** out, vb_error* err)
     if (fd < 0)
         return vb_error_set(err, VB_E_IO, "%s: cannot open: %s", path, strerror(errno));
     struct stat st;
+    memset(&st, 0, sizeof(st));
     int flags = fcntl(fd, F_GETFL);
     if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode) || flags < 0 || fcntl(fd, F_SETFL, flags & ~O_NONBLOCK) != 0) {
         int dir = S_ISDIR(st.st_mode);

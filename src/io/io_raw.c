@@ -321,9 +321,10 @@ static vb_result verify_pair_file(const char* raw_path, const char* json_path, c
         return VB_OK;
     if (rec->have < 0)
         return vb_error_set(err, VB_E_INPUT, "%s: \"raw_size\" or \"raw_crc32\" is malformed", json_path);
-    FILE* f = fopen(raw_path, "rb");
-    if (!f)
-        return vb_error_set(err, VB_E_IO, "%s: cannot open: %s", raw_path, strerror(errno));
+    FILE* f = NULL;
+    vb_result opened = vb_file_open_regular(raw_path, &f, err); /* a FIFO must not block the check */
+    if (opened != VB_OK)
+        return opened;
     uint8_t* buf = (uint8_t*)vb_malloc((size_t)1 << 20);
     if (!buf) {
         fclose(f);

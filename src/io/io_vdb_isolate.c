@@ -317,13 +317,17 @@ static void run_free(run* x)
     memset(x, 0, sizeof(*x));
 }
 
-/* 0 on out of memory or a read error (the helper's death is seen by waitpid) */
+/* 1 when all was read; 0 on out of memory (the receive buffer counts against the memory
+ * budget: the helper checked the grids' size against it, the copy here must fit too), -1
+ * on a read error (the helper's death is seen by waitpid) */
 static int receive_all(int fd, run* x)
 {
     for (;;) {
         if (x->size == x->cap) {
             size_t grown = x->cap ? 2 * x->cap : (1u << 16);
-            uint8_t* p = (uint8_t*)vb_realloc(x->buf, x->cap, grown);
+            uint8_t* p = vb_budget_check(grown, "", "", NULL) == VB_OK
+                             ? (uint8_t*)vb_realloc(x->buf, x->cap, grown)
+                             : NULL;
             if (!p)
                 return 0;
             x->buf = p;
@@ -333,7 +337,7 @@ static int receive_all(int fd, run* x)
         if (n < 0 && errno == EINTR)
             continue;
         if (n <= 0)
-            return n == 0;
+            return n == 0 ? 1 : -1;
         x->size += (size_t)n;
     }
 }
@@ -397,8 +401,31 @@ static vb_result run_helper(const char* kind, const char* path, const char* name
     posix_spawnattr_setsigmask(&attr, &none);
     posix_spawnattr_setsigdefault(&attr, &all);
     posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
+    char** envp = environ;
+#if defined(__SANITIZE_ADDRESS__)
+    /* an ASan build (make asan): a crash or an oversized allocation on a corrupt file must
+     * reach this process as a signal or a failed allocation, as in a release build, not as
+     * ASan's report and exit 1 */
+    static char asan_options[] = "ASAN_OPTIONS=allocator_may_return_null=1:handle_segv=0:handle_sigbus=0:"
+                                 "handle_abort=0:handle_sigfpe=0:handle_sigill=0:detect_leaks=0";
+    size_t env_count = 0;
+    while (environ[env_count])
+        ++env_count;
+    char** asan_env = (char**)vb_malloc((env_count + 2) * sizeof(char*));
+    if (asan_env) {
+        size_t k = 0;
+        for (size_t e = 0; e < env_count; ++e)
+            if (strncmp(environ[e], "ASAN_OPTIONS=", 13) != 0)
+                asan_env[k++] = environ[e];
+        asan_env[k++] = asan_options;
+        asan_env[k] = NULL;
+        envp = asan_env;
+    }
+#endif
     pid_t pid = 0;
-    int rc = posix_spawn(&pid, g_helper, &fa, &attr, argv, environ);
+    int rc = posix_spawn(&pid, g_helper, &fa, &attr, argv, envp);
+    if (envp != environ)
+        vb_free(envp);
     posix_spawn_file_actions_destroy(&fa);
     posix_spawnattr_destroy(&attr);
     vb_free(target_text);
@@ -419,6 +446,7 @@ static vb_result run_helper(const char* kind, const char* path, const char* name
         close(in_fd[0]);
     }
     const int received = receive_all(out_fd[0], x);
+    const int receive_errno = errno;
     close(out_fd[0]);
     int status = 0;
     while (waitpid(pid, &status, 0) < 0) {
@@ -427,9 +455,13 @@ static vb_result run_helper(const char* kind, const char* path, const char* name
             return vb_error_set(err, VB_E_IO, "%s: lost the OpenVDB reader: %s", name, strerror(errno));
         }
     }
-    if (!received) { /* we stopped reading: the helper died of SIGPIPE, not of the file */
+    if (received <= 0 && !(WIFSIGNALED(status) && is_crash(WTERMSIG(status)))) {
+        /* we stopped reading: the helper died of SIGPIPE, not of the file */
         run_free(x);
-        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory receiving the grids from the OpenVDB reader", name);
+        if (received < 0)
+            return vb_error_set(err, VB_E_IO, "%s: lost the OpenVDB reader's result: %s", name, strerror(receive_errno));
+        return vb_error_set(err, VB_E_LIMIT, "%s: out of memory receiving the grids from the OpenVDB reader "
+                            "(--max-memory)", name);
     }
     if (WIFSIGNALED(status)) {
         run_free(x);
@@ -571,7 +603,8 @@ vb_result vb__vdb_isolated_tangents(const char* path, uint64_t max_texels, vb_te
     uint64_t want = fi ? fi->bytes : 0;
     for (int a = 0; a < 3 && want; ++a)
         want = t->dims[a] && want <= UINT64_MAX / t->dims[a] ? want * t->dims[a] : 0;
-    if (!fi || !want || want != bytes || bytes > x.rd.left) {
+    /* the in-process reader's checks, again on what came back (a helper gone wrong) */
+    if (!fi || !want || want != bytes || bytes > x.rd.left || vb_world_to_texture_problem(t->world_to_texture)) {
         vb_texture_free(t);
         return bad_result(&x, path, err);
     }

@@ -9,6 +9,7 @@
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <limits.h>
 #include <string.h>
 #include <sys/stat.h>
 #include <time.h>
@@ -59,7 +60,7 @@ typedef struct job_writes {
     const char* path[3];
     const char* what[3]; /* "output", "output's .json", "depfile" */
     int count;
-    char json[1100];
+    char json[PATH_MAX + 8]; /* OUT.json: a longer path cannot be opened anyway */
 } job_writes;
 
 static void job_writes_list(const vb_bake_job* job, out_kind kind, job_writes* w)

@@ -174,7 +174,7 @@ vb_result vb_batch_check_collisions(const vb_batch_item* items, size_t count, vb
 {
     size_t cap = count * 5, n = 0;
     path_use* use = cap ? vb_calloc(cap, sizeof(path_use)) : NULL;
-    char* jsons = cap ? vb_calloc(count, 1100) : NULL; /* the .raw outputs' .json paths */
+    char** jsons = cap ? vb_calloc(count, sizeof(char*)) : NULL; /* the .raw outputs' .json paths */
     vb_result r = VB_OK;
     if (count && (!use || !jsons))
         r = vb_error_set(err, VB_E_NOMEM, "out of memory checking %zu jobs", count);
@@ -186,8 +186,13 @@ vb_result vb_batch_check_collisions(const vb_batch_item* items, size_t count, vb
             path[2] = j->output_path;
             char ext[16];
             if (j->output_path && !strcmp(vb_path_ext(j->output_path, ext, sizeof(ext)), "raw")) {
-                vb_raw_json_path(j->output_path, jsons + 1100 * i, 1100);
-                path[3] = jsons + 1100 * i;
+                size_t len = strlen(j->output_path) + 6;
+                if (!(jsons[i] = vb_malloc(len))) {
+                    r = vb_error_set(err, VB_E_NOMEM, "out of memory checking %zu jobs", count);
+                    break;
+                }
+                vb_raw_json_path(j->output_path, jsons[i], len);
+                path[3] = jsons[i];
             }
             path[4] = j->depfile_path;
         }
@@ -228,6 +233,8 @@ vb_result vb_batch_check_collisions(const vb_batch_item* items, size_t count, vb
     for (size_t i = 0; i < n; ++i)
         vb_free(use[i].key);
     vb_free(use);
+    for (size_t i = 0; jsons && i < count; ++i)
+        vb_free(jsons[i]);
     vb_free(jsons);
     return r;
 }
