@@ -4,6 +4,7 @@
 #define VB_CLI_H
 
 #include "../vb.h"
+#include "../io/io_internal.h" /* JSON text builder, KTX2 header layout, terminate hook */
 
 #include <getopt.h>
 

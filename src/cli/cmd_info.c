@@ -215,7 +215,7 @@ int cmd_info(int argc, char** argv)
     static const char* const kinds[] = {"OpenVDB", "KTX 2.0", "raw texture", "mesh"};
     printf("%s: %s, %llu bytes\n", job.path, kinds[rep.kind], (unsigned long long)rep.file_bytes);
     if (rep.kind == VB_INFO_KTX2)
-        print_ktx2(&rep.ktx2);
+        print_ktx2(rep.ktx2);
     if (rep.kind == VB_INFO_RAW)
         printf("  description       %s\n", rep.raw_json_path);
     if (rep.kind == VB_INFO_VDB)

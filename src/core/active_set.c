@@ -186,10 +186,13 @@ static void brick_normals(void* p, size_t bi, int thread)
     if (!n)
         return;
     double pos[VB_BRICK_TEXELS][3]; /* world positions of the texels, computed once */
+    /* the squared world distance to each texel's best surface point so far: scratch of
+     * this brick's search (float, as the comparisons below have always rounded it) */
+    float dist2[VB_BRICK_TEXELS];
     for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
         double tidx[3] = {b->origin[0] + (s & 7), b->origin[1] + ((s >> 3) & 7), b->origin[2] + (s >> 6)};
         vb_affine_apply(ctx->xform, tidx, pos[s]);
-        b->normal_dist2[s] = INFINITY;
+        dist2[s] = INFINITY;
     }
     for (uint32_t ti = 0; ti < n; ++ti) {
         const uint32_t* idx = &ctx->mesh->indices[3 * (size_t)ctx->bins->tri[bi][ti]];
@@ -227,7 +230,7 @@ static void brick_normals(void* p, size_t bi, int thread)
                     double rel[3], bc[3];
                     sub3(pw, w[0], rel);
                     double pd = dot3(rel, fn);
-                    if (!(pd * pd < b->normal_dist2[s]))
+                    if (!(pd * pd < dist2[s]))
                         continue;
                     vb__closest_barycentric(pw, w[0], w[1], w[2], bc);
                     double q[3], d[3];
@@ -235,7 +238,7 @@ static void brick_normals(void* p, size_t bi, int thread)
                         q[c] = bc[0] * w[0][c] + bc[1] * w[1][c] + bc[2] * w[2][c];
                     sub3(pw, q, d);
                     double d2 = dot3(d, d);
-                    if (!(d2 < b->normal_dist2[s]))
+                    if (!(d2 < dist2[s]))
                         continue;
                     double nn[3];
                     for (int c = 0; c < 3; ++c)
@@ -243,14 +246,11 @@ static void brick_normals(void* p, size_t bi, int thread)
                     double len = sqrt(dot3(nn, nn));
                     if (!(len > 0.0) || !isfinite(len))
                         continue;
-                    b->normal_dist2[s] = (float)d2;
+                    dist2[s] = (float)d2;
                     for (int c = 0; c < 3; ++c)
                         b->normal[3 * s + c] = (float)(nn[c] / len);
                 }
     }
-    for (int s = 0; s < VB_BRICK_TEXELS; ++s)
-        if (isinf(b->normal_dist2[s]))
-            b->normal_dist2[s] = 0.0f;
 }
 
 static int brick_exists(const vb_volume* vol, int64_t x, int64_t y, int64_t z)

@@ -10,15 +10,14 @@
 #define CHUNK_BRICKS 64
 /* the bytes counted against the memory budget (src/core/budget.c) */
 #define CHUNK_BYTES ((uint64_t)CHUNK_BRICKS * sizeof(vb_brick))
-#define NORMAL_BYTES ((uint64_t)4 * VB_BRICK_TEXELS * sizeof(float))
+#define NORMAL_BYTES ((uint64_t)3 * VB_BRICK_TEXELS * sizeof(float))
 
 static void free_normals(vb_brick* b)
 {
-    if (b->normal || b->normal_dist2)
+    if (b->normal)
         vb_budget_sub(NORMAL_BYTES);
     vb_free(b->normal);
-    vb_free(b->normal_dist2);
-    b->normal = b->normal_dist2 = NULL;
+    b->normal = NULL;
 }
 
 struct vb_volume {
@@ -395,14 +394,12 @@ int vb__volume_alloc_normals(vb_volume* vol)
 {
     for (size_t bi = 0; bi < vol->brick_count; ++bi) {
         vb_brick* b = vol->bricks[bi];
-        if (!b->normal && !b->normal_dist2)
-            vb_budget_add(NORMAL_BYTES); /* given back by free_normals */
+        if (b->normal)
+            continue;
+        b->normal = (float*)vb_calloc(3 * VB_BRICK_TEXELS, sizeof(float));
         if (!b->normal)
-            b->normal = (float*)vb_calloc(3 * VB_BRICK_TEXELS, sizeof(float));
-        if (!b->normal_dist2)
-            b->normal_dist2 = (float*)vb_calloc(VB_BRICK_TEXELS, sizeof(float));
-        if (!b->normal || !b->normal_dist2)
             return 0;
+        vb_budget_add(NORMAL_BYTES); /* given back by free_normals */
     }
     return 1;
 }

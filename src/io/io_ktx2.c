@@ -16,6 +16,7 @@
  * bytesPlane0 under zstd (KTX "DFD for Supercompressed Data": the current revision
  * preserves it; older ones wrote 0, which the reader accepts). */
 #include "../vb.h"
+#include "io_internal.h"
 
 #include <errno.h>
 #include <math.h>

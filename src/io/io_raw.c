@@ -11,6 +11,7 @@
  * walks the .json's top-level object with a small scanner that skips what it does
  * not need (the "report" object has keys of the same names, e.g. grid.dims). */
 #include "../vb.h"
+#include "io_internal.h"
 
 #include <errno.h>
 #include <math.h>

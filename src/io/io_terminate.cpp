@@ -4,6 +4,7 @@
  * std::terminate and abort with a core.  Instead: remove the partial outputs (SPEC §5),
  * say what happened in one line, and exit with the SPEC §6 code. */
 #include "../vb.h"
+#include "io_internal.h"
 
 #include <cstdio>
 #include <exception>

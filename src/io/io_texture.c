@@ -11,6 +11,7 @@
  * References: KTX File Format Specification 2.0 ("File Structure", "Level Index");
  * Khronos Data Format Specification 1.3, basic descriptor block (KDF §5). */
 #include "../vb.h"
+#include "io_internal.h"
 
 #include <math.h>
 #include <stdlib.h>

@@ -2,6 +2,7 @@
 /* The OpenVDB baseline of `volbake bench` (SPEC §7): openvdb::tools::gradient on the
  * same dense grid the bake kernel runs on. */
 #include "../vb.h"
+#include "io_internal.h"
 
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/GridOperators.h>

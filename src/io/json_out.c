@@ -2,6 +2,7 @@
 /* A growable text buffer and the few JSON writers the reports need.  Output is
  * deterministic: numbers print with %.17g (or %.9g for floats given as double). */
 #include "../vb.h"
+#include "io_internal.h"
 
 #include <math.h>
 #include <stdarg.h>

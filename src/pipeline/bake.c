@@ -33,12 +33,12 @@ static out_kind output_kind(const char* path)
 }
 
 /* What the bake will allocate past the grid, against the memory budget before any of it
- * (SPEC §6 exit 5): the texels' normals (16 bytes) and tangents (16 bytes) per brick
+ * (SPEC §6 exit 5): the texels' normals (12 bytes) and tangents (16 bytes) per brick
  * texel, and the dense output (unless .vdb) with its zstd buffer; named after the grid. */
 static vb_result texel_budget(const vb_bake_job* job, const vb_volume* vol, const vb_bake_report* rep,
                               vb_error* err)
 {
-    double bytes = 32.0 * VB_BRICK_TEXELS * (double)vb_volume_brick_count(vol);
+    double bytes = 28.0 * VB_BRICK_TEXELS * (double)vb_volume_brick_count(vol);
     const vb_format_info* fi = vb_format_get(job->format);
     if (fi && !(job->output_path && output_kind(job->output_path) == OUT_VDB)) {
         double texels = (double)rep->dims[0] * rep->dims[1] * rep->dims[2];

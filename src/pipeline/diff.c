@@ -20,6 +20,7 @@
  * - Differing transforms or tangent definitions are flagged (the CLI warns), not failed:
  *   the texels are still what a shader would fetch at the same index. */
 #include "../vb.h"
+#include "../io/io_internal.h"
 
 #include <math.h>
 #include <stdarg.h>

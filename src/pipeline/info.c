@@ -12,6 +12,7 @@
  *   every OBJ primitive, OBJ having no normal-map marker). */
 #define _POSIX_C_SOURCE 200809L
 #include "../vb.h"
+#include "../io/io_internal.h"
 
 #include <errno.h>
 #include <math.h>
@@ -192,8 +193,10 @@ vb_result vb_info_run(const vb_info_job* job, vb_info_report* rep, vb_error* err
         uint8_t* data = NULL;
         size_t size = 0;
         r = vb_file_read_all(job->path, 0, &data, &size, err);
+        if (r == VB_OK && !(rep->ktx2 = (vb_ktx2_header*)vb_calloc(1, sizeof(*rep->ktx2))))
+            r = vb_error_set(err, VB_E_NOMEM, "%s: out of memory", job->path);
         if (r == VB_OK)
-            r = vb_ktx2_parse_header(data, size, job->path, &rep->ktx2, err);
+            r = vb_ktx2_parse_header(data, size, job->path, rep->ktx2, err);
         vb_free(data);
         if (r == VB_OK)
             r = read_texture(job->path, rep, err);
@@ -218,6 +221,7 @@ void vb_info_report_free(vb_info_report* rep)
     vb_free(rep->keys);
     vb_vdb_desc_free(rep->vdb);
     vb_free(rep->primitives);
+    vb_free(rep->ktx2);
     vb_info_kind kind = rep->kind;
     memset(rep, 0, sizeof(*rep));
     rep->kind = kind;
@@ -502,7 +506,7 @@ char* vb_info_report_json(const vb_info_report* rep, const vb_info_job* job)
         json_vdb(&sb, rep);
     }
     if (rep->kind == VB_INFO_KTX2)
-        json_ktx2(&sb, &rep->ktx2);
+        json_ktx2(&sb, rep->ktx2);
     if (rep->kind == VB_INFO_RAW)
         vb_json_str(&sb, "json_path", rep->raw_json_path);
     if (rep->has_texture)

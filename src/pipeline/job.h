@@ -4,6 +4,7 @@
 #define VB_PIPELINE_JOB_H
 
 #include "../vb.h"
+#include "../io/io_internal.h" /* the JSON text builder of the reports */
 
 /* Monotonic seconds. */
 double vb__now_seconds(void);

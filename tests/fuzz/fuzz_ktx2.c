@@ -6,6 +6,7 @@
  * Besides the sanitizers, the reader's contract is checked: *out only on VB_OK, an
  * error code on failure, data_bytes matching dims and format. */
 #include "vb.h"
+#include "io/io_internal.h"
 
 #include <stdlib.h>
 #include <string.h>

@@ -1,0 +1,95 @@
+/* This file is part of volbake; see vb.h for version/license details */
+/* Plumbing of the io layer shared with the layers above it (pipeline, cli, tests), kept
+ * out of the public API (src/vb.h): the JSON text builder, the KTX2 header layout, the
+ * terminate hook and the OpenVDB bench baseline. */
+#ifndef VB_IO_INTERNAL_H
+#define VB_IO_INTERNAL_H
+
+#include "../vb.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ---- text building for JSON reports (src/io/json_out.c) */
+typedef struct vb_sb {
+    char* data; /* NUL-terminated, vb_malloc'ed; NULL after an allocation failure */
+    size_t len, cap;
+    int failed;
+    int depth;  /* nesting, for commas */
+    uint32_t need_comma; /* bit d: the next item at depth d needs a comma */
+} vb_sb;
+void vb_sb_printf(vb_sb* sb, const char* fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+void vb_sb_free(vb_sb* sb);
+/* JSON helpers: key may be NULL inside arrays; strings are escaped. */
+void vb_json_begin(vb_sb* sb, const char* key, char open); /* '{' or '[' */
+void vb_json_end(vb_sb* sb, char close);
+void vb_json_str(vb_sb* sb, const char* key, const char* value);
+void vb_json_u64(vb_sb* sb, const char* key, uint64_t value);
+void vb_json_i64(vb_sb* sb, const char* key, int64_t value);
+void vb_json_num(vb_sb* sb, const char* key, double value); /* non-finite -> null */
+void vb_json_bool(vb_sb* sb, const char* key, int value);
+/* Inserts pre-built JSON text as a value. */
+void vb_json_raw(vb_sb* sb, const char* key, const char* json);
+
+/* The KTX 2.0 header, level 0 entry and basic DFD, as stored (no validation of the
+ * values beyond what is needed to read them). */
+typedef struct vb_ktx2_sample {
+    uint32_t bit_offset, bit_length; /* bit_length as a count (the file stores it - 1) */
+    uint32_t channel;                /* 0 R, 1 G, 2 B, 15 A (RGBSDA) */
+    uint32_t qualifiers;             /* 0x40 SIGNED, 0x80 FLOAT, 0x20 EXPONENT, 0x10 LINEAR */
+    uint32_t position;               /* samplePosition0..3, one byte each */
+    uint32_t lower, upper;
+} vb_ktx2_sample;
+
+#define VB_KTX2_MAX_SAMPLES 16
+typedef struct vb_ktx2_header {
+    uint32_t vk_format, type_size;
+    uint32_t pixel_width, pixel_height, pixel_depth, layer_count, face_count, level_count;
+    uint32_t supercompression; /* 0 none, 1 BasisLZ, 2 zstd, 3 zlib */
+    uint32_t dfd_offset, dfd_length, kvd_offset, kvd_length;
+    uint64_t sgd_offset, sgd_length;
+    uint64_t level_offset, level_length, level_uncompressed; /* level 0 */
+    int has_dfd;               /* 1: a DFD with a basic block was read from dfd_offset */
+    uint32_t dfd_total;        /* dfdTotalSize */
+    uint32_t dfd_vendor, dfd_type, dfd_version, dfd_block_size;
+    uint32_t color_model, primaries, transfer, flags;
+    uint32_t texel_block[4];   /* texelBlockDimension0..3 as counts (stored - 1) */
+    uint32_t bytes_plane[8];
+    uint32_t sample_count;     /* from the block size; samples[] holds the first 16 */
+    vb_ktx2_sample samples[VB_KTX2_MAX_SAMPLES];
+} vb_ktx2_header;
+
+/* Parses a KTX2 file's header and DFD; VB_E_INPUT if it is not KTX 2.0 or truncated. */
+vb_result vb_ktx2_parse_header(const void* data, size_t size, const char* name, vb_ktx2_header* out,
+                               vb_error* err);
+typedef enum vb_ktx2_field {
+    VB_KTX2_VK_FORMAT = 0, /* "VK_FORMAT_R8G8B8A8_SNORM" (volbake's four and some common others) */
+    VB_KTX2_SCHEME,        /* "none", "BasisLZ", "zstd", "zlib" */
+    VB_KTX2_COLOR_MODEL,   /* "RGBSDA", ... */
+    VB_KTX2_PRIMARIES,     /* "BT709", ... */
+    VB_KTX2_TRANSFER,      /* "linear", "sRGB", ... */
+} vb_ktx2_field;
+/* A name for a header or DFD value; one without a name is printed as its number into
+ * buf (>= 32 bytes), which is returned. */
+const char* vb_ktx2_value_name(vb_ktx2_field field, uint32_t value, char* buf, size_t buf_size);
+
+/* ---- start-up (src/io/io_terminate.cpp) */
+/* Makes an exception that escapes every adapter (e.g. bad_alloc on a library's thread)
+ * remove the temporaries and exit 5 (memory) or 3 with one line, instead of aborting
+ * (src/io/io_terminate.cpp).  Call once at start-up. */
+void vb_guard_uncaught(void);
+
+/* ---- bench baseline (src/io/io_vdb_bench.cpp, used by src/pipeline/bench.c) */
+/* Median seconds of openvdb::tools::gradient on a dense n^3 FloatGrid holding u
+ * (x fastest), over `repeats` runs, at OpenVDB's default threading. */
+vb_result vb_vdb_bench_gradient(const float* u, int n, int repeats, double* median_seconds, vb_error* err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* VB_IO_INTERNAL_H */
