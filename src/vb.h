@@ -117,7 +117,7 @@ typedef struct vb_brick {
     float v[VB_BRICK_TEXELS];
     int32_t zone[VB_BRICK_TEXELS];   /* 0 = empty (not present) */
     uint64_t active[VB_BRICK_TEXELS / 64]; /* bit s of word s/64: the texel is in the active set */
-    float* normal;                   /* NULL, or 3 floats a texel: shading normal (0,0,0 = none) */
+    float* normal;                   /* NULL, or 3 floats a texel: unit shading normal (0,0,0 = none) */
 } vb_brick;
 
 typedef struct vb_volume vb_volume;

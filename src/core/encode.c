@@ -20,6 +20,7 @@
  *             float noise is no jump in the field.
  */
 #include "vb_internal.h"
+#include "stats.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -432,19 +433,6 @@ done:
 
 /* ------------------------------------------------------------------ fidelity */
 
-static int cmp_double(const void* a, const void* b)
-{
-    double x = *(const double*)a, y = *(const double*)b;
-    return x < y ? -1 : (x > y ? 1 : 0);
-}
-
-/* Nearest-rank percentile of a sorted array. */
-static double percentile(const double* sorted, size_t n, double q)
-{
-    size_t r = (size_t)ceil(q * (double)n);
-    return sorted[r > 0 ? r - 1 : 0];
-}
-
 static void summarize(double* err_texels, size_t n, uint64_t unreconstructed, vb_fidelity* f)
 {
     f->vertices = n;
@@ -452,12 +440,12 @@ static void summarize(double* err_texels, size_t n, uint64_t unreconstructed, vb
     f->mean = f->p99 = f->max = NAN;
     if (n == 0)
         return;
-    qsort(err_texels, n, sizeof(double), cmp_double);
+    qsort(err_texels, n, sizeof(double), vb__cmp_double);
     double sum = 0.0;
     for (size_t i = 0; i < n; ++i)
         sum += err_texels[i];
     f->mean = sum / (double)n;
-    f->p99 = percentile(err_texels, n, 0.99);
+    f->p99 = vb__percentile(err_texels, n, 0.99);
     f->max = err_texels[n - 1];
 }
 

@@ -13,6 +13,7 @@
  * neighbours used by the missing-component fill) and writes only its own texels, so
  * the result never depends on the thread count. */
 #include "vb_internal.h"
+#include "tangent_math.h"
 
 #include <float.h>
 #include <stdlib.h>
@@ -24,10 +25,7 @@
 #define BLOCK (BD * BD * BD)
 #define BIDX(x, y, z) ((x) + BD * ((y) + BD * (z)))
 
-/* sin^2 of the angle between g_u and g_v below which dP/du is undefined (0.06 deg) */
-#define DPDU_PARALLEL_SIN2 1e-6
-/* |t_orth|^2 / |t|^2 below which t is parallel to n (0.06 deg) */
-#define ORTHO_PARALLEL_SIN2 1e-6
+/* the sin^2 thresholds and the contracts on normals: tangent_math.h */
 #define DEGENERATE_RINGS 3
 
 typedef struct block {
@@ -43,6 +41,7 @@ typedef struct bake_ctx {
     float grad_f[9];      /* the same, for the float fast path */
     int seam_order;
     int unaware;
+    int fast_path;        /* 0: every texel by bake_texel (vb__tangents_bake_general) */
     vb_bake_stats* thread_stats; /* one per thread */
     block* blocks;              /* one per thread: 32 KiB is too much for a stack frame */
     uint64_t* degenerate;       /* 8 words a brick: texels for the degenerate pass */
@@ -113,17 +112,17 @@ static inline int diff_kind(const int32_t* zc, int stride, int32_t z, int unawar
 #undef SAME
 }
 
-/* The difference itself (in double: float inputs, exact subtractions of nearby values). */
+/* The difference itself (in double: float inputs, exact subtractions of nearby values;
+ * the formulas: tangent_math.inc). */
 static inline double diff_apply(int kind, const float* f, int stride)
 {
     double c = f[0];
     switch (kind) {
-    case D_CENTRAL: return ((double)f[stride] - (double)f[-stride]) * 0.5;
-    case D_FWD1: return (double)f[stride] - c;
-    case D_BWD1: return c - (double)f[-stride];
-    /* (-3 f(c) + 4 f(c+-e) - f(c+-2e)) / +-2, SPEC §4 --seam-order 2 */
-    case D_FWD2: return (-3.0 * c + 4.0 * (double)f[stride] - (double)f[2 * stride]) * 0.5;
-    case D_BWD2: return (3.0 * c - 4.0 * (double)f[-stride] + (double)f[-2 * stride]) * 0.5;
+    case D_CENTRAL: return vb__tm_central_d(f[-stride], f[stride]);
+    case D_FWD1: return vb__tm_forward1_d(c, f[stride]);
+    case D_BWD1: return vb__tm_backward1_d(c, f[-stride]);
+    case D_FWD2: return vb__tm_forward2_d(c, f[stride], f[2 * stride]);
+    case D_BWD2: return vb__tm_backward2_d(c, f[-stride], f[-2 * stride]);
     default: return 0.0;
     }
 }
@@ -254,78 +253,52 @@ static int lsq_axis(const block* blk, int c, int axis, int32_t z, int unaware, d
     return isfinite(*du) && isfinite(*dv);
 }
 
-static inline double dot3(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-
-static inline void cross3(const double a[3], const double b[3], double r[3])
-{
-    r[0] = a[1] * b[2] - a[2] * b[1];
-    r[1] = a[2] * b[0] - a[0] * b[2];
-    r[2] = a[0] * b[1] - a[1] * b[0];
-}
-
-static inline void mat_vec(const double m[9], const double d[3], double g[3])
-{
-    g[0] = m[0] * d[0] + m[1] * d[1] + m[2] * d[2];
-    g[1] = m[3] * d[0] + m[4] * d[1] + m[5] * d[2];
-    g[2] = m[6] * d[0] + m[7] * d[1] + m[8] * d[2];
-}
-
-/* Tangent and handedness from the index-space differences; returns 0 if degenerate. */
+/* Tangent and handedness from the index-space differences; returns 0 if degenerate.
+ * The double path: the formulas of tangent_math.inc, with exact acceptance tests. */
 static int tangent_from_diffs(const bake_ctx* ctx, const double du[3], const double dv[3], const float* normal,
                               float out[4], vb_bake_stats* st)
 {
     double gu[3], gv[3], t[3];
-    mat_vec(ctx->grad, du, gu); /* g = A^-T d  (SPEC §4) */
-    mat_vec(ctx->grad, dv, gv);
-    double guu = dot3(gu, gu);
+    vb__tm_gradient_d(ctx->grad, du, gu); /* g = A^-T d  (SPEC §4) */
+    vb__tm_gradient_d(ctx->grad, dv, gv);
+    double guu = vb__tm_dot3_d(gu, gu);
     if (!(guu > 0.0) || !isfinite(guu))
         return 0;
     if (ctx->opt->tangent == VB_TANGENT_GRADU) {
         memcpy(t, gu, sizeof(t));
     } else {
-        /* dP/du ∝ |g_v|^2 g_u - (g_u.g_v) g_v  (SPEC §4; the common 1/det only scales) */
-        double gvv = dot3(gv, gv), guv = dot3(gu, gv);
+        double gvv = vb__tm_dot3_d(gv, gv), guv = vb__tm_dot3_d(gu, gv);
         double det = guu * gvv - guv * guv;
-        if (isfinite(det) && gvv > 0.0 && det > DPDU_PARALLEL_SIN2 * guu * gvv) {
-            for (int c = 0; c < 3; ++c)
-                t[c] = gvv * gu[c] - guv * gv[c];
+        if (isfinite(det) && gvv > 0.0 && vb__tm_dpdu_defined_d(det, guu, gvv, 1.0)) {
+            vb__tm_tangent_dpdu_d(gu, gv, gvv, guv, t);
         } else {
             memcpy(t, gu, sizeof(t)); /* g_u, g_v (nearly) parallel: dP/du undefined */
             st->dpdu_fallback++;
         }
     }
     double n[3] = {0.0, 0.0, 0.0};
-    int has_normal = normal && (normal[0] != 0.0f || normal[1] != 0.0f || normal[2] != 0.0f);
+    int has_normal = vb__tm_has_normal(normal);
     if (has_normal) {
+        assert(vb__tm_unit_or_none_f(normal)); /* the contract (tangent_math.h) */
+        /* made unit here, for the formulas' contract (a unit normal from the active set
+         * only has float's rounding of it refined) */
         n[0] = normal[0], n[1] = normal[1], n[2] = normal[2];
-        double nn = dot3(n, n);
+        double nn = vb__tm_dot3_d(n, n);
         for (int c = 0; c < 3; ++c)
             n[c] /= sqrt(nn);
     }
-    double tt = dot3(t, t);
+    double tt = vb__tm_dot3_d(t, t);
     if (!(tt > 0.0) || !isfinite(tt))
         return 0;
     if (has_normal && ctx->opt->orthogonalize != VB_ORTHO_OFF) {
-        double tn = dot3(t, n);
-        for (int c = 0; c < 3; ++c)
-            t[c] -= tn * n[c];
-        double to = dot3(t, t);
-        if (!(to > ORTHO_PARALLEL_SIN2 * tt))
+        double to = vb__tm_orthogonalize_d(t, n);
+        if (!vb__tm_ortho_defined_d(to, tt, 1.0))
             return 0; /* t parallel to n */
         tt = to;
         st->orthogonalized++;
     }
-    double inv = 1.0 / sqrt(tt);
-    double w = 1.0;
-    if (has_normal) {
-        /* w = sign(dot(cross(n, t), B)), B = -g_v for the top-left uv origin (SPEC §4) */
-        double b[3];
-        cross3(n, t, b);
-        double s = dot3(b, gv);
-        if (ctx->opt->uv_origin == VB_UV_TOP_LEFT)
-            s = -s;
-        w = s < 0.0 ? -1.0 : 1.0;
-    }
+    double inv = vb__tm_inv_length_d(tt);
+    double w = has_normal ? vb__tm_handedness_d(n, t, gv, ctx->opt->uv_origin == VB_UV_TOP_LEFT) : 1.0;
     for (int c = 0; c < 3; ++c)
         out[c] = (float)(t[c] * inv);
     out[3] = (float)w;
@@ -395,8 +368,9 @@ static unsigned central_lanes(const block* blk, int c0, unsigned active, int una
 }
 
 /* The common case, a row of 8 texels in a zone's interior, as straight-line float loops
- * the compiler can vectorize.  Lanes that come out degenerate, near-parallel or not
- * finite in float are redone by bake_texel in double. */
+ * the compiler can vectorize: the formulas of tangent_math.inc in float, with range
+ * headroom and the margin VB_TM_FAST_MARGIN on the sin^2 tests.  Lanes that come out
+ * degenerate, near-parallel or not finite in float are redone by bake_texel in double. */
 static void bake_row_fast(bake_ctx* ctx, const block* blk, const vb_brick* b, size_t bi, int s0, int c0,
                           unsigned lanes, float* out, vb_bake_stats* st)
 {
@@ -408,54 +382,56 @@ static void bake_row_fast(bake_ctx* ctx, const block* blk, const vb_brick* b, si
     int ok[N];
     for (int i = 0; i < N; ++i) {
         /* central differences (SPEC §4), then g = A^-T d */
-        float dux = 0.5f * (U[i + 1] - U[i - 1]), duy = 0.5f * (U[i + BD] - U[i - BD]),
-              duz = 0.5f * (U[i + BD * BD] - U[i - BD * BD]);
-        float dvx = 0.5f * (V[i + 1] - V[i - 1]), dvy = 0.5f * (V[i + BD] - V[i - BD]),
-              dvz = 0.5f * (V[i + BD * BD] - V[i - BD * BD]);
-        for (int r = 0; r < 3; ++r) {
-            gu[r][i] = G[3 * r] * dux + G[3 * r + 1] * duy + G[3 * r + 2] * duz;
-            gv[r][i] = G[3 * r] * dvx + G[3 * r + 1] * dvy + G[3 * r + 2] * dvz;
-        }
+        float du[3] = {vb__tm_central_f(U[i - 1], U[i + 1]), vb__tm_central_f(U[i - BD], U[i + BD]),
+                       vb__tm_central_f(U[i - BD * BD], U[i + BD * BD])};
+        float dv[3] = {vb__tm_central_f(V[i - 1], V[i + 1]), vb__tm_central_f(V[i - BD], V[i + BD]),
+                       vb__tm_central_f(V[i - BD * BD], V[i + BD * BD])};
+        float lu[3], lv[3];
+        vb__tm_gradient_f(G, du, lu);
+        vb__tm_gradient_f(G, dv, lv);
+        for (int r = 0; r < 3; ++r)
+            gu[r][i] = lu[r], gv[r][i] = lv[r];
     }
     const int gradu = ctx->opt->tangent == VB_TANGENT_GRADU;
     for (int i = 0; i < N; ++i) {
-        float guu = gu[0][i] * gu[0][i] + gu[1][i] * gu[1][i] + gu[2][i] * gu[2][i];
-        float gvv = gv[0][i] * gv[0][i] + gv[1][i] * gv[1][i] + gv[2][i] * gv[2][i];
-        float guv = gu[0][i] * gv[0][i] + gu[1][i] * gv[1][i] + gu[2][i] * gv[2][i];
+        float lu[3] = {gu[0][i], gu[1][i], gu[2][i]}, lv[3] = {gv[0][i], gv[1][i], gv[2][i]}, lt[3];
+        float guu = vb__tm_dot3_f(lu, lu), gvv = vb__tm_dot3_f(lv, lv), guv = vb__tm_dot3_f(lu, lv);
         float det = guu * gvv - guv * guv;
-        float a = gradu ? 1.0f : gvv, c = gradu ? 0.0f : guv;
+        /* gradu: the dP/du combination with (1, 0), i.e. g_u (branch-free) */
+        vb__tm_tangent_dpdu_f(lu, lv, gradu ? 1.0f : gvv, gradu ? 0.0f : guv, lt);
         for (int r = 0; r < 3; ++r)
-            t[r][i] = a * gu[r][i] - c * gv[r][i];
+            t[r][i] = lt[r];
         /* float headroom: anything marginal goes to the double path */
         ok[i] = guu > 1e-30f && guu < 1e30f && gvv < 1e30f &&
-                (gradu || (gvv > 1e-30f && det > 2.0f * (float)DPDU_PARALLEL_SIN2 * guu * gvv));
+                (gradu || (gvv > 1e-30f && vb__tm_dpdu_defined_f(det, guu, gvv, VB_TM_FAST_MARGIN)));
     }
     const float* nrm = b->normal ? &b->normal[3 * s0] : NULL;
     const int ortho = ctx->opt->orthogonalize != VB_ORTHO_OFF;
     const int top_left = ctx->opt->uv_origin == VB_UV_TOP_LEFT;
+    /* the formulas' contract: a unit normal (asserted in debug builds; the sign of w does
+     * not need it).  In release a lane with any other goes to the double path, which
+     * normalizes it first, so that the two paths never disagree */
+    if (nrm && ortho)
+        for (int i = 0; i < N; ++i)
+            ok[i] &= vb__tm_unit_or_none_f(&nrm[3 * i]);
     for (int i = 0; i < N; ++i) {
-        float tt = t[0][i] * t[0][i] + t[1][i] * t[1][i] + t[2][i] * t[2][i];
+        float lt[3] = {t[0][i], t[1][i], t[2][i]};
+        float tt = vb__tm_dot3_f(lt, lt);
         w[i] = 1.0f;
-        if (nrm && (nrm[3 * i] != 0.0f || nrm[3 * i + 1] != 0.0f || nrm[3 * i + 2] != 0.0f)) {
+        if (nrm && vb__tm_has_normal(&nrm[3 * i])) {
             const float* n = &nrm[3 * i];
             if (ortho) {
-                float tn = t[0][i] * n[0] + t[1][i] * n[1] + t[2][i] * n[2];
-                for (int r = 0; r < 3; ++r)
-                    t[r][i] -= tn * n[r];
-                float to = t[0][i] * t[0][i] + t[1][i] * t[1][i] + t[2][i] * t[2][i];
-                ok[i] &= to > 2.0f * (float)ORTHO_PARALLEL_SIN2 * tt;
+                float to = vb__tm_orthogonalize_f(lt, n);
+                ok[i] &= vb__tm_ortho_defined_f(to, tt, VB_TM_FAST_MARGIN);
                 tt = to;
             }
-            /* w = sign(dot(cross(n, t), B)), B = -g_v for the top-left uv origin */
-            float bx = n[1] * t[2][i] - n[2] * t[1][i], by = n[2] * t[0][i] - n[0] * t[2][i],
-                  bz = n[0] * t[1][i] - n[1] * t[0][i];
-            float sgn = bx * gv[0][i] + by * gv[1][i] + bz * gv[2][i];
-            w[i] = (top_left ? -sgn : sgn) < 0.0f ? -1.0f : 1.0f;
+            float lv[3] = {gv[0][i], gv[1][i], gv[2][i]};
+            w[i] = vb__tm_handedness_f(n, lt, lv, top_left);
         }
         ok[i] &= tt > 1e-30f && tt < 1e30f;
-        float inv = ok[i] ? 1.0f / sqrtf(tt) : 0.0f;
+        float inv = ok[i] ? vb__tm_inv_length_f(tt) : 0.0f;
         for (int r = 0; r < 3; ++r)
-            t[r][i] *= inv;
+            t[r][i] = lt[r] * inv;
     }
     for (int i = 0; i < N; ++i) {
         if (!((lanes >> i) & 1))
@@ -468,7 +444,7 @@ static void bake_row_fast(bake_ctx* ctx, const block* blk, const vb_brick* b, si
         o[0] = t[0][i], o[1] = t[1][i], o[2] = t[2][i], o[3] = w[i];
         st->baked++;
         st->handedness_negative += w[i] < 0.0f;
-        st->orthogonalized += nrm && ortho && (nrm[3 * i] != 0.0f || nrm[3 * i + 1] != 0.0f || nrm[3 * i + 2] != 0.0f);
+        st->orthogonalized += nrm && ortho && vb__tm_has_normal(&nrm[3 * i]);
     }
 }
 
@@ -493,7 +469,7 @@ static void bake_brick(void* p, size_t bi, int thread)
         if (!mask)
             continue;
         int c0 = BIDX(PAD, PAD + (row & 7), PAD + (row >> 3));
-        unsigned fast = central_lanes(blk, c0, mask, ctx->unaware);
+        unsigned fast = ctx->fast_path ? central_lanes(blk, c0, mask, ctx->unaware) : 0;
         if (fast)
             bake_row_fast(ctx, blk, b, bi, s0, c0, fast, out, st);
         for (int i = 0; i < VB_BRICK_DIM; ++i)
@@ -546,17 +522,14 @@ static void resolve_brick(void* p, size_t bi, int thread)
             if (!count)
                 continue;
             const float* normal = b->normal ? &b->normal[3 * s] : NULL;
-            if (normal && ctx->opt->orthogonalize != VB_ORTHO_OFF &&
-                (normal[0] != 0.0f || normal[1] != 0.0f || normal[2] != 0.0f)) {
+            if (ctx->opt->orthogonalize != VB_ORTHO_OFF && vb__tm_has_normal(normal)) {
                 double n[3] = {normal[0], normal[1], normal[2]};
-                double nn = sqrt(dot3(n, n)), tn;
+                double nn = sqrt(vb__tm_dot3_d(n, n));
                 for (int c = 0; c < 3; ++c)
                     n[c] /= nn;
-                tn = dot3(sum, n);
-                for (int c = 0; c < 3; ++c)
-                    sum[c] -= tn * n[c];
+                vb__tm_orthogonalize_d(sum, n);
             }
-            double len = sqrt(dot3(sum, sum));
+            double len = sqrt(vb__tm_dot3_d(sum, sum));
             if (!(len > 1e-6 * count) || !isfinite(len))
                 continue; /* the neighbours cancel out: try the next ring */
             for (int c = 0; c < 3; ++c)
@@ -609,8 +582,8 @@ static void extend_fill(bake_ctx* ctx, size_t nb, int threads)
 
 size_t vb_tangents_size(const vb_volume* vol) { return (size_t)4 * VB_BRICK_TEXELS * vb_volume_brick_count(vol); }
 
-vb_result vb_tangents_bake(const vb_volume* vol, const vb_bake_options* opt_in, float* out, vb_bake_stats* stats,
-                           vb_error* err)
+static vb_result tangents_bake(const vb_volume* vol, const vb_bake_options* opt_in, float* out,
+                               vb_bake_stats* stats, int fast_path, vb_error* err)
 {
     vb_bake_options opt = opt_in ? *opt_in : (vb_bake_options){0};
     if (opt.seam_order == 0)
@@ -626,6 +599,7 @@ vb_result vb_tangents_bake(const vb_volume* vol, const vb_bake_options* opt_in, 
     ctx.out = out;
     ctx.seam_order = opt.seam_order;
     ctx.unaware = opt.zone_unaware;
+    ctx.fast_path = fast_path;
 
     /* g = A^-T d: invert the linear part; a power-of-two scale keeps tiny or huge voxel
      * sizes inside double range without changing any direction (SPEC §4). */
@@ -693,4 +667,16 @@ vb_result vb_tangents_bake(const vb_volume* vol, const vb_bake_options* opt_in, 
     vb_free(ctx.thread_stats);
     vb_free(ctx.degenerate);
     return VB_OK;
+}
+
+vb_result vb_tangents_bake(const vb_volume* vol, const vb_bake_options* opt, float* out, vb_bake_stats* stats,
+                           vb_error* err)
+{
+    return tangents_bake(vol, opt, out, stats, 1, err);
+}
+
+vb_result vb__tangents_bake_general(const vb_volume* vol, const vb_bake_options* opt, float* out,
+                                    vb_bake_stats* stats, vb_error* err)
+{
+    return tangents_bake(vol, opt, out, stats, 0, err);
 }

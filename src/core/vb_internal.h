@@ -21,4 +21,9 @@ int vb__volume_alloc_normals(vb_volume* vol);
 void vb__closest_barycentric(const double p[3], const double a[3], const double b[3], const double c[3],
                              double w[3]);
 
+/* vb_tangents_bake with every texel by the general double path, no float fast path
+ * (src/core/tangent.c): the tests compare the two paths with it. */
+vb_result vb__tangents_bake_general(const vb_volume* vol, const vb_bake_options* opt, float* out,
+                                    vb_bake_stats* stats, vb_error* err);
+
 #endif

@@ -13,6 +13,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include "../vb.h"
 #include "job.h"
+#include "../core/stats.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -27,16 +28,9 @@
 
 extern char** environ;
 
-
-static int cmp_double(const void* a, const void* b)
-{
-    double x = *(const double*)a, y = *(const double*)b;
-    return x < y ? -1 : x > y;
-}
-
 static double median(double* v, int n)
 {
-    qsort(v, (size_t)n, sizeof(double), cmp_double);
+    qsort(v, (size_t)n, sizeof(double), vb__cmp_double);
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
@@ -356,13 +350,6 @@ static int is_interior(const vb_volume* vol, int32_t i, int32_t j, int32_t k, in
     return 1;
 }
 
-static double angle_deg(const double a[3], const double b[3])
-{
-    double d = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-    double c[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-    return atan2(sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]), d) * (180.0 / 3.14159265358979323846);
-}
-
 /* Texel error of a packed bake vs the analytic tangent (vb_synth_exact). */
 static void texel_error(const vb_synth_options* so, const vb_volume* vol, const vb_texture* tex, error_stats* es)
 {
@@ -387,7 +374,7 @@ static void texel_error(const vb_synth_options* so, const vb_volume* vol, const 
             vb_affine_apply(vb_volume_transform(vol), idx, wp);
             if (!vb_synth_exact(so, wp, ex, n))
                 continue;
-            double deg = angle_deg(got, ex);
+            double deg = vb__angle_deg(got, ex);
             if (is_interior(vol, p[0], p[1], p[2], br->zone[s])) {
                 es->interior_mean += deg, ni++;
                 es->interior_max = fmax(es->interior_max, deg);
@@ -413,8 +400,8 @@ static void texel_error(const vb_synth_options* so, const vb_volume* vol, const 
     es->seam_mean /= (double)(ns ? ns : 1);
     es->n = ni + ns;
     if (all && count) {
-        qsort(all, count, sizeof(double), cmp_double);
-        es->p99 = all[(size_t)(0.99 * (double)(count - 1))];
+        qsort(all, count, sizeof(double), vb__cmp_double);
+        es->p99 = vb__percentile(all, count, 0.99); /* nearest rank, as every report (was rank 0.99 (n - 1)) */
     }
     vb_free(all);
 }
@@ -610,7 +597,7 @@ static vb_result table_quantization(bench* b)
             t += vb__now_seconds() - t0;
             vb_unpack_texel((vb_format)f, buf, back);
             double a[3] = {tv[0], tv[1], tv[2]}, g[3] = {back[0], back[1], back[2]};
-            double deg = angle_deg(a, g);
+            double deg = vb__angle_deg(a, g);
             sum += deg;
             mx = fmax(mx, deg);
         }

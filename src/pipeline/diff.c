@@ -21,13 +21,12 @@
  *   the texels are still what a shader would fetch at the same index. */
 #include "../vb.h"
 #include "../io/io_internal.h"
+#include "../core/stats.h"
 
 #include <math.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
-
-static const double kRadToDeg = 57.295779513082320876798154814105;
 
 static int is_finite4(const float t[4])
 {
@@ -38,25 +37,11 @@ static double angle_deg(const float a[4], const float b[4])
 {
     if (!is_finite4(a) || !is_finite4(b))
         return 180.0;
-    double ax = a[0], ay = a[1], az = a[2], bx = b[0], by = b[1], bz = b[2];
-    double cx = ay * bz - az * by, cy = az * bx - ax * bz, cz = ax * by - ay * bx;
-    double la = ax * ax + ay * ay + az * az, lb = bx * bx + by * by + bz * bz;
+    double da[3] = {a[0], a[1], a[2]}, db[3] = {b[0], b[1], b[2]};
+    double la = da[0] * da[0] + da[1] * da[1] + da[2] * da[2], lb = db[0] * db[0] + db[1] * db[1] + db[2] * db[2];
     if (la == 0.0 || lb == 0.0)
         return la == lb ? 0.0 : 180.0;
-    return atan2(sqrt(cx * cx + cy * cy + cz * cz), ax * bx + ay * by + az * bz) * kRadToDeg;
-}
-
-static int cmp_double(const void* x, const void* y)
-{
-    double a = *(const double*)x, b = *(const double*)y;
-    return a < b ? -1 : a > b;
-}
-
-/* nearest rank: the smallest value with at least p of the values at or below it */
-static double percentile(const double* sorted, size_t n, double p)
-{
-    size_t rank = (size_t)ceil(p * (double)n);
-    return sorted[rank ? rank - 1 : 0];
+    return vb__angle_deg(da, db);
 }
 
 static int in_box(const vb_texture* t, int64_t i, int64_t j, int64_t k, size_t* offset)
@@ -232,11 +217,11 @@ vb_result vb_diff_textures(const vb_texture* a, const char* kv_a, const vb_textu
     }
 
     if (rep->compared) {
-        qsort(angles, rep->compared, sizeof(double), cmp_double);
+        qsort(angles, rep->compared, sizeof(double), vb__cmp_double);
         rep->angle_mean = sum / (double)rep->compared;
-        rep->angle_p50 = percentile(angles, rep->compared, 0.50);
-        rep->angle_p95 = percentile(angles, rep->compared, 0.95);
-        rep->angle_p99 = percentile(angles, rep->compared, 0.99);
+        rep->angle_p50 = vb__percentile(angles, rep->compared, 0.50);
+        rep->angle_p95 = vb__percentile(angles, rep->compared, 0.95);
+        rep->angle_p99 = vb__percentile(angles, rep->compared, 0.99);
         rep->angle_max = max;
     } else {
         rep->angle_mean = rep->angle_p50 = rep->angle_p95 = rep->angle_p99 = rep->angle_max = NAN;

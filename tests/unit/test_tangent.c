@@ -1,10 +1,15 @@
 /* This file is part of volbake; see vb.h for version/license details */
 /* The bake kernel (SPEC §4) on hand-computed tiny grids. */
+#ifdef NDEBUG /* the library's asserts are off in this build (unit.h turns the test's on) */
+#define LIB_NDEBUG 1
+#endif
 #include "unit.h"
 
 typedef double (*field_fn)(const double p[3], int which, void* user);
 
 int vb__volume_alloc_normals(vb_volume* vol); /* core-internal */
+vb_result vb__tangents_bake_general(const vb_volume* vol, const vb_bake_options* opt, float* out,
+                                    vb_bake_stats* stats, vb_error* err); /* core-internal: no fast path */
 
 static const vb_affine identity = {{1, 0, 0, 0, 1, 0, 0, 0, 1}, {0, 0, 0}};
 
@@ -203,38 +208,64 @@ static void zone_unaware_is_wrong_at_seams(void** state)
 }
 
 /* Second order one-sided differences are exact on quadratics; first order is not. */
-static double quad_field(const double p[3], int which, void* user)
-{
-    (void)user;
-    return which ? p[1] : p[0] + 0.05 * p[0] * p[0];
-}
-
 static int32_t wall_zone(int i, int j, int k)
 {
     (void)j, (void)k;
     return i < 4 ? 1 : 2;
 }
 
+/* u = a + 0.05 a^2 + b along axis a (b the next axis), v = the third axis, a wall across
+ * a at a = 3.5: the direction of grad u at the two seam texels (a = 3: backward only,
+ * a = 4: forward only) depends on du/da.  --seam-order 2 is exact on the quadratic at both,
+ * first order is off by 0.05 * 1 = 0.05 in du/da (1.1 degrees); on every axis. */
+typedef struct quad_axis {
+    int a;
+} quad_axis;
+
+static double quad_axis_field(const double p[3], int which, void* user)
+{
+    int a = ((const quad_axis*)user)->a;
+    return which ? p[(a + 2) % 3] : p[a] + 0.05 * p[a] * p[a] + p[(a + 1) % 3];
+}
+
+static int g_wall_axis;
+static int32_t wall_zone_axis(int i, int j, int k)
+{
+    int c[3] = {i, j, k};
+    return c[g_wall_axis] < 4 ? 1 : 2;
+}
+
 static void seam_order_on_quadratic(void** state)
 {
     (void)state;
-    vb_volume* vol = make_volume(&identity, 8, quad_field, NULL, wall_zone);
-    vb_bake_options o1 = {0}, o2 = {0};
-    o1.seam_order = 1;
-    o2.seam_order = 2;
-    o1.tangent = o2.tangent = VB_TANGENT_GRADU;
-    float* a = bake(vol, &o1, NULL);
-    float* b = bake(vol, &o2, NULL);
-    /* texel x=3 is last of zone 1: backward only. du/dx exact = 1 + 0.1*3 = 1.3 */
-    const float* ta = texel(vol, a, 3, 4, 4);
-    const float* tb = texel(vol, b, 3, 4, 4);
-    /* gradu with v = y: t = (du/dx, 0, 0)/|.|: direction is +x either way; check w/ the
-     * 5-point quantity via a field whose gradient direction depends on the value */
-    assert_near(ta[0], 1.0, 1e-7);
-    assert_near(tb[0], 1.0, 1e-7);
-    free(a);
-    free(b);
-    vb_volume_free(vol);
+    for (int a = 0; a < 3; ++a) {
+        quad_axis q = {a};
+        g_wall_axis = a;
+        vb_volume* vol = make_volume(&identity, 8, quad_axis_field, &q, wall_zone_axis);
+        vb_bake_options o1 = {0}, o2 = {0};
+        o1.seam_order = 1;
+        o2.seam_order = 2;
+        o1.tangent = o2.tangent = VB_TANGENT_GRADU;
+        float* t1 = bake(vol, &o1, NULL);
+        float* t2 = bake(vol, &o2, NULL);
+        for (int side = 0; side < 2; ++side) {
+            int x = 3 + side; /* 3: backward (last of zone 1), 4: forward (first of zone 2) */
+            int ijk[3] = {4, 4, 4};
+            ijk[a] = x;
+            double exact[3] = {0, 0, 0}, first[3] = {0, 0, 0};
+            exact[a] = 1.0 + 0.1 * x;
+            /* first order: u(3) - u(2) = 1 + 0.05 * (9 - 4) backward at 3,
+             * u(5) - u(4) = 1 + 0.05 * (25 - 16) forward at 4 */
+            first[a] = side ? 1.0 + 0.05 * 9 : 1.0 + 0.05 * 5;
+            exact[(a + 1) % 3] = first[(a + 1) % 3] = 1.0;
+            assert_dir(texel(vol, t2, ijk[0], ijk[1], ijk[2]), exact, 1e-4);
+            assert_dir(texel(vol, t1, ijk[0], ijk[1], ijk[2]), first, 1e-4);
+            assert_true(unit_angle_deg(exact, first) > 0.5); /* the two rules are 0.9 to 1.1 degrees apart */
+        }
+        free(t1);
+        free(t2);
+        vb_volume_free(vol);
+    }
 }
 
 /* u = x + 0.05 x^2 + y: the direction of grad u at a seam texel depends on du/dx, so
@@ -568,6 +599,186 @@ static void inactive_skipped(void** state)
     vb_volume_free(vol);
 }
 
+
+/* ---- the float fast path against the double path (src/core/tangent_math.h)
+ * Random smooth nonlinear fields (sums of sines on a linear part), zones cut by smooth
+ * surfaces, random anisotropic transforms and smooth unit normals: vb_tangents_bake
+ * (fast path on every interior row) against vb__tangents_bake_general (every texel in
+ * double).  They must agree: the same counts (the fast path's margin means it never keeps
+ * a texel the double path would decide otherwise), the same handedness everywhere, and
+ * directions within float rounding: at most FAST_TOL_DEG anywhere (the float bound next
+ * to the sin^2 thresholds, where it keeps texels down to sin = 1.4e-3: 13 float ulps /
+ * 1.4e-3 rad = 0.031 degrees; 0.002 measured), and no more than one texel in 1000 over
+ * 1e-4 degrees (122 of 663552 measured: the ill-conditioned ones).  A change to one
+ * path's formula (a difference, the dP/du combination, the projection, the sign of w)
+ * moves most texels by far more. */
+#define FAST_TOL_DEG 0.05
+
+static uint64_t g_rng;
+static double rnd(void) /* [-1, 1) */
+{
+    g_rng = g_rng * 6364136223846793005ull + 1442695040888963407ull;
+    return (double)(g_rng >> 11) * 0x1p-52 - 1.0;
+}
+
+typedef struct smooth_field {
+    double lin[2][3];
+    double amp[2][4], freq[2][4][3], phase[2][4];
+    double zone_freq[3], zone_phase;
+} smooth_field;
+
+static double smooth_eval(const double p[3], int which, void* user)
+{
+    const smooth_field* f = (const smooth_field*)user;
+    double r = f->lin[which][0] * p[0] + f->lin[which][1] * p[1] + f->lin[which][2] * p[2];
+    for (int k = 0; k < 4; ++k)
+        r += f->amp[which][k] *
+             sin(f->freq[which][k][0] * p[0] + f->freq[which][k][1] * p[1] + f->freq[which][k][2] * p[2] +
+                 f->phase[which][k]);
+    return r;
+}
+
+static smooth_field g_field;
+static int32_t smooth_zone(int i, int j, int k)
+{
+    /* 4 zones: two smooth cuts (an irregular seam layout, with one-sided texels) */
+    double a = sin(g_field.zone_freq[0] * i + g_field.zone_phase) + 0.3 * cos(g_field.zone_freq[1] * j);
+    double b = cos(g_field.zone_freq[2] * k + 0.5 * g_field.zone_phase) + 0.2 * sin(0.3 * i);
+    return 1 + (a > 0.2) + 2 * (b > 0.0);
+}
+
+static void random_case(int n, vb_affine* xf)
+{
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c)
+            xf->a[3 * r + c] = (r == c ? 1.0 : 0.0) + 0.35 * rnd();
+    for (int c = 0; c < 3; ++c)
+        xf->b[c] = 10.0 * rnd();
+    double s = 0.5 + 0.4 * rnd();
+    for (int i = 0; i < 9; ++i)
+        xf->a[i] *= s;
+    for (int w = 0; w < 2; ++w) {
+        for (int c = 0; c < 3; ++c)
+            g_field.lin[w][c] = rnd() * 0.2 + (c == w ? 0.1 : 0.0);
+        for (int k = 0; k < 4; ++k) {
+            g_field.amp[w][k] = 0.5 * rnd();
+            for (int c = 0; c < 3; ++c)
+                g_field.freq[w][k][c] = 0.3 * rnd() * 8.0 / n * 2.0;
+            g_field.phase[w][k] = 3.0 * rnd();
+        }
+    }
+    for (int c = 0; c < 3; ++c)
+        g_field.zone_freq[c] = 0.25 + 0.1 * rnd();
+    g_field.zone_phase = 3.0 * rnd();
+}
+
+/* smooth unit normals, rounded to float as the active set stores them (scale 1), or
+ * scaled (scale != 1: outside the contract) */
+static void set_normals(vb_volume* vol, double scale)
+{
+    assert_true(vb__volume_alloc_normals(vol));
+    for (size_t bi = 0; bi < vb_volume_brick_count(vol); ++bi) {
+        vb_brick* b = vb_volume_brick(vol, bi);
+        for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+            double p[3] = {b->origin[0] + (s & 7), b->origin[1] + ((s >> 3) & 7), b->origin[2] + (s >> 6)};
+            double nv[3] = {sin(0.2 * p[1]) + 0.3, cos(0.15 * p[2]) - 0.2, 0.8 + 0.4 * sin(0.1 * p[0])};
+            double l = sqrt(nv[0] * nv[0] + nv[1] * nv[1] + nv[2] * nv[2]);
+            for (int c = 0; c < 3; ++c)
+                b->normal[3 * s + c] = (float)(scale * (float)(nv[c] / l));
+        }
+    }
+}
+
+/* the largest angle between the two bakes, asserting equal counts and handedness */
+static uint64_t g_over_1e4; /* texels more than 1e-4 degrees apart */
+static double compare_paths(const vb_volume* vol, const vb_bake_options* o, uint64_t* bits_differ)
+{
+    size_t size = vb_tangents_size(vol);
+    float* fast = (float*)malloc(size * sizeof(float));
+    float* gen = (float*)malloc(size * sizeof(float));
+    vb_bake_stats sf, sg;
+    assert_int_equal(vb_tangents_bake(vol, o, fast, &sf, NULL), VB_OK);
+    assert_int_equal(vb__tangents_bake_general(vol, o, gen, &sg, NULL), VB_OK);
+    assert_int_equal(sf.baked, sg.baked);
+    assert_int_equal(sf.one_sided, sg.one_sided);
+    assert_int_equal(sf.degenerate, sg.degenerate);
+    assert_int_equal(sf.dpdu_fallback, sg.dpdu_fallback);
+    assert_int_equal(sf.orthogonalized, sg.orthogonalized);
+    assert_int_equal(sf.handedness_negative, sg.handedness_negative);
+    double worst = 0.0;
+    for (size_t i = 0; i < size; i += 4) {
+        assert_true(fast[i + 3] == gen[i + 3]);
+        if (gen[i + 3] == 0.0f)
+            continue;
+        double a[3] = {fast[i], fast[i + 1], fast[i + 2]}, b[3] = {gen[i], gen[i + 1], gen[i + 2]};
+        double d = unit_angle_deg(a, b);
+        worst = d > worst ? d : worst;
+        g_over_1e4 += d > 1e-4;
+        *bits_differ += memcmp(&fast[i], &gen[i], 3 * sizeof(float)) != 0;
+    }
+    free(fast);
+    free(gen);
+    return worst;
+}
+
+static void fast_path_agrees(void** state)
+{
+    (void)state;
+    g_rng = 20261215;
+    double worst = 0.0;
+    uint64_t differ = 0, texels = 0;
+    for (int c = 0; c < 6; ++c) {
+        int n = 24;
+        vb_affine xf;
+        random_case(n, &xf);
+        vb_volume* vol = make_volume(&xf, n, smooth_eval, &g_field, smooth_zone);
+        if (c & 1)
+            set_normals(vol, 1.0);
+        for (int v = 0; v < 8; ++v) {
+            vb_bake_options o = {0};
+            o.threads = 2;
+            o.tangent = v & 1 ? VB_TANGENT_GRADU : VB_TANGENT_DPDU;
+            o.uv_origin = v & 2 ? VB_UV_BOTTOM_LEFT : VB_UV_TOP_LEFT;
+            o.orthogonalize = v & 4 ? VB_ORTHO_OFF : VB_ORTHO_AUTO;
+            o.seam_order = 1 + (c + v) % 3;
+            double d = compare_paths(vol, &o, &differ);
+            worst = d > worst ? d : worst;
+            texels += (uint64_t)n * n * n;
+        }
+        vb_volume_free(vol);
+    }
+    print_message("fast vs double path: %g deg at most, %llu texels over 1e-4 deg, %llu of %llu not bit-equal\n",
+                  worst, (unsigned long long)g_over_1e4, (unsigned long long)differ, (unsigned long long)texels);
+    assert_true(worst <= FAST_TOL_DEG);
+    assert_true(g_over_1e4 <= texels / 1000);
+    assert_true(differ > texels / 100); /* the fast path did run: float rounding shows */
+}
+
+#ifdef LIB_NDEBUG
+/* Outside the contract (a normal of length 2 or 0.5; debug builds assert instead): the
+ * fast path hands such lanes to the double path, which normalizes, so the two agree (they
+ * were 71.6 degrees apart on one probe). */
+static void fast_path_non_unit_normal(void** state)
+{
+    (void)state;
+    g_rng = 7;
+    static const double scales[2] = {2.0, 0.5};
+    for (int c = 0; c < 2; ++c) {
+        vb_affine xf;
+        random_case(16, &xf);
+        vb_volume* vol = make_volume(&xf, 16, smooth_eval, &g_field, smooth_zone);
+        set_normals(vol, scales[c]);
+        vb_bake_options o = {0};
+        uint64_t differ = 0;
+        double worst = compare_paths(vol, &o, &differ);
+        print_message("non-unit normals (x%g): %g deg at most, %llu texels not bit-equal\n", scales[c], worst,
+                      (unsigned long long)differ);
+        assert_true(worst <= FAST_TOL_DEG);
+        vb_volume_free(vol);
+    }
+}
+#endif
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -588,6 +799,10 @@ int main(void)
         cmocka_unit_test(offset_and_scale_invariance),
         cmocka_unit_test(dpdu_vs_gradu),
         cmocka_unit_test(inactive_skipped),
+        cmocka_unit_test(fast_path_agrees),
+#ifdef LIB_NDEBUG
+        cmocka_unit_test(fast_path_non_unit_normal),
+#endif
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
