@@ -8,6 +8,7 @@ PREFIX ?= /usr/local
 DESTDIR ?=
 BINDIR ?= $(PREFIX)/bin
 MAN1DIR ?= $(PREFIX)/share/man/man1
+SHADERDIR ?= $(PREFIX)/share/volbake/shaders
 INSTALL ?= install
 
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
@@ -146,9 +147,13 @@ install: all
 	$(INSTALL) -d $(DESTDIR)$(BINDIR) $(DESTDIR)$(MAN1DIR)
 	$(INSTALL) -m 755 build/volbake $(DESTDIR)$(BINDIR)/volbake
 	$(INSTALL) -m 644 man/volbake.1 $(DESTDIR)$(MAN1DIR)/volbake.1
+	$(INSTALL) -d $(DESTDIR)$(SHADERDIR)
+	$(INSTALL) -m 644 $(wildcard shaders/volbake_tangent.*) $(DESTDIR)$(SHADERDIR)/
 
 uninstall:
 	rm -f $(DESTDIR)$(BINDIR)/volbake $(DESTDIR)$(MAN1DIR)/volbake.1
+	rm -f $(addprefix $(DESTDIR)$(SHADERDIR)/,$(notdir $(wildcard shaders/volbake_tangent.*)))
+	-rmdir $(DESTDIR)$(SHADERDIR) 2>/dev/null
 
 format:
 	clang-format -i $(wildcard src/*.h src/*/*.c src/*/*.h src/*/*.cpp tests/unit/*.c tests/unit/*.h)

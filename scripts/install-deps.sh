@@ -11,8 +11,9 @@ build_pkgs="build-essential pkg-config libopenvdb-dev libboost-dev libtbb-dev li
   libtinygltf-dev nlohmann-json3-dev libtinyobjloader-dev libpng-dev libopenexr-dev libzstd-dev"
 # zstd (the CLI): tests/tools/ktxcheck.mjs inflates zstd-supercompressed KTX2 levels with it;
 # ninja-build: tests/cli/batch/make_ninja.sh runs the README's ninja rule; gdb: tests/cli/errors/sigterm.sh
-# stops a bake at its commit to signal it there
-test_pkgs="libcmocka-dev python3-openvdb python3-numpy zstd ninja-build gdb glslang-tools"
+# stops a bake at its commit to signal it there; chromium: tests/cli/engines/threejs.sh renders
+# with three.js in headless Chromium (SwiftShader WebGL2, no GPU)
+test_pkgs="libcmocka-dev python3-openvdb python3-numpy zstd ninja-build gdb glslang-tools chromium"
 
 pkgs=$build_pkgs
 [ "$want" = test ] && pkgs="$pkgs $test_pkgs"
@@ -36,9 +37,16 @@ if [ -n "$missing" ]; then
   apt-get install -y -qq --no-install-recommends $missing >&2
 fi
 
-# ktx-parse: an independent KTX2 reader for the tests (npm, pinned by tests/tools/package-lock.json).
-if [ "$want" = test ] && [ ! -d "$here/tests/tools/node_modules/ktx-parse" ]; then
-  echo "install-deps: npm install ktx-parse (tests/tools)" >&2
-  (cd "$here/tests/tools" && npm ci --silent --no-audit --no-fund >&2)
+# ktx-parse: an independent KTX2 reader for the tests; three and puppeteer-core: the browser
+# test (npm, pinned by tests/tools/package-lock.json; puppeteer-core drives Debian's chromium,
+# PUPPETEER_SKIP_DOWNLOAD: no browser download).
+if [ "$want" = test ]; then
+  for m in ktx-parse three puppeteer-core; do
+    if [ ! -d "$here/tests/tools/node_modules/$m" ]; then
+      echo "install-deps: npm ci (tests/tools: ktx-parse, three, puppeteer-core)" >&2
+      (cd "$here/tests/tools" && PUPPETEER_SKIP_DOWNLOAD=1 npm ci --silent --no-audit --no-fund >&2)
+      break
+    fi
+  done
 fi
 exit 0

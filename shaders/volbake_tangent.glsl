@@ -17,7 +17,8 @@
 // uTangents: the texture (any filtering; texelFetch ignores it); uWorldToTexture: the
 // KTX2 key volbake.worldToTexture (column-major) or the .raw JSON's world_to_texture.
 // Define VOLBAKE_RGB10A2 for the rgb10a2 packing (xyz = t * 0.5 + 0.5, A = 1/3 or 2/3,
-// 0 empty); the other packings decode to t and w = +-1 (0 = empty) as they are.
+// 0 empty), VOLBAKE_RGBA8U for rgba8u (xyz = t * 0.5 + 0.5, A = w * 0.5 + 0.5, 0.5
+// empty); the other packings decode to t and w = +-1 (0 = empty) as they are.
 
 const float VOLBAKE_COHERENT_COS = 0.8660254; // cos(30 degrees)
 
@@ -27,6 +28,11 @@ vec4 volbake_decode(vec4 s)
     if (s.w < 0.1666667)
         return vec4(0.0);
     return vec4(s.xyz * 2.0 - 1.0, s.w > 0.5 ? 1.0 : -1.0);
+#elif defined(VOLBAKE_RGBA8U)
+    float w = s.w * 2.0 - 1.0; // A = w * 0.5 + 0.5; the empty texel's 0.5 is neither sign
+    if (abs(w) < 0.5)
+        return vec4(0.0);
+    return vec4(s.xyz * 2.0 - 1.0, w > 0.0 ? 1.0 : -1.0);
 #else
     return s;
 #endif

@@ -409,6 +409,7 @@ typedef enum vb_format {
     VB_FORMAT_RGB10A2,   /* A2B10G10R10_UNORM_PACK32 */
     VB_FORMAT_RGBA16F,   /* R16G16B16A16_SFLOAT */
     VB_FORMAT_RGBA32F,   /* R32G32B32A32_SFLOAT */
+    VB_FORMAT_RGBA8U,    /* R8G8B8A8_UNORM: xyz = t*0.5+0.5, A = w*0.5+0.5 (128 empty) */
     VB_FORMAT_COUNT
 } vb_format;
 

@@ -16,7 +16,7 @@ void cmd_bake_usage(FILE* f)
             "laid out like the grid. MESH is .gltf/.glb/.obj; OUT is .ktx2, .vdb or .raw (+ .json).\n\n"
             "Options:\n"
             "  -o, --output OUT        output file (replaced if it exists; never an input)\n"
-            "  -f, --format NAME       packing: rgba8 (default), rgb10a2, rgba16f, rgba32f\n"
+            "  -f, --format NAME       packing: rgba8 (default), rgb10a2, rgba16f, rgba32f, rgba8u\n"
             "      --no-mesh           no mesh: every present texel is baked, w = +1\n"
             "      --all-primitives    bake for every triangle primitive, not only normal-mapped ones\n"
             "      --pad N             dilate the active set by N texels (default: 0; 0..64)\n"
@@ -152,7 +152,7 @@ int cli_bake_parse(int argc, char** argv, cli_bake_args* a, int line)
         case 'f':
             j->format = vb_format_parse(optarg);
             if (j->format == VB_FORMAT_COUNT)
-                return cli_usage_error(cmd_bake_usage, "unknown --format '%s' (rgba8, rgb10a2, rgba16f, rgba32f)",
+                return cli_usage_error(cmd_bake_usage, "unknown --format '%s' (rgba8, rgb10a2, rgba16f, rgba32f, rgba8u)",
                                        optarg);
             break;
         case OPT_NO_MESH: a->no_mesh = 1; break;

@@ -6,7 +6,8 @@
  * renormalizes after the trilinear fetch, so the length is a free parameter of the
  * search (within limits, see below).  Undoing the decode, each packing is a grid of magnitudes: SNORM8
  * codes c in 0..127 (decode c/127), UNORM10 k = 2c - 1023 in the odd integers
- * 1..1023 (decode k/1023), and the halves in [0, 1].
+ * 1..1023 (decode k/1023), UNORM8 k = 2c - 255 in the odd integers 1..255 (decode
+ * k/255: the same odd-integer grid, a smaller top), and the halves in [0, 1].
  *
  * The search runs along the ray: the largest |component| takes a few values m near
  * a chosen scale and the two others are rounded to the grid at that scale; the
@@ -29,6 +30,7 @@ static const vb_format_info g_formats[VB_FORMAT_COUNT] = {
     {"rgb10a2", "VK_FORMAT_A2B10G10R10_UNORM_PACK32", 64, 4},
     {"rgba16f", "VK_FORMAT_R16G16B16A16_SFLOAT", 97, 8},
     {"rgba32f", "VK_FORMAT_R32G32B32A32_SFLOAT", 109, 16},
+    {"rgba8u", "VK_FORMAT_R8G8B8A8_UNORM", 37, 4},
 };
 
 const vb_format_info* vb_format_get(vb_format f)
@@ -112,7 +114,8 @@ float vb_half_to_float(uint16_t h)
 /* The three quantized packings as grids of representable magnitudes. */
 typedef enum grid {
     GRID_SNORM8,  /* integers 0..127 (decode c/127) */
-    GRID_UNORM10, /* odd integers 1..1023: k = 2c - 1023 (decode k/1023) */
+    GRID_UNORM10, /* odd integers 1..1023: k = 2c - 1023 (decode k/1023); also UNORM8's
+                   * odd integers 1..255 (k = 2c - 255): the rounding is the same */
     GRID_HALF,    /* half floats in [0, 1] */
 } grid;
 
@@ -193,6 +196,12 @@ static SPECIALIZE void ray_search(grid g, const float a[3], float q, float dm, i
  * give up little and blend best.  UNORM10: 16 odd values around the unit length:
  * 0.013 mean, 0.068 max [0.045, 0.1]. */
 #define UNORM10_STEPS 16
+/* UNORM8 (rgba8u) has SNORM8's resolution (steps of 2/255 against 1/127), so it runs
+ * down from the largest code like rgba8: 24 odd values, m in [209, 255] (lengths
+ * within 18%): 0.040 deg mean, 0.27 max over random directions (rgba8: 0.040, 0.27);
+ * blended 0.083 mean, as rgba8.  It has no exact 0: a minor component is at least
+ * 1/255, so a direction along an axis is off by atan(sqrt(2)/255) = 0.32 deg. */
+#define RGBA8U_STEPS 24
 /* half: 8 values around the unit length, 2^-11 apart: 0.002 mean, 0.015 max [max 0.025] */
 #define HALF_STEPS 8
 
@@ -271,6 +280,24 @@ void vb_pack_texel(vb_format f, const float t[4], uint8_t* out)
         put16(out + 6, w == 0 ? 0 : (w < 0 ? 0xbc00u : 0x3c00u));
         break;
     }
+    case VB_FORMAT_RGBA8U: { /* R8G8B8A8_UNORM: xyz = t*0.5+0.5, A = w*0.5+0.5 */
+        /* Empty: 128 (decodes to +1/255, the code nearest 0) in all four bytes, as
+         * rgb10a2 does for xyz (SPEC §5): a trilinear blend with an empty neighbour
+         * gains (almost) nothing in xyz, and in A it stays between the +1 (255) and
+         * -1 (0) codes, so it never flips the blended sign; a shader reads
+         * w = A*2-1 as empty when |w| < 0.5. */
+        int code[3] = {128, 128, 128};
+        if (!zero) {
+            float k[3];
+            ray_search(GRID_UNORM10, a, 255.0f, 2.0f, 0, RGBA8U_STEPS, k);
+            for (int j = 0; j < 3; ++j) /* k = 2c - 255 (odd), sign restored */
+                code[j] = ((xyz[j] < 0.0f ? -(int)k[j] : (int)k[j]) + 255) / 2;
+        }
+        for (int j = 0; j < 3; ++j)
+            out[j] = (uint8_t)code[j];
+        out[3] = (uint8_t)(w == 0 ? 128 : (w < 0 ? 0 : 255));
+        break;
+    }
     case VB_FORMAT_RGBA32F: /* exact; w normalized to its sign */
         for (int j = 0; j < 3; ++j)
             put32(out + 4 * j, f2u(xyz[j] == 0.0f ? 0.0f : xyz[j]));
@@ -308,6 +335,13 @@ void vb_unpack_texel(vb_format f, const uint8_t* in, float t[4])
         for (int j = 0; j < 4; ++j)
             t[j] = u2f(get32(in + 4 * j));
         break;
+    case VB_FORMAT_RGBA8U: { /* UNORM c / 255, then the *2-1 a shader applies */
+        for (int j = 0; j < 3; ++j)
+            t[j] = (float)in[j] / 255.0f * 2.0f - 1.0f;
+        /* A: |A*2-1| < 0.5 is empty (128 is written), else its sign, as a shader reads it */
+        t[3] = in[3] < 64 ? -1.0f : (in[3] > 191 ? 1.0f : 0.0f);
+        break;
+    }
     default:
         t[0] = t[1] = t[2] = t[3] = 0.0f;
         break;

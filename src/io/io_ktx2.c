@@ -65,7 +65,7 @@ static uint64_t get64(const uint8_t* p) { return (uint64_t)get32(p) | (uint64_t)
 /* KTX "typeSize": the component size, or 4 for a PACK32 format */
 static uint32_t type_size(vb_format f)
 {
-    static const uint32_t sizes[VB_FORMAT_COUNT] = {1, 4, 2, 4};
+    static const uint32_t sizes[VB_FORMAT_COUNT] = {1, 4, 2, 4, 1};
     return sizes[f];
 }
 
@@ -98,6 +98,10 @@ static void dfd_build(vb_format f, uint8_t* d)
         case VB_FORMAT_RGBA16F:
             offset = 16 * s, bits = 16, qualifiers = Q_SIGNED | Q_FLOAT;
             lower = 0xbf800000u, upper = 0x3f800000u; /* -1.0f, 1.0f */
+            break;
+        case VB_FORMAT_RGBA8U:
+            offset = 8 * s, bits = 8, qualifiers = 0;
+            lower = 0, upper = 255;
             break;
         default: /* VB_FORMAT_RGBA32F */
             offset = 32 * s, bits = 32, qualifiers = Q_SIGNED | Q_FLOAT;
@@ -507,7 +511,7 @@ vb_result vb_ktx2_decode(const void* data, size_t size, const char* name, vb_tex
         if (vb_format_get((vb_format)i)->vk_format == vk)
             f = (vb_format)i;
     if (f == VB_FORMAT_COUNT)
-        return vb_error_set(err, VB_E_INPUT, "%s: vkFormat %u is not a volbake packing (38, 64, 97 or 109)", name, vk);
+        return vb_error_set(err, VB_E_INPUT, "%s: vkFormat %u is not a volbake packing (38, 64, 97, 109 or 37)", name, vk);
     const vb_format_info* info = vb_format_get(f);
     if (tsize != type_size(f))
         return vb_error_set(err, VB_E_INPUT, "%s: typeSize %u, expected %u for %s", name, tsize, type_size(f),

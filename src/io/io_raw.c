@@ -533,7 +533,7 @@ vb_result vb_raw_read(const char* path, vb_texture** out, vb_error* err)
              !is_integer_in(dims[2], 1, UINT32_MAX))
         bad = "\"dims\" is not 3 positive integers";
     else if (!info)
-        bad = "\"format\" is not rgba8, rgb10a2, rgba16f or rgba32f";
+        bad = "\"format\" is not rgba8, rgb10a2, rgba16f, rgba32f or rgba8u";
     else if (!have_bytes || bytes != info->bytes || (vk != -1 && vk != info->vk_format))
         bad = "\"bytes\" or \"vk_format\" does not match \"format\"";
     else if (have_imin && !(is_integer_in(imin[0], INT32_MIN, INT32_MAX) &&

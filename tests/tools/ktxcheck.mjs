@@ -24,6 +24,8 @@ const FORMATS = {
              qual: SIGNED | FLOAT, lower: Array(4).fill(F_MINUS_ONE), upper: Array(4).fill(F_ONE) },
   rgba32f: { vk: 109, bytes: 16, typeSize: 4, offsets: [0, 32, 64, 96], bits: [32, 32, 32, 32],
              qual: SIGNED | FLOAT, lower: Array(4).fill(F_MINUS_ONE), upper: Array(4).fill(F_ONE) },
+  rgba8u: { vk: 37, bytes: 4, typeSize: 1, offsets: [0, 8, 16, 24], bits: [8, 8, 8, 8], qual: 0,
+            lower: [0, 0, 0, 0], upper: [255, 255, 255, 255] },
 };
 const CHANNELS = [0, 1, 2, 15]; // R, G, B, A
 

@@ -123,6 +123,34 @@ static void quantize_rgb10a2(void** state)
     assert_true(s.max <= 0.1);
 }
 
+/* rgba8u (UNORM8, no exact 0): measured against rgba8 on the same vectors, and
+ * against plain per-component rounding of t*0.5+0.5 */
+static void quantize_rgba8u(void** state)
+{
+    (void)state;
+    error_stats s = measure(VB_FORMAT_RGBA8U), s8 = measure(VB_FORMAT_RGBA8);
+    print_message("[ quantize ] rgba8u - rgba8: mean %+.4f deg  max %+.4f deg\n", s.mean - s8.mean,
+                  s.max - s8.max);
+    assert_true(s.mean <= 0.06);
+    assert_true(s.max <= 0.33); /* atan(sqrt(2)/255) = 0.318 along an axis */
+
+    rng_state = 0x9E3779B97F4A7C15ull;
+    double mean = 0, max = 0;
+    for (int i = 0; i < SAMPLES; ++i) {
+        float t[4], r[3];
+        random_unit(t);
+        for (int j = 0; j < 3; ++j)
+            r[j] = roundf((t[j] * 0.5f + 0.5f) * 255.0f) / 255.0f * 2.0f - 1.0f;
+        double e = angle_f(t, r);
+        mean += e;
+        max = e > max ? e : max;
+    }
+    mean /= SAMPLES;
+    print_message("[ quantize ] rgba8u plain rounding: mean %.4f deg  max %.4f deg\n", mean, max);
+    assert_true(s.mean < 0.5 * mean);
+    assert_true(s.max < max);
+}
+
 static void quantize_rgba16f(void** state)
 {
     (void)state;
@@ -141,7 +169,7 @@ static void format_table(void** state)
 {
     (void)state;
     static const struct { const char* name; uint32_t vk; uint32_t bytes; } expect[VB_FORMAT_COUNT] = {
-        {"rgba8", 38, 4}, {"rgb10a2", 64, 4}, {"rgba16f", 97, 8}, {"rgba32f", 109, 16}};
+        {"rgba8", 38, 4}, {"rgb10a2", 64, 4}, {"rgba16f", 97, 8}, {"rgba32f", 109, 16}, {"rgba8u", 37, 4}};
     for (int f = 0; f < VB_FORMAT_COUNT; ++f) {
         const vb_format_info* info = vb_format_get((vb_format)f);
         assert_non_null(info);
@@ -175,7 +203,7 @@ static void empty_and_w(void** state)
     float out[4];
 
     for (int f = 0; f < VB_FORMAT_COUNT; ++f) {
-        if (f == VB_FORMAT_RGB10A2)
+        if (f == VB_FORMAT_RGB10A2 || f == VB_FORMAT_RGBA8U)
             continue;
         memset(b, 0xee, sizeof(b));
         vb_pack_texel((vb_format)f, empty, b);
@@ -191,6 +219,13 @@ static void empty_and_w(void** state)
     assert_true(out[3] == 0.0f);
 
     const float px_pos[4] = {1, 0, 0, 1}, nz_neg[4] = {0, 0, -1, -1};
+    /* rgba8u: 128 (decodes to +1/255) in all four bytes: neither +1 (255) nor -1 (0) */
+    vb_pack_texel(VB_FORMAT_RGBA8U, empty, b);
+    assert_int_equal(le32(b), 0x80808080u);
+    vb_unpack_texel(VB_FORMAT_RGBA8U, b, out);
+    assert_near(out[0], 1.0 / 255.0, 1e-7);
+    assert_true(out[3] == 0.0f);
+
     /* rgba8: SNORM bytes, w = +-127 */
     vb_pack_texel(VB_FORMAT_RGBA8, px_pos, b);
     assert_int_equal(b[0], 127);
@@ -226,6 +261,22 @@ static void empty_and_w(void** state)
     vb_pack_texel(VB_FORMAT_RGBA16F, nz_neg, b);
     assert_int_equal(le16(b + 4), 0xbc00);
     assert_int_equal(le16(b + 6), 0xbc00);
+
+    /* rgba8u: UNORM bytes, t*0.5+0.5; A = 255 for +1, 0 for -1; A reads as a shader's
+     * w = A*2-1: |w| < 0.5 (A 64..191) is empty */
+    vb_pack_texel(VB_FORMAT_RGBA8U, px_pos, b);
+    assert_int_equal(le32(b), 255u | 128u << 8 | 128u << 16 | 255u << 24);
+    vb_pack_texel(VB_FORMAT_RGBA8U, nz_neg, b);
+    assert_int_equal(le32(b), 128u | 128u << 8 | 0u << 16 | 0u << 24);
+    vb_unpack_texel(VB_FORMAT_RGBA8U, b, out);
+    assert_true(out[2] == -1.0f && out[3] == -1.0f);
+    static const struct { uint8_t a; float w; } alpha[] = {{0, -1}, {63, -1}, {64, 0}, {128, 0}, {191, 0},
+                                                            {192, 1}, {255, 1}};
+    for (size_t i = 0; i < sizeof(alpha) / sizeof(alpha[0]); ++i) {
+        const uint8_t t8[4] = {255, 128, 128, alpha[i].a};
+        vb_unpack_texel(VB_FORMAT_RGBA8U, t8, out);
+        assert_true(out[3] == alpha[i].w);
+    }
 
     /* rgba32f: exact floats, w normalized to its sign */
     const float t32[4] = {0.6f, -0.8f, 0.0f, -0.25f};
@@ -371,7 +422,7 @@ static void round_trip_directions(void** state)
         {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {-1, 0, 0}, {0, -1, 0}, {0, 0, -1}, {s3, s3, s3}, {-s3, s3, -s3},
         {s2, s2, 0}, {0, -s2, s2}, {0.6, 0.8, 0}, {0.48, 0.6, 0.64}, {0.999, 0.0447101778, 0},
     };
-    const double bound[VB_FORMAT_COUNT] = {0.32, 0.1, 0.025, 1e-4};
+    const double bound[VB_FORMAT_COUNT] = {0.32, 0.1, 0.025, 1e-4, 0.33};
     for (int f = 0; f < VB_FORMAT_COUNT; ++f)
         for (size_t i = 0; i < sizeof(dirs) / sizeof(dirs[0]); ++i) {
             double n = sqrt(dirs[i][0] * dirs[i][0] + dirs[i][1] * dirs[i][1] + dirs[i][2] * dirs[i][2]);
@@ -385,7 +436,7 @@ static void round_trip_directions(void** state)
             for (int j = 0; j < 3; ++j) /* signs kept */
                 if (fabsf(t[j]) > 0.01f)
                     assert_true((out[j] > 0) == (t[j] > 0));
-            if (i < 6 && f != VB_FORMAT_RGB10A2) /* UNORM10 has no 0: k = +-1 at best */
+            if (i < 6 && f != VB_FORMAT_RGB10A2 && f != VB_FORMAT_RGBA8U) /* UNORM has no 0: k = +-1 at best */
                 assert_true(angle_f(t, out) == 0.0);
         }
 
@@ -407,6 +458,12 @@ static void round_trip_directions(void** state)
             assert_int_equal(c[1], a[0]);
             assert_int_equal(c[2], a[1]);
         }
+        /* rgba8u flips: code c <-> 255 - c */
+        vb_pack_texel(VB_FORMAT_RGBA8U, t, a);
+        vb_pack_texel(VB_FORMAT_RGBA8U, flipped, b);
+        assert_int_equal(b[0], 255 - a[0]);
+        assert_int_equal(b[1], a[1]);
+        assert_int_equal(b[2], 255 - a[2]);
         /* rgb10a2 flips: code c <-> 1023 - c */
         vb_pack_texel(VB_FORMAT_RGB10A2, t, a);
         vb_pack_texel(VB_FORMAT_RGB10A2, flipped, b);
@@ -424,9 +481,12 @@ static void round_trip_directions(void** state)
 static void blend_of_neighbours(void** state)
 {
     (void)state;
-    const double bound[3] = {0.1, 0.025, 0.005}; /* mean, degrees; measured 0.083 0.017 0.0023 */
+    /* mean, degrees; measured 0.083 0.017 0.0023, and rgba8u (index 4) 0.083 */
+    const double bound[VB_FORMAT_COUNT] = {0.1, 0.025, 0.005, 0, 0.1};
     const double delta = 5.0 * 3.14159265358979323846 / 180.0;
-    for (int f = 0; f < 3; ++f) {
+    for (int f = 0; f < VB_FORMAT_COUNT; ++f) {
+        if (f == VB_FORMAT_RGBA32F) /* exact */
+            continue;
         rng_state = 4242;
         double mean = 0, max = 0, len_min = 1e9, len_max = 0;
         for (int i = 0; i < 50000; ++i) {
@@ -464,7 +524,7 @@ static void blend_of_neighbours(void** state)
         print_message("[ blend    ] %-8s mean %.4f deg  max %.4f deg  lengths %.3f..%.3f\n",
                       vb_format_get((vb_format)f)->name, mean, max, len_min, len_max);
         assert_true(mean <= bound[f]);
-        if (f == VB_FORMAT_RGBA8) /* largest component 104..127: |xyz| in [0.82, sqrt(3)] */
+        if (f == VB_FORMAT_RGBA8 || f == VB_FORMAT_RGBA8U) /* largest code 104..127 (209..255): |xyz| in [0.82, sqrt(3)] */
             assert_true(len_min >= 0.8 && len_max <= 1.74);
         else if (f == VB_FORMAT_RGB10A2) /* unit length, give or take 8 odd codes of ~590 */
             assert_true(len_min >= 0.965 && len_max <= 1.035);
@@ -484,6 +544,7 @@ int main(void)
         cmocka_unit_test(round_trip_directions),
         cmocka_unit_test(quantize_rgba8),
         cmocka_unit_test(quantize_rgb10a2),
+        cmocka_unit_test(quantize_rgba8u),
         cmocka_unit_test(quantize_rgba16f),
         cmocka_unit_test(quantize_rgba32f),
         cmocka_unit_test(blend_of_neighbours),

@@ -1,0 +1,111 @@
+// volbake: the seam-aware ("coherent") fetch of a baked 3D tangent texture, in Godot 4's
+// shading language (a shader include).  This file is part of volbake; see src/vb.h for
+// version/license details.
+//
+// The same fetch as shaders/volbake_tangent.glsl (read its header for the method); keep
+// the two in step.  The texture and matrix are uniforms of the including shader, named
+// here (Godot functions take no sampler arguments portably):
+//   volbake_tangents: the Texture3D (ImageTexture3D from the flipbook, or built from the
+//     .raw); linear: no source_color hint; texelFetch ignores its filter; no mipmaps.
+//   volbake_world_to_texture: volbake.worldToTexture / world_to_texture, 16 numbers
+//     column-major, which is how Godot's mat4 (and Projection) hold them.
+// #define VOLBAKE_RGB10A2 or VOLBAKE_RGBA8U before the include for those packings.
+//
+// Use (spatial shader; Godot's NORMAL/TANGENT/BINORMAL in fragment() are view space):
+//   shader_type spatial;
+//   #define VOLBAKE_RGBA8U
+//   #include "res://volbake_tangent.gdshaderinc"
+//   uniform sampler2D normal_map : hint_normal;
+//   varying vec3 world_pos;
+//   varying vec3 world_normal;
+//   void vertex() {
+//       world_pos = (MODEL_MATRIX * vec4(VERTEX, 1.0)).xyz;
+//       world_normal = normalize((MODEL_MATRIX * vec4(NORMAL, 0.0)).xyz);
+//   }
+//   void fragment() {
+//       vec3 n = normalize(world_normal);
+//       vec4 tw = volbake_tangent(world_pos, n);
+//       vec3 b = cross(n, tw.xyz) * tw.w;
+//       TANGENT = normalize((VIEW_MATRIX * vec4(tw.xyz, 0.0)).xyz);
+//       BINORMAL = normalize((VIEW_MATRIX * vec4(b, 0.0)).xyz);
+//       NORMAL_MAP = texture(normal_map, UV).xyz;
+//   }
+
+uniform sampler3D volbake_tangents : filter_nearest, repeat_disable;
+uniform mat4 volbake_world_to_texture;
+
+const float VOLBAKE_COHERENT_COS = 0.8660254; // cos(30 degrees)
+
+vec4 volbake_decode(vec4 s) {
+#ifdef VOLBAKE_RGB10A2
+	if (s.w < 0.1666667) {
+		return vec4(0.0);
+	}
+	return vec4(s.xyz * 2.0 - 1.0, s.w > 0.5 ? 1.0 : -1.0);
+#else
+#ifdef VOLBAKE_RGBA8U
+	float w = s.w * 2.0 - 1.0;
+	if (abs(w) < 0.5) {
+		return vec4(0.0);
+	}
+	return vec4(s.xyz * 2.0 - 1.0, w > 0.0 ? 1.0 : -1.0);
+#else
+	return s;
+#endif
+#endif
+}
+
+// Returns (t, w): t unit and orthogonal to n; w = 0 when no corner has a tangent.
+vec4 volbake_tangent(vec3 world_pos, vec3 n) {
+	ivec3 dims = textureSize(volbake_tangents, 0);
+	vec3 x = (volbake_world_to_texture * vec4(world_pos, 1.0)).xyz * vec3(dims) - 0.5; // texel centres
+	vec3 fl = floor(x);
+	vec3 f = x - fl;
+	ivec3 i0 = ivec3(fl);
+	vec4 c[8];
+	vec3 p[8];
+	float wt[8];
+	bool ok[8];
+	for (int k = 0; k < 8; k++) {
+		ivec3 o = ivec3(k & 1, (k >> 1) & 1, k >> 2);
+		ivec3 q = clamp(i0 + o, ivec3(0), dims - 1); // clamp to edge
+		c[k] = volbake_decode(texelFetch(volbake_tangents, q, 0));
+		vec3 w3 = mix(1.0 - f, f, vec3(o));
+		wt[k] = w3.x * w3.y * w3.z;
+		vec3 t = c[k].xyz - n * dot(n, c[k].xyz);
+		float len = length(t);
+		ok[k] = c[k].w != 0.0 && len > 1e-6 * length(c[k].xyz);
+		p[k] = ok[k] ? t / len : vec3(0.0);
+	}
+	int best = -1;
+	float best_w = -1.0;
+	for (int k = 0; k < 8; k++) {
+		if (!ok[k]) {
+			continue;
+		}
+		float s = 0.0;
+		for (int j = 0; j < 8; j++) {
+			if (ok[j] && (c[j].w < 0.0) == (c[k].w < 0.0) && dot(p[j], p[k]) >= VOLBAKE_COHERENT_COS) {
+				s += wt[j];
+			}
+		}
+		if (s > best_w) {
+			best_w = s;
+			best = k;
+		}
+	}
+	if (best < 0) {
+		return vec4(0.0);
+	}
+	vec4 acc = vec4(0.0);
+	float wsum = 0.0;
+	for (int j = 0; j < 8; j++) {
+		if (ok[j] && (c[j].w < 0.0) == (c[best].w < 0.0) && dot(p[j], p[best]) >= VOLBAKE_COHERENT_COS) {
+			acc += wt[j] * c[j];
+			wsum += wt[j];
+		}
+	}
+	acc = wsum > 0.0 ? acc / wsum : c[best];
+	vec3 t = acc.xyz - n * dot(n, acc.xyz);
+	return vec4(normalize(t), acc.w < 0.0 ? -1.0 : 1.0);
+}

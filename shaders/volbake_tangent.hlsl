@@ -1,0 +1,112 @@
+// volbake: the seam-aware ("coherent") fetch of a baked 3D tangent texture, in HLSL
+// (Unity, Unreal's Custom node, D3D11+/shader model 4.0+).  This file is part of volbake;
+// see src/vb.h for version/license details.
+//
+// The same fetch as shaders/volbake_tangent.glsl (read its header for the method:
+// 8 texels with Load, the largest group of corners that belong together, their
+// weighted mean, renormalized orthogonal to the shading normal); `volbake eval`
+// measures exactly this.  Keep the two files in step.
+//
+// tangents: the baked texture as a Texture3D (KTX2 or .raw through your importer, or
+// the flipbook); Load ignores its filtering.  worldToTexture: the KTX2 key
+// volbake.worldToTexture or the .raw JSON's world_to_texture, 16 numbers column-major:
+// fill the matrix column by column (Unity: Matrix4x4 m; m[i] = v[i] for i in 0..15,
+// its indexer is column-major; then material.SetMatrix) so that mul(worldToTexture, p)
+// is M p.  The texture must be linear (sRGB off) with no mipmaps.
+// Define VOLBAKE_RGB10A2 for rgb10a2 (xyz = t * 0.5 + 0.5, A = 1/3 or 2/3, 0 empty) and
+// VOLBAKE_RGBA8U for rgba8u (xyz = t * 0.5 + 0.5, A = w * 0.5 + 0.5, 0.5 empty); the
+// other packings decode to t and w = +-1 (0 = empty) as they are.
+//
+// Unity: #include "volbake_tangent.hlsl" in the shader's HLSLPROGRAM, then
+//   float3 n = normalize(i.worldNormal);
+//   float4 tw = volbake_tangent(_Tangents, _WorldToTexture, i.worldPos, n);
+//   float3 b = cross(n, tw.xyz) * tw.w;
+//   float3 N = normalize(mul(volbake_tbn(tw, n), UnpackNormal(tex2D(_NormalMap, i.uv))));
+// Unreal (Custom node, Output Type CMOT Float 4): add a copy of this file under the
+// node's Include File Paths (a virtual shader path such as /Project/volbake_tangent.ush);
+// inputs Tex (a Texture Object of the volume texture), M0..M3 (the matrix's four columns,
+// Vector Parameters), WorldPos (Absolute World Position), N (VertexNormalWS); Code:
+//   return volbake_tangent(Tex, transpose(float4x4(M0, M1, M2, M3)), WorldPos, normalize(N));
+// (float4x4(a, b, c, d) takes rows, hence the transpose.)  The result's xyz and w feed
+// the tangent frame as in Unity (volbake_tbn below).
+// (Unreal's own inputs are in its centimetres with Z up: bake the texture in that space
+// or convert WorldPos first.)
+
+static const float VOLBAKE_COHERENT_COS = 0.8660254; // cos(30 degrees)
+
+float4 volbake_decode(float4 s)
+{
+#if defined(VOLBAKE_RGB10A2)
+    if (s.w < 0.1666667)
+        return float4(0.0, 0.0, 0.0, 0.0);
+    return float4(s.xyz * 2.0 - 1.0, s.w > 0.5 ? 1.0 : -1.0);
+#elif defined(VOLBAKE_RGBA8U)
+    float w = s.w * 2.0 - 1.0;
+    if (abs(w) < 0.5)
+        return float4(0.0, 0.0, 0.0, 0.0);
+    return float4(s.xyz * 2.0 - 1.0, w > 0.0 ? 1.0 : -1.0);
+#else
+    return s;
+#endif
+}
+
+// Returns (t, w): t unit and orthogonal to n; w = 0 when no corner has a tangent.
+float4 volbake_tangent(Texture3D<float4> tangents, float4x4 worldToTexture, float3 worldPos, float3 n)
+{
+    uint dw, dh, dd;
+    tangents.GetDimensions(dw, dh, dd);
+    int3 dims = int3(dw, dh, dd);
+    float3 x = mul(worldToTexture, float4(worldPos, 1.0)).xyz * float3(dims) - 0.5; // texel centres
+    float3 fl = floor(x);
+    float3 f = x - fl;
+    int3 i0 = int3(fl);
+    float4 c[8];
+    float3 p[8];
+    float wt[8];
+    bool ok[8];
+    [unroll] for (int k = 0; k < 8; ++k) {
+        int3 o = int3(k & 1, (k >> 1) & 1, k >> 2);
+        int3 q = clamp(i0 + o, int3(0, 0, 0), dims - 1); // clamp to edge
+        c[k] = volbake_decode(tangents.Load(int4(q, 0)));
+        float3 w3 = lerp(1.0 - f, f, float3(o));
+        wt[k] = w3.x * w3.y * w3.z;
+        float3 t = c[k].xyz - n * dot(n, c[k].xyz);
+        float len = length(t);
+        ok[k] = c[k].w != 0.0 && len > 1e-6 * length(c[k].xyz);
+        p[k] = ok[k] ? t / len : float3(0.0, 0.0, 0.0);
+    }
+    int best = -1;
+    float bestW = -1.0;
+    [unroll] for (int k2 = 0; k2 < 8; ++k2) {
+        if (!ok[k2])
+            continue;
+        float s = 0.0;
+        for (int j = 0; j < 8; ++j)
+            if (ok[j] && (c[j].w < 0.0) == (c[k2].w < 0.0) && dot(p[j], p[k2]) >= VOLBAKE_COHERENT_COS)
+                s += wt[j];
+        if (s > bestW) {
+            bestW = s;
+            best = k2;
+        }
+    }
+    if (best < 0)
+        return float4(0.0, 0.0, 0.0, 0.0);
+    float4 acc = float4(0.0, 0.0, 0.0, 0.0);
+    float wsum = 0.0;
+    for (int j2 = 0; j2 < 8; ++j2)
+        if (ok[j2] && (c[j2].w < 0.0) == (c[best].w < 0.0) && dot(p[j2], p[best]) >= VOLBAKE_COHERENT_COS) {
+            acc += wt[j2] * c[j2];
+            wsum += wt[j2];
+        }
+    acc = wsum > 0.0 ? acc / wsum : c[best];
+    float3 tt = acc.xyz - n * dot(n, acc.xyz);
+    return float4(normalize(tt), acc.w < 0.0 ? -1.0 : 1.0);
+}
+
+// The tangent frame: bitangent = cross(n, t) * w; mul(volbake_tbn(tw, n), tangentSpaceNormal)
+// is the world normal (the rows are t, b, n, so mul(v, ...) would be the inverse).
+float3x3 volbake_tbn(float4 tw, float3 n)
+{
+    float3 b = cross(n, tw.xyz) * tw.w;
+    return transpose(float3x3(tw.xyz, b, n));
+}
