@@ -1,0 +1,63 @@
+# a real engine client: three.js in headless Chromium (Debian's chromium, SwiftShader
+# WebGL2, no GPU; three and puppeteer-core pinned in tests/tools) renders normal-mapped
+# synth assets with the mesh's own TANGENT and with the tangent fetched per fragment by
+# shaders/volbake_tangent.glsl from volbake's outputs (KTX2 through three's own
+# KTX2Loader for the packings it takes for 3D textures, rgba8u/rgba16f/rgba32f; rgba8
+# from .raw as a Data3DTexture), and compares the pixels (the perturbed world normal as a
+# colour; differences in 1/255 per channel over the object).  Bounds: torus mean <= 1/255
+# for every packing (measured 0.14..0.22, max 1); the blob (six charts, one mirrored,
+# seams) mean <= 2.5 (measured 1.1); the negative controls (w flipped in the shader; a bake
+# with the wrong --uv-origin) at least 5x the bound (measured 66..70).
+set -eu
+start=$(date +%s)
+[ -d "$TOOLS/node_modules/three" ] && [ -d "$TOOLS/node_modules/puppeteer-core" ] ||
+  { echo "no three/puppeteer-core in tests/tools (make deps)"; exit 1; }
+$VB synth torus --resolution 32 -q -o t
+for f in rgba8u rgba16f rgba32f; do $VB bake t.gltf t.vdb -o $f.ktx2 -f $f -q; done
+$VB bake t.gltf t.vdb -o rgba8.raw -f rgba8 -q
+$VB bake t.gltf t.vdb -o wrong_origin.ktx2 -f rgba8u --uv-origin bottom-left -q
+$VB synth blob --resolution 32 -q -o b
+$VB encode b.gltf -o b.vdb --resolution 48 -q
+$VB bake b.gltf b.vdb -o b8u.ktx2 -f rgba8u -q
+$VB bake b.gltf b.vdb -o b16.ktx2 -f rgba16f -q
+cat > cases.json <<'JSON'
+{"view": [0.6, -1.0, 0.9], "cases": [
+ {"name": "torus rgba8u", "gltf": "t.gltf", "tex": "rgba8u.ktx2", "kind": "ktx2", "define": "VOLBAKE_RGBA8U"},
+ {"name": "torus rgba16f", "gltf": "t.gltf", "tex": "rgba16f.ktx2", "kind": "ktx2"},
+ {"name": "torus rgba32f", "gltf": "t.gltf", "tex": "rgba32f.ktx2", "kind": "ktx2"},
+ {"name": "torus rgba8", "gltf": "t.gltf", "tex": "rgba8.raw", "kind": "raw"},
+ {"name": "torus control: w flipped", "gltf": "t.gltf", "tex": "rgba8u.ktx2", "kind": "ktx2",
+  "define": "VOLBAKE_RGBA8U", "flipW": true},
+ {"name": "torus control: wrong uv origin", "gltf": "t.gltf", "tex": "wrong_origin.ktx2", "kind": "ktx2",
+  "define": "VOLBAKE_RGBA8U"},
+ {"name": "blob rgba8u", "gltf": "b.gltf", "tex": "b8u.ktx2", "kind": "ktx2", "define": "VOLBAKE_RGBA8U"},
+ {"name": "blob rgba16f", "gltf": "b.gltf", "tex": "b16.ktx2", "kind": "ktx2"},
+ {"name": "blob control: w flipped", "gltf": "b.gltf", "tex": "b8u.ktx2", "kind": "ktx2",
+  "define": "VOLBAKE_RGBA8U", "flipW": true}
+]}
+JSON
+node "$TOOLS/threejs_render.mjs" cases.json out.json
+$PY - "$(( $(date +%s) - start ))" <<'PY'
+import json, sys
+o = json.load(open("out.json"))
+r = {x["name"]: x for x in o["results"]}
+for name, x in r.items():
+    print("%-32s mean %6.3f  max %3d  (1/255; %d pixels, %d without a tangent)"
+          % (name, x["mean"], x["max"], x["pixels"], x["flagged"]))
+# three's KTX2Loader gave the texture types of the packings (UnsignedByte, HalfFloat, Float)
+assert r["torus rgba8u"]["textureType"] == 1009 and r["torus rgba16f"]["textureType"] == 1016
+assert r["torus rgba32f"]["textureType"] == 1015
+bad = [m for m in o["console"] if "404" not in m]  # the page asks for a favicon
+assert not bad, bad
+TORUS, BLOB = 1.0, 2.5
+for name, x in r.items():
+    assert x["pixels"] > 5000 and x["flagged"] == 0, (name, x)
+    if "control" in name:
+        bound = TORUS if name.startswith("torus") else BLOB
+        assert x["mean"] >= 5 * bound, (name, x)  # the check tells a wrong frame apart
+    elif name.startswith("torus"):
+        assert x["mean"] <= TORUS and x["max"] <= 4, (name, x)
+    else:
+        assert x["mean"] <= BLOB, (name, x)
+print("renderer: %s; %s s" % (o["info"]["version"], sys.argv[1]))
+PY

@@ -1,0 +1,106 @@
+// Renders volbake outputs with three.js in headless Chromium (tests/cli/engines/threejs.sh).
+//   node threejs_render.mjs CASES.json OUT.json
+// CASES.json: { "view": [x,y,z], "cases": [ { "name", "gltf", "tex", "kind": "ktx2"|"raw",
+//   "format", "define", "flipW" } ] } with paths relative to CASES.json's folder.  Serves
+// that folder, three (tests/tools/node_modules) and shaders/ from a local http server on
+// a free port, drives Debian's chromium through puppeteer-core (SwiftShader WebGL2, no
+// GPU) and writes the page's pixel comparisons to OUT.json.  The world->texture matrix
+// comes from the KTX2 key volbake.worldToTexture (read with ktx-parse) or the .raw's JSON.
+import { createServer } from 'node:http';
+import { existsSync, readFileSync, writeFileSync } from 'node:fs';
+import { dirname, extname, join, normalize, resolve } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { read } from 'ktx-parse';
+import puppeteer from 'puppeteer-core';
+
+const here = dirname(fileURLToPath(import.meta.url));
+const root = resolve(here, '../..');
+const [casesPath, outPath] = process.argv.slice(2);
+if (!casesPath || !outPath) {
+    process.stderr.write('usage: node threejs_render.mjs CASES.json OUT.json\n');
+    process.exit(2);
+}
+const dataDir = dirname(resolve(casesPath));
+const spec = JSON.parse(readFileSync(casesPath, 'utf8'));
+
+for (const c of spec.cases) {
+    const file = join(dataDir, c.tex);
+    if (c.kind === 'ktx2') {
+        const k = read(new Uint8Array(readFileSync(file)));
+        const v = k.keyValue['volbake.worldToTexture'];
+        const text = typeof v === 'string' ? v : new TextDecoder().decode(v);
+        c.worldToTexture = text.replace(/\0+$/, '').trim().split(/\s+/).map(Number);
+    } else {
+        const j = JSON.parse(readFileSync(file.replace(/\.raw$/, '.json'), 'utf8'));
+        c.worldToTexture = j.world_to_texture;
+        c.dims = j.dims;
+        c.format = j.format;
+    }
+    if (c.worldToTexture.length !== 16 || c.worldToTexture.some((x) => !Number.isFinite(x)))
+        throw new Error(`${c.tex}: no world->texture matrix`);
+    c.url = `/data/${c.tex}`;
+    c.gltf = `/data/${c.gltf}`;
+}
+
+const mounts = [['/three/', join(here, 'node_modules/three/')], ['/data/', dataDir + '/'],
+    ['/shaders/', join(root, 'shaders/')], ['/tools/', here + '/']];
+const types = { '.js': 'text/javascript', '.mjs': 'text/javascript', '.html': 'text/html',
+    '.json': 'application/json', '.gltf': 'model/gltf+json', '.png': 'image/png' };
+const page = `<!doctype html><html><head><script type="importmap">
+{"imports": {"three": "/three/build/three.module.js", "three/addons/": "/three/examples/jsm/"}}
+</script><script type="module" src="/tools/threejs_page.mjs"></script></head><body></body></html>`;
+const server = createServer((req, res) => {
+    const url = decodeURIComponent(new URL(req.url, 'http://x').pathname);
+    if (url === '/' || url === '/index.html') {
+        res.writeHead(200, { 'content-type': 'text/html' });
+        return res.end(page);
+    }
+    for (const [prefix, dir] of mounts) {
+        if (!url.startsWith(prefix))
+            continue;
+        const file = normalize(join(dir, url.slice(prefix.length)));
+        if (!file.startsWith(dir) || !existsSync(file))
+            break;
+        res.writeHead(200, { 'content-type': types[extname(file)] || 'application/octet-stream' });
+        return res.end(readFileSync(file));
+    }
+    res.writeHead(404);
+    res.end();
+});
+await new Promise((ok) => server.listen(0, '127.0.0.1', ok)); // a free port
+const port = server.address().port;
+
+const executablePath = ['/usr/lib/chromium/chromium', '/usr/bin/chromium'].find((p) => existsSync(p));
+if (!executablePath) {
+    process.stderr.write('threejs_render: no chromium (apt-get install chromium; scripts/install-deps.sh)\n');
+    process.exit(3);
+}
+const browser = await puppeteer.launch({
+    executablePath, headless: true,
+    args: ['--headless=new', '--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
+        '--disable-gpu-sandbox', '--no-first-run', '--disable-extensions'],
+});
+let failed = false;
+try {
+    const [tab] = await browser.pages(); // the first tab: a new one costs seconds
+    const errors = [];
+    tab.on('console', (m) => { if (m.type() === 'error' || m.type() === 'warning') errors.push(m.text()); });
+    tab.on('pageerror', (e) => errors.push(String(e)));
+    await tab.goto(`http://127.0.0.1:${port}/`);
+    await tab.waitForFunction('window.pageReady === true', { timeout: 20000 });
+    spec.shader = '/shaders/volbake_tangent.glsl';
+    const out = await tab.evaluate((s) => window.runCases(s), spec);
+    out.console = errors;
+    writeFileSync(outPath, JSON.stringify(out, null, 1));
+} catch (e) {
+    process.stderr.write(`threejs_render: ${e.message}\n`);
+    failed = true;
+} finally {
+    // close, or end our own browser process when closing hangs on a loaded machine
+    const proc = browser.process();
+    await Promise.race([browser.close(), new Promise((ok) => setTimeout(ok, 3000))]);
+    if (proc && proc.exitCode === null)
+        proc.kill('SIGKILL');
+    server.close();
+}
+process.exit(failed ? 1 : 0);
