@@ -77,6 +77,7 @@ if (!executablePath) {
 }
 const browser = await puppeteer.launch({
     executablePath, headless: true,
+    userDataDir: join(dataDir, 'chromium-profile'), // in the test's scratch folder, removed with it
     args: ['--headless=new', '--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
         '--disable-gpu-sandbox', '--no-first-run', '--disable-extensions'],
 });
