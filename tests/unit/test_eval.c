@@ -164,8 +164,9 @@ static void constant_field_exact(void** state)
         assert_int_equal(r.gpu.interior.samples, 5000);
         assert_int_equal(r.gpu.near_seam.samples, 0);
         assert_int_equal(r.gpu.all.measured, 5000);
-        /* rgb10a2 has no exact 0 (UNORM c / 1023 * 2 - 1): 0.08 deg off +x */
-        double tol = f == VB_FORMAT_RGB10A2 ? 0.1 : 1e-6;
+        /* rgb10a2 has no exact 0 (UNORM c / 1023 * 2 - 1): 0.08 deg off +x; rgba8u
+         * (c / 255 * 2 - 1): atan(sqrt(2) / 255) = 0.32 deg */
+        double tol = f == VB_FORMAT_RGB10A2 ? 0.1 : (f == VB_FORMAT_RGBA8U ? 0.33 : 1e-6);
         assert_true(r.gpu.all.max_deg < tol);
         assert_true(r.zone_aware.all.max_deg < tol);
         assert_true(r.gpu.all.handedness_agreement == 1.0);

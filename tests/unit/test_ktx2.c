@@ -264,7 +264,7 @@ static void check_layout(const uint8_t* d, size_t size, const vb_texture* tex, i
 {
     const vb_format_info* info = vb_format_get(tex->format);
     static const uint8_t id[12] = {0xAB, 0x4B, 0x54, 0x58, 0x20, 0x32, 0x30, 0xBB, 0x0D, 0x0A, 0x1A, 0x0A};
-    static const uint32_t type_size[VB_FORMAT_COUNT] = {1, 4, 2, 4};
+    static const uint32_t type_size[VB_FORMAT_COUNT] = {1, 4, 2, 4, 1};
     assert_memory_equal(d, id, 12);
     assert_int_equal(le32(d + 12), info->vk_format);
     assert_int_equal(le32(d + 16), type_size[tex->format]);
