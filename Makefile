@@ -8,12 +8,15 @@ PREFIX ?= /usr/local
 DESTDIR ?=
 BINDIR ?= $(PREFIX)/bin
 MAN1DIR ?= $(PREFIX)/share/man/man1
+# where the binary looks for its modules: ../lib/volbake from its own directory
+MODDIR = $(dir $(BINDIR))lib/volbake
 INSTALL ?= install
 
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 CC ?= cc
 CXX ?= c++
-BUILD := build/$(config)
+# WITH_VDB=0: no OpenVDB module; .vdb files are refused (exit 3); objects of their own
+BUILD := build/$(config)$(if $(filter 0,$(WITH_VDB)),-novdb)
 
 WARN_C := -Wall -Wextra -Wshadow -Wstrict-prototypes -Wmissing-prototypes -Wcast-qual \
           -Wformat=2 -Wvla -Wundef -Wpointer-arith
@@ -47,42 +50,66 @@ IO_SRC := $(wildcard src/io/*.c) $(wildcard src/io/*.cpp)
 PIPE_SRC := $(wildcard src/pipeline/*.c)
 CLI_SRC := $(wildcard src/cli/*.c)
 
-LIBS := -lpng -lzstd -ltinygltf -ltinyobjloader -lm
+# The binary is C only; the C++ adapters are modules it loads when a file needs them
+# (src/io/io_module.h: start-up, SPEC §7): OpenVDB's and the meshes'.  LIBS links
+# everything into one executable (unit tests, fuzzers: they link the modules' objects).
+VDB_MOD_SRC := src/io/io_vdb.cpp src/io/io_vdb_tangents.cpp src/io/io_vdb_mesh_band.cpp src/io/io_vdb_bench.cpp \
+               src/io/io_terminate.cpp
+MESH_MOD_SRC := src/io/io_gltf.cpp src/io/io_obj.cpp src/io/io_terminate.cpp
+VDB_LIBS := -lopenvdb -ltbb -lImath-3_1
+MESH_LIBS := -ltinygltf -ltinyobjloader
+BIN_LIBS := -lpng -lzstd -lm -ldl
+LIBS := -lpng -lzstd $(MESH_LIBS) -lm -ldl
 ifeq ($(WITH_VDB),1)
-  IO_SRC := $(filter-out src/io/io_vdb_stub.c,$(IO_SRC))
-  LIBS += -lopenvdb -ltbb -lImath-3_1
+  LIBS += $(VDB_LIBS)
+  MOD_SRC := $(sort $(VDB_MOD_SRC) $(MESH_MOD_SRC))
+  MODULES := $(BUILD)/volbake-vdb.so $(BUILD)/volbake-mesh.so
 else
-  IO_SRC := $(filter-out src/io/io_vdb.cpp,$(IO_SRC))
+  IO_SRC := $(filter-out $(VDB_MOD_SRC),$(IO_SRC)) src/io/io_terminate.cpp
+  MOD_SRC := $(MESH_MOD_SRC)
+  MODULES := $(BUILD)/volbake-mesh.so
+  CFLAGS_ALL += -DVB_WITH_VDB=0
 endif
 
 obj = $(patsubst src/%,$(BUILD)/%.o,$(1))
 CORE_OBJ := $(call obj,$(CORE_SRC))
-LIB_OBJ := $(CORE_OBJ) $(call obj,$(IO_SRC)) $(call obj,$(PIPE_SRC))
+LIB_OBJ := $(CORE_OBJ) $(call obj,$(filter %.c,$(IO_SRC))) $(call obj,$(PIPE_SRC))
 CLI_OBJ := $(call obj,$(CLI_SRC))
+MOD_OBJ := $(call obj,$(MOD_SRC))
 
 BIN := $(BUILD)/volbake
 
 .PHONY: all deps deps-build deps-bench test test-unit test-cli bench demo samples stress mutate asan install uninstall format clean
 
-all: $(BIN)
-ifeq ($(config),release)
-	@cp $(BIN) build/.volbake.tmp && mv -f build/.volbake.tmp build/volbake
+all: $(BIN) $(MODULES)
+ifeq ($(config)$(WITH_VDB),release1)
+	@for f in $(BIN) $(MODULES); do b=$${f##*/}; cp $$f build/.$$b.tmp && mv -f build/.$$b.tmp build/$$b; done
 endif
 
 $(BUILD)/%.c.o: src/%.c
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS_ALL) -c $< -o $@
 
+# the C++ adapters go into modules: position-independent (default visibility: OpenVDB's
+# template statics must unify with libopenvdb's, a hidden copy crashes openvdb::initialize)
 $(BUILD)/%.cpp.o: src/%.cpp
 	@mkdir -p $(dir $@)
-	$(CXX) $(CXXFLAGS_ALL) -c $< -o $@
+	$(CXX) $(CXXFLAGS_ALL) -fPIC -c $< -o $@
 
 $(BUILD)/libvolbake.a: $(LIB_OBJ)
 	@rm -f $@
 	ar rcs $@ $^
 
+# the whole library, exported: the modules call back into it
 $(BIN): $(CLI_OBJ) $(BUILD)/libvolbake.a
-	$(CXX) $(LDFLAGS_ALL) $(CLI_OBJ) $(BUILD)/libvolbake.a $(LIBS) -o $@
+	$(CC) $(LDFLAGS_ALL) -rdynamic $(CLI_OBJ) -Wl,--whole-archive $(BUILD)/libvolbake.a -Wl,--no-whole-archive \
+	  $(BIN_LIBS) -o $@
+
+$(BUILD)/volbake-vdb.so: $(call obj,$(VDB_MOD_SRC))
+	$(CXX) -shared $(LDFLAGS_ALL) $^ $(VDB_LIBS) -o $@
+
+$(BUILD)/volbake-mesh.so: $(call obj,$(MESH_MOD_SRC))
+	$(CXX) -shared $(LDFLAGS_ALL) $^ $(MESH_LIBS) -o $@
 
 # ---- dependencies: one idempotent script (does nothing when all is installed)
 deps:
@@ -96,10 +123,10 @@ deps-bench:
 UNIT_SRC := $(wildcard tests/unit/test_*.c)
 UNIT_BIN := $(patsubst tests/unit/%.c,$(BUILD)/tests/%,$(UNIT_SRC))
 
-$(BUILD)/tests/%: tests/unit/%.c tests/unit/unit.h $(BUILD)/libvolbake.a
+$(BUILD)/tests/%: tests/unit/%.c tests/unit/unit.h $(BUILD)/libvolbake.a $(MOD_OBJ)
 	@mkdir -p $(dir $@)
 	$(CXX) -x c -std=c11 $(filter-out -MMD -MP,$(COMMON)) $(OPT) -Wall -Wextra -Isrc -c $< -o $@.o
-	$(CXX) $(LDFLAGS_ALL) $@.o $(BUILD)/libvolbake.a $(LIBS) -lcmocka -o $@
+	$(CXX) $(LDFLAGS_ALL) $@.o $(MOD_OBJ) $(BUILD)/libvolbake.a $(LIBS) -lcmocka -o $@
 
 test: deps
 	@$(MAKE) --no-print-directory -j$(JOBS) all $(UNIT_BIN)
@@ -146,9 +173,13 @@ install: all
 	$(INSTALL) -d $(DESTDIR)$(BINDIR) $(DESTDIR)$(MAN1DIR)
 	$(INSTALL) -m 755 build/volbake $(DESTDIR)$(BINDIR)/volbake
 	$(INSTALL) -m 644 man/volbake.1 $(DESTDIR)$(MAN1DIR)/volbake.1
+	$(INSTALL) -d $(DESTDIR)$(MODDIR)
+	$(INSTALL) -m 644 $(addprefix build/,$(notdir $(MODULES))) $(DESTDIR)$(MODDIR)/
 
 uninstall:
 	rm -f $(DESTDIR)$(BINDIR)/volbake $(DESTDIR)$(MAN1DIR)/volbake.1
+	rm -f $(DESTDIR)$(MODDIR)/volbake-vdb.so $(DESTDIR)$(MODDIR)/volbake-mesh.so
+	-rmdir $(DESTDIR)$(MODDIR) 2>/dev/null
 
 format:
 	clang-format -i $(wildcard src/*.h src/*/*.c src/*/*.h src/*/*.cpp tests/unit/*.c tests/unit/*.h)

@@ -14,7 +14,7 @@
  * tinygltf reads anything; then tinygltf loads through file system callbacks that only
  * open the buffer files the pre-pass allowed, and every accessor is read by one checked
  * path (read_accessor). */
-#include "../vb.h"
+#include "io_module.h"
 
 #include <algorithm>
 #include <cerrno>
@@ -1255,8 +1255,8 @@ std::string dir_of(const char* path)
 
 extern "C" {
 
-vb_result vb_gltf_read_memory(const void* data, size_t size, const char* name, const char* base_dir,
-                              const vb_mesh_read_options* opt, vb_mesh** out, vb_mesh_info* info, vb_error* err)
+vb_result vbm_gltf_read_memory(const void* data, size_t size, const char* name, const char* base_dir,
+                               const vb_mesh_read_options* opt, vb_mesh** out, vb_mesh_info* info, vb_error* err)
 {
     *out = NULL;
     if (!name)
@@ -1281,8 +1281,8 @@ vb_result vb_gltf_read_memory(const void* data, size_t size, const char* name, c
     });
 }
 
-vb_result vb_gltf_read(const char* path, const vb_mesh_read_options* opt, vb_mesh** out, vb_mesh_info* info,
-                       vb_error* err)
+vb_result vbm_gltf_read(const char* path, const vb_mesh_read_options* opt, vb_mesh** out, vb_mesh_info* info,
+                        vb_error* err)
 {
     *out = NULL;
     uint8_t* data = NULL;
@@ -1294,23 +1294,23 @@ vb_result vb_gltf_read(const char* path, const vb_mesh_read_options* opt, vb_mes
         opt->on_file(opt->on_file_user, path, data, size);
     rc = guarded(path, err, [&]() {
         const std::string dir = dir_of(path);
-        return vb_gltf_read_memory(data, size, path, dir.c_str(), opt, out, info, err);
+        return vbm_gltf_read_memory(data, size, path, dir.c_str(), opt, out, info, err);
     });
     vb_free(data);
     return rc;
 }
 
-vb_result vb_mesh_read(const char* path, const vb_mesh_read_options* opt, vb_mesh** out, vb_mesh_info* info,
-                       vb_error* err)
+/* The module's one exported symbol (io_module.h). */
+const vb_mesh_module* vb_mesh_module_table(void)
 {
-    *out = NULL;
-    char buf[16];
-    const char* ext = vb_path_ext(path, buf, sizeof(buf));
-    if (strcmp(ext, "gltf") == 0 || strcmp(ext, "glb") == 0)
-        return vb_gltf_read(path, opt, out, info, err);
-    if (strcmp(ext, "obj") == 0)
-        return vb_obj_read(path, opt, out, info, err);
-    return vb_error_set(err, VB_E_UNSUPPORTED, "%s: unknown mesh format (expected .gltf, .glb or .obj)", path);
+    static const vb_mesh_module table = {
+        {VB_MODULE_ABI, VB_MODULE_LAYOUT, VB_VERSION_STRING, vbm_guard_uncaught},
+        vbm_gltf_read,
+        vbm_gltf_read_memory,
+        vbm_obj_read,
+        vbm_obj_read_memory,
+    };
+    return &table;
 }
 
 } /* extern "C" */

@@ -1,7 +1,7 @@
 /* This file is part of volbake; see vb.h for version/license details */
 /* Wavefront OBJ reader (SPEC §3.2) on tinyobjloader (Debian's float build: real_t = float,
  * so TINYOBJLOADER_USE_DOUBLE stays undefined to match the library). */
-#include "../vb.h"
+#include "io_module.h"
 
 #include <algorithm>
 #include <cfloat>
@@ -328,15 +328,15 @@ vb_result guarded_read(const void* data, size_t size, const char* name, const ch
 
 extern "C" {
 
-vb_result vb_obj_read_memory(const void* data, size_t size, const char* name, const vb_mesh_read_options* opt,
-                             vb_mesh** out, vb_mesh_info* info, vb_error* err)
+vb_result vbm_obj_read_memory(const void* data, size_t size, const char* name, const vb_mesh_read_options* opt,
+                              vb_mesh** out, vb_mesh_info* info, vb_error* err)
 {
     /* from memory there is no directory: mtllib is never read */
     return guarded_read(data, size, name ? name : "<memory>", NULL, opt, out, info, err);
 }
 
-vb_result vb_obj_read(const char* path, const vb_mesh_read_options* opt, vb_mesh** out, vb_mesh_info* info,
-                      vb_error* err)
+vb_result vbm_obj_read(const char* path, const vb_mesh_read_options* opt, vb_mesh** out, vb_mesh_info* info,
+                       vb_error* err)
 {
     *out = NULL;
     uint8_t* data = NULL;

@@ -3,7 +3,7 @@
  * a library's own thread, e.g. TBB's, when --max-memory runs out) would call
  * std::terminate and abort with a core.  Instead: remove the partial outputs (SPEC §5),
  * say what happened in one line, and exit with the SPEC §6 code. */
-#include "../vb.h"
+#include "io_module.h"
 
 #include <cstdio>
 #include <exception>
@@ -34,4 +34,4 @@ namespace {
 
 } // namespace
 
-extern "C" void vb_guard_uncaught(void) { std::set_terminate(on_terminate); }
+extern "C" void vbm_guard_uncaught(void) { std::set_terminate(on_terminate); }

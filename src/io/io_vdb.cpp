@@ -46,7 +46,7 @@
 #include <vector>
 
 #include "io_vdb_common.h"
-#include "io_vdb_isolate.h"
+#include "io_module.h"
 
 namespace {
 
@@ -833,10 +833,8 @@ vb_result check_transform(const char* path, const vb_volume* vol, vb_error* err)
 
 extern "C" {
 
-vb_result vb_vdb_read_veuv(const char* path, vb_volume** out, vb_vdb_info* info, vb_error* err)
+vb_result vbm_vdb_read_veuv(const char* path, vb_volume** out, vb_vdb_info* info, vb_error* err)
 {
-    if (vb__vdb_isolated()) /* OpenVDB may corrupt memory on a corrupt file: io_vdb_isolate.c */
-        return vb__vdb_isolated_veuv(path, nullptr, 0, path, out, info, err);
     struct stat file_st;
     const uint64_t file_bytes = stat(path, &file_st) == 0 ? uint64_t(file_st.st_size) : 0;
     return guarded_read(path, file_bytes, out, info, err, [&]() -> vb_result {
@@ -854,13 +852,11 @@ vb_result vb_vdb_read_veuv(const char* path, vb_volume** out, vb_vdb_info* info,
     });
 }
 
-vb_result vb_vdb_read_veuv_memory(const void* data, size_t size, const char* name, vb_volume** out,
-                                  vb_vdb_info* info, vb_error* err)
+vb_result vbm_vdb_read_veuv_memory(const void* data, size_t size, const char* name, vb_volume** out,
+                                   vb_vdb_info* info, vb_error* err)
 {
     if (!name)
         name = "(memory)";
-    if (vb__vdb_isolated())
-        return vb__vdb_isolated_veuv(nullptr, data, data ? size : 0, name, out, info, err);
     return guarded_read(name, data ? size : 0, out, info, err, [&]() -> vb_result {
         MemoryBuf buf(data, data ? size : 0);
         std::istream is(&buf);
@@ -868,8 +864,8 @@ vb_result vb_vdb_read_veuv_memory(const void* data, size_t size, const char* nam
     });
 }
 
-vb_result vb_vdb_write_veuv(const char* path, const vb_volume* vol, const vb_kv* meta, size_t meta_count,
-                            vb_error* err)
+vb_result vbm_vdb_write_veuv(const char* path, const vb_volume* vol, const vb_kv* meta, size_t meta_count,
+                             vb_error* err)
 {
     return guarded_write(path, err, [&]() -> vb_result {
         vb_result rc = check_transform(path, vol, err);
@@ -901,9 +897,9 @@ vb_result vb_vdb_write_veuv(const char* path, const vb_volume* vol, const vb_kv*
     });
 }
 
-vb_result vb_vdb_write_tangents(const char* path, const vb_volume* vol, const float* tangents,
-                                const vb_vdb_tangent_options* opt, const vb_kv* meta, size_t meta_count,
-                                vb_error* err)
+vb_result vbm_vdb_write_tangents(const char* path, const vb_volume* vol, const float* tangents,
+                                 const vb_vdb_tangent_options* opt, const vb_kv* meta, size_t meta_count,
+                                 vb_error* err)
 {
     if (!tangents)
         return vb_error_set(err, VB_E_USAGE, "%s: no tangents to write", path);
@@ -967,6 +963,23 @@ vb_result vb_vdb_write_tangents(const char* path, const vb_volume* vol, const fl
             grids.push_back(bitangent);
         return finish_write(path, grids, meta, meta_count, err);
     });
+}
+
+/* The module's one exported symbol (io_module.h). */
+const vb_vdb_module* vb_vdb_module_table(void)
+{
+    static const vb_vdb_module table = {
+        {VB_MODULE_ABI, VB_MODULE_LAYOUT, VB_VERSION_STRING, vbm_guard_uncaught},
+        vbm_vdb_read_veuv,
+        vbm_vdb_read_veuv_memory,
+        vbm_vdb_write_veuv,
+        vbm_vdb_write_tangents,
+        vbm_vdb_read_tangents,
+        vbm_vdb_describe,
+        vbm_vdb_mesh_band,
+        vbm_vdb_bench_gradient,
+    };
+    return &table;
 }
 
 } /* extern "C" */

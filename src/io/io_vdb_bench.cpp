@@ -1,7 +1,7 @@
 /* This file is part of volbake; see vb.h for version/license details */
 /* The OpenVDB baseline of `volbake bench` (SPEC §7): openvdb::tools::gradient on the
  * same dense grid the bake kernel runs on. */
-#include "../vb.h"
+#include "io_module.h"
 
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/GridOperators.h>
@@ -11,7 +11,7 @@
 #include <mutex>
 #include <vector>
 
-extern "C" vb_result vb_vdb_bench_gradient(const float* u, int n, int repeats, double* median_seconds, vb_error* err)
+extern "C" vb_result vbm_vdb_bench_gradient(const float* u, int n, int repeats, double* median_seconds, vb_error* err)
 {
     try {
         static std::once_flag once;

@@ -4,6 +4,7 @@
  * closest-polygon index grid.  The mesh goes in as index-space points, so any affine
  * grid transform works; the distance grid itself is not kept. */
 #include "io_vdb_common.h"
+#include "io_module.h"
 
 #include <openvdb/tools/MeshToVolume.h>
 #include <tbb/task_arena.h>
@@ -12,7 +13,7 @@
 #include <cmath>
 #include <vector>
 
-extern "C" vb_result vb_vdb_mesh_band(const vb_mesh* mesh, const uint8_t* use, const vb_affine* index_to_world,
+extern "C" vb_result vbm_vdb_mesh_band(const vb_mesh* mesh, const uint8_t* use, const vb_affine* index_to_world,
                                       double band, int threads, vb_band_texel** out, size_t* count, vb_error* err)
 {
     *out = nullptr;

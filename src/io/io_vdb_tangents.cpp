@@ -32,7 +32,7 @@
 #include <string>
 
 #include "io_vdb_common.h"
-#include "io_vdb_isolate.h"
+#include "io_module.h"
 
 namespace {
 
@@ -347,33 +347,18 @@ vb_result guarded(const char* path, vb_error* err, Fn&& fn)
 
 extern "C" {
 
-vb_result vb_vdb_read_tangents(const char* path, uint64_t max_texels, vb_texture** out, char** kv_out, vb_error* err)
+vb_result vbm_vdb_read_tangents(const char* path, uint64_t max_texels, vb_texture** out, char** kv_out, vb_error* err)
 {
     *out = nullptr;
     if (kv_out)
         *kv_out = nullptr;
-    if (vb__vdb_isolated()) /* OpenVDB may corrupt memory on a corrupt file: io_vdb_isolate.c */
-        return vb__vdb_isolated_tangents(path, max_texels, out, kv_out, err);
     return guarded(path, err, [&] { return read_tangents(path, max_texels, out, kv_out, err); });
 }
 
-vb_result vb_vdb_describe(const char* path, vb_vdb_desc** out, vb_error* err)
+vb_result vbm_vdb_describe(const char* path, vb_vdb_desc** out, vb_error* err)
 {
     *out = nullptr;
-    if (vb__vdb_isolated())
-        return vb__vdb_isolated_describe(path, out, err);
     return guarded(path, err, [&] { return describe(path, out, err); });
-}
-
-void vb_vdb_desc_free(vb_vdb_desc* desc)
-{
-    if (!desc)
-        return;
-    for (size_t i = 0; i < desc->grid_count; ++i)
-        vb_free(desc->grids[i].metadata);
-    vb_free(desc->grids);
-    vb_free(desc->metadata);
-    vb_free(desc);
 }
 
 } /* extern "C" */

@@ -9,7 +9,9 @@
  *   5. encode: the blob's UV atlas at up to 100k triangles, each stage against the
  *      OpenVDB meshToVolume it is built on;
  *   6. batch: 100 small assets in one `bake --batch` process against 100 separate
- *      `volbake bake` processes, and the up-to-date skip path. */
+ *      `volbake bake` processes, and the up-to-date skip path;
+ *   7. start-up: commands that touch no .vdb (and an up-to-date bake) against /bin/true,
+ *      interleaved in the same run (issue 13: <= 3x), and what a .vdb read adds. */
 #define _POSIX_C_SOURCE 200809L
 #include "../vb.h"
 #include "job.h"
@@ -796,6 +798,111 @@ static vb_result table_batch(bench* b, vb_error* err)
     return VB_OK;
 }
 
+/* ------------------------------------------------------------ 7. start-up */
+
+/* Seconds of one run of argv (stdout, stderr to /dev/null), -1 when it fails. */
+static double time_process(char* const* argv)
+{
+    double t = vb__now_seconds();
+    int rc = run_process(argv);
+    return rc == 0 ? vb__now_seconds() - t : -1.0;
+}
+
+static double mtime_of(const char* path)
+{
+    struct stat st;
+    return stat(path, &st) == 0 ? (double)st.st_mtim.tv_sec + 1e-9 * (double)st.st_mtim.tv_nsec : -1.0;
+}
+
+enum { STARTUP_CMDS = 7, STARTUP_TARGETS = 5, STARTUP_ARGS = 12 };
+
+static vb_result table_startup(bench* b, vb_error* err)
+{
+    if (!b->opt->self_exe || !b->opt->work_dir)
+        return VB_OK;
+    char dir[2048], prefix[2300], gltf[2400], vdb[2400], ktx2[2400], dry[2400];
+    snprintf(dir, sizeof(dir), "%s/startup", b->opt->work_dir);
+    mkdir(b->opt->work_dir, 0777);
+    mkdir(dir, 0777);
+    snprintf(prefix, sizeof(prefix), "%s/torus", dir);
+    vb_synth_options so;
+    memset(&so, 0, sizeof(so));
+    so.shape = VB_SHAPE_TORUS;
+    so.resolution = 32;
+    so.mesh_segments = 48;
+    so.generator = b->opt->generator;
+    vb_result r = vb_synth_run(&so, prefix, NULL, err);
+    if (r != VB_OK)
+        return r;
+    snprintf(gltf, sizeof(gltf), "%s.gltf", prefix);
+    snprintf(vdb, sizeof(vdb), "%s.vdb", prefix);
+    snprintf(ktx2, sizeof(ktx2), "%s.ktx2", prefix);
+    snprintf(dry, sizeof(dry), "%s_dry.ktx2", prefix);
+    char exe[4096];
+    snprintf(exe, sizeof(exe), "%s", b->opt->self_exe);
+    char version[] = "--version", help[] = "--help", info[] = "info", diff[] = "diff", bake[] = "bake", o[] = "-o",
+         q[] = "-q", j1[] = "-j", one[] = "1", no_mesh[] = "--no-mesh", dry_run[] = "--dry-run";
+    char* first[] = {exe, bake, gltf, vdb, o, ktx2, j1, one, q, NULL};
+    if (run_process(first) != 0)
+        return vb_error_set(err, VB_E_INTERNAL, "bench: volbake bake %s %s -o %s failed", gltf, vdb, ktx2);
+    const double baked_at = mtime_of(ktx2);
+    /* rows 0..STARTUP_TARGETS-1 have the <= 3x target; the last ones read a .vdb */
+    static const char* const names[STARTUP_CMDS] = {
+        "`--version`", "`--help`", "`info` .ktx2", "`diff` .ktx2 .ktx2", "`bake` up to date",
+        "`info` .vdb (32^3 torus)", "`bake --no-mesh --dry-run` .vdb"};
+    char* argv[STARTUP_CMDS][STARTUP_ARGS] = {
+        {exe, version, NULL},
+        {exe, help, NULL},
+        {exe, info, ktx2, NULL},
+        {exe, diff, ktx2, ktx2, NULL},
+        {exe, bake, gltf, vdb, o, ktx2, j1, one, q, NULL},
+        {exe, info, vdb, NULL},
+        {exe, bake, no_mesh, vdb, o, dry, dry_run, j1, one, q, NULL},
+    };
+    char true_path[] = "/bin/true";
+    char* true_argv[] = {true_path, NULL};
+    const int n = b->opt->quick ? 5 : 21;
+    double* t = (double*)vb_calloc((size_t)n * (STARTUP_CMDS + 1), sizeof(double));
+    if (!t)
+        return vb_error_set(err, VB_E_NOMEM, "bench: out of memory");
+    int failed = -2;
+    for (int i = 0; i < n && failed == -2; ++i) { /* interleaved: a busy moment hits every row alike */
+        progress(b, "start-up", (double)i / n);
+        if ((t[i] = time_process(true_argv)) < 0)
+            failed = -1;
+        for (int c = 0; c < STARTUP_CMDS && failed == -2; ++c)
+            if ((t[(size_t)(c + 1) * n + i] = time_process(argv[c])) < 0)
+                failed = c;
+    }
+    if (failed != -2) {
+        vb_free(t);
+        return vb_error_set(err, VB_E_INTERNAL, "bench: start-up run of %s failed in %s",
+                            failed < 0 ? "/bin/true" : names[failed], dir);
+    }
+    if (mtime_of(ktx2) != baked_at) {
+        vb_free(t);
+        return vb_error_set(err, VB_E_INTERNAL, "%s: the up-to-date bake wrote it again", ktx2);
+    }
+    const double floor_s = median(t, n);
+    vb_sb_printf(&b->md, "## 7. Start-up: each command against /bin/true, medians of %d interleaved runs\n\n"
+                         "| command | median | /bin/true | ratio | target |\n|---|---|---|---|---|\n",
+                 n);
+    for (int c = 0; c < STARTUP_CMDS; ++c) {
+        const double m = median(t + (size_t)(c + 1) * n, n), ratio = m / floor_s;
+        const int targeted = c < STARTUP_TARGETS, ok = ratio <= 3.0;
+        if (targeted)
+            ok ? b->pass++ : b->miss++;
+        vb_sb_printf(&b->md, "| %s | %.2f ms | %.2f ms | %.1fx | %s |\n", names[c], 1e3 * m, 1e3 * floor_s, ratio,
+                     targeted ? (ok ? "<= 3x PASS" : "<= 3x MISS") : "(reads a .vdb: OpenVDB in the helper)");
+        csv_row(b, "startup", names[c], "median_ms", 1e3 * m);
+        csv_row(b, "startup", names[c], "ratio_true", ratio);
+    }
+    csv_row(b, "startup", "/bin/true", "median_ms", 1e3 * floor_s);
+    vb_sb_printf(&b->md, "\n");
+    vb_free(t);
+    return VB_OK;
+}
+
 vb_result vb_bench_run(const vb_bench_options* opt, vb_bench_report* report, vb_error* err)
 {
     memset(report, 0, sizeof(*report));
@@ -822,6 +929,8 @@ vb_result vb_bench_run(const vb_bench_options* opt, vb_bench_report* report, vb_
         r = table_encode(&b, err);
     if (r == VB_OK)
         r = table_batch(&b, err);
+    if (r == VB_OK)
+        r = table_startup(&b, err);
     vb_sb_printf(&b.md, "Targets: %u PASS, %u MISS.\n", b.pass, b.miss);
     if (r != VB_OK || b.md.failed || b.csv.failed || b.plot.failed) {
         vb_sb_free(&b.md), vb_sb_free(&b.csv), vb_sb_free(&b.plot);

@@ -97,7 +97,7 @@ $(FUZZ_DIR)/obj/fuzz_%.o: tests/fuzz/fuzz_%.c $(FUZZ_IGNORE)
 	$(FUZZ_CC) $(FUZZ_CFLAGS) -Isrc -c $< -o $@
 
 $(FUZZ_BINS): $(FUZZ_DIR)/fuzz_%: $(FUZZ_DIR)/obj/fuzz_%.o $(FUZZ_LIB)
-	$(FUZZ_CXX) $(FUZZ_LDFLAGS) $< $(FUZZ_LIB) $(LIBS) -o $@
+	$(FUZZ_CXX) $(FUZZ_LDFLAGS) $< $(FUZZ_LIB_CXX_OBJ) $(FUZZ_LIB) $(LIBS) -o $@
 
 fuzz-build: $(FUZZ_BINS)
 
@@ -153,7 +153,7 @@ $(FUZZ_REPLAY_DIR)/%.o: tests/fuzz/%.c
 	$(CC) $(CFLAGS_ALL) -Isrc -c $< -o $@
 
 $(FUZZ_REPLAY_BINS): $(FUZZ_REPLAY_DIR)/%: $(FUZZ_REPLAY_DIR)/fuzz_%.o $(FUZZ_REPLAY_DIR)/replay.o \
-                     $(BUILD)/libvolbake.a
+                     $(MOD_OBJ) $(BUILD)/libvolbake.a
 	$(CXX) $(LDFLAGS_ALL) $(filter %.o,$^) $(BUILD)/libvolbake.a $(LIBS) -o $@
 
 fuzz-replay: $(FUZZ_REPLAY_BINS) $(FUZZ_LSAN)
