@@ -11,8 +11,9 @@ build_pkgs="build-essential pkg-config libopenvdb-dev libboost-dev libtbb-dev li
   libtinygltf-dev nlohmann-json3-dev libtinyobjloader-dev libpng-dev libopenexr-dev libzstd-dev"
 # zstd (the CLI): tests/tools/ktxcheck.mjs inflates zstd-supercompressed KTX2 levels with it;
 # ninja-build: tests/cli/batch/make_ninja.sh runs the README's ninja rule; gdb: tests/cli/errors/sigterm.sh
-# stops a bake at its commit to signal it there
-test_pkgs="libcmocka-dev python3-openvdb python3-numpy zstd ninja-build gdb glslang-tools"
+# stops a bake at its commit to signal it there; python3-jsonschema: tests/cli/basic/report_schemas.sh
+# validates every report kind against tests/schema/
+test_pkgs="libcmocka-dev python3-openvdb python3-numpy zstd ninja-build gdb glslang-tools python3-jsonschema"
 
 pkgs=$build_pkgs
 [ "$want" = test ] && pkgs="$pkgs $test_pkgs"

@@ -1023,8 +1023,15 @@ typedef struct vb_batch_summary {
  * others by vb_path_canonical text.  A mesh's own files (glTF buffers, .mtl) are known only
  * once it is read: each bake checks its own (vb_bake_run), not against other jobs. */
 vb_result vb_batch_check_collisions(const vb_batch_item* items, size_t count, vb_error* err);
+/* One item's bake with these kernel threads and hooks: report, error, status, exit_code
+ * (the single bake of the CLI runs through it too). */
+vb_result vb_batch_run_one(vb_batch_item* item, int threads, const vb_job_hooks* hooks);
 /* Runs every item's bake (deterministic outputs for any thread count). */
 void vb_batch_run(vb_batch_item* items, size_t count, const vb_batch_options* opt, vb_batch_summary* summary);
+/* The batch report, schema "volbake.batch/1" (vb_malloc'ed text): every job with its bake
+ * report, then the summary; meshes_without_grid counts folder mode's skipped meshes. */
+char* vb_batch_report_json(const vb_batch_item* items, size_t count, const vb_batch_summary* summary,
+                           size_t meshes_without_grid, const char* generator);
 
 typedef enum vb_synth_shape {
     VB_SHAPE_TORUS = 0,
@@ -1070,6 +1077,8 @@ vb_result vb_synth_blob_build(int segments, vb_mesh** out, vb_error* err);
 vb_result vb_synth_run(const vb_synth_options* opt, const char* prefix, vb_synth_report* report,
                        vb_error* err);
 const char* vb_synth_shape_name(vb_synth_shape s);
+/* The report as one JSON object, schema "volbake.synth/1" (vb_malloc'ed text). */
+char* vb_synth_report_json(const vb_synth_report* report, const vb_synth_options* opt, const char* prefix);
 vb_synth_shape vb_synth_shape_parse(const char* name);
 /* Exact analytic tangent (normalized dP/du, w) and normal at the point of the shape's
  * parametrization closest to world position p (in the shape's own frame); returns the zone. */
@@ -1158,6 +1167,14 @@ typedef struct vb_eval_job {
 
 /* read mesh, grid, texture -> vb_eval_memory -> heatmap PNG. */
 vb_result vb_eval_run(const vb_eval_job* job, vb_eval_report* report, vb_error* err);
+/* eval's thresholds and how the report met them (SPEC §6: exit 1 past one). */
+typedef struct vb_eval_verdict {
+    double max_mean, max_p99; /* degrees; NaN: not given */
+    int fail_mean, fail_p99;  /* the gpu figure over all samples exceeds it (or is undefined) */
+} vb_eval_verdict;
+/* The report as one JSON object, schema "volbake.eval/1" (vb_malloc'ed text). */
+char* vb_eval_report_json(const vb_eval_report* report, const vb_eval_job* job, const char* generator,
+                          const vb_eval_verdict* verdict);
 
 /* ---- encode (src/pipeline/encode.c): a VEUV grid from a mesh's own uvs (issue 4) */
 

@@ -82,6 +82,18 @@ void cli_warn_hook(void* user, const char* msg);
 /* Prints a JSON document on stdout (pretty unless json == 2). */
 void cli_print_json(const char* json, int mode);
 
+/* The reports (src/cli/report.c): the JSON document on stdout when json != 0 (1 pretty,
+ * 2 mini), else or also the text; those that decide an exit code return it. */
+void cli_report_bake(const vb_bake_report* rep, const vb_bake_job* job, int json);
+void cli_report_batch(const vb_batch_item* items, size_t count, const vb_batch_summary* sum,
+                      size_t meshes_without_grid, const char* generator, int json);
+void cli_report_encode(const vb_encode_report* rep, const vb_encode_job* job, int json);
+int cli_report_eval(const vb_eval_report* rep, const vb_eval_job* job, const char* generator,
+                    const vb_eval_verdict* verdict, int json);
+int cli_report_info(const vb_info_report* rep, const vb_info_job* job, int json);
+int cli_report_diff(const vb_diff_report* rep, const vb_diff_job* job, int json);
+void cli_report_synth(const vb_synth_report* rep, const vb_synth_options* opt, const char* prefix, int json);
+
 /* Parsing helpers: return 0 and print a usage error on bad input. */
 int cli_parse_int(const char* s, long lo, long hi, long* out);
 int cli_parse_double(const char* s, double lo, double hi, double* out);
@@ -104,6 +116,8 @@ int cli_bake_parse(int argc, char** argv, cli_bake_args* a, int line);
 void cli_bake_options_text(const vb_bake_job* job, int no_mesh, char* buf, size_t size);
 /* --batch MANIFEST, or a folder (src/cli/cmd_bake_batch.c). */
 int cmd_bake_batch(cli_bake_args* a);
+/* MESH GRID -o OUT: one job, finished and run as a batch's (src/cli/cmd_bake_batch.c). */
+int cmd_bake_one(cli_bake_args* a);
 int cli_is_dir(const char* path);
 int cmd_bake(int argc, char** argv);
 void cmd_bake_usage(FILE* f);

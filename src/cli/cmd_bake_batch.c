@@ -305,15 +305,24 @@ static vb_batch_item* batch_add(batch* b)
     return it;
 }
 
-/* Finishes a job from its parsed arguments: inputs, output, options text. */
+/* Finishes a job from its parsed arguments: inputs, output, options text.  where is the
+ * manifest line or folder entry, NULL for the command line's single bake (its messages
+ * name no line). */
 static int finish_job(batch* b, vb_batch_item* it, cli_bake_args* la, const char* dir, const char* where)
 {
     vb_bake_job* j = &la->job;
-    if (la->no_mesh ? la->npos != 1 : la->npos != 2)
+    if (la->no_mesh ? la->npos != 1 : la->npos != 2) {
+        if (!where)
+            return cli_usage_error(cmd_bake_usage, la->no_mesh ? "expected one input, GRID.vdb, with --no-mesh"
+                                                               : "expected two inputs, MESH and GRID.vdb");
         return cli_usage_error(cmd_bake_usage, "%s: expected %s", where,
                                la->no_mesh ? "one input, GRID.vdb, with --no-mesh" : "MESH GRID -o OUT");
-    if (!j->output_path && !j->dry_run)
+    }
+    if (!j->output_path && !j->dry_run) {
+        if (!where)
+            return cli_usage_error(cmd_bake_usage, "no output: give -o OUT (.ktx2, .vdb or .raw)");
         return cli_usage_error(cmd_bake_usage, "%s: no output (-o OUT)", where);
+    }
     j->mesh_path = la->no_mesh ? NULL : resolve(&b->strings, dir, la->pos[0]);
     j->grid_path = resolve(&b->strings, dir, la->pos[la->no_mesh ? 0 : 1]);
     j->output_path = resolve(&b->strings, dir, j->output_path);
@@ -326,11 +335,13 @@ static int finish_job(batch* b, vb_batch_item* it, cli_bake_args* la, const char
     if (j->zstd_level) {
         char ext[16];
         if (!j->output_path || strcmp(vb_path_ext(j->output_path, ext, sizeof(ext)), "ktx2"))
-            return cli_usage_error(cmd_bake_usage, "%s: --zstd applies to .ktx2 outputs only", where);
+            return where ? cli_usage_error(cmd_bake_usage, "%s: --zstd applies to .ktx2 outputs only", where)
+                         : cli_usage_error(cmd_bake_usage, "--zstd applies to .ktx2 outputs only");
     }
     it->job = *j;
     it->name = j->output_path ? j->output_path : j->grid_path;
-    it->origin = pool_printf(&b->strings, where, "", ""); /* NULL (out of memory): the name is used */
+    /* NULL (out of memory, or the command line): the name is used */
+    it->origin = where ? pool_printf(&b->strings, where, "", "") : NULL;
     return -1;
 }
 
@@ -574,52 +585,6 @@ static void batch_warn(void* user, const char* name, const char* msg)
     cli_warn("%s", msg);
 }
 
-static char* batch_json(const batch* b, const vb_batch_summary* sum, const char* generator, size_t skipped)
-{
-    vb_sb sb;
-    memset(&sb, 0, sizeof(sb));
-    vb_json_begin(&sb, NULL, '{');
-    vb_json_str(&sb, "schema", "volbake.batch/1");
-    vb_json_str(&sb, "generator", generator);
-    vb_json_begin(&sb, "jobs", '[');
-    for (size_t i = 0; i < b->count; ++i) {
-        const vb_batch_item* it = &b->items[i];
-        vb_json_begin(&sb, NULL, '{');
-        vb_json_str(&sb, "name", it->name);
-        vb_json_str(&sb, "mesh", it->job.mesh_path);
-        vb_json_str(&sb, "grid", it->job.grid_path);
-        vb_json_str(&sb, "output", it->job.output_path);
-        vb_json_str(&sb, "status", vb_batch_status_name(it->status));
-        vb_json_i64(&sb, "exit", it->status == VB_BATCH_FAILED ? it->exit_code : 0);
-        vb_json_str(&sb, "error", it->status == VB_BATCH_FAILED ? it->error.msg : NULL);
-        if (it->status == VB_BATCH_BAKED || it->status == VB_BATCH_UP_TO_DATE || it->status == VB_BATCH_DRY_RUN) {
-            char* r = vb_bake_report_json(&it->report, &it->job, 0);
-            vb_json_raw(&sb, "report", r ? r : "null");
-            vb_free(r);
-        } else {
-            vb_json_raw(&sb, "report", "null");
-        }
-        vb_json_end(&sb, '}');
-    }
-    vb_json_end(&sb, ']');
-    vb_json_begin(&sb, "summary", '{');
-    vb_json_u64(&sb, "jobs", b->count);
-    vb_json_u64(&sb, "baked", sum->baked);
-    vb_json_u64(&sb, "up_to_date", sum->up_to_date);
-    vb_json_u64(&sb, "dry_run", sum->dry_run);
-    vb_json_u64(&sb, "failed", sum->failed);
-    vb_json_u64(&sb, "not_run", sum->not_run);
-    vb_json_u64(&sb, "meshes_without_grid", skipped);
-    vb_json_i64(&sb, "exit", sum->exit_code);
-    vb_json_u64(&sb, "concurrent_jobs", (uint64_t)sum->concurrent);
-    vb_json_u64(&sb, "kernel_threads", (uint64_t)sum->kernel_threads);
-    vb_json_num(&sb, "seconds", sum->seconds);
-    vb_json_num(&sb, "assets_per_second", sum->seconds > 0 ? (double)b->count / sum->seconds : 0.0);
-    vb_json_end(&sb, '}');
-    vb_json_end(&sb, '}');
-    return sb.data;
-}
-
 /* No job may write a file another job writes or reads (MESH, GRID): refused before any job
  * starts, exit 2 naming both lines (vb_batch_check_collisions; man: BATCHES). */
 static int check_collisions(const batch* b)
@@ -630,6 +595,32 @@ static int check_collisions(const batch* b)
         return -1;
     cli_error("%s", err.msg);
     return vb_result_exit_code(r);
+}
+
+/* The command line's one bake (MESH GRID -o OUT): finished and run as a batch's job is,
+ * with bake's own progress stages and its full report. */
+int cmd_bake_one(cli_bake_args* a)
+{
+    a->job.generator = cli_generator(&a->common);
+    batch b;
+    memset(&b, 0, sizeof(b));
+    vb_batch_item* it = batch_add(&b);
+    int rc = it ? finish_job(&b, it, a, "", NULL) : cli_fail(VB_E_NOMEM, NULL);
+    if (rc < 0) {
+        const vb_job_hooks hooks = {cli_warn_hook, cli_progress, NULL};
+        cli_progress_init(a->common.progress);
+        vb_result r = vb_batch_run_one(it, cli_threads(&a->common), &hooks);
+        cli_progress_clear();
+        if (r != VB_OK) {
+            rc = cli_fail(r, &it->error);
+        } else {
+            cli_report_bake(&it->report, &it->job, a->common.json);
+            rc = it->exit_code;
+        }
+    }
+    free(b.items);
+    pool_free(&b.strings);
+    return rc;
 }
 
 int cmd_bake_batch(cli_bake_args* a)
@@ -669,30 +660,7 @@ int cmd_bake_batch(cli_bake_args* a)
     vb_batch_run(b.items, b.count, &bo, &sum);
     cli_progress_clear();
 
-    if (a->common.json) {
-        char* json = batch_json(&b, &sum, a->job.generator, b.skipped_meshes);
-        if (json)
-            cli_print_json(json, a->common.json);
-        vb_free(json);
-    }
-    for (size_t i = 0; i < b.count; ++i) {
-        const vb_batch_item* it = &b.items[i];
-        const vb_bake_report* r = &it->report;
-        switch (it->status) {
-        case VB_BATCH_FAILED: cli_error("%s: %s", it->name, it->error.msg); break;
-        case VB_BATCH_NOT_RUN: cli_info(2, "  not run     %s (--fail-fast)\n", it->name); break;
-        case VB_BATCH_UP_TO_DATE: cli_info(3, "  up to date  %s\n", it->name); break;
-        default:
-            cli_info(3, "  %-11s %s: %llu texels, %.3f s, %llu bytes\n",
-                     it->status == VB_BATCH_DRY_RUN ? "dry run" : "baked", it->name,
-                     (unsigned long long)r->bake.baked, r->seconds_total, (unsigned long long)r->output_bytes);
-        }
-    }
-    cli_info(2, "batch: %zu jobs: %zu baked, %zu up to date, %zu dry run, %zu failed, %zu not run in %.3f s (%.1f "
-                "assets/s, %d at once x %d threads)%s\n",
-             b.count, sum.baked, sum.up_to_date, sum.dry_run, sum.failed, sum.not_run, sum.seconds,
-             sum.seconds > 0 ? (double)b.count / sum.seconds : 0.0, sum.concurrent, sum.kernel_threads,
-             sum.failed ? "; failures above" : "");
+    cli_report_batch(b.items, b.count, &sum, b.skipped_meshes, a->job.generator, a->common.json);
     free(b.items);
     pool_free(&b.strings);
     return sum.exit_code;

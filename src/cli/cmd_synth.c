@@ -115,25 +115,6 @@ int cmd_synth(int argc, char** argv)
     vb_result r = vb_synth_run(&so, prefix, &rep, &err);
     if (r != VB_OK)
         return cli_fail(r, &err);
-    if (common.json) {
-        vb_sb sb;
-        memset(&sb, 0, sizeof(sb));
-        vb_json_begin(&sb, NULL, '{');
-        vb_json_str(&sb, "schema", "volbake.synth/1");
-        vb_json_str(&sb, "generator", so.generator);
-        vb_json_str(&sb, "shape", vb_synth_shape_name(so.shape));
-        vb_json_str(&sb, "prefix", prefix);
-        vb_json_u64(&sb, "texels", rep.texels);
-        vb_json_u64(&sb, "zones", rep.zones);
-        vb_json_u64(&sb, "vertices", rep.vertices);
-        vb_json_u64(&sb, "triangles", rep.triangles);
-        vb_json_num(&sb, "voxel_size", rep.voxel_size);
-        vb_json_end(&sb, '}');
-        cli_print_json(sb.data, common.json);
-        vb_sb_free(&sb);
-    }
-    cli_info(2, "%s.{gltf,bin%s%s}, %s_normal.png: %s, %llu texels, %u zones, %llu triangles\n", prefix,
-             so.shape == VB_SHAPE_BLOB ? "" : ",vdb", so.obj ? ",obj" : "", prefix, vb_synth_shape_name(so.shape),
-             (unsigned long long)rep.texels, rep.zones, (unsigned long long)rep.triangles);
+    cli_report_synth(&rep, &so, prefix, common.json);
     return 0;
 }

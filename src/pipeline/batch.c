@@ -38,21 +38,12 @@ static void item_warn(void* user, const char* msg)
     pthread_mutex_unlock(&h->batch->lock);
 }
 
-static void run_item(void* p, size_t i, int thread)
+/* One bake, its status and its exit code: the same for a batch's jobs and a single bake. */
+vb_result vb_batch_run_one(vb_batch_item* it, int threads, const vb_job_hooks* hooks)
 {
-    (void)thread;
-    batch_ctx* c = p;
-    vb_batch_item* it = &c->items[i];
-    if (atomic_load(&c->stop)) {
-        it->status = VB_BATCH_NOT_RUN;
-        return;
-    }
     vb_bake_job job = it->job;
-    job.bake.threads = c->kernel_threads;
-    item_hooks h = {c, it};
-    job.hooks.warn = item_warn;
-    job.hooks.progress = NULL; /* one progress line for the whole batch */
-    job.hooks.user = &h;
+    job.bake.threads = threads;
+    job.hooks = *hooks;
     memset(&it->error, 0, sizeof(it->error));
     vb_result r = vb_bake_run(&job, &it->report, &it->error);
     it->exit_code = vb_result_exit_code(r);
@@ -62,6 +53,22 @@ static void run_item(void* p, size_t i, int thread)
         it->status = VB_BATCH_UP_TO_DATE;
     else
         it->status = job.dry_run ? VB_BATCH_DRY_RUN : VB_BATCH_BAKED;
+    return r;
+}
+
+static void run_item(void* p, size_t i, int thread)
+{
+    (void)thread;
+    batch_ctx* c = p;
+    vb_batch_item* it = &c->items[i];
+    if (atomic_load(&c->stop)) {
+        it->status = VB_BATCH_NOT_RUN;
+        return;
+    }
+    item_hooks h = {c, it};
+    /* one progress line for the whole batch: no job's own */
+    const vb_job_hooks hooks = {item_warn, NULL, &h};
+    vb_result r = vb_batch_run_one(it, c->kernel_threads, &hooks);
     if (r != VB_OK && c->opt->fail_fast)
         atomic_store(&c->stop, 1);
     pthread_mutex_lock(&c->lock);

@@ -15,6 +15,10 @@ void vb__job_warn(const vb_job_hooks* hooks, uint32_t* warnings, const char* fmt
     ;
 void vb__job_progress(const vb_job_hooks* hooks, const char* stage, double fraction);
 
+/* encode --resolution auto (issue 14): the near-border share to reach (the encode report's
+ * target_near_border_share) */
+#define VB__ENCODE_AUTO_TARGET 0.10
+
 /* Bytes of a file just written (0 if it cannot be stat'ed: reports are informative). */
 uint64_t vb__file_size(const char* path);
 
