@@ -12,8 +12,9 @@ build_pkgs="build-essential pkg-config libopenvdb-dev libboost-dev libtbb-dev li
 # zstd (the CLI): tests/tools/ktxcheck.mjs inflates zstd-supercompressed KTX2 levels with it;
 # ninja-build: tests/cli/batch/make_ninja.sh runs the README's ninja rule; gdb: tests/cli/errors/sigterm.sh
 # stops a bake at its commit to signal it there; chromium: tests/cli/engines/threejs.sh renders
-# with three.js in headless Chromium (SwiftShader WebGL2, no GPU)
-test_pkgs="libcmocka-dev python3-openvdb python3-numpy zstd ninja-build gdb glslang-tools chromium"
+# with three.js in headless Chromium (SwiftShader WebGL2, no GPU); python3-jsonschema:
+# tests/cli/basic/report_schemas.sh validates every report kind against tests/schema/
+test_pkgs="libcmocka-dev python3-openvdb python3-numpy zstd ninja-build gdb glslang-tools chromium python3-jsonschema"
 
 pkgs=$build_pkgs
 [ "$want" = test ] && pkgs="$pkgs $test_pkgs"
