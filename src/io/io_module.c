@@ -10,6 +10,7 @@
  * (exit 4, SPEC §6); a build without OpenVDB (make WITH_VDB=0) refuses .vdb files with
  * VB_E_UNSUPPORTED (exit 3). */
 #define _GNU_SOURCE
+#include "io_internal.h"
 #include "io_module.h"
 #include "io_vdb_isolate.h"
 
