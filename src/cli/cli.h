@@ -4,6 +4,7 @@
 #define VB_CLI_H
 
 #include "../vb.h"
+#include "../core/settings.h"
 
 #include <getopt.h>
 
@@ -31,6 +32,7 @@ enum {
     OPT_MAX_MEMORY,
     OPT_FOLLOW_SYMLINKS,
     OPT_COMMAND_BASE = 1100, /* commands number their own long options from here */
+    OPT_SETTING_BASE = 1200, /* the settings table's options (src/cli/options.c) */
 };
 
 #define CLI_COMMON_LONG_OPTIONS                                                                            \
@@ -85,6 +87,17 @@ void cli_print_json(const char* json, int mode);
 /* Parsing helpers: return 0 and print a usage error on bad input. */
 int cli_parse_int(const char* s, long lo, long hi, long* out);
 int cli_parse_double(const char* s, double lo, double hi, double* out);
+
+/* The settings table on the command line (src/cli/options.c).  out receives own (the
+ * command's own options, NULL-terminated), the command's settings and the common options;
+ * returns the count (out[count] is the terminator). */
+size_t cli_options_build(const char* command, const struct option* own, struct option* out, size_t cap);
+/* A setting's option from getopt_long: 1 parsed and stored in base (the command's struct;
+ * *id and *value say which and what), 0 not a setting, -1 a bad value (reported, exit 2). */
+int cli_setting_option(const char* command, int opt, const char* arg, void* base, void (*usage)(FILE*),
+                       vb_setting_id* id, vb_setting_value* value);
+/* The --help lines of the command's settings [from, to) in table order. */
+void cli_settings_help(FILE* f, const char* command, size_t from, size_t to);
 
 /* bake's options: parsed for the command line (line 0) and again over each manifest line
  * (line 1: no common options, no batch options), on top of the defaults already in *a. */

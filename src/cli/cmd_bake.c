@@ -15,22 +15,9 @@ void cmd_bake_usage(FILE* f)
             "Bakes per-texel tangents of a VEUV grid (GRID.vdb) into a packed 3D tangent texture\n"
             "laid out like the grid. MESH is .gltf/.glb/.obj; OUT is .ktx2, .vdb or .raw (+ .json).\n\n"
             "Options:\n"
-            "  -o, --output OUT        output file (replaced if it exists; never an input)\n"
-            "  -f, --format NAME       packing: rgba8 (default), rgb10a2, rgba16f, rgba32f\n"
-            "      --no-mesh           no mesh: every present texel is baked, w = +1\n"
-            "      --all-primitives    bake for every triangle primitive, not only normal-mapped ones\n"
-            "      --pad N             dilate the active set by N texels (default: 0; 0..64)\n"
-            "      --seam-order N      differences at zone cuts: 1, 2 (one-sided stencils of that order)\n"
-            "                          or lsq (second order, and where a zone is too thin for that,\n"
-            "                          extrapolated from its neighbours; default)\n"
-            "      --fill MODE         missing components: neighbors (default) or none\n"
-            "      --tangent DEF       dpdu (default, MikkTSpace-compatible) or gradu\n"
-            "      --orthogonalize, --no-orthogonalize\n"
-            "                          make t orthogonal to the shading normal (default: on with a mesh)\n"
-            "      --uv-origin O       top-left (default, glTF) or bottom-left\n"
-            "      --zstd[=LEVEL]      KTX2 zstd supercompression (default level: 19; 1..22)\n"
-            "      --bitangent         .vdb: also write a `bitangent` grid\n"
-            "      --max-texels N      limit for dense outputs (default: 268435456); exit 5 past it\n"
+            "  -o, --output OUT        output file (replaced if it exists; never an input)\n");
+    cli_settings_help(f, "bake", 0, (size_t)-1);
+    fprintf(f,
             "      --strict            treat warnings as errors (exit 3)\n"
             "      --dry-run           read and validate, report what would be written, write nothing\n"
             "      --force             bake even when OUT is up to date (it records its inputs' hash)\n"
@@ -50,20 +37,9 @@ void cmd_bake_usage(FILE* f)
             "\n" CLI_COMMON_HELP);
 }
 
+/* bake's own options; its settings come from the settings table (cli_options_build) */
 enum {
-    OPT_NO_MESH = OPT_COMMAND_BASE,
-    OPT_ALL_PRIMS,
-    OPT_PAD,
-    OPT_SEAM,
-    OPT_FILL,
-    OPT_TANGENT,
-    OPT_ORTHO,
-    OPT_NO_ORTHO,
-    OPT_UV_ORIGIN,
-    OPT_ZSTD,
-    OPT_BITANGENT,
-    OPT_MAX_TEXELS,
-    OPT_STRICT,
+    OPT_STRICT = OPT_COMMAND_BASE,
     OPT_DRY_RUN,
     OPT_FORCE,
     OPT_DEPFILE,
@@ -73,21 +49,8 @@ enum {
     OPT_FAIL_FAST,
 };
 
-static const struct option g_long[] = {
+static const struct option g_own[] = {
     {"output", required_argument, NULL, 'o'},
-    {"format", required_argument, NULL, 'f'},
-    {"no-mesh", no_argument, NULL, OPT_NO_MESH},
-    {"all-primitives", no_argument, NULL, OPT_ALL_PRIMS},
-    {"pad", required_argument, NULL, OPT_PAD},
-    {"seam-order", required_argument, NULL, OPT_SEAM},
-    {"fill", required_argument, NULL, OPT_FILL},
-    {"tangent", required_argument, NULL, OPT_TANGENT},
-    {"orthogonalize", no_argument, NULL, OPT_ORTHO},
-    {"no-orthogonalize", no_argument, NULL, OPT_NO_ORTHO},
-    {"uv-origin", required_argument, NULL, OPT_UV_ORIGIN},
-    {"zstd", optional_argument, NULL, OPT_ZSTD},
-    {"bitangent", no_argument, NULL, OPT_BITANGENT},
-    {"max-texels", required_argument, NULL, OPT_MAX_TEXELS},
     {"strict", no_argument, NULL, OPT_STRICT},
     {"dry-run", no_argument, NULL, OPT_DRY_RUN},
     {"force", no_argument, NULL, OPT_FORCE},
@@ -96,7 +59,6 @@ static const struct option g_long[] = {
     {"ext", required_argument, NULL, OPT_EXT},
     {"keep-going", no_argument, NULL, OPT_KEEP_GOING},
     {"fail-fast", no_argument, NULL, OPT_FAIL_FAST},
-    CLI_COMMON_LONG_OPTIONS,
     {NULL, 0, NULL, 0},
 };
 
@@ -104,20 +66,8 @@ static const struct option g_long[] = {
  * the outputs (volbake.options) so that a texture says how it was made. */
 void cli_bake_options_text(const vb_bake_job* job, int no_mesh, char* buf, size_t size)
 {
-    char ext[16];
-    /* a .vdb stores floats: the packing does not apply to it */
-    int packed = !job->output_path || strcmp(vb_path_ext(job->output_path, ext, sizeof(ext)), "vdb");
-    const char* ortho = job->bake.orthogonalize == VB_ORTHO_OFF  ? "off"
-                        : job->bake.orthogonalize == VB_ORTHO_ON ? "on"
-                                                                 : "auto";
-    snprintf(buf, size,
-             "%s%s%s--tangent %s --seam-order %s --fill %s --orthogonalize %s --uv-origin %s --pad %d%s%s",
-             packed ? "--format " : "", packed ? vb_format_get(job->format)->name : "", packed ? " " : "",
-             job->bake.tangent == VB_TANGENT_GRADU ? "gradu" : "dpdu",
-             job->bake.seam_order == 1 ? "1" : job->bake.seam_order == 2 ? "2" : "lsq",
-             job->bake.fill == VB_FILL_NONE ? "none" : "neighbors",
-             ortho, job->bake.uv_origin == VB_UV_BOTTOM_LEFT ? "bottom-left" : "top-left", job->active.pad,
-             job->active.all_primitives ? " --all-primitives" : "", no_mesh ? " --no-mesh" : "");
+    (void)no_mesh; /* the job has no mesh_path then */
+    vb_bake_options_text(job, vb_bake_container(job->output_path), buf, size);
 }
 
 /* An option that only the command line may carry. */
@@ -129,12 +79,24 @@ static int line_only_error(const char* what)
 int cli_bake_parse(int argc, char** argv, cli_bake_args* a, int line)
 {
     vb_bake_job* j = &a->job;
-    long v;
+    struct option longs[64];
+    cli_options_build("bake", g_own, longs, 64);
     int opt;
     optind = 0; /* GNU getopt: a full reset (parsed again for every manifest line) */
     opterr = 0;
     a->npos = 0;
-    while ((opt = getopt_long(argc, argv, "o:f:" CLI_COMMON_SHORT, g_long, NULL)) != -1) {
+    while ((opt = getopt_long(argc, argv, "o:f:" CLI_COMMON_SHORT, longs, NULL)) != -1) {
+        vb_setting_id id;
+        vb_setting_value value;
+        int set = cli_setting_option("bake", opt == 'f' ? OPT_SETTING_BASE : opt, optarg, j, cmd_bake_usage, &id,
+                                     &value); /* -f is --format, the table's first */
+        if (set < 0)
+            return 2;
+        if (set > 0) {
+            if (id == VB_SET_NO_MESH)
+                a->no_mesh = 1;
+            continue;
+        }
         if (!line) {
             int c = cli_common_option(&a->common, opt, optarg);
             if (c < 0)
@@ -149,68 +111,6 @@ int cli_bake_parse(int argc, char** argv, cli_bake_args* a, int line)
             cmd_bake_usage(stdout);
             return 0;
         case 'o': j->output_path = optarg; break;
-        case 'f':
-            j->format = vb_format_parse(optarg);
-            if (j->format == VB_FORMAT_COUNT)
-                return cli_usage_error(cmd_bake_usage, "unknown --format '%s' (rgba8, rgb10a2, rgba16f, rgba32f)",
-                                       optarg);
-            break;
-        case OPT_NO_MESH: a->no_mesh = 1; break;
-        case OPT_ALL_PRIMS: j->active.all_primitives = 1; break;
-        case OPT_PAD:
-            if (!cli_parse_int(optarg, 0, 64, &v))
-                return cli_usage_error(cmd_bake_usage, "--pad takes a whole number from 0 to 64 (got '%s')", optarg);
-            j->active.pad = (int)v;
-            break;
-        case OPT_SEAM:
-            if (!strcmp(optarg, "lsq"))
-                v = VB_SEAM_LSQ;
-            else if (!cli_parse_int(optarg, 1, 2, &v))
-                return cli_usage_error(cmd_bake_usage, "--seam-order takes 1, 2 or lsq (got '%s')", optarg);
-            j->bake.seam_order = (int)v;
-            break;
-        case OPT_FILL:
-            if (!strcmp(optarg, "neighbors") || !strcmp(optarg, "neighbours"))
-                j->bake.fill = VB_FILL_NEIGHBORS;
-            else if (!strcmp(optarg, "none"))
-                j->bake.fill = VB_FILL_NONE;
-            else
-                return cli_usage_error(cmd_bake_usage, "--fill takes neighbors or none (got '%s')", optarg);
-            break;
-        case OPT_TANGENT:
-            if (!strcmp(optarg, "dpdu"))
-                j->bake.tangent = VB_TANGENT_DPDU;
-            else if (!strcmp(optarg, "gradu"))
-                j->bake.tangent = VB_TANGENT_GRADU;
-            else
-                return cli_usage_error(cmd_bake_usage, "--tangent takes dpdu or gradu (got '%s')", optarg);
-            break;
-        case OPT_ORTHO: j->bake.orthogonalize = VB_ORTHO_ON; break;
-        case OPT_NO_ORTHO: j->bake.orthogonalize = VB_ORTHO_OFF; break;
-        case OPT_UV_ORIGIN:
-            if (!strcmp(optarg, "top-left"))
-                j->bake.uv_origin = VB_UV_TOP_LEFT;
-            else if (!strcmp(optarg, "bottom-left"))
-                j->bake.uv_origin = VB_UV_BOTTOM_LEFT;
-            else
-                return cli_usage_error(cmd_bake_usage, "--uv-origin takes top-left or bottom-left (got '%s')",
-                                       optarg);
-            break;
-        case OPT_ZSTD:
-            j->zstd_level = 19;
-            if (optarg) {
-                if (!cli_parse_int(optarg, 1, 22, &v))
-                    return cli_usage_error(cmd_bake_usage, "--zstd takes a level from 1 to 22 (got '%s')", optarg);
-                j->zstd_level = (int)v;
-            }
-            break;
-        case OPT_BITANGENT: j->bitangent = 1; break;
-        case OPT_MAX_TEXELS:
-            if (!cli_parse_int(optarg, 1, 0x7fffffffffffffffL, &v))
-                return cli_usage_error(cmd_bake_usage, "--max-texels takes a positive whole number (got '%s')",
-                                       optarg);
-            j->max_texels = (uint64_t)v;
-            break;
         case OPT_STRICT: j->strict = 1; break;
         case OPT_DRY_RUN: j->dry_run = 1; break;
         case OPT_FORCE: j->force = 1; break;

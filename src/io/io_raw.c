@@ -11,6 +11,7 @@
  * walks the .json's top-level object with a small scanner that skips what it does
  * not need (the "report" object has keys of the same names, e.g. grid.dims). */
 #include "../vb.h"
+#include "../core/settings.h"
 
 #include <errno.h>
 #include <math.h>
@@ -405,6 +406,30 @@ vb_result vb_raw_verify_pair(const char* raw_path, vb_error* err)
     return r;
 }
 
+/* The report's "settings" object (its opening brace eaten): each setting table key as
+ * its metadata key ("uv_origin" -> volbake.uvOrigin), as a .ktx2/.vdb holds it; one
+ * already given (tangent, at the report's top level) is not given twice. */
+static int read_settings(scan* sc, vb_sb* lines)
+{
+    int ok = 1;
+    while (ok && !eat(sc, '}')) {
+        char k[64], value[256];
+        ok = parse_string(sc, k, sizeof(k)) && eat(sc, ':');
+        skip_ws(sc);
+        const vb_setting* s = ok ? vb_setting_by_json_key(k) : NULL;
+        if (ok && s && s->meta_key && sc->p < sc->end && *sc->p == '"') {
+            ok = parse_string(sc, value, sizeof(value));
+            if (ok && !vb_kv_lookup(lines->data, s->meta_key, NULL, 0))
+                vb_sb_printf(lines, "%s=%s\n", s->meta_key, value);
+        } else if (ok) {
+            ok = skip_value(sc, 1);
+        }
+        if (ok && !eat(sc, ',') && !(sc->p < sc->end && *sc->p == '}'))
+            ok = 0;
+    }
+    return ok;
+}
+
 static vb_result read_report(const char* raw_path, char** kv_out, vb_error* err)
 {
     *kv_out = NULL;
@@ -432,7 +457,9 @@ static vb_result read_report(const char* raw_path, char** kv_out, vb_error* err)
                     if (!strcmp(k, fields[i]))
                         f = i;
                 skip_ws(&sc);
-                if (ok && f >= 0 && sc.p < sc.end && *sc.p == '"') {
+                if (ok && f < 0 && !strcmp(k, "settings") && eat(&sc, '{')) {
+                    ok = read_settings(&sc, &lines);
+                } else if (ok && f >= 0 && sc.p < sc.end && *sc.p == '"') {
                     ok = parse_string(&sc, value, sizeof(value));
                     if (ok)
                         vb_sb_printf(&lines, "volbake.%s=%s\n", fields[f], value);

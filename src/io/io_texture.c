@@ -6,11 +6,14 @@
  * the .vdb file metadata, or for .raw the bake report's generator/options/tangent
  * under the names the other two use (volbake.generator, volbake.options,
  * volbake.tangent).  Where volbake.tangent is missing (files from before the key) it
- * is taken from `--tangent X` in volbake.options.
+ * is taken from `--tangent X` in volbake.options.  Each bake setting has its own key
+ * (volbake.uvOrigin, ... from the settings table, src/core/settings.c); vb_texture_setting
+ * reads one, falling back to the options text for files written before the keys.
  *
  * References: KTX File Format Specification 2.0 ("File Structure", "Level Index");
  * Khronos Data Format Specification 1.3, basic descriptor block (KDF §5). */
 #include "../vb.h"
+#include "../core/settings.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -39,19 +42,18 @@ int vb_kv_lookup(const char* lines, const char* key, char* buf, size_t buf_size)
     return 0;
 }
 
-/* The word after "--tangent " in a bake options text ("" if none); buf >= 8. */
-static int tangent_from_options(const char* options, char* buf, size_t buf_size)
+int vb_texture_setting(const char* kv, vb_setting_id id, vb_setting_value* out)
 {
-    const char* p = options ? strstr(options, "--tangent ") : NULL;
-    if (!p)
-        return 0;
-    p += strlen("--tangent ");
-    size_t n = strcspn(p, " \t");
-    if (!n || n >= buf_size)
-        return 0;
-    memcpy(buf, p, n);
-    buf[n] = 0;
-    return 1;
+    const vb_setting* s = vb_setting_get(id);
+    char value[1024];
+    *out = s->def;
+    if (s->meta_key && vb_kv_lookup(kv, s->meta_key, value, sizeof(value)))
+        return vb_setting_parse(s, value, out, NULL, 0) ? 2 : 0;
+    /* written before the per-setting keys: the stored options text, read with the table's
+     * own tokenizer (word by word, never a substring search) */
+    if (vb_kv_lookup(kv, "volbake.options", value, sizeof(value)))
+        return vb_setting_from_options(value, id, out);
+    return 0;
 }
 
 /* Appends "key=value\n" to a vb_malloc'ed text (NULL accepted); returns the new text,
@@ -121,10 +123,9 @@ vb_result vb_texture_read(const char* path, vb_texture** out, char** kv_out, vb_
         vb_free(kv);
         return r;
     }
-    char value[1024], tangent[8];
-    if (!vb_kv_lookup(kv, "volbake.tangent", NULL, 0) && vb_kv_lookup(kv, "volbake.options", value, sizeof(value)) &&
-        tangent_from_options(value, tangent, sizeof(tangent)))
-        kv = kv_append(kv, "volbake.tangent", tangent);
+    vb_setting_value tangent;
+    if (!vb_kv_lookup(kv, "volbake.tangent", NULL, 0) && vb_texture_setting(kv, VB_SET_TANGENT, &tangent))
+        kv = kv_append(kv, "volbake.tangent", vb_setting_name_of(vb_setting_get(VB_SET_TANGENT), tangent.i));
     if (!kv) { /* "" when there are no keys, NULL only for out of memory */
         kv = (char*)vb_calloc(1, 1);
         if (!kv) {

@@ -3,6 +3,7 @@
  * `volbake bake`, batches and `bench` all run this one function. */
 #define _POSIX_C_SOURCE 200809L
 #include "../vb.h"
+#include "../core/settings.h"
 #include "job.h"
 
 #include <math.h>
@@ -30,6 +31,12 @@ static out_kind output_kind(const char* path)
     if (!strcmp(ext, "raw"))
         return OUT_RAW;
     return OUT_NONE;
+}
+
+unsigned vb_bake_container(const char* output_path)
+{
+    static const unsigned in[] = {VB_IN_NONE, VB_IN_KTX2, VB_IN_VDB, VB_IN_RAW};
+    return in[output_path ? output_kind(output_path) : OUT_NONE];
 }
 
 /* What the bake will allocate past the grid, against the memory budget before any of it
@@ -160,18 +167,15 @@ static void inputs_free(input_files* in)
     memset(in, 0, sizeof(*in));
 }
 
-/* Everything but the input bytes that the output's bytes depend on. */
+/* Everything but the input bytes that the output's bytes depend on: the settings' hash
+ * fields come from the settings table (a setting that does not apply to the container: 0). */
 static uint64_t option_hash(const vb_bake_job* job, out_kind kind)
 {
-    char key[768];
-    snprintf(key, sizeof(key),
-             "volbake-inputs/1|%s|%s|kind=%d format=%d tangent=%d seam=%d fill=%d ortho=%d origin=%d pad=%d all=%d "
-             "zstd=%d bitangent=%d mesh=%d",
+    char key[768], fields[512];
+    vb_bake_hash_fields(job, vb_bake_container(job->output_path), fields, sizeof(fields));
+    snprintf(key, sizeof(key), "volbake-inputs/1|%s|%s|kind=%d%s",
              job->generator ? job->generator : "volbake " VB_VERSION_STRING, job->options_text ? job->options_text : "",
-             (int)kind, kind == OUT_VDB ? 0 : (int)job->format, (int)job->bake.tangent,
-             job->bake.seam_order ? job->bake.seam_order : VB_SEAM_LSQ, (int)job->bake.fill, (int)job->bake.orthogonalize,
-             (int)job->bake.uv_origin, job->active.pad, job->active.all_primitives,
-             kind == OUT_KTX2 ? job->zstd_level : 0, kind == OUT_VDB ? job->bitangent : 0, job->mesh_path != NULL);
+             (int)kind, fields);
     return vb_hash64(key, strlen(key), 0x696e70757473ull); /* "inputs" */
 }
 
@@ -306,17 +310,17 @@ static vb_result write_depfile(const vb_bake_job* job, const input_files* in, vb
 static vb_result write_output(const vb_bake_job* job, out_kind kind, const vb_volume* vol, const float* tangents,
                               vb_bake_report* rep, vb_error* err)
 {
-    char index_min[64], w2t[16 * 26 + 1], writer[128], inputs[20];
+    char index_min[64], w2t[16 * 26 + 1], writer[128], inputs[20], values[VB_SET_COUNT][32];
     const char* generator = job->generator ? job->generator : "volbake " VB_VERSION_STRING;
     snprintf(writer, sizeof(writer), "%s", generator);
     snprintf(inputs, sizeof(inputs), "%016llx", (unsigned long long)rep->inputs_hash);
     if (kind == OUT_VDB) {
-        vb_kv meta[4] = {{"volbake.generator", writer},
-                         {"volbake.inputs", inputs},
-                         {"volbake.options", job->options_text ? job->options_text : ""},
-                         {"volbake.tangent", job->bake.tangent == VB_TANGENT_GRADU ? "gradu" : "dpdu"}};
+        vb_kv meta[3 + VB_SET_COUNT] = {{"volbake.generator", writer},
+                                        {"volbake.inputs", inputs},
+                                        {"volbake.options", job->options_text ? job->options_text : ""}};
+        size_t nmeta = 3 + vb_bake_metadata(job, VB_IN_VDB, meta + 3, values); /* volbake.tangent, ... */
         vb_vdb_tangent_options vopt = {job->bitangent};
-        vb_result r = vb_vdb_write_tangents(job->output_path, vol, tangents, &vopt, meta, 4, err);
+        vb_result r = vb_vdb_write_tangents(job->output_path, vol, tangents, &vopt, meta, nmeta, err);
         if (r == VB_OK)
             rep->output_bytes = vb__file_size(job->output_path);
         return r;
@@ -332,13 +336,13 @@ static vb_result write_output(const vb_bake_job* job, out_kind kind, const vb_vo
     for (int i = 0; i < 16; ++i)
         n += (size_t)snprintf(w2t + n, sizeof(w2t) - n, i ? " %.17g" : "%.17g", tex->world_to_texture[i]);
     if (kind == OUT_KTX2) {
-        vb_kv kv[6] = {{"KTXwriter", writer},
-                       {"volbake.indexMin", index_min},
-                       {"volbake.inputs", inputs},
-                       {"volbake.worldToTexture", w2t},
-                       {"volbake.options", job->options_text ? job->options_text : ""},
-                       {"volbake.tangent", job->bake.tangent == VB_TANGENT_GRADU ? "gradu" : "dpdu"}};
-        r = vb_ktx2_write(job->output_path, tex, kv, 6, job->zstd_level, err);
+        vb_kv kv[5 + VB_SET_COUNT] = {{"KTXwriter", writer},
+                                      {"volbake.indexMin", index_min},
+                                      {"volbake.inputs", inputs},
+                                      {"volbake.worldToTexture", w2t},
+                                      {"volbake.options", job->options_text ? job->options_text : ""}};
+        size_t nkv = 5 + vb_bake_metadata(job, VB_IN_KTX2, kv + 5, values); /* volbake.tangent, ... */
+        r = vb_ktx2_write(job->output_path, tex, kv, nkv, job->zstd_level, err);
         if (r == VB_OK)
             rep->output_bytes = vb__file_size(job->output_path);
     } else {
@@ -549,6 +553,19 @@ static void json_seconds(vb_sb* sb, const char* key, double s)
     vb_json_raw(sb, key, buf);
 }
 
+/* "settings": {"format": "rgba8", ...}: the per-setting keys of the settings table, read
+ * back by vb_raw_read_keys as volbake.format, ... */
+static void settings_json(vb_sb* sb, const vb_bake_job* job)
+{
+    vb_kv kv[VB_SET_COUNT];
+    char values[VB_SET_COUNT][32];
+    size_t n = vb_bake_metadata(job, VB_IN_RAW, kv, values);
+    vb_json_begin(sb, "settings", '{');
+    for (size_t i = 0; i < n; ++i)
+        vb_json_str(sb, vb_setting_by_key(kv[i].key)->json_key, kv[i].value);
+    vb_json_end(sb, '}');
+}
+
 char* vb_bake_report_json(const vb_bake_report* rep, const vb_bake_job* job, int for_output)
 {
     vb_sb sb;
@@ -593,6 +610,8 @@ char* vb_bake_report_json(const vb_bake_report* rep, const vb_bake_job* job, int
     vb_json_u64(&sb, "bytes", rep->output_bytes);
     vb_json_end(&sb, '}');
     vb_json_u64(&sb, "warnings", rep->warnings);
+    if (for_output) /* a .raw's metadata: each setting's value (the keys a .ktx2/.vdb holds) */
+        settings_json(&sb, job);
     char inputs[20];
     snprintf(inputs, sizeof(inputs), "%016llx", (unsigned long long)rep->inputs_hash);
     vb_json_str(&sb, "inputs", inputs);

@@ -20,6 +20,7 @@
  * - Differing transforms or tangent definitions are flagged (the CLI warns), not failed:
  *   the texels are still what a shader would fetch at the same index. */
 #include "../vb.h"
+#include "../core/settings.h"
 
 #include <math.h>
 #include <stdarg.h>
@@ -70,9 +71,11 @@ static int in_box(const vb_texture* t, int64_t i, int64_t j, int64_t k, size_t* 
 static void tangent_of(const char* kv, char out[8])
 {
     char v[16];
+    vb_setting_value t;
+    const vb_setting* s = vb_setting_get(VB_SET_TANGENT);
     out[0] = 0;
-    if (vb_kv_lookup(kv, "volbake.tangent", v, sizeof(v)) && (!strcmp(v, "dpdu") || !strcmp(v, "gradu")))
-        memcpy(out, v, strlen(v) + 1); /* at most "gradu" */
+    if (vb_kv_lookup(kv, s->meta_key, v, sizeof(v)) && vb_setting_parse(s, v, &t, NULL, 0))
+        snprintf(out, 8, "%s", vb_setting_name_of(s, t.i)); /* at most "gradu" */
 }
 
 static int affine_close(const vb_affine* x, const vb_affine* y)

@@ -32,6 +32,7 @@
  */
 #define _POSIX_C_SOURCE 200809L
 #include "../vb.h"
+#include "../core/settings.h"
 #include "job.h"
 
 #include <math.h>
@@ -1045,11 +1046,11 @@ vb_result vb_eval_run(const vb_eval_job* job, vb_eval_report* rep, vb_error* err
                  job->tangents_path);
         }
     }
-    if (!job->uv_origin_given)
-        opt.uv_origin = vb_kv_lookup(kv, "volbake.options", value, sizeof(value)) &&
-                                strstr(value, "--uv-origin bottom-left")
-                            ? VB_UV_BOTTOM_LEFT
-                            : VB_UV_TOP_LEFT;
+    if (!job->uv_origin_given) { /* volbake.uvOrigin, or an older file's options text (settings table) */
+        vb_setting_value origin;
+        vb_texture_setting(kv, VB_SET_UV_ORIGIN, &origin);
+        opt.uv_origin = (vb_uv_origin)origin.i;
+    }
     rep->tangent = opt.tangent;
 
     vb_mesh_read_options mopt;

@@ -12,6 +12,7 @@
  *   every OBJ primitive, OBJ having no normal-map marker). */
 #define _POSIX_C_SOURCE 200809L
 #include "../vb.h"
+#include "../core/settings.h"
 
 #include <errno.h>
 #include <math.h>
@@ -71,6 +72,16 @@ static char* copy_text(const char* s)
     return c;
 }
 
+/* volbake.tangent's name when it is one the settings table knows (else left empty) */
+static void tangent_name(const char* kv, char out[8])
+{
+    char v[16];
+    vb_setting_value t;
+    const vb_setting* s = vb_setting_get(VB_SET_TANGENT);
+    if (vb_kv_lookup(kv, s->meta_key, v, sizeof(v)) && vb_setting_parse(s, v, &t, NULL, 0))
+        snprintf(out, 8, "%s", vb_setting_name_of(s, t.i));
+}
+
 /* The texture description and statistics; the texels themselves are dropped. */
 static vb_result read_texture(const char* path, vb_info_report* rep, vb_error* err)
 {
@@ -83,9 +94,7 @@ static vb_result read_texture(const char* path, vb_info_report* rep, vb_error* e
     rep->texture = *tex;
     rep->texture.data = NULL;
     rep->has_texture = 1;
-    char v[16];
-    if (vb_kv_lookup(kv, "volbake.tangent", v, sizeof(v)) && (!strcmp(v, "dpdu") || !strcmp(v, "gradu")))
-        memcpy(rep->tangent, v, strlen(v) + 1);
+    tangent_name(kv, rep->tangent);
     vb_texture_free(tex);
     if (!rep->keys)
         rep->keys = kv;
@@ -130,9 +139,7 @@ static vb_result info_vdb(const vb_info_job* job, vb_info_report* rep, vb_error*
         rep->texture.data = NULL;
         rep->has_texture = 1;
         vb_texture_free(tex);
-        char v[16];
-        if (vb_kv_lookup(rep->keys, "volbake.tangent", v, sizeof(v)) && (!strcmp(v, "dpdu") || !strcmp(v, "gradu")))
-            memcpy(rep->tangent, v, strlen(v) + 1);
+        tangent_name(rep->keys, rep->tangent);
     }
     return VB_OK;
 }
