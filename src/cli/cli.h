@@ -99,6 +99,27 @@ int cli_setting_option(const char* command, int opt, const char* arg, void* base
 /* The --help lines of the command's settings [from, to) in table order. */
 void cli_settings_help(FILE* f, const char* command, size_t from, size_t to);
 
+/* A command's option loop over getopt_long: common options (unless common is NULL) and
+ * settings stored into base are handled; returns the next option the command handles
+ * itself (its own, 'h', '?'), CLI_SETTING for a setting the command keeps (p->id,
+ * p->value), CLI_EXIT after a reported error (exit code p->rc), -1 at the end.  optind
+ * is the caller's to set first. */
+enum { CLI_SETTING = OPT_SETTING_BASE - 1, CLI_EXIT = OPT_SETTING_BASE - 2 };
+typedef struct cli_parser {
+    const char* command;
+    const char* shorts;
+    void* base;
+    cli_common* common;
+    void (*usage)(FILE*);
+    struct option longs[64];
+    vb_setting_id id;
+    vb_setting_value value;
+    int rc;
+} cli_parser;
+void cli_parser_init(cli_parser* p, const char* command, const struct option* own, const char* shorts, void* base,
+                     cli_common* common, void (*usage)(FILE*));
+int cli_parser_next(cli_parser* p, int argc, char** argv);
+
 /* bake's options: parsed for the command line (line 0) and again over each manifest line
  * (line 1: no common options, no batch options), on top of the defaults already in *a. */
 typedef struct cli_bake_args {

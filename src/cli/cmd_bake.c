@@ -79,30 +79,18 @@ static int line_only_error(const char* what)
 int cli_bake_parse(int argc, char** argv, cli_bake_args* a, int line)
 {
     vb_bake_job* j = &a->job;
-    struct option longs[64];
-    cli_options_build("bake", g_own, longs, 64);
+    cli_parser p; /* a manifest line takes no common options */
+    cli_parser_init(&p, "bake", g_own, "o:f:" CLI_COMMON_SHORT, j, line ? NULL : &a->common, cmd_bake_usage);
     int opt;
     optind = 0; /* GNU getopt: a full reset (parsed again for every manifest line) */
     opterr = 0;
     a->npos = 0;
-    while ((opt = getopt_long(argc, argv, "o:f:" CLI_COMMON_SHORT, longs, NULL)) != -1) {
-        vb_setting_id id;
-        vb_setting_value value;
-        int set = cli_setting_option("bake", opt == 'f' ? OPT_SETTING_BASE : opt, optarg, j, cmd_bake_usage, &id,
-                                     &value); /* -f is --format, the table's first */
-        if (set < 0)
-            return 2;
-        if (set > 0) {
-            if (id == VB_SET_NO_MESH)
-                a->no_mesh = 1;
+    while ((opt = cli_parser_next(&p, argc, argv)) != -1) {
+        if (opt == CLI_EXIT)
+            return p.rc;
+        if (opt == CLI_SETTING) { /* --no-mesh: a job without a mesh */
+            a->no_mesh = 1;
             continue;
-        }
-        if (!line) {
-            int c = cli_common_option(&a->common, opt, optarg);
-            if (c < 0)
-                return 2;
-            if (c > 0)
-                continue;
         }
         switch (opt) {
         case 'h':

@@ -71,3 +71,48 @@ void cli_settings_help(FILE* f, const char* command, size_t from, size_t to)
     for (size_t i = from; i < to && i < count; ++i)
         fputs(uses[i].help, f);
 }
+
+void cli_parser_init(cli_parser* p, const char* command, const struct option* own, const char* shorts, void* base,
+                     cli_common* common, void (*usage)(FILE*))
+{
+    memset(p, 0, sizeof(*p));
+    p->command = command;
+    p->shorts = shorts;
+    p->base = base;
+    p->common = common;
+    p->usage = usage;
+    cli_options_build(command, own, p->longs, sizeof(p->longs) / sizeof(p->longs[0]));
+}
+
+int cli_parser_next(cli_parser* p, int argc, char** argv)
+{
+    size_t count;
+    const vb_setting_use* uses = vb_settings_of(p->command, &count);
+    for (;;) {
+        int opt = getopt_long(argc, argv, p->shorts, p->longs, NULL);
+        if (opt == -1)
+            return -1;
+        if (p->common) {
+            int c = cli_common_option(p->common, opt, optarg);
+            if (c < 0) {
+                p->rc = 2;
+                return CLI_EXIT;
+            }
+            if (c > 0)
+                continue;
+        }
+        for (size_t i = 0; i < count && opt < 128; ++i) /* a short option of a setting (-f) */
+            if (opt && vb_setting_get(uses[i].id)->short_option == opt)
+                opt = OPT_SETTING_BASE + 2 * (int)i;
+        int set = cli_setting_option(p->command, opt, optarg, p->base, p->usage, &p->id, &p->value);
+        if (set < 0) {
+            p->rc = 2;
+            return CLI_EXIT;
+        }
+        if (set == 0)
+            return opt; /* the command's own (or '?', 'h') */
+        for (size_t i = 0; i < count; ++i)
+            if (uses[i].id == p->id && uses[i].offset < 0)
+                return CLI_SETTING; /* the command keeps this one itself */
+    }
+}

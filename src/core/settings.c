@@ -32,7 +32,7 @@ static const vb_setting_name g_rule[] = {{"closest", VB_UV_RULE_CLOSEST}, {"plan
 /* Indexed by vb_setting_id.  The format's names are the packings' (vb_format_get), so a
  * packing added in core/pack.c is a --format value, a key value and a hash value at once. */
 static const vb_setting g_settings[VB_SET_COUNT] = {
-    [VB_SET_FORMAT] = {.id = VB_SET_FORMAT, .option = "format", .kind = VB_SETTING_ENUM, .def = I(VB_FORMAT_RGBA8),
+    [VB_SET_FORMAT] = {.id = VB_SET_FORMAT, .option = "format", .short_option = 'f', .kind = VB_SETTING_ENUM, .def = I(VB_FORMAT_RGBA8),
                        .meta_key = "volbake.format", .json_key = "format", .hash_key = "format",
                        .in = VB_IN_KTX2 | VB_IN_RAW | VB_IN_NONE, .in_text = 1}, /* a .vdb stores floats */
     [VB_SET_TANGENT] = {.id = VB_SET_TANGENT, .option = "tangent", .kind = VB_SETTING_ENUM, .names = NAMES(g_tangent),

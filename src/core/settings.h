@@ -80,6 +80,7 @@ typedef struct vb_setting_value {
 typedef struct vb_setting {
     vb_setting_id id;
     const char* option;            /* the long option without "--": "seam-order" */
+    char short_option;             /* 'f' for -f, or 0 */
     vb_setting_kind kind;
     const vb_setting_name* names;  /* ENUM: each value's canonical name first, aliases after */
     size_t name_count;
