@@ -119,6 +119,10 @@ typedef struct cli_parser {
 void cli_parser_init(cli_parser* p, const char* command, const struct option* own, const char* shorts, void* base,
                      cli_common* common, void (*usage)(FILE*));
 int cli_parser_next(cli_parser* p, int argc, char** argv);
+/* The whole option loop of a command that has only settings and common options (and -h):
+ * -1 to go on (optind at the operands), else the exit code. */
+int cli_parse_options(int argc, char** argv, const char* command, void* base, cli_common* common,
+                      void (*usage)(FILE*));
 
 /* bake's options: parsed for the command line (line 0) and again over each manifest line
  * (line 1: no common options, no batch options), on top of the defaults already in *a. */

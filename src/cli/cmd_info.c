@@ -17,11 +17,6 @@ void cmd_info_usage(FILE* f)
             "Exit status: 0 ok, 2 unknown extension, 3 invalid file, 4 I/O (missing file).\n\n" CLI_COMMON_HELP);
 }
 
-static const struct option g_long[] = {
-    CLI_COMMON_LONG_OPTIONS,
-    {NULL, 0, NULL, 0},
-};
-
 static void print_box(const int32_t lo[3], const int32_t hi[3])
 {
     printf("(%d,%d,%d)..(%d,%d,%d) = %lld x %lld x %lld", lo[0], lo[1], lo[2], hi[0], hi[1], hi[2],
@@ -177,22 +172,9 @@ static void print_mesh(const vb_info_report* rep)
 int cmd_info(int argc, char** argv)
 {
     cli_common common = {0, 0, -1, 0};
-    int opt;
-    optind = 1;
-    opterr = 0;
-    while ((opt = getopt_long(argc, argv, CLI_COMMON_SHORT, g_long, NULL)) != -1) {
-        int c = cli_common_option(&common, opt, optarg);
-        if (c < 0)
-            return 2;
-        if (c > 0)
-            continue;
-        switch (opt) {
-        case 'h': cmd_info_usage(stdout); return 0;
-        case '?':
-        default:
-            return cli_bad_option(cmd_info_usage, argv);
-        }
-    }
+    int rc = cli_parse_options(argc, argv, "info", NULL, &common, cmd_info_usage);
+    if (rc >= 0)
+        return rc;
     if (argc - optind != 1)
         return cli_usage_error(cmd_info_usage, "expected one file (got %d)", argc - optind);
     vb_info_job job;

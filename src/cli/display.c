@@ -163,24 +163,16 @@ void cli_progress_clear(void)
 
 int cli_parse_int(const char* s, long lo, long hi, long* out)
 {
-    char* end;
-    errno = 0;
-    long v = strtol(s, &end, 10);
-    if (errno || end == s || *end || v < lo || v > hi)
+    int64_t v;
+    if (!vb_parse_int(s, lo, hi, &v)) /* the settings table's number rules */
         return 0;
-    *out = v;
+    *out = (long)v;
     return 1;
 }
 
 int cli_parse_double(const char* s, double lo, double hi, double* out)
 {
-    char* end;
-    errno = 0;
-    double v = strtod(s, &end);
-    if (errno || end == s || *end || !isfinite(v) || v < lo || v > hi)
-        return 0;
-    *out = v;
-    return 1;
+    return vb_parse_double(s, lo, hi, out);
 }
 
 int cli_common_option(cli_common* c, int opt, const char* arg)

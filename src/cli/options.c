@@ -116,3 +116,23 @@ int cli_parser_next(cli_parser* p, int argc, char** argv)
                 return CLI_SETTING; /* the command keeps this one itself */
     }
 }
+
+int cli_parse_options(int argc, char** argv, const char* command, void* base, cli_common* common,
+                      void (*usage)(FILE*))
+{
+    cli_parser p;
+    cli_parser_init(&p, command, NULL, CLI_COMMON_SHORT, base, common, usage);
+    int opt;
+    optind = 1;
+    opterr = 0;
+    while ((opt = cli_parser_next(&p, argc, argv)) != -1) {
+        if (opt == CLI_EXIT)
+            return p.rc;
+        if (opt == 'h') {
+            usage(stdout);
+            return 0;
+        }
+        return cli_bad_option(usage, argv); /* '?' */
+    }
+    return -1;
+}

@@ -112,6 +112,12 @@ static const vb_setting g_settings[VB_SET_COUNT] = {
     [VB_SET_MESH_SEGMENTS] = {.id = VB_SET_MESH_SEGMENTS, .option = "mesh-segments", .kind = VB_SETTING_INT,
                               .def = I(192), .lo = 8, .hi = 4096, .takes = "takes 8..4096"},
     [VB_SET_OBJ] = {.id = VB_SET_OBJ, .option = "obj", .kind = VB_SETTING_FLAG},
+
+    [VB_SET_MAX_ANGLE] = {.id = VB_SET_MAX_ANGLE, .option = "max-angle", .kind = VB_SETTING_DOUBLE, .dlo = 0.0,
+                          .dhi = 180.0, .takes = "takes degrees from 0 to 180"},
+    [VB_SET_MEAN_ANGLE] = {.id = VB_SET_MEAN_ANGLE, .option = "mean-angle", .kind = VB_SETTING_DOUBLE, .dlo = 0.0,
+                           .dhi = 180.0, .takes = "takes degrees from 0 to 180"},
+    [VB_SET_ALLOW_MISSING] = {.id = VB_SET_ALLOW_MISSING, .option = "allow-missing", .kind = VB_SETTING_FLAG},
 };
 
 #define AT(type, field) (long)offsetof(type, field)
@@ -219,6 +225,17 @@ static const vb_setting_use g_synth[] = {
         "      --obj               also write PREFIX.obj (the same mesh, without TANGENT)\n"),
 };
 
+static const vb_setting_use g_diff[] = {
+    USE_GIVEN(VB_SET_MAX_ANGLE, vb_diff_job, max_angle_deg, VB_FIELD_DOUBLE, has_max_angle,
+              "      --max-angle DEG     pass if no texel's angle exceeds DEG degrees (0..180)\n"),
+    USE_GIVEN(VB_SET_MEAN_ANGLE, vb_diff_job, mean_angle_deg, VB_FIELD_DOUBLE, has_mean_angle,
+              "      --mean-angle DEG    pass if the mean angle does not exceed DEG degrees (0..180)\n"
+              "                          (without either: pass only if every decoded value is equal)\n"),
+    USE(VB_SET_ALLOW_MISSING, vb_diff_job, allow_missing, VB_FIELD_INT,
+        "      --allow-missing     texels present in only one texture are not differences\n"
+        "                          (handedness mismatches always are)\n"),
+};
+
 const vb_setting* vb_setting_get(vb_setting_id id)
 {
     return (unsigned)id < VB_SET_COUNT ? &g_settings[id] : NULL;
@@ -249,7 +266,8 @@ const vb_setting_use* vb_settings_of(const char* command, size_t* count)
     } cmds[] = {{"bake", g_bake, COUNT(g_bake)},
                 {"encode", g_encode, COUNT(g_encode)},
                 {"eval", g_eval, COUNT(g_eval)},
-                {"synth", g_synth, COUNT(g_synth)}};
+                {"synth", g_synth, COUNT(g_synth)},
+                {"diff", g_diff, COUNT(g_diff)}};
     for (size_t i = 0; i < COUNT(cmds); ++i)
         if (!strcmp(command, cmds[i].name)) {
             *count = cmds[i].count;
@@ -319,7 +337,7 @@ static void name_list(const vb_setting* s, const char* last_sep, char* buf, size
 
 /* ------------------------------------------------------------------ parse, format */
 
-static int parse_int(const char* s, int64_t lo, int64_t hi, int64_t* out)
+int vb_parse_int(const char* s, int64_t lo, int64_t hi, int64_t* out)
 {
     char* end;
     errno = 0;
@@ -330,7 +348,7 @@ static int parse_int(const char* s, int64_t lo, int64_t hi, int64_t* out)
     return 1;
 }
 
-static int parse_double(const char* s, double lo, double hi, double* out)
+int vb_parse_double(const char* s, double lo, double hi, double* out)
 {
     char* end;
     errno = 0;
@@ -347,8 +365,8 @@ int vb_setting_parse(const vb_setting* s, const char* text, vb_setting_value* ou
     int ok = 0;
     switch (s->kind) {
     case VB_SETTING_ENUM: ok = name_value(s, text, &v.i); break;
-    case VB_SETTING_INT: ok = parse_int(text, s->lo, s->hi, &v.i); break;
-    case VB_SETTING_DOUBLE: ok = parse_double(text, s->dlo, s->dhi, &v.d); break;
+    case VB_SETTING_INT: ok = vb_parse_int(text, s->lo, s->hi, &v.i); break;
+    case VB_SETTING_DOUBLE: ok = vb_parse_double(text, s->dlo, s->dhi, &v.d); break;
     case VB_SETTING_FLAG: /* metadata's text of a flag */
         ok = !strcmp(text, "on") || !strcmp(text, "off");
         v.i = !strcmp(text, "on");

@@ -50,6 +50,10 @@ typedef enum vb_setting_id {
     VB_SET_SYNTH_BAND,
     VB_SET_MESH_SEGMENTS,
     VB_SET_OBJ,
+    /* diff */
+    VB_SET_MAX_ANGLE,
+    VB_SET_MEAN_ANGLE,
+    VB_SET_ALLOW_MISSING,
     VB_SET_COUNT
 } vb_setting_id;
 
@@ -120,9 +124,12 @@ const vb_setting* vb_setting_get(vb_setting_id id);
 const vb_setting* vb_setting_by_key(const char* meta_key);
 const vb_setting* vb_setting_by_json_key(const char* json_key);
 /* The settings of each command, in their --help order: vb_bake_job, vb_encode_job,
- * vb_eval_job, vb_synth_options. */
+ * vb_eval_job, vb_synth_options, vb_diff_job (count 0 for a command without any). */
 const vb_setting_use* vb_settings_of(const char* command, size_t* count);
 
+/* A whole number / finite number in [lo, hi], the whole text (strtoll/strtod): 1, else 0. */
+int vb_parse_int(const char* s, int64_t lo, int64_t hi, int64_t* out);
+int vb_parse_double(const char* s, double lo, double hi, double* out);
 /* Parses a value as the command line gives it: 1, or 0 with the usage error in msg
  * ("--pad takes a whole number from 0 to 64 (got '99')", SPEC §6 exit 2). */
 int vb_setting_parse(const vb_setting* s, const char* text, vb_setting_value* out, char* msg, size_t msg_size);
