@@ -1035,10 +1035,12 @@ vb_result vb_eval_run(const vb_eval_job* job, vb_eval_report* rep, vb_error* err
         rep->tangent_source = 2;
     } else {
         opt.tangent = VB_TANGENT_DPDU;
-        if (vb_kv_lookup(kv, "volbake.tangent", value, sizeof(value))) {
-            if (!strcmp(value, "gradu"))
-                opt.tangent = VB_TANGENT_GRADU;
-            else if (strcmp(value, "dpdu"))
+        const vb_setting* ts = vb_setting_get(VB_SET_TANGENT);
+        vb_setting_value tv;
+        if (vb_kv_lookup(kv, ts->meta_key, value, sizeof(value))) {
+            if (vb_setting_parse(ts, value, &tv, NULL, 0))
+                opt.tangent = (vb_tangent_def)tv.i;
+            else
                 vb__job_warn(&job->hooks, &rep->warnings, "%s: unknown volbake.tangent '%s': dpdu assumed", job->tangents_path, value);
             rep->tangent_source = 1;
         } else if (opt.ref == VB_EVAL_REF_UV) {
