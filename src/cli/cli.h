@@ -99,11 +99,11 @@ int cli_setting_option(const char* command, int opt, const char* arg, void* base
 /* The --help lines of the command's settings [from, to) in table order. */
 void cli_settings_help(FILE* f, const char* command, size_t from, size_t to);
 
-/* A command's option loop over getopt_long: common options (unless common is NULL) and
- * settings stored into base are handled; returns the next option the command handles
- * itself (its own, 'h', '?'), CLI_SETTING for a setting the command keeps (p->id,
- * p->value), CLI_EXIT after a reported error (exit code p->rc), -1 at the end.  optind
- * is the caller's to set first. */
+/* A command's option loop over getopt_long: common options (unless common is NULL),
+ * --help (unless common is NULL), a bad option and settings stored into base are handled;
+ * returns the next option the command handles itself, CLI_SETTING for a setting the
+ * command keeps (p->id, p->value), CLI_EXIT when the command is to end with p->rc (after
+ * --help 0, after a reported usage error 2), -1 at the end.  init sets optind = 1. */
 enum { CLI_SETTING = OPT_SETTING_BASE - 1, CLI_EXIT = OPT_SETTING_BASE - 2 };
 typedef struct cli_parser {
     const char* command;

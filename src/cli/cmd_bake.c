@@ -83,7 +83,6 @@ int cli_bake_parse(int argc, char** argv, cli_bake_args* a, int line)
     cli_parser_init(&p, "bake", g_own, "o:f:" CLI_COMMON_SHORT, j, line ? NULL : &a->common, cmd_bake_usage);
     int opt;
     optind = 0; /* GNU getopt: a full reset (parsed again for every manifest line) */
-    opterr = 0;
     a->npos = 0;
     while ((opt = cli_parser_next(&p, argc, argv)) != -1) {
         if (opt == CLI_EXIT)
@@ -93,11 +92,7 @@ int cli_bake_parse(int argc, char** argv, cli_bake_args* a, int line)
             continue;
         }
         switch (opt) {
-        case 'h':
-            if (line)
-                return line_only_error("--help");
-            cmd_bake_usage(stdout);
-            return 0;
+        case 'h': return line_only_error("--help"); /* the command line's is the parser's */
         case 'o': j->output_path = optarg; break;
         case OPT_STRICT: j->strict = 1; break;
         case OPT_DRY_RUN: j->dry_run = 1; break;

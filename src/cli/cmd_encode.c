@@ -60,12 +60,9 @@ int cmd_encode(int argc, char** argv)
     cli_parser p;
     cli_parser_init(&p, "encode", g_own, "o:" CLI_COMMON_SHORT, &job, &common, cmd_encode_usage);
     int opt;
-    optind = 1;
-    opterr = 0;
     while ((opt = cli_parser_next(&p, argc, argv)) != -1) {
         switch (opt) {
         case CLI_EXIT: return p.rc;
-        case 'h': cmd_encode_usage(stdout); return 0;
         case 'o': job.output_path = optarg; break;
         case OPT_STRICT: job.strict = 1; break;
         case OPT_DRY_RUN: job.dry_run = 1; break;

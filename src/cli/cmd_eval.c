@@ -169,15 +169,11 @@ int cmd_eval(int argc, char** argv)
     cli_parser p;
     cli_parser_init(&p, "eval", g_own, CLI_COMMON_SHORT, &job, &common, cmd_eval_usage);
     int opt;
-    optind = 1;
-    opterr = 0;
     while ((opt = cli_parser_next(&p, argc, argv)) != -1) {
         switch (opt) {
         case CLI_EXIT: return p.rc;
         case CLI_SETTING: *(p.id == VB_SET_MAX_MEAN ? &max_mean : &max_p99) = p.value.d; break;
-        case 'h': cmd_eval_usage(stdout); return 0;
         case OPT_HEATMAP: job.heatmap_path = optarg; break;
-        case '?':
         default:
             return cli_bad_option(cmd_eval_usage, argv);
         }

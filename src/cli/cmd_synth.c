@@ -34,12 +34,9 @@ int cmd_synth(int argc, char** argv)
     cli_parser p;
     cli_parser_init(&p, "synth", g_own, "o:" CLI_COMMON_SHORT, &so, &common, cmd_synth_usage);
     int opt;
-    optind = 1;
-    opterr = 0;
     while ((opt = cli_parser_next(&p, argc, argv)) != -1) {
         switch (opt) {
         case CLI_EXIT: return p.rc;
-        case 'h': cmd_synth_usage(stdout); return 0;
         case 'o': prefix = optarg; break;
         default:
             return cli_bad_option(cmd_synth_usage, argv);

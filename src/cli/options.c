@@ -82,6 +82,8 @@ void cli_parser_init(cli_parser* p, const char* command, const struct option* ow
     p->common = common;
     p->usage = usage;
     cli_options_build(command, own, p->longs, sizeof(p->longs) / sizeof(p->longs[0]));
+    optind = 1;
+    opterr = 0; /* cli_bad_option says what is wrong */
 }
 
 int cli_parser_next(cli_parser* p, int argc, char** argv)
@@ -92,6 +94,12 @@ int cli_parser_next(cli_parser* p, int argc, char** argv)
         int opt = getopt_long(argc, argv, p->shorts, p->longs, NULL);
         if (opt == -1)
             return -1;
+        if (opt == '?' || (opt == 'h' && p->common)) { /* bad or --help (a manifest line: the caller's) */
+            if (opt == 'h')
+                p->usage(stdout);
+            p->rc = opt == 'h' ? 0 : cli_bad_option(p->usage, argv);
+            return CLI_EXIT;
+        }
         if (p->common) {
             int c = cli_common_option(p->common, opt, optarg);
             if (c < 0) {
@@ -122,17 +130,8 @@ int cli_parse_options(int argc, char** argv, const char* command, void* base, cl
 {
     cli_parser p;
     cli_parser_init(&p, command, NULL, CLI_COMMON_SHORT, base, common, usage);
-    int opt;
-    optind = 1;
-    opterr = 0;
-    while ((opt = cli_parser_next(&p, argc, argv)) != -1) {
-        if (opt == CLI_EXIT)
-            return p.rc;
-        if (opt == 'h') {
-            usage(stdout);
-            return 0;
-        }
-        return cli_bad_option(usage, argv); /* '?' */
-    }
-    return -1;
+    int opt = cli_parser_next(&p, argc, argv);
+    if (opt == CLI_EXIT)
+        return p.rc;
+    return opt == -1 ? -1 : cli_bad_option(usage, argv);
 }
