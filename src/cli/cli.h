@@ -5,6 +5,7 @@
 
 #include "../vb.h"
 #include "../io/io_internal.h" /* JSON text builder, KTX2 header layout, terminate hook */
+#include "../core/settings.h"
 
 #include <getopt.h>
 
@@ -32,6 +33,7 @@ enum {
     OPT_MAX_MEMORY,
     OPT_FOLLOW_SYMLINKS,
     OPT_COMMAND_BASE = 1100, /* commands number their own long options from here */
+    OPT_SETTING_BASE = 1200, /* the settings table's options (src/cli/options.c) */
 };
 
 #define CLI_COMMON_LONG_OPTIONS                                                                            \
@@ -98,6 +100,42 @@ void cli_report_synth(const vb_synth_report* rep, const vb_synth_options* opt, c
 /* Parsing helpers: return 0 and print a usage error on bad input. */
 int cli_parse_int(const char* s, long lo, long hi, long* out);
 int cli_parse_double(const char* s, double lo, double hi, double* out);
+
+/* The settings table on the command line (src/cli/options.c).  out receives own (the
+ * command's own options, NULL-terminated), the command's settings and the common options;
+ * returns the count (out[count] is the terminator). */
+size_t cli_options_build(const char* command, const struct option* own, struct option* out, size_t cap);
+/* A setting's option from getopt_long: 1 parsed and stored in base (the command's struct;
+ * *id and *value say which and what), 0 not a setting, -1 a bad value (reported, exit 2). */
+int cli_setting_option(const char* command, int opt, const char* arg, void* base, void (*usage)(FILE*),
+                       vb_setting_id* id, vb_setting_value* value);
+/* The --help lines of the command's settings [from, to) in table order. */
+void cli_settings_help(FILE* f, const char* command, size_t from, size_t to);
+
+/* A command's option loop over getopt_long: common options (unless common is NULL),
+ * --help (unless common is NULL), a bad option and settings stored into base are handled;
+ * returns the next option the command handles itself, CLI_SETTING for a setting the
+ * command keeps (p->id, p->value), CLI_EXIT when the command is to end with p->rc (after
+ * --help 0, after a reported usage error 2), -1 at the end.  init sets optind = 1. */
+enum { CLI_SETTING = OPT_SETTING_BASE - 1, CLI_EXIT = OPT_SETTING_BASE - 2 };
+typedef struct cli_parser {
+    const char* command;
+    const char* shorts;
+    void* base;
+    cli_common* common;
+    void (*usage)(FILE*);
+    struct option longs[64];
+    vb_setting_id id;
+    vb_setting_value value;
+    int rc;
+} cli_parser;
+void cli_parser_init(cli_parser* p, const char* command, const struct option* own, const char* shorts, void* base,
+                     cli_common* common, void (*usage)(FILE*));
+int cli_parser_next(cli_parser* p, int argc, char** argv);
+/* The whole option loop of a command that has only settings and common options (and -h):
+ * -1 to go on (optind at the operands), else the exit code. */
+int cli_parse_options(int argc, char** argv, const char* command, void* base, cli_common* common,
+                      void (*usage)(FILE*));
 
 /* bake's options: parsed for the command line (line 0) and again over each manifest line
  * (line 1: no common options, no batch options), on top of the defaults already in *a. */

@@ -6,6 +6,7 @@
  * added, so that readers of /1 keep working. */
 #include "../vb.h"
 #include "job.h"
+#include "../core/settings.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -26,6 +27,19 @@ static void json_seconds(vb_sb* sb, const char* key, double s)
     char buf[32];
     snprintf(buf, sizeof(buf), "%.6f", s);
     vb_json_raw(sb, key, buf);
+}
+
+/* "settings": {"format": "rgba8", ...}: the per-setting keys of the settings table, read
+ * back by vb_raw_read_keys as volbake.format, ... */
+static void settings_json(vb_sb* sb, const vb_bake_job* job)
+{
+    vb_kv kv[VB_SET_COUNT];
+    char values[VB_SET_COUNT][32];
+    size_t n = vb_bake_metadata(job, VB_IN_RAW, kv, values);
+    vb_json_begin(sb, "settings", '{');
+    for (size_t i = 0; i < n; ++i)
+        vb_json_str(sb, vb_setting_by_key(kv[i].key)->json_key, kv[i].value);
+    vb_json_end(sb, '}');
 }
 
 char* vb_bake_report_json(const vb_bake_report* rep, const vb_bake_job* job, int for_output)
@@ -72,6 +86,8 @@ char* vb_bake_report_json(const vb_bake_report* rep, const vb_bake_job* job, int
     vb_json_u64(&sb, "bytes", rep->output_bytes);
     vb_json_end(&sb, '}');
     vb_json_u64(&sb, "warnings", rep->warnings);
+    if (for_output) /* a .raw's metadata: each setting's value (the keys a .ktx2/.vdb holds) */
+        settings_json(&sb, job);
     char inputs[20];
     snprintf(inputs, sizeof(inputs), "%016llx", (unsigned long long)rep->inputs_hash);
     vb_json_str(&sb, "inputs", inputs);
