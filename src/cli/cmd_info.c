@@ -36,7 +36,7 @@ int cmd_info(int argc, char** argv)
     vb_result r = vb_info_run(&job, &rep, &err);
     if (r != VB_OK)
         return cli_fail(r, &err);
-    int rc = cli_report_info(&rep, &job, common.json);
+    rc = cli_report_info(&rep, &job, common.json);
     vb_info_report_free(&rep);
     return rc;
 }
