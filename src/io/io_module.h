@@ -10,8 +10,10 @@
  *   volbake-vdb.so   io_vdb.cpp, io_vdb_tangents.cpp, io_vdb_mesh_band.cpp,
  *                    io_vdb_bench.cpp (OpenVDB, TBB, Imath);
  *   volbake-mesh.so  io_gltf.cpp, io_obj.cpp (tinygltf, tinyobjloader).
- * Each exports one function returning its table below; everything else in a module is
- * hidden, and the module calls back into the executable's core (linked whole and exported).
+ * Each is used through one function returning its table below (its other symbols keep
+ * default visibility: OpenVDB's template statics must unify with libopenvdb's, a hidden
+ * copy crashes openvdb::initialize), and calls back into the executable's core (linked
+ * whole and exported).
  * The public vb_vdb_* and vb_*_read entry points (io_module.c) load a module at their first
  * call.  A binary that links the adapters' objects itself (the unit tests, the fuzzers)
  * uses them directly: the table functions are weak references. */

@@ -3,7 +3,7 @@
 set -e
 $VB bench --quick -o out > stdout.md 2> err.txt
 cmp stdout.md out/bench.md
-for t in "## 1. Kernel" "## 2. Scene" "## 3. Run time against error" "## 4. Quantization" "## 5. Encode" "## 6. Batch"; do
+for t in "## 1. Kernel" "## 2. Scene" "## 3. Run time against error" "## 4. Quantization" "## 5. Encode" "## 6. Batch" "## 7. Start-up"; do
   grep -q "^$t" out/bench.md
 done
 grep -q "Targets: [0-9]* PASS, [0-9]* MISS" out/bench.md
@@ -13,7 +13,7 @@ import csv, math
 rows = list(csv.DictReader(open("out/bench.csv")))
 assert rows and set(rows[0]) == {"table", "case", "metric", "value"}
 tables = {r["table"] for r in rows}
-assert tables == {"kernel", "scene", "error", "quantization", "encode", "batch"}, tables
+assert tables == {"kernel", "scene", "error", "quantization", "encode", "batch", "startup"}, tables
 for r in rows:
     assert math.isfinite(float(r["value"])), r
 # the zone-unaware baseline must be far worse near seams than the zone-aware default
