@@ -38,7 +38,9 @@ typedef struct module_slot {
     char error[2 * PATH_MAX + 512]; /* "PATH: cannot load the OpenVDB module: WHY" */
 } module_slot;
 
+#if VB_WITH_VDB
 static module_slot g_vdb = {"volbake-vdb.so", "the OpenVDB module", "vb_vdb_module_table", PTHREAD_ONCE_INIT, NULL, {0}};
+#endif
 static module_slot g_mesh = {"volbake-mesh.so", "the glTF/OBJ module", "vb_mesh_module_table", PTHREAD_ONCE_INIT, NULL,
                              {0}};
 static volatile int g_guard; /* vb_guard_uncaught was called: every module loaded installs it */
@@ -108,10 +110,12 @@ static void load(module_slot* slot, const vb_module_head* linked)
     slot->table = check_table(slot, path, table_fn());
 }
 
+#if VB_WITH_VDB
 static void load_vdb(void)
 {
     load(&g_vdb, vb_vdb_module_table ? &vb_vdb_module_table()->head : NULL);
 }
+#endif
 
 static void load_mesh(void)
 {
