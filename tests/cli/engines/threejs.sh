@@ -36,8 +36,9 @@ cat > cases.json <<'JSON'
   "define": "VOLBAKE_RGBA8U", "flipW": true}
 ]}
 JSON
+baked=$(date +%s)
 node "$TOOLS/threejs_render.mjs" cases.json out.json
-$PY - "$(( $(date +%s) - start ))" <<'PY'
+$PY - "$(( baked - start )) s baking, $(( $(date +%s) - baked )) s in the browser" <<'PY'
 import json, sys
 o = json.load(open("out.json"))
 r = {x["name"]: x for x in o["results"]}
@@ -59,5 +60,5 @@ for name, x in r.items():
         assert x["mean"] <= TORUS and x["max"] <= 4, (name, x)
     else:
         assert x["mean"] <= BLOB, (name, x)
-print("renderer: %s; %s s" % (o["info"]["version"], sys.argv[1]))
+print("renderer: %s; %s" % (o["info"]["version"], sys.argv[1]))
 PY
