@@ -5,21 +5,35 @@
 // coherent_fetch).  The plain fetch is one trilinear texture() call; within about a texel
 // of a chart border it blends tangents of unrelated charts (and across a mirror cut, of
 // both handednesses).  This one reads the same 8 texels with texelFetch and keeps the
-// largest group that belongs together:
+// group of the fragment's own chart:
 //   - each corner's tangent is projected onto the plane of the shading normal n;
 //   - corner k's group: the non-empty corners with the same sign of w whose projected
 //     tangent is within 30 degrees of k's;
-//   - the group with the largest total trilinear weight wins (the first corner on a tie);
-//     its weighted mean, weights renormalized, is the tangent.
+//   - each corner carries in |w| (0.5 .. 1) its seam side s, 0 .. 2 texels: how far its
+//     surface point lies inside its own chart, across the chart border (volbake bake,
+//     src/core/border.c); a group's score is sum(weight * s) over its corners minus the
+//     same over the other non-empty corners: the trilinear blend of the signed distance
+//     to the border, exact where the border is straight and the surface flat;
+//   - the group with the largest score wins (the first corner on a tie); its weighted
+//     mean, weights renormalized, is the tangent.
 // In a chart's interior every corner is in every group and the result is the plain
-// trilinear fetch.  Cost: 8 texelFetch and 64 dot products a fragment.
+// trilinear fetch.  A texture whose w is exactly +-1 (rgb10a2, older bakes, the seed's
+// options) has s = 2 everywhere: the group with the largest trilinear weight wins.
+// Cost: 8 texelFetch and 64 dot products a fragment.
 //
 // uTangents: the texture (any filtering; texelFetch ignores it); uWorldToTexture: the
 // KTX2 key volbake.worldToTexture (column-major) or the .raw JSON's world_to_texture.
 // Define VOLBAKE_RGB10A2 for the rgb10a2 packing (xyz = t * 0.5 + 0.5, A = 1/3 or 2/3,
-// 0 empty); the other packings decode to t and w = +-1 (0 = empty) as they are.
+// 0 empty); the other packings decode to t and w (sign = handedness, |w| = 0.5 + s / 4,
+// 0 = empty) as they are.
 
 const float VOLBAKE_COHERENT_COS = 0.8660254; // cos(30 degrees)
+const float VOLBAKE_SIDE_MAX = 2.0;           // texels: |w| = 0.5 + 0.5 * s / VOLBAKE_SIDE_MAX
+
+float volbake_side(float w)
+{
+    return (clamp(abs(w), 0.5, 1.0) - 0.5) * 2.0 * VOLBAKE_SIDE_MAX;
+}
 
 vec4 volbake_decode(vec4 s)
 {
@@ -43,6 +57,7 @@ vec4 volbake_tangent(sampler3D tangents, mat4 worldToTexture, vec3 worldPos, vec
     vec4 c[8];
     vec3 p[8];
     float wt[8];
+    float sd[8];
     bool ok[8];
     for (int k = 0; k < 8; ++k) {
         ivec3 o = ivec3(k & 1, (k >> 1) & 1, k >> 2);
@@ -54,16 +69,20 @@ vec4 volbake_tangent(sampler3D tangents, mat4 worldToTexture, vec3 worldPos, vec
         float len = length(t);
         ok[k] = c[k].w != 0.0 && len > 1e-6 * length(c[k].xyz);
         p[k] = ok[k] ? t / len : vec3(0.0);
+        sd[k] = volbake_side(c[k].w);
     }
     int best = -1;
-    float bestW = -1.0;
+    float bestW = -1e30;
     for (int k = 0; k < 8; ++k) {
         if (!ok[k])
             continue;
         float s = 0.0;
-        for (int j = 0; j < 8; ++j)
-            if (ok[j] && (c[j].w < 0.0) == (c[k].w < 0.0) && dot(p[j], p[k]) >= VOLBAKE_COHERENT_COS)
-                s += wt[j];
+        for (int j = 0; j < 8; ++j) {
+            if (!ok[j])
+                continue;
+            bool same = (c[j].w < 0.0) == (c[k].w < 0.0) && dot(p[j], p[k]) >= VOLBAKE_COHERENT_COS;
+            s += same ? wt[j] * sd[j] : -wt[j] * sd[j];
+        }
         if (s > bestW) {
             bestW = s;
             best = k;

@@ -231,6 +231,10 @@ void vb_pack_texel(vb_format f, const float t[4], uint8_t* out)
     }
     float a[3] = {fabsf(xyz[0]), fabsf(xyz[1]), fabsf(xyz[2])};
     int zero = a[0] == 0.0f && a[1] == 0.0f && a[2] == 0.0f;
+    /* |w| in [0.5, 1) carries the seam side (src/core/border.c); anything else packs as 1 */
+    float wm = w ? fabsf(t[3]) : 0.0f;
+    if (!(wm >= 0.5f && wm < 1.0f))
+        wm = 1.0f;
 
     switch (f) {
     case VB_FORMAT_RGBA8: { /* R8G8B8A8_SNORM: xyz = t, w = +-127 (0 = empty) */
@@ -239,7 +243,7 @@ void vb_pack_texel(vb_format f, const float t[4], uint8_t* out)
             ray_search(GRID_SNORM8, a, 127.0f, 1.0f, 0, SNORM8_STEPS, c);
         for (int j = 0; j < 3; ++j)
             out[j] = (uint8_t)(int8_t)(xyz[j] < 0.0f ? -(int)c[j] : (int)c[j]);
-        out[3] = (uint8_t)(int8_t)(127 * w);
+        out[3] = (uint8_t)(int8_t)(w * (int)lrintf(127.0f * wm));
         break;
     }
     case VB_FORMAT_RGB10A2: { /* A2B10G10R10_UNORM_PACK32: R bits 0-9, G 10-19, B 20-29, A 30-31 */
@@ -268,13 +272,13 @@ void vb_pack_texel(vb_format f, const float t[4], uint8_t* out)
             ray_search(GRID_HALF, a, 1.0f, 0x1p-11f, 1, HALF_STEPS, c);
         for (int j = 0; j < 3; ++j) /* c is a half value already: the conversion is exact */
             put16(out + 2 * j, (uint16_t)(vb_half_from_float(c[j]) | (xyz[j] < 0.0f ? 0x8000u : 0u)));
-        put16(out + 6, w == 0 ? 0 : (w < 0 ? 0xbc00u : 0x3c00u));
+        put16(out + 6, w == 0 ? 0 : (uint16_t)(vb_half_from_float(wm) | (w < 0 ? 0x8000u : 0u)));
         break;
     }
     case VB_FORMAT_RGBA32F: /* exact; w normalized to its sign */
         for (int j = 0; j < 3; ++j)
             put32(out + 4 * j, f2u(xyz[j] == 0.0f ? 0.0f : xyz[j]));
-        put32(out + 12, f2u((float)w));
+        put32(out + 12, f2u((float)w * wm));
         break;
     default:
         break;

@@ -4,6 +4,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include "../vb.h"
 #include "job.h"
+#include "../core/border.h"
 
 #include <math.h>
 #include <stdarg.h>
@@ -503,6 +504,23 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
     if (rep->bake.unresolved)
         vb__job_warn(&job->hooks, &rep->warnings, "%s: %llu texels have no defined tangent (zero uv gradient, no usable neighbour) and "
              "are written as (0,0,0,0)", job->grid_path, (unsigned long long)rep->bake.unresolved);
+    if (mesh && kind != OUT_VDB &&
+        (job->format == VB_FORMAT_RGBA8 || job->format == VB_FORMAT_RGBA16F || job->format == VB_FORMAT_RGBA32F) &&
+        !(job->bake.seam_order == 1 && job->bake.fill == VB_FILL_NONE)) {
+        /* the seam side in |w| (src/core/border.c; the seed's options keep w = +-1) */
+        size_t nt = vb_tangents_size(vol) / 4;
+        float* side = (float*)vb_malloc((nt + 1) * sizeof(float));
+        if (!side) {
+            r = vb_error_set(err, VB_E_NOMEM, "%s: out of memory for %zu seam sides", job->grid_path, nt);
+            goto done;
+        }
+        r = vb_border_sides(vol, mesh, job->active.all_primitives, job->bake.threads, side, err);
+        for (size_t i = 0; r == VB_OK && i < nt; ++i)
+            tangents[4 * i + 3] *= vb_side_to_w_magnitude(side[i]);
+        vb_free(side);
+        if (r != VB_OK)
+            goto done;
+    }
     double t_bake = vb__now_seconds();
     rep->seconds_bake = t_bake - t;
     t = t_bake;

@@ -53,6 +53,7 @@
 #define VERTEX_NUDGE_VOXELS 1e-4
 /* the coherent fetch: corners whose tangents are within 30 degrees are of one chart */
 #define COHERENT_COS 0.8660254037844386
+#define COHERENT_SIDE_MAX 2.0 /* texels: VB_SIDE_MAX of src/core/border.h */
 
 enum sample_flags {
     S_OUTSIDE = 1 << 0,    /* outside the texture or all 8 texels empty: in no figure */
@@ -267,37 +268,58 @@ static int reference(const eval_ctx* c, const uint32_t* idx, const double b[3], 
     return isfinite(s) && s != 0.0;
 }
 
+/* The seam side a texel's |w| carries (src/core/border.c): |w| in [0.5, 1] is 0..2 texels
+ * inside its chart, measured across the chart border.  A w of exactly +-1 (rgb10a2,
+ * rgba8u, textures baked before the side existed, the seed's options) reads as 2
+ * everywhere, and the choice below is then the largest trilinear weight. */
+static double coherent_side(float w)
+{
+    double m = fabs((double)w);
+    m = m > 1.0 ? 1.0 : (m < 0.5 ? 0.5 : m);
+    return (m - 0.5) * 2.0 * COHERENT_SIDE_MAX;
+}
+
 /* The seam-aware fetch the README ships (shaders/volbake_tangent.glsl), from the 8
  * corner texels of the trilinear footprint and their weights, knowing only the shading
  * normal n.  Corners of one chart hold nearly the same tangent (a few degrees a texel);
  * corners of unrelated charts do not, and a mirrored chart has the other sign of w.  So:
  * each corner's tangent is projected onto n's plane; corner k's cluster is the non-empty
  * corners j with the same sign of w whose projected tangent is within COHERENT_COS of
- * k's; the cluster with the largest total trilinear weight wins (the first corner on a
- * tie) and its weighted mean, weights renormalized, is the result.  In a chart's
- * interior every corner is in every cluster: the result is the plain trilinear fetch.
- * Returns 0 when no corner has a tangent off the normal. */
+ * k's.  The cluster whose side score, sum of weight * side over its corners minus the
+ * same over the other non-empty corners, is largest wins (the first corner on a tie):
+ * that score is the trilinear blend of the signed distance to the chart border, exact
+ * where the border is straight and the surface flat, so its sign says which side of the
+ * border the point is on (src/core/border.c).  The winner's weighted mean, weights
+ * renormalized, is the result.  In a chart's interior every corner is in every cluster:
+ * the result is the plain trilinear fetch.  Returns 0 when no corner has a tangent off
+ * the normal. */
 static int coherent_fetch(const float corner[8][4], const double wt[8], const double n[3], double out[4])
 {
-    double p[8][3];
+    double p[8][3], side[8];
     int ok[8];
     for (int k = 0; k < 8; ++k) {
         double t[3] = {corner[k][0], corner[k][1], corner[k][2]};
         ok[k] = corner[k][3] != 0.0f && orthonormalize(t, n, p[k]);
+        side[k] = coherent_side(corner[k][3]);
     }
     int best = -1;
-    double best_w = -1.0;
+    double best_w = -INFINITY;
     unsigned best_set = 0;
     for (int k = 0; k < 8; ++k) {
         if (!ok[k])
             continue;
         double sum = 0.0;
         unsigned set = 0;
-        for (int j = 0; j < 8; ++j)
-            if (ok[j] && (corner[j][3] < 0.0f) == (corner[k][3] < 0.0f) && dot3(p[j], p[k]) >= COHERENT_COS) {
-                sum += wt[j];
+        for (int j = 0; j < 8; ++j) {
+            if (!ok[j])
+                continue;
+            if ((corner[j][3] < 0.0f) == (corner[k][3] < 0.0f) && dot3(p[j], p[k]) >= COHERENT_COS) {
+                sum += wt[j] * side[j];
                 set |= 1u << j;
+            } else {
+                sum -= wt[j] * side[j];
             }
+        }
         if (sum > best_w) {
             best_w = sum;
             best = k;

@@ -297,6 +297,81 @@ static void mirror_zones(void** state)
     vb_volume_free(g);
 }
 
+/* Three charts cut at x = 2.3 and x = 4.8, off the voxel mid-planes (+x | +y | -x with
+ * w = -1), each texel holding its chart's tangent and, in |w| (src/core/border.c), its
+ * distance to the nearest cut (clamped at 2 texels).  The coherent fetch's side score is
+ * then the trilinear blend of an affine function, the signed distance to the cut, so it
+ * keeps the right chart up to the cut: exact everywhere.  With w = +-1 (no side, as
+ * before the side existed) it keeps the largest trilinear weight, which puts the border
+ * on the voxel mid-planes x = 2.5 and 4.5: 90 degrees wrong on x in (2.3, 2.5) and
+ * (4.5, 4.8). */
+#define CUT_A 2.3
+#define CUT_B 4.8
+static int32_t zone_cuts(int i, int j, int k)
+{
+    (void)j, (void)k;
+    return i < CUT_A ? 1 : (i < CUT_B ? 2 : 3);
+}
+
+static void cut_texel(int i, int with_side, float t[4])
+{
+    int32_t z = zone_cuts(i, 0, 0);
+    double s = fmin(fmin(fabs(i - CUT_A), fabs(i - CUT_B)), 2.0);
+    float w = with_side ? (float)(0.5 + 0.25 * s) : 1.0f;
+    t[0] = z == 1 ? 1.0f : (z == 3 ? -1.0f : 0.0f);
+    t[1] = z == 2 ? 1.0f : 0.0f;
+    t[2] = 0.0f;
+    t[3] = z == 3 ? -w : w;
+}
+
+static void fill_cuts_side(int i, int j, int k, float t[4])
+{
+    (void)j, (void)k;
+    cut_texel(i, 1, t);
+}
+
+static void fill_cuts_plain(int i, int j, int k, float t[4])
+{
+    (void)j, (void)k;
+    cut_texel(i, 0, t);
+}
+
+static void seam_side_exact(void** state)
+{
+    (void)state;
+    vb_volume* g = make_grid(zone_cuts);
+    quad q[3] = {{1.25, CUT_A, {1, 0, 0, 1}, 0, 0.0}, {CUT_A, CUT_B, {0, 1, 0, 1}, 0, 0.0},
+                 {CUT_B, 5.75, {-1, 0, 0, -1}, 0, 0.0}};
+    vb_mesh* m = make_mesh(q, 3);
+    const vb_format formats[3] = {VB_FORMAT_RGBA32F, VB_FORMAT_RGBA16F, VB_FORMAT_RGBA8};
+    for (int f = 0; f < 3; ++f) {
+        vb_texture* t = make_texture(formats[f], fill_cuts_side);
+        vb_eval_options o = options(20000);
+        vb_eval_report r = run(m, g, t, &o);
+        /* rgba8 and rgba16f quantize the side (1/127 and 2^-11 of |w|): the border moves
+         * by at most ~0.03 texel, a sample landing there is 90 degrees off */
+        if (f == 0) {
+            assert_true(r.coherent.all.max_deg < 1e-4);
+        } else {
+            assert_true(r.coherent.all.mean_deg < 0.5);
+        }
+        assert_true(r.coherent.all.handedness_agreement > (f == 0 ? 0.99999 : 0.995));
+        assert_int_equal(r.coherent.all.nan, 0);
+        /* the plain trilinear fetch is unchanged by |w|: far off near the cuts */
+        assert_true(r.gpu.near_seam.max_deg > 45.0);
+        vb_texture_free(t);
+    }
+    vb_texture* t = make_texture(VB_FORMAT_RGBA32F, fill_cuts_plain);
+    vb_eval_options o = options(20000);
+    vb_eval_report r = run(m, g, t, &o);
+    assert_true(r.coherent.all.max_deg > 80.0); /* the largest weight: the mid-planes */
+    /* the share of samples in (2.3, 2.5) and (4.5, 4.8), 0.5 of 4.5 texels */
+    assert_true(r.coherent.all.mean_deg > 0.5 * 90.0 * 0.5 / 4.5);
+    vb_texture_free(t);
+    vb_mesh_free(m);
+    vb_volume_free(g);
+}
+
 static void fill_turn(int i, int j, int k, float t[4]) /* +x in zone 1, +y in zone 2 */
 {
     (void)j, (void)k;
@@ -440,7 +515,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(constant_field_exact), cmocka_unit_test(known_angle),
         cmocka_unit_test(orthogonalized_and_nan), cmocka_unit_test(outside_and_edges),
-        cmocka_unit_test(mirror_zones), cmocka_unit_test(chart_cut_blend), cmocka_unit_test(ref_uv_definitions),
+        cmocka_unit_test(mirror_zones), cmocka_unit_test(seam_side_exact), cmocka_unit_test(chart_cut_blend), cmocka_unit_test(ref_uv_definitions),
         cmocka_unit_test(deterministic), cmocka_unit_test(heatmap_pixels),
         cmocka_unit_test(errors),
     };

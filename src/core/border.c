@@ -1,0 +1,234 @@
+/* This file is part of volbake; see vb.h for version/license details */
+/* The seam side of every baked texel (issue 14): how far, in texels, the texel's surface
+ * point lies inside its own chart, measured across the chart border.  The bake writes it
+ * into the magnitude of w (SPEC §5 packing, README "Near chart borders"), and the seam-aware
+ * fetch of shaders/volbake_tangent.glsl uses it to decide which chart a fragment is on.
+ *
+ * Why a distance: within a voxel that a chart border crosses, the fragment's chart is the
+ * side of the border it lies on.  Give each corner texel k of chart A the signed distance
+ * s_k of its position to the border (positive: A's side); the trilinear blend of the s_k,
+ * taken with +s for the corners of a candidate chart and -s for the others, is the signed
+ * distance of the fragment to that border, exactly so where the border is straight and
+ * the surface flat (trilinear interpolation reproduces affine functions).  Its sign picks
+ * the chart.  Zones alone (which chart a texel belongs to) place the border only to the
+ * nearest texel, which is where the plain and the largest-weight fetches fail (measured:
+ * DamagedHelmet at 256, a zone-labelled largest-weight choice 3.89 deg mean, the true chart
+ * 1.34 deg).
+ *
+ * The distance: with d_own the distance from the texel to the nearest triangle of its own
+ * zone and d_other to the nearest triangle of another zone, s = sqrt(d_other^2 - d_own^2)
+ * (clamped at 0).  Where two charts meet on a flat surface along a straight seam, a texel
+ * at height h over it and lateral distance x from the seam has d_own = h and
+ * d_other = sqrt(h^2 + x^2): s = x, independent of h.  It is 0 on the two charts' Voronoi
+ * border in general.
+ * A triangle's zone is the zone of the texels whose closest triangle it is (the rule
+ * encode assigned zones with), by majority in texel order (deterministic for any thread
+ * count); a triangle no texel is closest to has no zone and is not used.  Distances are in
+ * index space, among the triangles within 2 texels of the texel's brick (as the shading
+ * normals, src/core/active_set.c), and clamped to VB_SIDE_MAX texels.
+ */
+#include "border.h"
+#include "vb_internal.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct side_bins {
+    uint32_t** tri;
+    uint32_t* count;
+    uint32_t* cap;
+} side_bins;
+
+static int add(side_bins* bn, size_t bi, uint32_t tri)
+{
+    if (bn->count[bi] && bn->tri[bi][bn->count[bi] - 1] == tri)
+        return 1;
+    if (bn->count[bi] == bn->cap[bi]) {
+        uint32_t cap = bn->cap[bi] ? 2 * bn->cap[bi] : 16;
+        uint32_t* t = (uint32_t*)vb_realloc(bn->tri[bi], bn->cap[bi] * sizeof(uint32_t), cap * sizeof(uint32_t));
+        if (!t)
+            return 0;
+        bn->tri[bi] = t;
+        bn->cap[bi] = cap;
+    }
+    bn->tri[bi][bn->count[bi]++] = tri;
+    return 1;
+}
+
+typedef struct side_ctx {
+    vb_volume* vol;
+    const vb_mesh* mesh;
+    const double* ix; /* index-space vertex positions, 3 a vertex */
+    side_bins* bins;
+    uint32_t* closest; /* per texel: closest triangle + 1 (0: none) */
+    const int32_t* tri_zone;
+    float* side;
+} side_ctx;
+
+static double dist2_to(const double p[3], const double* ix, const uint32_t* idx)
+{
+    const double *a = &ix[3 * (size_t)idx[0]], *b = &ix[3 * (size_t)idx[1]], *c = &ix[3 * (size_t)idx[2]];
+    double w[3], d2 = 0.0;
+    vb__closest_barycentric(p, a, b, c, w);
+    for (int k = 0; k < 3; ++k) {
+        double q = w[0] * a[k] + w[1] * b[k] + w[2] * c[k] - p[k];
+        d2 += q * q;
+    }
+    return d2;
+}
+
+/* pass 1: every active texel's closest triangle (ties: the first in mesh order) */
+static void closest_brick(void* p, size_t bi, int thread)
+{
+    (void)thread;
+    side_ctx* ctx = (side_ctx*)p;
+    vb_brick* b = vb_volume_brick(ctx->vol, bi);
+    for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+        uint32_t* out = &ctx->closest[VB_BRICK_TEXELS * bi + (size_t)s];
+        *out = 0;
+        if (!b->zone[s] || !VB_ACTIVE_GET(b, s))
+            continue;
+        double pt[3] = {b->origin[0] + (s & 7), b->origin[1] + ((s >> 3) & 7), b->origin[2] + (s >> 6)};
+        double best = INFINITY;
+        for (uint32_t i = 0; i < ctx->bins->count[bi]; ++i) {
+            uint32_t t = ctx->bins->tri[bi][i];
+            double d2 = dist2_to(pt, ctx->ix, &ctx->mesh->indices[3 * (size_t)t]);
+            if (d2 < best) {
+                best = d2;
+                *out = t + 1;
+            }
+        }
+    }
+}
+
+/* pass 2: the side of every active texel */
+static void side_brick(void* p, size_t bi, int thread)
+{
+    (void)thread;
+    side_ctx* ctx = (side_ctx*)p;
+    vb_brick* b = vb_volume_brick(ctx->vol, bi);
+    for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+        float* out = &ctx->side[VB_BRICK_TEXELS * bi + (size_t)s];
+        *out = (float)VB_SIDE_MAX;
+        int32_t z = b->zone[s];
+        if (!z || !VB_ACTIVE_GET(b, s))
+            continue;
+        double pt[3] = {b->origin[0] + (s & 7), b->origin[1] + ((s >> 3) & 7), b->origin[2] + (s >> 6)};
+        double own = INFINITY, other = INFINITY;
+        for (uint32_t i = 0; i < ctx->bins->count[bi]; ++i) {
+            uint32_t t = ctx->bins->tri[bi][i];
+            int32_t tz = ctx->tri_zone[t];
+            if (!tz)
+                continue;
+            double d2 = dist2_to(pt, ctx->ix, &ctx->mesh->indices[3 * (size_t)t]);
+            if (tz == z) {
+                if (d2 < own)
+                    own = d2;
+            } else if (d2 < other) {
+                other = d2;
+            }
+        }
+        if (isinf(other))
+            continue; /* no other chart within reach: deep inside */
+        if (isinf(own)) {
+            *out = 0.0f; /* no triangle of its own chart near: no say in the choice */
+            continue;
+        }
+        double x = sqrt(fmax(other - own, 0.0));
+        *out = (float)fmin(x, (double)VB_SIDE_MAX);
+    }
+}
+
+vb_result vb_border_sides(vb_volume* vol, const vb_mesh* mesh, int all_primitives, int threads, float* side,
+                          vb_error* err)
+{
+    size_t nb = vb_volume_brick_count(vol);
+    for (size_t i = 0; i < nb * VB_BRICK_TEXELS; ++i)
+        side[i] = (float)VB_SIDE_MAX;
+    vb_affine w2i;
+    if (!vb_affine_invert(vb_volume_transform(vol), &w2i))
+        return VB_OK; /* a singular transform: the bake refused it earlier */
+    vb_result r = VB_OK;
+    side_bins bn = {NULL, NULL, NULL};
+    double* ix = (double*)vb_malloc((3 * (size_t)mesh->vertex_count + 1) * sizeof(double));
+    int32_t* tri_zone = (int32_t*)vb_calloc((size_t)mesh->triangle_count + 1, sizeof(int32_t));
+    uint32_t* votes = (uint32_t*)vb_calloc((size_t)mesh->triangle_count + 1, sizeof(uint32_t));
+    uint32_t* closest = (uint32_t*)vb_malloc((nb * VB_BRICK_TEXELS + 1) * sizeof(uint32_t));
+    bn.tri = (uint32_t**)vb_calloc(nb + 1, sizeof(uint32_t*));
+    bn.count = (uint32_t*)vb_calloc(nb + 1, sizeof(uint32_t));
+    bn.cap = (uint32_t*)vb_calloc(nb + 1, sizeof(uint32_t));
+    if (!ix || !tri_zone || !votes || !closest || !bn.tri || !bn.count || !bn.cap) {
+        r = vb_error_set(err, VB_E_NOMEM, "out of memory for the seam sides");
+        goto done;
+    }
+    for (size_t v = 0; v < mesh->vertex_count; ++v) {
+        double w[3] = {mesh->positions[3 * v], mesh->positions[3 * v + 1], mesh->positions[3 * v + 2]};
+        vb_affine_apply(&w2i, w, &ix[3 * v]);
+    }
+    /* bin every used triangle to the bricks within 2 texels of its box */
+    for (size_t pi = 0; pi < mesh->primitive_count; ++pi) {
+        const vb_primitive* pr = &mesh->primitives[pi];
+        if (!all_primitives && !(pr->flags & VB_PRIM_SELECTED))
+            continue;
+        for (uint32_t t = pr->first_triangle; t < pr->first_triangle + pr->triangle_count; ++t) {
+            const uint32_t* idx = &mesh->indices[3 * (size_t)t];
+            double lo[3], hi[3];
+            int ok = 1;
+            for (int c = 0; c < 3; ++c) {
+                lo[c] = fmin(ix[3 * (size_t)idx[0] + c], fmin(ix[3 * (size_t)idx[1] + c], ix[3 * (size_t)idx[2] + c])) - 2.0;
+                hi[c] = fmax(ix[3 * (size_t)idx[0] + c], fmax(ix[3 * (size_t)idx[1] + c], ix[3 * (size_t)idx[2] + c])) + 2.0;
+                ok &= isfinite(lo[c]) && isfinite(hi[c]) && lo[c] > -2e9 && hi[c] < 2e9 && hi[c] - lo[c] < 64.0;
+            }
+            if (!ok)
+                continue; /* far off the grid, or over 16 bricks long: not near a seam texel's reach */
+            for (int32_t bz = vb__brick_floor((int32_t)floor(lo[2])); bz <= (int32_t)floor(hi[2]); bz += 8)
+                for (int32_t by = vb__brick_floor((int32_t)floor(lo[1])); by <= (int32_t)floor(hi[1]); by += 8)
+                    for (int32_t bx = vb__brick_floor((int32_t)floor(lo[0])); bx <= (int32_t)floor(hi[0]); bx += 8) {
+                        size_t bi = vb__volume_find_index(vol, bx, by, bz);
+                        if (bi != SIZE_MAX && !add(&bn, bi, t)) {
+                            r = vb_error_set(err, VB_E_NOMEM, "out of memory for the seam sides");
+                            goto done;
+                        }
+                    }
+        }
+    }
+    side_ctx ctx = {vol, mesh, ix, &bn, closest, tri_zone, side};
+    vb_parallel_for(nb, threads, closest_brick, &ctx);
+    /* a triangle's zone: the majority (Boyer-Moore, in texel order) of its closest texels */
+    for (size_t bi = 0; bi < nb; ++bi) {
+        const vb_brick* b = vb_volume_brick(vol, bi);
+        for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+            uint32_t t = closest[VB_BRICK_TEXELS * bi + (size_t)s];
+            if (!t--)
+                continue;
+            if (votes[t] == 0) {
+                tri_zone[t] = b->zone[s];
+                votes[t] = 1;
+            } else if (tri_zone[t] == b->zone[s]) {
+                votes[t]++;
+            } else {
+                votes[t]--;
+            }
+        }
+    }
+    vb_parallel_for(nb, threads, side_brick, &ctx);
+done:
+    if (bn.tri)
+        for (size_t i = 0; i < nb; ++i)
+            vb_free(bn.tri[i]);
+    vb_free(bn.tri);
+    vb_free(bn.count);
+    vb_free(bn.cap);
+    vb_free(ix);
+    vb_free(tri_zone);
+    vb_free(votes);
+    vb_free(closest);
+    return r;
+}
+
+float vb_side_to_w_magnitude(float side)
+{
+    float x = side > 0.0f ? (side < (float)VB_SIDE_MAX ? side : (float)VB_SIDE_MAX) : 0.0f;
+    return 0.5f + 0.5f * x / (float)VB_SIDE_MAX;
+}

@@ -1,0 +1,20 @@
+/* This file is part of volbake; see vb.h for version/license details */
+/* The seam side of baked texels (src/core/border.c; issue 14, README "Near chart borders"). */
+#ifndef VB_BORDER_H
+#define VB_BORDER_H
+
+#include "../vb.h"
+
+/* side is clamped to [0, VB_SIDE_MAX] texels; w's magnitude is 0.5 + 0.5 * side / VB_SIDE_MAX */
+#define VB_SIDE_MAX 2
+
+/* Per texel slot (VB_BRICK_TEXELS a brick, in brick order) of every active present texel:
+ * its distance in texels from the border of its own chart (VB_SIDE_MAX when no other chart
+ * is near, 0 when its own chart has no triangle near).  Needs the active set's mesh. */
+vb_result vb_border_sides(vb_volume* vol, const vb_mesh* mesh, int all_primitives, int threads, float* side,
+                          vb_error* err);
+
+/* The magnitude of w that carries side: in [0.5, 1], 1 = VB_SIDE_MAX or more. */
+float vb_side_to_w_magnitude(float side);
+
+#endif
