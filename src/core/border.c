@@ -60,11 +60,24 @@ typedef struct side_ctx {
     vb_volume* vol;
     const vb_mesh* mesh;
     const double* ix; /* index-space vertex positions, 3 a vertex */
+    const double* box; /* per triangle: its index-space box, lo[3] then hi[3] */
     side_bins* bins;
     uint32_t* closest; /* per texel: closest triangle + 1 (0: none) */
     const int32_t* tri_zone;
     float* side;
 } side_ctx;
+
+/* a lower bound of the squared distance from p to triangle t: to its box */
+static double box_dist2(const double* box, uint32_t t, const double p[3])
+{
+    const double* b = &box[6 * (size_t)t];
+    double d2 = 0.0;
+    for (int c = 0; c < 3; ++c) {
+        double d = p[c] < b[c] ? b[c] - p[c] : (p[c] > b[3 + c] ? p[c] - b[3 + c] : 0.0);
+        d2 += d * d;
+    }
+    return d2;
+}
 
 static double dist2_to(const double p[3], const double* ix, const uint32_t* idx)
 {
@@ -93,6 +106,8 @@ static void closest_brick(void* p, size_t bi, int thread)
         double best = INFINITY;
         for (uint32_t i = 0; i < ctx->bins->count[bi]; ++i) {
             uint32_t t = ctx->bins->tri[bi][i];
+            if (!(box_dist2(ctx->box, t, pt) < best))
+                continue; /* cannot be closer (nor tie: ties keep the first) */
             double d2 = dist2_to(pt, ctx->ix, &ctx->mesh->indices[3 * (size_t)t]);
             if (d2 < best) {
                 best = d2;
@@ -108,8 +123,23 @@ static void side_brick(void* p, size_t bi, int thread)
     (void)thread;
     side_ctx* ctx = (side_ctx*)p;
     vb_brick* b = vb_volume_brick(ctx->vol, bi);
+    /* a brick whose triangles are all of one zone: no border within reach (the loop
+     * below would find other = inf for that zone's texels, own = inf for the rest) */
+    int32_t only = 0;
+    int mixed = 0;
+    for (uint32_t i = 0; i < ctx->bins->count[bi] && !mixed; ++i) {
+        int32_t tz = ctx->tri_zone[ctx->bins->tri[bi][i]];
+        if (tz && only && tz != only)
+            mixed = 1;
+        else if (tz)
+            only = tz;
+    }
     for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
         float* out = &ctx->side[VB_BRICK_TEXELS * bi + (size_t)s];
+        if (!mixed) {
+            *out = b->zone[s] == only || !only || !VB_ACTIVE_GET(b, s) ? (float)VB_SIDE_MAX : 0.0f;
+            continue;
+        }
         *out = (float)VB_SIDE_MAX;
         int32_t z = b->zone[s];
         if (!z || !VB_ACTIVE_GET(b, s))
@@ -119,7 +149,7 @@ static void side_brick(void* p, size_t bi, int thread)
         for (uint32_t i = 0; i < ctx->bins->count[bi]; ++i) {
             uint32_t t = ctx->bins->tri[bi][i];
             int32_t tz = ctx->tri_zone[t];
-            if (!tz)
+            if (!tz || !(box_dist2(ctx->box, t, pt) < (tz == z ? own : other)))
                 continue;
             double d2 = dist2_to(pt, ctx->ix, &ctx->mesh->indices[3 * (size_t)t]);
             if (tz == z) {
@@ -154,11 +184,12 @@ vb_result vb_border_sides(vb_volume* vol, const vb_mesh* mesh, int all_primitive
     double* ix = (double*)vb_malloc((3 * (size_t)mesh->vertex_count + 1) * sizeof(double));
     int32_t* tri_zone = (int32_t*)vb_calloc((size_t)mesh->triangle_count + 1, sizeof(int32_t));
     uint32_t* votes = (uint32_t*)vb_calloc((size_t)mesh->triangle_count + 1, sizeof(uint32_t));
+    double* box = (double*)vb_calloc(6 * (size_t)mesh->triangle_count + 1, sizeof(double));
     uint32_t* closest = (uint32_t*)vb_malloc((nb * VB_BRICK_TEXELS + 1) * sizeof(uint32_t));
     bn.tri = (uint32_t**)vb_calloc(nb + 1, sizeof(uint32_t*));
     bn.count = (uint32_t*)vb_calloc(nb + 1, sizeof(uint32_t));
     bn.cap = (uint32_t*)vb_calloc(nb + 1, sizeof(uint32_t));
-    if (!ix || !tri_zone || !votes || !closest || !bn.tri || !bn.count || !bn.cap) {
+    if (!ix || !tri_zone || !votes || !box || !closest || !bn.tri || !bn.count || !bn.cap) {
         r = vb_error_set(err, VB_E_NOMEM, "out of memory for the seam sides");
         goto done;
     }
@@ -175,25 +206,57 @@ vb_result vb_border_sides(vb_volume* vol, const vb_mesh* mesh, int all_primitive
             const uint32_t* idx = &mesh->indices[3 * (size_t)t];
             double lo[3], hi[3];
             int ok = 1;
+            double* tb = &box[6 * (size_t)t];
             for (int c = 0; c < 3; ++c) {
-                lo[c] = fmin(ix[3 * (size_t)idx[0] + c], fmin(ix[3 * (size_t)idx[1] + c], ix[3 * (size_t)idx[2] + c])) - 2.0;
-                hi[c] = fmax(ix[3 * (size_t)idx[0] + c], fmax(ix[3 * (size_t)idx[1] + c], ix[3 * (size_t)idx[2] + c])) + 2.0;
-                ok &= isfinite(lo[c]) && isfinite(hi[c]) && lo[c] > -2e9 && hi[c] < 2e9 && hi[c] - lo[c] < 64.0;
+                tb[c] = fmin(ix[3 * (size_t)idx[0] + c], fmin(ix[3 * (size_t)idx[1] + c], ix[3 * (size_t)idx[2] + c]));
+                tb[3 + c] = fmax(ix[3 * (size_t)idx[0] + c], fmax(ix[3 * (size_t)idx[1] + c], ix[3 * (size_t)idx[2] + c]));
+                lo[c] = tb[c] - 2.0;
+                hi[c] = tb[3 + c] + 2.0;
+                ok &= isfinite(lo[c]) && isfinite(hi[c]);
             }
-            if (!ok)
-                continue; /* far off the grid, or over 16 bricks long: not near a seam texel's reach */
-            for (int32_t bz = vb__brick_floor((int32_t)floor(lo[2])); bz <= (int32_t)floor(hi[2]); bz += 8)
-                for (int32_t by = vb__brick_floor((int32_t)floor(lo[1])); by <= (int32_t)floor(hi[1]); by += 8)
-                    for (int32_t bx = vb__brick_floor((int32_t)floor(lo[0])); bx <= (int32_t)floor(hi[0]); bx += 8) {
-                        size_t bi = vb__volume_find_index(vol, bx, by, bz);
-                        if (bi != SIZE_MAX && !add(&bn, bi, t)) {
-                            r = vb_error_set(err, VB_E_NOMEM, "out of memory for the seam sides");
-                            goto done;
+            double e1[3], e2[3], x[3];
+            for (int c = 0; c < 3; ++c) {
+                e1[c] = ix[3 * (size_t)idx[1] + c] - ix[3 * (size_t)idx[0] + c];
+                e2[c] = ix[3 * (size_t)idx[2] + c] - ix[3 * (size_t)idx[0] + c];
+            }
+            x[0] = e1[1] * e2[2] - e1[2] * e2[1];
+            x[1] = e1[2] * e2[0] - e1[0] * e2[2];
+            x[2] = e1[0] * e2[1] - e1[1] * e2[0];
+            if (!ok || !(x[0] * x[0] + x[1] * x[1] + x[2] * x[2] > 0.0))
+                continue; /* degenerate (as for the shading normals): no closest point of its own */
+            /* the bricks whose origin lies in [floor8(lo), hi]: walked when there are fewer
+             * such positions than bricks, else every brick is tested (a huge triangle) */
+            double span = 1.0;
+            for (int c = 0; c < 3; ++c) {
+                lo[c] = fmax(lo[c], -2147483000.0);
+                hi[c] = fmin(hi[c], 2147483000.0);
+                span *= floor((hi[c] - lo[c]) / 8.0) + 2.0;
+            }
+            if (span <= (double)nb) {
+                for (int32_t bz = vb__brick_floor((int32_t)floor(lo[2])); bz <= (int32_t)floor(hi[2]); bz += 8)
+                    for (int32_t by = vb__brick_floor((int32_t)floor(lo[1])); by <= (int32_t)floor(hi[1]); by += 8)
+                        for (int32_t bx = vb__brick_floor((int32_t)floor(lo[0])); bx <= (int32_t)floor(hi[0]); bx += 8) {
+                            size_t bi = vb__volume_find_index(vol, bx, by, bz);
+                            if (bi != SIZE_MAX && !add(&bn, bi, t)) {
+                                r = vb_error_set(err, VB_E_NOMEM, "out of memory for the seam sides");
+                                goto done;
+                            }
                         }
+            } else {
+                for (size_t bi = 0; bi < nb; ++bi) {
+                    const vb_brick* b = vb_volume_brick(vol, bi);
+                    int in = 1;
+                    for (int c = 0; c < 3; ++c)
+                        in &= (double)b->origin[c] + 7.0 >= lo[c] && (double)b->origin[c] <= hi[c];
+                    if (in && !add(&bn, bi, t)) {
+                        r = vb_error_set(err, VB_E_NOMEM, "out of memory for the seam sides");
+                        goto done;
                     }
+                }
+            }
         }
     }
-    side_ctx ctx = {vol, mesh, ix, &bn, closest, tri_zone, side};
+    side_ctx ctx = {vol, mesh, ix, box, &bn, closest, tri_zone, side};
     vb_parallel_for(nb, threads, closest_brick, &ctx);
     /* a triangle's zone: the majority (Boyer-Moore, in texel order) of its closest texels */
     for (size_t bi = 0; bi < nb; ++bi) {
@@ -223,6 +286,7 @@ done:
     vb_free(ix);
     vb_free(tri_zone);
     vb_free(votes);
+    vb_free(box);
     vb_free(closest);
     return r;
 }
