@@ -64,8 +64,57 @@ typedef struct side_ctx {
     side_bins* bins;
     uint32_t* closest; /* per texel: closest triangle + 1 (0: none) */
     const int32_t* tri_zone;
+    const float* tangents; /* the bake's, 4 a texel slot: which zones are one chart */
     float* side;
 } side_ctx;
+
+#define COMPAT_MAX 8
+/* the coherent fetch's grouping (shaders/volbake_tangent.glsl): within 30 degrees */
+#define COMPAT_COS 0.8660254037844386
+
+/* The zones that the fetch groups with texel s of brick bi: its own, and those of the
+ * texels within 2 (the triangles' reach) whose tangent has the same sign of w and lies
+ * within 30 degrees of its own.  A cut between two zones of one continuous tangent field
+ * (a torus cut open for its uv jump) is no border for the fetch. */
+static int compat_zones(const side_ctx* ctx, const vb_brick* b, size_t bi, int s, int32_t out[COMPAT_MAX])
+{
+    const float* t = &ctx->tangents[4 * (VB_BRICK_TEXELS * bi + (size_t)s)];
+    int n = 0;
+    out[n++] = b->zone[s];
+    if (t[3] == 0.0f)
+        return n;
+    double tl = sqrt((double)t[0] * t[0] + (double)t[1] * t[1] + (double)t[2] * t[2]);
+    const vb_brick* nbk = b;
+    size_t nbi = bi;
+    for (int dz = -2; dz <= 2; ++dz)
+        for (int dy = -2; dy <= 2; ++dy)
+            for (int dx = -2; dx <= 2; ++dx) {
+                int64_t x = (int64_t)b->origin[0] + (s & 7) + dx, y = (int64_t)b->origin[1] + ((s >> 3) & 7) + dy,
+                        z = (int64_t)b->origin[2] + (s >> 6) + dz;
+                if (x < INT32_MIN || y < INT32_MIN || z < INT32_MIN || x > INT32_MAX || y > INT32_MAX || z > INT32_MAX)
+                    continue;
+                if (!nbk || x < nbk->origin[0] || y < nbk->origin[1] || z < nbk->origin[2] || x >= nbk->origin[0] + 8 ||
+                    y >= nbk->origin[1] + 8 || z >= nbk->origin[2] + 8) {
+                    nbi = vb__volume_find_index(ctx->vol, (int32_t)x, (int32_t)y, (int32_t)z);
+                    nbk = nbi == SIZE_MAX ? NULL : vb_volume_brick((vb_volume*)ctx->vol, nbi);
+                    if (!nbk)
+                        continue;
+                }
+                int q = VB_SLOT((int)(x - nbk->origin[0]), (int)(y - nbk->origin[1]), (int)(z - nbk->origin[2]));
+                int32_t zq = nbk->zone[q];
+                int seen = 0;
+                for (int i = 0; i < n; ++i)
+                    seen |= out[i] == zq;
+                if (!zq || seen || n == COMPAT_MAX)
+                    continue;
+                const float* u = &ctx->tangents[4 * (VB_BRICK_TEXELS * nbi + (size_t)q)];
+                double ul = sqrt((double)u[0] * u[0] + (double)u[1] * u[1] + (double)u[2] * u[2]);
+                double d = (double)t[0] * u[0] + (double)t[1] * u[1] + (double)t[2] * u[2];
+                if (u[3] != 0.0f && (u[3] < 0.0f) == (t[3] < 0.0f) && d >= COMPAT_COS * tl * ul)
+                    out[n++] = zq;
+            }
+    return n;
+}
 
 /* a lower bound of the squared distance from p to triangle t: to its box */
 static double box_dist2(const double* box, uint32_t t, const double p[3])
@@ -146,13 +195,18 @@ static void side_brick(void* p, size_t bi, int thread)
             continue;
         double pt[3] = {b->origin[0] + (s & 7), b->origin[1] + ((s >> 3) & 7), b->origin[2] + (s >> 6)};
         double own = INFINITY, other = INFINITY;
+        int32_t compat[COMPAT_MAX];
+        int nc = compat_zones(ctx, b, bi, s, compat);
         for (uint32_t i = 0; i < ctx->bins->count[bi]; ++i) {
             uint32_t t = ctx->bins->tri[bi][i];
             int32_t tz = ctx->tri_zone[t];
-            if (!tz || !(box_dist2(ctx->box, t, pt) < (tz == z ? own : other)))
+            int mine = 0;
+            for (int c = 0; c < nc; ++c)
+                mine |= compat[c] == tz;
+            if (!tz || !(box_dist2(ctx->box, t, pt) < (mine ? own : other)))
                 continue;
             double d2 = dist2_to(pt, ctx->ix, &ctx->mesh->indices[3 * (size_t)t]);
-            if (tz == z) {
+            if (mine) {
                 if (d2 < own)
                     own = d2;
             } else if (d2 < other) {
@@ -170,8 +224,19 @@ static void side_brick(void* p, size_t bi, int thread)
     }
 }
 
-vb_result vb_border_sides(vb_volume* vol, const vb_mesh* mesh, int all_primitives, int threads, float* side,
-                          vb_error* err)
+/* Triangle idx passes within 2 texels of the brick (its closest point to the brick's
+ * centre is within the half-diagonal + 2): binning by box alone would hand every brick a
+ * huge triangle (a node scaled by 1e30) that crosses the grid's box far from its texels
+ * (tests/cli/hostile/limit_outlier.sh).  Non-finite distances are not near. */
+static int near_brick(const vb_brick* b, const double* ix, const uint32_t* idx)
+{
+    double c[3] = {b->origin[0] + 3.5, b->origin[1] + 3.5, b->origin[2] + 3.5};
+    double r = 3.5 * 1.7320508075688772 + 2.0;
+    return dist2_to(c, ix, idx) <= r * r;
+}
+
+vb_result vb_border_sides(vb_volume* vol, const vb_mesh* mesh, const float* tangents, int all_primitives, int threads,
+                          float* side, vb_error* err)
 {
     size_t nb = vb_volume_brick_count(vol);
     for (size_t i = 0; i < nb * VB_BRICK_TEXELS; ++i)
@@ -222,22 +287,28 @@ vb_result vb_border_sides(vb_volume* vol, const vb_mesh* mesh, int all_primitive
             x[0] = e1[1] * e2[2] - e1[2] * e2[1];
             x[1] = e1[2] * e2[0] - e1[0] * e2[2];
             x[2] = e1[0] * e2[1] - e1[1] * e2[0];
-            if (!ok || !(x[0] * x[0] + x[1] * x[1] + x[2] * x[2] > 0.0))
-                continue; /* degenerate (as for the shading normals): no closest point of its own */
+            double xl = sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+            if (!ok || !(xl > 0.0) || !isfinite(xl))
+                continue; /* degenerate (as for the shading normals), or past double's range */
             /* the bricks whose origin lies in [floor8(lo), hi]: walked when there are fewer
              * such positions than bricks, else every brick is tested (a huge triangle) */
             double span = 1.0;
-            for (int c = 0; c < 3; ++c) {
-                lo[c] = fmax(lo[c], -2147483000.0);
-                hi[c] = fmin(hi[c], 2147483000.0);
-                span *= floor((hi[c] - lo[c]) / 8.0) + 2.0;
+            int64_t blo[3], bhi[3];
+            for (int c = 0; c < 3; ++c) { /* clamped in double: a huge double to int is UB */
+                lo[c] = fmin(fmax(lo[c], -2147483000.0), 2147483000.0);
+                hi[c] = fmin(fmax(hi[c], -2147483000.0), 2147483000.0);
+                blo[c] = (int64_t)vb__brick_floor((int32_t)floor(lo[c]));
+                bhi[c] = (int64_t)floor(hi[c]);
+                span *= bhi[c] < blo[c] ? 0.0 : (double)((bhi[c] - blo[c]) / 8 + 1);
             }
+            if (span == 0.0)
+                continue;
             if (span <= (double)nb) {
-                for (int32_t bz = vb__brick_floor((int32_t)floor(lo[2])); bz <= (int32_t)floor(hi[2]); bz += 8)
-                    for (int32_t by = vb__brick_floor((int32_t)floor(lo[1])); by <= (int32_t)floor(hi[1]); by += 8)
-                        for (int32_t bx = vb__brick_floor((int32_t)floor(lo[0])); bx <= (int32_t)floor(hi[0]); bx += 8) {
-                            size_t bi = vb__volume_find_index(vol, bx, by, bz);
-                            if (bi != SIZE_MAX && !add(&bn, bi, t)) {
+                for (int64_t bz = blo[2]; bz <= bhi[2]; bz += 8)
+                    for (int64_t by = blo[1]; by <= bhi[1]; by += 8)
+                        for (int64_t bx = blo[0]; bx <= bhi[0]; bx += 8) {
+                            size_t bi = vb__volume_find_index(vol, (int32_t)bx, (int32_t)by, (int32_t)bz);
+                            if (bi != SIZE_MAX && near_brick(vb_volume_brick(vol, bi), ix, idx) && !add(&bn, bi, t)) {
                                 r = vb_error_set(err, VB_E_NOMEM, "out of memory for the seam sides");
                                 goto done;
                             }
@@ -248,7 +319,7 @@ vb_result vb_border_sides(vb_volume* vol, const vb_mesh* mesh, int all_primitive
                     int in = 1;
                     for (int c = 0; c < 3; ++c)
                         in &= (double)b->origin[c] + 7.0 >= lo[c] && (double)b->origin[c] <= hi[c];
-                    if (in && !add(&bn, bi, t)) {
+                    if (in && near_brick(b, ix, idx) && !add(&bn, bi, t)) {
                         r = vb_error_set(err, VB_E_NOMEM, "out of memory for the seam sides");
                         goto done;
                     }
@@ -256,7 +327,7 @@ vb_result vb_border_sides(vb_volume* vol, const vb_mesh* mesh, int all_primitive
             }
         }
     }
-    side_ctx ctx = {vol, mesh, ix, box, &bn, closest, tri_zone, side};
+    side_ctx ctx = {vol, mesh, ix, box, &bn, closest, tri_zone, tangents, side};
     vb_parallel_for(nb, threads, closest_brick, &ctx);
     /* a triangle's zone: the majority (Boyer-Moore, in texel order) of its closest texels */
     for (size_t bi = 0; bi < nb; ++bi) {

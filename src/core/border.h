@@ -10,9 +10,11 @@
 
 /* Per texel slot (VB_BRICK_TEXELS a brick, in brick order) of every active present texel:
  * its distance in texels from the border of its own chart (VB_SIDE_MAX when no other chart
- * is near, 0 when its own chart has no triangle near).  Needs the active set's mesh. */
-vb_result vb_border_sides(vb_volume* vol, const vb_mesh* mesh, int all_primitives, int threads, float* side,
-                          vb_error* err);
+ * is near, 0 when its own chart has no triangle near).  Needs the active set's mesh and
+ * the baked tangents (vb_tangents_bake's layout): zones whose tangents the fetch groups
+ * together are one chart here. */
+vb_result vb_border_sides(vb_volume* vol, const vb_mesh* mesh, const float* tangents, int all_primitives, int threads,
+                          float* side, vb_error* err);
 
 /* The magnitude of w that carries side: in [0.5, 1], 1 = VB_SIDE_MAX or more. */
 float vb_side_to_w_magnitude(float side);

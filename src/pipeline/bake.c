@@ -514,7 +514,7 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
             r = vb_error_set(err, VB_E_NOMEM, "%s: out of memory for %zu seam sides", job->grid_path, nt);
             goto done;
         }
-        r = vb_border_sides(vol, mesh, job->active.all_primitives, job->bake.threads, side, err);
+        r = vb_border_sides(vol, mesh, tangents, job->active.all_primitives, job->bake.threads, side, err);
         for (size_t i = 0; r == VB_OK && i < nt; ++i)
             tangents[4 * i + 3] *= vb_side_to_w_magnitude(side[i]);
         vb_free(side);

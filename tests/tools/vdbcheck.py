@@ -315,7 +315,7 @@ def cmd_compare_raw(vdb_path, raw_path):
         t = tacc.getValue(ijk)
         texel = raw[r[0], r[1], r[2]]
         w = hacc.getValue(ijk)
-        if not hacc.isValueOn(ijk) or tuple(np.float32(t)) != tuple(texel[:3]) or np.float32(w) != texel[3]:
+        if not hacc.isValueOn(ijk) or tuple(np.float32(t)) != tuple(texel[:3]) or np.float32(w) != np.sign(texel[3]):
             mismatches += 1
             if len(bad) < 10:
                 bad.append("texel %s: vdb tangent %s handedness %r (%s), raw %s" % (

@@ -17,8 +17,9 @@ for i in range(0, len(data), 8):
     x, y, z, w = struct.unpack("<4e", data[i:i + 8])
     assert all(math.isfinite(c) for c in (x, y, z, w))
     if w != 0:
-        # the quantizer picks the closest *direction*: the length may differ a little
-        assert 0.9 < math.sqrt(x * x + y * y + z * z) < 1.1 and w in (-1.0, 1.0)
+        # the quantizer picks the closest *direction*: the length may differ a little;
+        # |w| in [0.5, 1] carries the seam side (README, "Near chart borders")
+        assert 0.9 < math.sqrt(x * x + y * y + z * z) < 1.1 and 0.5 <= abs(w) <= 1.0
         n += 1
 assert n == j["report"]["texels"]["baked"] > 0, (n, j["report"]["texels"])
 PY

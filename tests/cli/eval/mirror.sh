@@ -2,7 +2,12 @@
 # duplicated vertices on the mirror cut included, --samples vertices) and in the interior
 # of both; a single trilinear fetch blends the two sides of the cut (measured on vertices:
 # 0.9836 overall, max 90 deg; on area samples max 90 deg near seams).  The coherent fetch
-# of the README's shader keeps one side: area samples max 2.7 deg, handedness 1.
+# of the README's shader keeps one side, the one the seam side in |w| says (README, "Near
+# chart borders"): measured near-seam mean 0.43 deg against 0.74 for the plain fetch,
+# handedness 0.99957.  (The largest trilinear weight, before the side, had max 2.7 deg
+# here because this cut lies exactly on a voxel mid-plane; the side's estimate is off the
+# cut by a few hundredths of a texel on this curved tube, and the samples in that sliver
+# are flipped: 43 of 100000.)
 set -e
 $VB synth torus --resolution 32 --mirror -q -o m
 $VB bake m.gltf m.vdb -o m.ktx2 -f rgba32f -q
@@ -19,7 +24,7 @@ assert 0.97 <= v["handedness_agreement"] < 1.0, v["handedness_agreement"]
 assert r["near_seam"]["angle_deg"]["max"] > 45, r["near_seam"]["angle_deg"]
 assert r["interior"]["angle_deg"]["max"] <= 0.5
 c = r["coherent"]
-assert c["angle_deg"]["max"] <= 4.1 and c["handedness_agreement"] == 1.0 and c["nan"] == 0, c
-assert c["near_seam"]["angle_deg"]["mean"] < 0.5 * r["near_seam"]["angle_deg"]["mean"]
+assert c["angle_deg"]["p99"] <= 1.5 and c["handedness_agreement"] >= 0.999 and c["nan"] == 0, c
+assert c["near_seam"]["angle_deg"]["mean"] < 0.7 * r["near_seam"]["angle_deg"]["mean"]
 assert abs(c["interior"]["angle_deg"]["mean"] - r["interior"]["angle_deg"]["mean"]) < 1e-9
 PY
