@@ -1,0 +1,369 @@
+/* This file is part of volbake; see vb.h for version/license details */
+/* The seam side of every baked texel (issue 14): how far, in texels, the texel's surface
+ * point lies inside its own chart, measured across the chart border.  The bake writes it
+ * into the magnitude of w (SPEC §5 packing, README "Near chart borders"), and the seam-aware
+ * fetch of shaders/volbake_tangent.glsl uses it to decide which chart a fragment is on.
+ *
+ * Why a distance: within a voxel that a chart border crosses, the fragment's chart is the
+ * side of the border it lies on.  Give each corner texel k of chart A the signed distance
+ * s_k of its position to the border (positive: A's side); the trilinear blend of the s_k,
+ * taken with +s for the corners of a candidate chart and -s for the others, is the signed
+ * distance of the fragment to that border, exactly so where the border is straight and
+ * the surface flat (trilinear interpolation reproduces affine functions).  Its sign picks
+ * the chart.  Zones alone (which chart a texel belongs to) place the border only to the
+ * nearest texel, which is where the plain and the largest-weight fetches fail (measured:
+ * DamagedHelmet at 256, a zone-labelled largest-weight choice 3.89 deg mean, the true chart
+ * 1.34 deg).
+ *
+ * The distance: with d_own the distance from the texel to the nearest triangle of its own
+ * zone and d_other to the nearest triangle of another zone, s = sqrt(d_other^2 - d_own^2)
+ * (clamped at 0).  Where two charts meet on a flat surface along a straight seam, a texel
+ * at height h over it and lateral distance x from the seam has d_own = h and
+ * d_other = sqrt(h^2 + x^2): s = x, independent of h.  It is 0 on the two charts' Voronoi
+ * border in general.
+ * A triangle's zone is the zone of the texels whose closest triangle it is (the rule
+ * encode assigned zones with), by majority in texel order (deterministic for any thread
+ * count); a triangle no texel is closest to has no zone and is not used.  Distances are in
+ * index space, among the triangles within 2 texels of the texel's brick (as the shading
+ * normals, src/core/active_set.c), and clamped to VB_SIDE_MAX texels.
+ */
+#include "border.h"
+#include "vb_internal.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct side_bins {
+    uint32_t** tri;
+    uint32_t* count;
+    uint32_t* cap;
+} side_bins;
+
+static int add(side_bins* bn, size_t bi, uint32_t tri)
+{
+    if (bn->count[bi] && bn->tri[bi][bn->count[bi] - 1] == tri)
+        return 1;
+    if (bn->count[bi] == bn->cap[bi]) {
+        uint32_t cap = bn->cap[bi] ? 2 * bn->cap[bi] : 16;
+        uint32_t* t = (uint32_t*)vb_realloc(bn->tri[bi], bn->cap[bi] * sizeof(uint32_t), cap * sizeof(uint32_t));
+        if (!t)
+            return 0;
+        bn->tri[bi] = t;
+        bn->cap[bi] = cap;
+    }
+    bn->tri[bi][bn->count[bi]++] = tri;
+    return 1;
+}
+
+typedef struct side_ctx {
+    vb_volume* vol;
+    const vb_mesh* mesh;
+    const double* ix; /* index-space vertex positions, 3 a vertex */
+    const double* box; /* per triangle: its index-space box, lo[3] then hi[3] */
+    side_bins* bins;
+    uint32_t* closest; /* per texel: closest triangle + 1 (0: none) */
+    const int32_t* tri_zone;
+    const float* tangents; /* the bake's, 4 a texel slot: which zones are one chart */
+    float* side;
+} side_ctx;
+
+#define COMPAT_MAX 8
+/* the coherent fetch's grouping (shaders/volbake_tangent.glsl): within 30 degrees */
+#define COMPAT_COS 0.8660254037844386
+
+/* The zones that the fetch groups with texel s of brick bi: its own, and those of the
+ * texels within 2 (the triangles' reach) whose tangent has the same sign of w and lies
+ * within 30 degrees of its own.  A cut between two zones of one continuous tangent field
+ * (a torus cut open for its uv jump) is no border for the fetch. */
+static int compat_zones(const side_ctx* ctx, const vb_brick* b, size_t bi, int s, int32_t out[COMPAT_MAX])
+{
+    const float* t = &ctx->tangents[4 * (VB_BRICK_TEXELS * bi + (size_t)s)];
+    int n = 0;
+    out[n++] = b->zone[s];
+    if (t[3] == 0.0f)
+        return n;
+    double tl = sqrt((double)t[0] * t[0] + (double)t[1] * t[1] + (double)t[2] * t[2]);
+    const vb_brick* nbk = b;
+    size_t nbi = bi;
+    for (int dz = -2; dz <= 2; ++dz)
+        for (int dy = -2; dy <= 2; ++dy)
+            for (int dx = -2; dx <= 2; ++dx) {
+                int64_t x = (int64_t)b->origin[0] + (s & 7) + dx, y = (int64_t)b->origin[1] + ((s >> 3) & 7) + dy,
+                        z = (int64_t)b->origin[2] + (s >> 6) + dz;
+                if (x < INT32_MIN || y < INT32_MIN || z < INT32_MIN || x > INT32_MAX || y > INT32_MAX || z > INT32_MAX)
+                    continue;
+                if (!nbk || x < nbk->origin[0] || y < nbk->origin[1] || z < nbk->origin[2] || x >= nbk->origin[0] + 8 ||
+                    y >= nbk->origin[1] + 8 || z >= nbk->origin[2] + 8) {
+                    nbi = vb__volume_find_index(ctx->vol, (int32_t)x, (int32_t)y, (int32_t)z);
+                    nbk = nbi == SIZE_MAX ? NULL : vb_volume_brick((vb_volume*)ctx->vol, nbi);
+                    if (!nbk)
+                        continue;
+                }
+                int q = VB_SLOT((int)(x - nbk->origin[0]), (int)(y - nbk->origin[1]), (int)(z - nbk->origin[2]));
+                int32_t zq = nbk->zone[q];
+                int seen = 0;
+                for (int i = 0; i < n; ++i)
+                    seen |= out[i] == zq;
+                if (!zq || seen || n == COMPAT_MAX)
+                    continue;
+                const float* u = &ctx->tangents[4 * (VB_BRICK_TEXELS * nbi + (size_t)q)];
+                double ul = sqrt((double)u[0] * u[0] + (double)u[1] * u[1] + (double)u[2] * u[2]);
+                double d = (double)t[0] * u[0] + (double)t[1] * u[1] + (double)t[2] * u[2];
+                if (u[3] != 0.0f && (u[3] < 0.0f) == (t[3] < 0.0f) && d >= COMPAT_COS * tl * ul)
+                    out[n++] = zq;
+            }
+    return n;
+}
+
+/* a lower bound of the squared distance from p to triangle t: to its box */
+static double box_dist2(const double* box, uint32_t t, const double p[3])
+{
+    const double* b = &box[6 * (size_t)t];
+    double d2 = 0.0;
+    for (int c = 0; c < 3; ++c) {
+        double d = p[c] < b[c] ? b[c] - p[c] : (p[c] > b[3 + c] ? p[c] - b[3 + c] : 0.0);
+        d2 += d * d;
+    }
+    return d2;
+}
+
+static double dist2_to(const double p[3], const double* ix, const uint32_t* idx)
+{
+    const double *a = &ix[3 * (size_t)idx[0]], *b = &ix[3 * (size_t)idx[1]], *c = &ix[3 * (size_t)idx[2]];
+    double w[3], d2 = 0.0;
+    vb__closest_barycentric(p, a, b, c, w);
+    for (int k = 0; k < 3; ++k) {
+        double q = w[0] * a[k] + w[1] * b[k] + w[2] * c[k] - p[k];
+        d2 += q * q;
+    }
+    return d2;
+}
+
+/* pass 1: every active texel's closest triangle (ties: the first in mesh order) */
+static void closest_brick(void* p, size_t bi, int thread)
+{
+    (void)thread;
+    side_ctx* ctx = (side_ctx*)p;
+    vb_brick* b = vb_volume_brick(ctx->vol, bi);
+    for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+        uint32_t* out = &ctx->closest[VB_BRICK_TEXELS * bi + (size_t)s];
+        *out = 0;
+        if (!b->zone[s] || !VB_ACTIVE_GET(b, s))
+            continue;
+        double pt[3] = {b->origin[0] + (s & 7), b->origin[1] + ((s >> 3) & 7), b->origin[2] + (s >> 6)};
+        double best = INFINITY;
+        for (uint32_t i = 0; i < ctx->bins->count[bi]; ++i) {
+            uint32_t t = ctx->bins->tri[bi][i];
+            if (!(box_dist2(ctx->box, t, pt) < best))
+                continue; /* cannot be closer (nor tie: ties keep the first) */
+            double d2 = dist2_to(pt, ctx->ix, &ctx->mesh->indices[3 * (size_t)t]);
+            if (d2 < best) {
+                best = d2;
+                *out = t + 1;
+            }
+        }
+    }
+}
+
+/* pass 2: the side of every active texel */
+static void side_brick(void* p, size_t bi, int thread)
+{
+    (void)thread;
+    side_ctx* ctx = (side_ctx*)p;
+    vb_brick* b = vb_volume_brick(ctx->vol, bi);
+    /* a brick whose triangles are all of one zone: no border within reach (the loop
+     * below would find other = inf for that zone's texels, own = inf for the rest) */
+    int32_t only = 0;
+    int mixed = 0;
+    for (uint32_t i = 0; i < ctx->bins->count[bi] && !mixed; ++i) {
+        int32_t tz = ctx->tri_zone[ctx->bins->tri[bi][i]];
+        if (tz && only && tz != only)
+            mixed = 1;
+        else if (tz)
+            only = tz;
+    }
+    for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+        float* out = &ctx->side[VB_BRICK_TEXELS * bi + (size_t)s];
+        if (!mixed) {
+            *out = b->zone[s] == only || !only || !VB_ACTIVE_GET(b, s) ? (float)VB_SIDE_MAX : 0.0f;
+            continue;
+        }
+        *out = (float)VB_SIDE_MAX;
+        int32_t z = b->zone[s];
+        if (!z || !VB_ACTIVE_GET(b, s))
+            continue;
+        double pt[3] = {b->origin[0] + (s & 7), b->origin[1] + ((s >> 3) & 7), b->origin[2] + (s >> 6)};
+        double own = INFINITY, other = INFINITY;
+        int32_t compat[COMPAT_MAX];
+        int nc = compat_zones(ctx, b, bi, s, compat);
+        for (uint32_t i = 0; i < ctx->bins->count[bi]; ++i) {
+            uint32_t t = ctx->bins->tri[bi][i];
+            int32_t tz = ctx->tri_zone[t];
+            int mine = 0;
+            for (int c = 0; c < nc; ++c)
+                mine |= compat[c] == tz;
+            if (!tz || !(box_dist2(ctx->box, t, pt) < (mine ? own : other)))
+                continue;
+            double d2 = dist2_to(pt, ctx->ix, &ctx->mesh->indices[3 * (size_t)t]);
+            if (mine) {
+                if (d2 < own)
+                    own = d2;
+            } else if (d2 < other) {
+                other = d2;
+            }
+        }
+        if (isinf(other))
+            continue; /* no other chart within reach: deep inside */
+        if (isinf(own)) {
+            *out = 0.0f; /* no triangle of its own chart near: no say in the choice */
+            continue;
+        }
+        double x = sqrt(fmax(other - own, 0.0));
+        *out = (float)fmin(x, (double)VB_SIDE_MAX);
+    }
+}
+
+/* Triangle idx passes within 2 texels of the brick (its closest point to the brick's
+ * centre is within the half-diagonal + 2): binning by box alone would hand every brick a
+ * huge triangle (a node scaled by 1e30) that crosses the grid's box far from its texels
+ * (tests/cli/hostile/limit_outlier.sh).  Non-finite distances are not near. */
+static int near_brick(const vb_brick* b, const double* ix, const uint32_t* idx)
+{
+    double c[3] = {b->origin[0] + 3.5, b->origin[1] + 3.5, b->origin[2] + 3.5};
+    double r = 3.5 * 1.7320508075688772 + 2.0;
+    return dist2_to(c, ix, idx) <= r * r;
+}
+
+vb_result vb_border_sides(vb_volume* vol, const vb_mesh* mesh, const float* tangents, int all_primitives, int threads,
+                          float* side, vb_error* err)
+{
+    size_t nb = vb_volume_brick_count(vol);
+    for (size_t i = 0; i < nb * VB_BRICK_TEXELS; ++i)
+        side[i] = (float)VB_SIDE_MAX;
+    vb_affine w2i;
+    if (!vb_affine_invert(vb_volume_transform(vol), &w2i))
+        return VB_OK; /* a singular transform: the bake refused it earlier */
+    vb_result r = VB_OK;
+    side_bins bn = {NULL, NULL, NULL};
+    double* ix = (double*)vb_malloc((3 * (size_t)mesh->vertex_count + 1) * sizeof(double));
+    int32_t* tri_zone = (int32_t*)vb_calloc((size_t)mesh->triangle_count + 1, sizeof(int32_t));
+    uint32_t* votes = (uint32_t*)vb_calloc((size_t)mesh->triangle_count + 1, sizeof(uint32_t));
+    double* box = (double*)vb_calloc(6 * (size_t)mesh->triangle_count + 1, sizeof(double));
+    uint32_t* closest = (uint32_t*)vb_malloc((nb * VB_BRICK_TEXELS + 1) * sizeof(uint32_t));
+    bn.tri = (uint32_t**)vb_calloc(nb + 1, sizeof(uint32_t*));
+    bn.count = (uint32_t*)vb_calloc(nb + 1, sizeof(uint32_t));
+    bn.cap = (uint32_t*)vb_calloc(nb + 1, sizeof(uint32_t));
+    if (!ix || !tri_zone || !votes || !box || !closest || !bn.tri || !bn.count || !bn.cap) {
+        r = vb_error_set(err, VB_E_NOMEM, "out of memory for the seam sides");
+        goto done;
+    }
+    for (size_t v = 0; v < mesh->vertex_count; ++v) {
+        double w[3] = {mesh->positions[3 * v], mesh->positions[3 * v + 1], mesh->positions[3 * v + 2]};
+        vb_affine_apply(&w2i, w, &ix[3 * v]);
+    }
+    /* bin every used triangle to the bricks within 2 texels of its box */
+    for (size_t pi = 0; pi < mesh->primitive_count; ++pi) {
+        const vb_primitive* pr = &mesh->primitives[pi];
+        if (!all_primitives && !(pr->flags & VB_PRIM_SELECTED))
+            continue;
+        for (uint32_t t = pr->first_triangle; t < pr->first_triangle + pr->triangle_count; ++t) {
+            const uint32_t* idx = &mesh->indices[3 * (size_t)t];
+            double lo[3], hi[3];
+            int ok = 1;
+            double* tb = &box[6 * (size_t)t];
+            for (int c = 0; c < 3; ++c) {
+                tb[c] = fmin(ix[3 * (size_t)idx[0] + c], fmin(ix[3 * (size_t)idx[1] + c], ix[3 * (size_t)idx[2] + c]));
+                tb[3 + c] = fmax(ix[3 * (size_t)idx[0] + c], fmax(ix[3 * (size_t)idx[1] + c], ix[3 * (size_t)idx[2] + c]));
+                lo[c] = tb[c] - 2.0;
+                hi[c] = tb[3 + c] + 2.0;
+                ok &= isfinite(lo[c]) && isfinite(hi[c]);
+            }
+            double e1[3], e2[3], x[3];
+            for (int c = 0; c < 3; ++c) {
+                e1[c] = ix[3 * (size_t)idx[1] + c] - ix[3 * (size_t)idx[0] + c];
+                e2[c] = ix[3 * (size_t)idx[2] + c] - ix[3 * (size_t)idx[0] + c];
+            }
+            x[0] = e1[1] * e2[2] - e1[2] * e2[1];
+            x[1] = e1[2] * e2[0] - e1[0] * e2[2];
+            x[2] = e1[0] * e2[1] - e1[1] * e2[0];
+            double xl = sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+            if (!ok || !(xl > 0.0) || !isfinite(xl))
+                continue; /* degenerate (as for the shading normals), or past double's range */
+            /* the bricks whose origin lies in [floor8(lo), hi]: walked when there are fewer
+             * such positions than bricks, else every brick is tested (a huge triangle) */
+            double span = 1.0;
+            int64_t blo[3], bhi[3];
+            for (int c = 0; c < 3; ++c) { /* clamped in double: a huge double to int is UB */
+                lo[c] = fmin(fmax(lo[c], -2147483000.0), 2147483000.0);
+                hi[c] = fmin(fmax(hi[c], -2147483000.0), 2147483000.0);
+                blo[c] = (int64_t)vb__brick_floor((int32_t)floor(lo[c]));
+                bhi[c] = (int64_t)floor(hi[c]);
+                span *= bhi[c] < blo[c] ? 0.0 : (double)((bhi[c] - blo[c]) / 8 + 1);
+            }
+            if (span == 0.0)
+                continue;
+            if (span <= (double)nb) {
+                for (int64_t bz = blo[2]; bz <= bhi[2]; bz += 8)
+                    for (int64_t by = blo[1]; by <= bhi[1]; by += 8)
+                        for (int64_t bx = blo[0]; bx <= bhi[0]; bx += 8) {
+                            size_t bi = vb__volume_find_index(vol, (int32_t)bx, (int32_t)by, (int32_t)bz);
+                            if (bi != SIZE_MAX && near_brick(vb_volume_brick(vol, bi), ix, idx) && !add(&bn, bi, t)) {
+                                r = vb_error_set(err, VB_E_NOMEM, "out of memory for the seam sides");
+                                goto done;
+                            }
+                        }
+            } else {
+                for (size_t bi = 0; bi < nb; ++bi) {
+                    const vb_brick* b = vb_volume_brick(vol, bi);
+                    int in = 1;
+                    for (int c = 0; c < 3; ++c)
+                        in &= (double)b->origin[c] + 7.0 >= lo[c] && (double)b->origin[c] <= hi[c];
+                    if (in && near_brick(b, ix, idx) && !add(&bn, bi, t)) {
+                        r = vb_error_set(err, VB_E_NOMEM, "out of memory for the seam sides");
+                        goto done;
+                    }
+                }
+            }
+        }
+    }
+    side_ctx ctx = {vol, mesh, ix, box, &bn, closest, tri_zone, tangents, side};
+    vb_parallel_for(nb, threads, closest_brick, &ctx);
+    /* a triangle's zone: the majority (Boyer-Moore, in texel order) of its closest texels */
+    for (size_t bi = 0; bi < nb; ++bi) {
+        const vb_brick* b = vb_volume_brick(vol, bi);
+        for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+            uint32_t t = closest[VB_BRICK_TEXELS * bi + (size_t)s];
+            if (!t--)
+                continue;
+            if (votes[t] == 0) {
+                tri_zone[t] = b->zone[s];
+                votes[t] = 1;
+            } else if (tri_zone[t] == b->zone[s]) {
+                votes[t]++;
+            } else {
+                votes[t]--;
+            }
+        }
+    }
+    vb_parallel_for(nb, threads, side_brick, &ctx);
+done:
+    if (bn.tri)
+        for (size_t i = 0; i < nb; ++i)
+            vb_free(bn.tri[i]);
+    vb_free(bn.tri);
+    vb_free(bn.count);
+    vb_free(bn.cap);
+    vb_free(ix);
+    vb_free(tri_zone);
+    vb_free(votes);
+    vb_free(box);
+    vb_free(closest);
+    return r;
+}
+
+float vb_side_to_w_magnitude(float side)
+{
+    float x = side > 0.0f ? (side < (float)VB_SIDE_MAX ? side : (float)VB_SIDE_MAX) : 0.0f;
+    return 0.5f + 0.5f * x / (float)VB_SIDE_MAX;
+}
