@@ -6,6 +6,7 @@
 #   --preserve  keep the scratch folders (printed)   --update  rewrite .stdout.exact files
 # The environment: VOLBAKE (the binary), TOOLS (tests/tools), PY (Debian's python3),
 # EXEC_PREFIX (e.g. "valgrind -q") is put in front of every volbake call via $VB.
+# A failure prints the script's last commands from a second run under sh -x ("failed here").
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
 preserve=0; update=0
@@ -56,7 +57,15 @@ for t in $list; do
   else
     failed=$((failed + 1)); failures="$failures $name"
     echo "FAIL $name: $why"
-    echo "---- stdout"; tail -n 20 "$dir/.stdout"; echo "---- stderr"; tail -n 20 "$dir/.stderr"; echo "----"
+    echo "---- stdout"; tail -n 20 "$dir/.stdout"; echo "---- stderr"; tail -n 20 "$dir/.stderr"
+    # the failing command: the script again under sh -x in a fresh folder (only on a
+    # failure, so a passing run costs nothing; the trace cannot share the first run's
+    # stderr, which the .glob files and the scripts' own 2> redirections read)
+    mkdir -p "$dir.trace"
+    (cd "$dir.trace" && sh -x "$t" >"$dir.trace/.out" 2>&1); trc=$?
+    echo "---- last commands (sh -x, a second run: exit $trc)"
+    grep '^+' "$dir.trace/.out" | tail -n 6 | sed '$s/^/failed here: /'
+    echo "----"
   fi
 done
 if [ "$preserve" = 1 ]; then echo "scratch folders kept in $scratch_root"; else rm -rf "$scratch_root"; fi
