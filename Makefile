@@ -132,6 +132,11 @@ MUTATIONS ?= 1000
 mutate: deps $(BIN)
 	/usr/bin/python3 tests/fuzz/mutate.py $(BIN) $(BUILD)/mutate --count $(MUTATIONS)
 
+# the golden bake outputs tests/cli/golden/compare.sh compares with cmp, made again (after a
+# deliberate change of an output format; README: Contributing)
+golden: all
+	@sh tests/golden/make.sh $(abspath build/volbake) tests/golden/files
+
 # ---- samples and the demo
 SAMPLES := torus64 sphere48_mirror cylinder32_skew
 samples: all

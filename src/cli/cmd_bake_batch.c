@@ -3,29 +3,19 @@
  * process, a progress line for the batch, a summary naming every failure, the worst exit
  * code.
  *
- * Manifest: one job a line, either bake's own arguments (MESH GRID -o OUT [OPTIONS], with
- * "double" or 'single' quotes and \ escapes) or a JSON object {"mesh", "grid", "output",
- * "depfile", "force", "options": "..." or [...]} (mesh null or absent: --no-mesh).  Blank
- * lines and lines starting with # are skipped.  Relative paths are relative to the
- * manifest's folder, so a manifest can be moved with its assets (stdin: the current one).
+ * Manifest lines: manifest.h.  Relative paths are relative to the manifest's folder, so a
+ * manifest can be moved with its assets (stdin: the current one).
  * Folder mode: every X.vdb of DIR with an X.gltf, X.glb or X.obj (that order) next to it
  * becomes DIR/X.* -> OUTDIR/X.EXT; a mesh without a grid is listed as skipped. */
 #define _POSIX_C_SOURCE 200809L
 #include "cli.h"
+#include "manifest.h"
 
-#include <ctype.h>
 #include <dirent.h>
 #include <errno.h>
-#include <fcntl.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <unistd.h>
-
-/* Manifest limits (man page LIMITS; exit 2 naming the line): words a line may have,
- * bytes a line may have (a line is read into memory whole). */
-#define MAX_LINE_TOKENS 128
-#define MAX_LINE_BYTES 65536
 
 int cli_is_dir(const char* path)
 {
@@ -33,259 +23,18 @@ int cli_is_dir(const char* path)
     return stat(path, &st) == 0 && S_ISDIR(st.st_mode);
 }
 
-/* ------------------------------------------------------------------ strings kept for the run */
-
-typedef struct pool {
-    char** s;
-    size_t n, cap;
-} pool;
-
-static char* pool_keep(pool* p, char* s)
-{
-    if (!s)
-        return NULL;
-    if (p->n == p->cap) {
-        size_t cap = p->cap ? 2 * p->cap : 64;
-        char** g = realloc(p->s, cap * sizeof(char*));
-        if (!g) {
-            free(s);
-            return NULL;
-        }
-        p->s = g, p->cap = cap;
-    }
-    return p->s[p->n++] = s;
-}
-
-static char* pool_printf(pool* p, const char* a, const char* b, const char* c)
-{
-    size_t n = strlen(a) + strlen(b) + strlen(c) + 1;
-    char* s = malloc(n);
-    if (s)
-        snprintf(s, n, "%s%s%s", a, b, c);
-    return pool_keep(p, s);
-}
-
-static void pool_free(pool* p)
-{
-    for (size_t i = 0; i < p->n; ++i)
-        free(p->s[i]);
-    free(p->s);
-}
-
 /* dir + path for a relative path (dir "" or path absolute: path itself) */
-static const char* resolve(pool* p, const char* dir, const char* path)
+static const char* resolve(cli_strings* p, const char* dir, const char* path)
 {
     if (!path || !*dir || path[0] == '/')
         return path;
-    return pool_printf(p, dir, "/", path);
-}
-
-/* ------------------------------------------------------------------ manifest lines */
-
-/* Splits a text line into words in place: whitespace separates, quotes group, \ escapes.
- * Returns the count, -1 for an unterminated quote, -2 for more than max words. */
-static int split_words(char* s, char** word, int max)
-{
-    int n = 0;
-    char* out = s;
-    while (*s) {
-        while (*s && isspace((unsigned char)*s))
-            ++s;
-        if (!*s)
-            break;
-        if (n == max)
-            return -2;
-        word[n++] = out;
-        char quote = 0;
-        while (*s && (quote || !isspace((unsigned char)*s))) {
-            if (!quote && (*s == '"' || *s == '\'')) {
-                quote = *s++;
-            } else if (quote && *s == quote) {
-                quote = 0, ++s;
-            } else if (*s == '\\' && s[1] && quote != '\'') {
-                *out++ = s[1], s += 2;
-            } else {
-                *out++ = *s++;
-            }
-        }
-        if (quote)
-            return -1;
-        if (*s)
-            ++s;
-        *out++ = 0;
-    }
-    return n;
-}
-
-/* A JSON string at *p (after its opening quote) into a new text; NULL on a syntax error. */
-static char* json_string(const char** p)
-{
-    const char* s = *p;
-    size_t cap = strlen(s) + 1, n = 0;
-    char* out = malloc(cap);
-    if (!out)
-        return NULL;
-    while (*s && *s != '"') {
-        char c = *s++;
-        if (c == '\\') {
-            switch (*s++) {
-            case '"': c = '"'; break;
-            case '\\': c = '\\'; break;
-            case '/': c = '/'; break;
-            case 'n': c = '\n'; break;
-            case 't': c = '\t'; break;
-            default: free(out); return NULL; /* \u and others: not in paths or options */
-            }
-        }
-        out[n++] = c;
-    }
-    if (*s != '"') {
-        free(out);
-        return NULL;
-    }
-    out[n] = 0;
-    *p = s + 1;
-    return out;
-}
-
-static void skip_ws(const char** p)
-{
-    while (isspace((unsigned char)**p))
-        ++*p;
-}
-
-/* {"mesh": ..., "grid": ..., "output": ..., "depfile": ..., "force": true, "options": ...} as
- * bake arguments; returns the word count or -1 with *why set (a key given twice, or a value
- * of the wrong type, is named: never "last wins"). */
-static int json_words(const char* s, pool* p, char** word, int max, const char** why, char* why_buf,
-                      size_t why_size)
-{
-    int n = 0, have_mesh = 0;
-    char* mesh = NULL;
-    unsigned seen = 0;
-    static const char* const keys[] = {"mesh", "grid", "output", "depfile", "force", "options"};
-    *why = "not a JSON object";
-    vb_error derr;
-    memset(&derr, 0, sizeof(derr));
-    if (vb_json_check_depth(s, strlen(s), "line", &derr) != VB_OK) { /* the same limit as every JSON read */
-        snprintf(why_buf, why_size, "JSON nested deeper than %d levels", VB_JSON_MAX_DEPTH);
-        *why = why_buf;
-        return -1;
-    }
-    skip_ws(&s);
-    if (*s++ != '{')
-        return -1;
-    skip_ws(&s);
-    if (*s == '}')
-        s++;
-    else
-        for (;;) {
-            skip_ws(&s);
-            *why = "not a JSON object (a key must be a \"string\")";
-            if (*s++ != '"')
-                return -1;
-            char* key = pool_keep(p, json_string(&s));
-            skip_ws(&s);
-            if (!key || *s++ != ':')
-                return -1;
-            skip_ws(&s);
-            int k = 0;
-            while (k < 6 && strcmp(key, keys[k]))
-                ++k;
-            if (k == 6) {
-                *why = "unknown key (mesh, grid, output, depfile, force, options)";
-                return -1;
-            }
-            if (seen & (1u << k)) {
-                snprintf(why_buf, why_size, "key \"%s\" is given twice", key);
-                *why = why_buf;
-                return -1;
-            }
-            seen |= 1u << k;
-            static const char* const expect[] = {"a string or null", "a string", "a string", "a string",
-                                                 "true or false", "a string or an array of strings"};
-            snprintf(why_buf, why_size, "key \"%s\" must be %s", key, expect[k]);
-            *why = why_buf;
-            static char none[] = "", out_flag[] = "-o", dep_flag[] = "--depfile";
-            char* opt = k == 1 ? none : k == 2 ? out_flag : k == 3 ? dep_flag : NULL;
-            if (k == 0) {
-                if (!strncmp(s, "null", 4))
-                    s += 4;
-                else if (*s++ == '"' && (mesh = pool_keep(p, json_string(&s))))
-                    have_mesh = 1;
-                else
-                    return -1;
-            } else if (k == 4) {
-                if (!strncmp(s, "true", 4)) {
-                    if (n >= max)
-                        return -1;
-                    word[n++] = "--force", s += 4;
-                } else if (!strncmp(s, "false", 5)) {
-                    s += 5;
-                } else {
-                    return -1;
-                }
-            } else if (opt) {
-                char* v;
-                if (*s++ != '"' || !(v = pool_keep(p, json_string(&s))) || n + 2 > max)
-                    return -1;
-                if (*opt)
-                    word[n++] = opt;
-                word[n++] = v;
-            } else {
-                if (*s == '"') {
-                    ++s;
-                    char* v = pool_keep(p, json_string(&s));
-                    int w = v ? split_words(v, word + n, max - n) : -1;
-                    if (w < 0)
-                        return -1;
-                    n += w;
-                } else if (*s++ == '[') {
-                    for (skip_ws(&s); *s != ']';) {
-                        char* v;
-                        if (*s++ != '"' || !(v = pool_keep(p, json_string(&s))) || n >= max)
-                            return -1;
-                        word[n++] = v;
-                        skip_ws(&s);
-                        if (*s == ',')
-                            ++s, skip_ws(&s);
-                    }
-                    ++s;
-                } else {
-                    return -1;
-                }
-            }
-            *why = "not a JSON object (expected , or } after a value)";
-            skip_ws(&s);
-            if (*s == ',') {
-                ++s;
-                continue;
-            }
-            if (*s++ != '}')
-                return -1;
-            break;
-        }
-    *why = "text after the JSON object";
-    skip_ws(&s);
-    if (*s)
-        return -1;
-    *why = "too many words";
-    if (n + 1 > max)
-        return -1;
-    if (have_mesh) { /* MESH goes first, before GRID */
-        memmove(word + 1, word, (size_t)n * sizeof(char*));
-        word[0] = mesh;
-        ++n;
-    } else {
-        word[n++] = "--no-mesh";
-    }
-    return n;
+    return cli_strings_cat(p, dir, "/", path);
 }
 
 /* ------------------------------------------------------------------ the jobs */
 
 typedef struct batch {
-    pool strings;
+    cli_strings strings;
     vb_batch_item* items;
     size_t count, cap;
     size_t skipped_meshes; /* folder mode: meshes without a grid */
@@ -319,7 +68,7 @@ static int finish_job(batch* b, vb_batch_item* it, cli_bake_args* la, const char
     j->output_path = resolve(&b->strings, dir, j->output_path);
     j->depfile_path = resolve(&b->strings, dir, j->depfile_path);
     char* opts = malloc(512);
-    if (!opts || !pool_keep(&b->strings, opts) || !j->grid_path || (la->pos[0] && !la->no_mesh && !j->mesh_path))
+    if (!opts || !cli_strings_keep(&b->strings, opts) || !j->grid_path || (la->pos[0] && !la->no_mesh && !j->mesh_path))
         return cli_fail(VB_E_NOMEM, NULL);
     cli_bake_options_text(j, la->no_mesh, opts, 512);
     j->options_text = opts;
@@ -330,136 +79,32 @@ static int finish_job(batch* b, vb_batch_item* it, cli_bake_args* la, const char
     }
     it->job = *j;
     it->name = j->output_path ? j->output_path : j->grid_path;
-    it->origin = pool_printf(&b->strings, where, "", ""); /* NULL (out of memory): the name is used */
+    it->origin = cli_strings_cat(&b->strings, where, "", ""); /* NULL (out of memory): the name is used */
     return -1;
-}
-
-/* One manifest line into buf (at most MAX_LINE_BYTES; the newline dropped): its length,
- * -1 at the end, -2 for a longer line (a line is never read into memory whole). */
-static long read_line(FILE* f, char* buf)
-{
-    long n = 0;
-    int c;
-    while ((c = getc_unlocked(f)) != EOF && c != '\n') {
-        if (n == MAX_LINE_BYTES)
-            return -2;
-        buf[n++] = (char)c;
-    }
-    buf[n] = 0;
-    return c == EOF && n == 0 ? -1 : n;
-}
-
-/* The manifest: "-" is stdin; a path under /dev/ or /proc/ (/dev/stdin, <(...)) is a
- * stream; any other path must be a regular file, checked without blocking (a FIFO nobody
- * writes must not hang the batch; *regular = -1 then).  Relative paths resolve against the
- * manifest's folder for a regular file, against the current folder for a stream: its
- * folder says nothing about the jobs. */
-static FILE* open_manifest(const char* path, int* regular)
-{
-    *regular = 0;
-    if (!strcmp(path, "-"))
-        return stdin;
-    int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
-    struct stat st;
-    if (fd < 0)
-        return NULL;
-    int flags = fcntl(fd, F_GETFL);
-    /* /dev/stdin, /dev/fd/N (<(...)), /proc/self/fd/N name a stream someone already writes,
-     * even when it is a redirected file; any other path must be a regular file */
-    const int stream = !strncmp(path, "/dev/", 5) || !strncmp(path, "/proc/", 6);
-    if (fstat(fd, &st) != 0 || S_ISDIR(st.st_mode) || (!stream && !S_ISREG(st.st_mode)) || flags < 0 ||
-        fcntl(fd, F_SETFL, flags & ~O_NONBLOCK) != 0) {
-        close(fd);
-        *regular = -1;
-        return NULL;
-    }
-    *regular = S_ISREG(st.st_mode) && !stream;
-    FILE* f = fdopen(fd, "r");
-    if (!f)
-        close(fd);
-    return f;
 }
 
 static int read_manifest(batch* b, const cli_bake_args* defaults)
 {
-    const char* path = defaults->batch;
-    int regular;
-    FILE* f = open_manifest(path, &regular);
-    if (!f) {
-        if (regular < 0)
-            cli_error("%s: not a regular file (a stream is read as - or /dev/stdin)", path);
-        else
-            cli_error("%s: cannot open: %s", path, strerror(errno));
-        return 4;
-    }
-    const char* slash = regular ? strrchr(path, '/') : NULL;
-    char* dir = slash ? strndup(path, (size_t)(slash - path + (slash == path))) : strdup("");
-    if (!dir || !pool_keep(&b->strings, dir)) {
-        if (f != stdin)
-            fclose(f);
-        return cli_fail(VB_E_NOMEM, NULL);
-    }
-    char* line = malloc(MAX_LINE_BYTES + 1);
-    if (!line) {
-        if (f != stdin)
-            fclose(f);
-        return cli_fail(VB_E_NOMEM, NULL);
-    }
-    long len;
-    int rc = -1;
-    for (unsigned lineno = 1; rc < 0 && (len = read_line(f, line)) != -1; ++lineno) {
-        if (len == -2) {
-            cli_error("%s:%u: line longer than %d bytes", path, lineno, MAX_LINE_BYTES);
-            rc = 2;
+    cli_manifest m;
+    int rc = cli_manifest_open(&m, defaults->batch, &b->strings) == CLI_MANIFEST_JOB ? -1 : m.exit_code;
+    for (int got; rc < 0 && (got = cli_manifest_next(&m, &b->strings)) != CLI_MANIFEST_END;) {
+        if (got == CLI_MANIFEST_FAIL) {
+            rc = m.exit_code;
             break;
         }
-        if ((size_t)len != strlen(line)) {
-            cli_error("%s:%u: line holds a NUL byte", path, lineno);
-            rc = 2;
-            break;
-        }
-        char* s = line;
-        while (*s && isspace((unsigned char)*s))
-            ++s;
-        if (!*s || *s == '#')
-            continue;
-        char where[1100];
-        snprintf(where, sizeof(where), "%s:%u", path, lineno);
-        char* copy = pool_keep(&b->strings, strdup(s));
-        char* word[MAX_LINE_TOKENS + 2]; /* "bake", the words, NULL */
-        char why_buf[128];
-        const char* why = "unterminated quote";
-        word[0] = "bake"; /* getopt's argv[0] */
-        int n = !copy           ? -1
-                : *copy == '{' ? json_words(copy, &b->strings, word + 1, MAX_LINE_TOKENS, &why, why_buf, sizeof(why_buf))
-                               : split_words(copy, word + 1, MAX_LINE_TOKENS);
-        if (n == -2) {
-            snprintf(why_buf, sizeof(why_buf), "more than %d words", MAX_LINE_TOKENS);
-            why = why_buf;
-        }
-        if (n < 0) {
-            cli_error("%s: %s", where, copy ? why : "out of memory");
-            rc = copy ? 2 : 5;
-            break;
-        }
-        word[n + 1] = NULL;
         cli_bake_args la = *defaults;
         vb_batch_item* it = batch_add(b);
         if (!it) {
             rc = cli_fail(VB_E_NOMEM, NULL);
             break;
         }
-        if ((rc = cli_bake_parse(n + 1, word, &la, 1)) >= 0)
+        if ((rc = cli_bake_parse(m.argc, m.argv, &la, 1)) >= 0)
             break;
-        rc = finish_job(b, it, &la, dir, where);
+        rc = finish_job(b, it, &la, m.dir, m.where);
     }
-    free(line);
-    if (ferror(f) && rc < 0) {
-        cli_error("%s: read error", path);
-        rc = 4;
-    }
-    if (f != stdin)
-        fclose(f);
+    if (rc >= 0 && m.error[0])
+        cli_error("%s", m.error);
+    cli_manifest_close(&m);
     return rc;
 }
 
@@ -511,7 +156,7 @@ static int read_folder(batch* b, const cli_bake_args* defaults)
                 break;
             names = g;
         }
-        if (n < cap && (names[n] = pool_keep(&b->strings, strdup(e->d_name))))
+        if (n < cap && (names[n] = cli_strings_keep(&b->strings, strdup(e->d_name))))
             ++n;
     }
     closedir(d);
@@ -523,7 +168,7 @@ static int read_folder(batch* b, const cli_bake_args* defaults)
         char* dot = strrchr(names[i], '.');
         if (!dot)
             continue;
-        char* stem = pool_keep(&b->strings, strndup(names[i], (size_t)(dot - names[i])));
+        char* stem = cli_strings_keep(&b->strings, strndup(names[i], (size_t)(dot - names[i])));
         if (!stem)
             return cli_fail(VB_E_NOMEM, NULL);
         if (!strcmp(dot + 1, "vdb")) {
@@ -532,11 +177,11 @@ static int read_folder(batch* b, const cli_bake_args* defaults)
             const char* mesh = NULL;
             for (int k = 0; k < 3 && !mesh; ++k)
                 if (has_file(in, stem, mesh_ext[k], path, sizeof(path)))
-                    mesh = pool_keep(&b->strings, strdup(path));
-            la.pos[la.npos++] = mesh ? mesh : pool_printf(&b->strings, in, "/", stem); /* fails in the bake, named */
-            la.pos[la.npos++] = pool_printf(&b->strings, in, "/", names[i]);
-            char* o = pool_printf(&b->strings, out, "/", stem);
-            la.job.output_path = o ? pool_printf(&b->strings, o, ".", ext) : NULL;
+                    mesh = cli_strings_keep(&b->strings, strdup(path));
+            la.pos[la.npos++] = mesh ? mesh : cli_strings_cat(&b->strings, in, "/", stem); /* fails in the bake, named */
+            la.pos[la.npos++] = cli_strings_cat(&b->strings, in, "/", names[i]);
+            char* o = cli_strings_cat(&b->strings, out, "/", stem);
+            la.job.output_path = o ? cli_strings_cat(&b->strings, o, ".", ext) : NULL;
             vb_batch_item* it = batch_add(b);
             if (!it || !la.pos[0] || !la.pos[1] || !la.job.output_path)
                 return cli_fail(VB_E_NOMEM, NULL);
@@ -650,12 +295,12 @@ int cmd_bake_batch(cli_bake_args* a)
     }
     if (rc >= 0) {
         free(b.items);
-        pool_free(&b.strings);
+        cli_strings_free(&b.strings);
         return rc;
     }
     if ((rc = check_collisions(&b)) >= 0) {
         free(b.items);
-        pool_free(&b.strings);
+        cli_strings_free(&b.strings);
         return rc;
     }
     vb_batch_options bo;
@@ -694,6 +339,6 @@ int cmd_bake_batch(cli_bake_args* a)
              sum.seconds > 0 ? (double)b.count / sum.seconds : 0.0, sum.concurrent, sum.kernel_threads,
              sum.failed ? "; failures above" : "");
     free(b.items);
-    pool_free(&b.strings);
+    cli_strings_free(&b.strings);
     return sum.exit_code;
 }

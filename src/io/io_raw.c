@@ -8,9 +8,10 @@
  * (exit 3, naming both files), never silently mixed texels, and the up-to-date check bakes
  * such an output again.  A .json without the two fields (hand-written, or older volbake)
  * is read without the check.  The reader
- * walks the .json's top-level object with a small scanner that skips what it does
+ * walks the .json's top-level object with the one JSON reader (json_read.h), skipping what it does
  * not need (the "report" object has keys of the same names, e.g. grid.dims). */
 #include "../vb.h"
+#include "json_read.h"
 
 #include <errno.h>
 #include <math.h>
@@ -190,106 +191,6 @@ vb_result vb_raw_write(const char* path, const vb_texture* tex, const char* repo
 
 /* ------------------------------------------------------------------ read */
 
-typedef struct scan {
-    const char* p;
-    const char* end;
-} scan;
-
-static void skip_ws(scan* s)
-{
-    while (s->p < s->end && (*s->p == ' ' || *s->p == '\t' || *s->p == '\n' || *s->p == '\r'))
-        ++s->p;
-}
-
-static int eat(scan* s, char c)
-{
-    skip_ws(s);
-    if (s->p < s->end && *s->p == c) {
-        ++s->p;
-        return 1;
-    }
-    return 0;
-}
-
-/* A string into buf (truncated to cap - 1; escapes other than \" \\ \/ kept as '?'). */
-static int parse_string(scan* s, char* buf, size_t cap)
-{
-    if (!eat(s, '"'))
-        return 0;
-    size_t n = 0;
-    while (s->p < s->end && *s->p != '"') {
-        char c = *s->p++;
-        if (c == '\\') {
-            if (s->p >= s->end)
-                return 0;
-            char e = *s->p++;
-            c = (e == '"' || e == '\\' || e == '/') ? e : '?';
-            if (e == 'u') /* \uXXXX */
-                for (int i = 0; i < 4 && s->p < s->end; ++i)
-                    ++s->p;
-        }
-        if (n + 1 < cap)
-            buf[n++] = c;
-    }
-    if (cap)
-        buf[n] = 0;
-    return eat(s, '"');
-}
-
-static int parse_number(scan* s, double* v)
-{
-    skip_ws(s);
-    char b[64];
-    size_t n = 0;
-    while (s->p < s->end && n + 1 < sizeof(b) && strchr("+-0123456789.eE", *s->p) && *s->p)
-        b[n++] = *s->p++;
-    b[n] = 0;
-    char* end;
-    errno = 0;
-    *v = strtod(b, &end);
-    return n > 0 && *end == 0 && errno != ERANGE && isfinite(*v);
-}
-
-/* '[' exactly count numbers ']' */
-static int parse_numbers(scan* s, double* v, int count)
-{
-    if (!eat(s, '['))
-        return 0;
-    for (int i = 0; i < count; ++i)
-        if ((i && !eat(s, ',')) || !parse_number(s, &v[i]))
-            return 0;
-    return eat(s, ']');
-}
-
-/* Skips any JSON value (nesting bounded: a hostile file cannot exhaust the stack). */
-static int skip_value(scan* s, int depth)
-{
-    skip_ws(s);
-    if (s->p >= s->end || depth > VB_JSON_MAX_DEPTH)
-        return 0;
-    char c = *s->p;
-    if (c == '"')
-        return parse_string(s, NULL, 0);
-    if (c == '{' || c == '[') {
-        char close = c == '{' ? '}' : ']';
-        ++s->p;
-        if (eat(s, close))
-            return 1;
-        do {
-            if (c == '{' && (!parse_string(s, NULL, 0) || !eat(s, ':')))
-                return 0;
-            if (!skip_value(s, depth + 1))
-                return 0;
-        } while (eat(s, ','));
-        return eat(s, close);
-    }
-    /* number, true, false, null */
-    const char* start = s->p;
-    while (s->p < s->end && strchr("+-0123456789.eEtruefalsn", *s->p) && *s->p)
-        ++s->p;
-    return s->p > start;
-}
-
 /* The pair check's two fields from a .json's top level: *have is 0 when the .json records
  * no checksum (then there is nothing to check), -1 when the fields are malformed. */
 typedef struct pair_record {
@@ -349,23 +250,24 @@ static vb_result verify_pair_file(const char* raw_path, const char* json_path, c
 static void find_pair_record(const uint8_t* json, size_t size, pair_record* rec)
 {
     memset(rec, 0, sizeof(*rec));
-    scan sc = {(const char*)json, (const char*)json + size};
-    int have_size = 0, have_crc = 0, ok = eat(&sc, '{');
-    while (ok && !eat(&sc, '}')) {
+    vb_json_reader sc;
+    vb__json_init(&sc, json, size);
+    int have_size = 0, have_crc = 0, ok = vb__json_eat(&sc, '{');
+    while (ok && !vb__json_eat(&sc, '}')) {
         char key[64], hex[16];
         double v;
-        ok = parse_string(&sc, key, sizeof(key)) && eat(&sc, ':');
+        ok = vb__json_string(&sc, key, sizeof(key), NULL) && vb__json_eat(&sc, ':');
         if (ok && !strcmp(key, "raw_size")) {
-            have_size = parse_number(&sc, &v) && v >= 0 && v == floor(v) && v < 18446744073709551616.0 ? 1 : -1;
+            have_size = vb__json_number(&sc, &v) && v >= 0 && v == floor(v) && v < 18446744073709551616.0 ? 1 : -1;
             rec->size = have_size > 0 ? (uint64_t)v : 0;
             ok = have_size > 0;
         } else if (ok && !strcmp(key, "raw_crc32")) {
-            have_crc = parse_string(&sc, hex, sizeof(hex)) && parse_crc(hex, &rec->crc) ? 1 : -1;
+            have_crc = vb__json_string(&sc, hex, sizeof(hex), NULL) && parse_crc(hex, &rec->crc) ? 1 : -1;
             ok = have_crc > 0;
         } else if (ok) {
-            ok = skip_value(&sc, 0);
+            ok = vb__json_skip(&sc);
         }
-        if (ok && !eat(&sc, ',') && !(sc.p < sc.end && *sc.p == '}'))
+        if (ok && !vb__json_eat(&sc, ',') && vb__json_peek(&sc) != '}')
             ok = 0;
     }
     rec->have = have_size < 0 || have_crc < 0 ? -1 : have_size && have_crc ? 1 : have_size || have_crc ? -1 : 0;
@@ -418,35 +320,38 @@ static vb_result read_report(const char* raw_path, char** kv_out, vb_error* err)
     vb_sb lines;
     memset(&lines, 0, sizeof(lines));
     vb_sb_printf(&lines, "%s", "");
-    scan sc = {(const char*)json, (const char*)json + size};
-    int ok = eat(&sc, '{');
-    while (ok && !eat(&sc, '}')) {
+    vb_json_reader sc;
+    vb__json_init(&sc, json, size);
+    int ok = vb__json_eat(&sc, '{');
+    while (ok && !vb__json_eat(&sc, '}')) {
         char key[64];
-        ok = parse_string(&sc, key, sizeof(key)) && eat(&sc, ':');
-        if (ok && !strcmp(key, "report") && eat(&sc, '{')) {
-            while (ok && !eat(&sc, '}')) {
+        ok = vb__json_string(&sc, key, sizeof(key), NULL) && vb__json_eat(&sc, ':');
+        if (ok && !strcmp(key, "report") && vb__json_eat(&sc, '{')) {
+            while (ok && !vb__json_eat(&sc, '}')) {
                 char k[64], value[1024];
-                ok = parse_string(&sc, k, sizeof(k)) && eat(&sc, ':');
+                ok = vb__json_string(&sc, k, sizeof(k), NULL) && vb__json_eat(&sc, ':');
                 int f = -1;
                 for (int i = 0; i < 4 && ok; ++i)
                     if (!strcmp(k, fields[i]))
                         f = i;
-                skip_ws(&sc);
-                if (ok && f >= 0 && sc.p < sc.end && *sc.p == '"') {
-                    ok = parse_string(&sc, value, sizeof(value));
+                if (ok && f >= 0 && vb__json_peek(&sc) == '"') {
+                    ok = vb__json_string(&sc, value, sizeof(value), NULL);
+                    for (char* c = value; ok && *c; ++c) /* one key=value a line: \n, \t, ... as '?' */
+                        if ((unsigned char)*c < 0x20)
+                            *c = '?';
                     if (ok)
                         vb_sb_printf(&lines, "volbake.%s=%s\n", fields[f], value);
                 } else if (ok) {
-                    ok = skip_value(&sc, 1);
+                    ok = vb__json_skip(&sc);
                 }
-                if (ok && !eat(&sc, ',') && !(sc.p < sc.end && *sc.p == '}'))
+                if (ok && !vb__json_eat(&sc, ',') && vb__json_peek(&sc) != '}')
                     ok = 0;
             }
             break;
         } else if (ok) {
-            ok = skip_value(&sc, 0);
+            ok = vb__json_skip(&sc);
         }
-        if (ok && !eat(&sc, ',') && !(sc.p < sc.end && *sc.p == '}'))
+        if (ok && !vb__json_eat(&sc, ',') && vb__json_peek(&sc) != '}')
             ok = 0;
     }
     vb_free(json);
@@ -490,35 +395,36 @@ vb_result vb_raw_read(const char* path, vb_texture** out, vb_error* err)
     }
 
     /* the top-level object: the fields we need, everything else skipped */
-    scan s = {(const char*)json, (const char*)json + json_bytes};
+    vb_json_reader s;
+    vb__json_init(&s, json, json_bytes);
     double dims[3], imin[3], w2t[16], i2w[16], bytes = 0, vk = -1;
     char format[32] = "";
-    int have_dims = 0, have_imin = 0, have_w2t = 0, have_i2w = 0, have_bytes = 0, ok = eat(&s, '{');
-    if (ok && !eat(&s, '}')) {
+    int have_dims = 0, have_imin = 0, have_w2t = 0, have_i2w = 0, have_bytes = 0, ok = vb__json_eat(&s, '{');
+    if (ok && !vb__json_eat(&s, '}')) {
         do {
             char key[64];
-            if (!parse_string(&s, key, sizeof(key)) || !eat(&s, ':')) {
+            if (!vb__json_string(&s, key, sizeof(key), NULL) || !vb__json_eat(&s, ':')) {
                 ok = 0;
                 break;
             }
             if (!strcmp(key, "dims"))
-                ok = have_dims = parse_numbers(&s, dims, 3);
+                ok = have_dims = vb__json_numbers(&s, dims, 3);
             else if (!strcmp(key, "index_min"))
-                ok = have_imin = parse_numbers(&s, imin, 3);
+                ok = have_imin = vb__json_numbers(&s, imin, 3);
             else if (!strcmp(key, "world_to_texture"))
-                ok = have_w2t = parse_numbers(&s, w2t, 16);
+                ok = have_w2t = vb__json_numbers(&s, w2t, 16);
             else if (!strcmp(key, "index_to_world"))
-                ok = have_i2w = parse_numbers(&s, i2w, 16);
+                ok = have_i2w = vb__json_numbers(&s, i2w, 16);
             else if (!strcmp(key, "bytes"))
-                ok = have_bytes = parse_number(&s, &bytes);
+                ok = have_bytes = vb__json_number(&s, &bytes);
             else if (!strcmp(key, "vk_format"))
-                ok = parse_number(&s, &vk);
+                ok = vb__json_number(&s, &vk);
             else if (!strcmp(key, "format"))
-                ok = parse_string(&s, format, sizeof(format));
+                ok = vb__json_string(&s, format, sizeof(format), NULL);
             else
-                ok = skip_value(&s, 0);
-        } while (ok && eat(&s, ','));
-        ok = ok && eat(&s, '}');
+                ok = vb__json_skip(&s);
+        } while (ok && vb__json_eat(&s, ','));
+        ok = ok && vb__json_eat(&s, '}');
     }
     pair_record rec;
     find_pair_record(json, json_bytes, &rec);
