@@ -101,6 +101,10 @@ $(BUILD)/tests/%: tests/unit/%.c tests/unit/unit.h $(BUILD)/libvolbake.a
 	$(CXX) -x c -std=c11 $(filter-out -MMD -MP,$(COMMON)) $(OPT) -Wall -Wextra -Isrc -c $< -o $@.o
 	$(CXX) $(LDFLAGS_ALL) $@.o $(BUILD)/libvolbake.a $(LIBS) -lcmocka -o $@
 
+# test_manifest tests cli/manifest.c, which is not in libvolbake.a
+$(BUILD)/tests/test_manifest: $(BUILD)/cli/manifest.c.o
+$(BUILD)/tests/test_manifest: LIBS := $(BUILD)/cli/manifest.c.o $(LIBS)
+
 test: deps
 	@$(MAKE) --no-print-directory -j$(JOBS) all $(UNIT_BIN)
 	@$(MAKE) --no-print-directory fuzz-replay

@@ -217,11 +217,13 @@ int vb__json_literal(vb_json_reader* r, const char* word)
 static int skip_value(vb_json_reader* r, int depth)
 {
     const int c = vb__json_peek(r);
-    if (c < 0 || depth > VB_JSON_MAX_DEPTH)
+    if (c < 0)
         return 0;
     if (c == '"')
         return vb__json_string(r, NULL, 0, NULL);
     if (c == '{' || c == '[') {
+        if (depth >= VB_JSON_MAX_DEPTH) /* this one would be level depth + 1: vb_json_check_depth's limit */
+            return 0;
         const char close = c == '{' ? '}' : ']';
         ++r->p;
         if (vb__json_eat(r, close))
