@@ -159,8 +159,17 @@ install: all
 uninstall:
 	rm -f $(DESTDIR)$(BINDIR)/volbake $(DESTDIR)$(MAN1DIR)/volbake.1
 
+FORMAT_SRC = $(wildcard src/*.h src/*/*.c src/*/*.h src/*/*.cpp tests/unit/*.c tests/unit/*.h tests/fuzz/*.c)
 format:
-	clang-format -i $(wildcard src/*.h src/*/*.c src/*/*.h src/*/*.cpp tests/unit/*.c tests/unit/*.h)
+	clang-format -i $(FORMAT_SRC)
+
+# the files `make format` would change and how many lines (none on formatted code; exit 1)
+.PHONY: format-check golden
+format-check:
+	@n=0; for f in $(FORMAT_SRC); do \
+	  c=$$(clang-format "$$f" | diff "$$f" - | grep -c '^<'); \
+	  if [ "$$c" != 0 ]; then echo "$$f: $$c lines"; n=$$((n + c)); fi; \
+	done; echo "format-check: $$n lines would change"; [ "$$n" = 0 ]
 
 clean:
 	rm -rf build

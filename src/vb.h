@@ -550,6 +550,8 @@ void vb_sb_printf(vb_sb* sb, const char* fmt, ...)
     __attribute__((format(printf, 2, 3)))
 #endif
     ;
+void vb_sb_bytes(vb_sb* sb, const void* bytes, size_t n); /* any bytes (a NUL kept after them) */
+void vb_sb_json_string(vb_sb* sb, const char* s);          /* s as a JSON string, escaped */
 void vb_sb_free(vb_sb* sb);
 /* JSON helpers: key may be NULL inside arrays; strings are escaped. */
 void vb_json_begin(vb_sb* sb, const char* key, char open); /* '{' or '[' */
@@ -737,6 +739,9 @@ typedef struct vb_ktx2_header {
     vb_ktx2_sample samples[VB_KTX2_MAX_SAMPLES];
 } vb_ktx2_header;
 
+/* The value of one key of a KTX2 file, reading only the header and key/value data (at most
+ * 1 MiB; past it VB_E_LIMIT); *found = 0 when the key is absent. */
+vb_result vb_ktx2_read_key(const char* path, const char* key, char* buf, size_t buf_size, int* found, vb_error* err);
 /* Parses a KTX2 file's header and DFD; VB_E_INPUT if it is not KTX 2.0 or truncated. */
 vb_result vb_ktx2_parse_header(const void* data, size_t size, const char* name, vb_ktx2_header* out,
                                vb_error* err);

@@ -9,93 +9,16 @@
 #include <stdio.h>
 #include <string.h>
 
-/* A growing byte buffer; an allocation failure sticks and is reported once at the end. */
-typedef struct sbuf {
-    char* data;
-    size_t size, cap;
-    int failed;
-} sbuf;
+/* Text and bytes are built in vb_sb (json_out.c), the one string builder. */
+static void sb_float(vb_sb* b, float f) { vb_sb_printf(b, "%.9g", (double)f); }
 
-static int sb_reserve(sbuf* b, size_t extra)
-{
-    if (b->failed)
-        return 0;
-    if (extra > SIZE_MAX / 2 - b->size) {
-        b->failed = 1;
-        return 0;
-    }
-    if (b->size + extra <= b->cap)
-        return 1;
-    size_t cap = b->cap ? b->cap : 4096;
-    while (cap < b->size + extra)
-        cap *= 2;
-    char* p = (char*)vb_realloc(b->data, b->size, cap);
-    if (!p) {
-        b->failed = 1;
-        return 0;
-    }
-    b->data = p;
-    b->cap = cap;
-    return 1;
-}
-
-static void sb_bytes(sbuf* b, const void* src, size_t n)
-{
-    if (sb_reserve(b, n)) {
-        memcpy(b->data + b->size, src, n);
-        b->size += n;
-    }
-}
-
-#if defined(__GNUC__)
-__attribute__((format(printf, 2, 3)))
-#endif
-static void sb_printf(sbuf* b, const char* fmt, ...)
-{
-    char small[256];
-    va_list ap;
-    va_start(ap, fmt);
-    int n = vsnprintf(small, sizeof(small), fmt, ap);
-    va_end(ap);
-    if (n < 0) {
-        b->failed = 1;
-        return;
-    }
-    if ((size_t)n < sizeof(small)) {
-        sb_bytes(b, small, (size_t)n);
-        return;
-    }
-    if (!sb_reserve(b, (size_t)n + 1))
-        return;
-    va_start(ap, fmt);
-    vsnprintf(b->data + b->size, (size_t)n + 1, fmt, ap);
-    va_end(ap);
-    b->size += (size_t)n;
-}
-
-static void sb_json_string(sbuf* b, const char* s)
-{
-    sb_bytes(b, "\"", 1);
-    for (const unsigned char* p = (const unsigned char*)s; *p; ++p) {
-        if (*p == '"' || *p == '\\')
-            sb_printf(b, "\\%c", *p);
-        else if (*p < 0x20)
-            sb_printf(b, "\\u%04x", *p);
-        else
-            sb_bytes(b, p, 1);
-    }
-    sb_bytes(b, "\"", 1);
-}
-
-static void sb_float(sbuf* b, float f) { sb_printf(b, "%.9g", (double)f); }
-
-static void sb_le32(sbuf* b, uint32_t v)
+static void sb_le32(vb_sb* b, uint32_t v)
 {
     const uint8_t bytes[4] = {(uint8_t)v, (uint8_t)(v >> 8), (uint8_t)(v >> 16), (uint8_t)(v >> 24)};
-    sb_bytes(b, bytes, 4);
+    vb_sb_bytes(b, bytes, 4);
 }
 
-static void sb_floats(sbuf* b, const float* f, size_t n)
+static void sb_floats(vb_sb* b, const float* f, size_t n)
 {
     for (size_t i = 0; i < n; ++i) {
         uint32_t bits;
@@ -130,16 +53,16 @@ static vb_result bin_path_of(const char* path, char* out, size_t out_size, vb_er
 
 /* A file name as a URI: everything but RFC 3986 unreserved characters percent-encoded
  * ('+' too: tinygltf decodes it as a space). */
-static void sb_uri_component(sbuf* b, const char* s)
+static void sb_uri_component(vb_sb* b, const char* s)
 {
     static const char hex[] = "0123456789ABCDEF";
     for (const unsigned char* p = (const unsigned char*)s; *p; ++p) {
         if ((*p >= 'A' && *p <= 'Z') || (*p >= 'a' && *p <= 'z') || (*p >= '0' && *p <= '9') || *p == '-' ||
             *p == '.' || *p == '_' || *p == '~') {
-            sb_bytes(b, p, 1);
+            vb_sb_bytes(b, p, 1);
         } else {
             const char esc[3] = {'%', hex[*p >> 4], hex[*p & 15]};
-            sb_bytes(b, esc, 3);
+            vb_sb_bytes(b, esc, 3);
         }
     }
 }
@@ -179,7 +102,7 @@ vb_result vb_gltf_write(const char* path, const vb_mesh* mesh, const vb_gltf_wri
     const int has_data = nv > 0 && written_prims > 0;
 
     /* ---- the .bin: one tightly packed view per attribute, then every index */
-    sbuf bin = {0};
+    vb_sb bin = {0};
     view views[5];
     int view_count = 0;
     int acc_position = -1, acc_normal = -1, acc_texcoord = -1, acc_tangent = -1;
@@ -195,54 +118,54 @@ vb_result vb_gltf_write(const char* path, const vb_mesh* mesh, const vb_gltf_wri
         for (int a = 0; a < 4; ++a) {
             if (!attrs[a].data)
                 continue;
-            views[view_count] = (view){bin.size, 4 * attrs[a].comps * nv, 34962 /* ARRAY_BUFFER */};
+            views[view_count] = (view){bin.len, 4 * attrs[a].comps * nv, 34962 /* ARRAY_BUFFER */};
             *attrs[a].accessor = view_count++;
             sb_floats(&bin, attrs[a].data, attrs[a].comps * nv);
         }
-        views[view_count++] = (view){bin.size, 12 * mesh->triangle_count, 34963 /* ELEMENT_ARRAY_BUFFER */};
+        views[view_count++] = (view){bin.len, 12 * mesh->triangle_count, 34963 /* ELEMENT_ARRAY_BUFFER */};
         for (size_t i = 0; i < 3 * mesh->triangle_count; ++i)
             sb_le32(&bin, mesh->indices[i]);
     }
 
     /* ---- the JSON */
-    sbuf js = {0};
-    sb_printf(&js, "{\n  \"asset\": {\"version\": \"2.0\"");
+    vb_sb js = {0};
+    vb_sb_printf(&js, "{\n  \"asset\": {\"version\": \"2.0\"");
     if (opt->generator) {
-        sb_printf(&js, ", \"generator\": ");
-        sb_json_string(&js, opt->generator);
+        vb_sb_printf(&js, ", \"generator\": ");
+        vb_sb_json_string(&js, opt->generator);
     }
-    sb_printf(&js, "},\n  \"scene\": 0,\n  \"scenes\": [{\"nodes\": [0]}],\n");
-    sb_printf(&js, "  \"nodes\": [%s],\n", has_data ? "{\"mesh\": 0}" : "{}");
+    vb_sb_printf(&js, "},\n  \"scene\": 0,\n  \"scenes\": [{\"nodes\": [0]}],\n");
+    vb_sb_printf(&js, "  \"nodes\": [%s],\n", has_data ? "{\"mesh\": 0}" : "{}");
     if (has_data) {
         const int material = opt->normal_map_uri != NULL;
-        sb_printf(&js, "  \"meshes\": [{\"primitives\": [");
+        vb_sb_printf(&js, "  \"meshes\": [{\"primitives\": [");
         int acc = view_count - 1; /* attribute accessors are numbered like their views */
         const char* sep = "\n";
         for (size_t p = 0; p < mesh->primitive_count; ++p) {
             if (!mesh->primitives[p].triangle_count)
                 continue;
-            sb_printf(&js, "%s    {\"attributes\": {\"POSITION\": %d", sep, acc_position);
+            vb_sb_printf(&js, "%s    {\"attributes\": {\"POSITION\": %d", sep, acc_position);
             if (acc_normal >= 0)
-                sb_printf(&js, ", \"NORMAL\": %d", acc_normal);
+                vb_sb_printf(&js, ", \"NORMAL\": %d", acc_normal);
             if (acc_texcoord >= 0)
-                sb_printf(&js, ", \"TEXCOORD_0\": %d", acc_texcoord);
+                vb_sb_printf(&js, ", \"TEXCOORD_0\": %d", acc_texcoord);
             if (acc_tangent >= 0)
-                sb_printf(&js, ", \"TANGENT\": %d", acc_tangent);
-            sb_printf(&js, "}, \"indices\": %d%s, \"mode\": 4}", acc++, material ? ", \"material\": 0" : "");
+                vb_sb_printf(&js, ", \"TANGENT\": %d", acc_tangent);
+            vb_sb_printf(&js, "}, \"indices\": %d%s, \"mode\": 4}", acc++, material ? ", \"material\": 0" : "");
             sep = ",\n";
         }
-        sb_printf(&js, "\n  ]}],\n");
+        vb_sb_printf(&js, "\n  ]}],\n");
         if (material) {
-            sb_printf(&js, "  \"materials\": [{\"normalTexture\": {\"index\": 0}}],\n");
-            sb_printf(&js, "  \"textures\": [{\"sampler\": 0, \"source\": 0}],\n");
-            sb_printf(&js, "  \"samplers\": [{\"magFilter\": 9729, \"minFilter\": 9987, \"wrapS\": 10497, "
+            vb_sb_printf(&js, "  \"materials\": [{\"normalTexture\": {\"index\": 0}}],\n");
+            vb_sb_printf(&js, "  \"textures\": [{\"sampler\": 0, \"source\": 0}],\n");
+            vb_sb_printf(&js, "  \"samplers\": [{\"magFilter\": 9729, \"minFilter\": 9987, \"wrapS\": 10497, "
                            "\"wrapT\": 10497}],\n");
-            sb_printf(&js, "  \"images\": [{\"uri\": ");
-            sb_json_string(&js, opt->normal_map_uri);
-            sb_printf(&js, "}],\n");
+            vb_sb_printf(&js, "  \"images\": [{\"uri\": ");
+            vb_sb_json_string(&js, opt->normal_map_uri);
+            vb_sb_printf(&js, "}],\n");
         }
 
-        sb_printf(&js, "  \"accessors\": [\n");
+        vb_sb_printf(&js, "  \"accessors\": [\n");
         float lo[3], hi[3];
         for (int c = 0; c < 3; ++c)
             lo[c] = hi[c] = mesh->positions[c];
@@ -252,47 +175,47 @@ vb_result vb_gltf_write(const char* path, const vb_mesh* mesh, const vb_gltf_wri
                 lo[c] = x < lo[c] ? x : lo[c];
                 hi[c] = x > hi[c] ? x : hi[c];
             }
-        sb_printf(&js, "    {\"bufferView\": %d, \"componentType\": 5126, \"count\": %zu, \"type\": \"VEC3\", \"min\": [",
+        vb_sb_printf(&js, "    {\"bufferView\": %d, \"componentType\": 5126, \"count\": %zu, \"type\": \"VEC3\", \"min\": [",
                   acc_position, nv);
         for (int c = 0; c < 3; ++c) {
             sb_float(&js, lo[c]);
-            sb_printf(&js, c < 2 ? ", " : "], \"max\": [");
+            vb_sb_printf(&js, c < 2 ? ", " : "], \"max\": [");
         }
         for (int c = 0; c < 3; ++c) {
             sb_float(&js, hi[c]);
-            sb_printf(&js, c < 2 ? ", " : "]}");
+            vb_sb_printf(&js, c < 2 ? ", " : "]}");
         }
         if (acc_normal >= 0)
-            sb_printf(&js, ",\n    {\"bufferView\": %d, \"componentType\": 5126, \"count\": %zu, \"type\": \"VEC3\"}",
+            vb_sb_printf(&js, ",\n    {\"bufferView\": %d, \"componentType\": 5126, \"count\": %zu, \"type\": \"VEC3\"}",
                       acc_normal, nv);
         if (acc_texcoord >= 0)
-            sb_printf(&js, ",\n    {\"bufferView\": %d, \"componentType\": 5126, \"count\": %zu, \"type\": \"VEC2\"}",
+            vb_sb_printf(&js, ",\n    {\"bufferView\": %d, \"componentType\": 5126, \"count\": %zu, \"type\": \"VEC2\"}",
                       acc_texcoord, nv);
         if (acc_tangent >= 0)
-            sb_printf(&js, ",\n    {\"bufferView\": %d, \"componentType\": 5126, \"count\": %zu, \"type\": \"VEC4\"}",
+            vb_sb_printf(&js, ",\n    {\"bufferView\": %d, \"componentType\": 5126, \"count\": %zu, \"type\": \"VEC4\"}",
                       acc_tangent, nv);
         for (size_t p = 0; p < mesh->primitive_count; ++p) {
             const vb_primitive* pr = &mesh->primitives[p];
             if (!pr->triangle_count)
                 continue;
-            sb_printf(&js,
+            vb_sb_printf(&js,
                       ",\n    {\"bufferView\": %d, \"byteOffset\": %zu, \"componentType\": 5125, \"count\": %zu, "
                       "\"type\": \"SCALAR\"}",
                       view_count - 1, (size_t)12 * pr->first_triangle, (size_t)3 * pr->triangle_count);
         }
-        sb_printf(&js, "\n  ],\n  \"bufferViews\": [");
+        vb_sb_printf(&js, "\n  ],\n  \"bufferViews\": [");
         for (int v = 0; v < view_count; ++v)
-            sb_printf(&js, "%s\n    {\"buffer\": 0, \"byteOffset\": %zu, \"byteLength\": %zu, \"target\": %d}",
+            vb_sb_printf(&js, "%s\n    {\"buffer\": 0, \"byteOffset\": %zu, \"byteLength\": %zu, \"target\": %d}",
                       v ? "," : "", views[v].offset, views[v].length, views[v].target);
         const char* slash = strrchr(bin_path, '/');
-        sb_printf(&js, "\n  ],\n  \"buffers\": [{\"byteLength\": %zu, \"uri\": \"", bin.size);
+        vb_sb_printf(&js, "\n  ],\n  \"buffers\": [{\"byteLength\": %zu, \"uri\": \"", bin.len);
         sb_uri_component(&js, slash ? slash + 1 : bin_path);
-        sb_printf(&js, "\"}],\n");
+        vb_sb_printf(&js, "\"}],\n");
     }
     /* drop the last ",\n" so that the object closes cleanly */
-    if (js.size >= 2 && !js.failed)
-        js.size -= 2;
-    sb_printf(&js, "\n}\n");
+    if (js.len >= 2 && !js.failed)
+        js.len -= 2;
+    vb_sb_printf(&js, "\n}\n");
 
     if (bin.failed || js.failed) {
         vb_free(bin.data);
@@ -300,9 +223,9 @@ vb_result vb_gltf_write(const char* path, const vb_mesh* mesh, const vb_gltf_wri
         return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", path);
     }
     /* the .bin first, so that a reader never finds a .gltf whose buffer is not there yet */
-    rc = has_data ? vb_file_write_atomic(bin_path, bin.data, bin.size, err) : VB_OK;
+    rc = has_data ? vb_file_write_atomic(bin_path, bin.data, bin.len, err) : VB_OK;
     if (rc == VB_OK) {
-        rc = vb_file_write_atomic(path, js.data, js.size, err);
+        rc = vb_file_write_atomic(path, js.data, js.len, err);
         if (rc != VB_OK && has_data)
             remove(bin_path); /* no half-written pair left behind (SPEC §5) */
     }

@@ -60,7 +60,6 @@ static uint32_t get32(const uint8_t* p)
     return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
 }
 
-static uint64_t get64(const uint8_t* p) { return (uint64_t)get32(p) | (uint64_t)get32(p + 4) << 32; }
 
 /* KTX "typeSize": the component size, or 4 for a PACK32 format */
 static uint32_t type_size(vb_format f)
@@ -491,16 +490,16 @@ vb_result vb_ktx2_decode(const void* data, size_t size, const char* name, vb_tex
     const uint8_t* d = (const uint8_t*)data;
     if (!name)
         name = "<memory>";
-    if (size < sizeof(KTX2_ID) || memcmp(d, KTX2_ID, sizeof(KTX2_ID)) != 0)
-        return vb_error_set(err, VB_E_INPUT, "%s: not a KTX 2.0 file (no KTX 2.0 identifier)", name);
-    if (size < HEADER_BYTES + LEVEL_INDEX_BYTES)
-        return vb_error_set(err, VB_E_INPUT, "%s: truncated KTX2 header (%zu bytes)", name, size);
-
-    uint32_t vk = get32(d + 12), tsize = get32(d + 16);
-    uint32_t dims[3] = {get32(d + 20), get32(d + 24), get32(d + 28)};
-    uint32_t layers = get32(d + 32), faces = get32(d + 36), levels = get32(d + 40), scheme = get32(d + 44);
-    uint32_t dfd_off = get32(d + 48), dfd_len = get32(d + 52), kvd_off = get32(d + 56), kvd_len = get32(d + 60);
-    uint64_t sgd_off = get64(d + 64), sgd_len = get64(d + 72);
+    /* the header and level index are read in one place (io_texture.c), the one info prints */
+    vb_ktx2_header h;
+    vb_result hr = vb_ktx2_parse_header(data, size, name, &h, err);
+    if (hr != VB_OK)
+        return hr;
+    const uint32_t vk = h.vk_format, tsize = h.type_size;
+    const uint32_t dims[3] = {h.pixel_width, h.pixel_height, h.pixel_depth};
+    const uint32_t layers = h.layer_count, faces = h.face_count, levels = h.level_count, scheme = h.supercompression;
+    const uint32_t dfd_off = h.dfd_offset, dfd_len = h.dfd_length, kvd_off = h.kvd_offset, kvd_len = h.kvd_length;
+    const uint64_t sgd_off = h.sgd_offset, sgd_len = h.sgd_length;
 
     vb_format f = VB_FORMAT_COUNT;
     for (int i = 0; i < VB_FORMAT_COUNT; ++i)
@@ -539,7 +538,7 @@ vb_result vb_ktx2_decode(const void* data, size_t size, const char* name, vb_tex
         return vb_error_set(err, VB_E_INPUT, "%s: the DFD does not describe %s", name, info->vk_name);
 
     /* level 0 */
-    uint64_t lvl_off = get64(d + 80), lvl_len = get64(d + 88), lvl_raw = get64(d + 96);
+    const uint64_t lvl_off = h.level_offset, lvl_len = h.level_length, lvl_raw = h.level_uncompressed;
     uint64_t texels = (uint64_t)dims[0] * dims[1];
     if (dims[2] > UINT64_MAX / info->bytes / texels || texels * dims[2] * info->bytes > SIZE_MAX)
         return vb_error_set(err, VB_E_INPUT, "%s: texture too large (%u x %u x %u)", name, dims[0], dims[1], dims[2]);
@@ -661,6 +660,40 @@ vb_result vb_ktx2_read(const char* path, vb_texture** out, char** kv_out, vb_err
     if (r != VB_OK)
         return r;
     r = vb_ktx2_decode(data, size, path, out, kv_out, err);
+    vb_free(data);
+    return r;
+}
+
+/* The key/value data of a volbake KTX2 is a few hundred bytes; more than this is not read
+ * just to look up one key (the caller treats "not found" as "bake again"). */
+#define KEY_READ_MAX ((size_t)1 << 20)
+
+vb_result vb_ktx2_read_key(const char* path, const char* key, char* buf, size_t buf_size, int* found, vb_error* err)
+{
+    *found = 0;
+    FILE* f = NULL;
+    vb_result r = vb_file_open_regular(path, &f, err); /* never blocks on a FIFO */
+    if (r != VB_OK)
+        return r;
+    uint8_t head[HEADER_BYTES + LEVEL_INDEX_BYTES];
+    vb_ktx2_header h;
+    r = vb_ktx2_parse_header(head, fread(head, 1, sizeof(head), f), path, &h, err);
+    const uint64_t need = (uint64_t)h.kvd_offset + h.kvd_length; /* the KVD is read from the file's start */
+    if (r == VB_OK && need > KEY_READ_MAX)
+        r = vb_error_set(err, VB_E_LIMIT, "%s: key/value data ends past %zu bytes", path, KEY_READ_MAX);
+    uint8_t* data = r == VB_OK ? (uint8_t*)vb_malloc(need ? (size_t)need : 1) : NULL;
+    if (r == VB_OK && !data)
+        r = vb_error_set(err, VB_E_NOMEM, "%s: out of memory", path);
+    size_t got = 0;
+    if (r == VB_OK) {
+        rewind(f);
+        got = fread(data, 1, (size_t)need, f);
+        if (ferror(f))
+            r = vb_error_set(err, VB_E_IO, "%s: read error", path);
+    }
+    fclose(f);
+    if (r == VB_OK)
+        r = vb_ktx2_lookup_key(data, got, path, key, buf, buf_size, found, err);
     vb_free(data);
     return r;
 }

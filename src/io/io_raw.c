@@ -70,47 +70,18 @@ static uint32_t crc32_update(uint32_t crc, const uint8_t* p, size_t n)
 
 /* ------------------------------------------------------------------ write */
 
-typedef struct text {
-    char* p;
-    size_t len, cap;
-    int failed;
-} text;
-
-static void put(text* t, const char* s, size_t n)
+static void put_numbers(vb_sb* t, const double* v, int count)
 {
-    if (t->failed)
-        return;
-    if (t->len + n + 1 > t->cap) {
-        size_t cap = t->cap ? t->cap : 1024;
-        while (cap < t->len + n + 1)
-            cap *= 2;
-        char* q = (char*)vb_realloc(t->p, t->cap, cap);
-        if (!q) {
-            t->failed = 1;
-            return;
-        }
-        t->p = q;
-        t->cap = cap;
-    }
-    memcpy(t->p + t->len, s, n);
-    t->len += n;
-    t->p[t->len] = 0;
-}
-
-static void puts_(text* t, const char* s) { put(t, s, strlen(s)); }
-
-static void put_numbers(text* t, const double* v, int count)
-{
-    puts_(t, "[");
+    vb_sb_bytes(t, "[", 1);
     for (int i = 0; i < count; ++i) {
         char b[40];
         if (isfinite(v[i]))
             snprintf(b, sizeof(b), "%s%.17g", i ? ", " : "", v[i]);
         else /* JSON has no inf/nan; a texture transform is always finite anyway */
             snprintf(b, sizeof(b), "%snull", i ? ", " : "");
-        puts_(t, b);
+        vb_sb_printf(t, "%s", b);
     }
-    puts_(t, "]");
+    vb_sb_bytes(t, "]", 1);
 }
 
 vb_result vb_raw_write(const char* path, const vb_texture* tex, const char* report_json, vb_error* err)
@@ -128,36 +99,24 @@ vb_result vb_raw_write(const char* path, const vb_texture* tex, const char* repo
     base = base ? base + 1 : path;
     double i2w[16];
     vb_affine_to_mat4(&tex->index_to_world, i2w);
-    char b[512];
-    text t = {NULL, 0, 0, 0};
-    puts_(&t, "{\n  \"raw\": \"");
-    for (const char* c = base; *c; ++c) { /* JSON string escapes for the file name */
-        if (*c == '"' || *c == '\\') {
-            char esc[2] = {'\\', *c};
-            put(&t, esc, 2);
-        } else if ((unsigned char)*c < 0x20) {
-            snprintf(b, sizeof(b), "\\u%04x", (unsigned)(unsigned char)*c);
-            puts_(&t, b);
-        } else {
-            put(&t, c, 1);
-        }
-    }
-    snprintf(b, sizeof(b),
-             "\",\n  \"raw_size\": %llu,\n  \"raw_crc32\": \"%08x\",\n  \"dims\": [%u, %u, %u],\n  \"format\": \"%s\",\n  \"vk_format\": %u,\n"
+    vb_sb t = {0};
+    vb_sb_printf(&t, "{\n  \"raw\": ");
+    vb_sb_json_string(&t, base);
+    vb_sb_printf(&t,
+             ",\n  \"raw_size\": %llu,\n  \"raw_crc32\": \"%08x\",\n  \"dims\": [%u, %u, %u],\n  \"format\": \"%s\",\n  \"vk_format\": %u,\n"
              "  \"vk_format_name\": \"%s\",\n  \"bytes\": %u,\n  \"layout\": \"x fastest, then y, then z; little-endian\",\n"
              "  \"index_min\": [%d, %d, %d],\n  \"world_to_texture\": ",
              (unsigned long long)tex->data_bytes, (unsigned)crc32_update(0, tex->data, tex->data_bytes),
              tex->dims[0], tex->dims[1], tex->dims[2], info->name, info->vk_format, info->vk_name, info->bytes,
              (int)tex->index_min[0], (int)tex->index_min[1], (int)tex->index_min[2]);
-    puts_(&t, b);
     put_numbers(&t, tex->world_to_texture, 16);
-    puts_(&t, ",\n  \"index_to_world\": ");
+    vb_sb_printf(&t, "%s", ",\n  \"index_to_world\": ");
     put_numbers(&t, i2w, 16);
-    puts_(&t, ",\n  \"report\": ");
-    puts_(&t, report_json && *report_json ? report_json : "{}");
-    puts_(&t, "\n}\n");
+    vb_sb_printf(&t, "%s", ",\n  \"report\": ");
+    vb_sb_printf(&t, "%s", report_json && *report_json ? report_json : "{}");
+    vb_sb_printf(&t, "%s", "\n}\n");
     if (t.failed) {
-        vb_free(t.p);
+        vb_free(t.data);
         vb_free(json_path);
         return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", path);
     }
@@ -172,9 +131,9 @@ vb_result vb_raw_write(const char* path, const vb_texture* tex, const char* repo
         r = vb_output_open(json_path, &json_out, err);
     if (r == VB_OK && tex->data_bytes && fwrite(tex->data, 1, tex->data_bytes, vb_output_file(raw_out)) != tex->data_bytes)
         r = vb_error_set(err, VB_E_IO, "%s: cannot write: %s", path, strerror(errno));
-    if (r == VB_OK && fwrite(t.p, 1, t.len, vb_output_file(json_out)) != t.len)
+    if (r == VB_OK && fwrite(t.data, 1, t.len, vb_output_file(json_out)) != t.len)
         r = vb_error_set(err, VB_E_IO, "%s: cannot write: %s", json_path, strerror(errno));
-    vb_free(t.p);
+    vb_free(t.data);
     if (r != VB_OK) {
         vb_output_abort(raw_out);
         vb_output_abort(json_out);

@@ -695,8 +695,7 @@ vb_result read_bad_alloc(const char* name, uint64_t file_bytes, vb_error* err)
     return vb_error_set(err, VB_E_NOMEM, "%s: out of memory reading the grids", name);
 }
 
-/* Exceptions while parsing mean bad contents (SPEC §6 exit 3); bad_alloc is memory
- * (exit 5) unless it can only be a corrupt size field (read_bad_alloc). */
+/* vbvdb::guarded_read (io_vdb_common.h), with *out and *info cleared first */
 template <class Fn>
 vb_result guarded_read(const char* name, uint64_t file_bytes, vb_volume** out, vb_vdb_info* info, vb_error* err,
                        Fn&& fn)
@@ -704,18 +703,7 @@ vb_result guarded_read(const char* name, uint64_t file_bytes, vb_volume** out, v
     *out = nullptr;
     if (info)
         std::memset(info, 0, sizeof(*info));
-    try {
-        vdb_init();
-        return fn();
-    } catch (const std::bad_alloc&) {
-        return read_bad_alloc(name, file_bytes, err);
-    } catch (const openvdb::Exception& e) {
-        return vb_error_set(err, VB_E_INPUT, "%s: invalid VDB file: %s", name, one_line(e.what()).c_str());
-    } catch (const std::exception& e) {
-        return vb_error_set(err, VB_E_INPUT, "%s: invalid VDB file: %s", name, one_line(e.what()).c_str());
-    } catch (...) {
-        return vb_error_set(err, VB_E_INTERNAL, "%s: unexpected exception reading the grids", name);
-    }
+    return vbvdb::guarded_read(name, file_bytes, err, fn);
 }
 
 /* ------------------------------------------------------------------ writing */

@@ -8,7 +8,9 @@
 
 #include <openvdb/openvdb.h>
 
+#include <exception>
 #include <istream>
+#include <new>
 #include <string>
 
 namespace vbvdb {
@@ -28,6 +30,25 @@ vb_result check_layout(std::istream& is, const char* name, vb_error* err);
 /* A std::bad_alloc while reading a file of file_bytes: a corrupt size field (VB_E_INPUT)
  * when memory is not short, else VB_E_NOMEM */
 vb_result read_bad_alloc(const char* name, uint64_t file_bytes, vb_error* err);
+
+/* The one read guard of both adapters (issue 11): runs fn after init() and turns what it
+ * throws into a result.  Exceptions while parsing mean bad contents (SPEC §6 exit 3);
+ * bad_alloc is memory (exit 5) unless it can only be a corrupt size field
+ * (read_bad_alloc, against the file's file_bytes). */
+template <class Fn>
+vb_result guarded_read(const char* name, uint64_t file_bytes, vb_error* err, Fn&& fn)
+{
+    try {
+        init();
+        return fn();
+    } catch (const std::bad_alloc&) {
+        return read_bad_alloc(name, file_bytes, err);
+    } catch (const std::exception& e) {
+        return vb_error_set(err, VB_E_INPUT, "%s: invalid VDB file: %s", name, one_line(e.what()).c_str());
+    } catch (...) {
+        return vb_error_set(err, VB_E_INTERNAL, "%s: unexpected exception reading the grids", name);
+    }
+}
 } // namespace vbvdb
 
 #endif

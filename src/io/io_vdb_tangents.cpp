@@ -325,22 +325,12 @@ vb_result describe(const char* path, vb_vdb_desc** out, vb_error* err)
     return VB_OK;
 }
 
-/* Exceptions while parsing mean bad contents (exit 3); bad_alloc is memory (exit 5) unless
- * it can only be a corrupt size field (vbvdb::read_bad_alloc). */
+/* vbvdb::guarded_read (io_vdb_common.h) for path, with its size for read_bad_alloc */
 template <class Fn>
 vb_result guarded(const char* path, vb_error* err, Fn&& fn)
 {
-    try {
-        vdb_init();
-        return fn();
-    } catch (const std::bad_alloc&) {
-        struct stat st;
-        return vbvdb::read_bad_alloc(path, stat(path, &st) == 0 ? uint64_t(st.st_size) : 0, err);
-    } catch (const std::exception& e) {
-        return vb_error_set(err, VB_E_INPUT, "%s: invalid VDB file: %s", path, one_line(e.what()).c_str());
-    } catch (...) {
-        return vb_error_set(err, VB_E_INTERNAL, "%s: unexpected exception reading the grids", path);
-    }
+    struct stat st;
+    return vbvdb::guarded_read(path, stat(path, &st) == 0 ? uint64_t(st.st_size) : 0, err, fn);
 }
 
 } // namespace

@@ -40,6 +40,43 @@ void vb_sb_printf(vb_sb* sb, const char* fmt, ...)
     }
 }
 
+void vb_sb_bytes(vb_sb* sb, const void* bytes, size_t n)
+{
+    if (sb->failed || n == 0)
+        return;
+    if (sb->len + n + 1 > sb->cap) {
+        size_t cap = sb->cap ? sb->cap : 256;
+        while (cap < sb->len + n + 1 && cap <= SIZE_MAX / 2)
+            cap *= 2;
+        char* d = cap < sb->len + n + 1 ? NULL : (char*)vb_realloc(sb->data, sb->cap, cap);
+        if (!d) {
+            sb->failed = 1;
+            vb_free(sb->data);
+            sb->data = NULL;
+            return;
+        }
+        sb->data = d;
+        sb->cap = cap;
+    }
+    memcpy(sb->data + sb->len, bytes, n);
+    sb->len += n;
+    sb->data[sb->len] = 0;
+}
+
+void vb_sb_json_string(vb_sb* sb, const char* s)
+{
+    vb_sb_bytes(sb, "\"", 1);
+    for (const unsigned char* p = (const unsigned char*)s; *p; ++p) {
+        if (*p == '"' || *p == '\\')
+            vb_sb_printf(sb, "\\%c", *p);
+        else if (*p < 0x20)
+            vb_sb_printf(sb, "\\u%04x", *p);
+        else
+            vb_sb_bytes(sb, p, 1);
+    }
+    vb_sb_bytes(sb, "\"", 1);
+}
+
 void vb_sb_free(vb_sb* sb)
 {
     vb_free(sb->data);
@@ -77,16 +114,7 @@ void vb_json_str(vb_sb* sb, const char* key, const char* value)
         vb_sb_printf(sb, "null");
         return;
     }
-    vb_sb_printf(sb, "\"");
-    for (const unsigned char* p = (const unsigned char*)value; *p; ++p) {
-        if (*p == '"' || *p == '\\')
-            vb_sb_printf(sb, "\\%c", *p);
-        else if (*p < 0x20)
-            vb_sb_printf(sb, "\\u%04x", *p);
-        else
-            vb_sb_printf(sb, "%c", *p);
-    }
-    vb_sb_printf(sb, "\"");
+    vb_sb_json_string(sb, value);
 }
 
 void vb_json_u64(vb_sb* sb, const char* key, uint64_t value)

@@ -194,16 +194,8 @@ static int recorded_inputs(const char* path, out_kind kind, uint64_t* hash)
     char value[64];
     int found = 0;
     if (kind == OUT_KTX2) {
-        /* the key/value data sits right after the 80-byte header, the level index and the DFD */
-        FILE* f = fopen(path, "rb");
-        if (!f)
-            return 0;
-        uint8_t* head = vb_malloc(1 << 16);
-        size_t got = head ? fread(head, 1, 1 << 16, f) : 0;
-        fclose(f);
-        if (head && vb_ktx2_lookup_key(head, got, path, "volbake.inputs", value, sizeof(value), &found, NULL) != VB_OK)
+        if (vb_ktx2_read_key(path, "volbake.inputs", value, sizeof(value), &found, NULL) != VB_OK)
             found = 0;
-        vb_free(head);
     } else if (kind == OUT_VDB) {
         /* never an OpenVDB parse: a corrupt output would fail every later bake until
          * --force.  A file not stamped by volbake (another writer, any corruption) is

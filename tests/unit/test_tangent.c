@@ -202,11 +202,15 @@ static void zone_unaware_is_wrong_at_seams(void** state)
     vb_volume_free(vol);
 }
 
-/* Second order one-sided differences are exact on quadratics; first order is not. */
+/* Second order one-sided differences are exact on quadratics; first order is not (issue
+ * 11: the old form of this test checked a direction that is +x under either rule, so it
+ * passed with the second-order rule swapped for the first-order one).  u = x + 0.05 x^2 + y
+ * tilts grad u by du/dx, on both sides of the wall: x = 3 (the last texel of zone 1, a
+ * backward difference) and x = 4 (the first of zone 2, forward). */
 static double quad_field(const double p[3], int which, void* user)
 {
     (void)user;
-    return which ? p[1] : p[0] + 0.05 * p[0] * p[0];
+    return which ? p[2] : p[0] + 0.05 * p[0] * p[0] + p[1];
 }
 
 static int32_t wall_zone(int i, int j, int k)
@@ -225,13 +229,14 @@ static void seam_order_on_quadratic(void** state)
     o1.tangent = o2.tangent = VB_TANGENT_GRADU;
     float* a = bake(vol, &o1, NULL);
     float* b = bake(vol, &o2, NULL);
-    /* texel x=3 is last of zone 1: backward only. du/dx exact = 1 + 0.1*3 = 1.3 */
-    const float* ta = texel(vol, a, 3, 4, 4);
-    const float* tb = texel(vol, b, 3, 4, 4);
-    /* gradu with v = y: t = (du/dx, 0, 0)/|.|: direction is +x either way; check w/ the
-     * 5-point quantity via a field whose gradient direction depends on the value */
-    assert_near(ta[0], 1.0, 1e-7);
-    assert_near(tb[0], 1.0, 1e-7);
+    const double exact3[3] = {1.0 + 0.1 * 3, 1.0, 0.0}, first3[3] = {1.0 + 0.05 * (9 - 4), 1.0, 0.0};
+    const double exact4[3] = {1.0 + 0.1 * 4, 1.0, 0.0}, first4[3] = {1.0 + 0.05 * (25 - 16), 1.0, 0.0};
+    assert_dir(texel(vol, b, 3, 4, 4), exact3, 1e-4);
+    assert_dir(texel(vol, b, 4, 4, 4), exact4, 1e-4);
+    assert_dir(texel(vol, a, 3, 4, 4), first3, 1e-4);
+    assert_dir(texel(vol, a, 4, 4, 4), first4, 1e-4);
+    /* the two rules are far apart here (about 1 degree), so a swap cannot pass */
+    assert_true(unit_angle_deg(exact4, first4) > 0.5);
     free(a);
     free(b);
     vb_volume_free(vol);
