@@ -98,7 +98,7 @@ static char* kept_string(vb_json_reader* r, cli_strings* p)
 int cli_manifest_json_words(const char* s, cli_strings* p, char** word, int max, char* why, size_t why_size)
 {
     static const char* const keys[] = {"mesh", "grid", "output", "depfile", "force", "options"};
-    static const char* const expect[] = {"a string or null", "a string",     "a string",
+    static const char* const expect[] = {"a string or null", "a string",      "a string",
                                          "a string",         "true or false", "a string or an array of strings"};
     static char none[] = "", out_flag[] = "-o", dep_flag[] = "--depfile", force_flag[] = "--force",
                 no_mesh[] = "--no-mesh";

@@ -33,7 +33,7 @@
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wshadow"
 #endif
-#include <nlohmann/json.hpp>
+#include <nlohmann/json.hpp> /* tinygltf's dependency, for glTF only; volbake's own JSON: json_read.h */
 #include <tiny_gltf.h>
 #if defined(__GNUC__)
 #pragma GCC diagnostic pop

@@ -28,8 +28,8 @@ vb_result vb_json_check_depth(const char* text, size_t len, const char* name, vb
         } else if (c == '[' || c == '{') {
             if (++depth > VB_JSON_MAX_DEPTH)
                 return vb_error_set(err, VB_E_INPUT,
-                                    "%s: JSON nested deeper than %d levels (at byte %zu): refused before parsing",
-                                    name, VB_JSON_MAX_DEPTH, i);
+                                    "%s: JSON nested deeper than %d levels (at byte %zu): refused before parsing", name,
+                                    VB_JSON_MAX_DEPTH, i);
         } else if ((c == ']' || c == '}') && depth > 0) {
             --depth;
         }
@@ -72,7 +72,7 @@ static int hex4(vb_json_reader* r, unsigned* u)
         if (r->p >= r->end)
             return 0;
         const char c = *r->p;
-        const int d = c >= '0' && c <= '9' ? c - '0'
+        const int d = c >= '0' && c <= '9'   ? c - '0'
                       : c >= 'a' && c <= 'f' ? c - 'a' + 10
                       : c >= 'A' && c <= 'F' ? c - 'A' + 10
                                              : -1;

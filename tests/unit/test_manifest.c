@@ -57,17 +57,19 @@ static void test_json_lines(void** state)
     (void)state;
     char* w[16];
     char why[128];
-    int n = json_words("{\"mesh\": \"a b.gltf\", \"grid\": \"g.vdb\", \"output\": \"o.ktx2\", \"force\": true, "
-                       "\"options\": \"--pad 2 -f 'rgba16f'\"}",
-                       w, 16, why);
+    int n = json_words(
+        "{\"mesh\": \"a b.gltf\", \"grid\": \"g.vdb\", \"output\": \"o.ktx2\", \"force\": true, "
+        "\"options\": \"--pad 2 -f 'rgba16f'\"}",
+        w, 16, why);
     assert_int_equal(n, 9);
     const char* want[] = {"a b.gltf", "g.vdb", "-o", "o.ktx2", "--force", "--pad", "2", "-f", "rgba16f"};
     for (int i = 0; i < 9; ++i)
         assert_string_equal(w[i], want[i]);
     /* mesh null or absent: --no-mesh last; options as an array; depfile; escapes */
-    n = json_words("{\"mesh\": null, \"grid\": \"g\\u00e9\\/\\\"x\\\".vdb\", \"options\": [\"--pad\", \"1\"], "
-                   "\"depfile\": \"d.d\", \"force\": false}",
-                   w, 16, why);
+    n = json_words(
+        "{\"mesh\": null, \"grid\": \"g\\u00e9\\/\\\"x\\\".vdb\", \"options\": [\"--pad\", \"1\"], "
+        "\"depfile\": \"d.d\", \"force\": false}",
+        w, 16, why);
     assert_int_equal(n, 6);
     assert_string_equal(w[0], "g\xc3\xa9/\"x\".vdb");
     assert_string_equal(w[1], "--pad");
@@ -91,7 +93,7 @@ static void test_json_lines(void** state)
     assert_string_equal(why, "text after the JSON object");
     assert_int_equal(json_words("{grid: \"a\"}", w, 16, why), -1);
     assert_non_null(strstr(why, "a key must be a \"string\""));
-    assert_int_equal(json_words("{\"grid\": \"a\\q\"}", w, 16, why), -1); /* not a JSON escape */
+    assert_int_equal(json_words("{\"grid\": \"a\\q\"}", w, 16, why), -1);     /* not a JSON escape */
     assert_int_equal(json_words("{\"grid\": \"a\\u0000\"}", w, 16, why), -1); /* no NUL in a path */
     assert_int_equal(json_words("{\"grid\": \"a\\ud800\"}", w, 16, why), -1); /* a lone surrogate */
     assert_int_equal(json_words("{\"options\": [\"a\", 1]}", w, 16, why), -1);
@@ -125,8 +127,9 @@ static void test_manifest_file(void** state)
     (void)state;
     static cli_manifest m;
     int last;
-    const char text[] = "# a comment\n\n   \t\n  # indented comment\na.gltf g.vdb -o o.ktx2\n"
-                        "{\"grid\": \"g.vdb\", \"output\": \"p.ktx2\"}\r\nlast.gltf g.vdb -o q.ktx2";
+    const char text[] =
+        "# a comment\n\n   \t\n  # indented comment\na.gltf g.vdb -o o.ktx2\n"
+        "{\"grid\": \"g.vdb\", \"output\": \"p.ktx2\"}\r\nlast.gltf g.vdb -o q.ktx2";
     const char* path = manifest_file("m.txt", text, sizeof(text) - 1);
     cli_strings p = {0};
     assert_int_equal(cli_manifest_open(&m, path, &p), CLI_MANIFEST_JOB);
