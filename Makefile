@@ -129,6 +129,10 @@ $(BUILD)/tests/%: tests/unit/%.c tests/unit/unit.h $(BUILD)/libvolbake.a $(MOD_O
 	$(CXX) -x c -std=c11 $(filter-out -MMD -MP,$(COMMON)) $(OPT) -Wall -Wextra -Isrc -c $< -o $@.o
 	$(CXX) $(LDFLAGS_ALL) $@.o $(MOD_OBJ) $(BUILD)/libvolbake.a $(LIBS) -lcmocka -o $@
 
+# test_manifest tests cli/manifest.c, which is not in libvolbake.a
+$(BUILD)/tests/test_manifest: $(BUILD)/cli/manifest.c.o
+$(BUILD)/tests/test_manifest: LIBS := $(BUILD)/cli/manifest.c.o $(LIBS)
+
 test: deps
 	@$(MAKE) --no-print-directory -j$(JOBS) all $(UNIT_BIN)
 	@$(MAKE) --no-print-directory fuzz-replay
@@ -160,6 +164,11 @@ MUTATIONS ?= 1000
 mutate: deps $(BIN)
 	/usr/bin/python3 tests/fuzz/mutate.py $(BIN) $(BUILD)/mutate --count $(MUTATIONS)
 
+# the golden bake outputs tests/cli/golden/compare.sh compares with cmp, made again (after a
+# deliberate change of an output format; README: Contributing)
+golden: all
+	@sh tests/golden/make.sh $(abspath build/volbake) tests/golden/files
+
 # ---- samples and the demo
 SAMPLES := torus64 sphere48_mirror cylinder32_skew
 samples: all
@@ -186,8 +195,17 @@ uninstall:
 	rm -f $(DESTDIR)$(MODDIR)/volbake-vdb.so $(DESTDIR)$(MODDIR)/volbake-mesh.so
 	-rmdir $(DESTDIR)$(MODDIR) 2>/dev/null
 
+FORMAT_SRC = $(wildcard src/*.h src/*/*.c src/*/*.h src/*/*.cpp tests/unit/*.c tests/unit/*.h tests/fuzz/*.c)
 format:
-	clang-format -i $(wildcard src/*.h src/*/*.c src/*/*.h src/*/*.cpp tests/unit/*.c tests/unit/*.h)
+	clang-format -i $(FORMAT_SRC)
+
+# the files `make format` would change and how many lines (none on formatted code; exit 1)
+.PHONY: format-check golden
+format-check:
+	@n=0; for f in $(FORMAT_SRC); do \
+	  c=$$(clang-format "$$f" | diff "$$f" - | grep -c '^<'); \
+	  if [ "$$c" != 0 ]; then echo "$$f: $$c lines"; n=$$((n + c)); fi; \
+	done; echo "format-check: $$n lines would change"; [ "$$n" = 0 ]
 
 clean:
 	rm -rf build
