@@ -3,6 +3,7 @@
  * tinygltf: the bytes are ours and deterministic (floats as "%.9g", which round-trips
  * float32 exactly, and as little-endian bits in the .bin). */
 #include "../vb.h"
+#include "io_internal.h"
 
 #include <math.h>
 #include <stdarg.h>
