@@ -112,12 +112,12 @@ void vb_affine_apply(const vb_affine* m, const double p[3], double out[3]);
 #define VB_BRICK_TEXELS 512
 
 typedef struct vb_brick {
-    int32_t origin[3];               /* multiple of 8 */
+    int32_t origin[3]; /* multiple of 8 */
     float u[VB_BRICK_TEXELS];
     float v[VB_BRICK_TEXELS];
-    int32_t zone[VB_BRICK_TEXELS];   /* 0 = empty (not present) */
+    int32_t zone[VB_BRICK_TEXELS];         /* 0 = empty (not present) */
     uint64_t active[VB_BRICK_TEXELS / 64]; /* bit s of word s/64: the texel is in the active set */
-    float* normal;                   /* NULL, or 3 floats a texel: unit shading normal (0,0,0 = none) */
+    float* normal;                         /* NULL, or 3 floats a texel: unit shading normal (0,0,0 = none) */
 } vb_brick;
 
 typedef struct vb_volume vb_volume;
@@ -152,11 +152,11 @@ const vb_affine* vb_volume_transform(const vb_volume* vol);
 int vb_volume_index_bounds(const vb_volume* vol, int32_t lo[3], int32_t hi[3]);
 
 typedef struct vb_volume_stats {
-    uint64_t present;      /* texels with zone != 0 */
-    uint64_t active;       /* present texels in the active set */
-    int32_t index_min[3];  /* bounding box of the present texels (undefined when present == 0) */
+    uint64_t present;     /* texels with zone != 0 */
+    uint64_t active;      /* present texels in the active set */
+    int32_t index_min[3]; /* bounding box of the present texels (undefined when present == 0) */
     int32_t index_max[3];
-    uint32_t zones;        /* distinct zone ids among the present texels */
+    uint32_t zones; /* distinct zone ids among the present texels */
 } vb_volume_stats;
 void vb_volume_compute_stats(const vb_volume* vol, vb_volume_stats* out);
 
@@ -164,10 +164,10 @@ void vb_volume_compute_stats(const vb_volume* vol, vb_volume_stats* out);
 uint64_t vb_volume_drop_invalid(vb_volume* vol);
 /* How many bits of float32 carry the uv's per-texel steps (a large uv offset eats them). */
 typedef struct vb_uv_precision {
-    double bits;     /* log2(step / ulp(max_abs)); 24 when there is no step; may be < 0 */
-    double step;     /* median nonzero step between same-zone neighbours */
-    double max_abs;  /* largest |u| or |v| */
-    double ulp;      /* float32 spacing at max_abs */
+    double bits;    /* log2(step / ulp(max_abs)); 24 when there is no step; may be < 0 */
+    double step;    /* median nonzero step between same-zone neighbours */
+    double max_abs; /* largest |u| or |v| */
+    double ulp;     /* float32 spacing at max_abs */
 } vb_uv_precision;
 /* Returns 0 on out of memory. */
 int vb_volume_uv_precision(const vb_volume* vol, vb_uv_precision* out);
@@ -187,21 +187,21 @@ enum vb_primitive_flags {
 typedef struct vb_primitive {
     uint32_t first_triangle; /* into vb_mesh.indices / 3 */
     uint32_t triangle_count;
-    int32_t material;        /* -1: none */
-    int32_t mesh;            /* glTF mesh index (-1 for OBJ) */
-    int32_t node;            /* glTF node index (-1 for OBJ) */
-    uint32_t flags;          /* vb_primitive_flags */
-    int32_t texcoord_set;    /* the TEXCOORD_n the normal texture uses (0 by default) */
+    int32_t material;     /* -1: none */
+    int32_t mesh;         /* glTF mesh index (-1 for OBJ) */
+    int32_t node;         /* glTF node index (-1 for OBJ) */
+    uint32_t flags;       /* vb_primitive_flags */
+    int32_t texcoord_set; /* the TEXCOORD_n the normal texture uses (0 by default) */
 } vb_primitive;
 
 /* A triangle mesh in scene space, flattened from every primitive reachable from the
  * default scene (node transforms applied). */
 typedef struct vb_mesh {
     size_t vertex_count;
-    float* positions;  /* 3 per vertex */
-    float* normals;    /* 3 per vertex, unit length (computed, area-weighted, if absent) */
-    float* texcoords;  /* 2 per vertex (the primitive's texcoord_set), or NULL */
-    float* tangents;   /* 4 per vertex (xyz, w), or NULL */
+    float* positions; /* 3 per vertex */
+    float* normals;   /* 3 per vertex, unit length (computed, area-weighted, if absent) */
+    float* texcoords; /* 2 per vertex (the primitive's texcoord_set), or NULL */
+    float* tangents;  /* 4 per vertex (xyz, w), or NULL */
     size_t triangle_count;
     uint32_t* indices; /* 3 per triangle */
     size_t primitive_count;
@@ -211,8 +211,8 @@ typedef struct vb_mesh {
 
 /* Allocates an empty mesh with the given sizes (all arrays zeroed; texcoords/tangents
  * allocated when the flags are set). */
-vb_result vb_mesh_create(size_t vertex_count, size_t triangle_count, size_t primitive_count,
-                         int with_texcoords, int with_tangents, vb_mesh** out, vb_error* err);
+vb_result vb_mesh_create(size_t vertex_count, size_t triangle_count, size_t primitive_count, int with_texcoords,
+                         int with_tangents, vb_mesh** out, vb_error* err);
 void vb_mesh_free(vb_mesh* mesh);
 /* Area-weighted vertex normals from the triangles (overwrites mesh->normals). */
 void vb_mesh_compute_normals(vb_mesh* mesh);
@@ -220,17 +220,17 @@ void vb_mesh_compute_normals(vb_mesh* mesh);
 /* ------------------------------------------------------------------ active set */
 
 typedef struct vb_active_options {
-    int pad;             /* dilation in texels (6-connected steps), default 0 */
-    int all_primitives;  /* 1: use every triangle, not only VB_PRIM_SELECTED ones */
-    int threads;         /* 0 == all cores (the result does not depend on it) */
+    int pad;            /* dilation in texels (6-connected steps), default 0 */
+    int all_primitives; /* 1: use every triangle, not only VB_PRIM_SELECTED ones */
+    int threads;        /* 0 == all cores (the result does not depend on it) */
 } vb_active_options;
 
 typedef struct vb_active_stats {
-    uint64_t triangles;        /* triangles considered */
-    uint64_t triangles_outside;/* triangles overlapping no present texel's voxel */
+    uint64_t triangles;            /* triangles considered */
+    uint64_t triangles_outside;    /* triangles overlapping no present texel's voxel */
     uint64_t degenerate_triangles; /* zero-area or non-finite, skipped */
-    uint64_t voxels;           /* (triangle, voxel) overlaps */
-    uint64_t active;           /* active present texels after dilation */
+    uint64_t voxels;               /* (triangle, voxel) overlaps */
+    uint64_t active;               /* active present texels after dilation */
 } vb_active_stats;
 
 /* Computes the active set (SPEC §2): every present corner texel of every voxel that a
@@ -241,8 +241,8 @@ vb_result vb_active_set_compute(vb_volume* vol, const vb_mesh* mesh, const vb_ac
                                 vb_active_stats* stats, vb_error* err);
 
 /* Exact triangle / axis-aligned box overlap (separating axis theorem). */
-int vb_triangle_box_overlap(const double center[3], const double half[3], const double v0[3],
-                            const double v1[3], const double v2[3]);
+int vb_triangle_box_overlap(const double center[3], const double half[3], const double v0[3], const double v1[3],
+                            const double v2[3]);
 
 /* ------------------------------------------------------------------ charts and encode
  * `volbake encode` (issue 4): a VEUV grid from a mesh's own uvs.  The core part; the
@@ -264,9 +264,9 @@ typedef struct vb_charts {
     size_t seam_count;        /* self-seam edges: where a chart meets itself with other (welded) uvs */
     struct vb_chart_seam {
         uint32_t chart;
-        uint8_t axis;         /* 0 u, 1 v: the larger component of the jump */
-        double lo, hi;        /* along axis: the two sides' coordinates (a cut between them separates) */
-        double jump;          /* the jump (L-inf, the smaller of the edge's two ends) */
+        uint8_t axis;  /* 0 u, 1 v: the larger component of the jump */
+        double lo, hi; /* along axis: the two sides' coordinates (a cut between them separates) */
+        double jump;   /* the jump (L-inf, the smaller of the edge's two ends) */
     } * seams;
 } vb_charts;
 
@@ -276,8 +276,7 @@ typedef struct vb_charts {
 vb_result vb_mesh_charts(const vb_mesh* mesh, const uint8_t* use, vb_charts* out, vb_error* err);
 /* The same with uvs welded (issue 14): vertices at the same position (exactly) whose uvs
  * differ by at most uv_weld (L-inf, in uv units; 0: exact) are one vertex, with the mean uv. */
-vb_result vb_mesh_charts_welded(const vb_mesh* mesh, const uint8_t* use, double uv_weld, vb_charts* out,
-                                vb_error* err);
+vb_result vb_mesh_charts_welded(const vb_mesh* mesh, const uint8_t* use, double uv_weld, vb_charts* out, vb_error* err);
 void vb_charts_free(vb_charts* charts);
 /* Twice the signed uv area of triangle t. */
 double vb_triangle_uv_area2(const vb_mesh* mesh, size_t t);
@@ -300,8 +299,8 @@ typedef struct vb_band_texel {
 typedef struct vb_encode_stats {
     uint64_t texels;
     uint32_t zones;
-    uint32_t charts_split;    /* charts cut into more than one zone because they meet themselves */
-    uint64_t reassigned;      /* texels whose closest triangle is a neighbour's candidate */
+    uint32_t charts_split; /* charts cut into more than one zone because they meet themselves */
+    uint64_t reassigned;   /* texels whose closest triangle is a neighbour's candidate */
 } vb_encode_stats;
 
 /* Builds the VEUV volume (src/core/encode.c): for each band texel the closest triangle among
@@ -310,8 +309,8 @@ typedef struct vb_encode_stats {
  * split into uv cells of half its self-seam jump where the chart meets itself.
  * Deterministic for any thread count. */
 vb_result vb_encode_volume(const vb_mesh* mesh, const vb_charts* charts, const vb_affine* index_to_world,
-                           const vb_band_texel* band, size_t band_count, vb_uv_rule rule, int threads,
-                           vb_volume** out, vb_volume** alt, vb_encode_stats* stats, vb_error* err);
+                           const vb_band_texel* band, size_t band_count, vb_uv_rule rule, int threads, vb_volume** out,
+                           vb_volume** alt, vb_encode_stats* stats, vb_error* err);
 
 /* How encode zones a chart (src/core/encode.c, issue 14). */
 typedef struct vb_chart_zones {
@@ -341,8 +340,8 @@ typedef struct vb_fidelity {
 /* The uv fidelity of a grid (src/core/encode.c): each vertex's uv reconstructed by a
  * zone-aware trilinear fetch against its mesh uv; overall and per chart (per_chart: NULL or
  * charts->count entries). */
-vb_result vb_encode_fidelity(const vb_mesh* mesh, const vb_charts* charts, const vb_volume* vol,
-                             const uint8_t* use, vb_fidelity* all, vb_fidelity* per_chart, vb_error* err);
+vb_result vb_encode_fidelity(const vb_mesh* mesh, const vb_charts* charts, const vb_volume* vol, const uint8_t* use,
+                             vb_fidelity* all, vb_fidelity* per_chart, vb_error* err);
 
 /* ------------------------------------------------------------------ bake */
 
@@ -372,23 +371,23 @@ typedef enum vb_uv_origin {
 #define VB_SEAM_LSQ 3
 
 typedef struct vb_bake_options {
-    int seam_order;     /* 1, 2 or VB_SEAM_LSQ; 0 == VB_SEAM_LSQ */
-    vb_fill_mode fill;  /* default VB_FILL_NEIGHBORS */
-    vb_tangent_def tangent; /* default VB_TANGENT_DPDU */
+    int seam_order;              /* 1, 2 or VB_SEAM_LSQ; 0 == VB_SEAM_LSQ */
+    vb_fill_mode fill;           /* default VB_FILL_NEIGHBORS */
+    vb_tangent_def tangent;      /* default VB_TANGENT_DPDU */
     vb_ortho_mode orthogonalize; /* default VB_ORTHO_AUTO */
-    vb_uv_origin uv_origin; /* default VB_UV_TOP_LEFT */
-    int zone_unaware;   /* bench baseline: difference across zones as if one zone; default 0 */
-    int threads;        /* 0 == all cores */
+    vb_uv_origin uv_origin;      /* default VB_UV_TOP_LEFT */
+    int zone_unaware;            /* bench baseline: difference across zones as if one zone; default 0 */
+    int threads;                 /* 0 == all cores */
 } vb_bake_options;
 
 typedef struct vb_bake_stats {
-    uint64_t baked;        /* texels written (active, present) */
-    uint64_t one_sided;    /* texels with at least one one-sided difference */
-    uint64_t filled;       /* texels with at least one missing component (filled per --fill) */
-    uint64_t degenerate;   /* texels whose tangent came from the degenerate fill (or failed) */
-    uint64_t unresolved;   /* degenerate texels left (0,0,0,0) */
-    uint64_t dpdu_fallback;/* texels where g_u, g_v were near parallel: gradu used */
-    uint64_t orthogonalized; /* texels made orthogonal to a shading normal */
+    uint64_t baked;               /* texels written (active, present) */
+    uint64_t one_sided;           /* texels with at least one one-sided difference */
+    uint64_t filled;              /* texels with at least one missing component (filled per --fill) */
+    uint64_t degenerate;          /* texels whose tangent came from the degenerate fill (or failed) */
+    uint64_t unresolved;          /* degenerate texels left (0,0,0,0) */
+    uint64_t dpdu_fallback;       /* texels where g_u, g_v were near parallel: gradu used */
+    uint64_t orthogonalized;      /* texels made orthogonal to a shading normal */
     uint64_t handedness_negative; /* baked texels with w = -1 */
 } vb_bake_stats;
 
@@ -398,8 +397,8 @@ size_t vb_tangents_size(const vb_volume* vol);
 /* The bake of SPEC §4 over the active present texels.  out receives, for brick b and
  * slot s, (t.x, t.y, t.z, w) at out[4*(512*b + s)]; texels not baked are (0,0,0,0).
  * Never writes NaN/Inf; the result does not depend on opt->threads. */
-vb_result vb_tangents_bake(const vb_volume* vol, const vb_bake_options* opt, float* out,
-                           vb_bake_stats* stats, vb_error* err);
+vb_result vb_tangents_bake(const vb_volume* vol, const vb_bake_options* opt, float* out, vb_bake_stats* stats,
+                           vb_error* err);
 
 /* ------------------------------------------------------------------ packing */
 
@@ -413,10 +412,10 @@ typedef enum vb_format {
 } vb_format;
 
 typedef struct vb_format_info {
-    const char* name;      /* "rgba8", ... */
-    const char* vk_name;   /* "VK_FORMAT_R8G8B8A8_SNORM", ... */
-    uint32_t vk_format;    /* VkFormat value */
-    uint32_t bytes;        /* per texel */
+    const char* name;    /* "rgba8", ... */
+    const char* vk_name; /* "VK_FORMAT_R8G8B8A8_SNORM", ... */
+    uint32_t vk_format;  /* VkFormat value */
+    uint32_t bytes;      /* per texel */
 } vb_format_info;
 
 const vb_format_info* vb_format_get(vb_format f);
@@ -441,7 +440,7 @@ typedef struct vb_texture {
     vb_format format;
     uint32_t dims[3];
     int32_t index_min[3];
-    uint8_t* data;        /* dims[0]*dims[1]*dims[2]*bytes, x fastest, then y, then z */
+    uint8_t* data; /* dims[0]*dims[1]*dims[2]*bytes, x fastest, then y, then z */
     size_t data_bytes;
     vb_affine index_to_world;
     double world_to_texture[16]; /* column-major 4x4 (SPEC §5) */
@@ -449,8 +448,8 @@ typedef struct vb_texture {
 
 /* World->texture matrix M = S * T(-imin + 0.5) * (world->index), column-major.
  * Returns 0 if the transform is not invertible. */
-int vb_world_to_texture(const vb_affine* index_to_world, const int32_t index_min[3],
-                        const uint32_t dims[3], double m[16]);
+int vb_world_to_texture(const vb_affine* index_to_world, const int32_t index_min[3], const uint32_t dims[3],
+                        double m[16]);
 /* src/io/io_texture.c: NULL when a stored world->texture matrix (column-major) is usable
  * (finite, affine: bottom row 0 0 0 1, invertible 3x3 part), else what is wrong with it;
  * readers refuse the others (VB_E_INPUT) rather than measure nothing. */
@@ -460,9 +459,9 @@ void vb_affine_to_mat4(const vb_affine* m, double out[16]);
 
 /* Packs the baked tangents of every brick into a dense texture covering
  * [index_min, index_max]; fails with VB_E_LIMIT past max_texels (0 = no limit). */
-vb_result vb_texture_pack(const vb_volume* vol, const float* tangents, vb_format f,
-                          const int32_t index_min[3], const int32_t index_max[3],
-                          uint64_t max_texels, int threads, vb_texture** out, vb_error* err);
+vb_result vb_texture_pack(const vb_volume* vol, const float* tangents, vb_format f, const int32_t index_min[3],
+                          const int32_t index_max[3], uint64_t max_texels, int threads, vb_texture** out,
+                          vb_error* err);
 void vb_texture_free(vb_texture* tex);
 
 /* ------------------------------------------------------------------ threads */
@@ -473,7 +472,6 @@ int vb_cpu_count(void);
  * items are handed out in chunks in a fixed order; fn must not depend on which thread
  * runs an item for the result to be deterministic. */
 void vb_parallel_for(size_t count, int threads, void (*fn)(void* ctx, size_t i, int thread), void* ctx);
-
 
 /* ================================================================== io
  * One adapter per format.  Readers of untrusted bytes have a from-memory twin. */
@@ -489,7 +487,7 @@ typedef struct vb_output vb_output;
 /* Opens a temporary file next to path.  The temporary is registered so that
  * vb_output_cleanup_all (e.g. from a signal handler) can remove it. */
 vb_result vb_output_open(const char* path, vb_output** out, vb_error* err);
-FILE* vb_output_file(vb_output* o);            /* the open temporary (binary) */
+FILE* vb_output_file(vb_output* o);                  /* the open temporary (binary) */
 const char* vb_output_temp_path(const vb_output* o); /* for libraries that write by path */
 const char* vb_output_path(const vb_output* o);
 /* Flushes, fsyncs, closes and renames over the target; frees o in every case. */
@@ -531,35 +529,31 @@ char* vb_path_canonical(const char* path);
 /* The extension of path, lower-case, without the dot ("" if none); buf >= 16 bytes. */
 const char* vb_path_ext(const char* path, char* buf, size_t buf_size);
 
-
-
-
 /* ---- OpenVDB (src/io/io_vdb.cpp) */
 
 typedef struct vb_vdb_info {
-    char uv_source[32];   /* "uv" (Vec3SGrid) or "u+v" (two FloatGrids) */
-    char zone_source[32]; /* "Int32Grid", "FloatGrid" or "none" */
+    char uv_source[32];      /* "uv" (Vec3SGrid) or "u+v" (two FloatGrids) */
+    char zone_source[32];    /* "Int32Grid", "FloatGrid" or "none" */
     uint64_t tiles_expanded; /* texels that came from tiles */
 } vb_vdb_info;
 
 /* Reads a VEUV grid (SPEC §3.1) into a new volume.  info may be NULL. */
 vb_result vb_vdb_read_veuv(const char* path, vb_volume** out, vb_vdb_info* info, vb_error* err);
 /* The same from memory; name is used in messages. */
-vb_result vb_vdb_read_veuv_memory(const void* data, size_t size, const char* name, vb_volume** out,
-                                  vb_vdb_info* info, vb_error* err);
+vb_result vb_vdb_read_veuv_memory(const void* data, size_t size, const char* name, vb_volume** out, vb_vdb_info* info,
+                                  vb_error* err);
 /* Writes a VEUV grid: `uv` (Vec3SGrid, z = 0) and `zone` (Int32Grid) with the volume's
  * transform and the given file metadata.  Deterministic bytes (SPEC §4). */
 vb_result vb_vdb_write_veuv(const char* path, const vb_volume* vol, const vb_kv* meta, size_t meta_count,
                             vb_error* err);
 
 typedef struct vb_vdb_tangent_options {
-    int bitangent;        /* 1: also write `bitangent` = cross(n, t) * w where a normal exists */
+    int bitangent; /* 1: also write `bitangent` = cross(n, t) * w where a normal exists */
 } vb_vdb_tangent_options;
 /* Writes `tangent` (Vec3SGrid, covariant-normalize) and `handedness` (FloatGrid, +-1)
  * with only the baked texels (w != 0) active, the volume's transform and metadata. */
 vb_result vb_vdb_write_tangents(const char* path, const vb_volume* vol, const float* tangents,
-                                const vb_vdb_tangent_options* opt, const vb_kv* meta, size_t meta_count,
-                                vb_error* err);
+                                const vb_vdb_tangent_options* opt, const vb_kv* meta, size_t meta_count, vb_error* err);
 
 /* src/io/io_vdb_mesh_band.cpp: the texels within `band` texels of the triangles (use[t] != 0,
  * NULL: all) on the grid index_to_world, each with a closest triangle, from
@@ -571,12 +565,12 @@ vb_result vb_vdb_mesh_band(const vb_mesh* mesh, const uint8_t* use, const vb_aff
 /* ---- meshes (src/io/io_gltf.cpp, src/io/io_obj.cpp) */
 
 typedef struct vb_mesh_read_options {
-    int want_texcoords;   /* read TEXCOORD (texcoord_set per primitive) */
-    int want_tangents;    /* read TANGENT (error if a selected primitive lacks it) */
-    int uv_set;           /* with uv_set_given: TEXCOORD_n for every primitive */
-    int uv_set_given;     /* 0: each primitive uses the set its normal texture uses (default 0) */
-    int all_primitives;   /* 1: select every triangle primitive */
-    int for_bake;         /* 1: non-triangle modes of selected primitives are input errors */
+    int want_texcoords; /* read TEXCOORD (texcoord_set per primitive) */
+    int want_tangents;  /* read TANGENT (error if a selected primitive lacks it) */
+    int uv_set;         /* with uv_set_given: TEXCOORD_n for every primitive */
+    int uv_set_given;   /* 0: each primitive uses the set its normal texture uses (default 0) */
+    int all_primitives; /* 1: select every triangle primitive */
+    int for_bake;       /* 1: non-triangle modes of selected primitives are input errors */
     /* Called with every file the reader reads (the mesh, its external buffers, an .mtl) and
      * its bytes, in reading order: dependency files and input hashes (NULL: none). */
     void (*on_file)(void* user, const char* path, const uint8_t* data, size_t size);
@@ -592,23 +586,21 @@ typedef struct vb_mesh_info {
 } vb_mesh_info;
 
 /* Reads .gltf/.glb (tinygltf) or .obj (tinyobjloader) by extension.  info may be NULL. */
-vb_result vb_mesh_read(const char* path, const vb_mesh_read_options* opt, vb_mesh** out,
-                       vb_mesh_info* info, vb_error* err);
-vb_result vb_gltf_read(const char* path, const vb_mesh_read_options* opt, vb_mesh** out,
-                       vb_mesh_info* info, vb_error* err);
+vb_result vb_mesh_read(const char* path, const vb_mesh_read_options* opt, vb_mesh** out, vb_mesh_info* info,
+                       vb_error* err);
+vb_result vb_gltf_read(const char* path, const vb_mesh_read_options* opt, vb_mesh** out, vb_mesh_info* info,
+                       vb_error* err);
 /* From memory (a .gltf whose buffers are data URIs, or a .glb); base_dir may be NULL
  * (then no external file is read). */
 vb_result vb_gltf_read_memory(const void* data, size_t size, const char* name, const char* base_dir,
-                              const vb_mesh_read_options* opt, vb_mesh** out, vb_mesh_info* info,
-                              vb_error* err);
+                              const vb_mesh_read_options* opt, vb_mesh** out, vb_mesh_info* info, vb_error* err);
 /* Writes an .obj (v, vt with v flipped to OBJ's bottom-left origin, vn, f v/vt/vn), floats
  * printed so that they read back bit-identical; deterministic bytes. */
 vb_result vb_obj_write(const char* path, const vb_mesh* mesh, const char* generator, vb_error* err);
-vb_result vb_obj_read(const char* path, const vb_mesh_read_options* opt, vb_mesh** out,
-                      vb_mesh_info* info, vb_error* err);
-vb_result vb_obj_read_memory(const void* data, size_t size, const char* name,
-                             const vb_mesh_read_options* opt, vb_mesh** out, vb_mesh_info* info,
-                             vb_error* err);
+vb_result vb_obj_read(const char* path, const vb_mesh_read_options* opt, vb_mesh** out, vb_mesh_info* info,
+                      vb_error* err);
+vb_result vb_obj_read_memory(const void* data, size_t size, const char* name, const vb_mesh_read_options* opt,
+                             vb_mesh** out, vb_mesh_info* info, vb_error* err);
 
 typedef struct vb_gltf_write_options {
     const char* normal_map_uri; /* if set: one material with this normalTexture (a PNG next to the .gltf) */
@@ -616,25 +608,23 @@ typedef struct vb_gltf_write_options {
 } vb_gltf_write_options;
 /* Writes a .gltf plus a .bin next to it (POSITION, NORMAL, TEXCOORD_0, TANGENT if present),
  * one primitive per vb_primitive, deterministic bytes. */
-vb_result vb_gltf_write(const char* path, const vb_mesh* mesh, const vb_gltf_write_options* opt,
-                        vb_error* err);
+vb_result vb_gltf_write(const char* path, const vb_mesh* mesh, const vb_gltf_write_options* opt, vb_error* err);
 
 /* ---- images (src/io/io_png.c) */
 /* Writes an 8-bit RGB PNG (rows top to bottom), deterministic bytes. */
-vb_result vb_png_write_rgb8(const char* path, uint32_t width, uint32_t height, const uint8_t* rgb,
-                            vb_error* err);
+vb_result vb_png_write_rgb8(const char* path, uint32_t width, uint32_t height, const uint8_t* rgb, vb_error* err);
 
 /* ---- KTX 2.0 (src/io/io_ktx2.c) */
 /* Encodes a texture as a KTX2 file in memory (SPEC §5): *out_data is vb_malloc'ed.
  * kv: extra keys (sorted with KTXorientation/KTXwriter by the writer).  zstd_level 0 = none. */
-vb_result vb_ktx2_encode(const vb_texture* tex, const vb_kv* kv, size_t kv_count, int zstd_level,
-                         uint8_t** out_data, size_t* out_size, vb_error* err);
-vb_result vb_ktx2_write(const char* path, const vb_texture* tex, const vb_kv* kv, size_t kv_count,
-                        int zstd_level, vb_error* err);
+vb_result vb_ktx2_encode(const vb_texture* tex, const vb_kv* kv, size_t kv_count, int zstd_level, uint8_t** out_data,
+                         size_t* out_size, vb_error* err);
+vb_result vb_ktx2_write(const char* path, const vb_texture* tex, const vb_kv* kv, size_t kv_count, int zstd_level,
+                        vb_error* err);
 /* Decodes a KTX2 written by volbake (any of the four packings, zstd or not).
  * kv_out (may be NULL) receives "key=value" lines, vb_malloc'ed. */
-vb_result vb_ktx2_decode(const void* data, size_t size, const char* name, vb_texture** out,
-                         char** kv_out, vb_error* err);
+vb_result vb_ktx2_decode(const void* data, size_t size, const char* name, vb_texture** out, char** kv_out,
+                         vb_error* err);
 vb_result vb_ktx2_read(const char* path, vb_texture** out, char** kv_out, vb_error* err);
 /* One key's value from a KTX2 file's key/value data, without decoding the level (the
  * up-to-date check); *found = 0 when the key is absent. */
@@ -651,8 +641,7 @@ vb_result vb_texture_read(const char* path, vb_texture** out, char** kv_out, vb_
 /* src/io/io_vdb_tangents.cpp: reads a volbake tangent .vdb (`tangent` Vec3SGrid and
  * `handedness` FloatGrid, one affine transform) as for vb_texture_read; VB_E_LIMIT past
  * max_texels (0 == 1<<28).  No active tangent: a 1x1x1 empty texture at index (0,0,0). */
-vb_result vb_vdb_read_tangents(const char* path, uint64_t max_texels, vb_texture** out, char** kv_out,
-                               vb_error* err);
+vb_result vb_vdb_read_tangents(const char* path, uint64_t max_texels, vb_texture** out, char** kv_out, vb_error* err);
 
 /* ---- raw + json (src/io/io_raw.c) */
 /* Writes OUT.raw (the texels) and OUT.json (raw_size and raw_crc32 of OUT.raw, dims,
@@ -675,12 +664,10 @@ vb_result vb_raw_verify_pair(const char* raw_path, vb_error* err);
 /* The .json path for a .raw path (buf >= strlen(path) + 6). */
 void vb_raw_json_path(const char* raw_path, char* buf, size_t buf_size);
 
-
 /* ---- inspect: info and diff
  * Readers that describe a file without judging it (src/io/io_texture.c,
  * src/io/io_vdb_tangents.cpp), texel statistics and the two jobs (src/pipeline/info.c,
  * src/pipeline/diff.c). */
-
 
 /* The value of key in "key=value\n" lines (kv_out of the readers), copied to buf
  * (truncated); returns 0 when the key is absent. */
@@ -689,29 +676,29 @@ int vb_kv_lookup(const char* lines, const char* key, char* buf, size_t buf_size)
 /* One grid of a .vdb file, as OpenVDB describes it. */
 typedef struct vb_vdb_grid_desc {
     char name[128];
-    char type[64];         /* "FloatGrid", "Vec3SGrid", ... (the tree type for others) */
-    char value_type[32];   /* "float", "vec3s", "int32", ... */
-    char grid_class[32];   /* "unknown", "level set", "fog volume", "staggered" */
-    char vector_type[48];  /* vector grids: "covariant normalize", ...; "" for others */
-    uint64_t active_voxels;/* active voxels, tiles counted by their voxels */
+    char type[64];          /* "FloatGrid", "Vec3SGrid", ... (the tree type for others) */
+    char value_type[32];    /* "float", "vec3s", "int32", ... */
+    char grid_class[32];    /* "unknown", "level set", "fog volume", "staggered" */
+    char vector_type[48];   /* vector grids: "covariant normalize", ...; "" for others */
+    uint64_t active_voxels; /* active voxels, tiles counted by their voxels */
     uint64_t leaf_count, active_tiles;
-    int empty;             /* no active value: index_min/max undefined */
+    int empty;                          /* no active value: index_min/max undefined */
     int32_t index_min[3], index_max[3]; /* the index box of the active values */
-    char map_type[32];     /* "AffineMap", "UniformScaleTranslateMap", ... */
-    int linear;            /* 1: the map is affine, index_to_world holds it */
+    char map_type[32];                  /* "AffineMap", "UniformScaleTranslateMap", ... */
+    int linear;                         /* 1: the map is affine, index_to_world holds it */
     vb_affine index_to_world;
     double voxel_size[3];
-    int64_t zones;         /* a `zone` Int32Grid/FloatGrid: distinct non-zero stored values; else -1 */
-    char* metadata;        /* the grid's own metadata, "key=value\n" lines (vb_malloc'ed) */
+    int64_t zones;  /* a `zone` Int32Grid/FloatGrid: distinct non-zero stored values; else -1 */
+    char* metadata; /* the grid's own metadata, "key=value\n" lines (vb_malloc'ed) */
 } vb_vdb_grid_desc;
 
 typedef struct vb_vdb_desc {
-    uint32_t file_version;             /* OpenVDB file format version (e.g. 224) */
+    uint32_t file_version;                 /* OpenVDB file format version (e.g. 224) */
     uint32_t library_major, library_minor; /* of the library that wrote it */
     char uuid[40];
     size_t grid_count;
-    vb_vdb_grid_desc* grids;           /* in file order */
-    char* metadata;                    /* file metadata, "key=value\n" lines (vb_malloc'ed) */
+    vb_vdb_grid_desc* grids; /* in file order */
+    char* metadata;          /* file metadata, "key=value\n" lines (vb_malloc'ed) */
 } vb_vdb_desc;
 
 /* Describes every grid of a .vdb file (src/io/io_vdb_tangents.cpp). */
@@ -731,18 +718,17 @@ int vb_vdb_helper_main(int argc, char** argv);
 /* src/io/io_vdb_stamp.c, no OpenVDB: the file metadata string `key` of a .vdb that
  * volbake wrote and nobody changed since (its header UUID is the hash of its other bytes),
  * copied to buf (truncated); *found = 0 when absent.  VB_E_INPUT for any other file. */
-vb_result vb_vdb_stamped_key(const char* path, const char* key, char* buf, size_t buf_size, int* found,
-                             vb_error* err);
+vb_result vb_vdb_stamped_key(const char* path, const char* key, char* buf, size_t buf_size, int* found, vb_error* err);
 
 /* Texel statistics of a tangent texture, decoded with vb_unpack_texel; a texel is
  * present when w != 0 (SPEC §5). */
 typedef struct vb_texture_stats {
-    uint64_t texels;          /* dims product */
+    uint64_t texels; /* dims product */
     uint64_t present;
-    uint64_t positive, negative; /* present texels with w > 0 / w < 0 */
-    uint64_t nonfinite;       /* texels with a NaN or infinite component */
-    uint64_t zero_vector;     /* present texels with xyz = 0 */
-    double length_min, length_max; /* |xyz| over present finite texels (0 when none); the
+    uint64_t positive, negative;            /* present texels with w > 0 / w < 0 */
+    uint64_t nonfinite;                     /* texels with a NaN or infinite component */
+    uint64_t zero_vector;                   /* present texels with xyz = 0 */
+    double length_min, length_max;          /* |xyz| over present finite texels (0 when none); the
                                * quantized packings trade length for direction (SPEC §5) */
     int32_t present_min[3], present_max[3]; /* index box of present texels (present > 0) */
 } vb_texture_stats;
@@ -752,13 +738,13 @@ void vb_texture_compute_stats(const vb_texture* tex, vb_texture_stats* out);
 typedef enum vb_info_kind {
     VB_INFO_VDB = 0, /* .vdb: VEUV input, tangent output or any other grids */
     VB_INFO_KTX2,
-    VB_INFO_RAW,     /* .raw through its .json */
-    VB_INFO_MESH,    /* .gltf, .glb, .obj */
+    VB_INFO_RAW,  /* .raw through its .json */
+    VB_INFO_MESH, /* .gltf, .glb, .obj */
 } vb_info_kind;
 
 typedef struct vb_info_job {
     const char* path;
-    uint64_t max_texels;  /* densifying a tangent .vdb; 0 == 1<<28 */
+    uint64_t max_texels; /* densifying a tangent .vdb; 0 == 1<<28 */
     const char* generator;
 } vb_info_job;
 
@@ -767,23 +753,23 @@ typedef struct vb_info_report {
     uint64_t file_bytes;
     /* textures: .ktx2, .raw and a .vdb with a `tangent` grid */
     int has_texture;
-    vb_texture texture;       /* data == NULL: the description only */
+    vb_texture texture; /* data == NULL: the description only */
     vb_texture_stats stats;
-    char tangent[8];          /* "dpdu", "gradu", "" when unknown */
-    char* keys;               /* "key=value\n": KTX2 keys, .vdb file metadata, .raw report fields */
+    char tangent[8];             /* "dpdu", "gradu", "" when unknown */
+    char* keys;                  /* "key=value\n": KTX2 keys, .vdb file metadata, .raw report fields */
     struct vb_ktx2_header* ktx2; /* VB_INFO_KTX2: header and DFD (layout: src/io/io_internal.h) */
-    char raw_json_path[1024]; /* VB_INFO_RAW */
-    vb_vdb_desc* vdb;         /* VB_INFO_VDB */
-    int has_veuv;             /* the .vdb is a VEUV grid (uv or u+v grids): read as bake would */
+    char raw_json_path[1024];    /* VB_INFO_RAW */
+    vb_vdb_desc* vdb;            /* VB_INFO_VDB */
+    int has_veuv;                /* the .vdb is a VEUV grid (uv or u+v grids): read as bake would */
     vb_volume_stats veuv;
     vb_vdb_info veuv_info;
-    uint64_t veuv_invalid;    /* texels with NaN/Inf uv */
+    uint64_t veuv_invalid; /* texels with NaN/Inf uv */
     /* VB_INFO_MESH */
     size_t vertices, triangles;
     size_t primitive_count;
     vb_primitive* primitives; /* vb_malloc'ed copy */
     vb_mesh_info mesh_info;
-    uint32_t needs_tangents;  /* primitives with a tangent-space normal map */
+    uint32_t needs_tangents; /* primitives with a tangent-space normal map */
     int normals_computed;
 } vb_info_report;
 
@@ -798,11 +784,11 @@ char* vb_info_report_json(const vb_info_report* report, const vb_info_job* job);
 typedef struct vb_diff_job {
     const char* path_a;
     const char* path_b;
-    int has_max_angle;     /* 1: fail when the largest angle exceeds max_angle_deg */
+    int has_max_angle; /* 1: fail when the largest angle exceeds max_angle_deg */
     double max_angle_deg;
-    int has_mean_angle;    /* 1: fail when the mean angle exceeds mean_angle_deg */
+    int has_mean_angle; /* 1: fail when the mean angle exceeds mean_angle_deg */
     double mean_angle_deg;
-    int allow_missing;     /* 1: texels present in only one texture are not differences */
+    int allow_missing; /* 1: texels present in only one texture are not differences */
     const char* generator;
 } vb_diff_job;
 
@@ -810,14 +796,14 @@ typedef struct vb_diff_job {
 typedef struct vb_diff_texel {
     int32_t index[3];
     double angle_deg;
-    float a[4], b[4];      /* decoded (x,y,z,w) */
+    float a[4], b[4]; /* decoded (x,y,z,w) */
 } vb_diff_texel;
 
 typedef struct vb_diff_side {
     vb_format format;
     uint32_t dims[3];
     int32_t index_min[3];
-    char tangent[8];       /* "dpdu", "gradu", "" when unknown */
+    char tangent[8]; /* "dpdu", "gradu", "" when unknown */
     uint64_t present;
 } vb_diff_side;
 
@@ -829,17 +815,17 @@ typedef struct vb_diff_report {
     int tangents_differ;   /* both definitions known and different: warn */
     int32_t common_min[3]; /* the common index box; common_dims 0 when they do not overlap */
     uint32_t common_dims[3];
-    uint64_t compared;     /* present in both */
-    uint64_t identical;    /* compared texels with equal decoded (x,y,z,w) */
+    uint64_t compared;  /* present in both */
+    uint64_t identical; /* compared texels with equal decoded (x,y,z,w) */
     uint64_t only_a, only_b;
     uint64_t handedness_mismatch; /* compared texels whose w differ in sign */
-    uint64_t nonfinite;    /* compared texels with a NaN/Inf component (angle 180) */
+    uint64_t nonfinite;           /* compared texels with a NaN/Inf component (angle 180) */
     double angle_mean, angle_p50, angle_p95, angle_p99, angle_max; /* degrees; NaN when compared == 0 */
-    size_t worst_count;    /* differing texels with the largest angles, largest first */
+    size_t worst_count; /* differing texels with the largest angles, largest first */
     vb_diff_texel worst[VB_DIFF_WORST];
-    int identical_all;     /* the same present texels with equal decoded values */
-    int pass;              /* the verdict: exit 0 if 1, exit 1 if 0 */
-    char failures[512];    /* why not, "; "-separated ("" when pass) */
+    int identical_all;  /* the same present texels with equal decoded values */
+    int pass;           /* the verdict: exit 0 if 1, exit 1 if 0 */
+    char failures[512]; /* why not, "; "-separated ("" when pass) */
 } vb_diff_report;
 
 vb_result vb_diff_run(const vb_diff_job* job, vb_diff_report* report, vb_error* err);
@@ -849,34 +835,33 @@ vb_result vb_diff_textures(const vb_texture* a, const char* kv_a, const vb_textu
 /* The report as one JSON object, schema "volbake.diff/1" (vb_malloc'ed text). */
 char* vb_diff_report_json(const vb_diff_report* report, const vb_diff_job* job);
 
-
 /* ================================================================== pipeline
  * One job a file (src/pipeline/): options struct in, report struct out. */
 
 /* Callbacks a job uses to talk to the user (all optional). */
 typedef struct vb_job_hooks {
-    void (*warn)(void* user, const char* msg);                    /* one line, no prefix */
+    void (*warn)(void* user, const char* msg);                        /* one line, no prefix */
     void (*progress)(void* user, const char* stage, double fraction); /* fraction in [0,1] */
     void* user;
 } vb_job_hooks;
 
 typedef struct vb_bake_job {
-    const char* mesh_path;   /* NULL: --no-mesh (every present texel is active) */
+    const char* mesh_path; /* NULL: --no-mesh (every present texel is active) */
     const char* grid_path;
     const char* output_path; /* .ktx2, .vdb or .raw; NULL with dry_run */
     vb_format format;        /* default VB_FORMAT_RGBA8 (ignored by .vdb) */
     vb_bake_options bake;
     vb_active_options active;
-    int zstd_level;          /* KTX2 supercompression level; 0 = none */
-    int bitangent;           /* .vdb: also write `bitangent` */
-    uint64_t max_texels;     /* dense containers; 0 == 1<<28 */
-    int strict;              /* warnings are errors (VB_E_INPUT) */
-    int dry_run;             /* read, validate and report; write nothing */
-    int force;               /* bake even when the output is up to date */
-    const char* depfile_path;/* NULL, or a Makefile-syntax dependency file written after the output
+    int zstd_level;           /* KTX2 supercompression level; 0 = none */
+    int bitangent;            /* .vdb: also write `bitangent` */
+    uint64_t max_texels;      /* dense containers; 0 == 1<<28 */
+    int strict;               /* warnings are errors (VB_E_INPUT) */
+    int dry_run;              /* read, validate and report; write nothing */
+    int force;                /* bake even when the output is up to date */
+    const char* depfile_path; /* NULL, or a Makefile-syntax dependency file written after the output
                               * (also when it was up to date): OUT: MESH BUFFERS... GRID */
-    const char* options_text;/* the bake options of the command line, stored in outputs */
-    const char* generator;   /* "volbake X.Y.Z" (fixed under --testrun) */
+    const char* options_text; /* the bake options of the command line, stored in outputs */
+    const char* generator;    /* "volbake X.Y.Z" (fixed under --testrun) */
     vb_job_hooks hooks;
 } vb_bake_job;
 
@@ -885,11 +870,11 @@ typedef struct vb_bake_job {
 #define VB_UV_MIN_BITS 8.0
 
 typedef struct vb_bake_report {
-    vb_volume_stats grid;    /* present, active, bbox, zones */
-    uint32_t dims[3];        /* output texture dims */
+    vb_volume_stats grid; /* present, active, bbox, zones */
+    uint32_t dims[3];     /* output texture dims */
     vb_bake_stats bake;
     vb_active_stats active;
-    uint64_t invalid;        /* texels with NaN/Inf uv, treated as empty */
+    uint64_t invalid; /* texels with NaN/Inf uv, treated as empty */
     uint32_t warnings;
     uint32_t primitives, primitives_selected;
     char output_path[1024];
@@ -897,9 +882,9 @@ typedef struct vb_bake_report {
     uint64_t output_bytes;
     double seconds_read, seconds_active_set, seconds_bake, seconds_write, seconds_total;
     vb_uv_precision uv_precision; /* warned about below VB_UV_MIN_BITS */
-    uint64_t inputs_hash;    /* of the inputs' bytes and the byte-changing options (stored in the output) */
-    int up_to_date;          /* the output held the same inputs hash: nothing was baked or written */
-    uint32_t input_files;    /* files read: mesh, its external files, grid */
+    uint64_t inputs_hash;         /* of the inputs' bytes and the byte-changing options (stored in the output) */
+    int up_to_date;               /* the output held the same inputs hash: nothing was baked or written */
+    uint32_t input_files;         /* files read: mesh, its external files, grid */
 } vb_bake_report;
 
 /* read -> active set -> tangents -> pack -> write (SPEC §4, §5).  Every output records
@@ -916,25 +901,25 @@ char* vb_bake_report_json(const vb_bake_report* report, const vb_bake_job* job, 
 typedef enum vb_batch_status {
     VB_BATCH_NOT_RUN = 0, /* --fail-fast stopped before it */
     VB_BATCH_BAKED,
-    VB_BATCH_UP_TO_DATE,  /* the output already held the same inputs hash */
+    VB_BATCH_UP_TO_DATE, /* the output already held the same inputs hash */
     VB_BATCH_DRY_RUN,
     VB_BATCH_FAILED,
 } vb_batch_status;
 const char* vb_batch_status_name(vb_batch_status s); /* "baked", "up_to_date", ... */
 
 typedef struct vb_batch_item {
-    vb_bake_job job;          /* in (job.bake.threads and the hooks are set by the batch) */
-    const char* name;         /* in: the asset's name in messages */
-    vb_batch_status status;   /* out */
-    vb_bake_report report;    /* out */
-    vb_error error;           /* out: why it failed */
-    int exit_code;            /* out: SPEC §6 code of this asset */
-    const char* origin;       /* in, may be NULL: where the job comes from (MANIFEST:LINE) */
+    vb_bake_job job;        /* in (job.bake.threads and the hooks are set by the batch) */
+    const char* name;       /* in: the asset's name in messages */
+    vb_batch_status status; /* out */
+    vb_bake_report report;  /* out */
+    vb_error error;         /* out: why it failed */
+    int exit_code;          /* out: SPEC §6 code of this asset */
+    const char* origin;     /* in, may be NULL: where the job comes from (MANIFEST:LINE) */
 } vb_batch_item;
 
 typedef struct vb_batch_options {
-    int threads;              /* shared between jobs and kernels; 0 == all cores */
-    int fail_fast;            /* start no job after the first failure (default: keep going) */
+    int threads;   /* shared between jobs and kernels; 0 == all cores */
+    int fail_fast; /* start no job after the first failure (default: keep going) */
     /* called under a lock, from the worker threads */
     void (*progress)(void* user, size_t done, size_t total, size_t failed, const char* last);
     void (*warn)(void* user, const char* name, const char* msg);
@@ -943,7 +928,7 @@ typedef struct vb_batch_options {
 
 typedef struct vb_batch_summary {
     size_t baked, up_to_date, dry_run, failed, not_run;
-    int exit_code;            /* the worst (largest) exit code of a failed job; 0 if none failed */
+    int exit_code;                  /* the worst (largest) exit code of a failed job; 0 if none failed */
     int concurrent, kernel_threads; /* jobs at once, threads each */
     double seconds;
 } vb_batch_summary;
@@ -968,7 +953,7 @@ typedef enum vb_synth_shape {
     VB_SHAPE_TORUS = 0,
     VB_SHAPE_SPHERE,
     VB_SHAPE_CYLINDER,
-    VB_SHAPE_BLOB,        /* mesh only: a bumpy cube-sphere in a 6-chart UV atlas, one chart mirrored
+    VB_SHAPE_BLOB, /* mesh only: a bumpy cube-sphere in a 6-chart UV atlas, one chart mirrored
                            * and one turned (src/pipeline/synth_blob.c); its grid comes from encode */
     VB_SHAPE_COUNT
 } vb_synth_shape;
@@ -976,18 +961,18 @@ typedef enum vb_synth_shape {
 
 typedef struct vb_synth_options {
     vb_synth_shape shape;
-    int resolution;       /* texels across the longest side; 0 == 64 */
-    int zones;            /* sectors along u; 0 == 2 (at least 2: u wraps).  Zone count: zones
+    int resolution;    /* texels across the longest side; 0 == 64 */
+    int zones;         /* sectors along u; 0 == 2 (at least 2: u wraps).  Zone count: zones
                            * (sphere, cylinder), 2 * zones (torus: also cut at t = 0 and 0.5,
                            * v wraps); ids 1 + sector + zones * (torus t >= 0.5).  With mirror,
                            * ceil(zones/2) sectors cover s in [0, 0.5), the rest [0.5, 1) */
-    int mirror;           /* uv mirrored on half the shape (w = -1 there) */
-    double skew;          /* u = s + skew * t: a non-orthogonal uv map */
-    double voxel_size;    /* overrides resolution when > 0 */
-    int rotate;           /* rotated, anisotropic grid transform */
-    double band;          /* half-width of the texel band around the surface, in texels; 0 == 4 */
-    int mesh_segments;    /* segments along u of the mesh; 0 == 192 (blob: segments/8 a face edge) */
-    int obj;              /* also write PREFIX.obj (positions, uvs, normals; exact round trip) */
+    int mirror;        /* uv mirrored on half the shape (w = -1 there) */
+    double skew;       /* u = s + skew * t: a non-orthogonal uv map */
+    double voxel_size; /* overrides resolution when > 0 */
+    int rotate;        /* rotated, anisotropic grid transform */
+    double band;       /* half-width of the texel band around the surface, in texels; 0 == 4 */
+    int mesh_segments; /* segments along u of the mesh; 0 == 192 (blob: segments/8 a face edge) */
+    int obj;           /* also write PREFIX.obj (positions, uvs, normals; exact round trip) */
     const char* generator;
 } vb_synth_options;
 
@@ -999,22 +984,20 @@ typedef struct vb_synth_report {
 } vb_synth_report;
 
 /* The analytic asset in memory: mesh with exact TANGENT, VEUV volume (blob: *vol = NULL). */
-vb_result vb_synth_build(const vb_synth_options* opt, vb_mesh** mesh, vb_volume** vol,
-                         vb_synth_report* report, vb_error* err);
+vb_result vb_synth_build(const vb_synth_options* opt, vb_mesh** mesh, vb_volume** vol, vb_synth_report* report,
+                         vb_error* err);
 /* The blob's mesh (segments a face edge; 0 == 24), with exact TANGENT. */
 vb_result vb_synth_blob_build(int segments, vb_mesh** out, vb_error* err);
 /* Writes PREFIX.gltf (+ PREFIX.bin, PREFIX_normal.png), PREFIX.vdb (not for blob) and, with
  * opt->obj, PREFIX.obj. */
-vb_result vb_synth_run(const vb_synth_options* opt, const char* prefix, vb_synth_report* report,
-                       vb_error* err);
+vb_result vb_synth_run(const vb_synth_options* opt, const char* prefix, vb_synth_report* report, vb_error* err);
 const char* vb_synth_shape_name(vb_synth_shape s);
 /* The report as one JSON object, schema "volbake.synth/1" (vb_malloc'ed text). */
 char* vb_synth_report_json(const vb_synth_report* report, const vb_synth_options* opt, const char* prefix);
 vb_synth_shape vb_synth_shape_parse(const char* name);
 /* Exact analytic tangent (normalized dP/du, w) and normal at the point of the shape's
  * parametrization closest to world position p (in the shape's own frame); returns the zone. */
-int32_t vb_synth_exact(const vb_synth_options* opt, const double p[3], double tangent[4],
-                       double normal[3]);
+int32_t vb_synth_exact(const vb_synth_options* opt, const double p[3], double tangent[4], double normal[3]);
 
 /* ---- eval (src/pipeline/eval.c): the baked texture sampled on the surface (SPEC §6) */
 
@@ -1024,27 +1007,27 @@ typedef enum vb_eval_ref {
 } vb_eval_ref;
 
 typedef struct vb_eval_options {
-    vb_eval_ref ref;          /* default VB_EVAL_REF_TANGENTS */
-    vb_tangent_def tangent;   /* the definition the texture was baked with (for VB_EVAL_REF_UV); default dpdu */
-    vb_uv_origin uv_origin;   /* the bake's uv origin (VB_EVAL_REF_UV handedness); default top-left */
-    uint64_t samples;         /* area-uniform surface points; 0 == 100000 */
-    int sample_vertices;      /* 1: one sample at every vertex instead (eval --samples vertices) */
-    uint64_t seed;            /* of the sample positions; 0 == a fixed default */
-    int all_primitives;       /* 1: every triangle, not only VB_PRIM_SELECTED ones; default 0 */
-    int threads;              /* 0 == all cores (the result does not depend on it) */
-    uint8_t* heatmap_rgb;     /* NULL, or heatmap_size^2 RGB bytes: the error over the uv layout */
-    uint32_t heatmap_size;    /* 0 == 512 */
-    double heatmap_max_deg;   /* the top of the colour ramp; 0 == 2 */
+    vb_eval_ref ref;        /* default VB_EVAL_REF_TANGENTS */
+    vb_tangent_def tangent; /* the definition the texture was baked with (for VB_EVAL_REF_UV); default dpdu */
+    vb_uv_origin uv_origin; /* the bake's uv origin (VB_EVAL_REF_UV handedness); default top-left */
+    uint64_t samples;       /* area-uniform surface points; 0 == 100000 */
+    int sample_vertices;    /* 1: one sample at every vertex instead (eval --samples vertices) */
+    uint64_t seed;          /* of the sample positions; 0 == a fixed default */
+    int all_primitives;     /* 1: every triangle, not only VB_PRIM_SELECTED ones; default 0 */
+    int threads;            /* 0 == all cores (the result does not depend on it) */
+    uint8_t* heatmap_rgb;   /* NULL, or heatmap_size^2 RGB bytes: the error over the uv layout */
+    uint32_t heatmap_size;  /* 0 == 512 */
+    double heatmap_max_deg; /* the top of the colour ramp; 0 == 2 */
 } vb_eval_options;
 
 /* The figures of one class of samples.  Angles are between the evaluated and the
  * reference tangent, both made orthogonal to the shading normal, in degrees; the
  * statistics cover the `measured` samples (percentiles: nearest rank, exact). */
 typedef struct vb_eval_stats {
-    uint64_t samples;        /* samples of this class inside the texture */
-    uint64_t measured;       /* of those, with a defined tangent and reference */
-    uint64_t nan;            /* evaluated tangent NaN or undefined (zero, or along the normal) */
-    uint64_t ref_undefined;  /* reference undefined (zero TANGENT, degenerate uv triangle) */
+    uint64_t samples;       /* samples of this class inside the texture */
+    uint64_t measured;      /* of those, with a defined tangent and reference */
+    uint64_t nan;           /* evaluated tangent NaN or undefined (zero, or along the normal) */
+    uint64_t ref_undefined; /* reference undefined (zero TANGENT, degenerate uv triangle) */
     double mean_deg, p50_deg, p95_deg, p99_deg, max_deg; /* NaN when measured == 0 */
     double handedness_agreement; /* fraction of measured with sign(w) == reference's; NaN when 0 */
 } vb_eval_stats;
@@ -1056,23 +1039,23 @@ typedef struct vb_eval_figures {
 } vb_eval_figures;
 
 typedef struct vb_eval_report {
-    uint64_t samples;        /* area_samples + vertex_samples */
+    uint64_t samples; /* area_samples + vertex_samples */
     uint64_t area_samples, vertex_samples;
-    uint64_t outside;        /* outside the texture, or all 8 texels empty: in no figure */
+    uint64_t outside;               /* outside the texture, or all 8 texels empty: in no figure */
     uint64_t triangles_off_texture; /* sampled primitives' triangles wholly outside the texture's box */
-    vb_eval_figures gpu;     /* one trilinear fetch over the 8 texels, as a shader samples */
-    vb_eval_figures zone_aware; /* only the texels of the point's zone, weights renormalized */
-    vb_eval_figures baseline;   /* the mesh's own per-vertex TANGENT, interpolated (has_baseline) */
-    vb_eval_figures coherent;   /* the README's seam-aware fetch (eval.c: coherent_fetch) */
-    int has_baseline;        /* VB_EVAL_REF_UV and the mesh has TANGENT */
-    uint64_t triangles;      /* triangles sampled (selected, non-degenerate) */
-    double area;             /* their total area inside the texture's box (what is sampled) */
-    double area_outside;     /* their area outside the texture's box: not sampled, warned about */
+    vb_eval_figures gpu;            /* one trilinear fetch over the 8 texels, as a shader samples */
+    vb_eval_figures zone_aware;     /* only the texels of the point's zone, weights renormalized */
+    vb_eval_figures baseline;       /* the mesh's own per-vertex TANGENT, interpolated (has_baseline) */
+    vb_eval_figures coherent;       /* the README's seam-aware fetch (eval.c: coherent_fetch) */
+    int has_baseline;               /* VB_EVAL_REF_UV and the mesh has TANGENT */
+    uint64_t triangles;             /* triangles sampled (selected, non-degenerate) */
+    double area;                    /* their total area inside the texture's box (what is sampled) */
+    double area_outside;            /* their area outside the texture's box: not sampled, warned about */
     /* filled by vb_eval_run only: */
     vb_format format;
     uint32_t dims[3];
-    vb_tangent_def tangent;  /* the definition used for VB_EVAL_REF_UV */
-    int tangent_source;      /* 0 default (dpdu), 1 the texture's volbake.tangent, 2 the job's */
+    vb_tangent_def tangent; /* the definition used for VB_EVAL_REF_UV */
+    int tangent_source;     /* 0 default (dpdu), 1 the texture's volbake.tangent, 2 the job's */
     uint32_t primitives, primitives_selected;
     uint32_t warnings;
     double seconds_read, seconds_eval, seconds_total;
@@ -1082,8 +1065,8 @@ typedef struct vb_eval_report {
  * deterministic samples (the same for any thread count), reference per opt->ref.
  * grid gives the zones (zone-aware variant, near_seam); mesh needs tangents for
  * VB_EVAL_REF_TANGENTS and texcoords for VB_EVAL_REF_UV or a heatmap; opt may be NULL. */
-vb_result vb_eval_memory(const vb_mesh* mesh, const vb_volume* grid, const vb_texture* tex,
-                         const vb_eval_options* opt, vb_eval_report* report, vb_error* err);
+vb_result vb_eval_memory(const vb_mesh* mesh, const vb_volume* grid, const vb_texture* tex, const vb_eval_options* opt,
+                         vb_eval_report* report, vb_error* err);
 
 typedef struct vb_eval_job {
     const char* mesh_path;
@@ -1110,39 +1093,39 @@ char* vb_eval_report_json(const vb_eval_report* report, const vb_eval_job* job, 
 /* ---- encode (src/pipeline/encode.c): a VEUV grid from a mesh's own uvs (issue 4) */
 
 typedef struct vb_encode_job {
-    const char* mesh_path;    /* .gltf, .glb, .obj (every triangle primitive) */
-    const vb_mesh* mesh;      /* non-NULL: encode this mesh (with texcoords) instead of reading mesh_path,
+    const char* mesh_path;   /* .gltf, .glb, .obj (every triangle primitive) */
+    const vb_mesh* mesh;     /* non-NULL: encode this mesh (with texcoords) instead of reading mesh_path,
                                * which then only names it in messages (bench) */
-    const char* output_path;  /* .vdb (NULL with dry_run) */
-    int resolution;           /* texels across the longest side of the mesh's box; 0 == 128 */
-    double voxel_size;        /* > 0: overrides resolution */
-    double band;              /* texels kept within band texels of the surface; 0 == 3 */
-    int uv_set;               /* with uv_set_given: TEXCOORD_n; else the set each normal texture uses */
+    const char* output_path; /* .vdb (NULL with dry_run) */
+    int resolution;          /* texels across the longest side of the mesh's box; 0 == 128 */
+    double voxel_size;       /* > 0: overrides resolution */
+    double band;             /* texels kept within band texels of the surface; 0 == 3 */
+    int uv_set;              /* with uv_set_given: TEXCOORD_n; else the set each normal texture uses */
     int uv_set_given;
-    vb_uv_rule rule;          /* default VB_UV_RULE_CLOSEST */
-    int resolution_auto;      /* pick the resolution from a ladder by the near-border share (issue 14) */
-    double uv_weld;           /* with uv_weld_given: uv weld tolerance in texels of a 2048^2 texture (0 exact) */
-    int uv_weld_given;        /* else the default, 0.5 */
-    int threads;              /* 0 == all cores (the grid does not depend on it) */
-    int strict;               /* warnings are errors (VB_E_INPUT) */
-    int dry_run;              /* everything but the write */
+    vb_uv_rule rule;     /* default VB_UV_RULE_CLOSEST */
+    int resolution_auto; /* pick the resolution from a ladder by the near-border share (issue 14) */
+    double uv_weld;      /* with uv_weld_given: uv weld tolerance in texels of a 2048^2 texture (0 exact) */
+    int uv_weld_given;   /* else the default, 0.5 */
+    int threads;         /* 0 == all cores (the grid does not depend on it) */
+    int strict;          /* warnings are errors (VB_E_INPUT) */
+    int dry_run;         /* everything but the write */
     const char* generator;
     vb_job_hooks hooks;
 } vb_encode_job;
 
 typedef struct vb_encode_chart {
     uint32_t triangles;
-    int mirrored;             /* w = -1 on this chart */
-    int self_seam;            /* meets itself across a seam (cut into more than one zone) */
+    int mirrored;  /* w = -1 on this chart */
+    int self_seam; /* meets itself across a seam (cut into more than one zone) */
     vb_fidelity fidelity;
-    vb_chart_zones zones;     /* its zones and why */
+    vb_chart_zones zones; /* its zones and why */
 } vb_encode_chart;
 
 typedef struct vb_encode_report {
     uint64_t vertices, triangles, triangles_skipped; /* skipped: zero area in space or uv */
-    uint64_t triangles_coincident; /* left out: the same corner positions as an earlier triangle */
+    uint64_t triangles_coincident;                   /* left out: the same corner positions as an earlier triangle */
     uint32_t primitives;
-    uint64_t mesh_hash;       /* of the triangles' corner positions and uvs (stored in the grid) */
+    uint64_t mesh_hash; /* of the triangles' corner positions and uvs (stored in the grid) */
     uint32_t charts, charts_mirrored, charts_split;
     vb_encode_chart* chart_info; /* charts entries (vb_encode_report_free) */
     double voxel_size, band;
@@ -1150,30 +1133,29 @@ typedef struct vb_encode_report {
     int32_t index_min[3];
     uint64_t texels;
     uint32_t zones;
-    uint64_t reassigned;      /* texels whose closest triangle was a neighbour's candidate */
-    uint64_t surface_voxels;  /* voxels a triangle touches */
-    uint64_t gap_voxels;      /* of those, with a corner texel missing (0 unless the band is too thin) */
-    uint64_t seam_voxels;     /* of those, with corners of more than one zone */
-    double near_border_share; /* (seam + gap) / surface voxels: the surface within a texel of a zone border */
+    uint64_t reassigned;       /* texels whose closest triangle was a neighbour's candidate */
+    uint64_t surface_voxels;   /* voxels a triangle touches */
+    uint64_t gap_voxels;       /* of those, with a corner texel missing (0 unless the band is too thin) */
+    uint64_t seam_voxels;      /* of those, with corners of more than one zone */
+    double near_border_share;  /* (seam + gap) / surface voxels: the surface within a texel of a zone border */
     uint32_t charts_too_small; /* charts fewer than 2 texels across at this grid */
-    double uv_weld_texels;    /* the weld tolerance used, texels of 2048^2 */
-    uint64_t uv_welded;       /* vertices whose uv the weld moved */
-    int resolution;           /* the resolution used (0: from voxel_size) */
-    uint32_t auto_count;      /* --resolution auto: the rungs tried */
+    double uv_weld_texels;     /* the weld tolerance used, texels of 2048^2 */
+    uint64_t uv_welded;        /* vertices whose uv the weld moved */
+    int resolution;            /* the resolution used (0: from voxel_size) */
+    uint32_t auto_count;       /* --resolution auto: the rungs tried */
     struct {
         int resolution;
         double near_border_share;
         uint64_t texels;
     } auto_tried[8];
-    int auto_memory_stop;     /* auto stopped before a rung over the memory cap */
+    int auto_memory_stop; /* auto stopped before a rung over the memory cap */
     vb_uv_rule rule, alt_rule;
     vb_fidelity fidelity;     /* of the grid written (rule) */
     vb_fidelity fidelity_alt; /* the same texels by the other rule */
     uint32_t warnings;
     char output_path[1024];
     uint64_t output_bytes;
-    double seconds_read, seconds_charts, seconds_band, seconds_texels, seconds_fidelity, seconds_write,
-        seconds_total;
+    double seconds_read, seconds_charts, seconds_band, seconds_texels, seconds_fidelity, seconds_write, seconds_total;
 } vb_encode_report;
 
 vb_result vb_encode_run(const vb_encode_job* job, vb_encode_report* report, vb_error* err);
@@ -1185,19 +1167,19 @@ char* vb_encode_report_json(const vb_encode_report* report, const vb_encode_job*
 
 /* ---- bench (src/pipeline/bench.c; baselines in src/io/io_vdb_bench.cpp) */
 typedef struct vb_bench_options {
-    int quick;          /* small sizes, for make test: checks the files, not the timings */
-    int repeats;        /* timing repeats (median); 0 == 5 (quick: 3) */
-    int threads;        /* 0 == all cores */
+    int quick;   /* small sizes, for make test: checks the files, not the timings */
+    int repeats; /* timing repeats (median); 0 == 5 (quick: 3) */
+    int threads; /* 0 == all cores */
     const char* generator;
-    const char* self_exe;  /* the volbake binary: table 6 runs it as separate processes (NULL: skipped) */
-    const char* work_dir;  /* scratch folder for table 6's assets (NULL: skipped) */
+    const char* self_exe; /* the volbake binary: table 6 runs it as separate processes (NULL: skipped) */
+    const char* work_dir; /* scratch folder for table 6's assets (NULL: skipped) */
     vb_job_hooks hooks;
 } vb_bench_options;
 
 typedef struct vb_bench_report {
-    char* markdown;     /* the tables with SPEC §7 targets marked PASS/MISS (vb_malloc'ed) */
-    char* csv;          /* one row per measurement: table,case,metric,value */
-    char* plot_data;    /* gnuplot data: time against error, one block per asset */
+    char* markdown;  /* the tables with SPEC §7 targets marked PASS/MISS (vb_malloc'ed) */
+    char* csv;       /* one row per measurement: table,case,metric,value */
+    char* plot_data; /* gnuplot data: time against error, one block per asset */
     uint32_t targets_pass, targets_miss;
 } vb_bench_report;
 

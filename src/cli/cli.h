@@ -18,10 +18,10 @@ typedef struct vb_command {
 
 /* Options every command takes (SPEC §6): -j, --json, -q, -v, --progress, --testrun. */
 typedef struct cli_common {
-    int threads;     /* 0 = VOLBAKE_THREADS or all cores */
-    int json;        /* 0 off, 1 pretty, 2 mini */
-    int progress;    /* -1 auto (TTY), 0 off, 1 on */
-    int testrun;     /* fixed version strings in outputs */
+    int threads;  /* 0 = VOLBAKE_THREADS or all cores */
+    int json;     /* 0 off, 1 pretty, 2 mini */
+    int progress; /* -1 auto (TTY), 0 off, 1 on */
+    int testrun;  /* fixed version strings in outputs */
 } cli_common;
 
 enum {
@@ -36,25 +36,28 @@ enum {
     OPT_SETTING_BASE = 1200, /* the settings table's options (src/cli/options.c) */
 };
 
-#define CLI_COMMON_LONG_OPTIONS                                                                            \
-    {"threads", required_argument, NULL, 'j'}, {"json", optional_argument, NULL, OPT_JSON},               \
-        {"quiet", no_argument, NULL, 'q'}, {"verbose", no_argument, NULL, 'v'},                           \
-        {"progress", no_argument, NULL, OPT_PROGRESS}, {"no-progress", no_argument, NULL, OPT_NO_PROGRESS}, \
-        {"testrun", no_argument, NULL, OPT_TESTRUN}, {"max-memory", required_argument, NULL, OPT_MAX_MEMORY}, \
-        {"follow-symlinks", no_argument, NULL, OPT_FOLLOW_SYMLINKS}, {"help", no_argument, NULL, 'h'}
+#define CLI_COMMON_LONG_OPTIONS                                                                                        \
+    {"threads", required_argument, NULL, 'j'}, {"json", optional_argument, NULL, OPT_JSON},                            \
+        {"quiet", no_argument, NULL, 'q'}, {"verbose", no_argument, NULL, 'v'},                                        \
+        {"progress", no_argument, NULL, OPT_PROGRESS}, {"no-progress", no_argument, NULL, OPT_NO_PROGRESS},            \
+        {"testrun", no_argument, NULL, OPT_TESTRUN}, {"max-memory", required_argument, NULL, OPT_MAX_MEMORY},          \
+        {"follow-symlinks", no_argument, NULL, OPT_FOLLOW_SYMLINKS},                                                   \
+    {                                                                                                                  \
+        "help", no_argument, NULL, 'h'                                                                                 \
+    }
 #define CLI_COMMON_SHORT "j:qvh"
 
-#define CLI_COMMON_HELP                                                                        \
-    "Common options:\n"                                                                        \
-    "  -j, --threads N     worker threads (default: $VOLBAKE_THREADS or all cores; 1..256)\n" \
-    "      --json[=mini]   print the report as JSON on stdout\n"                               \
-    "  -q, --quiet         less output on stderr (repeat for silence)\n"                      \
-    "  -v, --verbose       more output on stderr (repeat for debug)\n"                        \
-    "      --progress, --no-progress  force the progress bar on or off (default: on a TTY)\n" \
-    "      --testrun       fixed version strings in outputs (for golden files)\n"             \
-    "      --max-memory N  the memory budget (bytes, or with K, M, G; default: half of\n"    \
-    "                      physical memory): a job that needs more exits 5\n"                \
-    "      --follow-symlinks  read buffers/.mtl through symlinks out of the mesh's folder\n" \
+#define CLI_COMMON_HELP                                                                                                \
+    "Common options:\n"                                                                                                \
+    "  -j, --threads N     worker threads (default: $VOLBAKE_THREADS or all cores; 1..256)\n"                          \
+    "      --json[=mini]   print the report as JSON on stdout\n"                                                       \
+    "  -q, --quiet         less output on stderr (repeat for silence)\n"                                               \
+    "  -v, --verbose       more output on stderr (repeat for debug)\n"                                                 \
+    "      --progress, --no-progress  force the progress bar on or off (default: on a TTY)\n"                          \
+    "      --testrun       fixed version strings in outputs (for golden files)\n"                                      \
+    "      --max-memory N  the memory budget (bytes, or with K, M, G; default: half of\n"                              \
+    "                      physical memory): a job that needs more exits 5\n"                                          \
+    "      --follow-symlinks  read buffers/.mtl through symlinks out of the mesh's folder\n"                           \
     "  -h, --help          this help\n"
 
 /* Handles a common option; returns 1 if it was one, 0 if not, -1 on a bad value (reported). */
@@ -88,8 +91,8 @@ void cli_print_json(const char* json, int mode);
 /* The reports (src/cli/report.c): the JSON document on stdout when json != 0 (1 pretty,
  * 2 mini), else or also the text; those that decide an exit code return it. */
 void cli_report_bake(const vb_bake_report* rep, const vb_bake_job* job, int json);
-void cli_report_batch(const vb_batch_item* items, size_t count, const vb_batch_summary* sum,
-                      size_t meshes_without_grid, const char* generator, int json);
+void cli_report_batch(const vb_batch_item* items, size_t count, const vb_batch_summary* sum, size_t meshes_without_grid,
+                      const char* generator, int json);
 void cli_report_encode(const vb_encode_report* rep, const vb_encode_job* job, int json);
 int cli_report_eval(const vb_eval_report* rep, const vb_eval_job* job, const char* generator,
                     const vb_eval_verdict* verdict, int json);
@@ -134,8 +137,7 @@ void cli_parser_init(cli_parser* p, const char* command, const struct option* ow
 int cli_parser_next(cli_parser* p, int argc, char** argv);
 /* The whole option loop of a command that has only settings and common options (and -h):
  * -1 to go on (optind at the operands), else the exit code. */
-int cli_parse_options(int argc, char** argv, const char* command, void* base, cli_common* common,
-                      void (*usage)(FILE*));
+int cli_parse_options(int argc, char** argv, const char* command, void* base, cli_common* common, void (*usage)(FILE*));
 
 /* bake's options: parsed for the command line (line 0) and again over each manifest line
  * (line 1: no common options, no batch options), on top of the defaults already in *a. */
@@ -143,8 +145,8 @@ typedef struct cli_bake_args {
     cli_common common;
     vb_bake_job job;
     int no_mesh;
-    const char* batch;  /* --batch MANIFEST */
-    const char* ext;    /* --ext (folder mode) */
+    const char* batch; /* --batch MANIFEST */
+    const char* ext;   /* --ext (folder mode) */
     int fail_fast;
     const char* pos[2]; /* the inputs */
     int npos;

@@ -50,16 +50,11 @@ enum {
 };
 
 static const struct option g_own[] = {
-    {"output", required_argument, NULL, 'o'},
-    {"strict", no_argument, NULL, OPT_STRICT},
-    {"dry-run", no_argument, NULL, OPT_DRY_RUN},
-    {"force", no_argument, NULL, OPT_FORCE},
-    {"depfile", required_argument, NULL, OPT_DEPFILE},
-    {"batch", required_argument, NULL, OPT_BATCH},
-    {"ext", required_argument, NULL, OPT_EXT},
-    {"keep-going", no_argument, NULL, OPT_KEEP_GOING},
-    {"fail-fast", no_argument, NULL, OPT_FAIL_FAST},
-    {NULL, 0, NULL, 0},
+    {"output", required_argument, NULL, 'o'},          {"strict", no_argument, NULL, OPT_STRICT},
+    {"dry-run", no_argument, NULL, OPT_DRY_RUN},       {"force", no_argument, NULL, OPT_FORCE},
+    {"depfile", required_argument, NULL, OPT_DEPFILE}, {"batch", required_argument, NULL, OPT_BATCH},
+    {"ext", required_argument, NULL, OPT_EXT},         {"keep-going", no_argument, NULL, OPT_KEEP_GOING},
+    {"fail-fast", no_argument, NULL, OPT_FAIL_FAST},   {NULL, 0, NULL, 0},
 };
 
 /* The options that change the output's bytes, resolved to canonical text: stored in
@@ -114,10 +109,8 @@ int cli_bake_parse(int argc, char** argv, cli_bake_args* a, int line)
                 return line_only_error(opt == OPT_FAIL_FAST ? "--fail-fast" : "--keep-going");
             a->fail_fast = opt == OPT_FAIL_FAST;
             break;
-        case '?':
-            return cli_bad_option(cmd_bake_usage, argv);
-        default: /* a common option inside a manifest line */
-            return line_only_error(argv[optind - 1]);
+        case '?': return cli_bad_option(cmd_bake_usage, argv);
+        default: /* a common option inside a manifest line */ return line_only_error(argv[optind - 1]);
         }
     }
     for (int i = optind; i < argc; ++i) {

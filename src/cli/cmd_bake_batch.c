@@ -189,7 +189,8 @@ static int read_folder(batch* b, const cli_bake_args* defaults)
             for (int k = 0; k < 3 && !mesh; ++k)
                 if (has_file(in, stem, mesh_ext[k], path, sizeof(path)))
                     mesh = cli_strings_keep(&b->strings, strdup(path));
-            la.pos[la.npos++] = mesh ? mesh : cli_strings_cat(&b->strings, in, "/", stem); /* fails in the bake, named */
+            la.pos[la.npos++] =
+                mesh ? mesh : cli_strings_cat(&b->strings, in, "/", stem); /* fails in the bake, named */
             la.pos[la.npos++] = cli_strings_cat(&b->strings, in, "/", names[i]);
             char* o = cli_strings_cat(&b->strings, out, "/", stem);
             la.job.output_path = o ? cli_strings_cat(&b->strings, o, ".", ext) : NULL;

@@ -11,16 +11,17 @@
 
 void cmd_bench_usage(FILE* f)
 {
-    fprintf(f, "usage: volbake bench [OPTIONS]\n\n"
-               "Run time against error on synthetic grids, every timing a median and every comparison a ratio\n"
-               "against a baseline run in the same process: kernel vs memcpy / naive loop / openvdb gradient,\n"
-               "scene cost over resolutions, error of each option and packing, encode, and (with -o) batch\n"
-               "throughput against separate processes. Prints Markdown on stdout.\n\n"
-               "Options:\n"
-               "  -o, --output DIR    also write DIR/bench.md, bench.csv, error.dat, error.png (default: none)\n"
-               "      --quick         small sizes (under a minute): checks the outputs, not the timings\n"
-               "      --repeats N     timing repeats, median reported (default: 5, quick: 3; 1..32)\n"
-               "\n" CLI_COMMON_HELP);
+    fprintf(f,
+            "usage: volbake bench [OPTIONS]\n\n"
+            "Run time against error on synthetic grids, every timing a median and every comparison a ratio\n"
+            "against a baseline run in the same process: kernel vs memcpy / naive loop / openvdb gradient,\n"
+            "scene cost over resolutions, error of each option and packing, encode, and (with -o) batch\n"
+            "throughput against separate processes. Prints Markdown on stdout.\n\n"
+            "Options:\n"
+            "  -o, --output DIR    also write DIR/bench.md, bench.csv, error.dat, error.png (default: none)\n"
+            "      --quick         small sizes (under a minute): checks the outputs, not the timings\n"
+            "      --repeats N     timing repeats, median reported (default: 5, quick: 3; 1..32)\n"
+            "\n" CLI_COMMON_HELP);
 }
 
 enum { OPT_QUICK = OPT_COMMAND_BASE, OPT_REPEATS };
@@ -86,8 +87,7 @@ int cmd_bench(int argc, char** argv)
                 return cli_usage_error(cmd_bench_usage, "--repeats takes 1..32 (got '%s')", optarg);
             bo.repeats = (int)v;
             break;
-        default:
-            return cli_bad_option(cmd_bench_usage, argv);
+        default: return cli_bad_option(cmd_bench_usage, argv);
         }
     }
     if (optind != argc)

@@ -17,7 +17,6 @@ void cmd_diff_usage(FILE* f)
     fprintf(f, "\n" CLI_COMMON_HELP);
 }
 
-
 int cmd_diff(int argc, char** argv)
 {
     cli_common common = {0, 0, -1, 0};

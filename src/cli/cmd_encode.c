@@ -43,8 +43,7 @@ int cmd_encode(int argc, char** argv)
         case 'o': job.output_path = optarg; break;
         case OPT_STRICT: job.strict = 1; break;
         case OPT_DRY_RUN: job.dry_run = 1; break;
-        default:
-            return cli_bad_option(cmd_encode_usage, argv);
+        default: return cli_bad_option(cmd_encode_usage, argv);
         }
     }
     if (argc - optind != 1)

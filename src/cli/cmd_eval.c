@@ -43,8 +43,7 @@ int cmd_eval(int argc, char** argv)
         case CLI_EXIT: return p.rc;
         case CLI_SETTING: *(p.id == VB_SET_MAX_MEAN ? &max_mean : &max_p99) = p.value.d; break;
         case OPT_HEATMAP: job.heatmap_path = optarg; break;
-        default:
-            return cli_bad_option(cmd_eval_usage, argv);
+        default: return cli_bad_option(cmd_eval_usage, argv);
         }
     }
     if (argc - optind != 3)

@@ -17,7 +17,6 @@ void cmd_info_usage(FILE* f)
             "Exit status: 0 ok, 2 unknown extension, 3 invalid file, 4 I/O (missing file).\n\n" CLI_COMMON_HELP);
 }
 
-
 int cmd_info(int argc, char** argv)
 {
     cli_common common = {0, 0, -1, 0};

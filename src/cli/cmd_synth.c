@@ -16,8 +16,7 @@ void cmd_synth_usage(FILE* f)
             "Options:\n"
             "  -o, --output PREFIX     output prefix\n");
     cli_settings_help(f, "synth", 0, (size_t)-1);
-    fprintf(f,
-            "\n" CLI_COMMON_HELP);
+    fprintf(f, "\n" CLI_COMMON_HELP);
 }
 
 static const struct option g_own[] = {
@@ -38,8 +37,7 @@ int cmd_synth(int argc, char** argv)
         switch (opt) {
         case CLI_EXIT: return p.rc;
         case 'o': prefix = optarg; break;
-        default:
-            return cli_bad_option(cmd_synth_usage, argv);
+        default: return cli_bad_option(cmd_synth_usage, argv);
         }
     }
     if (argc - optind != 1)

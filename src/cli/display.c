@@ -170,10 +170,7 @@ int cli_parse_int(const char* s, long lo, long hi, long* out)
     return 1;
 }
 
-int cli_parse_double(const char* s, double lo, double hi, double* out)
-{
-    return vb_parse_double(s, lo, hi, out);
-}
+int cli_parse_double(const char* s, double lo, double hi, double* out) { return vb_parse_double(s, lo, hi, out); }
 
 int cli_common_option(cli_common* c, int opt, const char* arg)
 {
@@ -206,9 +203,11 @@ int cli_common_option(cli_common* c, int opt, const char* arg)
         char* end = NULL;
         errno = 0;
         double x = strtod(arg, &end);
-        double unit = !end || !*end ? 1.0 : (*end == 'K' || *end == 'k') ? 1024.0
-                                          : (*end == 'M' || *end == 'm') ? 1048576.0
-                                          : (*end == 'G' || *end == 'g') ? 1073741824.0 : 0.0;
+        double unit = !end || !*end                  ? 1.0
+                      : (*end == 'K' || *end == 'k') ? 1024.0
+                      : (*end == 'M' || *end == 'm') ? 1048576.0
+                      : (*end == 'G' || *end == 'g') ? 1073741824.0
+                                                     : 0.0;
         if (errno || !end || end == arg || unit == 0.0 || (*end && end[1]) || !(x * unit >= 16.0 * 1048576.0)) {
             cli_error("--max-memory takes a size of at least 16M, in bytes or with K, M, G (got '%s')", arg);
             return -1;
@@ -271,7 +270,10 @@ void cli_print_json(const char* json, int mode)
             continue;
         }
         switch (ch) {
-        case '"': in_str = 1; fputc(ch, stdout); break;
+        case '"':
+            in_str = 1;
+            fputc(ch, stdout);
+            break;
         case '{':
         case '[':
             fputc(ch, stdout);

@@ -23,14 +23,16 @@ static const vb_command g_commands[] = {
 
 static void usage(FILE* f)
 {
-    fprintf(f, "usage: volbake COMMAND [OPTIONS] ARGS\n"
-               "       volbake help COMMAND | volbake COMMAND --help | volbake --version\n\n"
-               "Commands:\n");
+    fprintf(f,
+            "usage: volbake COMMAND [OPTIONS] ARGS\n"
+            "       volbake help COMMAND | volbake COMMAND --help | volbake --version\n\n"
+            "Commands:\n");
     for (size_t i = 0; i < COMMAND_COUNT; ++i)
         fprintf(f, "  %-8s %s\n", g_commands[i].name, g_commands[i].summary);
     fprintf(f, "  %-8s %s\n", "help", "show a command's options");
-    fprintf(f, "\nExit status: 0 ok, 1 comparison failed, 2 usage, 3 invalid input, 4 I/O, 5 limit.\n"
-               "See volbake(1).\n");
+    fprintf(f,
+            "\nExit status: 0 ok, 1 comparison failed, 2 usage, 3 invalid input, 4 I/O, 5 limit.\n"
+            "See volbake(1).\n");
 }
 
 static const vb_command* find(const char* name)

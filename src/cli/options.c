@@ -14,8 +14,8 @@ size_t cli_options_build(const char* command, const struct option* own, struct o
     for (size_t i = 0; i < count && n + 3 < cap; ++i) {
         const vb_setting* s = vb_setting_get(uses[i].id);
         int arg = s->kind == VB_SETTING_FLAG || (s->implicit && s->kind == VB_SETTING_ENUM) ? no_argument
-                  : s->implicit                                                          ? optional_argument
-                                                                                         : required_argument;
+                  : s->implicit                                                             ? optional_argument
+                                                                                            : required_argument;
         out[n++] = (struct option){s->option, arg, NULL, OPT_SETTING_BASE + 2 * (int)i};
         if (s->negation)
             out[n++] = (struct option){s->negation, no_argument, NULL, OPT_SETTING_BASE + 2 * (int)i + 1};
@@ -125,8 +125,7 @@ int cli_parser_next(cli_parser* p, int argc, char** argv)
     }
 }
 
-int cli_parse_options(int argc, char** argv, const char* command, void* base, cli_common* common,
-                      void (*usage)(FILE*))
+int cli_parse_options(int argc, char** argv, const char* command, void* base, cli_common* common, void (*usage)(FILE*))
 {
     cli_parser p;
     cli_parser_init(&p, command, NULL, CLI_COMMON_SHORT, base, common, usage);

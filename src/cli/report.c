@@ -31,8 +31,9 @@ void cli_report_bake(const vb_bake_report* rep, const vb_bake_job* job, int json
              (unsigned long long)rep->bake.baked, (unsigned long long)rep->grid.present,
              (unsigned long long)rep->grid.active, rep->dims[0], rep->dims[1], rep->dims[2],
              (unsigned long long)rep->output_bytes, is_vdb ? "" : ", ", is_vdb ? "" : fi->name, rep->seconds_total);
-    cli_info(3, "  one-sided %llu, filled %llu, degenerate %llu (unresolved %llu), dP/du fallback %llu, "
-                "w=-1 %llu\n  seconds: read %.3f, active set %.3f, bake %.3f, write %.3f\n",
+    cli_info(3,
+             "  one-sided %llu, filled %llu, degenerate %llu (unresolved %llu), dP/du fallback %llu, "
+             "w=-1 %llu\n  seconds: read %.3f, active set %.3f, bake %.3f, write %.3f\n",
              (unsigned long long)rep->bake.one_sided, (unsigned long long)rep->bake.filled,
              (unsigned long long)rep->bake.degenerate, (unsigned long long)rep->bake.unresolved,
              (unsigned long long)rep->bake.dpdu_fallback, (unsigned long long)rep->bake.handedness_negative,
@@ -41,8 +42,8 @@ void cli_report_bake(const vb_bake_report* rep, const vb_bake_job* job, int json
 
 /* ------------------------------------------------------------------ batches (issue 6) */
 
-void cli_report_batch(const vb_batch_item* items, size_t count, const vb_batch_summary* sum,
-                      size_t meshes_without_grid, const char* generator, int json)
+void cli_report_batch(const vb_batch_item* items, size_t count, const vb_batch_summary* sum, size_t meshes_without_grid,
+                      const char* generator, int json)
 {
     if (json) {
         char* text = vb_batch_report_json(items, count, sum, meshes_without_grid, generator);
@@ -59,12 +60,13 @@ void cli_report_batch(const vb_batch_item* items, size_t count, const vb_batch_s
         case VB_BATCH_UP_TO_DATE: cli_info(3, "  up to date  %s\n", it->name); break;
         default:
             cli_info(3, "  %-11s %s: %llu texels, %.3f s, %llu bytes\n",
-                     it->status == VB_BATCH_DRY_RUN ? "dry run" : "baked", it->name,
-                     (unsigned long long)r->bake.baked, r->seconds_total, (unsigned long long)r->output_bytes);
+                     it->status == VB_BATCH_DRY_RUN ? "dry run" : "baked", it->name, (unsigned long long)r->bake.baked,
+                     r->seconds_total, (unsigned long long)r->output_bytes);
         }
     }
-    cli_info(2, "batch: %zu jobs: %zu baked, %zu up to date, %zu dry run, %zu failed, %zu not run in %.3f s (%.1f "
-                "assets/s, %d at once x %d threads)%s\n",
+    cli_info(2,
+             "batch: %zu jobs: %zu baked, %zu up to date, %zu dry run, %zu failed, %zu not run in %.3f s (%.1f "
+             "assets/s, %d at once x %d threads)%s\n",
              count, sum->baked, sum->up_to_date, sum->dry_run, sum->failed, sum->not_run, sum->seconds,
              sum->seconds > 0 ? (double)count / sum->seconds : 0.0, sum->concurrent, sum->kernel_threads,
              sum->failed ? "; failures above" : "");
@@ -109,8 +111,9 @@ void cli_report_encode(const vb_encode_report* rep, const vb_encode_job* job, in
     cli_info(2, "  uv fidelity (texels of 2048^2, %s): mean %.3f, p99 %.3f, max %.3f; %s: mean %.3f, max %.3f\n",
              vb_uv_rule_name(rep->rule), rep->fidelity.mean, rep->fidelity.p99, rep->fidelity.max,
              vb_uv_rule_name(rep->alt_rule), rep->fidelity_alt.mean, rep->fidelity_alt.max);
-    cli_info(2, "  zones %u from %u charts: %u split, %u too small for this grid (under 2 texels across); "
-                "near-border share %.1f %%%s\n",
+    cli_info(2,
+             "  zones %u from %u charts: %u split, %u too small for this grid (under 2 texels across); "
+             "near-border share %.1f %%%s\n",
              rep->zones, rep->charts, rep->charts_split, rep->charts_too_small, 100.0 * rep->near_border_share,
              job->resolution_auto ? "" : "");
     if (job->resolution_auto)
@@ -129,8 +132,9 @@ void cli_report_encode(const vb_encode_report* rep, const vb_encode_job* job, in
         cli_info(2, "  chart %u: %u zone%s, %s%s\n", c, ci->zones.zones, ci->zones.zones == 1 ? "" : "s", why,
                  ci->zones.too_small ? "; too small for this grid" : "");
     }
-    cli_info(3, "  voxels the surface touches %llu: gap %llu, seam %llu; seconds: read %.3f, charts %.3f, "
-                "band %.3f, texels %.3f, fidelity %.3f, write %.3f\n",
+    cli_info(3,
+             "  voxels the surface touches %llu: gap %llu, seam %llu; seconds: read %.3f, charts %.3f, "
+             "band %.3f, texels %.3f, fidelity %.3f, write %.3f\n",
              (unsigned long long)rep->surface_voxels, (unsigned long long)rep->gap_voxels,
              (unsigned long long)rep->seam_voxels, rep->seconds_read, rep->seconds_charts, rep->seconds_band,
              rep->seconds_texels, rep->seconds_fidelity, rep->seconds_write);
@@ -141,22 +145,24 @@ void cli_report_encode(const vb_encode_report* rep, const vb_encode_job* job, in
 
 static void print_row(const char* variant, const char* cls, const vb_eval_stats* s)
 {
-    printf("%-10s %-9s %9llu %9.4f %9.4f %9.4f %9.4f %9.4f %9.6f %7llu\n", variant, cls,
-           (unsigned long long)s->samples, s->mean_deg, s->p50_deg, s->p95_deg, s->p99_deg, s->max_deg,
-           s->handedness_agreement, (unsigned long long)s->nan);
+    printf("%-10s %-9s %9llu %9.4f %9.4f %9.4f %9.4f %9.4f %9.6f %7llu\n", variant, cls, (unsigned long long)s->samples,
+           s->mean_deg, s->p50_deg, s->p95_deg, s->p99_deg, s->max_deg, s->handedness_agreement,
+           (unsigned long long)s->nan);
 }
 
 static void print_eval(const vb_eval_job* job, const vb_eval_report* rep)
 {
-    printf("%s: %llu samples (%llu area-uniform + %llu vertices) on %llu triangles, %llu outside\n",
-           job->mesh_path, (unsigned long long)rep->samples, (unsigned long long)rep->area_samples,
+    printf("%s: %llu samples (%llu area-uniform + %llu vertices) on %llu triangles, %llu outside\n", job->mesh_path,
+           (unsigned long long)rep->samples, (unsigned long long)rep->area_samples,
            (unsigned long long)rep->vertex_samples, (unsigned long long)rep->triangles,
            (unsigned long long)rep->outside);
     printf("%s: %s %ux%ux%u, reference: %s", job->tangents_path, vb_format_get(rep->format)->name, rep->dims[0],
            rep->dims[1], rep->dims[2], job->eval.ref == VB_EVAL_REF_UV ? "uv" : "mesh TANGENT");
     if (job->eval.ref == VB_EVAL_REF_UV)
         printf(" (%s, %s)", rep->tangent == VB_TANGENT_GRADU ? "gradu" : "dpdu",
-               rep->tangent_source == 1 ? "from its metadata" : rep->tangent_source == 2 ? "--tangent" : "default");
+               rep->tangent_source == 1   ? "from its metadata"
+               : rep->tangent_source == 2 ? "--tangent"
+                                          : "default");
     printf("\n\n%-10s %-9s %9s %9s %9s %9s %9s %9s %9s %7s\n", "variant", "class", "samples", "mean", "p50", "p95",
            "p99", "max", "handed", "nan");
     const vb_eval_figures* f[4] = {&rep->gpu, &rep->zone_aware, &rep->coherent, &rep->baseline};
@@ -172,16 +178,17 @@ static void print_eval(const vb_eval_job* job, const vb_eval_report* rep)
     printf(")\n");
 }
 
-int cli_report_eval(const vb_eval_report* rep, const vb_eval_job* job, const char* generator,
-                    const vb_eval_verdict* v, int json)
+int cli_report_eval(const vb_eval_report* rep, const vb_eval_job* job, const char* generator, const vb_eval_verdict* v,
+                    int json)
 {
     const vb_eval_stats* all = &rep->gpu.all;
     if (json) {
         char* text = vb_eval_report_json(rep, job, generator, v);
         cli_print_json(text, json);
         vb_free(text);
-        cli_info(2, "%s: %llu samples, mean %.4f deg, p99 %.4f deg, max %.4f deg (interior mean %.4f, near seam "
-                    "mean %.4f)\n",
+        cli_info(2,
+                 "%s: %llu samples, mean %.4f deg, p99 %.4f deg, max %.4f deg (interior mean %.4f, near seam "
+                 "mean %.4f)\n",
                  job->tangents_path, (unsigned long long)rep->samples, all->mean_deg, all->p99_deg, all->max_deg,
                  rep->gpu.interior.mean_deg, rep->gpu.near_seam.mean_deg);
     } else {

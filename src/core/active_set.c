@@ -68,8 +68,7 @@ int vb_triangle_box_overlap(const double center[3], const double half[3], const 
 }
 
 /* Closest point of triangle (a,b,c) to p as barycentric weights (Ericson §5.1.5). */
-void vb__closest_barycentric(const double p[3], const double a[3], const double b[3], const double c[3],
-                                double w[3])
+void vb__closest_barycentric(const double p[3], const double a[3], const double b[3], const double c[3], double w[3])
 {
     double ab[3], ac[3], ap[3], bp[3], cp[3];
     sub3(b, a, ab);

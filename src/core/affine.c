@@ -48,8 +48,8 @@ void vb_affine_to_mat4(const vb_affine* m, double out[16])
     out[15] = 1.0;
 }
 
-int vb_world_to_texture(const vb_affine* index_to_world, const int32_t index_min[3],
-                        const uint32_t dims[3], double m[16])
+int vb_world_to_texture(const vb_affine* index_to_world, const int32_t index_min[3], const uint32_t dims[3],
+                        double m[16])
 {
     vb_affine w2i;
     if (!vb_affine_invert(index_to_world, &w2i))

@@ -59,7 +59,7 @@ static int add(side_bins* bn, size_t bi, uint32_t tri)
 typedef struct side_ctx {
     vb_volume* vol;
     const vb_mesh* mesh;
-    const double* ix; /* index-space vertex positions, 3 a vertex */
+    const double* ix;  /* index-space vertex positions, 3 a vertex */
     const double* box; /* per triangle: its index-space box, lo[3] then hi[3] */
     side_bins* bins;
     uint32_t* closest; /* per texel: closest triangle + 1 (0: none) */
@@ -274,7 +274,8 @@ vb_result vb_border_sides(vb_volume* vol, const vb_mesh* mesh, const float* tang
             double* tb = &box[6 * (size_t)t];
             for (int c = 0; c < 3; ++c) {
                 tb[c] = fmin(ix[3 * (size_t)idx[0] + c], fmin(ix[3 * (size_t)idx[1] + c], ix[3 * (size_t)idx[2] + c]));
-                tb[3 + c] = fmax(ix[3 * (size_t)idx[0] + c], fmax(ix[3 * (size_t)idx[1] + c], ix[3 * (size_t)idx[2] + c]));
+                tb[3 + c] =
+                    fmax(ix[3 * (size_t)idx[0] + c], fmax(ix[3 * (size_t)idx[1] + c], ix[3 * (size_t)idx[2] + c]));
                 lo[c] = tb[c] - 2.0;
                 hi[c] = tb[3 + c] + 2.0;
                 ok &= isfinite(lo[c]) && isfinite(hi[c]);

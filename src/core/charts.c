@@ -422,13 +422,14 @@ vb_result vb_mesh_charts_welded(const vb_mesh* m, const uint8_t* use, double uv_
                 double jump[2];
                 struct vb_chart_seam seam;
                 seam_jump(m, out->uv, &e[x], &e[y], jump, &seam);
-                int axis = seam.axis;   /* cutting along the larger difference separates the sides */
+                int axis = seam.axis;    /* cutting along the larger difference separates the sides */
                 if (!(jump[axis] > 0.0)) /* 0: the same uvs (an interior edge or a fold), no jump */
                     continue;
                 out->self_seam_jump[2 * c + axis] = fmin(out->self_seam_jump[2 * c + axis], jump[axis]);
                 if (out->seam_count == seam_cap) {
                     size_t cap = seam_cap ? 2 * seam_cap : 64;
-                    struct vb_chart_seam* grown = vb_realloc(out->seams, seam_cap * sizeof(*grown), cap * sizeof(*grown));
+                    struct vb_chart_seam* grown =
+                        vb_realloc(out->seams, seam_cap * sizeof(*grown), cap * sizeof(*grown));
                     if (!grown) {
                         rc = vb_error_set(err, VB_E_NOMEM, "charts: out of memory");
                         goto done;

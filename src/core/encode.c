@@ -106,8 +106,8 @@ static int cmp_seam_chart(const void* pa, const void* pb)
 static double voxel_of(const vb_affine* xf)
 {
     const double* a = xf->a;
-    double det = a[0] * (a[4] * a[8] - a[5] * a[7]) - a[1] * (a[3] * a[8] - a[5] * a[6]) +
-                 a[2] * (a[3] * a[7] - a[4] * a[6]);
+    double det =
+        a[0] * (a[4] * a[8] - a[5] * a[7]) - a[1] * (a[3] * a[8] - a[5] * a[6]) + a[2] * (a[3] * a[7] - a[4] * a[6]);
     return cbrt(fabs(det));
 }
 
@@ -253,8 +253,7 @@ static double dist2_to_triangle(const vb_mesh* m, uint32_t t, const double p[3])
 }
 
 /* Barycentrics of p's projection onto the plane of (a,b,c); 0 if the triangle has no area. */
-static int plane_barycentric(const double p[3], const double a[3], const double b[3], const double c[3],
-                             double w[3])
+static int plane_barycentric(const double p[3], const double a[3], const double b[3], const double c[3], double w[3])
 {
     double e0[3], e1[3], d[3];
     for (int k = 0; k < 3; ++k)
@@ -297,10 +296,10 @@ static void texel_uv(const vb_mesh* m, uint32_t t, const double p[3], double out
 typedef struct encode_ctx {
     const vb_mesh* mesh;
     const vb_affine* xf;
-    const vb_volume* cand;   /* zone slot = candidate triangle + 1 */
-    uint32_t* best;          /* per brick slot of cand: closest triangle */
-    float* uv;               /* per brick slot: 2 * VB_UV_RULE_COUNT floats */
-    uint64_t* reassigned;    /* per brick */
+    const vb_volume* cand; /* zone slot = candidate triangle + 1 */
+    uint32_t* best;        /* per brick slot of cand: closest triangle */
+    float* uv;             /* per brick slot: 2 * VB_UV_RULE_COUNT floats */
+    uint64_t* reassigned;  /* per brick */
 } encode_ctx;
 
 static void encode_brick(void* p, size_t bi, int thread)
@@ -319,8 +318,8 @@ static void encode_brick(void* p, size_t bi, int thread)
         uint32_t best = (uint32_t)b->zone[s] - 1, own = best;
         double best_d2 = dist2_to_triangle(c->mesh, best, pw);
         for (int n = 1; n < 7; ++n) {
-            int32_t z = vb_volume_get(c->cand, ijk[0] + step[n][0], ijk[1] + step[n][1], ijk[2] + step[n][2], NULL,
-                                      NULL);
+            int32_t z =
+                vb_volume_get(c->cand, ijk[0] + step[n][0], ijk[1] + step[n][1], ijk[2] + step[n][2], NULL, NULL);
             if (z == 0 || (uint32_t)z - 1 == best)
                 continue;
             uint32_t t = (uint32_t)z - 1;

@@ -22,8 +22,8 @@ vb_result vb_error_set(vb_error* err, vb_result code, const char* fmt, ...)
 const char* vb_result_str(vb_result r)
 {
     static const char* const names[VB_RESULT_COUNT] = {
-        "success", "usage error", "I/O error", "invalid input", "internal error",
-        "unsupported input", "out of memory", "resource limit exceeded",
+        "success",        "usage error",       "I/O error",     "invalid input",
+        "internal error", "unsupported input", "out of memory", "resource limit exceeded",
     };
     return (unsigned)r < VB_RESULT_COUNT ? names[r] : "unknown error";
 }

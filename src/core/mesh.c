@@ -12,8 +12,8 @@ static uint64_t mesh_bytes(size_t vertex_count, size_t triangle_count, int with_
     return b >= 1.8e19 ? UINT64_MAX : (uint64_t)b;
 }
 
-vb_result vb_mesh_create(size_t vertex_count, size_t triangle_count, size_t primitive_count,
-                         int with_texcoords, int with_tangents, vb_mesh** out, vb_error* err)
+vb_result vb_mesh_create(size_t vertex_count, size_t triangle_count, size_t primitive_count, int with_texcoords,
+                         int with_tangents, vb_mesh** out, vb_error* err)
 {
     *out = NULL;
     /* the arrays against the memory budget first (SPEC §6 exit 5); the caller names the file */

@@ -26,17 +26,12 @@
 #include <string.h>
 
 static const vb_format_info g_formats[VB_FORMAT_COUNT] = {
-    {"rgba8", "VK_FORMAT_R8G8B8A8_SNORM", 38, 4},
-    {"rgb10a2", "VK_FORMAT_A2B10G10R10_UNORM_PACK32", 64, 4},
-    {"rgba16f", "VK_FORMAT_R16G16B16A16_SFLOAT", 97, 8},
-    {"rgba32f", "VK_FORMAT_R32G32B32A32_SFLOAT", 109, 16},
+    {"rgba8", "VK_FORMAT_R8G8B8A8_SNORM", 38, 4},        {"rgb10a2", "VK_FORMAT_A2B10G10R10_UNORM_PACK32", 64, 4},
+    {"rgba16f", "VK_FORMAT_R16G16B16A16_SFLOAT", 97, 8}, {"rgba32f", "VK_FORMAT_R32G32B32A32_SFLOAT", 109, 16},
     {"rgba8u", "VK_FORMAT_R8G8B8A8_UNORM", 37, 4},
 };
 
-const vb_format_info* vb_format_get(vb_format f)
-{
-    return (unsigned)f < VB_FORMAT_COUNT ? &g_formats[f] : NULL;
-}
+const vb_format_info* vb_format_get(vb_format f) { return (unsigned)f < VB_FORMAT_COUNT ? &g_formats[f] : NULL; }
 
 vb_format vb_format_parse(const char* name)
 {
@@ -123,10 +118,8 @@ typedef enum grid {
 static SPECIALIZE float grid_round(grid g, float x)
 {
     switch (g) {
-    case GRID_SNORM8:
-        return (float)(int)(x + 0.5f);
-    case GRID_UNORM10:
-        return 2.0f * (float)(int)(x * 0.5f) + 1.0f;
+    case GRID_SNORM8: return (float)(int)(x + 0.5f);
+    case GRID_UNORM10: return 2.0f * (float)(int)(x * 0.5f) + 1.0f;
     default: {
         /* normal halves (>= 2^-14): round float's mantissa to 10 bits, nearest even;
          * subnormal halves are multiples of 2^-24, the ulp of 0.5f, so the add rounds */
@@ -149,9 +142,9 @@ static SPECIALIZE void ray_search(grid g, const float a[3], float q, float dm, i
 {
     int i0 = a[0] >= a[1] ? (a[0] >= a[2] ? 0 : 2) : (a[1] >= a[2] ? 1 : 2);
     int i1 = i0 == 0 ? 1 : 0, i2 = i0 == 2 ? 1 : 2;
-    float r1 = a[i1] / a[i0], r2 = a[i2] / a[i0]; /* in [0, 1] */
+    float r1 = a[i1] / a[i0], r2 = a[i2] / a[i0];         /* in [0, 1] */
     float inv_n = 1.0f / sqrtf(1.0f + r1 * r1 + r2 * r2); /* from the ratios: no overflow */
-    float u1 = r1 * inv_n, u2 = r2 * inv_n;                /* of the unit direction */
+    float u1 = r1 * inv_n, u2 = r2 * inv_n;               /* of the unit direction */
     float top = q;
     if (around_unit) /* |c| = m / u_major: m = q u_major is unit length; the window
                       * slides down where it would pass q.  A fixed count vectorizes. */
@@ -307,8 +300,7 @@ void vb_pack_texel(vb_format f, const float t[4], uint8_t* out)
             put32(out + 4 * j, f2u(xyz[j] == 0.0f ? 0.0f : xyz[j]));
         put32(out + 12, f2u((float)w * wm));
         break;
-    default:
-        break;
+    default: break;
     }
 }
 
@@ -346,8 +338,6 @@ void vb_unpack_texel(vb_format f, const uint8_t* in, float t[4])
         t[3] = in[3] < 64 ? -1.0f : (in[3] > 191 ? 1.0f : 0.0f);
         break;
     }
-    default:
-        t[0] = t[1] = t[2] = t[3] = 0.0f;
-        break;
+    default: t[0] = t[1] = t[2] = t[3] = 0.0f; break;
     }
 }

@@ -83,39 +83,39 @@ typedef struct vb_setting_value {
 
 typedef struct vb_setting {
     vb_setting_id id;
-    const char* option;            /* the long option without "--": "seam-order" */
-    char short_option;             /* 'f' for -f, or 0 */
+    const char* option; /* the long option without "--": "seam-order" */
+    char short_option;  /* 'f' for -f, or 0 */
     vb_setting_kind kind;
-    const vb_setting_name* names;  /* ENUM: each value's canonical name first, aliases after */
+    const vb_setting_name* names; /* ENUM: each value's canonical name first, aliases after */
     size_t name_count;
-    vb_setting_value def;          /* the default (what a zeroed job means) */
-    int64_t lo, hi;                /* INT: the range */
-    double dlo, dhi;               /* DOUBLE: the range */
-    const char* word;              /* INT: a word it also takes ("auto"), or NULL */
-    int implicit;                  /* 1: on the command line the option takes no value and means
+    vb_setting_value def; /* the default (what a zeroed job means) */
+    int64_t lo, hi;       /* INT: the range */
+    double dlo, dhi;      /* DOUBLE: the range */
+    const char* word;     /* INT: a word it also takes ("auto"), or NULL */
+    int implicit;         /* 1: on the command line the option takes no value and means
                                     * implicit_value (--orthogonalize); INT: the value is optional */
     int64_t implicit_value;
-    const char* negation;          /* an option meaning negation_value (--no-orthogonalize), or NULL */
+    const char* negation; /* an option meaning negation_value (--no-orthogonalize), or NULL */
     int64_t negation_value;
-    const char* takes;             /* the usage error "--OPTION TAKES (got 'X')"; NULL for an ENUM:
+    const char* takes;    /* the usage error "--OPTION TAKES (got 'X')"; NULL for an ENUM:
                                     * "takes a, b or c" from names */
-    const char* meta_key;          /* KTX2 key and .vdb metadata ("volbake.seamOrder"); NULL: none */
-    const char* json_key;          /* under "settings" in a .raw's .json report */
-    const char* hash_key;          /* field of the inputs hash; NULL: not hashed on its own */
-    unsigned in;                   /* VB_IN_* containers it applies to (bake settings) */
-    int in_text;                   /* 1: part of the options text (volbake.options) */
-    int hash_negated;              /* the hash field holds !value (mesh=1 unless --no-mesh) */
+    const char* meta_key; /* KTX2 key and .vdb metadata ("volbake.seamOrder"); NULL: none */
+    const char* json_key; /* under "settings" in a .raw's .json report */
+    const char* hash_key; /* field of the inputs hash; NULL: not hashed on its own */
+    unsigned in;          /* VB_IN_* containers it applies to (bake settings) */
+    int in_text;          /* 1: part of the options text (volbake.options) */
+    int hash_negated;     /* the hash field holds !value (mesh=1 unless --no-mesh) */
 } vb_setting;
 
 /* Where a command keeps a setting (a field of its job struct) and its --help lines. */
 typedef enum vb_field_type { VB_FIELD_INT = 0, VB_FIELD_U32, VB_FIELD_U64, VB_FIELD_DOUBLE } vb_field_type;
 typedef struct vb_setting_use {
     vb_setting_id id;
-    long offset;                   /* of the field in the command's struct; -1: the command keeps it */
+    long offset; /* of the field in the command's struct; -1: the command keeps it */
     vb_field_type type;
-    long given;                    /* offset of an int set to 1 when the option is given; -1: none */
-    long word_flag;                /* offset of an int set to 1 by the setting's word, 0 by a value */
-    const char* help;              /* the --help lines of this option, verbatim */
+    long given;       /* offset of an int set to 1 when the option is given; -1: none */
+    long word_flag;   /* offset of an int set to 1 by the setting's word, 0 by a value */
+    const char* help; /* the --help lines of this option, verbatim */
 } vb_setting_use;
 
 const vb_setting* vb_setting_get(vb_setting_id id);

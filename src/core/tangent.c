@@ -37,15 +37,15 @@ typedef struct bake_ctx {
     const vb_volume* vol;
     const vb_bake_options* opt;
     float* out;
-    double grad[9];       /* A^-T scaled by a power of two: only directions matter */
-    float grad_f[9];      /* the same, for the float fast path */
+    double grad[9];  /* A^-T scaled by a power of two: only directions matter */
+    float grad_f[9]; /* the same, for the float fast path */
     int seam_order;
     int unaware;
-    int fast_path;        /* 0: every texel by bake_texel (vb__tangents_bake_general) */
+    int fast_path;               /* 0: every texel by bake_texel (vb__tangents_bake_general) */
     vb_bake_stats* thread_stats; /* one per thread */
-    block* blocks;              /* one per thread: 32 KiB is too much for a stack frame */
-    uint64_t* degenerate;       /* 8 words a brick: texels for the degenerate pass */
-    float* resolved;            /* degenerate pass results, 4 floats a texel slot (lazy) */
+    block* blocks;               /* one per thread: 32 KiB is too much for a stack frame */
+    uint64_t* degenerate;        /* 8 words a brick: texels for the degenerate pass */
+    float* resolved;             /* degenerate pass results, 4 floats a texel slot (lazy) */
 } bake_ctx;
 
 /* The index of the brick containing texel o + d, or SIZE_MAX when absent or past the
@@ -100,7 +100,7 @@ enum { D_MISSING = 0, D_CENTRAL, D_FWD1, D_FWD2, D_BWD1, D_BWD2 };
 /* Which difference SPEC §4 takes along one axis, from the zones at c-2e .. c+2e. */
 static inline int diff_kind(const int32_t* zc, int stride, int32_t z, int unaware, int seam_order)
 {
-#define SAME(o) (unaware ? zc[(o) * stride] != 0 : zc[(o) * stride] == z)
+#define SAME(o) (unaware ? zc[(o)*stride] != 0 : zc[(o)*stride] == z)
     int fwd = SAME(1), bwd = SAME(-1);
     if (fwd && bwd)
         return D_CENTRAL;
@@ -127,7 +127,7 @@ static inline double diff_apply(int kind, const float* f, int stride)
     }
 }
 
-static const int g_stride[3] = {1, BD, BD * BD};
+static const int g_stride[3] = {1, BD, BD* BD};
 
 /* --fill neighbors: mean of the component over the same-zone texels of the 3x3x3
  * neighbourhood that have it (SPEC §4); the block's PAD of 3 covers their differences. */
@@ -358,10 +358,10 @@ static unsigned central_lanes(const block* blk, int c0, unsigned active, int una
     for (int i = 0; i < VB_BRICK_DIM; ++i) {
         const int32_t* q = &blk->zone[c0 + i];
         int32_t z = q[0];
-        int same = unaware ? (q[1] != 0) & (q[-1] != 0) & (q[BD] != 0) & (q[-BD] != 0) & (q[BD * BD] != 0) &
-                                 (q[-BD * BD] != 0)
-                           : (q[1] == z) & (q[-1] == z) & (q[BD] == z) & (q[-BD] == z) & (q[BD * BD] == z) &
-                                 (q[-BD * BD] == z);
+        int same =
+            unaware
+                ? (q[1] != 0) & (q[-1] != 0) & (q[BD] != 0) & (q[-BD] != 0) & (q[BD * BD] != 0) & (q[-BD * BD] != 0)
+                : (q[1] == z) & (q[-1] == z) & (q[BD] == z) & (q[-BD] == z) & (q[BD * BD] == z) & (q[-BD * BD] == z);
         lanes |= (unsigned)(same & (z != 0)) << i;
     }
     return lanes & active;
@@ -371,8 +371,8 @@ static unsigned central_lanes(const block* blk, int c0, unsigned active, int una
  * the compiler can vectorize: the formulas of tangent_math.inc in float, with range
  * headroom and the margin VB_TM_FAST_MARGIN on the sin^2 tests.  Lanes that come out
  * degenerate, near-parallel or not finite in float are redone by bake_texel in double. */
-static void bake_row_fast(bake_ctx* ctx, const block* blk, const vb_brick* b, size_t bi, int s0, int c0,
-                          unsigned lanes, float* out, vb_bake_stats* st)
+static void bake_row_fast(bake_ctx* ctx, const block* blk, const vb_brick* b, size_t bi, int s0, int c0, unsigned lanes,
+                          float* out, vb_bake_stats* st)
 {
     enum { N = VB_BRICK_DIM };
     const float* U = &blk->u[c0];
@@ -510,7 +510,8 @@ static void resolve_brick(void* p, size_t bi, int thread)
                         if (nbi == SIZE_MAX)
                             continue;
                         const vb_brick* nb = vb_volume_brick_const(ctx->vol, nbi);
-                        int ns = VB_SLOT((int)((int64_t)p0[0] + ox - nb->origin[0]), (int)((int64_t)p0[1] + oy - nb->origin[1]),
+                        int ns = VB_SLOT((int)((int64_t)p0[0] + ox - nb->origin[0]),
+                                         (int)((int64_t)p0[1] + oy - nb->origin[1]),
                                          (int)((int64_t)p0[2] + oz - nb->origin[2]));
                         const float* t = &ctx->out[4 * (VB_BRICK_TEXELS * nbi + ns)];
                         if (nb->zone[ns] != z || t[3] == 0.0f)
@@ -582,8 +583,8 @@ static void extend_fill(bake_ctx* ctx, size_t nb, int threads)
 
 size_t vb_tangents_size(const vb_volume* vol) { return (size_t)4 * VB_BRICK_TEXELS * vb_volume_brick_count(vol); }
 
-static vb_result tangents_bake(const vb_volume* vol, const vb_bake_options* opt_in, float* out,
-                               vb_bake_stats* stats, int fast_path, vb_error* err)
+static vb_result tangents_bake(const vb_volume* vol, const vb_bake_options* opt_in, float* out, vb_bake_stats* stats,
+                               int fast_path, vb_error* err)
 {
     vb_bake_options opt = opt_in ? *opt_in : (vb_bake_options){0};
     if (opt.seam_order == 0)
@@ -675,8 +676,8 @@ vb_result vb_tangents_bake(const vb_volume* vol, const vb_bake_options* opt, flo
     return tangents_bake(vol, opt, out, stats, 1, err);
 }
 
-vb_result vb__tangents_bake_general(const vb_volume* vol, const vb_bake_options* opt, float* out,
-                                    vb_bake_stats* stats, vb_error* err)
+vb_result vb__tangents_bake_general(const vb_volume* vol, const vb_bake_options* opt, float* out, vb_bake_stats* stats,
+                                    vb_error* err)
 {
     return tangents_bake(vol, opt, out, stats, 0, err);
 }

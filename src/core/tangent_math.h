@@ -44,10 +44,7 @@
 #define VB_TM_FAST_MARGIN 2.0f
 
 /* a shading normal is present when not (0,0,0) (SPEC §4) */
-static inline int vb__tm_has_normal(const float* n)
-{
-    return n && (n[0] != 0.0f || n[1] != 0.0f || n[2] != 0.0f);
-}
+static inline int vb__tm_has_normal(const float* n) { return n && (n[0] != 0.0f || n[1] != 0.0f || n[2] != 0.0f); }
 
 /* n is (0,0,0) or unit within VB_TM_UNIT_TOL, tested in float, branch-free (float's
  * rounding of dot(n, n), 2.4e-7 at most, stays well inside the tolerance for a normal

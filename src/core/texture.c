@@ -15,11 +15,11 @@ typedef struct pack_ctx {
     const vb_volume* vol;
     const float* tangents;
     vb_format format;
-    uint32_t bytes;               /* per texel */
-    int32_t lo[3], hi[3];         /* the box, inclusive */
+    uint32_t bytes;       /* per texel */
+    int32_t lo[3], hi[3]; /* the box, inclusive */
     uint32_t dims[3];
     uint8_t* data;
-    uint8_t empty[16];            /* the packed empty texel */
+    uint8_t empty[16]; /* the packed empty texel */
 } pack_ctx;
 
 static void fill_slice(void* p, size_t z, int thread)
@@ -59,8 +59,8 @@ static void pack_brick(void* p, size_t bi, int thread)
     const float* tb = c->tangents + (size_t)4 * VB_BRICK_TEXELS * bi;
     for (int z = from[2]; z < to[2]; ++z)
         for (int y = from[1]; y < to[1]; ++y) {
-            size_t row = ((size_t)(b->origin[2] + z - c->lo[2]) * c->dims[1] +
-                          (size_t)(b->origin[1] + y - c->lo[1])) * c->dims[0] +
+            size_t row = ((size_t)(b->origin[2] + z - c->lo[2]) * c->dims[1] + (size_t)(b->origin[1] + y - c->lo[1])) *
+                             c->dims[0] +
                          (size_t)(b->origin[0] - c->lo[0]);
             for (int x = from[0]; x < to[0]; ++x) {
                 const float* t = tb + 4 * VB_SLOT(x, y, z);
@@ -71,9 +71,8 @@ static void pack_brick(void* p, size_t bi, int thread)
         }
 }
 
-vb_result vb_texture_pack(const vb_volume* vol, const float* tangents, vb_format f,
-                          const int32_t index_min[3], const int32_t index_max[3],
-                          uint64_t max_texels, int threads, vb_texture** out, vb_error* err)
+vb_result vb_texture_pack(const vb_volume* vol, const float* tangents, vb_format f, const int32_t index_min[3],
+                          const int32_t index_max[3], uint64_t max_texels, int threads, vb_texture** out, vb_error* err)
 {
     *out = NULL;
     const vb_format_info* info = vb_format_get(f);
@@ -86,8 +85,8 @@ vb_result vb_texture_pack(const vb_volume* vol, const float* tangents, vb_format
     for (int a = 0; a < 3; ++a) {
         int64_t n = (int64_t)index_max[a] - (int64_t)index_min[a] + 1;
         if (n < 1)
-            return vb_error_set(err, VB_E_USAGE, "texture: empty index box (%d > %d on axis %c)",
-                                (int)index_min[a], (int)index_max[a], "xyz"[a]);
+            return vb_error_set(err, VB_E_USAGE, "texture: empty index box (%d > %d on axis %c)", (int)index_min[a],
+                                (int)index_max[a], "xyz"[a]);
         if (n > (int64_t)UINT32_MAX) /* 2^32 across the whole int32 range: no uint32 dim */
             return vb_error_set(err, VB_E_LIMIT, "texture: the index box spans %lld texels along %c (limit 2^32 - 1)",
                                 (long long)n, "xyz"[a]);
@@ -108,8 +107,8 @@ vb_result vb_texture_pack(const vb_volume* vol, const float* tangents, vb_format
                             c.dims[0], c.dims[1], c.dims[2], (unsigned long long)texels,
                             (unsigned long long)max_texels);
     if (texels > SIZE_MAX / info->bytes)
-        return vb_error_set(err, VB_E_LIMIT, "texture: %u x %u x %u texels do not fit in memory",
-                            c.dims[0], c.dims[1], c.dims[2]);
+        return vb_error_set(err, VB_E_LIMIT, "texture: %u x %u x %u texels do not fit in memory", c.dims[0], c.dims[1],
+                            c.dims[2]);
 
     vb_result rb = vb_budget_check(texels * info->bytes, "texture", "memory for the dense texture", err);
     if (rb != VB_OK)
@@ -130,8 +129,7 @@ vb_result vb_texture_pack(const vb_volume* vol, const float* tangents, vb_format
     if (!tex->data) {
         size_t bytes = tex->data_bytes;
         vb_texture_free(tex);
-        return vb_error_set(err, VB_E_NOMEM, "texture: out of memory allocating %llu bytes",
-                            (unsigned long long)bytes);
+        return vb_error_set(err, VB_E_NOMEM, "texture: out of memory allocating %llu bytes", (unsigned long long)bytes);
     }
 
     c.vol = vol;

@@ -6,8 +6,8 @@
 #include "../vb.h"
 
 #define VB_SLOT(x, y, z) ((x) + VB_BRICK_DIM * ((y) + VB_BRICK_DIM * (z)))
-#define VB_ACTIVE_GET(b, s) (((b)->active[(s) >> 6] >> ((s) & 63)) & 1u)
-#define VB_ACTIVE_SET(b, s) ((b)->active[(s) >> 6] |= (uint64_t)1 << ((s) & 63))
+#define VB_ACTIVE_GET(b, s) (((b)->active[(s) >> 6] >> ((s)&63)) & 1u)
+#define VB_ACTIVE_SET(b, s) ((b)->active[(s) >> 6] |= (uint64_t)1 << ((s)&63))
 
 static inline int32_t vb__brick_floor(int32_t i) { return (int32_t)((uint32_t)i & ~(uint32_t)(VB_BRICK_DIM - 1)); }
 
@@ -18,12 +18,11 @@ size_t vb__volume_find_index(const vb_volume* vol, int32_t i, int32_t j, int32_t
 int vb__volume_alloc_normals(vb_volume* vol);
 
 /* Closest point of triangle (a,b,c) to p as barycentric weights (src/core/active_set.c). */
-void vb__closest_barycentric(const double p[3], const double a[3], const double b[3], const double c[3],
-                             double w[3]);
+void vb__closest_barycentric(const double p[3], const double a[3], const double b[3], const double c[3], double w[3]);
 
 /* vb_tangents_bake with every texel by the general double path, no float fast path
  * (src/core/tangent.c): the tests compare the two paths with it. */
-vb_result vb__tangents_bake_general(const vb_volume* vol, const vb_bake_options* opt, float* out,
-                                    vb_bake_stats* stats, vb_error* err);
+vb_result vb__tangents_bake_general(const vb_volume* vol, const vb_bake_options* opt, float* out, vb_bake_stats* stats,
+                                    vb_error* err);
 
 #endif

@@ -22,13 +22,13 @@ static void free_normals(vb_brick* b)
 
 struct vb_volume {
     vb_affine xform;
-    vb_brick** bricks;   /* brick_count pointers, stable addresses */
+    vb_brick** bricks; /* brick_count pointers, stable addresses */
     size_t brick_count, brick_capacity;
-    uint32_t* table;     /* brick index + 1, 0 = empty slot; size is a power of two */
+    uint32_t* table; /* brick index + 1, 0 = empty slot; size is a power of two */
     size_t table_size;
-    vb_brick** chunks;   /* allocation blocks of CHUNK_BRICKS bricks */
+    vb_brick** chunks; /* allocation blocks of CHUNK_BRICKS bricks */
     size_t chunk_count, chunk_capacity;
-    size_t chunk_used;   /* bricks used in the last chunk */
+    size_t chunk_used; /* bricks used in the last chunk */
 };
 
 static uint32_t hash_origin(int32_t x, int32_t y, int32_t z)
@@ -270,8 +270,10 @@ void vb_volume_compute_stats(const vb_volume* vol, vb_volume_stats* out)
             out->active += VB_ACTIVE_GET(b, s);
             int p[3] = {b->origin[0] + (s & 7), b->origin[1] + ((s >> 3) & 7), b->origin[2] + (s >> 6)};
             for (int c = 0; c < 3; ++c) {
-                if (p[c] < out->index_min[c]) out->index_min[c] = p[c];
-                if (p[c] > out->index_max[c]) out->index_max[c] = p[c];
+                if (p[c] < out->index_min[c])
+                    out->index_min[c] = p[c];
+                if (p[c] > out->index_max[c])
+                    out->index_max[c] = p[c];
             }
             if (z != last) {
                 if (ids_count == ids_cap) {
@@ -364,8 +366,8 @@ int vb_volume_uv_precision(const vb_volume* vol, vb_uv_precision* out)
     out->step = steps[n / 2];
     vb_free(steps);
     int e;
-    frexp(max_abs, &e);                 /* max_abs = m * 2^e, m in [0.5, 1) */
-    out->ulp = ldexp(1.0, e - 1 - 23);  /* float32: 23 fraction bits below the leading one */
+    frexp(max_abs, &e);                /* max_abs = m * 2^e, m in [0.5, 1) */
+    out->ulp = ldexp(1.0, e - 1 - 23); /* float32: 23 fraction bits below the leading one */
     out->bits = log2(out->step / out->ulp);
     return 1;
 }

@@ -325,7 +325,8 @@ vb_result vb_file_check_regular(const char* path, vb_error* err)
     if (stat(path, &st) != 0)
         return vb_error_set(err, VB_E_IO, "%s: cannot open: %s", path, strerror(errno));
     if (!S_ISREG(st.st_mode))
-        return vb_error_set(err, VB_E_IO, "%s: not a regular file%s", path, S_ISDIR(st.st_mode) ? " (a directory)" : "");
+        return vb_error_set(err, VB_E_IO, "%s: not a regular file%s", path,
+                            S_ISDIR(st.st_mode) ? " (a directory)" : "");
     return VB_OK;
 }
 
@@ -346,8 +347,8 @@ vb_result vb_file_read_all(const char* path, size_t max_bytes, uint8_t** data, s
     }
     if ((uint64_t)st.st_size > max_bytes) {
         fclose(f);
-        return vb_error_set(err, VB_E_LIMIT, "%s: file too large (%lld bytes, limit %zu)", path,
-                            (long long)st.st_size, max_bytes);
+        return vb_error_set(err, VB_E_LIMIT, "%s: file too large (%lld bytes, limit %zu)", path, (long long)st.st_size,
+                            max_bytes);
     }
     size_t n = (size_t)st.st_size;
     uint8_t* buf = (uint8_t*)vb_malloc(n + 1);
@@ -392,8 +393,8 @@ vb_result vb_path_confined(const char* file, const char* dir, vb_error* err)
     vb_result r = VB_OK;
     if (!inside)
         r = vb_error_set(err, VB_E_INPUT,
-                         "%s: a symlink leads outside the asset's directory (to %s); --follow-symlinks allows it",
-                         file, real_file);
+                         "%s: a symlink leads outside the asset's directory (to %s); --follow-symlinks allows it", file,
+                         real_file);
     free(real_file);
     free(real_dir);
     return r;

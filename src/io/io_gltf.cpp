@@ -55,13 +55,13 @@ const char kDecompressFix[] = "decompress first, e.g. gltfpack -i IN -o OUT -noq
 /* ---------------------------------------------------------------- messages */
 
 struct Reader {
-    const char* name;          /* for messages */
-    const char* base_dir;      /* NULL: no external file is read */
+    const char* name;     /* for messages */
+    const char* base_dir; /* NULL: no external file is read */
     vb_mesh_read_options opt;
-    vb_mesh_info* info;        /* never NULL (points to a local when the caller passed NULL) */
+    vb_mesh_info* info; /* never NULL (points to a local when the caller passed NULL) */
     vb_error* err;
     tinygltf::Model model;
-    uint64_t input_bytes = 0;  /* the file's and its buffers' bytes (bounds what zeros may fill) */
+    uint64_t input_bytes = 0; /* the file's and its buffers' bytes (bounds what zeros may fill) */
 
     /* pre-pass: buffer URI as tinygltf decodes it -> the file it names (RFC 3986 decoding)
      * and the reads still allowed (each buffer reads its file once; anything else, such as
@@ -97,9 +97,12 @@ struct Reader {
 std::string tinygltf_uri_decode(const std::string& s)
 {
     auto hex = [](unsigned char c) -> unsigned {
-        if (c >= '0' && c <= '9') return c - '0';
-        if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-        if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+        if (c >= '0' && c <= '9')
+            return c - '0';
+        if (c >= 'a' && c <= 'f')
+            return c - 'a' + 10;
+        if (c >= 'A' && c <= 'F')
+            return c - 'A' + 10;
         return 0;
     };
     std::string out;
@@ -122,9 +125,12 @@ std::string tinygltf_uri_decode(const std::string& s)
 bool uri_decode(const std::string& s, std::string* out)
 {
     auto hex = [](unsigned char c) -> int {
-        if (c >= '0' && c <= '9') return c - '0';
-        if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-        if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+        if (c >= '0' && c <= '9')
+            return c - '0';
+        if (c >= 'a' && c <= 'f')
+            return c - 'a' + 10;
+        if (c >= 'A' && c <= 'F')
+            return c - 'A' + 10;
         return -1;
     };
     out->clear();
@@ -165,8 +171,7 @@ std::string path_refusal(const std::string& s)
         while (i < s.size() && (isalnum((unsigned char)s[i]) || s[i] == '+' || s[i] == '-' || s[i] == '.'))
             ++i;
         if (i < s.size() && s[i] == ':')
-            return "uses the URI scheme \"" + s.substr(0, i + 1) +
-                   "\" (only data: URIs and relative paths are read)";
+            return "uses the URI scheme \"" + s.substr(0, i + 1) + "\" (only data: URIs and relative paths are read)";
     }
     size_t start = 0;
     while (start <= s.size()) {
@@ -298,8 +303,7 @@ bool fs_write(std::string* err, const std::string&, const std::vector<unsigned c
 }
 
 /* SPEC §3.2: images are never decoded; their bytes are not even kept. */
-bool ignore_image(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int,
-                  void*)
+bool ignore_image(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int, void*)
 {
     return true;
 }
@@ -459,14 +463,16 @@ vb_result prepass(Reader* r, const json& doc)
             if (!why.empty())
                 return r->fail(VB_E_INPUT, "buffer %zu uri \"%s\" %s", b, uri.c_str(), why.c_str());
             if (!r->base_dir)
-                return r->fail(VB_E_INPUT, "buffer %zu uri \"%s\" names an external file, which is not read from memory",
-                               b, uri.c_str());
+                return r->fail(VB_E_INPUT,
+                               "buffer %zu uri \"%s\" names an external file, which is not read from memory", b,
+                               uri.c_str());
             std::string file;
             uri_decode(uri, &file); /* valid: uri_refusal checked it */
             Reader::Allowed& a = r->allowed[tinygltf_uri_decode(uri)];
             if (a.reads > 0 && a.file != file) /* "a+b" and "a%20b": tinygltf asks for both as "a b" */
-                return r->fail(VB_E_INPUT, "buffer %zu uri \"%s\" cannot be told apart from another buffer's uri by tinygltf",
-                               b, uri.c_str());
+                return r->fail(VB_E_INPUT,
+                               "buffer %zu uri \"%s\" cannot be told apart from another buffer's uri by tinygltf", b,
+                               uri.c_str());
             a.file = file;
             a.reads++;
         }
@@ -485,8 +491,9 @@ vb_result prepass(Reader* r, const json& doc)
                 return r->fail(VB_E_INPUT, "bufferView %zu: buffer %llu does not exist", v, (unsigned long long)buffer);
             const uint64_t have = buffer_bytes[buffer];
             if (have != UINT64_MAX && (offset > have || length > have - offset))
-                return r->fail(VB_E_INPUT, "bufferView %zu (bytes %llu..%llu) is past the end of buffer %llu (%llu bytes)",
-                               v, (unsigned long long)offset, (unsigned long long)(offset + length),
+                return r->fail(VB_E_INPUT,
+                               "bufferView %zu (bytes %llu..%llu) is past the end of buffer %llu (%llu bytes)", v,
+                               (unsigned long long)offset, (unsigned long long)(offset + length),
                                (unsigned long long)buffer, (unsigned long long)have);
         }
     }
@@ -526,8 +533,9 @@ bool component_allowed(Semantic sem, int ct, bool normalized)
     case SEM_NORMAL:
     case SEM_TANGENT: return flt || snorm;
     case SEM_INDICES:
-        return !normalized && (ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
-                               ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT || ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT);
+        return !normalized &&
+               (ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE || ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ||
+                ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT);
     }
     return false;
 }
@@ -563,8 +571,8 @@ double decode_component(const uint8_t* p, int ct, bool normalized)
 /* The bytes of `count` elements of `elem_bytes` every `stride` bytes from `offset` in a
  * bufferView, after checking that they lie inside the view and the view inside its buffer,
  * and that the view is not meshopt-compressed data. */
-vb_result checked_view(Reader* r, int view_index, uint64_t offset, uint64_t stride, uint64_t count,
-                       uint64_t elem_bytes, const char* what, const uint8_t** out)
+vb_result checked_view(Reader* r, int view_index, uint64_t offset, uint64_t stride, uint64_t count, uint64_t elem_bytes,
+                       const char* what, const uint8_t** out)
 {
     const tinygltf::Model& m = r->model;
     if (view_index < 0 || (size_t)view_index >= m.bufferViews.size())
@@ -611,9 +619,10 @@ vb_result read_accessor(Reader* r, int index, Semantic sem, int want_type, const
     const tinygltf::Accessor& acc = m.accessors[index];
     if (acc.type != want_type)
         return r->fail(VB_E_INPUT, "%s: type %s expected", what,
-                       want_type == TINYGLTF_TYPE_SCALAR ? "SCALAR" : want_type == TINYGLTF_TYPE_VEC2 ? "VEC2"
-                                                                  : want_type == TINYGLTF_TYPE_VEC3   ? "VEC3"
-                                                                                                      : "VEC4");
+                       want_type == TINYGLTF_TYPE_SCALAR ? "SCALAR"
+                       : want_type == TINYGLTF_TYPE_VEC2 ? "VEC2"
+                       : want_type == TINYGLTF_TYPE_VEC3 ? "VEC3"
+                                                         : "VEC4");
     const int ncomp = tinygltf::GetNumComponentsInType((uint32_t)acc.type);
     const int csize = component_bytes(acc.componentType);
     if (csize == 0 || !component_allowed(sem, acc.componentType, acc.normalized))
@@ -667,8 +676,8 @@ vb_result read_accessor(Reader* r, int index, Semantic sem, int want_type, const
         const uint64_t isize = (uint64_t)component_bytes(ict), n = (uint64_t)sp.count;
         const uint8_t* isrc = nullptr;
         const uint8_t* vsrc = nullptr;
-        vb_result rc = checked_view(r, sp.indices.bufferView, (uint64_t)sp.indices.byteOffset, isize, n, isize,
-                                    what, &isrc);
+        vb_result rc =
+            checked_view(r, sp.indices.bufferView, (uint64_t)sp.indices.byteOffset, isize, n, isize, what, &isrc);
         if (rc == VB_OK)
             rc = checked_view(r, sp.values.bufferView, (uint64_t)sp.values.byteOffset, elem, n, elem, what, &vsrc);
         if (rc != VB_OK)
@@ -828,8 +837,7 @@ bool material_normal_map(const tinygltf::Material& mat, int* texcoord)
     };
     if (mat.normalTexture.index >= 0) {
         auto t = mat.normalTexture.extensions.find("KHR_texture_transform");
-        *texcoord = set_of(mat.normalTexture.texCoord,
-                           t != mat.normalTexture.extensions.end() ? &t->second : nullptr);
+        *texcoord = set_of(mat.normalTexture.texCoord, t != mat.normalTexture.extensions.end() ? &t->second : nullptr);
         return true;
     }
     for (const auto& ext : mat.extensions) { /* std::map: sorted, deterministic */
@@ -1224,8 +1232,7 @@ vb_result read_gltf(Reader* r, const uint8_t* data, size_t size, vb_mesh** out)
 }
 
 /* Runs fn, turning every exception into a vb_result at the extern "C" boundary. */
-template <class F>
-vb_result guarded(const char* name, vb_error* err, F fn)
+template <class F> vb_result guarded(const char* name, vb_error* err, F fn)
 {
     try {
         return fn();

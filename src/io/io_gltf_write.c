@@ -159,8 +159,9 @@ vb_result vb_gltf_write(const char* path, const vb_mesh* mesh, const vb_gltf_wri
         if (material) {
             vb_sb_printf(&js, "  \"materials\": [{\"normalTexture\": {\"index\": 0}}],\n");
             vb_sb_printf(&js, "  \"textures\": [{\"sampler\": 0, \"source\": 0}],\n");
-            vb_sb_printf(&js, "  \"samplers\": [{\"magFilter\": 9729, \"minFilter\": 9987, \"wrapS\": 10497, "
-                           "\"wrapT\": 10497}],\n");
+            vb_sb_printf(&js,
+                         "  \"samplers\": [{\"magFilter\": 9729, \"minFilter\": 9987, \"wrapS\": 10497, "
+                         "\"wrapT\": 10497}],\n");
             vb_sb_printf(&js, "  \"images\": [{\"uri\": ");
             vb_sb_json_string(&js, opt->normal_map_uri);
             vb_sb_printf(&js, "}],\n");
@@ -176,8 +177,9 @@ vb_result vb_gltf_write(const char* path, const vb_mesh* mesh, const vb_gltf_wri
                 lo[c] = x < lo[c] ? x : lo[c];
                 hi[c] = x > hi[c] ? x : hi[c];
             }
-        vb_sb_printf(&js, "    {\"bufferView\": %d, \"componentType\": 5126, \"count\": %zu, \"type\": \"VEC3\", \"min\": [",
-                  acc_position, nv);
+        vb_sb_printf(&js,
+                     "    {\"bufferView\": %d, \"componentType\": 5126, \"count\": %zu, \"type\": \"VEC3\", \"min\": [",
+                     acc_position, nv);
         for (int c = 0; c < 3; ++c) {
             sb_float(&js, lo[c]);
             vb_sb_printf(&js, c < 2 ? ", " : "], \"max\": [");
@@ -187,27 +189,30 @@ vb_result vb_gltf_write(const char* path, const vb_mesh* mesh, const vb_gltf_wri
             vb_sb_printf(&js, c < 2 ? ", " : "]}");
         }
         if (acc_normal >= 0)
-            vb_sb_printf(&js, ",\n    {\"bufferView\": %d, \"componentType\": 5126, \"count\": %zu, \"type\": \"VEC3\"}",
-                      acc_normal, nv);
+            vb_sb_printf(&js,
+                         ",\n    {\"bufferView\": %d, \"componentType\": 5126, \"count\": %zu, \"type\": \"VEC3\"}",
+                         acc_normal, nv);
         if (acc_texcoord >= 0)
-            vb_sb_printf(&js, ",\n    {\"bufferView\": %d, \"componentType\": 5126, \"count\": %zu, \"type\": \"VEC2\"}",
-                      acc_texcoord, nv);
+            vb_sb_printf(&js,
+                         ",\n    {\"bufferView\": %d, \"componentType\": 5126, \"count\": %zu, \"type\": \"VEC2\"}",
+                         acc_texcoord, nv);
         if (acc_tangent >= 0)
-            vb_sb_printf(&js, ",\n    {\"bufferView\": %d, \"componentType\": 5126, \"count\": %zu, \"type\": \"VEC4\"}",
-                      acc_tangent, nv);
+            vb_sb_printf(&js,
+                         ",\n    {\"bufferView\": %d, \"componentType\": 5126, \"count\": %zu, \"type\": \"VEC4\"}",
+                         acc_tangent, nv);
         for (size_t p = 0; p < mesh->primitive_count; ++p) {
             const vb_primitive* pr = &mesh->primitives[p];
             if (!pr->triangle_count)
                 continue;
             vb_sb_printf(&js,
-                      ",\n    {\"bufferView\": %d, \"byteOffset\": %zu, \"componentType\": 5125, \"count\": %zu, "
-                      "\"type\": \"SCALAR\"}",
-                      view_count - 1, (size_t)12 * pr->first_triangle, (size_t)3 * pr->triangle_count);
+                         ",\n    {\"bufferView\": %d, \"byteOffset\": %zu, \"componentType\": 5125, \"count\": %zu, "
+                         "\"type\": \"SCALAR\"}",
+                         view_count - 1, (size_t)12 * pr->first_triangle, (size_t)3 * pr->triangle_count);
         }
         vb_sb_printf(&js, "\n  ],\n  \"bufferViews\": [");
         for (int v = 0; v < view_count; ++v)
             vb_sb_printf(&js, "%s\n    {\"buffer\": 0, \"byteOffset\": %zu, \"byteLength\": %zu, \"target\": %d}",
-                      v ? "," : "", views[v].offset, views[v].length, views[v].target);
+                         v ? "," : "", views[v].offset, views[v].length, views[v].target);
         const char* slash = strrchr(bin_path, '/');
         vb_sb_printf(&js, "\n  ],\n  \"buffers\": [{\"byteLength\": %zu, \"uri\": \"", bin.len);
         sb_uri_component(&js, slash ? slash + 1 : bin_path);

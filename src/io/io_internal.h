@@ -16,7 +16,7 @@ typedef struct vb_sb {
     char* data; /* NUL-terminated, vb_malloc'ed; NULL after an allocation failure */
     size_t len, cap;
     int failed;
-    int depth;  /* nesting, for commas */
+    int depth;           /* nesting, for commas */
     uint32_t need_comma; /* bit d: the next item at depth d needs a comma */
 } vb_sb;
 void vb_sb_printf(vb_sb* sb, const char* fmt, ...)
@@ -25,7 +25,7 @@ void vb_sb_printf(vb_sb* sb, const char* fmt, ...)
 #endif
     ;
 void vb_sb_bytes(vb_sb* sb, const void* bytes, size_t n); /* any bytes (a NUL kept after them) */
-void vb_sb_json_string(vb_sb* sb, const char* s);          /* s as a JSON string, escaped */
+void vb_sb_json_string(vb_sb* sb, const char* s);         /* s as a JSON string, escaped */
 void vb_sb_free(vb_sb* sb);
 /* JSON helpers: key may be NULL inside arrays; strings are escaped. */
 void vb_json_begin(vb_sb* sb, const char* key, char open); /* '{' or '[' */
@@ -56,13 +56,13 @@ typedef struct vb_ktx2_header {
     uint32_t dfd_offset, dfd_length, kvd_offset, kvd_length;
     uint64_t sgd_offset, sgd_length;
     uint64_t level_offset, level_length, level_uncompressed; /* level 0 */
-    int has_dfd;               /* 1: a DFD with a basic block was read from dfd_offset */
-    uint32_t dfd_total;        /* dfdTotalSize */
+    int has_dfd;                                             /* 1: a DFD with a basic block was read from dfd_offset */
+    uint32_t dfd_total;                                      /* dfdTotalSize */
     uint32_t dfd_vendor, dfd_type, dfd_version, dfd_block_size;
     uint32_t color_model, primaries, transfer, flags;
-    uint32_t texel_block[4];   /* texelBlockDimension0..3 as counts (stored - 1) */
+    uint32_t texel_block[4]; /* texelBlockDimension0..3 as counts (stored - 1) */
     uint32_t bytes_plane[8];
-    uint32_t sample_count;     /* from the block size; samples[] holds the first 16 */
+    uint32_t sample_count; /* from the block size; samples[] holds the first 16 */
     vb_ktx2_sample samples[VB_KTX2_MAX_SAMPLES];
 } vb_ktx2_header;
 
@@ -70,8 +70,7 @@ typedef struct vb_ktx2_header {
  * 1 MiB; past it VB_E_LIMIT); *found = 0 when the key is absent. */
 vb_result vb_ktx2_read_key(const char* path, const char* key, char* buf, size_t buf_size, int* found, vb_error* err);
 /* Parses a KTX2 file's header and DFD; VB_E_INPUT if it is not KTX 2.0 or truncated. */
-vb_result vb_ktx2_parse_header(const void* data, size_t size, const char* name, vb_ktx2_header* out,
-                               vb_error* err);
+vb_result vb_ktx2_parse_header(const void* data, size_t size, const char* name, vb_ktx2_header* out, vb_error* err);
 typedef enum vb_ktx2_field {
     VB_KTX2_VK_FORMAT = 0, /* "VK_FORMAT_R8G8B8A8_SNORM" (volbake's four and some common others) */
     VB_KTX2_SCHEME,        /* "none", "BasisLZ", "zstd", "zlib" */

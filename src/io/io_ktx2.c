@@ -61,7 +61,6 @@ static uint32_t get32(const uint8_t* p)
     return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
 }
 
-
 /* KTX "typeSize": the component size, or 4 for a PACK32 format */
 static uint32_t type_size(vb_format f)
 {
@@ -76,12 +75,12 @@ static void dfd_build(vb_format f, uint8_t* d)
     const vb_format_info* info = vb_format_get(f);
     static const uint32_t channels[4] = {CH_R, CH_G, CH_B, CH_A};
     memset(d, 0, DFD_BYTES);
-    put32(d, DFD_BYTES);                               /* dfdTotalSize */
-    put32(d + 4, 0);                                   /* vendorId 0 (Khronos), descriptorType 0 (basic) */
+    put32(d, DFD_BYTES);                                /* dfdTotalSize */
+    put32(d + 4, 0);                                    /* vendorId 0 (Khronos), descriptorType 0 (basic) */
     put32(d + 8, 2u | (24u + 16u * DFD_SAMPLES) << 16); /* versionNumber 2, descriptorBlockSize */
-    put32(d + 12, 1u | 1u << 8 | 1u << 16);           /* colorModel RGBSDA, primaries BT709, transfer linear, flags 0 */
-    put32(d + 16, 0);                                  /* texelBlockDimension0..3: 1x1x1x1 */
-    put32(d + 20, info->bytes);                        /* bytesPlane0 = bytes per texel, planes 1..7 = 0 */
+    put32(d + 12, 1u | 1u << 8 | 1u << 16); /* colorModel RGBSDA, primaries BT709, transfer linear, flags 0 */
+    put32(d + 16, 0);                       /* texelBlockDimension0..3: 1x1x1x1 */
+    put32(d + 20, info->bytes);             /* bytesPlane0 = bytes per texel, planes 1..7 = 0 */
     put32(d + 24, 0);
     for (uint32_t s = 0; s < DFD_SAMPLES; ++s) {
         uint8_t* p = d + 28 + 16 * s;
@@ -133,9 +132,9 @@ static size_t lcm4(size_t texel_bytes) /* lcm(texel block size, 4) for 4, 8, 16 
  * one buffer, and level 0 itself: the texture's own bytes (*level_owned = NULL) or
  * its zstd frame (*level_owned, vb_malloc'ed).  Writing streams the two parts, so a
  * large texture is never copied. */
-static vb_result ktx2_build(const vb_texture* tex, const vb_kv* kv, size_t kv_count, int zstd_level,
-                            uint8_t** head_out, size_t* head_size, const uint8_t** level, uint8_t** level_owned,
-                            size_t* level_size, vb_error* err)
+static vb_result ktx2_build(const vb_texture* tex, const vb_kv* kv, size_t kv_count, int zstd_level, uint8_t** head_out,
+                            size_t* head_size, const uint8_t** level, uint8_t** level_owned, size_t* level_size,
+                            vb_error* err)
 {
     *head_out = NULL;
     *level_owned = NULL;
@@ -147,8 +146,8 @@ static vb_result ktx2_build(const vb_texture* tex, const vb_kv* kv, size_t kv_co
         texels * tex->dims[2] * info->bytes != (uint64_t)tex->data_bytes)
         return vb_error_set(err, VB_E_USAGE, "ktx2: texture data size does not match its dims");
     if (zstd_level != 0 && (zstd_level < ZSTD_minCLevel() || zstd_level > ZSTD_maxCLevel()))
-        return vb_error_set(err, VB_E_USAGE, "ktx2: zstd level %d out of range [%d, %d]", zstd_level,
-                            ZSTD_minCLevel(), ZSTD_maxCLevel());
+        return vb_error_set(err, VB_E_USAGE, "ktx2: zstd level %d out of range [%d, %d]", zstd_level, ZSTD_minCLevel(),
+                            ZSTD_maxCLevel());
 
     /* keys: KTXorientation, KTXwriter (the caller's if given) and the caller's */
     vb_kv* keys = (vb_kv*)vb_malloc((kv_count + 2) * sizeof(vb_kv));
@@ -195,7 +194,7 @@ static vb_result ktx2_build(const vb_texture* tex, const vb_kv* kv, size_t kv_co
     }
 
     const size_t dfd_offset = HEADER_BYTES + LEVEL_INDEX_BYTES; /* DFD right after the level index */
-    const size_t kvd_offset = dfd_offset + DFD_BYTES;            /* KVD right after the DFD */
+    const size_t kvd_offset = dfd_offset + DFD_BYTES;           /* KVD right after the DFD */
     size_t level_offset = kvd_offset + kvd_bytes;
     if (zstd_level == 0) /* KTX "mipPadding": to lcm(texel block size, 4) */
         level_offset = (level_offset + lcm4(info->bytes) - 1) / lcm4(info->bytes) * lcm4(info->bytes);
@@ -232,9 +231,9 @@ static vb_result ktx2_build(const vb_texture* tex, const vb_kv* kv, size_t kv_co
     put32(head + 20, tex->dims[0]); /* pixelWidth/Height/Depth: a 3D texture (KTX "Texture Type") */
     put32(head + 24, tex->dims[1]);
     put32(head + 28, tex->dims[2]);
-    put32(head + 32, 0);            /* layerCount: not an array */
-    put32(head + 36, 1);            /* faceCount */
-    put32(head + 40, 1);            /* levelCount: the base level only, no mips to generate */
+    put32(head + 32, 0); /* layerCount: not an array */
+    put32(head + 36, 1); /* faceCount */
+    put32(head + 40, 1); /* levelCount: the base level only, no mips to generate */
     put32(head + 44, zstd_level ? SCHEME_ZSTD : SCHEME_NONE);
     /* KTX "Index" */
     put32(head + 48, (uint32_t)dfd_offset);
@@ -264,8 +263,8 @@ static vb_result ktx2_build(const vb_texture* tex, const vb_kv* kv, size_t kv_co
     return VB_OK;
 }
 
-vb_result vb_ktx2_encode(const vb_texture* tex, const vb_kv* kv, size_t kv_count, int zstd_level,
-                         uint8_t** out_data, size_t* out_size, vb_error* err)
+vb_result vb_ktx2_encode(const vb_texture* tex, const vb_kv* kv, size_t kv_count, int zstd_level, uint8_t** out_data,
+                         size_t* out_size, vb_error* err)
 {
     *out_data = NULL;
     *out_size = 0;
@@ -289,8 +288,8 @@ vb_result vb_ktx2_encode(const vb_texture* tex, const vb_kv* kv, size_t kv_count
     return VB_OK;
 }
 
-vb_result vb_ktx2_write(const char* path, const vb_texture* tex, const vb_kv* kv, size_t kv_count,
-                        int zstd_level, vb_error* err)
+vb_result vb_ktx2_write(const char* path, const vb_texture* tex, const vb_kv* kv, size_t kv_count, int zstd_level,
+                        vb_error* err)
 {
     uint8_t *head, *owned;
     const uint8_t* level;
@@ -318,10 +317,7 @@ vb_result vb_ktx2_write(const char* path, const vb_texture* tex, const vb_kv* kv
 
 /* ------------------------------------------------------------------ decode */
 
-static int in_file(uint64_t offset, uint64_t length, size_t size)
-{
-    return offset <= size && length <= size - offset;
-}
+static int in_file(uint64_t offset, uint64_t length, size_t size) { return offset <= size && length <= size - offset; }
 
 /* strnlen without POSIX: the length of s within its first max bytes */
 static size_t bounded_len(const char* s, size_t max)
@@ -511,7 +507,8 @@ vb_result vb_ktx2_decode(const void* data, size_t size, const char* name, vb_tex
         if (vb_format_get((vb_format)i)->vk_format == vk)
             f = (vb_format)i;
     if (f == VB_FORMAT_COUNT)
-        return vb_error_set(err, VB_E_INPUT, "%s: vkFormat %u is not a volbake packing (38, 64, 97, 109 or 37)", name, vk);
+        return vb_error_set(err, VB_E_INPUT, "%s: vkFormat %u is not a volbake packing (38, 64, 97, 109 or 37)", name,
+                            vk);
     const vb_format_info* info = vb_format_get(f);
     if (tsize != type_size(f))
         return vb_error_set(err, VB_E_INPUT, "%s: typeSize %u, expected %u for %s", name, tsize, type_size(f),
@@ -523,8 +520,8 @@ vb_result vb_ktx2_decode(const void* data, size_t size, const char* name, vb_tex
     if (levels > 1)
         return vb_error_set(err, VB_E_UNSUPPORTED, "%s: %u mip levels (volbake reads one)", name, levels);
     if (scheme != SCHEME_NONE && scheme != SCHEME_ZSTD)
-        return vb_error_set(err, VB_E_UNSUPPORTED, "%s: supercompression scheme %u (volbake reads none or zstd)",
-                            name, scheme);
+        return vb_error_set(err, VB_E_UNSUPPORTED, "%s: supercompression scheme %u (volbake reads none or zstd)", name,
+                            scheme);
     if (!in_file(sgd_off, sgd_len, size))
         return vb_error_set(err, VB_E_INPUT, "%s: supercompression global data outside the file", name);
 
@@ -536,9 +533,9 @@ vb_result vb_ktx2_decode(const void* data, size_t size, const char* name, vb_tex
     const uint8_t* dfd = d + dfd_off;
     int dfd_ok = dfd_len == DFD_BYTES && !memcmp(dfd, want, 12) /* size, vendor/type, version/block size */
                  && dfd[12] == 1 /* colorModel RGBSDA */ && (dfd[14] == 1 || dfd[14] == 0) /* linear */
-                 && get32(dfd + 16) == 0 /* texel block 1x1x1 */
-                 && (get32(dfd + 20) == info->bytes || (scheme != SCHEME_NONE && get32(dfd + 20) == 0))
-                 && get32(dfd + 24) == 0 && !memcmp(dfd + 28, want + 28, 16 * DFD_SAMPLES);
+                 && get32(dfd + 16) == 0                                                   /* texel block 1x1x1 */
+                 && (get32(dfd + 20) == info->bytes || (scheme != SCHEME_NONE && get32(dfd + 20) == 0)) &&
+                 get32(dfd + 24) == 0 && !memcmp(dfd + 28, want + 28, 16 * DFD_SAMPLES);
     if (!dfd_ok)
         return vb_error_set(err, VB_E_INPUT, "%s: the DFD does not describe %s", name, info->vk_name);
 
@@ -553,8 +550,8 @@ vb_result vb_ktx2_decode(const void* data, size_t size, const char* name, vb_tex
                             name, (unsigned long long)lvl_len, (unsigned long long)lvl_off, size);
     if (lvl_raw != raw_bytes || (scheme == SCHEME_NONE && lvl_len != raw_bytes))
         return vb_error_set(err, VB_E_INPUT, "%s: level 0 holds %llu bytes, %u x %u x %u %s needs %zu", name,
-                            (unsigned long long)(scheme == SCHEME_NONE ? lvl_len : lvl_raw), dims[0], dims[1],
-                            dims[2], info->name, raw_bytes);
+                            (unsigned long long)(scheme == SCHEME_NONE ? lvl_len : lvl_raw), dims[0], dims[1], dims[2],
+                            info->name, raw_bytes);
 
     /* KVD: every entry inside kvdByteLength (KTX "Key/Value Data") */
     if (!in_file(kvd_off, kvd_len, size))

@@ -31,19 +31,20 @@
 #pragma weak vb_mesh_module_table
 
 typedef struct module_slot {
-    const char* file;     /* "volbake-vdb.so" */
-    const char* what;     /* "the OpenVDB module" */
-    const char* symbol;   /* its table function */
+    const char* file;   /* "volbake-vdb.so" */
+    const char* what;   /* "the OpenVDB module" */
+    const char* symbol; /* its table function */
     pthread_once_t once;
-    const void* table;    /* NULL: failed, see error */
+    const void* table;              /* NULL: failed, see error */
     char error[2 * PATH_MAX + 512]; /* "PATH: cannot load the OpenVDB module: WHY" */
 } module_slot;
 
 #if VB_WITH_VDB
-static module_slot g_vdb = {"volbake-vdb.so", "the OpenVDB module", "vb_vdb_module_table", PTHREAD_ONCE_INIT, NULL, {0}};
+static module_slot g_vdb = {
+    "volbake-vdb.so", "the OpenVDB module", "vb_vdb_module_table", PTHREAD_ONCE_INIT, NULL, {0}};
 #endif
-static module_slot g_mesh = {"volbake-mesh.so", "the glTF/OBJ module", "vb_mesh_module_table", PTHREAD_ONCE_INIT, NULL,
-                             {0}};
+static module_slot g_mesh = {
+    "volbake-mesh.so", "the glTF/OBJ module", "vb_mesh_module_table", PTHREAD_ONCE_INIT, NULL, {0}};
 static volatile int g_guard; /* vb_guard_uncaught was called: every module loaded installs it */
 
 static int is_file(const char* path)
@@ -99,7 +100,9 @@ static void load(module_slot* slot, const vb_module_head* linked)
         /* dlerror names the file first: keep only its reason (one line, STYLE §3) */
         const char* colon = why ? strstr(why, ": ") : NULL;
         snprintf(slot->error, sizeof(slot->error), "%s: cannot load %.40s: %.400s", path, slot->what,
-                 colon ? colon + 2 : why ? why : "unknown error");
+                 colon ? colon + 2
+                 : why ? why
+                       : "unknown error");
         return;
     }
     const vb_module_head* (*table_fn)(void) = NULL;
@@ -112,16 +115,10 @@ static void load(module_slot* slot, const vb_module_head* linked)
 }
 
 #if VB_WITH_VDB
-static void load_vdb(void)
-{
-    load(&g_vdb, vb_vdb_module_table ? &vb_vdb_module_table()->head : NULL);
-}
+static void load_vdb(void) { load(&g_vdb, vb_vdb_module_table ? &vb_vdb_module_table()->head : NULL); }
 #endif
 
-static void load_mesh(void)
-{
-    load(&g_mesh, vb_mesh_module_table ? &vb_mesh_module_table()->head : NULL);
-}
+static void load_mesh(void) { load(&g_mesh, vb_mesh_module_table ? &vb_mesh_module_table()->head : NULL); }
 
 /* *m: the module, or VB_E_IO naming it; `file` names the input or output in the message of
  * a build without OpenVDB. */
@@ -129,7 +126,8 @@ static vb_result vdb(const char* file, const vb_vdb_module** m, vb_error* err)
 {
     *m = NULL;
 #if !VB_WITH_VDB
-    return vb_error_set(err, VB_E_UNSUPPORTED, "%s: OpenVDB is not supported: volbake was built without it (WITH_VDB=0)",
+    return vb_error_set(err, VB_E_UNSUPPORTED,
+                        "%s: OpenVDB is not supported: volbake was built without it (WITH_VDB=0)",
                         file ? file : "(memory)");
 #else
     (void)file;
@@ -166,8 +164,8 @@ vb_result vb_vdb_read_veuv(const char* path, vb_volume** out, vb_vdb_info* info,
     return r == VB_OK ? m->read_veuv(path, out, info, err) : r;
 }
 
-vb_result vb_vdb_read_veuv_memory(const void* data, size_t size, const char* name, vb_volume** out,
-                                  vb_vdb_info* info, vb_error* err)
+vb_result vb_vdb_read_veuv_memory(const void* data, size_t size, const char* name, vb_volume** out, vb_vdb_info* info,
+                                  vb_error* err)
 {
     *out = NULL;
     if (!name)
@@ -179,8 +177,7 @@ vb_result vb_vdb_read_veuv_memory(const void* data, size_t size, const char* nam
     return r == VB_OK ? m->read_veuv_memory(data, size, name, out, info, err) : r;
 }
 
-vb_result vb_vdb_write_veuv(const char* path, const vb_volume* vol, const vb_kv* meta, size_t meta_count,
-                            vb_error* err)
+vb_result vb_vdb_write_veuv(const char* path, const vb_volume* vol, const vb_kv* meta, size_t meta_count, vb_error* err)
 {
     const vb_vdb_module* m;
     vb_result r = vdb(path, &m, err);
@@ -188,8 +185,7 @@ vb_result vb_vdb_write_veuv(const char* path, const vb_volume* vol, const vb_kv*
 }
 
 vb_result vb_vdb_write_tangents(const char* path, const vb_volume* vol, const float* tangents,
-                                const vb_vdb_tangent_options* opt, const vb_kv* meta, size_t meta_count,
-                                vb_error* err)
+                                const vb_vdb_tangent_options* opt, const vb_kv* meta, size_t meta_count, vb_error* err)
 {
     const vb_vdb_module* m;
     vb_result r = vdb(path, &m, err);

@@ -28,30 +28,28 @@ extern "C" {
 
 #define VB_MODULE_ABI 1u
 /* The struct sizes both sides must agree on (a module from another build is refused). */
-#define VB_MODULE_LAYOUT                                                                                            \
-    ((uint64_t)sizeof(vb_brick) | (uint64_t)sizeof(vb_texture) << 12 | (uint64_t)sizeof(vb_mesh) << 24 |          \
-     (uint64_t)sizeof(vb_vdb_info) << 36 | (uint64_t)sizeof(vb_vdb_desc) << 44 |                                  \
+#define VB_MODULE_LAYOUT                                                                                               \
+    ((uint64_t)sizeof(vb_brick) | (uint64_t)sizeof(vb_texture) << 12 | (uint64_t)sizeof(vb_mesh) << 24 |               \
+     (uint64_t)sizeof(vb_vdb_info) << 36 | (uint64_t)sizeof(vb_vdb_desc) << 44 |                                       \
      (uint64_t)sizeof(vb_mesh_read_options) << 52)
 
 typedef struct vb_module_head {
-    uint32_t abi;        /* VB_MODULE_ABI */
-    uint64_t layout;     /* VB_MODULE_LAYOUT */
-    const char* version; /* VB_VERSION_STRING */
+    uint32_t abi;                 /* VB_MODULE_ABI */
+    uint64_t layout;              /* VB_MODULE_LAYOUT */
+    const char* version;          /* VB_VERSION_STRING */
     void (*guard_uncaught)(void); /* vb_guard_uncaught for this module's libstdc++ users */
 } vb_module_head;
 
 typedef struct vb_vdb_module {
     vb_module_head head;
     vb_result (*read_veuv)(const char* path, vb_volume** out, vb_vdb_info* info, vb_error* err);
-    vb_result (*read_veuv_memory)(const void* data, size_t size, const char* name, vb_volume** out,
-                                  vb_vdb_info* info, vb_error* err);
+    vb_result (*read_veuv_memory)(const void* data, size_t size, const char* name, vb_volume** out, vb_vdb_info* info,
+                                  vb_error* err);
     vb_result (*write_veuv)(const char* path, const vb_volume* vol, const vb_kv* meta, size_t meta_count,
                             vb_error* err);
     vb_result (*write_tangents)(const char* path, const vb_volume* vol, const float* tangents,
-                                const vb_vdb_tangent_options* opt, const vb_kv* meta, size_t meta_count,
-                                vb_error* err);
-    vb_result (*read_tangents)(const char* path, uint64_t max_texels, vb_texture** out, char** kv_out,
-                               vb_error* err);
+                                const vb_vdb_tangent_options* opt, const vb_kv* meta, size_t meta_count, vb_error* err);
+    vb_result (*read_tangents)(const char* path, uint64_t max_texels, vb_texture** out, char** kv_out, vb_error* err);
     vb_result (*describe)(const char* path, vb_vdb_desc** out, vb_error* err);
     vb_result (*mesh_band)(const vb_mesh* mesh, const uint8_t* use, const vb_affine* index_to_world, double band,
                            int threads, vb_band_texel** out, size_t* count, vb_error* err);
@@ -63,8 +61,7 @@ typedef struct vb_mesh_module {
     vb_result (*gltf_read)(const char* path, const vb_mesh_read_options* opt, vb_mesh** out, vb_mesh_info* info,
                            vb_error* err);
     vb_result (*gltf_read_memory)(const void* data, size_t size, const char* name, const char* base_dir,
-                                  const vb_mesh_read_options* opt, vb_mesh** out, vb_mesh_info* info,
-                                  vb_error* err);
+                                  const vb_mesh_read_options* opt, vb_mesh** out, vb_mesh_info* info, vb_error* err);
     vb_result (*obj_read)(const char* path, const vb_mesh_read_options* opt, vb_mesh** out, vb_mesh_info* info,
                           vb_error* err);
     vb_result (*obj_read_memory)(const void* data, size_t size, const char* name, const vb_mesh_read_options* opt,
@@ -81,15 +78,14 @@ void vbm_guard_uncaught(void);
 
 /* The adapters' entry points, behind the tables (hidden in the modules). */
 vb_result vbm_vdb_read_veuv(const char* path, vb_volume** out, vb_vdb_info* info, vb_error* err);
-vb_result vbm_vdb_read_veuv_memory(const void* data, size_t size, const char* name, vb_volume** out,
-                                   vb_vdb_info* info, vb_error* err);
+vb_result vbm_vdb_read_veuv_memory(const void* data, size_t size, const char* name, vb_volume** out, vb_vdb_info* info,
+                                   vb_error* err);
 vb_result vbm_vdb_write_veuv(const char* path, const vb_volume* vol, const vb_kv* meta, size_t meta_count,
                              vb_error* err);
 vb_result vbm_vdb_write_tangents(const char* path, const vb_volume* vol, const float* tangents,
                                  const vb_vdb_tangent_options* opt, const vb_kv* meta, size_t meta_count,
                                  vb_error* err);
-vb_result vbm_vdb_read_tangents(const char* path, uint64_t max_texels, vb_texture** out, char** kv_out,
-                                vb_error* err);
+vb_result vbm_vdb_read_tangents(const char* path, uint64_t max_texels, vb_texture** out, char** kv_out, vb_error* err);
 vb_result vbm_vdb_describe(const char* path, vb_vdb_desc** out, vb_error* err);
 vb_result vbm_vdb_mesh_band(const vb_mesh* mesh, const uint8_t* use, const vb_affine* index_to_world, double band,
                             int threads, vb_band_texel** out, size_t* count, vb_error* err);

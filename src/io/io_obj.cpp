@@ -44,8 +44,7 @@ std::string dir_of(const char* path)
  * (no absolute path, no ".." segment). */
 bool mtl_path_ok(const std::string& s)
 {
-    if (s.empty() || s.find('\0') != std::string::npos || s[0] == '/' || s[0] == '\\' ||
-        (s.size() > 1 && s[1] == ':'))
+    if (s.empty() || s.find('\0') != std::string::npos || s[0] == '/' || s[0] == '\\' || (s.size() > 1 && s[1] == ':'))
         return false;
     size_t start = 0;
     while (start <= s.size()) {
@@ -63,7 +62,7 @@ bool mtl_path_ok(const std::string& s)
  * missing, unreadable or refused .mtl is only a missing material: returning false makes
  * tinyobjloader fall back to the default material with a warning we drop. */
 class ConfinedMtlReader : public tinyobj::MaterialReader {
-  public:
+public:
     ConfinedMtlReader(const char* base_dir, vb_mesh_info* info, const vb_mesh_read_options& opt)
         : base_dir_(base_dir), info_(info), opt_(opt)
     {
@@ -94,7 +93,7 @@ class ConfinedMtlReader : public tinyobj::MaterialReader {
         return true;
     }
 
-  private:
+private:
     const char* base_dir_;
     vb_mesh_info* info_;
     const vb_mesh_read_options& opt_;
@@ -131,8 +130,9 @@ vb_result check_numbers(const char* data, size_t size, const char* name, vb_erro
         auto blank = [&](size_t k) { return data[k] == ' ' || data[k] == '\t' || data[k] == '\r'; };
         while (p < end && blank(p))
             ++p;
-        const bool vertex = end - p >= 2 && data[p] == 'v' &&
-                            (blank(p + 1) || ((data[p + 1] == 't' || data[p + 1] == 'n') && end - p >= 3 && blank(p + 2)));
+        const bool vertex =
+            end - p >= 2 && data[p] == 'v' &&
+            (blank(p + 1) || ((data[p + 1] == 't' || data[p + 1] == 'n') && end - p >= 3 && blank(p + 2)));
         if (vertex) {
             p += data[p + 1] == 't' || data[p + 1] == 'n' ? 2 : 1;
             for (;;) {
@@ -224,10 +224,10 @@ vb_result read_obj(const char* data, size_t size, const char* name, const char* 
             for (size_t k = 0; k < fv; ++k) {
                 const tinyobj::index_t& ix = sh.mesh.indices[at + k];
                 /* tinyobjloader only warns about indices past the end */
-                if (ix.vertex_index < 0 || ix.vertex_index >= nv || ix.texcoord_index < -1 ||
-                    ix.texcoord_index >= nt || ix.normal_index < -1 || ix.normal_index >= nn)
-                    return vb_error_set(err, VB_E_INPUT, "%s: shape %zu face %zu refers to a v/vt/vn that does not exist",
-                                        name, s, f);
+                if (ix.vertex_index < 0 || ix.vertex_index >= nv || ix.texcoord_index < -1 || ix.texcoord_index >= nt ||
+                    ix.normal_index < -1 || ix.normal_index >= nn)
+                    return vb_error_set(err, VB_E_INPUT,
+                                        "%s: shape %zu face %zu refers to a v/vt/vn that does not exist", name, s, f);
                 if (opt.want_texcoords && ix.texcoord_index < 0)
                     return vb_error_set(err, VB_E_INPUT, "%s: shape %zu face %zu has no texture coordinates (vt)", name,
                                         s, f);

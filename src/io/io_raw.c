@@ -104,13 +104,14 @@ vb_result vb_raw_write(const char* path, const vb_texture* tex, const char* repo
     vb_sb t = {0};
     vb_sb_printf(&t, "{\n  \"raw\": ");
     vb_sb_json_string(&t, base);
-    vb_sb_printf(&t,
-             ",\n  \"raw_size\": %llu,\n  \"raw_crc32\": \"%08x\",\n  \"dims\": [%u, %u, %u],\n  \"format\": \"%s\",\n  \"vk_format\": %u,\n"
-             "  \"vk_format_name\": \"%s\",\n  \"bytes\": %u,\n  \"layout\": \"x fastest, then y, then z; little-endian\",\n"
-             "  \"index_min\": [%d, %d, %d],\n  \"world_to_texture\": ",
-             (unsigned long long)tex->data_bytes, (unsigned)crc32_update(0, tex->data, tex->data_bytes),
-             tex->dims[0], tex->dims[1], tex->dims[2], info->name, info->vk_format, info->vk_name, info->bytes,
-             (int)tex->index_min[0], (int)tex->index_min[1], (int)tex->index_min[2]);
+    vb_sb_printf(
+        &t,
+        ",\n  \"raw_size\": %llu,\n  \"raw_crc32\": \"%08x\",\n  \"dims\": [%u, %u, %u],\n  \"format\": \"%s\",\n  \"vk_format\": %u,\n"
+        "  \"vk_format_name\": \"%s\",\n  \"bytes\": %u,\n  \"layout\": \"x fastest, then y, then z; little-endian\",\n"
+        "  \"index_min\": [%d, %d, %d],\n  \"world_to_texture\": ",
+        (unsigned long long)tex->data_bytes, (unsigned)crc32_update(0, tex->data, tex->data_bytes), tex->dims[0],
+        tex->dims[1], tex->dims[2], info->name, info->vk_format, info->vk_name, info->bytes, (int)tex->index_min[0],
+        (int)tex->index_min[1], (int)tex->index_min[2]);
     put_numbers(&t, tex->world_to_texture, 16);
     vb_sb_printf(&t, "%s", ",\n  \"index_to_world\": ");
     put_numbers(&t, i2w, 16);
@@ -131,7 +132,8 @@ vb_result vb_raw_write(const char* path, const vb_texture* tex, const char* repo
     vb_result r = vb_output_open(path, &raw_out, err);
     if (r == VB_OK)
         r = vb_output_open(json_path, &json_out, err);
-    if (r == VB_OK && tex->data_bytes && fwrite(tex->data, 1, tex->data_bytes, vb_output_file(raw_out)) != tex->data_bytes)
+    if (r == VB_OK && tex->data_bytes &&
+        fwrite(tex->data, 1, tex->data_bytes, vb_output_file(raw_out)) != tex->data_bytes)
         r = vb_error_set(err, VB_E_IO, "%s: cannot write: %s", path, strerror(errno));
     if (r == VB_OK && fwrite(t.data, 1, t.len, vb_output_file(json_out)) != t.len)
         r = vb_error_set(err, VB_E_IO, "%s: cannot write: %s", json_path, strerror(errno));
@@ -236,8 +238,7 @@ static void find_pair_record(const uint8_t* json, size_t size, pair_record* rec)
 
 /* The sidecar OUT.json of OUT.raw, read whole (at most 64 MiB); *json_path_out (may be NULL)
  * gets its path, owned by the caller. */
-static vb_result read_sidecar(const char* raw_path, char** json_path_out, uint8_t** json, size_t* size,
-                              vb_error* err)
+static vb_result read_sidecar(const char* raw_path, char** json_path_out, uint8_t** json, size_t* size, vb_error* err)
 {
     size_t n = strlen(raw_path) + 6;
     char* json_path = (char*)vb_malloc(n);
@@ -431,9 +432,9 @@ vb_result vb_raw_read(const char* path, vb_texture** out, vb_error* err)
         bad = "\"format\" is not rgba8, rgb10a2, rgba16f, rgba32f or rgba8u";
     else if (!have_bytes || bytes != info->bytes || (vk != -1 && vk != info->vk_format))
         bad = "\"bytes\" or \"vk_format\" does not match \"format\"";
-    else if (have_imin && !(is_integer_in(imin[0], INT32_MIN, INT32_MAX) &&
-                            is_integer_in(imin[1], INT32_MIN, INT32_MAX) &&
-                            is_integer_in(imin[2], INT32_MIN, INT32_MAX)))
+    else if (have_imin &&
+             !(is_integer_in(imin[0], INT32_MIN, INT32_MAX) && is_integer_in(imin[1], INT32_MIN, INT32_MAX) &&
+               is_integer_in(imin[2], INT32_MIN, INT32_MAX)))
         bad = "\"index_min\" is not 3 integers";
     if (bad) {
         vb_error_set(err, VB_E_INPUT, "%s: %s", json_path, bad);
@@ -490,8 +491,8 @@ vb_result vb_raw_read(const char* path, vb_texture** out, vb_error* err)
     /* never read more than the .json promises (plus one byte, to see a longer file) */
     r = too_big || want >= SIZE_MAX ? VB_E_LIMIT : vb_file_read_all(path, (size_t)want + 1, &data, &size, &local);
     if (r == VB_E_LIMIT || (r == VB_OK && size != want)) {
-        vb_error_set(err, VB_E_INPUT, "%s: size does not match %s: %u x %u x %u texels of %u bytes", path,
-                     json_path, tex->dims[0], tex->dims[1], tex->dims[2], info->bytes);
+        vb_error_set(err, VB_E_INPUT, "%s: size does not match %s: %u x %u x %u texels of %u bytes", path, json_path,
+                     tex->dims[0], tex->dims[1], tex->dims[2], info->bytes);
         r = VB_E_INPUT;
     } else if (r != VB_OK) {
         vb_error_set(err, r, "%s", local.msg);

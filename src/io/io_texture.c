@@ -243,9 +243,9 @@ static const named g_vk[] = {
 };
 static const named g_scheme[] = {{0, "none"}, {1, "BasisLZ"}, {2, "zstd"}, {3, "zlib"}};
 static const named g_model[] = {{0, "unspecified"}, {1, "RGBSDA"}, {2, "YUVSDA"}, {163, "ETC1S"}, {166, "UASTC"}};
-static const named g_primaries[] = {{0, "unspecified"}, {1, "BT709"},     {2, "BT601_EBU"}, {3, "BT601_SMPTE"},
-                                    {4, "BT2020"},      {5, "CIEXYZ"},    {6, "ACES"},      {7, "ACESCC"},
-                                    {8, "NTSC1953"},    {9, "PAL525"},    {10, "DISPLAYP3"}, {11, "ADOBERGB"}};
+static const named g_primaries[] = {{0, "unspecified"}, {1, "BT709"},  {2, "BT601_EBU"},  {3, "BT601_SMPTE"},
+                                    {4, "BT2020"},      {5, "CIEXYZ"}, {6, "ACES"},       {7, "ACESCC"},
+                                    {8, "NTSC1953"},    {9, "PAL525"}, {10, "DISPLAYP3"}, {11, "ADOBERGB"}};
 static const named g_transfer[] = {{0, "unspecified"}, {1, "linear"}, {2, "sRGB"}, {3, "ITU"}, {4, "NTSC"}};
 
 const char* vb_ktx2_value_name(vb_ktx2_field field, uint32_t value, char* buf, size_t buf_size)

@@ -126,15 +126,24 @@ bool affine_equal(const vb_affine& x, const vb_affine& y)
 
 const char* type_label(const openvdb::GridBase& g)
 {
-    if (g.isType<openvdb::FloatGrid>()) return "FloatGrid";
-    if (g.isType<openvdb::DoubleGrid>()) return "DoubleGrid";
-    if (g.isType<openvdb::Int32Grid>()) return "Int32Grid";
-    if (g.isType<openvdb::Int64Grid>()) return "Int64Grid";
-    if (g.isType<openvdb::BoolGrid>()) return "BoolGrid";
-    if (g.isType<openvdb::MaskGrid>()) return "MaskGrid";
-    if (g.isType<openvdb::Vec3SGrid>()) return "Vec3SGrid";
-    if (g.isType<openvdb::Vec3DGrid>()) return "Vec3DGrid";
-    if (g.isType<openvdb::Vec3IGrid>()) return "Vec3IGrid";
+    if (g.isType<openvdb::FloatGrid>())
+        return "FloatGrid";
+    if (g.isType<openvdb::DoubleGrid>())
+        return "DoubleGrid";
+    if (g.isType<openvdb::Int32Grid>())
+        return "Int32Grid";
+    if (g.isType<openvdb::Int64Grid>())
+        return "Int64Grid";
+    if (g.isType<openvdb::BoolGrid>())
+        return "BoolGrid";
+    if (g.isType<openvdb::MaskGrid>())
+        return "MaskGrid";
+    if (g.isType<openvdb::Vec3SGrid>())
+        return "Vec3SGrid";
+    if (g.isType<openvdb::Vec3DGrid>())
+        return "Vec3DGrid";
+    if (g.isType<openvdb::Vec3IGrid>())
+        return "Vec3IGrid";
     /* GridBase::type() returns a temporary; the tree's type name is a static string */
     return g.baseTree().type().c_str();
 }
@@ -155,7 +164,9 @@ protected:
     {
         if (!(which & std::ios_base::in))
             return pos_type(off_type(-1));
-        off_type base = dir == std::ios_base::beg ? 0 : dir == std::ios_base::cur ? gptr() - eback() : egptr() - eback();
+        off_type base = dir == std::ios_base::beg   ? 0
+                        : dir == std::ios_base::cur ? gptr() - eback()
+                                                    : egptr() - eback();
         off_type pos = base + off;
         if (pos < 0 || pos > egptr() - eback())
             return pos_type(off_type(-1));
@@ -197,7 +208,10 @@ private:
 
 class UvPair {
 public:
-    UvPair(const openvdb::FloatGrid& u, const openvdb::FloatGrid& v) : u_(u.getConstAccessor()), v_(v.getConstAccessor()) {}
+    UvPair(const openvdb::FloatGrid& u, const openvdb::FloatGrid& v)
+        : u_(u.getConstAccessor()), v_(v.getConstAccessor())
+    {
+    }
     void fill(vb_brick* b)
     {
         fill_one(b, u_, b->u);
@@ -241,9 +255,10 @@ inline bool zone_value(float v, int32_t* out)
 vb_result bad_zone(ReadState& r, float v, const Coord& c, uint64_t tile_texels)
 {
     if (tile_texels > 1)
-        return vb_error_set(r.err, VB_E_INPUT,
-                            "%s: grid `zone`: zone value %.9g is not an integer at texel (%d,%d,%d) (a tile of %llu texels)",
-                            r.name, double(v), c.x(), c.y(), c.z(), (unsigned long long)tile_texels);
+        return vb_error_set(
+            r.err, VB_E_INPUT,
+            "%s: grid `zone`: zone value %.9g is not an integer at texel (%d,%d,%d) (a tile of %llu texels)", r.name,
+            double(v), c.x(), c.y(), c.z(), (unsigned long long)tile_texels);
     return vb_error_set(r.err, VB_E_INPUT, "%s: grid `zone`: zone value %.9g is not an integer at texel (%d,%d,%d)",
                         r.name, double(v), c.x(), c.y(), c.z());
 }
@@ -257,8 +272,7 @@ vb_brick* new_brick(ReadState& r, const Coord& origin)
 }
 
 /* Expands a tile (aligned to 8 like every VDB tile) into bricks of one zone. */
-template <class UvT>
-vb_result expand_tile(ReadState& r, const CoordBBox& box, int32_t zone, UvT& uv)
+template <class UvT> vb_result expand_tile(ReadState& r, const CoordBBox& box, int32_t zone, UvT& uv)
 {
     for (int32_t z = box.min().z(); z <= box.max().z(); z += VB_BRICK_DIM)
         for (int32_t y = box.min().y(); y <= box.max().y(); y += VB_BRICK_DIM)
@@ -290,8 +304,7 @@ vb_result brick_budget(ReadState& r, uint64_t leaves, uint64_t tile_texels)
 }
 
 /* A value iterator that visits tiles (root and internal nodes) but no leaf voxels. */
-template <class IterT, class TreeT>
-IterT tiles_only(IterT it, const TreeT& tree)
+template <class IterT, class TreeT> IterT tiles_only(IterT it, const TreeT& tree)
 {
     it.setMaxDepth(tree.treeDepth() - 2);
     return it;
@@ -299,14 +312,13 @@ IterT tiles_only(IterT it, const TreeT& tree)
 
 /* With a zone grid, presence is zone != 0 over every stored value: the voxels of
  * every leaf, active or not, and every tile (SPEC §3.1). */
-template <class ZoneGridT, class UvT>
-vb_result read_with_zone(ReadState& r, const ZoneGridT& zone, UvT& uv)
+template <class ZoneGridT, class UvT> vb_result read_with_zone(ReadState& r, const ZoneGridT& zone, UvT& uv)
 {
     using ValueT = typename ZoneGridT::ValueType;
     const typename ZoneGridT::TreeType& tree = zone.tree();
     if (tree.background() != ValueT(0))
-        return vb_error_set(r.err, VB_E_INPUT, "%s: grid `zone`: background %.9g is not 0 (zone 0 means empty)",
-                            r.name, double(tree.background()));
+        return vb_error_set(r.err, VB_E_INPUT, "%s: grid `zone`: background %.9g is not 0 (zone 0 means empty)", r.name,
+                            double(tree.background()));
 
     /* Tiles first, values only: validate and count before allocating anything. */
     uint64_t tile_texels = 0;
@@ -355,8 +367,7 @@ vb_result read_with_zone(ReadState& r, const ZoneGridT& zone, UvT& uv)
 }
 
 /* Without a zone grid every active voxel or tile of uv is a texel of zone 1 (SPEC §3.1). */
-template <class UvT>
-vb_result read_active(ReadState& r, const openvdb::MaskTree& mask, UvT& uv)
+template <class UvT> vb_result read_active(ReadState& r, const openvdb::MaskTree& mask, UvT& uv)
 {
     uint64_t tile_texels = 0;
     for (auto it = tiles_only(mask.cbeginValueOn(), mask); it; ++it)
@@ -464,8 +475,8 @@ vb_result read_grids(const openvdb::GridPtrVec& grids, const char* name, vb_volu
     for (size_t i = 0; i < used.size(); ++i) {
         const openvdb::math::Transform& t = used[i].second->constTransform();
         if (!t.isLinear())
-            return vb_error_set(err, VB_E_INPUT, "%s: grid `%s` has a non-affine transform (%s)", name,
-                                used[i].first, t.mapType().c_str());
+            return vb_error_set(err, VB_E_INPUT, "%s: grid `%s` has a non-affine transform (%s)", name, used[i].first,
+                                t.mapType().c_str());
         const vb_affine a = affine_from_vdb(t.baseMap()->getAffineMap()->getMat4());
         if (i == 0)
             xform = a;
@@ -515,7 +526,9 @@ vb_result read_grids(const openvdb::GridPtrVec& grids, const char* name, vb_volu
     if (info) {
         std::snprintf(info->uv_source, sizeof(info->uv_source), "%s", uv3 ? "uv" : "u+v");
         std::snprintf(info->zone_source, sizeof(info->zone_source), "%s",
-                      zone_i ? "Int32Grid" : zone_f ? "FloatGrid" : "none");
+                      zone_i   ? "Int32Grid"
+                      : zone_f ? "FloatGrid"
+                               : "none");
         info->tiles_expanded = r.tiles_expanded;
     }
     *out = r.vol;
@@ -546,7 +559,11 @@ vb_result check_layout(std::istream& is, const char* name, vb_error* err)
         pos += ok ? n : 0;
         return ok;
     };
-    auto u32 = [&]() { uint32_t v = 0; take(&v, 4); return v; };
+    auto u32 = [&]() {
+        uint32_t v = 0;
+        take(&v, 4);
+        return v;
+    };
     auto skip_string = [&]() { return take(nullptr, int64_t(u32())); };
 
     char magic[8] = {0};
@@ -574,40 +591,41 @@ vb_result check_layout(std::istream& is, const char* name, vb_error* err)
         {"bool", 1},   {"int32", 4},  {"int64", 8},  {"float", 4},  {"double", 8}, {"vec2i", 8},
         {"vec2s", 8},  {"vec2d", 16}, {"vec3i", 12}, {"vec3s", 12}, {"vec3d", 24}, {"vec4i", 16},
         {"vec4s", 16}, {"vec4d", 32}, {"mat4s", 64}, {"mat4d", 128}};
-    auto skip_delayed_load = [&](uint32_t bytes) { /* leaf count, mask, compressed sizes */
-        const int64_t outer = limit, end = pos + bytes;
-        limit = end;
-        const uint32_t leaves = u32(), mask_bytes = u32();
-        /* one entry a leaf (OpenVDB resizes to it), and a leaf takes at least its 64-byte
+    auto skip_delayed_load =
+        [&](uint32_t bytes) { /* leaf count, mask, compressed sizes */
+                              const int64_t outer = limit, end = pos + bytes;
+                              limit = end;
+                              const uint32_t leaves = u32(), mask_bytes = u32();
+                              /* one entry a leaf (OpenVDB resizes to it), and a leaf takes at least its 64-byte
          * value mask in the file */
-        ok = ok && int64_t(leaves) <= size / 64;
-        take(nullptr, mask_bytes ? int64_t(mask_bytes) : int64_t(leaves));
-        const uint32_t sizes_bytes = u32();
-        if (sizes_bytes != UINT32_MAX) /* UINT32_MAX: no compressed sizes */
-            take(nullptr, sizes_bytes ? int64_t(sizes_bytes) : 8 * int64_t(leaves));
-        ok = ok && pos == end; /* as OpenVDB writes it (its readers differ on trailing bytes) */
-        limit = outer;
-        return ok;
-    };
+                              ok = ok && int64_t(leaves) <= size / 64;
+                              take(nullptr, mask_bytes ? int64_t(mask_bytes) : int64_t(leaves));
+                              const uint32_t sizes_bytes = u32();
+                              if (sizes_bytes != UINT32_MAX) /* UINT32_MAX: no compressed sizes */
+                                  take(nullptr, sizes_bytes ? int64_t(sizes_bytes) : 8 * int64_t(leaves));
+                              ok = ok && pos == end; /* as OpenVDB writes it (its readers differ on trailing bytes) */
+                              limit = outer;
+                              return ok;
+        };
     auto skip_meta = [&]() { /* a MetaMap: count, then (name, type, byte count, value) entries */
-        const uint32_t count = u32();
-        std::string type;
-        for (uint32_t i = 0; ok && i < count; ++i) {
-            if (!(skip_string() && read_string(&type)))
-                break;
-            const uint32_t bytes = u32();
-            if (!ok || int64_t(bytes) > limit - pos)
-                return ok = false;
-            if (type == "__delayedload" && bytes) {
-                skip_delayed_load(bytes);
-                continue;
-            }
-            for (const auto& f : kFixedMeta)
-                if (type == f.first && bytes != f.second)
-                    ok = false;
-            take(nullptr, bytes);
-        }
-        return ok;
+                             const uint32_t count = u32();
+                             std::string type;
+                             for (uint32_t i = 0; ok && i < count; ++i) {
+                                 if (!(skip_string() && read_string(&type)))
+                                     break;
+                                 const uint32_t bytes = u32();
+                                 if (!ok || int64_t(bytes) > limit - pos)
+                                     return ok = false;
+                                 if (type == "__delayedload" && bytes) {
+                                     skip_delayed_load(bytes);
+                                     continue;
+                                 }
+                                 for (const auto& f : kFixedMeta)
+                                     if (type == f.first && bytes != f.second)
+                                         ok = false;
+                                 take(nullptr, bytes);
+                             }
+                             return ok;
     };
     skip_meta();
     const uint32_t grid_count = u32();
@@ -691,7 +709,8 @@ vb_result read_bad_alloc(const char* name, uint64_t file_bytes, vb_error* err)
     probe = nullptr;
     if (room && file_bytes)
         return vb_error_set(err, VB_E_INPUT,
-                            "%s: corrupt VDB file (a stored size asks for more memory than any valid file needs)", name);
+                            "%s: corrupt VDB file (a stored size asks for more memory than any valid file needs)",
+                            name);
     return vb_error_set(err, VB_E_NOMEM, "%s: out of memory reading the grids", name);
 }
 
@@ -794,8 +813,7 @@ vb_result finish_write(const char* path, const openvdb::GridCPtrVec& grids, cons
     return vb_file_write_atomic(path, bytes.data(), bytes.size(), err);
 }
 
-template <class Fn>
-vb_result guarded_write(const char* path, vb_error* err, Fn&& fn)
+template <class Fn> vb_result guarded_write(const char* path, vb_error* err, Fn&& fn)
 {
     try {
         vdb_init();
@@ -840,8 +858,8 @@ vb_result vbm_vdb_read_veuv(const char* path, vb_volume** out, vb_vdb_info* info
     });
 }
 
-vb_result vbm_vdb_read_veuv_memory(const void* data, size_t size, const char* name, vb_volume** out,
-                                   vb_vdb_info* info, vb_error* err)
+vb_result vbm_vdb_read_veuv_memory(const void* data, size_t size, const char* name, vb_volume** out, vb_vdb_info* info,
+                                   vb_error* err)
 {
     if (!name)
         name = "(memory)";
@@ -886,8 +904,7 @@ vb_result vbm_vdb_write_veuv(const char* path, const vb_volume* vol, const vb_kv
 }
 
 vb_result vbm_vdb_write_tangents(const char* path, const vb_volume* vol, const float* tangents,
-                                 const vb_vdb_tangent_options* opt, const vb_kv* meta, size_t meta_count,
-                                 vb_error* err)
+                                 const vb_vdb_tangent_options* opt, const vb_kv* meta, size_t meta_count, vb_error* err)
 {
     if (!tangents)
         return vb_error_set(err, VB_E_USAGE, "%s: no tangents to write", path);
@@ -940,7 +957,8 @@ vb_result vbm_vdb_write_tangents(const char* path, const vb_volume* vol, const f
                 if (nrm[0] == 0.0f && nrm[1] == 0.0f && nrm[2] == 0.0f)
                     continue; /* no shading normal: no bitangent */
                 /* the shader's b' = cross(n, t) * w (SPEC §1) */
-                const openvdb::Vec3s bt = openvdb::Vec3s(nrm[0], nrm[1], nrm[2]).cross(openvdb::Vec3s(t[0], t[1], t[2])) * t[3];
+                const openvdb::Vec3s bt =
+                    openvdb::Vec3s(nrm[0], nrm[1], nrm[2]).cross(openvdb::Vec3s(t[0], t[1], t[2])) * t[3];
                 if (!b_leaf)
                     b_leaf = bitangent->tree().touchLeaf(o);
                 b_leaf->setValueOn(off, bt);

@@ -35,8 +35,7 @@ vb_result read_bad_alloc(const char* name, uint64_t file_bytes, vb_error* err);
  * throws into a result.  Exceptions while parsing mean bad contents (SPEC §6 exit 3);
  * bad_alloc is memory (exit 5) unless it can only be a corrupt size field
  * (read_bad_alloc, against the file's file_bytes). */
-template <class Fn>
-vb_result guarded_read(const char* name, uint64_t file_bytes, vb_error* err, Fn&& fn)
+template <class Fn> vb_result guarded_read(const char* name, uint64_t file_bytes, vb_error* err, Fn&& fn)
 {
     try {
         init();

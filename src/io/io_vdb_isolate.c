@@ -44,15 +44,9 @@ extern char** environ;
 
 static const char* volatile g_helper; /* set once, before any thread starts */
 
-void vb_vdb_isolate(const char* helper_exe)
-{
-    g_helper = helper_exe;
-}
+void vb_vdb_isolate(const char* helper_exe) { g_helper = helper_exe; }
 
-int vb__vdb_isolated(void)
-{
-    return g_helper != NULL;
-}
+int vb__vdb_isolated(void) { return g_helper != NULL; }
 
 /* ------------------------------------------------------------------ the result format
  * Same executable on both sides: native byte order and struct layouts.
@@ -70,10 +64,7 @@ static void put(writer* w, const void* p, size_t n)
     if (n)
         fwrite(p, 1, n, w->f);
 }
-static void put_u64(writer* w, uint64_t v)
-{
-    put(w, &v, sizeof(v));
-}
+static void put_u64(writer* w, uint64_t v) { put(w, &v, sizeof(v)); }
 /* a string, or NULL (length UINT64_MAX) */
 static void put_text(writer* w, const char* s)
 {
@@ -325,9 +316,8 @@ static int receive_all(int fd, run* x)
     for (;;) {
         if (x->size == x->cap) {
             size_t grown = x->cap ? 2 * x->cap : (1u << 16);
-            uint8_t* p = vb_budget_check(grown, "", "", NULL) == VB_OK
-                             ? (uint8_t*)vb_realloc(x->buf, x->cap, grown)
-                             : NULL;
+            uint8_t* p =
+                vb_budget_check(grown, "", "", NULL) == VB_OK ? (uint8_t*)vb_realloc(x->buf, x->cap, grown) : NULL;
             if (!p)
                 return 0;
             x->buf = p;
@@ -406,8 +396,9 @@ static vb_result run_helper(const char* kind, const char* path, const char* name
     /* an ASan build (make asan): a crash or an oversized allocation on a corrupt file must
      * reach this process as a signal or a failed allocation, as in a release build, not as
      * ASan's report and exit 1 */
-    static char asan_options[] = "ASAN_OPTIONS=allocator_may_return_null=1:handle_segv=0:handle_sigbus=0:"
-                                 "handle_abort=0:handle_sigfpe=0:handle_sigill=0:detect_leaks=0";
+    static char asan_options[] =
+        "ASAN_OPTIONS=allocator_may_return_null=1:handle_segv=0:handle_sigbus=0:"
+        "handle_abort=0:handle_sigfpe=0:handle_sigill=0:detect_leaks=0";
     size_t env_count = 0;
     while (environ[env_count])
         ++env_count;
@@ -459,9 +450,12 @@ static vb_result run_helper(const char* kind, const char* path, const char* name
         /* we stopped reading: the helper died of SIGPIPE, not of the file */
         run_free(x);
         if (received < 0)
-            return vb_error_set(err, VB_E_IO, "%s: lost the OpenVDB reader's result: %s", name, strerror(receive_errno));
-        return vb_error_set(err, VB_E_LIMIT, "%s: out of memory receiving the grids from the OpenVDB reader "
-                            "(--max-memory)", name);
+            return vb_error_set(err, VB_E_IO, "%s: lost the OpenVDB reader's result: %s", name,
+                                strerror(receive_errno));
+        return vb_error_set(err, VB_E_LIMIT,
+                            "%s: out of memory receiving the grids from the OpenVDB reader "
+                            "(--max-memory)",
+                            name);
     }
     if (WIFSIGNALED(status)) {
         run_free(x);
@@ -496,8 +490,9 @@ static vb_result run_helper(const char* kind, const char* path, const char* name
     if (!framed) { /* a complete result stands even if the exit status does not (LSan at exit) */
         const int ex = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
         run_free(x);
-        return vb_error_set(err, VB_E_INPUT, "%s: corrupt OpenVDB file (the reader exited with status %d, no complete result)",
-                            name, ex);
+        return vb_error_set(err, VB_E_INPUT,
+                            "%s: corrupt OpenVDB file (the reader exited with status %d, no complete result)", name,
+                            ex);
     }
     x->rd.left -= 8; /* the end marker */
     if (code != VB_OK) {
@@ -583,8 +578,8 @@ vb_result vb__vdb_isolated_tangents(const char* path, uint64_t max_texels, vb_te
     if (max_texels > (UINT64_MAX >> 2))
         max_texels = UINT64_MAX >> 2;
     run x;
-    vb_result r = run_helper("tangents", path, path, (unsigned long long)(max_texels << 1 | (kv_out ? 1 : 0)), NULL,
-                             0, &x, err);
+    vb_result r =
+        run_helper("tangents", path, path, (unsigned long long)(max_texels << 1 | (kv_out ? 1 : 0)), NULL, 0, &x, err);
     if (r != VB_OK)
         return r;
     vb_texture* t = (vb_texture*)vb_calloc(1, sizeof(vb_texture));

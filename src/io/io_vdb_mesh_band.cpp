@@ -14,7 +14,7 @@
 #include <vector>
 
 extern "C" vb_result vbm_vdb_mesh_band(const vb_mesh* mesh, const uint8_t* use, const vb_affine* index_to_world,
-                                      double band, int threads, vb_band_texel** out, size_t* count, vb_error* err)
+                                       double band, int threads, vb_band_texel** out, size_t* count, vb_error* err)
 {
     *out = nullptr;
     *count = 0;
@@ -48,10 +48,9 @@ extern "C" vb_result vbm_vdb_mesh_band(const vb_mesh* mesh, const uint8_t* use, 
         openvdb::FloatGrid::Ptr dist;
         const float width = (float)band;
         auto run = [&] {
-            dist = openvdb::tools::meshToVolume<openvdb::FloatGrid>(adapter, *openvdb::math::Transform::createLinearTransform(),
-                                                                    width, width,
-                                                                    openvdb::tools::UNSIGNED_DISTANCE_FIELD,
-                                                                    &index_grid);
+            dist = openvdb::tools::meshToVolume<openvdb::FloatGrid>(
+                adapter, *openvdb::math::Transform::createLinearTransform(), width, width,
+                openvdb::tools::UNSIGNED_DISTANCE_FIELD, &index_grid);
         };
         if (threads > 0) {
             /* more than TBB's own limit only makes it print a warning */

@@ -49,7 +49,6 @@ using openvdb::CoordBBox;
 
 const uint64_t kDefaultMaxTexels = uint64_t(1) << 28;
 
-
 /* "key=value\n" lines, one a metadata entry (newlines in values become spaces). */
 char* meta_lines(const openvdb::MetaMap& meta, const char* skip)
 {
@@ -115,8 +114,8 @@ vb_result parse_file(const char* path, Parsed& p, vb_error* err)
 
 /* The grid named `name`; VB_E_INPUT when absent, repeated or of another type. */
 template <class GridT>
-vb_result find_grid(const Parsed& p, const char* path, const char* name, const char* type,
-                    typename GridT::Ptr* out, vb_error* err)
+vb_result find_grid(const Parsed& p, const char* path, const char* name, const char* type, typename GridT::Ptr* out,
+                    vb_error* err)
 {
     openvdb::GridBase::Ptr found;
     int count = 0;
@@ -124,8 +123,8 @@ vb_result find_grid(const Parsed& p, const char* path, const char* name, const c
         if (g && g->getName() == name && count++ == 0)
             found = g;
     if (count == 0)
-        return vb_error_set(err, VB_E_INPUT, "%s: no `%s` %s: not a volbake tangent file (grids: %s)", path, name,
-                            type, grid_list(*p.grids).c_str());
+        return vb_error_set(err, VB_E_INPUT, "%s: no `%s` %s: not a volbake tangent file (grids: %s)", path, name, type,
+                            grid_list(*p.grids).c_str());
     if (count > 1)
         return vb_error_set(err, VB_E_INPUT, "%s: %d grids are named `%s`", path, count, name);
     *out = openvdb::gridPtrCast<GridT>(found);
@@ -139,8 +138,8 @@ vb_result grid_affine(const openvdb::GridBase& g, const char* path, vb_affine* o
 {
     openvdb::math::MapBase::ConstPtr map = g.transform().baseMap();
     if (!map || !map->isLinear())
-        return vb_error_set(err, VB_E_INPUT, "%s: grid `%s` has a non-affine transform (%s)", path,
-                            g.getName().c_str(), map ? map->type().c_str() : "none");
+        return vb_error_set(err, VB_E_INPUT, "%s: grid `%s` has a non-affine transform (%s)", path, g.getName().c_str(),
+                            map ? map->type().c_str() : "none");
     *out = affine_from_vdb(map->getAffineMap()->getMat4());
     return VB_OK;
 }
@@ -164,7 +163,8 @@ vb_result read_tangents(const char* path, uint64_t max_texels, vb_texture** out,
         (rc = find_grid<openvdb::FloatGrid>(p, path, "handedness", "FloatGrid", &handed, err)) != VB_OK)
         return rc;
     vb_affine i2w, i2w_h;
-    if ((rc = grid_affine(*tangent, path, &i2w, err)) != VB_OK || (rc = grid_affine(*handed, path, &i2w_h, err)) != VB_OK)
+    if ((rc = grid_affine(*tangent, path, &i2w, err)) != VB_OK ||
+        (rc = grid_affine(*handed, path, &i2w_h, err)) != VB_OK)
         return rc;
     if (!affine_equal(i2w, i2w_h))
         return vb_error_set(err, VB_E_INPUT, "%s: grids `tangent` and `handedness` have different transforms", path);
@@ -242,8 +242,7 @@ vb_result read_tangents(const char* path, uint64_t max_texels, vb_texture** out,
 
 /* Distinct non-zero stored values (voxels of every leaf, active or not, and tiles):
  * the zones of SPEC §3.1. */
-template <class GridT>
-int64_t count_zones(const GridT& g)
+template <class GridT> int64_t count_zones(const GridT& g)
 {
     std::set<typename GridT::ValueType> seen;
     for (auto it = g.tree().cbeginValueAll(); it; ++it) {
@@ -326,8 +325,7 @@ vb_result describe(const char* path, vb_vdb_desc** out, vb_error* err)
 }
 
 /* vbvdb::guarded_read (io_vdb_common.h) for path, with its size for read_bad_alloc */
-template <class Fn>
-vb_result guarded(const char* path, vb_error* err, Fn&& fn)
+template <class Fn> vb_result guarded(const char* path, vb_error* err, Fn&& fn)
 {
     struct stat st;
     return vbvdb::guarded_read(path, stat(path, &st) == 0 ? uint64_t(st.st_size) : 0, err, fn);

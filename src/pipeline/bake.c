@@ -18,7 +18,6 @@
 
 #define DEFAULT_MAX_TEXELS ((uint64_t)1 << 28)
 
-
 typedef enum out_kind { OUT_NONE, OUT_KTX2, OUT_VDB, OUT_RAW } out_kind;
 
 static out_kind output_kind(const char* path)
@@ -43,8 +42,7 @@ unsigned vb_bake_container(const char* output_path)
 /* What the bake will allocate past the grid, against the memory budget before any of it
  * (SPEC §6 exit 5): the texels' normals (12 bytes) and tangents (16 bytes) per brick
  * texel, and the dense output (unless .vdb) with its zstd buffer; named after the grid. */
-static vb_result texel_budget(const vb_bake_job* job, const vb_volume* vol, const vb_bake_report* rep,
-                              vb_error* err)
+static vb_result texel_budget(const vb_bake_job* job, const vb_volume* vol, const vb_bake_report* rep, vb_error* err)
 {
     double bytes = 28.0 * VB_BRICK_TEXELS * (double)vb_volume_brick_count(vol);
     const vb_format_info* fi = vb_format_get(job->format);
@@ -108,8 +106,8 @@ static vb_result check_not_input(const vb_bake_job* job, out_kind kind, const ch
         for (size_t k = 0; k < nreads; ++k)
             if (reads[k] && (!strcmp(reads[k], w.path[i]) ||
                              (exists && vb_path_identity(reads[k], &d2, &i2) && d2 == dev && i2 == ino)))
-                return vb_error_set(err, VB_E_USAGE, "%s: the %s would overwrite an input (%s)", w.path[i],
-                                    w.what[i], reads[k]);
+                return vb_error_set(err, VB_E_USAGE, "%s: the %s would overwrite an input (%s)", w.path[i], w.what[i],
+                                    reads[k]);
         for (int k = 0; k < i; ++k)
             if (same_path(w.path[i], w.path[k]))
                 return vb_error_set(err, VB_E_USAGE, "%s: the %s would overwrite the %s (%s)", w.path[i], w.what[i],
@@ -125,9 +123,9 @@ static vb_result check_not_input(const vb_bake_job* job, out_kind kind, const ch
 
 typedef struct input_files {
     uint64_t hash;
-    char** paths;        /* the mesh and its files in reading order (the grid is added last) */
+    char** paths; /* the mesh and its files in reading order (the grid is added last) */
     size_t count, cap;
-    int failed;          /* out of memory while recording */
+    int failed; /* out of memory while recording */
 } input_files;
 
 static void input_add(input_files* in, const char* path, const uint8_t* data, size_t size)
@@ -435,11 +433,13 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
     grid_bytes = NULL;
     if (mesh && rep->primitives_selected == 0)
         vb__job_warn(&job->hooks, &rep->warnings,
-                     "%s: no primitive uses a normal map: nothing to bake (--all-primitives bakes all)", job->mesh_path);
+                     "%s: no primitive uses a normal map: nothing to bake (--all-primitives bakes all)",
+                     job->mesh_path);
     rep->invalid = vb_volume_drop_invalid(vol);
     if (rep->invalid)
-        vb__job_warn(&job->hooks, &rep->warnings, "%s: %llu texels have a NaN or infinite u or v and are treated as empty", job->grid_path,
-             (unsigned long long)rep->invalid);
+        vb__job_warn(&job->hooks, &rep->warnings,
+                     "%s: %llu texels have a NaN or infinite u or v and are treated as empty", job->grid_path,
+                     (unsigned long long)rep->invalid);
     if (!vb_volume_uv_precision(vol, &rep->uv_precision)) {
         r = vb_error_set(err, VB_E_NOMEM, "%s: out of memory", job->grid_path);
         goto done;
@@ -472,12 +472,13 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
         if (r != VB_OK)
             goto done;
         if (rep->active.triangles && rep->active.triangles_outside)
-            vb__job_warn(&job->hooks, &rep->warnings, "%s: %llu of %llu triangles (%.1f%%) touch no texel of the grid", job->mesh_path,
-                 (unsigned long long)rep->active.triangles_outside, (unsigned long long)rep->active.triangles,
-                 100.0 * (double)rep->active.triangles_outside / (double)rep->active.triangles);
+            vb__job_warn(&job->hooks, &rep->warnings, "%s: %llu of %llu triangles (%.1f%%) touch no texel of the grid",
+                         job->mesh_path, (unsigned long long)rep->active.triangles_outside,
+                         (unsigned long long)rep->active.triangles,
+                         100.0 * (double)rep->active.triangles_outside / (double)rep->active.triangles);
         if (rep->active.degenerate_triangles)
-            vb__job_warn(&job->hooks, &rep->warnings, "%s: %llu degenerate or non-finite triangles skipped", job->mesh_path,
-                 (unsigned long long)rep->active.degenerate_triangles);
+            vb__job_warn(&job->hooks, &rep->warnings, "%s: %llu degenerate or non-finite triangles skipped",
+                         job->mesh_path, (unsigned long long)rep->active.degenerate_triangles);
     } else {
         vb_volume_activate_all(vol);
     }
@@ -498,8 +499,10 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
     if (r != VB_OK)
         goto done;
     if (rep->bake.unresolved)
-        vb__job_warn(&job->hooks, &rep->warnings, "%s: %llu texels have no defined tangent (zero uv gradient, no usable neighbour) and "
-             "are written as (0,0,0,0)", job->grid_path, (unsigned long long)rep->bake.unresolved);
+        vb__job_warn(&job->hooks, &rep->warnings,
+                     "%s: %llu texels have no defined tangent (zero uv gradient, no usable neighbour) and "
+                     "are written as (0,0,0,0)",
+                     job->grid_path, (unsigned long long)rep->bake.unresolved);
     if (mesh && kind != OUT_VDB &&
         (job->format == VB_FORMAT_RGBA8 || job->format == VB_FORMAT_RGBA16F || job->format == VB_FORMAT_RGBA32F) &&
         !(job->bake.seam_order == 1 && job->bake.fill == VB_FILL_NONE)) {

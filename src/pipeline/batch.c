@@ -18,8 +18,8 @@ typedef struct batch_ctx {
     size_t count;
     const vb_batch_options* opt;
     int kernel_threads;
-    atomic_int stop;        /* fail_fast: a job failed, start no more */
-    pthread_mutex_t lock;   /* the hooks and the counters */
+    atomic_int stop;      /* fail_fast: a job failed, start no more */
+    pthread_mutex_t lock; /* the hooks and the counters */
     size_t done, failed;
 } batch_ctx;
 
@@ -172,10 +172,7 @@ static char* use_key(const char* path)
     return k;
 }
 
-static const char* job_where(const vb_batch_item* it)
-{
-    return it->origin ? it->origin : it->name ? it->name : "?";
-}
+static const char* job_where(const vb_batch_item* it) { return it->origin ? it->origin : it->name ? it->name : "?"; }
 
 vb_result vb_batch_check_collisions(const vb_batch_item* items, size_t count, vb_error* err)
 {
@@ -230,9 +227,11 @@ vb_result vb_batch_check_collisions(const vb_batch_item* items, size_t count, vb
                 /* use[y] writes the file use[x] reads or writes: name the earlier line first */
                 const path_use* first = use[x].job < use[y].job ? &use[x] : &use[y];
                 const path_use* second = first == &use[x] ? &use[y] : &use[x];
-                r = vb_error_set(err, VB_E_USAGE, "%s: its %s %s is the %s of %s (%s): jobs must not share a file "
-                                 "one of them writes", job_where(&items[second->job]), second->what, second->path,
-                                 first->what, job_where(&items[first->job]), first->path);
+                r = vb_error_set(err, VB_E_USAGE,
+                                 "%s: its %s %s is the %s of %s (%s): jobs must not share a file "
+                                 "one of them writes",
+                                 job_where(&items[second->job]), second->what, second->path, first->what,
+                                 job_where(&items[first->job]), first->path);
                 break;
             }
         a = b;

@@ -136,10 +136,11 @@ static vb_result table_kernel(bench* b, vb_error* err)
     int sizes_full[3] = {64, 128, 256}, sizes_quick[2] = {32, 64};
     const int* sizes = b->opt->quick ? sizes_quick : sizes_full;
     int count = b->opt->quick ? 2 : 3;
-    vb_sb_printf(&b->md, "## 1. Kernel: dense grids, two zones (median of %d)\n\n"
-                         "| grid | texels | bake 1 thread | bake %d threads | ns/texel (%d thr) | memcpy | bake/memcpy "
-                         "| naive 1 thr | naive/bake(1) | vdb gradient | gradient/bake |\n"
-                         "|---|---|---|---|---|---|---|---|---|---|---|\n",
+    vb_sb_printf(&b->md,
+                 "## 1. Kernel: dense grids, two zones (median of %d)\n\n"
+                 "| grid | texels | bake 1 thread | bake %d threads | ns/texel (%d thr) | memcpy | bake/memcpy "
+                 "| naive 1 thr | naive/bake(1) | vdb gradient | gradient/bake |\n"
+                 "|---|---|---|---|---|---|---|---|---|---|---|\n",
                  b->repeats, b->threads, b->threads);
     double last_ratio_memcpy = 0, last_ratio_vdb = 0;
     for (int si = 0; si < count; ++si) {
@@ -196,7 +197,8 @@ static vb_result table_kernel(bench* b, vb_error* err)
         vb_result r = vb_vdb_bench_gradient(u, n, b->repeats, &tv, err);
         double m1 = median(t1, b->repeats), mn = median(tn, b->repeats), mm = median(tm, b->repeats);
         double mnaive = median(tnaive, naive_repeats);
-        vb_sb_printf(&b->md, "| %d^3 | %zu | %.4f s | %.4f s | %.2f | %.4f s | %.2f | %.4f s | %.1f | %.4f s | %.1f |\n", n,
+        vb_sb_printf(&b->md,
+                     "| %d^3 | %zu | %.4f s | %.4f s | %.2f | %.4f s | %.2f | %.4f s | %.1f | %.4f s | %.1f |\n", n,
                      texels, m1, mn, 1e9 * mn / (double)texels, mm, mn / mm, mnaive, mnaive / m1, tv, tv / mn);
         char name[32];
         snprintf(name, sizeof(name), "dense%d", n);
@@ -291,9 +293,10 @@ static vb_result table_scene(bench* b, vb_error* err)
     int res_full[5] = {32, 64, 128, 256, 512}, res_quick[2] = {32, 64};
     const int* res = b->opt->quick ? res_quick : res_full;
     int count = b->opt->quick ? 2 : 5;
-    vb_sb_printf(&b->md, "## 2. Scene: synth assets with their mesh, %d threads (median of %d)\n\n"
-                         "| asset | box texels | present | active | baked | active set | bake | pack rgba8 | "
-                         "total | x per 2x res | peak RSS |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
+    vb_sb_printf(&b->md,
+                 "## 2. Scene: synth assets with their mesh, %d threads (median of %d)\n\n"
+                 "| asset | box texels | present | active | baked | active set | bake | pack rgba8 | "
+                 "total | x per 2x res | peak RSS |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
                  b->threads, b->repeats);
     double worst_growth = 0;
     vb_synth_shape shapes[2] = {VB_SHAPE_TORUS, VB_SHAPE_SPHERE};
@@ -316,10 +319,10 @@ static vb_result table_scene(bench* b, vb_error* err)
             char g[16] = "";
             if (growth > 0)
                 snprintf(g, sizeof(g), "%.2f", growth);
-            vb_sb_printf(&b->md, "| %s | %llu | %llu | %llu | %llu | %.4f s | %.4f s | %.4f s | %.4f s | %s | %.0f MB |\n",
-                         name, (unsigned long long)row.box, (unsigned long long)row.present,
-                         (unsigned long long)row.active, (unsigned long long)row.baked, row.t_active, row.t_bake,
-                         row.t_pack, total, g, row.rss_mb);
+            vb_sb_printf(
+                &b->md, "| %s | %llu | %llu | %llu | %llu | %.4f s | %.4f s | %.4f s | %.4f s | %s | %.0f MB |\n", name,
+                (unsigned long long)row.box, (unsigned long long)row.present, (unsigned long long)row.active,
+                (unsigned long long)row.baked, row.t_active, row.t_bake, row.t_pack, total, g, row.rss_mb);
             csv_row(b, "scene", name, "box_texels", (double)row.box);
             csv_row(b, "scene", name, "active", (double)row.active);
             csv_row(b, "scene", name, "active_set_s", row.t_active);
@@ -369,7 +372,8 @@ static void texel_error(const vb_synth_options* so, const vb_volume* vol, const 
             size_t x = (size_t)(p[0] - tex->index_min[0]), y = (size_t)(p[1] - tex->index_min[1]),
                    z = (size_t)(p[2] - tex->index_min[2]);
             float t[4];
-            vb_unpack_texel(tex->format, tex->data + fi->bytes * (x + tex->dims[0] * (y + (size_t)tex->dims[1] * z)), t);
+            vb_unpack_texel(tex->format, tex->data + fi->bytes * (x + tex->dims[0] * (y + (size_t)tex->dims[1] * z)),
+                            t);
             if (t[3] == 0.0f)
                 continue;
             double idx[3] = {p[0], p[1], p[2]}, wp[3], ex[4], n[3], got[3] = {t[0], t[1], t[2]};
@@ -423,9 +427,16 @@ static vb_result table_error(bench* b, vb_error* err)
     variant v[12];
     int nv = 0;
     memset(v, 0, sizeof(v));
-    const char* names[] = {"default (rgba8 dpdu lsq ortho fill)", "rgb10a2", "rgba16f", "rgba32f",
-                           "--tangent gradu", "--seam-order 1", "--no-orthogonalize", "--fill none",
-                           "seed: gradu seam1 fill-none", "zone-unaware (baseline)",
+    const char* names[] = {"default (rgba8 dpdu lsq ortho fill)",
+                           "rgb10a2",
+                           "rgba16f",
+                           "rgba32f",
+                           "--tangent gradu",
+                           "--seam-order 1",
+                           "--no-orthogonalize",
+                           "--fill none",
+                           "seed: gradu seam1 fill-none",
+                           "zone-unaware (baseline)",
                            "--seam-order 2 (rgba32f)"};
     for (nv = 0; nv < 11; ++nv)
         v[nv].name = names[nv];
@@ -518,14 +529,14 @@ static vb_result table_error(bench* b, vb_error* err)
                     break;
                 double tb = median(times, b->repeats);
                 const vb_eval_figures* ef = &er.gpu;
-                vb_sb_printf(&b->md,
-                             "| %s | %d | %s | %u | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f "
-                             "| %.4f | %.4f |\n",
-                             assets[a].name, res[ri], v[vi].name, vb_format_get(v[vi].format)->bytes, tb,
-                             es.interior_mean, es.interior_max, es.seam_mean, es.seam_max, ef->interior.mean_deg,
-                             ef->interior.p99_deg, ef->near_seam.mean_deg, ef->near_seam.max_deg,
-                             ef->all.handedness_agreement, er.coherent.near_seam.mean_deg,
-                             er.coherent.near_seam.max_deg);
+                vb_sb_printf(
+                    &b->md,
+                    "| %s | %d | %s | %u | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f | %.4f "
+                    "| %.4f | %.4f |\n",
+                    assets[a].name, res[ri], v[vi].name, vb_format_get(v[vi].format)->bytes, tb, es.interior_mean,
+                    es.interior_max, es.seam_mean, es.seam_max, ef->interior.mean_deg, ef->interior.p99_deg,
+                    ef->near_seam.mean_deg, ef->near_seam.max_deg, ef->all.handedness_agreement,
+                    er.coherent.near_seam.mean_deg, er.coherent.near_seam.max_deg);
                 char name[160];
                 snprintf(name, sizeof(name), "%s/%d/%s", assets[a].name, res[ri], v[vi].name);
                 csv_row(b, "error", name, "bake_s", tb);
@@ -577,8 +588,10 @@ static vb_result table_error(bench* b, vb_error* err)
 static vb_result table_quantization(bench* b)
 {
     int n = b->opt->quick ? 20000 : 200000;
-    vb_sb_printf(&b->md, "## 4. Quantization alone: %d random unit vectors\n\n| format | mean deg | max deg | ns/texel |\n"
-                         "|---|---|---|---|\n", n);
+    vb_sb_printf(&b->md,
+                 "## 4. Quantization alone: %d random unit vectors\n\n| format | mean deg | max deg | ns/texel |\n"
+                 "|---|---|---|---|\n",
+                 n);
     uint64_t state = 0x9e3779b97f4a7c15ull;
     double maxes[VB_FORMAT_COUNT], means[VB_FORMAT_COUNT];
     for (int f = 0; f < VB_FORMAT_COUNT; ++f) {
@@ -605,7 +618,8 @@ static vb_result table_quantization(bench* b)
         }
         means[f] = sum / n;
         maxes[f] = mx;
-        vb_sb_printf(&b->md, "| %s | %.4f | %.4f | %.0f |\n", vb_format_get((vb_format)f)->name, means[f], mx, 1e9 * t / n);
+        vb_sb_printf(&b->md, "| %s | %.4f | %.4f | %.0f |\n", vb_format_get((vb_format)f)->name, means[f], mx,
+                     1e9 * t / n);
         csv_row(b, "quantization", vb_format_get((vb_format)f)->name, "mean_deg", means[f]);
         csv_row(b, "quantization", vb_format_get((vb_format)f)->name, "max_deg", mx);
     }
@@ -627,9 +641,10 @@ static vb_result table_encode(bench* b, vb_error* err)
     static const int full[3][2] = {{24, 128}, {92, 128}, {92, 256}}, quick[1][2] = {{8, 32}};
     const int(*rows)[2] = b->opt->quick ? quick : full;
     const int count = b->opt->quick ? 1 : 3, repeats = b->repeats < 3 ? b->repeats : 3;
-    vb_sb_printf(&b->md, "## 5. Encode: the blob's 6-chart UV atlas, %d threads (median of %d)\n\n"
-                         "| triangles | resolution | texels | zones | charts | band (meshToVolume) | texels | "
-                         "fidelity | total | ns/texel | total / band |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
+    vb_sb_printf(&b->md,
+                 "## 5. Encode: the blob's 6-chart UV atlas, %d threads (median of %d)\n\n"
+                 "| triangles | resolution | texels | zones | charts | band (meshToVolume) | texels | "
+                 "fidelity | total | ns/texel | total / band |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
                  b->threads, repeats);
     for (int i = 0; i < count; ++i) {
         progress(b, "encode", (double)i / count);
@@ -658,8 +673,8 @@ static vb_result table_encode(bench* b, vb_error* err)
             vb_encode_report_free(&rep);
             return r;
         }
-        double c = median(tc, repeats), band = median(tband, repeats), t = median(tt, repeats),
-               f = median(tf, repeats), total = median(tot, repeats);
+        double c = median(tc, repeats), band = median(tband, repeats), t = median(tt, repeats), f = median(tf, repeats),
+               total = median(tot, repeats);
         vb_sb_printf(&b->md, "| %llu | %d | %llu | %u | %.4f s | %.4f s | %.4f s | %.4f s | %.4f s | %.0f | %.2f |\n",
                      (unsigned long long)rep.triangles, rows[i][1], (unsigned long long)rep.texels, rep.zones, c, band,
                      t, f, total, 1e9 * total / (double)(rep.texels ? rep.texels : 1), total / band);
@@ -767,9 +782,10 @@ static vb_result table_batch(bench* b, vb_error* err)
     vb_free(exe);
     if (failures)
         return vb_error_set(err, VB_E_INTERNAL, "bench: %d volbake runs failed in %s", failures, dir);
-    vb_sb_printf(&b->md, "## 6. Batch: %d small synth assets (16 texels across), one process against one each\n\n"
-                         "| threads | one batch | separate processes | assets/s batch | assets/s separate | "
-                         "batch speed-up |\n|---|---|---|---|---|---|\n",
+    vb_sb_printf(&b->md,
+                 "## 6. Batch: %d small synth assets (16 texels across), one process against one each\n\n"
+                 "| threads | one batch | separate processes | assets/s batch | assets/s separate | "
+                 "batch speed-up |\n|---|---|---|---|---|---|\n",
                  count);
     for (int k = 0; k < 2; ++k) {
         vb_sb_printf(&b->md, "| %s | %.3f s | %.3f s | %.1f | %.1f | %.2f |\n", k ? threads : "1", t_batch[k],
@@ -777,8 +793,9 @@ static vb_result table_batch(bench* b, vb_error* err)
         csv_row(b, "batch", k ? "all_threads" : "one_thread", "batch_s", t_batch[k]);
         csv_row(b, "batch", k ? "all_threads" : "one_thread", "separate_s", t_separate[k]);
     }
-    vb_sb_printf(&b->md, "\nUp to date (nothing baked): %.2f ms an asset in a batch, %.1f ms for one `volbake bake` "
-                         "process (start-up included).\n\n",
+    vb_sb_printf(&b->md,
+                 "\nUp to date (nothing baked): %.2f ms an asset in a batch, %.1f ms for one `volbake bake` "
+                 "process (start-up included).\n\n",
                  1e3 * t_skip_batch / count, 1e3 * t_skip_one);
     csv_row(b, "batch", "skip", "batch_ms_per_asset", 1e3 * t_skip_batch / count);
     csv_row(b, "batch", "skip", "process_ms", 1e3 * t_skip_one);
@@ -834,9 +851,13 @@ static vb_result table_startup(bench* b, vb_error* err)
         return vb_error_set(err, VB_E_INTERNAL, "bench: volbake bake %s %s -o %s failed", gltf, vdb, ktx2);
     const double baked_at = mtime_of(ktx2);
     /* rows 0..STARTUP_TARGETS-1 have the <= 3x target; the last ones read a .vdb */
-    static const char* const names[STARTUP_CMDS] = {
-        "`--version`", "`--help`", "`info` .ktx2", "`diff` .ktx2 .ktx2", "`bake` up to date",
-        "`info` .vdb (32^3 torus)", "`bake --no-mesh --dry-run` .vdb"};
+    static const char* const names[STARTUP_CMDS] = {"`--version`",
+                                                    "`--help`",
+                                                    "`info` .ktx2",
+                                                    "`diff` .ktx2 .ktx2",
+                                                    "`bake` up to date",
+                                                    "`info` .vdb (32^3 torus)",
+                                                    "`bake --no-mesh --dry-run` .vdb"};
     char* argv[STARTUP_CMDS][STARTUP_ARGS] = {
         {exe, version, NULL},
         {exe, help, NULL},
@@ -871,8 +892,9 @@ static vb_result table_startup(bench* b, vb_error* err)
         return vb_error_set(err, VB_E_INTERNAL, "%s: the up-to-date bake wrote it again", ktx2);
     }
     const double floor_s = median(t, n);
-    vb_sb_printf(&b->md, "## 7. Start-up: each command against /bin/true, medians of %d interleaved runs\n\n"
-                         "| command | median | /bin/true | ratio | target |\n|---|---|---|---|---|\n",
+    vb_sb_printf(&b->md,
+                 "## 7. Start-up: each command against /bin/true, medians of %d interleaved runs\n\n"
+                 "| command | median | /bin/true | ratio | target |\n|---|---|---|---|---|\n",
                  n);
     for (int c = 0; c < STARTUP_CMDS; ++c) {
         const double m = median(t + (size_t)(c + 1) * n, n), ratio = m / floor_s;
@@ -900,8 +922,9 @@ vb_result vb_bench_run(const vb_bench_options* opt, vb_bench_report* report, vb_
     if (b.repeats > 32)
         b.repeats = 32;
     b.threads = opt->threads > 0 ? opt->threads : vb_cpu_count();
-    vb_sb_printf(&b.md, "# volbake bench%s\n\n%s, %d threads, medians of %d runs; ratios are measured in the same "
-                        "process and run.\n\n",
+    vb_sb_printf(&b.md,
+                 "# volbake bench%s\n\n%s, %d threads, medians of %d runs; ratios are measured in the same "
+                 "process and run.\n\n",
                  opt->quick ? " --quick" : "", opt->generator ? opt->generator : "volbake " VB_VERSION_STRING,
                  b.threads, b.repeats);
     vb_sb_printf(&b.csv, "table,case,metric,value\n");

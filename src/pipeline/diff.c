@@ -29,10 +29,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-static int is_finite4(const float t[4])
-{
-    return isfinite(t[0]) && isfinite(t[1]) && isfinite(t[2]) && isfinite(t[3]);
-}
+static int is_finite4(const float t[4]) { return isfinite(t[0]) && isfinite(t[1]) && isfinite(t[2]) && isfinite(t[3]); }
 
 static double angle_deg(const float a[4], const float b[4])
 {

@@ -334,8 +334,7 @@ static vb_result surface_voxels(const vb_mesh* m, const uint8_t* use, const vb_v
 
 static void fmt_g(char* buf, size_t size, double x) { snprintf(buf, size, "%.17g", x); }
 
-static vb_result write_grid(const vb_encode_job* job, const vb_volume* vol, const vb_encode_report* rep,
-                            vb_error* err)
+static vb_result write_grid(const vb_encode_job* job, const vb_volume* vol, const vb_encode_report* rep, vb_error* err)
 {
     char hash[20], uv_set[16], band[40], charts[24], voxel[40], zones[24];
     snprintf(hash, sizeof(hash), "%016llx", (unsigned long long)rep->mesh_hash);
@@ -490,8 +489,8 @@ vb_result vb_encode_run(const vb_encode_job* job, vb_encode_report* rep, vb_erro
         rep->seconds_band += t_b1 - t_b0;
         vb__job_progress(&job->hooks, "texels", 0.0);
         vb_encode_stats es;
-        if ((rc = vb_encode_volume(mesh, &ch, &xf, band, band_count, job->rule, job->threads, &vol, &alt, &es,
-                                   err)) != VB_OK)
+        if ((rc = vb_encode_volume(mesh, &ch, &xf, band, band_count, job->rule, job->threads, &vol, &alt, &es, err)) !=
+            VB_OK)
             goto done;
         vb_free(band);
         band = NULL;
@@ -599,8 +598,8 @@ void vb_encode_report_free(vb_encode_report* rep)
 void vb_encode_split_reason(const vb_chart_zones* z, char* buf, size_t size)
 {
     if (z->zones <= 1) {
-        snprintf(buf, size, "%s", z->seams_small ? "whole: its self-seam jumps are below a quarter texel's uv step"
-                                                 : "whole");
+        snprintf(buf, size, "%s",
+                 z->seams_small ? "whole: its self-seam jumps are below a quarter texel's uv step" : "whole");
         return;
     }
     int n = snprintf(buf, size, "meets itself across %u seam edge%s (smallest jump %.4g): %u cut%s", z->seams,

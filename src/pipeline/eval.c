@@ -57,17 +57,17 @@
 #define COHERENT_SIDE_MAX 2.0 /* texels: VB_SIDE_MAX of src/core/border.h */
 
 enum sample_flags {
-    S_OUTSIDE = 1 << 0,    /* outside the texture or all 8 texels empty: in no figure */
-    S_NEAR_SEAM = 1 << 1,  /* within one voxel of a gap voxel */
-    S_REF_UNDEF = 1 << 2,  /* the reference tangent is undefined */
-    S_GPU_NAN = 1 << 3,    /* the trilinear tangent is NaN or undefined */
-    S_ZONE_NAN = 1 << 4,   /* the zone-aware tangent is NaN or undefined */
-    S_GPU_W_OK = 1 << 5,   /* sign(w) agrees with the reference */
+    S_OUTSIDE = 1 << 0,   /* outside the texture or all 8 texels empty: in no figure */
+    S_NEAR_SEAM = 1 << 1, /* within one voxel of a gap voxel */
+    S_REF_UNDEF = 1 << 2, /* the reference tangent is undefined */
+    S_GPU_NAN = 1 << 3,   /* the trilinear tangent is NaN or undefined */
+    S_ZONE_NAN = 1 << 4,  /* the zone-aware tangent is NaN or undefined */
+    S_GPU_W_OK = 1 << 5,  /* sign(w) agrees with the reference */
     S_ZONE_W_OK = 1 << 6,
-    S_HAS_UV = 1 << 7,     /* uv holds the point's texture coordinate (heatmap) */
-    S_BASE_NAN = 1 << 8,   /* the mesh's interpolated TANGENT is undefined */
+    S_HAS_UV = 1 << 7,   /* uv holds the point's texture coordinate (heatmap) */
+    S_BASE_NAN = 1 << 8, /* the mesh's interpolated TANGENT is undefined */
     S_BASE_W_OK = 1 << 9,
-    S_COH_NAN = 1 << 10,   /* the coherent fetch is undefined */
+    S_COH_NAN = 1 << 10, /* the coherent fetch is undefined */
     S_COH_W_OK = 1 << 11,
 };
 
@@ -95,7 +95,7 @@ typedef struct eval_ctx {
     const vb_texture* tex;
     vb_eval_ref ref;
     vb_tangent_def tangent;
-    double b_sign;          /* -1: B = -dP/dv (top-left uv origin), +1: bottom-left */
+    double b_sign; /* -1: B = -dP/dv (top-left uv origin), +1: bottom-left */
     vb_affine grid_w2i;
     uint32_t bytes;         /* per texel */
     const uint32_t* tris;   /* the sampled triangles */
@@ -108,7 +108,7 @@ typedef struct eval_ctx {
     const uint8_t* vert_corner;
     uint64_t area_samples, total;
     uint64_t seed;
-    int baseline;           /* the mesh's TANGENT against the uv reference (V_BASE) */
+    int baseline; /* the mesh's TANGENT against the uv reference (V_BASE) */
     sample_out* out;
 } eval_ctx;
 
@@ -214,8 +214,8 @@ static const uint8_t* texel_at(const vb_texture* tex, uint32_t bytes, int64_t x,
 static int64_t clamp_i64(int64_t v, int64_t lo, int64_t hi) { return v < lo ? lo : (v > hi ? hi : v); }
 
 /* The reference tangent and handedness at p; 0 when undefined. */
-static int reference(const eval_ctx* c, const uint32_t* idx, const double b[3], const double P[3][3],
-                     const double n[3], double t[3], int* w)
+static int reference(const eval_ctx* c, const uint32_t* idx, const double b[3], const double P[3][3], const double n[3],
+                     double t[3], int* w)
 {
     const vb_mesh* m = c->mesh;
     if (c->ref == VB_EVAL_REF_TANGENTS) {
@@ -640,7 +640,7 @@ static void figures(const sample_out* out, uint64_t total, int cls, int var, dou
             s->ref_undefined++;
             continue;
         }
-        double d = var == V_GPU ? out[i].gpu_deg
+        double d = var == V_GPU    ? out[i].gpu_deg
                    : var == V_ZONE ? out[i].zone_deg
                    : var == V_BASE ? out[i].base_deg
                                    : out[i].coh_deg;
@@ -694,7 +694,8 @@ static vb_result heatmap(const eval_ctx* c, const vb_eval_options* opt, vb_error
         const uint32_t* idx = &m->indices[3 * (size_t)c->tris[t]];
         const float *a = &m->texcoords[2 * (size_t)idx[0]], *b = &m->texcoords[2 * (size_t)idx[1]],
                     *d = &m->texcoords[2 * (size_t)idx[2]];
-        uv_area += 0.5 * fabs(((double)b[0] - a[0]) * ((double)d[1] - a[1]) - ((double)d[0] - a[0]) * ((double)b[1] - a[1]));
+        uv_area +=
+            0.5 * fabs(((double)b[0] - a[0]) * ((double)d[1] - a[1]) - ((double)d[0] - a[0]) * ((double)b[1] - a[1]));
     }
     double per_pixel = (double)c->total / (fmin(fmax(uv_area, 1e-9), 1.0) * (double)size * size);
     int radius = (int)ceil(1.5 * sqrt(1.0 / (3.14159265358979323846 * per_pixel)));
@@ -705,7 +706,7 @@ static vb_result heatmap(const eval_ctx* c, const vb_eval_options* opt, vb_error
             continue;
         float val = (o->flags & (S_OUTSIDE | S_GPU_NAN | S_REF_UNDEF)) ? INFINITY : (float)o->gpu_deg;
         double u = o->uv[0] - floor(o->uv[0]), v = o->uv[1] - floor(o->uv[1]); /* REPEAT wrapping */
-        int64_t cx = (int64_t)(u * size), cy = (int64_t)(v * size); /* v grows down, like image rows */
+        int64_t cx = (int64_t)(u * size), cy = (int64_t)(v * size);            /* v grows down, like image rows */
         for (int dy = -radius; dy <= radius; ++dy)
             for (int dx = -radius; dx <= radius; ++dx) {
                 if (dx * dx + dy * dy > radius * radius)
@@ -882,7 +883,8 @@ vb_result vb_eval_memory(const vb_mesh* mesh, const vb_volume* grid, const vb_te
             if (fraction < 1.0) {
                 if (poly_count == poly_cap) {
                     size_t cap = poly_cap ? 2 * poly_cap : 64;
-                    clip_poly* grown = (clip_poly*)vb_realloc(polys, poly_cap * sizeof(clip_poly), cap * sizeof(clip_poly));
+                    clip_poly* grown =
+                        (clip_poly*)vb_realloc(polys, poly_cap * sizeof(clip_poly), cap * sizeof(clip_poly));
                     if (!grown) {
                         r = vb_error_set(err, VB_E_NOMEM, "eval: out of memory for %zu clipped triangles", cap);
                         goto done;
@@ -905,11 +907,14 @@ vb_result vb_eval_memory(const vb_mesh* mesh, const vb_volume* grid, const vb_te
     rep->triangles_off_texture = off_box;
     if (c.tri_count == 0) {
         if (off_box)
-            r = vb_error_set(err, VB_E_INPUT, "eval: none of %llu triangles reaches the texture's box: nothing "
-                                              "measured", (unsigned long long)off_box);
+            r = vb_error_set(err, VB_E_INPUT,
+                             "eval: none of %llu triangles reaches the texture's box: nothing "
+                             "measured",
+                             (unsigned long long)off_box);
         else
-            r = vb_error_set(err, VB_E_INPUT, "eval: no triangle to sample (no primitive with a normal map and a "
-                                              "non-zero area; --all-primitives samples all)");
+            r = vb_error_set(err, VB_E_INPUT,
+                             "eval: no triangle to sample (no primitive with a normal map and a "
+                             "non-zero area; --all-primitives samples all)");
         goto done;
     }
     /* vertex samples in vertex-index order */
@@ -968,7 +973,7 @@ vb_result vb_eval_memory(const vb_mesh* mesh, const vb_volume* grid, const vb_te
         rep->outside += (c.out[i].flags & S_OUTSIDE) != 0;
     rep->has_baseline = c.baseline;
     for (int var = 0; var < V_COUNT; ++var) {
-        vb_eval_figures* fg = var == V_GPU ? &rep->gpu
+        vb_eval_figures* fg = var == V_GPU    ? &rep->gpu
                               : var == V_ZONE ? &rep->zone_aware
                               : var == V_BASE ? &rep->baseline
                                               : &rep->coherent;
@@ -995,9 +1000,6 @@ done:
 }
 
 /* ------------------------------------------------------------------ the job */
-
-
-
 
 /* The texture's M against the one the grid's transform gives for the same box: a
  * texture baked from another grid is evaluated, but the figures then mean little. */
@@ -1039,8 +1041,9 @@ vb_result vb_eval_run(const vb_eval_job* job, vb_eval_report* rep, vb_error* err
         goto done;
     uint64_t invalid = vb_volume_drop_invalid(grid); /* as the bake: NaN/Inf uv is empty (SPEC §4) */
     if (invalid)
-        vb__job_warn(&job->hooks, &rep->warnings, "%s: %llu texels have a NaN or infinite u or v and are treated as empty", job->grid_path,
-             (unsigned long long)invalid);
+        vb__job_warn(&job->hooks, &rep->warnings,
+                     "%s: %llu texels have a NaN or infinite u or v and are treated as empty", job->grid_path,
+                     (unsigned long long)invalid);
 
     r = vb_texture_read(job->tangents_path, &tex, &kv, err);
     if (r != VB_OK)
@@ -1048,8 +1051,10 @@ vb_result vb_eval_run(const vb_eval_job* job, vb_eval_report* rep, vb_error* err
     rep->format = tex->format;
     memcpy(rep->dims, tex->dims, sizeof(rep->dims));
     if (!same_transform(grid, tex))
-        vb__job_warn(&job->hooks, &rep->warnings, "%s: its world->texture matrix is not the one %s's transform gives: was it baked from "
-             "another grid?", job->tangents_path, job->grid_path);
+        vb__job_warn(&job->hooks, &rep->warnings,
+                     "%s: its world->texture matrix is not the one %s's transform gives: was it baked from "
+                     "another grid?",
+                     job->tangents_path, job->grid_path);
 
     /* the definition the texture was baked with (SPEC §6: read from its metadata) */
     char value[512];
@@ -1063,11 +1068,13 @@ vb_result vb_eval_run(const vb_eval_job* job, vb_eval_report* rep, vb_error* err
             if (vb_setting_parse(ts, value, &tv, NULL, 0))
                 opt.tangent = (vb_tangent_def)tv.i;
             else
-                vb__job_warn(&job->hooks, &rep->warnings, "%s: unknown volbake.tangent '%s': dpdu assumed", job->tangents_path, value);
+                vb__job_warn(&job->hooks, &rep->warnings, "%s: unknown volbake.tangent '%s': dpdu assumed",
+                             job->tangents_path, value);
             rep->tangent_source = 1;
         } else if (opt.ref == VB_EVAL_REF_UV) {
-            vb__job_warn(&job->hooks, &rep->warnings, "%s: no volbake.tangent in its metadata: dpdu assumed (--tangent sets it)",
-                 job->tangents_path);
+            vb__job_warn(&job->hooks, &rep->warnings,
+                         "%s: no volbake.tangent in its metadata: dpdu assumed (--tangent sets it)",
+                         job->tangents_path);
         }
     }
     if (!job->uv_origin_given) { /* volbake.uvOrigin, or an older file's options text (settings table) */
@@ -1106,8 +1113,10 @@ vb_result vb_eval_run(const vb_eval_job* job, vb_eval_report* rep, vb_error* err
     for (size_t i = 0; i < mesh->primitive_count; ++i)
         rep->primitives_selected += (mesh->primitives[i].flags & VB_PRIM_SELECTED) != 0;
     if (rep->primitives_selected == 0) {
-        r = vb_error_set(err, VB_E_INPUT, "%s: no primitive uses a normal map: nothing to evaluate "
-                         "(--all-primitives evaluates all)", job->mesh_path);
+        r = vb_error_set(err, VB_E_INPUT,
+                         "%s: no primitive uses a normal map: nothing to evaluate "
+                         "(--all-primitives evaluates all)",
+                         job->mesh_path);
         goto done;
     }
     double t_read = vb__now_seconds();
@@ -1165,9 +1174,10 @@ vb_result vb_eval_run(const vb_eval_job* job, vb_eval_report* rep, vb_error* err
                      "%s: %.2f%% of the sampled surface lies outside the texture's box (not sampled)", job->mesh_path,
                      100.0 * rep->area_outside / (rep->area + rep->area_outside));
     if (rep->outside)
-        vb__job_warn(&job->hooks, &rep->warnings, "%s: %llu of %llu samples (%.2f%%) fall outside the texture or on empty texels", job->mesh_path,
-             (unsigned long long)rep->outside, (unsigned long long)rep->samples,
-             100.0 * (double)rep->outside / (double)rep->samples);
+        vb__job_warn(&job->hooks, &rep->warnings,
+                     "%s: %llu of %llu samples (%.2f%%) fall outside the texture or on empty texels", job->mesh_path,
+                     (unsigned long long)rep->outside, (unsigned long long)rep->samples,
+                     100.0 * (double)rep->outside / (double)rep->samples);
     double t_eval = vb__now_seconds();
     rep->seconds_eval = t_eval - t_read;
     if (rgb) {

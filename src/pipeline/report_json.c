@@ -665,10 +665,11 @@ char* vb_info_report_json(const vb_info_report* rep, const vb_info_job* job)
     vb_json_str(&sb, "kind", kinds[rep->kind]);
     vb_json_u64(&sb, "bytes", rep->file_bytes);
     if (rep->kind == VB_INFO_VDB) {
-        vb_json_str(&sb, "content", rep->has_veuv && rep->has_texture ? "veuv+tangents"
-                                    : rep->has_veuv                   ? "veuv"
-                                    : rep->has_texture                ? "tangents"
-                                                                      : "other");
+        vb_json_str(&sb, "content",
+                    rep->has_veuv && rep->has_texture ? "veuv+tangents"
+                    : rep->has_veuv                   ? "veuv"
+                    : rep->has_texture                ? "tangents"
+                                                      : "other");
         json_vdb(&sb, rep);
     }
     if (rep->kind == VB_INFO_KTX2)

@@ -47,14 +47,14 @@
 typedef struct synth_cfg {
     vb_synth_shape shape;
     int resolution;
-    int sectors;      /* K */
-    int first_half;   /* with mirror: sectors on [0,0.5) */
+    int sectors;    /* K */
+    int first_half; /* with mirror: sectors on [0,0.5) */
     int mirror;
     double skew;
-    double band;      /* texels */
-    double h;         /* voxel size (world units) */
+    double band; /* texels */
+    double h;    /* voxel size (world units) */
     int rotate;
-    int segments;     /* mesh segments along s */
+    int segments; /* mesh segments along s */
 } synth_cfg;
 
 typedef struct closest_point {
@@ -68,10 +68,7 @@ typedef struct closest_point {
 
 static const char* const shape_names[VB_SHAPE_COUNT] = {"torus", "sphere", "cylinder", "blob"};
 
-const char* vb_synth_shape_name(vb_synth_shape s)
-{
-    return (unsigned)s < VB_SHAPE_COUNT ? shape_names[s] : "unknown";
-}
+const char* vb_synth_shape_name(vb_synth_shape s) { return (unsigned)s < VB_SHAPE_COUNT ? shape_names[s] : "unknown"; }
 
 vb_synth_shape vb_synth_shape_parse(const char* name)
 {
@@ -84,10 +81,16 @@ vb_synth_shape vb_synth_shape_parse(const char* name)
 static void shape_half_extent(vb_synth_shape shape, double e[3])
 {
     switch (shape) {
-    case VB_SHAPE_TORUS: e[0] = e[1] = TORUS_R + TORUS_r; e[2] = TORUS_r; break;
+    case VB_SHAPE_TORUS:
+        e[0] = e[1] = TORUS_R + TORUS_r;
+        e[2] = TORUS_r;
+        break;
     case VB_SHAPE_SPHERE: e[0] = e[1] = e[2] = 1.0; break;
     case VB_SHAPE_BLOB: e[0] = 1.2 * 1.12, e[1] = 1.12, e[2] = 0.8 * 1.12; break; /* scale x (1 + bumps) */
-    default: e[0] = e[1] = CYL_RADIUS; e[2] = CYL_HALF_HEIGHT; break;
+    default:
+        e[0] = e[1] = CYL_RADIUS;
+        e[2] = CYL_HALF_HEIGHT;
+        break;
     }
 }
 
@@ -124,8 +127,7 @@ static vb_result resolve(const vb_synth_options* opt, synth_cfg* c, vb_error* er
         return vb_error_set(err, VB_E_USAGE, "synth: band %g out of range (0, %g]", c->band, MAX_BAND);
     c->segments = opt->mesh_segments ? opt->mesh_segments : 192;
     if (c->segments < 3 || c->segments > MAX_SEGMENTS)
-        return vb_error_set(err, VB_E_USAGE, "synth: mesh segments %d out of range [3, %d]", c->segments,
-                            MAX_SEGMENTS);
+        return vb_error_set(err, VB_E_USAGE, "synth: mesh segments %d out of range [3, %d]", c->segments, MAX_SEGMENTS);
     double e[3];
     shape_half_extent(c->shape, e);
     double longest = 2.0 * fmax(e[0], fmax(e[1], e[2]));
@@ -190,19 +192,29 @@ static void shape_point(vb_synth_shape shape, double s, double t, double P[3], d
     switch (shape) {
     case VB_SHAPE_TORUS: {
         double ct = cos(TWO_PI * wrap01(t)), st = sin(TWO_PI * wrap01(t)), ring = TORUS_R + TORUS_r * ct;
-        P[0] = ring * cs; P[1] = ring * ss; P[2] = TORUS_r * st;
-        N[0] = ct * cs + 0.0; N[1] = ct * ss + 0.0; N[2] = st; /* + 0.0: no -0 (ct < 0, ss = 0) */
+        P[0] = ring * cs;
+        P[1] = ring * ss;
+        P[2] = TORUS_r * st;
+        N[0] = ct * cs + 0.0;
+        N[1] = ct * ss + 0.0;
+        N[2] = st; /* + 0.0: no -0 (ct < 0, ss = 0) */
         break;
     }
     case VB_SHAPE_SPHERE: {
         double st = (t <= 0.0 || t >= 1.0) ? 0.0 : sin(PI * t), ct = cos(PI * t); /* exact poles */
-        N[0] = st * cs + 0.0; N[1] = st * ss + 0.0; N[2] = -ct; /* + 0.0: no -0 at the poles */
+        N[0] = st * cs + 0.0;
+        N[1] = st * ss + 0.0;
+        N[2] = -ct; /* + 0.0: no -0 at the poles */
         memcpy(P, N, 3 * sizeof(double));
         break;
     }
     default:
-        P[0] = CYL_RADIUS * cs; P[1] = CYL_RADIUS * ss; P[2] = 2.0 * CYL_HALF_HEIGHT * t - CYL_HALF_HEIGHT;
-        N[0] = cs; N[1] = ss; N[2] = 0.0;
+        P[0] = CYL_RADIUS * cs;
+        P[1] = CYL_RADIUS * ss;
+        P[2] = 2.0 * CYL_HALF_HEIGHT * t - CYL_HALF_HEIGHT;
+        N[0] = cs;
+        N[1] = ss;
+        N[2] = 0.0;
         break;
     }
 }
@@ -241,10 +253,7 @@ static int t_halves(const synth_cfg* c) { return c->shape == VB_SHAPE_TORUS ? 2 
 static int32_t zone_id(const synth_cfg* c, int sector, int half) { return 1 + sector + c->sectors * half; }
 
 /* +1 on plain sectors, -1 on mirrored ones: the sign of du/ds and the handedness w. */
-static double sector_sign(const synth_cfg* c, int sector)
-{
-    return c->mirror && sector >= c->first_half ? -1.0 : 1.0;
-}
+static double sector_sign(const synth_cfg* c, int sector) { return c->mirror && sector >= c->first_half ? -1.0 : 1.0; }
 
 static void uv_of(const synth_cfg* c, int sector, double s, double t, double* u, double* v)
 {
@@ -501,11 +510,15 @@ static vb_result build_mesh(const synth_cfg* c, vb_mesh** out, vb_error* err)
                     uint32_t a = base + (uint32_t)j * row + (uint32_t)i, b = a + 1, cc = a + row + 1, d = a + row;
                     if (!(z.pole_lo && j == 0)) { /* a, b coincide at the south pole */
                         uint32_t* idx = &m->indices[3 * ti++];
-                        idx[0] = a; idx[1] = b; idx[2] = cc;
+                        idx[0] = a;
+                        idx[1] = b;
+                        idx[2] = cc;
                     }
                     if (!(z.pole_hi && j == z.nt - 1)) { /* cc, d coincide at the north pole */
                         uint32_t* idx = &m->indices[3 * ti++];
-                        idx[0] = a; idx[1] = cc; idx[2] = d;
+                        idx[0] = a;
+                        idx[1] = cc;
+                        idx[2] = d;
                     }
                 }
         }
@@ -647,8 +660,8 @@ vb_result vb_synth_run(const vb_synth_options* opt, const char* prefix, vb_synth
         {"volbake.synth.rotate", c.rotate ? "1" : "0"},
         {"volbake.synth.shape", vb_synth_shape_name(c.shape)},
         {"volbake.synth.skew", skew},
-        {"volbake.synth.uv", c.mirror ? "u = s + skew*t (s < 0.5), 1 - s + skew*t (s >= 0.5); v = 1 - t"
-                                      : "u = s + skew*t; v = 1 - t"},
+        {"volbake.synth.uv",
+         c.mirror ? "u = s + skew*t (s < 0.5), 1 - s + skew*t (s >= 0.5); v = 1 - t" : "u = s + skew*t; v = 1 - t"},
         {"volbake.synth.voxel_size", voxel},
         {"volbake.synth.zone_count", zone_count},
         {"volbake.synth.zones", zones},

@@ -102,8 +102,8 @@ int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
         char buf[24];
         int found = -1;
         vb_error kerr = {VB_OK, {0}};
-        vb_result kr = vb_ktx2_lookup_key(data, size, "fuzz.ktx2", keys[i], buf, i == 2 ? 1 : sizeof(buf), &found,
-                                          &kerr);
+        vb_result kr =
+            vb_ktx2_lookup_key(data, size, "fuzz.ktx2", keys[i], buf, i == 2 ? 1 : sizeof(buf), &found, &kerr);
         require((unsigned)kr < VB_RESULT_COUNT && (found == 0 || found == 1));
         require(kr == VB_OK ? !found || memchr(buf, 0, i == 2 ? 1 : sizeof(buf)) != NULL : kerr.code != VB_OK);
     }

@@ -74,11 +74,11 @@ static accuracy measure(int resolution, vb_tangent_def def, double skew)
     }
     a.interior_mean /= (double)(a.interior ? a.interior : 1);
     a.seam_mean /= (double)(a.seam ? a.seam : 1);
-    print_message("torus res %d %s skew %g: interior %llu texels mean %.4f max %.4f deg; near seam %llu texels "
-                  "mean %.4f max %.4f deg; w wrong %llu\n",
-                  resolution, def == VB_TANGENT_DPDU ? "dpdu" : "gradu", skew, (unsigned long long)a.interior,
-                  a.interior_mean, a.interior_max, (unsigned long long)a.seam, a.seam_mean, a.seam_max,
-                  (unsigned long long)a.wrong_w);
+    print_message(
+        "torus res %d %s skew %g: interior %llu texels mean %.4f max %.4f deg; near seam %llu texels "
+        "mean %.4f max %.4f deg; w wrong %llu\n",
+        resolution, def == VB_TANGENT_DPDU ? "dpdu" : "gradu", skew, (unsigned long long)a.interior, a.interior_mean,
+        a.interior_max, (unsigned long long)a.seam, a.seam_mean, a.seam_max, (unsigned long long)a.wrong_w);
     free(out);
     vb_mesh_free(mesh);
     vb_volume_free(vol);
@@ -187,9 +187,10 @@ static void rotated_cuts_measure(int seam_order, double* interior_max, double* c
     }
     assert_true(cuts > 1000);
     assert_int_equal(wrong_w, 0);
-    print_message("rotated 8-zone torus, seam order %d: interior max %.4f deg; next to cuts %llu texels, mean %.4f "
-                  "max %.4f deg (%.2fx)\n",
-                  seam_order, imax, (unsigned long long)cuts, csum / (double)cuts, cmax, cmax / imax);
+    print_message(
+        "rotated 8-zone torus, seam order %d: interior max %.4f deg; next to cuts %llu texels, mean %.4f "
+        "max %.4f deg (%.2fx)\n",
+        seam_order, imax, (unsigned long long)cuts, csum / (double)cuts, cmax, cmax / imax);
     *interior_max = imax;
     *cut_max = cmax;
     *cut_mean = csum / (double)cuts;

@@ -127,10 +127,10 @@ static void missing_and_handedness(void** state)
     float t[4], tn[4];
     unit_at_angle(10, 1, t);
     unit_at_angle(10, -1, tn);
-    set_texel(a, 0, 0, 0, t);  /* only in a (outside b's box) */
-    set_texel(a, 2, 1, 1, t);  /* only in a (inside b's box) */
-    set_texel(b, 5, 3, 3, t);  /* only in b (outside a's box) */
-    set_texel(a, 3, 2, 2, t);  /* in both, w flipped */
+    set_texel(a, 0, 0, 0, t); /* only in a (outside b's box) */
+    set_texel(a, 2, 1, 1, t); /* only in a (inside b's box) */
+    set_texel(b, 5, 3, 3, t); /* only in b (outside a's box) */
+    set_texel(a, 3, 2, 2, t); /* in both, w flipped */
     set_texel(b, 3, 2, 2, tn);
     vb_diff_job job;
     memset(&job, 0, sizeof(job));

@@ -473,14 +473,10 @@ static void uv_rule_names(void** state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(charts_join_split_mirror),
-        cmocka_unit_test(charts_self_seam),
-        cmocka_unit_test(charts_noisy_seam_welded),
-        cmocka_unit_test(charts_weld_noise_joins),
-        cmocka_unit_test(encode_linear_field_exact),
-        cmocka_unit_test(encode_torus_against_analytic),
-        cmocka_unit_test(encode_blob_mirrored_handedness),
-        cmocka_unit_test(uv_rule_names),
+        cmocka_unit_test(charts_join_split_mirror),        cmocka_unit_test(charts_self_seam),
+        cmocka_unit_test(charts_noisy_seam_welded),        cmocka_unit_test(charts_weld_noise_joins),
+        cmocka_unit_test(encode_linear_field_exact),       cmocka_unit_test(encode_torus_against_analytic),
+        cmocka_unit_test(encode_blob_mirrored_handedness), cmocka_unit_test(uv_rule_names),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

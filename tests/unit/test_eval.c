@@ -61,10 +61,10 @@ static vb_texture* make_texture(vb_format f, texel_fn fill)
 }
 
 typedef struct quad {
-    double x0, x1;       /* x range; y in [1.25, 5.75] */
-    float tangent[4];    /* TANGENT of its four vertices */
-    int mirror_uv;       /* u = 1 - x/8 instead of x/8 */
-    double skew;         /* u += skew * y / 8 */
+    double x0, x1;    /* x range; y in [1.25, 5.75] */
+    float tangent[4]; /* TANGENT of its four vertices */
+    int mirror_uv;    /* u = 1 - x/8 instead of x/8 */
+    double skew;      /* u += skew * y / 8 */
 } quad;
 
 /* Quads at z = PLANE_Z facing +z, each two triangles with its own four vertices, uv
@@ -341,7 +341,8 @@ static void seam_side_exact(void** state)
 {
     (void)state;
     vb_volume* g = make_grid(zone_cuts);
-    quad q[3] = {{1.25, CUT_A, {1, 0, 0, 1}, 0, 0.0}, {CUT_A, CUT_B, {0, 1, 0, 1}, 0, 0.0},
+    quad q[3] = {{1.25, CUT_A, {1, 0, 0, 1}, 0, 0.0},
+                 {CUT_A, CUT_B, {0, 1, 0, 1}, 0, 0.0},
                  {CUT_B, 5.75, {-1, 0, 0, -1}, 0, 0.0}};
     vb_mesh* m = make_mesh(q, 3);
     const vb_format formats[3] = {VB_FORMAT_RGBA32F, VB_FORMAT_RGBA16F, VB_FORMAT_RGBA8};
@@ -514,10 +515,16 @@ static void errors(void** state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(constant_field_exact), cmocka_unit_test(known_angle),
-        cmocka_unit_test(orthogonalized_and_nan), cmocka_unit_test(outside_and_edges),
-        cmocka_unit_test(mirror_zones), cmocka_unit_test(seam_side_exact), cmocka_unit_test(chart_cut_blend), cmocka_unit_test(ref_uv_definitions),
-        cmocka_unit_test(deterministic), cmocka_unit_test(heatmap_pixels),
+        cmocka_unit_test(constant_field_exact),
+        cmocka_unit_test(known_angle),
+        cmocka_unit_test(orthogonalized_and_nan),
+        cmocka_unit_test(outside_and_edges),
+        cmocka_unit_test(mirror_zones),
+        cmocka_unit_test(seam_side_exact),
+        cmocka_unit_test(chart_cut_blend),
+        cmocka_unit_test(ref_uv_definitions),
+        cmocka_unit_test(deterministic),
+        cmocka_unit_test(heatmap_pixels),
         cmocka_unit_test(errors),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

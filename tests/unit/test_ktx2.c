@@ -85,8 +85,8 @@ static vb_texture* pack_fixture(const fixture* fx, vb_format f, int threads)
 {
     vb_texture* tex = NULL;
     vb_error err = {VB_OK, {0}};
-    vb_result r = vb_texture_pack(fx->vol, fx->tangents, f, fx->stats.index_min, fx->stats.index_max, 0, threads,
-                                  &tex, &err);
+    vb_result r =
+        vb_texture_pack(fx->vol, fx->tangents, f, fx->stats.index_min, fx->stats.index_max, 0, threads, &tex, &err);
     if (r != VB_OK)
         print_error("%s\n", err.msg);
     assert_int_equal(r, VB_OK);
@@ -182,8 +182,9 @@ static void texture_transform_and_clip(void** state)
                 /* clipped packing agrees with the texel's own tangent */
                 float u;
                 int32_t zone = vb_volume_get(fx.vol, i, j, k, &u, NULL);
-                const float* got = (const float*)(tex->data + 16 * (((size_t)(k - lo[2]) * 10 + (size_t)(j - lo[1])) * 5 +
-                                                                    (size_t)(i - lo[0])));
+                const float* got =
+                    (const float*)(tex->data +
+                                   16 * (((size_t)(k - lo[2]) * 10 + (size_t)(j - lo[1])) * 5 + (size_t)(i - lo[0])));
                 float gw;
                 memcpy(&gw, (const uint8_t*)got + 12, 4);
                 assert_true(zone ? (gw == 1.0f || gw == -1.0f) : gw == 0.0f);
@@ -209,9 +210,9 @@ static void texture_limits(void** state)
     assert_non_null(strstr(err.msg, "max-texels"));
     print_message("[ limit    ] %s\n", err.msg);
     err.code = VB_OK;
-    assert_int_equal(vb_texture_pack(fx.vol, fx.tangents, VB_FORMAT_RGBA8, fx.stats.index_min, fx.stats.index_max, n,
-                                     1, &tex, &err),
-                     VB_OK);
+    assert_int_equal(
+        vb_texture_pack(fx.vol, fx.tangents, VB_FORMAT_RGBA8, fx.stats.index_min, fx.stats.index_max, n, 1, &tex, &err),
+        VB_OK);
     vb_texture_free(tex);
 
     /* a box whose size overflows 64 bits, and an empty box */
@@ -247,16 +248,16 @@ static size_t make_kv(const vb_texture* tex, vb_kv* kv, const char* writer)
 }
 
 static const uint8_t RGBA8_DFD[92] = {
-    0x5c, 0, 0, 0,             /* dfdTotalSize 92 = 4 + 24 + 16 * 4 */
-    0, 0, 0, 0,                /* vendorId 0, descriptorType 0 */
-    2, 0, 88, 0,               /* versionNumber 2, descriptorBlockSize 88 */
-    1, 1, 1, 0,                /* RGBSDA, BT709, linear, flags 0 */
-    0, 0, 0, 0,                /* texelBlockDimension */
-    4, 0, 0, 0, 0, 0, 0, 0,    /* bytesPlane0 = 4 */
-    0, 0, 7, 0x40, 0, 0, 0, 0, 0x81, 0xff, 0xff, 0xff, 0x7f, 0, 0, 0, /* R: 0:8 SIGNED, -127..127 */
-    8, 0, 7, 0x41, 0, 0, 0, 0, 0x81, 0xff, 0xff, 0xff, 0x7f, 0, 0, 0, /* G: 8:8 */
-    16, 0, 7, 0x42, 0, 0, 0, 0, 0x81, 0xff, 0xff, 0xff, 0x7f, 0, 0, 0, /* B: 16:8 */
-    24, 0, 7, 0x4f, 0, 0, 0, 0, 0x81, 0xff, 0xff, 0xff, 0x7f, 0, 0, 0, /* A (15): 24:8 */
+    0x5c, 0, 0,  0,                                                       /* dfdTotalSize 92 = 4 + 24 + 16 * 4 */
+    0,    0, 0,  0,                                                       /* vendorId 0, descriptorType 0 */
+    2,    0, 88, 0,                                                       /* versionNumber 2, descriptorBlockSize 88 */
+    1,    1, 1,  0,                                                       /* RGBSDA, BT709, linear, flags 0 */
+    0,    0, 0,  0,                                                       /* texelBlockDimension */
+    4,    0, 0,  0,    0, 0, 0, 0,                                        /* bytesPlane0 = 4 */
+    0,    0, 7,  0x40, 0, 0, 0, 0, 0x81, 0xff, 0xff, 0xff, 0x7f, 0, 0, 0, /* R: 0:8 SIGNED, -127..127 */
+    8,    0, 7,  0x41, 0, 0, 0, 0, 0x81, 0xff, 0xff, 0xff, 0x7f, 0, 0, 0, /* G: 8:8 */
+    16,   0, 7,  0x42, 0, 0, 0, 0, 0x81, 0xff, 0xff, 0xff, 0x7f, 0, 0, 0, /* B: 16:8 */
+    24,   0, 7,  0x4f, 0, 0, 0, 0, 0x81, 0xff, 0xff, 0xff, 0x7f, 0, 0, 0, /* A (15): 24:8 */
 };
 
 /* The file layout of KTX §3, for one encoded file. */
@@ -398,8 +399,8 @@ static void ktx2_keys(void** state)
     assert_non_null(strstr(text, "KTXwriter=volbake 9.9.9 (testrun)\n"));
     assert_null(strstr(text, "KTXwriter=volbake " VB_VERSION_STRING "\n"));
     /* sorted by key bytes: KTX... < volbake.indexMin < volbake.options < volbake.worldToTexture */
-    const char* order[] = {"KTXorientation=", "KTXwriter=", "volbake.indexMin=", "volbake.options=",
-                           "volbake.worldToTexture="};
+    const char* order[] = {
+        "KTXorientation=", "KTXwriter=", "volbake.indexMin=", "volbake.options=", "volbake.worldToTexture="};
     const char* last = text;
     for (size_t i = 0; i < 5; ++i) {
         const char* p = strstr(text, order[i]);
@@ -468,11 +469,11 @@ static void ktx2_bad_inputs(void** state)
         assert_int_equal(decode_status(good, 0, &err), VB_E_INPUT);
         print_message("[ bad      ] zero length: %s\n", err.msg);
 
-#define MUTATE(offset, value, expect)                                                                              \
-    do {                                                                                                           \
-        memcpy(d, good, size);                                                                                     \
-        set32(d + (offset), (value));                                                                              \
-        assert_int_equal(decode_status(d, size, &err), (expect));                                                  \
+#define MUTATE(offset, value, expect)                                                                                  \
+    do {                                                                                                               \
+        memcpy(d, good, size);                                                                                         \
+        set32(d + (offset), (value));                                                                                  \
+        assert_int_equal(decode_status(d, size, &err), (expect));                                                      \
     } while (0)
         memcpy(d, good, size);
         d[1] = 'k';
@@ -480,11 +481,11 @@ static void ktx2_bad_inputs(void** state)
         print_message("[ bad      ] magic: %s\n", err.msg);
         MUTATE(12, 37, VB_E_INPUT); /* R8G8B8A8_UNORM: not a volbake packing */
         print_message("[ bad      ] vkFormat: %s\n", err.msg);
-        MUTATE(16, 4, VB_E_INPUT);  /* typeSize */
-        MUTATE(28, 0, VB_E_INPUT);  /* pixelDepth 0: a 2D texture */
+        MUTATE(16, 4, VB_E_INPUT); /* typeSize */
+        MUTATE(28, 0, VB_E_INPUT); /* pixelDepth 0: a 2D texture */
         print_message("[ bad      ] 2D: %s\n", err.msg);
         MUTATE(24, 0, VB_E_INPUT);
-        MUTATE(20, tex->dims[0] + 1, VB_E_INPUT);  /* level size no longer matches */
+        MUTATE(20, tex->dims[0] + 1, VB_E_INPUT); /* level size no longer matches */
         MUTATE(20, 0xffffffffu, VB_E_INPUT);
         MUTATE(24, 0xffffffffu, VB_E_INPUT);
         MUTATE(40, 3, VB_E_UNSUPPORTED);           /* mips */
@@ -495,16 +496,16 @@ static void ktx2_bad_inputs(void** state)
         MUTATE(104, 96, VB_E_INPUT);               /* dfdTotalSize != dfdByteLength */
         MUTATE(104 + 28, 0x80100000u, VB_E_INPUT); /* a sample's channel/bits */
         print_message("[ bad      ] DFD: %s\n", err.msg);
-        MUTATE(104 + 12, 0x00010102u, VB_E_INPUT); /* colour model 2 */
+        MUTATE(104 + 12, 0x00010102u, VB_E_INPUT);  /* colour model 2 */
         MUTATE(56, (uint32_t)size - 2, VB_E_INPUT); /* KVD offset */
-        MUTATE(60, 0xffffff00u, VB_E_INPUT);       /* KVD length */
-        MUTATE(196, 0xffffu, VB_E_INPUT);          /* first entry's length */
-        MUTATE(196, 1, VB_E_INPUT);                /* too short for key + NUL */
-        MUTATE(80, (uint32_t)size, VB_E_INPUT);    /* level offset at the end */
-        MUTATE(88, 0xffffffffu, VB_E_INPUT);       /* level length */
-        MUTATE(92, 1, VB_E_INPUT);                 /* level length's high word */
-        MUTATE(96, 12, VB_E_INPUT);                /* uncompressedByteLength */
-        MUTATE(64, 0xffffff00u, VB_E_INPUT);       /* sgd offset */
+        MUTATE(60, 0xffffff00u, VB_E_INPUT);        /* KVD length */
+        MUTATE(196, 0xffffu, VB_E_INPUT);           /* first entry's length */
+        MUTATE(196, 1, VB_E_INPUT);                 /* too short for key + NUL */
+        MUTATE(80, (uint32_t)size, VB_E_INPUT);     /* level offset at the end */
+        MUTATE(88, 0xffffffffu, VB_E_INPUT);        /* level length */
+        MUTATE(92, 1, VB_E_INPUT);                  /* level length's high word */
+        MUTATE(96, 12, VB_E_INPUT);                 /* uncompressedByteLength */
+        MUTATE(64, 0xffffff00u, VB_E_INPUT);        /* sgd offset */
         if (zl) {
             memcpy(d, good, size);
             uint64_t lvl_off = le64(good + 80);
@@ -591,8 +592,9 @@ static void raw_round_trip(void** state)
         snprintf(path, sizeof(path), "%s/raw_%s.raw", unit_tmpdir(), vb_format_get((vb_format)f)->name);
         vb_raw_json_path(path, json_path, sizeof(json_path));
         /* the report holds keys of the same names as ours: the reader must skip them */
-        const char* report = "{\"grid\": {\"dims\": [1, 2, 3], \"index_min\": [9, 9, 9]}, \"format\": [\"x\\\"}\"], "
-                             "\"bytes\": null, \"ok\": true}";
+        const char* report =
+            "{\"grid\": {\"dims\": [1, 2, 3], \"index_min\": [9, 9, 9]}, \"format\": [\"x\\\"}\"], "
+            "\"bytes\": null, \"ok\": true}";
         assert_int_equal(vb_raw_write(path, tex, report, &err), VB_OK);
         char* json = read_text(json_path);
         char want[200];
@@ -687,8 +689,8 @@ static void allocation_failures(void** state)
         vb_texture* t2 = NULL;
         vb_error e = {VB_OK, {0}};
         g_alloc_left = budget;
-        vb_result r = vb_texture_pack(fx.vol, fx.tangents, VB_FORMAT_RGBA8, fx.stats.index_min, fx.stats.index_max,
-                                      0, 1, &t2, &e);
+        vb_result r = vb_texture_pack(fx.vol, fx.tangents, VB_FORMAT_RGBA8, fx.stats.index_min, fx.stats.index_max, 0,
+                                      1, &t2, &e);
         assert_true(r == VB_OK || (r == VB_E_NOMEM && t2 == NULL));
         ok_pack += r == VB_OK;
         vb_texture_free(t2);

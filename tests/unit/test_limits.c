@@ -82,8 +82,8 @@ static void huge_triangles_cost_nothing(void** state)
 {
     (void)state;
     const vb_affine xf = {{0.1, 0, 0, 0, 0.1, 0, 0, 0, 0.1}, {0, 0, 0}};
-    const float pos[9][3] = {{0.1f, 0.1f, 0.85f},  {1.5f, 0.2f, 0.8f},    {0.2f, 1.5f, 0.9f},
-                             {-1e30f, 5.0f, -1e30f}, {1e30f, 5.0f, -1e30f}, {0.0f, 5.0f, 1e30f},
+    const float pos[9][3] = {{0.1f, 0.1f, 0.85f},    {1.5f, 0.2f, 0.8f},     {0.2f, 1.5f, 0.9f},
+                             {-1e30f, 5.0f, -1e30f}, {1e30f, 5.0f, -1e30f},  {0.0f, 5.0f, 1e30f},
                              {3e38f, -3e38f, 10.0f}, {-3e38f, 3e38f, 10.0f}, {3e38f, 3e38f, -3e38f}};
     const uint32_t idx[9] = {0, 1, 2, 3, 4, 5, 6, 7, 8};
     vb_active_stats st[3];

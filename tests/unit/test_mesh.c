@@ -312,17 +312,17 @@ static void test_quantized(void** state)
     const uint16_t uv[6] = {0, 65535, 32768, 0, 65535, 65535};
     for (int i = 0; i < 6; ++i) /* 24: normalized UNSIGNED_SHORT texcoords */
         put_u16(&b, uv[i]);
-    char* text = make_gltf(
-        &b,
-        "\"extensionsUsed\":[\"KHR_mesh_quantization\"],\"extensionsRequired\":[\"KHR_mesh_quantization\"],"
-        "\"bufferViews\":[{\"buffer\":0,\"byteLength\":12,\"byteStride\":4},"
-        "{\"buffer\":0,\"byteOffset\":12,\"byteLength\":12,\"byteStride\":4},"
-        "{\"buffer\":0,\"byteOffset\":24,\"byteLength\":12}],"
-        "\"accessors\":[{\"bufferView\":0,\"componentType\":5120,\"count\":3,\"type\":\"VEC3\"},"
-        "{\"bufferView\":1,\"componentType\":5120,\"normalized\":true,\"count\":3,\"type\":\"VEC3\"},"
-        "{\"bufferView\":2,\"componentType\":5123,\"normalized\":true,\"count\":3,\"type\":\"VEC2\"}],"
-        "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0,\"NORMAL\":1,\"TEXCOORD_0\":2}}]}],"
-        "\"nodes\":[{\"mesh\":0,\"scale\":[0.01,0.01,0.01]}]");
+    char* text =
+        make_gltf(&b,
+                  "\"extensionsUsed\":[\"KHR_mesh_quantization\"],\"extensionsRequired\":[\"KHR_mesh_quantization\"],"
+                  "\"bufferViews\":[{\"buffer\":0,\"byteLength\":12,\"byteStride\":4},"
+                  "{\"buffer\":0,\"byteOffset\":12,\"byteLength\":12,\"byteStride\":4},"
+                  "{\"buffer\":0,\"byteOffset\":24,\"byteLength\":12}],"
+                  "\"accessors\":[{\"bufferView\":0,\"componentType\":5120,\"count\":3,\"type\":\"VEC3\"},"
+                  "{\"bufferView\":1,\"componentType\":5120,\"normalized\":true,\"count\":3,\"type\":\"VEC3\"},"
+                  "{\"bufferView\":2,\"componentType\":5123,\"normalized\":true,\"count\":3,\"type\":\"VEC2\"}],"
+                  "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0,\"NORMAL\":1,\"TEXCOORD_0\":2}}]}],"
+                  "\"nodes\":[{\"mesh\":0,\"scale\":[0.01,0.01,0.01]}]");
     vb_mesh_read_options ro;
     memset(&ro, 0, sizeof(ro));
     ro.want_texcoords = 1;
@@ -360,13 +360,14 @@ static void test_interleaved(void** state)
         put_f32(&b, 0.25f * (float)v);
         put_f32(&b, 0.5f);
     }
-    char* text = make_gltf(
-        &b, "\"bufferViews\":[{\"buffer\":0,\"byteLength\":96,\"byteStride\":32}],"
-            "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\"},"
-            "{\"bufferView\":0,\"byteOffset\":12,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\"},"
-            "{\"bufferView\":0,\"byteOffset\":24,\"componentType\":5126,\"count\":3,\"type\":\"VEC2\"}],"
-            "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0,\"NORMAL\":1,\"TEXCOORD_0\":2}}]}],"
-            "\"nodes\":[{\"mesh\":0}]");
+    char* text =
+        make_gltf(&b,
+                  "\"bufferViews\":[{\"buffer\":0,\"byteLength\":96,\"byteStride\":32}],"
+                  "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\"},"
+                  "{\"bufferView\":0,\"byteOffset\":12,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\"},"
+                  "{\"bufferView\":0,\"byteOffset\":24,\"componentType\":5126,\"count\":3,\"type\":\"VEC2\"}],"
+                  "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0,\"NORMAL\":1,\"TEXCOORD_0\":2}}]}],"
+                  "\"nodes\":[{\"mesh\":0}]");
     vb_mesh_read_options ro;
     memset(&ro, 0, sizeof(ro));
     ro.want_texcoords = 1;
@@ -400,14 +401,15 @@ static void test_sparse(void** state)
     for (int i = 0; i < 6; ++i) /* 76: indices */
         put_u16(&b, idx[i]);
     char* text = make_gltf(
-        &b, "\"bufferViews\":[{\"buffer\":0,\"byteLength\":48},{\"buffer\":0,\"byteOffset\":48,\"byteLength\":4},"
-            "{\"buffer\":0,\"byteOffset\":52,\"byteLength\":24},{\"buffer\":0,\"byteOffset\":76,\"byteLength\":12}],"
-            "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":4,\"type\":\"VEC3\","
-            "\"sparse\":{\"count\":2,\"indices\":{\"bufferView\":1,\"componentType\":5123},"
-            "\"values\":{\"bufferView\":2}}},"
-            "{\"bufferView\":3,\"componentType\":5123,\"count\":6,\"type\":\"SCALAR\"}],"
-            "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0},\"indices\":1}]}],"
-            "\"nodes\":[{\"mesh\":0}]");
+        &b,
+        "\"bufferViews\":[{\"buffer\":0,\"byteLength\":48},{\"buffer\":0,\"byteOffset\":48,\"byteLength\":4},"
+        "{\"buffer\":0,\"byteOffset\":52,\"byteLength\":24},{\"buffer\":0,\"byteOffset\":76,\"byteLength\":12}],"
+        "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":4,\"type\":\"VEC3\","
+        "\"sparse\":{\"count\":2,\"indices\":{\"bufferView\":1,\"componentType\":5123},"
+        "\"values\":{\"bufferView\":2}}},"
+        "{\"bufferView\":3,\"componentType\":5123,\"count\":6,\"type\":\"SCALAR\"}],"
+        "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0},\"indices\":1}]}],"
+        "\"nodes\":[{\"mesh\":0}]");
     vb_mesh* m = NULL;
     vb_error err;
     memset(&err, 0, sizeof(err));
@@ -426,10 +428,11 @@ static void test_strip_and_fan(void** state)
     const float p[15] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0, 0, 2, 0};
     for (int i = 0; i < 15; ++i)
         put_f32(&b, p[i]);
-    char* text = make_gltf(&b, "\"bufferViews\":[{\"buffer\":0,\"byteLength\":60}],"
-                               "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":5,\"type\":\"VEC3\"}],"
-                               "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0},\"mode\":5},"
-                               "{\"attributes\":{\"POSITION\":0},\"mode\":6}]}],\"nodes\":[{\"mesh\":0}]");
+    char* text = make_gltf(&b,
+                           "\"bufferViews\":[{\"buffer\":0,\"byteLength\":60}],"
+                           "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":5,\"type\":\"VEC3\"}],"
+                           "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0},\"mode\":5},"
+                           "{\"attributes\":{\"POSITION\":0},\"mode\":6}]}],\"nodes\":[{\"mesh\":0}]");
     vb_mesh* m = NULL;
     vb_error err;
     memset(&err, 0, sizeof(err));
@@ -524,8 +527,10 @@ static void test_extension_errors(void** state)
     (void)state;
     blob b = triangle_blob(0.0f);
     char body[2048];
-    snprintf(body, sizeof(body), "\"extensionsUsed\":[\"KHR_draco_mesh_compression\"],"
-                                 "\"extensionsRequired\":[\"KHR_draco_mesh_compression\"],%s", triangle_body);
+    snprintf(body, sizeof(body),
+             "\"extensionsUsed\":[\"KHR_draco_mesh_compression\"],"
+             "\"extensionsRequired\":[\"KHR_draco_mesh_compression\"],%s",
+             triangle_body);
     char* text = make_gltf(&b, body);
     expect_error(text, NULL, NULL, VB_E_UNSUPPORTED, "gltfpack");
     expect_error(text, NULL, NULL, VB_E_UNSUPPORTED, "KHR_draco_mesh_compression");
@@ -540,16 +545,18 @@ static void test_extension_errors(void** state)
     /* meshopt data behind an optional extension: the plain range would be garbage */
     snprintf(body, sizeof(body), "%s", triangle_body);
     char* view0 = strstr(body, "\"byteLength\":36}");
-    const char tail[] = "\"byteLength\":36,\"extensions\":{\"EXT_meshopt_compression\":{\"buffer\":0,"
-                        "\"byteLength\":36,\"byteStride\":12,\"count\":3,\"mode\":\"ATTRIBUTES\"}}}";
+    const char tail[] =
+        "\"byteLength\":36,\"extensions\":{\"EXT_meshopt_compression\":{\"buffer\":0,"
+        "\"byteLength\":36,\"byteStride\":12,\"count\":3,\"mode\":\"ATTRIBUTES\"}}}";
     char rest[2048];
     snprintf(rest, sizeof(rest), "%s", view0 + strlen("\"byteLength\":36}"));
     snprintf(view0, sizeof(body) - (size_t)(view0 - body), "%s%s", tail, rest);
     char body2[4096];
     snprintf(body2, sizeof(body2), "\"extensionsUsed\":[\"EXT_meshopt_compression\"],%s", body);
     text = make_gltf(&b, body2);
-    expect_error(text, NULL, NULL, VB_E_UNSUPPORTED, "bufferView 0 is EXT_meshopt_compression-compressed; "
-                                                     "decompress first, e.g. gltfpack -i IN -o OUT -noq");
+    expect_error(text, NULL, NULL, VB_E_UNSUPPORTED,
+                 "bufferView 0 is EXT_meshopt_compression-compressed; "
+                 "decompress first, e.g. gltfpack -i IN -o OUT -noq");
     free(text);
 }
 
@@ -609,8 +616,8 @@ static void test_glb(void** state)
 static void test_uri_confinement(void** state)
 {
     (void)state;
-    const char* bad[] = {"../x.bin", "/etc/passwd", "http://h/x.bin", "..%2fx.bin", "sub/../../x.bin",
-                         "file:///etc/passwd", "%2e%2e/x.bin", "C:x.bin", "data:text/x,abc"};
+    const char* bad[] = {"../x.bin",           "/etc/passwd",  "http://h/x.bin", "..%2fx.bin",     "sub/../../x.bin",
+                         "file:///etc/passwd", "%2e%2e/x.bin", "C:x.bin",        "data:text/x,abc"};
     for (size_t i = 0; i < sizeof(bad) / sizeof(bad[0]); ++i) {
         char text[1024];
         snprintf(text, sizeof(text),
@@ -623,8 +630,7 @@ static void test_uri_confinement(void** state)
     /* from memory without a directory, no external file at all */
     char text[1024];
     snprintf(text, sizeof(text),
-             "{\"asset\":{\"version\":\"2.0\"},\"buffers\":[{\"byteLength\":44,\"uri\":\"x.bin\"}],%s}",
-             triangle_body);
+             "{\"asset\":{\"version\":\"2.0\"},\"buffers\":[{\"byteLength\":44,\"uri\":\"x.bin\"}],%s}", triangle_body);
     expect_error(text, NULL, NULL, VB_E_INPUT, "buffer 0 uri \"x.bin\" names an external file");
 
     /* tinygltf's fallback to the current directory is closed: fb.bin sits in the cwd, not
@@ -681,15 +687,15 @@ static void test_clearcoat_selects(void** state)
 {
     (void)state;
     blob b = triangle_blob(0.0f);
-    char* text = make_gltf(
-        &b, "\"bufferViews\":[{\"buffer\":0,\"byteLength\":36}],"
-            "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\"}],"
-            "\"extensionsUsed\":[\"KHR_materials_clearcoat\"],"
-            "\"materials\":[{\"extensions\":{\"KHR_materials_clearcoat\":{\"clearcoatFactor\":1,"
-            "\"clearcoatNormalTexture\":{\"index\":0,\"texCoord\":1}}}},{}],"
-            "\"textures\":[{\"source\":0}],\"images\":[{\"uri\":\"n.png\"}],"
-            "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0},\"material\":0},"
-            "{\"attributes\":{\"POSITION\":0},\"material\":1}]}],\"nodes\":[{\"mesh\":0}]");
+    char* text = make_gltf(&b,
+                           "\"bufferViews\":[{\"buffer\":0,\"byteLength\":36}],"
+                           "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\"}],"
+                           "\"extensionsUsed\":[\"KHR_materials_clearcoat\"],"
+                           "\"materials\":[{\"extensions\":{\"KHR_materials_clearcoat\":{\"clearcoatFactor\":1,"
+                           "\"clearcoatNormalTexture\":{\"index\":0,\"texCoord\":1}}}},{}],"
+                           "\"textures\":[{\"source\":0}],\"images\":[{\"uri\":\"n.png\"}],"
+                           "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0},\"material\":0},"
+                           "{\"attributes\":{\"POSITION\":0},\"material\":1}]}],\"nodes\":[{\"mesh\":0}]");
     vb_mesh* m = NULL;
     vb_mesh_info info;
     vb_error err;
@@ -717,8 +723,9 @@ static void test_clearcoat_selects(void** state)
 static void test_obj_quad(void** state)
 {
     (void)state;
-    const char obj[] = "# a quad\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
-                       "vt 0 0\nvt 1 0\nvt 1 1\nvt 0.25 0.75\nf 1/1 2/2 3/3 4/4\n";
+    const char obj[] =
+        "# a quad\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
+        "vt 0 0\nvt 1 0\nvt 1 1\nvt 0.25 0.75\nf 1/1 2/2 3/3 4/4\n";
     vb_mesh_read_options ro;
     memset(&ro, 0, sizeof(ro));
     ro.want_texcoords = 1;
@@ -769,11 +776,12 @@ static void test_obj_matches_gltf(void** state)
     for (int i = 0; i < 6; ++i)
         put_f32(&b, uv[i]);
     char* text = make_gltf(
-        &b, "\"bufferViews\":[{\"buffer\":0,\"byteLength\":36},{\"buffer\":0,\"byteOffset\":36,\"byteLength\":24}],"
-            "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\"},"
-            "{\"bufferView\":1,\"componentType\":5126,\"count\":3,\"type\":\"VEC2\"}],"
-            "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0,\"TEXCOORD_0\":1}}]}],"
-            "\"nodes\":[{\"mesh\":0}]");
+        &b,
+        "\"bufferViews\":[{\"buffer\":0,\"byteLength\":36},{\"buffer\":0,\"byteOffset\":36,\"byteLength\":24}],"
+        "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\"},"
+        "{\"bufferView\":1,\"componentType\":5126,\"count\":3,\"type\":\"VEC2\"}],"
+        "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0,\"TEXCOORD_0\":1}}]}],"
+        "\"nodes\":[{\"mesh\":0}]");
     vb_mesh_read_options ro;
     memset(&ro, 0, sizeof(ro));
     ro.want_texcoords = 1;
@@ -796,8 +804,9 @@ static void test_obj_matches_gltf(void** state)
 static void test_obj_mtllib_confined(void** state)
 {
     (void)state;
-    const char obj[] = "mtllib ../escape.mtl\nmtllib /etc/passwd\nmtllib o1.mtl\nusemtl red\n"
-                       "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 2\nf 1//1 2//1 3//1\no second\nf 1//1 3//1 2//1\n";
+    const char obj[] =
+        "mtllib ../escape.mtl\nmtllib /etc/passwd\nmtllib o1.mtl\nusemtl red\n"
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 2\nf 1//1 2//1 3//1\no second\nf 1//1 3//1 2//1\n";
     const char mtl[] = "newmtl red\nKd 1 0 0\n";
     write_file(tmp_path("o1.obj"), obj, strlen(obj));
     write_file(tmp_path("o1.mtl"), mtl, strlen(mtl));

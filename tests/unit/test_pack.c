@@ -81,8 +81,8 @@ static error_stats measure(vb_format f)
         assert_true(out[3] == 1.0f);
     }
     s.mean /= SAMPLES;
-    print_message("[ quantize ] %-8s mean %.4f deg  max %.4f deg  %.1f ns/texel\n", info->name, s.mean,
-                  s.max, s.ns_per_texel);
+    print_message("[ quantize ] %-8s mean %.4f deg  max %.4f deg  %.1f ns/texel\n", info->name, s.mean, s.max,
+                  s.ns_per_texel);
     free(in);
     free(packed);
     return s;
@@ -129,8 +129,7 @@ static void quantize_rgba8u(void** state)
 {
     (void)state;
     error_stats s = measure(VB_FORMAT_RGBA8U), s8 = measure(VB_FORMAT_RGBA8);
-    print_message("[ quantize ] rgba8u - rgba8: mean %+.4f deg  max %+.4f deg\n", s.mean - s8.mean,
-                  s.max - s8.max);
+    print_message("[ quantize ] rgba8u - rgba8: mean %+.4f deg  max %+.4f deg\n", s.mean - s8.mean, s.max - s8.max);
     assert_true(s.mean <= 0.06);
     assert_true(s.max <= 0.33); /* atan(sqrt(2)/255) = 0.318 along an axis */
 
@@ -168,8 +167,15 @@ static void quantize_rgba32f(void** state)
 static void format_table(void** state)
 {
     (void)state;
-    static const struct { const char* name; uint32_t vk; uint32_t bytes; } expect[VB_FORMAT_COUNT] = {
-        {"rgba8", 38, 4}, {"rgb10a2", 64, 4}, {"rgba16f", 97, 8}, {"rgba32f", 109, 16}, {"rgba8u", 37, 4}};
+    static const struct {
+        const char* name;
+        uint32_t vk;
+        uint32_t bytes;
+    } expect[VB_FORMAT_COUNT] = {{"rgba8", 38, 4},
+                                 {"rgb10a2", 64, 4},
+                                 {"rgba16f", 97, 8},
+                                 {"rgba32f", 109, 16},
+                                 {"rgba8u", 37, 4}};
     for (int f = 0; f < VB_FORMAT_COUNT; ++f) {
         const vb_format_info* info = vb_format_get((vb_format)f);
         assert_non_null(info);
@@ -270,8 +276,10 @@ static void empty_and_w(void** state)
     assert_int_equal(le32(b), 128u | 128u << 8 | 0u << 16 | 0u << 24);
     vb_unpack_texel(VB_FORMAT_RGBA8U, b, out);
     assert_true(out[2] == -1.0f && out[3] == -1.0f);
-    static const struct { uint8_t a; float w; } alpha[] = {{0, -1}, {63, -1}, {64, 0}, {128, 0}, {191, 0},
-                                                            {192, 1}, {255, 1}};
+    static const struct {
+        uint8_t a;
+        float w;
+    } alpha[] = {{0, -1}, {63, -1}, {64, 0}, {128, 0}, {191, 0}, {192, 1}, {255, 1}};
     for (size_t i = 0; i < sizeof(alpha) / sizeof(alpha[0]); ++i) {
         const uint8_t t8[4] = {255, 128, 128, alpha[i].a};
         vb_unpack_texel(VB_FORMAT_RGBA8U, t8, out);
@@ -322,15 +330,37 @@ static void non_finite_is_empty(void** state)
 static void half_known_values(void** state)
 {
     (void)state;
-    static const struct { float f; uint16_t h; } to_half[] = {
-        {0.0f, 0x0000}, {-0.0f, 0x8000}, {1.0f, 0x3c00}, {-2.0f, 0xc000}, {0.5f, 0x3800},
-        {65504.0f, 0x7bff}, {65519.99f, 0x7bff}, {65520.0f, 0x7c00}, {1e6f, 0x7c00}, {-1e30f, 0xfc00},
-        {0x1p-14f, 0x0400}, {0x1p-24f, 0x0001}, {0x1p-25f, 0x0000} /* tie -> even 0 */,
-        {0x1.8p-25f, 0x0001}, {0x3p-25f, 0x0002} /* 1.5 units: tie -> even 2 */, {0x1.ff8p-15f, 0x03ff},
+    static const struct {
+        float f;
+        uint16_t h;
+    } to_half[] = {
+        {0.0f, 0x0000},
+        {-0.0f, 0x8000},
+        {1.0f, 0x3c00},
+        {-2.0f, 0xc000},
+        {0.5f, 0x3800},
+        {65504.0f, 0x7bff},
+        {65519.99f, 0x7bff},
+        {65520.0f, 0x7c00},
+        {1e6f, 0x7c00},
+        {-1e30f, 0xfc00},
+        {0x1p-14f, 0x0400},
+        {0x1p-24f, 0x0001},
+        {0x1p-25f, 0x0000} /* tie -> even 0 */,
+        {0x1.8p-25f, 0x0001},
+        {0x3p-25f, 0x0002} /* 1.5 units: tie -> even 2 */,
+        {0x1.ff8p-15f, 0x03ff},
         {0x1.ffcp-15f, 0x0400} /* rounds up into the normals */,
-        {1.0f + 0x1p-11f, 0x3c00} /* tie -> even */, {1.0f + 0x3p-11f, 0x3c02}, {1.0f + 0x1p-10f, 0x3c01},
-        {0.1f, 0x2e66}, {1.0f / 3.0f, 0x3555}, {-0.7071068f, 0xb9a8}, {INFINITY, 0x7c00},
-        {-INFINITY, 0xfc00}, {1e-30f, 0x0000}, {-1e-30f, 0x8000},
+        {1.0f + 0x1p-11f, 0x3c00} /* tie -> even */,
+        {1.0f + 0x3p-11f, 0x3c02},
+        {1.0f + 0x1p-10f, 0x3c01},
+        {0.1f, 0x2e66},
+        {1.0f / 3.0f, 0x3555},
+        {-0.7071068f, 0xb9a8},
+        {INFINITY, 0x7c00},
+        {-INFINITY, 0xfc00},
+        {1e-30f, 0x0000},
+        {-1e-30f, 0x8000},
     };
     for (size_t i = 0; i < sizeof(to_half) / sizeof(to_half[0]); ++i) {
         uint16_t h = vb_half_from_float(to_half[i].f);
@@ -342,10 +372,12 @@ static void half_known_values(void** state)
     assert_int_equal(hn & 0x7c00, 0x7c00);
     assert_true((hn & 0x03ff) != 0);
 
-    static const struct { uint16_t h; float f; } to_float[] = {
-        {0x3c00, 1.0f}, {0xc000, -2.0f}, {0x7bff, 65504.0f}, {0x0400, 0x1p-14f}, {0x0001, 0x1p-24f},
-        {0x03ff, 0x1.ff8p-15f}, {0x8001, -0x1p-24f}, {0x3555, 0x1.554p-2f}, {0x7c00, INFINITY},
-        {0xfc00, -INFINITY},
+    static const struct {
+        uint16_t h;
+        float f;
+    } to_float[] = {
+        {0x3c00, 1.0f},         {0xc000, -2.0f},     {0x7bff, 65504.0f},    {0x0400, 0x1p-14f}, {0x0001, 0x1p-24f},
+        {0x03ff, 0x1.ff8p-15f}, {0x8001, -0x1p-24f}, {0x3555, 0x1.554p-2f}, {0x7c00, INFINITY}, {0xfc00, -INFINITY},
     };
     for (size_t i = 0; i < sizeof(to_float) / sizeof(to_float[0]); ++i)
         assert_true(vb_half_to_float(to_float[i].h) == to_float[i].f);
@@ -419,8 +451,19 @@ static void round_trip_directions(void** state)
     (void)state;
     const double s3 = 1.0 / sqrt(3.0), s2 = 1.0 / sqrt(2.0);
     const double dirs[][3] = {
-        {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {-1, 0, 0}, {0, -1, 0}, {0, 0, -1}, {s3, s3, s3}, {-s3, s3, -s3},
-        {s2, s2, 0}, {0, -s2, s2}, {0.6, 0.8, 0}, {0.48, 0.6, 0.64}, {0.999, 0.0447101778, 0},
+        {1, 0, 0},
+        {0, 1, 0},
+        {0, 0, 1},
+        {-1, 0, 0},
+        {0, -1, 0},
+        {0, 0, -1},
+        {s3, s3, s3},
+        {-s3, s3, -s3},
+        {s2, s2, 0},
+        {0, -s2, s2},
+        {0.6, 0.8, 0},
+        {0.48, 0.6, 0.64},
+        {0.999, 0.0447101778, 0},
     };
     const double bound[VB_FORMAT_COUNT] = {0.32, 0.1, 0.025, 1e-4, 0.33};
     for (int f = 0; f < VB_FORMAT_COUNT; ++f)
@@ -524,7 +567,8 @@ static void blend_of_neighbours(void** state)
         print_message("[ blend    ] %-8s mean %.4f deg  max %.4f deg  lengths %.3f..%.3f\n",
                       vb_format_get((vb_format)f)->name, mean, max, len_min, len_max);
         assert_true(mean <= bound[f]);
-        if (f == VB_FORMAT_RGBA8 || f == VB_FORMAT_RGBA8U) /* largest code 104..127 (209..255): |xyz| in [0.82, sqrt(3)] */
+        if (f == VB_FORMAT_RGBA8 ||
+            f == VB_FORMAT_RGBA8U) /* largest code 104..127 (209..255): |xyz| in [0.82, sqrt(3)] */
             assert_true(len_min >= 0.8 && len_max <= 1.74);
         else if (f == VB_FORMAT_RGB10A2) /* unit length, give or take 8 odd codes of ~590 */
             assert_true(len_min >= 0.965 && len_max <= 1.035);
@@ -536,18 +580,12 @@ static void blend_of_neighbours(void** state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(format_table),
-        cmocka_unit_test(empty_and_w),
-        cmocka_unit_test(non_finite_is_empty),
-        cmocka_unit_test(half_known_values),
-        cmocka_unit_test(half_matches_reference),
-        cmocka_unit_test(round_trip_directions),
-        cmocka_unit_test(quantize_rgba8),
-        cmocka_unit_test(quantize_rgb10a2),
-        cmocka_unit_test(quantize_rgba8u),
-        cmocka_unit_test(quantize_rgba16f),
-        cmocka_unit_test(quantize_rgba32f),
-        cmocka_unit_test(blend_of_neighbours),
+        cmocka_unit_test(format_table),           cmocka_unit_test(empty_and_w),
+        cmocka_unit_test(non_finite_is_empty),    cmocka_unit_test(half_known_values),
+        cmocka_unit_test(half_matches_reference), cmocka_unit_test(round_trip_directions),
+        cmocka_unit_test(quantize_rgba8),         cmocka_unit_test(quantize_rgb10a2),
+        cmocka_unit_test(quantize_rgba8u),        cmocka_unit_test(quantize_rgba16f),
+        cmocka_unit_test(quantize_rgba32f),       cmocka_unit_test(blend_of_neighbours),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -68,8 +68,8 @@ static void test_fifo_never_blocks(void** state)
 static void test_obj_numbers(void** state)
 {
     (void)state;
-    static const char* const bad[] = {"v nan 0 0\n", "v 0 -inf 0\n", "vt 0 NaN\n", "vn 0 0 1x\n", "v 1e999 0 0\n",
-                                      "v 0x1p3 0 0\n"};
+    static const char* const bad[] = {"v nan 0 0\n", "v 0 -inf 0\n",  "vt 0 NaN\n",
+                                      "vn 0 0 1x\n", "v 1e999 0 0\n", "v 0x1p3 0 0\n"};
     for (size_t i = 0; i < sizeof(bad) / sizeof(bad[0]); ++i) {
         char text[256];
         int n = snprintf(text, sizeof(text), "v 0 0 0\nv 1 0 0\nv 0 1 0\n%sf 1 2 3\n", bad[i]);

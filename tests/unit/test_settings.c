@@ -130,11 +130,13 @@ static void test_bake_text_hash_keys(void** state)
     job.output_path = "o.ktx2";
     char text[512], hash[512];
     vb_bake_options_text(&job, VB_IN_KTX2, text, sizeof(text));
-    assert_string_equal(text, "--format rgba8 --tangent dpdu --seam-order lsq --fill neighbors --orthogonalize auto "
-                              "--uv-origin top-left --pad 0");
+    assert_string_equal(text,
+                        "--format rgba8 --tangent dpdu --seam-order lsq --fill neighbors --orthogonalize auto "
+                        "--uv-origin top-left --pad 0");
     vb_bake_hash_fields(&job, VB_IN_KTX2, hash, sizeof(hash));
-    assert_string_equal(hash, " format=0 tangent=0 seam=3 fill=0 ortho=0 origin=0 pad=0 all=0 zstd=0 bitangent=0 "
-                              "mesh=1");
+    assert_string_equal(hash,
+                        " format=0 tangent=0 seam=3 fill=0 ortho=0 origin=0 pad=0 all=0 zstd=0 bitangent=0 "
+                        "mesh=1");
     job.mesh_path = NULL;
     job.format = VB_FORMAT_RGBA16F;
     job.bake.tangent = VB_TANGENT_GRADU;
@@ -147,19 +149,21 @@ static void test_bake_text_hash_keys(void** state)
     job.bitangent = 1;
     job.zstd_level = 5;
     vb_bake_options_text(&job, VB_IN_VDB, text, sizeof(text)); /* a .vdb has no packing */
-    assert_string_equal(text, "--tangent gradu --seam-order 2 --fill none --orthogonalize off --uv-origin bottom-left "
-                              "--pad 3 --all-primitives --no-mesh");
+    assert_string_equal(text,
+                        "--tangent gradu --seam-order 2 --fill none --orthogonalize off --uv-origin bottom-left "
+                        "--pad 3 --all-primitives --no-mesh");
     vb_bake_hash_fields(&job, VB_IN_VDB, hash, sizeof(hash));
-    assert_string_equal(hash, " format=0 tangent=1 seam=2 fill=1 ortho=2 origin=1 pad=3 all=1 zstd=0 bitangent=1 "
-                              "mesh=0");
+    assert_string_equal(hash,
+                        " format=0 tangent=1 seam=2 fill=1 ortho=2 origin=1 pad=3 all=1 zstd=0 bitangent=1 "
+                        "mesh=0");
     vb_kv kv[VB_SET_COUNT];
     char values[VB_SET_COUNT][32];
     size_t n = vb_bake_metadata(&job, VB_IN_KTX2, kv, values);
-    const char* want[][2] = {{"volbake.format", "rgba16f"}, {"volbake.tangent", "gradu"},
-                             {"volbake.seamOrder", "2"},    {"volbake.fill", "none"},
-                             {"volbake.orthogonalize", "off"}, {"volbake.uvOrigin", "bottom-left"},
-                             {"volbake.pad", "3"},          {"volbake.allPrimitives", "on"},
-                             {"volbake.zstd", "5"},         {"volbake.noMesh", "on"}};
+    const char* want[][2] = {
+        {"volbake.format", "rgba16f"}, {"volbake.tangent", "gradu"},     {"volbake.seamOrder", "2"},
+        {"volbake.fill", "none"},      {"volbake.orthogonalize", "off"}, {"volbake.uvOrigin", "bottom-left"},
+        {"volbake.pad", "3"},          {"volbake.allPrimitives", "on"},  {"volbake.zstd", "5"},
+        {"volbake.noMesh", "on"}};
     assert_int_equal(n, sizeof(want) / sizeof(want[0]));
     for (size_t i = 0; i < n; ++i) {
         assert_string_equal(kv[i].key, want[i][0]);
@@ -177,8 +181,9 @@ static void test_bake_text_hash_keys(void** state)
 static void test_legacy_options_text(void** state)
 {
     (void)state;
-    const char* old = "--format rgb10a2 --tangent gradu --seam-order 1 --fill none --orthogonalize on "
-                      "--uv-origin bottom-left --pad 12 --all-primitives";
+    const char* old =
+        "--format rgb10a2 --tangent gradu --seam-order 1 --fill none --orthogonalize on "
+        "--uv-origin bottom-left --pad 12 --all-primitives";
     vb_setting_value v;
     assert_int_equal(vb_setting_from_options(old, VB_SET_UV_ORIGIN, &v), 1);
     assert_int_equal(v.i, VB_UV_BOTTOM_LEFT);
@@ -209,9 +214,8 @@ static void test_legacy_options_text(void** state)
                                         VB_SET_UV_ORIGIN, &v),
                      2);
     assert_int_equal(v.i, VB_UV_BOTTOM_LEFT);
-    assert_int_equal(vb_texture_setting("volbake.options=--tangent dpdu --uv-origin bottom-left\n", VB_SET_UV_ORIGIN,
-                                        &v),
-                     1);
+    assert_int_equal(
+        vb_texture_setting("volbake.options=--tangent dpdu --uv-origin bottom-left\n", VB_SET_UV_ORIGIN, &v), 1);
     assert_int_equal(v.i, VB_UV_BOTTOM_LEFT);
     assert_int_equal(vb_texture_setting("volbake.generator=x\n", VB_SET_UV_ORIGIN, &v), 0);
     assert_int_equal(v.i, VB_UV_TOP_LEFT);
@@ -220,10 +224,8 @@ static void test_legacy_options_text(void** state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_enum_round_trip),
-        cmocka_unit_test(test_defaults),
-        cmocka_unit_test(test_range_errors),
-        cmocka_unit_test(test_bake_text_hash_keys),
+        cmocka_unit_test(test_enum_round_trip),     cmocka_unit_test(test_defaults),
+        cmocka_unit_test(test_range_errors),        cmocka_unit_test(test_bake_text_hash_keys),
         cmocka_unit_test(test_legacy_options_text),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -12,7 +12,7 @@ static void percentile_nearest_rank(void** state)
     assert_true(vb__percentile(v, 10, 0.51) == 6.0);  /* rank ceil(5.1) = 6 */
     assert_true(vb__percentile(v, 10, 0.95) == 10.0); /* rank ceil(9.5) = 10 */
     assert_true(vb__percentile(v, 10, 0.99) == 10.0);
-    assert_true(vb__percentile(v, 10, 0.10) == 1.0);  /* 0.1 * 10 == 1.0 in double: rank 1 */
+    assert_true(vb__percentile(v, 10, 0.10) == 1.0); /* 0.1 * 10 == 1.0 in double: rank 1 */
     assert_true(vb__percentile(v, 10, 0.11) == 2.0);
     double w[100];
     for (int i = 0; i < 100; ++i)

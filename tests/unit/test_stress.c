@@ -67,9 +67,9 @@ static void exact_dpdu(const linear_field* f, double t[3])
 }
 
 typedef struct bake_result {
-    float* t;              /* 4 floats a slot */
+    float* t; /* 4 floats a slot */
     vb_bake_stats stats;
-    double max_deg;        /* over baked texels with a tangent, against exact (when given) */
+    double max_deg; /* over baked texels with a tangent, against exact (when given) */
     uint64_t with_tangent, zero, nonfinite;
 } bake_result;
 
@@ -131,7 +131,8 @@ static void stress_voxel_sizes_and_transforms(void** state)
         assert_int_equal(r.nonfinite, 0);
         assert_int_equal(r.with_tangent, (uint64_t)n * n * n);
         assert_true(r.max_deg < 2e-3); /* float32 input rounding only */
-        snprintf(line, sizeof(line), "exact, max %.2g deg over %llu texels", r.max_deg, (unsigned long long)r.with_tangent);
+        snprintf(line, sizeof(line), "exact, max %.2g deg over %llu texels", r.max_deg,
+                 (unsigned long long)r.with_tangent);
         char which[64];
         snprintf(which, sizeof(which), "voxel size %g", sizes[i]);
         table(which, line);
@@ -383,8 +384,8 @@ static void stress_bad_triangles_and_outside(void** state)
     /* degenerate (a point, a line), duplicate and NaN triangles among good ones */
     vb_mesh* m;
     assert_int_equal(vb_mesh_create(7, 6, 1, 0, 0, &m, NULL), VB_OK);
-    const float p[21] = {-0.4f, -0.4f, 0.05f, 0.4f, -0.4f, 0.05f, 0.4f, 0.4f, 0.05f, -0.4f, 0.4f, 0.05f,
-                         0.1f,  0.1f,  0.05f, 0.2f, 0.2f,  0.05f, NAN,  0,    0};
+    const float p[21] = {-0.4f, -0.4f, 0.05f, 0.4f,  -0.4f, 0.05f, 0.4f,  0.4f, 0.05f, -0.4f, 0.4f,
+                         0.05f, 0.1f,  0.1f,  0.05f, 0.2f,  0.2f,  0.05f, NAN,  0,     0};
     memcpy(m->positions, p, sizeof(p));
     const uint32_t idx[18] = {0, 1, 2, 0, 2, 3, 0, 1, 2, 4, 4, 4, 4, 5, 4, 0, 1, 6};
     memcpy(m->indices, idx, sizeof(idx));
@@ -435,8 +436,7 @@ static void stress_million_triangles(void** state)
     assert_true(r.stats.baked > 0 && r.stats.unresolved == 0);
     char which[64], line[160];
     snprintf(which, sizeof(which), "mesh of %zu triangles", m->triangle_count);
-    snprintf(line, sizeof(line), "%llu texels baked, active set + bake %.2f s",
-             (unsigned long long)r.stats.baked,
+    snprintf(line, sizeof(line), "%llu texels baked, active set + bake %.2f s", (unsigned long long)r.stats.baked,
              (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec));
     table(which, line);
     free(r.t);

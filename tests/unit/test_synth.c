@@ -83,7 +83,9 @@ static void mesh_tangent_frame(void** state)
     (void)state;
     for (int shape = 0; shape < VB_SHAPE_ANALYTIC_COUNT; ++shape)
         for (int variant = 0; variant < 2; ++variant) {
-            vb_synth_options o = {.shape = (vb_synth_shape)shape, .mirror = variant, .skew = variant ? 0.3 : 0.0,
+            vb_synth_options o = {.shape = (vb_synth_shape)shape,
+                                  .mirror = variant,
+                                  .skew = variant ? 0.3 : 0.0,
                                   .zones = 3};
             vb_mesh* m;
             vb_synth_report rep;
@@ -243,7 +245,7 @@ static void mesh_is_watertight(void** state)
         for (size_t i = 1; i < m->vertex_count; ++i)
             shared_vertices += memcmp(&m->positions[0], &m->positions[3 * i], 3 * sizeof(float)) == 0;
         assert_true(shared_vertices >= 1); /* the zone at s = 1 duplicates vertex 0 (s = 0) */
-        if (shape == VB_SHAPE_CYLINDER) /* 2 x (8 + 8 + 15) rim segments: K = 3 mirrored, 30 segments */
+        if (shape == VB_SHAPE_CYLINDER)    /* 2 x (8 + 8 + 15) rim segments: K = 3 mirrored, 30 segments */
             assert_int_equal(open, 2 * (8 + 8 + 15));
         free(e);
         vb_mesh_free(m);
@@ -256,13 +258,19 @@ static void zone_counts(void** state)
 {
     (void)state;
     /* torus: 2K (v wraps at t = 0 and is cut at t = 0.5 too); sphere, cylinder: K */
-    const struct { vb_synth_shape shape; int zones, mirror; uint32_t expect; } cases[] = {
-        {VB_SHAPE_TORUS, 0, 0, 4},  {VB_SHAPE_TORUS, 2, 0, 4},    {VB_SHAPE_TORUS, 3, 1, 6},
-        {VB_SHAPE_SPHERE, 3, 0, 3}, {VB_SHAPE_SPHERE, 2, 1, 2},   {VB_SHAPE_CYLINDER, 5, 1, 5},
+    const struct {
+        vb_synth_shape shape;
+        int zones, mirror;
+        uint32_t expect;
+    } cases[] = {
+        {VB_SHAPE_TORUS, 0, 0, 4},    {VB_SHAPE_TORUS, 2, 0, 4},  {VB_SHAPE_TORUS, 3, 1, 6},
+        {VB_SHAPE_SPHERE, 3, 0, 3},   {VB_SHAPE_SPHERE, 2, 1, 2}, {VB_SHAPE_CYLINDER, 5, 1, 5},
         {VB_SHAPE_CYLINDER, 4, 0, 4},
     };
     for (size_t c = 0; c < sizeof(cases) / sizeof(cases[0]); ++c) {
-        vb_synth_options o = {.shape = cases[c].shape, .zones = cases[c].zones, .mirror = cases[c].mirror,
+        vb_synth_options o = {.shape = cases[c].shape,
+                              .zones = cases[c].zones,
+                              .mirror = cases[c].mirror,
                               .resolution = 32};
         vb_volume* vol;
         vb_synth_report rep;
@@ -336,7 +344,7 @@ static void texel_uv_is_closest_point(void** state)
                 for (int q = 0; q < 3; ++q)
                     d[q] = p[q] - P[q];
                 cross3(d, N, x);
-                assert_near(len3(x), 0.0, 2e-6);          /* on the normal line */
+                assert_near(len3(x), 0.0, 2e-6);              /* on the normal line */
                 assert_true(fabs(dot3(d, N)) <= band + 1e-9); /* within the band */
                 assert_near(unit_angle_deg(N, Nx), 0.0, 1e-3);
                 ++sampled;
@@ -395,8 +403,8 @@ static void texel_gradients(void** state)
                 if (!b->zone[s])
                     continue;
                 double g[3], ge[3], p[3], diff[3];
-                if (!fd_gradient(vol, b->origin[0] + (s & 7), b->origin[1] + ((s >> 3) & 7), b->origin[2] + (s >> 6),
-                                 0, g))
+                if (!fd_gradient(vol, b->origin[0] + (s & 7), b->origin[1] + ((s >> 3) & 7), b->origin[2] + (s >> 6), 0,
+                                 g))
                     continue;
                 texel_world(vol, b, s, p);
                 torus_grad_u(p, o.skew, ge);
@@ -631,7 +639,7 @@ static void bad_options(void** state)
 {
     (void)state;
     const vb_synth_options bad[] = {
-        {.shape = VB_SHAPE_COUNT}, {.resolution = -4}, {.band = -1}, {.skew = NAN},
+        {.shape = VB_SHAPE_COUNT}, {.resolution = -4},   {.band = -1},  {.skew = NAN},
         {.voxel_size = -0.1},      {.mesh_segments = 2}, {.zones = -3},
     };
     for (size_t i = 0; i < sizeof(bad) / sizeof(bad[0]); ++i) {
@@ -771,8 +779,13 @@ static void run_writes_the_asset(void** state)
     (void)state;
     char prefix[600], path[700];
     snprintf(prefix, sizeof(prefix), "%s/synth_torus", unit_tmpdir());
-    vb_synth_options o = {.shape = VB_SHAPE_TORUS, .resolution = 24, .mesh_segments = 24, .mirror = 1, .skew = 0.2,
-                          .rotate = 1, .generator = "volbake test"};
+    vb_synth_options o = {.shape = VB_SHAPE_TORUS,
+                          .resolution = 24,
+                          .mesh_segments = 24,
+                          .mirror = 1,
+                          .skew = 0.2,
+                          .rotate = 1,
+                          .generator = "volbake test"};
     vb_synth_report rep;
     vb_error err = {0};
     vb_result r = vb_synth_run(&o, prefix, &rep, &err);
@@ -836,8 +849,8 @@ static void run_writes_the_asset(void** state)
         const vb_brick* b = vb_volume_brick_const(v0, bi);
         for (int sl = 0; sl < VB_BRICK_TEXELS; ++sl) {
             float u, v;
-            int32_t z = vb_volume_get(v1, b->origin[0] + (sl & 7), b->origin[1] + ((sl >> 3) & 7), b->origin[2] + (sl >> 6),
-                                      &u, &v);
+            int32_t z = vb_volume_get(v1, b->origin[0] + (sl & 7), b->origin[1] + ((sl >> 3) & 7),
+                                      b->origin[2] + (sl >> 6), &u, &v);
             assert_int_equal(z, b->zone[sl]);
             if (z)
                 assert_true(u == b->u[sl] && v == b->v[sl]);
@@ -872,22 +885,14 @@ static void run_writes_the_asset(void** state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(mesh_tangent_frame),
-        cmocka_unit_test(mesh_tangent_is_dpdu),
-        cmocka_unit_test(mesh_handedness),
-        cmocka_unit_test(mesh_is_watertight),
-        cmocka_unit_test(zone_counts),
-        cmocka_unit_test(texel_uv_is_closest_point),
-        cmocka_unit_test(texel_gradients),
-        cmocka_unit_test(skew_changes_gradient_not_tangent),
-        cmocka_unit_test(rotated_transform),
-        cmocka_unit_test(deterministic),
-        cmocka_unit_test(texels_follow_surface),
-        cmocka_unit_test(exact_at_vertices),
-        cmocka_unit_test(shape_names),
-        cmocka_unit_test(bad_options),
-        cmocka_unit_test(out_of_memory),
-        cmocka_unit_test(png_round_trip),
+        cmocka_unit_test(mesh_tangent_frame),    cmocka_unit_test(mesh_tangent_is_dpdu),
+        cmocka_unit_test(mesh_handedness),       cmocka_unit_test(mesh_is_watertight),
+        cmocka_unit_test(zone_counts),           cmocka_unit_test(texel_uv_is_closest_point),
+        cmocka_unit_test(texel_gradients),       cmocka_unit_test(skew_changes_gradient_not_tangent),
+        cmocka_unit_test(rotated_transform),     cmocka_unit_test(deterministic),
+        cmocka_unit_test(texels_follow_surface), cmocka_unit_test(exact_at_vertices),
+        cmocka_unit_test(shape_names),           cmocka_unit_test(bad_options),
+        cmocka_unit_test(out_of_memory),         cmocka_unit_test(png_round_trip),
         cmocka_unit_test(run_writes_the_asset),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -8,8 +8,8 @@
 typedef double (*field_fn)(const double p[3], int which, void* user);
 
 int vb__volume_alloc_normals(vb_volume* vol); /* core-internal */
-vb_result vb__tangents_bake_general(const vb_volume* vol, const vb_bake_options* opt, float* out,
-                                    vb_bake_stats* stats, vb_error* err); /* core-internal: no fast path */
+vb_result vb__tangents_bake_general(const vb_volume* vol, const vb_bake_options* opt, float* out, vb_bake_stats* stats,
+                                    vb_error* err); /* core-internal: no fast path */
 
 static const vb_affine identity = {{1, 0, 0, 0, 1, 0, 0, 0, 1}, {0, 0, 0}};
 
@@ -115,9 +115,9 @@ static void transforms_exact(void** state)
     (void)state;
     const double c30 = cos(0.5236), s30 = sin(0.5236);
     vb_affine xfs[3] = {
-        {{0.1, 0, 0, 0, 2.0, 0, 0, 0, 0.7}, {1, -2, 3}},                        /* anisotropic */
+        {{0.1, 0, 0, 0, 2.0, 0, 0, 0, 0.7}, {1, -2, 3}},                               /* anisotropic */
         {{c30 * 0.3, -s30 * 0.5, 0, s30 * 0.3, c30 * 0.5, 0, 0, 0, 0.2}, {0.5, 0, 0}}, /* rotated + scaled */
-        {{1, 0.6, 0.2, 0, 1, -0.4, 0, 0, 1.5}, {0, 0, 0}},                       /* sheared */
+        {{1, 0.6, 0.2, 0, 1, -0.4, 0, 0, 1.5}, {0, 0, 0}},                             /* sheared */
     };
     linear l = {{0.3, -0.2, 0.9}, {0.1, 0.8, -0.3}, 17.0, -3.0};
     for (int x = 0; x < 3; ++x) {
@@ -286,7 +286,7 @@ static void seam_order_accuracy(void** state)
     o1.tangent = o2.tangent = VB_TANGENT_GRADU;
     float* a = bake(vol, &o1, NULL);
     float* b = bake(vol, &o2, NULL);
-    double exact[3] = {1.0 + 0.1 * 3, 1.0, 0.0};   /* grad u at x = 3 */
+    double exact[3] = {1.0 + 0.1 * 3, 1.0, 0.0};        /* grad u at x = 3 */
     double first[3] = {1.0 + 0.05 * (9 - 4), 1.0, 0.0}; /* u(3) - u(2) = 1 + 0.05*(9-4) */
     assert_dir(texel(vol, b, 3, 4, 4), exact, 1e-4);
     assert_dir(texel(vol, a, 3, 4, 4), first, 1e-4);
@@ -409,8 +409,8 @@ static void zero_gradient_fallback(void** state)
         assert_dir(texel(vol, out, x, 4, 4), ex, 1e-5);
     const float* t1 = texel(vol, out, 1, 4, 4);
     assert_true(t1[0] == 0 && t1[1] == 0 && t1[2] == 0 && t1[3] == 0);
-    assert_int_equal(st.degenerate, 5 * 81);  /* x = 0..4 */
-    assert_int_equal(st.unresolved, 2 * 81);  /* x = 0, 1 */
+    assert_int_equal(st.degenerate, 5 * 81); /* x = 0..4 */
+    assert_int_equal(st.unresolved, 2 * 81); /* x = 0, 1 */
     free(out);
     /* --seam-order lsq (the default) extends the fill across the zone: none is left */
     opt.seam_order = 0;
@@ -599,7 +599,6 @@ static void inactive_skipped(void** state)
     vb_volume_free(vol);
 }
 
-
 /* ---- the float fast path against the double path (src/core/tangent_math.h)
  * Random smooth nonlinear fields (sums of sines on a linear part), zones cut by smooth
  * surfaces, random anisotropic transforms and smooth unit normals: vb_tangents_bake
@@ -632,9 +631,8 @@ static double smooth_eval(const double p[3], int which, void* user)
     const smooth_field* f = (const smooth_field*)user;
     double r = f->lin[which][0] * p[0] + f->lin[which][1] * p[1] + f->lin[which][2] * p[2];
     for (int k = 0; k < 4; ++k)
-        r += f->amp[which][k] *
-             sin(f->freq[which][k][0] * p[0] + f->freq[which][k][1] * p[1] + f->freq[which][k][2] * p[2] +
-                 f->phase[which][k]);
+        r += f->amp[which][k] * sin(f->freq[which][k][0] * p[0] + f->freq[which][k][1] * p[1] +
+                                    f->freq[which][k][2] * p[2] + f->phase[which][k]);
     return r;
 }
 
@@ -747,8 +745,8 @@ static void fast_path_agrees(void** state)
         }
         vb_volume_free(vol);
     }
-    print_message("fast vs double path: %g deg at most, %llu texels over 1e-4 deg, %llu of %llu not bit-equal\n",
-                  worst, (unsigned long long)g_over_1e4, (unsigned long long)differ, (unsigned long long)texels);
+    print_message("fast vs double path: %g deg at most, %llu texels over 1e-4 deg, %llu of %llu not bit-equal\n", worst,
+                  (unsigned long long)g_over_1e4, (unsigned long long)differ, (unsigned long long)texels);
     assert_true(worst <= FAST_TOL_DEG);
     assert_true(g_over_1e4 <= texels / 1000);
     assert_true(differ > texels / 100); /* the fast path did run: float rounding shows */

@@ -419,8 +419,8 @@ static void write_errors(void** state)
 
 /* ------------------------------------------------------------------ tangents, read by pyopenvdb */
 
-static void write_raw_rgba32f(const char* raw_path, const vb_volume* vol, const float* tangents,
-                              const int32_t lo[3], const int32_t hi[3])
+static void write_raw_rgba32f(const char* raw_path, const vb_volume* vol, const float* tangents, const int32_t lo[3],
+                              const int32_t hi[3])
 {
     const uint32_t n[3] = {(uint32_t)(hi[0] - lo[0] + 1), (uint32_t)(hi[1] - lo[1] + 1), (uint32_t)(hi[2] - lo[2] + 1)};
     const size_t count = (size_t)n[0] * n[1] * n[2];
@@ -515,16 +515,17 @@ static void tangents_read_back_by_python(void** state)
 
     /* the bitangent: cross(n, t) * w only where a normal exists */
     assert_true(have_probe);
-    assert_int_equal(run(PYTHON " -c 'import sys, numpy as np, pyopenvdb as v\n"
-                         "g = v.read(sys.argv[1], \"bitangent\")\n"
-                         "ijk = tuple(int(x) for x in sys.argv[2:5])\n"
-                         "want = tuple(np.float32(float.fromhex(x)) for x in sys.argv[5:8])\n"
-                         "a = g.getConstAccessor()\n"
-                         "ok = a.isValueOn(ijk) and tuple(np.float32(a.getValue(ijk))) == want\n"
-                         "sys.exit(0 if ok and g.activeVoxelCount() == int(sys.argv[8]) else 1)' %s %d %d %d %a %a %a %d",
-                         vdb_path, probe[0], probe[1], probe[2], (double)probe_b[0], (double)probe_b[1],
-                         (double)probe_b[2], expect_bitangents),
-                     0);
+    assert_int_equal(
+        run(PYTHON " -c 'import sys, numpy as np, pyopenvdb as v\n"
+                   "g = v.read(sys.argv[1], \"bitangent\")\n"
+                   "ijk = tuple(int(x) for x in sys.argv[2:5])\n"
+                   "want = tuple(np.float32(float.fromhex(x)) for x in sys.argv[5:8])\n"
+                   "a = g.getConstAccessor()\n"
+                   "ok = a.isValueOn(ijk) and tuple(np.float32(a.getValue(ijk))) == want\n"
+                   "sys.exit(0 if ok and g.activeVoxelCount() == int(sys.argv[8]) else 1)' %s %d %d %d %a %a %a %d",
+            vdb_path, probe[0], probe[1], probe[2], (double)probe_b[0], (double)probe_b[1], (double)probe_b[2],
+            expect_bitangents),
+        0);
 
     /* the checker itself catches a wrong texel */
     FILE* f = fopen(raw_path, "r+b");
@@ -540,8 +541,8 @@ static void tangents_read_back_by_python(void** state)
         }
     }
     fclose(f);
-    assert_int_equal(run(PYTHON " %s/vdbcheck.py compare-raw %s %s > %s 2>/dev/null", tools_dir(), vdb_path, raw_path, out),
-                     1);
+    assert_int_equal(
+        run(PYTHON " %s/vdbcheck.py compare-raw %s %s > %s 2>/dev/null", tools_dir(), vdb_path, raw_path, out), 1);
     vb_free(t);
     vb_volume_free(vol);
 }
@@ -632,8 +633,8 @@ static void case_float_zone(void** state)
     assert_int_equal(present_count(vol), 3);
     assert_texel(vol, 0, 0, 0, 1, 0.1f, 0.2f);
     assert_texel(vol, 1, 0, 0, 2, 0.3f, 0.4f);
-    assert_texel(vol, 0, 1, 0, 0, 0, 0);          /* uv active, zone 0: empty */
-    assert_texel(vol, 9, 0, 0, -3, 0.0f, 0.0f);   /* uv by value: the background */
+    assert_texel(vol, 0, 1, 0, 0, 0, 0);        /* uv active, zone 0: empty */
+    assert_texel(vol, 9, 0, 0, -3, 0.0f, 0.0f); /* uv by value: the background */
     vb_volume_free(vol);
 
     expect_error("zone_float_bad.vdb", VB_E_INPUT, "`zone`", "1.5 is not an integer at texel (3,4,5)");
@@ -794,7 +795,8 @@ static void seed_matches_independent_numpy(void** state)
     opt.seam_order = 2;
     assert_int_equal(vb_tangents_bake(back, &opt, t, &stats, &err), VB_OK);
     write_raw_rgba32f(raw_path, back, t, st.index_min, st.index_max);
-    assert_int_equal(run(PYTHON " %s/vdbcheck.py seed %s %s > %s 2>/dev/null", tools_dir(), vdb_path, raw_path, out), 1);
+    assert_int_equal(run(PYTHON " %s/vdbcheck.py seed %s %s > %s 2>/dev/null", tools_dir(), vdb_path, raw_path, out),
+                     1);
     vb_free(t);
     vb_volume_free(back);
     vb_volume_free(vol);

@@ -24,13 +24,13 @@ static inline double unit_angle_deg(const double a[3], const double b[3])
     return atan2(s, d) * (180.0 / 3.14159265358979323846);
 }
 
-#define assert_near(a, b, eps)                                                                          \
-    do {                                                                                                \
-        double unit_a_ = (double)(a), unit_b_ = (double)(b);                                            \
-        if (!(fabs(unit_a_ - unit_b_) <= (eps))) {                                                      \
-            print_error("%s = %.9g, expected %.9g (+- %g)\n", #a, unit_a_, unit_b_, (double)(eps));     \
-            fail();                                                                                     \
-        }                                                                                               \
+#define assert_near(a, b, eps)                                                                                         \
+    do {                                                                                                               \
+        double unit_a_ = (double)(a), unit_b_ = (double)(b);                                                           \
+        if (!(fabs(unit_a_ - unit_b_) <= (eps))) {                                                                     \
+            print_error("%s = %.9g, expected %.9g (+- %g)\n", #a, unit_a_, unit_b_, (double)(eps));                    \
+            fail();                                                                                                    \
+        }                                                                                                              \
     } while (0)
 
 /* A scratch directory under build/ for tests that write files. */
