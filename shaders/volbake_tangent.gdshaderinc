@@ -2,14 +2,21 @@
 // shading language (a shader include).  This file is part of volbake; see src/vb.h for
 // version/license details.
 //
-// The same fetch as shaders/volbake_tangent.glsl (read its header for the method); keep
-// the two in step.  The texture and matrix are uniforms of the including shader, named
+// The same fetch as shaders/volbake_tangent.glsl (read its header for the method: 8
+// texels with texelFetch, groups of corners that belong together, the group with the
+// largest seam-side score (sum of weight * s over its corners minus the same over the
+// other corners, s = the seam side in |w|; the first corner on a tie), its weighted
+// mean, renormalized orthogonal to the shading normal); keep the files in step.  The texture and matrix are uniforms of the including shader, named
 // here (Godot functions take no sampler arguments portably):
 //   volbake_tangents: the Texture3D (ImageTexture3D from the flipbook, or built from the
 //     .raw); linear: no source_color hint; texelFetch ignores its filter; no mipmaps.
 //   volbake_world_to_texture: volbake.worldToTexture / world_to_texture, 16 numbers
 //     column-major, which is how Godot's mat4 (and Projection) hold them.
-// #define VOLBAKE_RGB10A2 or VOLBAKE_RGBA8U before the include for those packings.
+// #define VOLBAKE_RGB10A2 or VOLBAKE_RGBA8U before the include for those packings
+// (rgb10a2: xyz = t * 0.5 + 0.5, A = 1/3 or 2/3, 0 empty; rgba8u: xyz = t * 0.5 + 0.5,
+// A = w * 0.5 + 0.5, 0.5 empty); those two carry no seam side: they decode to w = +-1,
+// s = 2 everywhere, and the group with the largest trilinear weight wins.  The other
+// packings decode to t and w (sign = handedness, |w| = 0.5 + s / 4, 0 = empty) as they are.
 //
 // Use (spatial shader; Godot's NORMAL/TANGENT/BINORMAL in fragment() are view space):
 //   shader_type spatial;
@@ -35,6 +42,11 @@ uniform sampler3D volbake_tangents : filter_nearest, repeat_disable;
 uniform mat4 volbake_world_to_texture;
 
 const float VOLBAKE_COHERENT_COS = 0.8660254; // cos(30 degrees)
+const float VOLBAKE_SIDE_MAX = 2.0;           // texels: |w| = 0.5 + 0.5 * s / VOLBAKE_SIDE_MAX
+
+float volbake_side(float w) {
+	return (clamp(abs(w), 0.5, 1.0) - 0.5) * 2.0 * VOLBAKE_SIDE_MAX;
+}
 
 vec4 volbake_decode(vec4 s) {
 #ifdef VOLBAKE_RGB10A2
@@ -44,7 +56,7 @@ vec4 volbake_decode(vec4 s) {
 	return vec4(s.xyz * 2.0 - 1.0, s.w > 0.5 ? 1.0 : -1.0);
 #else
 #ifdef VOLBAKE_RGBA8U
-	float w = s.w * 2.0 - 1.0;
+	float w = s.w * 2.0 - 1.0; // A = w * 0.5 + 0.5; the empty texel's 0.5 is neither sign
 	if (abs(w) < 0.5) {
 		return vec4(0.0);
 	}
@@ -65,6 +77,7 @@ vec4 volbake_tangent(vec3 world_pos, vec3 n) {
 	vec4 c[8];
 	vec3 p[8];
 	float wt[8];
+	float sd[8];
 	bool ok[8];
 	for (int k = 0; k < 8; k++) {
 		ivec3 o = ivec3(k & 1, (k >> 1) & 1, k >> 2);
@@ -76,18 +89,21 @@ vec4 volbake_tangent(vec3 world_pos, vec3 n) {
 		float len = length(t);
 		ok[k] = c[k].w != 0.0 && len > 1e-6 * length(c[k].xyz);
 		p[k] = ok[k] ? t / len : vec3(0.0);
+		sd[k] = volbake_side(c[k].w);
 	}
 	int best = -1;
-	float best_w = -1.0;
+	float best_w = -1e30;
 	for (int k = 0; k < 8; k++) {
 		if (!ok[k]) {
 			continue;
 		}
 		float s = 0.0;
 		for (int j = 0; j < 8; j++) {
-			if (ok[j] && (c[j].w < 0.0) == (c[k].w < 0.0) && dot(p[j], p[k]) >= VOLBAKE_COHERENT_COS) {
-				s += wt[j];
+			if (!ok[j]) {
+				continue;
 			}
+			bool same = (c[j].w < 0.0) == (c[k].w < 0.0) && dot(p[j], p[k]) >= VOLBAKE_COHERENT_COS;
+			s += same ? wt[j] * sd[j] : -wt[j] * sd[j];
 		}
 		if (s > best_w) {
 			best_w = s;

@@ -3,9 +3,11 @@
 // see src/vb.h for version/license details.
 //
 // The same fetch as shaders/volbake_tangent.glsl (read its header for the method:
-// 8 texels with Load, the largest group of corners that belong together, their
-// weighted mean, renormalized orthogonal to the shading normal); `volbake eval`
-// measures exactly this.  Keep the two files in step.
+// 8 texels with Load, groups of corners that belong together, the group with the
+// largest seam-side score (sum of weight * s over its corners minus the same over the
+// other corners, s = the seam side in |w|; the first corner on a tie), its weighted
+// mean, renormalized orthogonal to the shading normal); `volbake eval` measures
+// exactly this.  Keep the files in step.
 //
 // tangents: the baked texture as a Texture3D (KTX2 or .raw through your importer, or
 // the flipbook); Load ignores its filtering.  worldToTexture: the KTX2 key
@@ -14,8 +16,10 @@
 // its indexer is column-major; then material.SetMatrix) so that mul(worldToTexture, p)
 // is M p.  The texture must be linear (sRGB off) with no mipmaps.
 // Define VOLBAKE_RGB10A2 for rgb10a2 (xyz = t * 0.5 + 0.5, A = 1/3 or 2/3, 0 empty) and
-// VOLBAKE_RGBA8U for rgba8u (xyz = t * 0.5 + 0.5, A = w * 0.5 + 0.5, 0.5 empty); the
-// other packings decode to t and w = +-1 (0 = empty) as they are.
+// VOLBAKE_RGBA8U for rgba8u (xyz = t * 0.5 + 0.5, A = w * 0.5 + 0.5, 0.5 empty); those
+// two carry no seam side: they decode to w = +-1, s = 2 everywhere, and the group with
+// the largest trilinear weight wins.  The other packings decode to t and w (sign =
+// handedness, |w| = 0.5 + s / 4, 0 = empty) as they are.
 //
 // Unity: #include "volbake_tangent.hlsl" in the shader's HLSLPROGRAM, then
 //   float3 n = normalize(i.worldNormal);
@@ -33,6 +37,12 @@
 // or convert WorldPos first.)
 
 static const float VOLBAKE_COHERENT_COS = 0.8660254; // cos(30 degrees)
+static const float VOLBAKE_SIDE_MAX = 2.0;           // texels: |w| = 0.5 + 0.5 * s / VOLBAKE_SIDE_MAX
+
+float volbake_side(float w)
+{
+    return (clamp(abs(w), 0.5, 1.0) - 0.5) * 2.0 * VOLBAKE_SIDE_MAX;
+}
 
 float4 volbake_decode(float4 s)
 {
@@ -41,7 +51,7 @@ float4 volbake_decode(float4 s)
         return float4(0.0, 0.0, 0.0, 0.0);
     return float4(s.xyz * 2.0 - 1.0, s.w > 0.5 ? 1.0 : -1.0);
 #elif defined(VOLBAKE_RGBA8U)
-    float w = s.w * 2.0 - 1.0;
+    float w = s.w * 2.0 - 1.0; // A = w * 0.5 + 0.5; the empty texel's 0.5 is neither sign
     if (abs(w) < 0.5)
         return float4(0.0, 0.0, 0.0, 0.0);
     return float4(s.xyz * 2.0 - 1.0, w > 0.0 ? 1.0 : -1.0);
@@ -63,6 +73,7 @@ float4 volbake_tangent(Texture3D<float4> tangents, float4x4 worldToTexture, floa
     float4 c[8];
     float3 p[8];
     float wt[8];
+    float sd[8];
     bool ok[8];
     [unroll] for (int k = 0; k < 8; ++k) {
         int3 o = int3(k & 1, (k >> 1) & 1, k >> 2);
@@ -74,16 +85,20 @@ float4 volbake_tangent(Texture3D<float4> tangents, float4x4 worldToTexture, floa
         float len = length(t);
         ok[k] = c[k].w != 0.0 && len > 1e-6 * length(c[k].xyz);
         p[k] = ok[k] ? t / len : float3(0.0, 0.0, 0.0);
+        sd[k] = volbake_side(c[k].w);
     }
     int best = -1;
-    float bestW = -1.0;
+    float bestW = -1e30;
     [unroll] for (int k2 = 0; k2 < 8; ++k2) {
         if (!ok[k2])
             continue;
         float s = 0.0;
-        for (int j = 0; j < 8; ++j)
-            if (ok[j] && (c[j].w < 0.0) == (c[k2].w < 0.0) && dot(p[j], p[k2]) >= VOLBAKE_COHERENT_COS)
-                s += wt[j];
+        for (int j = 0; j < 8; ++j) {
+            if (!ok[j])
+                continue;
+            bool same = (c[j].w < 0.0) == (c[k2].w < 0.0) && dot(p[j], p[k2]) >= VOLBAKE_COHERENT_COS;
+            s += same ? wt[j] * sd[j] : -wt[j] * sd[j];
+        }
         if (s > bestW) {
             bestW = s;
             best = k2;
