@@ -6,8 +6,9 @@
 // texels with texelFetch, groups of corners that belong together, the group with the
 // largest seam-side score (sum of weight * s over its corners minus the same over the
 // other corners, s = the seam side in |w|; the first corner on a tie), its weighted
-// mean, renormalized orthogonal to the shading normal); keep the files in step.  The texture and matrix are uniforms of the including shader, named
-// here (Godot functions take no sampler arguments portably):
+// mean, renormalized orthogonal to the shading normal); keep the files in step.  The
+// texture and matrix are uniforms of the including shader, named here (Godot functions
+// take no sampler arguments portably):
 //   volbake_tangents: the Texture3D (ImageTexture3D from the flipbook, or built from the
 //     .raw); linear: no source_color hint; texelFetch ignores its filter; no mipmaps.
 //   volbake_world_to_texture: volbake.worldToTexture / world_to_texture, 16 numbers
