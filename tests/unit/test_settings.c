@@ -102,7 +102,7 @@ static void test_range_errors(void** state)
     expect_error(VB_SET_FILL, "x", "--fill takes neighbors or none (got 'x')");
     expect_error(VB_SET_TANGENT, "dPdu", "--tangent takes dpdu or gradu (got 'dPdu')");
     expect_error(VB_SET_UV_ORIGIN, "top", "--uv-origin takes top-left or bottom-left (got 'top')");
-    expect_error(VB_SET_FORMAT, "rgba9", "unknown --format 'rgba9' (rgba8, rgb10a2, rgba16f, rgba32f)");
+    expect_error(VB_SET_FORMAT, "rgba9", "unknown --format 'rgba9' (rgba8, rgb10a2, rgba16f, rgba32f, rgba8u)");
     expect_error(VB_SET_ZSTD, "23", "--zstd takes a level from 1 to 22 (got '23')");
     expect_error(VB_SET_MAX_TEXELS, "0", "--max-texels takes a positive whole number (got '0')");
     expect_error(VB_SET_UV_WELD, "64.5", "--uv-weld takes 0..64 texels (got '64.5')");
