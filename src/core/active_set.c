@@ -133,29 +133,6 @@ static int mark_texel(vb_volume* vol, int64_t i, int64_t j, int64_t k)
     return 1;
 }
 
-/* Triangles near each brick, in mesh order: the candidates for its texels' normals. */
-typedef struct bins {
-    uint32_t** tri;
-    uint32_t* count;
-    uint32_t* cap;
-} bins;
-
-static int bin_add(bins* bn, size_t bi, uint32_t tri)
-{
-    if (bn->count[bi] && bn->tri[bi][bn->count[bi] - 1] == tri)
-        return 1;
-    if (bn->count[bi] == bn->cap[bi]) {
-        uint32_t cap = bn->cap[bi] ? 2 * bn->cap[bi] : 16;
-        uint32_t* t = (uint32_t*)vb_realloc(bn->tri[bi], bn->cap[bi] * sizeof(uint32_t), cap * sizeof(uint32_t));
-        if (!t)
-            return 0;
-        bn->tri[bi] = t;
-        bn->cap[bi] = cap;
-    }
-    bn->tri[bi][bn->count[bi]++] = tri;
-    return 1;
-}
-
 /* x clamped to [lo, hi] (NaN gives lo) before it becomes an int. */
 static int clamp_slot(double x, int lo, int hi)
 {
@@ -169,7 +146,7 @@ typedef struct normal_ctx {
     const vb_mesh* mesh;
     const vb_affine* xform;
     const vb_affine* w2i;
-    bins* bins;
+    vb_tri_bins* bins;
 } normal_ctx;
 
 /* The shading normal of each active texel of one brick: the mesh normal at the closest
@@ -386,12 +363,9 @@ vb_result vb_active_set_compute(vb_volume* vol, const vb_mesh* mesh, const vb_ac
     int64_t glo[3], ghi[3];
     for (int c = 0; c < 3; ++c)
         glo[c] = (int64_t)g32lo[c] - VB_BRICK_DIM, ghi[c] = g32hi[c];
-    bins bn;
-    bn.tri = (uint32_t**)vb_calloc(nb + 1, sizeof(uint32_t*));
-    bn.count = (uint32_t*)vb_calloc(nb + 1, sizeof(uint32_t));
-    bn.cap = (uint32_t*)vb_calloc(nb + 1, sizeof(uint32_t));
+    vb_tri_bins bn; /* triangles near each brick: the candidates for its texels' normals */
     vb_result r = VB_OK;
-    if (!bn.tri || !bn.count || !bn.cap) {
+    if (!vb__tri_bins_init(&bn, nb)) {
         r = vb_error_set(err, VB_E_NOMEM, "out of memory for the active set");
         goto done;
     }
@@ -490,7 +464,7 @@ vb_result vb_active_set_compute(vb_volume* vol, const vb_mesh* mesh, const vb_ac
                             if (!in_i32(bx) || !in_i32(by) || !in_i32(bz))
                                 continue;
                             size_t bi = vb__volume_find_index(vol, (int32_t)bx, (int32_t)by, (int32_t)bz);
-                            if (bi != SIZE_MAX && !bin_add(&bn, bi, tri)) {
+                            if (bi != SIZE_MAX && !vb__tri_bins_add(&bn, bi, tri)) {
                                 r = vb_error_set(err, VB_E_NOMEM, "out of memory for the active set");
                                 goto done;
                             }
@@ -501,7 +475,7 @@ vb_result vb_active_set_compute(vb_volume* vol, const vb_mesh* mesh, const vb_ac
                     int in = 1;
                     for (int c = 0; c < 3; ++c)
                         in &= b->origin[c] >= blo[c] && b->origin[c] <= bhi[c];
-                    if (in && !bin_add(&bn, bi, tri)) {
+                    if (in && !vb__tri_bins_add(&bn, bi, tri)) {
                         r = vb_error_set(err, VB_E_NOMEM, "out of memory for the active set");
                         goto done;
                     }
@@ -513,12 +487,7 @@ vb_result vb_active_set_compute(vb_volume* vol, const vb_mesh* mesh, const vb_ac
     normal_ctx nctx = {vol, mesh, xform, &w2i, &bn};
     vb_parallel_for(nb, opt.threads, brick_normals, &nctx);
 done:
-    if (bn.tri)
-        for (size_t i = 0; i < nb; ++i)
-            vb_free(bn.tri[i]);
-    vb_free(bn.tri);
-    vb_free(bn.count);
-    vb_free(bn.cap);
+    vb__tri_bins_free(&bn);
     if (r != VB_OK)
         return r;
     for (int step = 0; step < opt.pad; ++step) {

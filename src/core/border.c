@@ -34,34 +34,12 @@
 #include <stdlib.h>
 #include <string.h>
 
-typedef struct side_bins {
-    uint32_t** tri;
-    uint32_t* count;
-    uint32_t* cap;
-} side_bins;
-
-static int add(side_bins* bn, size_t bi, uint32_t tri)
-{
-    if (bn->count[bi] && bn->tri[bi][bn->count[bi] - 1] == tri)
-        return 1;
-    if (bn->count[bi] == bn->cap[bi]) {
-        uint32_t cap = bn->cap[bi] ? 2 * bn->cap[bi] : 16;
-        uint32_t* t = (uint32_t*)vb_realloc(bn->tri[bi], bn->cap[bi] * sizeof(uint32_t), cap * sizeof(uint32_t));
-        if (!t)
-            return 0;
-        bn->tri[bi] = t;
-        bn->cap[bi] = cap;
-    }
-    bn->tri[bi][bn->count[bi]++] = tri;
-    return 1;
-}
-
 typedef struct side_ctx {
     vb_volume* vol;
     const vb_mesh* mesh;
     const double* ix;  /* index-space vertex positions, 3 a vertex */
     const double* box; /* per triangle: its index-space box, lo[3] then hi[3] */
-    side_bins* bins;
+    vb_tri_bins* bins;
     uint32_t* closest; /* per texel: closest triangle + 1 (0: none) */
     const int32_t* tri_zone;
     const float* tangents; /* the bake's, 4 a texel slot: which zones are one chart */
@@ -245,16 +223,13 @@ vb_result vb_border_sides(vb_volume* vol, const vb_mesh* mesh, const float* tang
     if (!vb_affine_invert(vb_volume_transform(vol), &w2i))
         return VB_OK; /* a singular transform: the bake refused it earlier */
     vb_result r = VB_OK;
-    side_bins bn = {NULL, NULL, NULL};
+    vb_tri_bins bn = {NULL, NULL, NULL, 0};
     double* ix = (double*)vb_malloc((3 * (size_t)mesh->vertex_count + 1) * sizeof(double));
     int32_t* tri_zone = (int32_t*)vb_calloc((size_t)mesh->triangle_count + 1, sizeof(int32_t));
     uint32_t* votes = (uint32_t*)vb_calloc((size_t)mesh->triangle_count + 1, sizeof(uint32_t));
     double* box = (double*)vb_calloc(6 * (size_t)mesh->triangle_count + 1, sizeof(double));
     uint32_t* closest = (uint32_t*)vb_malloc((nb * VB_BRICK_TEXELS + 1) * sizeof(uint32_t));
-    bn.tri = (uint32_t**)vb_calloc(nb + 1, sizeof(uint32_t*));
-    bn.count = (uint32_t*)vb_calloc(nb + 1, sizeof(uint32_t));
-    bn.cap = (uint32_t*)vb_calloc(nb + 1, sizeof(uint32_t));
-    if (!ix || !tri_zone || !votes || !box || !closest || !bn.tri || !bn.count || !bn.cap) {
+    if (!vb__tri_bins_init(&bn, nb) || !ix || !tri_zone || !votes || !box || !closest) {
         r = vb_error_set(err, VB_E_NOMEM, "out of memory for the seam sides");
         goto done;
     }
@@ -309,7 +284,8 @@ vb_result vb_border_sides(vb_volume* vol, const vb_mesh* mesh, const float* tang
                     for (int64_t by = blo[1]; by <= bhi[1]; by += 8)
                         for (int64_t bx = blo[0]; bx <= bhi[0]; bx += 8) {
                             size_t bi = vb__volume_find_index(vol, (int32_t)bx, (int32_t)by, (int32_t)bz);
-                            if (bi != SIZE_MAX && near_brick(vb_volume_brick(vol, bi), ix, idx) && !add(&bn, bi, t)) {
+                            if (bi != SIZE_MAX && near_brick(vb_volume_brick(vol, bi), ix, idx) &&
+                                !vb__tri_bins_add(&bn, bi, t)) {
                                 r = vb_error_set(err, VB_E_NOMEM, "out of memory for the seam sides");
                                 goto done;
                             }
@@ -320,7 +296,7 @@ vb_result vb_border_sides(vb_volume* vol, const vb_mesh* mesh, const float* tang
                     int in = 1;
                     for (int c = 0; c < 3; ++c)
                         in &= (double)b->origin[c] + 7.0 >= lo[c] && (double)b->origin[c] <= hi[c];
-                    if (in && near_brick(b, ix, idx) && !add(&bn, bi, t)) {
+                    if (in && near_brick(b, ix, idx) && !vb__tri_bins_add(&bn, bi, t)) {
                         r = vb_error_set(err, VB_E_NOMEM, "out of memory for the seam sides");
                         goto done;
                     }
@@ -349,12 +325,7 @@ vb_result vb_border_sides(vb_volume* vol, const vb_mesh* mesh, const float* tang
     }
     vb_parallel_for(nb, threads, side_brick, &ctx);
 done:
-    if (bn.tri)
-        for (size_t i = 0; i < nb; ++i)
-            vb_free(bn.tri[i]);
-    vb_free(bn.tri);
-    vb_free(bn.count);
-    vb_free(bn.cap);
+    vb__tri_bins_free(&bn);
     vb_free(ix);
     vb_free(tri_zone);
     vb_free(votes);

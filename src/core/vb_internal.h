@@ -17,6 +17,18 @@ size_t vb__volume_find_index(const vb_volume* vol, int32_t i, int32_t j, int32_t
 /* Ensures every brick has normal arrays (zeroed); returns 0 on out of memory. */
 int vb__volume_alloc_normals(vb_volume* vol);
 
+/* Triangles binned to bricks, each list in mesh order (src/core/tri_bins.c). init and add
+ * return 0 on out of memory; free is safe after a failed init. */
+typedef struct vb_tri_bins {
+    uint32_t** tri;
+    uint32_t* count;
+    uint32_t* cap;
+    size_t bricks;
+} vb_tri_bins;
+int vb__tri_bins_init(vb_tri_bins* bn, size_t bricks);
+int vb__tri_bins_add(vb_tri_bins* bn, size_t bi, uint32_t tri);
+void vb__tri_bins_free(vb_tri_bins* bn);
+
 /* Closest point of triangle (a,b,c) to p as barycentric weights (src/core/active_set.c). */
 void vb__closest_barycentric(const double p[3], const double a[3], const double b[3], const double c[3], double w[3]);
 
