@@ -844,17 +844,9 @@ vb_result vbm_vdb_read_veuv(const char* path, vb_volume** out, vb_vdb_info* info
     struct stat file_st;
     const uint64_t file_bytes = stat(path, &file_st) == 0 ? uint64_t(file_st.st_size) : 0;
     return guarded_read(path, file_bytes, out, info, err, [&]() -> vb_result {
-        struct stat st;
-        if (stat(path, &st) != 0)
-            return vb_error_set(err, VB_E_IO, "%s: cannot open: %s", path, std::strerror(errno));
-        if (S_ISDIR(st.st_mode))
-            return vb_error_set(err, VB_E_IO, "%s: cannot open: is a directory", path);
-        if (!S_ISREG(st.st_mode)) /* a FIFO would block the ifstream forever (issue 10) */
-            return vb_error_set(err, VB_E_IO, "%s: not a regular file", path);
-        std::ifstream f(path, std::ios_base::in | std::ios_base::binary);
-        if (!f)
-            return vb_error_set(err, VB_E_IO, "%s: cannot open: %s", path, std::strerror(errno));
-        return read_stream(f, path, out, info, err);
+        std::ifstream f;
+        vb_result rc = vbvdb::open_regular(path, f, err);
+        return rc == VB_OK ? read_stream(f, path, out, info, err) : rc;
     });
 }
 
@@ -1002,5 +994,20 @@ vb_result check_layout(std::istream& is, const char* name, vb_error* err) { retu
 vb_result read_bad_alloc(const char* name, uint64_t file_bytes, vb_error* err)
 {
     return ::read_bad_alloc(name, file_bytes, err);
+}
+
+vb_result open_regular(const char* path, std::ifstream& is, vb_error* err)
+{
+    struct stat st;
+    if (stat(path, &st) != 0)
+        return vb_error_set(err, VB_E_IO, "%s: cannot open: %s", path, std::strerror(errno));
+    if (S_ISDIR(st.st_mode))
+        return vb_error_set(err, VB_E_IO, "%s: cannot open: is a directory", path);
+    if (!S_ISREG(st.st_mode)) /* a FIFO would block the ifstream forever (issue 10) */
+        return vb_error_set(err, VB_E_IO, "%s: not a regular file", path);
+    is.open(path, std::ios_base::in | std::ios_base::binary);
+    if (!is)
+        return vb_error_set(err, VB_E_IO, "%s: cannot open: %s", path, std::strerror(errno));
+    return VB_OK;
 }
 } // namespace vbvdb

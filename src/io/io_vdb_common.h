@@ -9,6 +9,7 @@
 #include <openvdb/openvdb.h>
 
 #include <exception>
+#include <fstream>
 #include <istream>
 #include <new>
 #include <string>
@@ -30,6 +31,9 @@ vb_result check_layout(std::istream& is, const char* name, vb_error* err);
 /* A std::bad_alloc while reading a file of file_bytes: a corrupt size field (VB_E_INPUT)
  * when memory is not short, else VB_E_NOMEM */
 vb_result read_bad_alloc(const char* name, uint64_t file_bytes, vb_error* err);
+/* Opens path for reading into is: VB_E_IO naming it when it is missing, a folder or not a
+ * regular file (a FIFO would block the ifstream forever: issue 10) */
+vb_result open_regular(const char* path, std::ifstream& is, vb_error* err);
 
 /* The one read guard of both adapters (issue 11): runs fn after init() and turns what it
  * throws into a result.  Exceptions while parsing mean bad contents (SPEC §6 exit 3);

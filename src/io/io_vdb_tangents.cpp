@@ -80,17 +80,10 @@ struct Parsed {
 /* Opens and parses a whole .vdb file (VB_E_IO when it cannot be opened). */
 vb_result parse_file(const char* path, Parsed& p, vb_error* err)
 {
-    struct stat st;
-    if (stat(path, &st) != 0)
-        return vb_error_set(err, VB_E_IO, "%s: cannot open: %s", path, std::strerror(errno));
-    if (S_ISDIR(st.st_mode))
-        return vb_error_set(err, VB_E_IO, "%s: cannot open: is a directory", path);
-    if (!S_ISREG(st.st_mode)) /* a FIFO would block the ifstream forever (issue 10) */
-        return vb_error_set(err, VB_E_IO, "%s: not a regular file", path);
-    std::ifstream is(path, std::ios_base::in | std::ios_base::binary);
-    if (!is)
-        return vb_error_set(err, VB_E_IO, "%s: cannot open: %s", path, std::strerror(errno));
-    vb_result rc = check_layout(is, path, err);
+    std::ifstream is;
+    vb_result rc = vbvdb::open_regular(path, is, err);
+    if (rc == VB_OK)
+        rc = check_layout(is, path, err);
     if (rc != VB_OK)
         return rc;
     try {
