@@ -32,6 +32,7 @@
  */
 #define _POSIX_C_SOURCE 200809L
 #include "../vb.h"
+#include "../core/stats.h"
 #include "../core/settings.h"
 #include "job.h"
 
@@ -47,7 +48,6 @@
 #define DEFAULT_HEATMAP_SIZE 512
 #define DEFAULT_HEATMAP_MAX_DEG 2.0
 #define SAMPLES_PER_ITEM 1024
-#define RAD_TO_DEG (180.0 / 3.14159265358979323846)
 /* |t - n(n.t)| below this fraction of |t|: t is along the normal, its direction undefined */
 #define ALONG_NORMAL_EPS 1e-6
 /* vertex samples choose their zone this far (index units) inside their triangle */
@@ -149,13 +149,6 @@ static int orthonormalize(const double t[3], const double n[3], double out[3])
     for (int a = 0; a < 3; ++a)
         out[a] /= len;
     return 1;
-}
-
-static double angle_deg(const double a[3], const double b[3])
-{
-    double c[3];
-    cross3(a, b, c);
-    return atan2(sqrt(dot3(c, c)), dot3(a, b)) * RAD_TO_DEG; /* accurate near 0 and 180 */
 }
 
 static int sign_of(double w) { return w > 0.0 ? 1 : (w < 0.0 ? -1 : 0); }
@@ -448,7 +441,7 @@ static void eval_point(const eval_ctx* c, uint32_t tri, const double b[3], int v
     double t[3];
     if (orthonormalize(acc, n, t)) {
         if (!(o->flags & S_REF_UNDEF))
-            o->gpu_deg = angle_deg(t, ref_t);
+            o->gpu_deg = vb__angle_deg(t, ref_t);
         if (sign_of(acc[3]) == ref_w)
             o->flags |= S_GPU_W_OK;
     } else {
@@ -463,7 +456,7 @@ static void eval_point(const eval_ctx* c, uint32_t tri, const double b[3], int v
                 bt[a] += b[v] * (double)m->tangents[4 * (size_t)idx[v] + a];
         if (orthonormalize(bt, n, bo)) {
             if (!(o->flags & S_REF_UNDEF))
-                o->base_deg = angle_deg(bo, ref_t);
+                o->base_deg = vb__angle_deg(bo, ref_t);
             if ((bt[3] < 0.0 ? -1 : 1) == ref_w)
                 o->flags |= S_BASE_W_OK;
         } else {
@@ -475,7 +468,7 @@ static void eval_point(const eval_ctx* c, uint32_t tri, const double b[3], int v
     double ct[4];
     if (coherent_fetch(corner_t, corner_w, n, ct) && orthonormalize(ct, n, t)) {
         if (!(o->flags & S_REF_UNDEF))
-            o->coh_deg = angle_deg(t, ref_t);
+            o->coh_deg = vb__angle_deg(t, ref_t);
         if (sign_of(ct[3]) == ref_w)
             o->flags |= S_COH_W_OK;
     } else {
@@ -538,7 +531,7 @@ static void eval_point(const eval_ctx* c, uint32_t tri, const double b[3], int v
     }
     if (wsum > 0.0 && orthonormalize(zacc, n, t)) {
         if (!(o->flags & S_REF_UNDEF))
-            o->zone_deg = angle_deg(t, ref_t);
+            o->zone_deg = vb__angle_deg(t, ref_t);
         if (sign_of(zacc[3]) == ref_w)
             o->flags |= S_ZONE_W_OK;
     } else {
@@ -603,20 +596,6 @@ static void eval_item(void* p, size_t item, int thread)
 
 /* ------------------------------------------------------------------ figures */
 
-static int cmp_double(const void* a, const void* b)
-{
-    double x = *(const double*)a, y = *(const double*)b;
-    return x < y ? -1 : (x > y);
-}
-
-/* Nearest-rank percentile of sorted values (exact: no interpolation). */
-static double percentile(const double* sorted, size_t n, double q)
-{
-    double r = ceil(q * (double)n);
-    size_t k = r < 1.0 ? 0 : (size_t)r - 1;
-    return sorted[k < n ? k : n - 1];
-}
-
 /* cls: 0 all, 1 interior, 2 near seam; var: V_GPU .. V_COH */
 static void figures(const sample_out* out, uint64_t total, int cls, int var, double* buf, vb_eval_stats* s)
 {
@@ -653,11 +632,11 @@ static void figures(const sample_out* out, uint64_t total, int cls, int var, dou
         s->mean_deg = s->p50_deg = s->p95_deg = s->p99_deg = s->max_deg = s->handedness_agreement = NAN;
         return;
     }
-    qsort(buf, n, sizeof(double), cmp_double);
+    qsort(buf, n, sizeof(double), vb__cmp_double);
     s->mean_deg = sum / (double)n;
-    s->p50_deg = percentile(buf, n, 0.50);
-    s->p95_deg = percentile(buf, n, 0.95);
-    s->p99_deg = percentile(buf, n, 0.99);
+    s->p50_deg = vb__percentile(buf, n, 0.50);
+    s->p95_deg = vb__percentile(buf, n, 0.95);
+    s->p99_deg = vb__percentile(buf, n, 0.99);
     s->max_deg = buf[n - 1];
     s->handedness_agreement = (double)agree / (double)n;
 }
