@@ -4,6 +4,7 @@
 #define _POSIX_C_SOURCE 200809L
 #define _XOPEN_SOURCE 700 /* realpath */
 #include "../vb.h"
+#include "io_internal.h"
 
 #include <ctype.h>
 #include <errno.h>
@@ -493,4 +494,15 @@ char* vb_path_canonical(const char* path)
     free(abs);
     free(dir);
     return out;
+}
+
+vb_result vb__mesh_file_read(const char* path, const vb_mesh_read_options* opt, uint8_t** data, size_t* size,
+                             vb_error* err)
+{
+    *data = NULL;
+    *size = 0;
+    vb_result rc = vb_file_read_all(path, 0, data, size, err);
+    if (rc == VB_OK && opt && opt->on_file)
+        opt->on_file(opt->on_file_user, path, *data, *size);
+    return rc;
 }

@@ -14,6 +14,7 @@
  * tinygltf reads anything; then tinygltf loads through file system callbacks that only
  * open the buffer files the pre-pass allowed, and every accessor is read by one checked
  * path (read_accessor). */
+#include "io_internal.h"
 #include "io_module.h"
 
 #include <algorithm>
@@ -1294,11 +1295,9 @@ vb_result vbm_gltf_read(const char* path, const vb_mesh_read_options* opt, vb_me
     *out = NULL;
     uint8_t* data = NULL;
     size_t size = 0;
-    vb_result rc = vb_file_read_all(path, 0, &data, &size, err);
+    vb_result rc = vb__mesh_file_read(path, opt, &data, &size, err);
     if (rc != VB_OK)
         return rc;
-    if (opt && opt->on_file)
-        opt->on_file(opt->on_file_user, path, data, size);
     rc = guarded(path, err, [&]() {
         const std::string dir = dir_of(path);
         return vbm_gltf_read_memory(data, size, path, dir.c_str(), opt, out, info, err);

@@ -11,6 +11,11 @@
 extern "C" {
 #endif
 
+/* ---- mesh files (src/io/io_file.c): the whole file, handed to opt->on_file (every file a
+ * reader reads is compared with the outputs: issue 10) before it is parsed */
+vb_result vb__mesh_file_read(const char* path, const vb_mesh_read_options* opt, uint8_t** data, size_t* size,
+                             vb_error* err);
+
 /* ---- text building for JSON reports (src/io/json_out.c) */
 typedef struct vb_sb {
     char* data; /* NUL-terminated, vb_malloc'ed; NULL after an allocation failure */

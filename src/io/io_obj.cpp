@@ -1,6 +1,7 @@
 /* This file is part of volbake; see vb.h for version/license details */
 /* Wavefront OBJ reader (SPEC §3.2) on tinyobjloader (Debian's float build: real_t = float,
  * so TINYOBJLOADER_USE_DOUBLE stays undefined to match the library). */
+#include "io_internal.h"
 #include "io_module.h"
 
 #include <algorithm>
@@ -341,11 +342,9 @@ vb_result vbm_obj_read(const char* path, const vb_mesh_read_options* opt, vb_mes
     *out = NULL;
     uint8_t* data = NULL;
     size_t size = 0;
-    vb_result rc = vb_file_read_all(path, 0, &data, &size, err);
+    vb_result rc = vb__mesh_file_read(path, opt, &data, &size, err);
     if (rc != VB_OK)
         return rc;
-    if (opt && opt->on_file)
-        opt->on_file(opt->on_file_user, path, data, size);
     try {
         const std::string dir = dir_of(path);
         rc = guarded_read(data, size, path, dir.c_str(), opt, out, info, err);
