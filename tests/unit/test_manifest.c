@@ -109,16 +109,18 @@ static void test_json_lines(void** state)
     assert_non_null(strstr(why, "nested deeper than 64 levels"));
 }
 
-/* Runs a manifest to its end or first failure; the number of jobs read. */
+/* Runs a manifest to its end or first failure; the number of jobs read.  The last job's
+ * words (m->argv) live in g_pool until the next call. */
+static cli_strings g_pool;
 static int read_all(const char* path, cli_manifest* m, int* last)
 {
-    cli_strings p = {0};
+    cli_strings_free(&g_pool);
+    memset(&g_pool, 0, sizeof(g_pool));
     int jobs = 0;
-    *last = cli_manifest_open(m, path, &p);
-    while (*last == CLI_MANIFEST_JOB && (*last = cli_manifest_next(m, &p)) == CLI_MANIFEST_JOB)
+    *last = cli_manifest_open(m, path, &g_pool);
+    while (*last == CLI_MANIFEST_JOB && (*last = cli_manifest_next(m, &g_pool)) == CLI_MANIFEST_JOB)
         ++jobs;
     cli_manifest_close(m);
-    cli_strings_free(&p);
     return jobs;
 }
 
