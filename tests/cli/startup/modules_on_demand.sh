@@ -15,10 +15,13 @@ for cmd in "--version" "--help" "info t.ktx2" "diff t.ktx2 t.ktx2" "bake t.gltf 
   # shellcheck disable=SC2086
   if loads libopenvdb "$VOLBAKE" $cmd; then echo "volbake $cmd loads OpenVDB"; exit 1; fi
 done
-for cmd in "--version" "info t.ktx2" "diff t.ktx2 t.ktx2"; do
-  # shellcheck disable=SC2086
-  if loads libstdc++ "$VOLBAKE" $cmd; then echo "volbake $cmd loads libstdc++"; exit 1; fi
-done
+# (an ASan/UBSan build's own runtime links libstdc++: there only OpenVDB is checked)
+if ! ldd "$VOLBAKE" | grep -q libasan; then
+  for cmd in "--version" "info t.ktx2" "diff t.ktx2 t.ktx2"; do
+    # shellcheck disable=SC2086
+    if loads libstdc++ "$VOLBAKE" $cmd; then echo "volbake $cmd loads libstdc++"; exit 1; fi
+  done
+fi
 cmp t.ktx2 before.ktx2 # the bake above was up to date
 # what does need OpenVDB loads its module: writing a .vdb, in this process
 loads volbake-vdb.so "$VOLBAKE" bake t.gltf t.vdb -o t_tan.vdb -q
