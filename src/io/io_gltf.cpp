@@ -92,20 +92,25 @@ struct Reader {
 
 /* ---------------------------------------------------------------- URIs */
 
+/* The value of a hex digit, -1 for any other byte. */
+int hex_digit(unsigned char c)
+{
+    if (c >= '0' && c <= '9')
+        return c - '0';
+    if (c >= 'a' && c <= 'f')
+        return c - 'a' + 10;
+    if (c >= 'A' && c <= 'F')
+        return c - 'A' + 10;
+    return -1;
+}
+
 /* Percent-decoding as tinygltf applies it to buffer URIs before resolving them
  * (dlib::urldecode: "%XY" -> byte, '+' -> ' '): only the key under which our callbacks
  * find a buffer; the file opened is the RFC 3986 decoding (uri_decode). */
 std::string tinygltf_uri_decode(const std::string& s)
 {
-    auto hex = [](unsigned char c) -> unsigned {
-        if (c >= '0' && c <= '9')
-            return c - '0';
-        if (c >= 'a' && c <= 'f')
-            return c - 'a' + 10;
-        if (c >= 'A' && c <= 'F')
-            return c - 'A' + 10;
-        return 0;
-    };
+    /* dlib::urldecode reads a non-hex digit as 0 */
+    auto hex = [](unsigned char c) -> unsigned { return hex_digit(c) < 0 ? 0u : (unsigned)hex_digit(c); };
     std::string out;
     for (size_t i = 0; i < s.size(); ++i) {
         if (s[i] == '+') {
@@ -125,15 +130,7 @@ std::string tinygltf_uri_decode(const std::string& s)
  * by two hex digits. */
 bool uri_decode(const std::string& s, std::string* out)
 {
-    auto hex = [](unsigned char c) -> int {
-        if (c >= '0' && c <= '9')
-            return c - '0';
-        if (c >= 'a' && c <= 'f')
-            return c - 'a' + 10;
-        if (c >= 'A' && c <= 'F')
-            return c - 'A' + 10;
-        return -1;
-    };
+    auto hex = [](unsigned char c) -> int { return hex_digit(c); };
     out->clear();
     for (size_t i = 0; i < s.size(); ++i) {
         if (s[i] != '%') {
