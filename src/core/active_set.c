@@ -454,32 +454,9 @@ vb_result vb_active_set_compute(vb_volume* vol, const vb_mesh* mesh, const vb_ac
                 blo[c] = floor8(lo[c] - 2 > glo[c] ? lo[c] - 2 : glo[c]);
                 bhi[c] = hi[c] + 3 < ghi[c] ? hi[c] + 3 : ghi[c];
             }
-            double span = 1.0;
-            for (int c = 0; c < 3; ++c)
-                span *= (double)((bhi[c] - blo[c]) / 8 + 1);
-            if (span <= (double)nb) {
-                for (int64_t bz = blo[2]; bz <= bhi[2]; bz += 8)
-                    for (int64_t by = blo[1]; by <= bhi[1]; by += 8)
-                        for (int64_t bx = blo[0]; bx <= bhi[0]; bx += 8) {
-                            if (!in_i32(bx) || !in_i32(by) || !in_i32(bz))
-                                continue;
-                            size_t bi = vb__volume_find_index(vol, (int32_t)bx, (int32_t)by, (int32_t)bz);
-                            if (bi != SIZE_MAX && !vb__tri_bins_add(&bn, bi, tri)) {
-                                r = vb_error_set(err, VB_E_NOMEM, "out of memory for the active set");
-                                goto done;
-                            }
-                        }
-            } else {
-                for (size_t bi = 0; bi < nb; ++bi) {
-                    const vb_brick* b = vb_volume_brick(vol, bi);
-                    int in = 1;
-                    for (int c = 0; c < 3; ++c)
-                        in &= b->origin[c] >= blo[c] && b->origin[c] <= bhi[c];
-                    if (in && !vb__tri_bins_add(&bn, bi, tri)) {
-                        r = vb_error_set(err, VB_E_NOMEM, "out of memory for the active set");
-                        goto done;
-                    }
-                }
+            if (!vb__tri_bins_add_box(&bn, vol, blo, bhi, tri, NULL, NULL)) {
+                r = vb_error_set(err, VB_E_NOMEM, "out of memory for the active set");
+                goto done;
             }
         }
     }

@@ -206,8 +206,17 @@ static void side_brick(void* p, size_t bi, int thread)
  * centre is within the half-diagonal + 2): binning by box alone would hand every brick a
  * huge triangle (a node scaled by 1e30) that crosses the grid's box far from its texels
  * (tests/cli/hostile/limit_outlier.sh).  Non-finite distances are not near. */
-static int near_brick(const vb_brick* b, const double* ix, const uint32_t* idx)
+typedef struct near_arg {
+    const double* ix;
+    const uint32_t* idx;
+} near_arg;
+
+/* vb__tri_bins_add_box's filter: the triangle within reach of the brick's texels */
+static int near_brick(const vb_brick* b, const void* user)
 {
+    const near_arg* na = (const near_arg*)user;
+    const double* ix = na->ix;
+    const uint32_t* idx = na->idx;
     double c[3] = {b->origin[0] + 3.5, b->origin[1] + 3.5, b->origin[2] + 3.5};
     double r = 3.5 * 1.7320508075688772 + 2.0;
     return dist2_to(c, ix, idx) <= r * r;
@@ -268,39 +277,17 @@ vb_result vb_border_sides(vb_volume* vol, const vb_mesh* mesh, const float* tang
                 continue; /* degenerate (as for the shading normals), or past double's range */
             /* the bricks whose origin lies in [floor8(lo), hi]: walked when there are fewer
              * such positions than bricks, else every brick is tested (a huge triangle) */
-            double span = 1.0;
             int64_t blo[3], bhi[3];
             for (int c = 0; c < 3; ++c) { /* clamped in double: a huge double to int is UB */
                 lo[c] = fmin(fmax(lo[c], -2147483000.0), 2147483000.0);
                 hi[c] = fmin(fmax(hi[c], -2147483000.0), 2147483000.0);
                 blo[c] = (int64_t)vb__brick_floor((int32_t)floor(lo[c]));
                 bhi[c] = (int64_t)floor(hi[c]);
-                span *= bhi[c] < blo[c] ? 0.0 : (double)((bhi[c] - blo[c]) / 8 + 1);
             }
-            if (span == 0.0)
-                continue;
-            if (span <= (double)nb) {
-                for (int64_t bz = blo[2]; bz <= bhi[2]; bz += 8)
-                    for (int64_t by = blo[1]; by <= bhi[1]; by += 8)
-                        for (int64_t bx = blo[0]; bx <= bhi[0]; bx += 8) {
-                            size_t bi = vb__volume_find_index(vol, (int32_t)bx, (int32_t)by, (int32_t)bz);
-                            if (bi != SIZE_MAX && near_brick(vb_volume_brick(vol, bi), ix, idx) &&
-                                !vb__tri_bins_add(&bn, bi, t)) {
-                                r = vb_error_set(err, VB_E_NOMEM, "out of memory for the seam sides");
-                                goto done;
-                            }
-                        }
-            } else {
-                for (size_t bi = 0; bi < nb; ++bi) {
-                    const vb_brick* b = vb_volume_brick(vol, bi);
-                    int in = 1;
-                    for (int c = 0; c < 3; ++c)
-                        in &= (double)b->origin[c] + 7.0 >= lo[c] && (double)b->origin[c] <= hi[c];
-                    if (in && near_brick(b, ix, idx) && !vb__tri_bins_add(&bn, bi, t)) {
-                        r = vb_error_set(err, VB_E_NOMEM, "out of memory for the seam sides");
-                        goto done;
-                    }
-                }
+            const near_arg na = {ix, idx};
+            if (!vb__tri_bins_add_box(&bn, vol, blo, bhi, t, near_brick, &na)) {
+                r = vb_error_set(err, VB_E_NOMEM, "out of memory for the seam sides");
+                goto done;
             }
         }
     }

@@ -3,6 +3,8 @@
  * nearest-triangle search): one growable list of triangle indices a brick, in mesh order. */
 #include "vb_internal.h"
 
+#include <stdint.h>
+
 int vb__tri_bins_init(vb_tri_bins* bn, size_t bricks)
 {
     bn->bricks = bricks;
@@ -38,4 +40,37 @@ void vb__tri_bins_free(vb_tri_bins* bn)
     vb_free(bn->cap);
     bn->tri = NULL;
     bn->count = bn->cap = NULL;
+}
+
+int vb__tri_bins_add_box(vb_tri_bins* bn, vb_volume* vol, const int64_t blo[3], const int64_t bhi[3], uint32_t tri,
+                         int (*keep)(const vb_brick* b, const void* user), const void* user)
+{
+    double span = 1.0; /* brick positions in the box */
+    for (int c = 0; c < 3; ++c)
+        span *= bhi[c] < blo[c] ? 0.0 : (double)((bhi[c] - blo[c]) / VB_BRICK_DIM + 1);
+    if (span == 0.0)
+        return 1;
+    if (span <= (double)bn->bricks) { /* walk the box's positions */
+        for (int64_t bz = blo[2]; bz <= bhi[2]; bz += VB_BRICK_DIM)
+            for (int64_t by = blo[1]; by <= bhi[1]; by += VB_BRICK_DIM)
+                for (int64_t bx = blo[0]; bx <= bhi[0]; bx += VB_BRICK_DIM) {
+                    if (bx < INT32_MIN || bx > INT32_MAX || by < INT32_MIN || by > INT32_MAX || bz < INT32_MIN ||
+                        bz > INT32_MAX)
+                        continue;
+                    size_t bi = vb__volume_find_index(vol, (int32_t)bx, (int32_t)by, (int32_t)bz);
+                    if (bi != SIZE_MAX && (!keep || keep(vb_volume_brick(vol, bi), user)) &&
+                        !vb__tri_bins_add(bn, bi, tri))
+                        return 0;
+                }
+        return 1;
+    }
+    for (size_t bi = 0; bi < bn->bricks; ++bi) { /* a huge box: test every brick instead */
+        const vb_brick* b = vb_volume_brick(vol, bi);
+        int in = 1;
+        for (int c = 0; c < 3; ++c)
+            in &= b->origin[c] >= blo[c] && b->origin[c] <= bhi[c];
+        if (in && (!keep || keep(b, user)) && !vb__tri_bins_add(bn, bi, tri))
+            return 0;
+    }
+    return 1;
 }

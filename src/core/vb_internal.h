@@ -28,6 +28,11 @@ typedef struct vb_tri_bins {
 int vb__tri_bins_init(vb_tri_bins* bn, size_t bricks);
 int vb__tri_bins_add(vb_tri_bins* bn, size_t bi, uint32_t tri);
 void vb__tri_bins_free(vb_tri_bins* bn);
+/* tri into every brick whose origin lies in [blo, bhi] (brick origins) and that keep accepts
+ * (NULL: all): the box's positions are walked when there are fewer of them than bricks, else
+ * every brick is tested (a huge triangle).  0 on out of memory. */
+int vb__tri_bins_add_box(vb_tri_bins* bn, vb_volume* vol, const int64_t blo[3], const int64_t bhi[3], uint32_t tri,
+                         int (*keep)(const vb_brick* b, const void* user), const void* user);
 
 /* Closest point of triangle (a,b,c) to p as barycentric weights (src/core/active_set.c). */
 void vb__closest_barycentric(const double p[3], const double a[3], const double b[3], const double c[3], double w[3]);
