@@ -6,7 +6,27 @@
 
 #include <math.h>
 #include <stdarg.h>
+#include <stdint.h>
 #include <string.h>
+
+/* Room for n more bytes and a NUL (doubling); 0, with the text dropped and the builder
+ * failed, when memory runs out. */
+static int sb_reserve(vb_sb* sb, size_t n)
+{
+    size_t cap = sb->cap ? sb->cap : 256;
+    while (cap < sb->len + n + 1 && cap <= SIZE_MAX / 2)
+        cap *= 2;
+    char* d = cap < sb->len + n + 1 ? NULL : (char*)vb_realloc(sb->data, sb->cap, cap);
+    if (!d) {
+        sb->failed = 1;
+        vb_free(sb->data);
+        sb->data = NULL;
+        return 0;
+    }
+    sb->data = d;
+    sb->cap = cap;
+    return 1;
+}
 
 void vb_sb_printf(vb_sb* sb, const char* fmt, ...)
 {
@@ -26,18 +46,8 @@ void vb_sb_printf(vb_sb* sb, const char* fmt, ...)
             sb->len += (size_t)n;
             return;
         }
-        size_t cap = sb->cap ? sb->cap : 256;
-        while (cap < sb->len + (size_t)n + 1)
-            cap *= 2;
-        char* d = (char*)vb_realloc(sb->data, sb->cap, cap);
-        if (!d) {
-            sb->failed = 1;
-            vb_free(sb->data);
-            sb->data = NULL;
+        if (!sb_reserve(sb, (size_t)n))
             return;
-        }
-        sb->data = d;
-        sb->cap = cap;
     }
 }
 
@@ -45,20 +55,8 @@ void vb_sb_bytes(vb_sb* sb, const void* bytes, size_t n)
 {
     if (sb->failed || n == 0)
         return;
-    if (sb->len + n + 1 > sb->cap) {
-        size_t cap = sb->cap ? sb->cap : 256;
-        while (cap < sb->len + n + 1 && cap <= SIZE_MAX / 2)
-            cap *= 2;
-        char* d = cap < sb->len + n + 1 ? NULL : (char*)vb_realloc(sb->data, sb->cap, cap);
-        if (!d) {
-            sb->failed = 1;
-            vb_free(sb->data);
-            sb->data = NULL;
-            return;
-        }
-        sb->data = d;
-        sb->cap = cap;
-    }
+    if (sb->len + n + 1 > sb->cap && !sb_reserve(sb, n))
+        return;
     memcpy(sb->data + sb->len, bytes, n);
     sb->len += n;
     sb->data[sb->len] = 0;
