@@ -494,7 +494,8 @@ const char* vb_output_path(const vb_output* o);
 vb_result vb_output_commit(vb_output* o, vb_error* err);
 /* Closes and removes the temporary; frees o (NULL accepted). */
 void vb_output_abort(vb_output* o);
-/* Removes every registered temporary (async-signal-safe: only unlink). */
+/* Removes every registered temporary (async-signal-safe: only unlink).  For a process that
+ * is ending: afterwards a thread that opens or commits an output waits for the end. */
 void vb_output_cleanup_all(void);
 /* Call once at start-up, before any thread: caches the umask (outputs get 0666 & ~umask)
  * and installs the handler that removes the temporaries on SIGINT, SIGTERM, SIGHUP,

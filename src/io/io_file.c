@@ -85,6 +85,23 @@ static void free_temp_name(char* name)
         vb_free(name);
 }
 
+/* Another thread may create or commit a temporary while a signal's cleanup runs (a batch
+ * with -j2): it could create its file after the handler's walk, or from a name the handler
+ * read before mkstemp filled it in.  So after creating a temporary, and before a rename, a
+ * thread checks the flag behind a full fence (its file name must be visible to the handler
+ * or the flag to it); once the cleanup has begun it removes its own temporary and waits
+ * for the process to end instead of going on. */
+static void stop_if_cleaning(const char* own_temp)
+{
+    atomic_thread_fence(memory_order_seq_cst);
+    if (!atomic_load(&g_cleaning))
+        return;
+    if (own_temp)
+        unlink(own_temp);
+    for (;;)
+        pause();
+}
+
 void vb_output_cleanup_all(void)
 {
     atomic_store(&g_cleaning, 1);
@@ -204,8 +221,10 @@ vb_result vb_output_open(const char* path, vb_output** out, vb_error* err)
         return vb_error_set(err, VB_E_NOMEM, "%s: out of memory registering its temporary", path);
     }
     int fd = mkstemp(o->temp);
-    if (fd >= 0)
+    if (fd >= 0) {
+        stop_if_cleaning(o->temp);
         (void)fcntl(fd, F_SETFD, FD_CLOEXEC); /* no helper process (io_vdb_isolate.c) inherits it */
+    }
     if (fd < 0) {
         int e = errno;
         unregister_temp(o->slot); /* before the name is freed: the handler may read it */
@@ -256,6 +275,8 @@ vb_result vb_output_commit(vb_output* o, vb_error* err)
     if (o->f && fclose(o->f) != 0 && ok)
         ok = 0, e = errno;
     o->f = NULL;
+    if (ok)
+        stop_if_cleaning(o->temp);
     if (ok && rename(o->temp, o->path) != 0)
         ok = 0, e = errno;
     if (!ok) {
