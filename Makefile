@@ -57,6 +57,11 @@ CLI_SRC := $(wildcard src/cli/*.c)
 VDB_MOD_SRC := src/io/io_vdb.cpp src/io/io_vdb_tangents.cpp src/io/io_vdb_mesh_band.cpp src/io/io_vdb_bench.cpp \
                src/io/io_terminate.cpp
 MESH_MOD_SRC := src/io/io_gltf.cpp src/io/io_obj.cpp src/io/io_terminate.cpp
+# OpenImageIO (~0.4 s of start-up, SPEC §7): its module only, not linked by the unit tests
+# and fuzzers (LIBS); tests/unit/test_image links it itself
+OIIO_MOD_SRC := src/io/io_oiio.cpp src/io/io_terminate.cpp
+OIIO_LIBS := -lOpenImageIO -lOpenImageIO_Util
+IO_SRC := $(filter-out src/io/io_oiio.cpp,$(IO_SRC))
 VDB_LIBS := -lopenvdb -ltbb -lImath-3_1
 MESH_LIBS := -ltinygltf -ltinyobjloader
 BIN_LIBS := -lpng -lzstd -lm -ldl
@@ -71,6 +76,7 @@ else
   MODULES := $(BUILD)/volbake-mesh.so
   CFLAGS_ALL += -DVB_WITH_VDB=0
 endif
+MODULES += $(BUILD)/volbake-oiio.so
 
 obj = $(patsubst src/%,$(BUILD)/%.o,$(1))
 CORE_OBJ := $(call obj,$(CORE_SRC))
@@ -111,6 +117,9 @@ $(BUILD)/volbake-vdb.so: $(call obj,$(VDB_MOD_SRC))
 
 $(BUILD)/volbake-mesh.so: $(call obj,$(MESH_MOD_SRC))
 	$(CXX) -shared $(LDFLAGS_ALL) $^ $(MESH_LIBS) -o $@
+
+$(BUILD)/volbake-oiio.so: $(call obj,$(OIIO_MOD_SRC))
+	$(CXX) -shared $(LDFLAGS_ALL) $^ $(OIIO_LIBS) -o $@
 
 # ---- dependencies: one idempotent script (does nothing when all is installed)
 deps:
@@ -192,7 +201,7 @@ uninstall:
 	rm -f $(DESTDIR)$(BINDIR)/volbake $(DESTDIR)$(MAN1DIR)/volbake.1
 	rm -f $(addprefix $(DESTDIR)$(SHADERDIR)/,$(notdir $(wildcard shaders/volbake_tangent.*)))
 	-rmdir $(DESTDIR)$(SHADERDIR) 2>/dev/null
-	rm -f $(DESTDIR)$(MODDIR)/volbake-vdb.so $(DESTDIR)$(MODDIR)/volbake-mesh.so
+	rm -f $(DESTDIR)$(MODDIR)/volbake-vdb.so $(DESTDIR)$(MODDIR)/volbake-mesh.so $(DESTDIR)$(MODDIR)/volbake-oiio.so
 	-rmdir $(DESTDIR)$(MODDIR) 2>/dev/null
 
 FORMAT_SRC = $(wildcard src/*.h src/*/*.c src/*/*.h src/*/*.cpp tests/unit/*.c tests/unit/*.h tests/fuzz/*.c)

@@ -8,7 +8,8 @@ want=${1:-test}
 here=$(cd "$(dirname "$0")/.." && pwd)
 
 build_pkgs="build-essential pkg-config libopenvdb-dev libboost-dev libtbb-dev libimath-dev
-  libtinygltf-dev nlohmann-json3-dev libtinyobjloader-dev libpng-dev libopenexr-dev libzstd-dev"
+  libtinygltf-dev nlohmann-json3-dev libtinyobjloader-dev libpng-dev libopenexr-dev libzstd-dev
+  libopenimageio-dev"
 # zstd (the CLI): tests/tools/ktxcheck.mjs inflates zstd-supercompressed KTX2 levels with it;
 # ninja-build: tests/cli/batch/make_ninja.sh runs the README's ninja rule; gdb: tests/cli/errors/sigterm.sh
 # stops a bake at its commit to signal it there; chromium: tests/cli/engines/threejs.sh renders

@@ -615,6 +615,25 @@ vb_result vb_gltf_write(const char* path, const vb_mesh* mesh, const vb_gltf_wri
 /* Writes an 8-bit RGB PNG (rows top to bottom), deterministic bytes. */
 vb_result vb_png_write_rgb8(const char* path, uint32_t width, uint32_t height, const uint8_t* rgb, vb_error* err);
 
+/* ---- any image (src/io/io_image.c; OpenImageIO behind the module volbake-oiio.so, loaded
+ * only when a non-PNG image is touched: SPEC §7, issue 12) */
+typedef struct vb_image {
+    int width, height, channels; /* channels 1..4 (gray, gray+alpha, RGB, RGBA) */
+    int bits;                    /* 8: uint8_t, 16: uint16_t, 32: float per channel */
+    void* pixels;                /* rows top to bottom, channels interleaved; the file's codes */
+    const char* reader;          /* "libpng" or "OpenImageIO" (static text) */
+} vb_image;
+/* Reads an image's pixels as stored (no colour conversion: normal maps are data).  PNG goes
+ * through libpng; KTX2/Basis images are refused (VB_E_UNSUPPORTED); anything else through
+ * OpenImageIO.  max_pixels: VB_E_LIMIT past it (0 = 2^28). */
+vb_result vb_image_read(const char* path, uint64_t max_pixels, vb_image** out, vb_error* err);
+void vb_image_free(vb_image* img);
+/* Writes any format OpenImageIO writes, by extension (.tif, .tga, ...): lossless (no
+ * lossy compression is asked for), linear (no sRGB/gamma tag), atomically (temporary +
+ * rename).  bits: 8 or 16 (unsigned) or 32 (float); pixels as vb_image's. */
+vb_result vb_image_write_oiio(const char* path, int width, int height, int channels, int bits, const void* pixels,
+                              vb_error* err);
+
 /* ---- KTX 2.0 (src/io/io_ktx2.c) */
 /* Encodes a texture as a KTX2 file in memory (SPEC §5): *out_data is vb_malloc'ed.
  * kv: extra keys (sorted with KTXorientation/KTXwriter by the writer).  zstd_level 0 = none. */
@@ -740,7 +759,8 @@ typedef enum vb_info_kind {
     VB_INFO_VDB = 0, /* .vdb: VEUV input, tangent output or any other grids */
     VB_INFO_KTX2,
     VB_INFO_RAW,  /* .raw through its .json */
-    VB_INFO_MESH, /* .gltf, .glb, .obj */
+    VB_INFO_MESH,  /* .gltf, .glb, .obj */
+    VB_INFO_IMAGE, /* .png, .jpg, .tif, ...: an image as vb_image_read reads it (issue 12) */
 } vb_info_kind;
 
 typedef struct vb_info_job {
@@ -772,6 +792,11 @@ typedef struct vb_info_report {
     vb_mesh_info mesh_info;
     uint32_t needs_tangents; /* primitives with a tangent-space normal map */
     int normals_computed;
+    /* VB_INFO_IMAGE: the description (pixels NULL) and, for 3+ channels, the pixels read as
+     * a tangent-space normal map (rgb * 2 - 1): mean length, how many have z < 0 */
+    vb_image image;
+    double normal_mean_length;
+    uint64_t normal_negative_z;
 } vb_info_report;
 
 vb_result vb_info_run(const vb_info_job* job, vb_info_report* report, vb_error* err);

@@ -14,6 +14,8 @@ void cmd_info_usage(FILE* f)
             "  .ktx2        header, level index, DFD, keys and texel statistics\n"
             "  .raw         its .json and texel statistics\n"
             "  .gltf .glb .obj  primitives, triangles, which need tangents (normal map, TEXCOORD_n)\n"
+            "  .png .jpg .tif .tga .exr ...  an image: size, channels, bits, the reader (libpng for\n"
+            "               PNG, else OpenImageIO, loaded only then), as a normal map\n"
             "Exit status: 0 ok, 2 unknown extension, 3 invalid file, 4 I/O (missing file).\n\n" CLI_COMMON_HELP);
 }
 

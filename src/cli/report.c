@@ -363,7 +363,7 @@ int cli_report_info(const vb_info_report* rep, const vb_info_job* job, int json)
         vb_free(text);
         return text ? 0 : vb_result_exit_code(VB_E_NOMEM);
     }
-    static const char* const kinds[] = {"OpenVDB", "KTX 2.0", "raw texture", "mesh"};
+    static const char* const kinds[] = {"OpenVDB", "KTX 2.0", "raw texture", "mesh", "image"};
     printf("%s: %s, %llu bytes\n", job->path, kinds[rep->kind], (unsigned long long)rep->file_bytes);
     if (rep->kind == VB_INFO_KTX2)
         print_ktx2(rep->ktx2);
@@ -373,6 +373,14 @@ int cli_report_info(const vb_info_report* rep, const vb_info_job* job, int json)
         print_vdb(rep);
     if (rep->kind == VB_INFO_MESH)
         print_mesh(rep);
+    if (rep->kind == VB_INFO_IMAGE) {
+        const vb_image* im = &rep->image;
+        printf("  pixels            %d x %d, %d channel%s of %d-bit%s (read with %s)\n", im->width, im->height,
+               im->channels, im->channels > 1 ? "s" : "", im->bits, im->bits == 32 ? " float" : "", im->reader);
+        if (im->channels >= 3)
+            printf("  as a normal map   mean length %.4f of rgb * 2 - 1, %llu pixels with z < 0\n",
+                   rep->normal_mean_length, (unsigned long long)rep->normal_negative_z);
+    }
     if (rep->kind == VB_INFO_KTX2 || rep->kind == VB_INFO_RAW)
         print_keys("keys:", rep->keys);
     if (rep->has_texture)

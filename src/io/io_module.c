@@ -29,6 +29,7 @@
 /* Linked into this binary (the unit tests, the fuzzers) they are used directly. */
 #pragma weak vb_vdb_module_table
 #pragma weak vb_mesh_module_table
+#pragma weak vb_oiio_module_table
 
 typedef struct module_slot {
     const char* file;   /* "volbake-vdb.so" */
@@ -45,6 +46,8 @@ static module_slot g_vdb = {
 #endif
 static module_slot g_mesh = {
     "volbake-mesh.so", "the glTF/OBJ module", "vb_mesh_module_table", PTHREAD_ONCE_INIT, NULL, {0}};
+static module_slot g_oiio = {
+    "volbake-oiio.so", "the OpenImageIO module", "vb_oiio_module_table", PTHREAD_ONCE_INIT, NULL, {0}};
 static volatile int g_guard; /* vb_guard_uncaught was called: every module loaded installs it */
 
 static int is_file(const char* path)
@@ -291,4 +294,34 @@ vb_result vb_obj_read_memory(const void* data, size_t size, const char* name, co
     const vb_mesh_module* m;
     vb_result r = mesh(&m, err);
     return r == VB_OK ? m->obj_read_memory(data, size, name, opt, out, info, err) : r;
+}
+
+/* ------------------------------------------------------------------ images */
+
+static void load_oiio(void) { load(&g_oiio, vb_oiio_module_table ? &vb_oiio_module_table()->head : NULL); }
+
+/* The OpenImageIO module, or VB_E_IO naming it and the package its library comes from. */
+static vb_result oiio(const vb_oiio_module** m, vb_error* err)
+{
+    pthread_once(&g_oiio.once, load_oiio);
+    if (!(*m = (const vb_oiio_module*)g_oiio.table)) /* a library it needs is missing: say which package */
+        return vb_error_set(err, VB_E_IO, "%s%s", g_oiio.error,
+                            strstr(g_oiio.error, ": cannot load ") ? " (install Debian's libopenimageio2.4)" : "");
+    return VB_OK;
+}
+
+vb_result vb__oiio_image_read(const char* path, uint64_t max_pixels, vb_image** out, vb_error* err)
+{
+    *out = NULL;
+    const vb_oiio_module* m;
+    vb_result r = oiio(&m, err);
+    return r == VB_OK ? m->image_read(path, max_pixels, out, err) : r;
+}
+
+vb_result vb_image_write_oiio(const char* path, int width, int height, int channels, int bits, const void* pixels,
+                              vb_error* err)
+{
+    const vb_oiio_module* m;
+    vb_result r = oiio(&m, err);
+    return r == VB_OK ? m->image_write(path, width, height, channels, bits, pixels, err) : r;
 }

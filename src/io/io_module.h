@@ -68,10 +68,20 @@ typedef struct vb_mesh_module {
                                  vb_mesh** out, vb_mesh_info* info, vb_error* err);
 } vb_mesh_module;
 
+/* volbake-oiio.so (io_oiio.cpp): OpenImageIO, ~0.4 s and 131 MB of start-up (SPEC §7), so
+ * loaded only by a non-PNG image read or an image write by extension (issue 12). */
+typedef struct vb_oiio_module {
+    vb_module_head head;
+    vb_result (*image_read)(const char* path, uint64_t max_pixels, vb_image** out, vb_error* err);
+    vb_result (*image_write)(const char* path, int width, int height, int channels, int bits, const void* pixels,
+                             vb_error* err);
+} vb_oiio_module;
+
 #define VB_MODULE_EXPORT __attribute__((visibility("default")))
 /* The one symbol of each module (io_vdb.cpp, io_gltf.cpp). */
 VB_MODULE_EXPORT const vb_vdb_module* vb_vdb_module_table(void);
 VB_MODULE_EXPORT const vb_mesh_module* vb_mesh_module_table(void);
+VB_MODULE_EXPORT const vb_oiio_module* vb_oiio_module_table(void);
 
 /* io_terminate.cpp, inside each module */
 void vbm_guard_uncaught(void);
@@ -98,6 +108,11 @@ vb_result vbm_obj_read(const char* path, const vb_mesh_read_options* opt, vb_mes
                        vb_error* err);
 vb_result vbm_obj_read_memory(const void* data, size_t size, const char* name, const vb_mesh_read_options* opt,
                               vb_mesh** out, vb_mesh_info* info, vb_error* err);
+vb_result vbm_oiio_read(const char* path, uint64_t max_pixels, vb_image** out, vb_error* err);
+vb_result vbm_oiio_write(const char* path, int width, int height, int channels, int bits, const void* pixels,
+                         vb_error* err);
+/* io_module.c: an image through the OpenImageIO module (io_image.c dispatches to it) */
+vb_result vb__oiio_image_read(const char* path, uint64_t max_pixels, vb_image** out, vb_error* err);
 
 #ifdef __cplusplus
 }

@@ -171,6 +171,47 @@ static vb_result info_mesh(const vb_info_job* job, vb_info_report* rep, vb_error
     return VB_OK;
 }
 
+/* The extensions info hands to vb_image_read (which goes by content: PNG to libpng, KTX
+ * refused, the rest to OpenImageIO). */
+static int image_ext(const char* ext)
+{
+    static const char* const exts[] = {"png", "jpg",  "jpeg", "tif", "tiff", "tga", "exr", "bmp", "hdr", "webp",
+                                       "ppm", "pgm",  "pnm",  "psd", "dpx",  "sgi", "iff", "jp2", "gif", "heic",
+                                       "ktx", "basis", NULL};
+    for (int i = 0; exts[i]; ++i)
+        if (!strcmp(ext, exts[i]))
+            return 1;
+    return 0;
+}
+
+static vb_result info_image(const vb_info_job* job, vb_info_report* rep, vb_error* err)
+{
+    vb_image* img = NULL;
+    vb_result r = vb_image_read(job->path, 0, &img, err);
+    if (r != VB_OK)
+        return r;
+    rep->image = *img;
+    rep->image.pixels = NULL;
+    if (img->channels >= 3) {
+        const uint64_t n = (uint64_t)img->width * (uint64_t)img->height;
+        double sum = 0;
+        for (uint64_t i = 0; i < n; ++i) {
+            double c[3];
+            for (int k = 0; k < 3; ++k) {
+                const uint64_t j = i * (uint64_t)img->channels + (uint64_t)k;
+                c[k] = img->bits == 8    ? ((const uint8_t*)img->pixels)[j] / 255.0 * 2 - 1
+                       : img->bits == 16 ? ((const uint16_t*)img->pixels)[j] / 65535.0 * 2 - 1
+                                         : (double)((const float*)img->pixels)[j] * 2 - 1;
+            }
+            sum += sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+            rep->normal_negative_z += c[2] < 0;
+        }
+        rep->normal_mean_length = n ? sum / (double)n : 0;
+    }
+    vb_image_free(img);
+    return VB_OK;
+}
+
 vb_result vb_info_run(const vb_info_job* job, vb_info_report* rep, vb_error* err)
 {
     memset(rep, 0, sizeof(*rep));
@@ -184,8 +225,12 @@ vb_result vb_info_run(const vb_info_job* job, vb_info_report* rep, vb_error* err
         rep->kind = VB_INFO_RAW;
     else if (!strcmp(ext, "gltf") || !strcmp(ext, "glb") || !strcmp(ext, "obj"))
         rep->kind = VB_INFO_MESH;
+    else if (image_ext(ext))
+        rep->kind = VB_INFO_IMAGE;
     else
-        return vb_error_set(err, VB_E_USAGE, "%s: unknown extension (info reads .vdb, .ktx2, .raw, .gltf, .glb, .obj)",
+        return vb_error_set(err, VB_E_USAGE,
+                            "%s: unknown extension (info reads .vdb, .ktx2, .raw, .gltf, .glb, .obj and images: .png, "
+                            ".jpg, .tif, .tga, .exr, ...)",
                             job->path);
     struct stat st;
     if (stat(job->path, &st) != 0)
@@ -215,6 +260,7 @@ vb_result vb_info_run(const vb_info_job* job, vb_info_report* rep, vb_error* err
         break;
     case VB_INFO_VDB: r = info_vdb(job, rep, err); break;
     case VB_INFO_MESH: r = info_mesh(job, rep, err); break;
+    case VB_INFO_IMAGE: r = info_image(job, rep, err); break;
     }
     if (r != VB_OK)
         vb_info_report_free(rep);

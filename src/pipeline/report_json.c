@@ -655,7 +655,7 @@ static void json_mesh(vb_sb* sb, const vb_info_report* rep)
 
 char* vb_info_report_json(const vb_info_report* rep, const vb_info_job* job)
 {
-    static const char* const kinds[] = {"vdb", "ktx2", "raw", "mesh"};
+    static const char* const kinds[] = {"vdb", "ktx2", "raw", "mesh", "image"};
     vb_sb sb;
     memset(&sb, 0, sizeof(sb));
     vb_json_begin(&sb, NULL, '{');
@@ -678,10 +678,23 @@ char* vb_info_report_json(const vb_info_report* rep, const vb_info_job* job)
         vb_json_str(&sb, "json_path", rep->raw_json_path);
     if (rep->has_texture)
         json_texture(&sb, rep);
-    if (rep->kind != VB_INFO_MESH)
+    if (rep->kind != VB_INFO_MESH && rep->kind != VB_INFO_IMAGE)
         json_kv(&sb, "keys", rep->keys);
     if (rep->kind == VB_INFO_MESH)
         json_mesh(&sb, rep);
+    if (rep->kind == VB_INFO_IMAGE) {
+        vb_json_begin(&sb, "image", '{');
+        vb_json_i64(&sb, "width", rep->image.width);
+        vb_json_i64(&sb, "height", rep->image.height);
+        vb_json_i64(&sb, "channels", rep->image.channels);
+        vb_json_i64(&sb, "bits", rep->image.bits);
+        vb_json_str(&sb, "reader", rep->image.reader);
+        if (rep->image.channels >= 3) {
+            vb_json_num(&sb, "normal_mean_length", rep->normal_mean_length);
+            vb_json_u64(&sb, "normal_negative_z", rep->normal_negative_z);
+        }
+        vb_json_end(&sb, '}');
+    }
     vb_json_end(&sb, '}');
     return sb.failed ? NULL : sb.data;
 }
