@@ -141,6 +141,9 @@ $(BUILD)/tests/%: tests/unit/%.c tests/unit/unit.h $(BUILD)/libvolbake.a $(MOD_O
 # test_manifest tests cli/manifest.c, which is not in libvolbake.a
 $(BUILD)/tests/test_manifest: $(BUILD)/cli/manifest.c.o
 $(BUILD)/tests/test_manifest: LIBS := $(BUILD)/cli/manifest.c.o $(LIBS)
+# test_image links the OpenImageIO module's object (no other unit test pays its start-up)
+$(BUILD)/tests/test_image: $(BUILD)/io/io_oiio.cpp.o
+$(BUILD)/tests/test_image: LIBS := $(BUILD)/io/io_oiio.cpp.o $(BUILD)/libvolbake.a $(LIBS) $(OIIO_LIBS)
 
 test: deps
 	@$(MAKE) --no-print-directory -j$(JOBS) all $(UNIT_BIN)
