@@ -59,8 +59,9 @@ VDB_MOD_SRC := src/io/io_vdb.cpp src/io/io_vdb_tangents.cpp src/io/io_vdb_mesh_b
 MESH_MOD_SRC := src/io/io_gltf.cpp src/io/io_obj.cpp src/io/io_terminate.cpp
 VDB_LIBS := -lopenvdb -ltbb -lImath-3_1
 MESH_LIBS := -ltinygltf -ltinyobjloader
-BIN_LIBS := -lpng -lzstd -lm -ldl
-LIBS := -lpng -lzstd $(MESH_LIBS) -lm -ldl
+# libOpenEXRCore (C, zlib only): .exr flipbooks without OpenImageIO's start-up (issue 12)
+BIN_LIBS := -lpng -lzstd -lOpenEXRCore-3_1 -lz -lm -ldl
+LIBS := -lpng -lzstd -lOpenEXRCore-3_1 -lz $(MESH_LIBS) -lm -ldl
 ifeq ($(WITH_VDB),1)
   LIBS += $(VDB_LIBS)
   MOD_SRC := $(sort $(VDB_MOD_SRC) $(MESH_MOD_SRC))

@@ -13,7 +13,8 @@ build_pkgs="build-essential pkg-config libopenvdb-dev libboost-dev libtbb-dev li
 # ninja-build: tests/cli/batch/make_ninja.sh runs the README's ninja rule; gdb: tests/cli/errors/sigterm.sh
 # stops a bake at its commit to signal it there; chromium: tests/cli/engines/threejs.sh renders
 # with three.js in headless Chromium (SwiftShader WebGL2, no GPU); python3-jsonschema:
-# tests/cli/basic/report_schemas.sh validates every report kind against tests/schema/
+# tests/cli/basic/report_schemas.sh validates every report kind against tests/schema/; python3-pil and
+# openexr (exrheader): third-party readers of the flipbooks (tests/cli/flipbook/)
 test_pkgs="libcmocka-dev python3-openvdb python3-numpy zstd ninja-build gdb glslang-tools chromium python3-jsonschema"
 
 pkgs=$build_pkgs

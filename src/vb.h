@@ -849,13 +849,14 @@ typedef struct vb_job_hooks {
 typedef struct vb_bake_job {
     const char* mesh_path; /* NULL: --no-mesh (every present texel is active) */
     const char* grid_path;
-    const char* output_path; /* .ktx2, .vdb or .raw; NULL with dry_run */
+    const char* output_path; /* .ktx2, .vdb, .raw or a flipbook (.png, .exr, ...); NULL with dry_run */
     vb_format format;        /* default VB_FORMAT_RGBA8 (ignored by .vdb) */
     vb_bake_options bake;
     vb_active_options active;
     int zstd_level;           /* KTX2 supercompression level; 0 = none */
     int bitangent;            /* .vdb: also write `bitangent` */
     uint64_t max_texels;      /* dense containers; 0 == 1<<28 */
+    uint64_t tiles;           /* flipbooks: COLS << 32 | ROWS (--tiles); 0 = near-square */
     int strict;               /* warnings are errors (VB_E_INPUT) */
     int dry_run;              /* read, validate and report; write nothing */
     int force;                /* bake even when the output is up to date */

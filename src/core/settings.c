@@ -46,7 +46,7 @@ static const vb_setting g_settings[VB_SET_COUNT] = {
                        .meta_key = "volbake.format",
                        .json_key = "format",
                        .hash_key = "format",
-                       .in = VB_IN_KTX2 | VB_IN_RAW | VB_IN_NONE,
+                       .in = VB_IN_KTX2 | VB_IN_RAW | VB_IN_NONE | VB_IN_FLIPBOOK,
                        .in_text = 1}, /* a .vdb stores floats */
     [VB_SET_TANGENT] = {.id = VB_SET_TANGENT,
                         .option = "tangent",
@@ -155,6 +155,17 @@ static const vb_setting g_settings[VB_SET_COUNT] = {
                            .hi = BIG,
                            .def = I(1 << 28),
                            .takes = "takes a positive whole number"},
+    /* no hash field of its own (older outputs keep their inputs hash): the options text,
+     * which the hash covers, has it */
+    [VB_SET_TILES] = {.id = VB_SET_TILES,
+                      .option = "tiles",
+                      .kind = VB_SETTING_GRID,
+                      .lo = 1,
+                      .hi = 65535,
+                      .takes = "takes COLSxROWS, each from 1 to 65535",
+                      .meta_key = "volbake.tiles",
+                      .in = VB_IN_FLIPBOOK,
+                      .in_text = 1},
 
     [VB_SET_REF] = {.id = VB_SET_REF,
                     .option = "ref",
@@ -332,6 +343,8 @@ static const vb_setting_use g_bake[] = {
         "      --bitangent         .vdb: also write a `bitangent` grid\n"),
     USE(VB_SET_MAX_TEXELS, vb_bake_job, max_texels, VB_FIELD_U64,
         "      --max-texels N      limit for dense outputs (default: 268435456); exit 5 past it\n"),
+    USE(VB_SET_TILES, vb_bake_job, tiles, VB_FIELD_U64,
+        "      --tiles COLSxROWS   flipbook (.png, .exr): the grid of z slices (default: near-square)\n"),
 };
 
 static const vb_setting_use g_encode[] = {
@@ -540,6 +553,20 @@ int vb_setting_parse(const vb_setting* s, const char* text, vb_setting_value* ou
     case VB_SETTING_ENUM: ok = name_value(s, text, &v.i); break;
     case VB_SETTING_INT: ok = vb_parse_int(text, s->lo, s->hi, &v.i); break;
     case VB_SETTING_DOUBLE: ok = vb_parse_double(text, s->dlo, s->dhi, &v.d); break;
+    case VB_SETTING_GRID: { /* "8x4": digits, 'x', digits (no sign, no blank) */
+        const char* x = strchr(text, 'x');
+        char a[24];
+        int64_t c, r;
+        size_t n = x ? (size_t)(x - text) : 0;
+        ok = x && n > 0 && n < sizeof(a) && text[0] >= '0' && text[0] <= '9' && x[1] >= '0' && x[1] <= '9';
+        if (ok) {
+            memcpy(a, text, n);
+            a[n] = 0;
+            ok = vb_parse_int(a, s->lo, s->hi, &c) && vb_parse_int(x + 1, s->lo, s->hi, &r);
+            v.i = ok ? c << 32 | r : 0;
+        }
+        break;
+    }
     case VB_SETTING_FLAG: /* metadata's text of a flag */
         ok = !strcmp(text, "on") || !strcmp(text, "off");
         v.i = !strcmp(text, "on");
@@ -576,6 +603,9 @@ void vb_setting_format(const vb_setting* s, vb_setting_value v, char* buf, size_
     case VB_SETTING_INT: snprintf(buf, buf_size, "%lld", (long long)v.i); break;
     case VB_SETTING_DOUBLE: snprintf(buf, buf_size, "%.17g", v.d); break;
     case VB_SETTING_FLAG: snprintf(buf, buf_size, "%s", v.i ? "on" : "off"); break;
+    case VB_SETTING_GRID:
+        snprintf(buf, buf_size, "%lldx%lld", (long long)(v.i >> 32), (long long)(v.i & 0xffffffffLL));
+        break;
     }
 }
 
@@ -704,6 +734,8 @@ void vb_bake_options_text(const vb_bake_job* job, unsigned in, char* buf, size_t
         vb_setting_value v = bake_value(job, u);
         char value[32];
         vb_setting_format(s, v, value, sizeof(value));
+        if (s->kind == VB_SETTING_GRID && v.i == 0) /* not given: the default grid */
+            continue;
         if (s->kind == VB_SETTING_FLAG) {
             if (v.i)
                 n += (size_t)snprintf(buf + n, buf_size - n, "%s--%s", n ? " " : "", s->option);
@@ -735,7 +767,7 @@ size_t vb_bake_metadata(const vb_bake_job* job, unsigned container, vb_kv* kv, c
     for (int id = 0; id < VB_SET_COUNT; ++id) {
         const vb_setting* s = &g_settings[id];
         const vb_setting_use* u = bake_use((vb_setting_id)id);
-        if (!u || !s->meta_key || !(s->in & container))
+        if (!u || !s->meta_key || !(s->in & container) || (s->kind == VB_SETTING_GRID && !bake_value(job, u).i))
             continue;
         vb_setting_format(s, bake_value(job, u), values[n], 32);
         kv[n].key = s->meta_key;

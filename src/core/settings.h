@@ -26,6 +26,7 @@ typedef enum vb_setting_id {
     VB_SET_BITANGENT,
     VB_SET_NO_MESH,
     VB_SET_MAX_TEXELS,
+    VB_SET_TILES, /* flipbooks (.png, .exr, ...): COLSxROWS */
     /* eval */
     VB_SET_REF,
     VB_SET_SAMPLES,
@@ -62,6 +63,7 @@ typedef enum vb_setting_kind {
     VB_SETTING_INT,      /* a whole number in [lo, hi] */
     VB_SETTING_DOUBLE,   /* a number in [dlo, dhi] */
     VB_SETTING_FLAG,     /* on the command line a bare --name; in metadata on or off */
+    VB_SETTING_GRID,     /* "COLSxROWS", each in [lo, hi]; the value is COLS << 32 | ROWS */
 } vb_setting_kind;
 
 typedef struct vb_setting_name {
@@ -78,8 +80,9 @@ typedef struct vb_setting_value {
 #define VB_IN_KTX2 1u
 #define VB_IN_VDB 2u
 #define VB_IN_RAW 4u
-#define VB_IN_NONE 8u /* no output (a dry run without -o) */
-#define VB_IN_ALL 15u
+#define VB_IN_NONE 8u      /* no output (a dry run without -o) */
+#define VB_IN_FLIPBOOK 16u /* .png, .exr and the other image outputs (src/io/io_flipbook.c) */
+#define VB_IN_ALL 31u
 
 typedef struct vb_setting {
     vb_setting_id id;

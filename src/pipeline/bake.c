@@ -6,6 +6,7 @@
 #include "../core/settings.h"
 #include "job.h"
 #include "../core/border.h"
+#include "../io/io_flipbook.h"
 
 #include <math.h>
 #include <stdarg.h>
@@ -18,7 +19,7 @@
 
 #define DEFAULT_MAX_TEXELS ((uint64_t)1 << 28)
 
-typedef enum out_kind { OUT_NONE, OUT_KTX2, OUT_VDB, OUT_RAW } out_kind;
+typedef enum out_kind { OUT_NONE, OUT_KTX2, OUT_VDB, OUT_RAW, OUT_FLIPBOOK } out_kind;
 
 static out_kind output_kind(const char* path)
 {
@@ -30,12 +31,14 @@ static out_kind output_kind(const char* path)
         return OUT_VDB;
     if (!strcmp(ext, "raw"))
         return OUT_RAW;
+    if (vb_flipbook_kind_of(path) != VB_FLIPBOOK_NONE) /* .png, .exr, OpenImageIO's (issue 12) */
+        return OUT_FLIPBOOK;
     return OUT_NONE;
 }
 
 unsigned vb_bake_container(const char* output_path)
 {
-    static const unsigned in[] = {VB_IN_NONE, VB_IN_KTX2, VB_IN_VDB, VB_IN_RAW};
+    static const unsigned in[] = {VB_IN_NONE, VB_IN_KTX2, VB_IN_VDB, VB_IN_RAW, VB_IN_FLIPBOOK};
     return in[output_path ? output_kind(output_path) : OUT_NONE];
 }
 
@@ -76,6 +79,9 @@ static void job_writes_list(const vb_bake_job* job, out_kind kind, job_writes* w
         w->path[w->count] = job->output_path, w->what[w->count++] = "output";
         if (kind == OUT_RAW) {
             vb_raw_json_path(job->output_path, w->json, sizeof(w->json));
+            w->path[w->count] = w->json, w->what[w->count++] = "output's .json";
+        } else if (kind == OUT_FLIPBOOK) { /* the sidecar OUT.json */
+            vb_flipbook_sidecar_path(job->output_path, w->json, sizeof(w->json));
             w->path[w->count] = w->json, w->what[w->count++] = "output's .json";
         }
     }
@@ -298,8 +304,8 @@ static vb_result write_depfile(const vb_bake_job* job, const input_files* in, vb
     return r;
 }
 
-static vb_result write_output(const vb_bake_job* job, out_kind kind, const vb_volume* vol, const float* tangents,
-                              vb_bake_report* rep, vb_error* err)
+static vb_result write_output(const vb_bake_job* job, out_kind kind, const vb_flipbook_plan_t* plan,
+                              const vb_volume* vol, const float* tangents, vb_bake_report* rep, vb_error* err)
 {
     char index_min[64], w2t[16 * 26 + 1], writer[128], inputs[20], values[VB_SET_COUNT][32];
     const char* generator = job->generator ? job->generator : "volbake " VB_VERSION_STRING;
@@ -318,8 +324,8 @@ static vb_result write_output(const vb_bake_job* job, out_kind kind, const vb_vo
     }
     uint64_t max_texels = job->max_texels ? job->max_texels : DEFAULT_MAX_TEXELS;
     vb_texture* tex = NULL;
-    vb_result r = vb_texture_pack(vol, tangents, job->format, rep->grid.index_min, rep->grid.index_max, max_texels,
-                                  job->bake.threads, &tex, err);
+    vb_result r = vb_texture_pack(vol, tangents, kind == OUT_FLIPBOOK ? plan->packing : job->format,
+                                  rep->grid.index_min, rep->grid.index_max, max_texels, job->bake.threads, &tex, err);
     if (r != VB_OK)
         return r;
     snprintf(index_min, sizeof(index_min), "%d %d %d", tex->index_min[0], tex->index_min[1], tex->index_min[2]);
@@ -334,6 +340,16 @@ static vb_result write_output(const vb_bake_job* job, out_kind kind, const vb_vo
                                       {"volbake.options", job->options_text ? job->options_text : ""}};
         size_t nkv = 5 + vb_bake_metadata(job, VB_IN_KTX2, kv + 5, values); /* volbake.tangent, ... */
         r = vb_ktx2_write(job->output_path, tex, kv, nkv, job->zstd_level, err);
+        if (r == VB_OK)
+            rep->output_bytes = vb__file_size(job->output_path);
+    } else if (kind == OUT_FLIPBOOK) { /* the image, then its sidecar with the same keys */
+        vb_kv kv[5 + VB_SET_COUNT] = {{"volbake.generator", writer},
+                                      {"volbake.indexMin", index_min},
+                                      {"volbake.inputs", inputs},
+                                      {"volbake.worldToTexture", w2t},
+                                      {"volbake.options", job->options_text ? job->options_text : ""}};
+        size_t nkv = 5 + vb_bake_metadata(job, VB_IN_FLIPBOOK, kv + 5, values);
+        r = vb_flipbook_write(job->output_path, plan, tex, kv, nkv, err);
         if (r == VB_OK)
             rep->output_bytes = vb__file_size(job->output_path);
     } else {
@@ -357,13 +373,24 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
         snprintf(rep->output_path, sizeof(rep->output_path), "%s", job->output_path);
         kind = output_kind(job->output_path);
         if (kind == OUT_NONE)
-            return vb_error_set(err, VB_E_USAGE, "%s: unknown output extension (use .ktx2, .vdb or .raw)",
-                                job->output_path);
+            return vb_error_set(err, VB_E_USAGE,
+                                "%s: unknown output extension (use .ktx2, .vdb, .raw, or a flipbook: %s)",
+                                job->output_path, vb_flipbook_extensions());
     } else if (!job->dry_run) {
         return vb_error_set(err, VB_E_USAGE, "no output given (-o OUT)");
     }
     if (job->depfile_path && !job->output_path)
         return vb_error_set(err, VB_E_USAGE, "--depfile needs an output");
+    vb_flipbook_plan_t plan;
+    memset(&plan, 0, sizeof(plan));
+    if (kind == OUT_FLIPBOOK) { /* a -f the image cannot store: before any read (the grid comes later) */
+        static const uint32_t one[3] = {1, 1, 1};
+        vb_result r = vb_flipbook_plan(job->output_path, one, job->format, 0, &plan, err);
+        if (r != VB_OK)
+            return r;
+    } else if (job->tiles && job->output_path) {
+        return vb_error_set(err, VB_E_USAGE, "%s: --tiles is for flipbook outputs (.png, .exr)", job->output_path);
+    }
     {
         const char* named[2] = {job->mesh_path, job->grid_path};
         vb_result r = check_not_input(job, kind, named, 2, err);
@@ -457,6 +484,18 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
     }
     for (int c = 0; c < 3; ++c)
         rep->dims[c] = (uint32_t)((int64_t)rep->grid.index_max[c] - rep->grid.index_min[c] + 1);
+    if (kind == OUT_FLIPBOOK) { /* the tile grid and the image size (exit 2, 5), the engines' limits */
+        if ((r = vb_flipbook_plan(job->output_path, rep->dims, job->format, job->tiles, &plan, err)) != VB_OK)
+            goto done;
+        char notes[2048];
+        int count = vb_flipbook_engine_warnings(&plan, notes, sizeof(notes));
+        for (char *line = notes, *next; count > 0 && line && *line; line = next) {
+            next = strchr(line, '\n');
+            if (next)
+                *next++ = 0;
+            vb__job_warn(&job->hooks, &rep->warnings, "%s: %s", job->output_path, line);
+        }
+    }
     if ((r = texel_budget(job, vol, rep, err)) != VB_OK)
         goto done;
     double t_read = vb__now_seconds();
@@ -503,8 +542,9 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
                      "%s: %llu texels have no defined tangent (zero uv gradient, no usable neighbour) and "
                      "are written as (0,0,0,0)",
                      job->grid_path, (unsigned long long)rep->bake.unresolved);
+    const vb_format packing = kind == OUT_FLIPBOOK ? plan.packing : job->format;
     if (mesh && kind != OUT_VDB &&
-        (job->format == VB_FORMAT_RGBA8 || job->format == VB_FORMAT_RGBA16F || job->format == VB_FORMAT_RGBA32F) &&
+        (packing == VB_FORMAT_RGBA8 || packing == VB_FORMAT_RGBA16F || packing == VB_FORMAT_RGBA32F) &&
         !(job->bake.seam_order == 1 && job->bake.fill == VB_FILL_NONE)) {
         /* the seam side in |w| (src/core/border.c; the seed's options keep w = +-1) */
         size_t nt = vb_tangents_size(vol) / 4;
@@ -532,7 +572,7 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
     /* ---- pack + write */
     if (!job->dry_run) {
         vb__job_progress(&job->hooks, "write", 0.0);
-        r = write_output(job, kind, vol, tangents, rep, err);
+        r = write_output(job, kind, &plan, vol, tangents, rep, err);
         if (r == VB_OK && job->depfile_path)
             r = write_depfile(job, &in, err);
         if (r != VB_OK)

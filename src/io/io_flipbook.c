@@ -1,0 +1,587 @@
+/* This file is part of volbake; see vb.h for version/license details */
+/* Flipbook outputs (issue 12, SPEC §5; see io_flipbook.h): the layout, the pixels, the
+ * PNG encoder (libpng) and the sidecar.
+ *
+ * The engines' conventions, read at their sources:
+ * - Unreal (Engine/Source/Runtime/Engine/Private/VolumeTexture.cpp,
+ *   UVolumeTexture::UpdateSourceFromSourceTexture): slice z is the tile at
+ *   ((z % NumTilesX) * TileSizeX, (z / NumTilesX) * TileSizeY), rows copied top to bottom
+ *   (no flip); depth = min(NumTilesX * NumTilesY, MAX_VOLUME_TEXTURE_DEPTH = 512).
+ * - Godot (editor/import/resource_importer_layered_texture.cpp, 3d_texture importer):
+ *   slices/horizontal and slices/vertical, each 1..256; slice i*h + j is the region at
+ *   (j * w, i * h), no flip; every tile is a slice (depth = cols * rows).
+ * - Unity (TextureImporterShape.Texture3D, flipbookColumns/flipbookRows; manual "Create a
+ *   3D texture": at most 2048 x 2048 x 2048): one slice per cell, cells numbered from the
+ *   top-left row by row, and, as for every Unity texture, texel row 0 is the image's
+ *   bottom row: y runs up inside a tile.
+ * So the image is written once, y down inside each tile (Unreal, Godot, three.js), and
+ * the sidecar gives each engine its own world->texture matrix: depth = the slices the
+ * engine imports (the grid's cols * rows, past the baked ones: empty texels), and for
+ * Unity y -> 1 - y.  No tile is ever flipped in the file. */
+#include "io_flipbook.h"
+#include "io_internal.h"
+
+#include <math.h>
+#include <png.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+#include <zlib.h>
+
+#pragma weak vb_image_write_oiio
+
+#define PNG_MAX_SIDE 0x7fffffffu /* PNG spec: width and height are 31-bit */
+#define EXR_MAX_SIDE 0x7fffffffu /* EXR: the data window is int32 */
+#define ENGINE_MAX_IMAGE 16384u  /* Unity's and Unreal's largest 2D texture, Godot's GPU limit */
+#define UNITY_MAX_3D 2048u
+#define UNREAL_MAX_DEPTH 512u
+#define GODOT_MAX_TILES 256u
+
+vb_flipbook_kind vb_flipbook_kind_of(const char* path)
+{
+    char ext[16];
+    vb_path_ext(path, ext, sizeof(ext));
+    if (!strcmp(ext, "png"))
+        return VB_FLIPBOOK_PNG;
+    if (!strcmp(ext, "exr"))
+        return VB_FLIPBOOK_EXR;
+    /* lossless formats only (a lossy .jpg would change the tangents) */
+    if (vb_image_write_oiio && (!strcmp(ext, "tif") || !strcmp(ext, "tiff") || !strcmp(ext, "tga")))
+        return VB_FLIPBOOK_OIIO;
+    return VB_FLIPBOOK_NONE;
+}
+
+const char* vb_flipbook_extensions(void) { return vb_image_write_oiio ? ".png, .exr, .tif, .tiff, .tga" : ".png, .exr"; }
+
+/* The bits a container stores for -f FORMAT (0: refused).  PNG and OIIO: rgba8/rgba8u ->
+ * 8 (rgba8u's encoding), rgba16f -> 16 (unsigned, t*0.5+0.5); EXR: rgba8/rgba16f -> half,
+ * rgba32f -> float; OIIO: rgba32f -> float too (e.g. a float TIFF). */
+static int flipbook_bits(vb_flipbook_kind kind, vb_format format)
+{
+    int eight = format == VB_FORMAT_RGBA8 || format == VB_FORMAT_RGBA8U;
+    switch (kind) {
+    case VB_FLIPBOOK_PNG: return eight ? 8 : format == VB_FORMAT_RGBA16F ? 16 : 0;
+    case VB_FLIPBOOK_OIIO: return eight ? 8 : format == VB_FORMAT_RGBA16F ? 16 : format == VB_FORMAT_RGBA32F ? 32 : 0;
+    case VB_FLIPBOOK_EXR:
+        return format == VB_FORMAT_RGBA8 || format == VB_FORMAT_RGBA16F ? 16 : format == VB_FORMAT_RGBA32F ? 32 : 0;
+    default: return 0;
+    }
+}
+
+/* The near-square default: the grid whose image has the shortest longest side (what the
+ * engines' and formats' limits bound), then the fewest empty slices, then fewest columns. */
+static void default_grid(const uint32_t dims[3], uint32_t* cols, uint32_t* rows)
+{
+    uint64_t best_side = UINT64_MAX, best_waste = UINT64_MAX;
+    uint32_t nz = dims[2] ? dims[2] : 1;
+    *cols = 1, *rows = nz;
+    for (uint32_t c = 1; c <= nz; ++c) {
+        uint32_t r = (nz + c - 1) / c;
+        uint64_t w = (uint64_t)c * dims[0], h = (uint64_t)r * dims[1];
+        uint64_t side = w > h ? w : h, waste = (uint64_t)c * r - nz;
+        if (side < best_side || (side == best_side && waste < best_waste)) {
+            best_side = side, best_waste = waste;
+            *cols = c, *rows = r;
+        }
+    }
+}
+
+vb_result vb_flipbook_plan(const char* path, const uint32_t dims[3], vb_format format, uint64_t tiles,
+                           vb_flipbook_plan_t* out, vb_error* err)
+{
+    memset(out, 0, sizeof(*out));
+    out->kind = vb_flipbook_kind_of(path);
+    if (out->kind == VB_FLIPBOOK_NONE)
+        return vb_error_set(err, VB_E_USAGE, "%s: not an image extension", path);
+    const vb_format_info* fi = vb_format_get(format);
+    out->bits = flipbook_bits(out->kind, format);
+    if (!out->bits) {
+        const char* stores = out->kind == VB_FLIPBOOK_PNG ? "8 bits (-f rgba8u, also for the default rgba8) or 16 bits "
+                                                            "(-f rgba16f); rgba32f needs .exr"
+                             : out->kind == VB_FLIPBOOK_EXR
+                                 ? "half (-f rgba16f, also for the default rgba8) or float (-f rgba32f)"
+                                 : "8 bits (-f rgba8u), 16 bits (-f rgba16f) or float (-f rgba32f)";
+        return vb_error_set(err, VB_E_USAGE, "%s: a flipbook of this type cannot store -f %s: it stores %s", path,
+                            fi ? fi->name : "?", stores);
+    }
+    out->is_signed = out->kind == VB_FLIPBOOK_EXR || out->bits == 32;
+    /* 8 bits: rgba8u's bytes as packed; half: rgba16f's bits; 16-bit unsigned and float
+     * from the exact floats */
+    out->packing = out->bits == 8 ? VB_FORMAT_RGBA8U : out->bits == 16 && out->is_signed ? VB_FORMAT_RGBA16F
+                                                                                         : VB_FORMAT_RGBA32F;
+    out->encoding = out->bits == 8 ? "rgba8u" : out->bits == 16 ? (out->is_signed ? "rgba16f" : "rgba16u") : "rgba32f";
+    memcpy(out->dims, dims, sizeof(out->dims));
+    if (tiles) {
+        out->cols = (uint32_t)(tiles >> 32), out->rows = (uint32_t)(tiles & 0xffffffffu);
+        if ((uint64_t)out->cols * out->rows < dims[2])
+            return vb_error_set(err, VB_E_USAGE, "%s: --tiles %ux%u holds %llu slices, the texture has %u", path,
+                                out->cols, out->rows, (unsigned long long)out->cols * out->rows, dims[2]);
+    } else {
+        default_grid(dims, &out->cols, &out->rows);
+    }
+    uint64_t depth = (uint64_t)out->cols * out->rows;
+    out->width = (uint64_t)out->cols * dims[0];
+    out->height = (uint64_t)out->rows * dims[1];
+    uint64_t max_side = out->kind == VB_FLIPBOOK_EXR ? EXR_MAX_SIDE : out->kind == VB_FLIPBOOK_PNG ? PNG_MAX_SIDE : 0x7fffffffu;
+    if (out->width > max_side || out->height > max_side || depth > 0xffffffffu)
+        return vb_error_set(err, VB_E_LIMIT,
+                            "%s: a %ux%u tile grid of %ux%u slices is a %llux%llu image, past the %s maximum of %llu "
+                            "pixels a side (--tiles)",
+                            path, out->cols, out->rows, dims[0], dims[1], (unsigned long long)out->width,
+                            (unsigned long long)out->height,
+                            out->kind == VB_FLIPBOOK_EXR ? "EXR" : out->kind == VB_FLIPBOOK_PNG ? "PNG" : "image",
+                            (unsigned long long)max_side);
+    out->depth = (uint32_t)depth;
+    return VB_OK;
+}
+
+/* ------------------------------------------------------------------ engines */
+
+typedef struct engine_note {
+    char text[4][200];
+    int count;
+} engine_note;
+
+static void note(engine_note* n, const char* fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+static void note(engine_note* n, const char* fmt, ...)
+{
+    if (n->count >= 4)
+        return;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(n->text[n->count++], sizeof(n->text[0]), fmt, ap);
+    va_end(ap);
+}
+
+static void image_note(engine_note* n, const vb_flipbook_plan_t* p)
+{
+    if (p->width > ENGINE_MAX_IMAGE || p->height > ENGINE_MAX_IMAGE)
+        note(n, "the %llux%llu image is past its largest 2D texture (%u a side)", (unsigned long long)p->width,
+             (unsigned long long)p->height, ENGINE_MAX_IMAGE);
+}
+
+static void unity_notes(const vb_flipbook_plan_t* p, engine_note* n)
+{
+    memset(n, 0, sizeof(*n));
+    if (p->dims[0] > UNITY_MAX_3D || p->dims[1] > UNITY_MAX_3D || p->depth > UNITY_MAX_3D)
+        note(n, "a %ux%ux%u texture is past its 3D limit of %u a side", p->dims[0], p->dims[1], p->depth, UNITY_MAX_3D);
+    image_note(n, p);
+}
+
+static uint32_t unreal_depth(const vb_flipbook_plan_t* p)
+{
+    return p->depth < UNREAL_MAX_DEPTH ? p->depth : UNREAL_MAX_DEPTH;
+}
+
+static void unreal_notes(const vb_flipbook_plan_t* p, engine_note* n)
+{
+    memset(n, 0, sizeof(*n));
+    if (p->dims[2] > UNREAL_MAX_DEPTH)
+        note(n, "%u slices are past its %u (it drops slices %u..%u)", p->dims[2], UNREAL_MAX_DEPTH, UNREAL_MAX_DEPTH,
+             p->dims[2] - 1);
+    image_note(n, p);
+}
+
+static void godot_notes(const vb_flipbook_plan_t* p, engine_note* n)
+{
+    memset(n, 0, sizeof(*n));
+    if (p->cols > GODOT_MAX_TILES || p->rows > GODOT_MAX_TILES)
+        note(n, "a %ux%u tile grid is past its %u tiles a side (--tiles)", p->cols, p->rows, GODOT_MAX_TILES);
+    image_note(n, p);
+}
+
+int vb_flipbook_engine_warnings(const vb_flipbook_plan_t* plan, char* buf, size_t buf_size)
+{
+    static const char* const names[3] = {"Unity", "Unreal", "Godot"};
+    void (*const fns[3])(const vb_flipbook_plan_t*, engine_note*) = {unity_notes, unreal_notes, godot_notes};
+    size_t len = 0;
+    int count = 0;
+    if (buf_size)
+        buf[0] = 0;
+    for (int e = 0; e < 3; ++e) {
+        engine_note n;
+        fns[e](plan, &n);
+        for (int i = 0; i < n.count; ++i, ++count)
+            if (len < buf_size)
+                len += (size_t)snprintf(buf + len, buf_size - len, "%s%s cannot import it: %s", len ? "\n" : "",
+                                        names[e], n.text[i]);
+    }
+    return count;
+}
+
+void vb_flipbook_sidecar_path(const char* path, char* buf, size_t buf_size) { snprintf(buf, buf_size, "%s.json", path); }
+
+/* ------------------------------------------------------------------ pixels */
+
+static uint32_t get32(const uint8_t* p)
+{
+    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
+}
+
+static float texel_float(const uint8_t* p)
+{
+    uint32_t u = get32(p);
+    float f;
+    memcpy(&f, &u, sizeof(f));
+    return f;
+}
+
+/* t*0.5+0.5 at 16 bits, round to nearest; w's magnitude (the seam side, 0.5..1) kept */
+static uint16_t unorm16(float v)
+{
+    double c = floor(((double)v * 0.5 + 0.5) * 65535.0 + 0.5);
+    return (uint16_t)(c < 0.0 ? 0.0 : c > 65535.0 ? 65535.0 : c);
+}
+
+/* The image: bytes per pixel 4 (8 bits), 8 (16 bits: uint16 host order or half bits) or
+ * 16 (float); every pixel outside the baked slices is the empty texel (SPEC §5: 128 or
+ * 32768 in all four channels when unsigned, so a bilinear blend gains almost nothing and
+ * never flips w's sign; 0 when signed). */
+static uint8_t* build_pixels(const vb_flipbook_plan_t* p, const vb_texture* tex, size_t* bpp_out)
+{
+    const int half = p->kind == VB_FLIPBOOK_EXR && p->bits == 16;
+    const size_t bpp = p->bits == 8 ? 4 : p->bits == 16 ? 8 : 16;
+    const size_t tb = vb_format_get(tex->format)->bytes;
+    const size_t w = (size_t)p->width, h = (size_t)p->height;
+    if (h && w > SIZE_MAX / h / bpp)
+        return NULL;
+    uint8_t* img = (uint8_t*)vb_malloc(w * h * bpp);
+    if (!img)
+        return NULL;
+    /* the empty texel */
+    uint8_t empty[16];
+    memset(empty, 0, sizeof(empty));
+    if (p->bits == 8) {
+        memset(empty, 128, 4);
+    } else if (p->bits == 16 && !half) {
+        uint16_t e = 32768;
+        for (int c = 0; c < 4; ++c)
+            memcpy(empty + 2 * c, &e, 2);
+    }
+    for (size_t i = 0; i < w * h; ++i)
+        memcpy(img + i * bpp, empty, bpp);
+    const uint32_t nx = p->dims[0], ny = p->dims[1];
+    for (uint32_t z = 0; z < p->dims[2]; ++z) {
+        size_t ox = (size_t)(z % p->cols) * nx, oy = (size_t)(z / p->cols) * ny;
+        for (uint32_t y = 0; y < ny; ++y) {
+            const uint8_t* src = tex->data + (((size_t)z * ny + y) * nx) * tb;
+            uint8_t* dst = img + ((oy + y) * w + ox) * bpp;
+            if (p->bits != 16 || half) { /* rgba8u bytes, half bits, floats: as packed */
+                memcpy(dst, src, (size_t)nx * bpp);
+                continue;
+            }
+            for (uint32_t x = 0; x < nx; ++x) { /* 16-bit unsigned from the floats */
+                const uint8_t* t = src + (size_t)x * tb;
+                uint16_t c[4];
+                if (texel_float(t + 12) == 0.0f) {
+                    c[0] = c[1] = c[2] = c[3] = 32768;
+                } else {
+                    for (int k = 0; k < 4; ++k)
+                        c[k] = unorm16(texel_float(t + 4 * k));
+                }
+                memcpy(dst + (size_t)x * 8, c, 8);
+            }
+        }
+    }
+    *bpp_out = bpp;
+    return img;
+}
+
+/* ------------------------------------------------------------------ PNG (libpng) */
+
+typedef struct png_sink {
+    uint8_t* data;
+    size_t size, capacity;
+    int nomem;
+    char msg[200];
+} png_sink;
+
+static void sink_write(png_structp png, png_bytep bytes, png_size_t n)
+{
+    png_sink* s = (png_sink*)png_get_io_ptr(png);
+    if (s->size + n > s->capacity) {
+        size_t cap = s->capacity ? s->capacity : 65536;
+        while (cap < s->size + n)
+            cap *= 2;
+        uint8_t* d = (uint8_t*)vb_realloc(s->data, s->capacity, cap);
+        if (!d) {
+            s->nomem = 1;
+            png_error(png, "out of memory");
+        }
+        s->data = d;
+        s->capacity = cap;
+    }
+    memcpy(s->data + s->size, bytes, n);
+    s->size += n;
+}
+
+static void sink_flush(png_structp png) { (void)png; }
+
+static void on_error(png_structp png, png_const_charp msg)
+{
+    png_sink* s = (png_sink*)png_get_error_ptr(png);
+    snprintf(s->msg, sizeof(s->msg), "%s", msg);
+    png_longjmp(png, 1);
+}
+
+static void on_warning(png_structp png, png_const_charp msg)
+{
+    (void)png;
+    (void)msg;
+}
+
+vb_result vb_png_write_rgba(const char* path, uint32_t width, uint32_t height, int bits, const void* pixels,
+                            uint8_t** data, size_t* size, vb_error* err)
+{
+    *data = NULL, *size = 0;
+    png_sink sink;
+    memset(&sink, 0, sizeof(sink));
+    png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &sink, on_error, on_warning);
+    png_infop info = png ? png_create_info_struct(png) : NULL;
+    if (!png || !info) {
+        png_destroy_write_struct(&png, NULL);
+        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", path);
+    }
+    if (setjmp(png_jmpbuf(png))) {
+        png_destroy_write_struct(&png, &info);
+        vb_free(sink.data);
+        if (sink.nomem)
+            return vb_error_set(err, VB_E_NOMEM, "%s: out of memory encoding the PNG", path);
+        return vb_error_set(err, VB_E_IO, "%s: libpng: %s", path, sink.msg);
+    }
+    png_set_write_fn(png, &sink, sink_write, sink_flush);
+    png_set_user_limits(png, PNG_MAX_SIDE, PNG_MAX_SIDE); /* libpng's default stops at 10^6 */
+    png_set_IHDR(png, info, width, height, bits, PNG_COLOR_TYPE_RGB_ALPHA, PNG_INTERLACE_NONE,
+                 PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+    /* fixed settings, so the bytes do not depend on library defaults changing; no gAMA,
+     * sRGB or iCCP chunk: the samples are data, not colours (every engine reads them
+     * linear once sRGB is off) */
+    png_set_compression_level(png, 6);
+    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_UP);
+    png_write_info(png, info);
+    const uint16_t one = 1;
+    uint8_t little;
+    memcpy(&little, &one, 1);
+    if (bits == 16 && little)
+        png_set_swap(png); /* the rows hold host-order (little-endian) samples */
+    const size_t row = (size_t)width * (bits == 16 ? 8 : 4);
+    for (uint32_t y = 0; y < height; ++y)
+        png_write_row(png, (png_const_bytep)pixels + (size_t)y * row);
+    png_write_end(png, NULL);
+    png_destroy_write_struct(&png, &info);
+    *data = sink.data, *size = sink.size;
+    return VB_OK;
+}
+
+/* ------------------------------------------------------------------ sidecar */
+
+static void json_matrix(vb_sb* sb, const char* key, const double m[16])
+{
+    vb_json_begin(sb, key, '[');
+    for (int i = 0; i < 16; ++i)
+        vb_json_num(sb, NULL, m[i]);
+    vb_json_end(sb, ']');
+}
+
+/* M for an engine that imports `depth` slices, y down or (Unity) up: the texture's M with
+ * its z row scaled by nz / depth, and for y up the y row mirrored (y -> 1 - y). */
+static void engine_matrix(const vb_texture* tex, uint32_t depth, int y_up, double m[16])
+{
+    memcpy(m, tex->world_to_texture, sizeof(double) * 16);
+    double s = (double)tex->dims[2] / (double)depth;
+    for (int c = 0; c < 4; ++c)
+        m[4 * c + 2] *= s;
+    if (y_up) {
+        for (int c = 0; c < 4; ++c)
+            m[4 * c + 1] = -m[4 * c + 1];
+        m[13] += 1.0;
+    }
+}
+
+static void json_notes(vb_sb* sb, const engine_note* n)
+{
+    vb_json_bool(sb, "importable", n->count == 0);
+    vb_json_begin(sb, "warnings", '[');
+    for (int i = 0; i < n->count; ++i)
+        vb_json_str(sb, NULL, n->text[i]);
+    vb_json_end(sb, ']');
+}
+
+static char* sidecar_json(const char* path, const vb_flipbook_plan_t* p, const vb_texture* tex, const vb_kv* kv,
+                          size_t kv_count, uint64_t image_bytes, uint32_t image_crc)
+{
+    vb_sb sb;
+    memset(&sb, 0, sizeof(sb));
+    const char* base = strrchr(path, '/');
+    base = base ? base + 1 : path;
+    const int unsigned_ = !p->is_signed;
+    const char* container = p->kind == VB_FLIPBOOK_PNG ? "png" : p->kind == VB_FLIPBOOK_EXR ? "exr" : "image";
+    const char* sample = p->bits == 8 ? "uint8" : p->bits == 16 ? (p->is_signed ? "half" : "uint16") : "float";
+    double m[16];
+    char crc[16];
+    snprintf(crc, sizeof(crc), "%08x", (unsigned)image_crc);
+    vb_json_begin(&sb, NULL, '{');
+    vb_json_str(&sb, "schema", "volbake.flipbook/1");
+    vb_json_str(&sb, "image", base);
+    vb_json_str(&sb, "container", container);
+    vb_json_u64(&sb, "image_bytes", image_bytes);
+    vb_json_str(&sb, "image_crc32", crc);
+    vb_json_u64(&sb, "width", p->width);
+    vb_json_u64(&sb, "height", p->height);
+    vb_json_u64(&sb, "channels", 4);
+    vb_json_str(&sb, "sample", sample);
+    vb_json_u64(&sb, "bits", (uint64_t)p->bits);
+    vb_json_str(&sb, "encoding", p->encoding);
+    vb_json_str(&sb, "decode", unsigned_ ? "tw = c * 2 - 1 (c in 0..1)" : "tw = c");
+    vb_json_begin(&sb, "empty", '[');
+    for (int c = 0; c < 4; ++c)
+        vb_json_u64(&sb, NULL, p->bits == 8 ? 128 : unsigned_ ? 32768 : 0);
+    vb_json_end(&sb, ']');
+    vb_json_str(&sb, "w", unsigned_ ? (p->bits == 8 ? "alpha: 255 = +1, 0 = -1, 128 = empty"
+                                                    : "alpha*2-1: sign = handedness, |w| = 0.5 + side/4, 0 = empty")
+                                     : "sign = handedness, |w| = 0.5 + side/4 (1: no side), 0 = empty");
+    vb_json_begin(&sb, "dims", '[');
+    for (int c = 0; c < 3; ++c)
+        vb_json_u64(&sb, NULL, p->dims[c]);
+    vb_json_end(&sb, ']');
+    vb_json_u64(&sb, "depth", p->depth);
+    vb_json_begin(&sb, "tiles", '{');
+    vb_json_u64(&sb, "cols", p->cols);
+    vb_json_u64(&sb, "rows", p->rows);
+    vb_json_u64(&sb, "tile_width", p->dims[0]);
+    vb_json_u64(&sb, "tile_height", p->dims[1]);
+    vb_json_str(&sb, "order", "row-major from the top-left: slice z at column z % cols, row z / cols");
+    vb_json_str(&sb, "y", "down: texel row y of a slice is image row (z / cols) * tile_height + y");
+    vb_json_end(&sb, '}');
+    vb_json_begin(&sb, "index_min", '[');
+    for (int c = 0; c < 3; ++c)
+        vb_json_i64(&sb, NULL, tex->index_min[c]);
+    vb_json_end(&sb, ']');
+    engine_matrix(tex, p->depth, 0, m);
+    json_matrix(&sb, "world_to_texture", m);
+    vb_affine_to_mat4(&tex->index_to_world, m);
+    json_matrix(&sb, "index_to_world", m);
+
+    engine_note n;
+    vb_json_begin(&sb, "engines", '{');
+    vb_json_begin(&sb, "unity", '{');
+    unity_notes(p, &n);
+    json_notes(&sb, &n);
+    vb_json_str(&sb, "texture_shape", "3D");
+    vb_json_u64(&sb, "columns", p->cols);
+    vb_json_u64(&sb, "rows", p->rows);
+    vb_json_u64(&sb, "depth", p->depth);
+    vb_json_bool(&sb, "srgb", 0);
+    vb_json_bool(&sb, "generate_mipmaps", 0);
+    vb_json_str(&sb, "compression", "None");
+    vb_json_str(&sb, "filter_mode", "Bilinear");
+    vb_json_str(&sb, "wrap_mode", "Clamp");
+    vb_json_str(&sb, "shader", "shaders/volbake_tangent.hlsl; y runs up in a Unity texture: use this world_to_texture");
+    engine_matrix(tex, p->depth, 1, m);
+    json_matrix(&sb, "world_to_texture", m);
+    vb_json_end(&sb, '}');
+    vb_json_begin(&sb, "unreal", '{');
+    unreal_notes(p, &n);
+    json_notes(&sb, &n);
+    vb_json_str(&sb, "create", "Create Volume Texture from the imported 2D texture");
+    vb_json_u64(&sb, "tile_size_x", p->dims[0]);
+    vb_json_u64(&sb, "tile_size_y", p->dims[1]);
+    vb_json_u64(&sb, "depth", unreal_depth(p));
+    vb_json_bool(&sb, "srgb", 0);
+    vb_json_str(&sb, "compression_settings",
+                p->is_signed || p->bits == 16 ? "HDR (RGBA16F) or TC_Default with no compression"
+                                              : "VectorDisplacementmap (RGBA8, uncompressed)");
+    vb_json_str(&sb, "mip_gen_settings", "NoMipmaps");
+    vb_json_str(&sb, "address_mode", "Clamp");
+    vb_json_str(&sb, "shader", "shaders/volbake_tangent.hlsl in a Custom node");
+    engine_matrix(tex, unreal_depth(p), 0, m);
+    json_matrix(&sb, "world_to_texture", m);
+    vb_json_end(&sb, '}');
+    vb_json_begin(&sb, "godot", '{');
+    godot_notes(p, &n);
+    json_notes(&sb, &n);
+    vb_json_str(&sb, "importer", "3d_texture");
+    vb_json_u64(&sb, "slices/horizontal", p->cols);
+    vb_json_u64(&sb, "slices/vertical", p->rows);
+    vb_json_u64(&sb, "depth", p->depth);
+    vb_json_str(&sb, "compress/mode", "Lossless");
+    vb_json_bool(&sb, "mipmaps/generate", 0);
+    vb_json_str(&sb, "shader",
+                "shaders/volbake_tangent.gdshader: uniform sampler3D with filter_linear, repeat_disable and no "
+                "source_color hint");
+    engine_matrix(tex, p->depth, 0, m);
+    json_matrix(&sb, "world_to_texture", m);
+    vb_json_end(&sb, '}');
+    vb_json_end(&sb, '}');
+
+    vb_json_begin(&sb, "metadata", '{');
+    for (size_t i = 0; i < kv_count; ++i) {
+        const char* v = kv[i].value;
+        if (!strcmp(kv[i].key, "volbake.format"))
+            v = p->encoding; /* what the image holds (the default rgba8 is stored as rgba8u or half) */
+        vb_json_str(&sb, kv[i].key, v);
+    }
+    vb_json_end(&sb, '}');
+    vb_json_end(&sb, '}');
+    vb_sb_printf(&sb, "\n");
+    if (sb.failed) {
+        vb_sb_free(&sb);
+        return NULL;
+    }
+    return sb.data;
+}
+
+/* ------------------------------------------------------------------ write */
+
+vb_result vb_flipbook_write(const char* path, const vb_flipbook_plan_t* plan, const vb_texture* tex, const vb_kv* kv,
+                            size_t kv_count, vb_error* err)
+{
+    if (tex->format != plan->packing || memcmp(tex->dims, plan->dims, sizeof(plan->dims)))
+        return vb_error_set(err, VB_E_INTERNAL, "%s: the texture does not match the flipbook's plan", path);
+    size_t bpp = 0;
+    uint8_t* img = build_pixels(plan, tex, &bpp);
+    if (!img)
+        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory for a %llux%llu image", path,
+                            (unsigned long long)plan->width, (unsigned long long)plan->height);
+    uint8_t* data = NULL;
+    size_t size = 0;
+    vb_result r;
+    if (plan->kind == VB_FLIPBOOK_PNG)
+        r = vb_png_write_rgba(path, (uint32_t)plan->width, (uint32_t)plan->height, plan->bits, img, &data, &size, err);
+    else if (plan->kind == VB_FLIPBOOK_EXR)
+        r = vb_exr_write_rgba(path, (uint32_t)plan->width, (uint32_t)plan->height, plan->bits, img, &data, &size, err);
+    else if (vb_image_write_oiio)
+        r = vb_image_write_oiio(path, (int)plan->width, (int)plan->height, 4, plan->bits, img, err);
+    else
+        r = vb_error_set(err, VB_E_USAGE, "%s: this volbake has no OpenImageIO module", path);
+    vb_free(img);
+    if (r == VB_OK && data) {
+        r = vb_file_write_atomic(path, data, size, err);
+    } else if (r == VB_OK) { /* written by the module: its bytes, for the sidecar's check */
+        r = vb_file_read_all(path, 0, &data, &size, err);
+    }
+    if (r != VB_OK) {
+        vb_free(data);
+        return r;
+    }
+    uint32_t crc = 0;
+    for (size_t off = 0; off < size;) { /* zlib's crc32 takes a uInt length */
+        uInt n = (uInt)(size - off > 0x40000000u ? 0x40000000u : size - off);
+        crc = (uint32_t)crc32(crc, data + off, n);
+        off += n;
+    }
+    vb_free(data);
+    char* json = sidecar_json(path, plan, tex, kv, kv_count, size, crc);
+    if (!json)
+        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory for the sidecar", path);
+    char side[4096 + 8];
+    vb_flipbook_sidecar_path(path, side, sizeof(side));
+    r = vb_file_write_atomic(side, json, strlen(json), err);
+    vb_free(json);
+    return r;
+}
