@@ -15,7 +15,8 @@ build_pkgs="build-essential pkg-config libopenvdb-dev libboost-dev libtbb-dev li
 # with three.js in headless Chromium (SwiftShader WebGL2, no GPU); python3-jsonschema:
 # tests/cli/basic/report_schemas.sh validates every report kind against tests/schema/; python3-pil and
 # openexr (exrheader): third-party readers of the flipbooks (tests/cli/flipbook/)
-test_pkgs="libcmocka-dev python3-openvdb python3-numpy zstd ninja-build gdb glslang-tools chromium python3-jsonschema"
+test_pkgs="libcmocka-dev python3-openvdb python3-numpy zstd ninja-build gdb glslang-tools chromium python3-jsonschema
+  python3-pil openexr"
 
 pkgs=$build_pkgs
 [ "$want" = test ] && pkgs="$pkgs $test_pkgs"

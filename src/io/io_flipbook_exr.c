@@ -73,7 +73,7 @@ vb_result vb_exr_write_rgba(const char* path, uint32_t width, uint32_t height, i
         rv = exr_initialize_required_attr_simple(f, part, (int32_t)width, (int32_t)height, EXR_COMPRESSION_ZIP);
     static const char* const names[4] = {"R", "G", "B", "A"};
     for (int c = 0; c < 4 && rv == EXR_ERR_SUCCESS; ++c) /* pLinear off, as OpenEXR's own RGBA files (B44 only) */
-        rv = exr_add_channel(f, part, names[c], type, EXR_PERCEPTUALLY_LOGSCALE, 1, 1);
+        rv = exr_add_channel(f, part, names[c], type, EXR_PERCEPTUALLY_LOGARITHMIC, 1, 1);
     if (rv == EXR_ERR_SUCCESS)
         rv = exr_write_header(f);
     int32_t lines = 1;
