@@ -64,8 +64,9 @@ OIIO_LIBS := -lOpenImageIO -lOpenImageIO_Util
 IO_SRC := $(filter-out src/io/io_oiio.cpp,$(IO_SRC))
 VDB_LIBS := -lopenvdb -ltbb -lImath-3_1
 MESH_LIBS := -ltinygltf -ltinyobjloader
-BIN_LIBS := -lpng -lzstd -lm -ldl
-LIBS := -lpng -lzstd $(MESH_LIBS) -lm -ldl
+# libOpenEXRCore (C, zlib only): .exr flipbooks without OpenImageIO's start-up (issue 12)
+BIN_LIBS := -lpng -lzstd -lOpenEXRCore-3_1 -lz -lm -ldl
+LIBS := -lpng -lzstd -lOpenEXRCore-3_1 -lz $(MESH_LIBS) -lm -ldl
 ifeq ($(WITH_VDB),1)
   LIBS += $(VDB_LIBS)
   MOD_SRC := $(sort $(VDB_MOD_SRC) $(MESH_MOD_SRC))
