@@ -16,7 +16,7 @@ rc=0; $VB bake --testrun --batch m.txt --json >batch.json 2>/dev/null || rc=$?
 [ "$rc" = 4 ] || { echo "batch exit $rc, expected 4"; exit 1; }
 cp t.gltf t.bin t_normal.png t.vdb dir/
 $VB bake --testrun dir -o outdir --dry-run --json=mini >batch_folder.json
-for f in a.ktx2 a.raw t.vdb t.gltf; do $VB info --json "$f" >"info_$f.json"; done
+for f in a.ktx2 a.raw t.vdb t.gltf t_normal.png; do $VB info --json "$f" >"info_$f.json"; done
 $VB diff --json a.ktx2 a.raw >diff.json || true  # rgba8 against rgba32f: exit 1, different
 $VB eval --json --samples 500 t.gltf t.vdb a.ktx2 >eval.json 2>/dev/null
 $VB eval --json=mini --samples 500 --ref uv --max-mean 0 t.gltf t.vdb a.raw >eval_uv.json 2>/dev/null || true
