@@ -3,7 +3,9 @@
 # synth assets with the mesh's own TANGENT and with the tangent fetched per fragment by
 # shaders/volbake_tangent.glsl from volbake's outputs (KTX2 through three's own
 # KTX2Loader for the packings it takes for 3D textures, rgba8u/rgba16f/rgba32f; rgba8
-# from .raw as a Data3DTexture), and compares the pixels (the perturbed world normal as a
+# and rgb10a2 from .raw as a Data3DTexture: rgb10a2 as WebGL2's RGB10_A2 /
+# UNSIGNED_INT_2_10_10_10_REV, decoded by the shader's VOLBAKE_RGB10A2 path, since
+# KTX2Loader refuses vkFormat 64, issue 12), and compares the pixels (the perturbed world normal as a
 # colour; differences in 1/255 per channel over the object).  Bounds: torus mean <= 1/255
 # for every packing (measured 0.14..0.22, max 1); the blob (six charts, one mirrored,
 # seams) mean <= 2.5 (measured 1.1); the negative controls (w flipped in the shader; a bake
@@ -15,23 +17,33 @@ start=$(date +%s)
 $VB synth torus --resolution 32 -q -o t
 for f in rgba8u rgba16f rgba32f; do $VB bake t.gltf t.vdb -o $f.ktx2 -f $f -q; done
 $VB bake t.gltf t.vdb -o rgba8.raw -f rgba8 -q
+$VB bake t.gltf t.vdb -o rgb10a2.raw -f rgb10a2 -q
+$VB bake t.gltf t.vdb -o wrong_origin10.raw -f rgb10a2 --uv-origin bottom-left -q
 $VB bake t.gltf t.vdb -o wrong_origin.ktx2 -f rgba8u --uv-origin bottom-left -q
 $VB synth blob --resolution 32 -q -o b
 $VB encode b.gltf -o b.vdb --resolution 48 -q
 $VB bake b.gltf b.vdb -o b8u.ktx2 -f rgba8u -q
 $VB bake b.gltf b.vdb -o b16.ktx2 -f rgba16f -q
+$VB bake b.gltf b.vdb -o b10.raw -f rgb10a2 -q
 cat > cases.json <<'JSON'
 {"view": [0.6, -1.0, 0.9], "cases": [
  {"name": "torus rgba8u", "gltf": "t.gltf", "tex": "rgba8u.ktx2", "kind": "ktx2", "define": "VOLBAKE_RGBA8U"},
  {"name": "torus rgba16f", "gltf": "t.gltf", "tex": "rgba16f.ktx2", "kind": "ktx2"},
  {"name": "torus rgba32f", "gltf": "t.gltf", "tex": "rgba32f.ktx2", "kind": "ktx2"},
  {"name": "torus rgba8", "gltf": "t.gltf", "tex": "rgba8.raw", "kind": "raw"},
+ {"name": "torus rgb10a2", "gltf": "t.gltf", "tex": "rgb10a2.raw", "kind": "raw", "define": "VOLBAKE_RGB10A2"},
+ {"name": "torus rgb10a2 control: w flipped", "gltf": "t.gltf", "tex": "rgb10a2.raw", "kind": "raw",
+  "define": "VOLBAKE_RGB10A2", "flipW": true},
+ {"name": "torus rgb10a2 control: wrong uv origin", "gltf": "t.gltf", "tex": "wrong_origin10.raw", "kind": "raw",
+  "define": "VOLBAKE_RGB10A2"},
+ {"name": "torus rgb10a2 control: not decoded", "gltf": "t.gltf", "tex": "rgb10a2.raw", "kind": "raw"},
  {"name": "torus control: w flipped", "gltf": "t.gltf", "tex": "rgba8u.ktx2", "kind": "ktx2",
   "define": "VOLBAKE_RGBA8U", "flipW": true},
  {"name": "torus control: wrong uv origin", "gltf": "t.gltf", "tex": "wrong_origin.ktx2", "kind": "ktx2",
   "define": "VOLBAKE_RGBA8U"},
  {"name": "blob rgba8u", "gltf": "b.gltf", "tex": "b8u.ktx2", "kind": "ktx2", "define": "VOLBAKE_RGBA8U"},
  {"name": "blob rgba16f", "gltf": "b.gltf", "tex": "b16.ktx2", "kind": "ktx2"},
+ {"name": "blob rgb10a2", "gltf": "b.gltf", "tex": "b10.raw", "kind": "raw", "define": "VOLBAKE_RGB10A2"},
  {"name": "blob control: w flipped", "gltf": "b.gltf", "tex": "b8u.ktx2", "kind": "ktx2",
   "define": "VOLBAKE_RGBA8U", "flipW": true}
 ]}
@@ -48,6 +60,9 @@ for name, x in r.items():
 # three's KTX2Loader gave the texture types of the packings (UnsignedByte, HalfFloat, Float)
 assert r["torus rgba8u"]["textureType"] == 1009 and r["torus rgba16f"]["textureType"] == 1016
 assert r["torus rgba32f"]["textureType"] == 1015
+# rgb10a2 went up as packed 2_10_10_10 words, and WebGL accepted every upload and draw
+assert r["torus rgb10a2"]["textureType"] == "UNSIGNED_INT_2_10_10_10_REV"
+assert all(x["glError"] == 0 for x in r.values()), [(n, x["glError"]) for n, x in r.items()]
 bad = [m for m in o["console"] if "404" not in m]  # the page asks for a favicon
 assert not bad, bad
 TORUS, BLOB = 1.0, 2.5
