@@ -96,9 +96,10 @@ vb_result write_image(const char* path, int width, int height, int channels, int
     OIIO::ImageSpec spec(width, height, channels, type);
     spec.attribute("oiio:ColorSpace", "Linear");
     spec.attribute("oiio:UnassociatedAlpha", 1);
-    spec.attribute("compression", !std::strcmp(format, "targa") ? "rle" : !std::strcmp(format, "tiff") ? "zip"
-                                                                      : !std::strcmp(format, "openexr") ? "zip"
-                                                                                                        : "");
+    spec.attribute("compression", !std::strcmp(format, "targa")     ? "rle"
+                                  : !std::strcmp(format, "tiff")    ? "zip"
+                                  : !std::strcmp(format, "openexr") ? "zip"
+                                                                    : "");
     if (channels == 2 || channels == 4)
         spec.alpha_channel = channels - 1;
 

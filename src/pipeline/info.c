@@ -175,9 +175,9 @@ static vb_result info_mesh(const vb_info_job* job, vb_info_report* rep, vb_error
  * refused, the rest to OpenImageIO). */
 static int image_ext(const char* ext)
 {
-    static const char* const exts[] = {"png", "jpg",  "jpeg", "tif", "tiff", "tga", "exr", "bmp", "hdr", "webp",
-                                       "ppm", "pgm",  "pnm",  "psd", "dpx",  "sgi", "iff", "jp2", "gif", "heic",
-                                       "ktx", "basis", NULL};
+    static const char* const exts[] = {"png", "jpg",  "jpeg", "tif",  "tiff", "tga",   "exr", "bmp",
+                                       "hdr", "webp", "ppm",  "pgm",  "pnm",  "psd",   "dpx", "sgi",
+                                       "iff", "jp2",  "gif",  "heic", "ktx",  "basis", NULL};
     for (int i = 0; exts[i]; ++i)
         if (!strcmp(ext, exts[i]))
             return 1;
