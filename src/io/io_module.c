@@ -306,7 +306,7 @@ static vb_result oiio(const vb_oiio_module** m, vb_error* err)
     pthread_once(&g_oiio.once, load_oiio);
     if (!(*m = (const vb_oiio_module*)g_oiio.table)) /* a library it needs is missing: say which package */
         return vb_error_set(err, VB_E_IO, "%s%s", g_oiio.error,
-                            strstr(g_oiio.error, ": cannot load ") ? " (install Debian's libopenimageio2.4)" : "");
+                            strstr(g_oiio.error, "libOpenImageIO") ? " (install Debian's libopenimageio2.4)" : "");
     return VB_OK;
 }
 

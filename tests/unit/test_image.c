@@ -193,7 +193,8 @@ static int cmp_double(const void* a, const void* b)
 }
 
 /* libpng against OpenImageIO on the same 2048^2 RGB 8-bit PNG (a smooth normal-map-like
- * pattern with noise, compressed like an exporter's: zlib through OpenImageIO's writer) */
+ * pattern with 4 bits of grain per channel, about as compressible as a real normal map;
+ * written by OpenImageIO's PNG writer, zlib) */
 static void bench_png(void** state)
 {
     (void)state;
@@ -207,11 +208,11 @@ static void bench_png(void** state)
         for (int x = 0; x < n; ++x) {
             double a = sin(x * 0.01) * 0.4, b = cos(y * 0.013) * 0.4;
             double c = sqrt(1 - a * a - b * b);
-            uint32_t noise = (uint32_t)(x * 73856093u ^ y * 19349663u) >> 29;
+            uint32_t noise = ((uint32_t)x * 73856093u ^ (uint32_t)y * 19349663u) * 2654435761u;
             uint8_t* p = px + 3 * ((size_t)y * n + x);
-            p[0] = (uint8_t)((a * 0.5 + 0.5) * 255 + noise * 0.5);
-            p[1] = (uint8_t)((b * 0.5 + 0.5) * 255);
-            p[2] = (uint8_t)((c * 0.5 + 0.5) * 255);
+            p[0] = (uint8_t)((a * 0.5 + 0.5) * 240 + (noise >> 28)); /* a detail map's grain */
+            p[1] = (uint8_t)((b * 0.5 + 0.5) * 240 + (noise >> 24 & 15));
+            p[2] = (uint8_t)((c * 0.5 + 0.5) * 240 + (noise >> 20 & 15));
         }
     const char* path = scratch("bench.png");
     vb_error err = {VB_OK, {0}};
