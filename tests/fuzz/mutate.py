@@ -109,6 +109,8 @@ KINDS = {
     'ktx2z': (['t.ktx2', 't16.ktx2'], 't16.ktx2', [['info', 't16.ktx2'], ['diff', 't.ktx2', 't16.ktx2']]),
     'raw': (['t.raw', 't.json', 't.ktx2'], 't.raw', [['info', 't.raw'], ['diff', 't.raw', 't.ktx2']]),
     'rawjson': (['t.raw', 't.json', 't.ktx2'], 't.json', [['info', 't.raw'], ['diff', 't.raw', 't.ktx2']]),
+    # an image (issue 12): libpng, or OpenImageIO once the signature is hit
+    'png': (['torus_normal.png'], 'torus_normal.png', [['info', 'torus_normal.png']]),
     'manifest': (['torus.gltf', 'torus.bin', 'torus.vdb', 'm.txt'], 'm.txt',
                  [['bake', '--batch', 'm.txt', '-q']]),
 }
