@@ -13,7 +13,8 @@ void cmd_bake_usage(FILE* f)
             "       volbake bake [OPTIONS] --batch MANIFEST\n"
             "       volbake bake [OPTIONS] DIR -o OUTDIR\n\n"
             "Bakes per-texel tangents of a VEUV grid (GRID.vdb) into a packed 3D tangent texture\n"
-            "laid out like the grid. MESH is .gltf/.glb/.obj; OUT is .ktx2, .vdb or .raw (+ .json).\n\n"
+            "laid out like the grid. MESH is .gltf/.glb/.obj; OUT is .ktx2, .vdb, .raw (+ .json) or a\n"
+            "flipbook image of the z slices: .png or .exr (+ OUT.json).\n\n"
             "Options:\n"
             "  -o, --output OUT        output file (replaced if it exists; never an input)\n");
     cli_settings_help(f, "bake", 0, (size_t)-1);

@@ -20,12 +20,14 @@
  * Unity y -> 1 - y.  No tile is ever flipped in the file. */
 #include "io_flipbook.h"
 #include "io_internal.h"
+#include "json_read.h"
 
 #include <math.h>
 #include <png.h>
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <zlib.h>
 
@@ -512,7 +514,7 @@ static char* sidecar_json(const char* path, const vb_flipbook_plan_t* p, const v
     vb_json_str(&sb, "compress/mode", "Lossless");
     vb_json_bool(&sb, "mipmaps/generate", 0);
     vb_json_str(&sb, "shader",
-                "shaders/volbake_tangent.gdshader: uniform sampler3D with filter_linear, repeat_disable and no "
+                "shaders/volbake_tangent.gdshaderinc: uniform sampler3D with filter_linear, repeat_disable and no "
                 "source_color hint");
     engine_matrix(tex, p->depth, 0, m);
     json_matrix(&sb, "world_to_texture", m);
@@ -535,6 +537,8 @@ static char* sidecar_json(const char* path, const vb_flipbook_plan_t* p, const v
     }
     return sb.data;
 }
+
+static uint32_t crc32_of(const uint8_t* data, size_t size);
 
 /* ------------------------------------------------------------------ write */
 
@@ -569,12 +573,7 @@ vb_result vb_flipbook_write(const char* path, const vb_flipbook_plan_t* plan, co
         vb_free(data);
         return r;
     }
-    uint32_t crc = 0;
-    for (size_t off = 0; off < size;) { /* zlib's crc32 takes a uInt length */
-        uInt n = (uInt)(size - off > 0x40000000u ? 0x40000000u : size - off);
-        crc = (uint32_t)crc32(crc, data + off, n);
-        off += n;
-    }
+    uint32_t crc = crc32_of(data, size);
     vb_free(data);
     char* json = sidecar_json(path, plan, tex, kv, kv_count, size, crc);
     if (!json)
@@ -584,4 +583,79 @@ vb_result vb_flipbook_write(const char* path, const vb_flipbook_plan_t* plan, co
     r = vb_file_write_atomic(side, json, strlen(json), err);
     vb_free(json);
     return r;
+}
+
+/* ------------------------------------------------------------------ replacing */
+
+static uint32_t crc32_of(const uint8_t* data, size_t size)
+{
+    uint32_t crc = 0;
+    for (size_t off = 0; off < size;) { /* zlib's crc32 takes a uInt length */
+        uInt n = (uInt)(size - off > 0x40000000u ? 0x40000000u : size - off);
+        crc = (uint32_t)crc32(crc, data + off, n);
+        off += n;
+    }
+    return crc;
+}
+
+/* The sidecar's "schema", "image_bytes" and "image_crc32" (top level): 1 if all three are
+ * there and the schema is volbake.flipbook/1. */
+static int sidecar_record(const uint8_t* json, size_t size, uint64_t* bytes, uint32_t* crc)
+{
+    vb_json_reader sc;
+    vb__json_init(&sc, json, size);
+    int have = 0, ok = vb__json_eat(&sc, '{');
+    while (ok && !vb__json_eat(&sc, '}')) {
+        char key[64], text[64];
+        double v;
+        ok = vb__json_string(&sc, key, sizeof(key), NULL) && vb__json_eat(&sc, ':');
+        if (ok && !strcmp(key, "schema")) {
+            ok = vb__json_string(&sc, text, sizeof(text), NULL) && !strcmp(text, "volbake.flipbook/1");
+            have |= ok ? 1 : 0;
+        } else if (ok && !strcmp(key, "image_bytes")) {
+            ok = vb__json_number(&sc, &v) && v >= 0 && v == floor(v) && v < 18446744073709551616.0;
+            *bytes = ok ? (uint64_t)v : 0;
+            have |= ok ? 2 : 0;
+        } else if (ok && !strcmp(key, "image_crc32")) {
+            char* end = NULL;
+            ok = vb__json_string(&sc, text, sizeof(text), NULL) && strlen(text) == 8;
+            unsigned long c = ok ? strtoul(text, &end, 16) : 0;
+            ok = ok && end && !*end;
+            *crc = (uint32_t)c;
+            have |= ok ? 4 : 0;
+        } else if (ok) {
+            ok = vb__json_skip(&sc);
+        }
+        if (ok && !vb__json_eat(&sc, ',') && vb__json_peek(&sc) != '}')
+            ok = 0;
+    }
+    return ok && have == 7;
+}
+
+vb_result vb_flipbook_check_replace(const char* path, vb_error* err)
+{
+    FILE* f = fopen(path, "rb");
+    if (!f)
+        return VB_OK; /* nothing to replace (or the write will say why not) */
+    fclose(f);
+    char side[4096 + 8];
+    vb_flipbook_sidecar_path(path, side, sizeof(side));
+    uint8_t *json = NULL, *data = NULL;
+    size_t jsize = 0, size = 0;
+    uint64_t bytes = 0;
+    uint32_t crc = 0;
+    int ours = vb_file_read_all(side, (size_t)1 << 20, &json, &jsize, NULL) == VB_OK &&
+               sidecar_record(json, jsize, &bytes, &crc) && vb_file_read_all(path, 0, &data, &size, NULL) == VB_OK &&
+               size == bytes && crc32_of(data, size) == crc;
+    vb_free(json);
+    vb_free(data);
+    if (ours)
+        return VB_OK;
+    /* an image next to a mesh is likely one of its textures (a glTF's normal map is not read
+     * by the bake, so the input check cannot see it): only a flipbook volbake wrote, as its
+     * sidecar records it, is replaced (SPEC §5: an output never replaces an input) */
+    return vb_error_set(err, VB_E_USAGE,
+                        "%s: exists and is not a flipbook volbake wrote (%s does not record it): not replaced; "
+                        "remove it first",
+                        path, side);
 }

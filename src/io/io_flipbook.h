@@ -51,6 +51,10 @@ vb_result vb_flipbook_plan(const char* path, const uint32_t dims[3], vb_format f
  * returns the count.  The same notes go into the sidecar. */
 int vb_flipbook_engine_warnings(const vb_flipbook_plan_t* plan, char* buf, size_t buf_size);
 
+/* VB_OK when OUT does not exist or is a flipbook volbake wrote (its sidecar records its size
+ * and CRC-32); else VB_E_USAGE: an existing image is likely one of the mesh's textures. */
+vb_result vb_flipbook_check_replace(const char* path, vb_error* err);
+
 /* "OUT.json" (the sidecar of OUT). */
 void vb_flipbook_sidecar_path(const char* path, char* buf, size_t buf_size);
 

@@ -386,6 +386,8 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
     if (kind == OUT_FLIPBOOK) { /* a -f the image cannot store: before any read (the grid comes later) */
         static const uint32_t one[3] = {1, 1, 1};
         vb_result r = vb_flipbook_plan(job->output_path, one, job->format, 0, &plan, err);
+        if (r == VB_OK && !job->dry_run)
+            r = vb_flipbook_check_replace(job->output_path, err);
         if (r != VB_OK)
             return r;
     } else if (job->tiles && job->output_path) {

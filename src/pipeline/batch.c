@@ -6,6 +6,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include "../vb.h"
 #include "job.h"
+#include "../io/io_flipbook.h"
 
 #include <pthread.h>
 #include <stdatomic.h>
@@ -189,13 +190,17 @@ vb_result vb_batch_check_collisions(const vb_batch_item* items, size_t count, vb
         if (!j->dry_run) {
             path[2] = j->output_path;
             char ext[16];
-            if (j->output_path && !strcmp(vb_path_ext(j->output_path, ext, sizeof(ext)), "raw")) {
+            int raw = j->output_path && !strcmp(vb_path_ext(j->output_path, ext, sizeof(ext)), "raw");
+            if (raw || (j->output_path && vb_flipbook_kind_of(j->output_path) != VB_FLIPBOOK_NONE)) {
                 size_t len = strlen(j->output_path) + 6;
                 if (!(jsons[i] = vb_malloc(len))) {
                     r = vb_error_set(err, VB_E_NOMEM, "out of memory checking %zu jobs", count);
                     break;
                 }
-                vb_raw_json_path(j->output_path, jsons[i], len);
+                if (raw)
+                    vb_raw_json_path(j->output_path, jsons[i], len);
+                else /* a flipbook's sidecar OUT.json */
+                    vb_flipbook_sidecar_path(j->output_path, jsons[i], len);
                 path[3] = jsons[i];
             }
             path[4] = j->depfile_path;

@@ -9,6 +9,7 @@ $VB bake --testrun t.gltf t.vdb -o a.ktx2 --json >bake.json
 $VB bake --testrun t.gltf t.vdb -o a.ktx2 --json=mini >bake_up_to_date.json
 $VB bake --testrun -f rgba32f t.gltf t.vdb -o a.raw --json=mini >bake_raw.json
 $VB bake --testrun --no-mesh t.vdb --dry-run --json >bake_dry.json
+$VB bake --testrun t.gltf t.vdb -o fb.png -q  # the flipbook's sidecar fb.png.json (volbake.flipbook/1)
 mkdir out dir
 printf '%s\n' "t.gltf t.vdb -o out/a.ktx2" '{"mesh": null, "grid": "t.vdb", "output": "out/b.vdb"}' \
   "t.gltf missing.vdb -o out/c.ktx2" >m.txt
