@@ -9,6 +9,7 @@ $VB bake --testrun t.gltf t.vdb -o a.ktx2 --json >bake.json
 $VB bake --testrun t.gltf t.vdb -o a.ktx2 --json=mini >bake_up_to_date.json
 $VB bake --testrun -f rgba32f t.gltf t.vdb -o a.raw --json=mini >bake_raw.json
 $VB bake --testrun --no-mesh t.vdb --dry-run --json >bake_dry.json
+$VB bake --testrun t.gltf t.vdb -o fb.png -q  # the flipbook's sidecar fb.png.json (volbake.flipbook/1)
 mkdir out dir
 printf '%s\n' "t.gltf t.vdb -o out/a.ktx2" '{"mesh": null, "grid": "t.vdb", "output": "out/b.vdb"}' \
   "t.gltf missing.vdb -o out/c.ktx2" >m.txt
@@ -16,7 +17,7 @@ rc=0; $VB bake --testrun --batch m.txt --json >batch.json 2>/dev/null || rc=$?
 [ "$rc" = 4 ] || { echo "batch exit $rc, expected 4"; exit 1; }
 cp t.gltf t.bin t_normal.png t.vdb dir/
 $VB bake --testrun dir -o outdir --dry-run --json=mini >batch_folder.json
-for f in a.ktx2 a.raw t.vdb t.gltf; do $VB info --json "$f" >"info_$f.json"; done
+for f in a.ktx2 a.raw t.vdb t.gltf t_normal.png; do $VB info --json "$f" >"info_$f.json"; done
 $VB diff --json a.ktx2 a.raw >diff.json || true  # rgba8 against rgba32f: exit 1, different
 $VB eval --json --samples 500 t.gltf t.vdb a.ktx2 >eval.json 2>/dev/null
 $VB eval --json=mini --samples 500 --ref uv --max-mean 0 t.gltf t.vdb a.raw >eval_uv.json 2>/dev/null || true
