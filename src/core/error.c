@@ -92,19 +92,30 @@ void vb_free(void* ptr)
         free(ptr);
 }
 
-uint64_t vb_hash64(const void* data, size_t size, uint64_t seed)
+uint64_t vb__hash64_start(uint64_t seed) { return 1469598103934665603ull ^ seed; }
+
+uint64_t vb__hash64_update(uint64_t h, const void* data, size_t size)
 {
-    /* FNV-1a 64 with a final avalanche (splitmix64) so that short inputs spread. */
     const uint8_t* p = (const uint8_t*)data;
-    uint64_t h = 1469598103934665603ull ^ seed;
     for (size_t i = 0; i < size; ++i) {
         h ^= p[i];
         h *= 1099511628211ull;
     }
+    return h;
+}
+
+uint64_t vb__hash64_finish(uint64_t h)
+{
     h ^= h >> 30;
     h *= 0xbf58476d1ce4e5b9ull;
     h ^= h >> 27;
     h *= 0x94d049bb133111ebull;
     h ^= h >> 31;
     return h;
+}
+
+uint64_t vb_hash64(const void* data, size_t size, uint64_t seed)
+{
+    /* FNV-1a 64 with a final avalanche (splitmix64) so that short inputs spread. */
+    return vb__hash64_finish(vb__hash64_update(vb__hash64_start(seed), data, size));
 }

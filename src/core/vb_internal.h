@@ -11,6 +11,12 @@
 
 static inline int32_t vb__brick_floor(int32_t i) { return (int32_t)((uint32_t)i & ~(uint32_t)(VB_BRICK_DIM - 1)); }
 
+/* vb_hash64 in pieces (src/core/error.c): finish(update(update(start(seed), a), b)) is
+ * vb_hash64 of a then b, so a file is hashed without being held in memory. */
+uint64_t vb__hash64_start(uint64_t seed);
+uint64_t vb__hash64_update(uint64_t h, const void* data, size_t size);
+uint64_t vb__hash64_finish(uint64_t h);
+
 /* Index of the brick containing (i,j,k), or SIZE_MAX when absent. */
 size_t vb__volume_find_index(const vb_volume* vol, int32_t i, int32_t j, int32_t k);
 

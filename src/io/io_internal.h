@@ -16,6 +16,15 @@ extern "C" {
 vb_result vb__mesh_file_read(const char* path, const vb_mesh_read_options* opt, uint8_t** data, size_t* size,
                              vb_error* err);
 
+/* ---- the files a bake's mesh read, stored in its output for the up-to-date check
+ * (src/pipeline/bake.c, issue 13): a .ktx2 key, a .vdb file metadata string, "mesh_files" in
+ * a .raw's .json.  A longer value is neither written nor read. */
+#define VB_MESH_FILES_KEY "volbake.meshFiles"
+#define VB_MESH_FILES_MAX_VALUE ((size_t)64 << 10)
+/* src/io/io_vdb_stamp.c: vb_vdb_stamped_key for n keys in one read (found[k], bufs[k]) */
+vb_result vb_vdb_stamped_keys(const char* path, size_t n, const char* const* keys, char** bufs, const size_t* buf_sizes,
+                              int* found, vb_error* err);
+
 /* ---- text building for JSON reports (src/io/json_out.c) */
 typedef struct vb_sb {
     char* data; /* NUL-terminated, vb_malloc'ed; NULL after an allocation failure */

@@ -324,6 +324,12 @@ static vb_result read_report(const char* raw_path, char** kv_out, vb_error* err)
                         f = i;
                 if (ok && f < 0 && !strcmp(k, "settings") && vb__json_eat(&sc, '{')) {
                     ok = read_settings(&sc, &lines);
+                } else if (ok && f < 0 && !strcmp(k, "mesh_files") && vb__json_peek(&sc) == '"') {
+                    char* list = vb__json_string_new(&sc); /* the bake's own list (issue 13) */
+                    ok = list != NULL;
+                    if (ok && strlen(list) < VB_MESH_FILES_MAX_VALUE && !strpbrk(list, "\n\r"))
+                        vb_sb_printf(&lines, VB_MESH_FILES_KEY "=%s\n", list);
+                    free(list);
                 } else if (ok && f >= 0 && vb__json_peek(&sc) == '"') {
                     ok = vb__json_string(&sc, value, sizeof(value), NULL);
                     for (char* c = value; ok && *c; ++c) /* one key=value a line: \n, \t, ... as '?' */

@@ -13,6 +13,7 @@
  * strings as a 4-byte length and bytes. */
 #define _POSIX_C_SOURCE 200809L
 #include "../vb.h"
+#include "io_internal.h"
 
 #include <stdio.h>
 #include <string.h>
@@ -36,9 +37,13 @@ static uint32_t le32(const uint8_t* p)
     return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
 }
 
-vb_result vb_vdb_stamped_key(const char* path, const char* key, char* buf, size_t buf_size, int* found, vb_error* err)
+/* The stamp check and up to n keys in one read of the file (the up-to-date check wants
+ * volbake.inputs and VB_MESH_FILES_KEY: the stamp hashes every byte, once). */
+vb_result vb_vdb_stamped_keys(const char* path, size_t n, const char* const* keys, char** bufs, const size_t* buf_sizes,
+                              int* found, vb_error* err)
 {
-    *found = 0;
+    for (size_t k = 0; k < n; ++k)
+        found[k] = 0;
     uint8_t* data = NULL;
     size_t size = 0;
     vb_result r = vb_file_read_all(path, 0, &data, &size, err);
@@ -62,31 +67,37 @@ vb_result vb_vdb_stamped_key(const char* path, const char* key, char* buf, size_
     size_t pos = UUID_OFFSET + UUID_SIZE;
     const uint32_t count = le32(data + pos);
     pos += 4;
-    const size_t klen = strlen(key);
     int ok = 1;
-    for (uint32_t i = 0; ok && i < count; ++i) {
+    size_t left = n; /* the walk stops when every key is found */
+    for (uint32_t i = 0; ok && left && i < count; ++i) {
         size_t field[3][2]; /* name, type, value: (offset, length) */
         for (int k = 0; k < 3 && ok; ++k) {
             ok = size - pos >= 4;
-            const size_t n = ok ? le32(data + pos) : 0;
-            ok = ok && n <= size - pos - 4;
+            const size_t len = ok ? le32(data + pos) : 0;
+            ok = ok && len <= size - pos - 4;
             field[k][0] = pos + 4;
-            field[k][1] = n;
-            pos += ok ? 4 + n : 0;
+            field[k][1] = len;
+            pos += ok ? 4 + len : 0;
         }
-        if (ok && field[0][1] == klen && !memcmp(data + field[0][0], key, klen) && field[1][1] == 6 &&
-            !memcmp(data + field[1][0], "string", 6)) {
-            const size_t n = field[2][1] < buf_size ? field[2][1] : (buf_size ? buf_size - 1 : 0);
-            if (buf_size) {
-                memcpy(buf, data + field[2][0], n);
-                buf[n] = 0;
+        for (size_t k = 0; ok && k < n; ++k)
+            if (!found[k] && field[0][1] == strlen(keys[k]) && !memcmp(data + field[0][0], keys[k], field[0][1]) &&
+                field[1][1] == 6 && !memcmp(data + field[1][0], "string", 6)) {
+                const size_t len = field[2][1] < buf_sizes[k] ? field[2][1] : (buf_sizes[k] ? buf_sizes[k] - 1 : 0);
+                if (buf_sizes[k]) {
+                    memcpy(bufs[k], data + field[2][0], len);
+                    bufs[k][len] = 0;
+                }
+                found[k] = 1;
+                left--;
             }
-            *found = 1;
-            break;
-        }
     }
     vb_free(data);
     if (!ok)
         return vb_error_set(err, VB_E_INPUT, "%s: corrupt file metadata", path);
     return VB_OK;
+}
+
+vb_result vb_vdb_stamped_key(const char* path, const char* key, char* buf, size_t buf_size, int* found, vb_error* err)
+{
+    return vb_vdb_stamped_keys(path, 1, &key, &buf, &buf_size, found, err);
 }

@@ -6,6 +6,7 @@
 #include "../core/settings.h"
 #include "job.h"
 #include "../core/border.h"
+#include "../core/vb_internal.h" /* vb__hash64_* */
 
 #include <math.h>
 #include <stdarg.h>
@@ -123,26 +124,29 @@ static vb_result check_not_input(const vb_bake_job* job, out_kind kind, const ch
 
 typedef struct input_files {
     uint64_t hash;
-    char** paths; /* the mesh and its files in reading order (the grid is added last) */
+    char** paths;    /* the mesh and its files in reading order (the grid is added last) */
+    uint64_t* sizes; /* their byte counts */
     size_t count, cap;
     int failed; /* out of memory while recording */
 } input_files;
 
-static void input_add(input_files* in, const char* path, const uint8_t* data, size_t size)
+/* Records a file whose bytes are in the hash. */
+static void input_record(input_files* in, const char* path, uint64_t n)
 {
-    uint64_t n = size;
-    in->hash = vb_hash64(&n, sizeof(n), in->hash); /* lengths keep file boundaries apart */
-    in->hash = vb_hash64(data, size, in->hash);
     if (in->count == in->cap) {
         size_t cap = in->cap ? 2 * in->cap : 8;
         char** grown = vb_realloc(in->paths, in->cap * sizeof(char*), cap * sizeof(char*));
-        if (!grown) {
+        if (grown)
+            in->paths = grown;
+        uint64_t* sizes = grown ? vb_realloc(in->sizes, in->cap * sizeof(uint64_t), cap * sizeof(uint64_t)) : NULL;
+        if (!sizes) {
             in->failed = 1;
             return;
         }
-        in->paths = grown;
+        in->sizes = sizes;
         in->cap = cap;
     }
+    in->sizes[in->count] = n;
     size_t len = strlen(path) + 1;
     char* copy = vb_malloc(len);
     if (!copy) {
@@ -151,6 +155,44 @@ static void input_add(input_files* in, const char* path, const uint8_t* data, si
     }
     memcpy(copy, path, len);
     in->paths[in->count++] = copy;
+}
+
+static void input_add(input_files* in, const char* path, const uint8_t* data, size_t size)
+{
+    uint64_t n = size;
+    in->hash = vb_hash64(&n, sizeof(n), in->hash); /* lengths keep file boundaries apart */
+    in->hash = vb_hash64(data, size, in->hash);
+    input_record(in, path, n);
+}
+
+/* input_add of a file read in 64 KiB pieces (the up-to-date check: nothing is held in
+ * memory, a grid is never read whole just to be hashed).  The file is a regular one
+ * (vb_file_open_regular: a FIFO is refused, never waited on) of at most MAX bytes, and of
+ * exactly WANT unless WANT is UINT64_MAX, checked before any read; 0 if not, or if it
+ * cannot be read whole (the full read then reports what is wrong). */
+static int input_add_file(input_files* in, const char* path, uint64_t want, uint64_t max, uint8_t* buf,
+                          size_t buf_size)
+{
+    FILE* f = NULL;
+    if (vb_file_open_regular(path, &f, NULL) != VB_OK)
+        return 0;
+    struct stat st;
+    if (fstat(fileno(f), &st) != 0 || st.st_size < 0 || (uint64_t)st.st_size > max ||
+        (want != UINT64_MAX && (uint64_t)st.st_size != want)) {
+        fclose(f);
+        return 0;
+    }
+    const uint64_t n = (uint64_t)st.st_size;
+    uint64_t got = 0, h = vb__hash64_start(vb_hash64(&n, sizeof(n), in->hash));
+    for (size_t k; got <= n && (k = fread(buf, 1, buf_size, f)) > 0; got += k)
+        h = vb__hash64_update(h, buf, k);
+    const int ok = !ferror(f) && got == n;
+    fclose(f);
+    if (ok) {
+        in->hash = vb__hash64_finish(h);
+        input_record(in, path, n);
+    }
+    return ok;
 }
 
 static void on_mesh_file(void* user, const char* path, const uint8_t* data, size_t size)
@@ -163,6 +205,7 @@ static void inputs_free(input_files* in)
     for (size_t i = 0; i < in->count; ++i)
         vb_free(in->paths[i]);
     vb_free(in->paths);
+    vb_free(in->sizes);
     memset(in, 0, sizeof(*in));
 }
 
@@ -191,27 +234,249 @@ static int parse_hex64(const char* s, uint64_t* out)
 }
 
 /* The inputs hash an existing output records; 0 when there is none or it cannot be read
- * (then the output is simply baked again). */
-static int recorded_inputs(const char* path, out_kind kind, uint64_t* hash)
+ * (then the output is simply baked again).  With `list`, also the files its mesh read
+ * (VB_MESH_FILES_KEY, vb_malloc'ed; NULL when absent). */
+static int recorded_inputs(const char* path, out_kind kind, uint64_t* hash, char** list)
 {
     char value[64];
-    int found = 0;
+    int found = 0, listed = 0;
+    char* lv = list ? (char*)vb_malloc(VB_MESH_FILES_MAX_VALUE) : NULL;
+    if (list)
+        *list = NULL;
     if (kind == OUT_KTX2) {
         if (vb_ktx2_read_key(path, "volbake.inputs", value, sizeof(value), &found, NULL) != VB_OK)
             found = 0;
+        if (found && lv &&
+            vb_ktx2_read_key(path, VB_MESH_FILES_KEY, lv, VB_MESH_FILES_MAX_VALUE, &listed, NULL) != VB_OK)
+            listed = 0;
     } else if (kind == OUT_VDB) {
         /* never an OpenVDB parse: a corrupt output would fail every later bake until
          * --force.  A file not stamped by volbake (another writer, any corruption) is
          * simply out of date (io_vdb_stamp.c). */
-        if (vb_vdb_stamped_key(path, "volbake.inputs", value, sizeof(value), &found, NULL) != VB_OK)
-            found = 0;
+        const char* keys[2] = {"volbake.inputs", VB_MESH_FILES_KEY};
+        char* bufs[2] = {value, lv};
+        const size_t sizes[2] = {sizeof(value), VB_MESH_FILES_MAX_VALUE};
+        int got[2] = {0, 0};
+        if (vb_vdb_stamped_keys(path, lv ? 2 : 1, keys, bufs, sizes, got, NULL) == VB_OK)
+            found = got[0], listed = got[1];
     } else if (kind == OUT_RAW) {
         char* kv = NULL;
-        if (vb_raw_read_report(path, &kv, NULL) == VB_OK)
+        if (vb_raw_read_report(path, &kv, NULL) == VB_OK) {
             found = vb_kv_lookup(kv, "volbake.inputs", value, sizeof(value));
+            listed = lv && vb_kv_lookup(kv, VB_MESH_FILES_KEY, lv, VB_MESH_FILES_MAX_VALUE);
+        }
         vb_free(kv);
     }
-    return found && parse_hex64(value, hash);
+    found = found && parse_hex64(value, hash);
+    if (found && listed && lv)
+        *list = lv;
+    else
+        vb_free(lv);
+    return found;
+}
+
+/* ------------------------------------------------------------------ the mesh's files, stored
+ * An up-to-date bake must not parse its mesh (issue 13: loading volbake-mesh.so and tinygltf
+ * and parsing a 1 MB glTF cost 5x a process start) only to learn which files it references.
+ * So the bake stores the files its glTF read after the mesh itself (VB_MESH_FILES_KEY):
+ *     "PRIMITIVES SELECTED COUNT" and then " SIZE PATH" for each file, in reading order,
+ * PATH relative to the mesh's folder with every byte outside '!'..'~', and '%', as %XX.
+ * The check hashes the mesh's bytes, the listed files and the grid exactly as a bake does
+ * (input_add).  The mesh's bytes decide which files it references (a glTF reads only its
+ * buffers, and a missing one is an error), so when the whole hash equals the stored one the
+ * list is the one the bake read and none of the inputs changed: the output is up to date,
+ * with the depfile and report (primitive counts) of a full read.  A mismatch, an output
+ * without the key (older outputs, OBJ meshes: a missing .mtl is skipped silently, so one
+ * created later changes the inputs but not the .obj) or a list that breaks a rule below
+ * falls back to the full read, whose outcome (bake again, or its error) decides.
+ *
+ * The list comes from an existing output, which could be hostile (a crafted .ktx2 naming
+ * /etc/shadow).  It is only used to hash files and compare with a hash from the same file,
+ * and it makes the check read nothing a crafted glTF next to the mesh could not make the
+ * reader read (SPEC §3.2): each PATH is relative without a ".." component (the reader's
+ * path rule) and stays in the mesh's folder after symlinks (vb_path_confined, unless
+ * --follow-symlinks, as the reader); files are opened with vb_file_open_regular, so a FIFO,
+ * socket or device is refused, never waited on; each must have exactly its stored size
+ * (checked before reading), and at most MESH_FILES_MAX files and MESH_FILES_MAX_BYTES in
+ * all are hashed (the reader's limit for one file), which bounds the time a crafted list can
+ * cost to that of reading as much.  What it reveals is one bit (up to date or not) about
+ * files the bake may read anyway. */
+#define MESH_FILES_MAX 1024
+#define MESH_FILES_MAX_BYTES ((uint64_t)4 << 30)
+
+/* The folder the mesh reader resolves files in (io_gltf.cpp dir_of) and the prefix it
+ * joins them with (real_path), both vb_malloc'ed. */
+typedef struct mesh_dir {
+    char* dir;
+    char* prefix;
+    size_t prefix_len;
+} mesh_dir;
+
+static int mesh_dir_of(const char* mesh_path, mesh_dir* d)
+{
+    const char* slash = strrchr(mesh_path, '/');
+    size_t n = !slash ? 1 : slash == mesh_path ? 1 : (size_t)(slash - mesh_path);
+    d->dir = (char*)vb_malloc(n + 1);
+    d->prefix = (char*)vb_malloc(n + 2);
+    if (!d->dir || !d->prefix) {
+        vb_free(d->dir);
+        vb_free(d->prefix);
+        return 0;
+    }
+    memcpy(d->dir, slash ? mesh_path : ".", n);
+    d->dir[n] = 0;
+    d->prefix_len = (size_t)snprintf(d->prefix, n + 2, "%s%s", d->dir, d->dir[n - 1] == '/' ? "" : "/");
+    return 1;
+}
+
+static void mesh_dir_free(mesh_dir* d)
+{
+    vb_free(d->dir);
+    vb_free(d->prefix);
+}
+
+/* The value to store for the first NMESH files of IN (the mesh and its files), or NULL:
+ * nothing is stored for an OBJ, a path the reader did not join to the mesh's folder, or a
+ * list the check would refuse anyway (too many files, bytes or characters). */
+static char* mesh_files_value(const vb_bake_job* job, const input_files* in, size_t nmesh, const vb_bake_report* rep)
+{
+    char ext[16];
+    vb_path_ext(job->mesh_path, ext, sizeof(ext));
+    if ((strcmp(ext, "gltf") && strcmp(ext, "glb")) || nmesh == 0 || nmesh - 1 > MESH_FILES_MAX || in->failed ||
+        strcmp(in->paths[0], job->mesh_path))
+        return NULL;
+    mesh_dir d;
+    if (!mesh_dir_of(job->mesh_path, &d))
+        return NULL;
+    vb_sb sb;
+    memset(&sb, 0, sizeof(sb));
+    vb_sb_printf(&sb, "%u %u %zu", rep->primitives, rep->primitives_selected, nmesh - 1);
+    uint64_t total = 0;
+    int ok = 1;
+    for (size_t i = 1; ok && i < nmesh; ++i) {
+        const char* rel = !strncmp(in->paths[i], d.prefix, d.prefix_len) ? in->paths[i] + d.prefix_len : "";
+        total += in->sizes[i];
+        ok = *rel && total <= MESH_FILES_MAX_BYTES;
+        vb_sb_printf(&sb, " %llu ", (unsigned long long)in->sizes[i]);
+        for (const unsigned char* c = (const unsigned char*)rel; ok && *c; ++c)
+            if (*c > 0x20 && *c < 0x7f && *c != '%')
+                vb_sb_bytes(&sb, c, 1);
+            else
+                vb_sb_printf(&sb, "%%%02X", *c);
+    }
+    mesh_dir_free(&d);
+    if (!ok || sb.failed || !sb.data || sb.len >= VB_MESH_FILES_MAX_VALUE) {
+        vb_sb_free(&sb);
+        return NULL;
+    }
+    return sb.data;
+}
+
+/* A decimal word of the list ("0".."18446744073709551615", no sign): 1 and *p past it. */
+static int list_number(const char** p, uint64_t max, uint64_t* out)
+{
+    const char* s = *p;
+    uint64_t v = 0;
+    size_t n = 0;
+    for (; s[n] >= '0' && s[n] <= '9'; ++n) {
+        if (v > (max - (uint64_t)(s[n] - '0')) / 10)
+            return 0;
+        v = 10 * v + (uint64_t)(s[n] - '0');
+    }
+    if (!n || (s[n] && s[n] != ' '))
+        return 0;
+    *p = s + n + (s[n] == ' ');
+    *out = v;
+    return 1;
+}
+
+static int hex_digit(char c)
+{
+    return c >= '0' && c <= '9' ? c - '0' : c >= 'A' && c <= 'F' ? c - 'A' + 10 : c >= 'a' && c <= 'f' ? c - 'a' + 10 : -1;
+}
+
+/* A PATH word decoded into a vb_malloc'ed text; NULL unless it is one the reader could
+ * have read: not empty, no NUL, not absolute, no ".." component (io_gltf.cpp path_refusal). */
+static char* list_path(const char** p)
+{
+    const char* s = *p;
+    size_t n = strcspn(s, " ");
+    char* out = (char*)vb_malloc(n + 1);
+    size_t len = 0;
+    for (size_t i = 0; out && i < n; ++i) {
+        int c = (unsigned char)s[i];
+        if (c == '%') {
+            int hi = i + 2 < n ? hex_digit(s[i + 1]) : -1, lo = hi >= 0 ? hex_digit(s[i + 2]) : -1;
+            c = hi >= 0 && lo >= 0 ? 16 * hi + lo : 0;
+            i += 2;
+        }
+        if (c == 0) {
+            vb_free(out);
+            return NULL;
+        }
+        out[len++] = (char)c;
+    }
+    if (!out || !len || out[0] == '/' || out[0] == '\\') {
+        vb_free(out);
+        return NULL;
+    }
+    out[len] = 0;
+    for (const char* c = out; *c;) {
+        size_t k = strcspn(c, "/\\");
+        if (k == 2 && c[0] == '.' && c[1] == '.') {
+            vb_free(out);
+            return NULL;
+        }
+        c += k + (c[k] != 0);
+    }
+    *p = s + n + (s[n] == ' ');
+    return out;
+}
+
+/* 1 when this bake's inputs, hashed as a bake does, give RECORDED: with a mesh, the files
+ * the stored LIST names (NULL: not up to date), without one only the grid.  Then IN holds
+ * them as a full read would (the mesh, its files, the grid) and REP the primitive counts.
+ * 0 otherwise (IN is then to be freed): the full read decides. */
+static int listed_inputs_match(const vb_bake_job* job, out_kind kind, const char* list, uint64_t recorded,
+                               input_files* in, vb_bake_report* rep)
+{
+    const uint64_t any = UINT64_MAX, max_file = (uint64_t)4 << 30; /* vb_file_read_all's limit */
+    uint64_t primitives = 0, selected = 0, count = 0, total = 0;
+    const char* p = list ? list : "";
+    if (job->mesh_path && (!list || !list_number(&p, UINT32_MAX, &primitives) ||
+                           !list_number(&p, primitives, &selected) || !list_number(&p, MESH_FILES_MAX, &count)))
+        return 0;
+    const size_t buf_size = (size_t)64 << 10;
+    uint8_t* buf = (uint8_t*)vb_malloc(buf_size);
+    mesh_dir d = {NULL, NULL, 0};
+    in->hash = option_hash(job, kind);
+    int ok = buf != NULL;
+    if (ok && job->mesh_path)
+        ok = mesh_dir_of(job->mesh_path, &d) && input_add_file(in, job->mesh_path, any, max_file, buf, buf_size);
+    for (uint64_t i = 0; ok && i < count; ++i) {
+        uint64_t want;
+        char* rel = NULL;
+        char* path = NULL;
+        ok = list_number(&p, MESH_FILES_MAX_BYTES, &want) && (total += want) <= MESH_FILES_MAX_BYTES &&
+             (rel = list_path(&p)) != NULL && (path = (char*)vb_malloc(d.prefix_len + strlen(rel) + 1)) != NULL;
+        if (ok) {
+            snprintf(path, d.prefix_len + strlen(rel) + 1, "%s%s", d.prefix, rel);
+            /* stays in the folder after symlinks (SPEC §3.2); a regular file of its size */
+            ok = vb_path_confined(path, d.dir, NULL) == VB_OK && input_add_file(in, path, want, want, buf, buf_size);
+        }
+        vb_free(rel);
+        vb_free(path);
+    }
+    if (job->mesh_path)
+        mesh_dir_free(&d);
+    ok = ok && !*p && input_add_file(in, job->grid_path, any, max_file, buf, buf_size) && !in->failed &&
+         in->hash == recorded;
+    vb_free(buf);
+    if (ok) {
+        rep->primitives = (uint32_t)primitives;
+        rep->primitives_selected = (uint32_t)selected;
+    }
+    return ok;
 }
 
 static int file_exists(const char* path)
@@ -298,18 +563,21 @@ static vb_result write_depfile(const vb_bake_job* job, const input_files* in, vb
     return r;
 }
 
+/* MESH_FILES: the value of VB_MESH_FILES_KEY, or NULL to store none */
 static vb_result write_output(const vb_bake_job* job, out_kind kind, const vb_volume* vol, const float* tangents,
-                              vb_bake_report* rep, vb_error* err)
+                              const char* mesh_files, vb_bake_report* rep, vb_error* err)
 {
     char index_min[64], w2t[16 * 26 + 1], writer[128], inputs[20], values[VB_SET_COUNT][32];
     const char* generator = job->generator ? job->generator : "volbake " VB_VERSION_STRING;
     snprintf(writer, sizeof(writer), "%s", generator);
     snprintf(inputs, sizeof(inputs), "%016llx", (unsigned long long)rep->inputs_hash);
     if (kind == OUT_VDB) {
-        vb_kv meta[3 + VB_SET_COUNT] = {{"volbake.generator", writer},
+        vb_kv meta[4 + VB_SET_COUNT] = {{"volbake.generator", writer},
                                         {"volbake.inputs", inputs},
                                         {"volbake.options", job->options_text ? job->options_text : ""}};
         size_t nmeta = 3 + vb_bake_metadata(job, VB_IN_VDB, meta + 3, values); /* volbake.tangent, ... */
+        if (mesh_files)
+            meta[nmeta].key = VB_MESH_FILES_KEY, meta[nmeta++].value = mesh_files;
         vb_vdb_tangent_options vopt = {job->bitangent};
         vb_result r = vb_vdb_write_tangents(job->output_path, vol, tangents, &vopt, meta, nmeta, err);
         if (r == VB_OK)
@@ -327,19 +595,21 @@ static vb_result write_output(const vb_bake_job* job, out_kind kind, const vb_vo
     for (int i = 0; i < 16; ++i)
         n += (size_t)snprintf(w2t + n, sizeof(w2t) - n, i ? " %.17g" : "%.17g", tex->world_to_texture[i]);
     if (kind == OUT_KTX2) {
-        vb_kv kv[5 + VB_SET_COUNT] = {{"KTXwriter", writer},
+        vb_kv kv[6 + VB_SET_COUNT] = {{"KTXwriter", writer},
                                       {"volbake.indexMin", index_min},
                                       {"volbake.inputs", inputs},
                                       {"volbake.worldToTexture", w2t},
                                       {"volbake.options", job->options_text ? job->options_text : ""}};
         size_t nkv = 5 + vb_bake_metadata(job, VB_IN_KTX2, kv + 5, values); /* volbake.tangent, ... */
+        if (mesh_files) /* the writer sorts the keys (KTX 2.0 key/value data) */
+            kv[nkv].key = VB_MESH_FILES_KEY, kv[nkv++].value = mesh_files;
         r = vb_ktx2_write(job->output_path, tex, kv, nkv, job->zstd_level, err);
         if (r == VB_OK)
             rep->output_bytes = vb__file_size(job->output_path);
     } else {
         rep->output_bytes = tex->data_bytes;
         /* no timings inside an output: its bytes must not depend on the run */
-        char* json = vb_bake_report_json(rep, job, 1);
+        char* json = vb__bake_output_json(rep, job, mesh_files);
         r = vb_raw_write(job->output_path, tex, json, err);
         vb_free(json);
     }
@@ -378,13 +648,25 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
     float* tangents = NULL;
     uint8_t* grid_bytes = NULL;
     size_t grid_size = 0;
+    char* stored_list = NULL; /* the files the output's bake read, when it stores them */
+    char* mesh_files = NULL;  /* those this bake reads, to store */
     input_files in;
     memset(&in, 0, sizeof(in));
     in.hash = option_hash(job, kind);
-    vb_result r = vb_file_read_all(job->grid_path, 0, &grid_bytes, &grid_size, err);
+    uint64_t recorded = 0;
+    const int recorded_ok = job->output_path && !job->force && !job->dry_run && file_exists(job->output_path) &&
+                            recorded_inputs(job->output_path, kind, &recorded, job->mesh_path ? &stored_list : NULL);
+    /* up to date by hashing alone (no mesh parse, no grid in memory), else the full read */
+    const int listed = recorded_ok && listed_inputs_match(job, kind, stored_list, recorded, &in, rep);
+    vb_result r = VB_OK;
+    if (!listed) {
+        inputs_free(&in);
+        in.hash = option_hash(job, kind);
+        r = vb_file_read_all(job->grid_path, 0, &grid_bytes, &grid_size, err);
+    }
     if (r != VB_OK)
         goto done;
-    if (job->mesh_path) {
+    if (job->mesh_path && !listed) {
         vb_mesh_read_options mopt;
         memset(&mopt, 0, sizeof(mopt));
         mopt.all_primitives = job->active.all_primitives;
@@ -403,8 +685,10 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
         }
         for (size_t i = 0; i < mesh->primitive_count; ++i)
             rep->primitives_selected += (mesh->primitives[i].flags & VB_PRIM_SELECTED) != 0;
+        mesh_files = mesh_files_value(job, &in, in.count, rep);
     }
-    input_add(&in, job->grid_path, grid_bytes, grid_size);
+    if (!listed)
+        input_add(&in, job->grid_path, grid_bytes, grid_size);
     if (in.failed) {
         r = vb_error_set(err, VB_E_NOMEM, "%s: out of memory", job->grid_path);
         goto done;
@@ -416,9 +700,7 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
     rep->input_files = (uint32_t)in.count;
     if (job->depfile_path && job->output_path && (r = depfile_check(job, &in, err)) != VB_OK)
         goto done;
-    uint64_t recorded;
-    if (job->output_path && !job->force && !job->dry_run && file_exists(job->output_path) &&
-        recorded_inputs(job->output_path, kind, &recorded) && recorded == in.hash) {
+    if (listed || (recorded_ok && recorded == in.hash)) {
         /* the output is what this bake would write again: do no work (SPEC §5 determinism) */
         rep->up_to_date = 1;
         rep->output_bytes = vb__file_size(job->output_path);
@@ -532,7 +814,7 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
     /* ---- pack + write */
     if (!job->dry_run) {
         vb__job_progress(&job->hooks, "write", 0.0);
-        r = write_output(job, kind, vol, tangents, rep, err);
+        r = write_output(job, kind, vol, tangents, mesh_files, rep, err);
         if (r == VB_OK && job->depfile_path)
             r = write_depfile(job, &in, err);
         if (r != VB_OK)
@@ -544,6 +826,8 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
     rep->seconds_total = vb__now_seconds() - t_start;
 done:
     vb_free(grid_bytes);
+    vb_free(stored_list);
+    vb_free(mesh_files);
     inputs_free(&in);
     vb_free(tangents);
     vb_mesh_free(mesh);

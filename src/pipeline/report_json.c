@@ -42,7 +42,7 @@ static void settings_json(vb_sb* sb, const vb_bake_job* job)
     vb_json_end(sb, '}');
 }
 
-char* vb_bake_report_json(const vb_bake_report* rep, const vb_bake_job* job, int for_output)
+static char* bake_json(const vb_bake_report* rep, const vb_bake_job* job, int for_output, const char* mesh_files)
 {
     vb_sb sb;
     memset(&sb, 0, sizeof(sb));
@@ -91,6 +91,8 @@ char* vb_bake_report_json(const vb_bake_report* rep, const vb_bake_job* job, int
     char inputs[20];
     snprintf(inputs, sizeof(inputs), "%016llx", (unsigned long long)rep->inputs_hash);
     vb_json_str(&sb, "inputs", inputs);
+    if (for_output && mesh_files) /* VB_MESH_FILES_KEY, read back by vb_raw_read_report */
+        vb_json_str(&sb, "mesh_files", mesh_files);
     if (!for_output) {
         vb_json_bool(&sb, "up_to_date", rep->up_to_date);
         vb_json_begin(&sb, "seconds", '{');
@@ -103,6 +105,16 @@ char* vb_bake_report_json(const vb_bake_report* rep, const vb_bake_job* job, int
     }
     vb_json_end(&sb, '}');
     return sb.data;
+}
+
+char* vb_bake_report_json(const vb_bake_report* rep, const vb_bake_job* job, int for_output)
+{
+    return bake_json(rep, job, for_output, NULL);
+}
+
+char* vb__bake_output_json(const vb_bake_report* rep, const vb_bake_job* job, const char* mesh_files)
+{
+    return bake_json(rep, job, 1, mesh_files);
 }
 
 /* ------------------------------------------------------------------ batches (issue 6) */
