@@ -372,20 +372,31 @@ static char* mesh_files_value(const vb_bake_job* job, const input_files* in, siz
     return sb.data;
 }
 
-/* A decimal word of the list ("0".."18446744073709551615", no sign): 1 and *p past it. */
+/* The one space before the list's next word: 1 and *p past it. */
+static int list_space(const char** p)
+{
+    if (**p != ' ' || (*p)[1] == ' ' || !(*p)[1])
+        return 0;
+    ++*p;
+    return 1;
+}
+
+/* A decimal word of the list, at most MAX, as written (no sign, no leading zero): 1 and *p
+ * past it. */
 static int list_number(const char** p, uint64_t max, uint64_t* out)
 {
     const char* s = *p;
     uint64_t v = 0;
     size_t n = 0;
     for (; s[n] >= '0' && s[n] <= '9'; ++n) {
-        if (v > (max - (uint64_t)(s[n] - '0')) / 10)
+        const uint64_t digit = (uint64_t)(s[n] - '0');
+        if (digit > max || v > (max - digit) / 10)
             return 0;
-        v = 10 * v + (uint64_t)(s[n] - '0');
+        v = 10 * v + digit;
     }
-    if (!n || (s[n] && s[n] != ' '))
+    if (!n || (n > 1 && s[0] == '0') || (s[n] && s[n] != ' '))
         return 0;
-    *p = s + n + (s[n] == ' ');
+    *p = s + n;
     *out = v;
     return 1;
 }
@@ -429,7 +440,7 @@ static char* list_path(const char** p)
         }
         c += k + (c[k] != 0);
     }
-    *p = s + n + (s[n] == ' ');
+    *p = s + n;
     return out;
 }
 
@@ -443,8 +454,9 @@ static int listed_inputs_match(const vb_bake_job* job, out_kind kind, const char
     const uint64_t any = UINT64_MAX, max_file = (uint64_t)4 << 30; /* vb_file_read_all's limit */
     uint64_t primitives = 0, selected = 0, count = 0, total = 0;
     const char* p = list ? list : "";
-    if (job->mesh_path && (!list || !list_number(&p, UINT32_MAX, &primitives) ||
-                           !list_number(&p, primitives, &selected) || !list_number(&p, MESH_FILES_MAX, &count)))
+    if (job->mesh_path && (!list || !list_number(&p, UINT32_MAX, &primitives) || !list_space(&p) ||
+                           !list_number(&p, primitives, &selected) || !list_space(&p) ||
+                           !list_number(&p, MESH_FILES_MAX, &count)))
         return 0;
     const size_t buf_size = (size_t)64 << 10;
     uint8_t* buf = (uint8_t*)vb_malloc(buf_size);
@@ -457,8 +469,8 @@ static int listed_inputs_match(const vb_bake_job* job, out_kind kind, const char
         uint64_t want;
         char* rel = NULL;
         char* path = NULL;
-        ok = list_number(&p, MESH_FILES_MAX_BYTES, &want) && (total += want) <= MESH_FILES_MAX_BYTES &&
-             (rel = list_path(&p)) != NULL && (path = (char*)vb_malloc(d.prefix_len + strlen(rel) + 1)) != NULL;
+        ok = list_space(&p) && list_number(&p, MESH_FILES_MAX_BYTES, &want) &&
+             (total += want) <= MESH_FILES_MAX_BYTES && list_space(&p) && (rel = list_path(&p)) != NULL && (path = (char*)vb_malloc(d.prefix_len + strlen(rel) + 1)) != NULL;
         if (ok) {
             snprintf(path, d.prefix_len + strlen(rel) + 1, "%s%s", d.prefix, rel);
             /* stays in the folder after symlinks (SPEC §3.2); a regular file of its size */
