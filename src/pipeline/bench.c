@@ -818,13 +818,14 @@ static double mtime_of(const char* path)
     return stat(path, &st) == 0 ? (double)st.st_mtim.tv_sec + 1e-9 * (double)st.st_mtim.tv_nsec : -1.0;
 }
 
-enum { STARTUP_CMDS = 7, STARTUP_TARGETS = 5, STARTUP_ARGS = 12 };
+enum { STARTUP_CMDS = 8, STARTUP_TARGETS = 6, STARTUP_ARGS = 12 };
 
 static vb_result table_startup(bench* b, vb_error* err)
 {
     if (!b->opt->self_exe || !b->opt->work_dir)
         return VB_OK;
-    char dir[2048], prefix[2300], gltf[2400], vdb[2400], ktx2[2400], dry[2400];
+    char dir[2048], prefix[2300], gltf[2400], vdb[2400], ktx2[2400], dry[2400], big[2300], big_gltf[2400],
+        big_vdb[2400], big_ktx2[2400];
     snprintf(dir, sizeof(dir), "%s/startup", b->opt->work_dir);
     mkdir(b->opt->work_dir, 0777);
     mkdir(dir, 0777);
@@ -836,8 +837,17 @@ static vb_result table_startup(bench* b, vb_error* err)
     so.mesh_segments = 48;
     so.generator = b->opt->generator;
     vb_result r = vb_synth_run(&so, prefix, NULL, err);
+    /* an up-to-date bake of a 1.1 MB glTF (192 segments: a 1.1 MB .bin) hashes it and
+     * parses nothing (the files it read are stored in the output, src/pipeline/bake.c) */
+    snprintf(big, sizeof(big), "%s/torus_1mb", dir);
+    so.mesh_segments = 192;
+    if (r == VB_OK)
+        r = vb_synth_run(&so, big, NULL, err);
     if (r != VB_OK)
         return r;
+    snprintf(big_gltf, sizeof(big_gltf), "%s.gltf", big);
+    snprintf(big_vdb, sizeof(big_vdb), "%s.vdb", big);
+    snprintf(big_ktx2, sizeof(big_ktx2), "%s.ktx2", big);
     snprintf(gltf, sizeof(gltf), "%s.gltf", prefix);
     snprintf(vdb, sizeof(vdb), "%s.vdb", prefix);
     snprintf(ktx2, sizeof(ktx2), "%s.ktx2", prefix);
@@ -847,15 +857,17 @@ static vb_result table_startup(bench* b, vb_error* err)
     char version[] = "--version", help[] = "--help", info[] = "info", diff[] = "diff", bake[] = "bake", o[] = "-o",
          q[] = "-q", j1[] = "-j", one[] = "1", no_mesh[] = "--no-mesh", dry_run[] = "--dry-run";
     char* first[] = {exe, bake, gltf, vdb, o, ktx2, j1, one, q, NULL};
-    if (run_process(first) != 0)
+    char* first_big[] = {exe, bake, big_gltf, big_vdb, o, big_ktx2, j1, one, q, NULL};
+    if (run_process(first) != 0 || run_process(first_big) != 0)
         return vb_error_set(err, VB_E_INTERNAL, "bench: volbake bake %s %s -o %s failed", gltf, vdb, ktx2);
-    const double baked_at = mtime_of(ktx2);
+    const double baked_at = mtime_of(ktx2), big_baked_at = mtime_of(big_ktx2);
     /* rows 0..STARTUP_TARGETS-1 have the <= 3x target; the last ones read a .vdb */
     static const char* const names[STARTUP_CMDS] = {"`--version`",
                                                     "`--help`",
                                                     "`info` .ktx2",
                                                     "`diff` .ktx2 .ktx2",
                                                     "`bake` up to date",
+                                                    "`bake` up to date, 1.1 MB glTF",
                                                     "`info` .vdb (32^3 torus)",
                                                     "`bake --no-mesh --dry-run` .vdb"};
     char* argv[STARTUP_CMDS][STARTUP_ARGS] = {
@@ -864,6 +876,7 @@ static vb_result table_startup(bench* b, vb_error* err)
         {exe, info, ktx2, NULL},
         {exe, diff, ktx2, ktx2, NULL},
         {exe, bake, gltf, vdb, o, ktx2, j1, one, q, NULL},
+        {exe, bake, big_gltf, big_vdb, o, big_ktx2, j1, one, q, NULL},
         {exe, info, vdb, NULL},
         {exe, bake, no_mesh, vdb, o, dry, dry_run, j1, one, q, NULL},
     };
@@ -887,9 +900,10 @@ static vb_result table_startup(bench* b, vb_error* err)
         return vb_error_set(err, VB_E_INTERNAL, "bench: start-up run of %s failed in %s",
                             failed < 0 ? "/bin/true" : names[failed], dir);
     }
-    if (mtime_of(ktx2) != baked_at) {
+    if (mtime_of(ktx2) != baked_at || mtime_of(big_ktx2) != big_baked_at) {
         vb_free(t);
-        return vb_error_set(err, VB_E_INTERNAL, "%s: the up-to-date bake wrote it again", ktx2);
+        return vb_error_set(err, VB_E_INTERNAL, "%s: the up-to-date bake wrote it again",
+                            mtime_of(ktx2) != baked_at ? ktx2 : big_ktx2);
     }
     const double floor_s = median(t, n);
     vb_sb_printf(&b->md,
