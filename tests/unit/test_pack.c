@@ -52,6 +52,56 @@ typedef struct error_stats {
     double mean, max, ns_per_texel;
 } error_stats;
 
+/* The one measurement loop of every angle statistic here: N samples, the random sequence
+ * restarted at SEED, each the angle in degrees that SAMPLE returns (0 for a sample it
+ * skips); the mean is over all N. */
+typedef double (*sample_fn)(void* user);
+static error_stats angle_stats(uint64_t seed, int n, sample_fn sample, void* user)
+{
+    rng_state = seed;
+    error_stats s = {0, 0, 0};
+    for (int i = 0; i < n; ++i) {
+        double e = sample(user);
+        s.mean += e;
+        s.max = e > s.max ? e : s.max;
+    }
+    s.mean /= n;
+    return s;
+}
+
+#define QUANTIZE_SEED 0x9E3779B97F4A7C15ull
+
+/* measure's samples: texel `next` of `packed`, decoded, against its vector in `in` */
+typedef struct packed_samples {
+    vb_format f;
+    const float* in;
+    const uint8_t* packed;
+    int next;
+} packed_samples;
+
+static double packed_sample(void* user)
+{
+    packed_samples* p = (packed_samples*)user;
+    const int i = p->next++;
+    float out[4];
+    vb_unpack_texel(p->f, p->packed + (size_t)vb_format_get(p->f)->bytes * i, out);
+    assert_true(out[3] == 1.0f);
+    return angle_f(p->in + 4 * i, out);
+}
+
+/* The baseline a packing's search must beat: a random unit vector rounded per component
+ * (rgba8: t*127; rgba8u: (t*0.5+0.5)*255, decoded as UNORM). */
+static double plain_rounding_sample(void* user)
+{
+    const vb_format f = *(const vb_format*)user;
+    float t[4], r[3];
+    random_unit(t);
+    for (int j = 0; j < 3; ++j)
+        r[j] = f == VB_FORMAT_RGBA8U ? roundf((t[j] * 0.5f + 0.5f) * 255.0f) / 255.0f * 2.0f - 1.0f
+                                     : roundf(t[j] * 127.0f);
+    return angle_f(t, r);
+}
+
 /* Packs SAMPLES random unit vectors, decodes them as a GPU would, measures the angle. */
 static error_stats measure(vb_format f)
 {
@@ -60,7 +110,7 @@ static error_stats measure(vb_format f)
     uint8_t* packed = (uint8_t*)malloc((size_t)info->bytes * SAMPLES);
     assert_non_null(in);
     assert_non_null(packed);
-    rng_state = 0x9E3779B97F4A7C15ull;
+    rng_state = QUANTIZE_SEED;
     for (int i = 0; i < SAMPLES; ++i)
         random_unit(in + 4 * i);
     double best = 1e30;
@@ -71,16 +121,9 @@ static error_stats measure(vb_format f)
         double dt = now_seconds() - t0;
         best = dt < best ? dt : best;
     }
-    error_stats s = {0, 0, best * 1e9 / SAMPLES};
-    for (int i = 0; i < SAMPLES; ++i) {
-        float out[4];
-        vb_unpack_texel(f, packed + (size_t)info->bytes * i, out);
-        double e = angle_f(in + 4 * i, out);
-        s.mean += e;
-        s.max = e > s.max ? e : s.max;
-        assert_true(out[3] == 1.0f);
-    }
-    s.mean /= SAMPLES;
+    packed_samples ps = {f, in, packed, 0};
+    error_stats s = angle_stats(QUANTIZE_SEED, SAMPLES, packed_sample, &ps);
+    s.ns_per_texel = best * 1e9 / SAMPLES;
     print_message("[ quantize ] %-8s mean %.4f deg  max %.4f deg  %.1f ns/texel\n", info->name, s.mean, s.max,
                   s.ns_per_texel);
     free(in);
@@ -98,21 +141,11 @@ static void quantize_rgba8(void** state)
     assert_true(s.max <= 0.32);
 
     /* the baseline the search must beat: plain per-component rounding */
-    rng_state = 0x9E3779B97F4A7C15ull;
-    double mean = 0, max = 0;
-    for (int i = 0; i < SAMPLES; ++i) {
-        float t[4], r[3];
-        random_unit(t);
-        for (int j = 0; j < 3; ++j)
-            r[j] = roundf(t[j] * 127.0f);
-        double e = angle_f(t, r);
-        mean += e;
-        max = e > max ? e : max;
-    }
-    mean /= SAMPLES;
-    print_message("[ quantize ] rgba8 plain rounding: mean %.4f deg  max %.4f deg\n", mean, max);
-    assert_true(s.mean < 0.5 * mean);
-    assert_true(s.max < max);
+    vb_format f = VB_FORMAT_RGBA8;
+    error_stats plain = angle_stats(QUANTIZE_SEED, SAMPLES, plain_rounding_sample, &f);
+    print_message("[ quantize ] rgba8 plain rounding: mean %.4f deg  max %.4f deg\n", plain.mean, plain.max);
+    assert_true(s.mean < 0.5 * plain.mean);
+    assert_true(s.max < plain.max);
 }
 
 static void quantize_rgb10a2(void** state)
@@ -133,21 +166,11 @@ static void quantize_rgba8u(void** state)
     assert_true(s.mean <= 0.06);
     assert_true(s.max <= 0.33); /* atan(sqrt(2)/255) = 0.318 along an axis */
 
-    rng_state = 0x9E3779B97F4A7C15ull;
-    double mean = 0, max = 0;
-    for (int i = 0; i < SAMPLES; ++i) {
-        float t[4], r[3];
-        random_unit(t);
-        for (int j = 0; j < 3; ++j)
-            r[j] = roundf((t[j] * 0.5f + 0.5f) * 255.0f) / 255.0f * 2.0f - 1.0f;
-        double e = angle_f(t, r);
-        mean += e;
-        max = e > max ? e : max;
-    }
-    mean /= SAMPLES;
-    print_message("[ quantize ] rgba8u plain rounding: mean %.4f deg  max %.4f deg\n", mean, max);
-    assert_true(s.mean < 0.5 * mean);
-    assert_true(s.max < max);
+    vb_format f = VB_FORMAT_RGBA8U;
+    error_stats plain = angle_stats(QUANTIZE_SEED, SAMPLES, plain_rounding_sample, &f);
+    print_message("[ quantize ] rgba8u plain rounding: mean %.4f deg  max %.4f deg\n", plain.mean, plain.max);
+    assert_true(s.mean < 0.5 * plain.mean);
+    assert_true(s.max < plain.max);
 }
 
 static void quantize_rgba16f(void** state)
@@ -517,6 +540,45 @@ static void round_trip_directions(void** state)
     }
 }
 
+/* blend_of_neighbours' samples: two texels DELTA apart, packed, blended 3:1 as a trilinear
+ * fetch does, against the same blend of the exact vectors; the decoded lengths kept */
+typedef struct blend_samples {
+    vb_format f;
+    double delta, len_min, len_max;
+} blend_samples;
+
+static double blend_sample(void* user)
+{
+    blend_samples* b = (blend_samples*)user;
+    float u[4], w[4];
+    random_unit(u);
+    random_unit(w);
+    double d = u[0] * w[0] + u[1] * w[1] + u[2] * w[2], v[3], n = 0;
+    for (int j = 0; j < 3; ++j)
+        v[j] = w[j] - d * u[j], n += v[j] * v[j];
+    if (n < 1e-6)
+        return 0.0; /* skipped */
+    float t0[4] = {0, 0, 0, 1}, t1[4] = {0, 0, 0, 1};
+    for (int j = 0; j < 3; ++j) {
+        t0[j] = u[j];
+        t1[j] = (float)(cos(b->delta) * u[j] + sin(b->delta) * v[j] / sqrt(n));
+    }
+    uint8_t p0[16], p1[16];
+    float q0[4], q1[4], blend[3], exact[3];
+    vb_pack_texel(b->f, t0, p0);
+    vb_pack_texel(b->f, t1, p1);
+    vb_unpack_texel(b->f, p0, q0);
+    vb_unpack_texel(b->f, p1, q1);
+    for (int j = 0; j < 3; ++j) {
+        blend[j] = 0.75f * q0[j] + 0.25f * q1[j];
+        exact[j] = 0.75f * t0[j] + 0.25f * t1[j];
+    }
+    double len = sqrt((double)q0[0] * q0[0] + (double)q0[1] * q0[1] + (double)q0[2] * q0[2]);
+    b->len_min = len < b->len_min ? len : b->len_min;
+    b->len_max = len > b->len_max ? len : b->len_max;
+    return angle_f(blend, exact);
+}
+
 /* A trilinear fetch blends neighbours before the shader renormalizes: their lengths
  * must stay close, or the blend leans towards the longer one.  Neighbours 5 degrees
  * apart (a coarse grid on a curved surface), blended 3:1, against the same blend of
@@ -526,54 +588,21 @@ static void blend_of_neighbours(void** state)
     (void)state;
     /* mean, degrees; measured 0.083 0.017 0.0023, and rgba8u (index 4) 0.083 */
     const double bound[VB_FORMAT_COUNT] = {0.1, 0.025, 0.005, 0, 0.1};
-    const double delta = 5.0 * 3.14159265358979323846 / 180.0;
     for (int f = 0; f < VB_FORMAT_COUNT; ++f) {
         if (f == VB_FORMAT_RGBA32F) /* exact */
             continue;
-        rng_state = 4242;
-        double mean = 0, max = 0, len_min = 1e9, len_max = 0;
-        for (int i = 0; i < 50000; ++i) {
-            float u[4], w[4];
-            random_unit(u);
-            random_unit(w);
-            double d = u[0] * w[0] + u[1] * w[1] + u[2] * w[2], v[3], n = 0;
-            for (int j = 0; j < 3; ++j)
-                v[j] = w[j] - d * u[j], n += v[j] * v[j];
-            if (n < 1e-6)
-                continue;
-            float t0[4] = {0, 0, 0, 1}, t1[4] = {0, 0, 0, 1};
-            for (int j = 0; j < 3; ++j) {
-                t0[j] = u[j];
-                t1[j] = (float)(cos(delta) * u[j] + sin(delta) * v[j] / sqrt(n));
-            }
-            uint8_t p0[16], p1[16];
-            float q0[4], q1[4], blend[3], exact[3];
-            vb_pack_texel((vb_format)f, t0, p0);
-            vb_pack_texel((vb_format)f, t1, p1);
-            vb_unpack_texel((vb_format)f, p0, q0);
-            vb_unpack_texel((vb_format)f, p1, q1);
-            for (int j = 0; j < 3; ++j) {
-                blend[j] = 0.75f * q0[j] + 0.25f * q1[j];
-                exact[j] = 0.75f * t0[j] + 0.25f * t1[j];
-            }
-            double e = angle_f(blend, exact);
-            mean += e;
-            max = e > max ? e : max;
-            double len = sqrt((double)q0[0] * q0[0] + (double)q0[1] * q0[1] + (double)q0[2] * q0[2]);
-            len_min = len < len_min ? len : len_min;
-            len_max = len > len_max ? len : len_max;
-        }
-        mean /= 50000;
+        blend_samples b = {(vb_format)f, 5.0 * 3.14159265358979323846 / 180.0, 1e9, 0};
+        error_stats s = angle_stats(4242, 50000, blend_sample, &b);
         print_message("[ blend    ] %-8s mean %.4f deg  max %.4f deg  lengths %.3f..%.3f\n",
-                      vb_format_get((vb_format)f)->name, mean, max, len_min, len_max);
-        assert_true(mean <= bound[f]);
+                      vb_format_get((vb_format)f)->name, s.mean, s.max, b.len_min, b.len_max);
+        assert_true(s.mean <= bound[f]);
         if (f == VB_FORMAT_RGBA8 ||
             f == VB_FORMAT_RGBA8U) /* largest code 104..127 (209..255): |xyz| in [0.82, sqrt(3)] */
-            assert_true(len_min >= 0.8 && len_max <= 1.74);
+            assert_true(b.len_min >= 0.8 && b.len_max <= 1.74);
         else if (f == VB_FORMAT_RGB10A2) /* unit length, give or take 8 odd codes of ~590 */
-            assert_true(len_min >= 0.965 && len_max <= 1.035);
+            assert_true(b.len_min >= 0.965 && b.len_max <= 1.035);
         else /* half: 4 units of 2^-11 */
-            assert_true(len_min >= 0.99 && len_max <= 1.01);
+            assert_true(b.len_min >= 0.99 && b.len_max <= 1.01);
     }
 }
 
