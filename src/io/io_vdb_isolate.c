@@ -23,7 +23,16 @@
  *   OpenVDB file (the reader crashed: signal N, NAME)".  Another signal (SIGKILL from the
  *   OOM killer, a SIGTERM meant for the process group) is VB_E_NOMEM or VB_E_IO.
  * Cost: one process start (OpenVDB, TBB and Boost are loaded again) and one copy of the
- * result; measured in man/volbake.1 (ENVIRONMENT, VOLBAKE_VDB_IN_PROCESS). */
+ * result; measured in man/volbake.1 (ENVIRONMENT, VOLBAKE_VDB_IN_PROCESS).
+ * The bytes go through shared memory (issue 13): a socket moves them a 200 KB buffer at a
+ * time, and on a busy machine every turn waits for the scheduler (a 160^3 grid, 18 MB in
+ * and 50 MB out, paid 1.5-2 s that way against a 1.1 s parse).  So the input bytes are
+ * written to a memfd the helper maps (fd 4), and the helper writes its result, sized in a
+ * first pass, into a second memfd (fd 5) the parent maps after the helper has exited;
+ * either side falls back to the socket when a memfd cannot hold the bytes (RLIMIT_FSIZE,
+ * `ulimit -f`, applies to memfds: the size is checked against it first, SIGXFSZ ignored in
+ * the helper).  The parent reads the result in chunks and frees each chunk of the memfd
+ * once copied (FALLOC_FL_PUNCH_HOLE), so the grid is not held twice. */
 #define _GNU_SOURCE
 #include "io_vdb_isolate.h"
 
@@ -34,6 +43,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 #include <sys/socket.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
@@ -55,14 +65,20 @@ int vb__vdb_isolated(void) { return g_helper != NULL; }
 static const char kMagic[8] = {'V', 'B', 'V', 'D', 'B', 'R', '1', '\n'};
 static const char kEnd[8] = {'V', 'B', 'V', 'D', 'B', 'E', 'N', 'D'};
 
+/* f: a stream; else mem: a buffer of the size a first pass (f and mem NULL) counted */
 typedef struct writer {
     FILE* f;
+    uint8_t* mem;
+    size_t pos;
 } writer;
 
 static void put(writer* w, const void* p, size_t n)
 {
-    if (n)
+    if (n && w->f)
         fwrite(p, 1, n, w->f);
+    else if (n && w->mem)
+        memcpy(w->mem + w->pos, p, n);
+    w->pos += n;
 }
 static void put_u64(writer* w, uint64_t v) { put(w, &v, sizeof(v)); }
 /* a string, or NULL (length UINT64_MAX) */
@@ -174,16 +190,11 @@ int vb_vdb_helper_main(int argc, char** argv)
     const char* fault = getenv("VOLBAKE_TEST_VDB_READER_SIGNAL"); /* tests: a reader that crashes */
     if (fault && atoi(fault) > 0)
         raise(atoi(fault));
+    signal(SIGXFSZ, SIG_IGN); /* a memfd past `ulimit -f`: EFBIG, then the socket */
 
     const char* kind = argv[1];
     const char* path = argv[2];
     const unsigned long long arg = strtoull(argv[3], NULL, 10);
-    FILE* f = fdopen(3, "wb");
-    if (!f)
-        return 3;
-    static char buf[1 << 20];
-    setvbuf(f, buf, _IOFBF, sizeof(buf));
-    writer w = {f};
     vb_error err = {VB_OK, {0}};
     vb_result r = VB_E_USAGE;
     vb_volume* vol = NULL;
@@ -197,7 +208,15 @@ int vb_vdb_helper_main(int argc, char** argv)
     } else if (!strcmp(kind, "veuv-memory")) {
         size_t size = 0, cap = 0;
         uint8_t* data = NULL;
-        for (;;) {
+        struct stat in_st;
+        void* map = MAP_FAILED;
+        if (fstat(4, &in_st) == 0 && S_ISREG(in_st.st_mode)) { /* the parent's memfd */
+            size = (size_t)in_st.st_size;
+            map = size ? mmap(NULL, size, PROT_READ, MAP_PRIVATE, 4, 0) : NULL;
+            if (map == MAP_FAILED)
+                return 3;
+        }
+        while (map == MAP_FAILED) { /* else the bytes come through the socket */
             if (size == cap) {
                 size_t grown = cap ? 2 * cap : (1u << 20);
                 uint8_t* p = (uint8_t*)vb_realloc(data, cap, grown);
@@ -216,7 +235,9 @@ int vb_vdb_helper_main(int argc, char** argv)
             size += (size_t)n;
         }
         close(4);
-        r = vb_vdb_read_veuv_memory(data, size, path, &vol, &info, &err);
+        r = vb_vdb_read_veuv_memory(map != MAP_FAILED ? map : data, size, path, &vol, &info, &err);
+        if (map != MAP_FAILED && map)
+            munmap(map, size);
         vb_free(data);
     } else if (!strcmp(kind, "tangents")) {
         r = vb_vdb_read_tangents(path, arg >> 1, &tex, (arg & 1) ? &kv : NULL, &err);
@@ -227,20 +248,52 @@ int vb_vdb_helper_main(int argc, char** argv)
     }
     const int32_t code = (int32_t)r;
     const uint32_t msg_bytes = r == VB_OK ? 0 : (uint32_t)strlen(err.msg);
-    put(&w, kMagic, sizeof(kMagic));
-    put(&w, &code, sizeof(code));
-    put(&w, &msg_bytes, sizeof(msg_bytes));
-    put(&w, err.msg, msg_bytes);
-    if (r == VB_OK) {
-        if (vol)
-            put_volume(&w, vol, &info);
-        else if (tex)
-            put_texture(&w, tex, kv);
-        else if (desc)
-            put_desc(&w, desc);
+    /* pass 0 counts the bytes, pass 1 writes them into the memfd (fd 5); when that cannot
+     * be done, the socket (fd 3) gets them */
+    writer count = {NULL, NULL, 0};
+    int failed = 0, in_memfd = 0;
+    for (int pass = 0; pass < 2 && !in_memfd; ++pass) {
+        writer w = count;
+        FILE* f = NULL;
+        void* map = MAP_FAILED;
+        if (pass == 1) {
+            struct rlimit fs;
+            const int fits = getrlimit(RLIMIT_FSIZE, &fs) == 0 &&
+                             (fs.rlim_cur == RLIM_INFINITY || (uint64_t)fs.rlim_cur >= (uint64_t)count.pos);
+            if (fits && count.pos && ftruncate(5, (off_t)count.pos) == 0)
+                map = mmap(NULL, count.pos, PROT_READ | PROT_WRITE, MAP_SHARED, 5, 0);
+            if (map != MAP_FAILED) {
+                w.mem = (uint8_t*)map;
+                in_memfd = 1;
+            } else {
+                static char buf[1 << 20];
+                if (!(f = fdopen(3, "wb")))
+                    return 3;
+                setvbuf(f, buf, _IOFBF, sizeof(buf));
+                w.f = f;
+            }
+        }
+        w.pos = 0;
+        put(&w, kMagic, sizeof(kMagic));
+        put(&w, &code, sizeof(code));
+        put(&w, &msg_bytes, sizeof(msg_bytes));
+        put(&w, err.msg, msg_bytes);
+        if (r == VB_OK) {
+            if (vol)
+                put_volume(&w, vol, &info);
+            else if (tex)
+                put_texture(&w, tex, kv);
+            else if (desc)
+                put_desc(&w, desc);
+        }
+        put(&w, kEnd, sizeof(kEnd));
+        if (pass == 0)
+            count = w;
+        else if (f)
+            failed = fflush(f) != 0 || ferror(f);
+        else
+            failed = munmap(map, count.pos) != 0;
     }
-    put(&w, kEnd, sizeof(kEnd));
-    const int failed = fflush(f) != 0 || ferror(f);
     vb_volume_free(vol);
     vb_texture_free(tex);
     vb_free(kv);
@@ -295,17 +348,96 @@ static int is_crash(int sig)
            sig == SIGTRAP;
 }
 
-/* The result of a helper run, read until the helper closed its end. */
+/* The result of a helper run, read until the helper closed its end: the socket's bytes in
+ * buf, or (memfd >= 0) the result memfd mapped at buf. */
 typedef struct run {
     uint8_t* buf;
     size_t size, cap;
     reader rd;
+    int memfd;       /* the result memfd while mapped, else -1 */
+    size_t released; /* bytes of it already freed (run_consumed) */
 } run;
 
 static void run_free(run* x)
 {
-    vb_free(x->buf);
+    if (x->memfd >= 0) {
+        if (x->size)
+            munmap(x->buf, x->size);
+        close(x->memfd);
+    } else {
+        vb_free(x->buf);
+    }
     memset(x, 0, sizeof(*x));
+    x->memfd = -1;
+}
+
+/* Frees the pages of the result memfd that the reader has passed: the copy being built
+ * and the result are then not both held whole (issue 13, peak memory). */
+static void run_consumed(run* x)
+{
+    if (x->memfd < 0)
+        return;
+    const size_t page = (size_t)sysconf(_SC_PAGESIZE);
+    const size_t done = ((size_t)(x->rd.p - x->buf) / page) * page;
+    if (done > x->released + (4u << 20) &&
+        fallocate(x->memfd, FALLOC_FL_PUNCH_HOLE | FALLOC_FL_KEEP_SIZE, (off_t)x->released,
+                  (off_t)(done - x->released)) == 0)
+        x->released = done;
+}
+
+/* fd moved above the helper's 0..5, close-on-exec; -1 stays -1 */
+static int high_fd(int fd)
+{
+    if (fd < 0 || fd >= 10)
+        return fd;
+    int moved = fcntl(fd, F_DUPFD_CLOEXEC, 10);
+    close(fd);
+    return moved;
+}
+
+/* A memfd holding data (the helper maps it), or -1 (then the socket carries the bytes):
+ * a memfd is a file to RLIMIT_FSIZE, and this process's SIGXFSZ handler ends the run. */
+static int input_memfd(const void* data, size_t size)
+{
+    struct rlimit fs;
+    if (getrlimit(RLIMIT_FSIZE, &fs) != 0 || (fs.rlim_cur != RLIM_INFINITY && (uint64_t)fs.rlim_cur < size))
+        return -1;
+    int fd = high_fd(memfd_create("volbake-vdb-input", MFD_CLOEXEC));
+    if (fd < 0)
+        return -1;
+    const uint8_t* p = (const uint8_t*)data;
+    size_t left = size;
+    while (left) {
+        ssize_t n = write(fd, p, left > (1u << 30) ? (1u << 30) : left);
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n <= 0) {
+            close(fd);
+            return -1;
+        }
+        p += n;
+        left -= (size_t)n;
+    }
+    return fd;
+}
+
+/* After the helper exited without a byte on the socket: its result in the memfd res_fd,
+ * mapped into x (1; 0: none there; -1: it does not fit the memory budget). */
+static int map_result(int res_fd, run* x)
+{
+    struct stat st;
+    if (res_fd < 0 || fstat(res_fd, &st) != 0 || st.st_size <= 0)
+        return 0;
+    if (vb_budget_check((uint64_t)st.st_size, "", "", NULL) != VB_OK)
+        return -1;
+    void* map = mmap(NULL, (size_t)st.st_size, PROT_READ, MAP_PRIVATE, res_fd, 0);
+    if (map == MAP_FAILED)
+        return 0;
+    vb_free(x->buf);
+    x->buf = (uint8_t*)map;
+    x->size = x->cap = (size_t)st.st_size;
+    x->memfd = res_fd;
+    return 1;
 }
 
 /* 1 when all was read; 0 on out of memory (the receive buffer counts against the memory
@@ -338,8 +470,11 @@ static vb_result run_helper(const char* kind, const char* path, const char* name
                             const void* data, size_t size, run* x, vb_error* err)
 {
     memset(x, 0, sizeof(*x));
+    x->memfd = -1;
     int out_fd[2] = {-1, -1}, in_fd[2] = {-1, -1}; /* [0] ours, [1] the helper's */
-    if (!socket_pair(out_fd) || (!path && !socket_pair(in_fd))) {
+    if (!path) /* the input bytes: a memfd when one can hold them */
+        in_fd[1] = input_memfd(data, size);
+    if (!socket_pair(out_fd) || (!path && in_fd[1] < 0 && !socket_pair(in_fd))) {
         int e = errno;
         for (int i = 0; i < 2; ++i) {
             if (out_fd[i] >= 0)
@@ -349,6 +484,8 @@ static vb_result run_helper(const char* kind, const char* path, const char* name
         }
         return vb_error_set(err, VB_E_IO, "%s: cannot connect to the OpenVDB reader: %s", name, strerror(e));
     }
+    /* the result: a memfd the helper sizes and fills (none: the socket) */
+    const int res_fd = high_fd(memfd_create("volbake-vdb-result", MFD_CLOEXEC));
     char arg_text[32];
     snprintf(arg_text, sizeof(arg_text), "%llu", arg);
     /* execve takes char*: writable copies */
@@ -362,6 +499,8 @@ static vb_result run_helper(const char* kind, const char* path, const char* name
             if (in_fd[i] >= 0)
                 close(in_fd[i]);
         }
+        if (res_fd >= 0)
+            close(res_fd);
         return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", name);
     }
     memcpy(target_text, target, strlen(target) + 1);
@@ -381,9 +520,11 @@ static vb_result run_helper(const char* kind, const char* path, const char* name
     posix_spawn_file_actions_adddup2(&fa, out_fd[1], 3);
     if (in_fd[1] >= 0)
         posix_spawn_file_actions_adddup2(&fa, in_fd[1], 4);
+    if (res_fd >= 0)
+        posix_spawn_file_actions_adddup2(&fa, res_fd, 5);
 #if defined(__GLIBC__) && (__GLIBC__ > 2 || (__GLIBC__ == 2 && __GLIBC_MINOR__ >= 34))
     /* other threads' descriptors (outputs being written) stay out of the helper */
-    posix_spawn_file_actions_addclosefrom_np(&fa, 5);
+    posix_spawn_file_actions_addclosefrom_np(&fa, 6);
 #endif
     sigset_t none, all;
     sigemptyset(&none);
@@ -427,6 +568,8 @@ static vb_result run_helper(const char* kind, const char* path, const char* name
         close(out_fd[0]);
         if (in_fd[0] >= 0)
             close(in_fd[0]);
+        if (res_fd >= 0)
+            close(res_fd);
         return vb_error_set(err, rc == ENOMEM || rc == EAGAIN ? VB_E_NOMEM : VB_E_IO,
                             "%s: cannot start the OpenVDB reader (%s): %s", name, g_helper, strerror(rc));
     }
@@ -443,8 +586,19 @@ static vb_result run_helper(const char* kind, const char* path, const char* name
     while (waitpid(pid, &status, 0) < 0) {
         if (errno != EINTR) {
             run_free(x);
+            if (res_fd >= 0)
+                close(res_fd);
             return vb_error_set(err, VB_E_IO, "%s: lost the OpenVDB reader: %s", name, strerror(errno));
         }
+    }
+    /* nothing on the socket from a helper that exited: its result is in the memfd */
+    const int mapped = received > 0 && x->size == 0 && WIFEXITED(status) ? map_result(res_fd, x) : 0;
+    if (mapped <= 0 && res_fd >= 0)
+        close(res_fd);
+    if (mapped < 0) {
+        run_free(x);
+        return vb_error_set(err, VB_E_LIMIT,
+                            "%s: out of memory receiving the grids from the OpenVDB reader (--max-memory)", name);
     }
     if (received <= 0 && !(WIFSIGNALED(status) && is_crash(WTERMSIG(status)))) {
         /* we stopped reading: the helper died of SIGPIPE, not of the file */
@@ -560,6 +714,7 @@ vb_result vb__vdb_isolated_veuv(const char* path, const void* data, size_t size,
         get(&x.rd, b->u, sizeof(b->u));
         get(&x.rd, b->v, sizeof(b->v));
         get(&x.rd, b->zone, sizeof(b->zone));
+        run_consumed(&x);
     }
     run_free(&x);
     vb_volume_sort_bricks(vol);
