@@ -38,6 +38,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <memory>
 #include <mutex>
 #include <new>
 #include <sstream>
@@ -76,6 +77,16 @@ std::string one_line(const char* s)
 inline openvdb::Index vdb_offset(int slot)
 {
     return openvdb::Index(((slot & 7) << 6) | (((slot >> 3) & 7) << 3) | (slot >> 6));
+}
+
+/* Whole leaves at a time (issue 13: no per-voxel getValue): a leaf buffer in VDB order to
+ * our slot order is the transpose of x and z; the loops are plain enough to vectorize. */
+template <class T, class Fn> inline void for_each_slot(const T* leaf_values, Fn&& fn)
+{
+    for (int z = 0; z < VB_BRICK_DIM; ++z)
+        for (int y = 0; y < VB_BRICK_DIM; ++y)
+            for (int x = 0; x < VB_BRICK_DIM; ++x)
+                fn(x + VB_BRICK_DIM * (y + VB_BRICK_DIM * z), leaf_values[(x << 6) | (y << 3) | z]);
 }
 
 inline Coord slot_coord(const vb_brick* b, int slot)
@@ -192,13 +203,21 @@ public:
     {
         const Coord o(b->origin[0], b->origin[1], b->origin[2]);
         const openvdb::Vec3SGrid::TreeType::LeafNodeType* leaf = acc_.probeConstLeaf(o);
-        const openvdb::Vec3s tile = leaf ? openvdb::Vec3s(0.0f) : acc_.getValue(o);
+        const openvdb::Vec3s* values = leaf ? leaf->buffer().data() : nullptr;
+        if (values) { /* an empty texel keeps the brick's 0 */
+            for_each_slot(values, [b](int s, const openvdb::Vec3s& uv) {
+                const bool present = b->zone[s] != 0;
+                b->u[s] = present ? uv[0] : b->u[s];
+                b->v[s] = present ? uv[1] : b->v[s];
+            });
+            return;
+        }
+        const openvdb::Vec3s tile = acc_.getValue(o);
         for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
             if (b->zone[s] == 0)
                 continue;
-            const openvdb::Vec3s& uv = leaf ? leaf->getValue(vdb_offset(s)) : tile;
-            b->u[s] = uv[0];
-            b->v[s] = uv[1];
+            b->u[s] = tile[0];
+            b->v[s] = tile[1];
         }
     }
 
@@ -223,10 +242,15 @@ private:
     {
         const Coord o(b->origin[0], b->origin[1], b->origin[2]);
         const openvdb::FloatTree::LeafNodeType* leaf = acc.probeConstLeaf(o);
-        const float tile = leaf ? 0.0f : acc.getValue(o);
+        const float* values = leaf ? leaf->buffer().data() : nullptr;
+        if (values) {
+            for_each_slot(values, [b, out](int s, float f) { out[s] = b->zone[s] != 0 ? f : out[s]; });
+            return;
+        }
+        const float tile = acc.getValue(o);
         for (int s = 0; s < VB_BRICK_TEXELS; ++s)
             if (b->zone[s] != 0)
-                out[s] = leaf ? leaf->getValue(vdb_offset(s)) : tile;
+                out[s] = tile;
     }
     openvdb::FloatGrid::ConstAccessor u_, v_;
 };
@@ -250,6 +274,35 @@ inline bool zone_value(float v, int32_t* out)
         return false;
     *out = int32_t(v);
     return true;
+}
+
+/* A whole leaf of zone ids into slot order: 1 when every value is valid (zone_value), and
+ * *any when one is not 0.  Branch-free per value (the float test: in int32 range, then
+ * integral as float(int32(v)) == v, which is floor(v) == v there; NaN and Inf fail the
+ * range), so the loops vectorize; a bad value is then found again in slot order. */
+inline bool zone_leaf(const int32_t* values, int32_t* zones, bool* any)
+{
+    int32_t bits = 0;
+    for_each_slot(values, [&](int s, int32_t v) {
+        zones[s] = v;
+        bits |= v;
+    });
+    *any = bits != 0;
+    return true;
+}
+inline bool zone_leaf(const float* values, int32_t* zones, bool* any)
+{
+    int bad = 0;
+    int32_t bits = 0;
+    for_each_slot(values, [&](int s, float v) {
+        const bool in_range = v >= -2147483648.0f && v < 2147483648.0f;
+        const int32_t z = int32_t(in_range ? v : 0.0f);
+        bad |= !(in_range && float(z) == v);
+        zones[s] = z;
+        bits |= z;
+    });
+    *any = bits != 0;
+    return !bad;
 }
 
 vb_result bad_zone(ReadState& r, float v, const Coord& c, uint64_t tile_texels)
@@ -338,13 +391,16 @@ template <class ZoneGridT, class UvT> vb_result read_with_zone(ReadState& r, con
     for (auto leaf = tree.cbeginLeaf(); leaf; ++leaf) {
         int32_t zones[VB_BRICK_TEXELS];
         bool any = false;
-        for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
-            const ValueT v = leaf->getValue(vdb_offset(s));
-            if (!zone_value(v, &zones[s])) {
-                const Coord o = leaf->origin();
-                return bad_zone(r, float(v), o + Coord(s & 7, (s >> 3) & 7, s >> 6), 1);
+        const ValueT* values = leaf->buffer().data();
+        if (!values || !zone_leaf(values, zones, &any)) {
+            for (int s = 0; s < VB_BRICK_TEXELS; ++s) { /* the first bad value, in slot order */
+                const ValueT v = leaf->getValue(vdb_offset(s));
+                if (!zone_value(v, &zones[s])) {
+                    const Coord o = leaf->origin();
+                    return bad_zone(r, float(v), o + Coord(s & 7, (s >> 3) & 7, s >> 6), 1);
+                }
+                any |= zones[s] != 0;
             }
-            any |= zones[s] != 0;
         }
         if (!any)
             continue; /* memory follows the texels present (SPEC §4) */
@@ -383,8 +439,11 @@ template <class UvT> vb_result read_active(ReadState& r, const openvdb::MaskTree
         vb_brick* b = new_brick(r, leaf->origin());
         if (!b)
             return VB_E_NOMEM;
-        for (int s = 0; s < VB_BRICK_TEXELS; ++s)
-            b->zone[s] = leaf->isValueOn(vdb_offset(s)) ? 1 : 0;
+        const openvdb::util::NodeMask<3>& on = leaf->getValueMask();
+        for (int z = 0; z < VB_BRICK_DIM; ++z)
+            for (int y = 0; y < VB_BRICK_DIM; ++y)
+                for (int x = 0; x < VB_BRICK_DIM; ++x)
+                    b->zone[x + VB_BRICK_DIM * (y + VB_BRICK_DIM * z)] = on.isOn((x << 6) | (y << 3) | z) ? 1 : 0;
         uv.fill(b);
     }
     for (auto it = tiles_only(mask.cbeginValueOn(), mask); it; ++it) {
@@ -827,6 +886,43 @@ template <class Fn> vb_result guarded_write(const char* path, vb_error* err, Fn&
     }
 }
 
+/* Writers build each leaf whole (issue 13: no per-voxel setValueOn through the tree): a
+ * leaf of the background value, all inactive, as touchLeaf makes it; its buffer and value
+ * mask are filled, then add() puts it into the tree (tree null: no leaf). */
+template <class TreeT> class Leaves {
+public:
+    using LeafT = typename TreeT::LeafNodeType;
+    Leaves(TreeT* tree, const Coord& origin)
+        : tree_(tree), leaf_(tree ? new LeafT(origin, tree->background(), false) : nullptr)
+    {
+    }
+    Leaves(TreeT& tree, const Coord& origin) : Leaves(&tree, origin) {}
+    void add()
+    {
+        if (leaf_) {
+            tree_->addLeaf(leaf_.get()); /* the tree owns it from here */
+            leaf_.release();
+        }
+    }
+    Leaves(const Leaves&) = delete;
+    Leaves& operator=(const Leaves&) = delete;
+    typename TreeT::ValueType* values() { return leaf_ ? leaf_->buffer().data() : nullptr; }
+    void on(openvdb::Index off) { leaf_->setActiveState(off, true); }
+
+private:
+    TreeT* tree_;
+    std::unique_ptr<LeafT> leaf_;
+};
+
+/* fn(slot, VDB offset) over a brick, VDB order outermost (the leaf buffer is written in order) */
+template <class Fn> inline void for_each_offset(Fn&& fn)
+{
+    for (int x = 0; x < VB_BRICK_DIM; ++x)
+        for (int y = 0; y < VB_BRICK_DIM; ++y)
+            for (int z = 0; z < VB_BRICK_DIM; ++z)
+                fn(x + VB_BRICK_DIM * (y + VB_BRICK_DIM * z), openvdb::Index((x << 6) | (y << 3) | z));
+}
+
 vb_result check_transform(const char* path, const vb_volume* vol, vb_error* err)
 {
     vb_affine inv;
@@ -878,18 +974,25 @@ vb_result vbm_vdb_write_veuv(const char* path, const vb_volume* vol, const vb_kv
         for (size_t i = 0, n = vb_volume_brick_count(vol); i < n; ++i) {
             const vb_brick* b = vb_volume_brick_const(vol, i);
             const Coord o(b->origin[0], b->origin[1], b->origin[2]);
-            openvdb::Vec3STree::LeafNodeType* uv_leaf = nullptr;
-            openvdb::Int32Tree::LeafNodeType* zone_leaf = nullptr;
-            for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+            int32_t any = 0;
+            for (int s = 0; s < VB_BRICK_TEXELS; ++s)
+                any |= b->zone[s];
+            if (!any)
+                continue; /* only bricks with present texels get leaves */
+            Leaves<openvdb::Vec3STree> uv_leaf(uv->tree(), o);
+            Leaves<openvdb::Int32Tree> zone_leaf(zone->tree(), o);
+            openvdb::Vec3s* uv_values = uv_leaf.values();
+            int32_t* zone_values = zone_leaf.values();
+            for_each_offset([&](int s, openvdb::Index off) {
                 if (b->zone[s] == 0)
-                    continue;
-                if (!uv_leaf) { /* only bricks with present texels get leaves */
-                    uv_leaf = uv->tree().touchLeaf(o);
-                    zone_leaf = zone->tree().touchLeaf(o);
-                }
-                uv_leaf->setValueOn(vdb_offset(s), openvdb::Vec3s(b->u[s], b->v[s], 0.0f));
-                zone_leaf->setValueOn(vdb_offset(s), b->zone[s]);
-            }
+                    return;
+                uv_values[off] = openvdb::Vec3s(b->u[s], b->v[s], 0.0f);
+                zone_values[off] = b->zone[s];
+                uv_leaf.on(off);
+                zone_leaf.on(off);
+            });
+            uv_leaf.add();
+            zone_leaf.add();
         }
         return finish_write(path, openvdb::GridCPtrVec{uv, zone}, meta, meta_count, err);
     });
@@ -924,9 +1027,9 @@ vb_result vbm_vdb_write_tangents(const char* path, const vb_volume* vol, const f
             const vb_brick* b = vb_volume_brick_const(vol, i);
             const Coord o(b->origin[0], b->origin[1], b->origin[2]);
             const float* t4 = tangents + 4 * (size_t(VB_BRICK_TEXELS) * i);
-            openvdb::Vec3STree::LeafNodeType* t_leaf = nullptr;
-            openvdb::FloatTree::LeafNodeType* w_leaf = nullptr;
-            openvdb::Vec3STree::LeafNodeType* b_leaf = nullptr;
+            /* one pass checks (the first non-finite texel in slot order) and finds which
+             * leaves the brick gets; the second fills them */
+            bool any = false, any_bitangent = false;
             for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
                 const float* t = t4 + 4 * s;
                 if (t[3] == 0.0f)
@@ -936,25 +1039,38 @@ vb_result vbm_vdb_write_tangents(const char* path, const vb_volume* vol, const f
                     return vb_error_set(err, VB_E_INTERNAL, "%s: non-finite tangent at texel (%d,%d,%d)", path, c.x(),
                                         c.y(), c.z());
                 }
-                if (!t_leaf) {
-                    t_leaf = tangent->tree().touchLeaf(o);
-                    w_leaf = handed->tree().touchLeaf(o);
-                }
-                const openvdb::Index off = vdb_offset(s);
-                t_leaf->setValueOn(off, openvdb::Vec3s(t[0], t[1], t[2]));
-                w_leaf->setValueOn(off, t[3]);
-                if (!with_bitangent || !b->normal)
-                    continue;
+                any = true;
+                const float* nrm = with_bitangent && b->normal ? b->normal + 3 * s : nullptr;
+                any_bitangent |= nrm && !(nrm[0] == 0.0f && nrm[1] == 0.0f && nrm[2] == 0.0f);
+            }
+            if (!any)
+                continue;
+            Leaves<openvdb::Vec3STree> t_leaf(tangent->tree(), o);
+            Leaves<openvdb::FloatTree> w_leaf(handed->tree(), o);
+            Leaves<openvdb::Vec3STree> b_leaf(any_bitangent ? &bitangent->tree() : nullptr, o);
+            openvdb::Vec3s* t_values = t_leaf.values();
+            float* w_values = w_leaf.values();
+            openvdb::Vec3s* b_values = b_leaf.values();
+            for_each_offset([&](int s, openvdb::Index off) {
+                const float* t = t4 + 4 * s;
+                if (t[3] == 0.0f)
+                    return;
+                t_values[off] = openvdb::Vec3s(t[0], t[1], t[2]);
+                w_values[off] = t[3];
+                t_leaf.on(off);
+                w_leaf.on(off);
+                if (!b_values)
+                    return;
                 const float* nrm = b->normal + 3 * s;
                 if (nrm[0] == 0.0f && nrm[1] == 0.0f && nrm[2] == 0.0f)
-                    continue; /* no shading normal: no bitangent */
+                    return; /* no shading normal: no bitangent */
                 /* the shader's b' = cross(n, t) * w (SPEC §1) */
-                const openvdb::Vec3s bt =
-                    openvdb::Vec3s(nrm[0], nrm[1], nrm[2]).cross(openvdb::Vec3s(t[0], t[1], t[2])) * t[3];
-                if (!b_leaf)
-                    b_leaf = bitangent->tree().touchLeaf(o);
-                b_leaf->setValueOn(off, bt);
-            }
+                b_values[off] = openvdb::Vec3s(nrm[0], nrm[1], nrm[2]).cross(openvdb::Vec3s(t[0], t[1], t[2])) * t[3];
+                b_leaf.on(off);
+            });
+            t_leaf.add();
+            w_leaf.add();
+            b_leaf.add();
         }
         openvdb::GridCPtrVec grids{tangent, handed};
         if (bitangent)
