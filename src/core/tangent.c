@@ -42,6 +42,9 @@ typedef struct bake_ctx {
     int seam_order;
     int unaware;
     int fast_path;               /* 0: every texel by bake_texel (vb__tangents_bake_general) */
+    /* the vectorized fast path's brick (NULL: bake_row_fast, the scalar reference) */
+    void (*simd_brick)(const struct bake_ctx* ctx, const vb_brick* b, const vb_brick* const nb[6], float* out,
+                       uint64_t slow[8], vb_bake_stats* st);
     vb_bake_stats* thread_stats; /* one per thread */
     block* blocks;               /* one per thread: 32 KiB is too much for a stack frame */
     uint64_t* degenerate;        /* 8 words a brick: texels for the degenerate pass */
@@ -478,6 +481,339 @@ static void bake_brick(void* p, size_t bi, int thread)
     }
 }
 
+/* ---- the vectorized fast path (SPEC §4; issue 13)
+ * The same float formulas as bake_row_fast, written once over 8-lane vectors (GCC/Clang
+ * vector extensions: one x-row of a brick per vector) and compiled twice: for the
+ * baseline ISA (SSE2 on x86-64: each vector is two registers) and for AVX2, picked at
+ * run time (kernel_pick).  Every operation is the scalar path's, in its order (IEEE
+ * add, mul, div and sqrt round the same in every lane; -ffp-contract=off keeps FMA out),
+ * and every decision is a mask and a blend, so each lane's bits are those of
+ * bake_row_fast's lane: tests/unit/test_tangent.c proves it on random fields, zones,
+ * transforms, normals and options, and tests/golden on every packing.
+ *
+ * It reads the brick and its 6 face neighbours in place (the central differences and
+ * the interior test reach 1 texel along an axis, no edge or corner neighbour): no
+ * padded block.  Texels it does not keep (next to a cut or the grid's edge, or marginal
+ * in float) are marked and done afterwards by bake_texel on the full PAD-3 block,
+ * gathered only for a brick that has any. */
+#if defined(__GNUC__) || defined(__clang__)
+#define VB_SIMD 1
+#if defined(__SSE2__)
+#define VB_SIMD_STREAM 1
+#include <immintrin.h>
+#endif
+typedef float vb_vf __attribute__((vector_size(32), aligned(4)));
+typedef int32_t vb_vi __attribute__((vector_size(32), aligned(4)));
+
+enum { NB_XM, NB_XP, NB_YM, NB_YP, NB_ZM, NB_ZP };
+
+static const float g_zero_row[VB_BRICK_DIM];
+static const int32_t g_zero_zone[VB_BRICK_DIM];
+
+/* The rows of one field around row s0 of the brick: centre, -y, +y, -z, +z, and the
+ * x-padded centre (x = -1 .. 8) for the x differences. */
+typedef struct rows_f {
+    const float *ym, *yp, *zm, *zp;
+    float px[VB_BRICK_DIM + 2];
+} rows_f;
+
+typedef float vb_vf4 __attribute__((vector_size(16)));
+static const vb_vi g_lane_bit = {1, 2, 4, 8, 16, 32, 64, 128};
+/* a lane's shuffles: v shifted up a lane with e's first lane in lane 0, or down a lane
+ * with e's in lane 7; SHUF: lanes of (a, b) by index (GCC >= 12 and Clang) */
+#define SHUF(a, b, ...) __builtin_shufflevector(a, b, __VA_ARGS__)
+#define SHIFT_UP(v, e) SHUF(v, e, 8, 0, 1, 2, 3, 4, 5, 6)
+#define SHIFT_DOWN(v, e) SHUF(v, e, 1, 2, 3, 4, 5, 6, 7, 8)
+/* every lane x (an initializer, not an add: 0 + -0 would be +0) */
+#define SPLAT(var, x)                                                                                                \
+    do {                                                                                                             \
+        __typeof__((var)[0]) x_ = (x);                                                                               \
+        for (int l_ = 0; l_ < VB_BRICK_DIM; ++l_)                                                                    \
+            (var)[l_] = x_;                                                                                          \
+    } while (0)
+
+/* helpers as macros and pointer arguments: a vector passed by value has an ABI that
+ * differs between the two ISA variants (GCC's -Wpsabi) */
+#define LOADV(var, p) memcpy(&(var), (p), sizeof(var))
+#define BLEND(m, a, b) ((vb_vf)(((vb_vi)(a) & (m)) | ((vb_vi)(b) & ~(m)))) /* m ? a : b */
+
+static inline __attribute__((always_inline)) unsigned lane_bits(const vb_vi* m) /* lanes of a mask */
+{
+#if VB_SIMD_STREAM
+    vb_vf f = (vb_vf)*m;
+    vb_vf4 lo = __builtin_shufflevector(f, f, 0, 1, 2, 3), hi = __builtin_shufflevector(f, f, 4, 5, 6, 7);
+    return (unsigned)_mm_movemask_ps((__m128)lo) | (unsigned)_mm_movemask_ps((__m128)hi) << 4;
+#else
+    unsigned r = 0;
+    for (int i = 0; i < VB_BRICK_DIM; ++i)
+        r |= (unsigned)((*m)[i] & 1) << i;
+    return r;
+#endif
+}
+
+static inline __attribute__((always_inline)) void sqrt_vf(vb_vf* r, const vb_vf* x)
+{
+    for (int i = 0; i < VB_BRICK_DIM; ++i)
+        (*r)[i] = sqrtf((*x)[i]); /* -fno-math-errno: the correctly rounded instruction */
+}
+
+/* the rows -y, +y, -z, +z of row s0 = (y, z) of a field (absent neighbour: zeros) */
+#define ROW_PTRS(ym, yp, zm, zp, field, zero)                                                                        \
+    do {                                                                                                             \
+        ym = y > 0 ? &b->field[s0 - 8] : nb[NB_YM] ? &nb[NB_YM]->field[s0 + 56] : (zero);                            \
+        yp = y < 7 ? &b->field[s0 + 8] : nb[NB_YP] ? &nb[NB_YP]->field[s0 - 56] : (zero);                            \
+        zm = z > 0 ? &b->field[s0 - 64] : nb[NB_ZM] ? &nb[NB_ZM]->field[s0 + 448] : (zero);                          \
+        zp = z < 7 ? &b->field[s0 + 64] : nb[NB_ZP] ? &nb[NB_ZP]->field[s0 - 448] : (zero);                          \
+    } while (0)
+
+/* One brick: writes all 512 texel slots (zeros where not kept) and sets in slow[] the
+ * active present texels bake_texel must do.  The body of both ISA variants. */
+static inline __attribute__((always_inline)) void simd_brick_body(const bake_ctx* ctx, const vb_brick* b,
+                                                                  const vb_brick* const nb[6], float* out,
+                                                                  uint64_t slow[8], vb_bake_stats* st)
+{
+    const float* G = ctx->grad_f;
+    const int gradu = ctx->opt->tangent == VB_TANGENT_GRADU;
+    const int ortho = ctx->opt->orthogonalize != VB_ORTHO_OFF;
+    const int top_left = ctx->opt->uv_origin == VB_UV_TOP_LEFT;
+    const int unaware = ctx->unaware;
+    /* gradu: the dP/du combination with (1, 0), as bake_row_fast does */
+    const float ka = 1.0f, kb = 0.0f;
+    uint64_t baked = 0, negative = 0, orthogonalized = 0;
+#if VB_SIMD_STREAM
+    const int stream = ((uintptr_t)out & 15) == 0;
+#endif
+    for (int row = 0; row < VB_BRICK_DIM * VB_BRICK_DIM; ++row) {
+        const int y = row & 7, z = row >> 3, s0 = VB_BRICK_DIM * row;
+        float* o = &out[4 * s0];
+        unsigned act = (unsigned)(b->active[s0 >> 6] >> (s0 & 63)) & 0xffu;
+        if (!act) {
+            memset(o, 0, 4 * VB_BRICK_DIM * sizeof(float));
+            continue;
+        }
+        /* zones: the interior lanes (bake_row_fast's central_lanes) */
+        const int32_t *z_ym, *z_yp, *z_zm, *z_zp;
+        ROW_PTRS(z_ym, z_yp, z_zm, z_zp, zone, g_zero_zone);
+        /* x +- 1: the row shifted by a lane, the neighbour's texel shifted in (in
+         * registers: a store and a wider load from it would stall the load) */
+        vb_vi zc, zxm, zxp, zym, zyp, zzm, zzp, zero_i = {0, 0, 0, 0, 0, 0, 0, 0}, edge;
+        LOADV(zc, &b->zone[s0]);
+        SPLAT(edge, nb[NB_XM] ? nb[NB_XM]->zone[s0 + 7] : 0);
+        zxm = SHIFT_UP(zc, edge);
+        SPLAT(edge, nb[NB_XP] ? nb[NB_XP]->zone[s0] : 0);
+        zxp = SHIFT_DOWN(zc, edge);
+        LOADV(zym, z_ym), LOADV(zyp, z_yp), LOADV(zzm, z_zm), LOADV(zzp, z_zp);
+        vb_vi inner;
+        if (unaware)
+            inner = (zxp != zero_i) & (zxm != zero_i) & (zyp != zero_i) & (zym != zero_i) & (zzp != zero_i) &
+                    (zzm != zero_i);
+        else
+            inner = (zxp == zc) & (zxm == zc) & (zyp == zc) & (zym == zc) & (zzp == zc) & (zzm == zc);
+        vb_vi actv;
+        SPLAT(actv, (int32_t)act);
+        actv = (actv & g_lane_bit) != zero_i;
+        vb_vi present = (zc != zero_i) & actv;
+        inner &= present;
+        unsigned fast = lane_bits(&inner);
+        unsigned todo = lane_bits(&present); /* bake_texel takes what fast leaves */
+        if (!fast) {
+            memset(o, 0, 4 * VB_BRICK_DIM * sizeof(float));
+            slow[s0 >> 6] |= (uint64_t)todo << (s0 & 63);
+            continue;
+        }
+
+        /* central differences (SPEC §4), then g = A^-T d */
+        vb_vf du0, du1, du2, dv0, dv1, dv2, fp, fm, fc, zf = {0, 0, 0, 0, 0, 0, 0, 0}, fe;
+        LOADV(fc, &b->u[s0]);
+        SPLAT(fe, nb[NB_XM] ? nb[NB_XM]->u[s0 + 7] : 0.0f);
+        fm = SHIFT_UP(fc, fe);
+        SPLAT(fe, nb[NB_XP] ? nb[NB_XP]->u[s0] : 0.0f);
+        fp = SHIFT_DOWN(fc, fe);
+        du0 = (fp - fm) * 0.5f;
+        LOADV(fc, &b->v[s0]);
+        SPLAT(fe, nb[NB_XM] ? nb[NB_XM]->v[s0 + 7] : 0.0f);
+        fm = SHIFT_UP(fc, fe);
+        SPLAT(fe, nb[NB_XP] ? nb[NB_XP]->v[s0] : 0.0f);
+        fp = SHIFT_DOWN(fc, fe);
+        dv0 = (fp - fm) * 0.5f;
+        const float *r_ym, *r_yp, *r_zm, *r_zp;
+        ROW_PTRS(r_ym, r_yp, r_zm, r_zp, u, g_zero_row);
+        LOADV(fp, r_yp), LOADV(fm, r_ym);
+        du1 = (fp - fm) * 0.5f;
+        LOADV(fp, r_zp), LOADV(fm, r_zm);
+        du2 = (fp - fm) * 0.5f;
+        ROW_PTRS(r_ym, r_yp, r_zm, r_zp, v, g_zero_row);
+        LOADV(fp, r_yp), LOADV(fm, r_ym);
+        dv1 = (fp - fm) * 0.5f;
+        LOADV(fp, r_zp), LOADV(fm, r_zm);
+        dv2 = (fp - fm) * 0.5f;
+        vb_vf gu0 = G[0] * du0 + G[1] * du1 + G[2] * du2;
+        vb_vf gu1 = G[3] * du0 + G[4] * du1 + G[5] * du2;
+        vb_vf gu2 = G[6] * du0 + G[7] * du1 + G[8] * du2;
+        vb_vf gv0 = G[0] * dv0 + G[1] * dv1 + G[2] * dv2;
+        vb_vf gv1 = G[3] * dv0 + G[4] * dv1 + G[5] * dv2;
+        vb_vf gv2 = G[6] * dv0 + G[7] * dv1 + G[8] * dv2;
+
+        vb_vf guu = gu0 * gu0 + gu1 * gu1 + gu2 * gu2;
+        vb_vf gvv = gv0 * gv0 + gv1 * gv1 + gv2 * gv2;
+        vb_vf guv = gu0 * gv0 + gu1 * gv1 + gu2 * gv2;
+        vb_vf t0, t1, t2;
+        vb_vi ok = (guu > 1e-30f) & (guu < 1e30f) & (gvv < 1e30f);
+        if (gradu) {
+            t0 = ka * gu0 - kb * gv0;
+            t1 = ka * gu1 - kb * gv1;
+            t2 = ka * gu2 - kb * gv2;
+        } else {
+            vb_vf det = guu * gvv - guv * guv;
+            t0 = gvv * gu0 - guv * gv0;
+            t1 = gvv * gu1 - guv * gv1;
+            t2 = gvv * gu2 - guv * gv2;
+            /* vb__tm_dpdu_defined_f with the margin */
+            ok &= (gvv > 1e-30f) & (det > VB_TM_FAST_MARGIN * (float)VB_TM_DPDU_PARALLEL_SIN2 * guu * gvv);
+        }
+        vb_vf tt = t0 * t0 + t1 * t1 + t2 * t2;
+        vb_vf w = {1, 1, 1, 1, 1, 1, 1, 1};
+        vb_vi has = zero_i;
+        if (b->normal) {
+            const float* nr = &b->normal[3 * s0];
+            vb_vf n0, n1, n2;
+            for (int i = 0; i < VB_BRICK_DIM; ++i)
+                n0[i] = nr[3 * i], n1[i] = nr[3 * i + 1], n2[i] = nr[3 * i + 2];
+            vb_vi nz = (n0 == 0.0f) & (n1 == 0.0f) & (n2 == 0.0f);
+            has = ~nz;
+            if (ortho) {
+                /* vb__tm_unit_or_none_f: other lanes go to the double path */
+                vb_vf nn = n0 * n0 + n1 * n1 + n2 * n2;
+                vb_vf dn = (vb_vf)((vb_vi)(nn - 1.0f) & 0x7fffffff);
+                ok &= (dn <= (float)VB_TM_UNIT_TOL) | nz;
+                /* vb__tm_orthogonalize_f, vb__tm_ortho_defined_f */
+                vb_vf tn = t0 * n0 + t1 * n1 + t2 * n2;
+                vb_vf o0 = t0 - tn * n0, o1 = t1 - tn * n1, o2 = t2 - tn * n2;
+                vb_vf to = o0 * o0 + o1 * o1 + o2 * o2;
+                ok &= nz | (to > VB_TM_FAST_MARGIN * (float)VB_TM_ORTHO_PARALLEL_SIN2 * tt);
+                t0 = BLEND(has, o0, t0), t1 = BLEND(has, o1, t1), t2 = BLEND(has, o2, t2);
+                tt = BLEND(has, to, tt);
+            }
+            /* vb__tm_handedness_f: sign(dot(cross(n, t), g_v)), turned for top-left */
+            vb_vf c0 = n1 * t2 - n2 * t1, c1 = n2 * t0 - n0 * t2, c2 = n0 * t1 - n1 * t0;
+            vb_vf sd = c0 * gv0 + c1 * gv1 + c2 * gv2;
+            if (top_left)
+                sd = -sd;
+            vb_vi neg = has & (sd < 0.0f);
+            w = BLEND(neg, -w, w);
+        }
+        ok &= (tt > 1e-30f) & (tt < 1e30f);
+        vb_vf len;
+        sqrt_vf(&len, &tt);
+        vb_vf inv = 1.0f / len;
+        vb_vi km = ok & inner;
+        unsigned keep = lane_bits(&km);
+        t0 = BLEND(km, t0 * inv, zf);
+        t1 = BLEND(km, t1 * inv, zf);
+        t2 = BLEND(km, t2 * inv, zf);
+        w = BLEND(km, w, zf);
+        /* (t, w) a texel, transposed in registers: two texels a vector */
+        vb_vf p01 = SHUF(t0, t1, 0, 8, 1, 9, 2, 10, 3, 11), q01 = SHUF(t0, t1, 4, 12, 5, 13, 6, 14, 7, 15);
+        vb_vf p23 = SHUF(t2, w, 0, 8, 1, 9, 2, 10, 3, 11), q23 = SHUF(t2, w, 4, 12, 5, 13, 6, 14, 7, 15);
+        vb_vf pair[4] = {SHUF(p01, p23, 0, 1, 8, 9, 2, 3, 10, 11), SHUF(p01, p23, 4, 5, 12, 13, 6, 7, 14, 15),
+                         SHUF(q01, q23, 0, 1, 8, 9, 2, 3, 10, 11), SHUF(q01, q23, 4, 5, 12, 13, 6, 7, 14, 15)};
+#if VB_SIMD_STREAM
+        /* streaming stores where out is 16-byte aligned (malloc's): they skip reading the
+         * lines first, as a large memcpy does; bake_brick_simd fences */
+        if (stream)
+            for (int i = 0; i < 4; ++i) {
+                vb_vf4 lo = __builtin_shufflevector(pair[i], pair[i], 0, 1, 2, 3);
+                vb_vf4 hi = __builtin_shufflevector(pair[i], pair[i], 4, 5, 6, 7);
+                _mm_stream_ps(&o[8 * i], (__m128)lo);
+                _mm_stream_ps(&o[8 * i + 4], (__m128)hi);
+            }
+        else
+#endif
+            memcpy(o, pair, sizeof(pair));
+        baked += (uint64_t)__builtin_popcount(keep);
+        vb_vi wneg = w < 0.0f;
+        negative += (uint64_t)__builtin_popcount(keep & lane_bits(&wneg));
+        if (b->normal && ortho)
+            orthogonalized += (uint64_t)__builtin_popcount(keep & lane_bits(&has));
+        slow[s0 >> 6] |= (uint64_t)(todo & ~keep) << (s0 & 63);
+    }
+    st->baked += baked;
+    st->handedness_negative += negative;
+    st->orthogonalized += orthogonalized;
+}
+#undef ROW_PTRS
+#undef LOADV
+#undef BLEND
+#undef SHUF
+#undef SHIFT_UP
+#undef SHIFT_DOWN
+#undef SPLAT
+
+static void simd_brick_base(const bake_ctx* ctx, const vb_brick* b, const vb_brick* const nb[6], float* out,
+                            uint64_t slow[8], vb_bake_stats* st)
+{
+    simd_brick_body(ctx, b, nb, out, slow, st);
+}
+
+#if defined(__x86_64__) || defined(__i386__)
+#define VB_SIMD_AVX2 1
+__attribute__((target("avx2"))) static void simd_brick_avx2(const bake_ctx* ctx, const vb_brick* b,
+                                                            const vb_brick* const nb[6], float* out, uint64_t slow[8],
+                                                            vb_bake_stats* st)
+{
+    simd_brick_body(ctx, b, nb, out, slow, st);
+}
+#endif
+
+static void bake_brick_simd(void* p, size_t bi, int thread)
+{
+    bake_ctx* ctx = (bake_ctx*)p;
+    const vb_brick* b = vb_volume_brick_const(ctx->vol, bi);
+    float* out = ctx->out + (size_t)4 * VB_BRICK_TEXELS * bi;
+    uint64_t any = 0;
+    for (int w = 0; w < VB_BRICK_TEXELS / 64; ++w)
+        any |= b->active[w];
+    if (!any) {
+        memset(out, 0, 4 * VB_BRICK_TEXELS * sizeof(float));
+        return;
+    }
+    /* counts per brick, added once: no cache line written by two threads per texel */
+    vb_bake_stats st;
+    memset(&st, 0, sizeof(st));
+    const vb_brick* nb[6];
+    for (int a = 0; a < 3; ++a) {
+        int d[3] = {0, 0, 0};
+        d[a] = -VB_BRICK_DIM;
+        nb[2 * a] = brick_or_null(ctx->vol, find_at(ctx->vol, b->origin, d[0], d[1], d[2]));
+        d[a] = VB_BRICK_DIM;
+        nb[2 * a + 1] = brick_or_null(ctx->vol, find_at(ctx->vol, b->origin, d[0], d[1], d[2]));
+    }
+    uint64_t slow[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+    ctx->simd_brick(ctx, b, nb, out, slow, &st);
+#if VB_SIMD_STREAM
+    _mm_sfence(); /* the streaming stores are visible before anything reads them */
+#endif
+    uint64_t rest = 0;
+    for (int w = 0; w < 8; ++w)
+        rest |= slow[w];
+    if (rest) {
+        block* blk = &ctx->blocks[thread];
+        gather(ctx->vol, b, blk);
+        for (int w = 0; w < 8; ++w)
+            for (uint64_t m = slow[w]; m; m &= m - 1)
+                bake_texel(ctx, blk, b, bi, 64 * w + __builtin_ctzll(m), out, &st);
+    }
+    vb_bake_stats* ts = &ctx->thread_stats[thread];
+    ts->baked += st.baked;
+    ts->one_sided += st.one_sided;
+    ts->filled += st.filled;
+    ts->degenerate += st.degenerate;
+    ts->dpdu_fallback += st.dpdu_fallback;
+    ts->orthogonalized += st.orthogonalized;
+    ts->handedness_negative += st.handedness_negative;
+}
+#endif /* VB_SIMD */
+
 /* Degenerate texels take the normalized mean of the same-zone neighbours' tangents,
  * ring by ring (Chebyshev distance 1..3); results go to ctx->resolved first so that
  * no texel sees another's fill (deterministic for any thread count). */
@@ -581,6 +917,42 @@ static void extend_fill(bake_ctx* ctx, size_t nb, int threads)
     }
 }
 
+/* The brick function of a kernel (vb__kernel, vb_internal.h); NULL: the scalar paths.
+ * VB__KERNEL_BEST: AVX2 where the CPU has it, else the baseline vectors. */
+static void (*kernel_pick(int kernel))(const bake_ctx*, const vb_brick*, const vb_brick* const[6], float*, uint64_t[8],
+                                       vb_bake_stats*)
+{
+#if VB_SIMD
+    if (kernel == VB__KERNEL_BEST)
+        kernel = vb__kernel_available(VB__KERNEL_AVX2) ? VB__KERNEL_AVX2 : VB__KERNEL_SIMD;
+#if VB_SIMD_AVX2
+    if (kernel == VB__KERNEL_AVX2 && vb__kernel_available(VB__KERNEL_AVX2))
+        return simd_brick_avx2;
+#endif
+    if (kernel == VB__KERNEL_SIMD || kernel == VB__KERNEL_AVX2)
+        return simd_brick_base;
+#else
+    (void)kernel;
+#endif
+    return NULL;
+}
+
+int vb__kernel_available(int kernel)
+{
+    switch (kernel) {
+    case VB__KERNEL_GENERAL:
+    case VB__KERNEL_SCALAR:
+    case VB__KERNEL_BEST: return 1;
+#if VB_SIMD
+    case VB__KERNEL_SIMD: return 1;
+#if VB_SIMD_AVX2
+    case VB__KERNEL_AVX2: return __builtin_cpu_supports("avx2") != 0;
+#endif
+#endif
+    default: return 0;
+    }
+}
+
 size_t vb_tangents_size(const vb_volume* vol) { return (size_t)4 * VB_BRICK_TEXELS * vb_volume_brick_count(vol); }
 
 static vb_result tangents_bake(const vb_volume* vol, const vb_bake_options* opt_in, float* out, vb_bake_stats* stats,
@@ -600,7 +972,8 @@ static vb_result tangents_bake(const vb_volume* vol, const vb_bake_options* opt_
     ctx.out = out;
     ctx.seam_order = opt.seam_order;
     ctx.unaware = opt.zone_unaware;
-    ctx.fast_path = fast_path;
+    ctx.fast_path = fast_path != VB__KERNEL_GENERAL;
+    ctx.simd_brick = kernel_pick(fast_path);
 
     /* g = A^-T d: invert the linear part; a power-of-two scale keeps tiny or huge voxel
      * sizes inside double range without changing any direction (SPEC §4). */
@@ -631,7 +1004,7 @@ static vb_result tangents_bake(const vb_volume* vol, const vb_bake_options* opt_
         vb_free(ctx.blocks);
         return vb_error_set(err, VB_E_NOMEM, "out of memory for the bake of %zu bricks", nb);
     }
-    vb_parallel_for(nb, threads, bake_brick, &ctx);
+    vb_parallel_for(nb, threads, ctx.simd_brick ? bake_brick_simd : bake_brick, &ctx);
     vb_free(ctx.blocks);
 
     uint64_t degenerate = 0;
@@ -673,11 +1046,17 @@ static vb_result tangents_bake(const vb_volume* vol, const vb_bake_options* opt_
 vb_result vb_tangents_bake(const vb_volume* vol, const vb_bake_options* opt, float* out, vb_bake_stats* stats,
                            vb_error* err)
 {
-    return tangents_bake(vol, opt, out, stats, 1, err);
+    return tangents_bake(vol, opt, out, stats, VB__KERNEL_BEST, err);
 }
 
 vb_result vb__tangents_bake_general(const vb_volume* vol, const vb_bake_options* opt, float* out, vb_bake_stats* stats,
                                     vb_error* err)
 {
-    return tangents_bake(vol, opt, out, stats, 0, err);
+    return tangents_bake(vol, opt, out, stats, VB__KERNEL_GENERAL, err);
+}
+
+vb_result vb__tangents_bake_kernel(const vb_volume* vol, const vb_bake_options* opt, float* out, vb_bake_stats* stats,
+                                   int kernel, vb_error* err)
+{
+    return tangents_bake(vol, opt, out, stats, kernel, err);
 }

@@ -7,9 +7,9 @@
 
 typedef double (*field_fn)(const double p[3], int which, void* user);
 
+#include "core/vb_internal.h" /* vb__tangents_bake_general, vb__tangents_bake_kernel */
+
 int vb__volume_alloc_normals(vb_volume* vol); /* core-internal */
-vb_result vb__tangents_bake_general(const vb_volume* vol, const vb_bake_options* opt, float* out, vb_bake_stats* stats,
-                                    vb_error* err); /* core-internal: no fast path */
 
 static const vb_affine identity = {{1, 0, 0, 0, 1, 0, 0, 0, 1}, {0, 0, 0}};
 
@@ -777,6 +777,95 @@ static void fast_path_non_unit_normal(void** state)
 }
 #endif
 
+/* ---- every kernel against the scalar reference, bit for bit (issue 13)
+ * vb__tangents_bake_kernel runs the bake with each kernel (vb_internal.h): the scalar
+ * reference (bake_row_fast), the vector one for the baseline ISA, the AVX2 one where the
+ * CPU has it, and the default.  Random smooth and staircase fields (exact zero and -0
+ * differences), 4 zones with seams, holes (absent texels) and inactive texels, grids not
+ * a multiple of 8 (absent neighbour bricks), random anisotropic transforms, unit normals
+ * on some texels only or non-unit ones, every option, 1 and 2 threads: the tangents, the
+ * counts and every packing's bytes must be identical. */
+static double g_step; /* > 0: the field rounded to multiples of it (staircase) */
+static double step_eval(const double p[3], int which, void* user)
+{
+    double r = smooth_eval(p, which, user);
+    if (g_step > 0.0) {
+        r = floor(r / g_step) * g_step;
+        if (r == 0.0 && which == 0)
+            r = -0.0; /* the sign of a zero must come through every path the same */
+    }
+    return r;
+}
+
+static void kernels_bit_identical(void** state)
+{
+    (void)state;
+    g_rng = 13;
+    uint64_t texels = 0, baked = 0;
+    for (int c = 0; c < 24; ++c) {
+        int n = (int[]){13, 24, 21, 17}[c % 4];
+        vb_affine xf;
+        random_case(n, &xf);
+        g_step = c % 3 == 2 ? 0.02 : 0.0;
+        vb_volume* vol = make_volume(&xf, n, step_eval, &g_field, c % 5 == 4 ? NULL : smooth_zone);
+        if (c % 4 != 0)
+            set_normals(vol, c % 8 == 7 ? 2.0 : 1.0);
+        for (size_t bi = 0; bi < vb_volume_brick_count(vol); ++bi) { /* holes, inactive texels, no normal */
+            vb_brick* b = vb_volume_brick(vol, bi);
+            for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+                double r = rnd();
+                if (r > 0.97)
+                    b->zone[s] = 0;
+                else if (r < -0.95)
+                    b->active[s >> 6] &= ~((uint64_t)1 << (s & 63));
+                else if (r < -0.9 && b->normal)
+                    b->normal[3 * s] = b->normal[3 * s + 1] = b->normal[3 * s + 2] = 0.0f;
+            }
+        }
+        size_t size = vb_tangents_size(vol);
+        float* ref = (float*)malloc(size * sizeof(float));
+        float* got = (float*)malloc(size * sizeof(float));
+        for (int v = 0; v < 6; ++v) {
+            vb_bake_options o = {0};
+            uint64_t bits = g_rng >> 20;
+            o.threads = 1 + (int)(bits & 1);
+            o.tangent = bits & 2 ? VB_TANGENT_GRADU : VB_TANGENT_DPDU;
+            o.uv_origin = bits & 4 ? VB_UV_BOTTOM_LEFT : VB_UV_TOP_LEFT;
+            o.orthogonalize = bits & 8 ? VB_ORTHO_OFF : VB_ORTHO_AUTO;
+            o.fill = bits & 16 ? VB_FILL_NONE : VB_FILL_NEIGHBORS;
+            o.zone_unaware = (bits & 0xe0) == 0xe0;
+            o.seam_order = (int[]){1, 2, VB_SEAM_LSQ}[(bits >> 8) % 3];
+            rnd();
+            vb_bake_stats sr, sk;
+            assert_int_equal(vb__tangents_bake_kernel(vol, &o, ref, &sr, VB__KERNEL_SCALAR, NULL), VB_OK);
+            for (int k = VB__KERNEL_SIMD; k <= VB__KERNEL_BEST; ++k) {
+                if (!vb__kernel_available(k))
+                    continue;
+                memset(got, 0xa5, size * sizeof(float));
+                assert_int_equal(vb__tangents_bake_kernel(vol, &o, got, &sk, k, NULL), VB_OK);
+                assert_memory_equal(&sk, &sr, sizeof(sr));
+                assert_memory_equal(got, ref, size * sizeof(float));
+                for (size_t i = 0; i < size; i += 4)
+                    for (int f = 0; f < VB_FORMAT_COUNT; ++f) {
+                        uint8_t pr[16], pk[16];
+                        vb_pack_texel((vb_format)f, &ref[i], pr);
+                        vb_pack_texel((vb_format)f, &got[i], pk);
+                        assert_memory_equal(pr, pk, vb_format_get((vb_format)f)->bytes);
+                    }
+            }
+            texels += (uint64_t)n * n * n;
+            baked += sr.baked;
+        }
+        free(ref);
+        free(got);
+        vb_volume_free(vol);
+    }
+    g_step = 0.0;
+    print_message("kernels: %llu texels, %llu baked, bit-identical to the scalar reference (avx2: %s)\n",
+                  (unsigned long long)texels, (unsigned long long)baked,
+                  vb__kernel_available(VB__KERNEL_AVX2) ? "run" : "not on this CPU");
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -798,6 +887,7 @@ int main(void)
         cmocka_unit_test(dpdu_vs_gradu),
         cmocka_unit_test(inactive_skipped),
         cmocka_unit_test(fast_path_agrees),
+        cmocka_unit_test(kernels_bit_identical),
 #ifdef LIB_NDEBUG
         cmocka_unit_test(fast_path_non_unit_normal),
 #endif
