@@ -67,35 +67,60 @@ static const vb_brick* brick_or_null(const vb_volume* vol, size_t bi)
     return bi == SIZE_MAX ? NULL : vb_volume_brick_const(vol, bi);
 }
 
-/* Copies brick + PAD texels of its neighbours into a dense block (absent = empty). */
-static void gather(const vb_volume* vol, const vb_brick* center, block* blk)
+/* Copies the part of the dense block (brick + PAD texels of its neighbours; absent =
+ * empty) in [box_lo, box_hi) (block coordinates, 0..BD); neighbours outside the box are
+ * not even looked up. */
+static void gather_box(const vb_volume* vol, const vb_brick* center, block* blk, const int box_lo[3],
+                       const int box_hi[3])
 {
     for (int dz = -1; dz <= 1; ++dz)
         for (int dy = -1; dy <= 1; ++dy)
             for (int dx = -1; dx <= 1; ++dx) {
+                /* source range within the neighbour, per axis, clipped to the box */
+                int lo[3], hi[3], d[3] = {dx, dy, dz}, empty = 0;
+                for (int a = 0; a < 3; ++a) {
+                    int off = PAD + VB_BRICK_DIM * d[a]; /* block coordinate of the neighbour's 0 */
+                    lo[a] = d[a] < 0 ? VB_BRICK_DIM - PAD : 0;
+                    hi[a] = d[a] > 0 ? PAD : VB_BRICK_DIM;
+                    lo[a] = lo[a] > box_lo[a] - off ? lo[a] : box_lo[a] - off;
+                    hi[a] = hi[a] < box_hi[a] - off ? hi[a] : box_hi[a] - off;
+                    empty |= lo[a] >= hi[a];
+                }
+                if (empty)
+                    continue;
                 const vb_brick* nb = (dx | dy | dz) == 0
                                          ? center
                                          : brick_or_null(vol, find_at(vol, center->origin, 8 * dx, 8 * dy, 8 * dz));
-                /* source range within the neighbour, per axis */
-                int lo[3], hi[3], d[3] = {dx, dy, dz};
-                for (int a = 0; a < 3; ++a) {
-                    lo[a] = d[a] < 0 ? VB_BRICK_DIM - PAD : 0;
-                    hi[a] = d[a] > 0 ? PAD : VB_BRICK_DIM;
-                }
                 int n = hi[0] - lo[0];
                 for (int z = lo[2]; z < hi[2]; ++z)
                     for (int y = lo[1]; y < hi[1]; ++y) {
                         int t = BIDX(lo[0] + PAD + 8 * dx, y + PAD + 8 * dy, z + PAD + 8 * dz);
                         if (!nb) { /* only the zone matters for an absent neighbour */
-                            memset(&blk->zone[t], 0, n * sizeof(int32_t));
+                            for (int i = 0; i < n; ++i)
+                                blk->zone[t + i] = 0;
                             continue;
                         }
                         int s = VB_SLOT(lo[0], y, z);
-                        memcpy(&blk->u[t], &nb->u[s], n * sizeof(float));
-                        memcpy(&blk->v[t], &nb->v[s], n * sizeof(float));
-                        memcpy(&blk->zone[t], &nb->zone[s], n * sizeof(int32_t));
+                        if (n == VB_BRICK_DIM) { /* a size the compiler knows: moves, no call */
+                            memcpy(&blk->u[t], &nb->u[s], VB_BRICK_DIM * sizeof(float));
+                            memcpy(&blk->v[t], &nb->v[s], VB_BRICK_DIM * sizeof(float));
+                            memcpy(&blk->zone[t], &nb->zone[s], VB_BRICK_DIM * sizeof(int32_t));
+                            continue;
+                        }
+                        for (int i = 0; i < n; ++i) {
+                            blk->u[t + i] = nb->u[s + i];
+                            blk->v[t + i] = nb->v[s + i];
+                            blk->zone[t + i] = nb->zone[s + i];
+                        }
                     }
             }
+}
+
+/* The whole block. */
+static void gather(const vb_volume* vol, const vb_brick* center, block* blk)
+{
+    static const int lo[3] = {0, 0, 0}, hi[3] = {BD, BD, BD};
+    gather_box(vol, center, blk, lo, hi);
 }
 
 enum { D_MISSING = 0, D_CENTRAL, D_FWD1, D_FWD2, D_BWD1, D_BWD2 };
@@ -797,8 +822,19 @@ static void bake_brick_simd(void* p, size_t bi, int thread)
     for (int w = 0; w < 8; ++w)
         rest |= slow[w];
     if (rest) {
+        /* bake_texel reads at most PAD texels from its own along any axis (the stencils
+         * of --seam-order 2, --fill neighbors and lsq): the block around those texels */
+        int lo[3] = {VB_BRICK_DIM, VB_BRICK_DIM, VB_BRICK_DIM}, hi[3] = {0, 0, 0};
+        for (int w = 0; w < 8; ++w)
+            for (uint64_t m = slow[w]; m; m &= m - 1) {
+                int sl = 64 * w + __builtin_ctzll(m), q[3] = {sl & 7, (sl >> 3) & 7, sl >> 6};
+                for (int a = 0; a < 3; ++a) {
+                    lo[a] = q[a] < lo[a] ? q[a] : lo[a];
+                    hi[a] = q[a] + 2 * PAD + 1 > hi[a] ? q[a] + 2 * PAD + 1 : hi[a];
+                }
+            }
         block* blk = &ctx->blocks[thread];
-        gather(ctx->vol, b, blk);
+        gather_box(ctx->vol, b, blk, lo, hi);
         for (int w = 0; w < 8; ++w)
             for (uint64_t m = slow[w]; m; m &= m - 1)
                 bake_texel(ctx, blk, b, bi, 64 * w + __builtin_ctzll(m), out, &st);

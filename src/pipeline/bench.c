@@ -16,6 +16,7 @@
 #include "../vb.h"
 #include "job.h"
 #include "../core/stats.h"
+#include "../core/vb_internal.h" /* vb__tangents_bake_kernel: the scalar reference */
 
 #include <math.h>
 #include <stdlib.h>
@@ -138,11 +139,13 @@ static vb_result table_kernel(bench* b, vb_error* err)
     int count = b->opt->quick ? 2 : 3;
     vb_sb_printf(&b->md,
                  "## 1. Kernel: dense grids, two zones (median of %d)\n\n"
-                 "| grid | texels | bake 1 thread | bake %d threads | ns/texel (%d thr) | memcpy | bake/memcpy "
-                 "| naive 1 thr | naive/bake(1) | vdb gradient | gradient/bake |\n"
-                 "|---|---|---|---|---|---|---|---|---|---|---|\n",
-                 b->repeats, b->threads, b->threads);
-    double last_ratio_memcpy = 0, last_ratio_vdb = 0;
+                 "| grid | texels | bake 1 thread | bake %d threads | ns/texel (%d thr) | 1 thr/%d thr | memcpy "
+                 "| bake/memcpy | scalar ref 1 thr | ref/bake(1) | naive 1 thr | naive/bake(1) | vdb gradient "
+                 "| gradient/bake |\n"
+                 "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+                 b->repeats, b->threads, b->threads, b->threads);
+    double last_ratio_memcpy = 0, last_ratio_vdb = 0, last_ratio_threads = 0;
+    size_t differ = 0; /* texel slots where the kernel's bytes are not the scalar reference's */
     for (int si = 0; si < count; ++si) {
         int n = sizes[si];
         progress(b, "kernel", (double)si / count);
@@ -156,14 +159,15 @@ static vb_result table_kernel(bench* b, vb_error* err)
         uint8_t* src = (uint8_t*)vb_malloc(bytes);
         uint8_t* dst = (uint8_t*)vb_malloc(bytes);
         float* u = (float*)vb_malloc(texels * sizeof(float));
-        if (!out || !src || !dst || !u) {
-            vb_free(out), vb_free(src), vb_free(dst), vb_free(u);
+        float* ref = (float*)vb_malloc(vb_tangents_size(vol) * sizeof(float));
+        if (!out || !src || !dst || !u || !ref) {
+            vb_free(out), vb_free(src), vb_free(dst), vb_free(u), vb_free(ref);
             vb_volume_free(vol);
             return vb_error_set(err, VB_E_NOMEM, "bench: out of memory for a %d^3 grid", n);
         }
         memset(src, 1, bytes);
         memset(dst, 0, bytes);
-        double t1[32], tn[32], tm[32], tv = 0, tnaive[32];
+        double t1[32], tn[32], tm[32], tv = 0, tnaive[32], tref[32];
         vb_bake_options o1, on;
         memset(&o1, 0, sizeof(o1));
         o1.threads = 1;
@@ -184,6 +188,13 @@ static vb_result table_kernel(bench* b, vb_error* err)
             memcpy(dst, src, bytes);
             tm[r] = vb__now_seconds() - t;
             src[r] ^= dst[bytes - 1 - r]; /* keep the copy observable */
+            /* the scalar reference kernel (issue 13: every fast path is byte-identical to it) */
+            t = vb__now_seconds();
+            vb__tangents_bake_kernel(vol, &o1, ref, &st, VB__KERNEL_SCALAR, NULL);
+            tref[r] = vb__now_seconds() - t;
+            if (r == 0)
+                for (size_t i = 0; i < vb_tangents_size(vol); i += 4)
+                    differ += memcmp(&ref[i], &out[i], 4 * sizeof(float)) != 0;
             if (r < naive_repeats) {
                 t = vb__now_seconds();
                 naive_kernel(vol, &inv, out);
@@ -196,20 +207,24 @@ static vb_result table_kernel(bench* b, vb_error* err)
                     vb_volume_get(vol, i, j, k, &u[(size_t)i + (size_t)n * ((size_t)j + (size_t)n * k)], NULL);
         vb_result r = vb_vdb_bench_gradient(u, n, b->repeats, &tv, err);
         double m1 = median(t1, b->repeats), mn = median(tn, b->repeats), mm = median(tm, b->repeats);
-        double mnaive = median(tnaive, naive_repeats);
+        double mnaive = median(tnaive, naive_repeats), mref = median(tref, b->repeats);
         vb_sb_printf(&b->md,
-                     "| %d^3 | %zu | %.4f s | %.4f s | %.2f | %.4f s | %.2f | %.4f s | %.1f | %.4f s | %.1f |\n", n,
-                     texels, m1, mn, 1e9 * mn / (double)texels, mm, mn / mm, mnaive, mnaive / m1, tv, tv / mn);
+                     "| %d^3 | %zu | %.4f s | %.4f s | %.2f | %.2f | %.4f s | %.2f | %.4f s | %.2f | %.4f s | %.1f "
+                     "| %.4f s | %.1f |\n",
+                     n, texels, m1, mn, 1e9 * mn / (double)texels, m1 / mn, mm, mn / mm, mref, mref / m1, mnaive,
+                     mnaive / m1, tv, tv / mn);
         char name[32];
         snprintf(name, sizeof(name), "dense%d", n);
         csv_row(b, "kernel", name, "bake_1thread_s", m1);
         csv_row(b, "kernel", name, "bake_all_s", mn);
         csv_row(b, "kernel", name, "memcpy_s", mm);
         csv_row(b, "kernel", name, "naive_s", mnaive);
+        csv_row(b, "kernel", name, "scalar_reference_s", mref);
         csv_row(b, "kernel", name, "vdb_gradient_s", tv);
         last_ratio_memcpy = mn / mm;
         last_ratio_vdb = tv / mn;
-        vb_free(out), vb_free(src), vb_free(dst), vb_free(u);
+        last_ratio_threads = m1 / mn;
+        vb_free(out), vb_free(src), vb_free(dst), vb_free(u), vb_free(ref);
         vb_volume_free(vol);
         if (r != VB_OK)
             return r;
@@ -217,6 +232,12 @@ static vb_result table_kernel(bench* b, vb_error* err)
     vb_sb_printf(&b->md, "\n| target (largest grid) | measured | bound | |\n|---|---|---|---|\n");
     target(b, "bake kernel / memcpy of the same bytes", last_ratio_memcpy, "<=", 2.0);
     target(b, "openvdb::tools::gradient / bake kernel (per texel)", last_ratio_vdb, ">=", 5.0);
+    if (b->threads >= 2) {
+        char what[64];
+        snprintf(what, sizeof(what), "bake kernel 1 thread / %d threads", b->threads);
+        target(b, what, last_ratio_threads, ">=", 1.8);
+    }
+    target(b, "texels whose bytes differ from the scalar reference kernel (every grid)", (double)differ, "<=", 0.0);
     vb_sb_printf(&b->md, "\n");
     return VB_OK;
 }
