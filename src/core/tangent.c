@@ -11,7 +11,9 @@
  * Work is brick by brick: each 8^3 brick gathers a padded 14^3 block (3 texels of
  * neighbours each side: 2 for the second-order one-sided rule, plus 1 for the
  * neighbours used by the missing-component fill) and writes only its own texels, so
- * the result never depends on the thread count. */
+ * the result never depends on the thread count.  A zone's interior takes the fast path in
+ * float: bake_row_fast a texel at a time (the scalar reference), or the same operations
+ * on 8-lane vectors (simd_brick_body, AVX2 picked at run time), byte-identical to it. */
 #include "vb_internal.h"
 #include "tangent_math.h"
 
@@ -954,13 +956,15 @@ static void extend_fill(bake_ctx* ctx, size_t nb, int threads)
 }
 
 /* The brick function of a kernel (vb__kernel, vb_internal.h); NULL: the scalar paths.
- * VB__KERNEL_BEST: AVX2 where the CPU has it, else the baseline vectors. */
+ * VB__KERNEL_BEST: AVX2 where the CPU has it, else the scalar reference: the baseline
+ * vectors (two SSE2 registers each, 16 of them) spill, and measured 1.6-1.9x slower than
+ * the scalar path (dense 160^3, one thread); AVX2 measured 1.5-2.3x faster. */
 static void (*kernel_pick(int kernel))(const bake_ctx*, const vb_brick*, const vb_brick* const[6], float*, uint64_t[8],
                                        vb_bake_stats*)
 {
 #if VB_SIMD
     if (kernel == VB__KERNEL_BEST)
-        kernel = vb__kernel_available(VB__KERNEL_AVX2) ? VB__KERNEL_AVX2 : VB__KERNEL_SIMD;
+        kernel = vb__kernel_available(VB__KERNEL_AVX2) ? VB__KERNEL_AVX2 : VB__KERNEL_SCALAR;
 #if VB_SIMD_AVX2
     if (kernel == VB__KERNEL_AVX2 && vb__kernel_available(VB__KERNEL_AVX2))
         return simd_brick_avx2;
