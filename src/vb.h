@@ -283,8 +283,8 @@ double vb_triangle_uv_area2(const vb_mesh* mesh, size_t t);
 
 /* How a texel's uv comes from its closest triangle. */
 typedef enum vb_uv_rule {
-    VB_UV_RULE_CLOSEST = 0, /* the uv of the closest point of the triangle (default: measured better) */
-    VB_UV_RULE_PLANE,       /* the triangle's affine uv map at the texel's projection onto its plane */
+    VB_UV_RULE_CLOSEST = 0, /* the uv of the closest point of the triangle (clamped past its edges) */
+    VB_UV_RULE_PLANE,       /* the triangle's affine uv map at the texel's projection (encode's default) */
     VB_UV_RULE_COUNT
 } vb_uv_rule;
 const char* vb_uv_rule_name(vb_uv_rule r);
@@ -306,7 +306,7 @@ typedef struct vb_encode_stats {
 /* Builds the VEUV volume (src/core/encode.c): for each band texel the closest triangle among
  * its own and its 6 face neighbours' candidates (ties: the smaller index), uv by `rule`
  * (alt, if non-NULL, gets the other rule's uv with the same zones), zone = the triangle's chart,
- * split into uv cells of half its self-seam jump where the chart meets itself.
+ * cut by the fewest straight uv lines where the chart meets itself (vb_encode_zone_plan).
  * Deterministic for any thread count. */
 vb_result vb_encode_volume(const vb_mesh* mesh, const vb_charts* charts, const vb_affine* index_to_world,
                            const vb_band_texel* band, size_t band_count, vb_uv_rule rule, int threads, vb_volume** out,
@@ -318,8 +318,8 @@ typedef struct vb_chart_zones {
     uint32_t cuts[2];      /* straight cuts across u (a line u = const), across v */
     double first_cut[2];   /* the first cut's coordinate per axis, NaN if none */
     uint32_t seams;        /* self-seam edges whose jump would corrupt a difference: cut */
-    uint32_t seams_small;  /* self-seam edges with a jump below a quarter texel's uv step: kept whole */
-    uint32_t seams_narrow; /* of seams: too narrow for the margins, cut in the middle of the jump */
+    uint32_t seams_small;  /* self-seam edges with a jump under 2 texels of 2048^2 (any grid): whole */
+    uint32_t seams_narrow; /* of seams: a side within 2 grid texels' uv of its cut (the margins) */
     double min_jump[2];    /* smallest cut jump per axis (uv), INFINITY if none */
     double uv_step;        /* the uv change across one grid texel on this chart */
     int too_small;         /* fewer than 2 texels across (sqrt(area) / voxel) */

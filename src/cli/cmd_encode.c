@@ -34,6 +34,7 @@ int cmd_encode(int argc, char** argv)
     cli_common common = {0, 0, -1, 0};
     vb_encode_job job;
     memset(&job, 0, sizeof(job));
+    job.rule = (vb_uv_rule)vb_setting_get(VB_SET_UV_RULE)->def.i; /* the table's default (plane) */
     cli_parser p;
     cli_parser_init(&p, "encode", g_own, "o:" CLI_COMMON_SHORT, &job, &common, cmd_encode_usage);
     int opt;

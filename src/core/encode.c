@@ -5,12 +5,16 @@
  *   closest:  the nearest of the texel's own and its 6 face neighbours' candidates, by
  *             exact point/triangle distance in double; ties go to the smaller index, so
  *             the result does not depend on how the candidates were found.
- *   uv:       VB_UV_RULE_CLOSEST (default): the uv of the closest point, a field that is
- *             continuous everywhere off the surface; VB_UV_RULE_PLANE: the triangle's affine
- *             uv map at the projection of the texel onto the triangle's plane (barycentrics
- *             not clamped), which continues linearly past the edges but jumps where two
- *             triangles are equally close (the wedge over a convex edge).  Measured with
- *             eval --ref uv, closest is as good or better (README, "encode").
+ *   uv:       VB_UV_RULE_PLANE (default, issue 14): the triangle's affine uv map at the
+ *             projection of the texel onto the triangle's plane (barycentrics not clamped),
+ *             which continues linearly past the edges, so a flat chart's field is exactly
+ *             linear in every texel and central differences give its exact gradient, even
+ *             on a chart a few texels wide whose every stencil reaches past an edge; it
+ *             jumps where two triangles are equally close (the wedge over a convex edge).
+ *             VB_UV_RULE_CLOSEST: the uv of the closest point, continuous off the surface
+ *             but clamped past the edges (flat along the normal of an edge), which bends
+ *             every difference that reaches past a chart's border: NormalTangentMirrorTest
+ *             (40 flat 2-triangle charts) 1.34 deg against 0.46 with plane (README).
  *   zone:     1 + the triangle's chart, except that a chart meeting itself across a seam
  *             (a cylinder unwrapped into one rectangle) would then difference across the
  *             seam's uv jump.  Such a chart is cut by the fewest straight uv lines that put
@@ -26,24 +30,27 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* Zones (issue 14).  A chart is one zone unless it meets itself across a seam whose jump
- * would corrupt a difference: a difference straddling a jump J sees J on top of the uv change
- * of one texel, step = h * sqrt(uv area / world area).  Below SEAM_SIGNIFICANT * step the
- * error stays under atan(1/4) = 14 degrees on the one ring of texels at the seam, and cutting
- * there would cost more (a zone border, with one-sided differences and a fetch that has to
- * pick a side); at or above it the chart is cut.
+/* Zones (issue 14).  A chart is one zone unless it meets itself across a seam whose two
+ * sides are apart in the normal map: a jump of at least SEAM_SIGNIFICANT_TEXELS texels of
+ * the VB_UV_WELD_TEXTURE^2 reference texture (the unit of --uv-weld).  Below that the two
+ * sides share texels of the normal map's bilinear footprint, so the texture is continuous
+ * across it (padding or float noise, not a layout seam), and a difference straddling it
+ * errs on one ring of texels whose area shrinks as the error grows (their product does not
+ * depend on the grid).  The rule is in uv only, so the zones of a chart do not depend on
+ * the resolution (the rule before, a quarter of one grid texel's uv step, cut more seams
+ * on finer grids: DamagedHelmet 579 planned zones at 128, 580 at 256).
  * The cuts are straight lines in uv, across the jump's larger axis, as few as cover every
- * significant seam: each seam gives the interval of coordinates between its two sides, kept
- * SEAM_MARGIN steps from both (the texels near a seam take uvs within about two steps of
- * it: the closest point of a texel one texel away, plus the stencil), and a greedy interval
- * stabbing (sorted by upper end) places the fewest cuts, each in the middle of the
- * intervals it covers.  A seam too narrow for the margins is cut in the middle of its jump
- * (reported as narrow).  The cut count follows the seams, not the resolution: a cylinder's
- * seam gives one cut, two zones; a torus two cuts, four zones (its corner point meets all
- * four corners of the uv rectangle). */
-#define SEAM_SIGNIFICANT 0.25
+ * significant seam: each seam gives the interval of coordinates between its two sides, and
+ * a greedy interval stabbing (sorted by upper end) places the fewest cuts, each in the middle
+ * of the intersection of the intervals it covers, which is the farthest it can be from every
+ * side it separates (the texels near a seam take uvs within about two steps of it: the
+ * uv of a texel one texel away, plus the stencil).  A seam whose side is closer to its cut
+ * than SEAM_MARGIN uv steps is reported as narrow.  The grouping uses the intervals
+ * themselves, not shrunk by the margins, so the cut count follows the seams, not the
+ * resolution: a cylinder's seam gives one cut, two zones; a torus two cuts, four zones
+ * (its corner point meets all four corners of the uv rectangle). */
+#define SEAM_SIGNIFICANT_TEXELS 2.0
 #define SEAM_MARGIN 2.0
-/* At most this many cuts along one axis of a chart (more would mean a hostile seam set). */
 #define MAX_CUTS 64
 /* A chart is too small for the grid below this many texels across (sqrt of its area / h):
  * it has no texel with a full second-order stencil inside. */
@@ -145,26 +152,26 @@ static vb_result zone_plan(const vb_charts* ch, double h, zone_layout* out, vb_e
             size_t n = 0;
             for (; si < ch->seam_count && seams[si].chart == c && seams[si].axis == a; ++si) {
                 const struct vb_chart_seam* s = &seams[si];
-                if (!(s->jump >= SEAM_SIGNIFICANT * z->uv_step)) {
+                if (!(s->jump >= SEAM_SIGNIFICANT_TEXELS / VB_UV_WELD_TEXTURE)) {
                     z->seams_small++;
                     continue;
                 }
                 z->seams++;
                 z->min_jump[a] = fmin(z->min_jump[a], s->jump);
-                double m = SEAM_MARGIN * z->uv_step;
-                cut_interval x = {s->lo + m, s->hi - m};
-                if (!(x.lo < x.hi)) { /* narrow: the middle of the jump */
-                    z->seams_narrow++;
-                    x.lo = x.hi = 0.5 * (s->lo + s->hi);
-                }
-                iv[n++] = x;
+                iv[n].lo = fmin(s->lo, s->hi);
+                iv[n].hi = fmax(s->lo, s->hi);
+                ++n;
             }
             qsort(iv, n, sizeof(cut_interval), cmp_interval);
+            const double m = SEAM_MARGIN * z->uv_step;
             for (size_t i = 0; i < n;) {
                 double lo = iv[i].lo, hi = iv[i].hi;
                 size_t j = i + 1;
                 while (j < n && iv[j].lo <= hi) /* sorted by hi: hi stays the first's */
                     lo = fmax(lo, iv[j].lo), ++j;
+                const double at = 0.5 * (lo + hi);
+                for (size_t k = i; k < j; ++k) /* a side within the margins of the cut */
+                    z->seams_narrow += !(at - iv[k].lo >= m && iv[k].hi - at >= m);
                 if (z->cuts[a] < MAX_CUTS) {
                     if (ncuts == cuts_cap) {
                         double* grown = vb_realloc(out->cuts, cuts_cap * sizeof(double), 2 * cuts_cap * sizeof(double));
@@ -177,9 +184,9 @@ static vb_result zone_plan(const vb_charts* ch, double h, zone_layout* out, vb_e
                         out->cuts = grown;
                         cuts_cap *= 2;
                     }
-                    out->cuts[ncuts++] = 0.5 * (lo + hi);
+                    out->cuts[ncuts++] = at;
                     if (!z->cuts[a])
-                        z->first_cut[a] = 0.5 * (lo + hi);
+                        z->first_cut[a] = at;
                     z->cuts[a]++;
                 }
                 i = j;

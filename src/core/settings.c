@@ -238,7 +238,7 @@ static const vb_setting g_settings[VB_SET_COUNT] = {
                         .option = "uv-rule",
                         .kind = VB_SETTING_ENUM,
                         .names = NAMES(g_rule),
-                        .def = I(VB_UV_RULE_CLOSEST)},
+                        .def = I(VB_UV_RULE_PLANE)}, /* issue 14: exact on small flat charts */
 
     [VB_SET_SYNTH_RESOLUTION] = {.id = VB_SET_SYNTH_RESOLUTION,
                                  .option = "resolution",
@@ -351,9 +351,9 @@ static const vb_setting_use g_encode[] = {
               "      --uv-weld T         uvs at one position within T texels of a 2048^2 texture are one\n"
               "                          (default: 0.5; 0: exact; 0..64)\n"),
     USE(VB_SET_UV_RULE, vb_encode_job, rule, VB_FIELD_INT,
-        "      --uv-rule RULE      closest (default): the uv of the closest point of the closest\n"
-        "                          triangle; plane: that triangle's uv map at the texel's projection\n"
-        "                          onto its plane\n"),
+        "      --uv-rule RULE      plane (default): the closest triangle's uv map at the texel's\n"
+        "                          projection onto its plane; closest: the uv of that triangle's\n"
+        "                          closest point\n"),
 };
 
 static const vb_setting_use g_eval[] = {

@@ -461,6 +461,48 @@ static void encode_blob_mirrored_handedness(void** state)
     vb_mesh_free(m);
 }
 
+/* issue 14: the zones of a chart do not depend on the grid.  One chart (1 x 1 in space,
+ * 0.25 x 0.25 in uv) meeting itself across seams of several jumps, planned at voxel sizes
+ * from 1/32 to 1/1024 (uv steps of 16 down to 0.5 texels of 2048^2): a jump of 1.36 texels
+ * (DamagedHelmet's chart 0) was whole at 128 and cut at 256 by the old rule (a quarter of a
+ * grid texel's uv step); now whole at every size, and real seams are cut at every size.
+ * Two seams whose intervals overlap share one cut at every size (the margins, which shrink
+ * with the voxel, no longer decide the grouping). */
+static void zone_plan_resolution_independent(void** state)
+{
+    (void)state;
+    const double texel = 1.0 / 2048.0;
+    const struct {
+        double jump_texels;
+        uint32_t zones;
+    } cases[] = {{0.3, 1}, {1.36, 1}, {1.9, 1}, {2.0, 2}, {3.0, 2}, {49.0, 2}, {500.0, 2}};
+    for (size_t k = 0; k < sizeof(cases) / sizeof(cases[0]); ++k) {
+        for (int narrow = 0; narrow < 2; ++narrow) {
+            double area[2] = {1.0, 0.0625};
+            double j = cases[k].jump_texels * texel;
+            struct vb_chart_seam seams[2] = {{0, 0, 0.1, 0.1 + j, j}, {0, 0, 0.1 + 0.5 * j, 0.1 + 1.5 * j, j}};
+            vb_charts ch;
+            memset(&ch, 0, sizeof(ch));
+            ch.count = 1;
+            ch.area = area;
+            ch.seams = seams;
+            ch.seam_count = narrow ? 2 : 1;
+            for (int r = 5; r <= 10; ++r) {
+                vb_chart_zones cz;
+                assert_int_equal(vb_encode_zone_plan(&ch, 1.0 / (double)(1 << r), &cz, NULL), VB_OK);
+                if (cz.zones != cases[k].zones)
+                    fail_msg("jump %g texels, voxel 1/%d: %u zones, want %u", cases[k].jump_texels, 1 << r,
+                             cz.zones, cases[k].zones);
+                assert_int_equal(cz.cuts[1], 0);
+                if (cases[k].zones > 1) {
+                    assert_true(cz.first_cut[0] > 0.1 && cz.first_cut[0] < 0.1 + j); /* between the sides */
+                    assert_int_equal(cz.seams, ch.seam_count);
+                }
+            }
+        }
+    }
+}
+
 static void uv_rule_names(void** state)
 {
     (void)state;
@@ -477,6 +519,7 @@ int main(void)
         cmocka_unit_test(charts_noisy_seam_welded),        cmocka_unit_test(charts_weld_noise_joins),
         cmocka_unit_test(encode_linear_field_exact),       cmocka_unit_test(encode_torus_against_analytic),
         cmocka_unit_test(encode_blob_mirrored_handedness), cmocka_unit_test(uv_rule_names),
+        cmocka_unit_test(zone_plan_resolution_independent),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

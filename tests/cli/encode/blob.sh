@@ -22,16 +22,16 @@ g = r["grid"]
 assert g["zones"] == 6 and g["band"] == 3 and g["texels"] > 40000, g
 assert r["voxels"]["gap"] == 0 and r["voxels"]["surface"] > 10000, r["voxels"]
 f = r["fidelity"]
-assert f["uv_rule"] == "closest" and r["fidelity_alternative"]["uv_rule"] == "plane"
+assert f["uv_rule"] == "plane" and r["fidelity_alternative"]["uv_rule"] == "closest"
 assert f["vertices"] == r["mesh"]["vertices"] == 6 * 25 * 25 and f["unreconstructed"] == 0, f
-# measured at 64: mean 1.75, p99 17.2, max 25.6 texels of 2048^2 (one grid texel is ~19 of them)
+# measured at 64: mean 1.75, p99 17.6, max 23.6 texels of 2048^2 (one grid texel is ~19 of them)
 assert f["mean"] < 2.5 and f["p99"] < 25 and f["max"] < 40, f
 d = json.load(open("dump.json"))
 grids = {x["name"]: x for x in d["grids"]}
 assert grids["uv"]["type"] == "Vec3SGrid" and grids["zone"]["type"] == "Int32Grid", grids.keys()
 assert grids["uv"]["active_voxels"] == grids["zone"]["active_voxels"] == g["texels"]
 m = d["metadata"]
-assert m["volbake.encode.charts"] == "6" and m["volbake.encode.uv_rule"] == "closest", m
+assert m["volbake.encode.charts"] == "6" and m["volbake.encode.uv_rule"] == "plane", m
 assert m["volbake.encode.mesh_hash"] == r["mesh"]["hash"], m
 PY
 $VB bake blob.gltf g.vdb -o t.ktx2 --format rgba32f --json > bake.json

@@ -3,7 +3,7 @@
 # --ref uv for both uv rules, with bounds; the report says which rule was used.
 set -e
 $VB synth torus --resolution 64 -q -o t
-$VB encode t.gltf --resolution 64 -o e.vdb --json > enc.json
+$VB encode t.gltf --resolution 64 --uv-rule closest -o e.vdb --json > enc.json
 $VB encode t.gltf --resolution 64 --uv-rule plane -o p.vdb -q
 $PY "$TOOLS/vdbcheck.py" compare-veuv e.vdb t.vdb --wrap > cmp.json
 for g in e p; do
