@@ -111,11 +111,17 @@ void cli_report_encode(const vb_encode_report* rep, const vb_encode_job* job, in
     cli_info(2, "  uv fidelity (texels of 2048^2, %s): mean %.3f, p99 %.3f, max %.3f; %s: mean %.3f, max %.3f\n",
              vb_uv_rule_name(rep->rule), rep->fidelity.mean, rep->fidelity.p99, rep->fidelity.max,
              vb_uv_rule_name(rep->alt_rule), rep->fidelity_alt.mean, rep->fidelity_alt.max);
+    uint64_t planned = 0; /* issue 14: the charts' zones, the same at every resolution */
+    for (uint32_t c = 0; rep->chart_info && c < rep->charts; ++c)
+        planned += rep->chart_info[c].zones.zones;
     cli_info(2,
              "  zones %u from %u charts: %u split, %u too small for this grid (under 2 texels across); "
              "near-border share %.1f %%%s\n",
              rep->zones, rep->charts, rep->charts_split, rep->charts_too_small, 100.0 * rep->near_border_share,
              job->resolution_auto ? "" : "");
+    if (planned > rep->zones)
+        cli_info(2, "  %llu of %llu planned zones have no texel at this grid (their charts are too small for it)\n",
+                 (unsigned long long)(planned - rep->zones), (unsigned long long)planned);
     if (job->resolution_auto)
         cli_info(2, "  resolution auto: %d (target near-border share %.0f %%%s)\n", rep->resolution, 10.0,
                  rep->auto_memory_stop ? ", stopped at the memory cap" : "");

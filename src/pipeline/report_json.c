@@ -239,6 +239,14 @@ char* vb_encode_report_json(const vb_encode_report* rep, const vb_encode_job* jo
     vb_json_end(&sb, ']');
     vb_json_u64(&sb, "texels", rep->texels);
     vb_json_u64(&sb, "zones", rep->zones);
+    {
+        /* the zones of the charts' plan (issue 14: in uv only, the same at every resolution);
+         * zones is those with a texel, fewer where a chart is too small for the grid */
+        uint64_t planned = 0;
+        for (uint32_t c = 0; rep->chart_info && c < rep->charts; ++c)
+            planned += rep->chart_info[c].zones.zones;
+        vb_json_u64(&sb, "zones_planned", planned);
+    }
     vb_json_u64(&sb, "reassigned", rep->reassigned);
     vb_json_num(&sb, "near_border_share", rep->near_border_share);
     if (rep->resolution)

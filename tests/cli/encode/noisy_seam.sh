@@ -36,7 +36,7 @@ for r in (a, b):
     ch = c["list"][0]
     assert ch["zones"] == 2 and ch["split"]["cuts_u"] == 1 and ch["split"]["cuts_v"] == 0, ch
     assert ch["split"]["seam_edges_narrow"] == 0 and "meets itself" in ch["split"]["reason"], ch
-    assert r["grid"]["zones"] == 2, r["grid"]
+    assert r["grid"]["zones"] == 2 and r["grid"]["zones_planned"] == 2, r["grid"]
     assert 0 < r["grid"]["near_border_share"] < 0.5, r["grid"]
 assert a["grid"]["resolution"] == 64 and b["grid"]["resolution"] == 256
 assert b["grid"]["near_border_share"] < a["grid"]["near_border_share"]
