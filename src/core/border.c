@@ -23,7 +23,7 @@
  * border in general.
  * A triangle's zone is the zone of the texels whose closest triangle it is (the rule
  * encode assigned zones with), by majority in texel order (deterministic for any thread
- * count); a triangle no texel is closest to has no zone and is not used.  Distances are in
+ * count); a triangle no texel is closest to takes the zone of a neighbour (fill_unvoted).  Distances are in
  * index space, among the triangles within 2 texels of the texel's brick (as the shading
  * normals, src/core/active_set.c), and clamped to VB_SIDE_MAX texels.
  */
@@ -202,6 +202,65 @@ static void side_brick(void* p, size_t bi, int thread)
     }
 }
 
+/* A triangle that is no texel's closest (a mesh finer than the grid: the synth torus has
+ * two triangles a texel) takes the zone of a neighbour that shares a vertex with it and
+ * has the same uv orientation (the sign of its uv area: a mirror cut whose two sides share
+ * their vertices has both orientations).  Shared vertices share their uv, so the neighbour
+ * is of the same chart.  Before, such triangles were not used: a fine mesh's border then
+ * lay where the nearest voted triangle happened to be, up to a texel off (measured: the
+ * mirrored synth torus, sides 0.53..0.94 for texels 0.5 from the cut, and 43 of 100000
+ * samples flipped).  Sequential passes in triangle order, each taking the first zoned
+ * vertex's zone: deterministic for any thread count. */
+static int uv_orientation(const vb_mesh* mesh, size_t t)
+{
+    if (!mesh->texcoords)
+        return 0;
+    const float* a = &mesh->texcoords[2 * (size_t)mesh->indices[3 * t]];
+    const float* b = &mesh->texcoords[2 * (size_t)mesh->indices[3 * t + 1]];
+    const float* c = &mesh->texcoords[2 * (size_t)mesh->indices[3 * t + 2]];
+    double d = ((double)b[0] - a[0]) * ((double)c[1] - a[1]) - ((double)c[0] - a[0]) * ((double)b[1] - a[1]);
+    return d < 0.0;
+}
+
+#define FILL_PASSES 64 /* vertex rings an unvoted region is filled across */
+
+static vb_result fill_unvoted(const vb_mesh* mesh, int32_t* tri_zone, vb_error* err)
+{
+    /* per vertex and orientation: the zone of the first zoned triangle there */
+    int32_t* vz = (int32_t*)vb_calloc(2 * (size_t)mesh->vertex_count + 1, sizeof(int32_t));
+    if (!vz)
+        return vb_error_set(err, VB_E_NOMEM, "out of memory for the seam sides");
+    for (int pass = 0; pass < FILL_PASSES; ++pass) {
+        int changed = 0;
+        for (size_t t = 0; t < mesh->triangle_count; ++t) {
+            if (!tri_zone[t])
+                continue;
+            int o = uv_orientation(mesh, t);
+            for (int k = 0; k < 3; ++k) {
+                int32_t* v = &vz[2 * (size_t)mesh->indices[3 * t + (size_t)k] + (size_t)o];
+                if (!*v)
+                    *v = tri_zone[t];
+            }
+        }
+        for (size_t t = 0; t < mesh->triangle_count; ++t) {
+            if (tri_zone[t])
+                continue;
+            int o = uv_orientation(mesh, t);
+            for (int k = 0; k < 3 && !tri_zone[t]; ++k) {
+                int32_t v = vz[2 * (size_t)mesh->indices[3 * t + (size_t)k] + (size_t)o];
+                if (v) {
+                    tri_zone[t] = v;
+                    changed = 1;
+                }
+            }
+        }
+        if (!changed)
+            break;
+    }
+    vb_free(vz);
+    return VB_OK;
+}
+
 /* Triangle idx passes within 2 texels of the brick (its closest point to the brick's
  * centre is within the half-diagonal + 2): binning by box alone would hand every brick a
  * huge triangle (a node scaled by 1e30) that crosses the grid's box far from its texels
@@ -310,6 +369,9 @@ vb_result vb_border_sides(vb_volume* vol, const vb_mesh* mesh, const float* tang
             }
         }
     }
+    r = fill_unvoted(mesh, tri_zone, err);
+    if (r != VB_OK)
+        goto done;
     vb_parallel_for(nb, threads, side_brick, &ctx);
 done:
     vb__tri_bins_free(&bn);

@@ -3,11 +3,12 @@
 # of both; a single trilinear fetch blends the two sides of the cut (measured on vertices:
 # 0.9836 overall, max 90 deg; on area samples max 90 deg near seams).  The coherent fetch
 # of the README's shader keeps one side, the one the seam side in |w| says (README, "Near
-# chart borders"): measured near-seam mean 0.43 deg against 0.74 for the plain fetch,
-# handedness 0.99957.  (The largest trilinear weight, before the side, had max 2.7 deg
-# here because this cut lies exactly on a voxel mid-plane; the side's estimate is off the
-# cut by a few hundredths of a texel on this curved tube, and the samples in that sliver
-# are flipped: 43 of 100000.)
+# chart borders"): near-seam mean 0.15 deg against 0.74 for the plain fetch,
+# handedness 1.0.  This cut lies exactly on a voxel mid-plane and the mesh has two
+# triangles a texel: the seam side must be 0.5 on both sides of the cut.  It was 0.53..0.94
+# while triangles that are no texel's closest had no zone (src/core/border.c,
+# fill_unvoted): 43 of 100000 samples flipped, max 180 deg.  Measured now: max 2.72 deg
+# (the largest trilinear weight, before the side: 2.7), near-seam mean 0.15 deg.
 set -e
 $VB synth torus --resolution 32 --mirror -q -o m
 $VB bake m.gltf m.vdb -o m.ktx2 -f rgba32f -q
@@ -24,7 +25,7 @@ assert 0.97 <= v["handedness_agreement"] < 1.0, v["handedness_agreement"]
 assert r["near_seam"]["angle_deg"]["max"] > 45, r["near_seam"]["angle_deg"]
 assert r["interior"]["angle_deg"]["max"] <= 0.5
 c = r["coherent"]
-assert c["angle_deg"]["p99"] <= 1.5 and c["handedness_agreement"] >= 0.999 and c["nan"] == 0, c
-assert c["near_seam"]["angle_deg"]["mean"] < 0.7 * r["near_seam"]["angle_deg"]["mean"]
+assert c["angle_deg"]["max"] <= 3.0 and c["handedness_agreement"] == 1.0 and c["nan"] == 0, c
+assert c["near_seam"]["angle_deg"]["mean"] < 0.3 * r["near_seam"]["angle_deg"]["mean"]
 assert abs(c["interior"]["angle_deg"]["mean"] - r["interior"]["angle_deg"]["mean"]) < 1e-9
 PY
