@@ -51,9 +51,25 @@ typedef struct bench {
     uint32_t pass, miss;
 } bench;
 
+/* RFC 4180: a case name with a comma or a quote is quoted, its quotes doubled */
+static void csv_field(vb_sb* sb, const char* s)
+{
+    if (!strpbrk(s, ",\"\n")) {
+        vb_sb_printf(sb, "%s,", s);
+        return;
+    }
+    vb_sb_printf(sb, "\"");
+    for (; *s; ++s)
+        vb_sb_printf(sb, "%s%c", *s == '"' ? "\"" : "", *s);
+    vb_sb_printf(sb, "\",");
+}
+
 static void csv_row(bench* b, const char* table, const char* name, const char* metric, double v)
 {
-    vb_sb_printf(&b->csv, "%s,%s,%s,%.9g\n", table, name, metric, v);
+    csv_field(&b->csv, table);
+    csv_field(&b->csv, name);
+    csv_field(&b->csv, metric);
+    vb_sb_printf(&b->csv, "%.9g\n", v);
 }
 
 static void target(bench* b, const char* what, double measured, const char* op, double bound)
