@@ -1087,7 +1087,8 @@ typedef struct vb_eval_verdict {
     double max_mean, max_p99; /* degrees; NaN: not given */
     int fail_mean, fail_p99;  /* the gpu figure over all samples exceeds it (or is undefined) */
 } vb_eval_verdict;
-/* The report as one JSON object, schema "volbake.eval/1" (vb_malloc'ed text). */
+/* The report as one JSON object, schema "volbake.eval/2" (vb_malloc'ed text): the top
+ * level is the coherent fetch, the plain one is under "trilinear". */
 char* vb_eval_report_json(const vb_eval_report* report, const vb_eval_job* job, const char* generator,
                           const vb_eval_verdict* verdict);
 

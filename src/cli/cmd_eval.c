@@ -10,11 +10,12 @@ void cmd_eval_usage(FILE* f)
     fprintf(f,
             "usage: volbake eval [OPTIONS] MESH GRID TANGENTS\n\n"
             "Samples the surface of MESH (.gltf/.glb/.obj) and evaluates the baked texture TANGENTS\n"
-            "(.ktx2, .raw or .vdb) there as a shader does: one trilinear fetch at M*p, renormalized,\n"
-            "made orthogonal to the shading normal. Reports the angle to a reference tangent, overall,\n"
-            "in the interior and near seams, for the zone-aware variant and for the README shader's\n"
-            "coherent (seam-aware) fetch; with --ref uv and a mesh TANGENT, the same figures for that\n"
-            "per-vertex TANGENT (the baseline). GRID is the VEUV grid the texture was baked from.\n\n"
+            "(.ktx2, .raw or .vdb) there as a shader does: the README shader's coherent (seam-aware)\n"
+            "fetch at M*p (shaders/volbake_tangent.glsl), renormalized, made orthogonal to the shading\n"
+            "normal. Reports the angle to a reference tangent, overall, in the interior and near seams;\n"
+            "the same for one plain trilinear fetch (trilinear), the zone-aware variant and, with\n"
+            "--ref uv and a mesh TANGENT, that per-vertex TANGENT (the baseline). The thresholds apply\n"
+            "to the coherent figures. GRID is the VEUV grid the texture was baked from.\n\n"
             "Options:\n");
     cli_settings_help(f, "eval", 0, 8);
     fprintf(f, "      --heatmap OUT.png   write the error over the mesh's uv layout (magenta: undefined)\n");
@@ -68,8 +69,9 @@ int cmd_eval(int argc, char** argv)
     if (r != VB_OK)
         return cli_fail(r, &err);
 
-    /* SPEC §6: exit 1 past a threshold; an undefined figure (no sample measured) fails it */
-    const vb_eval_stats* all = &rep.gpu.all;
+    /* SPEC §6: exit 1 past a threshold; an undefined figure (no sample measured) fails it.
+     * The thresholds measure the fetch the README ships (the coherent one). */
+    const vb_eval_stats* all = &rep.coherent.all;
     vb_eval_verdict verdict = {max_mean, max_p99, !isnan(max_mean) && !(all->mean_deg <= max_mean),
                                !isnan(max_p99) && !(all->p99_deg <= max_p99)};
     return cli_report_eval(&rep, &job, cli_generator(&common), &verdict, common.json);

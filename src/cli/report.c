@@ -165,8 +165,9 @@ static void print_eval(const vb_eval_job* job, const vb_eval_report* rep)
                                           : "default");
     printf("\n\n%-10s %-9s %9s %9s %9s %9s %9s %9s %9s %7s\n", "variant", "class", "samples", "mean", "p50", "p95",
            "p99", "max", "handed", "nan");
-    const vb_eval_figures* f[4] = {&rep->gpu, &rep->zone_aware, &rep->coherent, &rep->baseline};
-    const char* names[4] = {"gpu", "zone-aware", "coherent", "TANGENT"};
+    /* the shipped fetch first: it is what the thresholds and the summary line measure */
+    const vb_eval_figures* f[4] = {&rep->coherent, &rep->gpu, &rep->zone_aware, &rep->baseline};
+    const char* names[4] = {"coherent", "trilinear", "zone-aware", "TANGENT"};
     for (int v = 0; v < (rep->has_baseline ? 4 : 3); ++v) {
         print_row(names[v], "all", &f[v]->all);
         print_row("", "interior", &f[v]->interior);
@@ -181,7 +182,7 @@ static void print_eval(const vb_eval_job* job, const vb_eval_report* rep)
 int cli_report_eval(const vb_eval_report* rep, const vb_eval_job* job, const char* generator, const vb_eval_verdict* v,
                     int json)
 {
-    const vb_eval_stats* all = &rep->gpu.all;
+    const vb_eval_stats* all = &rep->coherent.all;
     if (json) {
         char* text = vb_eval_report_json(rep, job, generator, v);
         cli_print_json(text, json);
@@ -190,7 +191,7 @@ int cli_report_eval(const vb_eval_report* rep, const vb_eval_job* job, const cha
                  "%s: %llu samples, mean %.4f deg, p99 %.4f deg, max %.4f deg (interior mean %.4f, near seam "
                  "mean %.4f)\n",
                  job->tangents_path, (unsigned long long)rep->samples, all->mean_deg, all->p99_deg, all->max_deg,
-                 rep->gpu.interior.mean_deg, rep->gpu.near_seam.mean_deg);
+                 rep->coherent.interior.mean_deg, rep->coherent.near_seam.mean_deg);
     } else {
         print_eval(job, rep);
     }

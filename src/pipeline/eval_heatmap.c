@@ -48,7 +48,8 @@ vb_result vb__eval_heatmap(const eval_ctx* c, const vb_eval_options* opt, vb_err
         const sample_out* o = &c->out[i];
         if (!(o->flags & S_HAS_UV) || !isfinite(o->uv[0]) || !isfinite(o->uv[1]))
             continue;
-        float val = (o->flags & (S_OUTSIDE | S_GPU_NAN | S_REF_UNDEF)) ? INFINITY : (float)o->gpu_deg;
+        /* the fetch the README ships, as eval's headline figures */
+        float val = (o->flags & (S_OUTSIDE | S_COH_NAN | S_REF_UNDEF)) ? INFINITY : (float)o->coh_deg;
         double u = o->uv[0] - floor(o->uv[0]), v = o->uv[1] - floor(o->uv[1]); /* REPEAT wrapping */
         int64_t cx = (int64_t)(u * size), cy = (int64_t)(v * size);            /* v grows down, like image rows */
         for (int dy = -radius; dy <= radius; ++dy)

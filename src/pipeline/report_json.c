@@ -709,8 +709,8 @@ static void json_stats(vb_sb* sb, const char* key, const vb_eval_stats* s, uint6
         vb_json_end(sb, '}');
 }
 
-/* SPEC §6 `eval --json`: the figures at the top level, then interior and near_seam, and
- * the same again under zone_aware. */
+/* SPEC §6 `eval --json`: the figures at the top level, then interior and near_seam; the
+ * same again under trilinear, zone_aware and baseline. */
 static void json_figures(vb_sb* sb, const vb_eval_figures* f, uint64_t samples)
 {
     json_stats(sb, NULL, &f->all, samples);
@@ -726,7 +726,7 @@ char* vb_eval_report_json(const vb_eval_report* rep, const vb_eval_job* job, con
     vb_sb sb;
     memset(&sb, 0, sizeof(sb));
     vb_json_begin(&sb, NULL, '{');
-    vb_json_str(&sb, "schema", "volbake.eval/1");
+    vb_json_str(&sb, "schema", "volbake.eval/2");
     vb_json_str(&sb, "generator", generator);
     vb_json_begin(&sb, "inputs", '{');
     vb_json_str(&sb, "mesh", job->mesh_path);
@@ -749,15 +749,18 @@ char* vb_eval_report_json(const vb_eval_report* rep, const vb_eval_job* job, con
     /* the share of the sampled primitives' area outside the texture's box (not sampled) */
     vb_json_num(&sb, "area_outside_share",
                 rep->area + rep->area_outside > 0.0 ? rep->area_outside / (rep->area + rep->area_outside) : 0.0);
-    /* samples = interior.samples + near_seam.samples + outside */
+    /* samples = interior.samples + near_seam.samples + outside.  /2: the top level is the
+     * fetch the README ships (shaders/volbake_tangent.glsl), the plain one under trilinear
+     * (in /1 the top level was the plain fetch and this one was under coherent) */
+    vb_json_str(&sb, "fetch", "coherent");
+    json_figures(&sb, &rep->coherent, rep->samples);
+    vb_json_begin(&sb, "trilinear", '{');
     json_figures(&sb, &rep->gpu, rep->samples);
+    vb_json_end(&sb, '}');
     vb_json_begin(&sb, "zone_aware", '{');
     json_figures(&sb, &rep->zone_aware, rep->samples);
     vb_json_end(&sb, '}');
     vb_json_str(&sb, "sample_mode", job->eval.sample_vertices ? "vertices" : "area");
-    vb_json_begin(&sb, "coherent", '{');
-    json_figures(&sb, &rep->coherent, rep->samples);
-    vb_json_end(&sb, '}');
     if (rep->has_baseline) { /* the mesh's per-vertex TANGENT against the same reference */
         vb_json_begin(&sb, "baseline", '{');
         json_figures(&sb, &rep->baseline, rep->samples);

@@ -1,5 +1,5 @@
 # eval --json: schema, generator and the SPEC §6 fields, overall, interior, near_seam
-# and zone_aware; the same figures for any thread count; .ktx2, .raw and .vdb inputs
+# (the coherent fetch, "fetch"), trilinear and zone_aware; the same figures for any thread count; .ktx2, .raw and .vdb inputs
 set -e
 $VB synth torus --resolution 24 -q -o t
 $VB bake t.gltf t.vdb -o t.ktx2 -f rgba32f -q
@@ -13,13 +13,15 @@ $VB eval t.gltf t.vdb out.vdb --samples 30000 --json -q > vdb.json
 $PY - <<'PY'
 import json
 a, b, raw, vdb = (json.load(open(f)) for f in ("j1.json", "j3.json", "raw.json", "vdb.json"))
-assert a["schema"] == "volbake.eval/1" and a["generator"].startswith("volbake")
+assert a["schema"] == "volbake.eval/2" and a["generator"].startswith("volbake") and a["fetch"] == "coherent"
+assert "coherent" not in a  # /1's place of these figures
 def fields(s):
     for k in ("mean", "p50", "p95", "p99", "max"):
         assert isinstance(s["angle_deg"][k], (int, float)), k
     assert 0 <= s["handedness_agreement"] <= 1 and isinstance(s["nan"], int) and isinstance(s["samples"], int)
-for s in (a, a["interior"], a["near_seam"], a["zone_aware"], a["zone_aware"]["interior"], a["zone_aware"]["near_seam"]):
-    fields(s)
+for s in (a, a["trilinear"], a["zone_aware"]):
+    for t in (s, s["interior"], s["near_seam"]):
+        fields(t)
 assert a["samples"] == a["interior"]["samples"] + a["near_seam"]["samples"] + a["outside"]
 assert a["samples"] == 30000 + a["vertex_samples"] and a["area_samples"] == 30000
 for k in ("seconds", "inputs"):

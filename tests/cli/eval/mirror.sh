@@ -21,11 +21,13 @@ z = v["zone_aware"]
 assert z["handedness_agreement"] == 1.0, z
 assert z["interior"]["handedness_agreement"] == 1.0 and v["interior"]["handedness_agreement"] == 1.0
 assert z["angle_deg"]["max"] <= 4.1 and z["nan"] == 0, z["angle_deg"]
-assert 0.97 <= v["handedness_agreement"] < 1.0, v["handedness_agreement"]
-assert r["near_seam"]["angle_deg"]["max"] > 45, r["near_seam"]["angle_deg"]
-assert r["interior"]["angle_deg"]["max"] <= 0.5
-c = r["coherent"]
+vt = v["trilinear"]
+assert 0.97 <= vt["handedness_agreement"] < 1.0, vt["handedness_agreement"]
+t = r["trilinear"]  # the plain fetch; the top level is the coherent one
+assert t["near_seam"]["angle_deg"]["max"] > 45, t["near_seam"]["angle_deg"]
+assert t["interior"]["angle_deg"]["max"] <= 0.5
+c = r
 assert c["angle_deg"]["max"] <= 3.0 and c["handedness_agreement"] == 1.0 and c["nan"] == 0, c
-assert c["near_seam"]["angle_deg"]["mean"] < 0.3 * r["near_seam"]["angle_deg"]["mean"]
-assert abs(c["interior"]["angle_deg"]["mean"] - r["interior"]["angle_deg"]["mean"]) < 1e-9
+assert c["near_seam"]["angle_deg"]["mean"] < 0.3 * t["near_seam"]["angle_deg"]["mean"]
+assert abs(c["interior"]["angle_deg"]["mean"] - t["interior"]["angle_deg"]["mean"]) < 1e-9
 PY

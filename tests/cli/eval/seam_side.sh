@@ -20,9 +20,10 @@ assert min(w) >= 0.5 and max(w) <= 1.0, (min(w), max(w))
 assert 0.02 < sum(1 for x in w if x < 1.0) / len(w) < 0.6
 assert all(x in (0.0, 1.0) for x in w_of("seed.raw"))
 v = json.load(open("e.json"))
-c = v["coherent"]
+c = v  # the top level: the coherent fetch
 near, inner = c["near_seam"]["angle_deg"]["mean"], c["interior"]["angle_deg"]["mean"]
 assert near <= 3.0 * inner, (near, inner)
-assert near <= 0.5 * v["near_seam"]["angle_deg"]["mean"], (near, v["near_seam"]["angle_deg"]["mean"])
+plain = v["trilinear"]["near_seam"]["angle_deg"]["mean"]
+assert near <= 0.5 * plain, (near, plain)
 assert c["handedness_agreement"] >= 0.999 and c["nan"] == 0, c
 PY
