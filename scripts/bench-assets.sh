@@ -44,13 +44,14 @@ def find(d, key):
     return None
 zones = find(e, "zones")
 b = v.get("baseline")
+p = v["trilinear"]  # eval/2: the top level is the coherent fetch, the plain one here
 n = v["interior"]["samples"] + v["near_seam"]["samples"]
 print("| %s | %s | %.2f | %.2f | %s | %.2f° | %.2f° | %s | %.3f | %.0f %% | %.1f° | %.1f° | %.2f° |" % (
     os.path.basename(m), r, float(t1) - float(t0), float(t2) - float(t1), zones if zones is not None else "?",
-    v["angle_deg"]["mean"], v["coherent"]["angle_deg"]["mean"],
-    "%.2f°" % b["angle_deg"]["mean"] if b else "-", v["handedness_agreement"],
-    100.0 * v["near_seam"]["samples"] / max(n, 1), v["near_seam"]["angle_deg"]["mean"],
-    v["coherent"]["near_seam"]["angle_deg"]["mean"], v["interior"]["angle_deg"]["mean"]))
+    p["angle_deg"]["mean"], v["angle_deg"]["mean"],
+    "%.2f°" % b["angle_deg"]["mean"] if b else "-", p["handedness_agreement"],
+    100.0 * v["near_seam"]["samples"] / max(n, 1), p["near_seam"]["angle_deg"]["mean"],
+    v["near_seam"]["angle_deg"]["mean"], v["interior"]["angle_deg"]["mean"]))
 PY
   done
 done
