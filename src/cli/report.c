@@ -363,17 +363,17 @@ int cli_report_info(const vb_info_report* rep, const vb_info_job* job, int json)
         vb_free(text);
         return text ? 0 : vb_result_exit_code(VB_E_NOMEM);
     }
-    static const char* const kinds[] = {"OpenVDB", "KTX 2.0", "raw texture", "mesh"};
+    static const char* const kinds[] = {"OpenVDB", "KTX 2.0", "raw texture", "mesh", "flipbook image"};
     printf("%s: %s, %llu bytes\n", job->path, kinds[rep->kind], (unsigned long long)rep->file_bytes);
     if (rep->kind == VB_INFO_KTX2)
         print_ktx2(rep->ktx2);
-    if (rep->kind == VB_INFO_RAW)
+    if (rep->kind == VB_INFO_RAW || rep->kind == VB_INFO_FLIPBOOK)
         printf("  description       %s\n", rep->raw_json_path);
     if (rep->kind == VB_INFO_VDB)
         print_vdb(rep);
     if (rep->kind == VB_INFO_MESH)
         print_mesh(rep);
-    if (rep->kind == VB_INFO_KTX2 || rep->kind == VB_INFO_RAW)
+    if (rep->kind == VB_INFO_KTX2 || rep->kind == VB_INFO_RAW || rep->kind == VB_INFO_FLIPBOOK)
         print_keys("keys:", rep->keys);
     if (rep->has_texture)
         print_texture(rep);

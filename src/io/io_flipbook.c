@@ -659,3 +659,272 @@ vb_result vb_flipbook_check_replace(const char* path, vb_error* err)
                         "remove it first",
                         path, side);
 }
+
+/* ------------------------------------------------------------------ reading (info, diff, eval) */
+
+typedef struct png_source {
+    const uint8_t* data;
+    size_t size, pos;
+    int nomem;
+    char msg[200];
+} png_source;
+
+static void source_read(png_structp png, png_bytep out, png_size_t n)
+{
+    png_source* s = (png_source*)png_get_io_ptr(png);
+    if (n > s->size - s->pos)
+        png_error(png, "truncated");
+    memcpy(out, s->data + s->pos, n);
+    s->pos += n;
+}
+
+static void on_read_error(png_structp png, png_const_charp msg)
+{
+    png_source* s = (png_source*)png_get_error_ptr(png);
+    snprintf(s->msg, sizeof(s->msg), "%s", msg);
+    png_longjmp(png, 1);
+}
+
+/* The PNG's RGBA rows into pixels (width * height * 4 samples, 16 bits in host order); the
+ * image must be the sidecar's: its size, RGBA, `bits`, not interlaced. */
+static vb_result png_read_rgba(const char* path, const uint8_t* data, size_t size, uint32_t width, uint32_t height,
+                               int bits, uint8_t* pixels, vb_error* err)
+{
+    png_source src;
+    memset(&src, 0, sizeof(src));
+    src.data = data, src.size = size;
+    png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &src, on_read_error, on_warning);
+    png_infop info = png ? png_create_info_struct(png) : NULL;
+    if (!png || !info) {
+        png_destroy_read_struct(&png, NULL, NULL);
+        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", path);
+    }
+    if (setjmp(png_jmpbuf(png))) {
+        png_destroy_read_struct(&png, &info, NULL);
+        return vb_error_set(err, VB_E_INPUT, "%s: not a readable PNG: %s", path, src.msg);
+    }
+    png_set_read_fn(png, &src, source_read);
+    png_set_user_limits(png, width, height); /* no larger than the sidecar says */
+    png_read_info(png, info);
+    if (png_get_image_width(png, info) != width || png_get_image_height(png, info) != height ||
+        png_get_color_type(png, info) != PNG_COLOR_TYPE_RGB_ALPHA || png_get_bit_depth(png, info) != bits ||
+        png_get_interlace_type(png, info) != PNG_INTERLACE_NONE) {
+        png_destroy_read_struct(&png, &info, NULL);
+        return vb_error_set(err, VB_E_INPUT, "%s: is not the sidecar's image (%ux%u RGBA, %d bits)", path, width, height,
+                            bits);
+    }
+    const uint16_t one = 1;
+    uint8_t little;
+    memcpy(&little, &one, 1);
+    if (bits == 16 && little)
+        png_set_swap(png);
+    const size_t row = (size_t)width * (bits == 16 ? 8 : 4);
+    for (uint32_t y = 0; y < height; ++y)
+        png_read_row(png, pixels + (size_t)y * row, NULL);
+    png_destroy_read_struct(&png, &info, NULL);
+    return VB_OK;
+}
+
+/* What the reader needs from a sidecar (the top level; "engines" and the rest skipped). */
+typedef struct sidecar_t {
+    uint64_t image_bytes, width, height, bits, cols, rows;
+    uint32_t crc;
+    char encoding[16];
+    double dims[3], index_min[3], i2w[16];
+    char* kv; /* "key=value\n" lines of "metadata" */
+    int have;
+} sidecar_t;
+
+enum { HAVE_SCHEMA = 1, HAVE_BYTES = 2, HAVE_CRC = 4, HAVE_SIZE = 8, HAVE_BITS = 16, HAVE_ENC = 32, HAVE_DIMS = 64,
+       HAVE_TILES = 128, HAVE_IMIN = 256, HAVE_I2W = 512, HAVE_ALL = 1023 };
+
+static int json_uint(vb_json_reader* r, uint64_t* out)
+{
+    double v;
+    if (!vb__json_number(r, &v) || v < 0 || v != floor(v) || v > 9007199254740992.0)
+        return 0;
+    *out = (uint64_t)v;
+    return 1;
+}
+
+static int sidecar_parse(const uint8_t* json, size_t size, sidecar_t* s)
+{
+    vb_json_reader sc;
+    vb__json_init(&sc, json, size);
+    memset(s, 0, sizeof(*s));
+    vb_sb kv;
+    memset(&kv, 0, sizeof(kv));
+    int ok = vb__json_eat(&sc, '{');
+    while (ok && !vb__json_eat(&sc, '}')) {
+        char key[64], text[64];
+        uint64_t w = 0, h = 0;
+        ok = vb__json_string(&sc, key, sizeof(key), NULL) && vb__json_eat(&sc, ':');
+        if (!ok)
+            break;
+        if (!strcmp(key, "schema")) {
+            ok = vb__json_string(&sc, text, sizeof(text), NULL) && !strcmp(text, "volbake.flipbook/1");
+            s->have |= HAVE_SCHEMA;
+        } else if (!strcmp(key, "image_bytes")) {
+            ok = json_uint(&sc, &s->image_bytes), s->have |= HAVE_BYTES;
+        } else if (!strcmp(key, "image_crc32")) {
+            char* end = NULL;
+            ok = vb__json_string(&sc, text, sizeof(text), NULL) && strlen(text) == 8;
+            s->crc = ok ? (uint32_t)strtoul(text, &end, 16) : 0;
+            ok = ok && end && !*end, s->have |= HAVE_CRC;
+        } else if (!strcmp(key, "width") || !strcmp(key, "height")) {
+            ok = json_uint(&sc, key[0] == 'w' ? &s->width : &s->height) &&
+                 (key[0] == 'w' ? s->width : s->height) <= 0x7fffffffu;
+            s->have |= HAVE_SIZE * (key[0] == 'h');
+        } else if (!strcmp(key, "bits")) {
+            ok = json_uint(&sc, &s->bits), s->have |= HAVE_BITS;
+        } else if (!strcmp(key, "encoding")) {
+            ok = vb__json_string(&sc, s->encoding, sizeof(s->encoding), NULL), s->have |= HAVE_ENC;
+        } else if (!strcmp(key, "dims")) {
+            ok = vb__json_numbers(&sc, s->dims, 3), s->have |= HAVE_DIMS;
+        } else if (!strcmp(key, "index_min")) {
+            ok = vb__json_numbers(&sc, s->index_min, 3), s->have |= HAVE_IMIN;
+        } else if (!strcmp(key, "index_to_world")) {
+            ok = vb__json_numbers(&sc, s->i2w, 16), s->have |= HAVE_I2W;
+        } else if (!strcmp(key, "tiles")) {
+            ok = vb__json_eat(&sc, '{');
+            while (ok && !vb__json_eat(&sc, '}')) {
+                ok = vb__json_string(&sc, text, sizeof(text), NULL) && vb__json_eat(&sc, ':');
+                if (ok && (!strcmp(text, "cols") || !strcmp(text, "rows")))
+                    ok = json_uint(&sc, text[0] == 'c' ? &w : &h);
+                else if (ok)
+                    ok = vb__json_skip(&sc);
+                if (ok && !vb__json_eat(&sc, ',') && vb__json_peek(&sc) != '}')
+                    ok = 0;
+            }
+            s->cols = w, s->rows = h, s->have |= HAVE_TILES;
+        } else if (!strcmp(key, "metadata")) {
+            ok = vb__json_eat(&sc, '{');
+            while (ok && !vb__json_eat(&sc, '}')) {
+                char* k = vb__json_string_new(&sc);
+                char* v = k && vb__json_eat(&sc, ':') ? vb__json_string_new(&sc) : NULL;
+                ok = k && v && !strchr(k, '\n') && !strchr(k, '=') && !strchr(v, '\n');
+                if (ok)
+                    vb_sb_printf(&kv, "%s=%s\n", k, v);
+                free(k);
+                free(v);
+                if (ok && !vb__json_eat(&sc, ',') && vb__json_peek(&sc) != '}')
+                    ok = 0;
+            }
+        } else {
+            ok = vb__json_skip(&sc);
+        }
+        if (ok && !vb__json_eat(&sc, ',') && vb__json_peek(&sc) != '}')
+            ok = 0;
+    }
+    if (!ok || kv.failed) {
+        vb_sb_free(&kv);
+        return 0;
+    }
+    s->kv = kv.data;
+    return 1;
+}
+
+vb_result vb_flipbook_read(const char* path, vb_texture** out, char** kv_out, vb_error* err)
+{
+    *out = NULL;
+    if (kv_out)
+        *kv_out = NULL;
+    char side[4096 + 8];
+    vb_flipbook_sidecar_path(path, side, sizeof(side));
+    uint8_t *json = NULL, *data = NULL;
+    size_t jsize = 0, size = 0;
+    vb_result r = vb_file_read_all(side, (size_t)1 << 20, &json, &jsize, err);
+    if (r != VB_OK)
+        return r;
+    sidecar_t s;
+    int parsed = sidecar_parse(json, jsize, &s);
+    vb_free(json);
+    int eight = !strcmp(s.encoding, "rgba8u"), u16 = !strcmp(s.encoding, "rgba16u"), h16 = !strcmp(s.encoding, "rgba16f"),
+        f32 = !strcmp(s.encoding, "rgba32f");
+    const vb_flipbook_kind kind = vb_flipbook_kind_of(path);
+    int bad = !parsed || (s.have & HAVE_ALL) != HAVE_ALL || !(eight || u16 || h16 || f32) ||
+              s.bits != (uint64_t)(eight ? 8 : u16 || h16 ? 16 : 32) || (kind == VB_FLIPBOOK_PNG && (h16 || f32)) ||
+              (kind == VB_FLIPBOOK_EXR && (eight || u16)) || kind == VB_FLIPBOOK_NONE || kind == VB_FLIPBOOK_OIIO;
+    uint64_t d[3] = {0, 0, 0};
+    for (int a = 0; a < 3 && !bad; ++a) {
+        bad = !(s.dims[a] >= 1 && s.dims[a] <= 0xffffffffu && s.dims[a] == floor(s.dims[a])) ||
+              !(fabs(s.index_min[a]) <= 2147483647.0 && s.index_min[a] == floor(s.index_min[a]));
+        d[a] = bad ? 0 : (uint64_t)s.dims[a];
+    }
+    bad = bad || !s.cols || !s.rows || s.cols * s.rows < d[2] || s.cols * d[0] != s.width || s.rows * d[1] != s.height;
+    if (bad) {
+        vb_free(s.kv);
+        return vb_error_set(err, VB_E_INPUT, "%s: not a volbake flipbook sidecar (volbake.flipbook/1 with its image's "
+                            "size, CRC-32, encoding, dims and tiles)", side);
+    }
+    const size_t bpp = eight ? 4 : u16 || h16 ? 8 : 16;
+    if ((r = vb_budget_check(s.width * s.height * bpp * 2, path, "image memory", err)) != VB_OK) {
+        vb_free(s.kv);
+        return r;
+    }
+    r = vb_file_read_all(path, (size_t)s.image_bytes + 1, &data, &size, err);
+    if (r == VB_OK && (size != s.image_bytes || crc32_of(data, size) != s.crc))
+        r = vb_error_set(err, VB_E_INPUT, "%s: does not match its sidecar %s (size or CRC-32): the pair was not written "
+                         "together", path, side);
+    uint8_t* img = r == VB_OK ? (uint8_t*)vb_calloc((size_t)(s.width * s.height), bpp) : NULL;
+    if (r == VB_OK && !img)
+        r = vb_error_set(err, VB_E_NOMEM, "%s: out of memory", path);
+    if (r == VB_OK)
+        r = kind == VB_FLIPBOOK_PNG
+                ? png_read_rgba(path, data, size, (uint32_t)s.width, (uint32_t)s.height, (int)s.bits, img, err)
+                : vb_exr_read_rgba(path, data, size, (uint32_t)s.width, (uint32_t)s.height, (int)s.bits, img, err);
+    vb_free(data);
+    vb_texture* tex = r == VB_OK ? (vb_texture*)vb_calloc(1, sizeof(vb_texture)) : NULL;
+    if (r == VB_OK && !tex)
+        r = vb_error_set(err, VB_E_NOMEM, "%s: out of memory", path);
+    if (r == VB_OK) {
+        tex->format = eight ? VB_FORMAT_RGBA8U : h16 ? VB_FORMAT_RGBA16F : VB_FORMAT_RGBA32F;
+        for (int a = 0; a < 3; ++a) {
+            tex->dims[a] = (uint32_t)d[a];
+            tex->index_min[a] = (int32_t)s.index_min[a];
+        }
+        for (int row = 0; row < 3; ++row) {
+            for (int c = 0; c < 3; ++c)
+                tex->index_to_world.a[3 * row + c] = s.i2w[4 * c + row];
+            tex->index_to_world.b[row] = s.i2w[12 + row];
+        }
+        if (!vb_world_to_texture(&tex->index_to_world, tex->index_min, tex->dims, tex->world_to_texture))
+            r = vb_error_set(err, VB_E_INPUT, "%s: \"index_to_world\" is not invertible", side);
+    }
+    const size_t tb = tex ? vb_format_get(tex->format)->bytes : 0, texels = (size_t)(d[0] * d[1] * d[2]);
+    if (r == VB_OK && !(tex->data = (uint8_t*)vb_malloc(texels * tb)))
+        r = vb_error_set(err, VB_E_NOMEM, "%s: out of memory", path);
+    if (r == VB_OK) {
+        tex->data_bytes = texels * tb;
+        for (uint64_t z = 0; z < d[2]; ++z)
+            for (uint64_t y = 0; y < d[1]; ++y) {
+                const uint8_t* src = img + (((z / s.cols) * d[1] + y) * s.width + (z % s.cols) * d[0]) * bpp;
+                uint8_t* dst = tex->data + ((z * d[1] + y) * d[0]) * tb;
+                if (!u16) {
+                    memcpy(dst, src, (size_t)d[0] * bpp);
+                    continue;
+                }
+                for (uint64_t x = 0; x < d[0]; ++x) { /* 16-bit unsigned: c*2-1; all four 32768: empty */
+                    uint16_t c[4];
+                    float t[4] = {0, 0, 0, 0};
+                    memcpy(c, src + x * 8, 8);
+                    if (!(c[0] == 32768 && c[1] == 32768 && c[2] == 32768 && c[3] == 32768))
+                        for (int k = 0; k < 4; ++k)
+                            t[k] = (float)((double)c[k] / 65535.0 * 2.0 - 1.0);
+                    memcpy(dst + x * 16, t, 16); /* the texture's floats are little-endian, as the host */
+                }
+            }
+    }
+    vb_free(img);
+    if (r != VB_OK) {
+        vb_texture_free(tex);
+        vb_free(s.kv);
+        return r;
+    }
+    *out = tex;
+    if (kv_out)
+        *kv_out = s.kv; /* NULL without metadata: vb_texture_read makes it "" */
+    else
+        vb_free(s.kv);
+    return VB_OK;
+}

@@ -71,6 +71,14 @@ vb_result vb_png_write_rgba(const char* path, uint32_t width, uint32_t height, i
 vb_result vb_exr_write_rgba(const char* path, uint32_t width, uint32_t height, int bits, const void* pixels,
                             uint8_t** data, size_t* size, vb_error* err);
 
+/* Reads a .png or .exr flipbook back through its sidecar (info, diff, eval): the pair must
+ * match (size, CRC-32), the image must be the sidecar's (size, RGBA, bits); the texture is
+ * rgba8u (8 bits), rgba16f (half) or rgba32f (16-bit unsigned decoded, float), its keys the
+ * sidecar's "metadata".  VB_E_INPUT naming the file otherwise. */
+vb_result vb_flipbook_read(const char* path, vb_texture** out, char** kv_out, vb_error* err);
+vb_result vb_exr_read_rgba(const char* path, const uint8_t* data, size_t size, uint32_t width, uint32_t height,
+                           int bits, void* pixels, vb_error* err);
+
 /* The OpenImageIO module's writer (H2, issue 12): writes an image of `channels` channels,
  * bits 8 or 16 (unsigned) or 32 (float), rows top to bottom.  A weak reference: without the
  * module those extensions are a usage error. */

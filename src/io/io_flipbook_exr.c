@@ -118,3 +118,119 @@ vb_result vb_exr_write_rgba(const char* path, uint32_t width, uint32_t height, i
     *data = sink.data, *size = sink.size;
     return VB_OK;
 }
+
+/* ------------------------------------------------------------------ reading (info, diff, eval) */
+
+typedef struct exr_source {
+    const uint8_t* data;
+    size_t size;
+    char msg[200];
+} exr_source;
+
+static int64_t source_read(exr_const_context_t ctxt, void* user, void* buffer, uint64_t sz, uint64_t offset,
+                           exr_stream_error_func_ptr_t error_cb)
+{
+    (void)ctxt;
+    (void)error_cb;
+    const exr_source* s = (const exr_source*)user;
+    if (offset >= s->size)
+        return 0;
+    uint64_t n = s->size - offset < sz ? s->size - offset : sz;
+    memcpy(buffer, s->data + offset, (size_t)n);
+    return (int64_t)n;
+}
+
+static int64_t source_size(exr_const_context_t ctxt, void* user)
+{
+    (void)ctxt;
+    return (int64_t)((const exr_source*)user)->size;
+}
+
+static void on_read_error(exr_const_context_t ctxt, exr_result_t code, const char* msg)
+{
+    exr_source* s = NULL;
+    if (exr_get_user_data(ctxt, (void**)&s) == EXR_ERR_SUCCESS && s && !s->msg[0])
+        snprintf(s->msg, sizeof(s->msg), "%s (%s)", msg ? msg : "error", exr_get_error_code_as_string(code));
+}
+
+vb_result vb_exr_read_rgba(const char* path, const uint8_t* data, size_t size, uint32_t width, uint32_t height,
+                           int bits, void* pixels, vb_error* err)
+{
+    exr_source src = {data, size, {0}};
+    exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
+    init.error_handler_fn = on_read_error;
+    init.user_data = &src;
+    init.read_fn = source_read;
+    init.size_fn = source_size;
+    init.max_image_width = (int)width; /* what the sidecar promises, no more */
+    init.max_image_height = (int)height;
+    const exr_pixel_type_t type = bits == 16 ? EXR_PIXEL_HALF : EXR_PIXEL_FLOAT;
+    const int bytes = bits == 16 ? 2 : 4;
+    exr_context_t f = NULL;
+    exr_decode_pipeline_t dec;
+    int have_dec = 0, parts = 0;
+    const char* what = NULL;
+    exr_result_t rv = exr_start_read(&f, path, &init);
+    exr_storage_t storage = EXR_STORAGE_LAST_TYPE;
+    exr_attr_box2i_t dw;
+    const exr_attr_chlist_t* chl = NULL;
+    if (rv == EXR_ERR_SUCCESS)
+        rv = exr_get_count(f, &parts);
+    if (rv == EXR_ERR_SUCCESS)
+        rv = exr_get_storage(f, 0, &storage);
+    if (rv == EXR_ERR_SUCCESS)
+        rv = exr_get_data_window(f, 0, &dw);
+    if (rv == EXR_ERR_SUCCESS)
+        rv = exr_get_channels(f, 0, &chl);
+    if (rv == EXR_ERR_SUCCESS) { /* exactly what volbake writes: one scanline part, R G B A of the sidecar's type */
+        int ok = parts == 1 && storage == EXR_STORAGE_SCANLINE && dw.min.x == 0 && dw.min.y == 0 &&
+                 (int64_t)dw.max.x + 1 == (int64_t)width && (int64_t)dw.max.y + 1 == (int64_t)height && chl &&
+                 chl->num_channels == 4;
+        for (int c = 0; ok && c < 4; ++c)
+            ok = chl->entries[c].pixel_type == type && chl->entries[c].x_sampling == 1 &&
+                 chl->entries[c].y_sampling == 1 && chl->entries[c].name.length == 1 &&
+                 strchr("RGBA", chl->entries[c].name.str[0]);
+        if (!ok)
+            what = "is not the sidecar's image (one scanline part, R, G, B, A of its sample type and size)";
+    }
+    int32_t lines = 1;
+    if (rv == EXR_ERR_SUCCESS && !what)
+        rv = exr_get_scanlines_per_chunk(f, 0, &lines);
+    const size_t row = (size_t)width * 4 * (size_t)bytes;
+    for (uint32_t y = 0; rv == EXR_ERR_SUCCESS && !what && y < height; y += (uint32_t)(lines > 0 ? lines : 1)) {
+        exr_chunk_info_t chunk;
+        rv = exr_read_scanline_chunk_info(f, 0, (int)y, &chunk);
+        if (rv != EXR_ERR_SUCCESS)
+            break;
+        rv = have_dec ? exr_decoding_update(f, 0, &chunk, &dec) : exr_decoding_initialize(f, 0, &chunk, &dec);
+        if (rv != EXR_ERR_SUCCESS)
+            break;
+        have_dec = 1;
+        for (int c = 0; c < dec.channel_count; ++c) {
+            exr_coding_channel_info_t* ch = &dec.channels[c];
+            const char* k = strchr("RGBA", ch->channel_name[0]);
+            ch->user_bytes_per_element = (int16_t)bytes;
+            ch->user_data_type = (uint16_t)type;
+            ch->user_pixel_stride = 4 * bytes;
+            ch->user_line_stride = (int32_t)row;
+            ch->decode_to_ptr = (uint8_t*)pixels + (size_t)(chunk.start_y) * row + (size_t)(k - "RGBA") * (size_t)bytes;
+        }
+        if ((uint32_t)chunk.start_y != y || chunk.start_y + chunk.height > (int)height) {
+            what = "has a chunk outside its data window";
+            break;
+        }
+        rv = exr_decoding_choose_default_routines(f, 0, &dec);
+        if (rv == EXR_ERR_SUCCESS)
+            rv = exr_decoding_run(f, 0, &dec);
+    }
+    if (have_dec)
+        exr_decoding_destroy(f, &dec);
+    if (f)
+        exr_finish(&f);
+    if (what)
+        return vb_error_set(err, VB_E_INPUT, "%s: %s", path, what);
+    if (rv != EXR_ERR_SUCCESS)
+        return vb_error_set(err, rv == EXR_ERR_OUT_OF_MEMORY ? VB_E_NOMEM : VB_E_INPUT, "%s: not a readable EXR: %s",
+                            path, src.msg[0] ? src.msg : exr_get_error_code_as_string(rv));
+    return VB_OK;
+}

@@ -14,6 +14,7 @@
  * Khronos Data Format Specification 1.3, basic descriptor block (KDF §5). */
 #include "../vb.h"
 #include "io_internal.h"
+#include "io_flipbook.h"
 #include "../core/settings.h"
 
 #include <math.h>
@@ -117,8 +118,10 @@ vb_result vb_texture_read(const char* path, vb_texture** out, char** kv_out, vb_
         r = vb_raw_read(path, out, err);
         if (r == VB_OK && kv_out && vb_raw_read_keys(path, &kv, NULL) != VB_OK) /* the pair is checked */
             kv = NULL; /* the texels are what matter: a report we cannot read gives no keys */
+    } else if (!strcmp(ext, "png") || !strcmp(ext, "exr")) { /* a flipbook, through its sidecar (issue 12) */
+        r = vb_flipbook_read(path, out, kv_out ? &kv : NULL, err);
     } else {
-        return vb_error_set(err, VB_E_USAGE, "%s: unknown texture extension (use .ktx2, .vdb or .raw)", path);
+        return vb_error_set(err, VB_E_USAGE, "%s: unknown texture extension (use .ktx2, .vdb, .raw, .png or .exr)", path);
     }
     if (r != VB_OK || !kv_out) {
         vb_free(kv);

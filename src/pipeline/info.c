@@ -184,8 +184,11 @@ vb_result vb_info_run(const vb_info_job* job, vb_info_report* rep, vb_error* err
         rep->kind = VB_INFO_RAW;
     else if (!strcmp(ext, "gltf") || !strcmp(ext, "glb") || !strcmp(ext, "obj"))
         rep->kind = VB_INFO_MESH;
+    else if (!strcmp(ext, "png") || !strcmp(ext, "exr"))
+        rep->kind = VB_INFO_FLIPBOOK;
     else
-        return vb_error_set(err, VB_E_USAGE, "%s: unknown extension (info reads .vdb, .ktx2, .raw, .gltf, .glb, .obj)",
+        return vb_error_set(err, VB_E_USAGE,
+                            "%s: unknown extension (info reads .vdb, .ktx2, .raw, .png, .exr, .gltf, .glb, .obj)",
                             job->path);
     struct stat st;
     if (stat(job->path, &st) != 0)
@@ -211,6 +214,10 @@ vb_result vb_info_run(const vb_info_job* job, vb_info_report* rep, vb_error* err
     }
     case VB_INFO_RAW:
         vb_raw_json_path(job->path, rep->raw_json_path, sizeof(rep->raw_json_path));
+        r = read_texture(job->path, rep, err);
+        break;
+    case VB_INFO_FLIPBOOK: /* the sidecar OUT.json describes it */
+        snprintf(rep->raw_json_path, sizeof(rep->raw_json_path), "%s.json", job->path);
         r = read_texture(job->path, rep, err);
         break;
     case VB_INFO_VDB: r = info_vdb(job, rep, err); break;

@@ -655,7 +655,7 @@ static void json_mesh(vb_sb* sb, const vb_info_report* rep)
 
 char* vb_info_report_json(const vb_info_report* rep, const vb_info_job* job)
 {
-    static const char* const kinds[] = {"vdb", "ktx2", "raw", "mesh"};
+    static const char* const kinds[] = {"vdb", "ktx2", "raw", "mesh", "flipbook"};
     vb_sb sb;
     memset(&sb, 0, sizeof(sb));
     vb_json_begin(&sb, NULL, '{');
@@ -674,7 +674,7 @@ char* vb_info_report_json(const vb_info_report* rep, const vb_info_job* job)
     }
     if (rep->kind == VB_INFO_KTX2)
         json_ktx2(&sb, rep->ktx2);
-    if (rep->kind == VB_INFO_RAW)
+    if (rep->kind == VB_INFO_RAW || rep->kind == VB_INFO_FLIPBOOK)
         vb_json_str(&sb, "json_path", rep->raw_json_path);
     if (rep->has_texture)
         json_texture(&sb, rep);
