@@ -739,7 +739,7 @@ void vb_texture_compute_stats(const vb_texture* tex, vb_texture_stats* out);
 typedef enum vb_info_kind {
     VB_INFO_VDB = 0, /* .vdb: VEUV input, tangent output or any other grids */
     VB_INFO_KTX2,
-    VB_INFO_RAW,  /* .raw through its .json */
+    VB_INFO_RAW,      /* .raw through its .json */
     VB_INFO_MESH,     /* .gltf, .glb, .obj */
     VB_INFO_FLIPBOOK, /* .png, .exr through their sidecar OUT.json (issue 12) */
 } vb_info_kind;

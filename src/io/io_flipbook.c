@@ -54,7 +54,10 @@ vb_flipbook_kind vb_flipbook_kind_of(const char* path)
     return VB_FLIPBOOK_NONE;
 }
 
-const char* vb_flipbook_extensions(void) { return vb_image_write_oiio ? ".png, .exr, .tif, .tiff, .tga" : ".png, .exr"; }
+const char* vb_flipbook_extensions(void)
+{
+    return vb_image_write_oiio ? ".png, .exr, .tif, .tiff, .tga" : ".png, .exr";
+}
 
 /* The bits a container stores for -f FORMAT (0: refused).  PNG and OIIO: rgba8/rgba8u ->
  * 8 (rgba8u's encoding), rgba16f -> 16 (unsigned, t*0.5+0.5); EXR: rgba8/rgba16f -> half,
@@ -110,8 +113,9 @@ vb_result vb_flipbook_plan(const char* path, const uint32_t dims[3], vb_format f
     out->is_signed = out->kind == VB_FLIPBOOK_EXR || out->bits == 32;
     /* 8 bits: rgba8u's bytes as packed; half: rgba16f's bits; 16-bit unsigned and float
      * from the exact floats */
-    out->packing = out->bits == 8 ? VB_FORMAT_RGBA8U : out->bits == 16 && out->is_signed ? VB_FORMAT_RGBA16F
-                                                                                         : VB_FORMAT_RGBA32F;
+    out->packing = out->bits == 8                      ? VB_FORMAT_RGBA8U
+                   : out->bits == 16 && out->is_signed ? VB_FORMAT_RGBA16F
+                                                       : VB_FORMAT_RGBA32F;
     out->encoding = out->bits == 8 ? "rgba8u" : out->bits == 16 ? (out->is_signed ? "rgba16f" : "rgba16u") : "rgba32f";
     memcpy(out->dims, dims, sizeof(out->dims));
     if (tiles) {
@@ -125,14 +129,18 @@ vb_result vb_flipbook_plan(const char* path, const uint32_t dims[3], vb_format f
     uint64_t depth = (uint64_t)out->cols * out->rows;
     out->width = (uint64_t)out->cols * dims[0];
     out->height = (uint64_t)out->rows * dims[1];
-    uint64_t max_side = out->kind == VB_FLIPBOOK_EXR ? EXR_MAX_SIDE : out->kind == VB_FLIPBOOK_PNG ? PNG_MAX_SIDE : 0x7fffffffu;
+    uint64_t max_side = out->kind == VB_FLIPBOOK_EXR   ? EXR_MAX_SIDE
+                        : out->kind == VB_FLIPBOOK_PNG ? PNG_MAX_SIDE
+                                                       : 0x7fffffffu;
     if (out->width > max_side || out->height > max_side || depth > 0xffffffffu)
         return vb_error_set(err, VB_E_LIMIT,
                             "%s: a %ux%u tile grid of %ux%u slices is a %llux%llu image, past the %s maximum of %llu "
                             "pixels a side (--tiles)",
                             path, out->cols, out->rows, dims[0], dims[1], (unsigned long long)out->width,
                             (unsigned long long)out->height,
-                            out->kind == VB_FLIPBOOK_EXR ? "EXR" : out->kind == VB_FLIPBOOK_PNG ? "PNG" : "image",
+                            out->kind == VB_FLIPBOOK_EXR   ? "EXR"
+                            : out->kind == VB_FLIPBOOK_PNG ? "PNG"
+                                                           : "image",
                             (unsigned long long)max_side);
     out->depth = (uint32_t)depth;
     return VB_OK;
@@ -216,7 +224,10 @@ int vb_flipbook_engine_warnings(const vb_flipbook_plan_t* plan, char* buf, size_
     return count;
 }
 
-void vb_flipbook_sidecar_path(const char* path, char* buf, size_t buf_size) { snprintf(buf, buf_size, "%s.json", path); }
+void vb_flipbook_sidecar_path(const char* path, char* buf, size_t buf_size)
+{
+    snprintf(buf, buf_size, "%s.json", path);
+}
 
 /* ------------------------------------------------------------------ pixels */
 
@@ -444,9 +455,10 @@ static char* sidecar_json(const char* path, const vb_flipbook_plan_t* p, const v
     for (int c = 0; c < 4; ++c)
         vb_json_u64(&sb, NULL, p->bits == 8 ? 128 : unsigned_ ? 32768 : 0);
     vb_json_end(&sb, ']');
-    vb_json_str(&sb, "w", unsigned_ ? (p->bits == 8 ? "alpha: 255 = +1, 0 = -1, 128 = empty"
-                                                    : "alpha*2-1: sign = handedness, |w| = 0.5 + side/4, 0 = empty")
-                                     : "sign = handedness, |w| = 0.5 + side/4 (1: no side), 0 = empty");
+    vb_json_str(&sb, "w",
+                unsigned_ ? (p->bits == 8 ? "alpha: 255 = +1, 0 = -1, 128 = empty"
+                                          : "alpha*2-1: sign = handedness, |w| = 0.5 + side/4, 0 = empty")
+                          : "sign = handedness, |w| = 0.5 + side/4 (1: no side), 0 = empty");
     vb_json_begin(&sb, "dims", '[');
     for (int c = 0; c < 3; ++c)
         vb_json_u64(&sb, NULL, p->dims[c]);
@@ -710,8 +722,8 @@ static vb_result png_read_rgba(const char* path, const uint8_t* data, size_t siz
         png_get_color_type(png, info) != PNG_COLOR_TYPE_RGB_ALPHA || png_get_bit_depth(png, info) != bits ||
         png_get_interlace_type(png, info) != PNG_INTERLACE_NONE) {
         png_destroy_read_struct(&png, &info, NULL);
-        return vb_error_set(err, VB_E_INPUT, "%s: is not the sidecar's image (%ux%u RGBA, %d bits)", path, width, height,
-                            bits);
+        return vb_error_set(err, VB_E_INPUT, "%s: is not the sidecar's image (%ux%u RGBA, %d bits)", path, width,
+                            height, bits);
     }
     const uint16_t one = 1;
     uint8_t little;
@@ -735,8 +747,19 @@ typedef struct sidecar_t {
     int have;
 } sidecar_t;
 
-enum { HAVE_SCHEMA = 1, HAVE_BYTES = 2, HAVE_CRC = 4, HAVE_SIZE = 8, HAVE_BITS = 16, HAVE_ENC = 32, HAVE_DIMS = 64,
-       HAVE_TILES = 128, HAVE_IMIN = 256, HAVE_I2W = 512, HAVE_ALL = 1023 };
+enum {
+    HAVE_SCHEMA = 1,
+    HAVE_BYTES = 2,
+    HAVE_CRC = 4,
+    HAVE_SIZE = 8,
+    HAVE_BITS = 16,
+    HAVE_ENC = 32,
+    HAVE_DIMS = 64,
+    HAVE_TILES = 128,
+    HAVE_IMIN = 256,
+    HAVE_I2W = 512,
+    HAVE_ALL = 1023
+};
 
 static int json_uint(vb_json_reader* r, uint64_t* out)
 {
@@ -839,12 +862,15 @@ vb_result vb_flipbook_read(const char* path, vb_texture** out, char** kv_out, vb
     sidecar_t s;
     int parsed = sidecar_parse(json, jsize, &s);
     vb_free(json);
-    int eight = !strcmp(s.encoding, "rgba8u"), u16 = !strcmp(s.encoding, "rgba16u"), h16 = !strcmp(s.encoding, "rgba16f"),
-        f32 = !strcmp(s.encoding, "rgba32f");
+    int eight = !strcmp(s.encoding, "rgba8u"), u16 = !strcmp(s.encoding, "rgba16u"),
+        h16 = !strcmp(s.encoding, "rgba16f"), f32 = !strcmp(s.encoding, "rgba32f");
     const vb_flipbook_kind kind = vb_flipbook_kind_of(path);
     int bad = !parsed || (s.have & HAVE_ALL) != HAVE_ALL || !(eight || u16 || h16 || f32) ||
-              s.bits != (uint64_t)(eight ? 8 : u16 || h16 ? 16 : 32) || (kind == VB_FLIPBOOK_PNG && (h16 || f32)) ||
-              (kind == VB_FLIPBOOK_EXR && (eight || u16)) || kind == VB_FLIPBOOK_NONE || kind == VB_FLIPBOOK_OIIO;
+              s.bits != (uint64_t)(eight        ? 8
+                                   : u16 || h16 ? 16
+                                                : 32) ||
+              (kind == VB_FLIPBOOK_PNG && (h16 || f32)) || (kind == VB_FLIPBOOK_EXR && (eight || u16)) ||
+              kind == VB_FLIPBOOK_NONE || kind == VB_FLIPBOOK_OIIO;
     uint64_t d[3] = {0, 0, 0};
     for (int a = 0; a < 3 && !bad; ++a) {
         bad = !(s.dims[a] >= 1 && s.dims[a] <= 0xffffffffu && s.dims[a] == floor(s.dims[a])) ||
@@ -854,8 +880,10 @@ vb_result vb_flipbook_read(const char* path, vb_texture** out, char** kv_out, vb
     bad = bad || !s.cols || !s.rows || s.cols * s.rows < d[2] || s.cols * d[0] != s.width || s.rows * d[1] != s.height;
     if (bad) {
         vb_free(s.kv);
-        return vb_error_set(err, VB_E_INPUT, "%s: not a volbake flipbook sidecar (volbake.flipbook/1 with its image's "
-                            "size, CRC-32, encoding, dims and tiles)", side);
+        return vb_error_set(err, VB_E_INPUT,
+                            "%s: not a volbake flipbook sidecar (volbake.flipbook/1 with its image's "
+                            "size, CRC-32, encoding, dims and tiles)",
+                            side);
     }
     const size_t bpp = eight ? 4 : u16 || h16 ? 8 : 16;
     if ((r = vb_budget_check(s.width * s.height * bpp * 2, path, "image memory", err)) != VB_OK) {
@@ -864,8 +892,10 @@ vb_result vb_flipbook_read(const char* path, vb_texture** out, char** kv_out, vb
     }
     r = vb_file_read_all(path, (size_t)s.image_bytes + 1, &data, &size, err);
     if (r == VB_OK && (size != s.image_bytes || crc32_of(data, size) != s.crc))
-        r = vb_error_set(err, VB_E_INPUT, "%s: does not match its sidecar %s (size or CRC-32): the pair was not written "
-                         "together", path, side);
+        r = vb_error_set(err, VB_E_INPUT,
+                         "%s: does not match its sidecar %s (size or CRC-32): the pair was not written "
+                         "together",
+                         path, side);
     uint8_t* img = r == VB_OK ? (uint8_t*)vb_calloc((size_t)(s.width * s.height), bpp) : NULL;
     if (r == VB_OK && !img)
         r = vb_error_set(err, VB_E_NOMEM, "%s: out of memory", path);

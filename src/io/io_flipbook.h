@@ -32,11 +32,11 @@ typedef struct vb_flipbook_plan_t {
     vb_flipbook_kind kind;
     vb_format packing;    /* what the bake packs the texture as: rgba8u (8 bits), rgba16f (half), else rgba32f */
     const char* encoding; /* what the image holds: rgba8u, rgba16u (16-bit t*0.5+0.5), rgba16f, rgba32f */
-    int bits;           /* 8, 16 (unsigned for PNG/OIIO, half for EXR) or 32 (float) */
-    int is_signed;      /* 1: the image stores t and w (EXR, 32-bit float); 0: t*0.5+0.5 */
-    uint32_t dims[3];   /* the texture's */
+    int bits;             /* 8, 16 (unsigned for PNG/OIIO, half for EXR) or 32 (float) */
+    int is_signed;        /* 1: the image stores t and w (EXR, 32-bit float); 0: t*0.5+0.5 */
+    uint32_t dims[3];     /* the texture's */
     uint32_t cols, rows;
-    uint32_t depth;     /* cols * rows: the slices every engine imports (past dims[2]: empty) */
+    uint32_t depth; /* cols * rows: the slices every engine imports (past dims[2]: empty) */
     uint64_t width, height;
 } vb_flipbook_plan_t;
 

@@ -90,7 +90,10 @@ vb_result vb_exr_write_rgba(const char* path, uint32_t width, uint32_t height, i
             break;
         for (int c = 0; c < enc.channel_count; ++c) {
             exr_coding_channel_info_t* ch = &enc.channels[c];
-            int k = ch->channel_name[0] == 'R' ? 0 : ch->channel_name[0] == 'G' ? 1 : ch->channel_name[0] == 'B' ? 2 : 3;
+            int k = ch->channel_name[0] == 'R'   ? 0
+                    : ch->channel_name[0] == 'G' ? 1
+                    : ch->channel_name[0] == 'B' ? 2
+                                                 : 3;
             ch->user_bytes_per_element = (int16_t)bytes;
             ch->user_data_type = (uint16_t)type;
             ch->user_pixel_stride = 4 * bytes;

@@ -121,7 +121,8 @@ vb_result vb_texture_read(const char* path, vb_texture** out, char** kv_out, vb_
     } else if (!strcmp(ext, "png") || !strcmp(ext, "exr")) { /* a flipbook, through its sidecar (issue 12) */
         r = vb_flipbook_read(path, out, kv_out ? &kv : NULL, err);
     } else {
-        return vb_error_set(err, VB_E_USAGE, "%s: unknown texture extension (use .ktx2, .vdb, .raw, .png or .exr)", path);
+        return vb_error_set(err, VB_E_USAGE, "%s: unknown texture extension (use .ktx2, .vdb, .raw, .png or .exr)",
+                            path);
     }
     if (r != VB_OK || !kv_out) {
         vb_free(kv);
