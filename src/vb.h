@@ -761,6 +761,7 @@ typedef enum vb_info_kind {
     VB_INFO_RAW,   /* .raw through its .json */
     VB_INFO_MESH,  /* .gltf, .glb, .obj */
     VB_INFO_IMAGE, /* .png, .jpg, .tif, ...: an image as vb_image_read reads it (issue 12) */
+    VB_INFO_FLIPBOOK, /* .png, .exr with a sidecar OUT.json: a volbake flipbook (issue 12) */
 } vb_info_kind;
 
 typedef struct vb_info_job {

@@ -370,11 +370,11 @@ int cli_report_info(const vb_info_report* rep, const vb_info_job* job, int json)
         vb_free(text);
         return text ? 0 : vb_result_exit_code(VB_E_NOMEM);
     }
-    static const char* const kinds[] = {"OpenVDB", "KTX 2.0", "raw texture", "mesh", "image"};
+    static const char* const kinds[] = {"OpenVDB", "KTX 2.0", "raw texture", "mesh", "image", "flipbook image"};
     printf("%s: %s, %llu bytes\n", job->path, kinds[rep->kind], (unsigned long long)rep->file_bytes);
     if (rep->kind == VB_INFO_KTX2)
         print_ktx2(rep->ktx2);
-    if (rep->kind == VB_INFO_RAW)
+    if (rep->kind == VB_INFO_RAW || rep->kind == VB_INFO_FLIPBOOK)
         printf("  description       %s\n", rep->raw_json_path);
     if (rep->kind == VB_INFO_VDB)
         print_vdb(rep);
@@ -388,7 +388,7 @@ int cli_report_info(const vb_info_report* rep, const vb_info_job* job, int json)
             printf("  as a normal map   mean length %.4f of rgb * 2 - 1, %llu pixels with z < 0\n",
                    rep->normal_mean_length, (unsigned long long)rep->normal_negative_z);
     }
-    if (rep->kind == VB_INFO_KTX2 || rep->kind == VB_INFO_RAW)
+    if (rep->kind == VB_INFO_KTX2 || rep->kind == VB_INFO_RAW || rep->kind == VB_INFO_FLIPBOOK)
         print_keys("keys:", rep->keys);
     if (rep->has_texture)
         print_texture(rep);

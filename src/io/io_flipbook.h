@@ -32,11 +32,11 @@ typedef struct vb_flipbook_plan_t {
     vb_flipbook_kind kind;
     vb_format packing;    /* what the bake packs the texture as: rgba8u (8 bits), rgba16f (half), else rgba32f */
     const char* encoding; /* what the image holds: rgba8u, rgba16u (16-bit t*0.5+0.5), rgba16f, rgba32f */
-    int bits;           /* 8, 16 (unsigned for PNG/OIIO, half for EXR) or 32 (float) */
-    int is_signed;      /* 1: the image stores t and w (EXR, 32-bit float); 0: t*0.5+0.5 */
-    uint32_t dims[3];   /* the texture's */
+    int bits;             /* 8, 16 (unsigned for PNG/OIIO, half for EXR) or 32 (float) */
+    int is_signed;        /* 1: the image stores t and w (EXR, 32-bit float); 0: t*0.5+0.5 */
+    uint32_t dims[3];     /* the texture's */
     uint32_t cols, rows;
-    uint32_t depth;     /* cols * rows: the slices every engine imports (past dims[2]: empty) */
+    uint32_t depth; /* cols * rows: the slices every engine imports (past dims[2]: empty) */
     uint64_t width, height;
 } vb_flipbook_plan_t;
 
@@ -70,6 +70,14 @@ vb_result vb_png_write_rgba(const char* path, uint32_t width, uint32_t height, i
                             uint8_t** data, size_t* size, vb_error* err);
 vb_result vb_exr_write_rgba(const char* path, uint32_t width, uint32_t height, int bits, const void* pixels,
                             uint8_t** data, size_t* size, vb_error* err);
+
+/* Reads a .png or .exr flipbook back through its sidecar (info, diff, eval): the pair must
+ * match (size, CRC-32), the image must be the sidecar's (size, RGBA, bits); the texture is
+ * rgba8u (8 bits), rgba16f (half) or rgba32f (16-bit unsigned decoded, float), its keys the
+ * sidecar's "metadata".  VB_E_INPUT naming the file otherwise. */
+vb_result vb_flipbook_read(const char* path, vb_texture** out, char** kv_out, vb_error* err);
+vb_result vb_exr_read_rgba(const char* path, const uint8_t* data, size_t size, uint32_t width, uint32_t height,
+                           int bits, void* pixels, vb_error* err);
 
 /* The OpenImageIO module's writer (H2, issue 12): writes an image of `channels` channels,
  * bits 8 or 16 (unsigned) or 32 (float), rows top to bottom.  A weak reference: without the

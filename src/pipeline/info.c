@@ -13,6 +13,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include "../vb.h"
 #include "../io/io_internal.h"
+#include "../io/io_flipbook.h"
 #include "../core/settings.h"
 
 #include <errno.h>
@@ -184,6 +185,18 @@ static int image_ext(const char* ext)
     return 0;
 }
 
+/* A .png or .exr with its sidecar OUT.json next to it is read as the flipbook it describes. */
+static int flipbook_sidecar(const char* path)
+{
+    const char* dot = strrchr(path, '.');
+    if (!dot || (strcmp(dot, ".png") && strcmp(dot, ".exr")))
+        return 0;
+    char side[4096];
+    struct stat st;
+    vb_flipbook_sidecar_path(path, side, sizeof(side));
+    return stat(side, &st) == 0 && S_ISREG(st.st_mode);
+}
+
 static vb_result info_image(const vb_info_job* job, vb_info_report* rep, vb_error* err)
 {
     vb_image* img = NULL;
@@ -225,8 +238,8 @@ vb_result vb_info_run(const vb_info_job* job, vb_info_report* rep, vb_error* err
         rep->kind = VB_INFO_RAW;
     else if (!strcmp(ext, "gltf") || !strcmp(ext, "glb") || !strcmp(ext, "obj"))
         rep->kind = VB_INFO_MESH;
-    else if (image_ext(ext))
-        rep->kind = VB_INFO_IMAGE;
+    else if (image_ext(ext)) /* a volbake flipbook has its sidecar OUT.json; any other image is an image */
+        rep->kind = flipbook_sidecar(job->path) ? VB_INFO_FLIPBOOK : VB_INFO_IMAGE;
     else
         return vb_error_set(err, VB_E_USAGE,
                             "%s: unknown extension (info reads .vdb, .ktx2, .raw, .gltf, .glb, .obj and images: .png, "
@@ -256,6 +269,10 @@ vb_result vb_info_run(const vb_info_job* job, vb_info_report* rep, vb_error* err
     }
     case VB_INFO_RAW:
         vb_raw_json_path(job->path, rep->raw_json_path, sizeof(rep->raw_json_path));
+        r = read_texture(job->path, rep, err);
+        break;
+    case VB_INFO_FLIPBOOK: /* the sidecar OUT.json describes it */
+        snprintf(rep->raw_json_path, sizeof(rep->raw_json_path), "%s.json", job->path);
         r = read_texture(job->path, rep, err);
         break;
     case VB_INFO_VDB: r = info_vdb(job, rep, err); break;
