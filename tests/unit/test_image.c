@@ -179,10 +179,12 @@ static void read_refusals(void** state)
     remove(tif);
 }
 
+/* this thread's CPU time: both decoders run on the calling thread, and on a shared build
+ * machine wall time measures the neighbours */
 static double now(void)
 {
     struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
     return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
 }
 
@@ -238,7 +240,7 @@ static void bench_png(void** state)
     }
     qsort(t_png, (size_t)k, sizeof(double), cmp_double);
     qsort(t_oiio, (size_t)k, sizeof(double), cmp_double);
-    printf("2048^2 RGB8 PNG (%lld bytes), median of %d: libpng %.1f ms, OpenImageIO %.1f ms\n", (long long)st.st_size,
+    printf("2048^2 RGB8 PNG (%lld bytes), median of %d (thread CPU): libpng %.1f ms, OpenImageIO %.1f ms\n", (long long)st.st_size,
            k, t_png[k / 2] * 1e3, t_oiio[k / 2] * 1e3);
     free(px);
     remove(path);
