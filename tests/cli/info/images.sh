@@ -17,27 +17,24 @@ open("n.tga", "wb").write(struct.pack("<BBBHHBHHHHBB", 0, 0, 2, 0, 0, 0, 0, 0, w
 row = bytes([255, 128, 128] * w)
 open("n.bmp", "wb").write(b"BM" + struct.pack("<IHHI", 54 + 2 * len(row), 0, 0, 54) +
                           struct.pack("<IiiHHIIiiII", 40, w, h, 1, 24, 0, 2 * len(row), 2835, 2835, 0, 0) + row * 2)
-# PPM, 16-bit: (0.6, 0, 0.8) exactly representable as 65535 codes? near enough
+# PPM, 16-bit, big-endian codes: the unit normal (0.6, 0, 0.8)
 v = [round((x * 0.5 + 0.5) * 65535) for x in (0.6, 0.0, 0.8)]
 open("n.ppm", "wb").write(b"P6 3 1 65535\n" + struct.pack(">9H", *(v * 3)))
 PY
 cp n.jpg before.jpg
-for f in n.jpg n.tga n.bmp n.ppm; do $VB info "$f" >"$f.txt"; done
+# (each of these loads OpenImageIO, ~0.5 s of CPU: one --json run per file)
+for f in n.jpg n.tga n.bmp n.ppm; do $VB info --json "$f" >"$f.json"; done
 cmp n.jpg before.jpg
-grep -q "32 x 16, 3 channels of 8-bit (read with OpenImageIO)" n.jpg.txt
-grep -q "4 x 2, 4 channels of 8-bit (read with OpenImageIO)" n.tga.txt
-grep -q "4 x 2, 3 channels of 8-bit (read with OpenImageIO)" n.bmp.txt
-grep -q "3 x 1, 3 channels of 16-bit (read with OpenImageIO)" n.ppm.txt
-$VB info --json n.jpg >jpg.json
-$VB info --json n.tga >tga.json
 $PY - <<'PY'
 import json
-j = json.load(open("jpg.json"))["image"]
-assert j["reader"] == "OpenImageIO" and j["normal_negative_z"] == 0, j
-assert abs(j["normal_mean_length"] - 1) < 0.01, j  # the JPEG's unit normals, decoded
-t = json.load(open("tga.json"))["image"]
-# alpha 0 next to colour: premultiplied, half the pixels would decode to length ~1.4
-assert abs(t["normal_mean_length"] - 1) < 0.01, t
+def image(f):
+    return json.load(open(f + ".json"))["image"]
+for f, size in (("n.jpg", (32, 16, 3, 8)), ("n.tga", (4, 2, 4, 8)), ("n.bmp", (4, 2, 3, 8)), ("n.ppm", (3, 1, 3, 16))):
+    j = image(f)
+    assert (j["width"], j["height"], j["channels"], j["bits"]) == size and j["reader"] == "OpenImageIO", (f, j)
+    assert j["normal_negative_z"] == 0 and abs(j["normal_mean_length"] - 1) < 0.01, (f, j)
+# the JPEG's unit normals came back decoded; the TGA's alpha-0 pixels kept their colour
+# (premultiplied, half its pixels would decode to length ~1.4)
 PY
 expect() { # expect CODE PATTERN FILE: exit CODE, one stderr line matching PATTERN
   rc=0; $VB info "$3" >/dev/null 2>err || rc=$?
