@@ -523,11 +523,13 @@ static void bake_brick(void* p, size_t bi, int thread)
  * padded block.  Texels it does not keep (next to a cut or the grid's edge, or marginal
  * in float) are marked and done afterwards by bake_texel on the full PAD-3 block,
  * gathered only for a brick that has any. */
-#if defined(__GNUC__) || defined(__clang__)
+#if (defined(__clang__) || (defined(__GNUC__) && __GNUC__ >= 12)) && !defined(VB_NO_SIMD) /* __builtin_shufflevector */
 #define VB_SIMD 1
 #if defined(__SSE2__)
 #define VB_SIMD_STREAM 1
 #include <immintrin.h>
+#else
+#define VB_SIMD_STREAM 0
 #endif
 typedef float vb_vf __attribute__((vector_size(32), aligned(4)));
 typedef int32_t vb_vi __attribute__((vector_size(32), aligned(4)));
@@ -851,6 +853,12 @@ static void bake_brick_simd(void* p, size_t bi, int thread)
     ts->handedness_negative += st.handedness_negative;
 }
 #endif /* VB_SIMD */
+#ifndef VB_SIMD
+#define VB_SIMD 0
+#endif
+#ifndef VB_SIMD_AVX2
+#define VB_SIMD_AVX2 0
+#endif
 
 /* Degenerate texels take the normalized mean of the same-zone neighbours' tangents,
  * ring by ring (Chebyshev distance 1..3); results go to ctx->resolved first so that
@@ -1044,7 +1052,11 @@ static vb_result tangents_bake(const vb_volume* vol, const vb_bake_options* opt_
         vb_free(ctx.blocks);
         return vb_error_set(err, VB_E_NOMEM, "out of memory for the bake of %zu bricks", nb);
     }
+#if VB_SIMD
     vb_parallel_for(nb, threads, ctx.simd_brick ? bake_brick_simd : bake_brick, &ctx);
+#else
+    vb_parallel_for(nb, threads, bake_brick, &ctx);
+#endif
     vb_free(ctx.blocks);
 
     uint64_t degenerate = 0;
