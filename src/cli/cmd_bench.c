@@ -21,15 +21,18 @@ void cmd_bench_usage(FILE* f)
             "  -o, --output DIR    also write DIR/bench.md, bench.csv, error.dat, error.png (default: none)\n"
             "      --quick         small sizes (under a minute): checks the outputs, not the timings\n"
             "      --repeats N     timing repeats, median reported (default: 5, quick: 3; 1..32)\n"
+            "      --asset MESH    table 8's real asset, encoded at 256 (default:\n"
+            "                      ../shared/assets/DamagedHelmet.glb; skipped when missing)\n"
             "\n" CLI_COMMON_HELP);
 }
 
-enum { OPT_QUICK = OPT_COMMAND_BASE, OPT_REPEATS };
+enum { OPT_QUICK = OPT_COMMAND_BASE, OPT_REPEATS, OPT_ASSET };
 
 static const struct option g_long[] = {
     {"output", required_argument, NULL, 'o'},
     {"quick", no_argument, NULL, OPT_QUICK},
     {"repeats", required_argument, NULL, OPT_REPEATS},
+    {"asset", required_argument, NULL, OPT_ASSET},
     CLI_COMMON_LONG_OPTIONS,
     {NULL, 0, NULL, 0},
 };
@@ -67,6 +70,7 @@ int cmd_bench(int argc, char** argv)
     cli_common common = {0, 0, -1, 0};
     vb_bench_options bo;
     memset(&bo, 0, sizeof(bo));
+    bo.asset = "../shared/assets/DamagedHelmet.glb"; /* table 8 skips it when missing */
     const char* dir = NULL;
     long v;
     int opt;
@@ -87,6 +91,7 @@ int cmd_bench(int argc, char** argv)
                 return cli_usage_error(cmd_bench_usage, "--repeats takes 1..32 (got '%s')", optarg);
             bo.repeats = (int)v;
             break;
+        case OPT_ASSET: bo.asset = optarg; break;
         default: return cli_bad_option(cmd_bench_usage, argv);
         }
     }

@@ -97,6 +97,10 @@ void vb_guard_uncaught(void);
 /* Median seconds of openvdb::tools::gradient on a dense n^3 FloatGrid holding u
  * (x fastest), over `repeats` runs, at OpenVDB's default threading. */
 vb_result vb_vdb_bench_gradient(const float* u, int n, int repeats, double* median_seconds, vb_error* err);
+/* The read and write floors of bench table 8: OpenVDB's own read of `path` into its trees
+ * (seconds) and the write of those grids to `out_path` (ZIP + active mask, as volbake writes) */
+vb_result vb_vdb_bench_read_write(const char* path, const char* out_path, double* read_s, double* write_s,
+                                  vb_error* err);
 
 #ifdef __cplusplus
 }

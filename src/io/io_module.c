@@ -242,6 +242,14 @@ vb_result vb_vdb_bench_gradient(const float* u, int n, int repeats, double* medi
     return r == VB_OK ? m->bench_gradient(u, n, repeats, median_seconds, err) : r;
 }
 
+vb_result vb_vdb_bench_read_write(const char* path, const char* out_path, double* read_s, double* write_s,
+                                  vb_error* err)
+{
+    const vb_vdb_module* m;
+    vb_result r = vdb("bench", &m, err);
+    return r == VB_OK ? m->bench_read_write(path, out_path, read_s, write_s, err) : r;
+}
+
 /* ------------------------------------------------------------------ meshes */
 
 vb_result vb_mesh_read(const char* path, const vb_mesh_read_options* opt, vb_mesh** out, vb_mesh_info* info,

@@ -54,6 +54,8 @@ typedef struct vb_vdb_module {
     vb_result (*mesh_band)(const vb_mesh* mesh, const uint8_t* use, const vb_affine* index_to_world, double band,
                            int threads, vb_band_texel** out, size_t* count, vb_error* err);
     vb_result (*bench_gradient)(const float* u, int n, int repeats, double* median_seconds, vb_error* err);
+    vb_result (*bench_read_write)(const char* path, const char* out_path, double* read_s, double* write_s,
+                                  vb_error* err);
 } vb_vdb_module;
 
 typedef struct vb_mesh_module {
@@ -90,6 +92,8 @@ vb_result vbm_vdb_describe(const char* path, vb_vdb_desc** out, vb_error* err);
 vb_result vbm_vdb_mesh_band(const vb_mesh* mesh, const uint8_t* use, const vb_affine* index_to_world, double band,
                             int threads, vb_band_texel** out, size_t* count, vb_error* err);
 vb_result vbm_vdb_bench_gradient(const float* u, int n, int repeats, double* median_seconds, vb_error* err);
+vb_result vbm_vdb_bench_read_write(const char* path, const char* out_path, double* read_s, double* write_s,
+                                   vb_error* err);
 vb_result vbm_gltf_read(const char* path, const vb_mesh_read_options* opt, vb_mesh** out, vb_mesh_info* info,
                         vb_error* err);
 vb_result vbm_gltf_read_memory(const void* data, size_t size, const char* name, const char* base_dir,

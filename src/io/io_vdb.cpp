@@ -1092,6 +1092,7 @@ const vb_vdb_module* vb_vdb_module_table(void)
         vbm_vdb_describe,
         vbm_vdb_mesh_band,
         vbm_vdb_bench_gradient,
+        vbm_vdb_bench_read_write,
     };
     return &table;
 }

@@ -4,13 +4,47 @@
 #include "io_internal.h"
 #include "io_module.h"
 
+#include <openvdb/io/File.h>
+#include <openvdb/io/Stream.h>
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/GridOperators.h>
 
 #include <algorithm>
 #include <chrono>
+#include <fstream>
 #include <mutex>
 #include <vector>
+
+/* Table 8's floors: a process that has OpenVDB reads the file into its trees, then writes
+ * the grids back (what any OpenVDB tool pays; issue 13). */
+extern "C" vb_result vbm_vdb_bench_read_write(const char* path, const char* out_path, double* read_s, double* write_s,
+                                              vb_error* err)
+{
+    try {
+        static std::once_flag once;
+        std::call_once(once, [] { openvdb::initialize(); });
+        auto t0 = std::chrono::steady_clock::now();
+        std::ifstream is(path, std::ios_base::in | std::ios_base::binary);
+        if (!is)
+            return vb_error_set(err, VB_E_IO, "%s: cannot open", path);
+        openvdb::io::Stream in(is, /*delayLoad=*/false);
+        openvdb::GridPtrVecPtr grids = in.getGrids();
+        auto t1 = std::chrono::steady_clock::now();
+        openvdb::io::File out(out_path);
+        out.setCompression(openvdb::io::COMPRESS_ZIP | openvdb::io::COMPRESS_ACTIVE_MASK);
+        out.setGridStatsMetadataEnabled(false);
+        out.write(*grids);
+        out.close();
+        auto t2 = std::chrono::steady_clock::now();
+        *read_s = std::chrono::duration<double>(t1 - t0).count();
+        *write_s = std::chrono::duration<double>(t2 - t1).count();
+        return VB_OK;
+    } catch (const std::exception& e) {
+        return vb_error_set(err, VB_E_INTERNAL, "%s: openvdb read/write baseline: %s", path, e.what());
+    } catch (...) {
+        return vb_error_set(err, VB_E_INTERNAL, "%s: openvdb read/write baseline: unknown exception", path);
+    }
+}
 
 extern "C" vb_result vbm_vdb_bench_gradient(const float* u, int n, int repeats, double* median_seconds, vb_error* err)
 {

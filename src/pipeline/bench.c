@@ -11,8 +11,11 @@
  *   6. batch: 100 small assets in one `bake --batch` process against 100 separate
  *      `volbake bake` processes, and the up-to-date skip path;
  *   7. start-up: commands that touch no .vdb (and an up-to-date bake) against /bin/true,
- *      interleaved in the same run (issue 13: <= 3x), and what a .vdb read adds. */
+ *      interleaved in the same run (issue 13: <= 3x), and what a .vdb read adds;
+ *   8. stages: whole bakes (synth torus 128 and 256, --asset at 256) one process a run,
+ *      each stage against its floor, and each bake's peak RSS (issue 13). */
 #define _POSIX_C_SOURCE 200809L
+#define _DEFAULT_SOURCE /* wait4: the peak RSS of one bake process (table 8) */
 #include "../vb.h"
 #include "job.h"
 #include "../core/stats.h"
@@ -912,6 +915,282 @@ static vb_result table_startup(bench* b, vb_error* err)
     return VB_OK;
 }
 
+/* ------------------------------------------------------------ 8. stages */
+
+/* One `volbake bake` as its own process (so that its peak RSS is its own, per scene):
+ * stdout (the --json=mini report) to json_path; wall seconds and ru_maxrss (KB) out. */
+/* snprintf "%s%s%s" into out of cap bytes (paths of table 8) */
+__attribute__((noinline)) /* a path that does not fit is cut: the run then fails naming it */
+static void join3(char* out, size_t cap, const char* a, const char* b, const char* c)
+{
+    snprintf(out, cap, "%s%s%s", a, b, c);
+}
+
+static int run_timed(char* const* argv, const char* json_path, double* wall, long* maxrss_kb)
+{
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 1, json_path, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
+    pid_t pid;
+    double t = vb__now_seconds();
+    int rc = posix_spawn(&pid, argv[0], &fa, NULL, argv, environ);
+    posix_spawn_file_actions_destroy(&fa);
+    if (rc != 0)
+        return -1;
+    int status = 0;
+    struct rusage ru;
+    if (wait4(pid, &status, 0, &ru) < 0 || !WIFEXITED(status))
+        return -1;
+    *wall = vb__now_seconds() - t;
+    *maxrss_kb = ru.ru_maxrss;
+    return WEXITSTATUS(status);
+}
+
+/* "key":number after "seconds" (or anywhere with section NULL) in a --json=mini report */
+static double json_number(const char* text, const char* section, const char* key)
+{
+    const char* p = text;
+    if (section && !(p = strstr(text, section)))
+        return -1.0;
+    char pat[64];
+    snprintf(pat, sizeof(pat), "\"%s\":", key);
+    p = strstr(p, pat);
+    return p ? strtod(p + strlen(pat), NULL) : -1.0;
+}
+
+enum { ST_START, ST_READ, ST_ACTIVE, ST_KERNEL, ST_WRITE, ST_TOTAL, ST_COUNT };
+
+typedef struct stage_run {
+    double t[ST_COUNT];
+    double rss_mb, present, out_bytes;
+} stage_run;
+
+static vb_result stage_bake(bench* b, const char* mesh, const char* grid, const char* out, const char* json,
+                            int repeats, stage_run* res, vb_error* err)
+{
+    char exe[4096], bake[] = "bake", o[] = "-o", force[] = "--force", js[] = "--json=mini", q[] = "-q", jf[] = "-j",
+                    threads[16], mesh_arg[4096], grid_arg[4096], out_arg[4096];
+    snprintf(exe, sizeof(exe), "%s", b->opt->self_exe);
+    snprintf(threads, sizeof(threads), "%d", b->threads);
+    join3(mesh_arg, sizeof(mesh_arg), mesh, "", "");
+    join3(grid_arg, sizeof(grid_arg), grid, "", "");
+    join3(out_arg, sizeof(out_arg), out, "", "");
+    char* argv[] = {exe, bake, mesh_arg, grid_arg, o, out_arg, force, js, q, jf, threads, NULL};
+    double t[ST_COUNT][32];
+    memset(res, 0, sizeof(*res));
+    for (int r = 0; r < repeats; ++r) {
+        double wall = 0;
+        long rss = 0;
+        if (run_timed(argv, json, &wall, &rss) != 0)
+            return vb_error_set(err, VB_E_INTERNAL, "bench: volbake bake %s %s -o %s failed", mesh, grid, out);
+        uint8_t* text = NULL;
+        size_t size = 0;
+        vb_result rr = vb_file_read_all(json, 0, &text, &size, err);
+        if (rr != VB_OK)
+            return rr;
+        char* s = (char*)vb_realloc(text, size, size + 1);
+        if (!s) {
+            vb_free(text);
+            return vb_error_set(err, VB_E_NOMEM, "bench: out of memory");
+        }
+        s[size] = 0;
+        static const char* const keys[ST_COUNT] = {NULL, "read", "active_set", "bake", "write", "total"};
+        for (int k = ST_READ; k < ST_COUNT; ++k)
+            t[k][r] = json_number(s, "\"seconds\"", keys[k]);
+        t[ST_START][r] = wall - t[ST_TOTAL][r]; /* process start and exit, module loading */
+        t[ST_TOTAL][r] = wall;
+        res->present = json_number(s, "\"texels\"", "present");
+        res->out_bytes = json_number(s, "\"output\"", "bytes");
+        vb_free(s);
+        res->rss_mb = fmax(res->rss_mb, (double)rss / 1024.0);
+    }
+    for (int k = 0; k < ST_COUNT; ++k)
+        res->t[k] = median(t[k], repeats);
+    return VB_OK;
+}
+
+__attribute__((noinline)) /* as join3 */
+static void stage_row(bench* b, const char* scene, const char* out, const char* stage, double t, double floor_s,
+                      const char* floor_is, double bound)
+{
+    const double ratio = floor_s > 0 ? t / floor_s : 0;
+    char verdict[32] = "";
+    if (bound > 0) {
+        const int ok = ratio <= bound;
+        ok ? b->pass++ : b->miss++;
+        snprintf(verdict, sizeof(verdict), "<= %.2gx %s", bound, ok ? "PASS" : "MISS");
+    }
+    vb_sb_printf(&b->md, "| %s | %s | %s | %.4f s | %.4f s | %s | %.2fx | %s |\n", scene, out, stage, t, floor_s,
+                 floor_is, ratio, verdict);
+    char name[160];
+    snprintf(name, sizeof(name), "%s_%s_%s", scene, out, stage);
+    csv_row(b, "stages", name, "seconds", t);
+    csv_row(b, "stages", name, "floor_s", floor_s);
+}
+
+static double memcpy_seconds(size_t bytes, int repeats)
+{
+    uint8_t* src = (uint8_t*)vb_malloc(bytes ? bytes : 1);
+    uint8_t* dst = (uint8_t*)vb_malloc(bytes ? bytes : 1);
+    double t[32], m = 0;
+    if (src && dst) {
+        memset(src, 1, bytes);
+        memset(dst, 0, bytes);
+        for (int r = 0; r < repeats; ++r) {
+            double s = vb__now_seconds();
+            memcpy(dst, src, bytes);
+            t[r] = vb__now_seconds() - s;
+            src[r % (bytes ? bytes : 1)] ^= dst[0]; /* keep the copy observable */
+        }
+        m = median(t, repeats);
+    }
+    vb_free(src), vb_free(dst);
+    return m;
+}
+
+/* Write of `bytes` to a file the way outputs are written (atomic), the dense write floor */
+static double write_seconds(const char* path, size_t bytes, int repeats, vb_error* err)
+{
+    uint8_t* data = (uint8_t*)vb_calloc(bytes ? bytes : 1, 1);
+    double t[32];
+    if (!data)
+        return -1.0;
+    for (int r = 0; r < repeats; ++r) {
+        double s = vb__now_seconds();
+        if (vb_file_write_atomic(path, data, bytes, err) != VB_OK) {
+            vb_free(data);
+            return -1.0;
+        }
+        t[r] = vb__now_seconds() - s;
+    }
+    vb_free(data);
+    return median(t, repeats);
+}
+
+/* Table 8: the whole bake as a user runs it, stage by stage, each against its floor
+ * (issue 13): start against /bin/true, read against OpenVDB's own read of the grid, active
+ * set and kernel against a memcpy of the bytes they move, the write against OpenVDB's
+ * write of the grids (.vdb) or a write of the dense bytes (.ktx2), the whole bake against
+ * the sum of the floors, and the bake process's peak RSS against 1.5x (grid bytes in
+ * memory + output bytes). */
+static vb_result table_stages(bench* b, vb_error* err)
+{
+    if (!b->opt->self_exe || !b->opt->work_dir)
+        return VB_OK;
+    char dir[2048];
+    snprintf(dir, sizeof(dir), "%s/stages", b->opt->work_dir);
+    mkdir(b->opt->work_dir, 0777);
+    mkdir(dir, 0777);
+    const int repeats = b->repeats < 3 ? b->repeats : 3;
+    struct {
+        char name[64], mesh[2400], grid[2400];
+    } scenes[3];
+    int count = 0;
+    const int res[2] = {b->opt->quick ? 32 : 128, b->opt->quick ? 48 : 256};
+    for (int i = 0; i < 2; ++i) {
+        char prefix[2300];
+        snprintf(scenes[count].name, sizeof(scenes[count].name), "torus%d", res[i]);
+        join3(prefix, sizeof(prefix), dir, "/", scenes[count].name);
+        vb_synth_options so;
+        memset(&so, 0, sizeof(so));
+        so.shape = VB_SHAPE_TORUS;
+        so.resolution = res[i];
+        so.generator = b->opt->generator;
+        vb_result r = vb_synth_run(&so, prefix, NULL, err);
+        if (r != VB_OK)
+            return r;
+        join3(scenes[count].mesh, sizeof(scenes[count].mesh), prefix, ".gltf", "");
+        join3(scenes[count].grid, sizeof(scenes[count].grid), prefix, ".vdb", "");
+        ++count;
+    }
+    struct stat st;
+    const char* asset_note = "";
+    if (b->opt->asset && stat(b->opt->asset, &st) == 0 && S_ISREG(st.st_mode)) {
+        const char* base = strrchr(b->opt->asset, '/');
+        base = base ? base + 1 : b->opt->asset;
+        snprintf(scenes[count].name, sizeof(scenes[count].name), "%.40s@%d", base, b->opt->quick ? 48 : 256);
+        join3(scenes[count].mesh, sizeof(scenes[count].mesh), b->opt->asset, "", "");
+        join3(scenes[count].grid, sizeof(scenes[count].grid), dir, "/asset_grid.vdb", "");
+        char exe[4096], enc[] = "encode", o[] = "-o", rf[] = "--resolution", rv[16], q[] = "-q", mesh_arg[2400],
+                        grid_arg[2400];
+        snprintf(exe, sizeof(exe), "%s", b->opt->self_exe);
+        snprintf(rv, sizeof(rv), "%d", b->opt->quick ? 48 : 256);
+        join3(mesh_arg, sizeof(mesh_arg), scenes[count].mesh, "", "");
+        join3(grid_arg, sizeof(grid_arg), scenes[count].grid, "", "");
+        char* av[] = {exe, enc, mesh_arg, o, grid_arg, rf, rv, q, NULL};
+        if (run_process(av) != 0)
+            return vb_error_set(err, VB_E_INTERNAL, "bench: volbake encode %s failed", b->opt->asset);
+        ++count;
+    } else if (b->opt->asset) {
+        asset_note = " (the real asset is missing: skipped; --asset MESH)";
+    }
+    char true_path[] = "/bin/true";
+    char* true_argv[] = {true_path, NULL};
+    double tt[32];
+    for (int r = 0; r < repeats; ++r)
+        tt[r] = time_process(true_argv);
+    const double t_true = median(tt, repeats);
+    vb_sb_printf(&b->md,
+                 "## 8. Stages: the whole bake, one process a run, each stage against its floor, %d threads "
+                 "(median of %d)%s\n\n"
+                 "| scene | output | stage | volbake | floor | floor is | ratio | target |\n"
+                 "|---|---|---|---|---|---|---|---|\n",
+                 b->threads, repeats, asset_note);
+    for (int i = 0; i < count; ++i) {
+        char floor_vdb[2400], out[2400], json[2400], dense[2400];
+        join3(floor_vdb, sizeof(floor_vdb), dir, "/", scenes[i].name);
+        join3(floor_vdb + strlen(floor_vdb), sizeof(floor_vdb) - strlen(floor_vdb), "_floor.vdb", "", "");
+        join3(json, sizeof(json), floor_vdb, ".json", "");
+        join3(dense, sizeof(dense), floor_vdb, ".dense", "");
+        double fr[32], fw[32];
+        for (int r = 0; r < repeats; ++r) {
+            vb_result rr = vb_vdb_bench_read_write(scenes[i].grid, floor_vdb, &fr[r], &fw[r], err);
+            if (rr != VB_OK)
+                return rr;
+        }
+        const double f_read = median(fr, repeats), f_write_vdb = median(fw, repeats);
+        for (int k = 0; k < 2; ++k) {
+            progress(b, "stages", (2.0 * i + k) / (2.0 * count));
+            const char* ext = k ? "vdb" : "ktx2";
+            join3(out, sizeof(out), floor_vdb, ".out.", ext);
+            stage_run sr;
+            vb_result rr = stage_bake(b, scenes[i].mesh, scenes[i].grid, out, json, repeats, &sr, err);
+            if (rr != VB_OK)
+                return rr;
+            const size_t present = sr.present > 0 ? (size_t)sr.present : 0;
+            const size_t out_bytes = sr.out_bytes > 0 ? (size_t)sr.out_bytes : 0;
+            const double f_active = memcpy_seconds(present * 4, repeats);
+            const double f_kernel = memcpy_seconds(present * (12 + 16), repeats);
+            const double f_write = k ? f_write_vdb : write_seconds(dense, out_bytes, repeats, err);
+            if (f_write < 0)
+                return err->code != VB_OK ? err->code : vb_error_set(err, VB_E_NOMEM, "bench: out of memory");
+            const char* nm = scenes[i].name;
+            stage_row(b, nm, ext, "start", sr.t[ST_START], t_true, "/bin/true", 0);
+            stage_row(b, nm, ext, "read", sr.t[ST_READ], f_read, "OpenVDB read", 1.25);
+            stage_row(b, nm, ext, "active set", sr.t[ST_ACTIVE], f_active, "memcpy 4 B/texel", 0);
+            stage_row(b, nm, ext, "kernel", sr.t[ST_KERNEL], f_kernel, "memcpy 28 B/texel", 0);
+            stage_row(b, nm, ext, "pack + write", sr.t[ST_WRITE], f_write, k ? "OpenVDB write" : "write of the bytes",
+                      1.25);
+            stage_row(b, nm, ext, "whole bake", sr.t[ST_TOTAL], t_true + f_read + f_write,
+                      k ? "start + OpenVDB read + write" : "start + read floor + write", 1.25);
+            /* grid bytes in memory: u, v, zone of each present texel (what the .vdb's trees hold) */
+            const double bound_mb = ((double)present * 12.0 + (double)out_bytes) / (1024.0 * 1024.0);
+            const double rss_ratio = bound_mb > 0 ? sr.rss_mb / bound_mb : 0;
+            const int ok = rss_ratio <= 1.5;
+            ok ? b->pass++ : b->miss++;
+            vb_sb_printf(&b->md, "| %s | %s | peak RSS | %.1f MB | %.1f MB | grid + output bytes | %.2fx | <= 1.5x %s |\n",
+                         nm, ext, sr.rss_mb, bound_mb, rss_ratio, ok ? "PASS" : "MISS");
+            char name[160];
+            join3(name, sizeof(name), nm, "_", ext);
+            csv_row(b, "stages", name, "peak_rss_mb", sr.rss_mb);
+            csv_row(b, "stages", name, "rss_bound_mb", bound_mb);
+        }
+    }
+    vb_sb_printf(&b->md, "\n");
+    return VB_OK;
+}
+
 vb_result vb_bench_run(const vb_bench_options* opt, vb_bench_report* report, vb_error* err)
 {
     memset(report, 0, sizeof(*report));
@@ -941,6 +1220,8 @@ vb_result vb_bench_run(const vb_bench_options* opt, vb_bench_report* report, vb_
         r = table_batch(&b, err);
     if (r == VB_OK)
         r = table_startup(&b, err);
+    if (r == VB_OK)
+        r = table_stages(&b, err);
     vb_sb_printf(&b.md, "Targets: %u PASS, %u MISS.\n", b.pass, b.miss);
     if (r != VB_OK || b.md.failed || b.csv.failed || b.plot.failed) {
         vb_sb_free(&b.md), vb_sb_free(&b.csv), vb_sb_free(&b.plot);
