@@ -3,7 +3,7 @@
 set -e
 $VB bench --quick -o out > stdout.md 2> err.txt
 cmp stdout.md out/bench.md
-for t in "## 1. Kernel" "## 2. Scene" "## 3. Run time against error" "## 4. Quantization" "## 5. Encode" "## 6. Batch" "## 7. Start-up"; do
+for t in "## 1. Kernel" "## 2. Scene" "## 3. Run time against error" "## 4. Quantization" "## 5. Encode" "## 6. Batch" "## 7. Start-up" "## 8. Stages"; do
   grep -q "^$t" out/bench.md
 done
 grep -q "Targets: [0-9]* PASS, [0-9]* MISS" out/bench.md
@@ -13,7 +13,7 @@ import csv, math
 rows = list(csv.DictReader(open("out/bench.csv")))
 assert rows and set(rows[0]) == {"table", "case", "metric", "value"}
 tables = {r["table"] for r in rows}
-assert tables == {"kernel", "scene", "error", "quantization", "encode", "batch", "startup"}, tables
+assert tables == {"kernel", "scene", "error", "quantization", "encode", "batch", "startup", "stages"}, tables
 for r in rows:
     assert math.isfinite(float(r["value"])), r
 # the zone-unaware baseline must be far worse near seams than the zone-aware default
@@ -24,5 +24,14 @@ assert unaware > 10 * aware, (aware, unaware)
 # the previous default beside it, and the coherent fetch's columns
 assert ("torus/32/--seam-order 2 (rgba32f)", "seam_max_deg") in e
 assert ("torus/32/rgba32f", "coherent_seam_mean_deg") in e
+# table 8: each whole bake has its stages, its floors and a peak RSS (the real asset is
+# not here: skipped, and said so)
+s = {(r["case"], r["metric"]): float(r["value"]) for r in rows if r["table"] == "stages"}
+for scene in ("torus32", "torus48"):
+    for ext in ("ktx2", "vdb"):
+        assert s[(scene + "_" + ext, "peak_rss_mb")] > 0, s
+        for stage in ("start", "read", "kernel", "pack + write", "whole bake"):
+            assert s[(scene + "_" + ext + "_" + stage, "floor_s")] > 0, (scene, ext, stage)
 PY
+grep -q "the real asset is missing: skipped" out/bench.md
 [ -s out/error.dat ]
