@@ -1019,9 +1019,9 @@ static void stage_row(bench* b, const char* scene, const char* out, const char* 
     if (bound > 0) {
         const int ok = ratio <= bound;
         ok ? b->pass++ : b->miss++;
-        snprintf(verdict, sizeof(verdict), "<= %.2gx %s", bound, ok ? "PASS" : "MISS");
+        snprintf(verdict, sizeof(verdict), "<= %.3gx %s", bound, ok ? "PASS" : "MISS");
     }
-    vb_sb_printf(&b->md, "| %s | %s | %s | %.4f s | %.4f s | %s | %.2fx | %s |\n", scene, out, stage, t, floor_s,
+    vb_sb_printf(&b->md, "| %s | %s | %s | %.4g s | %.4g s | %s | %.3gx | %s |\n", scene, out, stage, t, floor_s,
                  floor_is, ratio, verdict);
     char name[160];
     snprintf(name, sizeof(name), "%s_%s_%s", scene, out, stage);
@@ -1073,7 +1073,8 @@ static double write_seconds(const char* path, size_t bytes, int repeats, vb_erro
  * set and kernel against a memcpy of the bytes they move, the write against OpenVDB's
  * write of the grids (.vdb) or a write of the dense bytes (.ktx2), the whole bake against
  * the sum of the floors, and the bake process's peak RSS against 1.5x (grid bytes in
- * memory + output bytes). */
+ * memory + output bytes; the RSS includes the loaded libraries, about 70 MB with OpenVDB,
+ * so small scenes cannot meet it). */
 static vb_result table_stages(bench* b, vb_error* err)
 {
     if (!b->opt->self_exe || !b->opt->work_dir)
