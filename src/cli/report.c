@@ -157,9 +157,11 @@ static void print_eval(const vb_eval_job* job, const vb_eval_report* rep)
            (unsigned long long)rep->vertex_samples, (unsigned long long)rep->triangles,
            (unsigned long long)rep->outside);
     printf("%s: %s %ux%ux%u, reference: %s", job->tangents_path, vb_format_get(rep->format)->name, rep->dims[0],
-           rep->dims[1], rep->dims[2], job->eval.ref == VB_EVAL_REF_UV ? "uv" : "mesh TANGENT");
+           rep->dims[1], rep->dims[2],
+           job->eval.ref == VB_EVAL_REF_TANGENTS ? "mesh TANGENT" /* described, not named */
+                                                 : vb_setting_value_name(VB_SET_REF, job->eval.ref));
     if (job->eval.ref == VB_EVAL_REF_UV)
-        printf(" (%s, %s)", rep->tangent == VB_TANGENT_GRADU ? "gradu" : "dpdu",
+        printf(" (%s, %s)", vb_setting_value_name(VB_SET_TANGENT, rep->tangent),
                rep->tangent_source == 1   ? "from its metadata"
                : rep->tangent_source == 2 ? "--tangent"
                                           : "default");

@@ -473,6 +473,12 @@ const char* vb_setting_name_of(const vb_setting* s, int64_t value)
     return NULL;
 }
 
+const char* vb_setting_value_name(vb_setting_id id, int64_t value)
+{
+    const char* name = vb_setting_name_of(vb_setting_get(id), value);
+    return name ? name : "";
+}
+
 static int name_value(const vb_setting* s, const char* name, int64_t* out)
 {
     for (size_t i = 0; i < name_count(s); ++i)

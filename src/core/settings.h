@@ -137,6 +137,8 @@ int vb_setting_parse(const vb_setting* s, const char* text, vb_setting_value* ou
 void vb_setting_format(const vb_setting* s, vb_setting_value v, char* buf, size_t buf_size);
 /* An ENUM value's canonical name (NULL if unknown); seam order 0 is "lsq". */
 const char* vb_setting_name_of(const vb_setting* s, int64_t value);
+/* A report's name of an ENUM setting's value: vb_setting_name_of by id, "" if unknown. */
+const char* vb_setting_value_name(vb_setting_id id, int64_t value);
 /* The value a name stands for after the canonical name (seam order 0 -> 3). */
 int64_t vb_setting_canonical(const vb_setting* s, int64_t value);
 

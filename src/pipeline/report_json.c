@@ -50,7 +50,7 @@ static char* bake_json(const vb_bake_report* rep, const vb_bake_job* job, int fo
     vb_json_str(&sb, "schema", "volbake.bake/1");
     vb_json_str(&sb, "generator", job->generator ? job->generator : "volbake " VB_VERSION_STRING);
     vb_json_str(&sb, "options", job->options_text ? job->options_text : "");
-    vb_json_str(&sb, "tangent", job->bake.tangent == VB_TANGENT_GRADU ? "gradu" : "dpdu");
+    vb_json_str(&sb, "tangent", vb_setting_value_name(VB_SET_TANGENT, job->bake.tangent));
     vb_json_begin(&sb, "texels", '{');
     vb_json_u64(&sb, "present", rep->grid.present);
     vb_json_u64(&sb, "active", rep->grid.active);
@@ -750,8 +750,8 @@ char* vb_eval_report_json(const vb_eval_report* rep, const vb_eval_job* job, con
     for (int a = 0; a < 3; ++a)
         vb_json_u64(&sb, NULL, rep->dims[a]);
     vb_json_end(&sb, ']');
-    vb_json_str(&sb, "ref", job->eval.ref == VB_EVAL_REF_UV ? "uv" : "tangents");
-    vb_json_str(&sb, "tangent", rep->tangent == VB_TANGENT_GRADU ? "gradu" : "dpdu");
+    vb_json_str(&sb, "ref", vb_setting_value_name(VB_SET_REF, job->eval.ref));
+    vb_json_str(&sb, "tangent", vb_setting_value_name(VB_SET_TANGENT, rep->tangent));
     vb_json_str(&sb, "tangent_source", g_tangent_source[rep->tangent_source % 3]);
     vb_json_u64(&sb, "area_samples", rep->area_samples);
     vb_json_u64(&sb, "vertex_samples", rep->vertex_samples);
