@@ -886,7 +886,10 @@ vb_result vb_flipbook_read(const char* path, vb_texture** out, char** kv_out, vb
                             side);
     }
     const size_t bpp = eight ? 4 : u16 || h16 ? 8 : 16;
-    if ((r = vb_budget_check(s.width * s.height * bpp * 2, path, "image memory", err)) != VB_OK) {
+    if ((r = vb_budget_check((double)s.width * (double)s.height * (double)bpp * 2.0 >= 1.8e19
+                                 ? UINT64_MAX
+                                 : s.width * s.height * bpp * 2,
+                             path, "image memory", err)) != VB_OK) {
         vb_free(s.kv);
         return r;
     }
