@@ -867,7 +867,7 @@ static vb_result table_startup(bench* b, vb_error* err)
                                                     "`info` .ktx2",
                                                     "`diff` .ktx2 .ktx2",
                                                     "`bake` up to date",
-                                                    "`bake` up to date, 1.1 MB glTF",
+                                                    "`bake` up to date (1.1 MB glTF)",
                                                     "`info` .vdb (32^3 torus)",
                                                     "`bake --no-mesh --dry-run` .vdb"};
     char* argv[STARTUP_CMDS][STARTUP_ARGS] = {

@@ -7,7 +7,7 @@ for t in "## 1. Kernel" "## 2. Scene" "## 3. Run time against error" "## 4. Quan
   grep -q "^$t" out/bench.md
 done
 # table 7's up-to-date bake of a 1.1 MB glTF (issue 13), with its <= 3x target
-grep -q '^| `bake` up to date, 1.1 MB glTF | .* | <= 3x ' out/bench.md
+grep -q '^| `bake` up to date (1.1 MB glTF) | .* | <= 3x ' out/bench.md
 grep -q "Targets: [0-9]* PASS, [0-9]* MISS" out/bench.md
 grep -q "bench: [0-9]* targets PASS" err.txt
 $PY - <<'PY'
