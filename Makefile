@@ -169,7 +169,7 @@ stress: deps $(BUILD)/tests/test_stress $(BIN)
 bench: deps-bench
 	@$(MAKE) --no-print-directory -j$(JOBS) all
 	@mkdir -p build/bench
-	build/volbake bench -o build/bench
+	build/volbake bench -o build/bench $(if $(BENCH_ASSET),--asset $(BENCH_ASSET))
 
 # the mutation round of every input kind through the real binary (tests/fuzz/mutate.py):
 # only exit codes 0-5, no signal, no hang, no temporary left; make test runs a quick round

@@ -21,8 +21,8 @@ void cmd_bench_usage(FILE* f)
             "  -o, --output DIR    also write DIR/bench.md, bench.csv, error.dat, error.png (default: none)\n"
             "      --quick         small sizes (under a minute): checks the outputs, not the timings\n"
             "      --repeats N     timing repeats, median reported (default: 5, quick: 3; 1..32)\n"
-            "      --asset MESH    table 8's real asset, encoded at 256 (default:\n"
-            "                      ../shared/assets/DamagedHelmet.glb; skipped when missing)\n"
+            "      --asset MESH    table 8's real asset, encoded at 256 (default: none;\n"
+            "                      make bench passes BENCH_ASSET)\n"
             "\n" CLI_COMMON_HELP);
 }
 
@@ -70,7 +70,6 @@ int cmd_bench(int argc, char** argv)
     cli_common common = {0, 0, -1, 0};
     vb_bench_options bo;
     memset(&bo, 0, sizeof(bo));
-    bo.asset = "../shared/assets/DamagedHelmet.glb"; /* table 8 skips it when missing */
     const char* dir = NULL;
     long v;
     int opt;

@@ -1176,6 +1176,8 @@ static vb_result table_stages(bench* b, vb_error* err)
         ++count;
     } else if (b->opt->asset) {
         asset_note = " (the real asset is missing: skipped; --asset MESH)";
+    } else {
+        asset_note = " (no real asset: --asset MESH adds one)";
     }
     char true_path[] = "/bin/true";
     char* true_argv[] = {true_path, NULL};

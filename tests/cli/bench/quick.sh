@@ -35,5 +35,5 @@ for scene in ("torus32", "torus48"):
         for stage in ("start", "read", "kernel", "pack + write", "whole bake"):
             assert s[(scene + "_" + ext + "_" + stage, "floor_s")] > 0, (scene, ext, stage)
 PY
-grep -q "the real asset is missing: skipped" out/bench.md
+grep -q "no real asset: --asset MESH adds one" out/bench.md
 [ -s out/error.dat ]
