@@ -1,0 +1,98 @@
+// Renders volbake's flipbooks with three.js in headless Chromium (tests/cli/engines/threejs_flipbook.sh).
+//   node threejs_flipbook_render.mjs CASES.json OUT.json
+// CASES.json: { "view": [x,y,z], "cases": [ { "name", "gltf", "tex", "kind": "png"|"exr",
+//   "define", "flipW", "transposed" } ] } with paths relative to CASES.json's folder; each
+// flipbook's sidecar (TEX.json) gives its tiles, depth and world->texture matrix.  The
+// server and the browser launch are threejs_render.mjs's (copied: that script runs on
+// import); the page is threejs_flipbook_page.mjs.
+import { createServer } from 'node:http';
+import { existsSync, readFileSync, writeFileSync } from 'node:fs';
+import { dirname, extname, join, normalize, resolve } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import puppeteer from 'puppeteer-core';
+
+const here = dirname(fileURLToPath(import.meta.url));
+const root = resolve(here, '../..');
+const [casesPath, outPath] = process.argv.slice(2);
+if (!casesPath || !outPath) {
+    process.stderr.write('usage: node threejs_flipbook_render.mjs CASES.json OUT.json\n');
+    process.exit(2);
+}
+const dataDir = dirname(resolve(casesPath));
+const spec = JSON.parse(readFileSync(casesPath, 'utf8'));
+
+for (const c of spec.cases) {
+    // the sidecar: dims, tiles, depth, encoding and the world->texture matrix of the flipbook
+    c.side = JSON.parse(readFileSync(join(dataDir, c.tex + '.json'), 'utf8'));
+    c.worldToTexture = c.side.world_to_texture;
+    if (c.side.schema !== 'volbake.flipbook/1' || c.side.container !== c.kind)
+        throw new Error(`${c.tex}: not a volbake ${c.kind} flipbook sidecar`);
+    if (c.worldToTexture.length !== 16 || c.worldToTexture.some((x) => !Number.isFinite(x)))
+        throw new Error(`${c.tex}: no world->texture matrix`);
+    c.url = `/data/${c.tex}`;
+    c.gltf = `/data/${c.gltf}`;
+}
+
+const mounts = [['/three/', join(here, 'node_modules/three/')], ['/data/', dataDir + '/'],
+    ['/shaders/', join(root, 'shaders/')], ['/tools/', here + '/']];
+const types = { '.js': 'text/javascript', '.mjs': 'text/javascript', '.html': 'text/html',
+    '.json': 'application/json', '.gltf': 'model/gltf+json', '.png': 'image/png', '.exr': 'image/x-exr' };
+const page = `<!doctype html><html><head><script type="importmap">
+{"imports": {"three": "/three/build/three.module.js", "three/addons/": "/three/examples/jsm/"}}
+</script><script type="module" src="/tools/threejs_flipbook_page.mjs"></script></head><body></body></html>`;
+const server = createServer((req, res) => {
+    const url = decodeURIComponent(new URL(req.url, 'http://x').pathname);
+    if (url === '/' || url === '/index.html') {
+        res.writeHead(200, { 'content-type': 'text/html' });
+        return res.end(page);
+    }
+    for (const [prefix, dir] of mounts) {
+        if (!url.startsWith(prefix))
+            continue;
+        const file = normalize(join(dir, url.slice(prefix.length)));
+        if (!file.startsWith(dir) || !existsSync(file))
+            break;
+        res.writeHead(200, { 'content-type': types[extname(file)] || 'application/octet-stream' });
+        return res.end(readFileSync(file));
+    }
+    res.writeHead(404);
+    res.end();
+});
+await new Promise((ok) => server.listen(0, '127.0.0.1', ok)); // a free port
+const port = server.address().port;
+
+const executablePath = ['/usr/lib/chromium/chromium', '/usr/bin/chromium'].find((p) => existsSync(p));
+if (!executablePath) {
+    process.stderr.write('threejs_flipbook_render: no chromium (apt-get install chromium; scripts/install-deps.sh)\n');
+    process.exit(3);
+}
+const browser = await puppeteer.launch({
+    executablePath, headless: true,
+    userDataDir: join(dataDir, 'chromium-profile'), // in the test's scratch folder, removed with it
+    args: ['--headless=new', '--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
+        '--disable-gpu-sandbox', '--no-first-run', '--disable-extensions'],
+});
+let failed = false;
+try {
+    const [tab] = await browser.pages(); // the first tab: a new one costs seconds
+    const errors = [];
+    tab.on('console', (m) => { if (m.type() === 'error' || m.type() === 'warning') errors.push(m.text()); });
+    tab.on('pageerror', (e) => errors.push(String(e)));
+    await tab.goto(`http://127.0.0.1:${port}/`);
+    await tab.waitForFunction('window.pageReady === true', { timeout: 20000 });
+    spec.shader = '/shaders/volbake_tangent.glsl';
+    const out = await tab.evaluate((s) => window.runCases(s), spec);
+    out.console = errors;
+    writeFileSync(outPath, JSON.stringify(out, null, 1));
+} catch (e) {
+    process.stderr.write(`threejs_flipbook_render: ${e.message}\n`);
+    failed = true;
+} finally {
+    // close, or end our own browser process when closing hangs on a loaded machine
+    const proc = browser.process();
+    await Promise.race([browser.close(), new Promise((ok) => setTimeout(ok, 3000))]);
+    if (proc && proc.exitCode === null)
+        proc.kill('SIGKILL');
+    server.close();
+}
+process.exit(failed ? 1 : 0);
