@@ -1,11 +1,13 @@
 // Renders volbake outputs with three.js in headless Chromium (tests/cli/engines/threejs.sh).
 //   node threejs_render.mjs CASES.json OUT.json
-// CASES.json: { "view": [x,y,z], "cases": [ { "name", "gltf", "tex", "kind": "ktx2"|"raw",
-//   "format", "define", "flipW" } ] } with paths relative to CASES.json's folder.  Serves
+// CASES.json: { "view": [x,y,z], "page": PAGE.mjs (default threejs_page.mjs), "cases": [ {
+//   "name", "gltf", "tex", "kind": "ktx2"|"raw"|"png"|"exr", "format", "define", "flipW", ... } ]
+// } with paths relative to CASES.json's folder.  Serves
 // that folder, three (tests/tools/node_modules) and shaders/ from a local http server on
 // a free port, drives Debian's chromium through puppeteer-core (SwiftShader WebGL2, no
 // GPU) and writes the page's pixel comparisons to OUT.json.  The world->texture matrix
-// comes from the KTX2 key volbake.worldToTexture (read with ktx-parse) or the .raw's JSON.
+// comes from the KTX2 key volbake.worldToTexture (read with ktx-parse), the .raw's JSON or
+// a flipbook's sidecar TEX.json (which also gives its tiles and depth: c.side).
 import { createServer } from 'node:http';
 import { existsSync, readFileSync, writeFileSync } from 'node:fs';
 import { dirname, extname, join, normalize, resolve } from 'node:path';
@@ -30,6 +32,11 @@ for (const c of spec.cases) {
         const v = k.keyValue['volbake.worldToTexture'];
         const text = typeof v === 'string' ? v : new TextDecoder().decode(v);
         c.worldToTexture = text.replace(/\0+$/, '').trim().split(/\s+/).map(Number);
+    } else if (c.kind === 'png' || c.kind === 'exr') {
+        c.side = JSON.parse(readFileSync(file + '.json', 'utf8'));
+        c.worldToTexture = c.side.world_to_texture;
+        if (c.side.schema !== 'volbake.flipbook/1' || c.side.container !== c.kind)
+            throw new Error(`${c.tex}: not a volbake ${c.kind} flipbook sidecar`);
     } else {
         const j = JSON.parse(readFileSync(file.replace(/\.raw$/, '.json'), 'utf8'));
         c.worldToTexture = j.world_to_texture;
@@ -45,10 +52,10 @@ for (const c of spec.cases) {
 const mounts = [['/three/', join(here, 'node_modules/three/')], ['/data/', dataDir + '/'],
     ['/shaders/', join(root, 'shaders/')], ['/tools/', here + '/']];
 const types = { '.js': 'text/javascript', '.mjs': 'text/javascript', '.html': 'text/html',
-    '.json': 'application/json', '.gltf': 'model/gltf+json', '.png': 'image/png' };
+    '.json': 'application/json', '.gltf': 'model/gltf+json', '.png': 'image/png', '.exr': 'image/x-exr' };
 const page = `<!doctype html><html><head><script type="importmap">
 {"imports": {"three": "/three/build/three.module.js", "three/addons/": "/three/examples/jsm/"}}
-</script><script type="module" src="/tools/threejs_page.mjs"></script></head><body></body></html>`;
+</script><script type="module" src="/tools/${spec.page || 'threejs_page.mjs'}"></script></head><body></body></html>`;
 const server = createServer((req, res) => {
     const url = decodeURIComponent(new URL(req.url, 'http://x').pathname);
     if (url === '/' || url === '/index.html') {

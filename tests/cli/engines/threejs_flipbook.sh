@@ -24,7 +24,7 @@ $VB encode b.gltf -o b.vdb --resolution 48 -q
 $VB bake b.gltf b.vdb -o b.png -q
 $VB bake b.gltf b.vdb -o b.exr -q
 cat > cases.json <<'JSON'
-{"view": [0.6, -1.0, 0.9], "cases": [
+{"view": [0.6, -1.0, 0.9], "page": "threejs_flipbook_page.mjs", "cases": [
  {"name": "torus png", "gltf": "t.gltf", "tex": "t.png", "kind": "png", "define": "VOLBAKE_RGBA8U"},
  {"name": "torus exr", "gltf": "t.gltf", "tex": "t.exr", "kind": "exr"},
  {"name": "torus png control: transposed tiles", "gltf": "t.gltf", "tex": "t.png", "kind": "png",
@@ -52,7 +52,7 @@ for f, enc in (("t.png", "rgba8u"), ("b.png", "rgba8u"), ("t.exr", "rgba16f"), (
     assert s["encoding"] == enc and s["tiles"]["cols"] != s["tiles"]["rows"], (f, s["encoding"], s["tiles"])
 PY
 baked=$(date +%s)
-node "$TOOLS/threejs_flipbook_render.mjs" cases.json out.json
+node "$TOOLS/threejs_render.mjs" cases.json out.json
 $PY - "$(( baked - start )) s baking, $(( $(date +%s) - baked )) s in the browser" <<'PY'
 import json, os, sys
 o = json.load(open("out.json"))
