@@ -758,9 +758,9 @@ void vb_texture_compute_stats(const vb_texture* tex, vb_texture_stats* out);
 typedef enum vb_info_kind {
     VB_INFO_VDB = 0, /* .vdb: VEUV input, tangent output or any other grids */
     VB_INFO_KTX2,
-    VB_INFO_RAW,   /* .raw through its .json */
-    VB_INFO_MESH,  /* .gltf, .glb, .obj */
-    VB_INFO_IMAGE, /* .png, .jpg, .tif, ...: an image as vb_image_read reads it (issue 12) */
+    VB_INFO_RAW,      /* .raw through its .json */
+    VB_INFO_MESH,     /* .gltf, .glb, .obj */
+    VB_INFO_IMAGE,    /* .png, .jpg, .tif, ...: an image as vb_image_read reads it (issue 12) */
     VB_INFO_FLIPBOOK, /* .png, .exr with a sidecar OUT.json: a volbake flipbook (issue 12) */
 } vb_info_kind;
 

@@ -43,7 +43,7 @@ typedef struct bake_ctx {
     float grad_f[9]; /* the same, for the float fast path */
     int seam_order;
     int unaware;
-    int fast_path;               /* 0: every texel by bake_texel (vb__tangents_bake_general) */
+    int fast_path; /* 0: every texel by bake_texel (vb__tangents_bake_general) */
     /* the vectorized fast path's brick (NULL: bake_row_fast, the scalar reference) */
     void (*simd_brick)(const struct bake_ctx* ctx, const vb_brick* b, const vb_brick* const nb[6], float* out,
                        uint64_t slow[8], vb_bake_stats* st);
@@ -554,11 +554,11 @@ static const vb_vi g_lane_bit = {1, 2, 4, 8, 16, 32, 64, 128};
 #define SHIFT_UP(v, e) SHUF(v, e, 8, 0, 1, 2, 3, 4, 5, 6)
 #define SHIFT_DOWN(v, e) SHUF(v, e, 1, 2, 3, 4, 5, 6, 7, 8)
 /* every lane x (an initializer, not an add: 0 + -0 would be +0) */
-#define SPLAT(var, x)                                                                                                \
-    do {                                                                                                             \
-        __typeof__((var)[0]) x_ = (x);                                                                               \
-        for (int l_ = 0; l_ < VB_BRICK_DIM; ++l_)                                                                    \
-            (var)[l_] = x_;                                                                                          \
+#define SPLAT(var, x)                                                                                                  \
+    do {                                                                                                               \
+        __typeof__((var)[0]) x_ = (x);                                                                                 \
+        for (int l_ = 0; l_ < VB_BRICK_DIM; ++l_)                                                                      \
+            (var)[l_] = x_;                                                                                            \
     } while (0)
 
 /* helpers as macros and pointer arguments: a vector passed by value has an ABI that
@@ -587,12 +587,12 @@ static inline __attribute__((always_inline)) void sqrt_vf(vb_vf* r, const vb_vf*
 }
 
 /* the rows -y, +y, -z, +z of row s0 = (y, z) of a field (absent neighbour: zeros) */
-#define ROW_PTRS(ym, yp, zm, zp, field, zero)                                                                        \
-    do {                                                                                                             \
-        ym = y > 0 ? &b->field[s0 - 8] : nb[NB_YM] ? &nb[NB_YM]->field[s0 + 56] : (zero);                            \
-        yp = y < 7 ? &b->field[s0 + 8] : nb[NB_YP] ? &nb[NB_YP]->field[s0 - 56] : (zero);                            \
-        zm = z > 0 ? &b->field[s0 - 64] : nb[NB_ZM] ? &nb[NB_ZM]->field[s0 + 448] : (zero);                          \
-        zp = z < 7 ? &b->field[s0 + 64] : nb[NB_ZP] ? &nb[NB_ZP]->field[s0 - 448] : (zero);                          \
+#define ROW_PTRS(ym, yp, zm, zp, field, zero)                                                                          \
+    do {                                                                                                               \
+        ym = y > 0 ? &b->field[s0 - 8] : nb[NB_YM] ? &nb[NB_YM]->field[s0 + 56] : (zero);                              \
+        yp = y < 7 ? &b->field[s0 + 8] : nb[NB_YP] ? &nb[NB_YP]->field[s0 - 56] : (zero);                              \
+        zm = z > 0 ? &b->field[s0 - 64] : nb[NB_ZM] ? &nb[NB_ZM]->field[s0 + 448] : (zero);                            \
+        zp = z < 7 ? &b->field[s0 + 64] : nb[NB_ZP] ? &nb[NB_ZP]->field[s0 - 448] : (zero);                            \
     } while (0)
 
 /* One brick: writes all 512 texel slots (zeros where not kept) and sets in slow[] the

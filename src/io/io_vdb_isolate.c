@@ -379,9 +379,8 @@ static void run_consumed(run* x)
         return;
     const size_t page = (size_t)sysconf(_SC_PAGESIZE);
     const size_t done = ((size_t)(x->rd.p - x->buf) / page) * page;
-    if (done > x->released + (4u << 20) &&
-        fallocate(x->memfd, FALLOC_FL_PUNCH_HOLE | FALLOC_FL_KEEP_SIZE, (off_t)x->released,
-                  (off_t)(done - x->released)) == 0)
+    if (done > x->released + (4u << 20) && fallocate(x->memfd, FALLOC_FL_PUNCH_HOLE | FALLOC_FL_KEEP_SIZE,
+                                                     (off_t)x->released, (off_t)(done - x->released)) == 0)
         x->released = done;
 }
 
@@ -472,7 +471,7 @@ static vb_result run_helper(const char* kind, const char* path, const char* name
     memset(x, 0, sizeof(*x));
     x->memfd = -1;
     int out_fd[2] = {-1, -1}, in_fd[2] = {-1, -1}; /* [0] ours, [1] the helper's */
-    if (!path) /* the input bytes: a memfd when one can hold them */
+    if (!path)                                     /* the input bytes: a memfd when one can hold them */
         in_fd[1] = input_memfd(data, size);
     if (!socket_pair(out_fd) || (!path && in_fd[1] < 0 && !socket_pair(in_fd))) {
         int e = errno;

@@ -176,8 +176,7 @@ static void input_add(input_files* in, const char* path, const uint8_t* data, si
  * (vb_file_open_regular: a FIFO is refused, never waited on) of at most MAX bytes, and of
  * exactly WANT unless WANT is UINT64_MAX, checked before any read; 0 if not, or if it
  * cannot be read whole (the full read then reports what is wrong). */
-static int input_add_file(input_files* in, const char* path, uint64_t want, uint64_t max, uint8_t* buf,
-                          size_t buf_size)
+static int input_add_file(input_files* in, const char* path, uint64_t want, uint64_t max, uint8_t* buf, size_t buf_size)
 {
     FILE* f = NULL;
     if (vb_file_open_regular(path, &f, NULL) != VB_OK)
@@ -409,7 +408,10 @@ static int list_number(const char** p, uint64_t max, uint64_t* out)
 
 static int hex_digit(char c)
 {
-    return c >= '0' && c <= '9' ? c - '0' : c >= 'A' && c <= 'F' ? c - 'A' + 10 : c >= 'a' && c <= 'f' ? c - 'a' + 10 : -1;
+    return c >= '0' && c <= '9'   ? c - '0'
+           : c >= 'A' && c <= 'F' ? c - 'A' + 10
+           : c >= 'a' && c <= 'f' ? c - 'a' + 10
+                                  : -1;
 }
 
 /* A PATH word decoded into a vb_malloc'ed text; NULL unless it is one the reader could
@@ -460,9 +462,9 @@ static int listed_inputs_match(const vb_bake_job* job, out_kind kind, const char
     const uint64_t any = UINT64_MAX, max_file = (uint64_t)4 << 30; /* vb_file_read_all's limit */
     uint64_t primitives = 0, selected = 0, count = 0, total = 0;
     const char* p = list ? list : "";
-    if (job->mesh_path && (!list || !list_number(&p, UINT32_MAX, &primitives) || !list_space(&p) ||
-                           !list_number(&p, primitives, &selected) || !list_space(&p) ||
-                           !list_number(&p, MESH_FILES_MAX, &count)))
+    if (job->mesh_path &&
+        (!list || !list_number(&p, UINT32_MAX, &primitives) || !list_space(&p) ||
+         !list_number(&p, primitives, &selected) || !list_space(&p) || !list_number(&p, MESH_FILES_MAX, &count)))
         return 0;
     const size_t buf_size = (size_t)64 << 10;
     uint8_t* buf = (uint8_t*)vb_malloc(buf_size);
@@ -476,7 +478,8 @@ static int listed_inputs_match(const vb_bake_job* job, out_kind kind, const char
         char* rel = NULL;
         char* path = NULL;
         ok = list_space(&p) && list_number(&p, MESH_FILES_MAX_BYTES, &want) &&
-             (total += want) <= MESH_FILES_MAX_BYTES && list_space(&p) && (rel = list_path(&p)) != NULL && (path = (char*)vb_malloc(d.prefix_len + strlen(rel) + 1)) != NULL;
+             (total += want) <= MESH_FILES_MAX_BYTES && list_space(&p) && (rel = list_path(&p)) != NULL &&
+             (path = (char*)vb_malloc(d.prefix_len + strlen(rel) + 1)) != NULL;
         if (ok) {
             snprintf(path, d.prefix_len + strlen(rel) + 1, "%s%s", d.prefix, rel);
             /* stays in the folder after symlinks (SPEC §3.2); a regular file of its size */
@@ -583,8 +586,8 @@ static vb_result write_depfile(const vb_bake_job* job, const input_files* in, vb
 
 /* MESH_FILES: the value of VB_MESH_FILES_KEY, or NULL to store none */
 static vb_result write_output(const vb_bake_job* job, out_kind kind, const vb_flipbook_plan_t* plan,
-                              const vb_volume* vol, const float* tangents, const char* mesh_files,
-                              vb_bake_report* rep, vb_error* err)
+                              const vb_volume* vol, const float* tangents, const char* mesh_files, vb_bake_report* rep,
+                              vb_error* err)
 {
     char index_min[64], w2t[16 * 26 + 1], writer[128], inputs[20], values[VB_SET_COUNT][32];
     const char* generator = job->generator ? job->generator : "volbake " VB_VERSION_STRING;

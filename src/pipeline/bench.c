@@ -972,7 +972,8 @@ static vb_result table_startup(bench* b, vb_error* err)
  * stdout (the --json=mini report) to json_path; wall seconds and ru_maxrss (KB) out. */
 /* snprintf "%s%s%s" into out of cap bytes (paths of table 8) */
 __attribute__((noinline)) /* a path that does not fit is cut: the run then fails naming it */
-static void join3(char* out, size_t cap, const char* a, const char* b, const char* c)
+static void
+join3(char* out, size_t cap, const char* a, const char* b, const char* c)
 {
     snprintf(out, cap, "%s%s%s", a, b, c);
 }
@@ -1062,8 +1063,9 @@ static vb_result stage_bake(bench* b, const char* mesh, const char* grid, const 
 }
 
 __attribute__((noinline)) /* as join3 */
-static void stage_row(bench* b, const char* scene, const char* out, const char* stage, double t, double floor_s,
-                      const char* floor_is, double bound)
+static void
+stage_row(bench* b, const char* scene, const char* out, const char* stage, double t, double floor_s,
+          const char* floor_is, double bound)
 {
     const double ratio = floor_s > 0 ? t / floor_s : 0;
     char verdict[32] = "";
@@ -1233,8 +1235,9 @@ static vb_result table_stages(bench* b, vb_error* err)
             const double rss_ratio = bound_mb > 0 ? sr.rss_mb / bound_mb : 0;
             const int ok = rss_ratio <= 1.5;
             ok ? b->pass++ : b->miss++;
-            vb_sb_printf(&b->md, "| %s | %s | peak RSS | %.1f MB | %.1f MB | grid + output bytes | %.2fx | <= 1.5x %s |\n",
-                         nm, ext, sr.rss_mb, bound_mb, rss_ratio, ok ? "PASS" : "MISS");
+            vb_sb_printf(&b->md,
+                         "| %s | %s | peak RSS | %.1f MB | %.1f MB | grid + output bytes | %.2fx | <= 1.5x %s |\n", nm,
+                         ext, sr.rss_mb, bound_mb, rss_ratio, ok ? "PASS" : "MISS");
             char name[160];
             join3(name, sizeof(name), nm, "_", ext);
             csv_row(b, "stages", name, "peak_rss_mb", sr.rss_mb);

@@ -610,6 +610,6 @@ void vb_encode_split_reason(const vb_chart_zones* z, char* buf, size_t size)
             n += snprintf(buf + n, size - (size_t)n, ", %s = %.4g%s", a ? "v" : "u", z->first_cut[a],
                           z->cuts[a] > 1 ? " and more" : "");
     if (z->seams_narrow && n > 0 && (size_t)n < size)
-        snprintf(buf + n, size - (size_t)n, "; %u seam edge%s within 2 grid texels' uv of the cut",
-                 z->seams_narrow, z->seams_narrow == 1 ? "" : "s");
+        snprintf(buf + n, size - (size_t)n, "; %u seam edge%s within 2 grid texels' uv of the cut", z->seams_narrow,
+                 z->seams_narrow == 1 ? "" : "s");
 }

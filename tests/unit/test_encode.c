@@ -491,8 +491,8 @@ static void zone_plan_resolution_independent(void** state)
                 vb_chart_zones cz;
                 assert_int_equal(vb_encode_zone_plan(&ch, 1.0 / (double)(1 << r), &cz, NULL), VB_OK);
                 if (cz.zones != cases[k].zones)
-                    fail_msg("jump %g texels, voxel 1/%d: %u zones, want %u", cases[k].jump_texels, 1 << r,
-                             cz.zones, cases[k].zones);
+                    fail_msg("jump %g texels, voxel 1/%d: %u zones, want %u", cases[k].jump_texels, 1 << r, cz.zones,
+                             cases[k].zones);
                 assert_int_equal(cz.cuts[1], 0);
                 if (cases[k].zones > 1) {
                     assert_true(cz.first_cut[0] > 0.1 && cz.first_cut[0] < 0.1 + j); /* between the sides */
@@ -515,10 +515,10 @@ static void uv_rule_names(void** state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(charts_join_split_mirror),        cmocka_unit_test(charts_self_seam),
-        cmocka_unit_test(charts_noisy_seam_welded),        cmocka_unit_test(charts_weld_noise_joins),
-        cmocka_unit_test(encode_linear_field_exact),       cmocka_unit_test(encode_torus_against_analytic),
-        cmocka_unit_test(encode_blob_mirrored_handedness), cmocka_unit_test(uv_rule_names),
+        cmocka_unit_test(charts_join_split_mirror),         cmocka_unit_test(charts_self_seam),
+        cmocka_unit_test(charts_noisy_seam_welded),         cmocka_unit_test(charts_weld_noise_joins),
+        cmocka_unit_test(encode_linear_field_exact),        cmocka_unit_test(encode_torus_against_analytic),
+        cmocka_unit_test(encode_blob_mirrored_handedness),  cmocka_unit_test(uv_rule_names),
         cmocka_unit_test(zone_plan_resolution_independent),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

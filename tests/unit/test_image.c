@@ -240,8 +240,8 @@ static void bench_png(void** state)
     }
     qsort(t_png, (size_t)k, sizeof(double), cmp_double);
     qsort(t_oiio, (size_t)k, sizeof(double), cmp_double);
-    printf("2048^2 RGB8 PNG (%lld bytes), median of %d (thread CPU): libpng %.1f ms, OpenImageIO %.1f ms\n", (long long)st.st_size,
-           k, t_png[k / 2] * 1e3, t_oiio[k / 2] * 1e3);
+    printf("2048^2 RGB8 PNG (%lld bytes), median of %d (thread CPU): libpng %.1f ms, OpenImageIO %.1f ms\n",
+           (long long)st.st_size, k, t_png[k / 2] * 1e3, t_oiio[k / 2] * 1e3);
     free(px);
     remove(path);
 }
