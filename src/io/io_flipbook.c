@@ -33,7 +33,6 @@
 
 #pragma weak vb_image_write_oiio
 
-#define PNG_MAX_SIDE 0x7fffffffu /* PNG spec: width and height are 31-bit */
 #define EXR_MAX_SIDE 0x7fffffffu /* EXR: the data window is int32 */
 #define ENGINE_MAX_IMAGE 16384u  /* Unity's and Unreal's largest 2D texture, Godot's GPU limit */
 #define UNITY_MAX_3D 2048u
@@ -130,7 +129,7 @@ vb_result vb_flipbook_plan(const char* path, const uint32_t dims[3], vb_format f
     out->width = (uint64_t)out->cols * dims[0];
     out->height = (uint64_t)out->rows * dims[1];
     uint64_t max_side = out->kind == VB_FLIPBOOK_EXR   ? EXR_MAX_SIDE
-                        : out->kind == VB_FLIPBOOK_PNG ? PNG_MAX_SIDE
+                        : out->kind == VB_FLIPBOOK_PNG ? VB_PNG_MAX_SIDE
                                                        : 0x7fffffffu;
     if (out->width > max_side || out->height > max_side || depth > 0xffffffffu)
         return vb_error_set(err, VB_E_LIMIT,
@@ -303,92 +302,6 @@ static uint8_t* build_pixels(const vb_flipbook_plan_t* p, const vb_texture* tex,
     }
     *bpp_out = bpp;
     return img;
-}
-
-/* ------------------------------------------------------------------ PNG (libpng) */
-
-typedef struct png_sink {
-    uint8_t* data;
-    size_t size, capacity;
-    int nomem;
-    char msg[200];
-} png_sink;
-
-static void sink_write(png_structp png, png_bytep bytes, png_size_t n)
-{
-    png_sink* s = (png_sink*)png_get_io_ptr(png);
-    if (s->size + n > s->capacity) {
-        size_t cap = s->capacity ? s->capacity : 65536;
-        while (cap < s->size + n)
-            cap *= 2;
-        uint8_t* d = (uint8_t*)vb_realloc(s->data, s->capacity, cap);
-        if (!d) {
-            s->nomem = 1;
-            png_error(png, "out of memory");
-        }
-        s->data = d;
-        s->capacity = cap;
-    }
-    memcpy(s->data + s->size, bytes, n);
-    s->size += n;
-}
-
-static void sink_flush(png_structp png) { (void)png; }
-
-static void on_error(png_structp png, png_const_charp msg)
-{
-    png_sink* s = (png_sink*)png_get_error_ptr(png);
-    snprintf(s->msg, sizeof(s->msg), "%s", msg);
-    png_longjmp(png, 1);
-}
-
-static void on_warning(png_structp png, png_const_charp msg)
-{
-    (void)png;
-    (void)msg;
-}
-
-vb_result vb_png_write_rgba(const char* path, uint32_t width, uint32_t height, int bits, const void* pixels,
-                            uint8_t** data, size_t* size, vb_error* err)
-{
-    *data = NULL, *size = 0;
-    png_sink sink;
-    memset(&sink, 0, sizeof(sink));
-    png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &sink, on_error, on_warning);
-    png_infop info = png ? png_create_info_struct(png) : NULL;
-    if (!png || !info) {
-        png_destroy_write_struct(&png, NULL);
-        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", path);
-    }
-    if (setjmp(png_jmpbuf(png))) {
-        png_destroy_write_struct(&png, &info);
-        vb_free(sink.data);
-        if (sink.nomem)
-            return vb_error_set(err, VB_E_NOMEM, "%s: out of memory encoding the PNG", path);
-        return vb_error_set(err, VB_E_IO, "%s: libpng: %s", path, sink.msg);
-    }
-    png_set_write_fn(png, &sink, sink_write, sink_flush);
-    png_set_user_limits(png, PNG_MAX_SIDE, PNG_MAX_SIDE); /* libpng's default stops at 10^6 */
-    png_set_IHDR(png, info, width, height, bits, PNG_COLOR_TYPE_RGB_ALPHA, PNG_INTERLACE_NONE,
-                 PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-    /* fixed settings, so the bytes do not depend on library defaults changing; no gAMA,
-     * sRGB or iCCP chunk: the samples are data, not colours (every engine reads them
-     * linear once sRGB is off) */
-    png_set_compression_level(png, 6);
-    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_UP);
-    png_write_info(png, info);
-    const uint16_t one = 1;
-    uint8_t little;
-    memcpy(&little, &one, 1);
-    if (bits == 16 && little)
-        png_set_swap(png); /* the rows hold host-order (little-endian) samples */
-    const size_t row = (size_t)width * (bits == 16 ? 8 : 4);
-    for (uint32_t y = 0; y < height; ++y)
-        png_write_row(png, (png_const_bytep)pixels + (size_t)y * row);
-    png_write_end(png, NULL);
-    png_destroy_write_struct(&png, &info);
-    *data = sink.data, *size = sink.size;
-    return VB_OK;
 }
 
 /* ------------------------------------------------------------------ sidecar */
@@ -699,13 +612,19 @@ static void on_read_error(png_structp png, png_const_charp msg)
 
 /* The PNG's RGBA rows into pixels (width * height * 4 samples, 16 bits in host order); the
  * image must be the sidecar's: its size, RGBA, `bits`, not interlaced. */
+static void on_read_warning(png_structp png, png_const_charp msg)
+{
+    (void)png;
+    (void)msg;
+}
+
 static vb_result png_read_rgba(const char* path, const uint8_t* data, size_t size, uint32_t width, uint32_t height,
                                int bits, uint8_t* pixels, vb_error* err)
 {
     png_source src;
     memset(&src, 0, sizeof(src));
     src.data = data, src.size = size;
-    png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &src, on_read_error, on_warning);
+    png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &src, on_read_error, on_read_warning);
     png_infop info = png ? png_create_info_struct(png) : NULL;
     if (!png || !info) {
         png_destroy_read_struct(&png, NULL, NULL);

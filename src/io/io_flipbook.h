@@ -64,10 +64,8 @@ void vb_flipbook_sidecar_path(const char* path, char* buf, size_t buf_size);
 vb_result vb_flipbook_write(const char* path, const vb_flipbook_plan_t* plan, const vb_texture* tex, const vb_kv* kv,
                             size_t kv_count, vb_error* err);
 
-/* The image writers (src/io/io_flipbook.c, io_flipbook_exr.c): RGBA, rows top to bottom.
- * 8/16 bits: unsigned samples (16: host order); EXR half: 16-bit half bits; 32: floats. */
-vb_result vb_png_write_rgba(const char* path, uint32_t width, uint32_t height, int bits, const void* pixels,
-                            uint8_t** data, size_t* size, vb_error* err);
+/* The image writers (io_png.c's vb_png_write_rgba, io_flipbook_exr.c): RGBA, rows top to
+ * bottom.  8/16 bits: unsigned samples (16: host order); EXR half: 16-bit half bits; 32: floats. */
 vb_result vb_exr_write_rgba(const char* path, uint32_t width, uint32_t height, int bits, const void* pixels,
                             uint8_t** data, size_t* size, vb_error* err);
 

@@ -111,6 +111,12 @@ vb_result vb_vdb_bench_gradient(const float* u, int n, int repeats, double* medi
 vb_result vb_vdb_bench_read_write(const char* path, const char* out_path, double* read_s, double* write_s,
                                   vb_error* err);
 
+/* PNG (io_png.c): the spec's 31-bit sides; an 8 or 16-bit RGBA image (rows top to bottom,
+ * 16-bit samples in host order) encoded into *data (vb_free it): the flipbook writer. */
+#define VB_PNG_MAX_SIDE 0x7fffffffu
+vb_result vb_png_write_rgba(const char* path, uint32_t width, uint32_t height, int bits, const void* pixels,
+                            uint8_t** data, size_t* size, vb_error* err);
+
 #ifdef __cplusplus
 }
 #endif

@@ -1,8 +1,10 @@
 /* This file is part of volbake; see vb.h for version/license details */
-/* 8-bit RGB PNG writer (libpng).  The image is encoded in memory and then written
- * atomically; no tIME or other run-dependent chunk, so the bytes depend only on the
- * pixels (and the zlib build). */
+/* The PNG writers (libpng): 8-bit RGB (synth's normal map, eval's heatmap) and 8/16-bit
+ * RGBA (flipbooks, io_flipbook.c).  The image is encoded in memory, then written
+ * atomically; no tIME or other run-dependent chunk, so the bytes depend only on the pixels
+ * (and the zlib build). */
 #include "../vb.h"
+#include "io_internal.h"
 
 #include <png.h>
 #include <setjmp.h>
@@ -64,10 +66,16 @@ static void on_free(png_structp png, png_voidp p)
     vb_free(p);
 }
 
-vb_result vb_png_write_rgb8(const char* path, uint32_t width, uint32_t height, const uint8_t* rgb, vb_error* err)
+/* Fixed settings per writer, so the bytes do not depend on library defaults changing. */
+typedef struct png_layout {
+    int color_type, bits, level, filters;
+    size_t row_bytes;
+} png_layout;
+
+static vb_result png_encode(const char* path, uint32_t width, uint32_t height, const png_layout* lay,
+                            const void* pixels, uint8_t** data, size_t* size, vb_error* err)
 {
-    if (width == 0 || height == 0 || width > 0x7fffffffu / 3 || height > 0x7fffffffu || !rgb)
-        return vb_error_set(err, VB_E_USAGE, "%s: bad image size %ux%u", path, width, height);
+    *data = NULL, *size = 0;
     png_sink sink;
     memset(&sink, 0, sizeof(sink));
     png_structp png =
@@ -86,17 +94,44 @@ vb_result vb_png_write_rgb8(const char* path, uint32_t width, uint32_t height, c
         return vb_error_set(err, VB_E_IO, "%s: libpng: %s", path, sink.msg);
     }
     png_set_write_fn(png, &sink, sink_write, sink_flush);
-    png_set_IHDR(png, info, width, height, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
+    png_set_user_limits(png, VB_PNG_MAX_SIDE, VB_PNG_MAX_SIDE); /* libpng's default stops at 10^6 */
+    png_set_IHDR(png, info, width, height, lay->bits, lay->color_type, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
                  PNG_FILTER_TYPE_DEFAULT);
-    /* fixed settings, so the bytes do not depend on library defaults changing */
-    png_set_compression_level(png, 9);
-    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_ALL_FILTERS);
+    /* no gAMA, sRGB or iCCP chunk: the samples are data, not colours */
+    png_set_compression_level(png, lay->level);
+    png_set_filter(png, PNG_FILTER_TYPE_BASE, lay->filters);
     png_write_info(png, info);
+    const uint16_t one = 1;
+    uint8_t little;
+    memcpy(&little, &one, 1);
+    if (lay->bits == 16 && little)
+        png_set_swap(png); /* the rows hold host-order (little-endian) samples */
     for (uint32_t y = 0; y < height; ++y)
-        png_write_row(png, rgb + (size_t)y * width * 3);
+        png_write_row(png, (png_const_bytep)pixels + (size_t)y * lay->row_bytes);
     png_write_end(png, NULL);
     png_destroy_write_struct(&png, &info);
-    vb_result r = vb_file_write_atomic(path, sink.data, sink.size, err);
-    vb_free(sink.data);
+    *data = sink.data, *size = sink.size;
+    return VB_OK;
+}
+
+vb_result vb_png_write_rgb8(const char* path, uint32_t width, uint32_t height, const uint8_t* rgb, vb_error* err)
+{
+    if (width == 0 || height == 0 || width > 0x7fffffffu / 3 || height > 0x7fffffffu || !rgb)
+        return vb_error_set(err, VB_E_USAGE, "%s: bad image size %ux%u", path, width, height);
+    png_layout lay = {PNG_COLOR_TYPE_RGB, 8, 9, PNG_ALL_FILTERS, (size_t)width * 3};
+    uint8_t* data;
+    size_t size;
+    vb_result r = png_encode(path, width, height, &lay, rgb, &data, &size, err);
+    if (r == VB_OK)
+        r = vb_file_write_atomic(path, data, size, err);
+    vb_free(data);
     return r;
+}
+
+/* Flipbooks: level 6 and the Up filter (rows of tiles repeat their neighbours above). */
+vb_result vb_png_write_rgba(const char* path, uint32_t width, uint32_t height, int bits, const void* pixels,
+                            uint8_t** data, size_t* size, vb_error* err)
+{
+    png_layout lay = {PNG_COLOR_TYPE_RGB_ALPHA, bits, 6, PNG_FILTER_UP, (size_t)width * (bits == 16 ? 8 : 4)};
+    return png_encode(path, width, height, &lay, pixels, data, size, err);
 }
