@@ -809,7 +809,11 @@ static void kernels_bit_identical(void** state)
         g_step = c % 3 == 2 ? 0.02 : 0.0;
         vb_volume* vol = make_volume(&xf, n, step_eval, &g_field, c % 5 == 4 ? NULL : smooth_zone);
         if (c % 4 != 0)
-            set_normals(vol, c % 8 == 7 ? 2.0 : 1.0);
+#ifdef LIB_NDEBUG
+            set_normals(vol, c % 8 == 7 ? 2.0 : 1.0); /* outside the contract: release builds only */
+#else
+            set_normals(vol, 1.0); /* debug builds assert the contract (unit normals) */
+#endif
         for (size_t bi = 0; bi < vb_volume_brick_count(vol); ++bi) { /* holes, inactive texels, no normal */
             vb_brick* b = vb_volume_brick(vol, bi);
             for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
