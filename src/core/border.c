@@ -44,6 +44,8 @@ typedef struct side_ctx {
     const int32_t* tri_zone;
     const float* tangents; /* the bake's, 4 a texel slot: which zones are one chart */
     float* side;
+    float* height;      /* NULL, or per texel slot: signed height over its own sheet */
+    const double* nrm;  /* per triangle: its unit normal in index space, shading side */
 } side_ctx;
 
 #define COMPAT_MAX 8
@@ -118,6 +120,22 @@ static double dist2_to(const double p[3], const double* ix, const uint32_t* idx)
     return d2;
 }
 
+/* the signed distance from p to the plane of triangle t, along its shading-side normal */
+static double plane_height(const side_ctx* ctx, uint32_t t, const double p[3])
+{
+    const double* a = &ctx->ix[3 * (size_t)ctx->mesh->indices[3 * (size_t)t]];
+    const double* nn = &ctx->nrm[3 * (size_t)t];
+    return (p[0] - a[0]) * nn[0] + (p[1] - a[1]) * nn[1] + (p[2] - a[2]) * nn[2];
+}
+
+static void put_height(const side_ctx* ctx, size_t slot, uint32_t t, const double p[3])
+{
+    if (!ctx->height)
+        return;
+    double h = plane_height(ctx, t, p);
+    ctx->height[slot] = (float)fmax(-VB_HEIGHT_MAX, fmin(VB_HEIGHT_MAX, h));
+}
+
 /* pass 1: every active texel's closest triangle (ties: the first in mesh order) */
 static void closest_brick(void* p, size_t bi, int thread)
 {
@@ -163,6 +181,11 @@ static void side_brick(void* p, size_t bi, int thread)
     }
     for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
         float* out = &ctx->side[VB_BRICK_TEXELS * bi + (size_t)s];
+        uint32_t ct = ctx->closest[VB_BRICK_TEXELS * bi + (size_t)s];
+        if (ct && ctx->height) { /* the closest sheet; a mixed brick's own chart's below */
+            double pt[3] = {b->origin[0] + (s & 7), b->origin[1] + ((s >> 3) & 7), b->origin[2] + (s >> 6)};
+            put_height(ctx, VB_BRICK_TEXELS * bi + (size_t)s, ct - 1, pt);
+        }
         if (!mixed) {
             *out = b->zone[s] == only || !only || !VB_ACTIVE_GET(b, s) ? (float)VB_SIDE_MAX : 0.0f;
             continue;
@@ -173,6 +196,7 @@ static void side_brick(void* p, size_t bi, int thread)
             continue;
         double pt[3] = {b->origin[0] + (s & 7), b->origin[1] + ((s >> 3) & 7), b->origin[2] + (s >> 6)};
         double own = INFINITY, other = INFINITY;
+        uint32_t own_t = UINT32_MAX;
         int32_t compat[COMPAT_MAX];
         int nc = compat_zones(ctx, b, bi, s, compat);
         for (uint32_t i = 0; i < ctx->bins->count[bi]; ++i) {
@@ -185,12 +209,16 @@ static void side_brick(void* p, size_t bi, int thread)
                 continue;
             double d2 = dist2_to(pt, ctx->ix, &ctx->mesh->indices[3 * (size_t)t]);
             if (mine) {
-                if (d2 < own)
+                if (d2 < own) {
                     own = d2;
+                    own_t = t;
+                }
             } else if (d2 < other) {
                 other = d2;
             }
         }
+        if (own_t != UINT32_MAX)
+            put_height(ctx, VB_BRICK_TEXELS * bi + (size_t)s, own_t, pt);
         if (isinf(other))
             continue; /* no other chart within reach: deep inside */
         if (isinf(own)) {
@@ -282,11 +310,14 @@ static int near_brick(const vb_brick* b, const void* user)
 }
 
 vb_result vb_border_sides(vb_volume* vol, const vb_mesh* mesh, const float* tangents, int all_primitives, int threads,
-                          float* side, vb_error* err)
+                          float* side, float* height, vb_error* err)
 {
     size_t nb = vb_volume_brick_count(vol);
-    for (size_t i = 0; i < nb * VB_BRICK_TEXELS; ++i)
+    for (size_t i = 0; i < nb * VB_BRICK_TEXELS; ++i) {
         side[i] = (float)VB_SIDE_MAX;
+        if (height)
+            height[i] = 0.0f;
+    }
     vb_affine w2i;
     if (!vb_affine_invert(vb_volume_transform(vol), &w2i))
         return VB_OK; /* a singular transform: the bake refused it earlier */
@@ -296,8 +327,9 @@ vb_result vb_border_sides(vb_volume* vol, const vb_mesh* mesh, const float* tang
     int32_t* tri_zone = (int32_t*)vb_calloc((size_t)mesh->triangle_count + 1, sizeof(int32_t));
     uint32_t* votes = (uint32_t*)vb_calloc((size_t)mesh->triangle_count + 1, sizeof(uint32_t));
     double* box = (double*)vb_calloc(6 * (size_t)mesh->triangle_count + 1, sizeof(double));
+    double* nrm = (double*)vb_calloc(3 * (size_t)mesh->triangle_count + 1, sizeof(double));
     uint32_t* closest = (uint32_t*)vb_malloc((nb * VB_BRICK_TEXELS + 1) * sizeof(uint32_t));
-    if (!vb__tri_bins_init(&bn, nb) || !ix || !tri_zone || !votes || !box || !closest) {
+    if (!vb__tri_bins_init(&bn, nb) || !ix || !tri_zone || !votes || !box || !nrm || !closest) {
         r = vb_error_set(err, VB_E_NOMEM, "out of memory for the seam sides");
         goto done;
     }
@@ -305,6 +337,11 @@ vb_result vb_border_sides(vb_volume* vol, const vb_mesh* mesh, const float* tang
         double w[3] = {mesh->positions[3 * v], mesh->positions[3 * v + 1], mesh->positions[3 * v + 2]};
         vb_affine_apply(&w2i, w, &ix[3 * v]);
     }
+    /* det(A) of world -> index: (A e1) x (A e2) = det(A) A^-T (e1 x e2), so an index-space
+     * cross product points to the world normal's side (as the fetch's A^-T n) times sign(det) */
+    const double* A = w2i.a;
+    double det = A[0] * (A[4] * A[8] - A[5] * A[7]) - A[1] * (A[3] * A[8] - A[5] * A[6]) +
+                 A[2] * (A[3] * A[7] - A[4] * A[6]);
     /* bin every used triangle to the bricks within 2 texels of its box */
     for (size_t pi = 0; pi < mesh->primitive_count; ++pi) {
         const vb_primitive* pr = &mesh->primitives[pi];
@@ -334,6 +371,21 @@ vb_result vb_border_sides(vb_volume* vol, const vb_mesh* mesh, const float* tang
             double xl = sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
             if (!ok || !(xl > 0.0) || !isfinite(xl))
                 continue; /* degenerate (as for the shading normals), or past double's range */
+            /* its normal on the side of its vertex normals (the shading side) */
+            double ns = 0.0, fw[3], ew1[3], ew2[3];
+            for (int c = 0; c < 3; ++c) {
+                ew1[c] = (double)mesh->positions[3 * (size_t)idx[1] + c] - mesh->positions[3 * (size_t)idx[0] + c];
+                ew2[c] = (double)mesh->positions[3 * (size_t)idx[2] + c] - mesh->positions[3 * (size_t)idx[0] + c];
+            }
+            fw[0] = ew1[1] * ew2[2] - ew1[2] * ew2[1];
+            fw[1] = ew1[2] * ew2[0] - ew1[0] * ew2[2];
+            fw[2] = ew1[0] * ew2[1] - ew1[1] * ew2[0];
+            for (int k = 0; k < 3; ++k)
+                for (int c = 0; c < 3; ++c)
+                    ns += fw[c] * (double)mesh->normals[3 * (size_t)idx[k] + c];
+            double sg = (ns < 0.0) != (det < 0.0) ? -1.0 : 1.0;
+            for (int c = 0; c < 3; ++c)
+                nrm[3 * (size_t)t + c] = sg * x[c] / xl;
             /* the bricks whose origin lies in [floor8(lo), hi]: walked when there are fewer
              * such positions than bricks, else every brick is tested (a huge triangle) */
             int64_t blo[3], bhi[3];
@@ -350,7 +402,7 @@ vb_result vb_border_sides(vb_volume* vol, const vb_mesh* mesh, const float* tang
             }
         }
     }
-    side_ctx ctx = {vol, mesh, ix, box, &bn, closest, tri_zone, tangents, side};
+    side_ctx ctx = {vol, mesh, ix, box, &bn, closest, tri_zone, tangents, side, height, nrm};
     vb_parallel_for(nb, threads, closest_brick, &ctx);
     /* a triangle's zone: the majority (Boyer-Moore, in texel order) of its closest texels */
     for (size_t bi = 0; bi < nb; ++bi) {
@@ -379,6 +431,7 @@ done:
     vb_free(tri_zone);
     vb_free(votes);
     vb_free(box);
+    vb_free(nrm);
     vb_free(closest);
     return r;
 }
@@ -387,4 +440,14 @@ float vb_side_to_w_magnitude(float side)
 {
     float x = side > 0.0f ? (side < (float)VB_SIDE_MAX ? side : (float)VB_SIDE_MAX) : 0.0f;
     return 0.5f + 0.5f * x / (float)VB_SIDE_MAX;
+}
+
+float vb_side_height_to_w_magnitude(float side, float height)
+{
+    const long smax = (1L << (10 - VB_HEIGHT_BITS)) - 1, hmax = (1L << VB_HEIGHT_BITS) - 1;
+    float x = side > 0.0f ? (side < (float)VB_SIDE_MAX ? side : (float)VB_SIDE_MAX) : 0.0f;
+    long sc = lrint((double)x * (double)smax / VB_SIDE_MAX);
+    double h = height > -VB_HEIGHT_MAX ? (height < VB_HEIGHT_MAX ? height : VB_HEIGHT_MAX) : -VB_HEIGHT_MAX;
+    long hc = lrint((h + VB_HEIGHT_MAX) * (double)hmax / (2.0 * VB_HEIGHT_MAX));
+    return 0.5f + (float)((sc << VB_HEIGHT_BITS) + hc) / 2048.0f;
 }

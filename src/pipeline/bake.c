@@ -855,9 +855,18 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
             r = vb_error_set(err, VB_E_NOMEM, "%s: out of memory for %zu seam sides", job->grid_path, nt);
             goto done;
         }
-        r = vb_border_sides(vol, mesh, tangents, job->active.all_primitives, job->bake.threads, side, err);
+        /* rgba16f and rgba32f also carry each texel's height over its own sheet (border.h) */
+        float* height = NULL;
+        if (packing != VB_FORMAT_RGBA8 && !(height = (float*)vb_malloc((nt + 1) * sizeof(float)))) {
+            vb_free(side);
+            r = vb_error_set(err, VB_E_NOMEM, "%s: out of memory for %zu seam heights", job->grid_path, nt);
+            goto done;
+        }
+        r = vb_border_sides(vol, mesh, tangents, job->active.all_primitives, job->bake.threads, side, height, err);
         for (size_t i = 0; r == VB_OK && i < nt; ++i)
-            tangents[4 * i + 3] *= vb_side_to_w_magnitude(side[i]);
+            tangents[4 * i + 3] *=
+                height ? vb_side_height_to_w_magnitude(side[i], height[i]) : vb_side_to_w_magnitude(side[i]);
+        vb_free(height);
         vb_free(side);
         if (r != VB_OK)
             goto done;

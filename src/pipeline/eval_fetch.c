@@ -15,7 +15,16 @@
 #define VERTEX_NUDGE_VOXELS 1e-4
 /* the coherent fetch: corners whose tangents are within 30 degrees are of one chart */
 #define COHERENT_COS 0.8660254037844386
-#define COHERENT_SIDE_MAX 2.0 /* texels: VB_SIDE_MAX of src/core/border.h */
+#define COHERENT_SIDE_MAX 2.0   /* texels: VB_SIDE_MAX of src/core/border.h */
+/* the height and side codes of rgba16f / rgba32f (src/core/border.h) */
+#define COHERENT_HEIGHT_MAX 2.0 /* texels: VB_HEIGHT_MAX */
+#define COHERENT_HEIGHT_BITS 5  /* VB_HEIGHT_BITS */
+#define COHERENT_HEIGHT_CODES 31
+#define COHERENT_SIDE_CODES 31.0
+#define COHERENT_HEIGHT_STEP (2.0 * COHERENT_HEIGHT_MAX / COHERENT_HEIGHT_CODES) /* 0.129 texel */
+/* A corner whose own plane misses the fragment by more than this is on another plane:
+ * half a height step (the quantization's bound) plus 0.01 texel for float rounding */
+#define COHERENT_SHEET_TOL (0.5 * COHERENT_HEIGHT_STEP + 0.01)
 
 /* t made orthogonal to the unit normal n and normalized; 0 when undefined (zero, NaN,
  * or along n), as the bake's degenerate test (SPEC §4). */
@@ -138,11 +147,20 @@ static int reference(const eval_ctx* c, const uint32_t* idx, const double b[3], 
 /* The seam side a texel's |w| carries (src/core/border.c): |w| in [0.5, 1] is 0..2 texels
  * inside its chart, measured across the chart border.  A w of exactly +-1 (rgb10a2,
  * rgba8u, textures baked before the side existed, the seed's options) reads as 2
- * everywhere, and the choice below is then the largest trilinear weight. */
-static double coherent_side(float w)
+ * everywhere, and the choice below is then the largest trilinear weight.  With heights
+ * (rgba16f, rgba32f), |w| = 0.5 + (16 sc + hc) / 2048: the side sc / 32 (63: far, 2) and
+ * the height hc * 4 / 15 - 2 texels (src/core/border.h); *height is NAN when unknown. */
+static double coherent_side(float w, int heights, double* height)
 {
     double m = fabs((double)w);
     m = m > 1.0 ? 1.0 : (m < 0.5 ? 0.5 : m);
+    *height = NAN;
+    if (heights && m < 1.0) {
+        int code = (int)lrint((m - 0.5) * 2048.0);
+        int sc = code >> COHERENT_HEIGHT_BITS, hc = code & COHERENT_HEIGHT_CODES;
+        *height = hc * COHERENT_HEIGHT_STEP - COHERENT_HEIGHT_MAX;
+        return sc * COHERENT_SIDE_MAX / COHERENT_SIDE_CODES;
+    }
     return (m - 0.5) * 2.0 * COHERENT_SIDE_MAX;
 }
 
@@ -160,15 +178,22 @@ static double coherent_side(float w)
  * renormalized, is the result.  In a chart's interior every corner is in every cluster:
  * the result is the plain trilinear fetch.  Returns 0 when no corner has a tangent off
  * the normal. */
-static int coherent_fetch(const float corner[8][4], const double wt[8], const double n[3], double out[4])
+static int coherent_fetch(const float corner[8][4], const double wt[8], const double n[3], int heights,
+                          const double dk[8][3], const double nu[3], double out[4])
 {
-    double p[8][3], side[8];
-    int ok[8];
+    double p[8][3], side[8], h[8];
+    int ok[8], same_sheet = 0;
     for (int k = 0; k < 8; ++k) {
         double t[3] = {corner[k][0], corner[k][1], corner[k][2]};
         ok[k] = corner[k][3] != 0.0f && orthonormalize(t, n, p[k]);
-        side[k] = coherent_side(corner[k][3]);
+        side[k] = coherent_side(corner[k][3], heights, &h[k]);
+        /* another sheet: the corner's own surface is not the fragment's plane */
+        if (ok[k] && !isnan(h[k]) && fabs(dot3(dk[k], nu) - h[k]) > COHERENT_SHEET_TOL)
+            ok[k] = 2;
+        same_sheet |= ok[k] == 1;
     }
+    for (int k = 0; k < 8; ++k) /* all on other sheets: the test says nothing, keep them all */
+        ok[k] = same_sheet ? ok[k] == 1 : ok[k] != 0;
     int best = -1;
     double best_w = -INFINITY;
     unsigned best_set = 0;
@@ -261,7 +286,7 @@ void vb__eval_point(const eval_ctx* c, uint32_t tri, const double b[3], int vert
         i0[r] = (int64_t)fl;
         f[r] = x - fl;
     }
-    double acc[4] = {0, 0, 0, 0}, corner_w[8];
+    double acc[4] = {0, 0, 0, 0}, corner_w[8], corner_d[8][3];
     float corner_t[8][4];
     int any = 0;
     for (int k = 0; k < 8; ++k) {
@@ -272,6 +297,9 @@ void vb__eval_point(const eval_ctx* c, uint32_t tri, const double b[3], int vert
         float* t = corner_t[k];
         vb_unpack_texel(tex->format, texel_at(tex, c->bytes, x, y, z), t);
         corner_w[k] = wt;
+        corner_d[k][0] = (double)(x - i0[0]) - f[0]; /* the corner's centre - p, index units */
+        corner_d[k][1] = (double)(y - i0[1]) - f[1];
+        corner_d[k][2] = (double)(z - i0[2]) - f[2];
         any |= t[3] != 0.0f;
         for (int a = 0; a < 4; ++a)
             acc[a] += wt * (double)t[a];
@@ -337,9 +365,33 @@ void vb__eval_point(const eval_ctx* c, uint32_t tri, const double b[3], int vert
         }
     }
 
-    /* ---- coherent: the README's seam-aware fetch, from the same 8 texels */
+    /* ---- coherent: the README's seam-aware fetch, from the same 8 texels.  Its plane test
+     * uses the geometric normal (a shader's cross(dFdx(p), dFdy(p))), on the shading
+     * normal's side, as the bake's heights (src/core/border.c), in index units: nu = A^-T ng
+     * for A = diag(dims) M's linear part, by cofactors (A^-T = [a1 x a2 | a2 x a0 |
+     * a0 x a1] / det A; det's sign kept). */
+    double ax[3][3], cf[3][3], nu[3] = {0, 0, 0}, ng[3], e1[3], e2[3];
+    for (int a = 0; a < 3; ++a) {
+        e1[a] = P[1][a] - P[0][a];
+        e2[a] = P[2][a] - P[0][a];
+    }
+    cross3(e1, e2, ng);
+    if (dot3(ng, n) < 0.0)
+        for (int a = 0; a < 3; ++a)
+            ng[a] = -ng[a];
+    for (int j = 0; j < 3; ++j)
+        for (int r = 0; r < 3; ++r)
+            ax[j][r] = (double)tex->dims[r] * M[4 * j + r];
+    cross3(ax[1], ax[2], cf[0]);
+    cross3(ax[2], ax[0], cf[1]);
+    cross3(ax[0], ax[1], cf[2]);
+    double det = dot3(ax[0], cf[0]);
+    for (int j = 0; j < 3; ++j)
+        for (int r = 0; r < 3; ++r)
+            nu[r] += (det < 0.0 ? -ng[j] : ng[j]) * cf[j][r];
+    int heights = (tex->format == VB_FORMAT_RGBA16F || tex->format == VB_FORMAT_RGBA32F) && normalize3(nu);
     double ct[4];
-    if (coherent_fetch(corner_t, corner_w, n, ct) && orthonormalize(ct, n, t)) {
+    if (coherent_fetch(corner_t, corner_w, n, heights, corner_d, nu, ct) && orthonormalize(ct, n, t)) {
         if (!(o->flags & S_REF_UNDEF))
             o->coh_deg = vb__angle_deg(t, ref_t);
         if (sign_of(ct[3]) == ref_w)
