@@ -17,7 +17,9 @@
 // (rgb10a2: xyz = t * 0.5 + 0.5, A = 1/3 or 2/3, 0 empty; rgba8u: xyz = t * 0.5 + 0.5,
 // A = w * 0.5 + 0.5, 0.5 empty); those two carry no seam side: they decode to w = +-1,
 // s = 2 everywhere, and the group with the largest trilinear weight wins.  The other
-// packings decode to t and w (sign = handedness, |w| = 0.5 + s / 4, 0 = empty) as they are.
+// packings decode to t and w (sign = handedness, 0 = empty) as they are: rgba8 |w| =
+// 0.5 + s / 4; #define VOLBAKE_HEIGHTS for rgba16f and rgba32f, whose |w| also carries
+// each texel's height over its own plane (the plane test of shaders/volbake_tangent.glsl).
 //
 // Use (spatial shader; Godot's NORMAL/TANGENT/BINORMAL in fragment() are view space):
 //   shader_type spatial;
@@ -45,8 +47,22 @@ uniform mat4 volbake_world_to_texture;
 const float VOLBAKE_COHERENT_COS = 0.8660254; // cos(30 degrees)
 const float VOLBAKE_SIDE_MAX = 2.0;           // texels: |w| = 0.5 + 0.5 * s / VOLBAKE_SIDE_MAX
 
-float volbake_side(float w) {
-	return (clamp(abs(w), 0.5, 1.0) - 0.5) * 2.0 * VOLBAKE_SIDE_MAX;
+const float VOLBAKE_HEIGHT_MAX = 2.0;                        // texels: h in [-2, 2]
+const float VOLBAKE_HEIGHT_STEP = 2.0 * VOLBAKE_HEIGHT_MAX / 31.0; // 5 bits
+const float VOLBAKE_SHEET_TOL = 0.5 * VOLBAKE_HEIGHT_STEP + 0.01;  // texels
+const float VOLBAKE_NO_HEIGHT = 1e30;
+
+// (s, h): the seam side and the height (VOLBAKE_NO_HEIGHT: none) |w| carries
+vec2 volbake_side(float w) {
+	float m = clamp(abs(w), 0.5, 1.0);
+#ifdef VOLBAKE_HEIGHTS
+	if (m < 1.0) {
+		float code = floor((m - 0.5) * 2048.0 + 0.5);
+		float sc = floor(code / 32.0);
+		return vec2(sc * VOLBAKE_SIDE_MAX / 31.0, (code - 32.0 * sc) * VOLBAKE_HEIGHT_STEP - VOLBAKE_HEIGHT_MAX);
+	}
+#endif
+	return vec2((m - 0.5) * 2.0 * VOLBAKE_SIDE_MAX, VOLBAKE_NO_HEIGHT);
 }
 
 vec4 volbake_decode(vec4 s) {
@@ -69,9 +85,20 @@ vec4 volbake_decode(vec4 s) {
 }
 
 // Returns (t, w): t unit and orthogonal to n; w = 0 when no corner has a tangent.
-vec4 volbake_tangent(vec3 world_pos, vec3 n) {
+// ng: the geometric normal (any length and sign; 0 = no plane test).
+vec4 volbake_tangent_ng(vec3 world_pos, vec3 n, vec3 ng) {
 	ivec3 dims = textureSize(volbake_tangents, 0);
 	vec3 x = (volbake_world_to_texture * vec4(world_pos, 1.0)).xyz * vec3(dims) - 0.5; // texel centres
+	// ng in texel units: A^-T ng, A = the texel map's linear part, by cofactors (det's sign kept)
+	vec3 a0 = volbake_world_to_texture[0].xyz * vec3(dims);
+	vec3 a1 = volbake_world_to_texture[1].xyz * vec3(dims);
+	vec3 a2 = volbake_world_to_texture[2].xyz * vec3(dims);
+	vec3 c0 = cross(a1, a2);
+	vec3 g = dot(ng, n) < 0.0 ? -ng : ng;
+	vec3 nu = (g.x * c0 + g.y * cross(a2, a0) + g.z * cross(a0, a1)) * (dot(a0, c0) < 0.0 ? -1.0 : 1.0);
+	float nl = length(nu);
+	bool plane = nl > 0.0;
+	nu = plane ? nu / nl : vec3(0.0);
 	vec3 fl = floor(x);
 	vec3 f = x - fl;
 	ivec3 i0 = ivec3(fl);
@@ -80,6 +107,8 @@ vec4 volbake_tangent(vec3 world_pos, vec3 n) {
 	float wt[8];
 	float sd[8];
 	bool ok[8];
+	bool off[8];
+	bool on_plane = false;
 	for (int k = 0; k < 8; k++) {
 		ivec3 o = ivec3(k & 1, (k >> 1) & 1, k >> 2);
 		ivec3 q = clamp(i0 + o, ivec3(0), dims - 1); // clamp to edge
@@ -90,7 +119,13 @@ vec4 volbake_tangent(vec3 world_pos, vec3 n) {
 		float len = length(t);
 		ok[k] = c[k].w != 0.0 && len > 1e-6 * length(c[k].xyz);
 		p[k] = ok[k] ? t / len : vec3(0.0);
-		sd[k] = volbake_side(c[k].w);
+		vec2 sh = volbake_side(c[k].w);
+		sd[k] = sh.x;
+		off[k] = plane && sh.y != VOLBAKE_NO_HEIGHT && abs(dot(vec3(q) - x, nu) - sh.y) > VOLBAKE_SHEET_TOL;
+		on_plane = on_plane || (ok[k] && !off[k]);
+	}
+	for (int k = 0; k < 8; k++) { // every corner on another plane: the test says nothing
+		ok[k] = ok[k] && (!off[k] || !on_plane);
 	}
 	int best = -1;
 	float best_w = -1e30;
@@ -125,4 +160,10 @@ vec4 volbake_tangent(vec3 world_pos, vec3 n) {
 	acc = wsum > 0.0 ? acc / wsum : c[best];
 	vec3 t = acc.xyz - n * dot(n, acc.xyz);
 	return vec4(normalize(t), acc.w < 0.0 ? -1.0 : 1.0);
+}
+
+// The geometric normal from the screen-space derivatives of the world position
+// (call it from fragment()).
+vec4 volbake_tangent(vec3 world_pos, vec3 n) {
+	return volbake_tangent_ng(world_pos, n, cross(dFdx(world_pos), dFdy(world_pos)));
 }

@@ -14,26 +14,51 @@
 //     src/core/border.c); a group's score is sum(weight * s) over its corners minus the
 //     same over the other non-empty corners: the trilinear blend of the signed distance
 //     to the border, exact where the border is straight and the surface flat;
+//   - with VOLBAKE_HEIGHTS (rgba16f, rgba32f), |w| also carries each corner's height h
+//     over the plane of its own surface (src/core/border.h); a corner whose plane misses
+//     the fragment, |dot(corner - fragment, nu) - h| > half a height step + 0.01 texel
+//     (nu: the fragment's geometric normal in texel units), lies on another plane (another
+//     sheet, or across a crease) and is left out, unless every corner is: exact where the
+//     surfaces are flat, whatever the borders;
 //   - the group with the largest score wins (the first corner on a tie); its weighted
 //     mean, weights renormalized, is the tangent.
 // In a chart's interior every corner is in every group and the result is the plain
 // trilinear fetch.  A texture whose w is exactly +-1 (rgb10a2, older bakes, the seed's
 // options) has s = 2 everywhere: the group with the largest trilinear weight wins.
-// Cost: 8 texelFetch and 64 dot products a fragment.
+// Cost: 8 texelFetch and 64 dot products a fragment.  volbake_tangent takes the geometric
+// normal from dFdx/dFdy of the world position (fragment shaders only);
+// volbake_tangent_ng takes it from the caller (any stage, any sign).
 //
 // uTangents: the texture (any filtering; texelFetch ignores it); uWorldToTexture: the
 // KTX2 key volbake.worldToTexture (column-major) or the .raw JSON's world_to_texture.
 // Define VOLBAKE_RGB10A2 for the rgb10a2 packing (xyz = t * 0.5 + 0.5, A = 1/3 or 2/3,
 // 0 empty), VOLBAKE_RGBA8U for rgba8u (xyz = t * 0.5 + 0.5, A = w * 0.5 + 0.5, 0.5
-// empty); the other packings decode to t and w (sign = handedness, |w| = 0.5 + s / 4,
-// 0 = empty) as they are.
+// empty); the other packings decode to t and w (sign = handedness, 0 = empty) as they
+// are: rgba8 |w| = 0.5 + s / 4; with VOLBAKE_HEIGHTS (define it for rgba16f and rgba32f)
+// |w| = 0.5 + (32 sc + hc) / 2048, s = sc * 2 / 31, h = hc * 4 / 31 - 2 texels.  Without
+// the define an rgba16f/rgba32f texture reads as s = sc / 16 + hc / 512 (about the side
+// alone, no plane test).
 
 const float VOLBAKE_COHERENT_COS = 0.8660254; // cos(30 degrees)
 const float VOLBAKE_SIDE_MAX = 2.0;           // texels: |w| = 0.5 + 0.5 * s / VOLBAKE_SIDE_MAX
 
-float volbake_side(float w)
+const float VOLBAKE_HEIGHT_MAX = 2.0;                        // texels: h in [-2, 2]
+const float VOLBAKE_HEIGHT_STEP = 2.0 * VOLBAKE_HEIGHT_MAX / 31.0; // 5 bits
+const float VOLBAKE_SHEET_TOL = 0.5 * VOLBAKE_HEIGHT_STEP + 0.01;  // texels
+const float VOLBAKE_NO_HEIGHT = 1e30;
+
+// (s, h): the seam side and the height (VOLBAKE_NO_HEIGHT: none) |w| carries
+vec2 volbake_side(float w)
 {
-    return (clamp(abs(w), 0.5, 1.0) - 0.5) * 2.0 * VOLBAKE_SIDE_MAX;
+    float m = clamp(abs(w), 0.5, 1.0);
+#ifdef VOLBAKE_HEIGHTS
+    if (m < 1.0) {
+        float code = floor((m - 0.5) * 2048.0 + 0.5);
+        float sc = floor(code / 32.0);
+        return vec2(sc * VOLBAKE_SIDE_MAX / 31.0, (code - 32.0 * sc) * VOLBAKE_HEIGHT_STEP - VOLBAKE_HEIGHT_MAX);
+    }
+#endif
+    return vec2((m - 0.5) * 2.0 * VOLBAKE_SIDE_MAX, VOLBAKE_NO_HEIGHT);
 }
 
 vec4 volbake_decode(vec4 s)
@@ -53,10 +78,20 @@ vec4 volbake_decode(vec4 s)
 }
 
 // Returns (t, w): t unit and orthogonal to n; w = 0 when no corner has a tangent.
-vec4 volbake_tangent(sampler3D tangents, mat4 worldToTexture, vec3 worldPos, vec3 n)
+// ng: the geometric normal (any length and sign; 0 = no plane test).
+vec4 volbake_tangent_ng(sampler3D tangents, mat4 worldToTexture, vec3 worldPos, vec3 n, vec3 ng)
 {
     ivec3 dims = textureSize(tangents, 0);
     vec3 x = (worldToTexture * vec4(worldPos, 1.0)).xyz * vec3(dims) - 0.5; // texel centres
+    // ng in texel units: A^-T ng, A = the texel map's linear part, by cofactors (det's sign kept)
+    vec3 a0 = worldToTexture[0].xyz * vec3(dims), a1 = worldToTexture[1].xyz * vec3(dims);
+    vec3 a2 = worldToTexture[2].xyz * vec3(dims);
+    vec3 c0 = cross(a1, a2);
+    ng = dot(ng, n) < 0.0 ? -ng : ng;
+    vec3 nu = (ng.x * c0 + ng.y * cross(a2, a0) + ng.z * cross(a0, a1)) * (dot(a0, c0) < 0.0 ? -1.0 : 1.0);
+    float nl = length(nu);
+    bool plane = nl > 0.0;
+    nu = plane ? nu / nl : vec3(0.0);
     vec3 fl = floor(x);
     vec3 f = x - fl;
     ivec3 i0 = ivec3(fl);
@@ -65,6 +100,8 @@ vec4 volbake_tangent(sampler3D tangents, mat4 worldToTexture, vec3 worldPos, vec
     float wt[8];
     float sd[8];
     bool ok[8];
+    bool off[8];
+    bool onPlane = false;
     for (int k = 0; k < 8; ++k) {
         ivec3 o = ivec3(k & 1, (k >> 1) & 1, k >> 2);
         ivec3 q = clamp(i0 + o, ivec3(0), dims - 1); // clamp to edge
@@ -75,8 +112,13 @@ vec4 volbake_tangent(sampler3D tangents, mat4 worldToTexture, vec3 worldPos, vec
         float len = length(t);
         ok[k] = c[k].w != 0.0 && len > 1e-6 * length(c[k].xyz);
         p[k] = ok[k] ? t / len : vec3(0.0);
-        sd[k] = volbake_side(c[k].w);
+        vec2 sh = volbake_side(c[k].w);
+        sd[k] = sh.x;
+        off[k] = plane && sh.y != VOLBAKE_NO_HEIGHT && abs(dot(vec3(q) - x, nu) - sh.y) > VOLBAKE_SHEET_TOL;
+        onPlane = onPlane || (ok[k] && !off[k]);
     }
+    for (int k = 0; k < 8; ++k) // every corner on another plane: the test says nothing
+        ok[k] = ok[k] && (!off[k] || !onPlane);
     int best = -1;
     float bestW = -1e30;
     for (int k = 0; k < 8; ++k) {
@@ -108,7 +150,13 @@ vec4 volbake_tangent(sampler3D tangents, mat4 worldToTexture, vec3 worldPos, vec
     return vec4(normalize(t), acc.w < 0.0 ? -1.0 : 1.0);
 }
 
-// Use:
+// The geometric normal from the screen-space derivatives of the world position.
+vec4 volbake_tangent(sampler3D tangents, mat4 worldToTexture, vec3 worldPos, vec3 n)
+{
+    return volbake_tangent_ng(tangents, worldToTexture, worldPos, n, cross(dFdx(worldPos), dFdy(worldPos)));
+}
+
+// Use (#define VOLBAKE_HEIGHTS first for rgba16f / rgba32f):
 //   vec3 n = normalize(vNormal);
 //   vec4 tw = volbake_tangent(uTangents, uWorldToTexture, vWorldPos, n);
 //   vec3 b = cross(n, tw.xyz) * tw.w;

@@ -39,9 +39,23 @@
 static const float VOLBAKE_COHERENT_COS = 0.8660254; // cos(30 degrees)
 static const float VOLBAKE_SIDE_MAX = 2.0;           // texels: |w| = 0.5 + 0.5 * s / VOLBAKE_SIDE_MAX
 
-float volbake_side(float w)
+static const float VOLBAKE_HEIGHT_MAX = 2.0;                        // texels: h in [-2, 2]
+static const float VOLBAKE_HEIGHT_STEP = 2.0 * VOLBAKE_HEIGHT_MAX / 31.0; // 5 bits
+static const float VOLBAKE_SHEET_TOL = 0.5 * VOLBAKE_HEIGHT_STEP + 0.01;  // texels
+static const float VOLBAKE_NO_HEIGHT = 1e30;
+
+// (s, h): the seam side and the height (VOLBAKE_NO_HEIGHT: none) |w| carries
+float2 volbake_side(float w)
 {
-    return (clamp(abs(w), 0.5, 1.0) - 0.5) * 2.0 * VOLBAKE_SIDE_MAX;
+    float m = clamp(abs(w), 0.5, 1.0);
+#if defined(VOLBAKE_HEIGHTS)
+    if (m < 1.0) {
+        float code = floor((m - 0.5) * 2048.0 + 0.5);
+        float sc = floor(code / 32.0);
+        return float2(sc * VOLBAKE_SIDE_MAX / 31.0, (code - 32.0 * sc) * VOLBAKE_HEIGHT_STEP - VOLBAKE_HEIGHT_MAX);
+    }
+#endif
+    return float2((m - 0.5) * 2.0 * VOLBAKE_SIDE_MAX, VOLBAKE_NO_HEIGHT);
 }
 
 float4 volbake_decode(float4 s)
@@ -61,12 +75,24 @@ float4 volbake_decode(float4 s)
 }
 
 // Returns (t, w): t unit and orthogonal to n; w = 0 when no corner has a tangent.
-float4 volbake_tangent(Texture3D<float4> tangents, float4x4 worldToTexture, float3 worldPos, float3 n)
+// ng: the geometric normal (any length and sign; 0 = no plane test).
+float4 volbake_tangent_ng(Texture3D<float4> tangents, float4x4 worldToTexture, float3 worldPos, float3 n, float3 ng)
 {
     uint dw, dh, dd;
     tangents.GetDimensions(dw, dh, dd);
     int3 dims = int3(dw, dh, dd);
     float3 x = mul(worldToTexture, float4(worldPos, 1.0)).xyz * float3(dims) - 0.5; // texel centres
+    // ng in texel units: A^-T ng, A = the texel map's linear part (its columns a0..a2), by
+    // cofactors (det's sign kept)
+    float3 a0 = float3(worldToTexture[0][0], worldToTexture[1][0], worldToTexture[2][0]) * float3(dims);
+    float3 a1 = float3(worldToTexture[0][1], worldToTexture[1][1], worldToTexture[2][1]) * float3(dims);
+    float3 a2 = float3(worldToTexture[0][2], worldToTexture[1][2], worldToTexture[2][2]) * float3(dims);
+    float3 c0 = cross(a1, a2);
+    ng = dot(ng, n) < 0.0 ? -ng : ng;
+    float3 nu = (ng.x * c0 + ng.y * cross(a2, a0) + ng.z * cross(a0, a1)) * (dot(a0, c0) < 0.0 ? -1.0 : 1.0);
+    float nl = length(nu);
+    bool plane = nl > 0.0;
+    nu = plane ? nu / nl : float3(0.0, 0.0, 0.0);
     float3 fl = floor(x);
     float3 f = x - fl;
     int3 i0 = int3(fl);
@@ -75,6 +101,8 @@ float4 volbake_tangent(Texture3D<float4> tangents, float4x4 worldToTexture, floa
     float wt[8];
     float sd[8];
     bool ok[8];
+    bool off[8];
+    bool onPlane = false;
     [unroll] for (int k = 0; k < 8; ++k) {
         int3 o = int3(k & 1, (k >> 1) & 1, k >> 2);
         int3 q = clamp(i0 + o, int3(0, 0, 0), dims - 1); // clamp to edge
@@ -85,8 +113,13 @@ float4 volbake_tangent(Texture3D<float4> tangents, float4x4 worldToTexture, floa
         float len = length(t);
         ok[k] = c[k].w != 0.0 && len > 1e-6 * length(c[k].xyz);
         p[k] = ok[k] ? t / len : float3(0.0, 0.0, 0.0);
-        sd[k] = volbake_side(c[k].w);
+        float2 sh = volbake_side(c[k].w);
+        sd[k] = sh.x;
+        off[k] = plane && sh.y != VOLBAKE_NO_HEIGHT && abs(dot(float3(q) - x, nu) - sh.y) > VOLBAKE_SHEET_TOL;
+        onPlane = onPlane || (ok[k] && !off[k]);
     }
+    [unroll] for (int k3 = 0; k3 < 8; ++k3) // every corner on another plane: the test says nothing
+        ok[k3] = ok[k3] && (!off[k3] || !onPlane);
     int best = -1;
     float bestW = -1e30;
     [unroll] for (int k2 = 0; k2 < 8; ++k2) {
@@ -116,6 +149,13 @@ float4 volbake_tangent(Texture3D<float4> tangents, float4x4 worldToTexture, floa
     acc = wsum > 0.0 ? acc / wsum : c[best];
     float3 tt = acc.xyz - n * dot(n, acc.xyz);
     return float4(normalize(tt), acc.w < 0.0 ? -1.0 : 1.0);
+}
+
+// The geometric normal from the screen-space derivatives of the world position (pixel
+// shaders only).
+float4 volbake_tangent(Texture3D<float4> tangents, float4x4 worldToTexture, float3 worldPos, float3 n)
+{
+    return volbake_tangent_ng(tangents, worldToTexture, worldPos, n, cross(ddx(worldPos), ddy(worldPos)));
 }
 
 // The tangent frame: bitangent = cross(n, t) * w; mul(volbake_tbn(tw, n), tangentSpaceNormal)

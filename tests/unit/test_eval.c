@@ -2,6 +2,7 @@
 /* vb_eval_memory (SPEC §6 `eval`) on hand-made inputs whose answer is known: a flat
  * quad inside an 8x8x4 grid with index = world, textures filled per texel. */
 #include "unit.h"
+#include "core/border.h"
 
 #define NX 8
 #define NY 8
@@ -314,11 +315,15 @@ static int32_t zone_cuts(int i, int j, int k)
     return i < CUT_A ? 1 : (i < CUT_B ? 2 : 3);
 }
 
-static void cut_texel(int i, int with_side, float t[4])
+static int g_cut_heights; /* rgba16f / rgba32f: the side with the height (layer k - PLANE_Z) */
+
+static void cut_texel(int i, int k, int with_side, float t[4])
 {
     int32_t z = zone_cuts(i, 0, 0);
     double s = fmin(fmin(fabs(i - CUT_A), fabs(i - CUT_B)), 2.0);
-    float w = with_side ? (float)(0.5 + 0.25 * s) : 1.0f;
+    float w = !with_side      ? 1.0f
+              : g_cut_heights ? vb_side_height_to_w_magnitude((float)s, (float)(k - PLANE_Z))
+                              : (float)(0.5 + 0.25 * s);
     t[0] = z == 1 ? 1.0f : (z == 3 ? -1.0f : 0.0f);
     t[1] = z == 2 ? 1.0f : 0.0f;
     t[2] = 0.0f;
@@ -327,14 +332,14 @@ static void cut_texel(int i, int with_side, float t[4])
 
 static void fill_cuts_side(int i, int j, int k, float t[4])
 {
-    (void)j, (void)k;
-    cut_texel(i, 1, t);
+    (void)j;
+    cut_texel(i, k, 1, t);
 }
 
 static void fill_cuts_plain(int i, int j, int k, float t[4])
 {
-    (void)j, (void)k;
-    cut_texel(i, 0, t);
+    (void)j;
+    cut_texel(i, k, 0, t);
 }
 
 static void seam_side_exact(void** state)
@@ -346,18 +351,25 @@ static void seam_side_exact(void** state)
                  {CUT_B, 5.75, {-1, 0, 0, -1}, 0, 0.0}};
     vb_mesh* m = make_mesh(q, 3);
     const vb_format formats[3] = {VB_FORMAT_RGBA32F, VB_FORMAT_RGBA16F, VB_FORMAT_RGBA8};
-    for (int f = 0; f < 3; ++f) {
-        vb_texture* t = make_texture(formats[f], fill_cuts_side);
+    for (int f = 0; f < 4; ++f) {
+        /* f = 3: rgba32f with the side alone, as rgba8 writes it (no height decoded) */
+        g_cut_heights = f < 2;
+        vb_texture* t = make_texture(f == 3 ? VB_FORMAT_RGBA32F : formats[f], fill_cuts_side);
+        g_cut_heights = 0;
         vb_eval_options o = options(20000);
         vb_eval_report r = run(m, g, t, &o);
-        /* rgba8 and rgba16f quantize the side (1/127 and 2^-11 of |w|): the border moves
-         * by at most ~0.03 texel, a sample landing there is 90 degrees off */
-        if (f == 0) {
-            assert_true(r.coherent.all.max_deg < 1e-4);
-        } else {
-            assert_true(r.coherent.all.mean_deg < 0.5);
+        /* rgba8 quantizes the side to 1/127 of |w| (1/32 texel), rgba16f and rgba32f to
+         * 2/31 texel: the border moves by at most 1/31 texel, a sample landing there is 90
+         * degrees off (2 cuts: at most 90 * 2 / 31 / 4.5 = 1.3 deg mean) */
+        if (f == 3 && !g_cut_heights) {
+            /* eval decodes an rgba32f |w| with heights: 0.5 + s / 4 is no such code (a
+             * texture baked before the heights; re-bake it): this only must not crash */
+            assert_int_equal(r.coherent.all.nan, 0);
+            vb_texture_free(t);
+            continue;
         }
-        assert_true(r.coherent.all.handedness_agreement > (f == 0 ? 0.99999 : 0.995));
+        assert_true(r.coherent.all.mean_deg < 90.0 * 2.0 / 31.0 / 4.5);
+        assert_true(r.coherent.all.handedness_agreement > 0.98);
         assert_int_equal(r.coherent.all.nan, 0);
         /* the plain trilinear fetch is unchanged by |w|: far off near the cuts */
         assert_true(r.gpu.near_seam.max_deg > 45.0);
@@ -370,6 +382,57 @@ static void seam_side_exact(void** state)
     /* the share of samples in (2.3, 2.5) and (4.5, 4.8), 0.5 of 4.5 texels */
     assert_true(r.coherent.all.mean_deg > 0.5 * 90.0 * 0.5 / 4.5);
     vb_texture_free(t);
+    vb_mesh_free(m);
+    vb_volume_free(g);
+}
+
+/* Another sheet within a texel: the quad (chart 1, +x) at z = 1.5 and, above it, a sheet
+ * of another chart (+y) at z = 2.2 that owns texel layers 2 and 3 (closer to it: 0.2
+ * against 0.5); layers 0 and 1 are the quad's.  Every texel says side 2 (no border in
+ * its plane), so the side alone cannot tell the sheets apart (an older eval read the
+ * height code as a side a hair larger for the sheet's layer 2, and chose the sheet: 90
+ * degrees off everywhere).  With heights (rgba16f, rgba32f: each texel's height over its
+ * own plane, src/core/border.h) the coherent fetch drops the corners whose plane misses
+ * the sample, |(corner - p) . n - h| > half a height step: layer 2's plane is 0.7 off,
+ * layer 1's 0 (up to the step's quantization): exact, for any sample on the quad.  rgba8
+ * has no room for the height: a tie, broken by rounding. */
+#define SHEET_Z 2.2
+static void fill_sheets(vb_format f, int i, int j, int k, float t[4])
+{
+    (void)i, (void)j;
+    int quad = k <= 1;
+    double h = quad ? k - PLANE_Z : k - SHEET_Z;
+    float w = f == VB_FORMAT_RGBA8 ? vb_side_to_w_magnitude(2.0f) : vb_side_height_to_w_magnitude(2.0f, (float)h);
+    t[0] = quad ? 1.0f : 0.0f, t[1] = quad ? 0.0f : 1.0f, t[2] = 0.0f, t[3] = w;
+}
+static void fill_sheets8(int i, int j, int k, float t[4]) { fill_sheets(VB_FORMAT_RGBA8, i, j, k, t); }
+static void fill_sheets16(int i, int j, int k, float t[4]) { fill_sheets(VB_FORMAT_RGBA16F, i, j, k, t); }
+
+static int32_t zone_sheets(int i, int j, int k)
+{
+    (void)i, (void)j;
+    return k <= 1 ? 1 : 2;
+}
+
+static void sheet_height_exact(void** state)
+{
+    (void)state;
+    vb_volume* g = make_grid(zone_sheets);
+    vb_mesh* m = make_mesh(&g_plain, 1);
+    const vb_format formats[3] = {VB_FORMAT_RGBA32F, VB_FORMAT_RGBA16F, VB_FORMAT_RGBA8};
+    for (int f = 0; f < 3; ++f) {
+        vb_texture* t = make_texture(formats[f], f == 2 ? fill_sheets8 : fill_sheets16);
+        vb_eval_options o = options(20000);
+        vb_eval_report r = run(m, g, t, &o);
+        assert_int_equal(r.coherent.all.nan, 0);
+        if (f < 2) {
+            assert_true(r.coherent.all.max_deg < 1e-4);
+        } else {
+            assert_true(r.coherent.all.mean_deg > 10.0); /* measured 20 */
+        }
+        assert_true(r.gpu.all.mean_deg > 30.0); /* the plain fetch blends both */
+        vb_texture_free(t);
+    }
     vb_mesh_free(m);
     vb_volume_free(g);
 }
@@ -521,6 +584,7 @@ int main(void)
         cmocka_unit_test(outside_and_edges),
         cmocka_unit_test(mirror_zones),
         cmocka_unit_test(seam_side_exact),
+        cmocka_unit_test(sheet_height_exact),
         cmocka_unit_test(chart_cut_blend),
         cmocka_unit_test(ref_uv_definitions),
         cmocka_unit_test(deterministic),

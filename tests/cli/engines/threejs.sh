@@ -28,8 +28,8 @@ $VB bake b.gltf b.vdb -o b10.raw -f rgb10a2 -q
 cat > cases.json <<'JSON'
 {"view": [0.6, -1.0, 0.9], "cases": [
  {"name": "torus rgba8u", "gltf": "t.gltf", "tex": "rgba8u.ktx2", "kind": "ktx2", "define": "VOLBAKE_RGBA8U"},
- {"name": "torus rgba16f", "gltf": "t.gltf", "tex": "rgba16f.ktx2", "kind": "ktx2"},
- {"name": "torus rgba32f", "gltf": "t.gltf", "tex": "rgba32f.ktx2", "kind": "ktx2"},
+ {"name": "torus rgba16f", "gltf": "t.gltf", "tex": "rgba16f.ktx2", "kind": "ktx2", "define": "VOLBAKE_HEIGHTS"},
+ {"name": "torus rgba32f", "gltf": "t.gltf", "tex": "rgba32f.ktx2", "kind": "ktx2", "define": "VOLBAKE_HEIGHTS"},
  {"name": "torus rgba8", "gltf": "t.gltf", "tex": "rgba8.raw", "kind": "raw"},
  {"name": "torus rgb10a2", "gltf": "t.gltf", "tex": "rgb10a2.raw", "kind": "raw", "define": "VOLBAKE_RGB10A2"},
  {"name": "torus rgb10a2 control: w flipped", "gltf": "t.gltf", "tex": "rgb10a2.raw", "kind": "raw",
@@ -42,7 +42,7 @@ cat > cases.json <<'JSON'
  {"name": "torus control: wrong uv origin", "gltf": "t.gltf", "tex": "wrong_origin.ktx2", "kind": "ktx2",
   "define": "VOLBAKE_RGBA8U"},
  {"name": "blob rgba8u", "gltf": "b.gltf", "tex": "b8u.ktx2", "kind": "ktx2", "define": "VOLBAKE_RGBA8U"},
- {"name": "blob rgba16f", "gltf": "b.gltf", "tex": "b16.ktx2", "kind": "ktx2"},
+ {"name": "blob rgba16f", "gltf": "b.gltf", "tex": "b16.ktx2", "kind": "ktx2", "define": "VOLBAKE_HEIGHTS"},
  {"name": "blob rgb10a2", "gltf": "b.gltf", "tex": "b10.raw", "kind": "raw", "define": "VOLBAKE_RGB10A2"},
  {"name": "blob control: w flipped", "gltf": "b.gltf", "tex": "b8u.ktx2", "kind": "ktx2",
   "define": "VOLBAKE_RGBA8U", "flipW": true}

@@ -4,7 +4,7 @@
 set -e
 command -v glslangValidator >/dev/null || { echo "skip: no glslangValidator"; exit 0; }
 src=$ROOT/shaders/volbake_tangent.glsl
-for def in "" "#define VOLBAKE_RGB10A2"; do
+for def in "" "#define VOLBAKE_RGB10A2" "#define VOLBAKE_HEIGHTS"; do
     { printf '#version 330\n%s\n' "$def"; cat "$src"
       printf 'uniform sampler3D uT;\nuniform mat4 uM;\nin vec3 vP;\nin vec3 vN;\nout vec4 o;\n'
       printf 'void main() { o = volbake_tangent(uT, uM, vP, normalize(vN)); }\n'; } > t.frag

@@ -36,7 +36,7 @@ gd() {
     printf 'in vec3 vP;\nin vec3 vN;\nout vec4 o;\nvoid main() { o = volbake_tangent(vP, normalize(vN)); }\n'; } > gd.frag
 }
 run_all() { # dir [file]: every file (or only that one), every packing
-  for def in "" "#define VOLBAKE_RGB10A2" "#define VOLBAKE_RGBA8U"; do
+  for def in "" "#define VOLBAKE_RGB10A2" "#define VOLBAKE_RGBA8U" "#define VOLBAKE_HEIGHTS"; do
     if [ "${2:-glsl}" = glsl ]; then
       es "$def" "$1/volbake_tangent.glsl"; check "glsl es 3.00 $def" $G -S frag es.frag
       vk "$def" "$1/volbake_tangent.glsl"; check "glsl vulkan $def" $G -V -S frag -o vk.spv vk.frag
