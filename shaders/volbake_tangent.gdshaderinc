@@ -50,6 +50,7 @@ const float VOLBAKE_SIDE_MAX = 2.0;           // texels: |w| = 0.5 + 0.5 * s / V
 const float VOLBAKE_HEIGHT_MAX = 2.0;                        // texels: h in [-2, 2]
 const float VOLBAKE_HEIGHT_STEP = 2.0 * VOLBAKE_HEIGHT_MAX / 31.0; // 5 bits
 const float VOLBAKE_SHEET_TOL = 0.5 * VOLBAKE_HEIGHT_STEP + 0.01;  // texels
+const float VOLBAKE_SHEET_CURV = 0.25; // 1 / (2 R), R = 2 texels: tolerance grows with rho^2
 const float VOLBAKE_NO_HEIGHT = 1e30;
 
 // (s, h): the seam side and the height (VOLBAKE_NO_HEIGHT: none) |w| carries
@@ -121,7 +122,10 @@ vec4 volbake_tangent_ng(vec3 world_pos, vec3 n, vec3 ng) {
 		p[k] = ok[k] ? t / len : vec3(0.0);
 		vec2 sh = volbake_side(c[k].w);
 		sd[k] = sh.x;
-		off[k] = plane && sh.y != VOLBAKE_NO_HEIGHT && abs(dot(vec3(q) - x, nu) - sh.y) > VOLBAKE_SHEET_TOL;
+		vec3 d = vec3(q) - x;
+		float dn = dot(d, nu);
+		off[k] = plane && sh.y != VOLBAKE_NO_HEIGHT &&
+		         abs(dn - sh.y) > VOLBAKE_SHEET_TOL + VOLBAKE_SHEET_CURV * (dot(d, d) - dn * dn);
 		on_plane = on_plane || (ok[k] && !off[k]);
 	}
 	for (int k = 0; k < 8; k++) { // every corner on another plane: the test says nothing

@@ -16,10 +16,12 @@
 //     to the border, exact where the border is straight and the surface flat;
 //   - with VOLBAKE_HEIGHTS (rgba16f, rgba32f), |w| also carries each corner's height h
 //     over the plane of its own surface (src/core/border.h); a corner whose plane misses
-//     the fragment, |dot(corner - fragment, nu) - h| > half a height step + 0.01 texel
-//     (nu: the fragment's geometric normal in texel units), lies on another plane (another
-//     sheet, or across a crease) and is left out, unless every corner is: exact where the
-//     surfaces are flat, whatever the borders;
+//     the fragment, |dot(d, nu) - h| > half a height step + 0.01 + rho^2 / 4 texels
+//     (d = corner - fragment, nu: the fragment's geometric normal, in texel units; rho:
+//     d's part along the fragment's plane; rho^2 / 4 is how far a sphere of radius 2
+//     texels falls below its tangent plane), lies on another plane (another sheet, or
+//     across a crease) and is left out, unless every corner is: exact where the surfaces
+//     are flat, whatever the borders;
 //   - the group with the largest score wins (the first corner on a tie); its weighted
 //     mean, weights renormalized, is the tangent.
 // In a chart's interior every corner is in every group and the result is the plain
@@ -45,6 +47,7 @@ const float VOLBAKE_SIDE_MAX = 2.0;           // texels: |w| = 0.5 + 0.5 * s / V
 const float VOLBAKE_HEIGHT_MAX = 2.0;                        // texels: h in [-2, 2]
 const float VOLBAKE_HEIGHT_STEP = 2.0 * VOLBAKE_HEIGHT_MAX / 31.0; // 5 bits
 const float VOLBAKE_SHEET_TOL = 0.5 * VOLBAKE_HEIGHT_STEP + 0.01;  // texels
+const float VOLBAKE_SHEET_CURV = 0.25; // 1 / (2 R), R = 2 texels: tolerance grows with rho^2
 const float VOLBAKE_NO_HEIGHT = 1e30;
 
 // (s, h): the seam side and the height (VOLBAKE_NO_HEIGHT: none) |w| carries
@@ -114,7 +117,10 @@ vec4 volbake_tangent_ng(sampler3D tangents, mat4 worldToTexture, vec3 worldPos, 
         p[k] = ok[k] ? t / len : vec3(0.0);
         vec2 sh = volbake_side(c[k].w);
         sd[k] = sh.x;
-        off[k] = plane && sh.y != VOLBAKE_NO_HEIGHT && abs(dot(vec3(q) - x, nu) - sh.y) > VOLBAKE_SHEET_TOL;
+        vec3 d = vec3(q) - x;
+        float dn = dot(d, nu);
+        off[k] = plane && sh.y != VOLBAKE_NO_HEIGHT &&
+                 abs(dn - sh.y) > VOLBAKE_SHEET_TOL + VOLBAKE_SHEET_CURV * (dot(d, d) - dn * dn);
         onPlane = onPlane || (ok[k] && !off[k]);
     }
     for (int k = 0; k < 8; ++k) // every corner on another plane: the test says nothing

@@ -42,6 +42,7 @@ static const float VOLBAKE_SIDE_MAX = 2.0;           // texels: |w| = 0.5 + 0.5 
 static const float VOLBAKE_HEIGHT_MAX = 2.0;                        // texels: h in [-2, 2]
 static const float VOLBAKE_HEIGHT_STEP = 2.0 * VOLBAKE_HEIGHT_MAX / 31.0; // 5 bits
 static const float VOLBAKE_SHEET_TOL = 0.5 * VOLBAKE_HEIGHT_STEP + 0.01;  // texels
+static const float VOLBAKE_SHEET_CURV = 0.25; // 1 / (2 R), R = 2 texels: tolerance grows with rho^2
 static const float VOLBAKE_NO_HEIGHT = 1e30;
 
 // (s, h): the seam side and the height (VOLBAKE_NO_HEIGHT: none) |w| carries
@@ -115,7 +116,10 @@ float4 volbake_tangent_ng(Texture3D<float4> tangents, float4x4 worldToTexture, f
         p[k] = ok[k] ? t / len : float3(0.0, 0.0, 0.0);
         float2 sh = volbake_side(c[k].w);
         sd[k] = sh.x;
-        off[k] = plane && sh.y != VOLBAKE_NO_HEIGHT && abs(dot(float3(q) - x, nu) - sh.y) > VOLBAKE_SHEET_TOL;
+        float3 d = float3(q) - x;
+        float dn = dot(d, nu);
+        off[k] = plane && sh.y != VOLBAKE_NO_HEIGHT &&
+                 abs(dn - sh.y) > VOLBAKE_SHEET_TOL + VOLBAKE_SHEET_CURV * (dot(d, d) - dn * dn);
         onPlane = onPlane || (ok[k] && !off[k]);
     }
     [unroll] for (int k3 = 0; k3 < 8; ++k3) // every corner on another plane: the test says nothing

@@ -22,9 +22,14 @@
 #define COHERENT_HEIGHT_CODES 31
 #define COHERENT_SIDE_CODES 31.0
 #define COHERENT_HEIGHT_STEP (2.0 * COHERENT_HEIGHT_MAX / COHERENT_HEIGHT_CODES) /* 0.129 texel */
-/* A corner whose own plane misses the fragment by more than this is on another plane:
- * half a height step (the quantization's bound) plus 0.01 texel for float rounding */
+/* A corner whose own plane misses the fragment by more than TOL + CURV * rho^2 (rho: its
+ * distance from the fragment along the fragment's plane) is on another plane.  TOL: half
+ * a height step (the quantization's bound) plus 0.01 texel for float rounding, so a flat
+ * surface keeps all its corners; CURV = 1 / (2 R): a sphere of radius R lies rho^2 / (2 R)
+ * below its tangent plane, R = 2 texels is the tightest curvature kept whole (a grid
+ * resolves no finer; the synth torus at 32 is then unchanged, 0.101 deg mean). */
 #define COHERENT_SHEET_TOL (0.5 * COHERENT_HEIGHT_STEP + 0.01)
+#define COHERENT_SHEET_CURV 0.25
 
 /* t made orthogonal to the unit normal n and normalized; 0 when undefined (zero, NaN,
  * or along n), as the bake's degenerate test (SPEC §4). */
@@ -188,7 +193,8 @@ static int coherent_fetch(const float corner[8][4], const double wt[8], const do
         ok[k] = corner[k][3] != 0.0f && orthonormalize(t, n, p[k]);
         side[k] = coherent_side(corner[k][3], heights, &h[k]);
         /* another sheet: the corner's own surface is not the fragment's plane */
-        if (ok[k] && !isnan(h[k]) && fabs(dot3(dk[k], nu) - h[k]) > COHERENT_SHEET_TOL)
+        double dn = dot3(dk[k], nu), rho2 = dot3(dk[k], dk[k]) - dn * dn;
+        if (ok[k] && !isnan(h[k]) && fabs(dn - h[k]) > COHERENT_SHEET_TOL + COHERENT_SHEET_CURV * rho2)
             ok[k] = 2;
         same_sheet |= ok[k] == 1;
     }
