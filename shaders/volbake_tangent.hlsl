@@ -19,7 +19,10 @@
 // VOLBAKE_RGBA8U for rgba8u (xyz = t * 0.5 + 0.5, A = w * 0.5 + 0.5, 0.5 empty); those
 // two carry no seam side: they decode to w = +-1, s = 2 everywhere, and the group with
 // the largest trilinear weight wins.  The other packings decode to t and w (sign =
-// handedness, |w| = 0.5 + s / 4, 0 = empty) as they are.
+// handedness, 0 = empty) as they are: rgba8 |w| = 0.5 + s / 4; define VOLBAKE_HEIGHTS for
+// rgba16f and rgba32f, whose |w| also carries each texel's height over its own plane
+// (the plane test of volbake_tangent.glsl).  volbake_tangent takes the geometric normal
+// from ddx/ddy of the world position (pixel shaders); volbake_tangent_ng from its caller.
 //
 // Unity: #include "volbake_tangent.hlsl" in the shader's HLSLPROGRAM, then
 //   float3 n = normalize(i.worldNormal);
