@@ -301,6 +301,7 @@ typedef struct vb_encode_stats {
     uint32_t zones;
     uint32_t charts_split; /* charts cut into more than one zone because they meet themselves */
     uint64_t reassigned;   /* texels whose closest triangle is a neighbour's candidate */
+    uint64_t owned_by_cover; /* texels given to another chart than their closest triangle's (issue 14) */
 } vb_encode_stats;
 
 /* Builds the VEUV volume (src/core/encode.c): for each band texel the closest triangle among

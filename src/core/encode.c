@@ -298,15 +298,202 @@ static void texel_uv(const vb_mesh* m, uint32_t t, const double p[3], double out
     }
 }
 
+/* ------------------------------------------------------------------ ownership (issue 14) */
+
+/* A chart lost to its neighbours gets its texels back.  A texel serves its closest triangle's
+ * chart, so a chart under about a texel across (issue 14: DamagedHelmet kept 486 of its 579
+ * zones at 64, 557 at 128) can end with no texel at all: its whole surface is then shaded with
+ * a neighbour's tangent, since no fetch finds a texel of its own.  Such a chart takes, in each
+ * cell (voxel) its surface passes through that has no corner of its own yet, the corner where
+ * its surface weighs most in the fetch: the integral of that corner's trilinear hat over the
+ * chart's surface in the cell (exact in the model where the fetch blends the cell's corners
+ * trilinearly).  It does not take a corner that is, for its owner, the only corner of a cell the
+ * owner's surface passes through (that would open the same hole for the owner).  The texel then
+ * takes the uv of the chart's closest triangle in the cell.  Charts that keep a texel under the
+ * closest rule are left as they are: the same rule applied to every cell of every chart (a
+ * corner of each chart in each cell it passes) was measured worse (DamagedHelmet at 128, the
+ * coherent fetch: 6.31 deg mean against 6.19, 256: 2.74 against 2.72): a texel taken from a
+ * wide chart costs that chart more than it gives a sliver, which still has no difference of
+ * its own.  So was giving every texel to the chart with the largest hat integral (256: 2.88,
+ * and fewer zones present, 453 at 64: a sliver never has the most surface).  The integrals are
+ * exact: each triangle is clipped to each cell, the pieces fanned into triangles, and the hat
+ * (a cubic on a plane) integrated by a degree-4 rule (Dunavant, 6 points).  The cells and
+ * charts go in sorted order on one thread, so the result does not depend on -j. */
+
+typedef struct cell_piece {
+    uint64_t cell; /* packed cell origin, as cell_key */
+    uint32_t chart, tri;
+    double w[8]; /* hat integrals of the cell's 8 corners over the triangle's piece */
+} cell_piece;
+
+typedef struct piece_list {
+    cell_piece* p;
+    size_t n, cap;
+} piece_list;
+
+#define CELL_OFF ((int64_t)1 << 20)
+
+static uint64_t cell_key(int64_t x, int64_t y, int64_t z)
+{
+    return ((uint64_t)(z + CELL_OFF) << 42) | ((uint64_t)(y + CELL_OFF) << 21) | (uint64_t)(x + CELL_OFF);
+}
+
+static int cmp_piece(const void* pa, const void* pb)
+{
+    const cell_piece *a = pa, *b = pb;
+    if (a->cell != b->cell)
+        return a->cell < b->cell ? -1 : 1;
+    if (a->chart != b->chart)
+        return a->chart < b->chart ? -1 : 1;
+    return a->tri < b->tri ? -1 : (a->tri > b->tri ? 1 : 0);
+}
+
+/* The convex polygon p (n corners, n <= 9) clipped to lo <= x[axis] <= lo + 1. */
+static int clip_cell_axis(double (*p)[3], int n, int axis, double lo, double (*out)[3])
+{
+    double tmp[12][3];
+    double(*src)[3] = p;
+    int count = n;
+    for (int side = 0; side < 2; ++side) {
+        double(*dst)[3] = side ? out : tmp;
+        int m = 0;
+        for (int i = 0; i < count; ++i) {
+            const double *a = src[i], *b = src[(i + 1) % count];
+            double da = side ? lo + 1.0 - a[axis] : a[axis] - lo;
+            double db = side ? lo + 1.0 - b[axis] : b[axis] - lo;
+            if (da >= 0.0 && m < 12)
+                memcpy(dst[m++], a, sizeof(double[3]));
+            if ((da >= 0.0) != (db >= 0.0) && m < 12) {
+                double f = da / (da - db);
+                for (int k = 0; k < 3; ++k)
+                    dst[m][k] = a[k] + f * (b[k] - a[k]);
+                ++m;
+            }
+        }
+        src = dst;
+        count = m;
+        if (count < 3)
+            return 0;
+    }
+    return count;
+}
+
+/* The integral of each of the 8 corner hats of the cell at o over the polygon p (index space). */
+static void hat_integrals(double (*p)[3], int n, const double o[3], double out[8])
+{
+    static const double rule[6][4] = {
+        {0.445948490915965, 0.445948490915965, 0.108103018168070, 0.223381589678011},
+        {0.445948490915965, 0.108103018168070, 0.445948490915965, 0.223381589678011},
+        {0.108103018168070, 0.445948490915965, 0.445948490915965, 0.223381589678011},
+        {0.091576213509771, 0.091576213509771, 0.816847572980459, 0.109951743655322},
+        {0.091576213509771, 0.816847572980459, 0.091576213509771, 0.109951743655322},
+        {0.816847572980459, 0.091576213509771, 0.091576213509771, 0.109951743655322},
+    };
+    for (int k = 0; k < 8; ++k)
+        out[k] = 0.0;
+    for (int i = 1; i + 1 < n; ++i) {
+        const double *a = p[0], *b = p[i], *c = p[i + 1];
+        double e0[3], e1[3];
+        for (int k = 0; k < 3; ++k)
+            e0[k] = b[k] - a[k], e1[k] = c[k] - a[k];
+        double cx = e0[1] * e1[2] - e0[2] * e1[1], cy = e0[2] * e1[0] - e0[0] * e1[2], cz = e0[0] * e1[1] - e0[1] * e1[0];
+        double area = 0.5 * sqrt(cx * cx + cy * cy + cz * cz);
+        if (!(area > 0.0))
+            continue;
+        for (int q = 0; q < 6; ++q) {
+            double f[3];
+            for (int k = 0; k < 3; ++k)
+                f[k] = rule[q][0] * a[k] + rule[q][1] * b[k] + rule[q][2] * c[k] - o[k];
+            const double w = rule[q][3] * area;
+            for (int k = 0; k < 8; ++k)
+                out[k] += w * ((k & 1) ? f[0] : 1.0 - f[0]) * ((k & 2) ? f[1] : 1.0 - f[1]) *
+                          ((k & 4) ? f[2] : 1.0 - f[2]);
+        }
+    }
+}
+
+/* Every usable triangle's pieces in the cells it passes through (index space of xf). */
+static int collect_pieces(const vb_mesh* m, const vb_charts* ch, const vb_affine* xf, piece_list* out)
+{
+    vb_affine inv;
+    if (!vb_affine_invert(xf, &inv))
+        return 1; /* no cells: every texel keeps its closest triangle */
+    for (size_t t = 0; t < m->triangle_count; ++t) {
+        const uint32_t chart = ch->triangle_chart[t];
+        if (chart == VB_CHART_NONE)
+            continue;
+        double v[3][3], lo[3], hi[3], pw[3];
+        for (int k = 0; k < 3; ++k) {
+            corner(m, (uint32_t)t, k, pw);
+            vb_affine_apply(&inv, pw, v[k]);
+        }
+        for (int a = 0; a < 3; ++a) {
+            lo[a] = floor(fmin(v[0][a], fmin(v[1][a], v[2][a])));
+            hi[a] = floor(fmax(v[0][a], fmax(v[1][a], v[2][a])));
+        }
+        double slab[12][3], row[12][3], cell[12][3];
+        for (double z = lo[2]; z <= hi[2]; ++z) {
+            int ns = clip_cell_axis(v, 3, 2, z, slab);
+            for (double y = lo[1]; ns && y <= hi[1]; ++y) {
+                int nr = clip_cell_axis(slab, ns, 1, y, row);
+                for (double x = lo[0]; nr && x <= hi[0]; ++x) {
+                    int nc = clip_cell_axis(row, nr, 0, x, cell);
+                    if (!nc)
+                        continue;
+                    const double o[3] = {x, y, z};
+                    cell_piece pc;
+                    hat_integrals(cell, nc, o, pc.w);
+                    double sum = 0.0;
+                    for (int k = 0; k < 8; ++k)
+                        sum += pc.w[k];
+                    if (!(sum > 0.0))
+                        continue;
+                    if (out->n == out->cap) {
+                        size_t cap = out->cap ? 2 * out->cap : 4096;
+                        cell_piece* grown = vb_realloc(out->p, out->cap * sizeof(cell_piece), cap * sizeof(cell_piece));
+                        if (!grown)
+                            return 0;
+                        out->p = grown;
+                        out->cap = cap;
+                    }
+                    pc.cell = cell_key((int64_t)x, (int64_t)y, (int64_t)z);
+                    pc.chart = chart;
+                    pc.tri = (uint32_t)t;
+                    out->p[out->n++] = pc;
+                }
+            }
+        }
+    }
+    qsort(out->p, out->n, sizeof(cell_piece), cmp_piece);
+    return 1;
+}
+
+/* The first piece of (cell, chart), or SIZE_MAX. */
+static size_t find_group(const piece_list* pl, uint64_t cell, uint32_t chart)
+{
+    size_t lo = 0, hi = pl->n;
+    while (lo < hi) {
+        size_t mid = lo + (hi - lo) / 2;
+        const cell_piece* q = &pl->p[mid];
+        if (q->cell < cell || (q->cell == cell && q->chart < chart))
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    return lo < pl->n && pl->p[lo].cell == cell && pl->p[lo].chart == chart ? lo : SIZE_MAX;
+}
+
 /* ------------------------------------------------------------------ the volume */
 
 typedef struct encode_ctx {
     const vb_mesh* mesh;
+    const vb_charts* ch;
     const vb_affine* xf;
     const vb_volume* cand; /* zone slot = candidate triangle + 1 */
     uint32_t* best;        /* per brick slot of cand: closest triangle */
     float* uv;             /* per brick slot: 2 * VB_UV_RULE_COUNT floats */
     uint64_t* reassigned;  /* per brick */
+    uint32_t* chart;       /* per brick slot: the chart the texel serves */
 } encode_ctx;
 
 static void encode_brick(void* p, size_t bi, int thread)
@@ -339,11 +526,134 @@ static void encode_brick(void* p, size_t bi, int thread)
         texel_uv(c->mesh, best, pw, uv);
         size_t at = VB_BRICK_TEXELS * bi + (size_t)s;
         c->best[at] = best;
+        c->chart[at] = c->ch->triangle_chart[best];
         for (int r = 0; r < VB_UV_RULE_COUNT; ++r)
             for (int k = 0; k < 2; ++k)
                 c->uv[(2 * VB_UV_RULE_COUNT) * at + 2 * r + k] = (float)uv[r][k];
     }
     c->reassigned[bi] = moved;
+}
+
+/* The slot of texel (i,j,k) of cand, or SIZE_MAX if it is not present. */
+static size_t texel_slot(const vb_volume* cand, int64_t i, int64_t j, int64_t k)
+{
+    size_t bi = vb__volume_find_index(cand, (int32_t)i, (int32_t)j, (int32_t)k);
+    if (bi == SIZE_MAX)
+        return SIZE_MAX;
+    const vb_brick* b = vb_volume_brick_const(cand, bi);
+    int s = VB_SLOT((int32_t)i - b->origin[0], (int32_t)j - b->origin[1], (int32_t)k - b->origin[2]);
+    return b->zone[s] ? VB_BRICK_TEXELS * bi + (size_t)s : SIZE_MAX;
+}
+
+static void cell_of_key(uint64_t key, int64_t o[3])
+{
+    const uint64_t mask = ((uint64_t)1 << 21) - 1;
+    o[0] = (int64_t)(key & mask) - CELL_OFF;
+    o[1] = (int64_t)((key >> 21) & mask) - CELL_OFF;
+    o[2] = (int64_t)(key >> 42) - CELL_OFF;
+}
+
+/* Is texel t (at index position p) the only corner of chart o in a cell o's surface passes through? */
+static int only_corner(const encode_ctx* c, const piece_list* pl, size_t t, const int64_t p[3], uint32_t o)
+{
+    for (int d = 0; d < 8; ++d) {
+        int64_t q[3] = {p[0] - (d & 1), p[1] - ((d >> 1) & 1), p[2] - (d >> 2)};
+        if (find_group(pl, cell_key(q[0], q[1], q[2]), o) == SIZE_MAX)
+            continue;
+        int others = 0;
+        for (int k = 0; k < 8 && !others; ++k) {
+            size_t u = texel_slot(c->cand, q[0] + (k & 1), q[1] + ((k >> 1) & 1), q[2] + (k >> 2));
+            others = u != SIZE_MAX && u != t && c->chart[u] == o;
+        }
+        if (!others)
+            return 1;
+    }
+    return 0;
+}
+
+/* See "ownership" above. */
+static vb_result keep_charts_in_cells(const vb_mesh* m, const vb_charts* ch, const vb_affine* xf, encode_ctx* c,
+                                      vb_encode_stats* stats, vb_error* err)
+{
+    /* the charts without a texel under the closest rule */
+    uint8_t* absent = vb_malloc((size_t)ch->count + 1);
+    if (!absent)
+        return vb_error_set(err, VB_E_NOMEM, "encode: out of memory");
+    memset(absent, 1, (size_t)ch->count + 1);
+    {
+        size_t nb = vb_volume_brick_count(c->cand);
+        for (size_t bi = 0; bi < nb; ++bi) {
+            const vb_brick* b = vb_volume_brick_const(c->cand, bi);
+            for (int s = 0; s < VB_BRICK_TEXELS; ++s)
+                if (b->zone[s])
+                    absent[c->chart[VB_BRICK_TEXELS * bi + (size_t)s]] = 0;
+        }
+    }
+    uint32_t lost = 0;
+    for (uint32_t k = 0; k < ch->count; ++k)
+        lost += absent[k];
+    piece_list pl;
+    memset(&pl, 0, sizeof(pl));
+    if (lost && !collect_pieces(m, ch, xf, &pl)) {
+        vb_free(pl.p);
+        vb_free(absent);
+        return vb_error_set(err, VB_E_NOMEM, "encode: out of memory for the cells of the surface");
+    }
+    for (size_t g0 = 0, g1; g0 < pl.n; g0 = g1) {
+        const uint64_t key = pl.p[g0].cell;
+        const uint32_t chart = pl.p[g0].chart;
+        double w[8] = {0};
+        for (g1 = g0; g1 < pl.n && pl.p[g1].cell == key && pl.p[g1].chart == chart; ++g1)
+            for (int k = 0; k < 8; ++k)
+                w[k] += pl.p[g1].w[k];
+        if (!absent[chart])
+            continue;
+        int64_t o[3];
+        cell_of_key(key, o);
+        size_t slot[8];
+        int have = 0;
+        for (int k = 0; k < 8; ++k) {
+            slot[k] = texel_slot(c->cand, o[0] + (k & 1), o[1] + ((k >> 1) & 1), o[2] + (k >> 2));
+            have |= slot[k] != SIZE_MAX && c->chart[slot[k]] == chart;
+        }
+        if (have)
+            continue;
+        int used[8] = {0};
+        for (int round = 0; round < 8; ++round) {
+            int k = -1;
+            for (int j = 0; j < 8; ++j)
+                if (!used[j] && slot[j] != SIZE_MAX && w[j] > 0.0 && (k < 0 || w[j] > w[k]))
+                    k = j;
+            if (k < 0)
+                break;
+            used[k] = 1;
+            const int64_t p[3] = {o[0] + (k & 1), o[1] + ((k >> 1) & 1), o[2] + (k >> 2)};
+            if (only_corner(c, &pl, slot[k], p, c->chart[slot[k]]))
+                continue;
+            double idx[3] = {(double)p[0], (double)p[1], (double)p[2]}, pw[3];
+            vb_affine_apply(xf, idx, pw);
+            uint32_t tri = pl.p[g0].tri;
+            double best_d2 = dist2_to_triangle(m, tri, pw);
+            for (size_t i = g0 + 1; i < g1; ++i) { /* sorted by tri: ties keep the smaller */
+                double d2 = dist2_to_triangle(m, pl.p[i].tri, pw);
+                if (d2 < best_d2)
+                    tri = pl.p[i].tri, best_d2 = d2;
+            }
+            double uv[VB_UV_RULE_COUNT][2];
+            texel_uv(m, tri, pw, uv);
+            const size_t at = slot[k];
+            c->best[at] = tri;
+            c->chart[at] = chart;
+            for (int r = 0; r < VB_UV_RULE_COUNT; ++r)
+                for (int a = 0; a < 2; ++a)
+                    c->uv[(2 * VB_UV_RULE_COUNT) * at + 2 * r + a] = (float)uv[r][a];
+            stats->owned_by_cover++;
+            break;
+        }
+    }
+    vb_free(pl.p);
+    vb_free(absent);
+    return VB_OK;
 }
 
 vb_result vb_encode_volume(const vb_mesh* m, const vb_charts* ch, const vb_affine* xf, const vb_band_texel* band,
@@ -392,11 +702,15 @@ vb_result vb_encode_volume(const vb_mesh* m, const vb_charts* ch, const vb_affin
     c.best = vb_malloc((nb ? nb : 1) * VB_BRICK_TEXELS * sizeof(uint32_t));
     c.uv = vb_malloc((nb ? nb : 1) * VB_BRICK_TEXELS * 2 * VB_UV_RULE_COUNT * sizeof(float));
     c.reassigned = vb_calloc(nb ? nb : 1, sizeof(uint64_t));
-    if (!c.best || !c.uv || !c.reassigned) {
+    c.chart = vb_malloc((nb ? nb : 1) * VB_BRICK_TEXELS * sizeof(uint32_t));
+    c.ch = ch;
+    if (!c.best || !c.uv || !c.reassigned || !c.chart) {
         rc = vb_error_set(err, VB_E_NOMEM, "encode: out of memory for %zu bricks", nb);
         goto done;
     }
     vb_parallel_for(nb, threads, encode_brick, &c);
+    if ((rc = keep_charts_in_cells(m, ch, xf, &c, stats, err)) != VB_OK)
+        goto done;
 
     if ((rc = vb_volume_create(xf, &vol, err)) != VB_OK || (alt && (rc = vb_volume_create(xf, &other, err)) != VB_OK))
         goto done;
@@ -431,6 +745,7 @@ done:
     vb_free(c.best);
     vb_free(c.uv);
     vb_free(c.reassigned);
+    vb_free(c.chart);
     vb_volume_free(cand);
     vb_volume_free(vol);
     vb_volume_free(other);
