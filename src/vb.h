@@ -306,7 +306,8 @@ typedef struct vb_encode_stats {
 
 /* Builds the VEUV volume (src/core/encode.c): for each band texel the closest triangle among
  * its own and its 6 face neighbours' candidates (ties: the smaller index), uv by `rule`
- * (alt, if non-NULL, gets the other rule's uv with the same zones), zone = the triangle's chart,
+ * (alt, if non-NULL, gets the other rule's uv with the same zones; a chart left with no texel
+ * takes some back, see "ownership" in encode.c), zone = the triangle's chart,
  * cut by the fewest straight uv lines where the chart meets itself (vb_encode_zone_plan).
  * Deterministic for any thread count. */
 vb_result vb_encode_volume(const vb_mesh* mesh, const vb_charts* charts, const vb_affine* index_to_world,

@@ -4,7 +4,8 @@
  *
  *   closest:  the nearest of the texel's own and its 6 face neighbours' candidates, by
  *             exact point/triangle distance in double; ties go to the smaller index, so
- *             the result does not depend on how the candidates were found.
+ *             the result does not depend on how the candidates were found.  A chart
+ *             that no texel is closest to takes texels back (see "ownership" below).
  *   uv:       VB_UV_RULE_PLANE (default, issue 14): the triangle's affine uv map at the
  *             projection of the texel onto the triangle's plane (barycentrics not clamped),
  *             which continues linearly past the edges, so a flat chart's field is exactly
