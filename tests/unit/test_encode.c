@@ -468,6 +468,77 @@ static void encode_blob_mirrored_handedness(void** state)
  * grid texel's uv step); now whole at every size, and real seams are cut at every size.
  * Two seams whose intervals overlap share one cut at every size (the margins, which shrink
  * with the voxel, no longer decide the grouping). */
+/* issue 14: a chart smaller than a texel keeps a texel.  A flat sheet at z = 0.1 h (chart A,
+ * a 3 x 3 grid of quads) with a 0.6 x 0.6 texel quad of its own uv island in the middle
+ * (chart B, [0.75 h, 1.35 h] x [0.65 h, 1.25 h]); the texels sit at ((i - 1/2) h, ...), so
+ * none projects onto B and none is closest to it: before, B had no texel (1 zone).  Now B
+ * takes the corner of its one cell (1, 1, 0) where its surface weighs most: B's centre is at
+ * index (1.55, 1.45, 0.6), so the corner (2, 1, 1), with B's exact affine uv there. */
+static void encode_sliver_chart_keeps_a_texel(void** state)
+{
+    (void)state;
+    const double h = 1.0 / 16;
+    const double xs[4] = {-2.0, 0.75 * h, 1.35 * h, 2.0}, ys[4] = {-2.0, 0.65 * h, 1.25 * h, 2.0}, z = 0.1 * h;
+    float pos[20 * 3], uv[20 * 2];
+    uint32_t idx[18 * 3];
+    int nv = 0, nt = 0;
+    for (int j = 0; j < 4; ++j)
+        for (int i = 0; i < 4; ++i, ++nv) { /* chart A: vertex 4 j + i */
+            pos[3 * nv] = (float)xs[i], pos[3 * nv + 1] = (float)ys[j], pos[3 * nv + 2] = (float)z;
+            uv[2 * nv] = (float)(0.1 + 0.1 * xs[i]), uv[2 * nv + 1] = (float)(0.1 + 0.1 * ys[j]);
+        }
+    for (int j = 1; j < 3; ++j) /* chart B: its own 4 vertices, 16..19 */
+        for (int i = 1; i < 3; ++i, ++nv) {
+            pos[3 * nv] = (float)xs[i], pos[3 * nv + 1] = (float)ys[j], pos[3 * nv + 2] = (float)z;
+            uv[2 * nv] = (float)(0.6 + 0.1 * (i - 1)), uv[2 * nv + 1] = (float)(0.6 + 0.1 * (j - 1));
+        }
+    for (int j = 0; j < 3; ++j)
+        for (int i = 0; i < 3; ++i) {
+            uint32_t a = (uint32_t)(4 * j + i), b = a + 1, c = a + 5, d = a + 4;
+            if (i == 1 && j == 1)
+                a = 16, b = 17, c = 19, d = 18;
+            idx[3 * nt] = a, idx[3 * nt + 1] = b, idx[3 * nt + 2] = c, ++nt;
+            idx[3 * nt] = a, idx[3 * nt + 1] = c, idx[3 * nt + 2] = d, ++nt;
+        }
+    vb_mesh* m = make_mesh((size_t)nv, (size_t)nt, pos, uv, idx);
+    vb_charts ch;
+    assert_int_equal(vb_mesh_charts(m, NULL, &ch, NULL), VB_OK);
+    assert_int_equal(ch.count, 2);
+    const uint32_t chart_b = ch.triangle_chart[8]; /* the middle quad's triangles are 8, 9 */
+    vb_affine xf = {{h, 0, 0, 0, h, 0, 0, 0, h}, {-0.5 * h, -0.5 * h, -0.5 * h}};
+    vb_band_texel* band;
+    size_t count;
+    assert_int_equal(vb_vdb_mesh_band(m, NULL, &xf, 3.0, 0, &band, &count, NULL), VB_OK);
+    vb_volume *vol, *vol1;
+    vb_encode_stats st;
+    assert_int_equal(vb_encode_volume(m, &ch, &xf, band, count, VB_UV_RULE_PLANE, 2, &vol, NULL, &st, NULL), VB_OK);
+    assert_int_equal(st.zones, 2);
+    assert_int_equal(st.owned_by_cover, 1);
+    assert_int_equal(vb_encode_volume(m, &ch, &xf, band, count, VB_UV_RULE_PLANE, 1, &vol1, NULL, &st, NULL), VB_OK);
+    assert_true(volumes_equal(vol, vol1));
+    float u, v;
+    const int32_t zone_b = (int32_t)chart_b + 1; /* no self seam: zone = 1 + chart */
+    assert_int_equal(vb_volume_get(vol, 2, 1, 1, &u, &v), zone_b);
+    /* B's affine map at the texel's projection (x, y) = (1.5 h, 0.5 h): exact in float */
+    assert_near(u, 0.6 + 0.1 * (1.5 * h - xs[1]) / (xs[2] - xs[1]), 2e-7);
+    assert_near(v, 0.6 + 0.1 * (0.5 * h - ys[1]) / (ys[2] - ys[1]), 2e-7);
+    uint64_t of_b = 0;
+    for (size_t b = 0; b < vb_volume_brick_count(vol); ++b) {
+        const vb_brick* p = vb_volume_brick_const(vol, b);
+        for (int s = 0; s < VB_BRICK_TEXELS; ++s)
+            of_b += p->zone[s] == zone_b;
+    }
+    assert_int_equal(of_b, 1); /* A keeps every other texel */
+    vb_fidelity f;
+    assert_int_equal(vb_encode_fidelity(m, &ch, vol, NULL, &f, NULL, NULL), VB_OK);
+    assert_int_equal(f.unreconstructed, 0); /* before: B's 4 vertices */
+    vb_volume_free(vol);
+    vb_volume_free(vol1);
+    vb_free(band);
+    vb_charts_free(&ch);
+    vb_mesh_free(m);
+}
+
 static void zone_plan_resolution_independent(void** state)
 {
     (void)state;
@@ -519,7 +590,7 @@ int main(void)
         cmocka_unit_test(charts_noisy_seam_welded),         cmocka_unit_test(charts_weld_noise_joins),
         cmocka_unit_test(encode_linear_field_exact),        cmocka_unit_test(encode_torus_against_analytic),
         cmocka_unit_test(encode_blob_mirrored_handedness),  cmocka_unit_test(uv_rule_names),
-        cmocka_unit_test(zone_plan_resolution_independent),
+        cmocka_unit_test(zone_plan_resolution_independent), cmocka_unit_test(encode_sliver_chart_keeps_a_texel),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
