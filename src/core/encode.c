@@ -397,7 +397,8 @@ static void hat_integrals(double (*p)[3], int n, const double o[3], double out[8
         double e0[3], e1[3];
         for (int k = 0; k < 3; ++k)
             e0[k] = b[k] - a[k], e1[k] = c[k] - a[k];
-        double cx = e0[1] * e1[2] - e0[2] * e1[1], cy = e0[2] * e1[0] - e0[0] * e1[2], cz = e0[0] * e1[1] - e0[1] * e1[0];
+        double cx = e0[1] * e1[2] - e0[2] * e1[1], cy = e0[2] * e1[0] - e0[0] * e1[2],
+               cz = e0[0] * e1[1] - e0[1] * e1[0];
         double area = 0.5 * sqrt(cx * cx + cy * cy + cz * cz);
         if (!(area > 0.0))
             continue;
@@ -407,8 +408,8 @@ static void hat_integrals(double (*p)[3], int n, const double o[3], double out[8
                 f[k] = rule[q][0] * a[k] + rule[q][1] * b[k] + rule[q][2] * c[k] - o[k];
             const double w = rule[q][3] * area;
             for (int k = 0; k < 8; ++k)
-                out[k] += w * ((k & 1) ? f[0] : 1.0 - f[0]) * ((k & 2) ? f[1] : 1.0 - f[1]) *
-                          ((k & 4) ? f[2] : 1.0 - f[2]);
+                out[k] +=
+                    w * ((k & 1) ? f[0] : 1.0 - f[0]) * ((k & 2) ? f[1] : 1.0 - f[1]) * ((k & 4) ? f[2] : 1.0 - f[2]);
         }
     }
 }
