@@ -1203,6 +1203,7 @@ typedef struct vb_bench_options {
     const char* self_exe; /* the volbake binary: table 6 runs it as separate processes (NULL: skipped) */
     const char* work_dir; /* scratch folder for table 6's assets (NULL: skipped) */
     const char* asset;    /* table 8's real asset (a mesh, encoded at 256; NULL or missing: skipped) */
+    unsigned tables;      /* bit t-1: run table t (1..8); 0 == all */
     vb_job_hooks hooks;
 } vb_bench_options;
 

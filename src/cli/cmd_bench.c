@@ -23,16 +23,18 @@ void cmd_bench_usage(FILE* f)
             "      --repeats N     timing repeats, median reported (default: 5, quick: 3; 1..32)\n"
             "      --asset MESH    table 8's real asset, encoded at 256 (default: none;\n"
             "                      make bench passes BENCH_ASSET)\n"
+            "      --tables LIST   only these tables, comma-separated numbers 1..8 (default: all)\n"
             "\n" CLI_COMMON_HELP);
 }
 
-enum { OPT_QUICK = OPT_COMMAND_BASE, OPT_REPEATS, OPT_ASSET };
+enum { OPT_QUICK = OPT_COMMAND_BASE, OPT_REPEATS, OPT_ASSET, OPT_TABLES };
 
 static const struct option g_long[] = {
     {"output", required_argument, NULL, 'o'},
     {"quick", no_argument, NULL, OPT_QUICK},
     {"repeats", required_argument, NULL, OPT_REPEATS},
     {"asset", required_argument, NULL, OPT_ASSET},
+    {"tables", required_argument, NULL, OPT_TABLES},
     CLI_COMMON_LONG_OPTIONS,
     {NULL, 0, NULL, 0},
 };
@@ -91,6 +93,23 @@ int cmd_bench(int argc, char** argv)
             bo.repeats = (int)v;
             break;
         case OPT_ASSET: bo.asset = optarg; break;
+        case OPT_TABLES: {
+            /* a comma-separated list of table numbers: the others are skipped */
+            char* p = optarg;
+            for (;;) {
+                char* end = strchr(p, ',');
+                if (end)
+                    *end = 0;
+                if (!cli_parse_int(p, 1, 8, &v))
+                    return cli_usage_error(cmd_bench_usage, "--tables takes numbers 1..8, comma-separated (got '%s')",
+                                           p);
+                bo.tables |= 1u << (v - 1);
+                if (!end)
+                    break;
+                p = end + 1;
+            }
+            break;
+        }
         default: return cli_bad_option(cmd_bench_usage, argv);
         }
     }

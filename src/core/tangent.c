@@ -337,6 +337,23 @@ static int tangent_from_diffs(const bake_ctx* ctx, const double du[3], const dou
     return 1;
 }
 
+/* The tail of bake_texel (and bake_texel_direct): counts, tangent, degenerate mark. */
+static inline void texel_finish(bake_ctx* ctx, const vb_brick* b, size_t bi, int s, const double du[3],
+                                const double dv[3], int one_sided, int missing, float* out, vb_bake_stats* st)
+{
+    st->baked++;
+    st->one_sided += one_sided;
+    st->filled += missing;
+    const float* normal = b->normal ? &b->normal[3 * s] : NULL;
+    if (!tangent_from_diffs(ctx, du, dv, normal, &out[4 * s], st)) {
+        out[4 * s + 0] = out[4 * s + 1] = out[4 * s + 2] = out[4 * s + 3] = 0.0f;
+        ctx->degenerate[8 * bi + (s >> 6)] |= (uint64_t)1 << (s & 63);
+        st->degenerate++;
+    } else if (out[4 * s + 3] < 0.0f) {
+        st->handedness_negative++;
+    }
+}
+
 /* One texel by the general rules of SPEC §4 (any zone layout). */
 static void bake_texel(bake_ctx* ctx, const block* blk, const vb_brick* b, size_t bi, int s, float* out,
                        vb_bake_stats* st)
@@ -367,17 +384,7 @@ static void bake_texel(bake_ctx* ctx, const block* blk, const vb_brick* b, size_
         du[a] = diff_apply(kind, &blk->u[c], g_stride[a]);
         dv[a] = diff_apply(kind, &blk->v[c], g_stride[a]);
     }
-    st->baked++;
-    st->one_sided += one_sided;
-    st->filled += missing;
-    const float* normal = b->normal ? &b->normal[3 * s] : NULL;
-    if (!tangent_from_diffs(ctx, du, dv, normal, &out[4 * s], st)) {
-        out[4 * s + 0] = out[4 * s + 1] = out[4 * s + 2] = out[4 * s + 3] = 0.0f;
-        ctx->degenerate[8 * bi + (s >> 6)] |= (uint64_t)1 << (s & 63);
-        st->degenerate++;
-    } else if (out[4 * s + 3] < 0.0f) {
-        st->handedness_negative++;
-    }
+    texel_finish(ctx, b, bi, s, du, dv, one_sided, missing, out, st);
 }
 
 /* Lanes of a row whose texel is active, present, and has its 6 neighbours in its own
@@ -536,8 +543,8 @@ typedef int32_t vb_vi __attribute__((vector_size(32), aligned(4)));
 
 enum { NB_XM, NB_XP, NB_YM, NB_YP, NB_ZM, NB_ZP };
 
-static const float g_zero_row[VB_BRICK_DIM];
-static const int32_t g_zero_zone[VB_BRICK_DIM];
+/* an absent neighbour: zone 0 (not present), u = v = 0 (never read for a difference) */
+static const vb_brick g_zero_brick;
 
 /* The rows of one field around row s0 of the brick: centre, -y, +y, -z, +z, and the
  * x-padded centre (x = -1 .. 8) for the x differences. */
@@ -553,14 +560,6 @@ static const vb_vi g_lane_bit = {1, 2, 4, 8, 16, 32, 64, 128};
 #define SHUF(a, b, ...) __builtin_shufflevector(a, b, __VA_ARGS__)
 #define SHIFT_UP(v, e) SHUF(v, e, 8, 0, 1, 2, 3, 4, 5, 6)
 #define SHIFT_DOWN(v, e) SHUF(v, e, 1, 2, 3, 4, 5, 6, 7, 8)
-/* every lane x (an initializer, not an add: 0 + -0 would be +0) */
-#define SPLAT(var, x)                                                                                                  \
-    do {                                                                                                               \
-        __typeof__((var)[0]) x_ = (x);                                                                                 \
-        for (int l_ = 0; l_ < VB_BRICK_DIM; ++l_)                                                                      \
-            (var)[l_] = x_;                                                                                            \
-    } while (0)
-
 /* helpers as macros and pointer arguments: a vector passed by value has an ABI that
  * differs between the two ISA variants (GCC's -Wpsabi) */
 #define LOADV(var, p) memcpy(&(var), (p), sizeof(var))
@@ -586,17 +585,16 @@ static inline __attribute__((always_inline)) void sqrt_vf(vb_vf* r, const vb_vf*
         (*r)[i] = sqrtf((*x)[i]); /* -fno-math-errno: the correctly rounded instruction */
 }
 
-/* the rows -y, +y, -z, +z of row s0 = (y, z) of a field (absent neighbour: zeros) */
-#define ROW_PTRS(ym, yp, zm, zp, field, zero)                                                                          \
+/* the rows -y, +y, -z, +z of row s0 = (y, z) of a field, from the brick and slot picked
+ * once a row (an absent neighbour is g_zero_brick: no test) */
+#define ROW_PTRS(ym, yp, zm, zp, field)                                                                                \
     do {                                                                                                               \
-        ym = y > 0 ? &b->field[s0 - 8] : nb[NB_YM] ? &nb[NB_YM]->field[s0 + 56] : (zero);                              \
-        yp = y < 7 ? &b->field[s0 + 8] : nb[NB_YP] ? &nb[NB_YP]->field[s0 - 56] : (zero);                              \
-        zm = z > 0 ? &b->field[s0 - 64] : nb[NB_ZM] ? &nb[NB_ZM]->field[s0 + 448] : (zero);                            \
-        zp = z < 7 ? &b->field[s0 + 64] : nb[NB_ZP] ? &nb[NB_ZP]->field[s0 - 448] : (zero);                            \
+        ym = &b_ym->field[s_ym], yp = &b_yp->field[s_yp], zm = &b_zm->field[s_zm], zp = &b_zp->field[s_zp];            \
     } while (0)
 
 /* One brick: writes all 512 texel slots (zeros where not kept) and sets in slow[] the
- * active present texels bake_texel must do.  The body of both ISA variants. */
+ * active present texels bake_texel must do.  nb: the 6 face neighbours, g_zero_brick
+ * where absent.  The body of both ISA variants. */
 static inline __attribute__((always_inline)) void simd_brick_body(const bake_ctx* ctx, const vb_brick* b,
                                                                   const vb_brick* const nb[6], float* out,
                                                                   uint64_t slow[8], vb_bake_stats* st)
@@ -620,16 +618,20 @@ static inline __attribute__((always_inline)) void simd_brick_body(const bake_ctx
             memset(o, 0, 4 * VB_BRICK_DIM * sizeof(float));
             continue;
         }
+        const vb_brick *b_ym = y > 0 ? b : nb[NB_YM], *b_yp = y < 7 ? b : nb[NB_YP];
+        const vb_brick *b_zm = z > 0 ? b : nb[NB_ZM], *b_zp = z < 7 ? b : nb[NB_ZP];
+        const int s_ym = y > 0 ? s0 - 8 : s0 + 56, s_yp = y < 7 ? s0 + 8 : s0 - 56;
+        const int s_zm = z > 0 ? s0 - 64 : s0 + 448, s_zp = z < 7 ? s0 + 64 : s0 - 448;
         /* zones: the interior lanes (bake_row_fast's central_lanes) */
         const int32_t *z_ym, *z_yp, *z_zm, *z_zp;
-        ROW_PTRS(z_ym, z_yp, z_zm, z_zp, zone, g_zero_zone);
+        ROW_PTRS(z_ym, z_yp, z_zm, z_zp, zone);
         /* x +- 1: the row shifted by a lane, the neighbour's texel shifted in (in
          * registers: a store and a wider load from it would stall the load) */
         vb_vi zc, zxm, zxp, zym, zyp, zzm, zzp, zero_i = {0, 0, 0, 0, 0, 0, 0, 0}, edge;
         LOADV(zc, &b->zone[s0]);
-        SPLAT(edge, nb[NB_XM] ? nb[NB_XM]->zone[s0 + 7] : 0);
+        edge = (vb_vi){nb[NB_XM]->zone[s0 + 7]}; /* SHIFT_* read lane 0 only */
         zxm = SHIFT_UP(zc, edge);
-        SPLAT(edge, nb[NB_XP] ? nb[NB_XP]->zone[s0] : 0);
+        edge = (vb_vi){nb[NB_XP]->zone[s0]};
         zxp = SHIFT_DOWN(zc, edge);
         LOADV(zym, z_ym), LOADV(zyp, z_yp), LOADV(zzm, z_zm), LOADV(zzp, z_zp);
         vb_vi inner;
@@ -639,7 +641,8 @@ static inline __attribute__((always_inline)) void simd_brick_body(const bake_ctx
         else
             inner = (zxp == zc) & (zxm == zc) & (zyp == zc) & (zym == zc) & (zzp == zc) & (zzm == zc);
         vb_vi actv;
-        SPLAT(actv, (int32_t)act);
+        actv = (vb_vi){(int32_t)act, (int32_t)act, (int32_t)act, (int32_t)act, (int32_t)act, (int32_t)act,
+                       (int32_t)act, (int32_t)act};
         actv = (actv & g_lane_bit) != zero_i;
         vb_vi present = (zc != zero_i) & actv;
         inner &= present;
@@ -654,24 +657,24 @@ static inline __attribute__((always_inline)) void simd_brick_body(const bake_ctx
         /* central differences (SPEC §4), then g = A^-T d */
         vb_vf du0, du1, du2, dv0, dv1, dv2, fp, fm, fc, zf = {0, 0, 0, 0, 0, 0, 0, 0}, fe;
         LOADV(fc, &b->u[s0]);
-        SPLAT(fe, nb[NB_XM] ? nb[NB_XM]->u[s0 + 7] : 0.0f);
+        fe = (vb_vf){nb[NB_XM]->u[s0 + 7]};
         fm = SHIFT_UP(fc, fe);
-        SPLAT(fe, nb[NB_XP] ? nb[NB_XP]->u[s0] : 0.0f);
+        fe = (vb_vf){nb[NB_XP]->u[s0]};
         fp = SHIFT_DOWN(fc, fe);
         du0 = (fp - fm) * 0.5f;
         LOADV(fc, &b->v[s0]);
-        SPLAT(fe, nb[NB_XM] ? nb[NB_XM]->v[s0 + 7] : 0.0f);
+        fe = (vb_vf){nb[NB_XM]->v[s0 + 7]};
         fm = SHIFT_UP(fc, fe);
-        SPLAT(fe, nb[NB_XP] ? nb[NB_XP]->v[s0] : 0.0f);
+        fe = (vb_vf){nb[NB_XP]->v[s0]};
         fp = SHIFT_DOWN(fc, fe);
         dv0 = (fp - fm) * 0.5f;
         const float *r_ym, *r_yp, *r_zm, *r_zp;
-        ROW_PTRS(r_ym, r_yp, r_zm, r_zp, u, g_zero_row);
+        ROW_PTRS(r_ym, r_yp, r_zm, r_zp, u);
         LOADV(fp, r_yp), LOADV(fm, r_ym);
         du1 = (fp - fm) * 0.5f;
         LOADV(fp, r_zp), LOADV(fm, r_zm);
         du2 = (fp - fm) * 0.5f;
-        ROW_PTRS(r_ym, r_yp, r_zm, r_zp, v, g_zero_row);
+        ROW_PTRS(r_ym, r_yp, r_zm, r_zp, v);
         LOADV(fp, r_yp), LOADV(fm, r_ym);
         dv1 = (fp - fm) * 0.5f;
         LOADV(fp, r_zp), LOADV(fm, r_zm);
@@ -776,7 +779,6 @@ static inline __attribute__((always_inline)) void simd_brick_body(const bake_ctx
 #undef SHUF
 #undef SHIFT_UP
 #undef SHIFT_DOWN
-#undef SPLAT
 
 static void simd_brick_base(const bake_ctx* ctx, const vb_brick* b, const vb_brick* const nb[6], float* out,
                             uint64_t slow[8], vb_bake_stats* st)
@@ -793,6 +795,65 @@ __attribute__((target("avx2"))) static void simd_brick_avx2(const bake_ctx* ctx,
     simd_brick_body(ctx, b, nb, out, slow, st);
 }
 #endif
+
+/* bake_texel without the padded block, for a texel none of whose axes takes the lsq fit
+ * or the --fill neighbors mean (those read edge and corner neighbours): every other rule
+ * reads at most 2 texels along one axis, i.e. the brick and its 6 face neighbours, read
+ * here in place.  Each axis's 5 texels c-2e .. c+2e are read where they lie (copied to a
+ * line where they cross into a neighbour), then the same diff_kind, diff_apply and
+ * texel_finish as bake_texel run on them: the same values in the same operations, so the
+ * same bits.  Returns 0, having changed
+ * nothing, for a texel that needs the block (bake_texel then does it).  nb: as
+ * simd_brick_body's (g_zero_brick where absent). */
+static int bake_texel_direct(bake_ctx* ctx, const vb_brick* b, const vb_brick* const nb[6], size_t bi, int s,
+                             float* out, vb_bake_stats* st)
+{
+    static const int step[3] = {1, VB_BRICK_DIM, VB_BRICK_DIM * VB_BRICK_DIM};
+    const int q[3] = {s & 7, (s >> 3) & 7, s >> 6};
+    const int32_t z = b->zone[s];
+    const int lsq = ctx->seam_order == VB_SEAM_LSQ, fill = ctx->opt->fill != VB_FILL_NONE;
+    int32_t zl[3][5];
+    float ul[3][5], vl[3][5];
+    const int32_t* zp[3];
+    const float *up[3], *vp[3];
+    int kind[3], stride[3];
+    for (int a = 0; a < 3; ++a) {
+        const int inside = q[a] >= 2 && q[a] < VB_BRICK_DIM - 2;
+        if (inside) { /* the 5 texels are the brick's: read in place */
+            zp[a] = &b->zone[s], up[a] = &b->u[s], vp[a] = &b->v[s], stride[a] = step[a];
+        } else {
+            zp[a] = &zl[a][2], up[a] = &ul[a][2], vp[a] = &vl[a][2], stride[a] = 1;
+        }
+        for (int o = -2; o <= 2 && !inside; ++o) {
+            int c = q[a] + o;
+            const vb_brick* src = b;
+            if (c < 0)
+                src = nb[2 * a], c += VB_BRICK_DIM;
+            else if (c >= VB_BRICK_DIM)
+                src = nb[2 * a + 1], c -= VB_BRICK_DIM;
+            int t = s + (c - q[a]) * step[a];
+            zl[a][o + 2] = src->zone[t], ul[a][o + 2] = src->u[t], vl[a][o + 2] = src->v[t];
+        }
+        kind[a] = diff_kind(zp[a], stride[a], z, ctx->unaware, ctx->seam_order);
+        /* bake_texel's lsq and fill conditions */
+        if ((lsq && (kind[a] == D_FWD1 || kind[a] == D_BWD1)) || (kind[a] == D_MISSING && fill))
+            return 0;
+    }
+    double du[3], dv[3];
+    int one_sided = 0, missing = 0;
+    for (int a = 0; a < 3; ++a) {
+        if (kind[a] == D_MISSING) { /* --fill none keeps it 0 (SPEC §4) */
+            missing = 1;
+            du[a] = dv[a] = 0.0;
+            continue;
+        }
+        one_sided |= kind[a] != D_CENTRAL;
+        du[a] = diff_apply(kind[a], up[a], stride[a]);
+        dv[a] = diff_apply(kind[a], vp[a], stride[a]);
+    }
+    texel_finish(ctx, b, bi, s, du, dv, one_sided, missing, out, st);
+    return 1;
+}
 
 static void bake_brick_simd(void* p, size_t bi, int thread)
 {
@@ -817,14 +878,24 @@ static void bake_brick_simd(void* p, size_t bi, int thread)
         d[a] = VB_BRICK_DIM;
         nb[2 * a + 1] = brick_or_null(ctx->vol, find_at(ctx->vol, b->origin, d[0], d[1], d[2]));
     }
+    for (int i = 0; i < 6; ++i)
+        nb[i] = nb[i] ? nb[i] : &g_zero_brick;
     uint64_t slow[8] = {0, 0, 0, 0, 0, 0, 0, 0};
     ctx->simd_brick(ctx, b, nb, out, slow, &st);
 #if VB_SIMD_STREAM
     _mm_sfence(); /* the streaming stores are visible before anything reads them */
 #endif
+    /* the texels next to a cut or the grid's edge, in place where they can be: the block
+     * (a gather of up to 26 neighbours) only for those that need it */
     uint64_t rest = 0;
-    for (int w = 0; w < 8; ++w)
+    for (int w = 0; w < 8; ++w) {
+        for (uint64_t m = slow[w]; m; m &= m - 1) {
+            int sl = 64 * w + __builtin_ctzll(m);
+            if (bake_texel_direct(ctx, b, nb, bi, sl, out, &st))
+                slow[w] &= ~((uint64_t)1 << (sl & 63));
+        }
         rest |= slow[w];
+    }
     if (rest) {
         /* bake_texel reads at most PAD texels from its own along any axis (the stencils
          * of --seam-order 2, --fill neighbors and lsq): the block around those texels */

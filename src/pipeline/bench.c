@@ -1264,20 +1264,23 @@ vb_result vb_bench_run(const vb_bench_options* opt, vb_bench_report* report, vb_
                  opt->quick ? " --quick" : "", opt->generator ? opt->generator : "volbake " VB_VERSION_STRING,
                  b.threads, b.repeats);
     vb_sb_printf(&b.csv, "table,case,metric,value\n");
-    vb_result r = table_kernel(&b, err);
-    if (r == VB_OK)
+    const unsigned run = opt->tables ? opt->tables : ~0u; /* --tables: bit t-1 runs table t */
+    vb_result r = VB_OK;
+    if (r == VB_OK && (run & 1u))
+        r = table_kernel(&b, err);
+    if (r == VB_OK && (run & 2u))
         r = table_scene(&b, err);
-    if (r == VB_OK)
+    if (r == VB_OK && (run & 4u))
         r = table_error(&b, err);
-    if (r == VB_OK)
+    if (r == VB_OK && (run & 8u))
         r = table_quantization(&b);
-    if (r == VB_OK)
+    if (r == VB_OK && (run & 16u))
         r = table_encode(&b, err);
-    if (r == VB_OK)
+    if (r == VB_OK && (run & 32u))
         r = table_batch(&b, err);
-    if (r == VB_OK)
+    if (r == VB_OK && (run & 64u))
         r = table_startup(&b, err);
-    if (r == VB_OK)
+    if (r == VB_OK && (run & 128u))
         r = table_stages(&b, err);
     vb_sb_printf(&b.md, "Targets: %u PASS, %u MISS.\n", b.pass, b.miss);
     if (r != VB_OK || b.md.failed || b.csv.failed || b.plot.failed) {
