@@ -880,6 +880,20 @@ static void bake_brick_simd(void* p, size_t bi, int thread)
     }
     for (int i = 0; i < 6; ++i)
         nb[i] = nb[i] ? nb[i] : &g_zero_brick;
+    /* the y and z faces the rows read from the neighbours: far from this brick in memory
+     * (a row or a plane of bricks away), so no stream prefetcher brings them */
+    for (int f = 0; f < 3; ++f)
+        for (int i = 0; i < VB_BRICK_DIM; ++i) {
+            const int zface = 16 * i; /* the z faces: 64 contiguous slots, 8 lines of 32 B */
+            const int yface = 64 * i; /* the y faces: row y = 0 or 7 of each z */
+            const vb_brick* fb[4] = {nb[NB_ZM], nb[NB_ZP], nb[NB_YM], nb[NB_YP]};
+            const int slot[4] = {448 + zface / 2, zface / 2, 56 + yface, yface};
+            for (int k = 0; k < 4; ++k) {
+                const char* base = f == 0 ? (const char*)fb[k]->u : f == 1 ? (const char*)fb[k]->v
+                                                                           : (const char*)fb[k]->zone;
+                __builtin_prefetch(base + 4 * slot[k]);
+            }
+        }
     uint64_t slow[8] = {0, 0, 0, 0, 0, 0, 0, 0};
     ctx->simd_brick(ctx, b, nb, out, slow, &st);
 #if VB_SIMD_STREAM
