@@ -528,8 +528,9 @@ static void bake_brick(void* p, size_t bi, int thread)
  * It reads the brick and its 6 face neighbours in place (the central differences and
  * the interior test reach 1 texel along an axis, no edge or corner neighbour): no
  * padded block.  Texels it does not keep (next to a cut or the grid's edge, or marginal
- * in float) are marked and done afterwards by bake_texel on the full PAD-3 block,
- * gathered only for a brick that has any. */
+ * in float) are marked and done afterwards in double: in place by bake_texel_direct when
+ * no axis needs the lsq fit or the --fill mean, else by bake_texel on the full PAD-3
+ * block, gathered only for a brick that has any such texel. */
 #if (defined(__clang__) || (defined(__GNUC__) && __GNUC__ >= 12)) && !defined(VB_NO_SIMD) /* __builtin_shufflevector */
 #define VB_SIMD 1
 #if defined(__SSE2__)
