@@ -64,6 +64,8 @@ void* vb_calloc(size_t count, size_t size)
 {
     if (size && count > SIZE_MAX / size)
         return NULL;
+    if (!g_allocator.alloc) /* libc's calloc: fresh pages are zero already (no second pass) */
+        return calloc(count && size ? count : 1, count && size ? size : 1);
     void* p = vb_malloc(count * size);
     if (p)
         memset(p, 0, count * size);

@@ -4,8 +4,8 @@
  *
  * Two parallel passes, each writing only bytes no other item writes, so the bytes
  * never depend on the thread count: every z slice is first filled with the packed
- * empty texel (not necessarily zero bytes: see rgb10a2 in pack.c), then every brick
- * packs its own texels inside the box.  Work and reads follow the bricks; only the
+ * empty texel (not necessarily zero bytes: see rgb10a2 in pack.c; a zero one comes from
+ * calloc, with no pass), then every brick packs its own texels inside the box.  Work and reads follow the bricks; only the
  * output itself is box-sized, which is what --max-texels bounds. */
 #include "vb_internal.h"
 
@@ -28,13 +28,6 @@ static void fill_slice(void* p, size_t z, int thread)
     const pack_ctx* c = (const pack_ctx*)p;
     size_t slice_texels = (size_t)c->dims[0] * c->dims[1];
     uint8_t* dst = c->data + z * slice_texels * c->bytes;
-    int zero = 1;
-    for (uint32_t i = 0; i < c->bytes; ++i)
-        zero &= c->empty[i] == 0;
-    if (zero) {
-        memset(dst, 0, slice_texels * c->bytes);
-        return;
-    }
     for (size_t i = 0; i < slice_texels; ++i)
         memcpy(dst + i * c->bytes, c->empty, c->bytes);
 }
@@ -125,7 +118,15 @@ vb_result vb_texture_pack(const vb_volume* vol, const float* tangents, vb_format
         return vb_error_set(err, VB_E_INPUT, "texture: the grid transform is not invertible");
     }
     tex->data_bytes = (size_t)texels * info->bytes;
-    tex->data = (uint8_t*)vb_malloc(tex->data_bytes);
+    c.bytes = info->bytes;
+    const float empty[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+    vb_pack_texel(f, empty, c.empty);
+    int zero = 1;
+    for (uint32_t i = 0; i < c.bytes; ++i)
+        zero &= c.empty[i] == 0;
+    /* a zero empty texel: calloc's pages are zero already, and untouched ones stay unmapped
+     * until read (the box of a narrow band is mostly empty): no fill pass */
+    tex->data = (uint8_t*)(zero ? vb_calloc(tex->data_bytes, 1) : vb_malloc(tex->data_bytes));
     if (!tex->data) {
         size_t bytes = tex->data_bytes;
         vb_texture_free(tex);
@@ -135,11 +136,9 @@ vb_result vb_texture_pack(const vb_volume* vol, const float* tangents, vb_format
     c.vol = vol;
     c.tangents = tangents;
     c.format = f;
-    c.bytes = info->bytes;
     c.data = tex->data;
-    const float empty[4] = {0.0f, 0.0f, 0.0f, 0.0f};
-    vb_pack_texel(f, empty, c.empty);
-    vb_parallel_for(c.dims[2], threads, fill_slice, &c);
+    if (!zero)
+        vb_parallel_for(c.dims[2], threads, fill_slice, &c);
     vb_parallel_for(vb_volume_brick_count(vol), threads, pack_brick, &c);
     *out = tex;
     return VB_OK;
