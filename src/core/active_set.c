@@ -23,11 +23,17 @@ static inline void cross3(const double a[3], const double b[3], double r[3])
     r[2] = a[0] * b[1] - a[1] * b[0];
 }
 
+/* fmin and fmax as C11 7.12.12 defines them (a NaN argument gives the other one), inline:
+ * the libm calls cost more than the triangle tests around them.  A zero's sign may differ
+ * from libm's, which no caller can see (comparisons and floor only). */
+static inline double min_d(double a, double b) { return (b < a || a != a) ? b : a; }
+static inline double max_d(double a, double b) { return (b > a || a != a) ? b : a; }
+
 /* Separated along axis l?  (triangle relative to the box centre) */
 static int separated(const double l[3], const double* v[3], const double half[3])
 {
     double p0 = dot3(l, v[0]), p1 = dot3(l, v[1]), p2 = dot3(l, v[2]);
-    double lo = fmin(p0, fmin(p1, p2)), hi = fmax(p0, fmax(p1, p2));
+    double lo = min_d(p0, min_d(p1, p2)), hi = max_d(p0, max_d(p1, p2));
     double r = half[0] * fabs(l[0]) + half[1] * fabs(l[1]) + half[2] * fabs(l[2]);
     return lo > r || hi < -r;
 }
@@ -42,7 +48,7 @@ int vb_triangle_box_overlap(const double center[3], const double half[3], const 
     const double* v[3] = {a, b, c};
     /* the box's own axes: the bounding boxes overlap */
     for (int k = 0; k < 3; ++k) {
-        double lo = fmin(a[k], fmin(b[k], c[k])), hi = fmax(a[k], fmax(b[k], c[k]));
+        double lo = min_d(a[k], min_d(b[k], c[k])), hi = max_d(a[k], max_d(b[k], c[k]));
         if (lo > half[k] || hi < -half[k])
             return 0;
     }
@@ -117,22 +123,6 @@ void vb__closest_barycentric(const double p[3], const double a[3], const double 
 
 static inline int in_i32(int64_t x) { return x >= INT32_MIN && x <= INT32_MAX; }
 
-/* Marks a present texel active; returns 1 if it was present.  Index arithmetic is int64
- * so that a grid reaching the int32 limits cannot overflow it. */
-static int mark_texel(vb_volume* vol, int64_t i, int64_t j, int64_t k)
-{
-    if (!in_i32(i) || !in_i32(j) || !in_i32(k))
-        return 0;
-    vb_brick* b = vb_volume_brick_at(vol, (int32_t)i, (int32_t)j, (int32_t)k, 0);
-    if (!b)
-        return 0;
-    int s = VB_SLOT((int)(i - b->origin[0]), (int)(j - b->origin[1]), (int)(k - b->origin[2]));
-    if (b->zone[s] == 0)
-        return 0;
-    VB_ACTIVE_SET(b, s);
-    return 1;
-}
-
 /* x clamped to [lo, hi] (NaN gives lo) before it becomes an int. */
 static int clamp_slot(double x, int lo, int hi)
 {
@@ -190,11 +180,21 @@ static void brick_normals(void* p, size_t bi, int thread)
             continue;
         for (int c = 0; c < 3; ++c)
             fn[c] /= fl;
+        /* the triangle's world box, widened by a relative margin past any rounding of the
+         * closest point: a texel farther from it than its best distance so far cannot take
+         * this triangle (the exact test below would refuse it), so it is skipped early */
+        double wlo[3], whi[3];
+        for (int c = 0; c < 3; ++c) {
+            wlo[c] = min_d(w[0][c], min_d(w[1][c], w[2][c]));
+            whi[c] = max_d(w[0][c], max_d(w[1][c], w[2][c]));
+            const double m = 1e-6 * (fabs(wlo[c]) + fabs(whi[c]) + (whi[c] - wlo[c]));
+            wlo[c] -= m, whi[c] += m;
+        }
         int lo[3], hi[3];
         for (int c = 0; c < 3; ++c) { /* clamped in double: a huge float to int is UB */
             /* [0, 8] and [-1, 7]: a range past the brick stays empty */
-            lo[c] = clamp_slot(floor(fmin(ix[0][c], fmin(ix[1][c], ix[2][c]))) - 2.0 - b->origin[c], 0, 8);
-            hi[c] = clamp_slot(floor(fmax(ix[0][c], fmax(ix[1][c], ix[2][c]))) + 3.0 - b->origin[c], -1, 7);
+            lo[c] = clamp_slot(floor(min_d(ix[0][c], min_d(ix[1][c], ix[2][c]))) - 2.0 - b->origin[c], 0, 8);
+            hi[c] = clamp_slot(floor(max_d(ix[0][c], max_d(ix[1][c], ix[2][c]))) + 3.0 - b->origin[c], -1, 7);
         }
         for (int z = lo[2]; z <= hi[2]; ++z)
             for (int y = lo[1]; y <= hi[1]; ++y)
@@ -207,6 +207,13 @@ static void brick_normals(void* p, size_t bi, int thread)
                     sub3(pw, w[0], rel);
                     double pd = dot3(rel, fn);
                     if (!(pd * pd < dist2[s]))
+                        continue;
+                    double bd2 = 0.0; /* squared distance to the widened box: a lower bound */
+                    for (int c = 0; c < 3; ++c) {
+                        const double e = pw[c] < wlo[c] ? wlo[c] - pw[c] : pw[c] > whi[c] ? pw[c] - whi[c] : 0.0;
+                        bd2 += e * e;
+                    }
+                    if (bd2 > 1.000001 * (double)dist2[s])
                         continue;
                     vb__closest_barycentric(pw, w[0], w[1], w[2], bc);
                     double q[3], d[3];
@@ -258,29 +265,134 @@ static int64_t floor_clamp(double x, int64_t lo, int64_t hi)
 
 static int64_t floor8(int64_t x) { return x >= 0 ? x / 8 * 8 : -((-x + 7) / 8) * 8; }
 
-/* The voxels of one chunk (min corners in [b, b+7]) within [lo, hi] that overlap the
- * triangle: marks their corner texels; returns 1 if one was present. */
-static int walk_chunk(vb_volume* vol, const double v[3][3], const int64_t lo[3], const int64_t hi[3],
-                      const int64_t b[3], vb_active_stats* stats)
+/* A triangle in index space and its voxels (min corners) clipped to the grid's chunks:
+ * 0 if it is degenerate or not finite (bad), 1 if its box misses the chunks (empty), 2 if
+ * there are voxels to walk.  Pure: the serial passes and the bricks compute it alike. */
+static int tri_voxels(const vb_mesh* mesh, const vb_affine* w2i, uint32_t tri, const int64_t glo[3],
+                      const int64_t ghi[3], double v[3][3], int64_t lo[3], int64_t hi[3])
 {
-    static const double half[3] = {0.5, 0.5, 0.5};
-    int64_t a0[3], a1[3];
-    for (int c = 0; c < 3; ++c) {
-        a0[c] = b[c] > lo[c] ? b[c] : lo[c];
-        a1[c] = b[c] + 7 < hi[c] ? b[c] + 7 : hi[c];
+    const uint32_t* idx = &mesh->indices[3 * (size_t)tri];
+    int bad = 0;
+    for (int k = 0; k < 3 && !bad; ++k) {
+        if (idx[k] >= mesh->vertex_count) {
+            bad = 1;
+            break;
+        }
+        const float* p = &mesh->positions[3 * (size_t)idx[k]];
+        double wp[3] = {p[0], p[1], p[2]};
+        bad |= !isfinite(wp[0]) || !isfinite(wp[1]) || !isfinite(wp[2]);
+        vb_affine_apply(w2i, wp, v[k]);
     }
-    int touched = 0;
-    for (int64_t z = a0[2]; z <= a1[2]; ++z)
-        for (int64_t y = a0[1]; y <= a1[1]; ++y)
-            for (int64_t x = a0[0]; x <= a1[0]; ++x) {
-                double center[3] = {(double)x + 0.5, (double)y + 0.5, (double)z + 0.5};
-                if (!vb_triangle_box_overlap(center, half, v[0], v[1], v[2]))
-                    continue;
-                stats->voxels++;
-                for (int c = 0; c < 8; ++c)
-                    touched |= mark_texel(vol, x + (c & 1), y + ((c >> 1) & 1), z + (c >> 2));
+    double e1[3], e2[3], n[3];
+    if (!bad) {
+        sub3(v[1], v[0], e1);
+        sub3(v[2], v[0], e2);
+        cross3(e1, e2, n);
+        bad = !(dot3(n, n) > 0.0) || !isfinite(dot3(n, n));
+    }
+    if (bad)
+        return 0;
+    /* the triangle's voxels, clipped to the grid's chunks: voxels past them have no
+     * present corner, so work follows what overlaps the grid, never the size of the
+     * triangle (an outlier vertex, a node scale of 1e30) */
+    int empty = 0;
+    for (int c = 0; c < 3; ++c) {
+        lo[c] = floor_clamp(min_d(v[0][c], min_d(v[1][c], v[2][c])), glo[c], ghi[c] + 1);
+        hi[c] = floor_clamp(max_d(v[0][c], max_d(v[1][c], v[2][c])), glo[c] - 1, ghi[c]);
+        empty |= lo[c] > hi[c];
+    }
+    return empty ? 1 : 2;
+}
+
+typedef struct mark_ctx {
+    vb_volume* vol;
+    const vb_mesh* mesh;
+    const vb_affine* w2i;
+    const vb_tri_bins* bins; /* per brick: the triangles whose voxels reach a chunk it may own */
+    int64_t glo[3], ghi[3];
+    uint8_t* touched; /* per triangle: marked a present texel (relaxed atomic stores of 1) */
+    uint64_t voxels;  /* atomic sum */
+} mark_ctx;
+
+/* Pass 1 of one brick B: the chunks B owns (chunk c = B - 8 d is walked by the first
+ * brick among c + 8 d' that exists, as chunk_first_brick), each triangle of B's bin
+ * walking its voxels in them.  A corner may lie in a neighbouring brick (B - 8 .. B + 8),
+ * which other items mark too: the bits are set with atomic ORs, so the set is the same
+ * for any thread count and order, as are the counts (sums) and the touched flags. */
+static void brick_marks(void* p, size_t bi, int thread)
+{
+    (void)thread;
+    mark_ctx* ctx = (mark_ctx*)p;
+    uint32_t n = ctx->bins->count[bi];
+    if (!n)
+        return;
+    const vb_brick* b = vb_volume_brick(ctx->vol, bi);
+    int64_t own[8][3];
+    int owned = 0;
+    for (int d = 0; d < 8; ++d) {
+        const int64_t cb[3] = {(int64_t)b->origin[0] - 8 * (d & 1), (int64_t)b->origin[1] - 8 * ((d >> 1) & 1),
+                               (int64_t)b->origin[2] - 8 * (d >> 2)};
+        if (chunk_first_brick(ctx->vol, cb[0], cb[1], cb[2]) == d)
+            memcpy(own[owned++], cb, sizeof(cb));
+    }
+    if (!owned)
+        return;
+    vb_brick* nbr[27]; /* the bricks at B + 8 (dx, dy, dz), d in -1..1: (dx+1) + 3 (dy+1) + 9 (dz+1) */
+    for (int q = 0; q < 27; ++q) {
+        int64_t o[3] = {(int64_t)b->origin[0] + 8 * (q % 3 - 1), (int64_t)b->origin[1] + 8 * (q / 3 % 3 - 1),
+                        (int64_t)b->origin[2] + 8 * (q / 9 - 1)};
+        nbr[q] = in_i32(o[0]) && in_i32(o[1]) && in_i32(o[2])
+                     ? vb_volume_brick_at(ctx->vol, (int32_t)o[0], (int32_t)o[1], (int32_t)o[2], 0)
+                     : NULL;
+    }
+    static const double half[3] = {0.5, 0.5, 0.5};
+    uint64_t voxels = 0;
+    for (uint32_t ti = 0; ti < n; ++ti) {
+        const uint32_t tri = ctx->bins->tri[bi][ti];
+        double v[3][3];
+        int64_t lo[3], hi[3];
+        if (tri_voxels(ctx->mesh, ctx->w2i, tri, ctx->glo, ctx->ghi, v, lo, hi) != 2)
+            continue;
+        int touched = 0;
+        for (int k = 0; k < owned; ++k) {
+            const int64_t* cb = own[k];
+            int64_t a0[3], a1[3];
+            int out = 0;
+            for (int c = 0; c < 3; ++c) {
+                a0[c] = cb[c] > lo[c] ? cb[c] : lo[c];
+                a1[c] = cb[c] + 7 < hi[c] ? cb[c] + 7 : hi[c];
+                out |= a0[c] > a1[c];
             }
-    return touched;
+            if (out)
+                continue;
+            for (int64_t z = a0[2]; z <= a1[2]; ++z)
+                for (int64_t y = a0[1]; y <= a1[1]; ++y)
+                    for (int64_t x = a0[0]; x <= a1[0]; ++x) {
+                        double center[3] = {(double)x + 0.5, (double)y + 0.5, (double)z + 0.5};
+                        if (!vb_triangle_box_overlap(center, half, v[0], v[1], v[2]))
+                            continue;
+                        voxels++;
+                        for (int c = 0; c < 8; ++c) {
+                            /* the corner relative to B: in [-8, 8] on each axis */
+                            const int rx = (int)(x + (c & 1) - b->origin[0]), ry = (int)(y + ((c >> 1) & 1) - b->origin[1]),
+                                      rz = (int)(z + (c >> 2) - b->origin[2]);
+                            const int qx = rx < 0 ? 0 : rx < 8 ? 1 : 2, qy = ry < 0 ? 0 : ry < 8 ? 1 : 2,
+                                      qz = rz < 0 ? 0 : rz < 8 ? 1 : 2;
+                            vb_brick* t = nbr[qx + 3 * qy + 9 * qz];
+                            if (!t)
+                                continue;
+                            const int s = VB_SLOT(rx - 8 * (qx - 1), ry - 8 * (qy - 1), rz - 8 * (qz - 1));
+                            if (t->zone[s] == 0)
+                                continue;
+                            __atomic_fetch_or(&t->active[s >> 6], (uint64_t)1 << (s & 63), __ATOMIC_RELAXED);
+                            touched = 1;
+                        }
+                    }
+        }
+        if (touched)
+            __atomic_store_n(&ctx->touched[tri], (uint8_t)1, __ATOMIC_RELAXED);
+    }
+    __atomic_fetch_add(&ctx->voxels, voxels, __ATOMIC_RELAXED);
 }
 
 /* Dilation by one 6-connected step: new texels take the normalized sum of their
@@ -359,92 +471,73 @@ vb_result vb_active_set_compute(vb_volume* vol, const vb_mesh* mesh, const vb_ac
     size_t nb = vb_volume_brick_count(vol);
     int32_t g32lo[3] = {0, 0, 0}, g32hi[3] = {-1, -1, -1};
     vb_volume_index_bounds(vol, g32lo, g32hi);
-    /* the min corners of the voxels in a chunk near a brick (see walk_chunk) */
+    /* the min corners of the voxels in a chunk near a brick (see brick_marks) */
     int64_t glo[3], ghi[3];
     for (int c = 0; c < 3; ++c)
         glo[c] = (int64_t)g32lo[c] - VB_BRICK_DIM, ghi[c] = g32hi[c];
     vb_tri_bins bn; /* triangles near each brick: the candidates for its texels' normals */
+    memset(&bn, 0, sizeof(bn));
     vb_result r = VB_OK;
-    if (!vb__tri_bins_init(&bn, nb)) {
+    mark_ctx mctx;
+    memset(&mctx, 0, sizeof(mctx));
+    mctx.vol = vol, mctx.mesh = mesh, mctx.w2i = &w2i;
+    memcpy(mctx.glo, glo, sizeof(glo));
+    memcpy(mctx.ghi, ghi, sizeof(ghi));
+    mctx.touched = (uint8_t*)vb_calloc(mesh->triangle_count + 1, 1);
+    vb_tri_bins mb; /* pass 1's bins: the triangles whose voxels reach a chunk a brick may own */
+    memset(&mb, 0, sizeof(mb));
+    if (!mctx.touched || !vb__tri_bins_init(&mb, nb)) {
         r = vb_error_set(err, VB_E_NOMEM, "out of memory for the active set");
         goto done;
     }
-    /* pass 1, in mesh order: mark the corners of the overlapped voxels, and bin each
-     * overlapping triangle to the bricks within 2 texels of it */
+    /* pass 0, in mesh order: count and bin the triangles (a brick owns chunks up to 8
+     * below its origin, so the bricks up to 8 past the triangle's chunks) */
     for (size_t pi = 0; pi < mesh->primitive_count; ++pi) {
         const vb_primitive* prim = &mesh->primitives[pi];
         if (!opt.all_primitives && !(prim->flags & VB_PRIM_SELECTED))
             continue;
         for (uint32_t tri = prim->first_triangle; tri < prim->first_triangle + prim->triangle_count; ++tri) {
-            const uint32_t* idx = &mesh->indices[3 * (size_t)tri];
             double v[3][3];
+            int64_t lo[3], hi[3];
             stats->triangles++;
-            int bad = 0;
-            for (int k = 0; k < 3 && !bad; ++k) {
-                if (idx[k] >= mesh->vertex_count) {
-                    bad = 1;
-                    break;
-                }
-                const float* p = &mesh->positions[3 * (size_t)idx[k]];
-                double wp[3] = {p[0], p[1], p[2]};
-                bad |= !isfinite(wp[0]) || !isfinite(wp[1]) || !isfinite(wp[2]);
-                vb_affine_apply(&w2i, wp, v[k]);
-            }
-            double e1[3], e2[3], n[3];
-            if (!bad) {
-                sub3(v[1], v[0], e1);
-                sub3(v[2], v[0], e2);
-                cross3(e1, e2, n);
-                bad = !(dot3(n, n) > 0.0) || !isfinite(dot3(n, n));
-            }
-            if (bad) {
+            const int k = tri_voxels(mesh, &w2i, tri, glo, ghi, v, lo, hi);
+            if (k == 0) {
                 stats->degenerate_triangles++;
                 continue;
             }
-            /* the triangle's voxels, clipped to the grid's chunks: voxels past them have
-             * no present corner, so work follows what overlaps the grid, never the size of
-             * the triangle (an outlier vertex, a node scale of 1e30) */
-            int64_t lo[3], hi[3];
-            double chunks = 1.0; /* up to 2^87 for a grid spanning the int32 range */
-            int empty = 0;
-            for (int c = 0; c < 3; ++c) {
-                lo[c] = floor_clamp(fmin(v[0][c], fmin(v[1][c], v[2][c])), glo[c], ghi[c] + 1);
-                hi[c] = floor_clamp(fmax(v[0][c], fmax(v[1][c], v[2][c])), glo[c] - 1, ghi[c]);
-                empty |= lo[c] > hi[c];
-                if (!empty)
-                    chunks *= (double)((hi[c] - floor8(lo[c])) / 8 + 1);
-            }
-            if (empty) {
+            if (k == 1) {
                 stats->triangles_outside++;
                 continue;
             }
-            int touched = 0;
-            if (chunks <= 8.0 * (double)nb) {
-                /* walk the voxels chunk by chunk, skipping chunks with no brick near */
-                for (int64_t bz = floor8(lo[2]); bz <= hi[2]; bz += 8)
-                    for (int64_t by = floor8(lo[1]); by <= hi[1]; by += 8)
-                        for (int64_t bx = floor8(lo[0]); bx <= hi[0]; bx += 8) {
-                            const int64_t cb[3] = {bx, by, bz};
-                            if (chunk_first_brick(vol, bx, by, bz) >= 0)
-                                touched |= walk_chunk(vol, (const double(*)[3])v, lo, hi, cb, stats);
-                        }
-            } else {
-                /* more chunks in the box than near the bricks (a grid of scattered bricks):
-                 * the chunks from the bricks, each once (from its first brick) */
-                for (size_t bi = 0; bi < nb; ++bi) {
-                    const vb_brick* b = vb_volume_brick(vol, bi);
-                    for (int d = 0; d < 8; ++d) {
-                        const int64_t cb[3] = {(int64_t)b->origin[0] - 8 * (d & 1),
-                                               (int64_t)b->origin[1] - 8 * ((d >> 1) & 1),
-                                               (int64_t)b->origin[2] - 8 * (d >> 2)};
-                        int out = 0;
-                        for (int c = 0; c < 3; ++c)
-                            out |= cb[c] + 7 < lo[c] || cb[c] > hi[c];
-                        if (!out && chunk_first_brick(vol, cb[0], cb[1], cb[2]) == d)
-                            touched |= walk_chunk(vol, (const double(*)[3])v, lo, hi, cb, stats);
-                    }
-                }
+            int64_t blo[3], bhi[3];
+            for (int c = 0; c < 3; ++c)
+                blo[c] = floor8(lo[c]), bhi[c] = floor8(hi[c]) + 8;
+            if (!vb__tri_bins_add_box(&mb, vol, blo, bhi, tri, NULL, NULL)) {
+                r = vb_error_set(err, VB_E_NOMEM, "out of memory for the active set");
+                goto done;
             }
+        }
+    }
+    /* pass 1, brick by brick in parallel: mark the corners of the overlapped voxels */
+    mctx.bins = &mb;
+    vb_parallel_for(nb, opt.threads, brick_marks, &mctx);
+    stats->voxels = mctx.voxels;
+    vb__tri_bins_free(&mb);
+    if (!vb__tri_bins_init(&bn, nb)) {
+        r = vb_error_set(err, VB_E_NOMEM, "out of memory for the active set");
+        goto done;
+    }
+    /* in mesh order: bin each overlapping triangle to the bricks within 2 texels of it */
+    for (size_t pi = 0; pi < mesh->primitive_count; ++pi) {
+        const vb_primitive* prim = &mesh->primitives[pi];
+        if (!opt.all_primitives && !(prim->flags & VB_PRIM_SELECTED))
+            continue;
+        for (uint32_t tri = prim->first_triangle; tri < prim->first_triangle + prim->triangle_count; ++tri) {
+            double v[3][3];
+            int64_t lo[3], hi[3];
+            if (tri_voxels(mesh, &w2i, tri, glo, ghi, v, lo, hi) != 2)
+                continue;
+            const int touched = mctx.touched[tri];
             stats->triangles_outside += !touched;
             if (!touched)
                 continue;
@@ -464,7 +557,9 @@ vb_result vb_active_set_compute(vb_volume* vol, const vb_mesh* mesh, const vb_ac
     normal_ctx nctx = {vol, mesh, xform, &w2i, &bn};
     vb_parallel_for(nb, opt.threads, brick_normals, &nctx);
 done:
+    vb__tri_bins_free(&mb);
     vb__tri_bins_free(&bn);
+    vb_free(mctx.touched);
     if (r != VB_OK)
         return r;
     for (int step = 0; step < opt.pad; ++step) {

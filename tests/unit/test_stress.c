@@ -444,6 +444,118 @@ static void stress_million_triangles(void** state)
     vb_volume_free(vol);
 }
 
+/* The active set's pass 1 runs brick by brick in parallel (src/core/active_set.c): its
+ * bits must be those of the plain definition (every corner of every voxel a selected
+ * triangle overlaps, SPEC §2), and its bits, normals and counts the same for any thread
+ * count, on a rotated grid with charts and mirroring and on a grid of scattered bricks. */
+static void brute_active(const vb_volume* vol, const vb_mesh* m, uint64_t* bits)
+{
+    vb_affine w2i;
+    assert_true(vb_affine_invert(vb_volume_transform(vol), &w2i));
+    int32_t lo[3], hi[3];
+    vb_volume_index_bounds(vol, lo, hi);
+    static const double half[3] = {0.5, 0.5, 0.5};
+    for (size_t t = 0; t < m->triangle_count; ++t) {
+        double v[3][3], mn[3] = {1e300, 1e300, 1e300}, mx[3] = {-1e300, -1e300, -1e300};
+        for (int k = 0; k < 3; ++k) {
+            const float* p = &m->positions[3 * (size_t)m->indices[3 * t + (size_t)k]];
+            const double wp[3] = {p[0], p[1], p[2]};
+            vb_affine_apply(&w2i, wp, v[k]);
+            for (int c = 0; c < 3; ++c)
+                mn[c] = v[k][c] < mn[c] ? v[k][c] : mn[c], mx[c] = v[k][c] > mx[c] ? v[k][c] : mx[c];
+        }
+        int64_t a[3], b[3];
+        for (int c = 0; c < 3; ++c) {
+            a[c] = (int64_t)floor(mn[c]), b[c] = (int64_t)floor(mx[c]);
+            a[c] = a[c] < lo[c] - 1 ? lo[c] - 1 : a[c], b[c] = b[c] > hi[c] ? hi[c] : b[c];
+        }
+        for (int64_t z = a[2]; z <= b[2]; ++z)
+            for (int64_t y = a[1]; y <= b[1]; ++y)
+                for (int64_t x = a[0]; x <= b[0]; ++x) {
+                    const double c[3] = {(double)x + 0.5, (double)y + 0.5, (double)z + 0.5};
+                    if (!vb_triangle_box_overlap(c, half, v[0], v[1], v[2]))
+                        continue;
+                    for (int k = 0; k < 8; ++k) {
+                        const int32_t i = (int32_t)(x + (k & 1)), j = (int32_t)(y + ((k >> 1) & 1)),
+                                      l = (int32_t)(z + (k >> 2));
+                        const vb_brick* br = vb_volume_brick_find(vol, i, j, l);
+                        if (!br)
+                            continue;
+                        const int s = (i - br->origin[0]) + 8 * ((j - br->origin[1]) + 8 * (l - br->origin[2]));
+                        if (br->zone[s])
+                            bits[8 * vb_volume_brick_index(vol, br) + (size_t)(s >> 6)] |= (uint64_t)1 << (s & 63);
+                    }
+                }
+    }
+}
+
+static void stress_active_set_threads(void** state)
+{
+    (void)state;
+    vb_synth_options cases[2] = {{.shape = VB_SHAPE_TORUS, .resolution = 40, .zones = 4, .mirror = 1, .rotate = 1},
+                                 {.shape = VB_SHAPE_SPHERE, .resolution = 48, .band = 1}};
+    for (int ci = 0; ci < 2; ++ci) {
+        vb_mesh* m;
+        vb_volume* vol;
+        assert_int_equal(vb_synth_build(&cases[ci], &m, &vol, NULL, NULL), VB_OK);
+        for (size_t p = 0; p < m->primitive_count; ++p)
+            m->primitives[p].flags |= VB_PRIM_SELECTED;
+        if (ci == 1) { /* scattered bricks: a copy with every third brick */
+            vb_volume* sparse;
+            assert_int_equal(vb_volume_create(vb_volume_transform(vol), &sparse, NULL), VB_OK);
+            for (size_t bi = 0; bi < vb_volume_brick_count(vol); bi += 3) {
+                const vb_brick* b = vb_volume_brick_const(vol, bi);
+                vb_brick* c = vb_volume_brick_at(sparse, b->origin[0], b->origin[1], b->origin[2], 1);
+                assert_non_null(c);
+                memcpy(c->u, b->u, sizeof(b->u));
+                memcpy(c->v, b->v, sizeof(b->v));
+                memcpy(c->zone, b->zone, sizeof(b->zone));
+            }
+            vb_volume_free(vol);
+            vol = sparse;
+        }
+        const size_t nb = vb_volume_brick_count(vol);
+        uint64_t* want = (uint64_t*)calloc(8 * nb + 1, sizeof(uint64_t));
+        uint64_t* bits1 = (uint64_t*)calloc(8 * nb + 1, sizeof(uint64_t));
+        float* n1 = (float*)calloc(3 * VB_BRICK_TEXELS * nb + 1, sizeof(float));
+        assert_non_null(want);
+        assert_non_null(bits1);
+        assert_non_null(n1);
+        brute_active(vol, m, want);
+        vb_active_stats s1;
+        const int threads[4] = {1, 2, 3, 7};
+        for (int ti = 0; ti < 4; ++ti) {
+            vb_active_options ao = {0};
+            ao.threads = threads[ti];
+            vb_active_stats as;
+            assert_int_equal(vb_active_set_compute(vol, m, &ao, &as, NULL), VB_OK);
+            for (size_t bi = 0; bi < nb; ++bi) {
+                const vb_brick* b = vb_volume_brick_const(vol, bi);
+                if (ti == 0) {
+                    memcpy(bits1 + 8 * bi, b->active, sizeof(b->active));
+                    memcpy(n1 + 3 * VB_BRICK_TEXELS * bi, b->normal, 3 * VB_BRICK_TEXELS * sizeof(float));
+                    assert_memory_equal(b->active, want + 8 * bi, sizeof(b->active));
+                } else {
+                    assert_memory_equal(b->active, bits1 + 8 * bi, sizeof(b->active));
+                    assert_memory_equal(b->normal, n1 + 3 * VB_BRICK_TEXELS * bi, 3 * VB_BRICK_TEXELS * sizeof(float));
+                }
+            }
+            if (ti == 0) {
+                s1 = as;
+                assert_true(as.active > 0 && as.voxels > 0);
+            } else {
+                assert_int_equal(as.active, s1.active);
+                assert_int_equal(as.voxels, s1.voxels);
+                assert_int_equal(as.triangles_outside, s1.triangles_outside);
+            }
+        }
+        free(want), free(bits1), free(n1);
+        vb_mesh_free(m);
+        vb_volume_free(vol);
+    }
+    table("active set, 1/2/3/7 threads, rotated and scattered grids", "bits = the plain definition, all identical");
+}
+
 int main(void)
 {
     print_message("| stress case | outcome |\n|---|---|\n");
@@ -455,6 +567,7 @@ int main(void)
         cmocka_unit_test(stress_handedness_octants),
         cmocka_unit_test(stress_bad_triangles_and_outside),
         cmocka_unit_test(stress_million_triangles),
+        cmocka_unit_test(stress_active_set_threads),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
