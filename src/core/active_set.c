@@ -196,12 +196,14 @@ static void brick_normals(void* p, size_t bi, int thread)
             lo[c] = clamp_slot(floor(min_d(ix[0][c], min_d(ix[1][c], ix[2][c]))) - 2.0 - b->origin[c], 0, 8);
             hi[c] = clamp_slot(floor(max_d(ix[0][c], max_d(ix[1][c], ix[2][c]))) + 3.0 - b->origin[c], -1, 7);
         }
+        if (lo[0] > hi[0])
+            continue;
+        /* the x range as a mask of a row's 8 bits: only the active texels are visited */
+        const unsigned xmask = (0xFFu >> (7 - hi[0])) & (0xFFu << lo[0]);
         for (int z = lo[2]; z <= hi[2]; ++z)
             for (int y = lo[1]; y <= hi[1]; ++y)
-                for (int x = lo[0]; x <= hi[0]; ++x) {
-                    int s = VB_SLOT(x, y, z);
-                    if (!VB_ACTIVE_GET(b, s))
-                        continue;
+                for (unsigned row = (unsigned)(b->active[z] >> (8 * y)) & xmask; row; row &= row - 1) {
+                    const int s = VB_SLOT(__builtin_ctz(row), y, z);
                     const double* pw = pos[s];
                     double rel[3], bc[3];
                     sub3(pw, w[0], rel);
@@ -313,6 +315,37 @@ typedef struct mark_ctx {
     uint8_t* touched; /* per triangle: marked a present texel (relaxed atomic stores of 1) */
     uint64_t voxels;  /* atomic sum */
 } mark_ctx;
+
+/* Bins a triangle to the bricks that own its voxels' chunks (the chunk at c is walked
+ * by its first brick c + 8 d, chunk_first_brick).  A box of more chunks than 8 bricks
+ * (an outlier vertex, a grid of scattered bricks) bins to every brick that may own one
+ * of them instead, so work follows the grid, never the triangle's size. */
+static int bin_to_owners(vb_tri_bins* bn, vb_volume* vol, size_t nb, const int64_t lo[3], const int64_t hi[3],
+                         uint32_t tri)
+{
+    double chunks = 1.0; /* up to 2^87 for a grid spanning the int32 range */
+    for (int c = 0; c < 3; ++c)
+        chunks *= (double)((hi[c] - floor8(lo[c])) / 8 + 1);
+    if (chunks > 8.0 * (double)nb) {
+        int64_t blo[3], bhi[3];
+        for (int c = 0; c < 3; ++c)
+            blo[c] = floor8(lo[c]), bhi[c] = floor8(hi[c]) + 8;
+        return vb__tri_bins_add_box(bn, vol, blo, bhi, tri, NULL, NULL);
+    }
+    for (int64_t bz = floor8(lo[2]); bz <= hi[2]; bz += 8)
+        for (int64_t by = floor8(lo[1]); by <= hi[1]; by += 8)
+            for (int64_t bx = floor8(lo[0]); bx <= hi[0]; bx += 8) {
+                const int d = chunk_first_brick(vol, bx, by, bz);
+                if (d < 0)
+                    continue;
+                /* the owner exists, so its origin is within the int32 range */
+                const size_t bi = vb__volume_find_index(vol, (int32_t)(bx + 8 * (d & 1)),
+                                                        (int32_t)(by + 8 * ((d >> 1) & 1)), (int32_t)(bz + 8 * (d >> 2)));
+                if (!vb__tri_bins_add(bn, bi, tri))
+                    return 0;
+            }
+    return 1;
+}
 
 /* Pass 1 of one brick B: the chunks B owns (chunk c = B - 8 d is walked by the first
  * brick among c + 8 d' that exists, as chunk_first_brick), each triangle of B's bin
@@ -509,10 +542,7 @@ vb_result vb_active_set_compute(vb_volume* vol, const vb_mesh* mesh, const vb_ac
                 stats->triangles_outside++;
                 continue;
             }
-            int64_t blo[3], bhi[3];
-            for (int c = 0; c < 3; ++c)
-                blo[c] = floor8(lo[c]), bhi[c] = floor8(hi[c]) + 8;
-            if (!vb__tri_bins_add_box(&mb, vol, blo, bhi, tri, NULL, NULL)) {
+            if (!bin_to_owners(&mb, vol, nb, lo, hi, tri)) {
                 r = vb_error_set(err, VB_E_NOMEM, "out of memory for the active set");
                 goto done;
             }
@@ -567,8 +597,11 @@ done:
         if (rd != VB_OK)
             return rd;
     }
-    vb_volume_stats vs;
-    vb_volume_compute_stats(vol, &vs);
-    stats->active = vs.active;
+    /* the active count (the caller's vb_volume_compute_stats recounts everything else) */
+    uint64_t active = 0;
+    for (size_t bi = 0; bi < nb; ++bi)
+        for (int w = 0; w < VB_BRICK_TEXELS / 64; ++w)
+            active += (uint64_t)__builtin_popcountll(vb_volume_brick(vol, bi)->active[w]);
+    stats->active = active;
     return VB_OK;
 }
