@@ -463,6 +463,17 @@ vb_result vb_texture_pack(const vb_volume* vol, const float* tangents, vb_format
                           const int32_t index_max[3], uint64_t max_texels, int threads, vb_texture** out,
                           vb_error* err);
 void vb_texture_free(vb_texture* tex);
+/* The dense texture written z-slab by z-slab, never whole in memory (issue 13): the plan
+ * is vb_texture_pack's header without its bytes (data NULL, data_bytes set); a
+ * vb_texture_slabs packs slices [z0, z1) of it into dst (z1 - z0 slices), the bytes
+ * vb_texture_pack puts there, whatever the thread count. */
+vb_result vb_texture_plan(const vb_volume* vol, vb_format f, const int32_t index_min[3], const int32_t index_max[3],
+                          uint64_t max_texels, vb_texture* plan, vb_error* err);
+typedef struct vb_texture_slabs vb_texture_slabs;
+vb_result vb_texture_slabs_create(const vb_volume* vol, const float* tangents, const vb_texture* plan, int threads,
+                                  vb_texture_slabs** out, vb_error* err);
+void vb_texture_slabs_pack(vb_texture_slabs* slabs, uint32_t z0, uint32_t z1, uint8_t* dst);
+void vb_texture_slabs_free(vb_texture_slabs* slabs);
 
 /* ------------------------------------------------------------------ threads */
 
@@ -641,6 +652,10 @@ vb_result vb_ktx2_encode(const vb_texture* tex, const vb_kv* kv, size_t kv_count
                          size_t* out_size, vb_error* err);
 vb_result vb_ktx2_write(const char* path, const vb_texture* tex, const vb_kv* kv, size_t kv_count, int zstd_level,
                         vb_error* err);
+/* The same file from a plan (vb_texture_plan) packed slab by slab into the file, and through
+ * zstd's streaming API (the same frame as ZSTD_compress of the whole level). */
+vb_result vb_ktx2_write_slabs(const char* path, const vb_texture* plan, vb_texture_slabs* slabs, const vb_kv* kv,
+                              size_t kv_count, int zstd_level, vb_error* err);
 /* Decodes a KTX2 written by volbake (any of the four packings, zstd or not).
  * kv_out (may be NULL) receives "key=value" lines, vb_malloc'ed. */
 vb_result vb_ktx2_decode(const void* data, size_t size, const char* name, vb_texture** out, char** kv_out,
@@ -668,6 +683,9 @@ vb_result vb_vdb_read_tangents(const char* path, uint64_t max_texels, vb_texture
  * format, vk_format, bytes, index_min, world_to_texture, index_to_world, and report_json,
  * an object's text, under "report"); OUT.raw is renamed first, OUT.json last. */
 vb_result vb_raw_write(const char* path, const vb_texture* tex, const char* report_json, vb_error* err);
+/* The same pair from a plan (vb_texture_plan) packed slab by slab into OUT.raw. */
+vb_result vb_raw_write_slabs(const char* path, const vb_texture* plan, vb_texture_slabs* slabs,
+                             const char* report_json, vb_error* err);
 /* Reads OUT.raw through OUT.json; a .raw whose size or CRC-32 is not the one OUT.json
  * records is VB_E_INPUT naming both files. */
 vb_result vb_raw_read(const char* path, vb_texture** out, vb_error* err);

@@ -71,16 +71,15 @@ static void pack_brick(void* p, size_t bi, int thread)
         }
 }
 
-vb_result vb_texture_pack(const vb_volume* vol, const float* tangents, vb_format f, const int32_t index_min[3],
-                          const int32_t index_max[3], uint64_t max_texels, int threads, vb_texture** out, vb_error* err)
+/* The texture's header for [index_min, index_max]: everything but its bytes (data NULL,
+ * data_bytes set), with the checks of the box, --max-texels and the transform. */
+vb_result vb_texture_plan(const vb_volume* vol, vb_format f, const int32_t index_min[3], const int32_t index_max[3],
+                          uint64_t max_texels, vb_texture* tex, vb_error* err)
 {
-    *out = NULL;
+    memset(tex, 0, sizeof(*tex));
     const vb_format_info* info = vb_format_get(f);
-    if (!vol || !tangents || !info)
+    if (!vol || !info)
         return vb_error_set(err, VB_E_USAGE, "texture: missing volume, tangents or packing");
-
-    pack_ctx c;
-    memset(&c, 0, sizeof(c));
     uint64_t texels = 1;
     for (int a = 0; a < 3; ++a) {
         int64_t n = (int64_t)index_max[a] - (int64_t)index_min[a] + 1;
@@ -90,9 +89,7 @@ vb_result vb_texture_pack(const vb_volume* vol, const float* tangents, vb_format
         if (n > (int64_t)UINT32_MAX) /* 2^32 across the whole int32 range: no uint32 dim */
             return vb_error_set(err, VB_E_LIMIT, "texture: the index box spans %lld texels along %c (limit 2^32 - 1)",
                                 (long long)n, "xyz"[a]);
-        c.dims[a] = (uint32_t)n;
-        c.lo[a] = index_min[a];
-        c.hi[a] = index_max[a];
+        tex->dims[a] = (uint32_t)n;
         /* SPEC §6 exit 5: the product first, with an overflow check at each axis */
         if (texels > UINT64_MAX / (uint64_t)n) {
             texels = UINT64_MAX;
@@ -104,43 +101,147 @@ vb_result vb_texture_pack(const vb_volume* vol, const float* tangents, vb_format
         return vb_error_set(err, VB_E_LIMIT,
                             "texture: %u x %u x %u = %llu texels exceeds the limit of %llu "
                             "(--max-texels)",
-                            c.dims[0], c.dims[1], c.dims[2], (unsigned long long)texels,
+                            tex->dims[0], tex->dims[1], tex->dims[2], (unsigned long long)texels,
                             (unsigned long long)max_texels);
     if (texels > SIZE_MAX / info->bytes)
-        return vb_error_set(err, VB_E_LIMIT, "texture: %u x %u x %u texels do not fit in memory", c.dims[0], c.dims[1],
-                            c.dims[2]);
-
-    vb_result rb = vb_budget_check(texels * info->bytes, "texture", "memory for the dense texture", err);
-    if (rb != VB_OK)
-        return rb; /* the memory budget (SPEC §6 exit 5) */
-    vb_texture* tex = (vb_texture*)vb_calloc(1, sizeof(vb_texture));
-    if (!tex)
-        return vb_error_set(err, VB_E_NOMEM, "texture: out of memory");
+        return vb_error_set(err, VB_E_LIMIT, "texture: %u x %u x %u texels do not fit in memory", tex->dims[0],
+                            tex->dims[1], tex->dims[2]);
     tex->format = f;
-    memcpy(tex->dims, c.dims, sizeof(tex->dims));
     memcpy(tex->index_min, index_min, sizeof(tex->index_min));
     tex->index_to_world = *vb_volume_transform(vol);
-    if (!vb_world_to_texture(&tex->index_to_world, tex->index_min, tex->dims, tex->world_to_texture)) {
-        vb_texture_free(tex);
+    if (!vb_world_to_texture(&tex->index_to_world, tex->index_min, tex->dims, tex->world_to_texture))
         return vb_error_set(err, VB_E_INPUT, "texture: the grid transform is not invertible");
-    }
     tex->data_bytes = (size_t)texels * info->bytes;
-    tex->data = (uint8_t*)vb_malloc(tex->data_bytes);
-    if (!tex->data) {
-        size_t bytes = tex->data_bytes;
-        vb_texture_free(tex);
-        return vb_error_set(err, VB_E_NOMEM, "texture: out of memory allocating %llu bytes", (unsigned long long)bytes);
-    }
+    return VB_OK;
+}
 
-    c.vol = vol;
-    c.tangents = tangents;
-    c.format = f;
-    c.bytes = info->bytes;
-    c.data = tex->data;
+/* The bricks of each brick layer (origin z = floor8(lo z) + 8 * layer), so that a slab of
+ * z slices visits only the bricks that reach it. */
+struct vb_texture_slabs {
+    pack_ctx c;
+    int threads;
+    int32_t z_base;      /* floor8 of the box's lowest z */
+    size_t layers;       /* brick layers across the box */
+    size_t* layer_start; /* layers + 1 offsets into order */
+    size_t* order;       /* brick indices by layer, in brick order within a layer */
+    pack_ctx slab;       /* the slab being packed, as a box of its own */
+    size_t from;         /* its bricks: order[from ..] */
+};
+
+static void pack_slab_brick(void* p, size_t i, int thread)
+{
+    vb_texture_slabs* s = (vb_texture_slabs*)p;
+    pack_brick(&s->slab, s->order[s->from + i], thread);
+}
+
+vb_result vb_texture_slabs_create(const vb_volume* vol, const float* tangents, const vb_texture* plan, int threads,
+                                  vb_texture_slabs** out, vb_error* err)
+{
+    *out = NULL;
+    const vb_format_info* info = vb_format_get(plan->format);
+    if (!vol || !tangents || !info)
+        return vb_error_set(err, VB_E_USAGE, "texture: missing volume, tangents or packing");
+    vb_texture_slabs* s = (vb_texture_slabs*)vb_calloc(1, sizeof(vb_texture_slabs));
+    if (!s)
+        return vb_error_set(err, VB_E_NOMEM, "texture: out of memory");
+    pack_ctx* c = &s->c;
+    c->vol = vol;
+    c->tangents = tangents;
+    c->format = plan->format;
+    c->bytes = info->bytes;
+    for (int a = 0; a < 3; ++a) {
+        c->dims[a] = plan->dims[a];
+        c->lo[a] = plan->index_min[a];
+        c->hi[a] = (int32_t)((int64_t)plan->index_min[a] + plan->dims[a] - 1);
+    }
     const float empty[4] = {0.0f, 0.0f, 0.0f, 0.0f};
-    vb_pack_texel(f, empty, c.empty);
-    vb_parallel_for(c.dims[2], threads, fill_slice, &c);
-    vb_parallel_for(vb_volume_brick_count(vol), threads, pack_brick, &c);
+    vb_pack_texel(plan->format, empty, c->empty);
+    s->threads = threads;
+    s->z_base = vb__brick_floor(c->lo[2]);
+    s->layers = (size_t)(((int64_t)c->hi[2] - s->z_base) / VB_BRICK_DIM + 1);
+    const size_t bricks = vb_volume_brick_count(vol);
+    s->layer_start = (size_t*)vb_calloc(s->layers + 2, sizeof(size_t));
+    s->order = (size_t*)vb_malloc((bricks ? bricks : 1) * sizeof(size_t));
+    if (!s->layer_start || !s->order) {
+        vb_texture_slabs_free(s);
+        return vb_error_set(err, VB_E_NOMEM, "texture: out of memory for the brick layers");
+    }
+    /* counting sort by layer; bricks outside the box's z range are left out */
+    for (size_t b = 0; b < bricks; ++b) {
+        int64_t oz = vb_volume_brick_const(vol, b)->origin[2];
+        if (oz >= s->z_base && oz <= c->hi[2])
+            s->layer_start[(size_t)((oz - s->z_base) / VB_BRICK_DIM) + 2]++;
+    }
+    for (size_t l = 2; l < s->layers + 2; ++l)
+        s->layer_start[l] += s->layer_start[l - 1];
+    for (size_t b = 0; b < bricks; ++b) {
+        int64_t oz = vb_volume_brick_const(vol, b)->origin[2];
+        if (oz >= s->z_base && oz <= c->hi[2])
+            s->order[s->layer_start[(size_t)((oz - s->z_base) / VB_BRICK_DIM) + 1]++] = b;
+    }
+    *out = s; /* layer_start[l] .. layer_start[l + 1]: layer l */
+    return VB_OK;
+}
+
+/* Slices [z0, z1) of the box into dst: the bytes vb_texture_pack puts there.  Each
+ * item writes only its own bytes (as in vb_texture_pack), whatever the thread count. */
+void vb_texture_slabs_pack(vb_texture_slabs* s, uint32_t z0, uint32_t z1, uint8_t* dst)
+{
+    const pack_ctx* c = &s->c;
+    if (z1 <= z0 || z1 > c->dims[2])
+        return;
+    /* the slab as a box of its own: the same packing, clipped to its slices */
+    pack_ctx* slab = &s->slab;
+    *slab = *c;
+    slab->lo[2] = (int32_t)((int64_t)c->lo[2] + z0);
+    slab->hi[2] = (int32_t)((int64_t)c->lo[2] + z1 - 1);
+    slab->dims[2] = z1 - z0;
+    slab->data = dst;
+    vb_parallel_for(z1 - z0, s->threads, fill_slice, slab);
+    const size_t l0 = (size_t)(((int64_t)slab->lo[2] - s->z_base) / VB_BRICK_DIM);
+    const size_t l1 = (size_t)(((int64_t)slab->hi[2] - s->z_base) / VB_BRICK_DIM);
+    s->from = s->layer_start[l0];
+    vb_parallel_for(s->layer_start[l1 + 1] - s->from, s->threads, pack_slab_brick, s);
+}
+
+void vb_texture_slabs_free(vb_texture_slabs* s)
+{
+    if (!s)
+        return;
+    vb_free(s->layer_start);
+    vb_free(s->order);
+    vb_free(s);
+}
+
+vb_result vb_texture_pack(const vb_volume* vol, const float* tangents, vb_format f, const int32_t index_min[3],
+                          const int32_t index_max[3], uint64_t max_texels, int threads, vb_texture** out, vb_error* err)
+{
+    *out = NULL;
+    if (!vol || !tangents || !vb_format_get(f))
+        return vb_error_set(err, VB_E_USAGE, "texture: missing volume, tangents or packing");
+    vb_texture plan;
+    vb_result r = vb_texture_plan(vol, f, index_min, index_max, max_texels, &plan, err);
+    if (r != VB_OK)
+        return r;
+    vb_result rb = vb_budget_check(plan.data_bytes, "texture", "memory for the dense texture", err);
+    if (rb != VB_OK)
+        return rb; /* the memory budget (SPEC §6 exit 5) */
+    vb_texture_slabs* s = NULL;
+    if ((r = vb_texture_slabs_create(vol, tangents, &plan, threads, &s, err)) != VB_OK)
+        return r;
+    vb_texture* tex = (vb_texture*)vb_calloc(1, sizeof(vb_texture));
+    if (tex) {
+        *tex = plan;
+        tex->data = (uint8_t*)vb_malloc(tex->data_bytes);
+    }
+    if (!tex || !tex->data) {
+        vb_texture_slabs_free(s);
+        vb_texture_free(tex);
+        return vb_error_set(err, VB_E_NOMEM, "texture: out of memory allocating %llu bytes",
+                            (unsigned long long)plan.data_bytes);
+    }
+    vb_texture_slabs_pack(s, 0, tex->dims[2], tex->data);
+    vb_texture_slabs_free(s);
     *out = tex;
     return VB_OK;
 }

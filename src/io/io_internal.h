@@ -96,6 +96,20 @@ typedef enum vb_ktx2_field {
  * buf (>= 32 bytes), which is returned. */
 const char* vb_ktx2_value_name(vb_ktx2_field field, uint32_t value, char* buf, size_t buf_size);
 
+/* ---- a dense texture's bytes a slab of z slices at a time (src/io/io_ktx2.c, used by the
+ * .raw writer): its own (tex->data) or packed from slabs into one slab-sized buffer, so
+ * that a dense output is never whole in memory (issue 13).  init returns 0 out of memory;
+ * next returns NULL at the end; free s->buf after. */
+typedef struct vb_slab_reader {
+    const vb_texture* tex;
+    vb_texture_slabs* slabs;
+    size_t slice_bytes;
+    uint32_t step, z; /* slices a slab, the next slice */
+    uint8_t* buf;
+} vb_slab_reader;
+int vb__slab_reader_init(vb_slab_reader* s, const vb_texture* tex, vb_texture_slabs* slabs);
+const uint8_t* vb__slab_reader_next(vb_slab_reader* s, size_t* size);
+
 /* ---- start-up (src/io/io_terminate.cpp) */
 /* Makes an exception that escapes every adapter (e.g. bad_alloc on a library's thread)
  * remove the temporaries and exit 5 (memory) or 3 with one line, instead of aborting

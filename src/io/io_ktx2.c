@@ -128,18 +128,17 @@ static size_t lcm4(size_t texel_bytes) /* lcm(texel block size, 4) for 4, 8, 16 
     return texel_bytes % 4 == 0 ? texel_bytes : texel_bytes * (texel_bytes % 2 == 0 ? 2 : 4);
 }
 
-/* Everything before level 0 ("head": header, level index, DFD, KVD, mipPadding) in
- * one buffer, and level 0 itself: the texture's own bytes (*level_owned = NULL) or
- * its zstd frame (*level_owned, vb_malloc'ed).  Writing streams the two parts, so a
- * large texture is never copied. */
-static vb_result ktx2_build(const vb_texture* tex, const vb_kv* kv, size_t kv_count, int zstd_level, uint8_t** head_out,
-                            size_t* head_size, const uint8_t** level, uint8_t** level_owned, size_t* level_size,
-                            vb_error* err)
+/* Everything before level 0 ("head": header, level index, DFD, KVD, mipPadding) in one
+ * vb_malloc'ed buffer.  Level 0's byteLength is written as the uncompressed size: with
+ * zstd the writer puts the frame's size at LEVEL_LENGTH_AT once it is known.  tex->data
+ * may be NULL (a texture written slab by slab). */
+#define LEVEL_LENGTH_AT 88u
+static vb_result ktx2_head(const vb_texture* tex, const vb_kv* kv, size_t kv_count, int zstd_level, uint8_t** head_out,
+                           size_t* head_size, vb_error* err)
 {
     *head_out = NULL;
-    *level_owned = NULL;
     const vb_format_info* info = tex ? vb_format_get(tex->format) : NULL;
-    if (!info || !tex->data || !tex->dims[0] || !tex->dims[1] || !tex->dims[2])
+    if (!info || !tex->dims[0] || !tex->dims[1] || !tex->dims[2])
         return vb_error_set(err, VB_E_USAGE, "ktx2: no texture to write");
     uint64_t texels = (uint64_t)tex->dims[0] * tex->dims[1];
     if (tex->dims[2] > UINT64_MAX / info->bytes / texels ||
@@ -204,26 +203,6 @@ static vb_result ktx2_build(const vb_texture* tex, const vb_kv* kv, size_t kv_co
         return vb_error_set(err, VB_E_NOMEM, "ktx2: out of memory");
     }
 
-    *level = tex->data;
-    *level_size = tex->data_bytes;
-    if (zstd_level) {
-        size_t bound = ZSTD_compressBound(tex->data_bytes);
-        uint8_t* z = ZSTD_isError(bound) ? NULL : (uint8_t*)vb_malloc(bound);
-        size_t zbytes = z ? ZSTD_compress(z, bound, tex->data, tex->data_bytes, zstd_level) : 0;
-        if (!z || ZSTD_isError(zbytes)) {
-            vb_result code = z ? VB_E_INTERNAL : VB_E_NOMEM;
-            vb_error_set(err, code, "ktx2: zstd: %s", z ? ZSTD_getErrorName(zbytes) : "out of memory");
-            vb_free(z);
-            vb_free(head);
-            vb_free(keys);
-            return code;
-        }
-        uint8_t* shrunk = (uint8_t*)vb_realloc(z, bound, zbytes); /* give back what zstd did not use */
-        *level_owned = shrunk ? shrunk : z;
-        *level = *level_owned;
-        *level_size = zbytes;
-    }
-
     /* KTX "File Structure": header */
     memcpy(head, KTX2_ID, sizeof(KTX2_ID));
     put32(head + 12, info->vk_format);
@@ -244,8 +223,8 @@ static vb_result ktx2_build(const vb_texture* tex, const vb_kv* kv, size_t kv_co
     put64(head + 72, 0);
     /* KTX "Level Index" */
     put64(head + 80, level_offset);
-    put64(head + 88, *level_size);
-    put64(head + 96, tex->data_bytes); /* uncompressedByteLength */
+    put64(head + LEVEL_LENGTH_AT, tex->data_bytes); /* the frame's size under zstd: see above */
+    put64(head + 96, tex->data_bytes);              /* uncompressedByteLength */
 
     dfd_build(tex->format, head + dfd_offset);
 
@@ -268,51 +247,196 @@ vb_result vb_ktx2_encode(const vb_texture* tex, const vb_kv* kv, size_t kv_count
 {
     *out_data = NULL;
     *out_size = 0;
-    uint8_t *head, *owned;
-    const uint8_t* level;
-    size_t head_size, level_size;
-    vb_result r = ktx2_build(tex, kv, kv_count, zstd_level, &head, &head_size, &level, &owned, &level_size, err);
+    uint8_t* head;
+    size_t head_size;
+    if (tex && !tex->data)
+        return vb_error_set(err, VB_E_USAGE, "ktx2: no texture to write");
+    vb_result r = ktx2_head(tex, kv, kv_count, zstd_level, &head, &head_size, err);
     if (r != VB_OK)
         return r;
-    uint8_t* buf = level_size <= SIZE_MAX - head_size ? (uint8_t*)vb_malloc(head_size + level_size) : NULL;
-    if (buf) {
-        memcpy(buf, head, head_size);
-        memcpy(buf + head_size, level, level_size);
+    size_t level_max = tex->data_bytes;
+    if (zstd_level) {
+        level_max = ZSTD_compressBound(tex->data_bytes);
+        if (ZSTD_isError(level_max) || level_max > SIZE_MAX - head_size) {
+            vb_free(head);
+            return vb_error_set(err, VB_E_NOMEM, "ktx2: zstd: out of memory");
+        }
     }
+    uint8_t* buf = level_max <= SIZE_MAX - head_size ? (uint8_t*)vb_malloc(head_size + level_max) : NULL;
+    if (!buf) {
+        vb_free(head);
+        return vb_error_set(err, VB_E_NOMEM, "ktx2: out of memory for %zu bytes", head_size + level_max);
+    }
+    memcpy(buf, head, head_size);
     vb_free(head);
-    vb_free(owned);
-    if (!buf)
-        return vb_error_set(err, VB_E_NOMEM, "ktx2: out of memory for %zu bytes", head_size + level_size);
+    size_t level_size = tex->data_bytes;
+    if (zstd_level) {
+        level_size = ZSTD_compress(buf + head_size, level_max, tex->data, tex->data_bytes, zstd_level);
+        if (ZSTD_isError(level_size)) {
+            vb_free(buf);
+            return vb_error_set(err, VB_E_INTERNAL, "ktx2: zstd: %s", ZSTD_getErrorName(level_size));
+        }
+        put64(buf + LEVEL_LENGTH_AT, level_size);
+        uint8_t* shrunk = (uint8_t*)vb_realloc(buf, head_size + level_max, head_size + level_size);
+        buf = shrunk ? shrunk : buf; /* give back what zstd did not use */
+    } else {
+        memcpy(buf + head_size, tex->data, tex->data_bytes);
+    }
     *out_data = buf;
     *out_size = head_size + level_size;
     return VB_OK;
 }
 
-vb_result vb_ktx2_write(const char* path, const vb_texture* tex, const vb_kv* kv, size_t kv_count, int zstd_level,
-                        vb_error* err)
+#define SLAB_TARGET_BYTES ((size_t)4 << 20)
+
+int vb__slab_reader_init(vb_slab_reader* s, const vb_texture* tex, vb_texture_slabs* slabs)
 {
-    uint8_t *head, *owned;
-    const uint8_t* level;
-    size_t head_size, level_size;
+    memset(s, 0, sizeof(*s));
+    s->tex = tex;
+    s->slabs = slabs;
+    s->slice_bytes = tex->dims[2] ? tex->data_bytes / tex->dims[2] : 0;
+    size_t step = SLAB_TARGET_BYTES / (s->slice_bytes ? s->slice_bytes : 1);
+    /* one brick layer (8 slices) when it fits the target: each brick is packed once */
+    s->step = step >= VB_BRICK_DIM ? VB_BRICK_DIM : step ? (uint32_t)step : 1;
+    if (!tex->data && !(s->buf = (uint8_t*)vb_malloc(s->step * s->slice_bytes)))
+        return 0;
+    return 1;
+}
+
+/* The next slab's bytes (*size 0 at the end). */
+const uint8_t* vb__slab_reader_next(vb_slab_reader* s, size_t* size)
+{
+    const uint32_t depth = s->tex->dims[2];
+    *size = 0;
+    if (s->z >= depth)
+        return NULL;
+    uint32_t z1 = s->z + s->step;
+    if (s->step == VB_BRICK_DIM) { /* end at a brick layer (index z a multiple of 8) */
+        int64_t at = (int64_t)s->tex->index_min[2] + s->z;
+        int64_t end = (int64_t)((uint64_t)at & ~(uint64_t)(VB_BRICK_DIM - 1)) + VB_BRICK_DIM;
+        z1 = (uint32_t)(end - s->tex->index_min[2]);
+    }
+    if (z1 > depth)
+        z1 = depth;
+    const uint8_t* p;
+    if (s->tex->data) {
+        p = s->tex->data + (size_t)s->z * s->slice_bytes;
+    } else {
+        vb_texture_slabs_pack(s->slabs, s->z, z1, s->buf);
+        p = s->buf;
+    }
+    *size = (size_t)(z1 - s->z) * s->slice_bytes;
+    s->z = z1;
+    return p;
+}
+
+/* Level 0 into f after the head: the bytes, or their zstd frame through the streaming API
+ * (the same frame as ZSTD_compress of the whole level: the pledged size sets the same
+ * parameters; test_ktx2 checks it); *level_size: the bytes written. */
+static vb_result write_level(FILE* f, vb_slab_reader* s, int zstd_level, uint64_t* level_size, const char* path,
+                             vb_error* err)
+{
+    *level_size = 0;
+    const uint8_t* p;
+    size_t n;
+    if (!zstd_level) {
+        while ((p = vb__slab_reader_next(s, &n)) != NULL) {
+            if (fwrite(p, 1, n, f) != n)
+                return vb_error_set(err, VB_E_IO, "%s: cannot write: %s", path, strerror(errno));
+            *level_size += n;
+        }
+        return VB_OK;
+    }
+    ZSTD_CCtx* cctx = ZSTD_createCCtx();
+    const size_t out_cap = ZSTD_CStreamOutSize();
+    uint8_t* out = cctx ? (uint8_t*)vb_malloc(out_cap) : NULL;
+    if (!out) {
+        ZSTD_freeCCtx(cctx);
+        return vb_error_set(err, VB_E_NOMEM, "%s: zstd: out of memory", path);
+    }
+    size_t zr = ZSTD_CCtx_setParameter(cctx, ZSTD_c_compressionLevel, zstd_level);
+    if (!ZSTD_isError(zr))
+        zr = ZSTD_CCtx_setPledgedSrcSize(cctx, s->tex->data_bytes);
+    vb_result r = VB_OK;
+    int done = 0;
+    while (r == VB_OK && !ZSTD_isError(zr) && !done) {
+        p = vb__slab_reader_next(s, &n);
+        const int last = s->z >= s->tex->dims[2];
+        ZSTD_inBuffer in = {p, n, 0};
+        for (;;) {
+            ZSTD_outBuffer o = {out, out_cap, 0};
+            zr = ZSTD_compressStream2(cctx, &o, &in, last ? ZSTD_e_end : ZSTD_e_continue);
+            if (ZSTD_isError(zr))
+                break;
+            if (o.pos && fwrite(out, 1, o.pos, f) != o.pos) {
+                r = vb_error_set(err, VB_E_IO, "%s: cannot write: %s", path, strerror(errno));
+                break;
+            }
+            *level_size += o.pos;
+            if (last ? zr == 0 : in.pos == in.size)
+                break;
+        }
+        done = last;
+    }
+    if (r == VB_OK && ZSTD_isError(zr))
+        r = vb_error_set(err, VB_E_INTERNAL, "%s: zstd: %s", path, ZSTD_getErrorName(zr));
+    vb_free(out);
+    ZSTD_freeCCtx(cctx);
+    return r;
+}
+
+static vb_result ktx2_write(const char* path, const vb_texture* tex, vb_texture_slabs* slabs, const vb_kv* kv,
+                            size_t kv_count, int zstd_level, vb_error* err)
+{
+    uint8_t* head;
+    size_t head_size;
     vb_error local = {VB_OK, {0}};
-    vb_result r = ktx2_build(tex, kv, kv_count, zstd_level, &head, &head_size, &level, &owned, &level_size, &local);
+    vb_result r = tex && !tex->data && !slabs ? vb_error_set(&local, VB_E_USAGE, "ktx2: no texture to write")
+                                              : ktx2_head(tex, kv, kv_count, zstd_level, &head, &head_size, &local);
     if (r != VB_OK) /* "ktx2: what" becomes "<path>: what" */
         return vb_error_set(err, r, "%s: %s", path, strncmp(local.msg, "ktx2: ", 6) ? local.msg : local.msg + 6);
-    /* atomic (SPEC §5): a temporary next to path, renamed when complete */
+    vb_slab_reader s;
+    if (!vb__slab_reader_init(&s, tex, slabs)) {
+        vb_free(head);
+        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory for a slab of the texture", path);
+    }
+    /* atomic (SPEC §5): a temporary next to path, renamed when complete; the level's size
+     * under zstd is known at the end, and put into the header before the rename */
     vb_output* o;
     r = vb_output_open(path, &o, err);
     if (r == VB_OK) {
         FILE* f = vb_output_file(o);
-        if (fwrite(head, 1, head_size, f) != head_size || fwrite(level, 1, level_size, f) != level_size) {
-            vb_output_abort(o);
+        uint64_t level_size = 0;
+        if (fwrite(head, 1, head_size, f) != head_size)
             r = vb_error_set(err, VB_E_IO, "%s: cannot write: %s", path, strerror(errno));
-        } else {
-            r = vb_output_commit(o, err);
+        if (r == VB_OK)
+            r = write_level(f, &s, zstd_level, &level_size, path, err);
+        if (r == VB_OK && zstd_level) {
+            uint8_t b[8];
+            put64(b, level_size);
+            if (fseek(f, LEVEL_LENGTH_AT, SEEK_SET) != 0 || fwrite(b, 1, 8, f) != 8)
+                r = vb_error_set(err, VB_E_IO, "%s: cannot write: %s", path, strerror(errno));
         }
+        if (r != VB_OK)
+            vb_output_abort(o);
+        else
+            r = vb_output_commit(o, err);
     }
+    vb_free(s.buf);
     vb_free(head);
-    vb_free(owned);
     return r;
+}
+
+vb_result vb_ktx2_write(const char* path, const vb_texture* tex, const vb_kv* kv, size_t kv_count, int zstd_level,
+                        vb_error* err)
+{
+    return ktx2_write(path, tex, NULL, kv, kv_count, zstd_level, err);
+}
+
+vb_result vb_ktx2_write_slabs(const char* path, const vb_texture* plan, vb_texture_slabs* slabs, const vb_kv* kv,
+                              size_t kv_count, int zstd_level, vb_error* err)
+{
+    return ktx2_write(path, plan, slabs, kv, kv_count, zstd_level, err);
 }
 
 /* ------------------------------------------------------------------ decode */

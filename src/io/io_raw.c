@@ -86,17 +86,11 @@ static void put_numbers(vb_sb* t, const double* v, int count)
     vb_sb_bytes(t, "]", 1);
 }
 
-vb_result vb_raw_write(const char* path, const vb_texture* tex, const char* report_json, vb_error* err)
+/* The .json text for tex with its .raw's CRC-32 (NULL out of memory). */
+static char* raw_json_text(const char* path, const vb_texture* tex, uint32_t crc, const char* report_json,
+                           size_t* len)
 {
-    const vb_format_info* info = tex ? vb_format_get(tex->format) : NULL;
-    if (!info || !tex->data)
-        return vb_error_set(err, VB_E_USAGE, "%s: no texture to write", path);
-    size_t json_size = strlen(path) + 6;
-    char* json_path = (char*)vb_malloc(json_size);
-    if (!json_path)
-        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", path);
-    vb_raw_json_path(path, json_path, json_size);
-
+    const vb_format_info* info = vb_format_get(tex->format);
     const char* base = strrchr(path, '/');
     base = base ? base + 1 : path;
     double i2w[16];
@@ -109,9 +103,9 @@ vb_result vb_raw_write(const char* path, const vb_texture* tex, const char* repo
         ",\n  \"raw_size\": %llu,\n  \"raw_crc32\": \"%08x\",\n  \"dims\": [%u, %u, %u],\n  \"format\": \"%s\",\n  \"vk_format\": %u,\n"
         "  \"vk_format_name\": \"%s\",\n  \"bytes\": %u,\n  \"layout\": \"x fastest, then y, then z; little-endian\",\n"
         "  \"index_min\": [%d, %d, %d],\n  \"world_to_texture\": ",
-        (unsigned long long)tex->data_bytes, (unsigned)crc32_update(0, tex->data, tex->data_bytes), tex->dims[0],
-        tex->dims[1], tex->dims[2], info->name, info->vk_format, info->vk_name, info->bytes, (int)tex->index_min[0],
-        (int)tex->index_min[1], (int)tex->index_min[2]);
+        (unsigned long long)tex->data_bytes, (unsigned)crc, tex->dims[0], tex->dims[1], tex->dims[2], info->name,
+        info->vk_format, info->vk_name, info->bytes, (int)tex->index_min[0], (int)tex->index_min[1],
+        (int)tex->index_min[2]);
     put_numbers(&t, tex->world_to_texture, 16);
     vb_sb_printf(&t, "%s", ",\n  \"index_to_world\": ");
     put_numbers(&t, i2w, 16);
@@ -120,24 +114,51 @@ vb_result vb_raw_write(const char* path, const vb_texture* tex, const char* repo
     vb_sb_printf(&t, "%s", "\n}\n");
     if (t.failed) {
         vb_free(t.data);
+        return NULL;
+    }
+    *len = t.len;
+    return t.data;
+}
+
+static vb_result raw_write(const char* path, const vb_texture* tex, vb_texture_slabs* slabs, const char* report_json,
+                           vb_error* err)
+{
+    const vb_format_info* info = tex ? vb_format_get(tex->format) : NULL;
+    if (!info || (!tex->data && !slabs))
+        return vb_error_set(err, VB_E_USAGE, "%s: no texture to write", path);
+    size_t json_size = strlen(path) + 6;
+    char* json_path = (char*)vb_malloc(json_size);
+    vb_slab_reader s;
+    if (!json_path || !vb__slab_reader_init(&s, tex, slabs)) {
         vb_free(json_path);
         return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", path);
     }
+    vb_raw_json_path(path, json_path, json_size);
 
     /* Both temporaries are written before either is renamed, and the .json goes last:
      * a failure before the renames leaves the old pair; an interruption between them
      * leaves a new .raw with the old .json, which the recorded CRC-32 tells apart (see
-     * the top of this file). */
+     * the top of this file).  The texels stream through the CRC on their way out. */
     vb_output *raw_out = NULL, *json_out = NULL;
     vb_result r = vb_output_open(path, &raw_out, err);
     if (r == VB_OK)
         r = vb_output_open(json_path, &json_out, err);
-    if (r == VB_OK && tex->data_bytes &&
-        fwrite(tex->data, 1, tex->data_bytes, vb_output_file(raw_out)) != tex->data_bytes)
-        r = vb_error_set(err, VB_E_IO, "%s: cannot write: %s", path, strerror(errno));
-    if (r == VB_OK && fwrite(t.data, 1, t.len, vb_output_file(json_out)) != t.len)
+    uint32_t crc = 0;
+    const uint8_t* p;
+    size_t n;
+    while (r == VB_OK && (p = vb__slab_reader_next(&s, &n)) != NULL) {
+        crc = crc32_update(crc, p, n);
+        if (fwrite(p, 1, n, vb_output_file(raw_out)) != n)
+            r = vb_error_set(err, VB_E_IO, "%s: cannot write: %s", path, strerror(errno));
+    }
+    vb_free(s.buf);
+    size_t len = 0;
+    char* text = r == VB_OK ? raw_json_text(path, tex, crc, report_json, &len) : NULL;
+    if (r == VB_OK && !text)
+        r = vb_error_set(err, VB_E_NOMEM, "%s: out of memory", path);
+    if (r == VB_OK && fwrite(text, 1, len, vb_output_file(json_out)) != len)
         r = vb_error_set(err, VB_E_IO, "%s: cannot write: %s", json_path, strerror(errno));
-    vb_free(t.data);
+    vb_free(text);
     if (r != VB_OK) {
         vb_output_abort(raw_out);
         vb_output_abort(json_out);
@@ -150,6 +171,17 @@ vb_result vb_raw_write(const char* path, const vb_texture* tex, const char* repo
     }
     vb_free(json_path);
     return r;
+}
+
+vb_result vb_raw_write(const char* path, const vb_texture* tex, const char* report_json, vb_error* err)
+{
+    return raw_write(path, tex, NULL, report_json, err);
+}
+
+vb_result vb_raw_write_slabs(const char* path, const vb_texture* plan, vb_texture_slabs* slabs,
+                             const char* report_json, vb_error* err)
+{
+    return raw_write(path, plan, slabs, report_json, err);
 }
 
 /* ------------------------------------------------------------------ read */

@@ -50,7 +50,9 @@ static vb_result texel_budget(const vb_bake_job* job, const vb_volume* vol, cons
 {
     double bytes = 28.0 * VB_BRICK_TEXELS * (double)vb_volume_brick_count(vol);
     const vb_format_info* fi = vb_format_get(job->format);
-    if (fi && !(job->output_path && output_kind(job->output_path) == OUT_VDB)) {
+    /* .ktx2 and .raw stream their dense bytes slab by slab (write_output): only a
+     * flipbook's image is whole in memory */
+    if (fi && job->output_path && output_kind(job->output_path) == OUT_FLIPBOOK) {
         double texels = (double)rep->dims[0] * rep->dims[1] * rep->dims[2];
         uint64_t max_texels = job->max_texels ? job->max_texels : DEFAULT_MAX_TEXELS;
         if (texels <= (double)max_texels) /* else --max-texels stops it, and says so */
@@ -607,9 +609,21 @@ static vb_result write_output(const vb_bake_job* job, out_kind kind, const vb_fl
         return r;
     }
     uint64_t max_texels = job->max_texels ? job->max_texels : DEFAULT_MAX_TEXELS;
+    /* .ktx2 and .raw are packed slab by slab into the file, never whole in memory (issue
+     * 13); a flipbook's image is made whole */
     vb_texture* tex = NULL;
-    vb_result r = vb_texture_pack(vol, tangents, kind == OUT_FLIPBOOK ? plan->packing : job->format,
-                                  rep->grid.index_min, rep->grid.index_max, max_texels, job->bake.threads, &tex, err);
+    vb_texture head;
+    vb_texture_slabs* slabs = NULL;
+    vb_result r;
+    if (kind == OUT_FLIPBOOK) {
+        r = vb_texture_pack(vol, tangents, plan->packing, rep->grid.index_min, rep->grid.index_max, max_texels,
+                            job->bake.threads, &tex, err);
+    } else {
+        r = vb_texture_plan(vol, job->format, rep->grid.index_min, rep->grid.index_max, max_texels, &head, err);
+        if (r == VB_OK)
+            r = vb_texture_slabs_create(vol, tangents, &head, job->bake.threads, &slabs, err);
+        tex = &head;
+    }
     if (r != VB_OK)
         return r;
     snprintf(index_min, sizeof(index_min), "%d %d %d", tex->index_min[0], tex->index_min[1], tex->index_min[2]);
@@ -625,7 +639,7 @@ static vb_result write_output(const vb_bake_job* job, out_kind kind, const vb_fl
         size_t nkv = 5 + vb_bake_metadata(job, VB_IN_KTX2, kv + 5, values); /* volbake.tangent, ... */
         if (mesh_files) /* the writer sorts the keys (KTX 2.0 key/value data) */
             kv[nkv].key = VB_MESH_FILES_KEY, kv[nkv++].value = mesh_files;
-        r = vb_ktx2_write(job->output_path, tex, kv, nkv, job->zstd_level, err);
+        r = vb_ktx2_write_slabs(job->output_path, tex, slabs, kv, nkv, job->zstd_level, err);
         if (r == VB_OK)
             rep->output_bytes = vb__file_size(job->output_path);
     } else if (kind == OUT_FLIPBOOK) { /* the image, then its sidecar with the same keys */
@@ -644,10 +658,12 @@ static vb_result write_output(const vb_bake_job* job, out_kind kind, const vb_fl
         rep->output_bytes = tex->data_bytes;
         /* no timings inside an output: its bytes must not depend on the run */
         char* json = vb__bake_output_json(rep, job, mesh_files);
-        r = vb_raw_write(job->output_path, tex, json, err);
+        r = vb_raw_write_slabs(job->output_path, tex, slabs, json, err);
         vb_free(json);
     }
-    vb_texture_free(tex);
+    vb_texture_slabs_free(slabs);
+    if (tex != &head)
+        vb_texture_free(tex);
     return r;
 }
 
