@@ -15,11 +15,14 @@
  * 0"), so it follows the KVD directly, as libktx writes it.  The DFD keeps
  * bytesPlane0 under zstd (KTX "DFD for Supercompressed Data": the current revision
  * preserves it; older ones wrote 0, which the reader accepts). */
+#define _DEFAULT_SOURCE /* madvise, MAP_ANONYMOUS, MAP_NORESERVE */
 #include "../vb.h"
 #include "io_internal.h"
 
 #include <errno.h>
 #include <math.h>
+#include <sys/mman.h>
+#include <unistd.h>
 #include <stdlib.h>
 #include <string.h>
 #define ZSTD_STATIC_LINKING_ONLY /* ZSTD_decompressBound (exported since zstd 1.4.0) */
@@ -330,9 +333,17 @@ const uint8_t* vb__slab_reader_next(vb_slab_reader* s, size_t* size)
     return p;
 }
 
-/* Level 0 into f after the head: the bytes, or their zstd frame through the streaming API
- * (the same frame as ZSTD_compress of the whole level: the pledged size sets the same
- * parameters; test_ktx2 checks it); *level_size: the bytes written. */
+/* Level 0 into f after the head: the bytes slab by slab, or their zstd frame.
+ *
+ * The zstd frame must be the one ZSTD_compress makes of the whole level (the bytes of
+ * every earlier volbake).  zstd's buffered streaming is not: once the level is longer than
+ * zstd's window its ring buffer makes other matches.  With ZSTD_c_stableInBuffer zstd reads
+ * the caller's contiguous buffer as the one-shot call does (full blocks, the same window),
+ * so the level gets an address range of its own (an anonymous mapping: only the pages
+ * written are resident), each slab is packed at its place, and the pages the window has
+ * left behind are given back (MADV_DONTNEED): resident is the window plus a slab, never the
+ * level.  test_ktx2 (slabs_identical) checks the frame against ZSTD_compress.
+ * *level_size: the bytes written. */
 static vb_result write_level(FILE* f, vb_slab_reader* s, int zstd_level, uint64_t* level_size, const char* path,
                              vb_error* err)
 {
@@ -347,22 +358,47 @@ static vb_result write_level(FILE* f, vb_slab_reader* s, int zstd_level, uint64_
         }
         return VB_OK;
     }
+    const size_t total = s->tex->data_bytes;
+    uint8_t* base = s->tex->data;
+    uint8_t* mapped = NULL;
+    if (!base) {
+        void* m = mmap(NULL, total, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS | MAP_NORESERVE, -1, 0);
+        if (m == MAP_FAILED)
+            return vb_error_set(err, VB_E_NOMEM, "%s: out of address space for %zu bytes", path, total);
+        base = mapped = (uint8_t*)m;
+    }
     ZSTD_CCtx* cctx = ZSTD_createCCtx();
     const size_t out_cap = ZSTD_CStreamOutSize();
     uint8_t* out = cctx ? (uint8_t*)vb_malloc(out_cap) : NULL;
     if (!out) {
         ZSTD_freeCCtx(cctx);
+        if (mapped)
+            munmap(mapped, total);
         return vb_error_set(err, VB_E_NOMEM, "%s: zstd: out of memory", path);
     }
     size_t zr = ZSTD_CCtx_setParameter(cctx, ZSTD_c_compressionLevel, zstd_level);
     if (!ZSTD_isError(zr))
-        zr = ZSTD_CCtx_setPledgedSrcSize(cctx, s->tex->data_bytes);
+        zr = ZSTD_CCtx_setParameter(cctx, ZSTD_c_stableInBuffer, 1);
+    if (!ZSTD_isError(zr))
+        zr = ZSTD_CCtx_setPledgedSrcSize(cctx, total);
+    /* what zstd may still read behind its position: the window and two blocks */
+    const ZSTD_compressionParameters cp = ZSTD_getCParams(zstd_level, total, 0);
+    const size_t page = (size_t)sysconf(_SC_PAGESIZE) > 0 ? (size_t)sysconf(_SC_PAGESIZE) : 4096;
+    const size_t keep = ((size_t)1 << cp.windowLog) + 2 * (size_t)ZSTD_BLOCKSIZE_MAX + page;
+    size_t filled = 0, dropped = 0;
+    ZSTD_inBuffer in = {base, 0, 0};
     vb_result r = VB_OK;
-    int done = 0;
-    while (r == VB_OK && !ZSTD_isError(zr) && !done) {
-        p = vb__slab_reader_next(s, &n);
-        const int last = s->z >= s->tex->dims[2];
-        ZSTD_inBuffer in = {p, n, 0};
+    int last = 0;
+    while (r == VB_OK && !ZSTD_isError(zr) && !last) {
+        if (mapped) { /* the next slab at its place */
+            p = vb__slab_reader_next(s, &n);
+            memcpy(base + filled, p, n);
+        } else {
+            n = total - filled < SLAB_TARGET_BYTES ? total - filled : SLAB_TARGET_BYTES;
+        }
+        filled += n;
+        in.size = filled;
+        last = filled >= total;
         for (;;) {
             ZSTD_outBuffer o = {out, out_cap, 0};
             zr = ZSTD_compressStream2(cctx, &o, &in, last ? ZSTD_e_end : ZSTD_e_continue);
@@ -376,12 +412,18 @@ static vb_result write_level(FILE* f, vb_slab_reader* s, int zstd_level, uint64_
             if (last ? zr == 0 : in.pos == in.size)
                 break;
         }
-        done = last;
+        if (mapped && in.pos > keep && (in.pos - keep) / page * page > dropped) {
+            const size_t upto = (in.pos - keep) / page * page;
+            (void)madvise(base + dropped, upto - dropped, MADV_DONTNEED); /* an advice: at worst kept */
+            dropped = upto;
+        }
     }
     if (r == VB_OK && ZSTD_isError(zr))
         r = vb_error_set(err, VB_E_INTERNAL, "%s: zstd: %s", path, ZSTD_getErrorName(zr));
     vb_free(out);
     ZSTD_freeCCtx(cctx);
+    if (mapped)
+        munmap(mapped, total);
     return r;
 }
 

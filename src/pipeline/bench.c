@@ -29,6 +29,10 @@
 #include <stdio.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
+#include <unistd.h>
+#ifdef __linux__
+#include <sys/prctl.h>
+#endif
 #include <sys/wait.h>
 #include <time.h>
 
@@ -40,11 +44,30 @@ static double median(double* v, int n)
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-static double peak_rss_mb(void)
+/* Peak RSS of one in-process run (table 2): getrusage's ru_maxrss is the process's running
+ * maximum (every scene showed the largest one's), so the high-water mark is reset before the
+ * run (/proc/self/clear_refs "5", Linux >= 4.0: VmHWM becomes the current RSS) and read
+ * after it (VmHWM).  -1 when /proc cannot do it. */
+static int rss_reset(void)
 {
-    struct rusage ru;
-    getrusage(RUSAGE_SELF, &ru);
-    return (double)ru.ru_maxrss / 1024.0;
+    FILE* f = fopen("/proc/self/clear_refs", "w");
+    if (!f)
+        return 0;
+    int ok = fputs("5", f) >= 0;
+    return (fclose(f) == 0) & ok;
+}
+
+static double rss_hwm_mb(void)
+{
+    FILE* f = fopen("/proc/self/status", "r");
+    char line[256];
+    double kb = -1;
+    while (f && fgets(line, sizeof(line), f))
+        if (!strncmp(line, "VmHWM:", 6))
+            kb = strtod(line + 6, NULL);
+    if (f)
+        fclose(f);
+    return kb < 0 ? -1.0 : kb / 1024.0;
 }
 
 typedef struct bench {
@@ -266,7 +289,7 @@ static vb_result table_kernel(bench* b, vb_error* err)
 typedef struct scene_row {
     double t_active, t_bake, t_pack;
     uint64_t box, present, active, baked;
-    double rss_mb;
+    double rss_mb, rss_start_mb, rss_bound_mb;
 } scene_row;
 
 static vb_result run_scene(bench* b, vb_synth_shape shape, int res, scene_row* row, vb_error* err)
@@ -278,6 +301,8 @@ static vb_result run_scene(bench* b, vb_synth_shape shape, int res, scene_row* r
     vb_mesh* mesh = NULL;
     vb_volume* vol = NULL;
     vb_synth_report srep;
+    const int rss_ok = rss_reset();
+    const double rss_start = rss_ok ? rss_hwm_mb() : -1.0; /* the bench's own pages: libraries, table 1 */
     vb_result r = vb_synth_build(&so, &mesh, &vol, &srep, err);
     if (r != VB_OK)
         return r;
@@ -320,7 +345,10 @@ static vb_result run_scene(bench* b, vb_synth_shape shape, int res, scene_row* r
         row->present = vs.present;
         row->active = vs.active;
         row->baked = bs.baked;
-        row->rss_mb = peak_rss_mb();
+        row->rss_mb = rss_ok ? rss_hwm_mb() : -1.0;
+        row->rss_start_mb = rss_start;
+        /* grid bytes in memory (u, v, zone of each present texel) + the packed rgba8 box */
+        row->rss_bound_mb = ((double)vs.present * 12.0 + (double)row->box * 4.0) / (1024.0 * 1024.0);
     }
     vb_free(out);
     vb_mesh_free(mesh);
@@ -336,7 +364,7 @@ static vb_result table_scene(bench* b, vb_error* err)
     vb_sb_printf(&b->md,
                  "## 2. Scene: synth assets with their mesh, %d threads (median of %d)\n\n"
                  "| asset | box texels | present | active | baked | active set | bake | pack rgba8 | "
-                 "total | x per 2x res | peak RSS |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
+                 "total | x per 2x res | peak RSS (growth: x grid + rgba8 bytes) |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
                  b->threads, b->repeats);
     double worst_growth = 0;
     vb_synth_shape shapes[2] = {VB_SHAPE_TORUS, VB_SHAPE_SPHERE};
@@ -359,16 +387,22 @@ static vb_result table_scene(bench* b, vb_error* err)
             char g[16] = "";
             if (growth > 0)
                 snprintf(g, sizeof(g), "%.2f", growth);
+            char rss[48] = "n/a";
+            if (row.rss_mb >= 0)
+                snprintf(rss, sizeof(rss), "%.1f MB (+%.1f MB: %.2fx)", row.rss_mb, row.rss_mb - row.rss_start_mb,
+                         (row.rss_mb - row.rss_start_mb) / row.rss_bound_mb);
             vb_sb_printf(
-                &b->md, "| %s | %llu | %llu | %llu | %llu | %.4f s | %.4f s | %.4f s | %.4f s | %s | %.0f MB |\n", name,
+                &b->md, "| %s | %llu | %llu | %llu | %llu | %.4f s | %.4f s | %.4f s | %.4f s | %s | %s |\n", name,
                 (unsigned long long)row.box, (unsigned long long)row.present, (unsigned long long)row.active,
-                (unsigned long long)row.baked, row.t_active, row.t_bake, row.t_pack, total, g, row.rss_mb);
+                (unsigned long long)row.baked, row.t_active, row.t_bake, row.t_pack, total, g, rss);
             csv_row(b, "scene", name, "box_texels", (double)row.box);
             csv_row(b, "scene", name, "active", (double)row.active);
             csv_row(b, "scene", name, "active_set_s", row.t_active);
             csv_row(b, "scene", name, "bake_s", row.t_bake);
             csv_row(b, "scene", name, "pack_s", row.t_pack);
             csv_row(b, "scene", name, "peak_rss_mb", row.rss_mb);
+            csv_row(b, "scene", name, "rss_start_mb", row.rss_start_mb);
+            csv_row(b, "scene", name, "rss_bound_mb", row.rss_bound_mb);
             last = total;
         }
     }
@@ -999,6 +1033,61 @@ static int run_timed(char* const* argv, const char* json_path, double* wall, lon
     return WEXITSTATUS(status);
 }
 
+/* The peak RSS of one run, its own (issue 13).  A process the bench starts (posix_spawn,
+ * vfork or fork) begins with the bench's resident pages as its maxrss: exec keeps the larger
+ * of the old image's and the new one's (Linux exec_mmap), so wait4 gave every run the bench's
+ * own peak (1975 MB for every scene).  So the run is started by a fresh /bin/sh (small: its
+ * image replaces the bench's copy, but that copy's maxrss stays with the shell), which forks
+ * it in the background, writes its pid to fd 3 and exits; the bench, a child subreaper,
+ * inherits the run and reads its own ru_maxrss from wait4 (with those of its helpers: wait4
+ * folds in the children it waited for).  -1 when this cannot be done (not Linux). */
+static int run_peak_rss(char* const* argv, const char* json_path, long* maxrss_kb)
+{
+    *maxrss_kb = -1;
+#ifdef PR_SET_CHILD_SUBREAPER
+    if (prctl(PR_SET_CHILD_SUBREAPER, 1, 0, 0, 0) != 0)
+        return -1;
+    char* sh_argv[64];
+    char sh[] = "/bin/sh", c[] = "-c", script[] = "\"$@\" 3>&- & echo $! >&3", name[] = "sh";
+    int n = 0;
+    sh_argv[n++] = sh, sh_argv[n++] = c, sh_argv[n++] = script, sh_argv[n++] = name;
+    for (int i = 0; argv[i] && n < 63; ++i)
+        sh_argv[n++] = argv[i];
+    sh_argv[n] = NULL;
+    int fd[2];
+    if (pipe(fd) != 0)
+        return -1;
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 1, json_path, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_addclose(&fa, fd[0]); /* before the dup2: fd[0] may be 3 */
+    posix_spawn_file_actions_adddup2(&fa, fd[1], 3);
+    pid_t sh_pid;
+    int rc = posix_spawn(&sh_pid, sh_argv[0], &fa, NULL, sh_argv, environ);
+    posix_spawn_file_actions_destroy(&fa);
+    close(fd[1]);
+    char buf[32] = {0};
+    size_t got = 0;
+    ssize_t k;
+    while (rc == 0 && got < sizeof(buf) - 1 && (k = read(fd[0], buf + got, sizeof(buf) - 1 - got)) > 0)
+        got += (size_t)k;
+    close(fd[0]);
+    int status = 0;
+    if (rc != 0 || waitpid(sh_pid, &status, 0) < 0)
+        return -1;
+    pid_t run = (pid_t)strtol(buf, NULL, 10);
+    struct rusage ru;
+    if (run <= 0 || wait4(run, &status, 0, &ru) < 0 || !WIFEXITED(status))
+        return -1;
+    *maxrss_kb = ru.ru_maxrss;
+    return WEXITSTATUS(status);
+#else
+    (void)argv, (void)json_path;
+    return -1;
+#endif
+}
+
 /* "key":number after "seconds" (or anywhere with section NULL) in a --json=mini report */
 static double json_number(const char* text, const char* section, const char* key)
 {
@@ -1033,7 +1122,7 @@ static vb_result stage_bake(bench* b, const char* mesh, const char* grid, const 
     memset(res, 0, sizeof(*res));
     for (int r = 0; r < repeats; ++r) {
         double wall = 0;
-        long rss = 0;
+        long rss = 0; /* the bench's own peak at the spawn, not the run's: see run_peak_rss */
         if (run_timed(argv, json, &wall, &rss) != 0)
             return vb_error_set(err, VB_E_INTERNAL, "bench: volbake bake %s %s -o %s failed", mesh, grid, out);
         uint8_t* text = NULL;
@@ -1055,8 +1144,12 @@ static vb_result stage_bake(bench* b, const char* mesh, const char* grid, const 
         res->present = json_number(s, "\"texels\"", "present");
         res->out_bytes = json_number(s, "\"output\"", "bytes");
         vb_free(s);
-        res->rss_mb = fmax(res->rss_mb, (double)rss / 1024.0);
     }
+    /* the peak RSS from one more run of its own (run_peak_rss), apart from the timed ones */
+    long rss = -1;
+    if (run_peak_rss(argv, json, &rss) != 0)
+        rss = -1;
+    res->rss_mb = rss >= 0 ? (double)rss / 1024.0 : -1.0;
     for (int k = 0; k < ST_COUNT; ++k)
         res->t[k] = median(t[k], repeats);
     return VB_OK;
@@ -1233,11 +1326,15 @@ static vb_result table_stages(bench* b, vb_error* err)
             /* grid bytes in memory: u, v, zone of each present texel (what the .vdb's trees hold) */
             const double bound_mb = ((double)present * 12.0 + (double)out_bytes) / (1024.0 * 1024.0);
             const double rss_ratio = bound_mb > 0 ? sr.rss_mb / bound_mb : 0;
-            const int ok = rss_ratio <= 1.5;
+            const int ok = sr.rss_mb >= 0 && rss_ratio <= 1.5;
             ok ? b->pass++ : b->miss++;
-            vb_sb_printf(&b->md,
-                         "| %s | %s | peak RSS | %.1f MB | %.1f MB | grid + output bytes | %.2fx | <= 1.5x %s |\n", nm,
-                         ext, sr.rss_mb, bound_mb, rss_ratio, ok ? "PASS" : "MISS");
+            if (sr.rss_mb < 0)
+                vb_sb_printf(&b->md, "| %s | %s | peak RSS | n/a | %.1f MB | grid + output bytes | | <= 1.5x MISS |\n",
+                             nm, ext, bound_mb);
+            else
+                vb_sb_printf(&b->md,
+                             "| %s | %s | peak RSS | %.1f MB | %.1f MB | grid + output bytes | %.2fx | <= 1.5x %s |\n",
+                             nm, ext, sr.rss_mb, bound_mb, rss_ratio, ok ? "PASS" : "MISS");
             char name[160];
             join3(name, sizeof(name), nm, "_", ext);
             csv_row(b, "stages", name, "peak_rss_mb", sr.rss_mb);

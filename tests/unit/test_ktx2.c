@@ -581,6 +581,113 @@ static void raw_json_path(void** state)
     assert_string_equal(buf, "dir/.raw.json");
 }
 
+/* The whole file's bytes (vb_malloc'ed) */
+static uint8_t* file_bytes(const char* path, size_t* size)
+{
+    uint8_t* data = NULL;
+    vb_error err = {VB_OK, {0}};
+    assert_int_equal(vb_file_read_all(path, 0, &data, size, &err), VB_OK);
+    return data;
+}
+
+/* The dense containers written slab by slab (issue 13: never whole in memory) are the bytes
+ * of the whole texture packed then encoded (vb_ktx2_encode: one ZSTD_compress of the level):
+ * every packing, zstd levels, thread counts, a box that starts off a brick layer, and slices
+ * large enough that a slab is less than a brick layer, the level many zstd blocks, and (level
+ * 1) longer than zstd's window. */
+static void slabs_identical(void** state)
+{
+    (void)state;
+    vb_affine xf = {{1.0 / 512, 0, 0, 0, 1.0 / 512, 0, 0, 0, 1.0 / 512}, {0.25, -0.5, 1.0}};
+    vb_volume* vol = NULL;
+    vb_error err = {VB_OK, {0}};
+    assert_int_equal(vb_volume_create(&xf, &vol, &err), VB_OK);
+    rng_state = 5;
+    /* a wavy sheet across a 300 x 280 x 45 box from z = -13: rgba32f slices of 1.3 MB */
+    for (int j = 0; j < 280; ++j)
+        for (int i = -3; i < 297; ++i) {
+            int k0 = (int)(15.0 * sin(i / 23.0) * cos(j / 31.0));
+            for (int k = k0 - 2; k <= k0 + 2; ++k)
+                assert_true(vb_volume_set(vol, i, j, k + 2, (float)i, (float)j, 1 + (i > j)));
+        }
+    vb_volume_stats st;
+    vb_volume_compute_stats(vol, &st);
+    size_t n = vb_volume_brick_count(vol) * VB_BRICK_TEXELS;
+    float* tangents = (float*)calloc(4 * n, sizeof(float));
+    assert_non_null(tangents);
+    for (size_t b = 0; b < vb_volume_brick_count(vol); ++b) {
+        const vb_brick* br = vb_volume_brick_const(vol, b);
+        for (int s = 0; s < VB_BRICK_TEXELS; ++s)
+            if (br->zone[s]) {
+                float* t = tangents + 4 * (VB_BRICK_TEXELS * b + (size_t)s);
+                double a = 6.283 * rng_uniform(), c = 2 * rng_uniform() - 1;
+                t[0] = (float)(sqrt(1 - c * c) * cos(a));
+                t[1] = (float)(sqrt(1 - c * c) * sin(a));
+                t[2] = (float)c;
+                t[3] = rng_uniform() < 0.5 ? -1.0f : 1.0f;
+            }
+    }
+    static const int levels[] = {0, 1, 3, 9};
+    for (int f = 0; f < VB_FORMAT_COUNT; ++f) {
+        vb_texture* tex = NULL;
+        assert_int_equal(
+            vb_texture_pack(vol, tangents, (vb_format)f, st.index_min, st.index_max, 0, 2, &tex, &err), VB_OK);
+        vb_texture plan;
+        assert_int_equal(vb_texture_plan(vol, (vb_format)f, st.index_min, st.index_max, 0, &plan, &err), VB_OK);
+        assert_null(plan.data);
+        assert_int_equal(plan.data_bytes, tex->data_bytes);
+        vb_kv kv[4];
+        size_t kv_count = make_kv(tex, kv, NULL);
+        for (int threads = 1; threads <= 2; ++threads) {
+            vb_texture_slabs* slabs = NULL;
+            assert_int_equal(vb_texture_slabs_create(vol, tangents, &plan, threads, &slabs, &err), VB_OK);
+            for (size_t li = 0; li < sizeof(levels) / sizeof(levels[0]); ++li) {
+                const int zl = levels[li];
+                if (zl > 1 && (f != VB_FORMAT_RGBA8 || threads != 2))
+                    continue; /* the slower levels once */
+                uint8_t* want;
+                size_t want_size, got_size;
+                assert_int_equal(vb_ktx2_encode(tex, kv, kv_count, zl, &want, &want_size, &err), VB_OK);
+                char path[600];
+                snprintf(path, sizeof(path), "%s/slabs_%d_%d_%d.ktx2", unit_tmpdir(), f, threads, zl);
+                assert_int_equal(vb_ktx2_write_slabs(path, &plan, slabs, kv, kv_count, zl, &err), VB_OK);
+                uint8_t* got = file_bytes(path, &got_size);
+                if (got_size != want_size)
+                    print_error("%s, zstd %d, %d threads: %zu bytes, whole: %zu\n", vb_format_get((vb_format)f)->name,
+                                zl, threads, got_size, want_size);
+                assert_int_equal(got_size, want_size);
+                assert_memory_equal(got, want, want_size);
+                vb_free(got);
+                vb_free(want);
+            }
+            /* .raw: the same .raw and .json as from the whole texture */
+            char a[600], b2[600], ja[620], jb[620];
+            snprintf(a, sizeof(a), "%s/slabs_whole_%d.raw", unit_tmpdir(), f);
+            snprintf(b2, sizeof(b2), "%s/slabs_%d_%d.raw", unit_tmpdir(), f, threads);
+            assert_int_equal(vb_raw_write(a, tex, "{}", &err), VB_OK);
+            assert_int_equal(vb_raw_write_slabs(b2, &plan, slabs, "{}", &err), VB_OK);
+            vb_raw_json_path(a, ja, sizeof(ja));
+            vb_raw_json_path(b2, jb, sizeof(jb));
+            size_t sa, sb, sja, sjb;
+            uint8_t *da = file_bytes(a, &sa), *db = file_bytes(b2, &sb), *dja = file_bytes(ja, &sja),
+                    *djb = file_bytes(jb, &sjb);
+            assert_int_equal(sa, sb);
+            assert_memory_equal(da, db, sa);
+            /* the .json names its own .raw: the rest is the same */
+            const char* ra = strstr((const char*)dja, "\"raw_size\"");
+            const char* rb = strstr((const char*)djb, "\"raw_size\"");
+            assert_non_null(ra);
+            assert_non_null(rb);
+            assert_string_equal(ra, rb);
+            vb_free(da), vb_free(db), vb_free(dja), vb_free(djb);
+            vb_texture_slabs_free(slabs);
+        }
+        vb_texture_free(tex);
+    }
+    free(tangents);
+    vb_volume_free(vol);
+}
+
 static void raw_round_trip(void** state)
 {
     (void)state;
@@ -763,6 +870,7 @@ int main(void)
         cmocka_unit_test(ktx2_bad_inputs),
         cmocka_unit_test(raw_json_path),
         cmocka_unit_test(raw_round_trip),
+        cmocka_unit_test(slabs_identical),
         cmocka_unit_test(allocation_failures),
         cmocka_unit_test(ktx2_independent_reader),
     };
