@@ -8,10 +8,12 @@
  * OpenImageIO, whose module (volbake-oiio.so, ~0.4 s and 131 MB of start-up: SPEC §7) is
  * loaded only then.  Pixels are returned as stored: no gamma or colour conversion (a
  * normal map is data), no premultiplied alpha. */
+#include <png.h> /* before io_internal.h: its libpng callbacks */
+
 #include "../vb.h"
+#include "io_internal.h"
 #include "io_module.h"
 
-#include <png.h>
 #include <setjmp.h>
 #include <stdio.h>
 #include <string.h>
@@ -28,39 +30,6 @@ void vb_image_free(vb_image* img)
 
 /* ------------------------------------------------------------------ PNG (libpng) */
 
-typedef struct png_reader {
-    const char* path;
-    char msg[200]; /* libpng's error text */
-    int nomem;
-} png_reader;
-
-static void on_error(png_structp png, png_const_charp msg)
-{
-    png_reader* s = (png_reader*)png_get_error_ptr(png);
-    snprintf(s->msg, sizeof(s->msg), "%s", msg);
-    png_longjmp(png, 1);
-}
-
-static void on_warning(png_structp png, png_const_charp msg)
-{
-    (void)png;
-    (void)msg;
-}
-
-static png_voidp on_malloc(png_structp png, png_alloc_size_t size)
-{
-    png_voidp p = vb_malloc(size);
-    if (!p)
-        ((png_reader*)png_get_mem_ptr(png))->nomem = 1;
-    return p;
-}
-
-static void on_free(png_structp png, png_voidp p)
-{
-    (void)png;
-    vb_free(p);
-}
-
 /* f is at offset 0.  Everything setjmp must see after a longjmp lives in *st (through a
  * pointer), so no local needs to be volatile. */
 typedef struct png_state {
@@ -73,13 +42,13 @@ typedef struct png_state {
 
 static vb_result png_read_file(const char* path, FILE* f, uint64_t max_pixels, vb_image** out, vb_error* err)
 {
-    png_reader rd;
+    vb_png_status rd;
     memset(&rd, 0, sizeof(rd));
-    rd.path = path;
     png_state st;
     memset(&st, 0, sizeof(st));
     png_state* s = &st;
-    s->png = png_create_read_struct_2(PNG_LIBPNG_VER_STRING, &rd, on_error, on_warning, &rd, on_malloc, on_free);
+    s->png = png_create_read_struct_2(PNG_LIBPNG_VER_STRING, &rd, vb__png_on_error, vb__png_on_warning, &rd,
+                                      vb__png_on_malloc, vb__png_on_free);
     s->info = s->png ? png_create_info_struct(s->png) : NULL;
     if (!s->png || !s->info) {
         png_destroy_read_struct(&s->png, NULL, NULL);

@@ -131,6 +131,22 @@ vb_result vb_vdb_bench_read_write(const char* path, const char* out_path, double
 vb_result vb_png_write_rgba(const char* path, uint32_t width, uint32_t height, int bits, const void* pixels,
                             uint8_t** data, size_t* size, vb_error* err);
 
+/* libpng's error, warning and memory callbacks, one set for the reader (io_image.c) and the
+ * writers (io_png.c): io never prints, so libpng's text is kept in the status and the call
+ * unwinds (png_longjmp); an allocation failure is remembered as the cause.  Pass the status
+ * as both error_ptr and mem_ptr of png_create_{read,write}_struct_2.  Declared when png.h
+ * was included first. */
+typedef struct vb_png_status {
+    char msg[200]; /* libpng's error text */
+    int nomem;
+} vb_png_status;
+#ifdef PNG_LIBPNG_VER_STRING
+void vb__png_on_error(png_structp png, png_const_charp msg);
+void vb__png_on_warning(png_structp png, png_const_charp msg);
+png_voidp vb__png_on_malloc(png_structp png, png_alloc_size_t size);
+void vb__png_on_free(png_structp png, png_voidp p);
+#endif
+
 #ifdef __cplusplus
 }
 #endif

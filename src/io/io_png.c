@@ -3,18 +3,18 @@
  * RGBA (flipbooks, io_flipbook.c).  The image is encoded in memory, then written
  * atomically; no tIME or other run-dependent chunk, so the bytes depend only on the pixels
  * (and the zlib build). */
+#include <png.h> /* before io_internal.h: its libpng callbacks */
+
 #include "../vb.h"
 #include "io_internal.h"
 
-#include <png.h>
 #include <setjmp.h>
 #include <string.h>
 
 typedef struct png_sink {
     uint8_t* data;
     size_t size, capacity;
-    int nomem;
-    char msg[200]; /* libpng's error text */
+    vb_png_status st;
 } png_sink;
 
 static void sink_write(png_structp png, png_bytep bytes, png_size_t n)
@@ -26,7 +26,7 @@ static void sink_write(png_structp png, png_bytep bytes, png_size_t n)
             cap *= 2;
         uint8_t* d = (uint8_t*)vb_realloc(s->data, s->capacity, cap);
         if (!d) {
-            s->nomem = 1;
+            s->st.nomem = 1;
             png_error(png, "out of memory");
         }
         s->data = d;
@@ -39,28 +39,28 @@ static void sink_write(png_structp png, png_bytep bytes, png_size_t n)
 static void sink_flush(png_structp png) { (void)png; }
 
 /* libpng's default handlers print to stderr; io never prints: keep the text, unwind */
-static void on_error(png_structp png, png_const_charp msg)
+void vb__png_on_error(png_structp png, png_const_charp msg)
 {
-    png_sink* s = (png_sink*)png_get_error_ptr(png);
+    vb_png_status* s = (vb_png_status*)png_get_error_ptr(png);
     snprintf(s->msg, sizeof(s->msg), "%s", msg);
     png_longjmp(png, 1);
 }
 
-static void on_warning(png_structp png, png_const_charp msg)
+void vb__png_on_warning(png_structp png, png_const_charp msg)
 {
     (void)png;
     (void)msg;
 }
 
-static png_voidp on_malloc(png_structp png, png_alloc_size_t size)
+png_voidp vb__png_on_malloc(png_structp png, png_alloc_size_t size)
 {
     png_voidp p = vb_malloc(size);
     if (!p) /* libpng reports it as a plain error: remember the cause */
-        ((png_sink*)png_get_mem_ptr(png))->nomem = 1;
+        ((vb_png_status*)png_get_mem_ptr(png))->nomem = 1;
     return p;
 }
 
-static void on_free(png_structp png, png_voidp p)
+void vb__png_on_free(png_structp png, png_voidp p)
 {
     (void)png;
     vb_free(p);
@@ -79,7 +79,8 @@ static vb_result png_encode(const char* path, uint32_t width, uint32_t height, c
     png_sink sink;
     memset(&sink, 0, sizeof(sink));
     png_structp png =
-        png_create_write_struct_2(PNG_LIBPNG_VER_STRING, &sink, on_error, on_warning, &sink, on_malloc, on_free);
+        png_create_write_struct_2(PNG_LIBPNG_VER_STRING, &sink.st, vb__png_on_error, vb__png_on_warning, &sink.st,
+                                  vb__png_on_malloc, vb__png_on_free);
     png_infop info = png ? png_create_info_struct(png) : NULL;
     if (!png || !info) {
         png_destroy_write_struct(&png, NULL);
@@ -89,9 +90,9 @@ static vb_result png_encode(const char* path, uint32_t width, uint32_t height, c
         /* only sink (reached through a pointer) changed since setjmp: no volatile needed */
         png_destroy_write_struct(&png, &info);
         vb_free(sink.data);
-        if (sink.nomem)
+        if (sink.st.nomem)
             return vb_error_set(err, VB_E_NOMEM, "%s: out of memory encoding the PNG", path);
-        return vb_error_set(err, VB_E_IO, "%s: libpng: %s", path, sink.msg);
+        return vb_error_set(err, VB_E_IO, "%s: libpng: %s", path, sink.st.msg);
     }
     png_set_write_fn(png, &sink, sink_write, sink_flush);
     png_set_user_limits(png, VB_PNG_MAX_SIDE, VB_PNG_MAX_SIDE); /* libpng's default stops at 10^6 */
