@@ -96,6 +96,20 @@ typedef enum vb_ktx2_field {
  * buf (>= 32 bytes), which is returned. */
 const char* vb_ktx2_value_name(vb_ktx2_field field, uint32_t value, char* buf, size_t buf_size);
 
+/* ---- a dense texture's bytes a slab of z slices at a time (src/io/io_ktx2.c, used by the
+ * .raw writer): its own (tex->data) or packed from slabs into one slab-sized buffer, so
+ * that a dense output is never whole in memory (issue 13).  init returns 0 out of memory;
+ * next returns NULL at the end; free s->buf after. */
+typedef struct vb_slab_reader {
+    const vb_texture* tex;
+    vb_texture_slabs* slabs;
+    size_t slice_bytes;
+    uint32_t step, z; /* slices a slab, the next slice */
+    uint8_t* buf;
+} vb_slab_reader;
+int vb__slab_reader_init(vb_slab_reader* s, const vb_texture* tex, vb_texture_slabs* slabs);
+const uint8_t* vb__slab_reader_next(vb_slab_reader* s, size_t* size);
+
 /* ---- start-up (src/io/io_terminate.cpp) */
 /* Makes an exception that escapes every adapter (e.g. bad_alloc on a library's thread)
  * remove the temporaries and exit 5 (memory) or 3 with one line, instead of aborting
@@ -116,6 +130,22 @@ vb_result vb_vdb_bench_read_write(const char* path, const char* out_path, double
 #define VB_PNG_MAX_SIDE 0x7fffffffu
 vb_result vb_png_write_rgba(const char* path, uint32_t width, uint32_t height, int bits, const void* pixels,
                             uint8_t** data, size_t* size, vb_error* err);
+
+/* libpng's error, warning and memory callbacks, one set for the reader (io_image.c) and the
+ * writers (io_png.c): io never prints, so libpng's text is kept in the status and the call
+ * unwinds (png_longjmp); an allocation failure is remembered as the cause.  Pass the status
+ * as both error_ptr and mem_ptr of png_create_{read,write}_struct_2.  Declared when png.h
+ * was included first. */
+typedef struct vb_png_status {
+    char msg[200]; /* libpng's error text */
+    int nomem;
+} vb_png_status;
+#ifdef PNG_LIBPNG_VER_STRING
+void vb__png_on_error(png_structp png, png_const_charp msg);
+void vb__png_on_warning(png_structp png, png_const_charp msg);
+png_voidp vb__png_on_malloc(png_structp png, png_alloc_size_t size);
+void vb__png_on_free(png_structp png, png_voidp p);
+#endif
 
 #ifdef __cplusplus
 }
