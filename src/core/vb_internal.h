@@ -20,6 +20,14 @@ uint64_t vb__hash64_finish(uint64_t h);
 /* Index of the brick containing (i,j,k), or SIZE_MAX when absent. */
 size_t vb__volume_find_index(const vb_volume* vol, int32_t i, int32_t j, int32_t k);
 
+/* Room for `bricks` more bricks in one block (a reader that knows its count: fewer, larger
+ * allocations, in 2 MB pages where the system has them); 0 on out of memory. */
+#ifdef __cplusplus
+extern "C" /* the OpenVDB reader (io_vdb.cpp) calls it too */
+#endif
+    int
+    vb__volume_reserve(vb_volume* vol, size_t bricks);
+
 /* Ensures every brick has normal arrays (zeroed); returns 0 on out of memory. */
 int vb__volume_alloc_normals(vb_volume* vol);
 

@@ -1,15 +1,17 @@
 /* This file is part of volbake; see vb.h for version/license details */
 /* The sparse VEUV volume: 8^3 bricks found through an open-addressing hash on their
  * origins, so memory follows the texels present, never the bounding box (SPEC §4). */
+#define _DEFAULT_SOURCE /* madvise */
 #include "vb_internal.h"
 
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#ifdef __linux__
+#include <sys/mman.h>
+#endif
 
 #define CHUNK_BRICKS 64
-/* the bytes counted against the memory budget (src/core/budget.c) */
-#define CHUNK_BYTES ((uint64_t)CHUNK_BRICKS * sizeof(vb_brick))
 #define NORMAL_BYTES ((uint64_t)3 * VB_BRICK_TEXELS * sizeof(float))
 
 static void free_normals(vb_brick* b)
@@ -29,6 +31,8 @@ struct vb_volume {
     vb_brick** chunks; /* allocation blocks of CHUNK_BRICKS bricks */
     size_t chunk_count, chunk_capacity;
     size_t chunk_used; /* bricks used in the last chunk */
+    size_t chunk_cap;  /* bricks the last chunk holds (CHUNK_BRICKS, or a reserve) */
+    uint64_t chunk_bytes; /* all chunks' bytes, counted against the memory budget */
 };
 
 static uint32_t hash_origin(int32_t x, int32_t y, int32_t z)
@@ -91,32 +95,62 @@ void vb_volume_free(vb_volume* vol)
         free_normals(vol->bricks[i]);
     for (size_t i = 0; i < vol->chunk_count; ++i)
         vb_free(vol->chunks[i]);
-    vb_budget_sub(vol->chunk_count * CHUNK_BYTES);
+    vb_budget_sub(vol->chunk_bytes);
     vb_free(vol->chunks);
     vb_free(vol->bricks);
     vb_free(vol->table);
     vb_free(vol);
 }
 
+/* Appends a chunk of `bricks` bricks (the last chunk's unused bricks stay unused). */
+static int add_chunk(vb_volume* vol, size_t bricks)
+{
+    if (vol->chunk_count == vol->chunk_capacity) {
+        size_t cap = vol->chunk_capacity ? vol->chunk_capacity * 2 : 16;
+        vb_brick** c = (vb_brick**)vb_realloc(vol->chunks, vol->chunk_capacity * sizeof(*c), cap * sizeof(*c));
+        if (!c)
+            return 0;
+        vol->chunks = c;
+        vol->chunk_capacity = cap;
+    }
+    if (bricks > SIZE_MAX / sizeof(vb_brick))
+        return 0;
+    const size_t bytes = bricks * sizeof(vb_brick);
+    vb_brick* chunk = (vb_brick*)vb_malloc(bytes);
+    if (!chunk)
+        return 0;
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    /* issue 13: a reader's bricks are written once, front to back; in 4 KB pages each
+     * first touch is a page fault (on a virtual machine ~30 us: a 28 MB grid paid ~0.2 s),
+     * in 2 MB pages a few.  Only the whole 2 MB pages inside the block are advised. */
+    const size_t huge = (size_t)2 << 20;
+    const uintptr_t lo = ((uintptr_t)chunk + huge - 1) & ~(uintptr_t)(huge - 1);
+    const uintptr_t hi = ((uintptr_t)chunk + bytes) & ~(uintptr_t)(huge - 1);
+    if (bricks > CHUNK_BRICKS && hi > lo)
+        (void)madvise((void*)lo, hi - lo, MADV_HUGEPAGE);
+#endif
+    vb_budget_add((uint64_t)bytes);
+    vol->chunk_bytes += (uint64_t)bytes;
+    vol->chunks[vol->chunk_count++] = chunk;
+    vol->chunk_used = 0;
+    vol->chunk_cap = bricks;
+    return 1;
+}
+
 static vb_brick* new_brick(vb_volume* vol)
 {
-    if (vol->chunk_count == 0 || vol->chunk_used == CHUNK_BRICKS) {
-        if (vol->chunk_count == vol->chunk_capacity) {
-            size_t cap = vol->chunk_capacity ? vol->chunk_capacity * 2 : 16;
-            vb_brick** c = (vb_brick**)vb_realloc(vol->chunks, vol->chunk_capacity * sizeof(*c), cap * sizeof(*c));
-            if (!c)
-                return NULL;
-            vol->chunks = c;
-            vol->chunk_capacity = cap;
-        }
-        vb_brick* chunk = (vb_brick*)vb_malloc(CHUNK_BRICKS * sizeof(vb_brick));
-        if (!chunk)
-            return NULL;
-        vb_budget_add(CHUNK_BYTES);
-        vol->chunks[vol->chunk_count++] = chunk;
-        vol->chunk_used = 0;
-    }
+    if ((vol->chunk_count == 0 || vol->chunk_used == vol->chunk_cap) && !add_chunk(vol, CHUNK_BRICKS))
+        return NULL;
     return &vol->chunks[vol->chunk_count - 1][vol->chunk_used++];
+}
+
+int vb__volume_reserve(vb_volume* vol, size_t bricks)
+{
+    if (vol->chunk_count && vol->chunk_cap - vol->chunk_used >= bricks)
+        return 1;
+    if (bricks <= CHUNK_BRICKS)
+        return 1; /* new_brick's chunks serve it */
+    return add_chunk(vol, bricks);
 }
 
 vb_brick* vb_volume_brick_at(vb_volume* vol, int32_t i, int32_t j, int32_t k, int create)

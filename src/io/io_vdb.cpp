@@ -353,7 +353,11 @@ vb_result tile_limit(ReadState& r, uint64_t texels)
 vb_result brick_budget(ReadState& r, uint64_t leaves, uint64_t tile_texels)
 {
     uint64_t bricks = leaves + tile_texels / VB_BRICK_TEXELS;
-    return vb_budget_check(bricks * uint64_t(sizeof(vb_brick)), r.name, "texel memory", r.err);
+    vb_result rc = vb_budget_check(bricks * uint64_t(sizeof(vb_brick)), r.name, "texel memory", r.err);
+    /* one block for them all (fewer page faults, issue 13) */
+    if (rc == VB_OK && !vb__volume_reserve(r.vol, size_t(bricks)))
+        rc = vb_error_set(r.err, VB_E_NOMEM, "%s: out of memory reading the grid", r.name);
+    return rc;
 }
 
 /* A value iterator that visits tiles (root and internal nodes) but no leaf voxels. */

@@ -36,6 +36,8 @@
 #define _GNU_SOURCE
 #include "io_vdb_isolate.h"
 
+#include "../core/vb_internal.h"
+
 #include <errno.h>
 #include <fcntl.h>
 #include <signal.h>
@@ -212,7 +214,7 @@ int vb_vdb_helper_main(int argc, char** argv)
         void* map = MAP_FAILED;
         if (fstat(4, &in_st) == 0 && S_ISREG(in_st.st_mode)) { /* the parent's memfd */
             size = (size_t)in_st.st_size;
-            map = size ? mmap(NULL, size, PROT_READ, MAP_PRIVATE, 4, 0) : NULL;
+            map = size ? mmap(NULL, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, 4, 0) : NULL;
             if (map == MAP_FAILED)
                 return 3;
         }
@@ -261,7 +263,8 @@ int vb_vdb_helper_main(int argc, char** argv)
             const int fits = getrlimit(RLIMIT_FSIZE, &fs) == 0 &&
                              (fs.rlim_cur == RLIM_INFINITY || (uint64_t)fs.rlim_cur >= (uint64_t)count.pos);
             if (fits && count.pos && ftruncate(5, (off_t)count.pos) == 0)
-                map = mmap(NULL, count.pos, PROT_READ | PROT_WRITE, MAP_SHARED, 5, 0);
+                /* MAP_POPULATE: the pages in one call, not a fault each (issue 13) */
+                map = mmap(NULL, count.pos, PROT_READ | PROT_WRITE, MAP_SHARED | MAP_POPULATE, 5, 0);
             if (map != MAP_FAILED) {
                 w.mem = (uint8_t*)map;
                 in_memfd = 1;
@@ -429,7 +432,7 @@ static int map_result(int res_fd, run* x)
         return 0;
     if (vb_budget_check((uint64_t)st.st_size, "", "", NULL) != VB_OK)
         return -1;
-    void* map = mmap(NULL, (size_t)st.st_size, PROT_READ, MAP_PRIVATE, res_fd, 0);
+    void* map = mmap(NULL, (size_t)st.st_size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, res_fd, 0);
     if (map == MAP_FAILED)
         return 0;
     vb_free(x->buf);
@@ -531,32 +534,55 @@ static vb_result run_helper(const char* kind, const char* path, const char* name
     posix_spawnattr_setsigmask(&attr, &none);
     posix_spawnattr_setsigdefault(&attr, &all);
     posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
-    char** envp = environ;
-#if defined(__SANITIZE_ADDRESS__)
-    /* an ASan build (make asan): a crash or an oversized allocation on a corrupt file must
-     * reach this process as a signal or a failed allocation, as in a release build, not as
-     * ASan's report and exit 1 */
-    static char asan_options[] =
-        "ASAN_OPTIONS=allocator_may_return_null=1:handle_segv=0:handle_sigbus=0:"
-        "handle_abort=0:handle_sigfpe=0:handle_sigill=0:detect_leaks=0";
+    /* the helper's environment: ours, with glibc's malloc in 2 MB pages (issue 13: OpenVDB's
+     * trees and the result are written once; in 4 KB pages each first touch is a page
+     * fault, ~30 us on a virtual machine, and a 256^3 torus paid 18700 of them: 0.62 s of
+     * CPU, 0.42 s with the tunable), and under ASan the options below */
+    static char tunable[] = "glibc.malloc.hugetlb=1";
     size_t env_count = 0;
     while (environ[env_count])
         ++env_count;
-    char** asan_env = (char**)vb_malloc((env_count + 2) * sizeof(char*));
-    if (asan_env) {
+    char** envp = (char**)vb_malloc((env_count + 3) * sizeof(char*));
+    char* tunables_text = NULL;
+    if (envp) {
         size_t k = 0;
-        for (size_t e = 0; e < env_count; ++e)
-            if (strncmp(environ[e], "ASAN_OPTIONS=", 13) != 0)
-                asan_env[k++] = environ[e];
-        asan_env[k++] = asan_options;
-        asan_env[k] = NULL;
-        envp = asan_env;
-    }
+        const char* old_tunables = NULL;
+        for (size_t e = 0; e < env_count; ++e) {
+            if (!strncmp(environ[e], "GLIBC_TUNABLES=", 15))
+                old_tunables = environ[e] + 15;
+#if defined(__SANITIZE_ADDRESS__)
+            else if (!strncmp(environ[e], "ASAN_OPTIONS=", 13))
+                continue;
 #endif
+            else
+                envp[k++] = environ[e];
+        }
+        /* a hugetlb setting the user chose stands */
+        const int keep = old_tunables && strstr(old_tunables, "glibc.malloc.hugetlb=");
+        const size_t len = 15 + (old_tunables ? strlen(old_tunables) + 1 : 0) + sizeof(tunable);
+        if ((tunables_text = (char*)vb_malloc(len)) != NULL) {
+            if (keep)
+                snprintf(tunables_text, len, "GLIBC_TUNABLES=%s", old_tunables);
+            else
+                snprintf(tunables_text, len, "GLIBC_TUNABLES=%s%s%s", old_tunables ? old_tunables : "",
+                         old_tunables && *old_tunables ? ":" : "", tunable);
+            envp[k++] = tunables_text;
+        }
+#if defined(__SANITIZE_ADDRESS__)
+        /* an ASan build (make asan): a crash or an oversized allocation on a corrupt file must
+         * reach this process as a signal or a failed allocation, as in a release build, not as
+         * ASan's report and exit 1 */
+        static char asan_options[] =
+            "ASAN_OPTIONS=allocator_may_return_null=1:handle_segv=0:handle_sigbus=0:"
+            "handle_abort=0:handle_sigfpe=0:handle_sigill=0:detect_leaks=0";
+        envp[k++] = asan_options;
+#endif
+        envp[k] = NULL;
+    }
     pid_t pid = 0;
-    int rc = posix_spawn(&pid, g_helper, &fa, &attr, argv, envp);
-    if (envp != environ)
-        vb_free(envp);
+    int rc = posix_spawn(&pid, g_helper, &fa, &attr, argv, envp ? envp : environ);
+    vb_free(envp);
+    vb_free(tunables_text);
     posix_spawn_file_actions_destroy(&fa);
     posix_spawnattr_destroy(&attr);
     vb_free(target_text);
@@ -696,6 +722,11 @@ vb_result vb__vdb_isolated_veuv(const char* path, const void* data, size_t size,
     if ((r = vb_volume_create(&xform, &vol, err)) != VB_OK) {
         run_free(&x);
         return r;
+    }
+    if (!vb__volume_reserve(vol, (size_t)n)) { /* one block, in 2 MB pages where possible */
+        vb_volume_free(vol);
+        run_free(&x);
+        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory reading the grid", name);
     }
     for (uint64_t i = 0; i < n; ++i) {
         int32_t o[3];
