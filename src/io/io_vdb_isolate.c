@@ -40,6 +40,7 @@
 
 #include <errno.h>
 #include <fcntl.h>
+#include <limits.h>
 #include <signal.h>
 #include <spawn.h>
 #include <stdio.h>
@@ -49,6 +50,7 @@
 #include <sys/socket.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/uio.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -66,6 +68,11 @@ int vb__vdb_isolated(void) { return g_helper != NULL; }
  *   then on VB_OK the payload of the kind, then "VBVDBEND". */
 static const char kMagic[8] = {'V', 'B', 'V', 'D', 'B', 'R', '1', '\n'};
 static const char kEnd[8] = {'V', 'B', 'V', 'D', 'B', 'E', 'N', 'D'};
+/* The pull offer (issue 13): "VBVDBP1\n", uint64 address, uint64 size of the whole result
+ * in the helper's memory; the parent copies it with process_vm_readv and answers one
+ * byte on the socket, 'K' (done: the helper exits) or 'F' (send it the other way). */
+static const char kPull[8] = {'V', 'B', 'V', 'D', 'B', 'P', '1', '\n'};
+#define PULL_OFFER_BYTES 24
 
 /* f: a stream; else mem: a buffer of the size a first pass (f and mem NULL) counted */
 typedef struct writer {
@@ -177,6 +184,55 @@ static void put_desc(writer* w, const vb_vdb_desc* d)
     put_text(w, d->metadata);
 }
 
+/* The whole result (the frame of the format above) */
+static void put_result(writer* w, int32_t code, uint32_t msg_bytes, const char* msg, const vb_volume* vol,
+                       const vb_vdb_info* info, const vb_texture* tex, const char* kv, const vb_vdb_desc* desc)
+{
+    put(w, kMagic, sizeof(kMagic));
+    put(w, &code, sizeof(code));
+    put(w, &msg_bytes, sizeof(msg_bytes));
+    put(w, msg, msg_bytes);
+    if (code == VB_OK) {
+        if (vol)
+            put_volume(w, vol, info);
+        else if (tex)
+            put_texture(w, tex, kv);
+        else if (desc)
+            put_desc(w, desc);
+    }
+    put(w, kEnd, sizeof(kEnd));
+}
+
+/* 1 when the parent copied the result (counted in *count) out of this process's memory
+ * (issue 13: a memfd is shared memory, which Linux keeps in 4 KB pages; writing a 38 MB
+ * result there and mapping it again cost ~0.2 s of page faults; the parent's
+ * process_vm_readv is one copy, from 2 MB pages); 0: deliver it the other way.
+ * VOLBAKE_TEST_VDB_NO_PULL=1 (tests) skips it, so the memfd and socket paths stay tested. */
+static int offer_pull(const writer* count, int32_t code, uint32_t msg_bytes, const char* msg, const vb_volume* vol,
+                      const vb_vdb_info* info, const vb_texture* tex, const char* kv, const vb_vdb_desc* desc)
+{
+    const char* no_pull = getenv("VOLBAKE_TEST_VDB_NO_PULL");
+    if ((no_pull && !strcmp(no_pull, "1")) || count->pos == 0)
+        return 0;
+    uint8_t* buf = (uint8_t*)vb_malloc(count->pos);
+    if (!buf)
+        return 0;
+    writer w = {NULL, buf, 0};
+    put_result(&w, code, msg_bytes, msg, vol, info, tex, kv, desc);
+    uint8_t offer[PULL_OFFER_BYTES];
+    const uint64_t addr = (uint64_t)(uintptr_t)buf, size = (uint64_t)count->pos;
+    memcpy(offer, kPull, 8);
+    memcpy(offer + 8, &addr, 8);
+    memcpy(offer + 16, &size, 8);
+    char reply = 0;
+    ssize_t n;
+    if (send(3, offer, sizeof(offer), MSG_NOSIGNAL) == (ssize_t)sizeof(offer))
+        while ((n = recv(3, &reply, 1, 0)) < 0 && errno == EINTR)
+            ;
+    vb_free(buf);
+    return reply == 'K';
+}
+
 int vb_vdb_helper_main(int argc, char** argv)
 {
     /* argv: VB_VDB_HELPER_COMMAND kind path arg budget-limit budget-used budget-source */
@@ -277,19 +333,9 @@ int vb_vdb_helper_main(int argc, char** argv)
             }
         }
         w.pos = 0;
-        put(&w, kMagic, sizeof(kMagic));
-        put(&w, &code, sizeof(code));
-        put(&w, &msg_bytes, sizeof(msg_bytes));
-        put(&w, err.msg, msg_bytes);
-        if (r == VB_OK) {
-            if (vol)
-                put_volume(&w, vol, &info);
-            else if (tex)
-                put_texture(&w, tex, kv);
-            else if (desc)
-                put_desc(&w, desc);
-        }
-        put(&w, kEnd, sizeof(kEnd));
+        put_result(&w, code, msg_bytes, err.msg, vol, &info, tex, kv, desc);
+        if (pass == 0 && offer_pull(&w, code, msg_bytes, err.msg, vol, &info, tex, kv, desc))
+            break; /* the parent copied it */
         if (pass == 0)
             count = w;
         else if (f)
@@ -358,6 +404,7 @@ typedef struct run {
     size_t size, cap;
     reader rd;
     int memfd;       /* the result memfd while mapped, else -1 */
+    int pulled;      /* buf was copied out of the helper (pull_result) */
     size_t released; /* bytes of it already freed (run_consumed) */
 } run;
 
@@ -378,13 +425,67 @@ static void run_free(run* x)
  * and the result are then not both held whole (issue 13, peak memory). */
 static void run_consumed(run* x)
 {
-    if (x->memfd < 0)
+    if (x->memfd < 0 && !x->pulled)
         return;
     const size_t page = (size_t)sysconf(_SC_PAGESIZE);
     const size_t done = ((size_t)(x->rd.p - x->buf) / page) * page;
-    if (done > x->released + (4u << 20) && fallocate(x->memfd, FALLOC_FL_PUNCH_HOLE | FALLOC_FL_KEEP_SIZE,
-                                                     (off_t)x->released, (off_t)(done - x->released)) == 0)
+    if (done <= x->released + (4u << 20))
+        return;
+    if (x->pulled) { /* page-aligned inside the buffer: its own pages go back */
+        const uintptr_t lo = ((uintptr_t)x->buf + x->released + page - 1) & ~(uintptr_t)(page - 1);
+        const uintptr_t hi = ((uintptr_t)x->buf + done) & ~(uintptr_t)(page - 1);
+        if (hi > lo && madvise((void*)lo, hi - lo, MADV_DONTNEED) == 0)
+            x->released = done;
+        return;
+    }
+    if (fallocate(x->memfd, FALLOC_FL_PUNCH_HOLE | FALLOC_FL_KEEP_SIZE, (off_t)x->released,
+                  (off_t)(done - x->released)) == 0)
         x->released = done;
+}
+
+/* The helper's pull offer (kPull): its result copied into x->buf with process_vm_readv
+ * (1), not possible (0: a kernel or sandbox without it, EPERM), or over the memory budget
+ * (-1).  The copy is ours: what the helper does with its memory afterwards cannot change
+ * it, and every count in it is checked as for the other paths. */
+static int pull_result(pid_t pid, const uint8_t* offer, run* x)
+{
+    uint64_t addr = 0, size = 0;
+    memcpy(&addr, offer + 8, 8);
+    memcpy(&size, offer + 16, 8);
+    if (size == 0 || size > (uint64_t)SSIZE_MAX || addr == 0)
+        return 0;
+    if (vb_budget_check(size, "", "", NULL) != VB_OK)
+        return -1;
+    uint8_t* buf = (uint8_t*)vb_malloc((size_t)size);
+    if (!buf)
+        return -1;
+#ifdef MADV_HUGEPAGE
+    {
+        const size_t huge = (size_t)2 << 20;
+        const uintptr_t lo = ((uintptr_t)buf + huge - 1) & ~(uintptr_t)(huge - 1);
+        const uintptr_t hi = ((uintptr_t)buf + (size_t)size) & ~(uintptr_t)(huge - 1);
+        if (hi > lo) /* 2 MB pages: a fault each 2 MB, not each 4 KB (as volume.c's bricks) */
+            (void)madvise((void*)lo, hi - lo, MADV_HUGEPAGE);
+    }
+#endif
+    size_t done = 0;
+    while (done < (size_t)size) {
+        struct iovec local = {buf + done, (size_t)size - done};
+        struct iovec remote = {(void*)(uintptr_t)(addr + done), (size_t)size - done};
+        ssize_t n = process_vm_readv(pid, &local, 1, &remote, 1, 0);
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n <= 0) {
+            vb_free(buf);
+            return 0;
+        }
+        done += (size_t)n;
+    }
+    vb_free(x->buf);
+    x->buf = buf;
+    x->size = x->cap = (size_t)size;
+    x->pulled = 1;
+    return 1;
 }
 
 /* fd moved above the helper's 0..5, close-on-exec; -1 stays -1 */
@@ -604,7 +705,44 @@ static vb_result run_helper(const char* kind, const char* path, const char* name
         (void)send_all(in_fd[0], data, size);
         close(in_fd[0]);
     }
-    const int received = receive_all(out_fd[0], x);
+    /* the first bytes: the helper's pull offer, or the start of its result on the socket */
+    uint8_t head[PULL_OFFER_BYTES];
+    size_t head_bytes = 0;
+    while (head_bytes < sizeof(head)) {
+        ssize_t n = recv(out_fd[0], head + head_bytes, sizeof(head) - head_bytes, 0);
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n <= 0)
+            break;
+        head_bytes += (size_t)n;
+    }
+    int received = 0;
+    if (head_bytes == sizeof(head) && !memcmp(head, kPull, sizeof(kPull))) {
+        const int pulled = pull_result(pid, head, x);
+        /* over the budget: the helper sends it the other way, where the same check fails */
+        const char reply = pulled > 0 ? 'K' : 'F';
+        (void)send(out_fd[0], &reply, 1, MSG_NOSIGNAL);
+        head_bytes = 0;
+        if (pulled > 0) {
+            char drain[64]; /* nothing more comes: wait for the helper to close its end */
+            ssize_t n;
+            while ((n = recv(out_fd[0], drain, sizeof(drain), 0)) > 0 || (n < 0 && errno == EINTR))
+                ;
+            received = 1;
+        }
+    }
+    if (head_bytes) { /* the stream's first bytes */
+        x->cap = 1u << 16;
+        if (!(x->buf = (uint8_t*)vb_malloc(x->cap))) {
+            received = 0;
+            head_bytes = 0;
+        } else {
+            memcpy(x->buf, head, head_bytes);
+            x->size = head_bytes;
+        }
+    }
+    if (!x->pulled)
+        received = receive_all(out_fd[0], x);
     const int receive_errno = errno;
     close(out_fd[0]);
     int status = 0;

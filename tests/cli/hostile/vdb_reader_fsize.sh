@@ -1,8 +1,10 @@
 # The OpenVDB reader's bytes go through memfds (io_vdb_isolate.c); a file-size limit
 # (ulimit -f) applies to memfds, so past it both sides fall back to the sockets: the same
 # outputs, every reader (the bake's grid from memory, info's describe and tangent read,
-# diff's .vdb texture), and no SIGXFSZ.
+# diff's .vdb texture), and no SIGXFSZ.  The result's first way (the parent copies it out
+# of the helper, process_vm_readv) is turned off, so the memfd and the socket are used.
 set -e
+export VOLBAKE_TEST_VDB_NO_PULL=1
 $VB synth torus --resolution 24 -q -o t
 $VB bake t.gltf t.vdb -o ref.ktx2 -q
 $VB bake t.gltf t.vdb -o ref.vdb -q
