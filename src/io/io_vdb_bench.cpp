@@ -16,7 +16,8 @@
 #include <vector>
 
 /* Table 8's floors: a process that has OpenVDB reads the file into its trees, then writes
- * the grids back (what any OpenVDB tool pays; issue 13). */
+ * the grids back (what any OpenVDB tool pays; issue 13).  out_path NULL: the read only (the
+ * helper's "floor" kind, io_vdb_isolate.c: a process that loads OpenVDB and reads). */
 extern "C" vb_result vbm_vdb_bench_read_write(const char* path, const char* out_path, double* read_s, double* write_s,
                                               vb_error* err)
 {
@@ -30,6 +31,10 @@ extern "C" vb_result vbm_vdb_bench_read_write(const char* path, const char* out_
         openvdb::io::Stream in(is, /*delayLoad=*/false);
         openvdb::GridPtrVecPtr grids = in.getGrids();
         auto t1 = std::chrono::steady_clock::now();
+        *read_s = std::chrono::duration<double>(t1 - t0).count();
+        *write_s = 0;
+        if (!grids || !out_path)
+            return grids ? VB_OK : vb_error_set(err, VB_E_INPUT, "%s: no grids", path);
         openvdb::io::File out(out_path);
         out.setCompression(openvdb::io::COMPRESS_ZIP | openvdb::io::COMPRESS_ACTIVE_MASK);
         out.setGridStatsMetadataEnabled(false);

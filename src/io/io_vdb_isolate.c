@@ -37,6 +37,7 @@
 #include "io_vdb_isolate.h"
 
 #include "../core/vb_internal.h"
+#include "io_internal.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -301,6 +302,11 @@ int vb_vdb_helper_main(int argc, char** argv)
         r = vb_vdb_read_tangents(path, arg >> 1, &tex, (arg & 1) ? &kv : NULL, &err);
     } else if (!strcmp(kind, "describe")) {
         r = vb_vdb_describe(path, &desc, &err);
+    } else if (!strcmp(kind, "floor")) {
+        /* bench table 8's process floor: OpenVDB loaded, the file read into its trees, no
+         * result (a process of its own, spawned by the bench, fds 3.. unused) */
+        double read_s = 0, write_s = 0;
+        return vb_vdb_bench_read_write(path, NULL, &read_s, &write_s, &err) == VB_OK ? 0 : 3;
     } else {
         vb_error_set(&err, VB_E_USAGE, "%s: unknown reader kind '%s'", path, kind);
     }

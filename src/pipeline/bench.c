@@ -1206,6 +1206,20 @@ static vb_result table_stages(bench* b, vb_error* err)
                 return rr;
         }
         const double f_read = median(fr, repeats), f_write_vdb = median(fw, repeats);
+        /* the second read floor: a process of its own that loads OpenVDB and reads the file
+         * (the helper's "floor" kind, io_vdb_isolate.c), what the isolated read must pay at
+         * least (process start, dynamic loading, openvdb::initialize, the read) */
+        char fexe[4096], fcmd[] = VB_VDB_HELPER_COMMAND, fkind[] = "floor", fzero[] = "0", fsrc[] = "bench",
+                         fgrid[2400];
+        snprintf(fexe, sizeof(fexe), "%s", b->opt->self_exe);
+        join3(fgrid, sizeof(fgrid), scenes[i].grid, "", "");
+        char* fargv[] = {fexe, fcmd, fkind, fgrid, fzero, fzero, fzero, fsrc, NULL};
+        double fp[32];
+        for (int r = 0; r < repeats; ++r)
+            if ((fp[r] = time_process(fargv)) < 0)
+                return vb_error_set(err, VB_E_INTERNAL, "bench: the OpenVDB read floor process failed on %s",
+                                    scenes[i].grid);
+        const double f_read_process = median(fp, repeats);
         for (int k = 0; k < 2; ++k) {
             progress(b, "stages", (2.0 * i + k) / (2.0 * count));
             const char* ext = k ? "vdb" : "ktx2";
@@ -1223,7 +1237,12 @@ static vb_result table_stages(bench* b, vb_error* err)
                 return err->code != VB_OK ? err->code : vb_error_set(err, VB_E_NOMEM, "bench: out of memory");
             const char* nm = scenes[i].name;
             stage_row(b, nm, ext, "start", sr.t[ST_START], t_true, "/bin/true", 0);
-            stage_row(b, nm, ext, "read", sr.t[ST_READ], f_read, "OpenVDB read", 1.25);
+            /* the target (issue 13) is against OpenVDB's own read in a process that has it
+             * loaded; the second row is against a process that loads it and reads (no target:
+             * both ratios shown) */
+            stage_row(b, nm, ext, "read", sr.t[ST_READ], f_read, "OpenVDB read (in-process)", 1.25);
+            stage_row(b, nm, ext, "read (process floor)", sr.t[ST_READ], f_read_process,
+                      "process: load OpenVDB + read", 0);
             stage_row(b, nm, ext, "active set", sr.t[ST_ACTIVE], f_active, "memcpy 4 B/texel", 0);
             stage_row(b, nm, ext, "kernel", sr.t[ST_KERNEL], f_kernel, "memcpy 28 B/texel", 0);
             stage_row(b, nm, ext, "pack + write", sr.t[ST_WRITE], f_write, k ? "OpenVDB write" : "write of the bytes",
