@@ -208,7 +208,8 @@ static void put_result(writer* w, int32_t code, uint32_t msg_bytes, const char* 
  * (issue 13: a memfd is shared memory, which Linux keeps in 4 KB pages; writing a 38 MB
  * result there and mapping it again cost ~0.2 s of page faults; the parent's
  * process_vm_readv is one copy, from 2 MB pages); 0: deliver it the other way.
- * VOLBAKE_TEST_VDB_NO_PULL=1 (tests) skips it, so the memfd and socket paths stay tested. */
+ * VOLBAKE_TEST_VDB_NO_PULL=1 (tests) skips it, so the memfd and socket paths stay tested;
+ * =2 makes the parent refuse the offer (as where process_vm_readv is not allowed). */
 static int offer_pull(const writer* count, int32_t code, uint32_t msg_bytes, const char* msg, const vb_volume* vol,
                       const vb_vdb_info* info, const vb_texture* tex, const char* kv, const vb_vdb_desc* desc)
 {
@@ -458,7 +459,8 @@ static int pull_result(pid_t pid, const uint8_t* offer, run* x)
     uint64_t addr = 0, size = 0;
     memcpy(&addr, offer + 8, 8);
     memcpy(&size, offer + 16, 8);
-    if (size == 0 || size > (uint64_t)SSIZE_MAX || addr == 0)
+    const char* refuse = getenv("VOLBAKE_TEST_VDB_NO_PULL"); /* 2: as a kernel without it (tests) */
+    if (size == 0 || size > (uint64_t)SSIZE_MAX || addr == 0 || (refuse && !strcmp(refuse, "2")))
         return 0;
     if (vb_budget_check(size, "", "", NULL) != VB_OK)
         return -1;

@@ -1,6 +1,7 @@
 # The isolated OpenVDB reader's result reaches the parent one of three ways
 # (io_vdb_isolate.c): copied out of the helper (process_vm_readv, the default), through a
-# memfd (VOLBAKE_TEST_VDB_NO_PULL=1), or through the socket (a memfd past `ulimit -f`).
+# memfd (VOLBAKE_TEST_VDB_NO_PULL=1; =2: the parent refuses the copy, as a kernel or sandbox
+# without process_vm_readv), or through the socket (a memfd past `ulimit -f`).
 # Every reader kind gives the same bytes each way: the bake's grid from memory, info's
 # describe and tangent read, diff's .vdb texture, eval's grid from a path (the socket way:
 # all but the bake's outputs, which `ulimit -f` would stop).
@@ -24,9 +25,10 @@ run() { # $1: the name of this way; the rest: env assignments
 }
 run pull VOLBAKE_TEST_VDB_NO_PULL=0
 run memfd VOLBAKE_TEST_VDB_NO_PULL=1
+run refused VOLBAKE_TEST_VDB_NO_PULL=2 # the parent says no: the helper uses the memfd
 (ulimit -f 64; run socket VOLBAKE_TEST_VDB_NO_PULL=1)
 run inproc VOLBAKE_VDB_IN_PROCESS=1
-for way in memfd socket inproc; do
+for way in memfd refused socket inproc; do
     if [ "$way" != socket ]; then
         cmp pull.ktx2 "$way.ktx2"
         cmp pull.vdb "$way.vdb"
