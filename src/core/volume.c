@@ -30,8 +30,8 @@ struct vb_volume {
     size_t table_size;
     vb_brick** chunks; /* allocation blocks of CHUNK_BRICKS bricks */
     size_t chunk_count, chunk_capacity;
-    size_t chunk_used; /* bricks used in the last chunk */
-    size_t chunk_cap;  /* bricks the last chunk holds (CHUNK_BRICKS, or a reserve) */
+    size_t chunk_used;    /* bricks used in the last chunk */
+    size_t chunk_cap;     /* bricks the last chunk holds (CHUNK_BRICKS, or a reserve) */
     uint64_t chunk_bytes; /* all chunks' bytes, counted against the memory budget */
 };
 

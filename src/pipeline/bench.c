@@ -1241,8 +1241,8 @@ static vb_result table_stages(bench* b, vb_error* err)
              * loaded; the second row is against a process that loads it and reads (no target:
              * both ratios shown) */
             stage_row(b, nm, ext, "read", sr.t[ST_READ], f_read, "OpenVDB read (in-process)", 1.25);
-            stage_row(b, nm, ext, "read (process floor)", sr.t[ST_READ], f_read_process,
-                      "process: load OpenVDB + read", 0);
+            stage_row(b, nm, ext, "read (process floor)", sr.t[ST_READ], f_read_process, "process: load OpenVDB + read",
+                      0);
             stage_row(b, nm, ext, "active set", sr.t[ST_ACTIVE], f_active, "memcpy 4 B/texel", 0);
             stage_row(b, nm, ext, "kernel", sr.t[ST_KERNEL], f_kernel, "memcpy 28 B/texel", 0);
             stage_row(b, nm, ext, "pack + write", sr.t[ST_WRITE], f_write, k ? "OpenVDB write" : "write of the bytes",
