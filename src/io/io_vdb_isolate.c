@@ -36,8 +36,12 @@
 #define _GNU_SOURCE
 #include "io_vdb_isolate.h"
 
+#include "../core/vb_internal.h"
+#include "io_internal.h"
+
 #include <errno.h>
 #include <fcntl.h>
+#include <limits.h>
 #include <signal.h>
 #include <spawn.h>
 #include <stdio.h>
@@ -47,6 +51,7 @@
 #include <sys/socket.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/uio.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -64,6 +69,11 @@ int vb__vdb_isolated(void) { return g_helper != NULL; }
  *   then on VB_OK the payload of the kind, then "VBVDBEND". */
 static const char kMagic[8] = {'V', 'B', 'V', 'D', 'B', 'R', '1', '\n'};
 static const char kEnd[8] = {'V', 'B', 'V', 'D', 'B', 'E', 'N', 'D'};
+/* The pull offer (issue 13): "VBVDBP1\n", uint64 address, uint64 size of the whole result
+ * in the helper's memory; the parent copies it with process_vm_readv and answers one
+ * byte on the socket, 'K' (done: the helper exits) or 'F' (send it the other way). */
+static const char kPull[8] = {'V', 'B', 'V', 'D', 'B', 'P', '1', '\n'};
+#define PULL_OFFER_BYTES 24
 
 /* f: a stream; else mem: a buffer of the size a first pass (f and mem NULL) counted */
 typedef struct writer {
@@ -175,6 +185,56 @@ static void put_desc(writer* w, const vb_vdb_desc* d)
     put_text(w, d->metadata);
 }
 
+/* The whole result (the frame of the format above) */
+static void put_result(writer* w, int32_t code, uint32_t msg_bytes, const char* msg, const vb_volume* vol,
+                       const vb_vdb_info* info, const vb_texture* tex, const char* kv, const vb_vdb_desc* desc)
+{
+    put(w, kMagic, sizeof(kMagic));
+    put(w, &code, sizeof(code));
+    put(w, &msg_bytes, sizeof(msg_bytes));
+    put(w, msg, msg_bytes);
+    if (code == VB_OK) {
+        if (vol)
+            put_volume(w, vol, info);
+        else if (tex)
+            put_texture(w, tex, kv);
+        else if (desc)
+            put_desc(w, desc);
+    }
+    put(w, kEnd, sizeof(kEnd));
+}
+
+/* 1 when the parent copied the result (counted in *count) out of this process's memory
+ * (issue 13: a memfd is shared memory, which Linux keeps in 4 KB pages; writing a 38 MB
+ * result there and mapping it again cost ~0.2 s of page faults; the parent's
+ * process_vm_readv is one copy, from 2 MB pages); 0: deliver it the other way.
+ * VOLBAKE_TEST_VDB_NO_PULL=1 (tests) skips it, so the memfd and socket paths stay tested;
+ * =2 makes the parent refuse the offer (as where process_vm_readv is not allowed). */
+static int offer_pull(const writer* count, int32_t code, uint32_t msg_bytes, const char* msg, const vb_volume* vol,
+                      const vb_vdb_info* info, const vb_texture* tex, const char* kv, const vb_vdb_desc* desc)
+{
+    const char* no_pull = getenv("VOLBAKE_TEST_VDB_NO_PULL");
+    if ((no_pull && !strcmp(no_pull, "1")) || count->pos == 0)
+        return 0;
+    uint8_t* buf = (uint8_t*)vb_malloc(count->pos);
+    if (!buf)
+        return 0;
+    writer w = {NULL, buf, 0};
+    put_result(&w, code, msg_bytes, msg, vol, info, tex, kv, desc);
+    uint8_t offer[PULL_OFFER_BYTES];
+    const uint64_t addr = (uint64_t)(uintptr_t)buf, size = (uint64_t)count->pos;
+    memcpy(offer, kPull, 8);
+    memcpy(offer + 8, &addr, 8);
+    memcpy(offer + 16, &size, 8);
+    char reply = 0;
+    ssize_t n;
+    if (send(3, offer, sizeof(offer), MSG_NOSIGNAL) == (ssize_t)sizeof(offer))
+        while ((n = recv(3, &reply, 1, 0)) < 0 && errno == EINTR)
+            ;
+    vb_free(buf);
+    return reply == 'K';
+}
+
 int vb_vdb_helper_main(int argc, char** argv)
 {
     /* argv: VB_VDB_HELPER_COMMAND kind path arg budget-limit budget-used budget-source */
@@ -212,7 +272,7 @@ int vb_vdb_helper_main(int argc, char** argv)
         void* map = MAP_FAILED;
         if (fstat(4, &in_st) == 0 && S_ISREG(in_st.st_mode)) { /* the parent's memfd */
             size = (size_t)in_st.st_size;
-            map = size ? mmap(NULL, size, PROT_READ, MAP_PRIVATE, 4, 0) : NULL;
+            map = size ? mmap(NULL, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, 4, 0) : NULL;
             if (map == MAP_FAILED)
                 return 3;
         }
@@ -243,6 +303,11 @@ int vb_vdb_helper_main(int argc, char** argv)
         r = vb_vdb_read_tangents(path, arg >> 1, &tex, (arg & 1) ? &kv : NULL, &err);
     } else if (!strcmp(kind, "describe")) {
         r = vb_vdb_describe(path, &desc, &err);
+    } else if (!strcmp(kind, "floor")) {
+        /* bench table 8's process floor: OpenVDB loaded, the file read into its trees, no
+         * result (a process of its own, spawned by the bench, fds 3.. unused) */
+        double read_s = 0, write_s = 0;
+        return vb_vdb_bench_read_write(path, NULL, &read_s, &write_s, &err) == VB_OK ? 0 : 3;
     } else {
         vb_error_set(&err, VB_E_USAGE, "%s: unknown reader kind '%s'", path, kind);
     }
@@ -261,7 +326,8 @@ int vb_vdb_helper_main(int argc, char** argv)
             const int fits = getrlimit(RLIMIT_FSIZE, &fs) == 0 &&
                              (fs.rlim_cur == RLIM_INFINITY || (uint64_t)fs.rlim_cur >= (uint64_t)count.pos);
             if (fits && count.pos && ftruncate(5, (off_t)count.pos) == 0)
-                map = mmap(NULL, count.pos, PROT_READ | PROT_WRITE, MAP_SHARED, 5, 0);
+                /* MAP_POPULATE: the pages in one call, not a fault each (issue 13) */
+                map = mmap(NULL, count.pos, PROT_READ | PROT_WRITE, MAP_SHARED | MAP_POPULATE, 5, 0);
             if (map != MAP_FAILED) {
                 w.mem = (uint8_t*)map;
                 in_memfd = 1;
@@ -274,19 +340,9 @@ int vb_vdb_helper_main(int argc, char** argv)
             }
         }
         w.pos = 0;
-        put(&w, kMagic, sizeof(kMagic));
-        put(&w, &code, sizeof(code));
-        put(&w, &msg_bytes, sizeof(msg_bytes));
-        put(&w, err.msg, msg_bytes);
-        if (r == VB_OK) {
-            if (vol)
-                put_volume(&w, vol, &info);
-            else if (tex)
-                put_texture(&w, tex, kv);
-            else if (desc)
-                put_desc(&w, desc);
-        }
-        put(&w, kEnd, sizeof(kEnd));
+        put_result(&w, code, msg_bytes, err.msg, vol, &info, tex, kv, desc);
+        if (pass == 0 && offer_pull(&w, code, msg_bytes, err.msg, vol, &info, tex, kv, desc))
+            break; /* the parent copied it */
         if (pass == 0)
             count = w;
         else if (f)
@@ -355,6 +411,7 @@ typedef struct run {
     size_t size, cap;
     reader rd;
     int memfd;       /* the result memfd while mapped, else -1 */
+    int pulled;      /* buf was copied out of the helper (pull_result) */
     size_t released; /* bytes of it already freed (run_consumed) */
 } run;
 
@@ -375,13 +432,68 @@ static void run_free(run* x)
  * and the result are then not both held whole (issue 13, peak memory). */
 static void run_consumed(run* x)
 {
-    if (x->memfd < 0)
+    if (x->memfd < 0 && !x->pulled)
         return;
     const size_t page = (size_t)sysconf(_SC_PAGESIZE);
     const size_t done = ((size_t)(x->rd.p - x->buf) / page) * page;
-    if (done > x->released + (4u << 20) && fallocate(x->memfd, FALLOC_FL_PUNCH_HOLE | FALLOC_FL_KEEP_SIZE,
-                                                     (off_t)x->released, (off_t)(done - x->released)) == 0)
+    if (done <= x->released + (4u << 20))
+        return;
+    if (x->pulled) { /* page-aligned inside the buffer: its own pages go back */
+        const uintptr_t lo = ((uintptr_t)x->buf + x->released + page - 1) & ~(uintptr_t)(page - 1);
+        const uintptr_t hi = ((uintptr_t)x->buf + done) & ~(uintptr_t)(page - 1);
+        if (hi > lo && madvise((void*)lo, hi - lo, MADV_DONTNEED) == 0)
+            x->released = done;
+        return;
+    }
+    if (fallocate(x->memfd, FALLOC_FL_PUNCH_HOLE | FALLOC_FL_KEEP_SIZE, (off_t)x->released,
+                  (off_t)(done - x->released)) == 0)
         x->released = done;
+}
+
+/* The helper's pull offer (kPull): its result copied into x->buf with process_vm_readv
+ * (1), not possible (0: a kernel or sandbox without it, EPERM), or over the memory budget
+ * (-1).  The copy is ours: what the helper does with its memory afterwards cannot change
+ * it, and every count in it is checked as for the other paths. */
+static int pull_result(pid_t pid, const uint8_t* offer, run* x)
+{
+    uint64_t addr = 0, size = 0;
+    memcpy(&addr, offer + 8, 8);
+    memcpy(&size, offer + 16, 8);
+    const char* refuse = getenv("VOLBAKE_TEST_VDB_NO_PULL"); /* 2: as a kernel without it (tests) */
+    if (size == 0 || size > (uint64_t)SSIZE_MAX || addr == 0 || (refuse && !strcmp(refuse, "2")))
+        return 0;
+    if (vb_budget_check(size, "", "", NULL) != VB_OK)
+        return -1;
+    uint8_t* buf = (uint8_t*)vb_malloc((size_t)size);
+    if (!buf)
+        return -1;
+#ifdef MADV_HUGEPAGE
+    {
+        const size_t huge = (size_t)2 << 20;
+        const uintptr_t lo = ((uintptr_t)buf + huge - 1) & ~(uintptr_t)(huge - 1);
+        const uintptr_t hi = ((uintptr_t)buf + (size_t)size) & ~(uintptr_t)(huge - 1);
+        if (hi > lo) /* 2 MB pages: a fault each 2 MB, not each 4 KB (as volume.c's bricks) */
+            (void)madvise((void*)lo, hi - lo, MADV_HUGEPAGE);
+    }
+#endif
+    size_t done = 0;
+    while (done < (size_t)size) {
+        struct iovec local = {buf + done, (size_t)size - done};
+        struct iovec remote = {(void*)(uintptr_t)(addr + done), (size_t)size - done};
+        ssize_t n = process_vm_readv(pid, &local, 1, &remote, 1, 0);
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n <= 0) {
+            vb_free(buf);
+            return 0;
+        }
+        done += (size_t)n;
+    }
+    vb_free(x->buf);
+    x->buf = buf;
+    x->size = x->cap = (size_t)size;
+    x->pulled = 1;
+    return 1;
 }
 
 /* fd moved above the helper's 0..5, close-on-exec; -1 stays -1 */
@@ -429,7 +541,7 @@ static int map_result(int res_fd, run* x)
         return 0;
     if (vb_budget_check((uint64_t)st.st_size, "", "", NULL) != VB_OK)
         return -1;
-    void* map = mmap(NULL, (size_t)st.st_size, PROT_READ, MAP_PRIVATE, res_fd, 0);
+    void* map = mmap(NULL, (size_t)st.st_size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, res_fd, 0);
     if (map == MAP_FAILED)
         return 0;
     vb_free(x->buf);
@@ -531,32 +643,55 @@ static vb_result run_helper(const char* kind, const char* path, const char* name
     posix_spawnattr_setsigmask(&attr, &none);
     posix_spawnattr_setsigdefault(&attr, &all);
     posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
-    char** envp = environ;
-#if defined(__SANITIZE_ADDRESS__)
-    /* an ASan build (make asan): a crash or an oversized allocation on a corrupt file must
-     * reach this process as a signal or a failed allocation, as in a release build, not as
-     * ASan's report and exit 1 */
-    static char asan_options[] =
-        "ASAN_OPTIONS=allocator_may_return_null=1:handle_segv=0:handle_sigbus=0:"
-        "handle_abort=0:handle_sigfpe=0:handle_sigill=0:detect_leaks=0";
+    /* the helper's environment: ours, with glibc's malloc in 2 MB pages (issue 13: OpenVDB's
+     * trees and the result are written once; in 4 KB pages each first touch is a page
+     * fault, ~30 us on a virtual machine, and a 256^3 torus paid 18700 of them: 0.62 s of
+     * CPU, 0.42 s with the tunable), and under ASan the options below */
+    static char tunable[] = "glibc.malloc.hugetlb=1";
     size_t env_count = 0;
     while (environ[env_count])
         ++env_count;
-    char** asan_env = (char**)vb_malloc((env_count + 2) * sizeof(char*));
-    if (asan_env) {
+    char** envp = (char**)vb_malloc((env_count + 3) * sizeof(char*));
+    char* tunables_text = NULL;
+    if (envp) {
         size_t k = 0;
-        for (size_t e = 0; e < env_count; ++e)
-            if (strncmp(environ[e], "ASAN_OPTIONS=", 13) != 0)
-                asan_env[k++] = environ[e];
-        asan_env[k++] = asan_options;
-        asan_env[k] = NULL;
-        envp = asan_env;
-    }
+        const char* old_tunables = NULL;
+        for (size_t e = 0; e < env_count; ++e) {
+            if (!strncmp(environ[e], "GLIBC_TUNABLES=", 15))
+                old_tunables = environ[e] + 15;
+#if defined(__SANITIZE_ADDRESS__)
+            else if (!strncmp(environ[e], "ASAN_OPTIONS=", 13))
+                continue;
 #endif
+            else
+                envp[k++] = environ[e];
+        }
+        /* a hugetlb setting the user chose stands */
+        const int keep = old_tunables && strstr(old_tunables, "glibc.malloc.hugetlb=");
+        const size_t len = 15 + (old_tunables ? strlen(old_tunables) + 1 : 0) + sizeof(tunable);
+        if ((tunables_text = (char*)vb_malloc(len)) != NULL) {
+            if (keep)
+                snprintf(tunables_text, len, "GLIBC_TUNABLES=%s", old_tunables);
+            else
+                snprintf(tunables_text, len, "GLIBC_TUNABLES=%s%s%s", old_tunables ? old_tunables : "",
+                         old_tunables && *old_tunables ? ":" : "", tunable);
+            envp[k++] = tunables_text;
+        }
+#if defined(__SANITIZE_ADDRESS__)
+        /* an ASan build (make asan): a crash or an oversized allocation on a corrupt file must
+         * reach this process as a signal or a failed allocation, as in a release build, not as
+         * ASan's report and exit 1 */
+        static char asan_options[] =
+            "ASAN_OPTIONS=allocator_may_return_null=1:handle_segv=0:handle_sigbus=0:"
+            "handle_abort=0:handle_sigfpe=0:handle_sigill=0:detect_leaks=0";
+        envp[k++] = asan_options;
+#endif
+        envp[k] = NULL;
+    }
     pid_t pid = 0;
-    int rc = posix_spawn(&pid, g_helper, &fa, &attr, argv, envp);
-    if (envp != environ)
-        vb_free(envp);
+    int rc = posix_spawn(&pid, g_helper, &fa, &attr, argv, envp ? envp : environ);
+    vb_free(envp);
+    vb_free(tunables_text);
     posix_spawn_file_actions_destroy(&fa);
     posix_spawnattr_destroy(&attr);
     vb_free(target_text);
@@ -578,7 +713,44 @@ static vb_result run_helper(const char* kind, const char* path, const char* name
         (void)send_all(in_fd[0], data, size);
         close(in_fd[0]);
     }
-    const int received = receive_all(out_fd[0], x);
+    /* the first bytes: the helper's pull offer, or the start of its result on the socket */
+    uint8_t head[PULL_OFFER_BYTES];
+    size_t head_bytes = 0;
+    while (head_bytes < sizeof(head)) {
+        ssize_t n = recv(out_fd[0], head + head_bytes, sizeof(head) - head_bytes, 0);
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n <= 0)
+            break;
+        head_bytes += (size_t)n;
+    }
+    int received = 0;
+    if (head_bytes == sizeof(head) && !memcmp(head, kPull, sizeof(kPull))) {
+        const int pulled = pull_result(pid, head, x);
+        /* over the budget: the helper sends it the other way, where the same check fails */
+        const char reply = pulled > 0 ? 'K' : 'F';
+        (void)send(out_fd[0], &reply, 1, MSG_NOSIGNAL);
+        head_bytes = 0;
+        if (pulled > 0) {
+            char drain[64]; /* nothing more comes: wait for the helper to close its end */
+            ssize_t n;
+            while ((n = recv(out_fd[0], drain, sizeof(drain), 0)) > 0 || (n < 0 && errno == EINTR))
+                ;
+            received = 1;
+        }
+    }
+    if (head_bytes) { /* the stream's first bytes */
+        x->cap = 1u << 16;
+        if (!(x->buf = (uint8_t*)vb_malloc(x->cap))) {
+            received = 0;
+            head_bytes = 0;
+        } else {
+            memcpy(x->buf, head, head_bytes);
+            x->size = head_bytes;
+        }
+    }
+    if (!x->pulled)
+        received = receive_all(out_fd[0], x);
     const int receive_errno = errno;
     close(out_fd[0]);
     int status = 0;
@@ -696,6 +868,11 @@ vb_result vb__vdb_isolated_veuv(const char* path, const void* data, size_t size,
     if ((r = vb_volume_create(&xform, &vol, err)) != VB_OK) {
         run_free(&x);
         return r;
+    }
+    if (!vb__volume_reserve(vol, (size_t)n)) { /* one block, in 2 MB pages where possible */
+        vb_volume_free(vol);
+        run_free(&x);
+        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory reading the grid", name);
     }
     for (uint64_t i = 0; i < n; ++i) {
         int32_t o[3];
