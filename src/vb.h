@@ -299,8 +299,8 @@ typedef struct vb_band_texel {
 typedef struct vb_encode_stats {
     uint64_t texels;
     uint32_t zones;
-    uint32_t charts_split; /* charts cut into more than one zone because they meet themselves */
-    uint64_t reassigned;   /* texels whose closest triangle is a neighbour's candidate */
+    uint32_t charts_split;   /* charts cut into more than one zone because they meet themselves */
+    uint64_t reassigned;     /* texels whose closest triangle is a neighbour's candidate */
     uint64_t owned_by_cover; /* texels given to another chart than their closest triangle's (issue 14) */
 } vb_encode_stats;
 
@@ -686,8 +686,8 @@ vb_result vb_vdb_read_tangents(const char* path, uint64_t max_texels, vb_texture
  * an object's text, under "report"); OUT.raw is renamed first, OUT.json last. */
 vb_result vb_raw_write(const char* path, const vb_texture* tex, const char* report_json, vb_error* err);
 /* The same pair from a plan (vb_texture_plan) packed slab by slab into OUT.raw. */
-vb_result vb_raw_write_slabs(const char* path, const vb_texture* plan, vb_texture_slabs* slabs,
-                             const char* report_json, vb_error* err);
+vb_result vb_raw_write_slabs(const char* path, const vb_texture* plan, vb_texture_slabs* slabs, const char* report_json,
+                             vb_error* err);
 /* Reads OUT.raw through OUT.json; a .raw whose size or CRC-32 is not the one OUT.json
  * records is VB_E_INPUT naming both files. */
 vb_result vb_raw_read(const char* path, vb_texture** out, vb_error* err);

@@ -339,8 +339,8 @@ static int bin_to_owners(vb_tri_bins* bn, vb_volume* vol, size_t nb, const int64
                 if (d < 0)
                     continue;
                 /* the owner exists, so its origin is within the int32 range */
-                const size_t bi = vb__volume_find_index(vol, (int32_t)(bx + 8 * (d & 1)),
-                                                        (int32_t)(by + 8 * ((d >> 1) & 1)), (int32_t)(bz + 8 * (d >> 2)));
+                const size_t bi = vb__volume_find_index(
+                    vol, (int32_t)(bx + 8 * (d & 1)), (int32_t)(by + 8 * ((d >> 1) & 1)), (int32_t)(bz + 8 * (d >> 2)));
                 if (!vb__tri_bins_add(bn, bi, tri))
                     return 0;
             }
@@ -407,10 +407,18 @@ static void brick_marks(void* p, size_t bi, int thread)
                         voxels++;
                         for (int c = 0; c < 8; ++c) {
                             /* the corner relative to B: in [-8, 8] on each axis */
-                            const int rx = (int)(x + (c & 1) - b->origin[0]), ry = (int)(y + ((c >> 1) & 1) - b->origin[1]),
+                            const int rx = (int)(x + (c & 1) - b->origin[0]),
+                                      ry = (int)(y + ((c >> 1) & 1) - b->origin[1]),
                                       rz = (int)(z + (c >> 2) - b->origin[2]);
-                            const int qx = rx < 0 ? 0 : rx < 8 ? 1 : 2, qy = ry < 0 ? 0 : ry < 8 ? 1 : 2,
-                                      qz = rz < 0 ? 0 : rz < 8 ? 1 : 2;
+                            const int qx = rx < 0   ? 0
+                                           : rx < 8 ? 1
+                                                    : 2,
+                                      qy = ry < 0   ? 0
+                                           : ry < 8 ? 1
+                                                    : 2,
+                                      qz = rz < 0   ? 0
+                                           : rz < 8 ? 1
+                                                    : 2;
                             vb_brick* t = nbr[qx + 3 * qy + 9 * qz];
                             if (!t)
                                 continue;

@@ -44,8 +44,8 @@ typedef struct side_ctx {
     const int32_t* tri_zone;
     const float* tangents; /* the bake's, 4 a texel slot: which zones are one chart */
     float* side;
-    float* height;      /* NULL, or per texel slot: signed height over its own sheet */
-    const double* nrm;  /* per triangle: its unit normal in index space, shading side */
+    float* height;     /* NULL, or per texel slot: signed height over its own sheet */
+    const double* nrm; /* per triangle: its unit normal in index space, shading side */
 } side_ctx;
 
 #define COMPAT_MAX 8
@@ -340,8 +340,8 @@ vb_result vb_border_sides(vb_volume* vol, const vb_mesh* mesh, const float* tang
     /* det(A) of world -> index: (A e1) x (A e2) = det(A) A^-T (e1 x e2), so an index-space
      * cross product points to the world normal's side (as the fetch's A^-T n) times sign(det) */
     const double* A = w2i.a;
-    double det = A[0] * (A[4] * A[8] - A[5] * A[7]) - A[1] * (A[3] * A[8] - A[5] * A[6]) +
-                 A[2] * (A[3] * A[7] - A[4] * A[6]);
+    double det =
+        A[0] * (A[4] * A[8] - A[5] * A[7]) - A[1] * (A[3] * A[8] - A[5] * A[6]) + A[2] * (A[3] * A[7] - A[4] * A[6]);
     /* bin every used triangle to the bricks within 2 texels of its box */
     for (size_t pi = 0; pi < mesh->primitive_count; ++pi) {
         const vb_primitive* pr = &mesh->primitives[pi];

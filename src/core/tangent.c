@@ -642,8 +642,8 @@ static inline __attribute__((always_inline)) void simd_brick_body(const bake_ctx
         else
             inner = (zxp == zc) & (zxm == zc) & (zyp == zc) & (zym == zc) & (zzp == zc) & (zzm == zc);
         vb_vi actv;
-        actv = (vb_vi){(int32_t)act, (int32_t)act, (int32_t)act, (int32_t)act, (int32_t)act, (int32_t)act,
-                       (int32_t)act, (int32_t)act};
+        actv = (vb_vi){(int32_t)act, (int32_t)act, (int32_t)act, (int32_t)act,
+                       (int32_t)act, (int32_t)act, (int32_t)act, (int32_t)act};
         actv = (actv & g_lane_bit) != zero_i;
         vb_vi present = (zc != zero_i) & actv;
         inner &= present;
@@ -890,8 +890,9 @@ static void bake_brick_simd(void* p, size_t bi, int thread)
             const vb_brick* fb[4] = {nb[NB_ZM], nb[NB_ZP], nb[NB_YM], nb[NB_YP]};
             const int slot[4] = {448 + zface / 2, zface / 2, 56 + yface, yface};
             for (int k = 0; k < 4; ++k) {
-                const char* base = f == 0 ? (const char*)fb[k]->u : f == 1 ? (const char*)fb[k]->v
-                                                                           : (const char*)fb[k]->zone;
+                const char* base = f == 0   ? (const char*)fb[k]->u
+                                   : f == 1 ? (const char*)fb[k]->v
+                                            : (const char*)fb[k]->zone;
                 __builtin_prefetch(base + 4 * slot[k]);
             }
         }

@@ -78,9 +78,8 @@ static vb_result png_encode(const char* path, uint32_t width, uint32_t height, c
     *data = NULL, *size = 0;
     png_sink sink;
     memset(&sink, 0, sizeof(sink));
-    png_structp png =
-        png_create_write_struct_2(PNG_LIBPNG_VER_STRING, &sink.st, vb__png_on_error, vb__png_on_warning, &sink.st,
-                                  vb__png_on_malloc, vb__png_on_free);
+    png_structp png = png_create_write_struct_2(PNG_LIBPNG_VER_STRING, &sink.st, vb__png_on_error, vb__png_on_warning,
+                                                &sink.st, vb__png_on_malloc, vb__png_on_free);
     png_infop info = png ? png_create_info_struct(png) : NULL;
     if (!png || !info) {
         png_destroy_write_struct(&png, NULL);

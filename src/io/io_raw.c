@@ -87,8 +87,7 @@ static void put_numbers(vb_sb* t, const double* v, int count)
 }
 
 /* The .json text for tex with its .raw's CRC-32 (NULL out of memory). */
-static char* raw_json_text(const char* path, const vb_texture* tex, uint32_t crc, const char* report_json,
-                           size_t* len)
+static char* raw_json_text(const char* path, const vb_texture* tex, uint32_t crc, const char* report_json, size_t* len)
 {
     const vb_format_info* info = vb_format_get(tex->format);
     const char* base = strrchr(path, '/');
@@ -178,8 +177,8 @@ vb_result vb_raw_write(const char* path, const vb_texture* tex, const char* repo
     return raw_write(path, tex, NULL, report_json, err);
 }
 
-vb_result vb_raw_write_slabs(const char* path, const vb_texture* plan, vb_texture_slabs* slabs,
-                             const char* report_json, vb_error* err)
+vb_result vb_raw_write_slabs(const char* path, const vb_texture* plan, vb_texture_slabs* slabs, const char* report_json,
+                             vb_error* err)
 {
     return raw_write(path, plan, slabs, report_json, err);
 }

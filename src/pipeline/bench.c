@@ -361,11 +361,12 @@ static vb_result table_scene(bench* b, vb_error* err)
     int res_full[5] = {32, 64, 128, 256, 512}, res_quick[2] = {32, 64};
     const int* res = b->opt->quick ? res_quick : res_full;
     int count = b->opt->quick ? 2 : 5;
-    vb_sb_printf(&b->md,
-                 "## 2. Scene: synth assets with their mesh, %d threads (median of %d)\n\n"
-                 "| asset | box texels | present | active | baked | active set | bake | pack rgba8 | "
-                 "total | x per 2x res | peak RSS (growth: x grid + rgba8 bytes) |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
-                 b->threads, b->repeats);
+    vb_sb_printf(
+        &b->md,
+        "## 2. Scene: synth assets with their mesh, %d threads (median of %d)\n\n"
+        "| asset | box texels | present | active | baked | active set | bake | pack rgba8 | "
+        "total | x per 2x res | peak RSS (growth: x grid + rgba8 bytes) |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
+        b->threads, b->repeats);
     double worst_growth = 0;
     vb_synth_shape shapes[2] = {VB_SHAPE_TORUS, VB_SHAPE_SPHERE};
     for (int sh = 0; sh < 2; ++sh) {
@@ -391,10 +392,10 @@ static vb_result table_scene(bench* b, vb_error* err)
             if (row.rss_mb >= 0)
                 snprintf(rss, sizeof(rss), "%.1f MB (+%.1f MB: %.2fx)", row.rss_mb, row.rss_mb - row.rss_start_mb,
                          (row.rss_mb - row.rss_start_mb) / row.rss_bound_mb);
-            vb_sb_printf(
-                &b->md, "| %s | %llu | %llu | %llu | %llu | %.4f s | %.4f s | %.4f s | %.4f s | %s | %s |\n", name,
-                (unsigned long long)row.box, (unsigned long long)row.present, (unsigned long long)row.active,
-                (unsigned long long)row.baked, row.t_active, row.t_bake, row.t_pack, total, g, rss);
+            vb_sb_printf(&b->md, "| %s | %llu | %llu | %llu | %llu | %.4f s | %.4f s | %.4f s | %.4f s | %s | %s |\n",
+                         name, (unsigned long long)row.box, (unsigned long long)row.present,
+                         (unsigned long long)row.active, (unsigned long long)row.baked, row.t_active, row.t_bake,
+                         row.t_pack, total, g, rss);
             csv_row(b, "scene", name, "box_texels", (double)row.box);
             csv_row(b, "scene", name, "active", (double)row.active);
             csv_row(b, "scene", name, "active_set_s", row.t_active);

@@ -15,7 +15,7 @@
 #define VERTEX_NUDGE_VOXELS 1e-4
 /* the coherent fetch: corners whose tangents are within 30 degrees are of one chart */
 #define COHERENT_COS 0.8660254037844386
-#define COHERENT_SIDE_MAX 2.0   /* texels: VB_SIDE_MAX of src/core/border.h */
+#define COHERENT_SIDE_MAX 2.0 /* texels: VB_SIDE_MAX of src/core/border.h */
 /* the height and side codes of rgba16f / rgba32f (src/core/border.h) */
 #define COHERENT_HEIGHT_MAX 2.0 /* texels: VB_HEIGHT_MAX */
 #define COHERENT_HEIGHT_BITS 5  /* VB_HEIGHT_BITS */

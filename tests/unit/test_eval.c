@@ -578,18 +578,12 @@ static void errors(void** state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(constant_field_exact),
-        cmocka_unit_test(known_angle),
-        cmocka_unit_test(orthogonalized_and_nan),
-        cmocka_unit_test(outside_and_edges),
-        cmocka_unit_test(mirror_zones),
-        cmocka_unit_test(seam_side_exact),
-        cmocka_unit_test(sheet_height_exact),
-        cmocka_unit_test(chart_cut_blend),
-        cmocka_unit_test(ref_uv_definitions),
-        cmocka_unit_test(deterministic),
-        cmocka_unit_test(heatmap_pixels),
-        cmocka_unit_test(errors),
+        cmocka_unit_test(constant_field_exact),   cmocka_unit_test(known_angle),
+        cmocka_unit_test(orthogonalized_and_nan), cmocka_unit_test(outside_and_edges),
+        cmocka_unit_test(mirror_zones),           cmocka_unit_test(seam_side_exact),
+        cmocka_unit_test(sheet_height_exact),     cmocka_unit_test(chart_cut_blend),
+        cmocka_unit_test(ref_uv_definitions),     cmocka_unit_test(deterministic),
+        cmocka_unit_test(heatmap_pixels),         cmocka_unit_test(errors),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -630,8 +630,8 @@ static void slabs_identical(void** state)
     static const int levels[] = {0, 1, 3, 9};
     for (int f = 0; f < VB_FORMAT_COUNT; ++f) {
         vb_texture* tex = NULL;
-        assert_int_equal(
-            vb_texture_pack(vol, tangents, (vb_format)f, st.index_min, st.index_max, 0, 2, &tex, &err), VB_OK);
+        assert_int_equal(vb_texture_pack(vol, tangents, (vb_format)f, st.index_min, st.index_max, 0, 2, &tex, &err),
+                         VB_OK);
         vb_texture plan;
         assert_int_equal(vb_texture_plan(vol, (vb_format)f, st.index_min, st.index_max, 0, &plan, &err), VB_OK);
         assert_null(plan.data);
