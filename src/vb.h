@@ -240,6 +240,13 @@ typedef struct vb_active_stats {
 vb_result vb_active_set_compute(vb_volume* vol, const vb_mesh* mesh, const vb_active_options* opt,
                                 vb_active_stats* stats, vb_error* err);
 
+/* The convex polygon p (n corners) clipped to lo <= x[axis] <= hi (Sutherland-Hodgman)
+ * into out, at most cap <= VB_CLIP_MAX_CORNERS corners: the count, 0 once fewer than
+ * min_corners remain.  A triangle clipped to a box has at most 9. */
+#define VB_CLIP_MAX_CORNERS 12
+int vb_clip_convex_axis(double (*p)[3], int n, int axis, double lo, double hi, int min_corners, int cap,
+                        double (*out)[3]);
+
 /* Exact triangle / axis-aligned box overlap (separating axis theorem). */
 int vb_triangle_box_overlap(const double center[3], const double half[3], const double v0[3], const double v1[3],
                             const double v2[3]);

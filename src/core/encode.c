@@ -349,34 +349,11 @@ static int cmp_piece(const void* pa, const void* pb)
     return a->tri < b->tri ? -1 : (a->tri > b->tri ? 1 : 0);
 }
 
-/* The convex polygon p (n corners, n <= 9) clipped to lo <= x[axis] <= lo + 1. */
+/* The convex polygon p (n corners, n <= 9) clipped to lo <= x[axis] <= lo + 1; 0 when
+ * less than a polygon is left. */
 static int clip_cell_axis(double (*p)[3], int n, int axis, double lo, double (*out)[3])
 {
-    double tmp[12][3];
-    double(*src)[3] = p;
-    int count = n;
-    for (int side = 0; side < 2; ++side) {
-        double(*dst)[3] = side ? out : tmp;
-        int m = 0;
-        for (int i = 0; i < count; ++i) {
-            const double *a = src[i], *b = src[(i + 1) % count];
-            double da = side ? lo + 1.0 - a[axis] : a[axis] - lo;
-            double db = side ? lo + 1.0 - b[axis] : b[axis] - lo;
-            if (da >= 0.0 && m < 12)
-                memcpy(dst[m++], a, sizeof(double[3]));
-            if ((da >= 0.0) != (db >= 0.0) && m < 12) {
-                double f = da / (da - db);
-                for (int k = 0; k < 3; ++k)
-                    dst[m][k] = a[k] + f * (b[k] - a[k]);
-                ++m;
-            }
-        }
-        src = dst;
-        count = m;
-        if (count < 3)
-            return 0;
-    }
-    return count;
+    return vb_clip_convex_axis(p, n, axis, lo, lo + 1.0, 3, VB_CLIP_MAX_CORNERS, out);
 }
 
 /* The integral of each of the 8 corner hats of the cell at o over the polygon p (index space). */

@@ -205,35 +205,10 @@ static int cmp_u64(const void* a, const void* b)
  * the clip is far below it. */
 #define CLIP_MARGIN 1e-6
 
-/* Sutherland-Hodgman: the convex polygon p (n corners) clipped to lo - m <= x[axis] <= hi + m. */
+/* The convex polygon p (n corners, a triangle's part) clipped to lo - m <= x[axis] <= hi + m. */
 static int clip_axis(double (*p)[3], int n, int axis, double lo, double hi, double (*out)[3])
 {
-    double tmp[9][3];
-    const double bound[2] = {lo - CLIP_MARGIN, hi + CLIP_MARGIN};
-    double(*src)[3] = p;
-    int count = n;
-    for (int side = 0; side < 2; ++side) {
-        double(*dst)[3] = side ? out : tmp;
-        int m = 0;
-        for (int i = 0; i < count; ++i) {
-            const double *a = src[i], *b = src[(i + 1) % count];
-            double da = side ? bound[1] - a[axis] : a[axis] - bound[0];
-            double db = side ? bound[1] - b[axis] : b[axis] - bound[0];
-            if (da >= 0.0)
-                memcpy(dst[m++], a, sizeof(double[3]));
-            if ((da >= 0.0) != (db >= 0.0) && m < 9) {
-                double f = da / (da - db);
-                for (int k = 0; k < 3; ++k)
-                    dst[m][k] = a[k] + f * (b[k] - a[k]);
-                ++m;
-            }
-        }
-        src = dst;
-        count = m;
-        if (!count)
-            return 0;
-    }
-    return count;
+    return vb_clip_convex_axis(p, n, axis, lo - CLIP_MARGIN, hi + CLIP_MARGIN, 1, 9, out);
 }
 
 /* The voxel range [*first, *last] along axis that polygon p spans, within [lo, hi]; 0 if none. */
