@@ -34,13 +34,15 @@ for scene in ("torus32", "torus48"):
         assert s[(scene + "_" + ext, "peak_rss_mb")] > 0, s
         for stage in ("start", "read", "kernel", "pack + write", "whole bake"):
             assert s[(scene + "_" + ext + "_" + stage, "floor_s")] > 0, (scene, ext, stage)
-# each run's own peak RSS (issue 13): a bake of a 32^3 torus is smaller than the bench process
-# (OpenVDB loaded, table 1 done), whose peak every run reported before (a process spawned
-# from the bench starts with its resident pages as ru_maxrss); table 2's per scene, not the
-# running maximum (sphere32 after torus64)
+# each run's own peak RSS (issue 13): a .ktx2 bake of a 32^3 torus (no OpenVDB in the
+# process) is smaller than the bench process (OpenVDB loaded, table 1 done), whose peak every
+# run reported before (a process spawned from the bench starts with its resident pages as
+# ru_maxrss).  Not the .vdb bake: with OpenVDB loaded for the write, under ASan its own peak
+# (153 MB) passes the bench's start (143 MB).  Table 2's per scene, not the running maximum
+# (sphere32 after torus64)
 sc = {(r["case"], r["metric"]): float(r["value"]) for r in rows if r["table"] == "scene"}
-for ext in ("ktx2", "vdb"):
-    assert 0 < s[("torus32_" + ext, "peak_rss_mb")] < sc[("torus32", "rss_start_mb")], (s, sc)
+assert 0 < s[("torus32_ktx2", "peak_rss_mb")] < sc[("torus32", "rss_start_mb")], (s, sc)
+assert s[("torus32_vdb", "peak_rss_mb")] > 0, s
 for name in ("torus32", "torus64", "sphere32", "sphere64"):
     assert sc[(name, "peak_rss_mb")] >= sc[(name, "rss_start_mb")] > 0, sc
 PY
