@@ -143,9 +143,10 @@ int cmd_bench(int argc, char** argv)
         rc = write_file(dir, "bench.md", rep.markdown);
         if (!rc)
             rc = write_file(dir, "bench.csv", rep.csv);
-        if (!rc)
+        /* no table 3 in --tables: no error data, so no error.dat or plot */
+        if (!rc && rep.plot_data)
             rc = write_file(dir, "error.dat", rep.plot_data);
-        if (!rc)
+        if (!rc && rep.plot_data)
             plot(dir);
     }
     cli_info(2, "bench: %u targets PASS, %u MISS%s%s\n", rep.targets_pass, rep.targets_miss, dir ? "; files in " : "",
