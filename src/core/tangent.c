@@ -45,8 +45,8 @@ typedef struct bake_ctx {
     int unaware;
     int fast_path; /* 0: every texel by bake_texel (vb__tangents_bake_general) */
     /* the vectorized fast path's brick (NULL: bake_row_fast, the scalar reference) */
-    void (*simd_brick)(const struct bake_ctx* ctx, const vb_brick* b, const vb_brick* const nb[6], float* out,
-                       uint64_t slow[8], vb_bake_stats* st);
+    void (*simd_brick)(const struct bake_ctx* ctx, const vb_brick* b, const vb_brick* const nb[6], size_t bi,
+                       float* out, uint64_t slow[8], vb_bake_stats* st);
     vb_bake_stats* thread_stats; /* one per thread */
     block* blocks;               /* one per thread: 32 KiB is too much for a stack frame */
     uint64_t* degenerate;        /* 8 words a brick: texels for the degenerate pass */
@@ -528,9 +528,11 @@ static void bake_brick(void* p, size_t bi, int thread)
  * It reads the brick and its 6 face neighbours in place (the central differences and
  * the interior test reach 1 texel along an axis, no edge or corner neighbour): no
  * padded block.  Texels it does not keep (next to a cut or the grid's edge, or marginal
- * in float) are marked and done afterwards in double: in place by bake_texel_direct when
- * no axis needs the lsq fit or the --fill mean, else by bake_texel on the full PAD-3
- * block, gathered only for a brick that has any such texel. */
+ * in float) are marked and done afterwards in double, in place when no axis needs the lsq
+ * fit or the --fill mean: 4 lanes a vector by edge_half where a half row has 2 or more
+ * (the grid's y and z faces), else one by one by bake_texel_direct (the x faces and
+ * cuts: one lane a half row); the rest by bake_texel on the full PAD-3 block, gathered
+ * only for a brick that has any such texel. */
 #if (defined(__clang__) || (defined(__GNUC__) && __GNUC__ >= 12)) && !defined(VB_NO_SIMD) /* __builtin_shufflevector */
 #define VB_SIMD 1
 #if defined(__SSE2__)
@@ -781,19 +783,264 @@ static inline __attribute__((always_inline)) void simd_brick_body(const bake_ctx
 #undef SHIFT_UP
 #undef SHIFT_DOWN
 
-static void simd_brick_base(const bake_ctx* ctx, const vb_brick* b, const vb_brick* const nb[6], float* out,
-                            uint64_t slow[8], vb_bake_stats* st)
+/* ---- the edge texels in double, 4 lanes a vector (issue 13)
+ * The texels the float path leaves (next to a cut or the grid's edge, or marginal in
+ * float) whose axes need neither the lsq fit nor the --fill mean: bake_texel's rules on
+ * the brick and its 6 face neighbours read in place, for half a row (4 lanes) at a time.
+ * Every stencil kind's difference is computed in every lane and the lane's kind selects
+ * one (masks, no per-lane branch); then tangent_from_diffs and texel_finish as mask
+ * arithmetic.  Each lane's value is made by the same double operations in the same
+ * order as the scalar path's (diff_apply, tangent_math.inc; IEEE add, mul, div, sqrt and
+ * the conversions round the same in every lane), so the same bits, and the same counts:
+ * tests/unit/test_tangent.c kernels_bit_identical. */
+typedef double vb_vd4 __attribute__((vector_size(32), aligned(8)));
+typedef int64_t vb_vl4 __attribute__((vector_size(32), aligned(8)));
+typedef float vb_vf4u __attribute__((vector_size(16), aligned(4)));
+typedef int32_t vb_vi4 __attribute__((vector_size(16), aligned(4)));
+
+#define LOADV(var, p) memcpy(&(var), (p), sizeof(var))
+#define BLEND_D(m, a, b) ((vb_vd4)(((vb_vl4)(a) & (m)) | ((vb_vl4)(b) & ~(m)))) /* m ? a : b */
+#define SEL_D(m, a) ((vb_vl4)(a) & (m))                                          /* m ? a : +0 (bits) */
+#define WIDEN(m) __builtin_convertvector((m), vb_vl4)                           /* a 32-bit mask to 64 */
+#define NARROW(m) __builtin_convertvector((m), vb_vi4)
+#define TO_D(f) __builtin_convertvector((f), vb_vd4)
+#define FINITE_D(x) ((((vb_vl4)(x)) & INT64_MAX) < (int64_t)0x7ff0000000000000LL)
+
+static inline __attribute__((always_inline)) unsigned bits4(const vb_vi4* m)
+{
+    return (unsigned)((*m)[0] & 1) | (unsigned)((*m)[1] & 1) << 1 | (unsigned)((*m)[2] & 1) << 2 |
+           (unsigned)((*m)[3] & 1) << 3;
+}
+
+/* Lanes `lanes` (bit i: x = 4h + i) of row s0: the lanes it baked (the others need the
+ * padded block: bake_texel). */
+static inline __attribute__((always_inline)) unsigned edge_half(const bake_ctx* ctx, const vb_brick* b,
+                                                                const vb_brick* const nb[6], size_t bi, int s0, int h,
+                                                                unsigned lanes, float* out, vb_bake_stats* st)
+{
+    static const int step[3] = {1, VB_BRICK_DIM, VB_BRICK_DIM * VB_BRICK_DIM};
+    const int q[3] = {0, (s0 >> 3) & 7, s0 >> 6}, sh = s0 + 4 * h;
+    /* the stencils' 5 texels c-2e .. c+2e along each axis, 4 lanes each: x from the row
+     * padded with 2 of each x neighbour's, y and z rows from the brick or a neighbour */
+    vb_vi4 za[3][5];
+    vb_vf4u ua[3][5], va[3][5];
+    {
+        int32_t pz[12];
+        float pu[12], pv[12];
+        const vb_brick *xm = nb[NB_XM], *xp = nb[NB_XP];
+        pz[0] = xm->zone[s0 + 6], pz[1] = xm->zone[s0 + 7], pz[10] = xp->zone[s0], pz[11] = xp->zone[s0 + 1];
+        pu[0] = xm->u[s0 + 6], pu[1] = xm->u[s0 + 7], pu[10] = xp->u[s0], pu[11] = xp->u[s0 + 1];
+        pv[0] = xm->v[s0 + 6], pv[1] = xm->v[s0 + 7], pv[10] = xp->v[s0], pv[11] = xp->v[s0 + 1];
+        memcpy(&pz[2], &b->zone[s0], VB_BRICK_DIM * sizeof(int32_t));
+        memcpy(&pu[2], &b->u[s0], VB_BRICK_DIM * sizeof(float));
+        memcpy(&pv[2], &b->v[s0], VB_BRICK_DIM * sizeof(float));
+        for (int o = 0; o < 5; ++o) {
+            LOADV(za[0][o], &pz[4 * h + o]);
+            LOADV(ua[0][o], &pu[4 * h + o]);
+            LOADV(va[0][o], &pv[4 * h + o]);
+        }
+    }
+    for (int a = 1; a < 3; ++a)
+        for (int o = 0; o < 5; ++o) {
+            const int c = q[a] + o - 2;
+            const vb_brick* src = b;
+            int t = sh + (o - 2) * step[a];
+            if (c < 0)
+                src = nb[2 * a], t += VB_BRICK_DIM * step[a];
+            else if (c >= VB_BRICK_DIM)
+                src = nb[2 * a + 1], t -= VB_BRICK_DIM * step[a];
+            LOADV(za[a][o], &src->zone[t]);
+            LOADV(ua[a][o], &src->u[t]);
+            LOADV(va[a][o], &src->v[t]);
+        }
+    const vb_vi4 zc = za[0][2], zero4 = {0, 0, 0, 0};
+    const int unaware = ctx->unaware, so2 = ctx->seam_order >= 2;
+    const int lsq = ctx->seam_order == VB_SEAM_LSQ, fill = ctx->opt->fill != VB_FILL_NONE;
+    vb_vi4 bad = zero4, one_sided = zero4, missing = zero4;
+    vb_vd4 du[3], dv[3];
+    for (int a = 0; a < 3; ++a) {
+        /* diff_kind's rules as masks */
+#define SAME4(zz) (unaware ? ((zz) != zero4) : ((zz) == zc))
+        const vb_vi4 fwd = SAME4(za[a][3]), bwd = SAME4(za[a][1]);
+        const vb_vi4 f2 = so2 ? SAME4(za[a][4]) : zero4, b2 = so2 ? SAME4(za[a][0]) : zero4;
+#undef SAME4
+        const vb_vi4 cen = fwd & bwd, fo = fwd & ~bwd, bo = bwd & ~fwd, mis = ~(fwd | bwd);
+        const vb_vi4 mf2 = fo & f2, mf1 = fo & ~f2, mb2 = bo & b2, mb1 = bo & ~b2;
+        if (lsq) /* bake_texel's lsq and fill conditions: the block path's texels */
+            bad |= mf1 | mb1;
+        if (fill)
+            bad |= mis;
+        one_sided |= fo | bo;
+        missing |= mis;
+        const vb_vl4 wc = WIDEN(cen), wf1 = WIDEN(mf1), wb1 = WIDEN(mb1), wf2 = WIDEN(mf2), wb2 = WIDEN(mb2);
+        for (int f = 0; f < 2; ++f) {
+            const vb_vf4u* fl = f ? va[a] : ua[a];
+            /* diff_apply's formulas (tangent_math.inc), each in its order; missing: +0 */
+            const vb_vd4 m2 = TO_D(fl[0]), m1 = TO_D(fl[1]), c0 = TO_D(fl[2]), p1 = TO_D(fl[3]), p2 = TO_D(fl[4]);
+            const vb_vd4 r_c = (p1 - m1) * 0.5, r_f1 = p1 - c0, r_b1 = c0 - m1;
+            const vb_vd4 r_f2 = (-3.0 * c0 + 4.0 * p1 - p2) * 0.5, r_b2 = (3.0 * c0 - 4.0 * m1 + m2) * 0.5;
+            const vb_vd4 r =
+                (vb_vd4)(SEL_D(wc, r_c) | SEL_D(wf1, r_f1) | SEL_D(wb1, r_b1) | SEL_D(wf2, r_f2) | SEL_D(wb2, r_b2));
+            if (f)
+                dv[a] = r;
+            else
+                du[a] = r;
+        }
+    }
+    const unsigned done = lanes & ~bits4(&bad);
+    if (!done)
+        return 0;
+
+    /* tangent_from_diffs */
+    const double* G = ctx->grad;
+    const vb_vl4 zl = {0, 0, 0, 0};
+    const vb_vd4 gu0 = G[0] * du[0] + G[1] * du[1] + G[2] * du[2];
+    const vb_vd4 gu1 = G[3] * du[0] + G[4] * du[1] + G[5] * du[2];
+    const vb_vd4 gu2 = G[6] * du[0] + G[7] * du[1] + G[8] * du[2];
+    const vb_vd4 gv0 = G[0] * dv[0] + G[1] * dv[1] + G[2] * dv[2];
+    const vb_vd4 gv1 = G[3] * dv[0] + G[4] * dv[1] + G[5] * dv[2];
+    const vb_vd4 gv2 = G[6] * dv[0] + G[7] * dv[1] + G[8] * dv[2];
+    const vb_vd4 guu = gu0 * gu0 + gu1 * gu1 + gu2 * gu2;
+    const vb_vl4 valid_u = (guu > 0.0) & FINITE_D(guu);
+    vb_vd4 t0 = gu0, t1 = gu1, t2 = gu2;
+    vb_vl4 fallback = zl;
+    if (ctx->opt->tangent != VB_TANGENT_GRADU) {
+        const vb_vd4 gvv = gv0 * gv0 + gv1 * gv1 + gv2 * gv2, guv = gu0 * gv0 + gu1 * gv1 + gu2 * gv2;
+        const vb_vd4 det = guu * gvv - guv * guv;
+        /* vb__tm_dpdu_defined_d with margin 1 */
+        const vb_vl4 def = FINITE_D(det) & (gvv > 0.0) & (det > 1.0 * (double)VB_TM_DPDU_PARALLEL_SIN2 * guu * gvv);
+        t0 = BLEND_D(def, gvv * gu0 - guv * gv0, gu0);
+        t1 = BLEND_D(def, gvv * gu1 - guv * gv1, gu1);
+        t2 = BLEND_D(def, gvv * gu2 - guv * gv2, gu2);
+        fallback = valid_u & ~def;
+    }
+    vb_vl4 has = zl, ortho_ok = zl, ortho_bad = zl;
+    vb_vd4 n0 = {0, 0, 0, 0}, n1 = n0, n2 = n0;
+    if (b->normal) {
+        const float* nr = &b->normal[3 * sh];
+        vb_vf4u m0, m1, m2;
+        for (int i = 0; i < 4; ++i)
+            m0[i] = nr[3 * i], m1[i] = nr[3 * i + 1], m2[i] = nr[3 * i + 2];
+        has = WIDEN(~((m0 == 0.0f) & (m1 == 0.0f) & (m2 == 0.0f)));
+#ifndef NDEBUG
+        for (int i = 0; i < 4; ++i)
+            assert(!((done >> i) & 1) || vb__tm_unit_or_none_f(&nr[3 * i])); /* tangent_from_diffs' contract */
+#endif
+        n0 = TO_D(m0), n1 = TO_D(m1), n2 = TO_D(m2);
+        const vb_vd4 nn = n0 * n0 + n1 * n1 + n2 * n2;
+        vb_vd4 len;
+        for (int i = 0; i < 4; ++i)
+            len[i] = sqrt(nn[i]); /* -fno-math-errno: the correctly rounded instruction */
+        n0 = n0 / len, n1 = n1 / len, n2 = n2 / len;
+    }
+    vb_vd4 tt = t0 * t0 + t1 * t1 + t2 * t2;
+    const vb_vl4 valid_t = (tt > 0.0) & FINITE_D(tt);
+    if (b->normal && ctx->opt->orthogonalize != VB_ORTHO_OFF) {
+        /* vb__tm_orthogonalize_d, vb__tm_ortho_defined_d with margin 1 */
+        const vb_vd4 tn = t0 * n0 + t1 * n1 + t2 * n2;
+        const vb_vd4 o0 = t0 - tn * n0, o1 = t1 - tn * n1, o2 = t2 - tn * n2;
+        const vb_vd4 to = o0 * o0 + o1 * o1 + o2 * o2;
+        const vb_vl4 odef = to > 1.0 * (double)VB_TM_ORTHO_PARALLEL_SIN2 * tt;
+        ortho_bad = has & ~odef;
+        ortho_ok = valid_u & valid_t & has & odef;
+        t0 = BLEND_D(has, o0, t0), t1 = BLEND_D(has, o1, t1), t2 = BLEND_D(has, o2, t2);
+        tt = BLEND_D(has, to, tt);
+    }
+    vb_vd4 len;
+    for (int i = 0; i < 4; ++i)
+        len[i] = sqrt(tt[i]);
+    const vb_vd4 inv = 1.0 / len;
+    vb_vd4 w = {1.0, 1.0, 1.0, 1.0};
+    if (b->normal) { /* vb__tm_handedness_d */
+        const vb_vd4 c0 = n1 * t2 - n2 * t1, c1 = n2 * t0 - n0 * t2, c2 = n0 * t1 - n1 * t0;
+        vb_vd4 sd = c0 * gv0 + c1 * gv1 + c2 * gv2;
+        if (ctx->opt->uv_origin == VB_UV_TOP_LEFT)
+            sd = -sd;
+        w = BLEND_D(has & (sd < 0.0), -w, w);
+    }
+    const vb_vf4u o0 = __builtin_convertvector(t0 * inv, vb_vf4u), o1 = __builtin_convertvector(t1 * inv, vb_vf4u),
+                  o2 = __builtin_convertvector(t2 * inv, vb_vf4u), o3 = __builtin_convertvector(w, vb_vf4u);
+    const vb_vi4 fin = (((vb_vi4)o0 & 0x7fffffff) < 0x7f800000) & (((vb_vi4)o1 & 0x7fffffff) < 0x7f800000) &
+                       (((vb_vi4)o2 & 0x7fffffff) < 0x7f800000);
+    const vb_vi4 degm = ~NARROW(valid_u & valid_t & ~ortho_bad) | ~fin, negm = o3 < 0.0f;
+    const vb_vi4 fbm = NARROW(fallback), orm = NARROW(ortho_ok);
+    const unsigned deg = bits4(&degm) & done;
+
+    /* texel_finish */
+    for (unsigned m = done; m; m &= m - 1) {
+        const int i = __builtin_ctz(m), s = sh + i;
+        float* o = &out[4 * s];
+        if ((deg >> i) & 1) {
+            o[0] = o[1] = o[2] = o[3] = 0.0f;
+            ctx->degenerate[8 * bi + (s >> 6)] |= (uint64_t)1 << (s & 63);
+        } else {
+            o[0] = o0[i], o[1] = o1[i], o[2] = o2[i], o[3] = o3[i];
+        }
+    }
+    st->baked += (uint64_t)__builtin_popcount(done);
+    st->one_sided += (uint64_t)__builtin_popcount(done & bits4(&one_sided));
+    st->filled += (uint64_t)__builtin_popcount(done & bits4(&missing));
+    st->degenerate += (uint64_t)__builtin_popcount(deg);
+    st->dpdu_fallback += (uint64_t)__builtin_popcount(done & bits4(&fbm));
+    st->orthogonalized += (uint64_t)__builtin_popcount(done & bits4(&orm));
+    st->handedness_negative += (uint64_t)__builtin_popcount(done & ~deg & bits4(&negm));
+    return done;
+}
+#undef BLEND_D
+#undef SEL_D
+#undef WIDEN
+#undef NARROW
+#undef TO_D
+#undef FINITE_D
+
+/* The slow texels of a brick that edge_half can do, in place (the others stay in slow). */
+static inline __attribute__((always_inline)) void simd_edges_body(const bake_ctx* ctx, const vb_brick* b,
+                                                                  const vb_brick* const nb[6], size_t bi, float* out,
+                                                                  uint64_t slow[8], vb_bake_stats* st)
+{
+    for (int row = 0; row < VB_BRICK_DIM * VB_BRICK_DIM; ++row) {
+        const int s0 = VB_BRICK_DIM * row;
+        const unsigned m = (unsigned)(slow[s0 >> 6] >> (s0 & 63)) & 0xffu;
+        if (!m)
+            continue;
+        /* a half with one such lane (the x faces and cuts: lane 0 or 7) costs less
+         * texel by texel (bake_texel_direct, measured in callgrind instructions) */
+        unsigned done = 0;
+        if (__builtin_popcount(m & 0xfu) >= 2)
+            done |= edge_half(ctx, b, nb, bi, s0, 0, m & 0xfu, out, st);
+        if (__builtin_popcount(m >> 4) >= 2)
+            done |= edge_half(ctx, b, nb, bi, s0, 1, m >> 4, out, st) << 4;
+        slow[s0 >> 6] &= ~((uint64_t)done << (s0 & 63));
+    }
+}
+#undef LOADV
+
+/* A brick's float rows, then its edge texels in double (the rows' streaming stores are
+ * fenced first: the edge lanes' plain stores go to the same lines). */
+static inline __attribute__((always_inline)) void simd_brick_all(const bake_ctx* ctx, const vb_brick* b,
+                                                                 const vb_brick* const nb[6], size_t bi, float* out,
+                                                                 uint64_t slow[8], vb_bake_stats* st)
 {
     simd_brick_body(ctx, b, nb, out, slow, st);
+#if VB_SIMD_STREAM
+    _mm_sfence(); /* the streaming stores are visible before anything reads them */
+#endif
+    simd_edges_body(ctx, b, nb, bi, out, slow, st);
+}
+
+static void simd_brick_base(const bake_ctx* ctx, const vb_brick* b, const vb_brick* const nb[6], size_t bi, float* out,
+                            uint64_t slow[8], vb_bake_stats* st)
+{
+    simd_brick_all(ctx, b, nb, bi, out, slow, st);
 }
 
 #if defined(__x86_64__) || defined(__i386__)
 #define VB_SIMD_AVX2 1
 __attribute__((target("avx2"))) static void simd_brick_avx2(const bake_ctx* ctx, const vb_brick* b,
-                                                            const vb_brick* const nb[6], float* out, uint64_t slow[8],
-                                                            vb_bake_stats* st)
+                                                            const vb_brick* const nb[6], size_t bi, float* out,
+                                                            uint64_t slow[8], vb_bake_stats* st)
 {
-    simd_brick_body(ctx, b, nb, out, slow, st);
+    simd_brick_all(ctx, b, nb, bi, out, slow, st);
 }
 #endif
 
@@ -897,12 +1144,9 @@ static void bake_brick_simd(void* p, size_t bi, int thread)
             }
         }
     uint64_t slow[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-    ctx->simd_brick(ctx, b, nb, out, slow, &st);
-#if VB_SIMD_STREAM
-    _mm_sfence(); /* the streaming stores are visible before anything reads them */
-#endif
-    /* the texels next to a cut or the grid's edge, in place where they can be: the block
-     * (a gather of up to 26 neighbours) only for those that need it */
+    /* the rows, then the texels next to a cut or the grid's edge in place where they can
+     * be (edge_half): the block (a gather of up to 26 neighbours) only for the rest */
+    ctx->simd_brick(ctx, b, nb, bi, out, slow, &st);
     uint64_t rest = 0;
     for (int w = 0; w < 8; ++w) {
         for (uint64_t m = slow[w]; m; m &= m - 1) {
@@ -1054,8 +1298,8 @@ static void extend_fill(bake_ctx* ctx, size_t nb, int threads)
  * VB__KERNEL_BEST: AVX2 where the CPU has it, else the scalar reference: the baseline
  * vectors (two SSE2 registers each, 16 of them) spill, and measured 1.6-1.9x slower than
  * the scalar path (dense 160^3, one thread); AVX2 measured 1.5-2.3x faster. */
-static void (*kernel_pick(int kernel))(const bake_ctx*, const vb_brick*, const vb_brick* const[6], float*, uint64_t[8],
-                                       vb_bake_stats*)
+static void (*kernel_pick(int kernel))(const bake_ctx*, const vb_brick*, const vb_brick* const[6], size_t, float*,
+                                       uint64_t[8], vb_bake_stats*)
 {
 #if VB_SIMD
     if (kernel == VB__KERNEL_BEST)
