@@ -812,47 +812,14 @@ static inline __attribute__((always_inline)) unsigned bits4(const vb_vi4* m)
            (unsigned)((*m)[3] & 1) << 3;
 }
 
-/* Lanes `lanes` (bit i: x = 4h + i) of row s0: the lanes it baked (the others need the
- * padded block: bake_texel). */
-static inline __attribute__((always_inline)) unsigned edge_half(const bake_ctx* ctx, const vb_brick* b,
-                                                                const vb_brick* const nb[6], size_t bi, int s0, int h,
-                                                                unsigned lanes, float* out, vb_bake_stats* st)
+/* The 4 lanes' stencils (za, ua, va: zone, u, v at c-2e .. c+2e along each axis; index 2
+ * the texel itself) to their texels `slot`, for the lanes `lanes`: returns the lanes
+ * baked (the others need the padded block: bake_texel). */
+static inline __attribute__((always_inline)) unsigned edge_finish(const bake_ctx* ctx, const vb_brick* b, size_t bi,
+                                                                  const vb_vi4 za[3][5], const vb_vf4u ua[3][5],
+                                                                  const vb_vf4u va[3][5], const int slot[4],
+                                                                  unsigned lanes, float* out, vb_bake_stats* st)
 {
-    static const int step[3] = {1, VB_BRICK_DIM, VB_BRICK_DIM * VB_BRICK_DIM};
-    const int q[3] = {0, (s0 >> 3) & 7, s0 >> 6}, sh = s0 + 4 * h;
-    /* the stencils' 5 texels c-2e .. c+2e along each axis, 4 lanes each: x from the row
-     * padded with 2 of each x neighbour's, y and z rows from the brick or a neighbour */
-    vb_vi4 za[3][5];
-    vb_vf4u ua[3][5], va[3][5];
-    {
-        int32_t pz[12];
-        float pu[12], pv[12];
-        const vb_brick *xm = nb[NB_XM], *xp = nb[NB_XP];
-        pz[0] = xm->zone[s0 + 6], pz[1] = xm->zone[s0 + 7], pz[10] = xp->zone[s0], pz[11] = xp->zone[s0 + 1];
-        pu[0] = xm->u[s0 + 6], pu[1] = xm->u[s0 + 7], pu[10] = xp->u[s0], pu[11] = xp->u[s0 + 1];
-        pv[0] = xm->v[s0 + 6], pv[1] = xm->v[s0 + 7], pv[10] = xp->v[s0], pv[11] = xp->v[s0 + 1];
-        memcpy(&pz[2], &b->zone[s0], VB_BRICK_DIM * sizeof(int32_t));
-        memcpy(&pu[2], &b->u[s0], VB_BRICK_DIM * sizeof(float));
-        memcpy(&pv[2], &b->v[s0], VB_BRICK_DIM * sizeof(float));
-        for (int o = 0; o < 5; ++o) {
-            LOADV(za[0][o], &pz[4 * h + o]);
-            LOADV(ua[0][o], &pu[4 * h + o]);
-            LOADV(va[0][o], &pv[4 * h + o]);
-        }
-    }
-    for (int a = 1; a < 3; ++a)
-        for (int o = 0; o < 5; ++o) {
-            const int c = q[a] + o - 2;
-            const vb_brick* src = b;
-            int t = sh + (o - 2) * step[a];
-            if (c < 0)
-                src = nb[2 * a], t += VB_BRICK_DIM * step[a];
-            else if (c >= VB_BRICK_DIM)
-                src = nb[2 * a + 1], t -= VB_BRICK_DIM * step[a];
-            LOADV(za[a][o], &src->zone[t]);
-            LOADV(ua[a][o], &src->u[t]);
-            LOADV(va[a][o], &src->v[t]);
-        }
     const vb_vi4 zc = za[0][2], zero4 = {0, 0, 0, 0};
     const int unaware = ctx->unaware, so2 = ctx->seam_order >= 2;
     const int lsq = ctx->seam_order == VB_SEAM_LSQ, fill = ctx->opt->fill != VB_FILL_NONE;
@@ -917,14 +884,14 @@ static inline __attribute__((always_inline)) unsigned edge_half(const bake_ctx* 
     vb_vl4 has = zl, ortho_ok = zl, ortho_bad = zl;
     vb_vd4 n0 = {0, 0, 0, 0}, n1 = n0, n2 = n0;
     if (b->normal) {
-        const float* nr = &b->normal[3 * sh];
+        const float* nr = b->normal;
         vb_vf4u m0, m1, m2;
         for (int i = 0; i < 4; ++i)
-            m0[i] = nr[3 * i], m1[i] = nr[3 * i + 1], m2[i] = nr[3 * i + 2];
+            m0[i] = nr[3 * slot[i]], m1[i] = nr[3 * slot[i] + 1], m2[i] = nr[3 * slot[i] + 2];
         has = WIDEN(~((m0 == 0.0f) & (m1 == 0.0f) & (m2 == 0.0f)));
 #ifndef NDEBUG
         for (int i = 0; i < 4; ++i)
-            assert(!((done >> i) & 1) || vb__tm_unit_or_none_f(&nr[3 * i])); /* tangent_from_diffs' contract */
+            assert(!((done >> i) & 1) || vb__tm_unit_or_none_f(&nr[3 * slot[i]])); /* tangent_from_diffs' contract */
 #endif
         n0 = TO_D(m0), n1 = TO_D(m1), n2 = TO_D(m2);
         const vb_vd4 nn = n0 * n0 + n1 * n1 + n2 * n2;
@@ -968,7 +935,7 @@ static inline __attribute__((always_inline)) unsigned edge_half(const bake_ctx* 
 
     /* texel_finish */
     for (unsigned m = done; m; m &= m - 1) {
-        const int i = __builtin_ctz(m), s = sh + i;
+        const int i = __builtin_ctz(m), s = slot[i];
         float* o = &out[4 * s];
         if ((deg >> i) & 1) {
             o[0] = o[1] = o[2] = o[3] = 0.0f;
@@ -985,6 +952,101 @@ static inline __attribute__((always_inline)) unsigned edge_half(const bake_ctx* 
     st->orthogonalized += (uint64_t)__builtin_popcount(done & bits4(&orm));
     st->handedness_negative += (uint64_t)__builtin_popcount(done & ~deg & bits4(&negm));
     return done;
+}
+
+/* Lanes `lanes` (bit i: x = 4h + i) of row s0. */
+static inline __attribute__((always_inline)) unsigned edge_half(const bake_ctx* ctx, const vb_brick* b,
+                                                                const vb_brick* const nb[6], size_t bi, int s0, int h,
+                                                                unsigned lanes, float* out, vb_bake_stats* st)
+{
+    static const int step[3] = {1, VB_BRICK_DIM, VB_BRICK_DIM * VB_BRICK_DIM};
+    const int q[3] = {0, (s0 >> 3) & 7, s0 >> 6}, sh = s0 + 4 * h;
+    /* the stencils' 5 texels c-2e .. c+2e along each axis, 4 lanes each: x from the row
+     * padded with 2 of each x neighbour's, y and z rows from the brick or a neighbour */
+    vb_vi4 za[3][5];
+    vb_vf4u ua[3][5], va[3][5];
+    {
+        int32_t pz[12];
+        float pu[12], pv[12];
+        const vb_brick *xm = nb[NB_XM], *xp = nb[NB_XP];
+        pz[0] = xm->zone[s0 + 6], pz[1] = xm->zone[s0 + 7], pz[10] = xp->zone[s0], pz[11] = xp->zone[s0 + 1];
+        pu[0] = xm->u[s0 + 6], pu[1] = xm->u[s0 + 7], pu[10] = xp->u[s0], pu[11] = xp->u[s0 + 1];
+        pv[0] = xm->v[s0 + 6], pv[1] = xm->v[s0 + 7], pv[10] = xp->v[s0], pv[11] = xp->v[s0 + 1];
+        memcpy(&pz[2], &b->zone[s0], VB_BRICK_DIM * sizeof(int32_t));
+        memcpy(&pu[2], &b->u[s0], VB_BRICK_DIM * sizeof(float));
+        memcpy(&pv[2], &b->v[s0], VB_BRICK_DIM * sizeof(float));
+        for (int o = 0; o < 5; ++o) {
+            LOADV(za[0][o], &pz[4 * h + o]);
+            LOADV(ua[0][o], &pu[4 * h + o]);
+            LOADV(va[0][o], &pv[4 * h + o]);
+        }
+    }
+    for (int a = 1; a < 3; ++a)
+        for (int o = 0; o < 5; ++o) {
+            const int c = q[a] + o - 2;
+            const vb_brick* src = b;
+            int t = sh + (o - 2) * step[a];
+            if (c < 0)
+                src = nb[2 * a], t += VB_BRICK_DIM * step[a];
+            else if (c >= VB_BRICK_DIM)
+                src = nb[2 * a + 1], t -= VB_BRICK_DIM * step[a];
+            LOADV(za[a][o], &src->zone[t]);
+            LOADV(ua[a][o], &src->u[t]);
+            LOADV(va[a][o], &src->v[t]);
+        }
+    const int slot[4] = {sh, sh + 1, sh + 2, sh + 3};
+    return edge_finish(ctx, b, bi, (const vb_vi4(*)[5])za, (const vb_vf4u(*)[5])ua, (const vb_vf4u(*)[5])va, slot, lanes,
+                       out, st);
+}
+
+/* Lanes `lanes` (bit j: y = y0 + j) of the column x of slice z: the x faces and cuts,
+ * one lane a half row, taken 4 rows at a time. */
+static inline __attribute__((always_inline)) unsigned edge_column(const bake_ctx* ctx, const vb_brick* b,
+                                                                  const vb_brick* const nb[6], size_t bi, int x,
+                                                                  int y0, int z, unsigned lanes, float* out,
+                                                                  vb_bake_stats* st)
+{
+    vb_vi4 za[3][5];
+    vb_vf4u ua[3][5], va[3][5];
+    int slot[4];
+    for (int j = 0; j < 4; ++j)
+        slot[j] = x + VB_BRICK_DIM * (y0 + j) + VB_BRICK_DIM * VB_BRICK_DIM * z;
+    for (int o = 0; o < 5; ++o) { /* x and z: each lane's texel where it lies */
+        int cx = x + o - 2, dx = o - 2, cz = z + o - 2, dz = 64 * (o - 2);
+        const vb_brick *sx = b, *sz = b;
+        if (cx < 0)
+            sx = nb[NB_XM], dx += VB_BRICK_DIM;
+        else if (cx >= VB_BRICK_DIM)
+            sx = nb[NB_XP], dx -= VB_BRICK_DIM;
+        if (cz < 0)
+            sz = nb[NB_ZM], dz += VB_BRICK_TEXELS;
+        else if (cz >= VB_BRICK_DIM)
+            sz = nb[NB_ZP], dz -= VB_BRICK_TEXELS;
+        for (int j = 0; j < 4; ++j) {
+            za[0][o][j] = sx->zone[slot[j] + dx], ua[0][o][j] = sx->u[slot[j] + dx], va[0][o][j] = sx->v[slot[j] + dx];
+            za[2][o][j] = sz->zone[slot[j] + dz], ua[2][o][j] = sz->u[slot[j] + dz], va[2][o][j] = sz->v[slot[j] + dz];
+        }
+    }
+    { /* y: the column y0 - 2 .. y0 + 5, lane j's offset o at k = j + o */
+        int32_t cz[8];
+        float cu[8], cv[8];
+        for (int k = 0; k < 8; ++k) {
+            int c = y0 - 2 + k, t = x + VB_BRICK_DIM * c + VB_BRICK_DIM * VB_BRICK_DIM * z;
+            const vb_brick* src = b;
+            if (c < 0)
+                src = nb[NB_YM], t += VB_BRICK_DIM * VB_BRICK_DIM;
+            else if (c >= VB_BRICK_DIM)
+                src = nb[NB_YP], t -= VB_BRICK_DIM * VB_BRICK_DIM;
+            cz[k] = src->zone[t], cu[k] = src->u[t], cv[k] = src->v[t];
+        }
+        for (int o = 0; o < 5; ++o) {
+            LOADV(za[1][o], &cz[o]);
+            LOADV(ua[1][o], &cu[o]);
+            LOADV(va[1][o], &cv[o]);
+        }
+    }
+    return edge_finish(ctx, b, bi, (const vb_vi4(*)[5])za, (const vb_vf4u(*)[5])ua, (const vb_vf4u(*)[5])va, slot, lanes,
+                       out, st);
 }
 #undef BLEND_D
 #undef SEL_D
@@ -1011,6 +1073,27 @@ static inline __attribute__((always_inline)) void simd_edges_body(const bake_ctx
         if (__builtin_popcount(m >> 4) >= 2)
             done |= edge_half(ctx, b, nb, bi, s0, 1, m >> 4, out, st) << 4;
         slow[s0 >> 6] &= ~((uint64_t)done << (s0 & 63));
+    }
+    for (int z = 0; z < VB_BRICK_DIM; ++z) { /* what is left: 4 rows of a column at a time */
+        const uint64_t w = slow[z];
+        if (!w)
+            continue;
+        uint64_t done = 0;
+        for (int x = 0; x < VB_BRICK_DIM; ++x) {
+            const uint64_t c = (w >> x) & 0x0101010101010101ull; /* bit 8y: (x, y) */
+            if (!c)
+                continue;
+            for (int y0 = 0; y0 < VB_BRICK_DIM; y0 += 4) {
+                const unsigned lanes = (unsigned)((c >> (8 * y0)) & 1) | (unsigned)((c >> (8 * y0 + 7)) & 2) |
+                                       (unsigned)((c >> (8 * y0 + 14)) & 4) | (unsigned)((c >> (8 * y0 + 21)) & 8);
+                if (__builtin_popcount(lanes) < 2)
+                    continue;
+                const unsigned d = edge_column(ctx, b, nb, bi, x, y0, z, lanes, out, st);
+                for (int j = 0; j < 4; ++j)
+                    done |= (uint64_t)((d >> j) & 1) << (x + VB_BRICK_DIM * (y0 + j));
+            }
+        }
+        slow[z] &= ~done;
     }
 }
 #undef LOADV
