@@ -613,164 +613,169 @@ static inline __attribute__((always_inline)) void simd_brick_body(const bake_ctx
 #if VB_SIMD_STREAM
     const int stream = ((uintptr_t)out & 15) == 0;
 #endif
-    for (int row = 0; row < VB_BRICK_DIM * VB_BRICK_DIM; ++row) {
-        const int y = row & 7, z = row >> 3, s0 = VB_BRICK_DIM * row;
-        float* o = &out[4 * s0];
-        unsigned act = (unsigned)(b->active[s0 >> 6] >> (s0 & 63)) & 0xffu;
-        if (!act) {
-            memset(o, 0, 4 * VB_BRICK_DIM * sizeof(float));
-            continue;
-        }
-        const vb_brick *b_ym = y > 0 ? b : nb[NB_YM], *b_yp = y < 7 ? b : nb[NB_YP];
+    /* z outer: the z neighbours' brick and slot step once a slice (8 rows) */
+    for (int z = 0; z < VB_BRICK_DIM; ++z) {
         const vb_brick *b_zm = z > 0 ? b : nb[NB_ZM], *b_zp = z < 7 ? b : nb[NB_ZP];
-        const int s_ym = y > 0 ? s0 - 8 : s0 + 56, s_yp = y < 7 ? s0 + 8 : s0 - 56;
-        const int s_zm = z > 0 ? s0 - 64 : s0 + 448, s_zp = z < 7 ? s0 + 64 : s0 - 448;
-        /* zones: the interior lanes (bake_row_fast's central_lanes) */
-        const int32_t *z_ym, *z_yp, *z_zm, *z_zp;
-        ROW_PTRS(z_ym, z_yp, z_zm, z_zp, zone);
-        /* x +- 1: the row shifted by a lane, the neighbour's texel shifted in (in
+        const int d_zm = z > 0 ? -64 : 448, d_zp = z < 7 ? 64 : -448;
+        const uint64_t act_z = b->active[z];
+        for (int y = 0; y < VB_BRICK_DIM; ++y) {
+            const int s0 = VB_BRICK_DIM * (y + VB_BRICK_DIM * z);
+            float* o = &out[4 * s0];
+            unsigned act = (unsigned)(act_z >> (8 * y)) & 0xffu;
+            if (!act) {
+                memset(o, 0, 4 * VB_BRICK_DIM * sizeof(float));
+                continue;
+            }
+            const vb_brick *b_ym = y > 0 ? b : nb[NB_YM], *b_yp = y < 7 ? b : nb[NB_YP];
+            const int s_ym = y > 0 ? s0 - 8 : s0 + 56, s_yp = y < 7 ? s0 + 8 : s0 - 56;
+            const int s_zm = s0 + d_zm, s_zp = s0 + d_zp;
+            /* zones: the interior lanes (bake_row_fast's central_lanes) */
+            const int32_t *z_ym, *z_yp, *z_zm, *z_zp;
+            ROW_PTRS(z_ym, z_yp, z_zm, z_zp, zone);
+            /* x +- 1: the row shifted by a lane, the neighbour's texel shifted in (in
          * registers: a store and a wider load from it would stall the load) */
-        vb_vi zc, zxm, zxp, zym, zyp, zzm, zzp, zero_i = {0, 0, 0, 0, 0, 0, 0, 0}, edge;
-        LOADV(zc, &b->zone[s0]);
-        edge = (vb_vi){nb[NB_XM]->zone[s0 + 7]}; /* SHIFT_* read lane 0 only */
-        zxm = SHIFT_UP(zc, edge);
-        edge = (vb_vi){nb[NB_XP]->zone[s0]};
-        zxp = SHIFT_DOWN(zc, edge);
-        LOADV(zym, z_ym), LOADV(zyp, z_yp), LOADV(zzm, z_zm), LOADV(zzp, z_zp);
-        vb_vi inner;
-        if (unaware)
-            inner = (zxp != zero_i) & (zxm != zero_i) & (zyp != zero_i) & (zym != zero_i) & (zzp != zero_i) &
-                    (zzm != zero_i);
-        else
-            inner = (zxp == zc) & (zxm == zc) & (zyp == zc) & (zym == zc) & (zzp == zc) & (zzm == zc);
-        vb_vi actv;
-        actv = (vb_vi){(int32_t)act, (int32_t)act, (int32_t)act, (int32_t)act,
-                       (int32_t)act, (int32_t)act, (int32_t)act, (int32_t)act};
-        actv = (actv & g_lane_bit) != zero_i;
-        vb_vi present = (zc != zero_i) & actv;
-        inner &= present;
-        unsigned fast = lane_bits(&inner);
-        unsigned todo = lane_bits(&present); /* bake_texel takes what fast leaves */
-        if (!fast) {
-            memset(o, 0, 4 * VB_BRICK_DIM * sizeof(float));
-            slow[s0 >> 6] |= (uint64_t)todo << (s0 & 63);
-            continue;
-        }
-
-        /* central differences (SPEC §4), then g = A^-T d */
-        vb_vf du0, du1, du2, dv0, dv1, dv2, fp, fm, fc, zf = {0, 0, 0, 0, 0, 0, 0, 0}, fe;
-        LOADV(fc, &b->u[s0]);
-        fe = (vb_vf){nb[NB_XM]->u[s0 + 7]};
-        fm = SHIFT_UP(fc, fe);
-        fe = (vb_vf){nb[NB_XP]->u[s0]};
-        fp = SHIFT_DOWN(fc, fe);
-        du0 = (fp - fm) * 0.5f;
-        LOADV(fc, &b->v[s0]);
-        fe = (vb_vf){nb[NB_XM]->v[s0 + 7]};
-        fm = SHIFT_UP(fc, fe);
-        fe = (vb_vf){nb[NB_XP]->v[s0]};
-        fp = SHIFT_DOWN(fc, fe);
-        dv0 = (fp - fm) * 0.5f;
-        const float *r_ym, *r_yp, *r_zm, *r_zp;
-        ROW_PTRS(r_ym, r_yp, r_zm, r_zp, u);
-        LOADV(fp, r_yp), LOADV(fm, r_ym);
-        du1 = (fp - fm) * 0.5f;
-        LOADV(fp, r_zp), LOADV(fm, r_zm);
-        du2 = (fp - fm) * 0.5f;
-        ROW_PTRS(r_ym, r_yp, r_zm, r_zp, v);
-        LOADV(fp, r_yp), LOADV(fm, r_ym);
-        dv1 = (fp - fm) * 0.5f;
-        LOADV(fp, r_zp), LOADV(fm, r_zm);
-        dv2 = (fp - fm) * 0.5f;
-        vb_vf gu0 = G[0] * du0 + G[1] * du1 + G[2] * du2;
-        vb_vf gu1 = G[3] * du0 + G[4] * du1 + G[5] * du2;
-        vb_vf gu2 = G[6] * du0 + G[7] * du1 + G[8] * du2;
-        vb_vf gv0 = G[0] * dv0 + G[1] * dv1 + G[2] * dv2;
-        vb_vf gv1 = G[3] * dv0 + G[4] * dv1 + G[5] * dv2;
-        vb_vf gv2 = G[6] * dv0 + G[7] * dv1 + G[8] * dv2;
-
-        vb_vf guu = gu0 * gu0 + gu1 * gu1 + gu2 * gu2;
-        vb_vf gvv = gv0 * gv0 + gv1 * gv1 + gv2 * gv2;
-        vb_vf guv = gu0 * gv0 + gu1 * gv1 + gu2 * gv2;
-        vb_vf t0, t1, t2;
-        vb_vi ok = (guu > 1e-30f) & (guu < 1e30f) & (gvv < 1e30f);
-        if (gradu) {
-            t0 = ka * gu0 - kb * gv0;
-            t1 = ka * gu1 - kb * gv1;
-            t2 = ka * gu2 - kb * gv2;
-        } else {
-            vb_vf det = guu * gvv - guv * guv;
-            t0 = gvv * gu0 - guv * gv0;
-            t1 = gvv * gu1 - guv * gv1;
-            t2 = gvv * gu2 - guv * gv2;
-            /* vb__tm_dpdu_defined_f with the margin */
-            ok &= (gvv > 1e-30f) & (det > VB_TM_FAST_MARGIN * (float)VB_TM_DPDU_PARALLEL_SIN2 * guu * gvv);
-        }
-        vb_vf tt = t0 * t0 + t1 * t1 + t2 * t2;
-        vb_vf w = {1, 1, 1, 1, 1, 1, 1, 1};
-        vb_vi has = zero_i;
-        if (b->normal) {
-            const float* nr = &b->normal[3 * s0];
-            vb_vf n0, n1, n2;
-            for (int i = 0; i < VB_BRICK_DIM; ++i)
-                n0[i] = nr[3 * i], n1[i] = nr[3 * i + 1], n2[i] = nr[3 * i + 2];
-            vb_vi nz = (n0 == 0.0f) & (n1 == 0.0f) & (n2 == 0.0f);
-            has = ~nz;
-            if (ortho) {
-                /* vb__tm_unit_or_none_f: other lanes go to the double path */
-                vb_vf nn = n0 * n0 + n1 * n1 + n2 * n2;
-                vb_vf dn = (vb_vf)((vb_vi)(nn - 1.0f) & 0x7fffffff);
-                ok &= (dn <= (float)VB_TM_UNIT_TOL) | nz;
-                /* vb__tm_orthogonalize_f, vb__tm_ortho_defined_f */
-                vb_vf tn = t0 * n0 + t1 * n1 + t2 * n2;
-                vb_vf o0 = t0 - tn * n0, o1 = t1 - tn * n1, o2 = t2 - tn * n2;
-                vb_vf to = o0 * o0 + o1 * o1 + o2 * o2;
-                ok &= nz | (to > VB_TM_FAST_MARGIN * (float)VB_TM_ORTHO_PARALLEL_SIN2 * tt);
-                t0 = BLEND(has, o0, t0), t1 = BLEND(has, o1, t1), t2 = BLEND(has, o2, t2);
-                tt = BLEND(has, to, tt);
+            vb_vi zc, zxm, zxp, zym, zyp, zzm, zzp, zero_i = {0, 0, 0, 0, 0, 0, 0, 0}, edge;
+            LOADV(zc, &b->zone[s0]);
+            edge = (vb_vi){nb[NB_XM]->zone[s0 + 7]}; /* SHIFT_* read lane 0 only */
+            zxm = SHIFT_UP(zc, edge);
+            edge = (vb_vi){nb[NB_XP]->zone[s0]};
+            zxp = SHIFT_DOWN(zc, edge);
+            LOADV(zym, z_ym), LOADV(zyp, z_yp), LOADV(zzm, z_zm), LOADV(zzp, z_zp);
+            vb_vi inner;
+            if (unaware)
+                inner = (zxp != zero_i) & (zxm != zero_i) & (zyp != zero_i) & (zym != zero_i) & (zzp != zero_i) &
+                        (zzm != zero_i);
+            else
+                inner = (zxp == zc) & (zxm == zc) & (zyp == zc) & (zym == zc) & (zzp == zc) & (zzm == zc);
+            vb_vi actv;
+            actv = (vb_vi){(int32_t)act, (int32_t)act, (int32_t)act, (int32_t)act,
+                           (int32_t)act, (int32_t)act, (int32_t)act, (int32_t)act};
+            actv = (actv & g_lane_bit) != zero_i;
+            vb_vi present = (zc != zero_i) & actv;
+            inner &= present;
+            unsigned fast = lane_bits(&inner);
+            unsigned todo = lane_bits(&present); /* bake_texel takes what fast leaves */
+            if (!fast) {
+                memset(o, 0, 4 * VB_BRICK_DIM * sizeof(float));
+                slow[s0 >> 6] |= (uint64_t)todo << (s0 & 63);
+                continue;
             }
-            /* vb__tm_handedness_f: sign(dot(cross(n, t), g_v)), turned for top-left */
-            vb_vf c0 = n1 * t2 - n2 * t1, c1 = n2 * t0 - n0 * t2, c2 = n0 * t1 - n1 * t0;
-            vb_vf sd = c0 * gv0 + c1 * gv1 + c2 * gv2;
-            if (top_left)
-                sd = -sd;
-            vb_vi neg = has & (sd < 0.0f);
-            w = BLEND(neg, -w, w);
-        }
-        ok &= (tt > 1e-30f) & (tt < 1e30f);
-        vb_vf len;
-        sqrt_vf(&len, &tt);
-        vb_vf inv = 1.0f / len;
-        vb_vi km = ok & inner;
-        unsigned keep = lane_bits(&km);
-        t0 = BLEND(km, t0 * inv, zf);
-        t1 = BLEND(km, t1 * inv, zf);
-        t2 = BLEND(km, t2 * inv, zf);
-        w = BLEND(km, w, zf);
-        /* (t, w) a texel, transposed in registers: two texels a vector */
-        vb_vf p01 = SHUF(t0, t1, 0, 8, 1, 9, 2, 10, 3, 11), q01 = SHUF(t0, t1, 4, 12, 5, 13, 6, 14, 7, 15);
-        vb_vf p23 = SHUF(t2, w, 0, 8, 1, 9, 2, 10, 3, 11), q23 = SHUF(t2, w, 4, 12, 5, 13, 6, 14, 7, 15);
-        vb_vf pair[4] = {SHUF(p01, p23, 0, 1, 8, 9, 2, 3, 10, 11), SHUF(p01, p23, 4, 5, 12, 13, 6, 7, 14, 15),
-                         SHUF(q01, q23, 0, 1, 8, 9, 2, 3, 10, 11), SHUF(q01, q23, 4, 5, 12, 13, 6, 7, 14, 15)};
+
+            /* central differences (SPEC §4), then g = A^-T d */
+            vb_vf du0, du1, du2, dv0, dv1, dv2, fp, fm, fc, zf = {0, 0, 0, 0, 0, 0, 0, 0}, fe;
+            LOADV(fc, &b->u[s0]);
+            fe = (vb_vf){nb[NB_XM]->u[s0 + 7]};
+            fm = SHIFT_UP(fc, fe);
+            fe = (vb_vf){nb[NB_XP]->u[s0]};
+            fp = SHIFT_DOWN(fc, fe);
+            du0 = (fp - fm) * 0.5f;
+            LOADV(fc, &b->v[s0]);
+            fe = (vb_vf){nb[NB_XM]->v[s0 + 7]};
+            fm = SHIFT_UP(fc, fe);
+            fe = (vb_vf){nb[NB_XP]->v[s0]};
+            fp = SHIFT_DOWN(fc, fe);
+            dv0 = (fp - fm) * 0.5f;
+            const float *r_ym, *r_yp, *r_zm, *r_zp;
+            ROW_PTRS(r_ym, r_yp, r_zm, r_zp, u);
+            LOADV(fp, r_yp), LOADV(fm, r_ym);
+            du1 = (fp - fm) * 0.5f;
+            LOADV(fp, r_zp), LOADV(fm, r_zm);
+            du2 = (fp - fm) * 0.5f;
+            ROW_PTRS(r_ym, r_yp, r_zm, r_zp, v);
+            LOADV(fp, r_yp), LOADV(fm, r_ym);
+            dv1 = (fp - fm) * 0.5f;
+            LOADV(fp, r_zp), LOADV(fm, r_zm);
+            dv2 = (fp - fm) * 0.5f;
+            vb_vf gu0 = G[0] * du0 + G[1] * du1 + G[2] * du2;
+            vb_vf gu1 = G[3] * du0 + G[4] * du1 + G[5] * du2;
+            vb_vf gu2 = G[6] * du0 + G[7] * du1 + G[8] * du2;
+            vb_vf gv0 = G[0] * dv0 + G[1] * dv1 + G[2] * dv2;
+            vb_vf gv1 = G[3] * dv0 + G[4] * dv1 + G[5] * dv2;
+            vb_vf gv2 = G[6] * dv0 + G[7] * dv1 + G[8] * dv2;
+
+            vb_vf guu = gu0 * gu0 + gu1 * gu1 + gu2 * gu2;
+            vb_vf gvv = gv0 * gv0 + gv1 * gv1 + gv2 * gv2;
+            vb_vf guv = gu0 * gv0 + gu1 * gv1 + gu2 * gv2;
+            vb_vf t0, t1, t2;
+            vb_vi ok = (guu > 1e-30f) & (guu < 1e30f) & (gvv < 1e30f);
+            if (gradu) {
+                t0 = ka * gu0 - kb * gv0;
+                t1 = ka * gu1 - kb * gv1;
+                t2 = ka * gu2 - kb * gv2;
+            } else {
+                vb_vf det = guu * gvv - guv * guv;
+                t0 = gvv * gu0 - guv * gv0;
+                t1 = gvv * gu1 - guv * gv1;
+                t2 = gvv * gu2 - guv * gv2;
+                /* vb__tm_dpdu_defined_f with the margin */
+                ok &= (gvv > 1e-30f) & (det > VB_TM_FAST_MARGIN * (float)VB_TM_DPDU_PARALLEL_SIN2 * guu * gvv);
+            }
+            vb_vf tt = t0 * t0 + t1 * t1 + t2 * t2;
+            vb_vf w = {1, 1, 1, 1, 1, 1, 1, 1};
+            vb_vi has = zero_i;
+            if (b->normal) {
+                const float* nr = &b->normal[3 * s0];
+                vb_vf n0, n1, n2;
+                for (int i = 0; i < VB_BRICK_DIM; ++i)
+                    n0[i] = nr[3 * i], n1[i] = nr[3 * i + 1], n2[i] = nr[3 * i + 2];
+                vb_vi nz = (n0 == 0.0f) & (n1 == 0.0f) & (n2 == 0.0f);
+                has = ~nz;
+                if (ortho) {
+                    /* vb__tm_unit_or_none_f: other lanes go to the double path */
+                    vb_vf nn = n0 * n0 + n1 * n1 + n2 * n2;
+                    vb_vf dn = (vb_vf)((vb_vi)(nn - 1.0f) & 0x7fffffff);
+                    ok &= (dn <= (float)VB_TM_UNIT_TOL) | nz;
+                    /* vb__tm_orthogonalize_f, vb__tm_ortho_defined_f */
+                    vb_vf tn = t0 * n0 + t1 * n1 + t2 * n2;
+                    vb_vf o0 = t0 - tn * n0, o1 = t1 - tn * n1, o2 = t2 - tn * n2;
+                    vb_vf to = o0 * o0 + o1 * o1 + o2 * o2;
+                    ok &= nz | (to > VB_TM_FAST_MARGIN * (float)VB_TM_ORTHO_PARALLEL_SIN2 * tt);
+                    t0 = BLEND(has, o0, t0), t1 = BLEND(has, o1, t1), t2 = BLEND(has, o2, t2);
+                    tt = BLEND(has, to, tt);
+                }
+                /* vb__tm_handedness_f: sign(dot(cross(n, t), g_v)), turned for top-left */
+                vb_vf c0 = n1 * t2 - n2 * t1, c1 = n2 * t0 - n0 * t2, c2 = n0 * t1 - n1 * t0;
+                vb_vf sd = c0 * gv0 + c1 * gv1 + c2 * gv2;
+                if (top_left)
+                    sd = -sd;
+                vb_vi neg = has & (sd < 0.0f);
+                w = BLEND(neg, -w, w);
+            }
+            ok &= (tt > 1e-30f) & (tt < 1e30f);
+            vb_vf len;
+            sqrt_vf(&len, &tt);
+            vb_vf inv = 1.0f / len;
+            vb_vi km = ok & inner;
+            unsigned keep = lane_bits(&km);
+            t0 = BLEND(km, t0 * inv, zf);
+            t1 = BLEND(km, t1 * inv, zf);
+            t2 = BLEND(km, t2 * inv, zf);
+            w = BLEND(km, w, zf);
+            /* (t, w) a texel, transposed in registers: two texels a vector */
+            vb_vf p01 = SHUF(t0, t1, 0, 8, 1, 9, 2, 10, 3, 11), q01 = SHUF(t0, t1, 4, 12, 5, 13, 6, 14, 7, 15);
+            vb_vf p23 = SHUF(t2, w, 0, 8, 1, 9, 2, 10, 3, 11), q23 = SHUF(t2, w, 4, 12, 5, 13, 6, 14, 7, 15);
+            vb_vf pair[4] = {SHUF(p01, p23, 0, 1, 8, 9, 2, 3, 10, 11), SHUF(p01, p23, 4, 5, 12, 13, 6, 7, 14, 15),
+                             SHUF(q01, q23, 0, 1, 8, 9, 2, 3, 10, 11), SHUF(q01, q23, 4, 5, 12, 13, 6, 7, 14, 15)};
 #if VB_SIMD_STREAM
-        /* streaming stores where out is 16-byte aligned (malloc's): they skip reading the
+            /* streaming stores where out is 16-byte aligned (malloc's): they skip reading the
          * lines first, as a large memcpy does; bake_brick_simd fences */
-        if (stream)
-            for (int i = 0; i < 4; ++i) {
-                vb_vf4 lo = __builtin_shufflevector(pair[i], pair[i], 0, 1, 2, 3);
-                vb_vf4 hi = __builtin_shufflevector(pair[i], pair[i], 4, 5, 6, 7);
-                _mm_stream_ps(&o[8 * i], (__m128)lo);
-                _mm_stream_ps(&o[8 * i + 4], (__m128)hi);
-            }
-        else
+            if (stream)
+                for (int i = 0; i < 4; ++i) {
+                    vb_vf4 lo = __builtin_shufflevector(pair[i], pair[i], 0, 1, 2, 3);
+                    vb_vf4 hi = __builtin_shufflevector(pair[i], pair[i], 4, 5, 6, 7);
+                    _mm_stream_ps(&o[8 * i], (__m128)lo);
+                    _mm_stream_ps(&o[8 * i + 4], (__m128)hi);
+                }
+            else
 #endif
-            memcpy(o, pair, sizeof(pair));
-        baked += (uint64_t)__builtin_popcount(keep);
-        vb_vi wneg = w < 0.0f;
-        negative += (uint64_t)__builtin_popcount(keep & lane_bits(&wneg));
-        if (b->normal && ortho)
-            orthogonalized += (uint64_t)__builtin_popcount(keep & lane_bits(&has));
-        slow[s0 >> 6] |= (uint64_t)(todo & ~keep) << (s0 & 63);
+                memcpy(o, pair, sizeof(pair));
+            baked += (uint64_t)__builtin_popcount(keep);
+            vb_vi wneg = w < 0.0f;
+            negative += (uint64_t)__builtin_popcount(keep & lane_bits(&wneg));
+            if (b->normal && ortho)
+                orthogonalized += (uint64_t)__builtin_popcount(keep & lane_bits(&has));
+            slow[s0 >> 6] |= (uint64_t)(todo & ~keep) << (s0 & 63);
+        }
     }
     st->baked += baked;
     st->handedness_negative += negative;
@@ -800,7 +805,7 @@ typedef int32_t vb_vi4 __attribute__((vector_size(16), aligned(4)));
 
 #define LOADV(var, p) memcpy(&(var), (p), sizeof(var))
 #define BLEND_D(m, a, b) ((vb_vd4)(((vb_vl4)(a) & (m)) | ((vb_vl4)(b) & ~(m)))) /* m ? a : b */
-#define SEL_D(m, a) ((vb_vl4)(a) & (m))                                          /* m ? a : +0 (bits) */
+#define SEL_D(m, a) ((vb_vl4)(a) & (m))                                         /* m ? a : +0 (bits) */
 #define WIDEN(m) __builtin_convertvector((m), vb_vl4)                           /* a 32-bit mask to 64 */
 #define NARROW(m) __builtin_convertvector((m), vb_vi4)
 #define TO_D(f) __builtin_convertvector((f), vb_vd4)
@@ -995,16 +1000,15 @@ static inline __attribute__((always_inline)) unsigned edge_half(const bake_ctx* 
             LOADV(va[a][o], &src->v[t]);
         }
     const int slot[4] = {sh, sh + 1, sh + 2, sh + 3};
-    return edge_finish(ctx, b, bi, (const vb_vi4(*)[5])za, (const vb_vf4u(*)[5])ua, (const vb_vf4u(*)[5])va, slot, lanes,
-                       out, st);
+    return edge_finish(ctx, b, bi, (const vb_vi4(*)[5])za, (const vb_vf4u(*)[5])ua, (const vb_vf4u(*)[5])va, slot,
+                       lanes, out, st);
 }
 
 /* Lanes `lanes` (bit j: y = y0 + j) of the column x of slice z: the x faces and cuts,
  * one lane a half row, taken 4 rows at a time. */
 static inline __attribute__((always_inline)) unsigned edge_column(const bake_ctx* ctx, const vb_brick* b,
-                                                                  const vb_brick* const nb[6], size_t bi, int x,
-                                                                  int y0, int z, unsigned lanes, float* out,
-                                                                  vb_bake_stats* st)
+                                                                  const vb_brick* const nb[6], size_t bi, int x, int y0,
+                                                                  int z, unsigned lanes, float* out, vb_bake_stats* st)
 {
     vb_vi4 za[3][5];
     vb_vf4u ua[3][5], va[3][5];
@@ -1045,8 +1049,8 @@ static inline __attribute__((always_inline)) unsigned edge_column(const bake_ctx
             LOADV(va[1][o], &cv[o]);
         }
     }
-    return edge_finish(ctx, b, bi, (const vb_vi4(*)[5])za, (const vb_vf4u(*)[5])ua, (const vb_vf4u(*)[5])va, slot, lanes,
-                       out, st);
+    return edge_finish(ctx, b, bi, (const vb_vi4(*)[5])za, (const vb_vf4u(*)[5])ua, (const vb_vf4u(*)[5])va, slot,
+                       lanes, out, st);
 }
 #undef BLEND_D
 #undef SEL_D
