@@ -33,11 +33,12 @@ void cli_report_bake(const vb_bake_report* rep, const vb_bake_job* job, int json
              (unsigned long long)rep->output_bytes, is_vdb ? "" : ", ", is_vdb ? "" : fi->name, rep->seconds_total);
     cli_info(3,
              "  one-sided %llu, filled %llu, degenerate %llu (unresolved %llu), dP/du fallback %llu, "
-             "w=-1 %llu\n  seconds: read %.3f, active set %.3f, bake %.3f, write %.3f\n",
+             "w=-1 %llu\n  seconds: read %.3f, active set %.3f, bake %.3f, border sides %.3f, write %.3f\n",
              (unsigned long long)rep->bake.one_sided, (unsigned long long)rep->bake.filled,
              (unsigned long long)rep->bake.degenerate, (unsigned long long)rep->bake.unresolved,
              (unsigned long long)rep->bake.dpdu_fallback, (unsigned long long)rep->bake.handedness_negative,
-             rep->seconds_read, rep->seconds_active_set, rep->seconds_bake, rep->seconds_write);
+             rep->seconds_read, rep->seconds_active_set, rep->seconds_bake, rep->seconds_border_sides,
+             rep->seconds_write);
 }
 
 /* ------------------------------------------------------------------ batches (issue 6) */

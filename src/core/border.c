@@ -52,11 +52,54 @@ typedef struct side_ctx {
 /* the coherent fetch's grouping (shaders/volbake_tangent.glsl): within 30 degrees */
 #define COMPAT_COS 0.8660254037844386
 
+/* A brick's texels and those within 2 of it (the reach of compat_zones): zone and tangent
+ * of each, gathered once a brick (27 brick lookups) instead of a lookup per neighbour of
+ * every texel (issue 13: 125 lookups a texel cost more than the rest of the side). */
+#define NB_DIM (VB_BRICK_DIM + 4)
+#define NB_AT(x, y, z) (((z) + 2) * NB_DIM * NB_DIM + ((y) + 2) * NB_DIM + ((x) + 2))
+typedef struct neighbourhood {
+    int32_t zone[NB_DIM * NB_DIM * NB_DIM];         /* 0: absent (no brick, past int32, empty) */
+    const float* tangent[NB_DIM * NB_DIM * NB_DIM]; /* the bake's 4 floats, where zone != 0 */
+} neighbourhood;
+
+static void gather_neighbourhood(const side_ctx* ctx, const vb_brick* b, neighbourhood* nh)
+{
+    memset(nh->zone, 0, sizeof(nh->zone));
+    for (int q = 0; q < 27; ++q) {
+        const int ox = q % 3 - 1, oy = q / 3 % 3 - 1, oz = q / 9 - 1;
+        int64_t o[3] = {(int64_t)b->origin[0] + VB_BRICK_DIM * ox, (int64_t)b->origin[1] + VB_BRICK_DIM * oy,
+                        (int64_t)b->origin[2] + VB_BRICK_DIM * oz};
+        if (o[0] < INT32_MIN || o[1] < INT32_MIN || o[2] < INT32_MIN || o[0] > INT32_MAX || o[1] > INT32_MAX ||
+            o[2] > INT32_MAX)
+            continue;
+        size_t nbi = vb__volume_find_index(ctx->vol, (int32_t)o[0], (int32_t)o[1], (int32_t)o[2]);
+        const vb_brick* nbk = nbi == SIZE_MAX ? NULL : vb_volume_brick((vb_volume*)ctx->vol, nbi);
+        if (!nbk)
+            continue;
+        /* the part of [-2, 10)^3 (relative to b) that lies in this neighbour */
+        int lo[3], hi[3];
+        const int off[3] = {ox, oy, oz};
+        for (int c = 0; c < 3; ++c) {
+            lo[c] = off[c] < 0 ? -2 : (off[c] > 0 ? VB_BRICK_DIM : 0);
+            hi[c] = off[c] < 0 ? 0 : (off[c] > 0 ? VB_BRICK_DIM + 2 : VB_BRICK_DIM);
+        }
+        for (int z = lo[2]; z < hi[2]; ++z)
+            for (int y = lo[1]; y < hi[1]; ++y)
+                for (int x = lo[0]; x < hi[0]; ++x) {
+                    const int qs = VB_SLOT(x - VB_BRICK_DIM * ox, y - VB_BRICK_DIM * oy, z - VB_BRICK_DIM * oz);
+                    nh->zone[NB_AT(x, y, z)] = nbk->zone[qs];
+                    nh->tangent[NB_AT(x, y, z)] = &ctx->tangents[4 * (VB_BRICK_TEXELS * nbi + (size_t)qs)];
+                }
+    }
+}
+
 /* The zones that the fetch groups with texel s of brick bi: its own, and those of the
  * texels within 2 (the triangles' reach) whose tangent has the same sign of w and lies
  * within 30 degrees of its own.  A cut between two zones of one continuous tangent field
- * (a torus cut open for its uv jump) is no border for the fetch. */
-static int compat_zones(const side_ctx* ctx, const vb_brick* b, size_t bi, int s, int32_t out[COMPAT_MAX])
+ * (a torus cut open for its uv jump) is no border for the fetch.  Neighbours in z, y, x
+ * order (the first COMPAT_MAX zones). */
+static int compat_zones(const side_ctx* ctx, const vb_brick* b, size_t bi, int s, const neighbourhood* nh,
+                        int32_t out[COMPAT_MAX])
 {
     const float* t = &ctx->tangents[4 * (VB_BRICK_TEXELS * bi + (size_t)s)];
     int n = 0;
@@ -64,30 +107,18 @@ static int compat_zones(const side_ctx* ctx, const vb_brick* b, size_t bi, int s
     if (t[3] == 0.0f)
         return n;
     double tl = sqrt((double)t[0] * t[0] + (double)t[1] * t[1] + (double)t[2] * t[2]);
-    const vb_brick* nbk = b;
-    size_t nbi = bi;
+    const int sx = s & 7, sy = (s >> 3) & 7, sz = s >> 6;
     for (int dz = -2; dz <= 2; ++dz)
         for (int dy = -2; dy <= 2; ++dy)
             for (int dx = -2; dx <= 2; ++dx) {
-                int64_t x = (int64_t)b->origin[0] + (s & 7) + dx, y = (int64_t)b->origin[1] + ((s >> 3) & 7) + dy,
-                        z = (int64_t)b->origin[2] + (s >> 6) + dz;
-                if (x < INT32_MIN || y < INT32_MIN || z < INT32_MIN || x > INT32_MAX || y > INT32_MAX || z > INT32_MAX)
-                    continue;
-                if (!nbk || x < nbk->origin[0] || y < nbk->origin[1] || z < nbk->origin[2] || x >= nbk->origin[0] + 8 ||
-                    y >= nbk->origin[1] + 8 || z >= nbk->origin[2] + 8) {
-                    nbi = vb__volume_find_index(ctx->vol, (int32_t)x, (int32_t)y, (int32_t)z);
-                    nbk = nbi == SIZE_MAX ? NULL : vb_volume_brick((vb_volume*)ctx->vol, nbi);
-                    if (!nbk)
-                        continue;
-                }
-                int q = VB_SLOT((int)(x - nbk->origin[0]), (int)(y - nbk->origin[1]), (int)(z - nbk->origin[2]));
-                int32_t zq = nbk->zone[q];
+                const int k = NB_AT(sx + dx, sy + dy, sz + dz);
+                int32_t zq = nh->zone[k];
                 int seen = 0;
                 for (int i = 0; i < n; ++i)
                     seen |= out[i] == zq;
                 if (!zq || seen || n == COMPAT_MAX)
                     continue;
-                const float* u = &ctx->tangents[4 * (VB_BRICK_TEXELS * nbi + (size_t)q)];
+                const float* u = nh->tangent[k];
                 double ul = sqrt((double)u[0] * u[0] + (double)u[1] * u[1] + (double)u[2] * u[2]);
                 double d = (double)t[0] * u[0] + (double)t[1] * u[1] + (double)t[2] * u[2];
                 if (u[3] != 0.0f && (u[3] < 0.0f) == (t[3] < 0.0f) && d >= COMPAT_COS * tl * ul)
@@ -96,16 +127,15 @@ static int compat_zones(const side_ctx* ctx, const vb_brick* b, size_t bi, int s
     return n;
 }
 
-/* a lower bound of the squared distance from p to triangle t: to its box */
-static double box_dist2(const double* box, uint32_t t, const double p[3])
+/* One axis's term of the squared distance from a texel to a triangle's box (a lower bound
+ * of the distance to the triangle): the box test below is ((0 + dx^2) + dy^2) + dz^2, and
+ * as rounding is monotonic, dz^2 alone and dy^2 + dz^2 never exceed it: a slab or a row of
+ * texels whose best so far is no more than those is skipped as a whole, exactly as the
+ * texels' own tests would skip it. */
+static inline double axis_d2(double p, double lo, double hi)
 {
-    const double* b = &box[6 * (size_t)t];
-    double d2 = 0.0;
-    for (int c = 0; c < 3; ++c) {
-        double d = p[c] < b[c] ? b[c] - p[c] : (p[c] > b[3 + c] ? p[c] - b[3 + c] : 0.0);
-        d2 += d * d;
-    }
-    return d2;
+    double d = p < lo ? lo - p : (p > hi ? p - hi : 0.0);
+    return d * d;
 }
 
 static double dist2_to(const double p[3], const double* ix, const uint32_t* idx)
@@ -136,33 +166,92 @@ static void put_height(const side_ctx* ctx, size_t slot, uint32_t t, const doubl
     ctx->height[slot] = (float)fmax(-VB_HEIGHT_MAX, fmin(VB_HEIGHT_MAX, h));
 }
 
-/* pass 1: every active texel's closest triangle (ties: the first in mesh order) */
+/* The texels a brick's search visits: one byte of x bits a row (y + 8 z), its zoned active
+ * texels. */
+static void search_rows(const vb_brick* b, uint8_t rows[VB_BRICK_DIM * VB_BRICK_DIM])
+{
+    for (int r = 0; r < VB_BRICK_DIM * VB_BRICK_DIM; ++r) {
+        unsigned m = 0;
+        for (int x = 0; x < VB_BRICK_DIM; ++x) {
+            const int s = r * VB_BRICK_DIM + x;
+            m |= (unsigned)(b->zone[s] && VB_ACTIVE_GET(b, s)) << x;
+        }
+        rows[r] = (uint8_t)m;
+    }
+}
+
+/* The largest of a slab's row bounds (-1: nothing to search). */
+static double slab_max(const double* rowmax)
+{
+    double m = -1.0;
+    for (int y = 0; y < VB_BRICK_DIM; ++y)
+        m = rowmax[y] > m ? rowmax[y] : m;
+    return m;
+}
+
+/* pass 1: every active texel's closest triangle (ties: the first in mesh order).  Each
+ * texel sees the brick's triangles in mesh order and keeps the same running best as a
+ * search of its own (the triangle loop is outside so that whole rows and slabs whose
+ * texels cannot take the triangle are skipped at once, with the bounds of axis_d2). */
 static void closest_brick(void* p, size_t bi, int thread)
 {
     (void)thread;
     side_ctx* ctx = (side_ctx*)p;
     vb_brick* b = vb_volume_brick(ctx->vol, bi);
-    for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
-        uint32_t* out = &ctx->closest[VB_BRICK_TEXELS * bi + (size_t)s];
-        *out = 0;
-        if (!b->zone[s] || !VB_ACTIVE_GET(b, s))
-            continue;
-        double pt[3] = {b->origin[0] + (s & 7), b->origin[1] + ((s >> 3) & 7), b->origin[2] + (s >> 6)};
-        double best = INFINITY;
-        for (uint32_t i = 0; i < ctx->bins->count[bi]; ++i) {
-            uint32_t t = ctx->bins->tri[bi][i];
-            if (!(box_dist2(ctx->box, t, pt) < best))
-                continue; /* cannot be closer (nor tie: ties keep the first) */
-            double d2 = dist2_to(pt, ctx->ix, &ctx->mesh->indices[3 * (size_t)t]);
-            if (d2 < best) {
-                best = d2;
-                *out = t + 1;
+    uint32_t* out = &ctx->closest[VB_BRICK_TEXELS * bi];
+    memset(out, 0, VB_BRICK_TEXELS * sizeof(uint32_t));
+    uint8_t rows[VB_BRICK_DIM * VB_BRICK_DIM];
+    double best[VB_BRICK_TEXELS], rowmax[VB_BRICK_DIM * VB_BRICK_DIM], zmax[VB_BRICK_DIM];
+    search_rows(b, rows);
+    for (int s = 0; s < VB_BRICK_TEXELS; ++s)
+        best[s] = INFINITY;
+    for (int r = 0; r < VB_BRICK_DIM * VB_BRICK_DIM; ++r)
+        rowmax[r] = rows[r] ? INFINITY : -1.0;
+    for (int z = 0; z < VB_BRICK_DIM; ++z)
+        zmax[z] = slab_max(&rowmax[VB_BRICK_DIM * z]);
+    const uint32_t n = ctx->bins->count[bi];
+    for (uint32_t i = 0; i < n; ++i) {
+        const uint32_t t = ctx->bins->tri[bi][i];
+        const double* bx = &ctx->box[6 * (size_t)t];
+        const uint32_t* idx = &ctx->mesh->indices[3 * (size_t)t];
+        for (int z = 0; z < VB_BRICK_DIM; ++z) {
+            const double dz2 = axis_d2((double)(b->origin[2] + z), bx[2], bx[5]);
+            if (!(dz2 < zmax[z]))
+                continue;
+            int changed = 0;
+            for (int y = 0; y < VB_BRICK_DIM; ++y) {
+                const int r = y + VB_BRICK_DIM * z;
+                const double dy2 = axis_d2((double)(b->origin[1] + y), bx[1], bx[4]);
+                if (!rows[r] || !(dy2 + dz2 < rowmax[r]))
+                    continue;
+                double m = -1.0;
+                for (unsigned row = rows[r]; row; row &= row - 1) {
+                    const int x = __builtin_ctz(row), s = r * VB_BRICK_DIM + x;
+                    double d2b = 0.0; /* box_dist2: ((0 + dx^2) + dy^2) + dz^2 */
+                    d2b += axis_d2((double)(b->origin[0] + x), bx[0], bx[3]);
+                    d2b += dy2;
+                    d2b += dz2;
+                    if (d2b < best[s]) { /* else it cannot be closer (nor tie: ties keep the first) */
+                        double pt[3] = {b->origin[0] + (s & 7), b->origin[1] + ((s >> 3) & 7), b->origin[2] + (s >> 6)};
+                        double d2 = dist2_to(pt, ctx->ix, idx);
+                        if (d2 < best[s]) {
+                            best[s] = d2;
+                            out[s] = t + 1;
+                        }
+                    }
+                    m = best[s] > m ? best[s] : m;
+                }
+                changed |= m != rowmax[r];
+                rowmax[r] = m;
             }
+            if (changed)
+                zmax[z] = slab_max(&rowmax[VB_BRICK_DIM * z]);
         }
     }
 }
 
-/* pass 2: the side of every active texel */
+/* pass 2: the side of every active texel (as pass 1, each texel's own and other searches
+ * see the triangles in mesh order; a row or slab is skipped when it is past both) */
 static void side_brick(void* p, size_t bi, int thread)
 {
     (void)thread;
@@ -179,54 +268,102 @@ static void side_brick(void* p, size_t bi, int thread)
         else if (tz)
             only = tz;
     }
-    for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
-        float* out = &ctx->side[VB_BRICK_TEXELS * bi + (size_t)s];
-        uint32_t ct = ctx->closest[VB_BRICK_TEXELS * bi + (size_t)s];
-        if (ct && ctx->height) { /* the closest sheet; a mixed brick's own chart's below */
-            double pt[3] = {b->origin[0] + (s & 7), b->origin[1] + ((s >> 3) & 7), b->origin[2] + (s >> 6)};
-            put_height(ctx, VB_BRICK_TEXELS * bi + (size_t)s, ct - 1, pt);
-        }
-        if (!mixed) {
-            *out = b->zone[s] == only || !only || !VB_ACTIVE_GET(b, s) ? (float)VB_SIDE_MAX : 0.0f;
-            continue;
-        }
-        *out = (float)VB_SIDE_MAX;
-        int32_t z = b->zone[s];
-        if (!z || !VB_ACTIVE_GET(b, s))
-            continue;
-        double pt[3] = {b->origin[0] + (s & 7), b->origin[1] + ((s >> 3) & 7), b->origin[2] + (s >> 6)};
-        double own = INFINITY, other = INFINITY;
-        uint32_t own_t = UINT32_MAX;
-        int32_t compat[COMPAT_MAX];
-        int nc = compat_zones(ctx, b, bi, s, compat);
-        for (uint32_t i = 0; i < ctx->bins->count[bi]; ++i) {
-            uint32_t t = ctx->bins->tri[bi][i];
-            int32_t tz = ctx->tri_zone[t];
-            int mine = 0;
-            for (int c = 0; c < nc; ++c)
-                mine |= compat[c] == tz;
-            if (!tz || !(box_dist2(ctx->box, t, pt) < (mine ? own : other)))
-                continue;
-            double d2 = dist2_to(pt, ctx->ix, &ctx->mesh->indices[3 * (size_t)t]);
-            if (mine) {
-                if (d2 < own) {
-                    own = d2;
-                    own_t = t;
-                }
-            } else if (d2 < other) {
-                other = d2;
+    float* side = &ctx->side[VB_BRICK_TEXELS * bi];
+    const uint32_t* closest = &ctx->closest[VB_BRICK_TEXELS * bi];
+    if (!mixed) {
+        for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+            if (closest[s] && ctx->height) { /* the closest sheet */
+                double pt[3] = {b->origin[0] + (s & 7), b->origin[1] + ((s >> 3) & 7), b->origin[2] + (s >> 6)};
+                put_height(ctx, VB_BRICK_TEXELS * bi + (size_t)s, closest[s] - 1, pt);
             }
+            side[s] = b->zone[s] == only || !only || !VB_ACTIVE_GET(b, s) ? (float)VB_SIDE_MAX : 0.0f;
         }
-        if (own_t != UINT32_MAX)
-            put_height(ctx, VB_BRICK_TEXELS * bi + (size_t)s, own_t, pt);
-        if (isinf(other))
+        return;
+    }
+    neighbourhood nh;
+    gather_neighbourhood(ctx, b, &nh);
+    uint8_t rows[VB_BRICK_DIM * VB_BRICK_DIM];
+    search_rows(b, rows);
+    double own[VB_BRICK_TEXELS], other[VB_BRICK_TEXELS];
+    double rowmax[VB_BRICK_DIM * VB_BRICK_DIM], zmax[VB_BRICK_DIM];
+    uint32_t own_t[VB_BRICK_TEXELS];
+    int32_t compat[VB_BRICK_TEXELS][COMPAT_MAX];
+    int nc[VB_BRICK_TEXELS];
+    for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+        own[s] = other[s] = INFINITY;
+        own_t[s] = UINT32_MAX;
+        nc[s] = rows[s / VB_BRICK_DIM] >> (s % VB_BRICK_DIM) & 1 ? compat_zones(ctx, b, bi, s, &nh, compat[s]) : 0;
+    }
+    for (int r = 0; r < VB_BRICK_DIM * VB_BRICK_DIM; ++r)
+        rowmax[r] = rows[r] ? INFINITY : -1.0;
+    for (int z = 0; z < VB_BRICK_DIM; ++z)
+        zmax[z] = slab_max(&rowmax[VB_BRICK_DIM * z]);
+    for (uint32_t i = 0; i < ctx->bins->count[bi]; ++i) {
+        const uint32_t t = ctx->bins->tri[bi][i];
+        const int32_t tz = ctx->tri_zone[t];
+        if (!tz)
+            continue;
+        const double* bx = &ctx->box[6 * (size_t)t];
+        const uint32_t* idx = &ctx->mesh->indices[3 * (size_t)t];
+        for (int z = 0; z < VB_BRICK_DIM; ++z) {
+            const double dz2 = axis_d2((double)(b->origin[2] + z), bx[2], bx[5]);
+            if (!(dz2 < zmax[z]))
+                continue;
+            int changed = 0;
+            for (int y = 0; y < VB_BRICK_DIM; ++y) {
+                const int r = y + VB_BRICK_DIM * z;
+                const double dy2 = axis_d2((double)(b->origin[1] + y), bx[1], bx[4]);
+                if (!rows[r] || !(dy2 + dz2 < rowmax[r]))
+                    continue;
+                double m = -1.0;
+                for (unsigned row = rows[r]; row; row &= row - 1) {
+                    const int x = __builtin_ctz(row), s = r * VB_BRICK_DIM + x;
+                    int mine = 0;
+                    for (int c = 0; c < nc[s]; ++c)
+                        mine |= compat[s][c] == tz;
+                    double d2b = 0.0; /* box_dist2, as in pass 1 */
+                    d2b += axis_d2((double)(b->origin[0] + x), bx[0], bx[3]);
+                    d2b += dy2;
+                    d2b += dz2;
+                    if (d2b < (mine ? own[s] : other[s])) {
+                        double pt[3] = {b->origin[0] + (s & 7), b->origin[1] + ((s >> 3) & 7), b->origin[2] + (s >> 6)};
+                        double d2 = dist2_to(pt, ctx->ix, idx);
+                        if (mine) {
+                            if (d2 < own[s]) {
+                                own[s] = d2;
+                                own_t[s] = t;
+                            }
+                        } else if (d2 < other[s]) {
+                            other[s] = d2;
+                        }
+                    }
+                    const double hi = own[s] > other[s] ? own[s] : other[s];
+                    m = hi > m ? hi : m;
+                }
+                changed |= m != rowmax[r];
+                rowmax[r] = m;
+            }
+            if (changed)
+                zmax[z] = slab_max(&rowmax[VB_BRICK_DIM * z]);
+        }
+    }
+    for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+        double pt[3] = {b->origin[0] + (s & 7), b->origin[1] + ((s >> 3) & 7), b->origin[2] + (s >> 6)};
+        if (closest[s] && ctx->height) /* the closest sheet; the own chart's below */
+            put_height(ctx, VB_BRICK_TEXELS * bi + (size_t)s, closest[s] - 1, pt);
+        side[s] = (float)VB_SIDE_MAX;
+        if (!(rows[s / VB_BRICK_DIM] >> (s % VB_BRICK_DIM) & 1))
+            continue; /* no zone or not active */
+        if (own_t[s] != UINT32_MAX)
+            put_height(ctx, VB_BRICK_TEXELS * bi + (size_t)s, own_t[s], pt);
+        if (isinf(other[s]))
             continue; /* no other chart within reach: deep inside */
-        if (isinf(own)) {
-            *out = 0.0f; /* no triangle of its own chart near: no say in the choice */
+        if (isinf(own[s])) {
+            side[s] = 0.0f; /* no triangle of its own chart near: no say in the choice */
             continue;
         }
-        double x = sqrt(fmax(other - own, 0.0));
-        *out = (float)fmin(x, (double)VB_SIDE_MAX);
+        double x = sqrt(fmax(other[s] - own[s], 0.0));
+        side[s] = (float)fmin(x, (double)VB_SIDE_MAX);
     }
 }
 

@@ -861,10 +861,12 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
                      "are written as (0,0,0,0)",
                      job->grid_path, (unsigned long long)rep->bake.unresolved);
     const vb_format packing = kind == OUT_FLIPBOOK ? plan.packing : job->format;
+    double t_border = 0.0; /* the seam sides' own stage (seconds.border_sides), not the kernel's */
     if (mesh && kind != OUT_VDB &&
         (packing == VB_FORMAT_RGBA8 || packing == VB_FORMAT_RGBA16F || packing == VB_FORMAT_RGBA32F) &&
         !(job->bake.seam_order == 1 && job->bake.fill == VB_FILL_NONE)) {
         /* the seam side in |w| (src/core/border.c; the seed's options keep w = +-1) */
+        const double t_border0 = vb__now_seconds();
         size_t nt = vb_tangents_size(vol) / 4;
         float* side = (float*)vb_malloc((nt + 1) * sizeof(float));
         if (!side) {
@@ -884,11 +886,13 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
                 height ? vb_side_height_to_w_magnitude(side[i], height[i]) : vb_side_to_w_magnitude(side[i]);
         vb_free(height);
         vb_free(side);
+        t_border = vb__now_seconds() - t_border0;
         if (r != VB_OK)
             goto done;
     }
     double t_bake = vb__now_seconds();
-    rep->seconds_bake = t_bake - t;
+    rep->seconds_border_sides = t_border;
+    rep->seconds_bake = t_bake - t - t_border;
     t = t_bake;
 
     if (job->strict && rep->warnings) {

@@ -1101,7 +1101,7 @@ static double json_number(const char* text, const char* section, const char* key
     return p ? strtod(p + strlen(pat), NULL) : -1.0;
 }
 
-enum { ST_START, ST_READ, ST_ACTIVE, ST_KERNEL, ST_WRITE, ST_TOTAL, ST_COUNT };
+enum { ST_START, ST_READ, ST_ACTIVE, ST_KERNEL, ST_BORDER, ST_WRITE, ST_TOTAL, ST_COUNT };
 
 typedef struct stage_run {
     double t[ST_COUNT];
@@ -1137,7 +1137,8 @@ static vb_result stage_bake(bench* b, const char* mesh, const char* grid, const 
             return vb_error_set(err, VB_E_NOMEM, "bench: out of memory");
         }
         s[size] = 0;
-        static const char* const keys[ST_COUNT] = {NULL, "read", "active_set", "bake", "write", "total"};
+        static const char* const keys[ST_COUNT] = {NULL,           "read",  "active_set", "bake",
+                                                   "border_sides", "write", "total"};
         for (int k = ST_READ; k < ST_COUNT; ++k)
             t[k][r] = json_number(s, "\"seconds\"", keys[k]);
         t[ST_START][r] = wall - t[ST_TOTAL][r]; /* process start and exit, module loading */
@@ -1339,6 +1340,8 @@ static vb_result table_stages(bench* b, vb_error* err)
                       0);
             stage_row(b, nm, ext, "active set", sr.t[ST_ACTIVE], f_active, "memcpy 4 B/texel", 0);
             stage_row(b, nm, ext, "kernel", sr.t[ST_KERNEL], f_kernel, "memcpy 28 B/texel", 0);
+            /* the seam sides of a .ktx2 (src/core/border.c; a .vdb has none): apart from the kernel */
+            stage_row(b, nm, ext, "border sides", sr.t[ST_BORDER], f_active, "memcpy 4 B/texel", 0);
             stage_row(b, nm, ext, "pack + write", sr.t[ST_WRITE], f_write, k ? "OpenVDB write" : "write of the bytes",
                       1.25);
             stage_row(b, nm, ext, "whole bake", sr.t[ST_TOTAL], t_true + f_read + f_write,

@@ -99,6 +99,7 @@ static char* bake_json(const vb_bake_report* rep, const vb_bake_job* job, int fo
         json_seconds(&sb, "read", rep->seconds_read);
         json_seconds(&sb, "active_set", rep->seconds_active_set);
         json_seconds(&sb, "bake", rep->seconds_bake);
+        json_seconds(&sb, "border_sides", rep->seconds_border_sides);
         json_seconds(&sb, "write", rep->seconds_write);
         json_seconds(&sb, "total", rep->seconds_total);
         vb_json_end(&sb, '}');

@@ -16,7 +16,7 @@ for k in ["dims", "index_min", "zones"]:
 assert r["grid"]["zones"] == 4
 assert r["output"]["path"] == "out.ktx2" and r["output"]["format"] == "rgba8"
 assert r["output"]["bytes"] == os.path.getsize("out.ktx2")
-for k in ["read", "active_set", "bake", "write", "total"]:
+for k in ["read", "active_set", "bake", "border_sides", "write", "total"]:
     assert r["seconds"][k] >= 0, k
 PY
 $VB bake t.gltf t.vdb -o out2.ktx2 --json=mini > mini.json
