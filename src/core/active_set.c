@@ -6,6 +6,7 @@
  * References: T. Akenine-Möller, "Fast 3D triangle-box overlap testing" (2001): the
  * 13 separating axes; C. Ericson, "Real-Time Collision Detection" §5.1.5: closest
  * point on a triangle. */
+#include "closest.h"
 #include "vb_internal.h"
 
 #include <math.h>
@@ -73,52 +74,11 @@ int vb_triangle_box_overlap(const double center[3], const double half[3], const 
     return 1;
 }
 
-/* Closest point of triangle (a,b,c) to p as barycentric weights (Ericson §5.1.5). */
+/* Closest point of triangle (a,b,c) to p as barycentric weights (closest.h), for the
+ * callers that need no inlining (encode). */
 void vb__closest_barycentric(const double p[3], const double a[3], const double b[3], const double c[3], double w[3])
 {
-    double ab[3], ac[3], ap[3], bp[3], cp[3];
-    sub3(b, a, ab);
-    sub3(c, a, ac);
-    sub3(p, a, ap);
-    double d1 = dot3(ab, ap), d2 = dot3(ac, ap);
-    if (d1 <= 0.0 && d2 <= 0.0) {
-        w[0] = 1, w[1] = 0, w[2] = 0;
-        return;
-    }
-    sub3(p, b, bp);
-    double d3 = dot3(ab, bp), d4 = dot3(ac, bp);
-    if (d3 >= 0.0 && d4 <= d3) {
-        w[0] = 0, w[1] = 1, w[2] = 0;
-        return;
-    }
-    double vc = d1 * d4 - d3 * d2;
-    if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) {
-        double t = d1 / (d1 - d3);
-        w[0] = 1 - t, w[1] = t, w[2] = 0;
-        return;
-    }
-    sub3(p, c, cp);
-    double d5 = dot3(ab, cp), d6 = dot3(ac, cp);
-    if (d6 >= 0.0 && d5 <= d6) {
-        w[0] = 0, w[1] = 0, w[2] = 1;
-        return;
-    }
-    double vb = d5 * d2 - d1 * d6;
-    if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) {
-        double t = d2 / (d2 - d6);
-        w[0] = 1 - t, w[1] = 0, w[2] = t;
-        return;
-    }
-    double va = d3 * d6 - d5 * d4;
-    if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0) {
-        double t = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-        w[0] = 0, w[1] = 1 - t, w[2] = t;
-        return;
-    }
-    double denom = 1.0 / (va + vb + vc);
-    w[1] = vb * denom;
-    w[2] = vc * denom;
-    w[0] = 1.0 - w[1] - w[2];
+    vb__closest_barycentric_inline(p, a, b, c, w);
 }
 
 static inline int in_i32(int64_t x) { return x >= INT32_MIN && x <= INT32_MAX; }
@@ -217,7 +177,7 @@ static void brick_normals(void* p, size_t bi, int thread)
                     }
                     if (bd2 > 1.000001 * (double)dist2[s])
                         continue;
-                    vb__closest_barycentric(pw, w[0], w[1], w[2], bc);
+                    vb__closest_barycentric_inline(pw, w[0], w[1], w[2], bc);
                     double q[3], d[3];
                     for (int c = 0; c < 3; ++c)
                         q[c] = bc[0] * w[0][c] + bc[1] * w[1][c] + bc[2] * w[2][c];
@@ -436,6 +396,72 @@ static void brick_marks(void* p, size_t bi, int thread)
     __atomic_fetch_add(&ctx->voxels, voxels, __ATOMIC_RELAXED);
 }
 
+/* The two serial passes over the used triangles (in mesh order, each with tri_voxels'
+ * kind and voxel range): pass 0 counts them and bins them for the marks, the pass after
+ * the marks bins the triangles that marked a texel for the normals. */
+typedef struct pass_ctx {
+    vb_volume* vol;
+    size_t nb;
+    vb_tri_bins* bins;
+    const mark_ctx* marks;
+    vb_active_stats* stats;
+    const int64_t *glo, *ghi;
+} pass_ctx;
+
+/* 0: out of memory (the walk stops) */
+typedef int (*tri_visit)(pass_ctx* pc, uint32_t tri, int kind, const int64_t lo[3], const int64_t hi[3]);
+
+static int each_triangle(const vb_mesh* mesh, const vb_active_options* opt, const vb_affine* w2i, const int64_t glo[3],
+                         const int64_t ghi[3], tri_visit visit, pass_ctx* pc)
+{
+    for (size_t pi = 0; pi < mesh->primitive_count; ++pi) {
+        const vb_primitive* prim = &mesh->primitives[pi];
+        if (!opt->all_primitives && !(prim->flags & VB_PRIM_SELECTED))
+            continue;
+        for (uint32_t tri = prim->first_triangle; tri < prim->first_triangle + prim->triangle_count; ++tri) {
+            double v[3][3];
+            int64_t lo[3], hi[3];
+            const int kind = tri_voxels(mesh, w2i, tri, glo, ghi, v, lo, hi);
+            if (!visit(pc, tri, kind, lo, hi))
+                return 0;
+        }
+    }
+    return 1;
+}
+
+/* pass 0: the counts, and the bins of pass 1 (the bricks that own the triangle's chunks) */
+static int count_and_bin(pass_ctx* pc, uint32_t tri, int kind, const int64_t lo[3], const int64_t hi[3])
+{
+    pc->stats->triangles++;
+    if (kind == 0) {
+        pc->stats->degenerate_triangles++;
+        return 1;
+    }
+    if (kind == 1) {
+        pc->stats->triangles_outside++;
+        return 1;
+    }
+    return bin_to_owners(pc->bins, pc->vol, pc->nb, lo, hi, tri);
+}
+
+/* after pass 1: a triangle that marked a texel, binned to the bricks within 2 texels (brick
+ * origins, within the grid's box) for the normals of pass 2; one that marked none is outside */
+static int bin_near(pass_ctx* pc, uint32_t tri, int kind, const int64_t lo[3], const int64_t hi[3])
+{
+    if (kind != 2)
+        return 1;
+    const int touched = pc->marks->touched[tri];
+    pc->stats->triangles_outside += !touched;
+    if (!touched)
+        return 1;
+    int64_t blo[3], bhi[3];
+    for (int c = 0; c < 3; ++c) {
+        blo[c] = floor8(lo[c] - 2 > pc->glo[c] ? lo[c] - 2 : pc->glo[c]);
+        bhi[c] = hi[c] + 3 < pc->ghi[c] ? hi[c] + 3 : pc->ghi[c];
+    }
+    return vb__tri_bins_add_box(pc->bins, pc->vol, blo, bhi, tri, NULL, NULL);
+}
+
 /* Dilation by one 6-connected step: new texels take the normalized sum of their
  * active neighbours' normals (two phases, so the result is order-independent). */
 static vb_result dilate_once(vb_volume* vol, vb_error* err)
@@ -533,28 +559,10 @@ vb_result vb_active_set_compute(vb_volume* vol, const vb_mesh* mesh, const vb_ac
     }
     /* pass 0, in mesh order: count and bin the triangles (a brick owns chunks up to 8
      * below its origin, so the bricks up to 8 past the triangle's chunks) */
-    for (size_t pi = 0; pi < mesh->primitive_count; ++pi) {
-        const vb_primitive* prim = &mesh->primitives[pi];
-        if (!opt.all_primitives && !(prim->flags & VB_PRIM_SELECTED))
-            continue;
-        for (uint32_t tri = prim->first_triangle; tri < prim->first_triangle + prim->triangle_count; ++tri) {
-            double v[3][3];
-            int64_t lo[3], hi[3];
-            stats->triangles++;
-            const int k = tri_voxels(mesh, &w2i, tri, glo, ghi, v, lo, hi);
-            if (k == 0) {
-                stats->degenerate_triangles++;
-                continue;
-            }
-            if (k == 1) {
-                stats->triangles_outside++;
-                continue;
-            }
-            if (!bin_to_owners(&mb, vol, nb, lo, hi, tri)) {
-                r = vb_error_set(err, VB_E_NOMEM, "out of memory for the active set");
-                goto done;
-            }
-        }
+    pass_ctx pc = {vol, nb, &mb, &mctx, stats, glo, ghi};
+    if (!each_triangle(mesh, &opt, &w2i, glo, ghi, count_and_bin, &pc)) {
+        r = vb_error_set(err, VB_E_NOMEM, "out of memory for the active set");
+        goto done;
     }
     /* pass 1, brick by brick in parallel: mark the corners of the overlapped voxels */
     mctx.bins = &mb;
@@ -566,30 +574,10 @@ vb_result vb_active_set_compute(vb_volume* vol, const vb_mesh* mesh, const vb_ac
         goto done;
     }
     /* in mesh order: bin each overlapping triangle to the bricks within 2 texels of it */
-    for (size_t pi = 0; pi < mesh->primitive_count; ++pi) {
-        const vb_primitive* prim = &mesh->primitives[pi];
-        if (!opt.all_primitives && !(prim->flags & VB_PRIM_SELECTED))
-            continue;
-        for (uint32_t tri = prim->first_triangle; tri < prim->first_triangle + prim->triangle_count; ++tri) {
-            double v[3][3];
-            int64_t lo[3], hi[3];
-            if (tri_voxels(mesh, &w2i, tri, glo, ghi, v, lo, hi) != 2)
-                continue;
-            const int touched = mctx.touched[tri];
-            stats->triangles_outside += !touched;
-            if (!touched)
-                continue;
-            /* bin to the bricks within 2 texels (brick origins, within the grid's box) */
-            int64_t blo[3], bhi[3];
-            for (int c = 0; c < 3; ++c) {
-                blo[c] = floor8(lo[c] - 2 > glo[c] ? lo[c] - 2 : glo[c]);
-                bhi[c] = hi[c] + 3 < ghi[c] ? hi[c] + 3 : ghi[c];
-            }
-            if (!vb__tri_bins_add_box(&bn, vol, blo, bhi, tri, NULL, NULL)) {
-                r = vb_error_set(err, VB_E_NOMEM, "out of memory for the active set");
-                goto done;
-            }
-        }
+    pc.bins = &bn;
+    if (!each_triangle(mesh, &opt, &w2i, glo, ghi, bin_near, &pc)) {
+        r = vb_error_set(err, VB_E_NOMEM, "out of memory for the active set");
+        goto done;
     }
     /* pass 2, brick by brick in parallel: every texel's normal from its candidates */
     normal_ctx nctx = {vol, mesh, xform, &w2i, &bn};

@@ -28,6 +28,7 @@
  * normals, src/core/active_set.c), and clamped to VB_SIDE_MAX texels.
  */
 #include "border.h"
+#include "closest.h"
 #include "vb_internal.h"
 
 #include <math.h>
@@ -138,16 +139,20 @@ static inline double axis_d2(double p, double lo, double hi)
     return d * d;
 }
 
-static double dist2_to(const double p[3], const double* ix, const uint32_t* idx)
+static inline double dist2_abc(const double p[3], const double* a, const double* b, const double* c)
 {
-    const double *a = &ix[3 * (size_t)idx[0]], *b = &ix[3 * (size_t)idx[1]], *c = &ix[3 * (size_t)idx[2]];
     double w[3], d2 = 0.0;
-    vb__closest_barycentric(p, a, b, c, w);
+    vb__closest_barycentric_inline(p, a, b, c, w);
     for (int k = 0; k < 3; ++k) {
         double q = w[0] * a[k] + w[1] * b[k] + w[2] * c[k] - p[k];
         d2 += q * q;
     }
     return d2;
+}
+
+static double dist2_to(const double p[3], const double* ix, const uint32_t* idx)
+{
+    return dist2_abc(p, &ix[3 * (size_t)idx[0]], &ix[3 * (size_t)idx[1]], &ix[3 * (size_t)idx[2]]);
 }
 
 /* the signed distance from p to the plane of triangle t, along its shading-side normal */
@@ -214,6 +219,8 @@ static void closest_brick(void* p, size_t bi, int thread)
         const uint32_t t = ctx->bins->tri[bi][i];
         const double* bx = &ctx->box[6 * (size_t)t];
         const uint32_t* idx = &ctx->mesh->indices[3 * (size_t)t];
+        const double *va = &ctx->ix[3 * (size_t)idx[0]], *vb = &ctx->ix[3 * (size_t)idx[1]],
+                     *vc = &ctx->ix[3 * (size_t)idx[2]];
         for (int z = 0; z < VB_BRICK_DIM; ++z) {
             const double dz2 = axis_d2((double)(b->origin[2] + z), bx[2], bx[5]);
             if (!(dz2 < zmax[z]))
@@ -233,7 +240,7 @@ static void closest_brick(void* p, size_t bi, int thread)
                     d2b += dz2;
                     if (d2b < best[s]) { /* else it cannot be closer (nor tie: ties keep the first) */
                         double pt[3] = {b->origin[0] + (s & 7), b->origin[1] + ((s >> 3) & 7), b->origin[2] + (s >> 6)};
-                        double d2 = dist2_to(pt, ctx->ix, idx);
+                        double d2 = dist2_abc(pt, va, vb, vc);
                         if (d2 < best[s]) {
                             best[s] = d2;
                             out[s] = t + 1;
@@ -305,6 +312,8 @@ static void side_brick(void* p, size_t bi, int thread)
             continue;
         const double* bx = &ctx->box[6 * (size_t)t];
         const uint32_t* idx = &ctx->mesh->indices[3 * (size_t)t];
+        const double *va = &ctx->ix[3 * (size_t)idx[0]], *vb = &ctx->ix[3 * (size_t)idx[1]],
+                     *vc = &ctx->ix[3 * (size_t)idx[2]];
         for (int z = 0; z < VB_BRICK_DIM; ++z) {
             const double dz2 = axis_d2((double)(b->origin[2] + z), bx[2], bx[5]);
             if (!(dz2 < zmax[z]))
@@ -327,7 +336,7 @@ static void side_brick(void* p, size_t bi, int thread)
                     d2b += dz2;
                     if (d2b < (mine ? own[s] : other[s])) {
                         double pt[3] = {b->origin[0] + (s & 7), b->origin[1] + ((s >> 3) & 7), b->origin[2] + (s >> 6)};
-                        double d2 = dist2_to(pt, ctx->ix, idx);
+                        double d2 = dist2_abc(pt, va, vb, vc);
                         if (mine) {
                             if (d2 < own[s]) {
                                 own[s] = d2;
