@@ -185,6 +185,14 @@ static void search_rows(const vb_brick* b, uint8_t rows[VB_BRICK_DIM * VB_BRICK_
     }
 }
 
+/* A brick's texel coordinates along each axis, as doubles (origin + i, as each texel's pt). */
+static void brick_coords(const vb_brick* b, double pc[3][VB_BRICK_DIM])
+{
+    for (int c = 0; c < 3; ++c)
+        for (int i = 0; i < VB_BRICK_DIM; ++i)
+            pc[c][i] = b->origin[c] + i;
+}
+
 /* The largest of a slab's row bounds (-1: nothing to search). */
 static double slab_max(const double* rowmax)
 {
@@ -208,6 +216,8 @@ static void closest_brick(void* p, size_t bi, int thread)
     uint8_t rows[VB_BRICK_DIM * VB_BRICK_DIM];
     double best[VB_BRICK_TEXELS], rowmax[VB_BRICK_DIM * VB_BRICK_DIM], zmax[VB_BRICK_DIM];
     search_rows(b, rows);
+    double pc[3][VB_BRICK_DIM]; /* the texels' coordinates (as the per-texel pt of a search) */
+    brick_coords(b, pc);
     for (int s = 0; s < VB_BRICK_TEXELS; ++s)
         best[s] = INFINITY;
     for (int r = 0; r < VB_BRICK_DIM * VB_BRICK_DIM; ++r)
@@ -222,24 +232,24 @@ static void closest_brick(void* p, size_t bi, int thread)
         const double *va = &ctx->ix[3 * (size_t)idx[0]], *vb = &ctx->ix[3 * (size_t)idx[1]],
                      *vc = &ctx->ix[3 * (size_t)idx[2]];
         for (int z = 0; z < VB_BRICK_DIM; ++z) {
-            const double dz2 = axis_d2((double)(b->origin[2] + z), bx[2], bx[5]);
+            const double dz2 = axis_d2(pc[2][z], bx[2], bx[5]);
             if (!(dz2 < zmax[z]))
                 continue;
             int changed = 0;
             for (int y = 0; y < VB_BRICK_DIM; ++y) {
                 const int r = y + VB_BRICK_DIM * z;
-                const double dy2 = axis_d2((double)(b->origin[1] + y), bx[1], bx[4]);
+                const double dy2 = axis_d2(pc[1][y], bx[1], bx[4]);
                 if (!rows[r] || !(dy2 + dz2 < rowmax[r]))
                     continue;
                 double m = -1.0;
                 for (unsigned row = rows[r]; row; row &= row - 1) {
                     const int x = __builtin_ctz(row), s = r * VB_BRICK_DIM + x;
                     double d2b = 0.0; /* box_dist2: ((0 + dx^2) + dy^2) + dz^2 */
-                    d2b += axis_d2((double)(b->origin[0] + x), bx[0], bx[3]);
+                    d2b += axis_d2(pc[0][x], bx[0], bx[3]);
                     d2b += dy2;
                     d2b += dz2;
                     if (d2b < best[s]) { /* else it cannot be closer (nor tie: ties keep the first) */
-                        double pt[3] = {b->origin[0] + (s & 7), b->origin[1] + ((s >> 3) & 7), b->origin[2] + (s >> 6)};
+                        const double pt[3] = {pc[0][x], pc[1][y], pc[2][z]};
                         double d2 = dist2_abc(pt, va, vb, vc);
                         if (d2 < best[s]) {
                             best[s] = d2;
@@ -291,6 +301,8 @@ static void side_brick(void* p, size_t bi, int thread)
     gather_neighbourhood(ctx, b, &nh);
     uint8_t rows[VB_BRICK_DIM * VB_BRICK_DIM];
     search_rows(b, rows);
+    double pc[3][VB_BRICK_DIM]; /* the texels' coordinates (as the per-texel pt of a search) */
+    brick_coords(b, pc);
     double own[VB_BRICK_TEXELS], other[VB_BRICK_TEXELS];
     double rowmax[VB_BRICK_DIM * VB_BRICK_DIM], zmax[VB_BRICK_DIM];
     uint32_t own_t[VB_BRICK_TEXELS];
@@ -315,13 +327,13 @@ static void side_brick(void* p, size_t bi, int thread)
         const double *va = &ctx->ix[3 * (size_t)idx[0]], *vb = &ctx->ix[3 * (size_t)idx[1]],
                      *vc = &ctx->ix[3 * (size_t)idx[2]];
         for (int z = 0; z < VB_BRICK_DIM; ++z) {
-            const double dz2 = axis_d2((double)(b->origin[2] + z), bx[2], bx[5]);
+            const double dz2 = axis_d2(pc[2][z], bx[2], bx[5]);
             if (!(dz2 < zmax[z]))
                 continue;
             int changed = 0;
             for (int y = 0; y < VB_BRICK_DIM; ++y) {
                 const int r = y + VB_BRICK_DIM * z;
-                const double dy2 = axis_d2((double)(b->origin[1] + y), bx[1], bx[4]);
+                const double dy2 = axis_d2(pc[1][y], bx[1], bx[4]);
                 if (!rows[r] || !(dy2 + dz2 < rowmax[r]))
                     continue;
                 double m = -1.0;
@@ -331,11 +343,11 @@ static void side_brick(void* p, size_t bi, int thread)
                     for (int c = 0; c < nc[s]; ++c)
                         mine |= compat[s][c] == tz;
                     double d2b = 0.0; /* box_dist2, as in pass 1 */
-                    d2b += axis_d2((double)(b->origin[0] + x), bx[0], bx[3]);
+                    d2b += axis_d2(pc[0][x], bx[0], bx[3]);
                     d2b += dy2;
                     d2b += dz2;
                     if (d2b < (mine ? own[s] : other[s])) {
-                        double pt[3] = {b->origin[0] + (s & 7), b->origin[1] + ((s >> 3) & 7), b->origin[2] + (s >> 6)};
+                        const double pt[3] = {pc[0][x], pc[1][y], pc[2][z]};
                         double d2 = dist2_abc(pt, va, vb, vc);
                         if (mine) {
                             if (d2 < own[s]) {
