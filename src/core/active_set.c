@@ -111,14 +111,16 @@ static void brick_normals(void* p, size_t bi, int thread)
     uint32_t n = ctx->bins->count[bi];
     if (!n)
         return;
-    double pos[VB_BRICK_TEXELS][3]; /* world positions of the texels, computed once */
+    double pos[VB_BRICK_TEXELS][3]; /* world positions of the active texels, computed once */
     /* the squared world distance to each texel's best surface point so far: scratch of
      * this brick's search (float, as the comparisons below have always rounded it) */
     float dist2[VB_BRICK_TEXELS];
     for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+        dist2[s] = INFINITY;
+        if (!VB_ACTIVE_GET(b, s))
+            continue; /* never visited below: the rows' active bits */
         double tidx[3] = {b->origin[0] + (s & 7), b->origin[1] + ((s >> 3) & 7), b->origin[2] + (s >> 6)};
         vb_affine_apply(ctx->xform, tidx, pos[s]);
-        dist2[s] = INFINITY;
     }
     for (uint32_t ti = 0; ti < n; ++ti) {
         const uint32_t* idx = &ctx->mesh->indices[3 * (size_t)ctx->bins->tri[bi][ti]];
