@@ -39,6 +39,15 @@ static int separated(const double l[3], const double* v[3], const double half[3]
     return lo > r || hi < -r;
 }
 
+/* separated along the axis (l1 on axis i1, l2 on axis i2, 0 on the third; i1 < i2) */
+static int separated2(double l1, double l2, int i1, int i2, const double* v[3], const double half[3])
+{
+    double p0 = l1 * v[0][i1] + l2 * v[0][i2], p1 = l1 * v[1][i1] + l2 * v[1][i2], p2 = l1 * v[2][i1] + l2 * v[2][i2];
+    double lo = min_d(p0, min_d(p1, p2)), hi = max_d(p0, max_d(p1, p2));
+    double r = half[i1] * fabs(l1) + half[i2] * fabs(l2);
+    return lo > r || hi < -r;
+}
+
 int vb_triangle_box_overlap(const double center[3], const double half[3], const double v0[3], const double v1[3],
                             const double v2[3])
 {
@@ -62,15 +71,19 @@ int vb_triangle_box_overlap(const double center[3], const double half[3], const 
     cross3(e[0], e[1], n);
     if (separated(n, v, half))
         return 0;
-    /* the 9 cross products of box axes and triangle edges */
-    for (int k = 0; k < 3; ++k)
-        for (int i = 0; i < 3; ++i) {
-            double axis[3] = {0.0, 0.0, 0.0}, l[3];
-            axis[k] = 1.0;
-            cross3(axis, e[i], l);
-            if ((l[0] != 0.0 || l[1] != 0.0 || l[2] != 0.0) && separated(l, v, half))
-                return 0;
-        }
+    /* the 9 cross products of box axes and triangle edges: axis k x e has a zero k-th
+     * component, so only the other two enter (the products and sums of the full 3-vector
+     * test, less the terms that are zero: the same values but for a zero's sign, which no
+     * comparison sees) */
+    for (int i = 0; i < 3; ++i) {
+        const double* ei = e[i];
+        if ((ei[2] != 0.0 || ei[1] != 0.0) && separated2(-ei[2], ei[1], 1, 2, v, half)) /* x: (0, -e2, e1) */
+            return 0;
+        if ((ei[2] != 0.0 || ei[0] != 0.0) && separated2(ei[2], -ei[0], 0, 2, v, half)) /* y: (e2, 0, -e0) */
+            return 0;
+        if ((ei[1] != 0.0 || ei[0] != 0.0) && separated2(-ei[1], ei[0], 0, 1, v, half)) /* z: (-e1, e0, 0) */
+            return 0;
+    }
     return 1;
 }
 
