@@ -34,6 +34,10 @@ for scene in ("torus32", "torus48"):
         assert s[(scene + "_" + ext, "peak_rss_mb")] > 0, s
         for stage in ("start", "read", "kernel", "pack + write", "whole bake"):
             assert s[(scene + "_" + ext + "_" + stage, "floor_s")] > 0, (scene, ext, stage)
+    # the seam sides are a stage of their own, apart from the kernel (issue 13): a .ktx2's
+    # bake has them, a .vdb's none
+    assert s[(scene + "_ktx2_border sides", "seconds")] > 0, s
+    assert s[(scene + "_vdb_border sides", "seconds")] == 0, s
 # each run's own peak RSS (issue 13): a .ktx2 bake of a 32^3 torus (no OpenVDB in the
 # process) is smaller than the bench process (OpenVDB loaded, table 1 done), whose peak every
 # run reported before (a process spawned from the bench starts with its resident pages as
