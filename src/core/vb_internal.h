@@ -30,6 +30,8 @@ extern "C" /* the OpenVDB reader (io_vdb.cpp) calls it too */
 
 /* Ensures every brick has normal arrays (zeroed); returns 0 on out of memory. */
 int vb__volume_alloc_normals(vb_volume* vol);
+/* Frees every brick's normals (the active bits stay): after the last stage that reads them. */
+void vb__volume_free_normals(vb_volume* vol);
 
 /* Triangles binned to bricks, each list in mesh order (src/core/tri_bins.c). init and add
  * return 0 on out of memory; free is safe after a failed init. */

@@ -439,3 +439,9 @@ int vb__volume_alloc_normals(vb_volume* vol)
     }
     return 1;
 }
+
+void vb__volume_free_normals(vb_volume* vol)
+{
+    for (size_t bi = 0; bi < vol->brick_count; ++bi)
+        free_normals(vol->bricks[bi]);
+}

@@ -887,6 +887,14 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
         if (r != VB_OK)
             goto done;
     }
+    /* peak memory (issue 13): the texels' normals (12 bytes a brick slot) and the mesh are
+     * dead once every bake stage above has run: only a .vdb's bitangent reads the normals
+     * after the kernel.  Freed before the write, which then has room for its own buffers
+     * (the .vdb's trees) under the same peak */
+    if (!(kind == OUT_VDB && job->bitangent))
+        vb__volume_free_normals(vol);
+    vb_mesh_free(mesh);
+    mesh = NULL;
     double t_bake = vb__now_seconds();
     rep->seconds_bake = t_bake - t;
     t = t_bake;

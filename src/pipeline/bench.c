@@ -292,6 +292,34 @@ typedef struct scene_row {
     double rss_mb, rss_start_mb, rss_bound_mb;
 } scene_row;
 
+/* The pack as the bake does it for .ktx2 and .raw (write_output): the box slab by slab into
+ * one slab buffer (vb__slab_reader, the writers' own), never the dense box whole.  Table 2
+ * packed the whole box before (vb_texture_pack, only a flipbook's path): a fresh 562 MB
+ * buffer at sphere512 whose first touch of each page cost more than the packing (1.05 s
+ * against 0.02 s at 256, a time growth of 6.3 per 2x resolution). */
+static vb_result pack_slabs(const vb_volume* vol, const float* tangents, const vb_volume_stats* vs, int threads,
+                            vb_error* err)
+{
+    vb_texture plan;
+    vb_texture_slabs* slabs = NULL;
+    vb_result r = vb_texture_plan(vol, VB_FORMAT_RGBA8, vs->index_min, vs->index_max, 0, &plan, err);
+    if (r == VB_OK)
+        r = vb_texture_slabs_create(vol, tangents, &plan, threads, &slabs, err);
+    vb_slab_reader sr;
+    if (r == VB_OK && !vb__slab_reader_init(&sr, &plan, slabs))
+        r = vb_error_set(err, VB_E_NOMEM, "bench: out of memory for a slab");
+    if (r == VB_OK) {
+        volatile uint8_t sink = 0; /* keep the packing observable */
+        size_t n;
+        for (const uint8_t* p; (p = vb__slab_reader_next(&sr, &n)) != NULL;)
+            sink ^= p[n / 2];
+        (void)sink;
+        vb_free(sr.buf);
+    }
+    vb_texture_slabs_free(slabs);
+    return r;
+}
+
 static vb_result run_scene(bench* b, vb_synth_shape shape, int res, scene_row* row, vb_error* err)
 {
     vb_synth_options so;
@@ -329,11 +357,9 @@ static vb_result run_scene(bench* b, vb_synth_shape shape, int res, scene_row* r
         tb[k] = vb__now_seconds() - t;
         vb_volume_compute_stats(vol, &vs);
         t = vb__now_seconds();
-        vb_texture* tex = NULL;
         if (r == VB_OK)
-            r = vb_texture_pack(vol, out, VB_FORMAT_RGBA8, vs.index_min, vs.index_max, 0, b->threads, &tex, err);
+            r = pack_slabs(vol, out, &vs, b->threads, err);
         tp[k] = vb__now_seconds() - t;
-        vb_texture_free(tex);
     }
     if (r == VB_OK) {
         row->t_active = median(ta, b->repeats);
@@ -1156,6 +1182,25 @@ static vb_result stage_bake(bench* b, const char* mesh, const char* grid, const 
     return VB_OK;
 }
 
+/* The process baseline of a bake's peak RSS (issue 13: the floor is the grid's memory, not
+ * the code pages of the libraries): the peak of the same bake (same mesh, same output kind,
+ * so the same modules loaded and the same code touched: OpenVDB in the read helper, and in
+ * the bake itself for a .vdb) of a 16^3 grid of the same scene, its own process
+ * (run_peak_rss).  -1 when it cannot be measured. */
+static double baseline_rss_mb(bench* b, const char* mesh, const char* grid, const char* out, const char* json)
+{
+    char exe[4096], bake[] = "bake", o[] = "-o", force[] = "--force", js[] = "--json=mini", q[] = "-q", jf[] = "-j",
+                    threads[16], mesh_arg[4096], grid_arg[4096], out_arg[4096];
+    snprintf(exe, sizeof(exe), "%s", b->opt->self_exe);
+    snprintf(threads, sizeof(threads), "%d", b->threads);
+    join3(mesh_arg, sizeof(mesh_arg), mesh, "", "");
+    join3(grid_arg, sizeof(grid_arg), grid, "", "");
+    join3(out_arg, sizeof(out_arg), out, "", "");
+    char* argv[] = {exe, bake, mesh_arg, grid_arg, o, out_arg, force, js, q, jf, threads, NULL};
+    long rss = -1;
+    return run_peak_rss(argv, json, &rss) == 0 && rss >= 0 ? (double)rss / 1024.0 : -1.0;
+}
+
 __attribute__((noinline)) /* as join3 */
 static void
 stage_row(bench* b, const char* scene, const char* out, const char* stage, double t, double floor_s,
@@ -1232,7 +1277,7 @@ static vb_result table_stages(bench* b, vb_error* err)
     mkdir(dir, 0777);
     const int repeats = b->repeats < 3 ? b->repeats : 3;
     struct {
-        char name[64], mesh[2400], grid[2400];
+        char name[64], mesh[2400], grid[2400], base_grid[2400]; /* base_grid: 16^3, baseline_rss_mb */
     } scenes[3];
     int count = 0;
     const int res[2] = {b->opt->quick ? 32 : 128, b->opt->quick ? 48 : 256};
@@ -1250,6 +1295,12 @@ static vb_result table_stages(bench* b, vb_error* err)
             return r;
         join3(scenes[count].mesh, sizeof(scenes[count].mesh), prefix, ".gltf", "");
         join3(scenes[count].grid, sizeof(scenes[count].grid), prefix, ".vdb", "");
+        /* the same mesh (synth's does not depend on the resolution) on a 16^3 grid */
+        so.resolution = 16;
+        join3(prefix + strlen(prefix), sizeof(prefix) - strlen(prefix), "_base16", "", "");
+        if ((r = vb_synth_run(&so, prefix, NULL, err)) != VB_OK)
+            return r;
+        join3(scenes[count].base_grid, sizeof(scenes[count].base_grid), prefix, ".vdb", "");
         ++count;
     }
     struct stat st;
@@ -1269,6 +1320,11 @@ static vb_result table_stages(bench* b, vb_error* err)
         char* av[] = {exe, enc, mesh_arg, o, grid_arg, rf, rv, q, NULL};
         if (run_process(av) != 0)
             return vb_error_set(err, VB_E_INTERNAL, "bench: volbake encode %s failed", b->opt->asset);
+        join3(scenes[count].base_grid, sizeof(scenes[count].base_grid), dir, "/asset_grid_base16.vdb", "");
+        join3(grid_arg, sizeof(grid_arg), scenes[count].base_grid, "", "");
+        snprintf(rv, sizeof(rv), "16");
+        if (run_process(av) != 0)
+            return vb_error_set(err, VB_E_INTERNAL, "bench: volbake encode %s at 16 failed", b->opt->asset);
         ++count;
     } else if (b->opt->asset) {
         asset_note = " (the real asset is missing: skipped; --asset MESH)";
@@ -1355,12 +1411,38 @@ static vb_result table_stages(bench* b, vb_error* err)
                 vb_sb_printf(&b->md,
                              "| %s | %s | peak RSS | %.1f MB | %.1f MB | grid + output bytes | %.2fx | <= 1.5x %s |\n",
                              nm, ext, sr.rss_mb, bound_mb, rss_ratio, ok ? "PASS" : "MISS");
+            /* the growth over the process baseline (baseline_rss_mb) against the same bound */
+            char base_out[2400];
+            join3(base_out, sizeof(base_out), floor_vdb, ".base16.", ext);
+            const double base_mb = baseline_rss_mb(b, scenes[i].mesh, scenes[i].base_grid, base_out, json);
+            const int have = sr.rss_mb >= 0 && base_mb >= 0;
+            const double growth_mb = have ? sr.rss_mb - base_mb : -1.0;
+            const double growth_ratio = bound_mb > 0 && have ? growth_mb / bound_mb : 0;
+            const int gok = have && growth_ratio <= 1.5;
+            gok ? b->pass++ : b->miss++;
+            if (!have)
+                vb_sb_printf(&b->md,
+                             "| %s | %s | peak RSS over baseline | n/a | %.1f MB | grid + output bytes | | <= 1.5x MISS |\n",
+                             nm, ext, bound_mb);
+            else
+                vb_sb_printf(&b->md,
+                             "| %s | %s | peak RSS over baseline | %.1f MB (%.1f - %.1f MB of a 16^3 bake) | %.1f MB | "
+                             "grid + output bytes | %.2fx | <= 1.5x %s |\n",
+                             nm, ext, growth_mb, sr.rss_mb, base_mb, bound_mb, growth_ratio, gok ? "PASS" : "MISS");
             char name[160];
             join3(name, sizeof(name), nm, "_", ext);
             csv_row(b, "stages", name, "peak_rss_mb", sr.rss_mb);
             csv_row(b, "stages", name, "rss_bound_mb", bound_mb);
+            csv_row(b, "stages", name, "rss_baseline_mb", base_mb);
+            csv_row(b, "stages", name, "rss_growth_mb", growth_mb);
         }
     }
+    vb_sb_printf(&b->md,
+                 "\nPeak RSS: the bake's whole process tree (wait4: the bake and its .vdb read helper, the "
+                 "larger of the two; the helper loads OpenVDB for every bake), against grid bytes in memory "
+                 "(12 per present texel) + output bytes; over baseline: less the peak of the same bake "
+                 "(same mesh, same output kind, the same modules loaded) of a 16^3 grid, the code and "
+                 "data pages of the libraries, which no grid needs.\n");
     vb_sb_printf(&b->md, "\n");
     return VB_OK;
 }
