@@ -7,9 +7,27 @@
  * empty texel (not necessarily zero bytes: see rgb10a2 in pack.c), then every brick
  * packs its own texels inside the box.  Work and reads follow the bricks; only the
  * output itself is box-sized, which is what --max-texels bounds. */
+#define _DEFAULT_SOURCE /* madvise */
 #include "vb_internal.h"
 
+#include <stdint.h>
 #include <string.h>
+#ifdef __linux__
+#include <sys/mman.h>
+#endif
+
+void vb__advise_huge(void* p, size_t bytes)
+{
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    const uintptr_t huge = (uintptr_t)2 << 20;
+    const uintptr_t lo = ((uintptr_t)p + huge - 1) & ~(huge - 1);
+    const uintptr_t hi = ((uintptr_t)p + bytes) & ~(huge - 1);
+    if (p && hi > lo)
+        (void)madvise((void*)lo, hi - lo, MADV_HUGEPAGE); /* an advice: at worst 4 KB pages */
+#else
+    (void)p, (void)bytes;
+#endif
+}
 
 typedef struct pack_ctx {
     const vb_volume* vol;
@@ -233,6 +251,7 @@ vb_result vb_texture_pack(const vb_volume* vol, const float* tangents, vb_format
     if (tex) {
         *tex = plan;
         tex->data = (uint8_t*)vb_malloc(tex->data_bytes);
+        vb__advise_huge(tex->data, tex->data_bytes); /* the box is written once: its faults */
     }
     if (!tex || !tex->data) {
         vb_texture_slabs_free(s);

@@ -32,6 +32,10 @@ extern "C" /* the OpenVDB reader (io_vdb.cpp) calls it too */
 int vb__volume_alloc_normals(vb_volume* vol);
 /* Frees every brick's normals (the active bits stay): after the last stage that reads them. */
 void vb__volume_free_normals(vb_volume* vol);
+/* Advises 2 MB pages for the whole 2 MB pages inside [p, p + bytes) (src/core/texture.c; Linux,
+ * else nothing): a big buffer written once is a page fault a 4 KB page otherwise (issue 13:
+ * ~30-50 us each on this VM, 5.5 s for a fresh 562 MB box against 0.18 s in 2 MB pages). */
+void vb__advise_huge(void* p, size_t bytes);
 
 /* Triangles binned to bricks, each list in mesh order (src/core/tri_bins.c). init and add
  * return 0 on out of memory; free is safe after a failed init. */

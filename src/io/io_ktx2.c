@@ -18,6 +18,7 @@
 #define _DEFAULT_SOURCE /* madvise, MAP_ANONYMOUS, MAP_NORESERVE */
 #include "../vb.h"
 #include "io_internal.h"
+#include "../core/vb_internal.h" /* vb__advise_huge */
 
 #include <errno.h>
 #include <math.h>
@@ -366,6 +367,7 @@ static vb_result write_level(FILE* f, vb_slab_reader* s, int zstd_level, uint64_
         if (m == MAP_FAILED)
             return vb_error_set(err, VB_E_NOMEM, "%s: out of address space for %zu bytes", path, total);
         base = mapped = (uint8_t*)m;
+        vb__advise_huge(mapped, total); /* each page of the level is touched once: its faults */
     }
     ZSTD_CCtx* cctx = ZSTD_createCCtx();
     const size_t out_cap = ZSTD_CStreamOutSize();

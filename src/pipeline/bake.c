@@ -847,6 +847,7 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
     /* ---- tangents */
     vb__job_progress(&job->hooks, "bake", 0.0);
     tangents = (float*)vb_malloc(vb_tangents_size(vol) * sizeof(float));
+    vb__advise_huge(tangents, vb_tangents_size(vol) * sizeof(float)); /* written once by the kernel */
     if (!tangents) {
         r = vb_error_set(err, VB_E_NOMEM, "%s: out of memory for %zu tangents", job->grid_path,
                          vb_tangents_size(vol) / 4);

@@ -23,6 +23,9 @@
 
 #include <math.h>
 #include <stdlib.h>
+#ifdef __GLIBC__
+#include <malloc.h> /* malloc_trim */
+#endif
 #include <string.h>
 #include <fcntl.h>
 #include <spawn.h>
@@ -50,6 +53,9 @@ static double median(double* v, int n)
  * after it (VmHWM).  -1 when /proc cannot do it. */
 static int rss_reset(void)
 {
+#ifdef __GLIBC__
+    malloc_trim(0); /* the pages an earlier scene freed: else the start counts them (sphere32 after torus512) */
+#endif
     FILE* f = fopen("/proc/self/clear_refs", "w");
     if (!f)
         return 0;
