@@ -32,6 +32,9 @@ s = {(r["case"], r["metric"]): float(r["value"]) for r in rows if r["table"] == 
 for scene in ("torus32", "torus48"):
     for ext in ("ktx2", "vdb"):
         assert s[(scene + "_" + ext, "peak_rss_mb")] > 0, s
+        # and its process baseline (the same bake of a 16^3 grid), with the growth over it
+        assert 0 < s[(scene + "_" + ext, "rss_baseline_mb")] <= s[(scene + "_" + ext, "peak_rss_mb")] + 2, s
+        assert s[(scene + "_" + ext, "rss_growth_mb")] > -2, s
         for stage in ("start", "read", "kernel", "pack + write", "whole bake"):
             assert s[(scene + "_" + ext + "_" + stage, "floor_s")] > 0, (scene, ext, stage)
 # each run's own peak RSS (issue 13): a .ktx2 bake of a 32^3 torus (no OpenVDB in the
@@ -47,4 +50,5 @@ for name in ("torus32", "torus64", "sphere32", "sphere64"):
     assert sc[(name, "peak_rss_mb")] >= sc[(name, "rss_start_mb")] > 0, sc
 PY
 grep -q "no real asset: --asset MESH adds one" out/bench.md
+grep -q '^| torus48 | ktx2 | peak RSS over baseline | .* MB of a 16^3 bake) | ' out/bench.md
 [ -s out/error.dat ]

@@ -1,0 +1,43 @@
+# Peak memory of a bake over its own baseline (issue 13).  The baseline is the same bake
+# (same mesh, same output kind, so the same modules loaded and the same code touched) of a
+# 16^3 grid: what remains is what the grid costs.  A .vdb bake holds at its write the
+# bricks, the tangents (16 B a brick slot) and the output's trees (tangent + handedness,
+# 16 B a voxel of each leaf written), but no longer the texels' normals (12 B a brick slot,
+# dead after the bake stage unless --bitangent) nor the mesh: the growth stays under those
+# bytes plus half the normals' (before, the normals were held through the write: 32.4 MB
+# against a bound of 28 MB on this 128^3 torus; after, 25.5 MB).  Each peak is the smaller
+# of two runs, each its own process tree (the .vdb read helper included).  RSS does not
+# follow the machine's load; an ASan build keeps freed blocks in its quarantine: skipped.
+set -e
+if ldd "$VOLBAKE" 2>/dev/null | grep -q libasan; then echo "ASan build: peak RSS not measured"; exit 0; fi
+$VB synth torus --resolution 128 -q -o t
+$VB synth torus --resolution 16 -q -o b
+cmp t.bin b.bin # the same mesh
+$VB info t.vdb --json > info.json
+$PY - "$VB" <<'PY'
+import json, subprocess, sys
+vb = sys.argv[1].split()
+def peak(*args):
+    # a fresh process per run: ru_maxrss of the children is a running maximum
+    runs = []
+    for _ in range(2):
+        out = subprocess.run([sys.executable, "-c",
+            "import resource, subprocess, sys\n"
+            "subprocess.run(sys.argv[1:], check=True)\n"
+            "print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)\n"] + vb + list(args),
+            check=True, capture_output=True, text=True).stdout
+        runs.append(int(out.split()[-1]) / 1024.0)
+    return min(runs)
+grids = json.load(open("info.json"))["vdb"]["grids"]
+leaves = [g["leaf_count"] for g in grids if g["name"] == "uv"][0]
+MB = 1024.0 * 1024.0
+brick = 12 + 512 * (4 + 4 + 4) + 64 + 8  # vb_brick: origin, u, v, zone, active bits, normal pointer
+held = leaves * (brick + 512 * 16 + 512 * 16) / MB  # bricks, tangents, the .vdb's leaves
+normals = leaves * 512 * 12 / MB
+base = peak("bake", "b.gltf", "b.vdb", "-o", "b.out.vdb", "-q", "-j", "2", "--force")
+full = peak("bake", "t.gltf", "t.vdb", "-o", "t.out.vdb", "-q", "-j", "2", "--force")
+bound = held + 0.5 * normals
+print("peak %.1f MB, baseline %.1f MB: growth %.1f MB, bound %.1f MB (held %.1f + half the normals %.1f)"
+      % (full, base, full - base, bound, held, normals / 2))
+assert full - base <= bound, (full, base, bound)
+PY
