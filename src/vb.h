@@ -375,6 +375,13 @@ typedef enum vb_uv_origin {
     VB_UV_BOTTOM_LEFT,
 } vb_uv_origin;
 
+/* --border-tangents (src/core/border_tangents.c): what a texel next to a zone cut stores */
+typedef enum vb_border_tangents {
+    VB_BORDER_TANGENTS_AUTO = 0, /* mesh with a mesh that has TEXCOORD and --seam-order lsq, else grid */
+    VB_BORDER_TANGENTS_MESH,     /* the tangent of the nearest triangle of its own chart */
+    VB_BORDER_TANGENTS_GRID,     /* the differences of SPEC §4 alone */
+} vb_border_tangents;
+
 /* --seam-order lsq: second-order stencils, a least-squares quadratic fit where an axis
  * has none, and the degenerate fill extended across the whole zone (SPEC §4) */
 #define VB_SEAM_LSQ 3
@@ -382,6 +389,7 @@ typedef enum vb_uv_origin {
 typedef struct vb_bake_options {
     int seam_order;              /* 1, 2 or VB_SEAM_LSQ; 0 == VB_SEAM_LSQ */
     vb_fill_mode fill;           /* default VB_FILL_NEIGHBORS */
+    vb_border_tangents border_tangents; /* default VB_BORDER_TANGENTS_AUTO (used by the pipeline) */
     vb_tangent_def tangent;      /* default VB_TANGENT_DPDU */
     vb_ortho_mode orthogonalize; /* default VB_ORTHO_AUTO */
     vb_uv_origin uv_origin;      /* default VB_UV_TOP_LEFT */
@@ -408,6 +416,14 @@ size_t vb_tangents_size(const vb_volume* vol);
  * Never writes NaN/Inf; the result does not depend on opt->threads. */
 vb_result vb_tangents_bake(const vb_volume* vol, const vb_bake_options* opt, float* out, vb_bake_stats* stats,
                            vb_error* err);
+
+/* --border-tangents mesh (src/core/border_tangents.c): after vb_tangents_bake, each active
+ * texel whose stencil lacks a central difference on some axis takes the exact tangent of the
+ * nearest triangle (within 2 texels) whose uv map holds the texel's uv (mesh->texcoords, in
+ * opt's definition and uv origin), orthogonal to its shading normal, w = +-1.  *replaced
+ * counts them.  Does nothing without mesh->texcoords.  The same result for any threads. */
+vb_result vb_border_tangents_bake(vb_volume* vol, const vb_mesh* mesh, const vb_bake_options* opt, int all_primitives,
+                                  float* tangents, uint64_t* replaced, vb_error* err);
 
 /* ------------------------------------------------------------------ packing */
 
@@ -586,7 +602,8 @@ vb_result vb_vdb_mesh_band(const vb_mesh* mesh, const uint8_t* use, const vb_aff
 /* ---- meshes (src/io/io_gltf.cpp, src/io/io_obj.cpp) */
 
 typedef struct vb_mesh_read_options {
-    int want_texcoords; /* read TEXCOORD (texcoord_set per primitive) */
+    int want_texcoords; /* read TEXCOORD (texcoord_set per primitive); 2: only if every selected
+                         * primitive has it (else mesh->texcoords is NULL, no error) */
     int want_tangents;  /* read TANGENT (error if a selected primitive lacks it) */
     int uv_set;         /* with uv_set_given: TEXCOORD_n for every primitive */
     int uv_set_given;   /* 0: each primitive uses the set its normal texture uses (default 0) */

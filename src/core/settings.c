@@ -19,6 +19,8 @@ static const vb_setting_name g_tangent[] = {{"dpdu", VB_TANGENT_DPDU}, {"gradu",
 static const vb_setting_name g_seam[] = {{"1", 1}, {"2", 2}, {"lsq", VB_SEAM_LSQ}, {"lsq", 0}};
 static const vb_setting_name g_fill[] = {
     {"neighbors", VB_FILL_NEIGHBORS}, {"none", VB_FILL_NONE}, {"neighbours", VB_FILL_NEIGHBORS}};
+static const vb_setting_name g_border[] = {
+    {"auto", VB_BORDER_TANGENTS_AUTO}, {"mesh", VB_BORDER_TANGENTS_MESH}, {"grid", VB_BORDER_TANGENTS_GRID}};
 static const vb_setting_name g_ortho[] = {{"auto", VB_ORTHO_AUTO}, {"on", VB_ORTHO_ON}, {"off", VB_ORTHO_OFF}};
 static const vb_setting_name g_origin[] = {{"top-left", VB_UV_TOP_LEFT}, {"bottom-left", VB_UV_BOTTOM_LEFT}};
 static const vb_setting_name g_ref[] = {{"tangents", VB_EVAL_REF_TANGENTS}, {"uv", VB_EVAL_REF_UV}};
@@ -78,6 +80,17 @@ static const vb_setting g_settings[VB_SET_COUNT] = {
                      .hash_key = "fill",
                      .in = VB_IN_ALL,
                      .in_text = 1},
+    [VB_SET_BORDER_TANGENTS] = {.id = VB_SET_BORDER_TANGENTS,
+                                .option = "border-tangents",
+                                .kind = VB_SETTING_ENUM,
+                                .names = NAMES(g_border),
+                                .def = I(VB_BORDER_TANGENTS_AUTO),
+                                .meta_key = "volbake.borderTangents",
+                                .json_key = "border_tangents",
+                                .hash_key = "border",
+                                .in = VB_IN_ALL,
+                                .in_text = 1,
+                                .omit_default = 1},
     [VB_SET_ORTHOGONALIZE] = {.id = VB_SET_ORTHOGONALIZE,
                               .option = "orthogonalize",
                               .kind = VB_SETTING_ENUM,
@@ -330,6 +343,10 @@ static const vb_setting_use g_bake[] = {
         "                          extrapolated from its neighbours; default)\n"),
     USE(VB_SET_FILL, vb_bake_job, bake.fill, VB_FIELD_INT,
         "      --fill MODE         missing components: neighbors (default) or none\n"),
+    USE(VB_SET_BORDER_TANGENTS, vb_bake_job, bake.border_tangents, VB_FIELD_INT,
+        "      --border-tangents M texels next to a zone cut: mesh (the tangent of their own chart's\n"
+        "                          nearest triangle, from its TEXCOORD) or grid (the differences);\n"
+        "                          default: mesh with a mesh that has TEXCOORD and --seam-order lsq\n"),
     USE(VB_SET_TANGENT, vb_bake_job, bake.tangent, VB_FIELD_INT,
         "      --tangent DEF       dpdu (default, MikkTSpace-compatible) or gradu\n"),
     USE(VB_SET_ORTHOGONALIZE, vb_bake_job, bake.orthogonalize, VB_FIELD_INT,
@@ -740,7 +757,7 @@ void vb_bake_options_text(const vb_bake_job* job, unsigned in, char* buf, size_t
         vb_setting_value v = bake_value(job, u);
         char value[32];
         vb_setting_format(s, v, value, sizeof(value));
-        if (s->kind == VB_SETTING_GRID && v.i == 0) /* not given: the default grid */
+        if ((s->kind == VB_SETTING_GRID || s->omit_default) && v.i == s->def.i) /* not given: the default */
             continue;
         if (s->kind == VB_SETTING_FLAG) {
             if (v.i)
@@ -761,6 +778,8 @@ void vb_bake_hash_fields(const vb_bake_job* job, unsigned container, char* buf, 
         if (!u || !s->hash_key)
             continue;
         int64_t v = s->in & container ? bake_value(job, u).i : 0;
+        if (s->omit_default && v == s->def.i)
+            continue;
         if (s->hash_negated)
             v = !v;
         n += (size_t)snprintf(buf + n, buf_size - n, " %s=%lld", s->hash_key, (long long)v);
@@ -773,7 +792,8 @@ size_t vb_bake_metadata(const vb_bake_job* job, unsigned container, vb_kv* kv, c
     for (int id = 0; id < VB_SET_COUNT; ++id) {
         const vb_setting* s = &g_settings[id];
         const vb_setting_use* u = bake_use((vb_setting_id)id);
-        if (!u || !s->meta_key || !(s->in & container) || (s->kind == VB_SETTING_GRID && !bake_value(job, u).i))
+        if (!u || !s->meta_key || !(s->in & container) || (s->kind == VB_SETTING_GRID && !bake_value(job, u).i) ||
+            (s->omit_default && bake_value(job, u).i == s->def.i))
             continue;
         vb_setting_format(s, bake_value(job, u), values[n], 32);
         kv[n].key = s->meta_key;

@@ -18,6 +18,7 @@ typedef enum vb_setting_id {
     VB_SET_TANGENT,
     VB_SET_SEAM_ORDER,
     VB_SET_FILL,
+    VB_SET_BORDER_TANGENTS,
     VB_SET_ORTHOGONALIZE,
     VB_SET_UV_ORIGIN,
     VB_SET_PAD,
@@ -108,6 +109,8 @@ typedef struct vb_setting {
     unsigned in;          /* VB_IN_* containers it applies to (bake settings) */
     int in_text;          /* 1: part of the options text (volbake.options) */
     int hash_negated;     /* the hash field holds !value (mesh=1 unless --no-mesh) */
+    int omit_default;     /* 1: left out of the text, metadata and hash at its default (a
+                           * setting added later: the bytes of every earlier bake stay) */
 } vb_setting;
 
 /* Where a command keeps a setting (a field of its job struct) and its --help lines. */

@@ -63,6 +63,7 @@ struct Reader {
     vb_error* err;
     tinygltf::Model model;
     uint64_t input_bytes = 0; /* the file's and its buffers' bytes (bounds what zeros may fill) */
+    bool uv_missing = false;  /* want_texcoords 2: a selected primitive has none (no texcoords) */
 
     /* pre-pass: buffer URI as tinygltf decodes it -> the file it names (RFC 3986 decoding)
      * and the reads still allowed (each buffer reads its file once; anything else, such as
@@ -1029,7 +1030,9 @@ vb_result add_instance(Reader* r, Builder* b, int node_index, const Frame& f)
         int uv_acc = -1, tan_acc = -1;
         if (r->opt.want_texcoords) {
             uv_acc = attribute(p, "TEXCOORD_" + std::to_string(prim.texcoord_set));
-            if (uv_acc < 0 && selected)
+            if (uv_acc < 0 && selected && r->opt.want_texcoords == 2)
+                r->uv_missing = true;
+            else if (uv_acc < 0 && selected)
                 return r->fail(VB_E_INPUT, "%s has no TEXCOORD_%d", where.c_str(), prim.texcoord_set);
         }
         if (r->opt.want_tangents) {
@@ -1159,13 +1162,14 @@ vb_result build_mesh(Reader* r, vb_mesh** out)
 
     vb_mesh* mesh = nullptr;
     const size_t nv = b.positions.size() / 3;
-    rc = vb_mesh_create(nv, b.indices.size() / 3, b.prims.size(), r->opt.want_texcoords, r->opt.want_tangents, &mesh,
-                        r->err);
+    rc = vb_mesh_create(nv, b.indices.size() / 3, b.prims.size(), r->opt.want_texcoords && !r->uv_missing,
+                        r->opt.want_tangents, &mesh, r->err);
     if (rc != VB_OK)
         return rc;
     std::copy(b.positions.begin(), b.positions.end(), mesh->positions);
     std::copy(b.normals.begin(), b.normals.end(), mesh->normals);
-    std::copy(b.texcoords.begin(), b.texcoords.end(), mesh->texcoords);
+    if (mesh->texcoords)
+        std::copy(b.texcoords.begin(), b.texcoords.end(), mesh->texcoords);
     std::copy(b.tangents.begin(), b.tangents.end(), mesh->tangents);
     std::copy(b.indices.begin(), b.indices.end(), mesh->indices);
     std::copy(b.prims.begin(), b.prims.end(), mesh->primitives);

@@ -196,6 +196,7 @@ vb_result read_obj(const char* data, size_t size, const char* name, const char* 
     std::vector<Corner> verts; /* unique (v, vt, vn) in first-seen order */
     std::vector<uint32_t> indices;
     std::vector<vb_primitive> prims;
+    bool uv_missing = false; /* want_texcoords 2: a face without vt (then no texcoords) */
 
     for (size_t s = 0; s < shapes.size(); ++s) {
         const tinyobj::shape_t& sh = shapes[s];
@@ -229,7 +230,9 @@ vb_result read_obj(const char* data, size_t size, const char* name, const char* 
                     ix.normal_index < -1 || ix.normal_index >= nn)
                     return vb_error_set(err, VB_E_INPUT,
                                         "%s: shape %zu face %zu refers to a v/vt/vn that does not exist", name, s, f);
-                if (opt.want_texcoords && ix.texcoord_index < 0)
+                if (opt.want_texcoords == 2 && ix.texcoord_index < 0)
+                    uv_missing = true;
+                else if (opt.want_texcoords && ix.texcoord_index < 0)
                     return vb_error_set(err, VB_E_INPUT, "%s: shape %zu face %zu has no texture coordinates (vt)", name,
                                         s, f);
                 const Corner c = {ix.vertex_index, ix.texcoord_index, ix.normal_index};
@@ -256,7 +259,8 @@ vb_result read_obj(const char* data, size_t size, const char* name, const char* 
     }
 
     vb_mesh* mesh = nullptr;
-    vb_result rc = vb_mesh_create(verts.size(), indices.size() / 3, prims.size(), opt.want_texcoords, 0, &mesh, err);
+    vb_result rc =
+        vb_mesh_create(verts.size(), indices.size() / 3, prims.size(), opt.want_texcoords && !uv_missing, 0, &mesh, err);
     if (rc != VB_OK)
         return rc;
     bool missing_normals = false;

@@ -667,6 +667,15 @@ static vb_result write_output(const vb_bake_job* job, out_kind kind, const vb_fl
     return r;
 }
 
+/* --border-tangents: mesh (given), or auto with a mesh and --seam-order lsq (the seed's and the
+ * stencil-only orders keep the differences alone) */
+static int use_border_tangents(const vb_bake_job* job)
+{
+    int lsq = job->bake.seam_order == 0 || job->bake.seam_order == VB_SEAM_LSQ;
+    return job->mesh_path && (job->bake.border_tangents == VB_BORDER_TANGENTS_MESH ||
+                              (job->bake.border_tangents == VB_BORDER_TANGENTS_AUTO && lsq));
+}
+
 vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err)
 {
     memset(rep, 0, sizeof(*rep));
@@ -734,6 +743,9 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
         memset(&mopt, 0, sizeof(mopt));
         mopt.all_primitives = job->active.all_primitives;
         mopt.for_bake = 1;
+        /* the border tangents need the uvs: read when every selected primitive has them */
+        if (use_border_tangents(job))
+            mopt.want_texcoords = job->bake.border_tangents == VB_BORDER_TANGENTS_MESH ? 1 : 2;
         mopt.on_file = on_mesh_file;
         mopt.on_file_user = &in;
         vb_mesh_info info;
@@ -860,6 +872,12 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
                      "%s: %llu texels have no defined tangent (zero uv gradient, no usable neighbour) and "
                      "are written as (0,0,0,0)",
                      job->grid_path, (unsigned long long)rep->bake.unresolved);
+    if (mesh && use_border_tangents(job)) { /* src/core/border_tangents.c */
+        uint64_t replaced = 0;
+        r = vb_border_tangents_bake(vol, mesh, &job->bake, job->active.all_primitives, tangents, &replaced, err);
+        if (r != VB_OK)
+            goto done;
+    }
     const vb_format packing = kind == OUT_FLIPBOOK ? plan.packing : job->format;
     if (mesh && kind != OUT_VDB &&
         (packing == VB_FORMAT_RGBA8 || packing == VB_FORMAT_RGBA16F || packing == VB_FORMAT_RGBA32F) &&

@@ -1,0 +1,307 @@
+/* This file is part of volbake; see vb.h for version/license details */
+/* Mesh-assisted border tangents (issue 14; --border-tangents, SPEC §4).
+ *
+ * Why: in a zone's interior the zone-aware central differences of SPEC §4 are second-order
+ * accurate, but a texel next to a zone cut has an incomplete stencil: a one-sided difference,
+ * the lsq extrapolation from its zone's other texels, or the fill.  Where a chart is one or two
+ * texels thin (production UV atlases are full of such charts), its zone has too few texels of
+ * its own for any difference, and what the texel stores is off by tens of degrees (measured:
+ * DamagedHelmet at 256, about 1.0 deg of the 2.6 deg near-seam mean came from samples where no
+ * corner texel held a tangent within 10 deg of the truth).  A better fetch cannot repair that;
+ * the texel's value must change.
+ *
+ * What: with a mesh whose TEXCOORD is the grid's uv map (what `volbake encode` writes: a
+ * texel's zone and uv are those of its closest triangle, SPEC §3.1), such a texel stores the
+ * tangent of its own chart's surface: the exact tangent (SPEC §4's definition, dpdu or gradu,
+ * the one `eval --ref uv` measures against) of the nearest triangle whose uv map holds the
+ * texel's own uv.  That is right by construction, however thin the chart: a flat sheet with a
+ * linear uv field gets its exact tangent.  "Holds the texel's uv": the triangle's affine uv map
+ * at the texel's projection onto its plane differs from the grid's uv by at most UV_TOL texels
+ * of surface (the uv difference mapped back through the triangle's dP/du, dP/dv); so a grid
+ * whose uvs are not the mesh's TEXCOORD, a triangle of another chart (a uv jump) or a
+ * mirrored neighbour whose map extrapolates elsewhere is never used.  Then, as in tangent.c:
+ * orthogonal to the texel's shading normal, unit, w = sign(dot(cross(n, t), B)).  A texel
+ * without such a triangle, or with a degenerate one, keeps the value of the differences.
+ * Interior texels (central differences on every axis) are not touched: the differences are
+ * the method there.  Each texel reads only the grid and the mesh and writes only itself:
+ * the same bytes for any thread count. */
+#include "vb_internal.h"
+#include "tangent_math.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define REACH 2.0  /* texels: the triangles considered (as the shading normals, active_set.c) */
+#define UV_TOL 0.5 /* texels of surface: the triangle's uv map holds the texel's uv */
+
+typedef struct bt_tri {
+    double a[3];     /* index space: vertex 0 */
+    double pu[3];    /* index space: dP/du, dP/dv (the map from uv offsets to positions) */
+    double pv[3];
+    double t[3];     /* world: the tangent in the bake's definition (not unit) */
+    double gv[3];    /* world: grad v in the triangle's plane (the handedness' B) */
+    double e1[3];    /* index space: edges from vertex 0, and their Gram inverse */
+    double e2[3];
+    double g[3];     /* (g11, g12, g22) of the inverse Gram matrix */
+    double uv[3][2]; /* the vertices' uvs in the grid's convention */
+    int ok;
+} bt_tri;
+
+typedef struct bt_ctx {
+    const vb_volume* vol;
+    const vb_mesh* mesh;
+    const vb_bake_options* opt;
+    const double* ix;
+    const bt_tri* tri;
+    vb_tri_bins* bins;
+    float* tangents;
+    uint64_t* replaced; /* per thread */
+} bt_ctx;
+
+static double dot3(const double* a, const double* b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+/* The triangle's maps: uv -> position in index space (dP/du, dP/dv), its tangent and grad v in
+ * world space (SPEC §4: t = dP/du, or grad u for --tangent gradu). */
+static void tri_setup(const vb_mesh* mesh, const double* ix, uint32_t t, int flip_v, int gradu, bt_tri* out)
+{
+    const uint32_t* idx = &mesh->indices[3 * (size_t)t];
+    double uv[3][2], pw[3][3], pi[3][3];
+    for (int k = 0; k < 3; ++k) {
+        const float* tc = &mesh->texcoords[2 * (size_t)idx[k]];
+        uv[k][0] = tc[0];
+        uv[k][1] = flip_v ? 1.0 - (double)tc[1] : tc[1];
+        for (int c = 0; c < 3; ++c) {
+            pw[k][c] = mesh->positions[3 * (size_t)idx[k] + c];
+            pi[k][c] = ix[3 * (size_t)idx[k] + c];
+        }
+    }
+    memset(out, 0, sizeof(*out));
+    memcpy(out->uv, uv, sizeof(uv));
+    double du1 = uv[1][0] - uv[0][0], dv1 = uv[1][1] - uv[0][1];
+    double du2 = uv[2][0] - uv[0][0], dv2 = uv[2][1] - uv[0][1];
+    double det = du1 * dv2 - du2 * dv1;
+    if (!(fabs(det) > 0.0) || !isfinite(det))
+        return;
+    double wu[3], wv[3];
+    for (int c = 0; c < 3; ++c) {
+        double ew1 = pw[1][c] - pw[0][c], ew2 = pw[2][c] - pw[0][c];
+        double ei1 = pi[1][c] - pi[0][c], ei2 = pi[2][c] - pi[0][c];
+        wu[c] = (dv2 * ew1 - dv1 * ew2) / det; /* world dP/du, dP/dv */
+        wv[c] = (du1 * ew2 - du2 * ew1) / det;
+        out->pu[c] = (dv2 * ei1 - dv1 * ei2) / det;
+        out->pv[c] = (du1 * ei2 - du2 * ei1) / det;
+        out->a[c] = pi[0][c];
+        out->e1[c] = ei1;
+        out->e2[c] = ei2;
+    }
+    /* grad u, grad v: the dual basis of (dP/du, dP/dv) in the plane */
+    double uu = dot3(wu, wu), uvd = dot3(wu, wv), vv = dot3(wv, wv), gram = uu * vv - uvd * uvd;
+    double g11 = dot3(out->e1, out->e1), g12 = dot3(out->e1, out->e2), g22 = dot3(out->e2, out->e2);
+    double gd = g11 * g22 - g12 * g12;
+    if (!(gram > 0.0) || !isfinite(gram) || !(gd > 0.0) || !isfinite(gd))
+        return;
+    for (int c = 0; c < 3; ++c) {
+        double gu = (vv * wu[c] - uvd * wv[c]) / gram;
+        out->gv[c] = (uu * wv[c] - uvd * wu[c]) / gram;
+        out->t[c] = gradu ? gu : wu[c];
+    }
+    out->g[0] = g22 / gd, out->g[1] = -g12 / gd, out->g[2] = g11 / gd;
+    out->ok = isfinite(dot3(out->t, out->t)) && isfinite(dot3(out->gv, out->gv));
+}
+
+/* The squared distance from p to the triangle, and the mismatch (texels of surface) between
+ * its uv map at p's projection onto its plane and uv. */
+static double tri_test(const bt_ctx* ctx, uint32_t t, const double p[3], const float uv[2], double* mismatch)
+{
+    const bt_tri* tr = &ctx->tri[t];
+    const uint32_t* idx = &ctx->mesh->indices[3 * (size_t)t];
+    const double *a = &ctx->ix[3 * (size_t)idx[0]], *b = &ctx->ix[3 * (size_t)idx[1]], *c = &ctx->ix[3 * (size_t)idx[2]];
+    double w[3], d2 = 0.0;
+    vb__closest_barycentric(p, a, b, c, w);
+    for (int k = 0; k < 3; ++k) {
+        double q = w[0] * a[k] + w[1] * b[k] + w[2] * c[k] - p[k];
+        d2 += q * q;
+    }
+    /* the plane's (unclamped) barycentric coordinates of p's projection */
+    double d[3] = {p[0] - tr->a[0], p[1] - tr->a[1], p[2] - tr->a[2]};
+    double r1 = dot3(d, tr->e1), r2 = dot3(d, tr->e2);
+    double s1 = tr->g[0] * r1 + tr->g[1] * r2, s2 = tr->g[1] * r1 + tr->g[2] * r2;
+    double pu = tr->uv[0][0] + s1 * (tr->uv[1][0] - tr->uv[0][0]) + s2 * (tr->uv[2][0] - tr->uv[0][0]);
+    double pv = tr->uv[0][1] + s1 * (tr->uv[1][1] - tr->uv[0][1]) + s2 * (tr->uv[2][1] - tr->uv[0][1]);
+    double du = (double)uv[0] - pu, dv = (double)uv[1] - pv, m[3];
+    for (int k = 0; k < 3; ++k)
+        m[k] = du * tr->pu[k] + dv * tr->pv[k];
+    *mismatch = sqrt(dot3(m, m));
+    return d2;
+}
+
+/* A texel whose stencil is incomplete: some axis without its central difference (SPEC §4). */
+static int needs_mesh(const vb_volume* vol, const vb_brick* b, int s)
+{
+    int32_t z = b->zone[s];
+    int x = s & 7, y = (s >> 3) & 7, zz = s >> 6, q[3] = {x, y, zz};
+    for (int a = 0; a < 3; ++a)
+        for (int sgn = -1; sgn <= 1; sgn += 2) {
+            int n[3] = {q[0], q[1], q[2]};
+            n[a] += sgn;
+            if (n[a] >= 0 && n[a] < VB_BRICK_DIM) {
+                if (b->zone[VB_SLOT(n[0], n[1], n[2])] != z)
+                    return 1;
+                continue;
+            }
+            int64_t g[3] = {(int64_t)b->origin[0] + n[0], (int64_t)b->origin[1] + n[1], (int64_t)b->origin[2] + n[2]};
+            if (g[a] < INT32_MIN || g[a] > INT32_MAX)
+                return 1;
+            size_t bi = vb__volume_find_index(vol, (int32_t)g[0], (int32_t)g[1], (int32_t)g[2]);
+            if (bi == SIZE_MAX)
+                return 1;
+            const vb_brick* nb = vb_volume_brick_const(vol, bi);
+            if (nb->zone[VB_SLOT((int)(g[0] - nb->origin[0]), (int)(g[1] - nb->origin[1]),
+                                 (int)(g[2] - nb->origin[2]))] != z)
+                return 1;
+        }
+    return 0;
+}
+
+static void border_brick(void* p, size_t bi, int thread)
+{
+    bt_ctx* ctx = (bt_ctx*)p;
+    const vb_brick* b = vb_volume_brick_const(ctx->vol, bi);
+    if (!ctx->bins->count[bi])
+        return;
+    for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+        float* out = &ctx->tangents[4 * (VB_BRICK_TEXELS * bi + (size_t)s)];
+        if (!b->zone[s] || !VB_ACTIVE_GET(b, s) || !needs_mesh(ctx->vol, b, s))
+            continue;
+        const float* normal = b->normal ? &b->normal[3 * s] : NULL;
+        if (!vb__tm_has_normal(normal))
+            continue;
+        double pt[3] = {b->origin[0] + (s & 7), b->origin[1] + ((s >> 3) & 7), b->origin[2] + (s >> 6)};
+        const float uv[2] = {b->u[s], b->v[s]};
+        double best = REACH * REACH;
+        uint32_t best_t = UINT32_MAX;
+        for (uint32_t i = 0; i < ctx->bins->count[bi]; ++i) {
+            uint32_t t = ctx->bins->tri[bi][i];
+            double mismatch, d2 = tri_test(ctx, t, pt, uv, &mismatch);
+            if (d2 < best && mismatch <= UV_TOL) { /* ties: the first in mesh order */
+                best = d2;
+                best_t = t;
+            }
+        }
+        if (best_t == UINT32_MAX)
+            continue;
+        const bt_tri* tr = &ctx->tri[best_t];
+        double n[3] = {normal[0], normal[1], normal[2]}, t[3] = {tr->t[0], tr->t[1], tr->t[2]};
+        double nn = sqrt(dot3(n, n));
+        for (int c = 0; c < 3; ++c)
+            n[c] /= nn;
+        double tt = dot3(t, t);
+        if (ctx->opt->orthogonalize != VB_ORTHO_OFF) {
+            double to = vb__tm_orthogonalize_d(t, n);
+            if (!vb__tm_ortho_defined_d(to, tt, 1.0))
+                continue; /* t parallel to n: keep the differences' value */
+            tt = to;
+        }
+        double inv = vb__tm_inv_length_d(tt);
+        float o[4];
+        for (int c = 0; c < 3; ++c)
+            o[c] = (float)(t[c] * inv);
+        o[3] = (float)vb__tm_handedness_d(n, t, tr->gv, ctx->opt->uv_origin == VB_UV_TOP_LEFT);
+        if (!(isfinite(o[0]) && isfinite(o[1]) && isfinite(o[2])))
+            continue;
+        memcpy(out, o, sizeof(o));
+        ctx->replaced[thread]++;
+    }
+}
+
+/* vb__tri_bins_add_box's filter: the triangle within REACH of the brick's texels */
+typedef struct near_arg {
+    const double* ix;
+    const uint32_t* idx;
+} near_arg;
+
+static int near_brick(const vb_brick* b, const void* user)
+{
+    const near_arg* na = (const near_arg*)user;
+    const double *a = &na->ix[3 * (size_t)na->idx[0]], *bb = &na->ix[3 * (size_t)na->idx[1]],
+                 *c = &na->ix[3 * (size_t)na->idx[2]];
+    double p[3] = {b->origin[0] + 3.5, b->origin[1] + 3.5, b->origin[2] + 3.5}, w[3], d2 = 0.0;
+    vb__closest_barycentric(p, a, bb, c, w);
+    for (int k = 0; k < 3; ++k) {
+        double q = w[0] * a[k] + w[1] * bb[k] + w[2] * c[k] - p[k];
+        d2 += q * q;
+    }
+    double r = 3.5 * 1.7320508075688772 + REACH;
+    return d2 <= r * r;
+}
+
+vb_result vb_border_tangents_bake(vb_volume* vol, const vb_mesh* mesh, const vb_bake_options* opt, int all_primitives,
+                             float* tangents, uint64_t* replaced, vb_error* err)
+{
+    *replaced = 0;
+    if (!mesh->texcoords)
+        return VB_OK;
+    vb_affine w2i;
+    if (!vb_affine_invert(vb_volume_transform(vol), &w2i))
+        return VB_OK; /* a singular transform: the bake refused it earlier */
+    size_t nb = vb_volume_brick_count(vol);
+    int threads = opt->threads > 0 ? opt->threads : vb_cpu_count();
+    vb_result r = VB_OK;
+    vb_tri_bins bn = {NULL, NULL, NULL, 0};
+    double* ix = (double*)vb_malloc((3 * (size_t)mesh->vertex_count + 1) * sizeof(double));
+    bt_tri* tri = (bt_tri*)vb_calloc((size_t)mesh->triangle_count + 1, sizeof(bt_tri));
+    uint64_t* count = (uint64_t*)vb_calloc((size_t)threads, sizeof(uint64_t));
+    if (!vb__tri_bins_init(&bn, nb) || !ix || !tri || !count) {
+        r = vb_error_set(err, VB_E_NOMEM, "out of memory for the border tangents");
+        goto done;
+    }
+    for (size_t v = 0; v < mesh->vertex_count; ++v) {
+        double w[3] = {mesh->positions[3 * v], mesh->positions[3 * v + 1], mesh->positions[3 * v + 2]};
+        vb_affine_apply(&w2i, w, &ix[3 * v]);
+    }
+    for (size_t pi = 0; pi < mesh->primitive_count; ++pi) {
+        const vb_primitive* pr = &mesh->primitives[pi];
+        if (!all_primitives && !(pr->flags & VB_PRIM_SELECTED))
+            continue;
+        for (uint32_t t = pr->first_triangle; t < pr->first_triangle + pr->triangle_count; ++t) {
+            tri_setup(mesh, ix, t, opt->uv_origin == VB_UV_BOTTOM_LEFT, opt->tangent == VB_TANGENT_GRADU, &tri[t]);
+            if (!tri[t].ok)
+                continue;
+            const uint32_t* idx = &mesh->indices[3 * (size_t)t];
+            double lo[3], hi[3];
+            int ok = 1;
+            int64_t blo[3], bhi[3];
+            for (int c = 0; c < 3; ++c) {
+                lo[c] = fmin(ix[3 * (size_t)idx[0] + c], fmin(ix[3 * (size_t)idx[1] + c], ix[3 * (size_t)idx[2] + c]));
+                hi[c] = fmax(ix[3 * (size_t)idx[0] + c], fmax(ix[3 * (size_t)idx[1] + c], ix[3 * (size_t)idx[2] + c]));
+                lo[c] -= REACH;
+                hi[c] += REACH;
+                ok &= isfinite(lo[c]) && isfinite(hi[c]);
+                /* clamped in double: a huge double to int is UB */
+                lo[c] = fmin(fmax(lo[c], -2147483000.0), 2147483000.0);
+                hi[c] = fmin(fmax(hi[c], -2147483000.0), 2147483000.0);
+                blo[c] = (int64_t)vb__brick_floor((int32_t)floor(lo[c]));
+                bhi[c] = (int64_t)floor(hi[c]);
+            }
+            if (!ok)
+                continue;
+            const near_arg na = {ix, idx};
+            if (!vb__tri_bins_add_box(&bn, vol, blo, bhi, t, near_brick, &na)) {
+                r = vb_error_set(err, VB_E_NOMEM, "out of memory for the border tangents");
+                goto done;
+            }
+        }
+    }
+    bt_ctx ctx = {vol, mesh, opt, ix, tri, &bn, tangents, count};
+    vb_parallel_for(nb, threads, border_brick, &ctx);
+    for (int t = 0; t < threads; ++t)
+        *replaced += count[t];
+
+done:
+    vb__tri_bins_free(&bn);
+    vb_free(ix);
+    vb_free(tri);
+    vb_free(count);
+    return r;
+}
