@@ -4,16 +4,18 @@
 # mean (plain trilinear and the coherent fetch of shaders/volbake_tangent.glsl), the mesh's
 # own per-vertex TANGENT against the same reference when it has one, handedness, and the
 # near-seam share and mean.  Needs python3; outputs go to a temporary folder.
-#   usage: scripts/bench-assets.sh [-b VOLBAKE] [-r "64 128 256"] MESH...
+#   usage: scripts/bench-assets.sh [-b VOLBAKE] [-r "64 128 256"] [-x "BAKE OPTIONS"] MESH...
+#   (-x: extra bake options, e.g. -x "--border-tangents grid" for the differences alone)
 #   (a mesh whose name contains "spot" or an .obj is evaluated with --all-primitives)
 set -e
 VB=${VOLBAKE:-build/volbake}
 RES="64 128 256"
-while getopts b:r: o; do
-  case $o in b) VB=$OPTARG ;; r) RES=$OPTARG ;; *) exit 2 ;; esac
+XOPT=""
+while getopts b:r:x: o; do
+  case $o in b) VB=$OPTARG ;; r) RES=$OPTARG ;; x) XOPT=$OPTARG ;; *) exit 2 ;; esac
 done
 shift $((OPTIND - 1))
-[ $# -gt 0 ] || { echo "usage: $0 [-b VOLBAKE] [-r RESOLUTIONS] MESH..." >&2; exit 2; }
+[ $# -gt 0 ] || { echo "usage: $0 [-b VOLBAKE] [-r RESOLUTIONS] [-x BAKE_OPTIONS] MESH..." >&2; exit 2; }
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 now() { python3 -c 'import time; print(time.monotonic())'; }
@@ -26,7 +28,8 @@ for m in "$@"; do
     t0=$(now)
     "$VB" encode "$m" --resolution "$r" -o "$tmp/g.vdb" -q --json > "$tmp/enc.json"
     t1=$(now)
-    "$VB" bake "$m" "$tmp/g.vdb" $all -o "$tmp/t.ktx2" -f rgba16f -q
+    # shellcheck disable=SC2086 # XOPT is a list of words
+    "$VB" bake "$m" "$tmp/g.vdb" $all $XOPT -o "$tmp/t.ktx2" -f rgba16f -q
     t2=$(now)
     "$VB" eval "$m" "$tmp/g.vdb" "$tmp/t.ktx2" $all --ref uv --json -q > "$tmp/eval.json"
     python3 - "$m" "$r" "$t0" "$t1" "$t2" "$tmp/enc.json" "$tmp/eval.json" <<'PY'
