@@ -418,7 +418,8 @@ vb_result vb_tangents_bake(const vb_volume* vol, const vb_bake_options* opt, flo
                            vb_error* err);
 
 /* --border-tangents mesh (src/core/border_tangents.c): after vb_tangents_bake, each active
- * texel whose stencil lacks a central difference on some axis takes the exact tangent of the
+ * texel with an axis that has no second-order stencil in its zone (neither the central nor a
+ * second-order one-sided difference: lsq, first order or fill) takes the exact tangent of the
  * nearest triangle (within 2 texels) whose uv map holds the texel's uv (mesh->texcoords, in
  * opt's definition and uv origin), orthogonal to its shading normal, w = +-1.  *replaced
  * counts them.  Does nothing without mesh->texcoords.  The same result for any threads. */

@@ -11,7 +11,8 @@
  * the texel's value must change.
  *
  * What: with a mesh whose TEXCOORD is the grid's uv map (what `volbake encode` writes: a
- * texel's zone and uv are those of its closest triangle, SPEC §3.1), such a texel stores the
+ * texel's zone and uv are those of its closest triangle, SPEC §3.1), a texel with an axis
+ * that has no second-order stencil (needs_mesh: the lsq, first-order and fill cases) stores the
  * tangent of its own chart's surface: the exact tangent (SPEC §4's definition, dpdu or gradu,
  * the one `eval --ref uv` measures against) of the nearest triangle whose uv map holds the
  * texel's own uv.  That is right by construction, however thin the chart: a flat sheet with a
@@ -22,7 +23,8 @@
  * mirrored neighbour whose map extrapolates elsewhere is never used.  Then, as in tangent.c:
  * orthogonal to the texel's shading normal, unit, w = sign(dot(cross(n, t), B)).  A texel
  * without such a triangle, or with a degenerate one, keeps the value of the differences.
- * Interior texels (central differences on every axis) are not touched: the differences are
+ * Other texels (central or second-order one-sided differences on every axis) are not
+ * touched: the differences are
  * the method there.  Each texel reads only the grid and the mesh and writes only itself:
  * the same bytes for any thread count. */
 #include "vb_internal.h"
@@ -136,31 +138,41 @@ static double tri_test(const bt_ctx* ctx, uint32_t t, const double p[3], const f
     return d2;
 }
 
-/* A texel whose stencil is incomplete: some axis without its central difference (SPEC §4). */
+/* the zone at index (x, y, z); 0 when absent */
+static int zone_at(const vb_volume* vol, const vb_brick* b, int64_t x, int64_t y, int64_t z)
+{
+    if (x >= b->origin[0] && y >= b->origin[1] && z >= b->origin[2] && x < b->origin[0] + 8 && y < b->origin[1] + 8 &&
+        z < b->origin[2] + 8)
+        return b->zone[VB_SLOT((int)(x - b->origin[0]), (int)(y - b->origin[1]), (int)(z - b->origin[2]))];
+    if (x < INT32_MIN || y < INT32_MIN || z < INT32_MIN || x > INT32_MAX || y > INT32_MAX || z > INT32_MAX)
+        return 0;
+    size_t bi = vb__volume_find_index(vol, (int32_t)x, (int32_t)y, (int32_t)z);
+    if (bi == SIZE_MAX)
+        return 0;
+    const vb_brick* nb = vb_volume_brick_const(vol, bi);
+    return nb->zone[VB_SLOT((int)(x - nb->origin[0]), (int)(y - nb->origin[1]), (int)(z - nb->origin[2]))];
+}
+/* A texel with an axis that has no second-order stencil of its own zone (SPEC §4: neither the
+ * central difference nor a second-order one-sided one): the zone is one or two texels deep
+ * along it, and the grid has only the lsq extrapolation, the first-order rule or the fill.
+ * Where a second-order stencil exists it stays: it is second-order accurate on any surface,
+ * while a triangle's tangent is a facet's (measured on the synth torus, rotated with 4 zones,
+ * at 64 texels against its analytic tangent: replacing every texel without a central
+ * difference raised the near-seam max from 0.38 to 0.73 deg, this rule leaves it at 0.38). */
 static int needs_mesh(const vb_volume* vol, const vb_brick* b, int s)
 {
     int32_t z = b->zone[s];
-    int x = s & 7, y = (s >> 3) & 7, zz = s >> 6, q[3] = {x, y, zz};
-    for (int a = 0; a < 3; ++a)
-        for (int sgn = -1; sgn <= 1; sgn += 2) {
-            int n[3] = {q[0], q[1], q[2]};
-            n[a] += sgn;
-            if (n[a] >= 0 && n[a] < VB_BRICK_DIM) {
-                if (b->zone[VB_SLOT(n[0], n[1], n[2])] != z)
-                    return 1;
-                continue;
-            }
-            int64_t g[3] = {(int64_t)b->origin[0] + n[0], (int64_t)b->origin[1] + n[1], (int64_t)b->origin[2] + n[2]};
-            if (g[a] < INT32_MIN || g[a] > INT32_MAX)
-                return 1;
-            size_t bi = vb__volume_find_index(vol, (int32_t)g[0], (int32_t)g[1], (int32_t)g[2]);
-            if (bi == SIZE_MAX)
-                return 1;
-            const vb_brick* nb = vb_volume_brick_const(vol, bi);
-            if (nb->zone[VB_SLOT((int)(g[0] - nb->origin[0]), (int)(g[1] - nb->origin[1]),
-                                 (int)(g[2] - nb->origin[2]))] != z)
-                return 1;
+    int64_t p[3] = {b->origin[0] + (s & 7), b->origin[1] + ((s >> 3) & 7), b->origin[2] + (s >> 6)};
+    for (int a = 0; a < 3; ++a) {
+        int same[5];
+        for (int o = -2; o <= 2; ++o) {
+            int64_t q[3] = {p[0], p[1], p[2]};
+            q[a] += o;
+            same[o + 2] = zone_at(vol, b, q[0], q[1], q[2]) == z;
         }
+        if (!(same[1] && same[3]) && !(same[3] && same[4]) && !(same[1] && same[0]))
+            return 1;
+    }
     return 0;
 }
 

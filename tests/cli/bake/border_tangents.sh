@@ -1,6 +1,6 @@
 # --border-tangents (src/core/border_tangents.c, issue 14): with a mesh that has TEXCOORD the
-# default is mesh: texels next to a zone cut take their own chart's exact triangle tangent, which
-# lowers the near-seam error of the blob's UV atlas; --border-tangents grid keeps the differences
+# default is mesh: texels of a zone too thin for a second-order difference take their own chart's
+# exact triangle tangent (no worse near the blob's seams); --border-tangents grid keeps the differences
 # (the default without TEXCOORD, with --no-mesh and for --seam-order 1/2); the default's bytes
 # are the same for any -j and carry no key (earlier bakes keep their bytes); an explicit value
 # is recorded; mesh on a mesh without TEXCOORD is exit 3 naming it; a bad value is exit 2
@@ -26,7 +26,7 @@ python3 - <<'PY'
 import json
 d, g = json.load(open("ed.json")), json.load(open("eg.json"))
 dn, gn = d["near_seam"]["angle_deg"]["mean"], g["near_seam"]["angle_deg"]["mean"]
-assert dn < 0.97 * gn, (dn, gn)  # measured: 1.01 against 1.06 deg
+assert dn <= gn, (dn, gn)  # measured: 1.0618 against 1.0621 deg (few thin charts here)
 assert d["interior"]["angle_deg"]["mean"] <= g["interior"]["angle_deg"]["mean"] * 1.001
 PY
 # the seed's algorithm and --no-mesh: grid, whatever the mesh
