@@ -389,12 +389,13 @@ typedef enum vb_border_tangents {
 typedef struct vb_bake_options {
     int seam_order;              /* 1, 2 or VB_SEAM_LSQ; 0 == VB_SEAM_LSQ */
     vb_fill_mode fill;           /* default VB_FILL_NEIGHBORS */
-    vb_border_tangents border_tangents; /* default VB_BORDER_TANGENTS_AUTO (used by the pipeline) */
     vb_tangent_def tangent;      /* default VB_TANGENT_DPDU */
     vb_ortho_mode orthogonalize; /* default VB_ORTHO_AUTO */
     vb_uv_origin uv_origin;      /* default VB_UV_TOP_LEFT */
     int zone_unaware;            /* bench baseline: difference across zones as if one zone; default 0 */
     int threads;                 /* 0 == all cores */
+    /* default VB_BORDER_TANGENTS_AUTO (used by the pipeline: vb_border_tangents_bake) */
+    vb_border_tangents border_tangents;
 } vb_bake_options;
 
 typedef struct vb_bake_stats {

@@ -38,12 +38,12 @@
 #define UV_TOL 0.5 /* texels of surface: the triangle's uv map holds the texel's uv */
 
 typedef struct bt_tri {
-    double a[3];     /* index space: vertex 0 */
-    double pu[3];    /* index space: dP/du, dP/dv (the map from uv offsets to positions) */
+    double a[3];  /* index space: vertex 0 */
+    double pu[3]; /* index space: dP/du, dP/dv (the map from uv offsets to positions) */
     double pv[3];
-    double t[3];     /* world: the tangent in the bake's definition (not unit) */
-    double gv[3];    /* world: grad v in the triangle's plane (the handedness' B) */
-    double e1[3];    /* index space: edges from vertex 0, and their Gram inverse */
+    double t[3];  /* world: the tangent in the bake's definition (not unit) */
+    double gv[3]; /* world: grad v in the triangle's plane (the handedness' B) */
+    double e1[3]; /* index space: edges from vertex 0, and their Gram inverse */
     double e2[3];
     double g[3];     /* (g11, g12, g22) of the inverse Gram matrix */
     double uv[3][2]; /* the vertices' uvs in the grid's convention */
@@ -118,7 +118,8 @@ static double tri_test(const bt_ctx* ctx, uint32_t t, const double p[3], const f
 {
     const bt_tri* tr = &ctx->tri[t];
     const uint32_t* idx = &ctx->mesh->indices[3 * (size_t)t];
-    const double *a = &ctx->ix[3 * (size_t)idx[0]], *b = &ctx->ix[3 * (size_t)idx[1]], *c = &ctx->ix[3 * (size_t)idx[2]];
+    const double *a = &ctx->ix[3 * (size_t)idx[0]], *b = &ctx->ix[3 * (size_t)idx[1]],
+                 *c = &ctx->ix[3 * (size_t)idx[2]];
     double w[3], d2 = 0.0;
     vb__closest_barycentric(p, a, b, c, w);
     for (int k = 0; k < 3; ++k) {
@@ -249,7 +250,7 @@ static int near_brick(const vb_brick* b, const void* user)
 }
 
 vb_result vb_border_tangents_bake(vb_volume* vol, const vb_mesh* mesh, const vb_bake_options* opt, int all_primitives,
-                             float* tangents, uint64_t* replaced, vb_error* err)
+                                  float* tangents, uint64_t* replaced, vb_error* err)
 {
     *replaced = 0;
     if (!mesh->texcoords)

@@ -259,8 +259,8 @@ vb_result read_obj(const char* data, size_t size, const char* name, const char* 
     }
 
     vb_mesh* mesh = nullptr;
-    vb_result rc =
-        vb_mesh_create(verts.size(), indices.size() / 3, prims.size(), opt.want_texcoords && !uv_missing, 0, &mesh, err);
+    vb_result rc = vb_mesh_create(verts.size(), indices.size() / 3, prims.size(), opt.want_texcoords && !uv_missing, 0,
+                                  &mesh, err);
     if (rc != VB_OK)
         return rc;
     bool missing_normals = false;
