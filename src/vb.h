@@ -805,6 +805,7 @@ typedef struct vb_info_report {
     vb_texture texture; /* data == NULL: the description only */
     vb_texture_stats stats;
     char tangent[8];             /* "dpdu", "gradu", "" when unknown */
+    char w_code[32];             /* volbake.wCode ("sign", "side", "side+height"), "" when absent */
     char* keys;                  /* "key=value\n": KTX2 keys, .vdb file metadata, .raw report fields */
     struct vb_ktx2_header* ktx2; /* VB_INFO_KTX2: header and DFD (layout: src/io/io_internal.h) */
     char raw_json_path[1024];    /* VB_INFO_RAW */

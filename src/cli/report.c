@@ -290,6 +290,15 @@ static void print_texture(const vb_info_report* rep)
         printf("%s%.9g", i ? " " : "", t->world_to_texture[i]);
     printf(" (column-major)\n");
     printf("  %-18s%s\n", "tangent", rep->tangent[0] ? rep->tangent : "unknown");
+    const char* wc = rep->w_code;
+    printf("  %-18s%s (%s)\n", "w code", wc[0] ? wc : "absent",
+           !wc[0] ? "no volbake.wCode: baked before the key, |w| may hold the seam side or the side and height; "
+                    "only sign(w) is safe, bake again"
+           : !strcmp(wc, VB_W_CODE_SIGN) ? "|w| = 1: the handedness alone"
+           : !strcmp(wc, VB_W_CODE_SIDE) ? "|w| = 0.5 + s / 4: the seam side"
+           : !strcmp(wc, VB_W_CODE_SIDE_HEIGHT)
+               ? "|w| = 0.5 + (32 sc + hc) / 2048: the seam side and height, for VOLBAKE_HEIGHTS"
+               : "unknown to this volbake: only sign(w) is safe");
     printf("texels: %llu, %llu present (w +1: %llu, w -1: %llu), %llu empty\n", (unsigned long long)s->texels,
            (unsigned long long)s->present, (unsigned long long)s->positive, (unsigned long long)s->negative,
            (unsigned long long)(s->texels - s->present));

@@ -368,10 +368,16 @@ static char* sidecar_json(const char* path, const vb_flipbook_plan_t* p, const v
     for (int c = 0; c < 4; ++c)
         vb_json_u64(&sb, NULL, p->bits == 8 ? 128 : unsigned_ ? 32768 : 0);
     vb_json_end(&sb, ']');
-    vb_json_str(&sb, "w",
-                unsigned_ ? (p->bits == 8 ? "alpha: 255 = +1, 0 = -1, 128 = empty"
-                                          : "alpha*2-1: sign = handedness, |w| = 0.5 + side/4, 0 = empty")
-                          : "sign = handedness, |w| = 0.5 + side/4 (1: no side), 0 = empty");
+    const char* wc = VB_W_CODE_SIGN; /* the magnitude as the bake's VB_W_CODE_KEY says */
+    for (size_t i = 0; i < kv_count; ++i)
+        if (!strcmp(kv[i].key, VB_W_CODE_KEY) && kv[i].value)
+            wc = kv[i].value;
+    char w[160];
+    snprintf(w, sizeof(w), "%ssign = handedness, %s, 0 = empty", unsigned_ ? "alpha*2-1: " : "",
+             !strcmp(wc, VB_W_CODE_SIDE_HEIGHT) ? "|w| = 0.5 + (32 sc + hc) / 2048 (volbake.wCode side+height)"
+             : !strcmp(wc, VB_W_CODE_SIDE)      ? "|w| = 0.5 + side/4 (volbake.wCode side)"
+                                                : "|w| = 1 (volbake.wCode sign)");
+    vb_json_str(&sb, "w", p->bits == 8 ? "alpha: 255 = +1, 0 = -1, 128 = empty" : w);
     vb_json_begin(&sb, "dims", '[');
     for (int c = 0; c < 3; ++c)
         vb_json_u64(&sb, NULL, p->dims[c]);

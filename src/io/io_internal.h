@@ -21,6 +21,14 @@ vb_result vb__mesh_file_read(const char* path, const vb_mesh_read_options* opt, 
  * a .raw's .json.  A longer value is neither written nor read. */
 #define VB_MESH_FILES_KEY "volbake.meshFiles"
 #define VB_MESH_FILES_MAX_VALUE ((size_t)64 << 10)
+/* ---- what the magnitude of w holds (README "Near chart borders"; src/core/border.c):
+ * written by every bake output (a .ktx2 key, .vdb file metadata, a flipbook sidecar's
+ * metadata, "w_code" in a .raw's .json) so that a loader knows how to decode |w|.  A file
+ * without the key was baked before it: its |w| may hold any of the three. */
+#define VB_W_CODE_KEY "volbake.wCode"
+#define VB_W_CODE_SIGN "sign"               /* |w| = 1 (0 = empty): w is the handedness alone */
+#define VB_W_CODE_SIDE "side"               /* |w| = 0.5 + s / 4: the seam side s in [0, 2] */
+#define VB_W_CODE_SIDE_HEIGHT "side+height" /* |w| = 0.5 + (32 sc + hc) / 2048: side and height */
 /* src/io/io_vdb_stamp.c: vb_vdb_stamped_key for n keys in one read (found[k], bufs[k]) */
 vb_result vb_vdb_stamped_keys(const char* path, size_t n, const char* const* keys, char** bufs, const size_t* buf_sizes,
                               int* found, vb_error* err);

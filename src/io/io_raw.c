@@ -335,7 +335,9 @@ static vb_result read_report(const char* raw_path, char** kv_out, vb_error* err)
     if (r != VB_OK)
         return r;
     /* only the top-level "report" object's string fields are wanted; the rest is skipped */
-    static const char* const fields[4] = {"generator", "options", "tangent", "inputs"};
+    static const char* const fields[5] = {"generator", "options", "tangent", "inputs", "w_code"};
+    static const char* const field_keys[5] = {"volbake.generator", "volbake.options", "volbake.tangent",
+                                              "volbake.inputs", VB_W_CODE_KEY};
     vb_sb lines;
     memset(&lines, 0, sizeof(lines));
     vb_sb_printf(&lines, "%s", "");
@@ -350,7 +352,7 @@ static vb_result read_report(const char* raw_path, char** kv_out, vb_error* err)
                 char k[64], value[1024];
                 ok = vb__json_string(&sc, k, sizeof(k), NULL) && vb__json_eat(&sc, ':');
                 int f = -1;
-                for (int i = 0; i < 4 && ok; ++i)
+                for (int i = 0; i < 5 && ok; ++i)
                     if (!strcmp(k, fields[i]))
                         f = i;
                 if (ok && f < 0 && !strcmp(k, "settings") && vb__json_eat(&sc, '{')) {
@@ -367,7 +369,7 @@ static vb_result read_report(const char* raw_path, char** kv_out, vb_error* err)
                         if ((unsigned char)*c < 0x20)
                             *c = '?';
                     if (ok)
-                        vb_sb_printf(&lines, "volbake.%s=%s\n", fields[f], value);
+                        vb_sb_printf(&lines, "%s=%s\n", field_keys[f], value);
                 } else if (ok) {
                     ok = vb__json_skip(&sc);
                 }

@@ -241,18 +241,21 @@ static int parse_hex64(const char* s, uint64_t* out)
 }
 
 /* The inputs hash an existing output records; 0 when there is none or it cannot be read
- * (then the output is simply baked again).  With `list`, also the files its mesh read
+ * (then the output is simply baked again), or when it has no VB_W_CODE_KEY: baked before
+ * that key, its |w| may hold another code than this bake writes (README "Near chart borders").  With `list`, also the files its mesh read
  * (VB_MESH_FILES_KEY, vb_malloc'ed; NULL when absent). */
 static int recorded_inputs(const char* path, out_kind kind, uint64_t* hash, char** list)
 {
-    char value[64];
-    int found = 0, listed = 0;
+    char value[64], coded[32];
+    int found = 0, listed = 0, has_code = 0;
     char* lv = list ? (char*)vb_malloc(VB_MESH_FILES_MAX_VALUE) : NULL;
     if (list)
         *list = NULL;
     if (kind == OUT_KTX2) {
         if (vb_ktx2_read_key(path, "volbake.inputs", value, sizeof(value), &found, NULL) != VB_OK)
             found = 0;
+        if (found && vb_ktx2_read_key(path, VB_W_CODE_KEY, coded, sizeof(coded), &has_code, NULL) != VB_OK)
+            has_code = 0;
         if (found && lv &&
             vb_ktx2_read_key(path, VB_MESH_FILES_KEY, lv, VB_MESH_FILES_MAX_VALUE, &listed, NULL) != VB_OK)
             listed = 0;
@@ -260,21 +263,22 @@ static int recorded_inputs(const char* path, out_kind kind, uint64_t* hash, char
         /* never an OpenVDB parse: a corrupt output would fail every later bake until
          * --force.  A file not stamped by volbake (another writer, any corruption) is
          * simply out of date (io_vdb_stamp.c). */
-        const char* keys[2] = {"volbake.inputs", VB_MESH_FILES_KEY};
-        char* bufs[2] = {value, lv};
-        const size_t sizes[2] = {sizeof(value), VB_MESH_FILES_MAX_VALUE};
-        int got[2] = {0, 0};
-        if (vb_vdb_stamped_keys(path, lv ? 2 : 1, keys, bufs, sizes, got, NULL) == VB_OK)
-            found = got[0], listed = got[1];
+        const char* keys[3] = {"volbake.inputs", VB_W_CODE_KEY, VB_MESH_FILES_KEY};
+        char* bufs[3] = {value, coded, lv};
+        const size_t sizes[3] = {sizeof(value), sizeof(coded), VB_MESH_FILES_MAX_VALUE};
+        int got[3] = {0, 0, 0};
+        if (vb_vdb_stamped_keys(path, lv ? 3 : 2, keys, bufs, sizes, got, NULL) == VB_OK)
+            found = got[0], has_code = got[1], listed = got[2];
     } else if (kind == OUT_RAW) {
         char* kv = NULL;
         if (vb_raw_read_report(path, &kv, NULL) == VB_OK) {
             found = vb_kv_lookup(kv, "volbake.inputs", value, sizeof(value));
+            has_code = vb_kv_lookup(kv, VB_W_CODE_KEY, coded, sizeof(coded));
             listed = lv && vb_kv_lookup(kv, VB_MESH_FILES_KEY, lv, VB_MESH_FILES_MAX_VALUE);
         }
         vb_free(kv);
     }
-    found = found && parse_hex64(value, hash);
+    found = found && has_code && parse_hex64(value, hash);
     if (found && listed && lv)
         *list = lv;
     else
@@ -586,20 +590,21 @@ static vb_result write_depfile(const vb_bake_job* job, const input_files* in, vb
     return r;
 }
 
-/* MESH_FILES: the value of VB_MESH_FILES_KEY, or NULL to store none */
+/* MESH_FILES: the value of VB_MESH_FILES_KEY, or NULL to store none; W_CODE: VB_W_CODE_KEY's */
 static vb_result write_output(const vb_bake_job* job, out_kind kind, const vb_flipbook_plan_t* plan,
-                              const vb_volume* vol, const float* tangents, const char* mesh_files, vb_bake_report* rep,
-                              vb_error* err)
+                              const vb_volume* vol, const float* tangents, const char* mesh_files, const char* w_code,
+                              vb_bake_report* rep, vb_error* err)
 {
     char index_min[64], w2t[16 * 26 + 1], writer[128], inputs[20], values[VB_SET_COUNT][32];
     const char* generator = job->generator ? job->generator : "volbake " VB_VERSION_STRING;
     snprintf(writer, sizeof(writer), "%s", generator);
     snprintf(inputs, sizeof(inputs), "%016llx", (unsigned long long)rep->inputs_hash);
     if (kind == OUT_VDB) {
-        vb_kv meta[4 + VB_SET_COUNT] = {{"volbake.generator", writer},
+        vb_kv meta[5 + VB_SET_COUNT] = {{"volbake.generator", writer},
                                         {"volbake.inputs", inputs},
-                                        {"volbake.options", job->options_text ? job->options_text : ""}};
-        size_t nmeta = 3 + vb_bake_metadata(job, VB_IN_VDB, meta + 3, values); /* volbake.tangent, ... */
+                                        {"volbake.options", job->options_text ? job->options_text : ""},
+                                        {VB_W_CODE_KEY, w_code}};
+        size_t nmeta = 4 + vb_bake_metadata(job, VB_IN_VDB, meta + 4, values); /* volbake.tangent, ... */
         if (mesh_files)
             meta[nmeta].key = VB_MESH_FILES_KEY, meta[nmeta++].value = mesh_files;
         vb_vdb_tangent_options vopt = {job->bitangent};
@@ -631,24 +636,26 @@ static vb_result write_output(const vb_bake_job* job, out_kind kind, const vb_fl
     for (int i = 0; i < 16; ++i)
         n += (size_t)snprintf(w2t + n, sizeof(w2t) - n, i ? " %.17g" : "%.17g", tex->world_to_texture[i]);
     if (kind == OUT_KTX2) {
-        vb_kv kv[6 + VB_SET_COUNT] = {{"KTXwriter", writer},
+        vb_kv kv[7 + VB_SET_COUNT] = {{"KTXwriter", writer},
                                       {"volbake.indexMin", index_min},
                                       {"volbake.inputs", inputs},
                                       {"volbake.worldToTexture", w2t},
-                                      {"volbake.options", job->options_text ? job->options_text : ""}};
-        size_t nkv = 5 + vb_bake_metadata(job, VB_IN_KTX2, kv + 5, values); /* volbake.tangent, ... */
+                                      {"volbake.options", job->options_text ? job->options_text : ""},
+                                      {VB_W_CODE_KEY, w_code}};
+        size_t nkv = 6 + vb_bake_metadata(job, VB_IN_KTX2, kv + 6, values); /* volbake.tangent, ... */
         if (mesh_files) /* the writer sorts the keys (KTX 2.0 key/value data) */
             kv[nkv].key = VB_MESH_FILES_KEY, kv[nkv++].value = mesh_files;
         r = vb_ktx2_write_slabs(job->output_path, tex, slabs, kv, nkv, job->zstd_level, err);
         if (r == VB_OK)
             rep->output_bytes = vb__file_size(job->output_path);
     } else if (kind == OUT_FLIPBOOK) { /* the image, then its sidecar with the same keys */
-        vb_kv kv[6 + VB_SET_COUNT] = {{"volbake.generator", writer},
+        vb_kv kv[7 + VB_SET_COUNT] = {{"volbake.generator", writer},
                                       {"volbake.indexMin", index_min},
                                       {"volbake.inputs", inputs},
                                       {"volbake.worldToTexture", w2t},
-                                      {"volbake.options", job->options_text ? job->options_text : ""}};
-        size_t nkv = 5 + vb_bake_metadata(job, VB_IN_FLIPBOOK, kv + 5, values);
+                                      {"volbake.options", job->options_text ? job->options_text : ""},
+                                      {VB_W_CODE_KEY, w_code}};
+        size_t nkv = 6 + vb_bake_metadata(job, VB_IN_FLIPBOOK, kv + 6, values);
         if (mesh_files)
             kv[nkv].key = VB_MESH_FILES_KEY, kv[nkv++].value = mesh_files;
         r = vb_flipbook_write(job->output_path, plan, tex, kv, nkv, err);
@@ -657,7 +664,7 @@ static vb_result write_output(const vb_bake_job* job, out_kind kind, const vb_fl
     } else {
         rep->output_bytes = tex->data_bytes;
         /* no timings inside an output: its bytes must not depend on the run */
-        char* json = vb__bake_output_json(rep, job, mesh_files);
+        char* json = vb__bake_output_json(rep, job, mesh_files, w_code);
         r = vb_raw_write_slabs(job->output_path, tex, slabs, json, err);
         vb_free(json);
     }
@@ -861,6 +868,7 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
                      "are written as (0,0,0,0)",
                      job->grid_path, (unsigned long long)rep->bake.unresolved);
     const vb_format packing = kind == OUT_FLIPBOOK ? plan.packing : job->format;
+    const char* w_code = VB_W_CODE_SIGN; /* what |w| holds (VB_W_CODE_KEY): decided here, written with the texels */
     if (mesh && kind != OUT_VDB &&
         (packing == VB_FORMAT_RGBA8 || packing == VB_FORMAT_RGBA16F || packing == VB_FORMAT_RGBA32F) &&
         !(job->bake.seam_order == 1 && job->bake.fill == VB_FILL_NONE)) {
@@ -873,6 +881,7 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
         }
         /* rgba16f and rgba32f also carry each texel's height over its own sheet (border.h) */
         float* height = NULL;
+        w_code = packing == VB_FORMAT_RGBA8 ? VB_W_CODE_SIDE : VB_W_CODE_SIDE_HEIGHT;
         if (packing != VB_FORMAT_RGBA8 && !(height = (float*)vb_malloc((nt + 1) * sizeof(float)))) {
             vb_free(side);
             r = vb_error_set(err, VB_E_NOMEM, "%s: out of memory for %zu seam heights", job->grid_path, nt);
@@ -899,7 +908,7 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
     /* ---- pack + write */
     if (!job->dry_run) {
         vb__job_progress(&job->hooks, "write", 0.0);
-        r = write_output(job, kind, &plan, vol, tangents, mesh_files, rep, err);
+        r = write_output(job, kind, &plan, vol, tangents, mesh_files, w_code, rep, err);
         if (r == VB_OK && job->depfile_path)
             r = write_depfile(job, &in, err);
         if (r != VB_OK)

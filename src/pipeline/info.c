@@ -84,6 +84,13 @@ static void tangent_name(const char* kv, char out[8])
         snprintf(out, 8, "%s", vb_setting_name_of(s, t.i));
 }
 
+/* volbake.wCode as written (info prints any value; "" when absent: a file baked before it) */
+static void w_code(const char* kv, vb_info_report* rep)
+{
+    if (!vb_kv_lookup(kv, VB_W_CODE_KEY, rep->w_code, sizeof(rep->w_code)))
+        rep->w_code[0] = 0;
+}
+
 /* The texture description and statistics; the texels themselves are dropped. */
 static vb_result read_texture(const char* path, vb_info_report* rep, vb_error* err)
 {
@@ -97,6 +104,7 @@ static vb_result read_texture(const char* path, vb_info_report* rep, vb_error* e
     rep->texture.data = NULL;
     rep->has_texture = 1;
     tangent_name(kv, rep->tangent);
+    w_code(kv, rep);
     vb_texture_free(tex);
     if (!rep->keys)
         rep->keys = kv;
@@ -142,6 +150,7 @@ static vb_result info_vdb(const vb_info_job* job, vb_info_report* rep, vb_error*
         rep->has_texture = 1;
         vb_texture_free(tex);
         tangent_name(rep->keys, rep->tangent);
+        w_code(rep->keys, rep);
     }
     return VB_OK;
 }

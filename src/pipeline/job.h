@@ -22,7 +22,8 @@ void vb__job_progress(const vb_job_hooks* hooks, const char* stage, double fract
 
 /* A .raw output's .json report (vb_bake_report_json for the output) with the files its
  * mesh read (VB_MESH_FILES_KEY; NULL: none stored). */
-char* vb__bake_output_json(const vb_bake_report* rep, const vb_bake_job* job, const char* mesh_files);
+char* vb__bake_output_json(const vb_bake_report* rep, const vb_bake_job* job, const char* mesh_files,
+                           const char* w_code);
 
 /* Bytes of a file just written (0 if it cannot be stat'ed: reports are informative). */
 uint64_t vb__file_size(const char* path);

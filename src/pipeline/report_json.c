@@ -42,7 +42,8 @@ static void settings_json(vb_sb* sb, const vb_bake_job* job)
     vb_json_end(sb, '}');
 }
 
-static char* bake_json(const vb_bake_report* rep, const vb_bake_job* job, int for_output, const char* mesh_files)
+static char* bake_json(const vb_bake_report* rep, const vb_bake_job* job, int for_output, const char* mesh_files,
+                       const char* w_code)
 {
     vb_sb sb;
     memset(&sb, 0, sizeof(sb));
@@ -93,6 +94,8 @@ static char* bake_json(const vb_bake_report* rep, const vb_bake_job* job, int fo
     vb_json_str(&sb, "inputs", inputs);
     if (for_output && mesh_files) /* VB_MESH_FILES_KEY, read back by vb_raw_read_report */
         vb_json_str(&sb, "mesh_files", mesh_files);
+    if (for_output && w_code) /* VB_W_CODE_KEY, read back by vb_raw_read_report */
+        vb_json_str(&sb, "w_code", w_code);
     if (!for_output) {
         vb_json_bool(&sb, "up_to_date", rep->up_to_date);
         vb_json_begin(&sb, "seconds", '{');
@@ -109,12 +112,13 @@ static char* bake_json(const vb_bake_report* rep, const vb_bake_job* job, int fo
 
 char* vb_bake_report_json(const vb_bake_report* rep, const vb_bake_job* job, int for_output)
 {
-    return bake_json(rep, job, for_output, NULL);
+    return bake_json(rep, job, for_output, NULL, NULL);
 }
 
-char* vb__bake_output_json(const vb_bake_report* rep, const vb_bake_job* job, const char* mesh_files)
+char* vb__bake_output_json(const vb_bake_report* rep, const vb_bake_job* job, const char* mesh_files,
+                           const char* w_code)
 {
-    return bake_json(rep, job, 1, mesh_files);
+    return bake_json(rep, job, 1, mesh_files, w_code);
 }
 
 /* ------------------------------------------------------------------ batches (issue 6) */
@@ -551,6 +555,7 @@ static void json_texture(vb_sb* sb, const vb_info_report* rep)
     json_nums(sb, "index_to_world", i2w, 16);
     json_nums(sb, "world_to_texture", t->world_to_texture, 16);
     vb_json_str(sb, "tangent", rep->tangent[0] ? rep->tangent : NULL);
+    vb_json_str(sb, "w_code", rep->w_code[0] ? rep->w_code : NULL); /* null: no volbake.wCode */
     vb_json_end(sb, '}');
     vb_json_begin(sb, "texels", '{');
     vb_json_u64(sb, "total", s->texels);
