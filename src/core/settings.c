@@ -317,7 +317,10 @@ static const vb_setting g_settings[VB_SET_COUNT] = {
 /* --help order; the help lines are the commands' own (man/volbake.1 says more). */
 static const vb_setting_use g_bake[] = {
     USE(VB_SET_FORMAT, vb_bake_job, format, VB_FIELD_INT,
-        "  -f, --format NAME       packing: rgba8 (default), rgb10a2, rgba16f, rgba32f, rgba8u\n"),
+        "  -f, --format NAME       packing: rgba8 (default), rgb10a2, rgba16f, rgba32f, rgba8u\n"
+        "                          with a mesh |w| holds the seam side (rgba8) or the side and height\n"
+        "                          (rgba16f, rgba32f: #define VOLBAKE_HEIGHTS in the shader); the key\n"
+        "                          volbake.wCode says which\n"),
     {VB_SET_NO_MESH, -1, VB_FIELD_INT, -1, -1, /* a job without mesh_path */
      "      --no-mesh           no mesh: every present texel is baked, w = +1\n"},
     USE(VB_SET_ALL_PRIMITIVES, vb_bake_job, active.all_primitives, VB_FIELD_INT,
