@@ -9,19 +9,15 @@
 # colour; differences in 1/255 per channel over the object).  Bounds: torus mean <= 1/255
 # for every packing (measured 0.14..0.22, max 1); the blob (six charts, one mirrored,
 # seams) mean <= 2.5 (measured 1.1); the negative controls (w flipped in the shader; a bake
-# with the wrong --uv-origin) at least 5x the bound (measured 66..70).
-set -eu
-start=$(date +%s)
-[ -d "$TOOLS/node_modules/three" ] && [ -d "$TOOLS/node_modules/puppeteer-core" ] ||
-  { echo "no three/puppeteer-core in tests/tools (make deps)"; exit 1; }
-$VB synth torus --resolution 32 -q -o t
+# with the wrong --uv-origin) at least 5x the bound (measured 66..70).  The part shared
+# with threejs_flipbook.sh: tests/tools/threejs_lib.sh and threejs_check.py.
+. "$TOOLS/threejs_lib.sh"
+threejs_assets
 for f in rgba8u rgba16f rgba32f; do $VB bake t.gltf t.vdb -o $f.ktx2 -f $f -q; done
 $VB bake t.gltf t.vdb -o rgba8.raw -f rgba8 -q
 $VB bake t.gltf t.vdb -o rgb10a2.raw -f rgb10a2 -q
 $VB bake t.gltf t.vdb -o wrong_origin10.raw -f rgb10a2 --uv-origin bottom-left -q
 $VB bake t.gltf t.vdb -o wrong_origin.ktx2 -f rgba8u --uv-origin bottom-left -q
-$VB synth blob --resolution 32 -q -o b
-$VB encode b.gltf -o b.vdb --resolution 48 -q
 $VB bake b.gltf b.vdb -o b8u.ktx2 -f rgba8u -q
 $VB bake b.gltf b.vdb -o b16.ktx2 -f rgba16f -q
 $VB bake b.gltf b.vdb -o b10.raw -f rgb10a2 -q
@@ -48,32 +44,17 @@ cat > cases.json <<'JSON'
   "define": "VOLBAKE_RGBA8U", "flipW": true}
 ]}
 JSON
-baked=$(date +%s)
-node "$TOOLS/threejs_render.mjs" cases.json out.json
-$PY - "$(( baked - start )) s baking, $(( $(date +%s) - baked )) s in the browser" <<'PY'
-import json, sys
-o = json.load(open("out.json"))
-r = {x["name"]: x for x in o["results"]}
-for name, x in r.items():
-    print("%-32s mean %6.3f  max %3d  (1/255; %d pixels, %d without a tangent)"
-          % (name, x["mean"], x["max"], x["pixels"], x["flagged"]))
+threejs_render cases.json
+$PY - "$timing" <<'PY'
+import os, sys
+sys.path.insert(0, os.environ["TOOLS"])
+import threejs_check as tc
+o, r = tc.load("out.json", 32)
 # three's KTX2Loader gave the texture types of the packings (UnsignedByte, HalfFloat, Float)
 assert r["torus rgba8u"]["textureType"] == 1009 and r["torus rgba16f"]["textureType"] == 1016
 assert r["torus rgba32f"]["textureType"] == 1015
 # rgb10a2 went up as packed 2_10_10_10 words, and WebGL accepted every upload and draw
 assert r["torus rgb10a2"]["textureType"] == "UNSIGNED_INT_2_10_10_10_REV"
-assert all(x["glError"] == 0 for x in r.values()), [(n, x["glError"]) for n, x in r.items()]
-bad = [m for m in o["console"] if "404" not in m]  # the page asks for a favicon
-assert not bad, bad
-TORUS, BLOB = 1.0, 2.5
-for name, x in r.items():
-    assert x["pixels"] > 5000 and x["flagged"] == 0, (name, x)
-    if "control" in name:
-        bound = TORUS if name.startswith("torus") else BLOB
-        assert x["mean"] >= 5 * bound, (name, x)  # the check tells a wrong frame apart
-    elif name.startswith("torus"):
-        assert x["mean"] <= TORUS and x["max"] <= 4, (name, x)
-    else:
-        assert x["mean"] <= BLOB, (name, x)
-print("renderer: %s; %s" % (o["info"]["version"], sys.argv[1]))
+tc.bounds(r)
+tc.renderer(o, sys.argv[1])
 PY

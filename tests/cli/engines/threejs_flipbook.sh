@@ -11,16 +11,12 @@
 # column z / rows, row z % rows; a tile's rows read bottom-up; w flipped in the shader) at
 # least 5x the bound.  The transposed order fails mostly through holes (slices moved onto
 # empty ones: the torus's tangents hardly change along z), so the output also gives the
-# mean over the pixels that kept a tangent.
-set -eu
-start=$(date +%s)
-[ -d "$TOOLS/node_modules/three" ] && [ -d "$TOOLS/node_modules/puppeteer-core" ] ||
-  { echo "no three/puppeteer-core in tests/tools (make deps)"; exit 1; }
-$VB synth torus --resolution 32 -q -o t
+# mean over the pixels that kept a tangent.  The part shared with threejs.sh:
+# tests/tools/threejs_lib.sh and threejs_check.py.
+. "$TOOLS/threejs_lib.sh"
+threejs_assets
 $VB bake t.gltf t.vdb -o t.png -q
 $VB bake t.gltf t.vdb -o t.exr -q
-$VB synth blob --resolution 32 -q -o b
-$VB encode b.gltf -o b.vdb --resolution 48 -q
 $VB bake b.gltf b.vdb -o b.png -q
 $VB bake b.gltf b.vdb -o b.exr -q
 cat > cases.json <<'JSON'
@@ -51,21 +47,16 @@ for f, enc in (("t.png", "rgba8u"), ("b.png", "rgba8u"), ("t.exr", "rgba16f"), (
     s = json.load(open(f + ".json"))
     assert s["encoding"] == enc and s["tiles"]["cols"] != s["tiles"]["rows"], (f, s["encoding"], s["tiles"])
 PY
-baked=$(date +%s)
-node "$TOOLS/threejs_render.mjs" cases.json out.json
-$PY - "$(( baked - start )) s baking, $(( $(date +%s) - baked )) s in the browser" <<'PY'
-import json, os, sys
-o = json.load(open("out.json"))
-r = {x["name"]: x for x in o["results"]}
-for name, x in r.items():
-    print("%-39s mean %7.3f  max %3d  (1/255; %d pixels, %d without a tangent; mean %.3f over the rest)"
-          % (name, x["mean"], x["max"], x["pixels"], x["flagged"], x["meanCovered"]))
+threejs_render cases.json
+$PY - "$timing" <<'PY'
+import os, sys
+sys.path.insert(0, os.environ["TOOLS"])
+import threejs_check as tc
+o, r = tc.load("out.json", 39)
 # the PNG went up as bytes (decoded by the browser), the EXR as EXRLoader's half floats
 assert r["torus png"]["textureType"] == 1009 and r["torus exr"]["textureType"] == 1016
-assert all(x["glError"] == 0 for x in r.values()), [(n, x["glError"]) for n, x in r.items()]
 # the browser decoded the PNGs byte for byte as an independent decoder does: nothing
 # premultiplied (b.png has alpha-0 texels, w = -1, whose RGB must stay)
-sys.path.insert(0, os.environ["TOOLS"])
 import flipbook_read as fr
 for name, f in (("torus png", "t.png"), ("blob png", "b.png")):
     h = 0x811c9dc5
@@ -75,19 +66,6 @@ for name, f in (("torus png", "t.png"), ("blob png", "b.png")):
                 h = ((h ^ v) * 0x01000193) & 0xffffffff
     assert r[name]["decoded"] == h, (name, r[name]["decoded"], h)
 assert any(p[3] == 0 and any(p[:3]) for row in fr.read("b.png")["px"] for p in row)
-bad = [m for m in o["console"] if "404" not in m]  # the page asks for a favicon
-assert not bad, bad
-TORUS, BLOB = 1.0, 2.5
-for name, x in r.items():
-    assert x["pixels"] > 5000, (name, x)
-    bound = TORUS if name.startswith("torus") else BLOB
-    if "control" in name:
-        assert x["mean"] >= 5 * bound, (name, x)  # the check tells a wrong layout apart
-        continue
-    assert x["flagged"] == 0, (name, x)
-    if name.startswith("torus"):
-        assert x["mean"] <= TORUS and x["max"] <= 4, (name, x)
-    else:
-        assert x["mean"] <= BLOB, (name, x)
-print("renderer: %s; %s" % (o["info"]["version"], sys.argv[1]))
+tc.bounds(r, controls_may_have_holes=True)  # the transposed tiles fail mostly through holes
+tc.renderer(o, sys.argv[1])
 PY
