@@ -2,7 +2,9 @@
 //   node threejs_render.mjs CASES.json OUT.json
 // CASES.json: { "view": [x,y,z], "page": PAGE.mjs (default threejs_page.mjs), "cases": [ {
 //   "name", "gltf", "tex", "kind": "ktx2"|"raw"|"png"|"exr", "format", "define", "flipW", ... } ]
-// } with paths relative to CASES.json's folder.  Serves
+// } with paths relative to CASES.json's folder ("define": the packing's decode, VOLBAKE_RGB10A2
+// or VOLBAKE_RGBA8U; VOLBAKE_HEIGHTS is the loader's, from the texture's volbake.wCode, and
+// out.json's "defines" says what each case got).  Serves
 // that folder, three (tests/tools/node_modules) and shaders/ from a local http server on
 // a free port, drives Debian's chromium through puppeteer-core (SwiftShader WebGL2, no
 // GPU) and writes the page's pixel comparisons to OUT.json.  The world->texture matrix
@@ -32,9 +34,12 @@ for (const c of spec.cases) {
         const v = k.keyValue['volbake.worldToTexture'];
         const text = typeof v === 'string' ? v : new TextDecoder().decode(v);
         c.worldToTexture = text.replace(/\0+$/, '').trim().split(/\s+/).map(Number);
+        const w = k.keyValue['volbake.wCode'];
+        c.wCode = w === undefined ? undefined : (typeof w === 'string' ? w : new TextDecoder().decode(w)).replace(/\0+$/, '');
     } else if (c.kind === 'png' || c.kind === 'exr') {
         c.side = JSON.parse(readFileSync(file + '.json', 'utf8'));
         c.worldToTexture = c.side.world_to_texture;
+        c.wCode = c.side.metadata['volbake.wCode'];
         if (c.side.schema !== 'volbake.flipbook/1' || c.side.container !== c.kind)
             throw new Error(`${c.tex}: not a volbake ${c.kind} flipbook sidecar`);
     } else {
@@ -42,7 +47,17 @@ for (const c of spec.cases) {
         c.worldToTexture = j.world_to_texture;
         c.dims = j.dims;
         c.format = j.format;
+        c.wCode = j.report.w_code;
     }
+    // as a loader must (README "Near chart borders"): the shader cannot read metadata, so
+    // VOLBAKE_HEIGHTS is defined here, from volbake.wCode, and only for side+height
+    const heights = c.wCode === 'side+height';
+    if (c.define === 'VOLBAKE_HEIGHTS' || (heights && c.define))
+        throw new Error(`${c.tex}: the case names VOLBAKE_HEIGHTS or another define with volbake.wCode ${c.wCode}`);
+    if (c.wCode === undefined)
+        throw new Error(`${c.tex}: no volbake.wCode (baked before the key): bake it again`);
+    if (heights)
+        c.define = 'VOLBAKE_HEIGHTS';
     if (c.worldToTexture.length !== 16 || c.worldToTexture.some((x) => !Number.isFinite(x)))
         throw new Error(`${c.tex}: no world->texture matrix`);
     c.url = `/data/${c.tex}`;
@@ -99,6 +114,7 @@ try {
     spec.shader = '/shaders/volbake_tangent.glsl';
     const out = await tab.evaluate((s) => window.runCases(s), spec);
     out.console = errors;
+    out.defines = Object.fromEntries(spec.cases.map((c) => [c.name, c.define || null])); // as the loader chose
     writeFileSync(outPath, JSON.stringify(out, null, 1));
 } catch (e) {
     process.stderr.write(`threejs_render: ${e.message}\n`);

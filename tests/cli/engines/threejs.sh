@@ -9,7 +9,9 @@
 # colour; differences in 1/255 per channel over the object).  Bounds: torus mean <= 1/255
 # for every packing (measured 0.14..0.22, max 1); the blob (six charts, one mirrored,
 # seams) mean <= 2.5 (measured 1.1); the negative controls (w flipped in the shader; a bake
-# with the wrong --uv-origin) at least 5x the bound (measured 66..70).  The part shared
+# with the wrong --uv-origin) at least 5x the bound (measured 66..70).  The loader defines
+# VOLBAKE_HEIGHTS from each texture's volbake.wCode (side+height), as README says a loader
+# must (threejs_render.mjs; the cases give only the packings' decode).  The part shared
 # with threejs_flipbook.sh: tests/tools/threejs_lib.sh and threejs_check.py.
 . "$TOOLS/threejs_lib.sh"
 threejs_assets
@@ -24,8 +26,8 @@ $VB bake b.gltf b.vdb -o b10.raw -f rgb10a2 -q
 cat > cases.json <<'JSON'
 {"view": [0.6, -1.0, 0.9], "cases": [
  {"name": "torus rgba8u", "gltf": "t.gltf", "tex": "rgba8u.ktx2", "kind": "ktx2", "define": "VOLBAKE_RGBA8U"},
- {"name": "torus rgba16f", "gltf": "t.gltf", "tex": "rgba16f.ktx2", "kind": "ktx2", "define": "VOLBAKE_HEIGHTS"},
- {"name": "torus rgba32f", "gltf": "t.gltf", "tex": "rgba32f.ktx2", "kind": "ktx2", "define": "VOLBAKE_HEIGHTS"},
+ {"name": "torus rgba16f", "gltf": "t.gltf", "tex": "rgba16f.ktx2", "kind": "ktx2"},
+ {"name": "torus rgba32f", "gltf": "t.gltf", "tex": "rgba32f.ktx2", "kind": "ktx2"},
  {"name": "torus rgba8", "gltf": "t.gltf", "tex": "rgba8.raw", "kind": "raw"},
  {"name": "torus rgb10a2", "gltf": "t.gltf", "tex": "rgb10a2.raw", "kind": "raw", "define": "VOLBAKE_RGB10A2"},
  {"name": "torus rgb10a2 control: w flipped", "gltf": "t.gltf", "tex": "rgb10a2.raw", "kind": "raw",
@@ -38,7 +40,7 @@ cat > cases.json <<'JSON'
  {"name": "torus control: wrong uv origin", "gltf": "t.gltf", "tex": "wrong_origin.ktx2", "kind": "ktx2",
   "define": "VOLBAKE_RGBA8U"},
  {"name": "blob rgba8u", "gltf": "b.gltf", "tex": "b8u.ktx2", "kind": "ktx2", "define": "VOLBAKE_RGBA8U"},
- {"name": "blob rgba16f", "gltf": "b.gltf", "tex": "b16.ktx2", "kind": "ktx2", "define": "VOLBAKE_HEIGHTS"},
+ {"name": "blob rgba16f", "gltf": "b.gltf", "tex": "b16.ktx2", "kind": "ktx2"},
  {"name": "blob rgb10a2", "gltf": "b.gltf", "tex": "b10.raw", "kind": "raw", "define": "VOLBAKE_RGB10A2"},
  {"name": "blob control: w flipped", "gltf": "b.gltf", "tex": "b8u.ktx2", "kind": "ktx2",
   "define": "VOLBAKE_RGBA8U", "flipW": true}
@@ -53,6 +55,10 @@ o, r = tc.load("out.json", 32)
 # three's KTX2Loader gave the texture types of the packings (UnsignedByte, HalfFloat, Float)
 assert r["torus rgba8u"]["textureType"] == 1009 and r["torus rgba16f"]["textureType"] == 1016
 assert r["torus rgba32f"]["textureType"] == 1015
+# the loader defined VOLBAKE_HEIGHTS from volbake.wCode, for rgba16f/rgba32f only
+d = o["defines"]
+assert d["torus rgba16f"] == d["torus rgba32f"] == d["blob rgba16f"] == "VOLBAKE_HEIGHTS", d
+assert d["torus rgba8"] is None and d["torus rgba8u"] == "VOLBAKE_RGBA8U", d
 # rgb10a2 went up as packed 2_10_10_10 words, and WebGL accepted every upload and draw
 assert r["torus rgb10a2"]["textureType"] == "UNSIGNED_INT_2_10_10_10_REV"
 tc.bounds(r)

@@ -55,6 +55,8 @@ import threejs_check as tc
 o, r = tc.load("out.json", 39)
 # the PNG went up as bytes (decoded by the browser), the EXR as EXRLoader's half floats
 assert r["torus png"]["textureType"] == 1009 and r["torus exr"]["textureType"] == 1016
+# the loader defined VOLBAKE_HEIGHTS from the sidecar's volbake.wCode: the half EXR has heights
+assert o["defines"]["torus exr"] == "VOLBAKE_HEIGHTS" and o["defines"]["torus png"] == "VOLBAKE_RGBA8U", o["defines"]
 # the browser decoded the PNGs byte for byte as an independent decoder does: nothing
 # premultiplied (b.png has alpha-0 texels, w = -1, whose RGB must stay)
 import flipbook_read as fr
