@@ -242,8 +242,9 @@ static int parse_hex64(const char* s, uint64_t* out)
 
 /* The inputs hash an existing output records; 0 when there is none or it cannot be read
  * (then the output is simply baked again), or when it has no VB_W_CODE_KEY: baked before
- * that key, its |w| may hold another code than this bake writes (README "Near chart borders").  With `list`, also the files its mesh read
- * (VB_MESH_FILES_KEY, vb_malloc'ed; NULL when absent). */
+ * that key, its |w| may hold another code than this bake writes (README "Near chart
+ * borders").  With `list`, also the files its mesh read (VB_MESH_FILES_KEY, vb_malloc'ed;
+ * NULL when absent). */
 static int recorded_inputs(const char* path, out_kind kind, uint64_t* hash, char** list)
 {
     char value[64], coded[32];
