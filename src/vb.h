@@ -563,6 +563,16 @@ vb_result vb_vdb_read_veuv(const char* path, vb_volume** out, vb_vdb_info* info,
 /* The same from memory; name is used in messages. */
 vb_result vb_vdb_read_veuv_memory(const void* data, size_t size, const char* name, vb_volume** out, vb_vdb_info* info,
                                   vb_error* err);
+/* The reader of vb_vdb_read_veuv_memory started ahead (issue 13, src/io/io_vdb_isolate.c):
+ * with a helper registered (vb_vdb_isolate), its process loads OpenVDB while the caller
+ * reads its inputs.  NULL without a helper or when it cannot start (the read then starts
+ * its own).  Pass it to vb_vdb_read_veuv_memory_with (same name) or to
+ * vb_vdb_reader_cancel (NULL is fine): either ends it, no process left. */
+typedef struct vb_vdb_reader vb_vdb_reader;
+vb_vdb_reader* vb_vdb_reader_start(const char* name);
+vb_result vb_vdb_read_veuv_memory_with(vb_vdb_reader* reader, const void* data, size_t size, const char* name,
+                                       vb_volume** out, vb_vdb_info* info, vb_error* err);
+void vb_vdb_reader_cancel(vb_vdb_reader* reader);
 /* Writes a VEUV grid: `uv` (Vec3SGrid, z = 0) and `zone` (Int32Grid) with the volume's
  * transform and the given file metadata.  Deterministic bytes (SPEC §4). */
 vb_result vb_vdb_write_veuv(const char* path, const vb_volume* vol, const vb_kv* meta, size_t meta_count,

@@ -161,7 +161,7 @@ vb_result vb_vdb_read_veuv(const char* path, vb_volume** out, vb_vdb_info* info,
 {
     *out = NULL;
     if (vb__vdb_isolated()) /* OpenVDB may corrupt memory on a corrupt file: io_vdb_isolate.c */
-        return vb__vdb_isolated_veuv(path, NULL, 0, path, out, info, err);
+        return vb__vdb_isolated_veuv(NULL, path, NULL, 0, path, out, info, err);
     const vb_vdb_module* m;
     vb_result r = vdb(path, &m, err);
     return r == VB_OK ? m->read_veuv(path, out, info, err) : r;
@@ -170,14 +170,31 @@ vb_result vb_vdb_read_veuv(const char* path, vb_volume** out, vb_vdb_info* info,
 vb_result vb_vdb_read_veuv_memory(const void* data, size_t size, const char* name, vb_volume** out, vb_vdb_info* info,
                                   vb_error* err)
 {
+    return vb_vdb_read_veuv_memory_with(NULL, data, size, name, out, info, err);
+}
+
+vb_result vb_vdb_read_veuv_memory_with(vb_vdb_reader* reader, const void* data, size_t size, const char* name,
+                                       vb_volume** out, vb_vdb_info* info, vb_error* err)
+{
     *out = NULL;
     if (!name)
         name = "(memory)";
     if (vb__vdb_isolated())
-        return vb__vdb_isolated_veuv(NULL, data, data ? size : 0, name, out, info, err);
+        return vb__vdb_isolated_veuv(reader, NULL, data, data ? size : 0, name, out, info, err);
+    vb_vdb_reader_cancel(reader);
     const vb_vdb_module* m;
     vb_result r = vdb(name, &m, err);
     return r == VB_OK ? m->read_veuv_memory(data, size, name, out, info, err) : r;
+}
+
+void vb__vdb_preload(void)
+{
+#if VB_WITH_VDB
+    const vb_vdb_module* m;
+    vb_error e;
+    if (vdb(NULL, &m, &e) == VB_OK)
+        m->preload();
+#endif
 }
 
 vb_result vb_vdb_write_veuv(const char* path, const vb_volume* vol, const vb_kv* meta, size_t meta_count, vb_error* err)

@@ -56,6 +56,7 @@ typedef struct vb_vdb_module {
     vb_result (*bench_gradient)(const float* u, int n, int repeats, double* median_seconds, vb_error* err);
     vb_result (*bench_read_write)(const char* path, const char* out_path, double* read_s, double* write_s,
                                   vb_error* err);
+    void (*preload)(void); /* openvdb::initialize (the prestarted helper, io_vdb_isolate.c) */
 } vb_vdb_module;
 
 typedef struct vb_mesh_module {
@@ -101,6 +102,7 @@ vb_result vbm_vdb_read_tangents(const char* path, uint64_t max_texels, vb_textur
 vb_result vbm_vdb_describe(const char* path, vb_vdb_desc** out, vb_error* err);
 vb_result vbm_vdb_mesh_band(const vb_mesh* mesh, const uint8_t* use, const vb_affine* index_to_world, double band,
                             int threads, vb_band_texel** out, size_t* count, vb_error* err);
+void vbm_vdb_preload(void);
 vb_result vbm_vdb_bench_gradient(const float* u, int n, int repeats, double* median_seconds, vb_error* err);
 vb_result vbm_vdb_bench_read_write(const char* path, const char* out_path, double* read_s, double* write_s,
                                    vb_error* err);

@@ -1083,6 +1083,16 @@ vb_result vbm_vdb_write_tangents(const char* path, const vb_volume* vol, const f
     });
 }
 
+/* openvdb::initialize ahead of a read (io_vdb_isolate.c: the prestarted helper); a failure
+ * is met again, and reported, by the read */
+void vbm_vdb_preload(void)
+{
+    try {
+        vdb_init();
+    } catch (...) {
+    }
+}
+
 /* The module's one exported symbol (io_module.h). */
 const vb_vdb_module* vb_vdb_module_table(void)
 {
@@ -1097,6 +1107,7 @@ const vb_vdb_module* vb_vdb_module_table(void)
         vbm_vdb_mesh_band,
         vbm_vdb_bench_gradient,
         vbm_vdb_bench_read_write,
+        vbm_vdb_preload,
     };
     return &table;
 }

@@ -74,6 +74,8 @@ static const char kEnd[8] = {'V', 'B', 'V', 'D', 'B', 'E', 'N', 'D'};
  * byte on the socket, 'K' (done: the helper exits) or 'F' (send it the other way). */
 static const char kPull[8] = {'V', 'B', 'V', 'D', 'B', 'P', '1', '\n'};
 #define PULL_OFFER_BYTES 24
+/* The go of a reader started ahead (vb_vdb_reader_start, below) */
+static const char kGo[8] = {'V', 'B', 'V', 'D', 'B', 'G', '1', '\n'};
 
 /* f: a stream; else mem: a buffer of the size a first pass (f and mem NULL) counted */
 typedef struct writer {
@@ -235,15 +237,54 @@ static int offer_pull(const writer* count, int32_t code, uint32_t msg_bytes, con
     return reply == 'K';
 }
 
+/* The helper's side of the go: 1 with the budget set, 0 when the parent closed or sent
+ * something else (the helper then exits) */
+static int helper_await_go(void)
+{
+    static char source[128];
+    uint8_t go[28];
+    uint32_t source_bytes = 0;
+    size_t got = 0;
+    while (got < sizeof(go)) {
+        ssize_t n = recv(3, go + got, sizeof(go) - got, 0);
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n <= 0)
+            return 0;
+        got += (size_t)n;
+    }
+    memcpy(&source_bytes, go + 24, 4);
+    if (memcmp(go, kGo, 8) || source_bytes > 127)
+        return 0;
+    for (got = 0; got < source_bytes;) {
+        ssize_t n = recv(3, source + got, source_bytes - got, 0);
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n <= 0)
+            return 0;
+        got += (size_t)n;
+    }
+    source[source_bytes] = 0;
+    uint64_t limit = 0, used = 0;
+    memcpy(&limit, go + 8, 8);
+    memcpy(&used, go + 16, 8);
+    vb_budget_set_limit(limit, source);
+    vb_budget_add(used);
+    return 1;
+}
+
 int vb_vdb_helper_main(int argc, char** argv)
 {
     /* argv: VB_VDB_HELPER_COMMAND kind path arg budget-limit budget-used budget-source */
     if (argc != 7)
         return 2;
+    const int prestart = !strcmp(argv[1], "prestart"); /* vb_vdb_reader_start: the budget comes with the go */
     /* the parent's memory budget (exit 5 on a tile that expands past it), with what the
      * parent already holds counted */
-    vb_budget_set_limit(strtoull(argv[4], NULL, 10), argv[6]);
-    vb_budget_add(strtoull(argv[5], NULL, 10));
+    if (!prestart) {
+        vb_budget_set_limit(strtoull(argv[4], NULL, 10), argv[6]);
+        vb_budget_add(strtoull(argv[5], NULL, 10));
+    }
     /* a crash here is an expected outcome on a corrupt file: no core dump */
     struct rlimit no_core = {0, 0};
     setrlimit(RLIMIT_CORE, &no_core);
@@ -253,6 +294,12 @@ int vb_vdb_helper_main(int argc, char** argv)
     signal(SIGXFSZ, SIG_IGN); /* a memfd past `ulimit -f`: EFBIG, then the socket */
 
     const char* kind = argv[1];
+    if (prestart) { /* OpenVDB loaded and initialised while the parent reads its inputs */
+        vb__vdb_preload();
+        if (!helper_await_go())
+            return 0;
+        kind = "veuv-memory";
+    }
     const char* path = argv[2];
     const unsigned long long arg = strtoull(argv[3], NULL, 10);
     vb_error err = {VB_OK, {0}};
@@ -575,52 +622,10 @@ static int receive_all(int fd, run* x)
     }
 }
 
-/* Runs the helper on (kind, path, arg) and reads its result; on VB_OK x->rd is at the
- * payload.  Every failure of the helper itself becomes a message naming `name`. */
-static vb_result run_helper(const char* kind, const char* path, const char* name, unsigned long long arg,
-                            const void* data, size_t size, run* x, vb_error* err)
+/* Starts the helper with argv, its fd 3 out_fd, 4 in_fd and 5 res_fd (-1: none): 0, or
+ * posix_spawn's error number. */
+static int spawn_helper(char** argv, int out_fd, int in_fd, int res_fd, pid_t* pid_out)
 {
-    memset(x, 0, sizeof(*x));
-    x->memfd = -1;
-    int out_fd[2] = {-1, -1}, in_fd[2] = {-1, -1}; /* [0] ours, [1] the helper's */
-    if (!path)                                     /* the input bytes: a memfd when one can hold them */
-        in_fd[1] = input_memfd(data, size);
-    if (!socket_pair(out_fd) || (!path && in_fd[1] < 0 && !socket_pair(in_fd))) {
-        int e = errno;
-        for (int i = 0; i < 2; ++i) {
-            if (out_fd[i] >= 0)
-                close(out_fd[i]);
-            if (in_fd[i] >= 0)
-                close(in_fd[i]);
-        }
-        return vb_error_set(err, VB_E_IO, "%s: cannot connect to the OpenVDB reader: %s", name, strerror(e));
-    }
-    /* the result: a memfd the helper sizes and fills (none: the socket) */
-    const int res_fd = high_fd(memfd_create("volbake-vdb-result", MFD_CLOEXEC));
-    char arg_text[32];
-    snprintf(arg_text, sizeof(arg_text), "%llu", arg);
-    /* execve takes char*: writable copies */
-    char exe_name[] = "volbake", command[] = VB_VDB_HELPER_COMMAND, kind_text[16];
-    snprintf(kind_text, sizeof(kind_text), "%s", kind);
-    const char* target = path ? path : name;
-    char* target_text = (char*)vb_malloc(strlen(target) + 1);
-    if (!target_text) {
-        for (int i = 0; i < 2; ++i) {
-            close(out_fd[i]);
-            if (in_fd[i] >= 0)
-                close(in_fd[i]);
-        }
-        if (res_fd >= 0)
-            close(res_fd);
-        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", name);
-    }
-    memcpy(target_text, target, strlen(target) + 1);
-    char limit_text[32], used_text[32], source_text[128];
-    snprintf(limit_text, sizeof(limit_text), "%llu", (unsigned long long)vb_budget_limit());
-    snprintf(used_text, sizeof(used_text), "%llu", (unsigned long long)vb_budget_used());
-    snprintf(source_text, sizeof(source_text), "%s", vb_budget_source());
-    char* argv[] = {exe_name, command, kind_text, target_text, arg_text, limit_text, used_text, source_text, NULL};
-
     posix_spawn_file_actions_t fa;
     posix_spawnattr_t attr;
     posix_spawn_file_actions_init(&fa);
@@ -628,9 +633,9 @@ static vb_result run_helper(const char* kind, const char* path, const char* name
     posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
     posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
     posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
-    posix_spawn_file_actions_adddup2(&fa, out_fd[1], 3);
-    if (in_fd[1] >= 0)
-        posix_spawn_file_actions_adddup2(&fa, in_fd[1], 4);
+    posix_spawn_file_actions_adddup2(&fa, out_fd, 3);
+    if (in_fd >= 0)
+        posix_spawn_file_actions_adddup2(&fa, in_fd, 4);
     if (res_fd >= 0)
         posix_spawn_file_actions_adddup2(&fa, res_fd, 5);
 #if defined(__GLIBC__) && (__GLIBC__ > 2 || (__GLIBC__ == 2 && __GLIBC_MINOR__ >= 34))
@@ -694,30 +699,27 @@ static vb_result run_helper(const char* kind, const char* path, const char* name
     vb_free(tunables_text);
     posix_spawn_file_actions_destroy(&fa);
     posix_spawnattr_destroy(&attr);
-    vb_free(target_text);
-    close(out_fd[1]);
-    if (in_fd[1] >= 0)
-        close(in_fd[1]);
-    if (rc != 0) {
-        close(out_fd[0]);
-        if (in_fd[0] >= 0)
-            close(in_fd[0]);
-        if (res_fd >= 0)
-            close(res_fd);
-        return vb_error_set(err, rc == ENOMEM || rc == EAGAIN ? VB_E_NOMEM : VB_E_IO,
-                            "%s: cannot start the OpenVDB reader (%s): %s", name, g_helper, strerror(rc));
-    }
+    *pid_out = pid;
+    return rc;
+}
+
+/* The result of the running helper pid: data sent on in_fd0 first (>= 0), then its result
+ * read from out_fd0 (or pulled, or from the memfd res_fd), and its exit status.  Closes
+ * out_fd0, in_fd0 and res_fd. */
+static vb_result collect(pid_t pid, int out_fd0, int in_fd0, int res_fd, const void* data, size_t size,
+                         const char* name, run* x, vb_error* err)
+{
     /* the helper reads all of its input before it writes: no deadlock; a helper that dies
      * early makes send fail (EPIPE), and waitpid tells why */
-    if (in_fd[0] >= 0) {
-        (void)send_all(in_fd[0], data, size);
-        close(in_fd[0]);
+    if (in_fd0 >= 0) {
+        (void)send_all(in_fd0, data, size);
+        close(in_fd0);
     }
     /* the first bytes: the helper's pull offer, or the start of its result on the socket */
     uint8_t head[PULL_OFFER_BYTES];
     size_t head_bytes = 0;
     while (head_bytes < sizeof(head)) {
-        ssize_t n = recv(out_fd[0], head + head_bytes, sizeof(head) - head_bytes, 0);
+        ssize_t n = recv(out_fd0, head + head_bytes, sizeof(head) - head_bytes, 0);
         if (n < 0 && errno == EINTR)
             continue;
         if (n <= 0)
@@ -729,12 +731,12 @@ static vb_result run_helper(const char* kind, const char* path, const char* name
         const int pulled = pull_result(pid, head, x);
         /* over the budget: the helper sends it the other way, where the same check fails */
         const char reply = pulled > 0 ? 'K' : 'F';
-        (void)send(out_fd[0], &reply, 1, MSG_NOSIGNAL);
+        (void)send(out_fd0, &reply, 1, MSG_NOSIGNAL);
         head_bytes = 0;
         if (pulled > 0) {
             char drain[64]; /* nothing more comes: wait for the helper to close its end */
             ssize_t n;
-            while ((n = recv(out_fd[0], drain, sizeof(drain), 0)) > 0 || (n < 0 && errno == EINTR))
+            while ((n = recv(out_fd0, drain, sizeof(drain), 0)) > 0 || (n < 0 && errno == EINTR))
                 ;
             received = 1;
         }
@@ -750,9 +752,9 @@ static vb_result run_helper(const char* kind, const char* path, const char* name
         }
     }
     if (!x->pulled)
-        received = receive_all(out_fd[0], x);
+        received = receive_all(out_fd0, x);
     const int receive_errno = errno;
-    close(out_fd[0]);
+    close(out_fd0);
     int status = 0;
     while (waitpid(pid, &status, 0) < 0) {
         if (errno != EINTR) {
@@ -836,14 +838,183 @@ static vb_result run_helper(const char* kind, const char* path, const char* name
     return VB_OK;
 }
 
+
+/* Runs the helper on (kind, path, arg) and reads its result; on VB_OK x->rd is at the
+ * payload.  Every failure of the helper itself becomes a message naming `name`. */
+static vb_result run_helper(const char* kind, const char* path, const char* name, unsigned long long arg,
+                            const void* data, size_t size, run* x, vb_error* err)
+{
+    memset(x, 0, sizeof(*x));
+    x->memfd = -1;
+    int out_fd[2] = {-1, -1}, in_fd[2] = {-1, -1}; /* [0] ours, [1] the helper's */
+    if (!path)                                     /* the input bytes: a memfd when one can hold them */
+        in_fd[1] = input_memfd(data, size);
+    if (!socket_pair(out_fd) || (!path && in_fd[1] < 0 && !socket_pair(in_fd))) {
+        int e = errno;
+        for (int i = 0; i < 2; ++i) {
+            if (out_fd[i] >= 0)
+                close(out_fd[i]);
+            if (in_fd[i] >= 0)
+                close(in_fd[i]);
+        }
+        return vb_error_set(err, VB_E_IO, "%s: cannot connect to the OpenVDB reader: %s", name, strerror(e));
+    }
+    /* the result: a memfd the helper sizes and fills (none: the socket) */
+    const int res_fd = high_fd(memfd_create("volbake-vdb-result", MFD_CLOEXEC));
+    char arg_text[32];
+    snprintf(arg_text, sizeof(arg_text), "%llu", arg);
+    /* execve takes char*: writable copies */
+    char exe_name[] = "volbake", command[] = VB_VDB_HELPER_COMMAND, kind_text[16];
+    snprintf(kind_text, sizeof(kind_text), "%s", kind);
+    const char* target = path ? path : name;
+    char* target_text = (char*)vb_malloc(strlen(target) + 1);
+    if (!target_text) {
+        for (int i = 0; i < 2; ++i) {
+            close(out_fd[i]);
+            if (in_fd[i] >= 0)
+                close(in_fd[i]);
+        }
+        if (res_fd >= 0)
+            close(res_fd);
+        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", name);
+    }
+    memcpy(target_text, target, strlen(target) + 1);
+    char limit_text[32], used_text[32], source_text[128];
+    snprintf(limit_text, sizeof(limit_text), "%llu", (unsigned long long)vb_budget_limit());
+    snprintf(used_text, sizeof(used_text), "%llu", (unsigned long long)vb_budget_used());
+    snprintf(source_text, sizeof(source_text), "%s", vb_budget_source());
+    char* argv[] = {exe_name, command, kind_text, target_text, arg_text, limit_text, used_text, source_text, NULL};
+
+    pid_t pid = 0;
+    int rc = spawn_helper(argv, out_fd[1], in_fd[1], res_fd, &pid);
+    vb_free(target_text);
+    close(out_fd[1]);
+    if (in_fd[1] >= 0)
+        close(in_fd[1]);
+    if (rc != 0) {
+        close(out_fd[0]);
+        if (in_fd[0] >= 0)
+            close(in_fd[0]);
+        if (res_fd >= 0)
+            close(res_fd);
+        return vb_error_set(err, rc == ENOMEM || rc == EAGAIN ? VB_E_NOMEM : VB_E_IO,
+                            "%s: cannot start the OpenVDB reader (%s): %s", name, g_helper, strerror(rc));
+    }
+    return collect(pid, out_fd[0], in_fd[0], res_fd, data, size, name, x, err);
+}
+
+/* ------------------------------------------------------------------ a reader started ahead
+ * Issue 13: the helper pays ~130 ms of CPU before it can parse (the dynamic loader
+ * relocating OpenVDB, TBB and Boost, bound now, then openvdb::initialize).  A bake starts
+ * it before it reads its inputs (vb_vdb_reader_start): the helper (kind "prestart") loads
+ * and initialises OpenVDB on the other core while the parent reads the grid's bytes and
+ * the mesh, then waits on fd 3 for the go:
+ *   "VBVDBG1\n", uint64 budget limit, uint64 budget used, uint32 source bytes, source
+ * sent once the grid's bytes are in its input memfd (fd 4); from there it is the
+ * veuv-memory run above, with the budget the parent has at the read, as a helper started
+ * there.  An unused reader (the bake failed before its read) is killed and reaped: no
+ * process is left, and no file (memfds only).  When the go cannot be given (the helper
+ * died, the bytes do not fit a memfd), the read starts a helper of its own, as without a
+ * reader: the same outcomes and messages. */
+struct vb_vdb_reader {
+    pid_t pid;
+    int sock;   /* our end of its fd 3 */
+    int in_fd;  /* its input memfd (fd 4) */
+    int res_fd; /* its result memfd (fd 5), or -1 */
+    char* name; /* the name given to vb_vdb_reader_start (its messages') */
+};
+
+void vb_vdb_reader_cancel(vb_vdb_reader* p)
+{
+    if (!p)
+        return;
+    if (p->pid > 0) {
+        kill(p->pid, SIGKILL); /* our own child: it has done nothing but load OpenVDB */
+        while (waitpid(p->pid, NULL, 0) < 0 && errno == EINTR)
+            ;
+    }
+    if (p->sock >= 0)
+        close(p->sock);
+    if (p->in_fd >= 0)
+        close(p->in_fd);
+    if (p->res_fd >= 0)
+        close(p->res_fd);
+    vb_free(p->name);
+    vb_free(p);
+}
+
+vb_vdb_reader* vb_vdb_reader_start(const char* name)
+{
+    if (!g_helper || !name)
+        return NULL;
+    vb_vdb_reader* p = (vb_vdb_reader*)vb_calloc(1, sizeof(*p));
+    if (!p)
+        return NULL;
+    p->sock = p->in_fd = p->res_fd = -1;
+    const size_t len = strlen(name) + 1;
+    int out_fd[2] = {-1, -1};
+    if (!(p->name = (char*)vb_malloc(len)) || !socket_pair(out_fd) ||
+        (p->in_fd = high_fd(memfd_create("volbake-vdb-input", MFD_CLOEXEC))) < 0) {
+        if (out_fd[0] >= 0)
+            close(out_fd[0]), close(out_fd[1]);
+        vb_vdb_reader_cancel(p);
+        return NULL;
+    }
+    memcpy(p->name, name, len);
+    p->sock = out_fd[0];
+    p->res_fd = high_fd(memfd_create("volbake-vdb-result", MFD_CLOEXEC));
+    char exe_name[] = "volbake", command[] = VB_VDB_HELPER_COMMAND, kind[] = "prestart", zero[] = "0",
+         source[] = "prestart";
+    char* argv[] = {exe_name, command, kind, p->name, zero, zero, zero, source, NULL};
+    const int rc = spawn_helper(argv, out_fd[1], p->in_fd, p->res_fd, &p->pid);
+    close(out_fd[1]);
+    if (rc != 0) {
+        p->pid = 0;
+        vb_vdb_reader_cancel(p);
+        return NULL;
+    }
+    return p;
+}
+
+/* 1: the bytes are in the reader's input memfd and it has its go; 0: it cannot take them */
+static int reader_go(vb_vdb_reader* p, const void* data, size_t size)
+{
+    struct rlimit fs; /* a memfd is a file to RLIMIT_FSIZE (input_memfd) */
+    if (getrlimit(RLIMIT_FSIZE, &fs) != 0 || (fs.rlim_cur != RLIM_INFINITY && (uint64_t)fs.rlim_cur < size))
+        return 0;
+    const uint8_t* b = (const uint8_t*)data;
+    for (size_t left = size; left;) {
+        ssize_t n = write(p->in_fd, b, left > (1u << 30) ? (1u << 30) : left);
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n <= 0)
+            return 0;
+        b += n;
+        left -= (size_t)n;
+    }
+    uint8_t go[8 + 8 + 8 + 4 + 128];
+    const uint64_t limit = vb_budget_limit(), used = vb_budget_used();
+    const char* source = vb_budget_source();
+    uint32_t source_bytes = source ? (uint32_t)strlen(source) : 0;
+    if (source_bytes > 127)
+        source_bytes = 127;
+    memcpy(go, kGo, 8);
+    memcpy(go + 8, &limit, 8);
+    memcpy(go + 16, &used, 8);
+    memcpy(go + 24, &source_bytes, 4);
+    if (source_bytes)
+        memcpy(go + 28, source, source_bytes);
+    return send_all(p->sock, go, 28 + source_bytes);
+}
+
 static vb_result bad_result(run* x, const char* name, vb_error* err)
 {
     run_free(x);
     return vb_error_set(err, VB_E_INPUT, "%s: corrupt OpenVDB file (the reader's result is inconsistent)", name);
 }
 
-vb_result vb__vdb_isolated_veuv(const char* path, const void* data, size_t size, const char* name, vb_volume** out,
-                                vb_vdb_info* info, vb_error* err)
+vb_result vb__vdb_isolated_veuv(vb_vdb_reader* pre, const char* path, const void* data, size_t size, const char* name,
+                                vb_volume** out, vb_vdb_info* info, vb_error* err)
 {
     *out = NULL;
     if (info)
@@ -851,7 +1022,18 @@ vb_result vb__vdb_isolated_veuv(const char* path, const void* data, size_t size,
     if (!name)
         name = path ? path : "(memory)";
     run x;
-    vb_result r = run_helper(path ? "veuv" : "veuv-memory", path, name, 0, data, size, &x, err);
+    vb_result r;
+    if (pre && !path && !strcmp(pre->name, name) && reader_go(pre, data, size)) {
+        memset(&x, 0, sizeof(x));
+        x.memfd = -1;
+        close(pre->in_fd); /* the helper has its own */
+        r = collect(pre->pid, pre->sock, -1, pre->res_fd, NULL, 0, name, &x, err);
+        vb_free(pre->name);
+        vb_free(pre);
+    } else {
+        vb_vdb_reader_cancel(pre);
+        r = run_helper(path ? "veuv" : "veuv-memory", path, name, 0, data, size, &x, err);
+    }
     if (r != VB_OK)
         return r;
     vb_affine xform;

@@ -15,10 +15,14 @@ extern "C" {
 /* 1 when a helper is registered: the entry points call the functions below */
 int vb__vdb_isolated(void);
 /* path != NULL: the file; else data/size (copied to the helper), name in messages */
-vb_result vb__vdb_isolated_veuv(const char* path, const void* data, size_t size, const char* name, vb_volume** out,
-                                vb_vdb_info* info, vb_error* err);
+/* pre: a reader from vb_vdb_reader_start (or NULL), always consumed */
+vb_result vb__vdb_isolated_veuv(vb_vdb_reader* pre, const char* path, const void* data, size_t size, const char* name,
+                                vb_volume** out, vb_vdb_info* info, vb_error* err);
 vb_result vb__vdb_isolated_tangents(const char* path, uint64_t max_texels, vb_texture** out, char** kv_out,
                                     vb_error* err);
+/* io_module.c: the OpenVDB module loaded and initialised (the prestarted helper); errors are
+ * left to the read, which meets them again */
+void vb__vdb_preload(void);
 vb_result vb__vdb_isolated_describe(const char* path, vb_vdb_desc** out, vb_error* err);
 
 #ifdef __cplusplus

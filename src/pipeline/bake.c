@@ -719,6 +719,9 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
     uint64_t recorded = 0;
     const int recorded_ok = job->output_path && !job->force && !job->dry_run && file_exists(job->output_path) &&
                             recorded_inputs(job->output_path, kind, &recorded, job->mesh_path ? &stored_list : NULL);
+    /* no output to be up to date with: the grid's reader starts now and loads OpenVDB while
+     * the inputs are read (issue 13) */
+    vb_vdb_reader* reader = recorded_ok ? NULL : vb_vdb_reader_start(job->grid_path);
     /* up to date by hashing alone (no mesh parse, no grid in memory), else the full read */
     const int listed = recorded_ok && listed_inputs_match(job, kind, stored_list, recorded, &in, rep);
     vb_result r = VB_OK;
@@ -772,7 +775,9 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
         rep->seconds_read = rep->seconds_total = vb__now_seconds() - t_start;
         goto done;
     }
-    if ((r = vb_vdb_read_veuv_memory(grid_bytes, grid_size, job->grid_path, &vol, NULL, err)) != VB_OK)
+    r = vb_vdb_read_veuv_memory_with(reader, grid_bytes, grid_size, job->grid_path, &vol, NULL, err);
+    reader = NULL; /* ended by the read */
+    if (r != VB_OK)
         goto done;
     vb_free(grid_bytes);
     grid_bytes = NULL;
@@ -910,6 +915,7 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
     rep->seconds_write = vb__now_seconds() - t;
     rep->seconds_total = vb__now_seconds() - t_start;
 done:
+    vb_vdb_reader_cancel(reader); /* a bake that failed before its read */
     vb_free(grid_bytes);
     vb_free(stored_list);
     vb_free(mesh_files);
