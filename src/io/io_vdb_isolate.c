@@ -53,6 +53,7 @@
 #include <sys/stat.h>
 #include <sys/uio.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 extern char** environ;
@@ -62,6 +63,27 @@ static const char* volatile g_helper; /* set once, before any thread starts */
 void vb_vdb_isolate(const char* helper_exe) { g_helper = helper_exe; }
 
 int vb__vdb_isolated(void) { return g_helper != NULL; }
+
+/* VOLBAKE_DEBUG_VDB_TIMES=FILE: both sides append "SIDE PID EVENT SECONDS" lines (CLOCK_MONOTONIC,
+ * one clock for both processes) to FILE, the timeline of a read (issue 13: what the
+ * helper's time is made of, and how much of it the parent's own work hides). */
+static void debug_mark(const char* side, const char* event)
+{
+    const char* path = getenv("VOLBAKE_DEBUG_VDB_TIMES");
+    if (!path || !*path)
+        return;
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    char line[160];
+    const int n = snprintf(line, sizeof(line), "%s %ld %s %.6f\n", side, (long)getpid(), event,
+                           (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec);
+    const int fd = open(path, O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0644);
+    if (fd >= 0) {
+        if (n > 0)
+            (void)!write(fd, line, (size_t)n);
+        close(fd);
+    }
+}
 
 /* ------------------------------------------------------------------ the result format
  * Same executable on both sides: native byte order and struct layouts.
@@ -278,6 +300,7 @@ int vb_vdb_helper_main(int argc, char** argv)
     /* argv: VB_VDB_HELPER_COMMAND kind path arg budget-limit budget-used budget-source */
     if (argc != 7)
         return 2;
+    debug_mark("helper", "main");
     const int prestart = !strcmp(argv[1], "prestart"); /* vb_vdb_reader_start: the budget comes with the go */
     /* the parent's memory budget (exit 5 on a tile that expands past it), with what the
      * parent already holds counted */
@@ -296,8 +319,10 @@ int vb_vdb_helper_main(int argc, char** argv)
     const char* kind = argv[1];
     if (prestart) { /* OpenVDB loaded and initialised while the parent reads its inputs */
         vb__vdb_preload();
+        debug_mark("helper", "preloaded");
         if (!helper_await_go())
             return 0;
+        debug_mark("helper", "go");
         kind = "veuv-memory";
     }
     const char* path = argv[2];
@@ -358,6 +383,7 @@ int vb_vdb_helper_main(int argc, char** argv)
     } else {
         vb_error_set(&err, VB_E_USAGE, "%s: unknown reader kind '%s'", path, kind);
     }
+    debug_mark("helper", "parsed");
     const int32_t code = (int32_t)r;
     const uint32_t msg_bytes = r == VB_OK ? 0 : (uint32_t)strlen(err.msg);
     /* pass 0 counts the bytes, pass 1 writes them into the memfd (fd 5); when that cannot
@@ -397,10 +423,12 @@ int vb_vdb_helper_main(int argc, char** argv)
         else
             failed = munmap(map, count.pos) != 0;
     }
+    debug_mark("helper", "delivered");
     vb_volume_free(vol);
     vb_texture_free(tex);
     vb_free(kv);
     vb_vdb_desc_free(desc);
+    debug_mark("helper", "freed");
     return failed ? 3 : 0;
 }
 
@@ -932,6 +960,7 @@ void vb_vdb_reader_cancel(vb_vdb_reader* p)
         kill(p->pid, SIGKILL); /* our own child: it has done nothing but load OpenVDB */
         while (waitpid(p->pid, NULL, 0) < 0 && errno == EINTR)
             ;
+        debug_mark("parent", "reaped");
     }
     if (p->sock >= 0)
         close(p->sock);
@@ -966,6 +995,7 @@ vb_vdb_reader* vb_vdb_reader_start(const char* name)
     char exe_name[] = "volbake", command[] = VB_VDB_HELPER_COMMAND, kind[] = "prestart", zero[] = "0",
          source[] = "prestart";
     char* argv[] = {exe_name, command, kind, p->name, zero, zero, zero, source, NULL};
+    debug_mark("parent", "prestart");
     const int rc = spawn_helper(argv, out_fd[1], p->in_fd, p->res_fd, &p->pid);
     close(out_fd[1]);
     if (rc != 0) {
@@ -1027,13 +1057,16 @@ vb_result vb__vdb_isolated_veuv(vb_vdb_reader* pre, const char* path, const void
         memset(&x, 0, sizeof(x));
         x.memfd = -1;
         close(pre->in_fd); /* the helper has its own */
+        debug_mark("parent", "go");
         r = collect(pre->pid, pre->sock, -1, pre->res_fd, NULL, 0, name, &x, err);
         vb_free(pre->name);
         vb_free(pre);
     } else {
         vb_vdb_reader_cancel(pre);
+        debug_mark("parent", "spawn");
         r = run_helper(path ? "veuv" : "veuv-memory", path, name, 0, data, size, &x, err);
     }
+    debug_mark("parent", "collected");
     if (r != VB_OK)
         return r;
     vb_affine xform;
@@ -1076,6 +1109,7 @@ vb_result vb__vdb_isolated_veuv(vb_vdb_reader* pre, const char* path, const void
     }
     run_free(&x);
     vb_volume_sort_bricks(vol);
+    debug_mark("parent", "bricks");
     if (info)
         *info = got;
     *out = vol;
