@@ -42,6 +42,7 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <limits.h>
+#include <stddef.h>
 #include <signal.h>
 #include <spawn.h>
 #include <stdio.h>
@@ -96,6 +97,19 @@ static const char kEnd[8] = {'V', 'B', 'V', 'D', 'B', 'E', 'N', 'D'};
  * byte on the socket, 'K' (done: the helper exits) or 'F' (send it the other way). */
 static const char kPull[8] = {'V', 'B', 'V', 'D', 'B', 'P', '1', '\n'};
 #define PULL_OFFER_BYTES 24
+/* The direct pull of a volume (issue 13): "VBVDBP2\n", uint64 address and uint64 size of
+ * the result's head (the frame above without the bricks: magic .. brick count, end
+ * marker), then (16 more bytes) uint64 address of the brick table, uint64 its count n:
+ * n entries of int32 origin[3], uint32 0, uint64 address of the brick's u, v, zone (3 *
+ * 2 KB, contiguous in vb_brick).  The parent copies each brick from the helper's volume
+ * straight into its own (process_vm_readv, one vector a brick): no result buffer on
+ * either side, one copy instead of three.  Same replies as kPull. */
+static const char kPull2[8] = {'V', 'B', 'V', 'D', 'B', 'P', '2', '\n'};
+#define PULL2_MORE_BYTES 16
+#define BRICK_PAYLOAD (3 * VB_BRICK_TEXELS * 4)
+_Static_assert(offsetof(vb_brick, v) == offsetof(vb_brick, u) + VB_BRICK_TEXELS * 4 &&
+                   offsetof(vb_brick, zone) == offsetof(vb_brick, v) + VB_BRICK_TEXELS * 4,
+               "kPull2 copies u, v and zone of a brick as one vector");
 /* The go of a reader started ahead (vb_vdb_reader_start, below) */
 static const char kGo[8] = {'V', 'B', 'V', 'D', 'B', 'G', '1', '\n'};
 
@@ -228,6 +242,56 @@ static void put_result(writer* w, int32_t code, uint32_t msg_bytes, const char* 
     put(w, kEnd, sizeof(kEnd));
 }
 
+/* Sends an offer (bytes) on the socket and waits for the parent's reply: 1 on 'K' */
+static int offer_and_wait(const uint8_t* offer, size_t bytes)
+{
+    char reply = 0;
+    ssize_t n;
+    if (send(3, offer, bytes, MSG_NOSIGNAL) == (ssize_t)bytes)
+        while ((n = recv(3, &reply, 1, 0)) < 0 && errno == EINTR)
+            ;
+    return reply == 'K';
+}
+
+/* kPull2: the volume's bricks offered where they are (1: the parent copied them) */
+static int offer_pull_direct(int32_t code, const vb_volume* vol, const vb_vdb_info* info)
+{
+    const size_t n = vb_volume_brick_count(vol);
+    uint8_t head[sizeof(kMagic) + 8 + sizeof(vb_affine) + sizeof(vb_vdb_info) + 8 + sizeof(kEnd)];
+    writer w = {NULL, head, 0};
+    const uint32_t msg_bytes = 0;
+    const uint64_t n64 = (uint64_t)n;
+    put(&w, kMagic, sizeof(kMagic));
+    put(&w, &code, sizeof(code));
+    put(&w, &msg_bytes, sizeof(msg_bytes));
+    put(&w, vb_volume_transform(vol), sizeof(vb_affine));
+    put(&w, info, sizeof(*info));
+    put_u64(&w, n64);
+    put(&w, kEnd, sizeof(kEnd));
+    uint8_t* table = n ? (uint8_t*)vb_malloc(n * 24) : NULL;
+    if (n && !table)
+        return 0;
+    for (size_t i = 0; i < n; ++i) {
+        const vb_brick* b = vb_volume_brick_const(vol, i);
+        const uint32_t zero = 0;
+        const uint64_t at = (uint64_t)(uintptr_t)b->u;
+        memcpy(table + 24 * i, b->origin, 12);
+        memcpy(table + 24 * i + 12, &zero, 4);
+        memcpy(table + 24 * i + 16, &at, 8);
+    }
+    uint8_t offer[PULL_OFFER_BYTES + PULL2_MORE_BYTES];
+    const uint64_t head_at = (uint64_t)(uintptr_t)head, head_size = (uint64_t)w.pos,
+                   table_at = (uint64_t)(uintptr_t)table;
+    memcpy(offer, kPull2, 8);
+    memcpy(offer + 8, &head_at, 8);
+    memcpy(offer + 16, &head_size, 8);
+    memcpy(offer + 24, &table_at, 8);
+    memcpy(offer + 32, &n64, 8);
+    const int done = offer_and_wait(offer, sizeof(offer));
+    vb_free(table);
+    return done;
+}
+
 /* 1 when the parent copied the result (counted in *count) out of this process's memory
  * (issue 13: a memfd is shared memory, which Linux keeps in 4 KB pages; writing a 38 MB
  * result there and mapping it again cost ~0.2 s of page faults; the parent's
@@ -240,6 +304,8 @@ static int offer_pull(const writer* count, int32_t code, uint32_t msg_bytes, con
     const char* no_pull = getenv("VOLBAKE_TEST_VDB_NO_PULL");
     if ((no_pull && !strcmp(no_pull, "1")) || count->pos == 0)
         return 0;
+    if (code == VB_OK && vol)
+        return offer_pull_direct(code, vol, info);
     uint8_t* buf = (uint8_t*)vb_malloc(count->pos);
     if (!buf)
         return 0;
@@ -488,6 +554,7 @@ typedef struct run {
     int memfd;       /* the result memfd while mapped, else -1 */
     int pulled;      /* buf was copied out of the helper (pull_result) */
     size_t released; /* bytes of it already freed (run_consumed) */
+    vb_volume* direct; /* the volume pulled brick by brick (kPull2); buf then holds its head */
 } run;
 
 static void run_free(run* x)
@@ -499,6 +566,7 @@ static void run_free(run* x)
     } else {
         vb_free(x->buf);
     }
+    vb_volume_free(x->direct);
     memset(x, 0, sizeof(*x));
     x->memfd = -1;
 }
@@ -568,6 +636,114 @@ static int pull_result(pid_t pid, const uint8_t* offer, run* x)
     x->buf = buf;
     x->size = x->cap = (size_t)size;
     x->pulled = 1;
+    return 1;
+}
+
+/* size bytes at the helper's address into local: 1, or 0 when they cannot be read whole */
+static int pull_bytes(pid_t pid, void* local, uint64_t addr, size_t size)
+{
+    size_t done = 0;
+    while (done < size) {
+        struct iovec l = {(uint8_t*)local + done, size - done};
+        struct iovec r = {(void*)(uintptr_t)(addr + done), size - done};
+        ssize_t n = process_vm_readv(pid, &l, 1, &r, 1, 0);
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n <= 0)
+            return 0;
+        done += (size_t)n;
+    }
+    return 1;
+}
+
+/* The kPull2 offer: the helper's head into x->buf and its bricks into a new volume x->direct
+ * (1); 0: not possible (as pull_result), or the table is not one the helper would send
+ * (then it sends the result the other way, where the same checks fail as they would);
+ * -1: over the memory budget.  The counts and origins are checked as for the other paths. */
+static int pull_direct(pid_t pid, const uint8_t* offer, const uint8_t* more, run* x)
+{
+    uint64_t head_at = 0, head_size = 0, table_at = 0, n = 0;
+    memcpy(&head_at, offer + 8, 8);
+    memcpy(&head_size, offer + 16, 8);
+    memcpy(&table_at, more, 8);
+    memcpy(&n, more + 8, 8);
+    const char* refuse = getenv("VOLBAKE_TEST_VDB_NO_PULL");
+    const uint64_t want_head = sizeof(kMagic) + 8 + sizeof(vb_affine) + sizeof(vb_vdb_info) + 8 + sizeof(kEnd);
+    if ((refuse && !strcmp(refuse, "2")) || head_size != want_head || (n && !table_at) ||
+        n > (UINT64_MAX / 2) / (24 + sizeof(vb_brick)))
+        return 0;
+    if (vb_budget_check(n * (24 + BRICK_PAYLOAD), "", "", NULL) != VB_OK)
+        return -1;
+    uint8_t* head = (uint8_t*)vb_malloc((size_t)head_size);
+    uint8_t* table = n ? (uint8_t*)vb_malloc((size_t)n * 24) : NULL;
+    if (!head || (n && !table)) {
+        vb_free(head);
+        vb_free(table);
+        return -1;
+    }
+    int ok = pull_bytes(pid, head, head_at, (size_t)head_size) && (!n || pull_bytes(pid, table, table_at, (size_t)n * 24));
+    reader rd = {head, (size_t)head_size, 1};
+    char magic[8], end[8];
+    int32_t code = -1;
+    uint32_t msg_bytes = 1;
+    vb_affine xform;
+    vb_vdb_info info;
+    get(&rd, magic, 8);
+    get(&rd, &code, 4);
+    get(&rd, &msg_bytes, 4);
+    get(&rd, &xform, sizeof(xform));
+    get(&rd, &info, sizeof(info));
+    const uint64_t count = get_u64(&rd);
+    get(&rd, end, 8);
+    ok = ok && rd.ok && !memcmp(magic, kMagic, 8) && !memcmp(end, kEnd, 8) && code == VB_OK && msg_bytes == 0 &&
+         count == n;
+    vb_volume* vol = NULL;
+    vb_error e;
+    if (ok && vb_volume_create(&xform, &vol, &e) != VB_OK)
+        ok = -1;
+    if (ok == 1 && !vb__volume_reserve(vol, (size_t)n))
+        ok = -1;
+    enum { BATCH = 512 }; /* under IOV_MAX (1024) */
+    struct iovec local[BATCH], remote[BATCH];
+    size_t queued = 0;
+    for (uint64_t i = 0; ok == 1 && i < n; ++i) {
+        int32_t o[3];
+        uint64_t at = 0;
+        memcpy(o, table + 24 * i, 12);
+        memcpy(&at, table + 24 * i + 16, 8);
+        if ((o[0] | o[1] | o[2]) & (VB_BRICK_DIM - 1) || vb_volume_brick_find(vol, o[0], o[1], o[2])) {
+            ok = 0;
+            break;
+        }
+        vb_brick* b = vb_volume_brick_at(vol, o[0], o[1], o[2], 1);
+        if (!b) {
+            ok = -1;
+            break;
+        }
+        local[queued].iov_base = b->u; /* u, v, zone: contiguous in vb_brick */
+        local[queued].iov_len = BRICK_PAYLOAD;
+        remote[queued].iov_base = (void*)(uintptr_t)at;
+        remote[queued].iov_len = BRICK_PAYLOAD;
+        if (++queued == BATCH || i + 1 == n) {
+            ssize_t got;
+            while ((got = process_vm_readv(pid, local, queued, remote, queued, 0)) < 0 && errno == EINTR)
+                ;
+            if (got != (ssize_t)(queued * BRICK_PAYLOAD))
+                ok = 0; /* a partial or failed copy: the other way */
+            queued = 0;
+        }
+    }
+    vb_free(table);
+    if (ok != 1) {
+        vb_volume_free(vol);
+        vb_free(head);
+        return ok;
+    }
+    vb_free(x->buf);
+    x->buf = head;
+    x->size = x->cap = (size_t)head_size;
+    x->pulled = 1;
+    x->direct = vol;
     return 1;
 }
 
@@ -755,8 +931,21 @@ static vb_result collect(pid_t pid, int out_fd0, int in_fd0, int res_fd, const v
         head_bytes += (size_t)n;
     }
     int received = 0;
-    if (head_bytes == sizeof(head) && !memcmp(head, kPull, sizeof(kPull))) {
-        const int pulled = pull_result(pid, head, x);
+    const int direct = head_bytes == sizeof(head) && !memcmp(head, kPull2, sizeof(kPull2));
+    uint8_t more[PULL2_MORE_BYTES];
+    size_t more_bytes = 0;
+    while (direct && more_bytes < sizeof(more)) {
+        ssize_t n = recv(out_fd0, more + more_bytes, sizeof(more) - more_bytes, 0);
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n <= 0)
+            break;
+        more_bytes += (size_t)n;
+    }
+    if (direct && more_bytes < sizeof(more))
+        head_bytes = 0; /* the helper is gone: waitpid tells why */
+    if (head_bytes == sizeof(head) && (direct || !memcmp(head, kPull, sizeof(kPull)))) {
+        const int pulled = direct ? pull_direct(pid, head, more, x) : pull_result(pid, head, x);
         /* over the budget: the helper sends it the other way, where the same check fails */
         const char reply = pulled > 0 ? 'K' : 'F';
         (void)send(out_fd0, &reply, 1, MSG_NOSIGNAL);
@@ -1074,6 +1263,21 @@ vb_result vb__vdb_isolated_veuv(vb_vdb_reader* pre, const char* path, const void
     get(&x.rd, &xform, sizeof(xform));
     get(&x.rd, &got, sizeof(got));
     const uint64_t n = get_u64(&x.rd);
+    if (x.direct) { /* pulled brick by brick (pull_direct): the head's count must match */
+        if (!x.rd.ok || x.rd.left || n != vb_volume_brick_count(x.direct))
+            return bad_result(&x, name, err);
+        got.uv_source[sizeof(got.uv_source) - 1] = 0;
+        got.zone_source[sizeof(got.zone_source) - 1] = 0;
+        vb_volume* vol = x.direct;
+        x.direct = NULL;
+        run_free(&x);
+        vb_volume_sort_bricks(vol);
+        debug_mark("parent", "bricks");
+        if (info)
+            *info = got;
+        *out = vol;
+        return VB_OK;
+    }
     const size_t brick_bytes = 3 * sizeof(int32_t) + 3 * VB_BRICK_TEXELS * 4;
     if (!x.rd.ok || n > x.rd.left / brick_bytes || n * brick_bytes != x.rd.left)
         return bad_result(&x, name, err);
