@@ -567,9 +567,10 @@ vb_result vb_vdb_read_veuv_memory(const void* data, size_t size, const char* nam
  * with a helper registered (vb_vdb_isolate), its process loads OpenVDB while the caller
  * reads its inputs.  NULL without a helper or when it cannot start (the read then starts
  * its own).  Pass it to vb_vdb_read_veuv_memory_with (same name) or to
- * vb_vdb_reader_cancel (NULL is fine): either ends it, no process left. */
+ * vb_vdb_reader_cancel (NULL is fine): either ends it, no process left.  load_here: the
+ * caller will use OpenVDB itself (a write), which the read then loads while it waits. */
 typedef struct vb_vdb_reader vb_vdb_reader;
-vb_vdb_reader* vb_vdb_reader_start(const char* name);
+vb_vdb_reader* vb_vdb_reader_start(const char* name, int load_here);
 vb_result vb_vdb_read_veuv_memory_with(vb_vdb_reader* reader, const void* data, size_t size, const char* name,
                                        vb_volume** out, vb_vdb_info* info, vb_error* err);
 void vb_vdb_reader_cancel(vb_vdb_reader* reader);

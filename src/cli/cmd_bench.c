@@ -23,7 +23,7 @@ void cmd_bench_usage(FILE* f)
             "      --repeats N     timing repeats, median reported (default: 5, quick: 3; 1..32)\n"
             "      --asset MESH    table 8's real asset, encoded at 256 (default: none;\n"
             "                      make bench passes BENCH_ASSET)\n"
-            "      --tables LIST   only these tables, comma-separated numbers 1..8 (default: all)\n"
+            "      --tables LIST   only these tables, comma-separated numbers 1..9 (default: all but 9)\n"
             "\n" CLI_COMMON_HELP);
 }
 
@@ -100,8 +100,8 @@ int cmd_bench(int argc, char** argv)
                 char* end = strchr(p, ',');
                 if (end)
                     *end = 0;
-                if (!cli_parse_int(p, 1, 8, &v))
-                    return cli_usage_error(cmd_bench_usage, "--tables takes numbers 1..8, comma-separated (got '%s')",
+                if (!cli_parse_int(p, 1, 9, &v))
+                    return cli_usage_error(cmd_bench_usage, "--tables takes numbers 1..9, comma-separated (got '%s')",
                                            p);
                 bo.tables |= 1u << (v - 1);
                 if (!end)

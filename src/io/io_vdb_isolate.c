@@ -42,6 +42,7 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <limits.h>
+#include <pthread.h>
 #include <stddef.h>
 #include <signal.h>
 #include <spawn.h>
@@ -551,9 +552,9 @@ typedef struct run {
     uint8_t* buf;
     size_t size, cap;
     reader rd;
-    int memfd;       /* the result memfd while mapped, else -1 */
-    int pulled;      /* buf was copied out of the helper (pull_result) */
-    size_t released; /* bytes of it already freed (run_consumed) */
+    int memfd;         /* the result memfd while mapped, else -1 */
+    int pulled;        /* buf was copied out of the helper (pull_result) */
+    size_t released;   /* bytes of it already freed (run_consumed) */
     vb_volume* direct; /* the volume pulled brick by brick (kPull2); buf then holds its head */
 } run;
 
@@ -681,7 +682,8 @@ static int pull_direct(pid_t pid, const uint8_t* offer, const uint8_t* more, run
         vb_free(table);
         return -1;
     }
-    int ok = pull_bytes(pid, head, head_at, (size_t)head_size) && (!n || pull_bytes(pid, table, table_at, (size_t)n * 24));
+    int ok =
+        pull_bytes(pid, head, head_at, (size_t)head_size) && (!n || pull_bytes(pid, table, table_at, (size_t)n * 24));
     reader rd = {head, (size_t)head_size, 1};
     char magic[8], end[8];
     int32_t code = -1;
@@ -1055,7 +1057,6 @@ static vb_result collect(pid_t pid, int out_fd0, int in_fd0, int res_fd, const v
     return VB_OK;
 }
 
-
 /* Runs the helper on (kind, path, arg) and reads its result; on VB_OK x->rd is at the
  * payload.  Every failure of the helper itself becomes a message naming `name`. */
 static vb_result run_helper(const char* kind, const char* path, const char* name, unsigned long long arg,
@@ -1135,11 +1136,24 @@ static vb_result run_helper(const char* kind, const char* path, const char* name
  * reader: the same outcomes and messages. */
 struct vb_vdb_reader {
     pid_t pid;
-    int sock;   /* our end of its fd 3 */
-    int in_fd;  /* its input memfd (fd 4) */
-    int res_fd; /* its result memfd (fd 5), or -1 */
-    char* name; /* the name given to vb_vdb_reader_start (its messages') */
+    int sock;      /* our end of its fd 3 */
+    int in_fd;     /* its input memfd (fd 4) */
+    int res_fd;    /* its result memfd (fd 5), or -1 */
+    char* name;    /* the name given to vb_vdb_reader_start (its messages') */
+    int load_here; /* this process loads the OpenVDB module too, while the helper parses */
 };
+
+/* vb_vdb_reader_start's load_here: the module this process needs anyway (a bake to .vdb
+ * writes with it) loaded on a thread of its own while this one waits for the helper
+ * (issue 13: ~130 ms of the write moved under the helper's parse); joined before the read
+ * returns, so no thread outlives it.  A failure to load is met, and reported, again where
+ * the module is used. */
+static void* preload_thread(void* unused)
+{
+    (void)unused;
+    vb__vdb_preload();
+    return NULL;
+}
 
 void vb_vdb_reader_cancel(vb_vdb_reader* p)
 {
@@ -1161,7 +1175,7 @@ void vb_vdb_reader_cancel(vb_vdb_reader* p)
     vb_free(p);
 }
 
-vb_vdb_reader* vb_vdb_reader_start(const char* name)
+vb_vdb_reader* vb_vdb_reader_start(const char* name, int load_here)
 {
     if (!g_helper || !name)
         return NULL;
@@ -1179,6 +1193,7 @@ vb_vdb_reader* vb_vdb_reader_start(const char* name)
         return NULL;
     }
     memcpy(p->name, name, len);
+    p->load_here = load_here;
     p->sock = out_fd[0];
     p->res_fd = high_fd(memfd_create("volbake-vdb-result", MFD_CLOEXEC));
     char exe_name[] = "volbake", command[] = VB_VDB_HELPER_COMMAND, kind[] = "prestart", zero[] = "0",
@@ -1247,7 +1262,13 @@ vb_result vb__vdb_isolated_veuv(vb_vdb_reader* pre, const char* path, const void
         x.memfd = -1;
         close(pre->in_fd); /* the helper has its own */
         debug_mark("parent", "go");
+        pthread_t loader;
+        const int loading = pre->load_here && pthread_create(&loader, NULL, preload_thread, NULL) == 0;
         r = collect(pre->pid, pre->sock, -1, pre->res_fd, NULL, 0, name, &x, err);
+        if (loading) {
+            pthread_join(loader, NULL);
+            debug_mark("parent", "loaded");
+        }
         vb_free(pre->name);
         vb_free(pre);
     } else {

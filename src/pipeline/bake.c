@@ -721,7 +721,7 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
                             recorded_inputs(job->output_path, kind, &recorded, job->mesh_path ? &stored_list : NULL);
     /* no output to be up to date with: the grid's reader starts now and loads OpenVDB while
      * the inputs are read (issue 13) */
-    vb_vdb_reader* reader = recorded_ok ? NULL : vb_vdb_reader_start(job->grid_path);
+    vb_vdb_reader* reader = recorded_ok ? NULL : vb_vdb_reader_start(job->grid_path, kind == OUT_VDB && !job->dry_run);
     /* up to date by hashing alone (no mesh parse, no grid in memory), else the full read */
     const int listed = recorded_ok && listed_inputs_match(job, kind, stored_list, recorded, &in, rep);
     vb_result r = VB_OK;

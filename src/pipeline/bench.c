@@ -1222,7 +1222,7 @@ static double write_seconds(const char* path, size_t bytes, int repeats, vb_erro
  * the sum of the floors, and the bake process's peak RSS against 1.5x (grid bytes in
  * memory + output bytes; the RSS includes the loaded libraries, about 70 MB with OpenVDB,
  * so small scenes cannot meet it). */
-static vb_result table_stages(bench* b, vb_error* err)
+static vb_result table_stages(bench* b, int big, vb_error* err)
 {
     if (!b->opt->self_exe || !b->opt->work_dir)
         return VB_OK;
@@ -1230,20 +1230,24 @@ static vb_result table_stages(bench* b, vb_error* err)
     snprintf(dir, sizeof(dir), "%s/stages", b->opt->work_dir);
     mkdir(b->opt->work_dir, 0777);
     mkdir(dir, 0777);
-    const int repeats = b->repeats < 3 ? b->repeats : 3;
+    const int repeats = big ? 1 : b->repeats < 3 ? b->repeats : 3;
     struct {
         char name[64], mesh[2400], grid[2400];
     } scenes[3];
     int count = 0;
     const int res[2] = {b->opt->quick ? 32 : 128, b->opt->quick ? 48 : 256};
-    for (int i = 0; i < 2; ++i) {
+    /* big (table 9, opt-in): issue 13's narrow band in a 2048^3 box, one torus (band 4:
+     * ~6.8e7 present texels, a 0.4 GB .vdb, ~0.8 GB of grid bytes), to .vdb only (the
+     * dense .ktx2 of its box would be ~10 GB), one run */
+    for (int i = 0; i < (big ? 1 : 2); ++i) {
+        const int n = big ? (b->opt->quick ? 64 : 2048) : res[i];
         char prefix[2300];
-        snprintf(scenes[count].name, sizeof(scenes[count].name), "torus%d", res[i]);
+        snprintf(scenes[count].name, sizeof(scenes[count].name), "torus%d", n);
         join3(prefix, sizeof(prefix), dir, "/", scenes[count].name);
         vb_synth_options so;
         memset(&so, 0, sizeof(so));
         so.shape = VB_SHAPE_TORUS;
-        so.resolution = res[i];
+        so.resolution = n;
         so.generator = b->opt->generator;
         vb_result r = vb_synth_run(&so, prefix, NULL, err);
         if (r != VB_OK)
@@ -1254,7 +1258,9 @@ static vb_result table_stages(bench* b, vb_error* err)
     }
     struct stat st;
     const char* asset_note = "";
-    if (b->opt->asset && stat(b->opt->asset, &st) == 0 && S_ISREG(st.st_mode)) {
+    if (big) {
+        asset_note = " (the synth torus alone)";
+    } else if (b->opt->asset && stat(b->opt->asset, &st) == 0 && S_ISREG(st.st_mode)) {
         const char* base = strrchr(b->opt->asset, '/');
         base = base ? base + 1 : b->opt->asset;
         snprintf(scenes[count].name, sizeof(scenes[count].name), "%.40s@%d", base, b->opt->quick ? 48 : 256);
@@ -1282,11 +1288,12 @@ static vb_result table_stages(bench* b, vb_error* err)
         tt[r] = time_process(true_argv);
     const double t_true = median(tt, repeats);
     vb_sb_printf(&b->md,
-                 "## 8. Stages: the whole bake, one process a run, each stage against its floor, %d threads "
+                 "## %s: the whole bake, one process a run, each stage against its floor, %d threads "
                  "(median of %d)%s\n\n"
                  "| scene | output | stage | volbake | floor | floor is | ratio | target |\n"
                  "|---|---|---|---|---|---|---|---|\n",
-                 b->threads, repeats, asset_note);
+                 big ? "9. Narrow band in a 2048^3 box (opt-in: --tables 9)" : "8. Stages", b->threads, repeats,
+                 asset_note);
     for (int i = 0; i < count; ++i) {
         char floor_vdb[2400], out[2400], json[2400], dense[2400];
         join3(floor_vdb, sizeof(floor_vdb), dir, "/", scenes[i].name);
@@ -1314,7 +1321,7 @@ static vb_result table_stages(bench* b, vb_error* err)
                 return vb_error_set(err, VB_E_INTERNAL, "bench: the OpenVDB read floor process failed on %s",
                                     scenes[i].grid);
         const double f_read_process = median(fp, repeats);
-        for (int k = 0; k < 2; ++k) {
+        for (int k = big ? 1 : 0; k < 2; ++k) {
             progress(b, "stages", (2.0 * i + k) / (2.0 * count));
             const char* ext = k ? "vdb" : "ktx2";
             join3(out, sizeof(out), floor_vdb, ".out.", ext);
@@ -1381,7 +1388,8 @@ vb_result vb_bench_run(const vb_bench_options* opt, vb_bench_report* report, vb_
                  opt->quick ? " --quick" : "", opt->generator ? opt->generator : "volbake " VB_VERSION_STRING,
                  b.threads, b.repeats);
     vb_sb_printf(&b.csv, "table,case,metric,value\n");
-    const unsigned run = opt->tables ? opt->tables : ~0u; /* --tables: bit t-1 runs table t */
+    /* --tables: bit t-1 runs table t; table 9 (2048^3, several GB and minutes) only when listed */
+    const unsigned run = opt->tables ? opt->tables : ~0u & ~256u;
     vb_result r = VB_OK;
     if (r == VB_OK && (run & 1u))
         r = table_kernel(&b, err);
@@ -1398,7 +1406,9 @@ vb_result vb_bench_run(const vb_bench_options* opt, vb_bench_report* report, vb_
     if (r == VB_OK && (run & 64u))
         r = table_startup(&b, err);
     if (r == VB_OK && (run & 128u))
-        r = table_stages(&b, err);
+        r = table_stages(&b, 0, err);
+    if (r == VB_OK && (run & 256u))
+        r = table_stages(&b, 1, err);
     vb_sb_printf(&b.md, "Targets: %u PASS, %u MISS.\n", b.pass, b.miss);
     if (r != VB_OK || b.md.failed || b.csv.failed || b.plot.failed) {
         vb_sb_free(&b.md), vb_sb_free(&b.csv), vb_sb_free(&b.plot);
