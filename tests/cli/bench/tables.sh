@@ -19,8 +19,8 @@ for bad in 0 10 x 1,,2 ""; do
   [ "$rc" = 2 ] || { echo "--tables '$bad': exit $rc, expected 2"; cat err.txt; exit 1; }
   grep -q -- "--tables takes numbers 1..9" err.txt
 done
-# table 9 alone (--quick: the torus at 64): the .vdb bake's rows, none of table 8
-$VB bench --quick --tables 9 > out9.md 2> err.txt
+# table 9 alone (-o: whole bakes; --quick: the torus at 64): the .vdb bake's rows, none of table 8
+$VB bench --quick --tables 9 -o res9 > out9.md 2> err.txt
 grep -q "^## 9. Narrow band in a 2048^3 box" out9.md
 ! grep -q "^## 8\." out9.md
 grep -q "^| torus64 | vdb | read | " out9.md
