@@ -42,6 +42,8 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <limits.h>
+#include <pthread.h>
+#include <stddef.h>
 #include <signal.h>
 #include <spawn.h>
 #include <stdio.h>
@@ -53,6 +55,7 @@
 #include <sys/stat.h>
 #include <sys/uio.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 extern char** environ;
@@ -62,6 +65,27 @@ static const char* volatile g_helper; /* set once, before any thread starts */
 void vb_vdb_isolate(const char* helper_exe) { g_helper = helper_exe; }
 
 int vb__vdb_isolated(void) { return g_helper != NULL; }
+
+/* VOLBAKE_DEBUG_VDB_TIMES=FILE: both sides append "SIDE PID EVENT SECONDS" lines (CLOCK_MONOTONIC,
+ * one clock for both processes) to FILE, the timeline of a read (issue 13: what the
+ * helper's time is made of, and how much of it the parent's own work hides). */
+static void debug_mark(const char* side, const char* event)
+{
+    const char* path = getenv("VOLBAKE_DEBUG_VDB_TIMES");
+    if (!path || !*path)
+        return;
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    char line[160];
+    const int n = snprintf(line, sizeof(line), "%s %ld %s %.6f\n", side, (long)getpid(), event,
+                           (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec);
+    const int fd = open(path, O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0644);
+    if (fd >= 0) {
+        if (n > 0)
+            (void)!write(fd, line, (size_t)n);
+        close(fd);
+    }
+}
 
 /* ------------------------------------------------------------------ the result format
  * Same executable on both sides: native byte order and struct layouts.
@@ -74,6 +98,21 @@ static const char kEnd[8] = {'V', 'B', 'V', 'D', 'B', 'E', 'N', 'D'};
  * byte on the socket, 'K' (done: the helper exits) or 'F' (send it the other way). */
 static const char kPull[8] = {'V', 'B', 'V', 'D', 'B', 'P', '1', '\n'};
 #define PULL_OFFER_BYTES 24
+/* The direct pull of a volume (issue 13): "VBVDBP2\n", uint64 address and uint64 size of
+ * the result's head (the frame above without the bricks: magic .. brick count, end
+ * marker), then (16 more bytes) uint64 address of the brick table, uint64 its count n:
+ * n entries of int32 origin[3], uint32 0, uint64 address of the brick's u, v, zone (3 *
+ * 2 KB, contiguous in vb_brick).  The parent copies each brick from the helper's volume
+ * straight into its own (process_vm_readv, one vector a brick): no result buffer on
+ * either side, one copy instead of three.  Same replies as kPull. */
+static const char kPull2[8] = {'V', 'B', 'V', 'D', 'B', 'P', '2', '\n'};
+#define PULL2_MORE_BYTES 16
+#define BRICK_PAYLOAD (3 * VB_BRICK_TEXELS * 4)
+_Static_assert(offsetof(vb_brick, v) == offsetof(vb_brick, u) + VB_BRICK_TEXELS * 4 &&
+                   offsetof(vb_brick, zone) == offsetof(vb_brick, v) + VB_BRICK_TEXELS * 4,
+               "kPull2 copies u, v and zone of a brick as one vector");
+/* The go of a reader started ahead (vb_vdb_reader_start, below) */
+static const char kGo[8] = {'V', 'B', 'V', 'D', 'B', 'G', '1', '\n'};
 
 /* f: a stream; else mem: a buffer of the size a first pass (f and mem NULL) counted */
 typedef struct writer {
@@ -204,6 +243,56 @@ static void put_result(writer* w, int32_t code, uint32_t msg_bytes, const char* 
     put(w, kEnd, sizeof(kEnd));
 }
 
+/* Sends an offer (bytes) on the socket and waits for the parent's reply: 1 on 'K' */
+static int offer_and_wait(const uint8_t* offer, size_t bytes)
+{
+    char reply = 0;
+    ssize_t n;
+    if (send(3, offer, bytes, MSG_NOSIGNAL) == (ssize_t)bytes)
+        while ((n = recv(3, &reply, 1, 0)) < 0 && errno == EINTR)
+            ;
+    return reply == 'K';
+}
+
+/* kPull2: the volume's bricks offered where they are (1: the parent copied them) */
+static int offer_pull_direct(int32_t code, const vb_volume* vol, const vb_vdb_info* info)
+{
+    const size_t n = vb_volume_brick_count(vol);
+    uint8_t head[sizeof(kMagic) + 8 + sizeof(vb_affine) + sizeof(vb_vdb_info) + 8 + sizeof(kEnd)];
+    writer w = {NULL, head, 0};
+    const uint32_t msg_bytes = 0;
+    const uint64_t n64 = (uint64_t)n;
+    put(&w, kMagic, sizeof(kMagic));
+    put(&w, &code, sizeof(code));
+    put(&w, &msg_bytes, sizeof(msg_bytes));
+    put(&w, vb_volume_transform(vol), sizeof(vb_affine));
+    put(&w, info, sizeof(*info));
+    put_u64(&w, n64);
+    put(&w, kEnd, sizeof(kEnd));
+    uint8_t* table = n ? (uint8_t*)vb_malloc(n * 24) : NULL;
+    if (n && !table)
+        return 0;
+    for (size_t i = 0; i < n; ++i) {
+        const vb_brick* b = vb_volume_brick_const(vol, i);
+        const uint32_t zero = 0;
+        const uint64_t at = (uint64_t)(uintptr_t)b->u;
+        memcpy(table + 24 * i, b->origin, 12);
+        memcpy(table + 24 * i + 12, &zero, 4);
+        memcpy(table + 24 * i + 16, &at, 8);
+    }
+    uint8_t offer[PULL_OFFER_BYTES + PULL2_MORE_BYTES];
+    const uint64_t head_at = (uint64_t)(uintptr_t)head, head_size = (uint64_t)w.pos,
+                   table_at = (uint64_t)(uintptr_t)table;
+    memcpy(offer, kPull2, 8);
+    memcpy(offer + 8, &head_at, 8);
+    memcpy(offer + 16, &head_size, 8);
+    memcpy(offer + 24, &table_at, 8);
+    memcpy(offer + 32, &n64, 8);
+    const int done = offer_and_wait(offer, sizeof(offer));
+    vb_free(table);
+    return done;
+}
+
 /* 1 when the parent copied the result (counted in *count) out of this process's memory
  * (issue 13: a memfd is shared memory, which Linux keeps in 4 KB pages; writing a 38 MB
  * result there and mapping it again cost ~0.2 s of page faults; the parent's
@@ -216,6 +305,8 @@ static int offer_pull(const writer* count, int32_t code, uint32_t msg_bytes, con
     const char* no_pull = getenv("VOLBAKE_TEST_VDB_NO_PULL");
     if ((no_pull && !strcmp(no_pull, "1")) || count->pos == 0)
         return 0;
+    if (code == VB_OK && vol)
+        return offer_pull_direct(code, vol, info);
     uint8_t* buf = (uint8_t*)vb_malloc(count->pos);
     if (!buf)
         return 0;
@@ -235,15 +326,55 @@ static int offer_pull(const writer* count, int32_t code, uint32_t msg_bytes, con
     return reply == 'K';
 }
 
+/* The helper's side of the go: 1 with the budget set, 0 when the parent closed or sent
+ * something else (the helper then exits) */
+static int helper_await_go(void)
+{
+    static char source[128];
+    uint8_t go[28];
+    uint32_t source_bytes = 0;
+    size_t got = 0;
+    while (got < sizeof(go)) {
+        ssize_t n = recv(3, go + got, sizeof(go) - got, 0);
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n <= 0)
+            return 0;
+        got += (size_t)n;
+    }
+    memcpy(&source_bytes, go + 24, 4);
+    if (memcmp(go, kGo, 8) || source_bytes > 127)
+        return 0;
+    for (got = 0; got < source_bytes;) {
+        ssize_t n = recv(3, source + got, source_bytes - got, 0);
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n <= 0)
+            return 0;
+        got += (size_t)n;
+    }
+    source[source_bytes] = 0;
+    uint64_t limit = 0, used = 0;
+    memcpy(&limit, go + 8, 8);
+    memcpy(&used, go + 16, 8);
+    vb_budget_set_limit(limit, source);
+    vb_budget_add(used);
+    return 1;
+}
+
 int vb_vdb_helper_main(int argc, char** argv)
 {
     /* argv: VB_VDB_HELPER_COMMAND kind path arg budget-limit budget-used budget-source */
     if (argc != 7)
         return 2;
+    debug_mark("helper", "main");
+    const int prestart = !strcmp(argv[1], "prestart"); /* vb_vdb_reader_start: the budget comes with the go */
     /* the parent's memory budget (exit 5 on a tile that expands past it), with what the
      * parent already holds counted */
-    vb_budget_set_limit(strtoull(argv[4], NULL, 10), argv[6]);
-    vb_budget_add(strtoull(argv[5], NULL, 10));
+    if (!prestart) {
+        vb_budget_set_limit(strtoull(argv[4], NULL, 10), argv[6]);
+        vb_budget_add(strtoull(argv[5], NULL, 10));
+    }
     /* a crash here is an expected outcome on a corrupt file: no core dump */
     struct rlimit no_core = {0, 0};
     setrlimit(RLIMIT_CORE, &no_core);
@@ -253,6 +384,14 @@ int vb_vdb_helper_main(int argc, char** argv)
     signal(SIGXFSZ, SIG_IGN); /* a memfd past `ulimit -f`: EFBIG, then the socket */
 
     const char* kind = argv[1];
+    if (prestart) { /* OpenVDB loaded and initialised while the parent reads its inputs */
+        vb__vdb_preload();
+        debug_mark("helper", "preloaded");
+        if (!helper_await_go())
+            return 0;
+        debug_mark("helper", "go");
+        kind = "veuv-memory";
+    }
     const char* path = argv[2];
     const unsigned long long arg = strtoull(argv[3], NULL, 10);
     vb_error err = {VB_OK, {0}};
@@ -311,6 +450,7 @@ int vb_vdb_helper_main(int argc, char** argv)
     } else {
         vb_error_set(&err, VB_E_USAGE, "%s: unknown reader kind '%s'", path, kind);
     }
+    debug_mark("helper", "parsed");
     const int32_t code = (int32_t)r;
     const uint32_t msg_bytes = r == VB_OK ? 0 : (uint32_t)strlen(err.msg);
     /* pass 0 counts the bytes, pass 1 writes them into the memfd (fd 5); when that cannot
@@ -350,10 +490,12 @@ int vb_vdb_helper_main(int argc, char** argv)
         else
             failed = munmap(map, count.pos) != 0;
     }
+    debug_mark("helper", "delivered");
     vb_volume_free(vol);
     vb_texture_free(tex);
     vb_free(kv);
     vb_vdb_desc_free(desc);
+    debug_mark("helper", "freed");
     return failed ? 3 : 0;
 }
 
@@ -410,9 +552,10 @@ typedef struct run {
     uint8_t* buf;
     size_t size, cap;
     reader rd;
-    int memfd;       /* the result memfd while mapped, else -1 */
-    int pulled;      /* buf was copied out of the helper (pull_result) */
-    size_t released; /* bytes of it already freed (run_consumed) */
+    int memfd;         /* the result memfd while mapped, else -1 */
+    int pulled;        /* buf was copied out of the helper (pull_result) */
+    size_t released;   /* bytes of it already freed (run_consumed) */
+    vb_volume* direct; /* the volume pulled brick by brick (kPull2); buf then holds its head */
 } run;
 
 static void run_free(run* x)
@@ -424,6 +567,7 @@ static void run_free(run* x)
     } else {
         vb_free(x->buf);
     }
+    vb_volume_free(x->direct);
     memset(x, 0, sizeof(*x));
     x->memfd = -1;
 }
@@ -493,6 +637,115 @@ static int pull_result(pid_t pid, const uint8_t* offer, run* x)
     x->buf = buf;
     x->size = x->cap = (size_t)size;
     x->pulled = 1;
+    return 1;
+}
+
+/* size bytes at the helper's address into local: 1, or 0 when they cannot be read whole */
+static int pull_bytes(pid_t pid, void* local, uint64_t addr, size_t size)
+{
+    size_t done = 0;
+    while (done < size) {
+        struct iovec l = {(uint8_t*)local + done, size - done};
+        struct iovec r = {(void*)(uintptr_t)(addr + done), size - done};
+        ssize_t n = process_vm_readv(pid, &l, 1, &r, 1, 0);
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n <= 0)
+            return 0;
+        done += (size_t)n;
+    }
+    return 1;
+}
+
+/* The kPull2 offer: the helper's head into x->buf and its bricks into a new volume x->direct
+ * (1); 0: not possible (as pull_result), or the table is not one the helper would send
+ * (then it sends the result the other way, where the same checks fail as they would);
+ * -1: over the memory budget.  The counts and origins are checked as for the other paths. */
+static int pull_direct(pid_t pid, const uint8_t* offer, const uint8_t* more, run* x)
+{
+    uint64_t head_at = 0, head_size = 0, table_at = 0, n = 0;
+    memcpy(&head_at, offer + 8, 8);
+    memcpy(&head_size, offer + 16, 8);
+    memcpy(&table_at, more, 8);
+    memcpy(&n, more + 8, 8);
+    const char* refuse = getenv("VOLBAKE_TEST_VDB_NO_PULL");
+    const uint64_t want_head = sizeof(kMagic) + 8 + sizeof(vb_affine) + sizeof(vb_vdb_info) + 8 + sizeof(kEnd);
+    if ((refuse && !strcmp(refuse, "2")) || head_size != want_head || (n && !table_at) ||
+        n > (UINT64_MAX / 2) / (24 + sizeof(vb_brick)))
+        return 0;
+    if (vb_budget_check(n * (24 + BRICK_PAYLOAD), "", "", NULL) != VB_OK)
+        return -1;
+    uint8_t* head = (uint8_t*)vb_malloc((size_t)head_size);
+    uint8_t* table = n ? (uint8_t*)vb_malloc((size_t)n * 24) : NULL;
+    if (!head || (n && !table)) {
+        vb_free(head);
+        vb_free(table);
+        return -1;
+    }
+    int ok =
+        pull_bytes(pid, head, head_at, (size_t)head_size) && (!n || pull_bytes(pid, table, table_at, (size_t)n * 24));
+    reader rd = {head, (size_t)head_size, 1};
+    char magic[8], end[8];
+    int32_t code = -1;
+    uint32_t msg_bytes = 1;
+    vb_affine xform;
+    vb_vdb_info info;
+    get(&rd, magic, 8);
+    get(&rd, &code, 4);
+    get(&rd, &msg_bytes, 4);
+    get(&rd, &xform, sizeof(xform));
+    get(&rd, &info, sizeof(info));
+    const uint64_t count = get_u64(&rd);
+    get(&rd, end, 8);
+    ok = ok && rd.ok && !memcmp(magic, kMagic, 8) && !memcmp(end, kEnd, 8) && code == VB_OK && msg_bytes == 0 &&
+         count == n;
+    vb_volume* vol = NULL;
+    vb_error e;
+    if (ok && vb_volume_create(&xform, &vol, &e) != VB_OK)
+        ok = -1;
+    if (ok == 1 && !vb__volume_reserve(vol, (size_t)n))
+        ok = -1;
+    enum { BATCH = 512 }; /* under IOV_MAX (1024) */
+    struct iovec local[BATCH], remote[BATCH];
+    size_t queued = 0;
+    for (uint64_t i = 0; ok == 1 && i < n; ++i) {
+        int32_t o[3];
+        uint64_t at = 0;
+        memcpy(o, table + 24 * i, 12);
+        memcpy(&at, table + 24 * i + 16, 8);
+        if ((o[0] | o[1] | o[2]) & (VB_BRICK_DIM - 1) || vb_volume_brick_find(vol, o[0], o[1], o[2])) {
+            ok = 0;
+            break;
+        }
+        vb_brick* b = vb_volume_brick_at(vol, o[0], o[1], o[2], 1);
+        if (!b) {
+            ok = -1;
+            break;
+        }
+        local[queued].iov_base = b->u; /* u, v, zone: contiguous in vb_brick */
+        local[queued].iov_len = BRICK_PAYLOAD;
+        remote[queued].iov_base = (void*)(uintptr_t)at;
+        remote[queued].iov_len = BRICK_PAYLOAD;
+        if (++queued == BATCH || i + 1 == n) {
+            ssize_t got;
+            while ((got = process_vm_readv(pid, local, queued, remote, queued, 0)) < 0 && errno == EINTR)
+                ;
+            if (got != (ssize_t)(queued * BRICK_PAYLOAD))
+                ok = 0; /* a partial or failed copy: the other way */
+            queued = 0;
+        }
+    }
+    vb_free(table);
+    if (ok != 1) {
+        vb_volume_free(vol);
+        vb_free(head);
+        return ok;
+    }
+    vb_free(x->buf);
+    x->buf = head;
+    x->size = x->cap = (size_t)head_size;
+    x->pulled = 1;
+    x->direct = vol;
     return 1;
 }
 
@@ -575,52 +828,10 @@ static int receive_all(int fd, run* x)
     }
 }
 
-/* Runs the helper on (kind, path, arg) and reads its result; on VB_OK x->rd is at the
- * payload.  Every failure of the helper itself becomes a message naming `name`. */
-static vb_result run_helper(const char* kind, const char* path, const char* name, unsigned long long arg,
-                            const void* data, size_t size, run* x, vb_error* err)
+/* Starts the helper with argv, its fd 3 out_fd, 4 in_fd and 5 res_fd (-1: none): 0, or
+ * posix_spawn's error number. */
+static int spawn_helper(char** argv, int out_fd, int in_fd, int res_fd, pid_t* pid_out)
 {
-    memset(x, 0, sizeof(*x));
-    x->memfd = -1;
-    int out_fd[2] = {-1, -1}, in_fd[2] = {-1, -1}; /* [0] ours, [1] the helper's */
-    if (!path)                                     /* the input bytes: a memfd when one can hold them */
-        in_fd[1] = input_memfd(data, size);
-    if (!socket_pair(out_fd) || (!path && in_fd[1] < 0 && !socket_pair(in_fd))) {
-        int e = errno;
-        for (int i = 0; i < 2; ++i) {
-            if (out_fd[i] >= 0)
-                close(out_fd[i]);
-            if (in_fd[i] >= 0)
-                close(in_fd[i]);
-        }
-        return vb_error_set(err, VB_E_IO, "%s: cannot connect to the OpenVDB reader: %s", name, strerror(e));
-    }
-    /* the result: a memfd the helper sizes and fills (none: the socket) */
-    const int res_fd = high_fd(memfd_create("volbake-vdb-result", MFD_CLOEXEC));
-    char arg_text[32];
-    snprintf(arg_text, sizeof(arg_text), "%llu", arg);
-    /* execve takes char*: writable copies */
-    char exe_name[] = "volbake", command[] = VB_VDB_HELPER_COMMAND, kind_text[16];
-    snprintf(kind_text, sizeof(kind_text), "%s", kind);
-    const char* target = path ? path : name;
-    char* target_text = (char*)vb_malloc(strlen(target) + 1);
-    if (!target_text) {
-        for (int i = 0; i < 2; ++i) {
-            close(out_fd[i]);
-            if (in_fd[i] >= 0)
-                close(in_fd[i]);
-        }
-        if (res_fd >= 0)
-            close(res_fd);
-        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", name);
-    }
-    memcpy(target_text, target, strlen(target) + 1);
-    char limit_text[32], used_text[32], source_text[128];
-    snprintf(limit_text, sizeof(limit_text), "%llu", (unsigned long long)vb_budget_limit());
-    snprintf(used_text, sizeof(used_text), "%llu", (unsigned long long)vb_budget_used());
-    snprintf(source_text, sizeof(source_text), "%s", vb_budget_source());
-    char* argv[] = {exe_name, command, kind_text, target_text, arg_text, limit_text, used_text, source_text, NULL};
-
     posix_spawn_file_actions_t fa;
     posix_spawnattr_t attr;
     posix_spawn_file_actions_init(&fa);
@@ -628,9 +839,9 @@ static vb_result run_helper(const char* kind, const char* path, const char* name
     posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
     posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
     posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
-    posix_spawn_file_actions_adddup2(&fa, out_fd[1], 3);
-    if (in_fd[1] >= 0)
-        posix_spawn_file_actions_adddup2(&fa, in_fd[1], 4);
+    posix_spawn_file_actions_adddup2(&fa, out_fd, 3);
+    if (in_fd >= 0)
+        posix_spawn_file_actions_adddup2(&fa, in_fd, 4);
     if (res_fd >= 0)
         posix_spawn_file_actions_adddup2(&fa, res_fd, 5);
 #if defined(__GLIBC__) && (__GLIBC__ > 2 || (__GLIBC__ == 2 && __GLIBC_MINOR__ >= 34))
@@ -694,30 +905,27 @@ static vb_result run_helper(const char* kind, const char* path, const char* name
     vb_free(tunables_text);
     posix_spawn_file_actions_destroy(&fa);
     posix_spawnattr_destroy(&attr);
-    vb_free(target_text);
-    close(out_fd[1]);
-    if (in_fd[1] >= 0)
-        close(in_fd[1]);
-    if (rc != 0) {
-        close(out_fd[0]);
-        if (in_fd[0] >= 0)
-            close(in_fd[0]);
-        if (res_fd >= 0)
-            close(res_fd);
-        return vb_error_set(err, rc == ENOMEM || rc == EAGAIN ? VB_E_NOMEM : VB_E_IO,
-                            "%s: cannot start the OpenVDB reader (%s): %s", name, g_helper, strerror(rc));
-    }
+    *pid_out = pid;
+    return rc;
+}
+
+/* The result of the running helper pid: data sent on in_fd0 first (>= 0), then its result
+ * read from out_fd0 (or pulled, or from the memfd res_fd), and its exit status.  Closes
+ * out_fd0, in_fd0 and res_fd. */
+static vb_result collect(pid_t pid, int out_fd0, int in_fd0, int res_fd, const void* data, size_t size,
+                         const char* name, run* x, vb_error* err)
+{
     /* the helper reads all of its input before it writes: no deadlock; a helper that dies
      * early makes send fail (EPIPE), and waitpid tells why */
-    if (in_fd[0] >= 0) {
-        (void)send_all(in_fd[0], data, size);
-        close(in_fd[0]);
+    if (in_fd0 >= 0) {
+        (void)send_all(in_fd0, data, size);
+        close(in_fd0);
     }
     /* the first bytes: the helper's pull offer, or the start of its result on the socket */
     uint8_t head[PULL_OFFER_BYTES];
     size_t head_bytes = 0;
     while (head_bytes < sizeof(head)) {
-        ssize_t n = recv(out_fd[0], head + head_bytes, sizeof(head) - head_bytes, 0);
+        ssize_t n = recv(out_fd0, head + head_bytes, sizeof(head) - head_bytes, 0);
         if (n < 0 && errno == EINTR)
             continue;
         if (n <= 0)
@@ -725,16 +933,29 @@ static vb_result run_helper(const char* kind, const char* path, const char* name
         head_bytes += (size_t)n;
     }
     int received = 0;
-    if (head_bytes == sizeof(head) && !memcmp(head, kPull, sizeof(kPull))) {
-        const int pulled = pull_result(pid, head, x);
+    const int direct = head_bytes == sizeof(head) && !memcmp(head, kPull2, sizeof(kPull2));
+    uint8_t more[PULL2_MORE_BYTES];
+    size_t more_bytes = 0;
+    while (direct && more_bytes < sizeof(more)) {
+        ssize_t n = recv(out_fd0, more + more_bytes, sizeof(more) - more_bytes, 0);
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n <= 0)
+            break;
+        more_bytes += (size_t)n;
+    }
+    if (direct && more_bytes < sizeof(more))
+        head_bytes = 0; /* the helper is gone: waitpid tells why */
+    if (head_bytes == sizeof(head) && (direct || !memcmp(head, kPull, sizeof(kPull)))) {
+        const int pulled = direct ? pull_direct(pid, head, more, x) : pull_result(pid, head, x);
         /* over the budget: the helper sends it the other way, where the same check fails */
         const char reply = pulled > 0 ? 'K' : 'F';
-        (void)send(out_fd[0], &reply, 1, MSG_NOSIGNAL);
+        (void)send(out_fd0, &reply, 1, MSG_NOSIGNAL);
         head_bytes = 0;
         if (pulled > 0) {
             char drain[64]; /* nothing more comes: wait for the helper to close its end */
             ssize_t n;
-            while ((n = recv(out_fd[0], drain, sizeof(drain), 0)) > 0 || (n < 0 && errno == EINTR))
+            while ((n = recv(out_fd0, drain, sizeof(drain), 0)) > 0 || (n < 0 && errno == EINTR))
                 ;
             received = 1;
         }
@@ -750,9 +971,9 @@ static vb_result run_helper(const char* kind, const char* path, const char* name
         }
     }
     if (!x->pulled)
-        received = receive_all(out_fd[0], x);
+        received = receive_all(out_fd0, x);
     const int receive_errno = errno;
-    close(out_fd[0]);
+    close(out_fd0);
     int status = 0;
     while (waitpid(pid, &status, 0) < 0) {
         if (errno != EINTR) {
@@ -836,14 +1057,198 @@ static vb_result run_helper(const char* kind, const char* path, const char* name
     return VB_OK;
 }
 
+/* Runs the helper on (kind, path, arg) and reads its result; on VB_OK x->rd is at the
+ * payload.  Every failure of the helper itself becomes a message naming `name`. */
+static vb_result run_helper(const char* kind, const char* path, const char* name, unsigned long long arg,
+                            const void* data, size_t size, run* x, vb_error* err)
+{
+    memset(x, 0, sizeof(*x));
+    x->memfd = -1;
+    int out_fd[2] = {-1, -1}, in_fd[2] = {-1, -1}; /* [0] ours, [1] the helper's */
+    if (!path)                                     /* the input bytes: a memfd when one can hold them */
+        in_fd[1] = input_memfd(data, size);
+    if (!socket_pair(out_fd) || (!path && in_fd[1] < 0 && !socket_pair(in_fd))) {
+        int e = errno;
+        for (int i = 0; i < 2; ++i) {
+            if (out_fd[i] >= 0)
+                close(out_fd[i]);
+            if (in_fd[i] >= 0)
+                close(in_fd[i]);
+        }
+        return vb_error_set(err, VB_E_IO, "%s: cannot connect to the OpenVDB reader: %s", name, strerror(e));
+    }
+    /* the result: a memfd the helper sizes and fills (none: the socket) */
+    const int res_fd = high_fd(memfd_create("volbake-vdb-result", MFD_CLOEXEC));
+    char arg_text[32];
+    snprintf(arg_text, sizeof(arg_text), "%llu", arg);
+    /* execve takes char*: writable copies */
+    char exe_name[] = "volbake", command[] = VB_VDB_HELPER_COMMAND, kind_text[16];
+    snprintf(kind_text, sizeof(kind_text), "%s", kind);
+    const char* target = path ? path : name;
+    char* target_text = (char*)vb_malloc(strlen(target) + 1);
+    if (!target_text) {
+        for (int i = 0; i < 2; ++i) {
+            close(out_fd[i]);
+            if (in_fd[i] >= 0)
+                close(in_fd[i]);
+        }
+        if (res_fd >= 0)
+            close(res_fd);
+        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", name);
+    }
+    memcpy(target_text, target, strlen(target) + 1);
+    char limit_text[32], used_text[32], source_text[128];
+    snprintf(limit_text, sizeof(limit_text), "%llu", (unsigned long long)vb_budget_limit());
+    snprintf(used_text, sizeof(used_text), "%llu", (unsigned long long)vb_budget_used());
+    snprintf(source_text, sizeof(source_text), "%s", vb_budget_source());
+    char* argv[] = {exe_name, command, kind_text, target_text, arg_text, limit_text, used_text, source_text, NULL};
+
+    pid_t pid = 0;
+    int rc = spawn_helper(argv, out_fd[1], in_fd[1], res_fd, &pid);
+    vb_free(target_text);
+    close(out_fd[1]);
+    if (in_fd[1] >= 0)
+        close(in_fd[1]);
+    if (rc != 0) {
+        close(out_fd[0]);
+        if (in_fd[0] >= 0)
+            close(in_fd[0]);
+        if (res_fd >= 0)
+            close(res_fd);
+        return vb_error_set(err, rc == ENOMEM || rc == EAGAIN ? VB_E_NOMEM : VB_E_IO,
+                            "%s: cannot start the OpenVDB reader (%s): %s", name, g_helper, strerror(rc));
+    }
+    return collect(pid, out_fd[0], in_fd[0], res_fd, data, size, name, x, err);
+}
+
+/* ------------------------------------------------------------------ a reader started ahead
+ * Issue 13: the helper pays ~130 ms of CPU before it can parse (the dynamic loader
+ * relocating OpenVDB, TBB and Boost, bound now, then openvdb::initialize).  A bake starts
+ * it before it reads its inputs (vb_vdb_reader_start): the helper (kind "prestart") loads
+ * and initialises OpenVDB on the other core while the parent reads the grid's bytes and
+ * the mesh, then waits on fd 3 for the go:
+ *   "VBVDBG1\n", uint64 budget limit, uint64 budget used, uint32 source bytes, source
+ * sent once the grid's bytes are in its input memfd (fd 4); from there it is the
+ * veuv-memory run above, with the budget the parent has at the read, as a helper started
+ * there.  An unused reader (the bake failed before its read) is killed and reaped: no
+ * process is left, and no file (memfds only).  When the go cannot be given (the helper
+ * died, the bytes do not fit a memfd), the read starts a helper of its own, as without a
+ * reader: the same outcomes and messages. */
+struct vb_vdb_reader {
+    pid_t pid;
+    int sock;      /* our end of its fd 3 */
+    int in_fd;     /* its input memfd (fd 4) */
+    int res_fd;    /* its result memfd (fd 5), or -1 */
+    char* name;    /* the name given to vb_vdb_reader_start (its messages') */
+    int load_here; /* this process loads the OpenVDB module too, while the helper parses */
+};
+
+/* vb_vdb_reader_start's load_here: the module this process needs anyway (a bake to .vdb
+ * writes with it) loaded on a thread of its own while this one waits for the helper
+ * (issue 13: ~130 ms of the write moved under the helper's parse); joined before the read
+ * returns, so no thread outlives it.  A failure to load is met, and reported, again where
+ * the module is used. */
+static void* preload_thread(void* unused)
+{
+    (void)unused;
+    vb__vdb_preload();
+    return NULL;
+}
+
+void vb_vdb_reader_cancel(vb_vdb_reader* p)
+{
+    if (!p)
+        return;
+    if (p->pid > 0) {
+        kill(p->pid, SIGKILL); /* our own child: it has done nothing but load OpenVDB */
+        while (waitpid(p->pid, NULL, 0) < 0 && errno == EINTR)
+            ;
+        debug_mark("parent", "reaped");
+    }
+    if (p->sock >= 0)
+        close(p->sock);
+    if (p->in_fd >= 0)
+        close(p->in_fd);
+    if (p->res_fd >= 0)
+        close(p->res_fd);
+    vb_free(p->name);
+    vb_free(p);
+}
+
+vb_vdb_reader* vb_vdb_reader_start(const char* name, int load_here)
+{
+    if (!g_helper || !name)
+        return NULL;
+    vb_vdb_reader* p = (vb_vdb_reader*)vb_calloc(1, sizeof(*p));
+    if (!p)
+        return NULL;
+    p->sock = p->in_fd = p->res_fd = -1;
+    const size_t len = strlen(name) + 1;
+    int out_fd[2] = {-1, -1};
+    if (!(p->name = (char*)vb_malloc(len)) || !socket_pair(out_fd) ||
+        (p->in_fd = high_fd(memfd_create("volbake-vdb-input", MFD_CLOEXEC))) < 0) {
+        if (out_fd[0] >= 0)
+            close(out_fd[0]), close(out_fd[1]);
+        vb_vdb_reader_cancel(p);
+        return NULL;
+    }
+    memcpy(p->name, name, len);
+    p->load_here = load_here;
+    p->sock = out_fd[0];
+    p->res_fd = high_fd(memfd_create("volbake-vdb-result", MFD_CLOEXEC));
+    char exe_name[] = "volbake", command[] = VB_VDB_HELPER_COMMAND, kind[] = "prestart", zero[] = "0",
+         source[] = "prestart";
+    char* argv[] = {exe_name, command, kind, p->name, zero, zero, zero, source, NULL};
+    debug_mark("parent", "prestart");
+    const int rc = spawn_helper(argv, out_fd[1], p->in_fd, p->res_fd, &p->pid);
+    close(out_fd[1]);
+    if (rc != 0) {
+        p->pid = 0;
+        vb_vdb_reader_cancel(p);
+        return NULL;
+    }
+    return p;
+}
+
+/* 1: the bytes are in the reader's input memfd and it has its go; 0: it cannot take them */
+static int reader_go(vb_vdb_reader* p, const void* data, size_t size)
+{
+    struct rlimit fs; /* a memfd is a file to RLIMIT_FSIZE (input_memfd) */
+    if (getrlimit(RLIMIT_FSIZE, &fs) != 0 || (fs.rlim_cur != RLIM_INFINITY && (uint64_t)fs.rlim_cur < size))
+        return 0;
+    const uint8_t* b = (const uint8_t*)data;
+    for (size_t left = size; left;) {
+        ssize_t n = write(p->in_fd, b, left > (1u << 30) ? (1u << 30) : left);
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n <= 0)
+            return 0;
+        b += n;
+        left -= (size_t)n;
+    }
+    uint8_t go[8 + 8 + 8 + 4 + 128];
+    const uint64_t limit = vb_budget_limit(), used = vb_budget_used();
+    const char* source = vb_budget_source();
+    uint32_t source_bytes = source ? (uint32_t)strlen(source) : 0;
+    if (source_bytes > 127)
+        source_bytes = 127;
+    memcpy(go, kGo, 8);
+    memcpy(go + 8, &limit, 8);
+    memcpy(go + 16, &used, 8);
+    memcpy(go + 24, &source_bytes, 4);
+    if (source_bytes)
+        memcpy(go + 28, source, source_bytes);
+    return send_all(p->sock, go, 28 + source_bytes);
+}
+
 static vb_result bad_result(run* x, const char* name, vb_error* err)
 {
     run_free(x);
     return vb_error_set(err, VB_E_INPUT, "%s: corrupt OpenVDB file (the reader's result is inconsistent)", name);
 }
 
-vb_result vb__vdb_isolated_veuv(const char* path, const void* data, size_t size, const char* name, vb_volume** out,
-                                vb_vdb_info* info, vb_error* err)
+vb_result vb__vdb_isolated_veuv(vb_vdb_reader* pre, const char* path, const void* data, size_t size, const char* name,
+                                vb_volume** out, vb_vdb_info* info, vb_error* err)
 {
     *out = NULL;
     if (info)
@@ -851,7 +1256,27 @@ vb_result vb__vdb_isolated_veuv(const char* path, const void* data, size_t size,
     if (!name)
         name = path ? path : "(memory)";
     run x;
-    vb_result r = run_helper(path ? "veuv" : "veuv-memory", path, name, 0, data, size, &x, err);
+    vb_result r;
+    if (pre && !path && !strcmp(pre->name, name) && reader_go(pre, data, size)) {
+        memset(&x, 0, sizeof(x));
+        x.memfd = -1;
+        close(pre->in_fd); /* the helper has its own */
+        debug_mark("parent", "go");
+        pthread_t loader;
+        const int loading = pre->load_here && pthread_create(&loader, NULL, preload_thread, NULL) == 0;
+        r = collect(pre->pid, pre->sock, -1, pre->res_fd, NULL, 0, name, &x, err);
+        if (loading) {
+            pthread_join(loader, NULL);
+            debug_mark("parent", "loaded");
+        }
+        vb_free(pre->name);
+        vb_free(pre);
+    } else {
+        vb_vdb_reader_cancel(pre);
+        debug_mark("parent", "spawn");
+        r = run_helper(path ? "veuv" : "veuv-memory", path, name, 0, data, size, &x, err);
+    }
+    debug_mark("parent", "collected");
     if (r != VB_OK)
         return r;
     vb_affine xform;
@@ -859,6 +1284,21 @@ vb_result vb__vdb_isolated_veuv(const char* path, const void* data, size_t size,
     get(&x.rd, &xform, sizeof(xform));
     get(&x.rd, &got, sizeof(got));
     const uint64_t n = get_u64(&x.rd);
+    if (x.direct) { /* pulled brick by brick (pull_direct): the head's count must match */
+        if (!x.rd.ok || x.rd.left || n != vb_volume_brick_count(x.direct))
+            return bad_result(&x, name, err);
+        got.uv_source[sizeof(got.uv_source) - 1] = 0;
+        got.zone_source[sizeof(got.zone_source) - 1] = 0;
+        vb_volume* vol = x.direct;
+        x.direct = NULL;
+        run_free(&x);
+        vb_volume_sort_bricks(vol);
+        debug_mark("parent", "bricks");
+        if (info)
+            *info = got;
+        *out = vol;
+        return VB_OK;
+    }
     const size_t brick_bytes = 3 * sizeof(int32_t) + 3 * VB_BRICK_TEXELS * 4;
     if (!x.rd.ok || n > x.rd.left / brick_bytes || n * brick_bytes != x.rd.left)
         return bad_result(&x, name, err);
@@ -894,6 +1334,7 @@ vb_result vb__vdb_isolated_veuv(const char* path, const void* data, size_t size,
     }
     run_free(&x);
     vb_volume_sort_bricks(vol);
+    debug_mark("parent", "bricks");
     if (info)
         *info = got;
     *out = vol;
