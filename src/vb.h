@@ -967,7 +967,7 @@ typedef struct vb_bake_report {
     vb_format format;
     uint64_t output_bytes;
     double seconds_read, seconds_active_set, seconds_bake, seconds_write, seconds_total;
-    double seconds_border_sides; /* vb_border_sides and its |w| (issue 13): apart from seconds_bake, the kernel */
+    double seconds_border_sides;  /* vb_border_sides and its |w| (issue 13): apart from seconds_bake, the kernel */
     vb_uv_precision uv_precision; /* warned about below VB_UV_MIN_BITS */
     uint64_t inputs_hash;         /* of the inputs' bytes and the byte-changing options (stored in the output) */
     int up_to_date;               /* the output held the same inputs hash: nothing was baked or written */

@@ -893,7 +893,7 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
             goto done;
     }
     const vb_format packing = kind == OUT_FLIPBOOK ? plan.packing : job->format;
-    double t_border = 0.0; /* the seam sides' own stage (seconds.border_sides), not the kernel's */
+    double t_border = 0.0;               /* the seam sides' own stage (seconds.border_sides), not the kernel's */
     const char* w_code = VB_W_CODE_SIGN; /* what |w| holds (VB_W_CODE_KEY): decided here, written with the texels */
     if (mesh && kind != OUT_VDB &&
         (packing == VB_FORMAT_RGBA8 || packing == VB_FORMAT_RGBA16F || packing == VB_FORMAT_RGBA32F) &&

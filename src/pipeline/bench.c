@@ -1437,9 +1437,10 @@ static vb_result table_stages(bench* b, int big, vb_error* err)
             const int gok = have && growth_ratio <= 1.5;
             gok ? b->pass++ : b->miss++;
             if (!have)
-                vb_sb_printf(&b->md,
-                             "| %s | %s | peak RSS over baseline | n/a | %.1f MB | grid + output bytes | | <= 1.5x MISS |\n",
-                             nm, ext, bound_mb);
+                vb_sb_printf(
+                    &b->md,
+                    "| %s | %s | peak RSS over baseline | n/a | %.1f MB | grid + output bytes | | <= 1.5x MISS |\n", nm,
+                    ext, bound_mb);
             else
                 vb_sb_printf(&b->md,
                              "| %s | %s | peak RSS over baseline | %.1f MB (%.1f - %.1f MB of a 16^3 bake) | %.1f MB | "
