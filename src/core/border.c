@@ -139,22 +139,6 @@ static inline double axis_d2(double p, double lo, double hi)
     return d * d;
 }
 
-static inline double dist2_abc(const double p[3], const double* a, const double* b, const double* c)
-{
-    double w[3], d2 = 0.0;
-    vb__closest_barycentric_inline(p, a, b, c, w);
-    for (int k = 0; k < 3; ++k) {
-        double q = w[0] * a[k] + w[1] * b[k] + w[2] * c[k] - p[k];
-        d2 += q * q;
-    }
-    return d2;
-}
-
-static double dist2_to(const double p[3], const double* ix, const uint32_t* idx)
-{
-    return dist2_abc(p, &ix[3 * (size_t)idx[0]], &ix[3 * (size_t)idx[1]], &ix[3 * (size_t)idx[2]]);
-}
-
 /* the signed distance from p to the plane of triangle t, along its shading-side normal */
 static double plane_height(const side_ctx* ctx, uint32_t t, const double p[3])
 {
@@ -250,7 +234,7 @@ static void closest_brick(void* p, size_t bi, int thread)
                     d2b += dz2;
                     if (d2b < best[s]) { /* else it cannot be closer (nor tie: ties keep the first) */
                         const double pt[3] = {pc[0][x], pc[1][y], pc[2][z]};
-                        double d2 = dist2_abc(pt, va, vb, vc);
+                        double d2 = vb__tri_dist2(pt, va, vb, vc);
                         if (d2 < best[s]) {
                             best[s] = d2;
                             out[s] = t + 1;
@@ -348,7 +332,7 @@ static void side_brick(void* p, size_t bi, int thread)
                     d2b += dz2;
                     if (d2b < (mine ? own[s] : other[s])) {
                         const double pt[3] = {pc[0][x], pc[1][y], pc[2][z]};
-                        double d2 = dist2_abc(pt, va, vb, vc);
+                        double d2 = vb__tri_dist2(pt, va, vb, vc);
                         if (mine) {
                             if (d2 < own[s]) {
                                 own[s] = d2;
@@ -447,26 +431,6 @@ static vb_result fill_unvoted(const vb_mesh* mesh, int32_t* tri_zone, vb_error* 
     return VB_OK;
 }
 
-/* Triangle idx passes within 2 texels of the brick (its closest point to the brick's
- * centre is within the half-diagonal + 2): binning by box alone would hand every brick a
- * huge triangle (a node scaled by 1e30) that crosses the grid's box far from its texels
- * (tests/cli/hostile/limit_outlier.sh).  Non-finite distances are not near. */
-typedef struct near_arg {
-    const double* ix;
-    const uint32_t* idx;
-} near_arg;
-
-/* vb__tri_bins_add_box's filter: the triangle within reach of the brick's texels */
-static int near_brick(const vb_brick* b, const void* user)
-{
-    const near_arg* na = (const near_arg*)user;
-    const double* ix = na->ix;
-    const uint32_t* idx = na->idx;
-    double c[3] = {b->origin[0] + 3.5, b->origin[1] + 3.5, b->origin[2] + 3.5};
-    double r = 3.5 * 1.7320508075688772 + 2.0;
-    return dist2_to(c, ix, idx) <= r * r;
-}
-
 vb_result vb_border_sides(vb_volume* vol, const vb_mesh* mesh, const float* tangents, int all_primitives, int threads,
                           float* side, float* height, vb_error* err)
 {
@@ -544,17 +508,8 @@ vb_result vb_border_sides(vb_volume* vol, const vb_mesh* mesh, const float* tang
             double sg = (ns < 0.0) != (det < 0.0) ? -1.0 : 1.0;
             for (int c = 0; c < 3; ++c)
                 nrm[3 * (size_t)t + c] = sg * x[c] / xl;
-            /* the bricks whose origin lies in [floor8(lo), hi]: walked when there are fewer
-             * such positions than bricks, else every brick is tested (a huge triangle) */
-            int64_t blo[3], bhi[3];
-            for (int c = 0; c < 3; ++c) { /* clamped in double: a huge double to int is UB */
-                lo[c] = fmin(fmax(lo[c], -2147483000.0), 2147483000.0);
-                hi[c] = fmin(fmax(hi[c], -2147483000.0), 2147483000.0);
-                blo[c] = (int64_t)vb__brick_floor((int32_t)floor(lo[c]));
-                bhi[c] = (int64_t)floor(hi[c]);
-            }
-            const near_arg na = {ix, idx};
-            if (!vb__tri_bins_add_box(&bn, vol, blo, bhi, t, near_brick, &na)) {
+            if (!vb__tri_bins_add_near(&bn, vol, lo, hi, t, &ix[3 * (size_t)idx[0]], &ix[3 * (size_t)idx[1]],
+                                       &ix[3 * (size_t)idx[2]], 2.0)) {
                 r = vb_error_set(err, VB_E_NOMEM, "out of memory for the seam sides");
                 goto done;
             }

@@ -27,6 +27,7 @@
  * touched: the differences are
  * the method there.  Each texel reads only the grid and the mesh and writes only itself:
  * the same bytes for any thread count. */
+#include "closest.h"
 #include "vb_internal.h"
 #include "tangent_math.h"
 
@@ -120,12 +121,7 @@ static double tri_test(const bt_ctx* ctx, uint32_t t, const double p[3], const f
     const uint32_t* idx = &ctx->mesh->indices[3 * (size_t)t];
     const double *a = &ctx->ix[3 * (size_t)idx[0]], *b = &ctx->ix[3 * (size_t)idx[1]],
                  *c = &ctx->ix[3 * (size_t)idx[2]];
-    double w[3], d2 = 0.0;
-    vb__closest_barycentric(p, a, b, c, w);
-    for (int k = 0; k < 3; ++k) {
-        double q = w[0] * a[k] + w[1] * b[k] + w[2] * c[k] - p[k];
-        d2 += q * q;
-    }
+    double d2 = vb__tri_dist2(p, a, b, c);
     /* the plane's (unclamped) barycentric coordinates of p's projection */
     double d[3] = {p[0] - tr->a[0], p[1] - tr->a[1], p[2] - tr->a[2]};
     double r1 = dot3(d, tr->e1), r2 = dot3(d, tr->e2);
@@ -228,27 +224,6 @@ static void border_brick(void* p, size_t bi, int thread)
     }
 }
 
-/* vb__tri_bins_add_box's filter: the triangle within REACH of the brick's texels */
-typedef struct near_arg {
-    const double* ix;
-    const uint32_t* idx;
-} near_arg;
-
-static int near_brick(const vb_brick* b, const void* user)
-{
-    const near_arg* na = (const near_arg*)user;
-    const double *a = &na->ix[3 * (size_t)na->idx[0]], *bb = &na->ix[3 * (size_t)na->idx[1]],
-                 *c = &na->ix[3 * (size_t)na->idx[2]];
-    double p[3] = {b->origin[0] + 3.5, b->origin[1] + 3.5, b->origin[2] + 3.5}, w[3], d2 = 0.0;
-    vb__closest_barycentric(p, a, bb, c, w);
-    for (int k = 0; k < 3; ++k) {
-        double q = w[0] * a[k] + w[1] * bb[k] + w[2] * c[k] - p[k];
-        d2 += q * q;
-    }
-    double r = 3.5 * 1.7320508075688772 + REACH;
-    return d2 <= r * r;
-}
-
 vb_result vb_border_tangents_bake(vb_volume* vol, const vb_mesh* mesh, const vb_bake_options* opt, int all_primitives,
                                   float* tangents, uint64_t* replaced, vb_error* err)
 {
@@ -284,23 +259,17 @@ vb_result vb_border_tangents_bake(vb_volume* vol, const vb_mesh* mesh, const vb_
             const uint32_t* idx = &mesh->indices[3 * (size_t)t];
             double lo[3], hi[3];
             int ok = 1;
-            int64_t blo[3], bhi[3];
             for (int c = 0; c < 3; ++c) {
                 lo[c] = fmin(ix[3 * (size_t)idx[0] + c], fmin(ix[3 * (size_t)idx[1] + c], ix[3 * (size_t)idx[2] + c]));
                 hi[c] = fmax(ix[3 * (size_t)idx[0] + c], fmax(ix[3 * (size_t)idx[1] + c], ix[3 * (size_t)idx[2] + c]));
                 lo[c] -= REACH;
                 hi[c] += REACH;
                 ok &= isfinite(lo[c]) && isfinite(hi[c]);
-                /* clamped in double: a huge double to int is UB */
-                lo[c] = fmin(fmax(lo[c], -2147483000.0), 2147483000.0);
-                hi[c] = fmin(fmax(hi[c], -2147483000.0), 2147483000.0);
-                blo[c] = (int64_t)vb__brick_floor((int32_t)floor(lo[c]));
-                bhi[c] = (int64_t)floor(hi[c]);
             }
             if (!ok)
                 continue;
-            const near_arg na = {ix, idx};
-            if (!vb__tri_bins_add_box(&bn, vol, blo, bhi, t, near_brick, &na)) {
+            if (!vb__tri_bins_add_near(&bn, vol, lo, hi, t, &ix[3 * (size_t)idx[0]], &ix[3 * (size_t)idx[1]],
+                                       &ix[3 * (size_t)idx[2]], REACH)) {
                 r = vb_error_set(err, VB_E_NOMEM, "out of memory for the border tangents");
                 goto done;
             }

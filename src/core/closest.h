@@ -61,4 +61,16 @@ static inline void vb__closest_barycentric_inline(const double p[3], const doubl
     w[0] = 1.0 - w[1] - w[2];
 }
 
+/* The squared distance from p to triangle (a,b,c). */
+static inline double vb__tri_dist2(const double p[3], const double a[3], const double b[3], const double c[3])
+{
+    double w[3], d2 = 0.0;
+    vb__closest_barycentric_inline(p, a, b, c, w);
+    for (int k = 0; k < 3; ++k) {
+        double q = w[0] * a[k] + w[1] * b[k] + w[2] * c[k] - p[k];
+        d2 += q * q;
+    }
+    return d2;
+}
+
 #endif

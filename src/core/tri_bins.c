@@ -1,8 +1,10 @@
 /* This file is part of volbake; see vb.h for version/license details */
 /* Triangles binned to bricks (the active set's normal candidates and the seam sides'
  * nearest-triangle search): one growable list of triangle indices a brick, in mesh order. */
+#include "closest.h"
 #include "vb_internal.h"
 
+#include <math.h>
 #include <stdint.h>
 
 int vb__tri_bins_init(vb_tri_bins* bn, size_t bricks)
@@ -73,4 +75,32 @@ int vb__tri_bins_add_box(vb_tri_bins* bn, vb_volume* vol, const int64_t blo[3], 
             return 0;
     }
     return 1;
+}
+
+/* vb__tri_bins_add_near's filter: the triangle's closest point to the brick's centre lies
+ * within the half-diagonal + reach */
+typedef struct near_arg {
+    const double *a, *b, *c;
+    double r2;
+} near_arg;
+
+static int near_brick(const vb_brick* b, const void* user)
+{
+    const near_arg* na = (const near_arg*)user;
+    double p[3] = {b->origin[0] + 3.5, b->origin[1] + 3.5, b->origin[2] + 3.5};
+    return vb__tri_dist2(p, na->a, na->b, na->c) <= na->r2;
+}
+
+int vb__tri_bins_add_near(vb_tri_bins* bn, vb_volume* vol, const double lo[3], const double hi[3], uint32_t tri,
+                          const double* a, const double* b, const double* c, double reach)
+{
+    int64_t blo[3], bhi[3];
+    for (int k = 0; k < 3; ++k) { /* clamped in double: a huge double to int is UB */
+        double l = fmin(fmax(lo[k], -2147483000.0), 2147483000.0), h = fmin(fmax(hi[k], -2147483000.0), 2147483000.0);
+        blo[k] = (int64_t)vb__brick_floor((int32_t)floor(l));
+        bhi[k] = (int64_t)floor(h);
+    }
+    double r = 3.5 * 1.7320508075688772 + reach;
+    const near_arg na = {a, b, c, r * r};
+    return vb__tri_bins_add_box(bn, vol, blo, bhi, tri, near_brick, &na);
 }

@@ -53,6 +53,13 @@ void vb__tri_bins_free(vb_tri_bins* bn);
  * every brick is tested (a huge triangle).  0 on out of memory. */
 int vb__tri_bins_add_box(vb_tri_bins* bn, vb_volume* vol, const int64_t blo[3], const int64_t bhi[3], uint32_t tri,
                          int (*keep)(const vb_brick* b, const void* user), const void* user);
+/* tri (corners a, b, c in index space) into the bricks whose origin lies in [floor8(lo), hi]
+ * (lo, hi: its box, padded by reach, finite) and that it passes within reach texels of (its
+ * closest point to the brick's centre): binning by box alone would hand every brick a huge
+ * triangle (a node scaled by 1e30) that crosses the grid's box far from its texels
+ * (tests/cli/hostile/limit_outlier.sh).  0 on out of memory. */
+int vb__tri_bins_add_near(vb_tri_bins* bn, vb_volume* vol, const double lo[3], const double hi[3], uint32_t tri,
+                          const double* a, const double* b, const double* c, double reach);
 
 /* Closest point of triangle (a,b,c) to p as barycentric weights (src/core/active_set.c). */
 void vb__closest_barycentric(const double p[3], const double a[3], const double b[3], const double c[3], double w[3]);
