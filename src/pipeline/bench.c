@@ -1140,17 +1140,36 @@ typedef struct stage_run {
     double rss_mb, present, out_bytes;
 } stage_run;
 
+/* The command line of one measured bake: `volbake bake MESH GRID -o OUT --force --json=mini
+ * -q -j N` (execv wants writable strings). */
+typedef struct bake_cmd {
+    char exe[4096], bake[5], o[3], force[8], js[12], q[3], jf[3], threads[16], mesh[4096], grid[4096], out[4096];
+    char* argv[12];
+} bake_cmd;
+
+static void bake_cmd_init(bake_cmd* c, const bench* b, const char* mesh, const char* grid, const char* out)
+{
+    snprintf(c->exe, sizeof(c->exe), "%s", b->opt->self_exe);
+    snprintf(c->bake, sizeof(c->bake), "bake");
+    snprintf(c->o, sizeof(c->o), "-o");
+    snprintf(c->force, sizeof(c->force), "--force");
+    snprintf(c->js, sizeof(c->js), "--json=mini");
+    snprintf(c->q, sizeof(c->q), "-q");
+    snprintf(c->jf, sizeof(c->jf), "-j");
+    snprintf(c->threads, sizeof(c->threads), "%d", b->threads);
+    join3(c->mesh, sizeof(c->mesh), mesh, "", "");
+    join3(c->grid, sizeof(c->grid), grid, "", "");
+    join3(c->out, sizeof(c->out), out, "", "");
+    char* argv[] = {c->exe, c->bake, c->mesh, c->grid, c->o, c->out, c->force, c->js, c->q, c->jf, c->threads, NULL};
+    memcpy(c->argv, argv, sizeof(argv));
+}
+
 static vb_result stage_bake(bench* b, const char* mesh, const char* grid, const char* out, const char* json,
                             int repeats, stage_run* res, vb_error* err)
 {
-    char exe[4096], bake[] = "bake", o[] = "-o", force[] = "--force", js[] = "--json=mini", q[] = "-q", jf[] = "-j",
-                    threads[16], mesh_arg[4096], grid_arg[4096], out_arg[4096];
-    snprintf(exe, sizeof(exe), "%s", b->opt->self_exe);
-    snprintf(threads, sizeof(threads), "%d", b->threads);
-    join3(mesh_arg, sizeof(mesh_arg), mesh, "", "");
-    join3(grid_arg, sizeof(grid_arg), grid, "", "");
-    join3(out_arg, sizeof(out_arg), out, "", "");
-    char* argv[] = {exe, bake, mesh_arg, grid_arg, o, out_arg, force, js, q, jf, threads, NULL};
+    bake_cmd cmd;
+    bake_cmd_init(&cmd, b, mesh, grid, out);
+    char** argv = cmd.argv;
     double t[ST_COUNT][32];
     memset(res, 0, sizeof(*res));
     for (int r = 0; r < repeats; ++r) {
@@ -1196,14 +1215,9 @@ static vb_result stage_bake(bench* b, const char* mesh, const char* grid, const 
  * (run_peak_rss).  -1 when it cannot be measured. */
 static double baseline_rss_mb(bench* b, const char* mesh, const char* grid, const char* out, const char* json)
 {
-    char exe[4096], bake[] = "bake", o[] = "-o", force[] = "--force", js[] = "--json=mini", q[] = "-q", jf[] = "-j",
-                    threads[16], mesh_arg[4096], grid_arg[4096], out_arg[4096];
-    snprintf(exe, sizeof(exe), "%s", b->opt->self_exe);
-    snprintf(threads, sizeof(threads), "%d", b->threads);
-    join3(mesh_arg, sizeof(mesh_arg), mesh, "", "");
-    join3(grid_arg, sizeof(grid_arg), grid, "", "");
-    join3(out_arg, sizeof(out_arg), out, "", "");
-    char* argv[] = {exe, bake, mesh_arg, grid_arg, o, out_arg, force, js, q, jf, threads, NULL};
+    bake_cmd cmd;
+    bake_cmd_init(&cmd, b, mesh, grid, out);
+    char** argv = cmd.argv;
     long rss = -1;
     return run_peak_rss(argv, json, &rss) == 0 && rss >= 0 ? (double)rss / 1024.0 : -1.0;
 }
