@@ -20,6 +20,9 @@
 // packings decode to t and w (sign = handedness, 0 = empty) as they are: rgba8 |w| =
 // 0.5 + s / 4; #define VOLBAKE_HEIGHTS for rgba16f and rgba32f, whose |w| also carries
 // each texel's height over its own plane (the plane test of shaders/volbake_tangent.glsl).
+// volbake_tangent takes the geometric normal and the curvature kappa from dFdx/dFdy of
+// the world position and of n (fragment()); volbake_tangent_ngk takes both from its
+// caller; volbake_tangent_ng takes ng and assumes kappa's cap, 1/4.
 //
 // Use (spatial shader; Godot's NORMAL/TANGENT/BINORMAL in fragment() are view space):
 //   shader_type spatial;
@@ -50,7 +53,7 @@ const float VOLBAKE_SIDE_MAX = 2.0;           // texels: |w| = 0.5 + 0.5 * s / V
 const float VOLBAKE_HEIGHT_MAX = 2.0;                        // texels: h in [-2, 2]
 const float VOLBAKE_HEIGHT_STEP = 2.0 * VOLBAKE_HEIGHT_MAX / 31.0; // 5 bits
 const float VOLBAKE_SHEET_TOL = 0.5 * VOLBAKE_HEIGHT_STEP + 0.01;  // texels
-const float VOLBAKE_SHEET_CURV = 0.25; // 1 / (2 R), R = 2 texels: tolerance grows with rho^2
+const float VOLBAKE_SHEET_CURV_MAX = 0.25; // kappa's cap: 1 / (2 R), R = 2 texels
 const float VOLBAKE_NO_HEIGHT = 1e30;
 
 // (s, h): the seam side and the height (VOLBAKE_NO_HEIGHT: none) |w| carries
@@ -85,9 +88,29 @@ vec4 volbake_decode(vec4 s) {
 #endif
 }
 
+// kappa: the Frobenius norm of the unit normal's derivative along the surface, radians a
+// texel (volbake_tangent.glsl: volbake_curvature), from two directions dpx, dpy (world
+// units) and n's change along them, capped at VOLBAKE_SHEET_CURV_MAX (also when undefined).
+float volbake_curvature(vec3 n, vec3 dpx, vec3 dpy, vec3 dnx, vec3 dny) {
+	vec3 dims = vec3(textureSize(volbake_tangents, 0));
+	mat3 a = mat3(volbake_world_to_texture[0].xyz * dims, volbake_world_to_texture[1].xyz * dims,
+			volbake_world_to_texture[2].xyz * dims);
+	vec3 px = a * dpx;
+	vec3 py = a * dpy;
+	vec3 gx = dnx - n * dot(n, dnx);
+	vec3 gy = dny - n * dot(n, dny);
+	float g11 = dot(px, px);
+	float g12 = dot(px, py);
+	float g22 = dot(py, py);
+	float det = g11 * g22 - g12 * g12;
+	float k2 = (g22 * dot(gx, gx) - 2.0 * g12 * dot(gx, gy) + g11 * dot(gy, gy)) / det;
+	return det > 0.0 && k2 >= 0.0 ? min(sqrt(k2), VOLBAKE_SHEET_CURV_MAX) : VOLBAKE_SHEET_CURV_MAX;
+}
+
 // Returns (t, w): t unit and orthogonal to n; w = 0 when no corner has a tangent.
-// ng: the geometric normal (any length and sign; 0 = no plane test).
-vec4 volbake_tangent_ng(vec3 world_pos, vec3 n, vec3 ng) {
+// ng: the geometric normal (any length and sign; 0 = no plane test); kappa: the plane
+// test's curvature allowance (volbake_curvature).
+vec4 volbake_tangent_ngk(vec3 world_pos, vec3 n, vec3 ng, float kappa) {
 	ivec3 dims = textureSize(volbake_tangents, 0);
 	vec3 x = (volbake_world_to_texture * vec4(world_pos, 1.0)).xyz * vec3(dims) - 0.5; // texel centres
 	// ng in texel units: A^-T ng, A = the texel map's linear part, by cofactors (det's sign kept)
@@ -125,7 +148,7 @@ vec4 volbake_tangent_ng(vec3 world_pos, vec3 n, vec3 ng) {
 		vec3 d = vec3(q) - x;
 		float dn = dot(d, nu);
 		off[k] = plane && sh.y != VOLBAKE_NO_HEIGHT &&
-		         abs(dn - sh.y) > VOLBAKE_SHEET_TOL + VOLBAKE_SHEET_CURV * (dot(d, d) - dn * dn);
+		         abs(dn - sh.y) > VOLBAKE_SHEET_TOL + kappa * (dot(d, d) - dn * dn);
 		on_plane = on_plane || (ok[k] && !off[k]);
 	}
 	for (int k = 0; k < 8; k++) { // every corner on another plane: the test says nothing
@@ -166,8 +189,16 @@ vec4 volbake_tangent_ng(vec3 world_pos, vec3 n, vec3 ng) {
 	return vec4(normalize(t), acc.w < 0.0 ? -1.0 : 1.0);
 }
 
-// The geometric normal from the screen-space derivatives of the world position
-// (call it from fragment()).
+// ng from the caller, kappa at its cap.
+vec4 volbake_tangent_ng(vec3 world_pos, vec3 n, vec3 ng) {
+	return volbake_tangent_ngk(world_pos, n, ng, VOLBAKE_SHEET_CURV_MAX);
+}
+
+// The geometric normal and kappa from the screen-space derivatives of the world position
+// and of n (call it from fragment()).
 vec4 volbake_tangent(vec3 world_pos, vec3 n) {
-	return volbake_tangent_ng(world_pos, n, cross(dFdx(world_pos), dFdy(world_pos)));
+	vec3 dpx = dFdx(world_pos);
+	vec3 dpy = dFdy(world_pos);
+	float kappa = volbake_curvature(n, dpx, dpy, dFdx(n), dFdy(n));
+	return volbake_tangent_ngk(world_pos, n, cross(dpx, dpy), kappa);
 }

@@ -16,20 +16,23 @@
 //     to the border, exact where the border is straight and the surface flat;
 //   - with VOLBAKE_HEIGHTS (rgba16f, rgba32f), |w| also carries each corner's height h
 //     over the plane of its own surface (src/core/border.h); a corner whose plane misses
-//     the fragment, |dot(d, nu) - h| > half a height step + 0.01 + rho^2 / 4 texels
+//     the fragment, |dot(d, nu) - h| > half a height step + 0.01 + kappa * rho^2 texels
 //     (d = corner - fragment, nu: the fragment's geometric normal, in texel units; rho:
-//     d's part along the fragment's plane; rho^2 / 4 is how far a sphere of radius 2
-//     texels falls below its tangent plane), lies on another plane (another sheet, or
-//     across a crease) and is left out, unless every corner is: exact where the surfaces
-//     are flat, whatever the borders;
+//     d's part along the fragment's plane; kappa: how fast the shading normal turns, in
+//     radians a texel, at most 1/4, a sphere of radius 2 texels: a surface falls about
+//     kappa * rho^2 / 2 below its tangent plane), lies on another plane (another sheet,
+//     or across a crease) and is left out, unless every corner is: exact where the
+//     surfaces are flat, whatever the borders;
 //   - the group with the largest score wins (the first corner on a tie); its weighted
 //     mean, weights renormalized, is the tangent.
 // In a chart's interior every corner is in every group and the result is the plain
 // trilinear fetch.  A texture whose w is exactly +-1 (rgb10a2, older bakes, the seed's
 // options) has s = 2 everywhere: the group with the largest trilinear weight wins.
 // Cost: 8 texelFetch and 64 dot products a fragment.  volbake_tangent takes the geometric
-// normal from dFdx/dFdy of the world position (fragment shaders only);
-// volbake_tangent_ng takes it from the caller (any stage, any sign).
+// normal and kappa from dFdx/dFdy of the world position and of n (fragment shaders only;
+// volbake_curvature); volbake_tangent_ngk takes both from the caller (any stage, ng of
+// any sign); volbake_tangent_ng takes ng and assumes the largest kappa, 1/4 (as this
+// fetch did before kappa: looser on flat surfaces).
 //
 // uTangents: the texture (any filtering; texelFetch ignores it); uWorldToTexture: the
 // KTX2 key volbake.worldToTexture (column-major) or the .raw JSON's world_to_texture.
@@ -47,7 +50,7 @@ const float VOLBAKE_SIDE_MAX = 2.0;           // texels: |w| = 0.5 + 0.5 * s / V
 const float VOLBAKE_HEIGHT_MAX = 2.0;                        // texels: h in [-2, 2]
 const float VOLBAKE_HEIGHT_STEP = 2.0 * VOLBAKE_HEIGHT_MAX / 31.0; // 5 bits
 const float VOLBAKE_SHEET_TOL = 0.5 * VOLBAKE_HEIGHT_STEP + 0.01;  // texels
-const float VOLBAKE_SHEET_CURV = 0.25; // 1 / (2 R), R = 2 texels: tolerance grows with rho^2
+const float VOLBAKE_SHEET_CURV_MAX = 0.25; // kappa's cap: 1 / (2 R), R = 2 texels
 const float VOLBAKE_NO_HEIGHT = 1e30;
 
 // (s, h): the seam side and the height (VOLBAKE_NO_HEIGHT: none) |w| carries
@@ -80,9 +83,26 @@ vec4 volbake_decode(vec4 s)
 #endif
 }
 
+// kappa: the Frobenius norm of the unit normal's derivative along the surface, radians a
+// texel, from two independent directions dpx, dpy (world units) and n's change along them
+// (dnx, dny: dFdx(n), dFdy(n)), capped at VOLBAKE_SHEET_CURV_MAX (also when undefined):
+// kappa^2 = tr(Jn G^-1 Jn^T), Jn = the changes made orthogonal to n, G the Gram matrix of
+// the directions in texel units (src/pipeline/eval_fetch.c: coherent_curvature).
+float volbake_curvature(mat4 worldToTexture, ivec3 dims, vec3 n, vec3 dpx, vec3 dpy, vec3 dnx, vec3 dny)
+{
+    mat3 a = mat3(worldToTexture[0].xyz * vec3(dims), worldToTexture[1].xyz * vec3(dims),
+                  worldToTexture[2].xyz * vec3(dims));
+    vec3 px = a * dpx, py = a * dpy;
+    vec3 gx = dnx - n * dot(n, dnx), gy = dny - n * dot(n, dny);
+    float g11 = dot(px, px), g12 = dot(px, py), g22 = dot(py, py), det = g11 * g22 - g12 * g12;
+    float k2 = (g22 * dot(gx, gx) - 2.0 * g12 * dot(gx, gy) + g11 * dot(gy, gy)) / det;
+    return det > 0.0 && k2 >= 0.0 ? min(sqrt(k2), VOLBAKE_SHEET_CURV_MAX) : VOLBAKE_SHEET_CURV_MAX;
+}
+
 // Returns (t, w): t unit and orthogonal to n; w = 0 when no corner has a tangent.
-// ng: the geometric normal (any length and sign; 0 = no plane test).
-vec4 volbake_tangent_ng(sampler3D tangents, mat4 worldToTexture, vec3 worldPos, vec3 n, vec3 ng)
+// ng: the geometric normal (any length and sign; 0 = no plane test); kappa: the plane
+// test's curvature allowance (volbake_curvature).
+vec4 volbake_tangent_ngk(sampler3D tangents, mat4 worldToTexture, vec3 worldPos, vec3 n, vec3 ng, float kappa)
 {
     ivec3 dims = textureSize(tangents, 0);
     vec3 x = (worldToTexture * vec4(worldPos, 1.0)).xyz * vec3(dims) - 0.5; // texel centres
@@ -120,7 +140,7 @@ vec4 volbake_tangent_ng(sampler3D tangents, mat4 worldToTexture, vec3 worldPos, 
         vec3 d = vec3(q) - x;
         float dn = dot(d, nu);
         off[k] = plane && sh.y != VOLBAKE_NO_HEIGHT &&
-                 abs(dn - sh.y) > VOLBAKE_SHEET_TOL + VOLBAKE_SHEET_CURV * (dot(d, d) - dn * dn);
+                 abs(dn - sh.y) > VOLBAKE_SHEET_TOL + kappa * (dot(d, d) - dn * dn);
         onPlane = onPlane || (ok[k] && !off[k]);
     }
     for (int k = 0; k < 8; ++k) // every corner on another plane: the test says nothing
@@ -156,10 +176,19 @@ vec4 volbake_tangent_ng(sampler3D tangents, mat4 worldToTexture, vec3 worldPos, 
     return vec4(normalize(t), acc.w < 0.0 ? -1.0 : 1.0);
 }
 
-// The geometric normal from the screen-space derivatives of the world position.
+// ng from the caller, kappa at its cap.
+vec4 volbake_tangent_ng(sampler3D tangents, mat4 worldToTexture, vec3 worldPos, vec3 n, vec3 ng)
+{
+    return volbake_tangent_ngk(tangents, worldToTexture, worldPos, n, ng, VOLBAKE_SHEET_CURV_MAX);
+}
+
+// The geometric normal and kappa from the screen-space derivatives of the world position
+// and of n.
 vec4 volbake_tangent(sampler3D tangents, mat4 worldToTexture, vec3 worldPos, vec3 n)
 {
-    return volbake_tangent_ng(tangents, worldToTexture, worldPos, n, cross(dFdx(worldPos), dFdy(worldPos)));
+    vec3 dpx = dFdx(worldPos), dpy = dFdy(worldPos);
+    float kappa = volbake_curvature(worldToTexture, textureSize(tangents, 0), n, dpx, dpy, dFdx(n), dFdy(n));
+    return volbake_tangent_ngk(tangents, worldToTexture, worldPos, n, cross(dpx, dpy), kappa);
 }
 
 // Use (#define VOLBAKE_HEIGHTS first for rgba16f / rgba32f):

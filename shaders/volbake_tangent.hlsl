@@ -22,7 +22,9 @@
 // handedness, 0 = empty) as they are: rgba8 |w| = 0.5 + s / 4; define VOLBAKE_HEIGHTS for
 // rgba16f and rgba32f, whose |w| also carries each texel's height over its own plane
 // (the plane test of volbake_tangent.glsl).  volbake_tangent takes the geometric normal
-// from ddx/ddy of the world position (pixel shaders); volbake_tangent_ng from its caller.
+// and the curvature kappa from ddx/ddy of the world position and of n (pixel shaders;
+// volbake_curvature); volbake_tangent_ngk takes both from its caller; volbake_tangent_ng
+// takes ng and assumes kappa's cap, 1/4.
 //
 // Unity: #include "volbake_tangent.hlsl" in the shader's HLSLPROGRAM, then
 //   float3 n = normalize(i.worldNormal);
@@ -45,7 +47,7 @@ static const float VOLBAKE_SIDE_MAX = 2.0;           // texels: |w| = 0.5 + 0.5 
 static const float VOLBAKE_HEIGHT_MAX = 2.0;                        // texels: h in [-2, 2]
 static const float VOLBAKE_HEIGHT_STEP = 2.0 * VOLBAKE_HEIGHT_MAX / 31.0; // 5 bits
 static const float VOLBAKE_SHEET_TOL = 0.5 * VOLBAKE_HEIGHT_STEP + 0.01;  // texels
-static const float VOLBAKE_SHEET_CURV = 0.25; // 1 / (2 R), R = 2 texels: tolerance grows with rho^2
+static const float VOLBAKE_SHEET_CURV_MAX = 0.25; // kappa's cap: 1 / (2 R), R = 2 texels
 static const float VOLBAKE_NO_HEIGHT = 1e30;
 
 // (s, h): the seam side and the height (VOLBAKE_NO_HEIGHT: none) |w| carries
@@ -78,9 +80,26 @@ float4 volbake_decode(float4 s)
 #endif
 }
 
+// kappa: the Frobenius norm of the unit normal's derivative along the surface, radians a
+// texel (volbake_tangent.glsl: volbake_curvature), from two directions dpx, dpy (world
+// units) and n's change along them, capped at VOLBAKE_SHEET_CURV_MAX (also when undefined).
+float volbake_curvature(float4x4 worldToTexture, int3 dims, float3 n, float3 dpx, float3 dpy, float3 dnx, float3 dny)
+{
+    float3 a0 = float3(worldToTexture[0][0], worldToTexture[1][0], worldToTexture[2][0]) * float3(dims);
+    float3 a1 = float3(worldToTexture[0][1], worldToTexture[1][1], worldToTexture[2][1]) * float3(dims);
+    float3 a2 = float3(worldToTexture[0][2], worldToTexture[1][2], worldToTexture[2][2]) * float3(dims);
+    float3 px = a0 * dpx.x + a1 * dpx.y + a2 * dpx.z, py = a0 * dpy.x + a1 * dpy.y + a2 * dpy.z;
+    float3 gx = dnx - n * dot(n, dnx), gy = dny - n * dot(n, dny);
+    float g11 = dot(px, px), g12 = dot(px, py), g22 = dot(py, py), det = g11 * g22 - g12 * g12;
+    float k2 = (g22 * dot(gx, gx) - 2.0 * g12 * dot(gx, gy) + g11 * dot(gy, gy)) / det;
+    return det > 0.0 && k2 >= 0.0 ? min(sqrt(k2), VOLBAKE_SHEET_CURV_MAX) : VOLBAKE_SHEET_CURV_MAX;
+}
+
 // Returns (t, w): t unit and orthogonal to n; w = 0 when no corner has a tangent.
-// ng: the geometric normal (any length and sign; 0 = no plane test).
-float4 volbake_tangent_ng(Texture3D<float4> tangents, float4x4 worldToTexture, float3 worldPos, float3 n, float3 ng)
+// ng: the geometric normal (any length and sign; 0 = no plane test); kappa: the plane
+// test's curvature allowance (volbake_curvature).
+float4 volbake_tangent_ngk(Texture3D<float4> tangents, float4x4 worldToTexture, float3 worldPos, float3 n, float3 ng,
+                           float kappa)
 {
     uint dw, dh, dd;
     tangents.GetDimensions(dw, dh, dd);
@@ -122,7 +141,7 @@ float4 volbake_tangent_ng(Texture3D<float4> tangents, float4x4 worldToTexture, f
         float3 d = float3(q) - x;
         float dn = dot(d, nu);
         off[k] = plane && sh.y != VOLBAKE_NO_HEIGHT &&
-                 abs(dn - sh.y) > VOLBAKE_SHEET_TOL + VOLBAKE_SHEET_CURV * (dot(d, d) - dn * dn);
+                 abs(dn - sh.y) > VOLBAKE_SHEET_TOL + kappa * (dot(d, d) - dn * dn);
         onPlane = onPlane || (ok[k] && !off[k]);
     }
     [unroll] for (int k3 = 0; k3 < 8; ++k3) // every corner on another plane: the test says nothing
@@ -158,11 +177,21 @@ float4 volbake_tangent_ng(Texture3D<float4> tangents, float4x4 worldToTexture, f
     return float4(normalize(tt), acc.w < 0.0 ? -1.0 : 1.0);
 }
 
-// The geometric normal from the screen-space derivatives of the world position (pixel
-// shaders only).
+// ng from the caller, kappa at its cap.
+float4 volbake_tangent_ng(Texture3D<float4> tangents, float4x4 worldToTexture, float3 worldPos, float3 n, float3 ng)
+{
+    return volbake_tangent_ngk(tangents, worldToTexture, worldPos, n, ng, VOLBAKE_SHEET_CURV_MAX);
+}
+
+// The geometric normal and kappa from the screen-space derivatives of the world position
+// and of n (pixel shaders only).
 float4 volbake_tangent(Texture3D<float4> tangents, float4x4 worldToTexture, float3 worldPos, float3 n)
 {
-    return volbake_tangent_ng(tangents, worldToTexture, worldPos, n, cross(ddx(worldPos), ddy(worldPos)));
+    uint dw, dh, dd;
+    tangents.GetDimensions(dw, dh, dd);
+    float3 dpx = ddx(worldPos), dpy = ddy(worldPos);
+    float kappa = volbake_curvature(worldToTexture, int3(dw, dh, dd), n, dpx, dpy, ddx(n), ddy(n));
+    return volbake_tangent_ngk(tangents, worldToTexture, worldPos, n, cross(dpx, dpy), kappa);
 }
 
 // The tangent frame: bitangent = cross(n, t) * w; mul(volbake_tbn(tw, n), tangentSpaceNormal)

@@ -22,14 +22,20 @@
 #define COHERENT_HEIGHT_CODES 31
 #define COHERENT_SIDE_CODES 31.0
 #define COHERENT_HEIGHT_STEP (2.0 * COHERENT_HEIGHT_MAX / COHERENT_HEIGHT_CODES) /* 0.129 texel */
-/* A corner whose own plane misses the fragment by more than TOL + CURV * rho^2 (rho: its
+/* A corner whose own plane misses the fragment by more than TOL + curv * rho^2 (rho: its
  * distance from the fragment along the fragment's plane) is on another plane.  TOL: half
  * a height step (the quantization's bound) plus 0.01 texel for float rounding, so a flat
- * surface keeps all its corners; CURV = 1 / (2 R): a sphere of radius R lies rho^2 / (2 R)
- * below its tangent plane, R = 2 texels is the tightest curvature kept whole (a grid
- * resolves no finer; the synth torus at 32 is then unchanged, 0.101 deg mean). */
+ * surface keeps all its corners.  curv: a surface whose normal turns by kappa radians a
+ * texel lies about kappa rho^2 / 2 below its tangent plane; curv = kappa (twice that: the
+ * turn varies over the footprint, and a corner's height is over its own triangle, not the
+ * fragment's tangent plane), kappa from the shading normal's derivative along the surface
+ * (coherent_curvature), at most SHEET_CURV_MAX = 1 / (2 R), R = 2 texels, the tightest
+ * curvature a grid resolves (the synth torus at 32 keeps its corners).  Before, every
+ * surface had the maximum: on a flat one it kept corners of another chart or sheet 0.5
+ * texel off the plane at rho = 1.4 (issue 14: DamagedHelmet at 256, near-seam mean 2.16 ->
+ * 1.78 deg with kappa, interior 0.43 unchanged). */
 #define COHERENT_SHEET_TOL (0.5 * COHERENT_HEIGHT_STEP + 0.01)
-#define COHERENT_SHEET_CURV 0.25
+#define COHERENT_SHEET_CURV_MAX 0.25
 
 /* t made orthogonal to the unit normal n and normalized; 0 when undefined (zero, NaN,
  * or along n), as the bake's degenerate test (SPEC §4). */
@@ -184,7 +190,7 @@ static double coherent_side(float w, int heights, double* height)
  * the result is the plain trilinear fetch.  Returns 0 when no corner has a tangent off
  * the normal. */
 static int coherent_fetch(const float corner[8][4], const double wt[8], const double n[3], int heights,
-                          const double dk[8][3], const double nu[3], double out[4])
+                          const double dk[8][3], const double nu[3], double curv, double out[4])
 {
     double p[8][3], side[8], h[8];
     int ok[8], same_sheet = 0;
@@ -194,7 +200,7 @@ static int coherent_fetch(const float corner[8][4], const double wt[8], const do
         side[k] = coherent_side(corner[k][3], heights, &h[k]);
         /* another sheet: the corner's own surface is not the fragment's plane */
         double dn = dot3(dk[k], nu), rho2 = dot3(dk[k], dk[k]) - dn * dn;
-        if (ok[k] && !isnan(h[k]) && fabs(dn - h[k]) > COHERENT_SHEET_TOL + COHERENT_SHEET_CURV * rho2)
+        if (ok[k] && !isnan(h[k]) && fabs(dn - h[k]) > COHERENT_SHEET_TOL + curv * rho2)
             ok[k] = 2;
         same_sheet |= ok[k] == 1;
     }
@@ -243,6 +249,30 @@ static int coherent_fetch(const float corner[8][4], const double wt[8], const do
     return 1;
 }
 
+/* The coherent fetch's curvature allowance (COHERENT_SHEET_CURV_MAX): the Frobenius norm of
+ * the derivative of the unit shading normal along the surface, in radians a texel, as a
+ * shader takes it from dFdx / dFdy of n and of the texel-space position (any two
+ * independent directions in the plane give the same norm: kappa^2 = tr(Jn G^-1 Jn^T), Jn
+ * the normal's derivatives along them, G the Gram matrix of the directions).  Here the
+ * directions are the triangle's edges px, py (texel units) and the normal's derivatives
+ * along them (I - n n^T) dN / |N|, dN the edges' change of the interpolated vertex normal
+ * N.  Capped at the maximum; the maximum when undefined (degenerate edges). */
+static double coherent_curvature(const double px[3], const double py[3], const double dnx[3], const double dny[3],
+                                 const double n[3], double len_n)
+{
+    double gx[3], gy[3];
+    double ax = dot3(dnx, n), ay = dot3(dny, n);
+    for (int a = 0; a < 3; ++a) {
+        gx[a] = (dnx[a] - ax * n[a]) / len_n;
+        gy[a] = (dny[a] - ay * n[a]) / len_n;
+    }
+    double g11 = dot3(px, px), g12 = dot3(px, py), g22 = dot3(py, py), det = g11 * g22 - g12 * g12;
+    double k2 = (g22 * dot3(gx, gx) - 2.0 * g12 * dot3(gx, gy) + g11 * dot3(gy, gy)) / det;
+    if (!(det > 0.0) || !(k2 >= 0.0) || !isfinite(k2))
+        return COHERENT_SHEET_CURV_MAX;
+    return fmin(sqrt(k2), COHERENT_SHEET_CURV_MAX);
+}
+
 void vb__eval_point(const eval_ctx* c, uint32_t tri, const double b[3], int vertex, sample_out* o)
 {
     const vb_mesh* m = c->mesh;
@@ -256,7 +286,9 @@ void vb__eval_point(const eval_ctx* c, uint32_t tri, const double b[3], int vert
             p[a] += b[v] * P[v][a];
             n[a] += b[v] * (double)m->normals[3 * (size_t)idx[v] + a];
         }
-    if (!normalize3(n)) { /* opposite vertex normals: the face normal */
+    double len_n = sqrt(dot3(n, n)); /* |N|, N the interpolated vertex normal */
+    int face_normal = !normalize3(n);
+    if (face_normal) { /* opposite vertex normals: the face normal */
         double e1[3], e2[3];
         for (int a = 0; a < 3; ++a) {
             e1[a] = P[1][a] - P[0][a];
@@ -396,8 +428,19 @@ void vb__eval_point(const eval_ctx* c, uint32_t tri, const double b[3], int vert
         for (int r = 0; r < 3; ++r)
             nu[r] += (det < 0.0 ? -ng[j] : ng[j]) * cf[j][r];
     int heights = (tex->format == VB_FORMAT_RGBA16F || tex->format == VB_FORMAT_RGBA32F) && normalize3(nu);
+    double px[3] = {0, 0, 0}, py[3] = {0, 0, 0}, dnx[3], dny[3];
+    for (int r = 0; r < 3; ++r)
+        for (int a = 0; a < 3; ++a) {
+            px[r] += ax[a][r] * e1[a];
+            py[r] += ax[a][r] * e2[a];
+        }
+    for (int a = 0; a < 3; ++a) {
+        dnx[a] = (double)m->normals[3 * (size_t)idx[1] + a] - (double)m->normals[3 * (size_t)idx[0] + a];
+        dny[a] = (double)m->normals[3 * (size_t)idx[2] + a] - (double)m->normals[3 * (size_t)idx[0] + a];
+    }
+    double curv = face_normal ? COHERENT_SHEET_CURV_MAX : coherent_curvature(px, py, dnx, dny, n, len_n);
     double ct[4];
-    if (coherent_fetch(corner_t, corner_w, n, heights, corner_d, nu, ct) && orthonormalize(ct, n, t)) {
+    if (coherent_fetch(corner_t, corner_w, n, heights, corner_d, nu, curv, ct) && orthonormalize(ct, n, t)) {
         if (!(o->flags & S_REF_UNDEF))
             o->coh_deg = vb__angle_deg(t, ref_t);
         if (sign_of(ct[3]) == ref_w)

@@ -437,6 +437,44 @@ static void sheet_height_exact(void** state)
     vb_volume_free(g);
 }
 
+/* A thin shell over a flat surface near its chart border (issue 14, the largest cause of
+ * DamagedHelmet's near-seam tail): the quad (chart 1, +x, 1 texel from its border: side 1)
+ * at z = 1.5 and a sheet of another chart (+y, side 2) 0.15 texel above it, at z = 1.65,
+ * owning layers 2 and 3.  Layer 2's plane misses the quad's samples by 0.15 texel (0.18
+ * after the height's quantization).  The plane test's curvature allowance was a fixed
+ * rho^2 / 4 (a sphere of 2 texels): it kept layer 2's corners more than 0.6 texel away
+ * along the plane, and where they weigh more than half the sheet's side score won (90
+ * degrees off there).  Now the allowance follows the shading normal's turn,
+ * 0 on this flat quad: only half a height step, and layer 2 is dropped: exact. */
+#define SHELL_Z 1.65
+static void fill_shell(int i, int j, int k, float t[4])
+{
+    (void)i, (void)j;
+    int quad = k <= 1;
+    double h = quad ? k - PLANE_Z : k - SHELL_Z;
+    float w = vb_side_height_to_w_magnitude(quad ? 1.0f : 2.0f, (float)h);
+    t[0] = quad ? 1.0f : 0.0f, t[1] = quad ? 0.0f : 1.0f, t[2] = 0.0f, t[3] = w;
+}
+
+static void thin_shell_flat(void** state)
+{
+    (void)state;
+    vb_volume* g = make_grid(zone_sheets);
+    vb_mesh* m = make_mesh(&g_plain, 1);
+    const vb_format formats[2] = {VB_FORMAT_RGBA32F, VB_FORMAT_RGBA16F};
+    for (int f = 0; f < 2; ++f) {
+        vb_texture* t = make_texture(formats[f], fill_shell);
+        vb_eval_options o = options(20000);
+        vb_eval_report r = run(m, g, t, &o);
+        assert_int_equal(r.coherent.all.nan, 0);
+        assert_true(r.coherent.all.max_deg < 1e-4);
+        assert_true(r.gpu.all.mean_deg > 30.0); /* the plain fetch blends both */
+        vb_texture_free(t);
+    }
+    vb_mesh_free(m);
+    vb_volume_free(g);
+}
+
 static void fill_turn(int i, int j, int k, float t[4]) /* +x in zone 1, +y in zone 2 */
 {
     (void)j, (void)k;
@@ -578,12 +616,19 @@ static void errors(void** state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(constant_field_exact),   cmocka_unit_test(known_angle),
-        cmocka_unit_test(orthogonalized_and_nan), cmocka_unit_test(outside_and_edges),
-        cmocka_unit_test(mirror_zones),           cmocka_unit_test(seam_side_exact),
-        cmocka_unit_test(sheet_height_exact),     cmocka_unit_test(chart_cut_blend),
-        cmocka_unit_test(ref_uv_definitions),     cmocka_unit_test(deterministic),
-        cmocka_unit_test(heatmap_pixels),         cmocka_unit_test(errors),
+        cmocka_unit_test(constant_field_exact),
+        cmocka_unit_test(known_angle),
+        cmocka_unit_test(orthogonalized_and_nan),
+        cmocka_unit_test(outside_and_edges),
+        cmocka_unit_test(mirror_zones),
+        cmocka_unit_test(seam_side_exact),
+        cmocka_unit_test(sheet_height_exact),
+        cmocka_unit_test(thin_shell_flat),
+        cmocka_unit_test(chart_cut_blend),
+        cmocka_unit_test(ref_uv_definitions),
+        cmocka_unit_test(deterministic),
+        cmocka_unit_test(heatmap_pixels),
+        cmocka_unit_test(errors),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
