@@ -94,11 +94,16 @@ static void gather_neighbourhood(const side_ctx* ctx, const vb_brick* b, neighbo
     }
 }
 
-/* The zones that the fetch groups with texel s of brick bi: its own, and those of the
- * texels within 2 (the triangles' reach) whose tangent has the same sign of w and lies
- * within 30 degrees of its own.  A cut between two zones of one continuous tangent field
- * (a torus cut open for its uv jump) is no border for the fetch.  Neighbours in z, y, x
- * order (the first COMPAT_MAX zones). */
+/* The zones that the fetch groups with texel s of brick bi: its own, and those whose
+ * texels within 2 (the triangles' reach) all have the same sign of w as it and a tangent
+ * within 30 degrees of its own (texels without a tangent say nothing).  A cut between two
+ * zones of one continuous tangent field (a torus cut open for its uv jump) is no border
+ * for the fetch.  "All", not "any": a zone whose tangents turn past 30 degrees within reach
+ * is a border for the fetch wherever it turns, and one of its texels that happens to be
+ * close was enough to make its triangles this texel's own and the side 2 (issue 14,
+ * measured: a chart 46 degrees off its neighbour at the fragment took DamagedHelmet's
+ * fragments; 256: near-seam 1.78 -> 1.73 deg, spot 2.51 -> 2.39, the rotated mirrored synth
+ * torus 1.59 -> 1.31).  In z, y, x order of first appearance (the first COMPAT_MAX zones). */
 static int compat_zones(const side_ctx* ctx, const vb_brick* b, size_t bi, int s, const neighbourhood* nh,
                         int32_t out[COMPAT_MAX])
 {
@@ -109,22 +114,32 @@ static int compat_zones(const side_ctx* ctx, const vb_brick* b, size_t bi, int s
         return n;
     double tl = sqrt((double)t[0] * t[0] + (double)t[1] * t[1] + (double)t[2] * t[2]);
     const int sx = s & 7, sy = (s >> 3) & 7, sz = s >> 6;
+    int32_t seen[125]; /* the other zones within reach, and whether each is still compatible */
+    int ok[125], ns = 0;
     for (int dz = -2; dz <= 2; ++dz)
         for (int dy = -2; dy <= 2; ++dy)
             for (int dx = -2; dx <= 2; ++dx) {
                 const int k = NB_AT(sx + dx, sy + dy, sz + dz);
-                int32_t zq = nh->zone[k];
-                int seen = 0;
-                for (int i = 0; i < n; ++i)
-                    seen |= out[i] == zq;
-                if (!zq || seen || n == COMPAT_MAX)
-                    continue;
+                const int32_t zq = nh->zone[k];
                 const float* u = nh->tangent[k];
+                if (!zq || zq == out[0] || u[3] == 0.0f)
+                    continue;
                 double ul = sqrt((double)u[0] * u[0] + (double)u[1] * u[1] + (double)u[2] * u[2]);
                 double d = (double)t[0] * u[0] + (double)t[1] * u[1] + (double)t[2] * u[2];
-                if (u[3] != 0.0f && (u[3] < 0.0f) == (t[3] < 0.0f) && d >= COMPAT_COS * tl * ul)
-                    out[n++] = zq;
+                int same = (u[3] < 0.0f) == (t[3] < 0.0f) && d >= COMPAT_COS * tl * ul;
+                int i = 0;
+                while (i < ns && seen[i] != zq)
+                    ++i;
+                if (i == ns) {
+                    seen[ns] = zq;
+                    ok[ns++] = same;
+                } else {
+                    ok[i] &= same;
+                }
             }
+    for (int i = 0; i < ns && n < COMPAT_MAX; ++i)
+        if (ok[i])
+            out[n++] = seen[i];
     return n;
 }
 
