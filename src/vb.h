@@ -1105,6 +1105,9 @@ typedef struct vb_eval_options {
     uint8_t* heatmap_rgb;   /* NULL, or heatmap_size^2 RGB bytes: the error over the uv layout */
     uint32_t heatmap_size;  /* 0 == 512 */
     double heatmap_max_deg; /* the top of the colour ramp; 0 == 2 */
+    int heights;            /* 1: |w| holds the side and the height (volbake.wCode side+height), the
+                               coherent fetch's plane test is on; 0: sign or side (vb_eval_run sets
+                               it from the texture's key, README "Near chart borders") */
 } vb_eval_options;
 
 /* The figures of one class of samples.  Angles are between the evaluated and the
@@ -1135,6 +1138,7 @@ typedef struct vb_eval_report {
     vb_eval_figures baseline;       /* the mesh's own per-vertex TANGENT, interpolated (has_baseline) */
     vb_eval_figures coherent;       /* the README's seam-aware fetch (eval.c: coherent_fetch) */
     int has_baseline;               /* VB_EVAL_REF_UV and the mesh has TANGENT */
+    int heights;                    /* the coherent fetch decoded heights (vb_eval_options.heights) */
     uint64_t triangles;             /* triangles sampled (selected, non-degenerate) */
     double area;                    /* their total area inside the texture's box (what is sampled) */
     double area_outside;            /* their area outside the texture's box: not sampled, warned about */
@@ -1143,6 +1147,7 @@ typedef struct vb_eval_report {
     uint32_t dims[3];
     vb_tangent_def tangent; /* the definition used for VB_EVAL_REF_UV */
     int tangent_source;     /* 0 default (dpdu), 1 the texture's volbake.tangent, 2 the job's */
+    char w_code[32];        /* the texture's volbake.wCode, "" when absent (then heights off) */
     uint32_t primitives, primitives_selected;
     uint32_t warnings;
     double seconds_read, seconds_eval, seconds_total;

@@ -74,6 +74,8 @@ extern int g_display_level;
 extern const char* g_command; /* "bake", ... for message prefixes */
 void cli_error(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
 void cli_warn(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
+/* information that is neither a warning nor an error (not counted as a warning) */
+void cli_note(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
 void cli_info(int level, const char* fmt, ...) __attribute__((format(printf, 2, 3)));
 /* Reports a failed call: the error line, and returns the exit code for it. */
 int cli_fail(vb_result r, const vb_error* err);

@@ -68,6 +68,9 @@ int cmd_eval(int argc, char** argv)
     cli_progress_clear();
     if (r != VB_OK)
         return cli_fail(r, &err);
+    if (!rep.w_code[0]) /* README "Near chart borders": the loader's safe reading */
+        cli_note("%s: no volbake.wCode (baked before the key): evaluated without heights; bake it again",
+                 job.tangents_path);
 
     /* SPEC §6: exit 1 past a threshold; an undefined figure (no sample measured) fails it.
      * The thresholds measure the fetch the README ships (the coherent one). */

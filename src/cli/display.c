@@ -74,6 +74,18 @@ void cli_warn(const char* fmt, ...)
     fputc('\n', stderr);
 }
 
+void cli_note(const char* fmt, ...)
+{
+    if (g_display_level < 2)
+        return;
+    prefix("note", "1;36");
+    va_list ap;
+    va_start(ap, fmt);
+    vfprintf(stderr, fmt, ap);
+    va_end(ap);
+    fputc('\n', stderr);
+}
+
 void cli_warn_hook(void* user, const char* msg)
 {
     (void)user;

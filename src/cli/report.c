@@ -172,6 +172,7 @@ static void print_eval(const vb_eval_job* job, const vb_eval_report* rep)
                rep->tangent_source == 1   ? "from its metadata"
                : rep->tangent_source == 2 ? "--tangent"
                                           : "default");
+    printf(", w code %s (%s)", rep->w_code[0] ? rep->w_code : "absent", rep->heights ? "heights on" : "heights off");
     printf("\n\n%-10s %-9s %9s %9s %9s %9s %9s %9s %9s %7s\n", "variant", "class", "samples", "mean", "p50", "p95",
            "p99", "max", "handed", "nan");
     /* the shipped fetch first: it is what the thresholds and the summary line measure */

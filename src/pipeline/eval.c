@@ -21,7 +21,9 @@
  *               voxel (8 corner texels not all present and of one zone, SPEC §1), else
  *               interior; outside when c is outside [0,1]^3 or all 8 texels are empty.
  *   coherent:   the seam-aware fetch of the README's shader (coherent_fetch): the largest
- *               same-chart cluster of the 8 texels, weights renormalized.
+ *               same-chart cluster of the 8 texels, weights renormalized; its plane test
+ *               (VOLBAKE_HEIGHTS) only when the texture's volbake.wCode is side+height, as
+ *               README tells loaders (sign, side, an unknown code or none: without).
  *   baseline:   with VB_EVAL_REF_UV and a mesh TANGENT: sum b_i T_i orthogonalized,
  *               w = sign(sum b_i w_i), against the same reference (per-vertex MikkTSpace).
  * Samples: `samples` area-uniform points (a counter-based hash of (seed, i), so the set does
@@ -78,6 +80,7 @@ vb_result vb_eval_memory(const vb_mesh* mesh, const vb_volume* grid, const vb_te
     c.b_sign = opt.uv_origin == VB_UV_BOTTOM_LEFT ? 1.0 : -1.0;
     c.bytes = fi->bytes;
     c.seed = opt.seed ? opt.seed : DEFAULT_SEED;
+    c.heights = opt.heights;
     if (!vb_affine_invert(vb_volume_transform(grid), &c.grid_w2i))
         return vb_error_set(err, VB_E_INPUT, "eval: the grid transform is not invertible");
 
@@ -226,6 +229,7 @@ vb_result vb_eval_memory(const vb_mesh* mesh, const vb_volume* grid, const vb_te
     for (uint64_t i = 0; i < c.total; ++i)
         rep->outside += (c.out[i].flags & S_OUTSIDE) != 0;
     rep->has_baseline = c.baseline;
+    rep->heights = c.heights;
     for (int var = 0; var < V_COUNT; ++var) {
         vb_eval_figures* fg = var == V_GPU    ? &rep->gpu
                               : var == V_ZONE ? &rep->zone_aware
@@ -337,6 +341,15 @@ vb_result vb_eval_run(const vb_eval_job* job, vb_eval_report* rep, vb_error* err
         opt.uv_origin = (vb_uv_origin)origin.i;
     }
     rep->tangent = opt.tangent;
+    /* what |w| holds, as README tells loaders: the heights only for side+height; a texture
+     * without the key was baked before it and may hold any code, so the safe reading */
+    if (!vb_kv_lookup(kv, VB_W_CODE_KEY, rep->w_code, sizeof(rep->w_code)))
+        rep->w_code[0] = 0;
+    else if (strcmp(rep->w_code, VB_W_CODE_SIGN) && strcmp(rep->w_code, VB_W_CODE_SIDE) &&
+             strcmp(rep->w_code, VB_W_CODE_SIDE_HEIGHT))
+        vb__job_warn(&job->hooks, &rep->warnings, "%s: unknown %s '%s': read without heights", job->tangents_path,
+                     VB_W_CODE_KEY, rep->w_code);
+    opt.heights = !strcmp(rep->w_code, VB_W_CODE_SIDE_HEIGHT);
 
     vb_mesh_read_options mopt;
     memset(&mopt, 0, sizeof(mopt));
@@ -393,6 +406,7 @@ vb_result vb_eval_run(const vb_eval_job* job, vb_eval_report* rep, vb_error* err
     memcpy(rep->dims, files.dims, sizeof(rep->dims));
     rep->tangent = files.tangent;
     rep->tangent_source = files.tangent_source;
+    memcpy(rep->w_code, files.w_code, sizeof(rep->w_code));
     rep->primitives = files.primitives;
     rep->primitives_selected = files.primitives_selected;
     rep->warnings = files.warnings;

@@ -153,8 +153,9 @@ static int reference(const eval_ctx* c, const uint32_t* idx, const double b[3], 
  * inside its chart, measured across the chart border.  A w of exactly +-1 (rgb10a2,
  * rgba8u, textures baked before the side existed, the seed's options) reads as 2
  * everywhere, and the choice below is then the largest trilinear weight.  With heights
- * (rgba16f, rgba32f), |w| = 0.5 + (16 sc + hc) / 2048: the side sc / 32 (63: far, 2) and
- * the height hc * 4 / 15 - 2 texels (src/core/border.h); *height is NAN when unknown. */
+ * (volbake.wCode side+height: rgba16f, rgba32f), |w| = 0.5 + (16 sc + hc) / 2048: the
+ * side sc / 32 (63: far, 2) and the height hc * 4 / 15 - 2 texels (src/core/border.h);
+ * *height is NAN when unknown. */
 static double coherent_side(float w, int heights, double* height)
 {
     double m = fabs((double)w);
@@ -395,7 +396,7 @@ void vb__eval_point(const eval_ctx* c, uint32_t tri, const double b[3], int vert
     for (int j = 0; j < 3; ++j)
         for (int r = 0; r < 3; ++r)
             nu[r] += (det < 0.0 ? -ng[j] : ng[j]) * cf[j][r];
-    int heights = (tex->format == VB_FORMAT_RGBA16F || tex->format == VB_FORMAT_RGBA32F) && normalize3(nu);
+    int heights = c->heights && normalize3(nu); /* volbake.wCode side+height (eval.c) */
     double ct[4];
     if (coherent_fetch(corner_t, corner_w, n, heights, corner_d, nu, ct) && orthonormalize(ct, n, t)) {
         if (!(o->flags & S_REF_UNDEF))

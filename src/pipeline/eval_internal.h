@@ -68,6 +68,7 @@ typedef struct eval_ctx {
     uint64_t area_samples, total;
     uint64_t seed;
     int baseline; /* the mesh's TANGENT against the uv reference (V_BASE) */
+    int heights;  /* |w| holds side and height (vb_eval_options.heights) */
     sample_out* out;
 } eval_ctx;
 

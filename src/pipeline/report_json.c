@@ -780,6 +780,8 @@ char* vb_eval_report_json(const vb_eval_report* rep, const vb_eval_job* job, con
     vb_json_str(&sb, "ref", vb_setting_value_name(VB_SET_REF, job->eval.ref));
     vb_json_str(&sb, "tangent", vb_setting_value_name(VB_SET_TANGENT, rep->tangent));
     vb_json_str(&sb, "tangent_source", g_tangent_source[rep->tangent_source % 3]);
+    vb_json_str(&sb, "w_code", rep->w_code[0] ? rep->w_code : NULL); /* null: no volbake.wCode */
+    vb_json_bool(&sb, "heights", rep->heights);
     vb_json_u64(&sb, "area_samples", rep->area_samples);
     vb_json_u64(&sb, "vertex_samples", rep->vertex_samples);
     vb_json_u64(&sb, "outside", rep->outside);

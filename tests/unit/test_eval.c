@@ -357,17 +357,12 @@ static void seam_side_exact(void** state)
         vb_texture* t = make_texture(f == 3 ? VB_FORMAT_RGBA32F : formats[f], fill_cuts_side);
         g_cut_heights = 0;
         vb_eval_options o = options(20000);
+        o.heights = f < 2; /* volbake.wCode side+height; f = 3 as a texture whose key says side */
         vb_eval_report r = run(m, g, t, &o);
+        assert_int_equal(r.heights, o.heights);
         /* rgba8 quantizes the side to 1/127 of |w| (1/32 texel), rgba16f and rgba32f to
          * 2/31 texel: the border moves by at most 1/31 texel, a sample landing there is 90
          * degrees off (2 cuts: at most 90 * 2 / 31 / 4.5 = 1.3 deg mean) */
-        if (f == 3 && !g_cut_heights) {
-            /* eval decodes an rgba32f |w| with heights: 0.5 + s / 4 is no such code (a
-             * texture baked before the heights; re-bake it): this only must not crash */
-            assert_int_equal(r.coherent.all.nan, 0);
-            vb_texture_free(t);
-            continue;
-        }
         assert_true(r.coherent.all.mean_deg < 90.0 * 2.0 / 31.0 / 4.5);
         assert_true(r.coherent.all.handedness_agreement > 0.98);
         assert_int_equal(r.coherent.all.nan, 0);
@@ -423,6 +418,7 @@ static void sheet_height_exact(void** state)
     for (int f = 0; f < 3; ++f) {
         vb_texture* t = make_texture(formats[f], f == 2 ? fill_sheets8 : fill_sheets16);
         vb_eval_options o = options(20000);
+        o.heights = f < 2; /* volbake.wCode side+height */
         vb_eval_report r = run(m, g, t, &o);
         assert_int_equal(r.coherent.all.nan, 0);
         if (f < 2) {
