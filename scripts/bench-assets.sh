@@ -1,9 +1,9 @@
 #!/bin/sh
 # Run time against error on real assets (issue 14): for each mesh and resolution, encode,
-# bake (rgba16f) and eval --ref uv, and print a markdown table: seconds, zones, volbake's
-# mean (plain trilinear and the coherent fetch of shaders/volbake_tangent.glsl), the mesh's
-# own per-vertex TANGENT against the same reference when it has one, handedness, and the
-# near-seam share and mean.  Needs python3; outputs go to a temporary folder.
+# bake (rgba16f) and eval --ref uv, and print a markdown table: seconds, zones / charts,
+# volbake's mean (plain trilinear and the coherent fetch of shaders/volbake_tangent.glsl), the
+# mesh's own per-vertex TANGENT against the same reference when it has one, handedness (the
+# plain fetch / the coherent one), and the near-seam share and mean.  Needs python3; outputs go to a temporary folder.
 #   usage: scripts/bench-assets.sh [-b VOLBAKE] [-r "64 128 256"] [-x "BAKE OPTIONS"] MESH...
 #   (-x: extra bake options, e.g. -x "--border-tangents grid" for the differences alone)
 #   (a mesh whose name contains "spot" or an .obj is evaluated with --all-primitives)
@@ -19,7 +19,7 @@ shift $((OPTIND - 1))
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 now() { python3 -c 'import time; print(time.monotonic())'; }
-echo "| asset | res | encode s | bake s | zones | volbake mean | coherent mean | TANGENT mean | handedness | near-seam share | near-seam mean | coherent near-seam mean | interior mean |"
+echo "| asset | res | encode s | bake s | zones / charts | volbake mean | coherent mean | TANGENT mean | handedness trilinear / coherent | near-seam share | near-seam mean | coherent near-seam mean | interior mean |"
 echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 for m in "$@"; do
   all=""
@@ -46,13 +46,14 @@ def find(d, key):
                 return f
     return None
 zones = find(e, "zones")
+charts = e.get("charts", {}).get("count")
 b = v.get("baseline")
 p = v["trilinear"]  # eval/2: the top level is the coherent fetch, the plain one here
 n = v["interior"]["samples"] + v["near_seam"]["samples"]
-print("| %s | %s | %.2f | %.2f | %s | %.2f° | %.2f° | %s | %.3f | %.0f %% | %.1f° | %.1f° | %.2f° |" % (
+print("| %s | %s | %.2f | %.2f | %s / %s | %.2f° | %.2f° | %s | %.3f / %.3f | %.0f %% | %.1f° | %.1f° | %.2f° |" % (
     os.path.basename(m), r, float(t1) - float(t0), float(t2) - float(t1), zones if zones is not None else "?",
-    p["angle_deg"]["mean"], v["angle_deg"]["mean"],
-    "%.2f°" % b["angle_deg"]["mean"] if b else "-", p["handedness_agreement"],
+    charts if charts is not None else "?", p["angle_deg"]["mean"], v["angle_deg"]["mean"],
+    "%.2f°" % b["angle_deg"]["mean"] if b else "-", p["handedness_agreement"], v["handedness_agreement"],
     100.0 * v["near_seam"]["samples"] / max(n, 1), p["near_seam"]["angle_deg"]["mean"],
     v["near_seam"]["angle_deg"]["mean"], v["interior"]["angle_deg"]["mean"]))
 PY

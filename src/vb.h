@@ -418,14 +418,23 @@ size_t vb_tangents_size(const vb_volume* vol);
 vb_result vb_tangents_bake(const vb_volume* vol, const vb_bake_options* opt, float* out, vb_bake_stats* stats,
                            vb_error* err);
 
+/* What vb_border_tangents_bake did: texels = replaced + no_triangle + degenerate. */
+typedef struct vb_border_tangents_stats {
+    uint64_t texels;      /* active texels with an axis without a second-order stencil in their zone */
+    uint64_t replaced;    /* of those, given the tangent of their own chart's nearest triangle */
+    uint64_t no_triangle; /* no triangle within 2 texels whose uv map holds the texel's uv: kept */
+    uint64_t degenerate;  /* no shading normal, or the triangle's tangent along it: kept */
+} vb_border_tangents_stats;
+
 /* --border-tangents mesh (src/core/border_tangents.c): after vb_tangents_bake, each active
  * texel with an axis that has no second-order stencil in its zone (neither the central nor a
  * second-order one-sided difference: lsq, first order or fill) takes the exact tangent of the
  * nearest triangle (within 2 texels) whose uv map holds the texel's uv (mesh->texcoords, in
- * opt's definition and uv origin), orthogonal to its shading normal, w = +-1.  *replaced
- * counts them.  Does nothing without mesh->texcoords.  The same result for any threads. */
+ * opt's definition and uv origin), orthogonal to its shading normal, w = +-1.  *stats
+ * counts them.  Does nothing without mesh->texcoords (stats all 0).  The same result for
+ * any threads. */
 vb_result vb_border_tangents_bake(vb_volume* vol, const vb_mesh* mesh, const vb_bake_options* opt, int all_primitives,
-                                  float* tangents, uint64_t* replaced, vb_error* err);
+                                  float* tangents, vb_border_tangents_stats* stats, vb_error* err);
 
 /* ------------------------------------------------------------------ packing */
 
@@ -972,6 +981,8 @@ typedef struct vb_bake_report {
     uint64_t inputs_hash;         /* of the inputs' bytes and the byte-changing options (stored in the output) */
     int up_to_date;               /* the output held the same inputs hash: nothing was baked or written */
     uint32_t input_files;         /* files read: mesh, its external files, grid */
+    int border_tangents;          /* 1: --border-tangents mesh ran (a mesh with TEXCOORD) */
+    vb_border_tangents_stats border;
 } vb_bake_report;
 
 /* read -> active set -> tangents -> pack -> write (SPEC §4, §5).  Every output records

@@ -39,6 +39,12 @@ void cli_report_bake(const vb_bake_report* rep, const vb_bake_job* job, int json
              (unsigned long long)rep->bake.dpdu_fallback, (unsigned long long)rep->bake.handedness_negative,
              rep->seconds_read, rep->seconds_active_set, rep->seconds_bake, rep->seconds_border_sides,
              rep->seconds_write);
+    if (rep->border_tangents) /* --border-tangents mesh: texels = replaced + no_triangle + degenerate */
+        cli_info(3,
+                 "  border tangents: %llu texels without a second-order stencil, %llu given their chart's nearest "
+                 "triangle's tangent, %llu without such a triangle within 2 texels, %llu degenerate (both kept)\n",
+                 (unsigned long long)rep->border.texels, (unsigned long long)rep->border.replaced,
+                 (unsigned long long)rep->border.no_triangle, (unsigned long long)rep->border.degenerate);
 }
 
 /* ------------------------------------------------------------------ batches (issue 6) */

@@ -26,7 +26,8 @@
  * Other texels (central or second-order one-sided differences on every axis) are not
  * touched: the differences are
  * the method there.  Each texel reads only the grid and the mesh and writes only itself:
- * the same bytes for any thread count. */
+ * the same bytes for any thread count.  The texels it serves are counted (replaced, no
+ * triangle, degenerate: vb_border_tangents_stats) for the bake report. */
 #include "closest.h"
 #include "vb_internal.h"
 #include "tangent_math.h"
@@ -59,7 +60,7 @@ typedef struct bt_ctx {
     const bt_tri* tri;
     vb_tri_bins* bins;
     float* tangents;
-    uint64_t* replaced; /* per thread */
+    vb_border_tangents_stats* counts; /* per thread */
 } bt_ctx;
 
 static double dot3(const double* a, const double* b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
@@ -179,13 +180,17 @@ static void border_brick(void* p, size_t bi, int thread)
     const vb_brick* b = vb_volume_brick_const(ctx->vol, bi);
     if (!ctx->bins->count[bi])
         return;
+    vb_border_tangents_stats* count = &ctx->counts[thread];
     for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
         float* out = &ctx->tangents[4 * (VB_BRICK_TEXELS * bi + (size_t)s)];
         if (!b->zone[s] || !VB_ACTIVE_GET(b, s) || !needs_mesh(ctx->vol, b, s))
             continue;
+        count->texels++;
         const float* normal = b->normal ? &b->normal[3 * s] : NULL;
-        if (!vb__tm_has_normal(normal))
+        if (!vb__tm_has_normal(normal)) {
+            count->degenerate++;
             continue;
+        }
         double pt[3] = {b->origin[0] + (s & 7), b->origin[1] + ((s >> 3) & 7), b->origin[2] + (s >> 6)};
         const float uv[2] = {b->u[s], b->v[s]};
         double best = REACH * REACH;
@@ -198,8 +203,10 @@ static void border_brick(void* p, size_t bi, int thread)
                 best_t = t;
             }
         }
-        if (best_t == UINT32_MAX)
+        if (best_t == UINT32_MAX) {
+            count->no_triangle++;
             continue;
+        }
         const bt_tri* tr = &ctx->tri[best_t];
         double n[3] = {normal[0], normal[1], normal[2]}, t[3] = {tr->t[0], tr->t[1], tr->t[2]};
         double nn = sqrt(dot3(n, n));
@@ -208,8 +215,10 @@ static void border_brick(void* p, size_t bi, int thread)
         double tt = dot3(t, t);
         if (ctx->opt->orthogonalize != VB_ORTHO_OFF) {
             double to = vb__tm_orthogonalize_d(t, n);
-            if (!vb__tm_ortho_defined_d(to, tt, 1.0))
-                continue; /* t parallel to n: keep the differences' value */
+            if (!vb__tm_ortho_defined_d(to, tt, 1.0)) {
+                count->degenerate++; /* t parallel to n: keep the differences' value */
+                continue;
+            }
             tt = to;
         }
         double inv = vb__tm_inv_length_d(tt);
@@ -217,17 +226,19 @@ static void border_brick(void* p, size_t bi, int thread)
         for (int c = 0; c < 3; ++c)
             o[c] = (float)(t[c] * inv);
         o[3] = (float)vb__tm_handedness_d(n, t, tr->gv, ctx->opt->uv_origin == VB_UV_TOP_LEFT);
-        if (!(isfinite(o[0]) && isfinite(o[1]) && isfinite(o[2])))
+        if (!(isfinite(o[0]) && isfinite(o[1]) && isfinite(o[2]))) {
+            count->degenerate++;
             continue;
+        }
         memcpy(out, o, sizeof(o));
-        ctx->replaced[thread]++;
+        count->replaced++;
     }
 }
 
 vb_result vb_border_tangents_bake(vb_volume* vol, const vb_mesh* mesh, const vb_bake_options* opt, int all_primitives,
-                                  float* tangents, uint64_t* replaced, vb_error* err)
+                                  float* tangents, vb_border_tangents_stats* stats, vb_error* err)
 {
-    *replaced = 0;
+    memset(stats, 0, sizeof(*stats));
     if (!mesh->texcoords)
         return VB_OK;
     vb_affine w2i;
@@ -239,7 +250,8 @@ vb_result vb_border_tangents_bake(vb_volume* vol, const vb_mesh* mesh, const vb_
     vb_tri_bins bn = {NULL, NULL, NULL, 0};
     double* ix = (double*)vb_malloc((3 * (size_t)mesh->vertex_count + 1) * sizeof(double));
     bt_tri* tri = (bt_tri*)vb_calloc((size_t)mesh->triangle_count + 1, sizeof(bt_tri));
-    uint64_t* count = (uint64_t*)vb_calloc((size_t)threads, sizeof(uint64_t));
+    vb_border_tangents_stats* count =
+        (vb_border_tangents_stats*)vb_calloc((size_t)threads, sizeof(vb_border_tangents_stats));
     if (!vb__tri_bins_init(&bn, nb) || !ix || !tri || !count) {
         r = vb_error_set(err, VB_E_NOMEM, "out of memory for the border tangents");
         goto done;
@@ -277,8 +289,12 @@ vb_result vb_border_tangents_bake(vb_volume* vol, const vb_mesh* mesh, const vb_
     }
     bt_ctx ctx = {vol, mesh, opt, ix, tri, &bn, tangents, count};
     vb_parallel_for(nb, threads, border_brick, &ctx);
-    for (int t = 0; t < threads; ++t)
-        *replaced += count[t];
+    for (int t = 0; t < threads; ++t) { /* sums: the same for any thread count */
+        stats->texels += count[t].texels;
+        stats->replaced += count[t].replaced;
+        stats->no_triangle += count[t].no_triangle;
+        stats->degenerate += count[t].degenerate;
+    }
 
 done:
     vb__tri_bins_free(&bn);

@@ -887,8 +887,8 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
                      "are written as (0,0,0,0)",
                      job->grid_path, (unsigned long long)rep->bake.unresolved);
     if (mesh && use_border_tangents(job)) { /* src/core/border_tangents.c */
-        uint64_t replaced = 0;
-        r = vb_border_tangents_bake(vol, mesh, &job->bake, job->active.all_primitives, tangents, &replaced, err);
+        rep->border_tangents = mesh->texcoords != NULL;
+        r = vb_border_tangents_bake(vol, mesh, &job->bake, job->active.all_primitives, tangents, &rep->border, err);
         if (r != VB_OK)
             goto done;
     }

@@ -97,6 +97,18 @@ static char* bake_json(const vb_bake_report* rep, const vb_bake_job* job, int fo
     if (for_output && w_code) /* VB_W_CODE_KEY, read back by vb_raw_read_report */
         vb_json_str(&sb, "w_code", w_code);
     if (!for_output) {
+        /* --border-tangents mesh (src/core/border_tangents.c); null when it did not run.  Not
+         * in a .raw's stored report: its bytes stay those of the texels' bake */
+        if (rep->border_tangents) {
+            vb_json_begin(&sb, "border_tangents", '{');
+            vb_json_u64(&sb, "texels", rep->border.texels);
+            vb_json_u64(&sb, "replaced", rep->border.replaced);
+            vb_json_u64(&sb, "no_triangle", rep->border.no_triangle);
+            vb_json_u64(&sb, "degenerate", rep->border.degenerate);
+            vb_json_end(&sb, '}');
+        } else {
+            vb_json_raw(&sb, "border_tangents", "null");
+        }
         vb_json_bool(&sb, "up_to_date", rep->up_to_date);
         vb_json_begin(&sb, "seconds", '{');
         json_seconds(&sb, "read", rep->seconds_read);

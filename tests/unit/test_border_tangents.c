@@ -99,7 +99,7 @@ static void expected(int c, double t[3], double* w)
     *w = (-t[1] * -gv[0] + t[0] * -gv[1]) < 0.0 ? -1.0 : 1.0;
 }
 
-static float* bake(vb_volume* vol, const vb_mesh* mesh, int border, int threads, uint64_t* replaced)
+static float* bake(vb_volume* vol, const vb_mesh* mesh, int border, int threads, vb_border_tangents_stats* stats)
 {
     vb_active_options ao = {0, 0, threads};
     vb_active_stats as;
@@ -110,9 +110,9 @@ static float* bake(vb_volume* vol, const vb_mesh* mesh, int border, int threads,
     float* out = (float*)malloc(vb_tangents_size(vol) * sizeof(float));
     vb_bake_stats st;
     assert_int_equal(vb_tangents_bake(vol, &opt, out, &st, NULL), VB_OK);
-    *replaced = 0;
+    memset(stats, 0, sizeof(*stats));
     if (border)
-        assert_int_equal(vb_border_tangents_bake(vol, mesh, &opt, 0, out, replaced, NULL), VB_OK);
+        assert_int_equal(vb_border_tangents_bake(vol, mesh, &opt, 0, out, stats, NULL), VB_OK);
     return out;
 }
 
@@ -127,12 +127,17 @@ static void thin_chart_exact(void** state)
     (void)state;
     vb_volume* vol = make_sheet();
     vb_mesh* mesh = make_mesh(0.0);
-    uint64_t replaced, none;
+    vb_border_tangents_stats replaced, none;
     float* grid = bake(vol, mesh, 0, 1, &none);
     float* with = bake(vol, mesh, 1, 1, &replaced);
     /* active: the sheet's voxels z in [2, 3]; the texels next to a cut are columns 6, 7, 8
-     * (and the grid's edges: rows 0 and 7, columns 0 and 15), 2 layers */
-    assert_true(replaced > 0);
+     * (and the grid's edges: rows 0 and 7, columns 0 and 15), 2 layers.  Only column 7 (chart
+     * B, one texel wide) has no second-order stencil along x (6 and 8 have a one-sided one, y
+     * and z a central or one-sided one everywhere): 8 rows x 2 layers, all replaced */
+    assert_int_equal(replaced.texels, NY * 2);
+    assert_int_equal(replaced.replaced, NY * 2);
+    assert_int_equal(replaced.no_triangle, 0);
+    assert_int_equal(replaced.degenerate, 0);
     double worst_grid = 0.0;
     for (int k = 2; k <= 3; ++k)
         for (int j = 0; j < NY; ++j)
@@ -159,9 +164,9 @@ static void thin_chart_exact(void** state)
             for (int i = 1; i <= 5; ++i)
                 assert_memory_equal(texel(vol, with, i, j, k), texel(vol, grid, i, j, k), 4 * sizeof(float));
     /* any thread count: the same bytes */
-    uint64_t r3;
+    vb_border_tangents_stats r3;
     float* three = bake(vol, mesh, 1, 3, &r3);
-    assert_int_equal(r3, replaced);
+    assert_memory_equal(&r3, &replaced, sizeof(r3));
     assert_memory_equal(three, with, vb_tangents_size(vol) * sizeof(float));
     free(three);
     free(grid);
@@ -177,10 +182,14 @@ static void other_uvs_unused(void** state)
     (void)state;
     vb_volume* vol = make_sheet();
     vb_mesh* mesh = make_mesh(0.3);
-    uint64_t replaced, none;
+    vb_border_tangents_stats replaced, none;
     float* grid = bake(vol, mesh, 0, 1, &none);
     float* with = bake(vol, mesh, 1, 1, &replaced);
-    assert_int_equal(replaced, 0);
+    /* the 16 texels of column 7 (thin_chart_exact) find no triangle of their chart */
+    assert_int_equal(replaced.texels, NY * 2);
+    assert_int_equal(replaced.replaced, 0);
+    assert_int_equal(replaced.no_triangle, NY * 2);
+    assert_int_equal(replaced.degenerate, 0);
     assert_memory_equal(with, grid, vb_tangents_size(vol) * sizeof(float));
     free(grid);
     free(with);
@@ -196,10 +205,10 @@ static void no_texcoords(void** state)
     vb_mesh* mesh = make_mesh(0.0);
     vb_free(mesh->texcoords);
     mesh->texcoords = NULL;
-    uint64_t replaced, none;
+    vb_border_tangents_stats replaced, none;
     float* grid = bake(vol, mesh, 0, 1, &none);
     float* with = bake(vol, mesh, 1, 1, &replaced);
-    assert_int_equal(replaced, 0);
+    assert_int_equal(replaced.texels + replaced.replaced + replaced.no_triangle + replaced.degenerate, 0);
     assert_memory_equal(with, grid, vb_tangents_size(vol) * sizeof(float));
     free(grid);
     free(with);
