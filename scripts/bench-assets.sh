@@ -7,6 +7,8 @@
 #   usage: scripts/bench-assets.sh [-b VOLBAKE] [-r "64 128 256"] [-x "BAKE OPTIONS"] MESH...
 #   (-x: extra bake options, e.g. -x "--border-tangents grid" for the differences alone)
 #   (a mesh whose name contains "spot" or an .obj is evaluated with --all-primitives)
+#   (the TANGENT column needs a mesh with TANGENT; a MikkTSpace one, as the _mikk assets:
+#   glTF-Transform's `unweld`, then `tangents`, which uses the mikktspace package)
 set -e
 VB=${VOLBAKE:-build/volbake}
 RES="64 128 256"
