@@ -46,7 +46,7 @@ typedef struct bake_ctx {
     int fast_path; /* 0: every texel by bake_texel (vb__tangents_bake_general) */
     /* the vectorized fast path's brick (NULL: bake_row_fast, the scalar reference) */
     void (*simd_brick)(const struct bake_ctx* ctx, const vb_brick* b, const vb_brick* const nb[6], size_t bi,
-                       float* out, uint64_t slow[8], vb_bake_stats* st);
+                       float* out, float* stage, uint64_t* staged, uint64_t slow[8], vb_bake_stats* st);
     vb_bake_stats* thread_stats; /* one per thread */
     block* blocks;               /* one per thread: 32 KiB is too much for a stack frame */
     uint64_t* degenerate;        /* 8 words a brick: texels for the degenerate pass */
@@ -532,7 +532,12 @@ static void bake_brick(void* p, size_t bi, int thread)
  * fit or the --fill mean: 4 lanes a vector by edge_half where a half row has 2 or more
  * (the grid's y and z faces), else one by one by bake_texel_direct (the x faces and
  * cuts: one lane a half row); the rest by bake_texel on the full PAD-3 block, gathered
- * only for a brick that has any such texel. */
+ * only for a brick that has any such texel.  A brick all active and of one zone (the
+ * common case) tests no zone per row (uniform_rows): its rows' lanes come from a mask of
+ * the neighbours' face texels, built once a brick.  A row with texels for the double path
+ * is kept in a brick-sized stage until they are written (row_store), so that every line
+ * of the output is streamed once: no line is streamed and then read back and written
+ * again by the edge passes. */
 #if (defined(__clang__) || (defined(__GNUC__) && __GNUC__ >= 12)) && !defined(VB_NO_SIMD) /* __builtin_shufflevector */
 #define VB_SIMD 1
 #if defined(__SSE2__)
@@ -588,52 +593,284 @@ static inline __attribute__((always_inline)) void sqrt_vf(vb_vf* r, const vb_vf*
         (*r)[i] = sqrtf((*x)[i]); /* -fno-math-errno: the correctly rounded instruction */
 }
 
-/* the rows -y, +y, -z, +z of row s0 = (y, z) of a field, from the brick and slot picked
- * once a row (an absent neighbour is g_zero_brick: no test) */
-#define ROW_PTRS(ym, yp, zm, zp, field)                                                                                \
+/* The bricks and slots of the rows -y, +y, -z, +z of row s0 = (y, z), picked once a row
+ * for all three fields (an absent neighbour is g_zero_brick: no test). */
+typedef struct row_nb {
+    const vb_brick* src[4];
+    int slot[4];
+} row_nb;
+
+static inline __attribute__((always_inline)) void row_neighbours(const vb_brick* b, const vb_brick* const nb[6], int y,
+                                                                 int z, int s0, row_nb* r)
+{
+    r->src[0] = y > 0 ? b : nb[NB_YM], r->slot[0] = y > 0 ? s0 - 8 : s0 + 56;
+    r->src[1] = y < 7 ? b : nb[NB_YP], r->slot[1] = y < 7 ? s0 + 8 : s0 - 56;
+    r->src[2] = z > 0 ? b : nb[NB_ZM], r->slot[2] = z > 0 ? s0 - 64 : s0 + 448;
+    r->src[3] = z < 7 ? b : nb[NB_ZP], r->slot[3] = z < 7 ? s0 + 64 : s0 - 448;
+}
+
+#define ROW_PTRS(ym, yp, zm, zp, rn, field)                                                                            \
     do {                                                                                                               \
-        ym = &b_ym->field[s_ym], yp = &b_yp->field[s_yp], zm = &b_zm->field[s_zm], zp = &b_zp->field[s_zp];            \
+        ym = &(rn)->src[0]->field[(rn)->slot[0]], yp = &(rn)->src[1]->field[(rn)->slot[1]];                            \
+        zm = &(rn)->src[2]->field[(rn)->slot[2]], zp = &(rn)->src[3]->field[(rn)->slot[3]];                            \
     } while (0)
 
-/* One brick: writes all 512 texel slots (zeros where not kept) and sets in slow[] the
- * active present texels bake_texel must do.  nb: the 6 face neighbours, g_zero_brick
- * where absent.  The body of both ISA variants. */
-static inline __attribute__((always_inline)) void simd_brick_body(const bake_ctx* ctx, const vb_brick* b,
-                                                                  const vb_brick* const nb[6], float* out,
-                                                                  uint64_t slow[8], vb_bake_stats* st)
+/* the counts of a brick's kept lanes, added once a brick */
+typedef struct row_counts {
+    uint64_t baked, negative, orthogonalized;
+} row_counts;
+
+/* The float tangents of row s0's 8 lanes: bake_row_fast's operations in its order, as
+ * masks and blends.  The lanes kept (returned) are those of `inner` whose float tests
+ * hold; the others are zeros.  pair: the row's (t, w) texels, two a vector. */
+static inline __attribute__((always_inline)) unsigned row_tangents(const bake_ctx* ctx, const vb_brick* b,
+                                                                   const vb_brick* const nb[6], int s0,
+                                                                   const row_nb* rn, const vb_vi* inner, vb_vf pair[4],
+                                                                   row_counts* n)
 {
     const float* G = ctx->grad_f;
     const int gradu = ctx->opt->tangent == VB_TANGENT_GRADU;
     const int ortho = ctx->opt->orthogonalize != VB_ORTHO_OFF;
     const int top_left = ctx->opt->uv_origin == VB_UV_TOP_LEFT;
-    const int unaware = ctx->unaware;
     /* gradu: the dP/du combination with (1, 0), as bake_row_fast does */
     const float ka = 1.0f, kb = 0.0f;
-    uint64_t baked = 0, negative = 0, orthogonalized = 0;
+    const vb_vi zero_i = {0, 0, 0, 0, 0, 0, 0, 0};
+    /* central differences (SPEC §4), then g = A^-T d; x +- 1: the row shifted by a lane,
+     * the neighbour's texel shifted in (in registers: a store and a wider load from it
+     * would stall the load) */
+    vb_vf du0, du1, du2, dv0, dv1, dv2, fp, fm, fc, zf = {0, 0, 0, 0, 0, 0, 0, 0}, fe;
+    LOADV(fc, &b->u[s0]);
+    fe = (vb_vf){nb[NB_XM]->u[s0 + 7]}; /* SHIFT_* read lane 0 only */
+    fm = SHIFT_UP(fc, fe);
+    fe = (vb_vf){nb[NB_XP]->u[s0]};
+    fp = SHIFT_DOWN(fc, fe);
+    du0 = (fp - fm) * 0.5f;
+    LOADV(fc, &b->v[s0]);
+    fe = (vb_vf){nb[NB_XM]->v[s0 + 7]};
+    fm = SHIFT_UP(fc, fe);
+    fe = (vb_vf){nb[NB_XP]->v[s0]};
+    fp = SHIFT_DOWN(fc, fe);
+    dv0 = (fp - fm) * 0.5f;
+    const float *r_ym, *r_yp, *r_zm, *r_zp;
+    ROW_PTRS(r_ym, r_yp, r_zm, r_zp, rn, u);
+    LOADV(fp, r_yp), LOADV(fm, r_ym);
+    du1 = (fp - fm) * 0.5f;
+    LOADV(fp, r_zp), LOADV(fm, r_zm);
+    du2 = (fp - fm) * 0.5f;
+    ROW_PTRS(r_ym, r_yp, r_zm, r_zp, rn, v);
+    LOADV(fp, r_yp), LOADV(fm, r_ym);
+    dv1 = (fp - fm) * 0.5f;
+    LOADV(fp, r_zp), LOADV(fm, r_zm);
+    dv2 = (fp - fm) * 0.5f;
+    vb_vf gu0 = G[0] * du0 + G[1] * du1 + G[2] * du2;
+    vb_vf gu1 = G[3] * du0 + G[4] * du1 + G[5] * du2;
+    vb_vf gu2 = G[6] * du0 + G[7] * du1 + G[8] * du2;
+    vb_vf gv0 = G[0] * dv0 + G[1] * dv1 + G[2] * dv2;
+    vb_vf gv1 = G[3] * dv0 + G[4] * dv1 + G[5] * dv2;
+    vb_vf gv2 = G[6] * dv0 + G[7] * dv1 + G[8] * dv2;
+
+    vb_vf guu = gu0 * gu0 + gu1 * gu1 + gu2 * gu2;
+    vb_vf gvv = gv0 * gv0 + gv1 * gv1 + gv2 * gv2;
+    vb_vf guv = gu0 * gv0 + gu1 * gv1 + gu2 * gv2;
+    vb_vf t0, t1, t2;
+    vb_vi ok = (guu > 1e-30f) & (guu < 1e30f) & (gvv < 1e30f);
+    if (gradu) {
+        t0 = ka * gu0 - kb * gv0;
+        t1 = ka * gu1 - kb * gv1;
+        t2 = ka * gu2 - kb * gv2;
+    } else {
+        vb_vf det = guu * gvv - guv * guv;
+        t0 = gvv * gu0 - guv * gv0;
+        t1 = gvv * gu1 - guv * gv1;
+        t2 = gvv * gu2 - guv * gv2;
+        /* vb__tm_dpdu_defined_f with the margin */
+        ok &= (gvv > 1e-30f) & (det > VB_TM_FAST_MARGIN * (float)VB_TM_DPDU_PARALLEL_SIN2 * guu * gvv);
+    }
+    vb_vf tt = t0 * t0 + t1 * t1 + t2 * t2;
+    vb_vf w = {1, 1, 1, 1, 1, 1, 1, 1};
+    vb_vi has = zero_i;
+    if (b->normal) {
+        const float* nr = &b->normal[3 * s0];
+        vb_vf n0, n1, n2;
+        for (int i = 0; i < VB_BRICK_DIM; ++i)
+            n0[i] = nr[3 * i], n1[i] = nr[3 * i + 1], n2[i] = nr[3 * i + 2];
+        vb_vi nz = (n0 == 0.0f) & (n1 == 0.0f) & (n2 == 0.0f);
+        has = ~nz;
+        if (ortho) {
+            /* vb__tm_unit_or_none_f: other lanes go to the double path */
+            vb_vf nn = n0 * n0 + n1 * n1 + n2 * n2;
+            vb_vf dn = (vb_vf)((vb_vi)(nn - 1.0f) & 0x7fffffff);
+            ok &= (dn <= (float)VB_TM_UNIT_TOL) | nz;
+            /* vb__tm_orthogonalize_f, vb__tm_ortho_defined_f */
+            vb_vf tn = t0 * n0 + t1 * n1 + t2 * n2;
+            vb_vf o0 = t0 - tn * n0, o1 = t1 - tn * n1, o2 = t2 - tn * n2;
+            vb_vf to = o0 * o0 + o1 * o1 + o2 * o2;
+            ok &= nz | (to > VB_TM_FAST_MARGIN * (float)VB_TM_ORTHO_PARALLEL_SIN2 * tt);
+            t0 = BLEND(has, o0, t0), t1 = BLEND(has, o1, t1), t2 = BLEND(has, o2, t2);
+            tt = BLEND(has, to, tt);
+        }
+        /* vb__tm_handedness_f: sign(dot(cross(n, t), g_v)), turned for top-left */
+        vb_vf c0 = n1 * t2 - n2 * t1, c1 = n2 * t0 - n0 * t2, c2 = n0 * t1 - n1 * t0;
+        vb_vf sd = c0 * gv0 + c1 * gv1 + c2 * gv2;
+        if (top_left)
+            sd = -sd;
+        vb_vi neg = has & (sd < 0.0f);
+        w = BLEND(neg, -w, w);
+    }
+    ok &= (tt > 1e-30f) & (tt < 1e30f);
+    vb_vf len;
+    sqrt_vf(&len, &tt);
+    vb_vf inv = 1.0f / len;
+    vb_vi km = ok & *inner;
+    unsigned keep = lane_bits(&km);
+    t0 = BLEND(km, t0 * inv, zf);
+    t1 = BLEND(km, t1 * inv, zf);
+    t2 = BLEND(km, t2 * inv, zf);
+    w = BLEND(km, w, zf);
+    /* (t, w) a texel, transposed in registers: two texels a vector */
+    vb_vf p01 = SHUF(t0, t1, 0, 8, 1, 9, 2, 10, 3, 11), q01 = SHUF(t0, t1, 4, 12, 5, 13, 6, 14, 7, 15);
+    vb_vf p23 = SHUF(t2, w, 0, 8, 1, 9, 2, 10, 3, 11), q23 = SHUF(t2, w, 4, 12, 5, 13, 6, 14, 7, 15);
+    pair[0] = SHUF(p01, p23, 0, 1, 8, 9, 2, 3, 10, 11), pair[1] = SHUF(p01, p23, 4, 5, 12, 13, 6, 7, 14, 15);
+    pair[2] = SHUF(q01, q23, 0, 1, 8, 9, 2, 3, 10, 11), pair[3] = SHUF(q01, q23, 4, 5, 12, 13, 6, 7, 14, 15);
+    n->baked += (uint64_t)__builtin_popcount(keep);
+    vb_vi wneg = w < 0.0f;
+    n->negative += (uint64_t)__builtin_popcount(keep & lane_bits(&wneg));
+    if (b->normal && ortho)
+        n->orthogonalized += (uint64_t)__builtin_popcount(keep & lane_bits(&has));
+    return keep;
+}
+
+/* Where a row's 32 floats go: a row with lanes `left` for the double path is kept in
+ * stage (the edge passes write those lanes there; bake_brick_simd streams the staged rows
+ * at the brick's end), any other is streamed to out: each line of out is written once. */
+static inline __attribute__((always_inline)) void row_store(float* out, float* stage, uint64_t* staged, int s0,
+                                                            const vb_vf pair[4], unsigned left, int stream)
+{
+    if (left) {
+        memcpy(&stage[4 * s0], pair, 4 * sizeof(vb_vf));
+        *staged |= (uint64_t)1 << (s0 >> 3);
+        return;
+    }
+    float* o = &out[4 * s0];
 #if VB_SIMD_STREAM
-    const int stream = ((uintptr_t)out & 15) == 0;
+    /* streaming stores where out is 16-byte aligned (malloc's): they skip reading the
+     * lines first, as a large memcpy does; bake_brick_simd fences */
+    if (stream) {
+        for (int i = 0; i < 4; ++i) {
+            vb_vf4 lo = __builtin_shufflevector(pair[i], pair[i], 0, 1, 2, 3);
+            vb_vf4 hi = __builtin_shufflevector(pair[i], pair[i], 4, 5, 6, 7);
+            _mm_stream_ps(&o[8 * i], (__m128)lo);
+            _mm_stream_ps(&o[8 * i + 4], (__m128)hi);
+        }
+        return;
+    }
+#else
+    (void)stream;
 #endif
-    /* z outer: the z neighbours' brick and slot step once a slice (8 rows) */
+    memcpy(o, pair, 4 * sizeof(vb_vf));
+}
+
+/* The rows of a brick all of whose texels are active and in one zone (zone-unaware: all
+ * present), the common case: a lane's zone test is needed only where a difference reads
+ * across a face, so the 36 rows away from the y and z faces test only their lanes 0 and
+ * 7 (one neighbour texel each), and the face rows a bit of a per-brick mask.  Returns 0,
+ * having done nothing, for any other brick (simd_brick_body's general rows do it). */
+static inline __attribute__((always_inline)) int uniform_rows(const bake_ctx* ctx, const vb_brick* b,
+                                                              const vb_brick* const nb[6], float* out, float* stage,
+                                                              uint64_t* staged, uint64_t slow[8], row_counts* n,
+                                                              int stream)
+{
+    const int unaware = ctx->unaware;
+    const int32_t z0 = b->zone[0];
+    uint64_t act = ~(uint64_t)0;
+    for (int w = 0; w < VB_BRICK_TEXELS / 64; ++w)
+        act &= b->active[w];
+    if (z0 == 0 || act != ~(uint64_t)0)
+        return 0;
+    /* a neighbour's texel is "in the zone" as diff_kind's SAME: zone z0, or any present
+     * one zone-unaware */
+    const vb_vi zero_i = {0, 0, 0, 0, 0, 0, 0, 0}, zv0 = zero_i + z0;
+#define IN_ZONE(zz) (unaware ? (zz) != zero_i : (zz) == zv0)
+    vb_vi all = ~zero_i, zr;
+    for (int r = 0; r < VB_BRICK_DIM * VB_BRICK_DIM; ++r) {
+        LOADV(zr, &b->zone[VB_BRICK_DIM * r]);
+        all &= IN_ZONE(zr);
+    }
+    if (lane_bits(&all) != 0xffu)
+        return 0;
+    /* the y and z faces: bit x + 8 z (y faces) or x + 8 y (z faces) of the neighbour's
+     * face texel next to the brick's */
+    uint64_t face[4] = {0, 0, 0, 0};
+    static const int face_nb[4] = {NB_YM, NB_YP, NB_ZM, NB_ZP};
+    static const int face_slot[4] = {56, 0, 448, 0}, face_step[4] = {64, 64, 8, 8};
+    for (int f = 0; f < 4; ++f)
+        for (int k = 0; k < VB_BRICK_DIM; ++k) {
+            LOADV(zr, &nb[face_nb[f]]->zone[face_slot[f] + face_step[f] * k]);
+            vb_vi m = IN_ZONE(zr);
+            face[f] |= (uint64_t)lane_bits(&m) << (8 * k);
+        }
+#undef IN_ZONE
+    /* byte y of row_lanes[z]: the lanes of row (y, z) whose 6 neighbours are in the zone;
+     * lanes 0 and 7 read the x neighbours' texels (zone-unaware: z0 != 0, any present) */
+    uint64_t row_lanes[VB_BRICK_DIM];
     for (int z = 0; z < VB_BRICK_DIM; ++z) {
-        const vb_brick *b_zm = z > 0 ? b : nb[NB_ZM], *b_zp = z < 7 ? b : nb[NB_ZP];
-        const int d_zm = z > 0 ? -64 : 448, d_zp = z < 7 ? 64 : -448;
-        const uint64_t act_z = b->active[z];
+        uint64_t t = 0x7e7e7e7e7e7e7e7eull;
+        for (int y = 0; y < VB_BRICK_DIM; ++y) {
+            const int32_t xm = nb[NB_XM]->zone[64 * z + 8 * y + 7], xp = nb[NB_XP]->zone[64 * z + 8 * y];
+            t |= (uint64_t)((xm == z0) | (unaware & (xm != 0))) << (8 * y);
+            t |= (uint64_t)((xp == z0) | (unaware & (xp != 0))) << (8 * y + 7);
+        }
+        t &= ~(uint64_t)0xff | ((face[0] >> (8 * z)) & 0xff);
+        t &= ~((uint64_t)0xff << 56) | ((face[1] >> (8 * z)) & 0xff) << 56;
+        row_lanes[z] = t;
+    }
+    row_lanes[0] &= face[2];
+    row_lanes[7] &= face[3];
+    for (int z = 0; z < VB_BRICK_DIM; ++z) {
+        uint64_t left_z = 0;
         for (int y = 0; y < VB_BRICK_DIM; ++y) {
             const int s0 = VB_BRICK_DIM * (y + VB_BRICK_DIM * z);
-            float* o = &out[4 * s0];
-            unsigned act = (unsigned)(act_z >> (8 * y)) & 0xffu;
+            vb_vi inner = zero_i + (int32_t)((row_lanes[z] >> (8 * y)) & 0xffu);
+            inner = (inner & g_lane_bit) != zero_i;
+            row_nb rn;
+            row_neighbours(b, nb, y, z, s0, &rn);
+            vb_vf pair[4];
+            const unsigned left = 0xffu & ~row_tangents(ctx, b, nb, s0, &rn, &inner, pair, n);
+            row_store(out, stage, staged, s0, pair, left, stream);
+            left_z |= (uint64_t)left << (8 * y);
+        }
+        slow[z] |= left_z;
+    }
+    return 1;
+}
+
+/* One brick: writes the 512 texel slots (zeros where not kept) to out, or for a row with
+ * texels left to stage (row_store), and sets in slow[] the active present texels the
+ * double path must do.  nb: the 6 face neighbours, g_zero_brick where absent.  The body of
+ * both ISA variants. */
+static inline __attribute__((always_inline)) void simd_brick_body(const bake_ctx* ctx, const vb_brick* b,
+                                                                  const vb_brick* const nb[6], float* out, float* stage,
+                                                                  uint64_t* staged, uint64_t slow[8], vb_bake_stats* st)
+{
+    const int unaware = ctx->unaware;
+    row_counts n = {0, 0, 0};
+#if VB_SIMD_STREAM
+    const int stream = ((uintptr_t)out & 15) == 0;
+#else
+    const int stream = 0;
+#endif
+    if (!uniform_rows(ctx, b, nb, out, stage, staged, slow, &n, stream))
+        for (int s0 = 0; s0 < VB_BRICK_TEXELS; s0 += VB_BRICK_DIM) {
+            unsigned act = (unsigned)(b->active[s0 >> 6] >> (s0 & 63)) & 0xffu;
             if (!act) {
-                memset(o, 0, 4 * VB_BRICK_DIM * sizeof(float));
+                memset(&out[4 * s0], 0, 4 * VB_BRICK_DIM * sizeof(float));
                 continue;
             }
-            const vb_brick *b_ym = y > 0 ? b : nb[NB_YM], *b_yp = y < 7 ? b : nb[NB_YP];
-            const int s_ym = y > 0 ? s0 - 8 : s0 + 56, s_yp = y < 7 ? s0 + 8 : s0 - 56;
-            const int s_zm = s0 + d_zm, s_zp = s0 + d_zp;
+            row_nb rn;
+            row_neighbours(b, nb, (s0 >> 3) & 7, s0 >> 6, s0, &rn);
             /* zones: the interior lanes (bake_row_fast's central_lanes) */
             const int32_t *z_ym, *z_yp, *z_zm, *z_zp;
-            ROW_PTRS(z_ym, z_yp, z_zm, z_zp, zone);
-            /* x +- 1: the row shifted by a lane, the neighbour's texel shifted in (in
-         * registers: a store and a wider load from it would stall the load) */
+            ROW_PTRS(z_ym, z_yp, z_zm, z_zp, &rn, zone);
             vb_vi zc, zxm, zxp, zym, zyp, zzm, zzp, zero_i = {0, 0, 0, 0, 0, 0, 0, 0}, edge;
             LOADV(zc, &b->zone[s0]);
             edge = (vb_vi){nb[NB_XM]->zone[s0 + 7]}; /* SHIFT_* read lane 0 only */
@@ -647,139 +884,24 @@ static inline __attribute__((always_inline)) void simd_brick_body(const bake_ctx
                         (zzm != zero_i);
             else
                 inner = (zxp == zc) & (zxm == zc) & (zyp == zc) & (zym == zc) & (zzp == zc) & (zzm == zc);
-            vb_vi actv;
-            actv = (vb_vi){(int32_t)act, (int32_t)act, (int32_t)act, (int32_t)act,
-                           (int32_t)act, (int32_t)act, (int32_t)act, (int32_t)act};
+            vb_vi actv = zero_i + (int32_t)act;
             actv = (actv & g_lane_bit) != zero_i;
             vb_vi present = (zc != zero_i) & actv;
             inner &= present;
-            unsigned fast = lane_bits(&inner);
-            unsigned todo = lane_bits(&present); /* bake_texel takes what fast leaves */
-            if (!fast) {
-                memset(o, 0, 4 * VB_BRICK_DIM * sizeof(float));
-                slow[s0 >> 6] |= (uint64_t)todo << (s0 & 63);
-                continue;
-            }
-
-            /* central differences (SPEC §4), then g = A^-T d */
-            vb_vf du0, du1, du2, dv0, dv1, dv2, fp, fm, fc, zf = {0, 0, 0, 0, 0, 0, 0, 0}, fe;
-            LOADV(fc, &b->u[s0]);
-            fe = (vb_vf){nb[NB_XM]->u[s0 + 7]};
-            fm = SHIFT_UP(fc, fe);
-            fe = (vb_vf){nb[NB_XP]->u[s0]};
-            fp = SHIFT_DOWN(fc, fe);
-            du0 = (fp - fm) * 0.5f;
-            LOADV(fc, &b->v[s0]);
-            fe = (vb_vf){nb[NB_XM]->v[s0 + 7]};
-            fm = SHIFT_UP(fc, fe);
-            fe = (vb_vf){nb[NB_XP]->v[s0]};
-            fp = SHIFT_DOWN(fc, fe);
-            dv0 = (fp - fm) * 0.5f;
-            const float *r_ym, *r_yp, *r_zm, *r_zp;
-            ROW_PTRS(r_ym, r_yp, r_zm, r_zp, u);
-            LOADV(fp, r_yp), LOADV(fm, r_ym);
-            du1 = (fp - fm) * 0.5f;
-            LOADV(fp, r_zp), LOADV(fm, r_zm);
-            du2 = (fp - fm) * 0.5f;
-            ROW_PTRS(r_ym, r_yp, r_zm, r_zp, v);
-            LOADV(fp, r_yp), LOADV(fm, r_ym);
-            dv1 = (fp - fm) * 0.5f;
-            LOADV(fp, r_zp), LOADV(fm, r_zm);
-            dv2 = (fp - fm) * 0.5f;
-            vb_vf gu0 = G[0] * du0 + G[1] * du1 + G[2] * du2;
-            vb_vf gu1 = G[3] * du0 + G[4] * du1 + G[5] * du2;
-            vb_vf gu2 = G[6] * du0 + G[7] * du1 + G[8] * du2;
-            vb_vf gv0 = G[0] * dv0 + G[1] * dv1 + G[2] * dv2;
-            vb_vf gv1 = G[3] * dv0 + G[4] * dv1 + G[5] * dv2;
-            vb_vf gv2 = G[6] * dv0 + G[7] * dv1 + G[8] * dv2;
-
-            vb_vf guu = gu0 * gu0 + gu1 * gu1 + gu2 * gu2;
-            vb_vf gvv = gv0 * gv0 + gv1 * gv1 + gv2 * gv2;
-            vb_vf guv = gu0 * gv0 + gu1 * gv1 + gu2 * gv2;
-            vb_vf t0, t1, t2;
-            vb_vi ok = (guu > 1e-30f) & (guu < 1e30f) & (gvv < 1e30f);
-            if (gradu) {
-                t0 = ka * gu0 - kb * gv0;
-                t1 = ka * gu1 - kb * gv1;
-                t2 = ka * gu2 - kb * gv2;
+            const unsigned todo = lane_bits(&present); /* the double path takes what is not kept */
+            vb_vf pair[4];
+            unsigned left = todo;
+            if (lane_bits(&inner)) {
+                left &= ~row_tangents(ctx, b, nb, s0, &rn, &inner, pair, &n);
             } else {
-                vb_vf det = guu * gvv - guv * guv;
-                t0 = gvv * gu0 - guv * gv0;
-                t1 = gvv * gu1 - guv * gv1;
-                t2 = gvv * gu2 - guv * gv2;
-                /* vb__tm_dpdu_defined_f with the margin */
-                ok &= (gvv > 1e-30f) & (det > VB_TM_FAST_MARGIN * (float)VB_TM_DPDU_PARALLEL_SIN2 * guu * gvv);
+                memset(pair, 0, sizeof(pair));
             }
-            vb_vf tt = t0 * t0 + t1 * t1 + t2 * t2;
-            vb_vf w = {1, 1, 1, 1, 1, 1, 1, 1};
-            vb_vi has = zero_i;
-            if (b->normal) {
-                const float* nr = &b->normal[3 * s0];
-                vb_vf n0, n1, n2;
-                for (int i = 0; i < VB_BRICK_DIM; ++i)
-                    n0[i] = nr[3 * i], n1[i] = nr[3 * i + 1], n2[i] = nr[3 * i + 2];
-                vb_vi nz = (n0 == 0.0f) & (n1 == 0.0f) & (n2 == 0.0f);
-                has = ~nz;
-                if (ortho) {
-                    /* vb__tm_unit_or_none_f: other lanes go to the double path */
-                    vb_vf nn = n0 * n0 + n1 * n1 + n2 * n2;
-                    vb_vf dn = (vb_vf)((vb_vi)(nn - 1.0f) & 0x7fffffff);
-                    ok &= (dn <= (float)VB_TM_UNIT_TOL) | nz;
-                    /* vb__tm_orthogonalize_f, vb__tm_ortho_defined_f */
-                    vb_vf tn = t0 * n0 + t1 * n1 + t2 * n2;
-                    vb_vf o0 = t0 - tn * n0, o1 = t1 - tn * n1, o2 = t2 - tn * n2;
-                    vb_vf to = o0 * o0 + o1 * o1 + o2 * o2;
-                    ok &= nz | (to > VB_TM_FAST_MARGIN * (float)VB_TM_ORTHO_PARALLEL_SIN2 * tt);
-                    t0 = BLEND(has, o0, t0), t1 = BLEND(has, o1, t1), t2 = BLEND(has, o2, t2);
-                    tt = BLEND(has, to, tt);
-                }
-                /* vb__tm_handedness_f: sign(dot(cross(n, t), g_v)), turned for top-left */
-                vb_vf c0 = n1 * t2 - n2 * t1, c1 = n2 * t0 - n0 * t2, c2 = n0 * t1 - n1 * t0;
-                vb_vf sd = c0 * gv0 + c1 * gv1 + c2 * gv2;
-                if (top_left)
-                    sd = -sd;
-                vb_vi neg = has & (sd < 0.0f);
-                w = BLEND(neg, -w, w);
-            }
-            ok &= (tt > 1e-30f) & (tt < 1e30f);
-            vb_vf len;
-            sqrt_vf(&len, &tt);
-            vb_vf inv = 1.0f / len;
-            vb_vi km = ok & inner;
-            unsigned keep = lane_bits(&km);
-            t0 = BLEND(km, t0 * inv, zf);
-            t1 = BLEND(km, t1 * inv, zf);
-            t2 = BLEND(km, t2 * inv, zf);
-            w = BLEND(km, w, zf);
-            /* (t, w) a texel, transposed in registers: two texels a vector */
-            vb_vf p01 = SHUF(t0, t1, 0, 8, 1, 9, 2, 10, 3, 11), q01 = SHUF(t0, t1, 4, 12, 5, 13, 6, 14, 7, 15);
-            vb_vf p23 = SHUF(t2, w, 0, 8, 1, 9, 2, 10, 3, 11), q23 = SHUF(t2, w, 4, 12, 5, 13, 6, 14, 7, 15);
-            vb_vf pair[4] = {SHUF(p01, p23, 0, 1, 8, 9, 2, 3, 10, 11), SHUF(p01, p23, 4, 5, 12, 13, 6, 7, 14, 15),
-                             SHUF(q01, q23, 0, 1, 8, 9, 2, 3, 10, 11), SHUF(q01, q23, 4, 5, 12, 13, 6, 7, 14, 15)};
-#if VB_SIMD_STREAM
-            /* streaming stores where out is 16-byte aligned (malloc's): they skip reading the
-         * lines first, as a large memcpy does; bake_brick_simd fences */
-            if (stream)
-                for (int i = 0; i < 4; ++i) {
-                    vb_vf4 lo = __builtin_shufflevector(pair[i], pair[i], 0, 1, 2, 3);
-                    vb_vf4 hi = __builtin_shufflevector(pair[i], pair[i], 4, 5, 6, 7);
-                    _mm_stream_ps(&o[8 * i], (__m128)lo);
-                    _mm_stream_ps(&o[8 * i + 4], (__m128)hi);
-                }
-            else
-#endif
-                memcpy(o, pair, sizeof(pair));
-            baked += (uint64_t)__builtin_popcount(keep);
-            vb_vi wneg = w < 0.0f;
-            negative += (uint64_t)__builtin_popcount(keep & lane_bits(&wneg));
-            if (b->normal && ortho)
-                orthogonalized += (uint64_t)__builtin_popcount(keep & lane_bits(&has));
-            slow[s0 >> 6] |= (uint64_t)(todo & ~keep) << (s0 & 63);
+            row_store(out, stage, staged, s0, pair, left, stream);
+            slow[s0 >> 6] |= (uint64_t)left << (s0 & 63);
         }
-    }
-    st->baked += baked;
-    st->handedness_negative += negative;
-    st->orthogonalized += orthogonalized;
+    st->baked += n.baked;
+    st->handedness_negative += n.negative;
+    st->orthogonalized += n.orthogonalized;
 }
 #undef ROW_PTRS
 #undef LOADV
@@ -1066,6 +1188,10 @@ static inline __attribute__((always_inline)) void simd_edges_body(const bake_ctx
 {
     for (int row = 0; row < VB_BRICK_DIM * VB_BRICK_DIM; ++row) {
         const int s0 = VB_BRICK_DIM * row;
+        if (!slow[s0 >> 6]) { /* a slice with none: its 8 rows at once */
+            row += VB_BRICK_DIM - 1;
+            continue;
+        }
         const unsigned m = (unsigned)(slow[s0 >> 6] >> (s0 & 63)) & 0xffu;
         if (!m)
             continue;
@@ -1102,32 +1228,31 @@ static inline __attribute__((always_inline)) void simd_edges_body(const bake_ctx
 }
 #undef LOADV
 
-/* A brick's float rows, then its edge texels in double (the rows' streaming stores are
- * fenced first: the edge lanes' plain stores go to the same lines). */
+/* A brick's float rows, then its edge texels in double (into the staged rows: the rows
+ * holding such texels are not in out yet). */
 static inline __attribute__((always_inline)) void simd_brick_all(const bake_ctx* ctx, const vb_brick* b,
                                                                  const vb_brick* const nb[6], size_t bi, float* out,
-                                                                 uint64_t slow[8], vb_bake_stats* st)
+                                                                 float* stage, uint64_t* staged, uint64_t slow[8],
+                                                                 vb_bake_stats* st)
 {
-    simd_brick_body(ctx, b, nb, out, slow, st);
-#if VB_SIMD_STREAM
-    _mm_sfence(); /* the streaming stores are visible before anything reads them */
-#endif
-    simd_edges_body(ctx, b, nb, bi, out, slow, st);
+    simd_brick_body(ctx, b, nb, out, stage, staged, slow, st);
+    simd_edges_body(ctx, b, nb, bi, stage, slow, st);
 }
 
 static void simd_brick_base(const bake_ctx* ctx, const vb_brick* b, const vb_brick* const nb[6], size_t bi, float* out,
-                            uint64_t slow[8], vb_bake_stats* st)
+                            float* stage, uint64_t* staged, uint64_t slow[8], vb_bake_stats* st)
 {
-    simd_brick_all(ctx, b, nb, bi, out, slow, st);
+    simd_brick_all(ctx, b, nb, bi, out, stage, staged, slow, st);
 }
 
 #if defined(__x86_64__) || defined(__i386__)
 #define VB_SIMD_AVX2 1
 __attribute__((target("avx2"))) static void simd_brick_avx2(const bake_ctx* ctx, const vb_brick* b,
                                                             const vb_brick* const nb[6], size_t bi, float* out,
-                                                            uint64_t slow[8], vb_bake_stats* st)
+                                                            float* stage, uint64_t* staged, uint64_t slow[8],
+                                                            vb_bake_stats* st)
 {
-    simd_brick_all(ctx, b, nb, bi, out, slow, st);
+    simd_brick_all(ctx, b, nb, bi, out, stage, staged, slow, st);
 }
 #endif
 
@@ -1231,14 +1356,17 @@ static void bake_brick_simd(void* p, size_t bi, int thread)
             }
         }
     uint64_t slow[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+    /* the rows with texels for the double path: written there, then streamed to out */
+    float stage[4 * VB_BRICK_TEXELS] __attribute__((aligned(64)));
+    uint64_t staged = 0;
     /* the rows, then the texels next to a cut or the grid's edge in place where they can
      * be (edge_half): the block (a gather of up to 26 neighbours) only for the rest */
-    ctx->simd_brick(ctx, b, nb, bi, out, slow, &st);
+    ctx->simd_brick(ctx, b, nb, bi, out, stage, &staged, slow, &st);
     uint64_t rest = 0;
     for (int w = 0; w < 8; ++w) {
         for (uint64_t m = slow[w]; m; m &= m - 1) {
             int sl = 64 * w + __builtin_ctzll(m);
-            if (bake_texel_direct(ctx, b, nb, bi, sl, out, &st))
+            if (bake_texel_direct(ctx, b, nb, bi, sl, stage, &st))
                 slow[w] &= ~((uint64_t)1 << (sl & 63));
         }
         rest |= slow[w];
@@ -1259,8 +1387,23 @@ static void bake_brick_simd(void* p, size_t bi, int thread)
         gather_box(ctx->vol, b, blk, lo, hi);
         for (int w = 0; w < 8; ++w)
             for (uint64_t m = slow[w]; m; m &= m - 1)
-                bake_texel(ctx, blk, b, bi, 64 * w + __builtin_ctzll(m), out, &st);
+                bake_texel(ctx, blk, b, bi, 64 * w + __builtin_ctzll(m), stage, &st);
     }
+    for (uint64_t m = staged; m; m &= m - 1) {
+        const int s0 = VB_BRICK_DIM * __builtin_ctzll(m);
+        float* o = &out[4 * s0];
+#if VB_SIMD_STREAM
+        if (((uintptr_t)out & 15) == 0) {
+            for (int i = 0; i < 4 * VB_BRICK_DIM; i += 4)
+                _mm_stream_ps(&o[i], _mm_load_ps(&stage[4 * s0 + i]));
+            continue;
+        }
+#endif
+        memcpy(o, &stage[4 * s0], 4 * VB_BRICK_DIM * sizeof(float));
+    }
+#if VB_SIMD_STREAM
+    _mm_sfence(); /* the streaming stores are visible before anything reads them */
+#endif
     vb_bake_stats* ts = &ctx->thread_stats[thread];
     ts->baked += st.baked;
     ts->one_sided += st.one_sided;
@@ -1386,7 +1529,7 @@ static void extend_fill(bake_ctx* ctx, size_t nb, int threads)
  * vectors (two SSE2 registers each, 16 of them) spill, and measured 1.6-1.9x slower than
  * the scalar path (dense 160^3, one thread); AVX2 measured 1.5-2.3x faster. */
 static void (*kernel_pick(int kernel))(const bake_ctx*, const vb_brick*, const vb_brick* const[6], size_t, float*,
-                                       uint64_t[8], vb_bake_stats*)
+                                       float*, uint64_t*, uint64_t[8], vb_bake_stats*)
 {
 #if VB_SIMD
     if (kernel == VB__KERNEL_BEST)

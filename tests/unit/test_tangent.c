@@ -818,6 +818,8 @@ static void kernels_bit_identical(void** state)
             vb_brick* b = vb_volume_brick(vol, bi);
             for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
                 double r = rnd();
+                if ((bi + (size_t)c) % 3 == 0)
+                    continue; /* a third of the bricks whole: the kernels' one-zone bricks (uniform_rows) */
                 if (r > 0.97)
                     b->zone[s] = 0;
                 else if (r < -0.95)
