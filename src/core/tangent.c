@@ -967,8 +967,19 @@ static inline __attribute__((always_inline)) unsigned edge_finish(const bake_ctx
         one_sided |= fo | bo;
         missing |= mis;
         const vb_vl4 wc = WIDEN(cen), wf1 = WIDEN(mf1), wb1 = WIDEN(mb1), wf2 = WIDEN(mf2), wb2 = WIDEN(mb2);
+        /* every lane central (the axes along a face of the texels next to it): the one
+         * formula, the value the selection below would give */
+        const int all_central = bits4(&cen) == 0xfu;
         for (int f = 0; f < 2; ++f) {
             const vb_vf4u* fl = f ? va[a] : ua[a];
+            if (all_central) {
+                const vb_vd4 r = (TO_D(fl[3]) - TO_D(fl[1])) * 0.5;
+                if (f)
+                    dv[a] = r;
+                else
+                    du[a] = r;
+                continue;
+            }
             /* diff_apply's formulas (tangent_math.inc), each in its order; missing: +0 */
             const vb_vd4 m2 = TO_D(fl[0]), m1 = TO_D(fl[1]), c0 = TO_D(fl[2]), p1 = TO_D(fl[3]), p2 = TO_D(fl[4]);
             const vb_vd4 r_c = (p1 - m1) * 0.5, r_f1 = p1 - c0, r_b1 = c0 - m1;
