@@ -17,8 +17,21 @@
 #include <string.h>
 #include <sys/stat.h>
 #include <time.h>
+#ifdef __GLIBC__
+#include <malloc.h> /* malloc_trim */
+#endif
 
 #define DEFAULT_MAX_TEXELS ((uint64_t)1 << 28)
+
+/* Peak memory (issue 13): the pages of what a stage freed, given back before the next
+ * stage's arrays are made.  The per-brick blocks (normals, bins) live in the heap, where
+ * glibc keeps freed pages resident, and the next arrays are mapped anew beside them. */
+static void give_back_freed(void)
+{
+#ifdef __GLIBC__
+    malloc_trim(0);
+#endif
+}
 
 typedef enum out_kind { OUT_NONE, OUT_KTX2, OUT_VDB, OUT_RAW, OUT_FLIPBOOK } out_kind;
 
@@ -865,6 +878,7 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
         vb_volume_activate_all(vol);
     }
     vb_volume_compute_stats(vol, &rep->grid);
+    give_back_freed(); /* the active set's bins, before the kernel's tangents */
     double t_active = vb__now_seconds();
     rep->seconds_active_set = t_active - t;
     t = t_active;
@@ -891,6 +905,13 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
         r = vb_border_tangents_bake(vol, mesh, &job->bake, job->active.all_primitives, tangents, &replaced, err);
         if (r != VB_OK)
             goto done;
+    }
+    /* peak memory (issue 13): the texels' normals (12 bytes a brick slot) are dead once the
+     * kernel and the border tangents have read them (the seam sides never do; only a .vdb's
+     * bitangent reads them after), so the seam sides' arrays below take their room */
+    if (!(kind == OUT_VDB && job->bitangent)) {
+        vb__volume_free_normals(vol);
+        give_back_freed();
     }
     const vb_format packing = kind == OUT_FLIPBOOK ? plan.packing : job->format;
     double t_border = 0.0;               /* the seam sides' own stage (seconds.border_sides), not the kernel's */
@@ -924,12 +945,8 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
         if (r != VB_OK)
             goto done;
     }
-    /* peak memory (issue 13): the texels' normals (12 bytes a brick slot) and the mesh are
-     * dead once every bake stage above has run: only a .vdb's bitangent reads the normals
-     * after the kernel.  Freed before the write, which then has room for its own buffers
+    /* the mesh is dead too: freed before the write, which then has room for its own buffers
      * (the .vdb's trees) under the same peak */
-    if (!(kind == OUT_VDB && job->bitangent))
-        vb__volume_free_normals(vol);
     vb_mesh_free(mesh);
     mesh = NULL;
     double t_bake = vb__now_seconds();
