@@ -325,8 +325,9 @@ static int bin_to_owners(vb_tri_bins* bn, vb_volume* vol, size_t nb, const int64
 /* Pass 1 of one brick B: the chunks B owns (chunk c = B - 8 d is walked by the first
  * brick among c + 8 d' that exists, as chunk_first_brick), each triangle of B's bin
  * walking its voxels in them.  A corner may lie in a neighbouring brick (B - 8 .. B + 8),
- * which other items mark too: the bits are set with atomic ORs, so the set is the same
- * for any thread count and order, as are the counts (sums) and the touched flags. */
+ * which other items mark too: the bits are gathered per neighbour and set with atomic ORs
+ * at the end, so the set is the same for any thread count and order, as are the counts
+ * (sums) and the touched flags. */
 static void brick_marks(void* p, size_t bi, int thread)
 {
     (void)thread;
@@ -355,6 +356,10 @@ static void brick_marks(void* p, size_t bi, int thread)
     }
     static const double half[3] = {0.5, 0.5, 0.5};
     uint64_t voxels = 0;
+    /* the bits this item sets in each neighbour (nbr's order), merged once at the end: one
+     * atomic OR a word that changed instead of one a corner */
+    uint64_t marks[27][VB_BRICK_TEXELS / 64];
+    memset(marks, 0, sizeof(marks));
     for (uint32_t ti = 0; ti < n; ++ti) {
         const uint32_t tri = ctx->bins->tri[bi][ti];
         double v[3][3];
@@ -394,13 +399,14 @@ static void brick_marks(void* p, size_t bi, int thread)
                                       qz = rz < 0   ? 0
                                            : rz < 8 ? 1
                                                     : 2;
-                            vb_brick* t = nbr[qx + 3 * qy + 9 * qz];
+                            const int q = qx + 3 * qy + 9 * qz;
+                            const vb_brick* t = nbr[q];
                             if (!t)
                                 continue;
                             const int s = VB_SLOT(rx - 8 * (qx - 1), ry - 8 * (qy - 1), rz - 8 * (qz - 1));
                             if (t->zone[s] == 0)
                                 continue;
-                            __atomic_fetch_or(&t->active[s >> 6], (uint64_t)1 << (s & 63), __ATOMIC_RELAXED);
+                            marks[q][s >> 6] |= (uint64_t)1 << (s & 63);
                             touched = 1;
                         }
                     }
@@ -408,6 +414,10 @@ static void brick_marks(void* p, size_t bi, int thread)
         if (touched)
             __atomic_store_n(&ctx->touched[tri], (uint8_t)1, __ATOMIC_RELAXED);
     }
+    for (int q = 0; q < 27; ++q)
+        for (int w = 0; w < VB_BRICK_TEXELS / 64; ++w)
+            if (marks[q][w])
+                __atomic_fetch_or(&nbr[q]->active[w], marks[q][w], __ATOMIC_RELAXED);
     __atomic_fetch_add(&ctx->voxels, voxels, __ATOMIC_RELAXED);
 }
 
