@@ -117,6 +117,10 @@ typedef struct vb_slab_reader {
 } vb_slab_reader;
 int vb__slab_reader_init(vb_slab_reader* s, const vb_texture* tex, vb_texture_slabs* slabs);
 const uint8_t* vb__slab_reader_next(vb_slab_reader* s, size_t* size);
+/* Every slab to sink in order, each written on a thread while the next is packed (sink
+ * returns 0 with err set to stop; the result is that error). */
+typedef int (*vb_slab_sink)(void* user, const uint8_t* p, size_t n, vb_error* err);
+vb_result vb__slab_reader_drain(vb_slab_reader* s, vb_slab_sink sink, void* user, vb_error* err);
 
 /* ---- start-up (src/io/io_terminate.cpp) */
 /* Makes an exception that escapes every adapter (e.g. bad_alloc on a library's thread)

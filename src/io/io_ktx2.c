@@ -22,6 +22,7 @@
 
 #include <errno.h>
 #include <math.h>
+#include <pthread.h>
 #include <sys/mman.h>
 #include <unistd.h>
 #include <stdlib.h>
@@ -334,6 +335,86 @@ const uint8_t* vb__slab_reader_next(vb_slab_reader* s, size_t* size)
     return p;
 }
 
+/* vb__slab_reader_drain's one write, on a thread of its own */
+typedef struct slab_write {
+    vb_slab_sink sink;
+    void* user;
+    const uint8_t* p;
+    size_t n;
+    int ok;
+    vb_error err; /* the sink's message (errno is the writing thread's) */
+} slab_write;
+
+static void* slab_write_run(void* a)
+{
+    slab_write* w = (slab_write*)a;
+    w->err.code = VB_OK, w->err.msg[0] = 0;
+    w->ok = w->sink(w->user, w->p, w->n, &w->err);
+    return NULL;
+}
+
+vb_result vb__slab_reader_drain(vb_slab_reader* s, vb_slab_sink sink, void* user, vb_error* err)
+{
+    /* packed slabs alternate between two buffers: slab k+1 is packed while a thread writes
+     * slab k (issue 13: pack + write at the write's floor).  Without the second buffer or a
+     * thread, each slab is written where it was packed. */
+    uint8_t* bufs[2] = {s->buf, NULL};
+    if (s->buf && s->step < s->tex->dims[2])
+        bufs[1] = (uint8_t*)vb_malloc(s->step * s->slice_bytes);
+    slab_write w;
+    pthread_t tid;
+    int running = 0, ok = 1;
+    for (unsigned k = 0;; ++k) {
+        if (bufs[1])
+            s->buf = bufs[k & 1];
+        size_t n;
+        const uint8_t* p = vb__slab_reader_next(s, &n);
+        if (running) {
+            pthread_join(tid, NULL);
+            running = 0;
+            if (!w.ok) {
+                ok = 0;
+                break;
+            }
+        }
+        if (!p)
+            break;
+        w.sink = sink, w.user = user, w.p = p, w.n = n;
+        if (bufs[1] && pthread_create(&tid, NULL, slab_write_run, &w) == 0) {
+            running = 1;
+            continue;
+        }
+        slab_write_run(&w);
+        if (!w.ok) {
+            ok = 0;
+            break;
+        }
+    }
+    s->buf = bufs[0];
+    vb_free(bufs[1]);
+    if (ok)
+        return VB_OK;
+    *err = w.err;
+    return err->code;
+}
+
+typedef struct file_sink {
+    FILE* f;
+    const char* path;
+    uint64_t written;
+} file_sink;
+
+static int write_to_file(void* user, const uint8_t* p, size_t n, vb_error* err)
+{
+    file_sink* fs = (file_sink*)user;
+    if (fwrite(p, 1, n, fs->f) != n) {
+        vb_error_set(err, VB_E_IO, "%s: cannot write: %s", fs->path, strerror(errno));
+        return 0;
+    }
+    fs->written += n;
+    return 1;
+}
+
 /* Level 0 into f after the head: the bytes slab by slab, or their zstd frame.
  *
  * The zstd frame must be the one ZSTD_compress makes of the whole level (the bytes of
@@ -352,12 +433,10 @@ static vb_result write_level(FILE* f, vb_slab_reader* s, int zstd_level, uint64_
     const uint8_t* p;
     size_t n;
     if (!zstd_level) {
-        while ((p = vb__slab_reader_next(s, &n)) != NULL) {
-            if (fwrite(p, 1, n, f) != n)
-                return vb_error_set(err, VB_E_IO, "%s: cannot write: %s", path, strerror(errno));
-            *level_size += n;
-        }
-        return VB_OK;
+        file_sink fs = {f, path, 0};
+        vb_result r = vb__slab_reader_drain(s, write_to_file, &fs, err);
+        *level_size = fs.written;
+        return r;
     }
     const size_t total = s->tex->data_bytes;
     uint8_t* base = s->tex->data;
