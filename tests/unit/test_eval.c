@@ -461,6 +461,7 @@ static void thin_shell_flat(void** state)
     for (int f = 0; f < 2; ++f) {
         vb_texture* t = make_texture(formats[f], fill_shell);
         vb_eval_options o = options(20000);
+        o.heights = 1; /* volbake.wCode side+height */
         vb_eval_report r = run(m, g, t, &o);
         assert_int_equal(r.coherent.all.nan, 0);
         assert_true(r.coherent.all.max_deg < 1e-4);
