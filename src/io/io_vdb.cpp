@@ -29,10 +29,16 @@
 #include <openvdb/io/Stream.h>
 #include <openvdb/openvdb.h>
 
+#include <sys/mman.h>
 #include <sys/stat.h>
+#include <unistd.h>
+#ifdef __GLIBC__
+#include <malloc.h> /* malloc_trim */
+#endif
 
 #include <algorithm>
 #include <cctype>
+#include <climits>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -192,24 +198,54 @@ protected:
 
 const uint64_t kMaxTileTexels = uint64_t(1) << 31;
 
+/* Peak memory (issue 13): OpenVDB's trees and the bricks made from them are not held whole
+ * at once.  Each leaf is taken out of its tree (stealNode / stealNodes: a background tile
+ * is left in its place) and deleted once its brick is filled, and the freed heap goes back
+ * to the system every kTrimBytes (glibc keeps freed chunks inside the heap otherwise,
+ * main.c's M_TOP_PAD more so), so the bricks reuse the pages the trees gave up. */
+class LeafRelease {
+public:
+    template <class LeafT> void done(LeafT* leaf)
+    {
+        delete leaf;
+        freed_ += sizeof(LeafT) + sizeof(typename LeafT::ValueType) * LeafT::SIZE;
+        if (freed_ >= kTrimBytes)
+            trim();
+    }
+    void trim()
+    {
+#ifdef __GLIBC__
+        malloc_trim(0);
+#endif
+        freed_ = 0;
+    }
+
+private:
+    static const size_t kTrimBytes = size_t(4) << 20;
+    size_t freed_ = 0;
+};
+
 /* Reads (u, v) by value a brick at a time (SPEC §3.1: writers prune voxels equal to
  * the background, so presence never depends on uv's activity when a zone grid exists):
- * the uv leaf at the brick's origin if there is one, else the one tile (or background)
+ * the uv leaf at the brick's origin if there is one (taken out of the tree and freed:
+ * LeafRelease; each brick origin is visited once), else the one tile (or background)
  * value that covers the whole brick. */
 class UvVec3 {
 public:
-    explicit UvVec3(const openvdb::Vec3SGrid& g) : acc_(g.getConstAccessor()) {}
+    UvVec3(openvdb::Vec3SGrid& g, LeafRelease& release) : tree_(g.tree()), acc_(tree_), release_(release) {}
     void fill(vb_brick* b)
     {
+        using LeafT = openvdb::Vec3STree::LeafNodeType;
         const Coord o(b->origin[0], b->origin[1], b->origin[2]);
-        const openvdb::Vec3SGrid::TreeType::LeafNodeType* leaf = acc_.probeConstLeaf(o);
-        const openvdb::Vec3s* values = leaf ? leaf->buffer().data() : nullptr;
-        if (values) { /* an empty texel keeps the brick's 0 */
-            for_each_slot(values, [b](int s, const openvdb::Vec3s& uv) {
+        LeafT* leaf = tree_.root().template stealNode<LeafT>(o, tree_.background(), false);
+        if (leaf) {       /* an empty texel keeps the brick's 0 */
+            acc_.clear(); /* it may have cached the leaf */
+            for_each_slot(leaf->buffer().data(), [b](int s, const openvdb::Vec3s& uv) {
                 const bool present = b->zone[s] != 0;
                 b->u[s] = present ? uv[0] : b->u[s];
                 b->v[s] = present ? uv[1] : b->v[s];
             });
+            release_.done(leaf);
             return;
         }
         const openvdb::Vec3s tile = acc_.getValue(o);
@@ -222,29 +258,33 @@ public:
     }
 
 private:
+    openvdb::Vec3STree& tree_;
     openvdb::Vec3SGrid::ConstAccessor acc_;
+    LeafRelease& release_;
 };
 
 class UvPair {
 public:
-    UvPair(const openvdb::FloatGrid& u, const openvdb::FloatGrid& v)
-        : u_(u.getConstAccessor()), v_(v.getConstAccessor())
+    UvPair(openvdb::FloatGrid& u, openvdb::FloatGrid& v, LeafRelease& release)
+        : u_(u.tree()), v_(v.tree()), u_acc_(u_), v_acc_(v_), release_(release)
     {
     }
     void fill(vb_brick* b)
     {
-        fill_one(b, u_, b->u);
-        fill_one(b, v_, b->v);
+        fill_one(b, u_, u_acc_, b->u);
+        fill_one(b, v_, v_acc_, b->v);
     }
 
 private:
-    static void fill_one(const vb_brick* b, openvdb::FloatGrid::ConstAccessor& acc, float* out)
+    void fill_one(const vb_brick* b, openvdb::FloatTree& tree, openvdb::FloatGrid::ConstAccessor& acc, float* out)
     {
+        using LeafT = openvdb::FloatTree::LeafNodeType;
         const Coord o(b->origin[0], b->origin[1], b->origin[2]);
-        const openvdb::FloatTree::LeafNodeType* leaf = acc.probeConstLeaf(o);
-        const float* values = leaf ? leaf->buffer().data() : nullptr;
-        if (values) {
-            for_each_slot(values, [b, out](int s, float f) { out[s] = b->zone[s] != 0 ? f : out[s]; });
+        LeafT* leaf = tree.root().template stealNode<LeafT>(o, tree.background(), false);
+        if (leaf) {
+            acc.clear();
+            for_each_slot(leaf->buffer().data(), [b, out](int s, float f) { out[s] = b->zone[s] != 0 ? f : out[s]; });
+            release_.done(leaf);
             return;
         }
         const float tile = acc.getValue(o);
@@ -252,7 +292,9 @@ private:
             if (b->zone[s] != 0)
                 out[s] = tile;
     }
-    openvdb::FloatGrid::ConstAccessor u_, v_;
+    openvdb::FloatTree &u_, &v_;
+    openvdb::FloatGrid::ConstAccessor u_acc_, v_acc_;
+    LeafRelease& release_;
 };
 
 struct ReadState {
@@ -260,6 +302,7 @@ struct ReadState {
     vb_error* err;
     vb_volume* vol;
     uint64_t tiles_expanded;
+    LeafRelease release;
 };
 
 /* Zone ids: Int32 as is; a float zone must hold an integral int32 (SPEC §3.1). */
@@ -369,10 +412,10 @@ template <class IterT, class TreeT> IterT tiles_only(IterT it, const TreeT& tree
 
 /* With a zone grid, presence is zone != 0 over every stored value: the voxels of
  * every leaf, active or not, and every tile (SPEC §3.1). */
-template <class ZoneGridT, class UvT> vb_result read_with_zone(ReadState& r, const ZoneGridT& zone, UvT& uv)
+template <class ZoneGridT, class UvT> vb_result read_with_zone(ReadState& r, ZoneGridT& zone, UvT& uv)
 {
     using ValueT = typename ZoneGridT::ValueType;
-    const typename ZoneGridT::TreeType& tree = zone.tree();
+    typename ZoneGridT::TreeType& tree = zone.tree();
     if (tree.background() != ValueT(0))
         return vb_error_set(r.err, VB_E_INPUT, "%s: grid `zone`: background %.9g is not 0 (zone 0 means empty)", r.name,
                             double(tree.background()));
@@ -392,7 +435,23 @@ template <class ZoneGridT, class UvT> vb_result read_with_zone(ReadState& r, con
     if (vb_result rb = brick_budget(r, tree.leafCount(), tile_texels))
         return rb;
 
-    for (auto leaf = tree.cbeginLeaf(); leaf; ++leaf) {
+    /* the leaves out of the tree (background tiles in their place, which the tile pass
+     * below skips), each freed once read (LeafRelease) */
+    using LeafT = typename ZoneGridT::TreeType::LeafNodeType;
+    std::vector<LeafT*> leaves;
+    leaves.reserve(tree.leafCount());
+    tree.stealNodes(leaves);
+    struct Owned { /* the leaves not yet freed, on every return */
+        std::vector<LeafT*>& v;
+        size_t next = 0;
+        ~Owned()
+        {
+            for (size_t i = next; i < v.size(); ++i)
+                delete v[i];
+        }
+    } owned{leaves};
+    for (; owned.next < leaves.size(); ++owned.next) {
+        const LeafT* leaf = leaves[owned.next];
         int32_t zones[VB_BRICK_TEXELS];
         bool any = false;
         const ValueT* values = leaf->buffer().data();
@@ -406,14 +465,17 @@ template <class ZoneGridT, class UvT> vb_result read_with_zone(ReadState& r, con
                 any |= zones[s] != 0;
             }
         }
-        if (!any)
-            continue; /* memory follows the texels present (SPEC §4) */
-        vb_brick* b = new_brick(r, leaf->origin());
-        if (!b)
-            return VB_E_NOMEM;
-        std::memcpy(b->zone, zones, sizeof(zones));
-        uv.fill(b);
+        if (any) { /* memory follows the texels present (SPEC §4) */
+            vb_brick* b = new_brick(r, leaf->origin());
+            if (!b)
+                return VB_E_NOMEM;
+            std::memcpy(b->zone, zones, sizeof(zones));
+            uv.fill(b);
+        }
+        r.release.done(leaves[owned.next]);
+        leaves[owned.next] = nullptr;
     }
+    r.release.trim();
 
     for (auto it = tiles_only(tree.cbeginValueAll(), tree); it; ++it) {
         int32_t z = 0;
@@ -552,12 +614,12 @@ vb_result read_grids(const openvdb::GridPtrVec& grids, const char* name, vb_volu
         return vb_error_set(err, VB_E_INPUT, "%s: grid `%s` has a singular or non-finite transform", name,
                             used[0].first);
 
-    ReadState r{name, err, nullptr, 0};
+    ReadState r{name, err, nullptr, 0, LeafRelease()};
     vb_result rc = vb_volume_create(&xform, &r.vol, err);
     if (rc != VB_OK)
         return rc;
     if (uv3) {
-        UvVec3 src(*uv3);
+        UvVec3 src(*uv3, r.release);
         if (zone_i)
             rc = read_with_zone(r, *zone_i, src);
         else if (zone_f)
@@ -568,7 +630,7 @@ vb_result read_grids(const openvdb::GridPtrVec& grids, const char* name, vb_volu
             rc = read_active(r, mask, src);
         }
     } else {
-        UvPair src(*ug, *vg);
+        UvPair src(*ug, *vg, r.release);
         if (zone_i)
             rc = read_with_zone(r, *zone_i, src);
         else if (zone_f)
@@ -790,6 +852,91 @@ vb_result guarded_read(const char* name, uint64_t file_bytes, vb_volume** out, v
 
 /* ------------------------------------------------------------------ writing */
 
+/* The archive's bytes, grown in place (vb_realloc: glibc moves a large block with mremap,
+ * no copy), seekable for the grid offsets Archive::write patches in.  Issue 13, peak
+ * memory: an ostringstream held the bytes and str() copied them, twice the file at once. */
+class GrowBuf : public std::streambuf {
+public:
+    GrowBuf() = default;
+    GrowBuf(const GrowBuf&) = delete;
+    GrowBuf& operator=(const GrowBuf&) = delete;
+    ~GrowBuf() { vb_free(data_); }
+    char* data() { return data_; }
+    size_t size()
+    {
+        mark();
+        return size_;
+    }
+
+protected:
+    int_type overflow(int_type c) override
+    {
+        if (traits_type::eq_int_type(c, traits_type::eof()))
+            return traits_type::not_eof(c);
+        if (!grow(1))
+            return traits_type::eof();
+        *pptr() = traits_type::to_char_type(c);
+        pbump(1);
+        return c;
+    }
+    std::streamsize xsputn(const char* s, std::streamsize n) override
+    {
+        if (n <= 0)
+            return 0;
+        if (epptr() - pptr() < n && !grow(size_t(n)))
+            return 0;
+        std::memcpy(pptr(), s, size_t(n));
+        pbump(int(n)); /* n is one write of Archive's: far under 2 GB */
+        return n;
+    }
+    pos_type seekoff(off_type off, std::ios_base::seekdir dir, std::ios_base::openmode which) override
+    {
+        if (!(which & std::ios_base::out))
+            return pos_type(off_type(-1));
+        mark();
+        const off_type base = dir == std::ios_base::beg   ? 0
+                              : dir == std::ios_base::cur ? pptr() - pbase()
+                                                          : off_type(size_);
+        const off_type pos = base + off;
+        if (pos < 0 || pos > off_type(size_))
+            return pos_type(off_type(-1));
+        setp(data_, data_ + cap_);
+        advance(size_t(pos));
+        return pos_type(pos);
+    }
+    pos_type seekpos(pos_type pos, std::ios_base::openmode which) override
+    {
+        return seekoff(off_type(pos), std::ios_base::beg, which);
+    }
+
+private:
+    void mark() { size_ = std::max(size_, size_t(pptr() - pbase())); } /* the bytes written so far */
+    void advance(size_t n)
+    {
+        for (; n > size_t(INT_MAX); n -= size_t(INT_MAX)) /* pbump takes an int */
+            pbump(INT_MAX);
+        pbump(int(n));
+    }
+    bool grow(size_t more)
+    {
+        mark();
+        const size_t pos = size_t(pptr() - pbase());
+        size_t cap = cap_ ? cap_ : size_t(1) << 20;
+        while (cap - pos < more)
+            cap *= 2;
+        char* p = static_cast<char*>(vb_realloc(data_, cap_, cap));
+        if (!p)
+            return false;
+        data_ = p;
+        cap_ = cap;
+        setp(data_, data_ + cap_);
+        advance(pos);
+        return true;
+    }
+    char* data_ = nullptr;
+    size_t cap_ = 0, size_ = 0;
+};
+
 /* io::Archive::write with seekable = true, into memory: the file keeps its grid offsets
  * (io::Stream would write none) and nothing touches the disk until the atomic write. */
 class MemoryArchive : public openvdb::io::Archive {
@@ -800,13 +947,12 @@ public:
         setGridStatsMetadataEnabled(false); /* file_mem_bytes is an in-memory size */
         setInstancingEnabled(false);
     }
-    std::string encode(const openvdb::GridCPtrVec& grids, const openvdb::MetaMap& meta) const
+    void encode(const openvdb::GridCPtrVec& grids, const openvdb::MetaMap& meta, GrowBuf& buf) const
     {
-        std::ostringstream os(std::ios_base::out | std::ios_base::binary);
+        std::ostream os(&buf);
         openvdb::io::Archive::write(os, grids, /*seekable=*/true, meta);
         if (!os)
-            throw std::runtime_error("writing to memory failed");
-        return os.str();
+            throw std::bad_alloc(); /* GrowBuf fails only to grow */
     }
 };
 
@@ -817,19 +963,18 @@ const size_t kUuidSize = 36;
 
 /* SPEC §4: the random UUID becomes one derived from the other bytes, formatted
  * 8-4-4-4-12 lowercase hex with the RFC 9562 version 8 (custom) and variant bits. */
-bool stamp_uuid(std::string& bytes)
+bool stamp_uuid(char* bytes, size_t size)
 {
-    if (bytes.size() < kUuidOffset + kUuidSize)
+    if (size < kUuidOffset + kUuidSize)
         return false;
-    char* u = &bytes[kUuidOffset];
+    char* u = bytes + kUuidOffset;
     for (size_t i = 0; i < kUuidSize; ++i) {
         const bool dash = i == 8 || i == 13 || i == 18 || i == 23;
         if (dash ? u[i] != '-' : !std::isxdigit((unsigned char)u[i]))
             return false; /* not the layout we know: refuse rather than corrupt */
     }
     std::memset(u, '0', kUuidSize);
-    const uint64_t h[2] = {vb_hash64(bytes.data(), bytes.size(), 0x76647575696431ull),
-                           vb_hash64(bytes.data(), bytes.size(), 0x76647575696432ull)};
+    const uint64_t h[2] = {vb_hash64(bytes, size, 0x76647575696431ull), vb_hash64(bytes, size, 0x76647575696432ull)};
     char hex[33], uuid[kUuidSize + 1];
     std::snprintf(hex, sizeof(hex), "%016llx%016llx", (unsigned long long)h[0], (unsigned long long)h[1]);
     hex[12] = '8';
@@ -869,8 +1014,9 @@ vb_result finish_write(const char* path, const openvdb::GridCPtrVec& grids, cons
 {
     openvdb::MetaMap file_meta;
     add_meta(file_meta, meta, meta_count);
-    std::string bytes = MemoryArchive().encode(grids, file_meta);
-    if (!stamp_uuid(bytes))
+    GrowBuf bytes;
+    MemoryArchive().encode(grids, file_meta, bytes);
+    if (!stamp_uuid(bytes.data(), bytes.size()))
         return vb_error_set(err, VB_E_INTERNAL, "%s: unexpected OpenVDB header layout (no UUID at byte %zu)", path,
                             kUuidOffset);
     return vb_file_write_atomic(path, bytes.data(), bytes.size(), err);
@@ -926,6 +1072,27 @@ template <class Fn> inline void for_each_offset(Fn&& fn)
             for (int z = 0; z < VB_BRICK_DIM; ++z)
                 fn(x + VB_BRICK_DIM * (y + VB_BRICK_DIM * z), openvdb::Index((x << 6) | (y << 3) | z));
 }
+
+/* vb_vdb_tangent_options.consume: the pages of [data, done) go back to the system, a few
+ * MB at a time, while the writer's leaves take their place (issue 13: the tangents and the
+ * trees built from them were both held whole) */
+class PageRelease {
+public:
+    PageRelease(const void* data, bool on) : next_(on ? page_up(uintptr_t(data)) : 0) {}
+    void upto(const void* done)
+    {
+        const uintptr_t hi = uintptr_t(done) & ~(page() - 1);
+        if (!next_ || hi < next_ + (uintptr_t(4) << 20))
+            return;
+        if (madvise(reinterpret_cast<void*>(next_), hi - next_, MADV_DONTNEED) == 0)
+            next_ = hi;
+    }
+
+private:
+    static uintptr_t page() { return uintptr_t(sysconf(_SC_PAGESIZE)); }
+    static uintptr_t page_up(uintptr_t p) { return (p + page() - 1) & ~(page() - 1); }
+    uintptr_t next_;
+};
 
 vb_result check_transform(const char* path, const vb_volume* vol, vb_error* err)
 {
@@ -1027,6 +1194,7 @@ vb_result vbm_vdb_write_tangents(const char* path, const vb_volume* vol, const f
             bitangent->setVectorType(openvdb::VEC_COVARIANT_NORMALIZE); /* a direction, like tangent */
             bitangent->setTransform(make_transform(xform));
         }
+        PageRelease release(tangents, opt && opt->consume);
         for (size_t i = 0, n = vb_volume_brick_count(vol); i < n; ++i) {
             const vb_brick* b = vb_volume_brick_const(vol, i);
             const Coord o(b->origin[0], b->origin[1], b->origin[2]);
@@ -1075,6 +1243,7 @@ vb_result vbm_vdb_write_tangents(const char* path, const vb_volume* vol, const f
             t_leaf.add();
             w_leaf.add();
             b_leaf.add();
+            release.upto(t4 + 4 * VB_BRICK_TEXELS);
         }
         openvdb::GridCPtrVec grids{tangent, handed};
         if (bitangent)

@@ -492,9 +492,27 @@ static void tangents_read_back_by_python(void** state)
     const char* vdb_path = tmp_path("tangents.vdb");
     const char* raw_path = tmp_path("tangents.raw");
     const vb_kv meta[] = {{"volbake.options", "--no-mesh --format rgba32f"}};
-    const vb_vdb_tangent_options opt = {1};
+    const vb_vdb_tangent_options opt = {1, 0};
     vb_error err = {0};
     assert_int_equal(vb_vdb_write_tangents(vdb_path, vol, t, &opt, meta, 1, &err), VB_OK);
+
+    /* consume (the tangents' pages handed back as the leaves are built) changes no byte */
+    {
+        const size_t bytes = vb_tangents_size(vol) * sizeof(float);
+        float* dead = (float*)vb_malloc(bytes);
+        assert_non_null(dead);
+        memcpy(dead, t, bytes);
+        const vb_vdb_tangent_options consume = {1, 1};
+        const char* consumed_path = tmp_path("tangents_consumed.vdb");
+        assert_int_equal(vb_vdb_write_tangents(consumed_path, vol, dead, &consume, meta, 1, &err), VB_OK);
+        vb_free(dead);
+        size_t n1 = 0, n2 = 0;
+        char* a = slurp(vdb_path, &n1);
+        char* b = slurp(consumed_path, &n2);
+        assert_true(n1 == n2 && memcmp(a, b, n1) == 0);
+        vb_free(a);
+        vb_free(b);
+    }
 
     vb_volume_stats st;
     vb_volume_compute_stats(vol, &st);

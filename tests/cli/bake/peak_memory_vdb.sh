@@ -1,0 +1,52 @@
+# Peak memory of the .vdb path over its 16^3 baseline (issue 13), where the .vdb read
+# helper and the .vdb writer are each the peak of their process:
+# - `volbake info` of a VEUV file: the read helper holds OpenVDB's trees (uv + zone, 16 B a
+#   voxel of each leaf) and the input's bytes, and frees each leaf once its brick is made;
+#   the parent holds the bricks.  Before, the helper held trees and bricks whole at once.
+#   Bound: trees + input + half the bricks (before, 66 MB against 57 MB on this 256^3
+#   torus; after, 42 MB).
+# - a --no-mesh bake to .vdb: the writer's trees (tangent + handedness, 16 B a voxel) take
+#   the pages of the tangents it has read (vb_vdb_tangent_options.consume), and the encoded
+#   file is held once.  Bound: bricks + tangents + 3/4 of the trees (before, 129 MB against
+#   93 MB; after, 78 MB).
+# Each peak is the smaller of two runs, each its own process tree (wait4: the helper
+# included).  RSS does not follow the machine's load; an ASan build keeps freed blocks in
+# its quarantine: skipped.
+set -e
+if ldd "$VOLBAKE" 2>/dev/null | grep -q libasan; then echo "ASan build: peak RSS not measured"; exit 0; fi
+$VB synth torus --resolution 256 -q -o t
+$VB synth torus --resolution 16 -q -o b
+$VB info t.vdb --json > info.json
+$PY - "$VB" <<'PY'
+import json, os, subprocess, sys
+vb = sys.argv[1].split()
+def peak(*args):
+    # a fresh process per run: ru_maxrss of the children is a running maximum
+    runs = []
+    for _ in range(2):
+        out = subprocess.run([sys.executable, "-c",
+            "import resource, subprocess, sys\n"
+            "subprocess.run(sys.argv[1:], check=True, stdout=subprocess.DEVNULL)\n"
+            "print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)\n"] + vb + list(args),
+            check=True, capture_output=True, text=True).stdout
+        runs.append(int(out.split()[-1]) / 1024.0)
+    return min(runs)
+grids = json.load(open("info.json"))["vdb"]["grids"]
+leaves = [g["leaf_count"] for g in grids if g["name"] == "uv"][0]
+MB = 1024.0 * 1024.0
+brick = 12 + 512 * (4 + 4 + 4) + 64 + 8  # vb_brick: origin, u, v, zone, active bits, normal pointer
+bricks = leaves * brick / MB
+trees = leaves * 512 * 16 / MB  # uv + zone read, or tangent + handedness written (--no-mesh: every texel)
+tangents = leaves * 512 * 16 / MB
+failed = []
+for what, full_args, base_args, bound in [
+        ("info (read helper)", ["info", "t.vdb"], ["info", "b.vdb"], trees + os.path.getsize("t.vdb") / MB + 0.5 * bricks),
+        ("--no-mesh bake to .vdb (writer)", ["bake", "--no-mesh", "t.vdb", "-o", "t.out.vdb", "-q", "-j", "2", "--force"],
+         ["bake", "--no-mesh", "b.vdb", "-o", "b.out.vdb", "-q", "-j", "2", "--force"], bricks + tangents + 0.75 * trees)]:
+    base = peak(*base_args)
+    full = peak(*full_args)
+    print("%s: peak %.1f MB, baseline %.1f MB: growth %.1f MB, bound %.1f MB" % (what, full, base, full - base, bound))
+    if full - base > bound:
+        failed.append(what)
+assert not failed, failed
+PY
