@@ -886,7 +886,7 @@ protected:
         if (epptr() - pptr() < n && !grow(size_t(n)))
             return 0;
         std::memcpy(pptr(), s, size_t(n));
-        pbump(int(n)); /* n is one write of Archive's: far under 2 GB */
+        advance(size_t(n));
         return n;
     }
     pos_type seekoff(off_type off, std::ios_base::seekdir dir, std::ios_base::openmode which) override
