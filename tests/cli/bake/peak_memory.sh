@@ -1,8 +1,9 @@
 # Peak memory of a bake over its own baseline (issue 13).  The baseline is the same bake
 # (same mesh, same output kind, so the same modules loaded and the same code touched) of a
 # 16^3 grid: what remains is what the grid costs.  A .vdb bake holds at its write the
-# bricks, the tangents (16 B a brick slot) and the output's trees (tangent + handedness,
-# 16 B a voxel of each leaf written), but no longer the texels' normals (12 B a brick slot,
+# bricks and the output's trees (tangent + handedness, 16 B a voxel of each leaf written;
+# the tangents' pages, 16 B a brick slot, go back as their leaves are built: this bound
+# predates that, bake/peak_memory_vdb.sh is the tighter one), but no longer the texels' normals (12 B a brick slot,
 # dead after the bake stage unless --bitangent) nor the mesh: the growth stays under those
 # bytes plus half the normals' (before, the normals were held through the write: 32.4 MB
 # against a bound of 28 MB on this 128^3 torus; after, 25.5 MB).  Each peak is the smaller
