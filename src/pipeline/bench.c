@@ -51,11 +51,18 @@ static double median(double* v, int n)
  * maximum (every scene showed the largest one's), so the high-water mark is reset before the
  * run (/proc/self/clear_refs "5", Linux >= 4.0: VmHWM becomes the current RSS) and read
  * after it (VmHWM).  -1 when /proc cannot do it. */
-static int rss_reset(void)
+/* Give the heap's freed pages back to the system (glibc keeps them), so that what an earlier
+ * step freed is not counted, or held while a child process runs */
+static void heap_release(void)
 {
 #ifdef __GLIBC__
-    malloc_trim(0); /* the pages an earlier scene freed: else the start counts them (sphere32 after torus512) */
+    malloc_trim(0);
 #endif
+}
+
+static int rss_reset(void)
+{
+    heap_release(); /* the pages an earlier scene freed: else the start counts them (sphere32 after torus512) */
     FILE* f = fopen("/proc/self/clear_refs", "w");
     if (!f)
         return 0;
@@ -1133,11 +1140,27 @@ static double json_number(const char* text, const char* section, const char* key
     return p ? strtod(p + strlen(pat), NULL) : -1.0;
 }
 
+/* the grid's "dims":[x,y,z] in a --json=mini report, the box a dense output holds (0 if absent) */
+static double json_box_texels(const char* text)
+{
+    const char* p = strstr(text, "\"dims\":[");
+    if (!p)
+        return 0;
+    p += strlen("\"dims\":[");
+    double box = 1;
+    for (int a = 0; a < 3; ++a) {
+        char* end;
+        box *= strtod(p, &end);
+        p = end + (*end == ',');
+    }
+    return box;
+}
+
 enum { ST_START, ST_READ, ST_ACTIVE, ST_KERNEL, ST_BORDER, ST_WRITE, ST_TOTAL, ST_COUNT };
 
 typedef struct stage_run {
     double t[ST_COUNT];
-    double rss_mb, present, out_bytes;
+    double rss_mb, present, out_bytes, box_texels; /* box_texels: the grid's dims, x*y*z */
 } stage_run;
 
 /* The command line of one measured bake: `volbake bake MESH GRID -o OUT --force --json=mini
@@ -1196,6 +1219,7 @@ static vb_result stage_bake(bench* b, const char* mesh, const char* grid, const 
         t[ST_TOTAL][r] = wall;
         res->present = json_number(s, "\"texels\"", "present");
         res->out_bytes = json_number(s, "\"output\"", "bytes");
+        res->box_texels = json_box_texels(s);
         vb_free(s);
     }
     /* the peak RSS from one more run of its own (run_peak_rss), apart from the timed ones */
@@ -1398,6 +1422,11 @@ static vb_result table_stages(bench* b, int big, vb_error* err)
                 return vb_error_set(err, VB_E_INTERNAL, "bench: the OpenVDB read floor process failed on %s",
                                     scenes[i].grid);
         const double f_read_process = median(fp, repeats);
+        double box_texels = 0; /* the grid's box, from the .vdb bake's report: table 9's .ktx2 row */
+        /* table 9: the synth and the in-process floor leave freed heap that glibc keeps (0.75
+         * GB at 1024^3): it would sit beside the bake and its helper, which need the memory */
+        if (big)
+            heap_release();
         for (int k = big ? 1 : 0; k < 2; ++k) {
             progress(b, "stages", (2.0 * i + k) / (2.0 * count));
             const char* ext = k ? "vdb" : "ktx2";
@@ -1407,10 +1436,30 @@ static vb_result table_stages(bench* b, int big, vb_error* err)
             if (rr != VB_OK)
                 return rr;
             const size_t present = sr.present > 0 ? (size_t)sr.present : 0;
+            box_texels = sr.box_texels;
             const size_t out_bytes = sr.out_bytes > 0 ? (size_t)sr.out_bytes : 0;
             const double f_active = memcpy_seconds(present * 4, repeats);
             const double f_kernel = memcpy_seconds(present * (12 + 16), repeats);
-            const double f_write = k ? f_write_vdb : write_seconds(dense, out_bytes, repeats, err);
+            /* table 9's write floor is OpenVDB's write of the grids the bake wrote (its output,
+             * read back): the input's grids are 16 B an active voxel (uv, zone) against the
+             * output's 4 (rgba8), so their write (f_write_vdb) was ~5x the bake's own at 1024^3 */
+            double f_write_out = -1.0;
+            if (big && k) {
+                char rewrite[2500];
+                join3(rewrite, sizeof(rewrite), out, ".rewrite.vdb", "");
+                double ignored_read, w[32];
+                for (int r = 0; r < repeats; ++r)
+                    if ((rr = vb_vdb_bench_read_write(out, rewrite, &ignored_read, &w[r], err)) != VB_OK)
+                        return rr;
+                f_write_out = median(w, repeats);
+                remove(rewrite);
+            }
+            const double f_write = f_write_out >= 0 ? f_write_out
+                                   : k              ? f_write_vdb
+                                                    : write_seconds(dense, out_bytes, repeats, err);
+            const char* write_floor_is = f_write_out >= 0 ? "OpenVDB write of the output's grids"
+                                         : k              ? "OpenVDB write"
+                                                          : "write of the bytes";
             if (f_write < 0)
                 return err->code != VB_OK ? err->code : vb_error_set(err, VB_E_NOMEM, "bench: out of memory");
             const char* nm = scenes[i].name;
@@ -1425,8 +1474,7 @@ static vb_result table_stages(bench* b, int big, vb_error* err)
             stage_row(b, nm, ext, "kernel", sr.t[ST_KERNEL], f_kernel, "memcpy 28 B/texel", 0);
             /* the seam sides of a .ktx2 (src/core/border.c; a .vdb has none): apart from the kernel */
             stage_row(b, nm, ext, "border sides", sr.t[ST_BORDER], f_active, "memcpy 4 B/texel", 0);
-            stage_row(b, nm, ext, "pack + write", sr.t[ST_WRITE], f_write, k ? "OpenVDB write" : "write of the bytes",
-                      1.25);
+            stage_row(b, nm, ext, "pack + write", sr.t[ST_WRITE], f_write, write_floor_is, 1.25);
             stage_row(b, nm, ext, "whole bake", sr.t[ST_TOTAL], t_true + f_read + f_write,
                       k ? "start + OpenVDB read + write" : "start + read floor + write", 1.25);
             /* grid bytes in memory: u, v, zone of each present texel (what the .vdb's trees hold) */
@@ -1467,6 +1515,14 @@ static vb_result table_stages(bench* b, int big, vb_error* err)
             csv_row(b, "stages", name, "rss_baseline_mb", base_mb);
             csv_row(b, "stages", name, "rss_growth_mb", growth_mb);
         }
+        /* table 9 bakes no .ktx2: it is dense (SPEC: every texel of the box), 4 B a texel at
+         * rgba8, ~10 GiB for this torus at 2048 (32 GiB for a full 2048^3 box), more than the
+         * narrow band's bound and than the memory of the machines it runs on */
+        if (big)
+            vb_sb_printf(&b->md,
+                         "| %s | ktx2 | not baked | | %.3g GiB | dense box of %.4g texels x 4 B (rgba8) | | "
+                         "skipped: a dense container of the box, not a narrow band |\n",
+                         scenes[i].name, box_texels * 4.0 / (1024.0 * 1024.0 * 1024.0), box_texels);
     }
     vb_sb_printf(&b->md,
                  "\nPeak RSS: the bake's whole process tree (wait4: the bake and its .vdb read helper, the "

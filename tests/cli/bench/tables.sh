@@ -25,4 +25,5 @@ grep -q "^## 9. Narrow band in a 2048^3 box" out9.md
 ! grep -q "^## 8\." out9.md
 grep -q "^| torus64 | vdb | read | " out9.md
 grep -q "^| torus64 | vdb | peak RSS | " out9.md
-! grep -q "| ktx2 |" out9.md
+grep -q "^| torus64 | ktx2 | not baked | " out9.md
+! grep -q "^| torus64 | ktx2 | read | " out9.md
