@@ -1407,7 +1407,7 @@ static vb_result table_stages(bench* b, int big, vb_error* err)
             if (rr != VB_OK)
                 return rr;
         }
-        const double f_read = median(fr, repeats), f_write_vdb = median(fw, repeats);
+        const double f_read = median(fr, repeats); /* fw, the input grids' write: not a floor (below) */
         /* the second read floor: a process of its own that loads OpenVDB and reads the file
          * (the helper's "floor" kind, io_vdb_isolate.c), what the isolated read must pay at
          * least (process start, dynamic loading, openvdb::initialize, the read) */
@@ -1440,11 +1440,11 @@ static vb_result table_stages(bench* b, int big, vb_error* err)
             const size_t out_bytes = sr.out_bytes > 0 ? (size_t)sr.out_bytes : 0;
             const double f_active = memcpy_seconds(present * 4, repeats);
             const double f_kernel = memcpy_seconds(present * (12 + 16), repeats);
-            /* table 9's write floor is OpenVDB's write of the grids the bake wrote (its output,
+            /* a .vdb's write floor is OpenVDB's write of the grids the bake wrote (its output,
              * read back): the input's grids are 16 B an active voxel (uv, zone) against the
-             * output's 4 (rgba8), so their write (f_write_vdb) was ~5x the bake's own at 1024^3 */
+             * output's 4 (rgba8), so their write was ~5x the bake's own at 1024^3 */
             double f_write_out = -1.0;
-            if (big && k) {
+            if (k) {
                 char rewrite[2500];
                 join3(rewrite, sizeof(rewrite), out, ".rewrite.vdb", "");
                 double ignored_read, w[32];
@@ -1454,12 +1454,8 @@ static vb_result table_stages(bench* b, int big, vb_error* err)
                 f_write_out = median(w, repeats);
                 remove(rewrite);
             }
-            const double f_write = f_write_out >= 0 ? f_write_out
-                                   : k              ? f_write_vdb
-                                                    : write_seconds(dense, out_bytes, repeats, err);
-            const char* write_floor_is = f_write_out >= 0 ? "OpenVDB write of the output's grids"
-                                         : k              ? "OpenVDB write"
-                                                          : "write of the bytes";
+            const double f_write = k ? f_write_out : write_seconds(dense, out_bytes, repeats, err);
+            const char* write_floor_is = k ? "OpenVDB write of the output's grids" : "write of the bytes";
             if (f_write < 0)
                 return err->code != VB_OK ? err->code : vb_error_set(err, VB_E_NOMEM, "bench: out of memory");
             const char* nm = scenes[i].name;
@@ -1477,6 +1473,10 @@ static vb_result table_stages(bench* b, int big, vb_error* err)
             stage_row(b, nm, ext, "pack + write", sr.t[ST_WRITE], f_write, write_floor_is, 1.25);
             stage_row(b, nm, ext, "whole bake", sr.t[ST_TOTAL], t_true + f_read + f_write,
                       k ? "start + OpenVDB read + write" : "start + read floor + write", 1.25);
+            /* issue 13's floor as it words it: a process that loads OpenVDB and reads, then the
+             * write (the row above uses the in-process read, which no command line can reach) */
+            stage_row(b, nm, ext, "whole bake (process floor)", sr.t[ST_TOTAL], f_read_process + f_write,
+                      "process: load OpenVDB + read, + write", 0);
             /* grid bytes in memory: u, v, zone of each present texel (what the .vdb's trees hold) */
             const double bound_mb = ((double)present * 12.0 + (double)out_bytes) / (1024.0 * 1024.0);
             const double rss_ratio = bound_mb > 0 ? sr.rss_mb / bound_mb : 0;
