@@ -62,28 +62,31 @@ void cli_error(const char* fmt, ...)
     fputc('\n', stderr);
 }
 
-void cli_warn(const char* fmt, ...)
+/* a warning or a note: one line on stderr, silenced by -q */
+__attribute__((format(printf, 3, 0))) static void vmessage(const char* kind, const char* colour, const char* fmt,
+                                                           va_list ap)
 {
     if (g_display_level < 2)
         return;
-    prefix("warning", "1;33");
+    prefix(kind, colour);
+    vfprintf(stderr, fmt, ap);
+    fputc('\n', stderr);
+}
+
+void cli_warn(const char* fmt, ...)
+{
     va_list ap;
     va_start(ap, fmt);
-    vfprintf(stderr, fmt, ap);
+    vmessage("warning", "1;33", fmt, ap);
     va_end(ap);
-    fputc('\n', stderr);
 }
 
 void cli_note(const char* fmt, ...)
 {
-    if (g_display_level < 2)
-        return;
-    prefix("note", "1;36");
     va_list ap;
     va_start(ap, fmt);
-    vfprintf(stderr, fmt, ap);
+    vmessage("note", "1;36", fmt, ap);
     va_end(ap);
-    fputc('\n', stderr);
 }
 
 void cli_warn_hook(void* user, const char* msg)

@@ -17,24 +17,15 @@ if ldd "$VOLBAKE" 2>/dev/null | grep -q libasan; then echo "ASan build: peak RSS
 $VB synth torus --resolution 256 -q -o t
 $VB synth torus --resolution 16 -q -o b
 $VB info t.vdb --json > info.json
-$PY - "$VB" <<'PY'
-import json, os, subprocess, sys
+$PY - "$VB" "$TOOLS" <<'PY'
+import os, sys
+sys.path.insert(0, sys.argv[2])
+from peak_rss import MB, BRICK_BYTES as brick, uv_leaves
+from peak_rss import peak as peak_of
 vb = sys.argv[1].split()
 def peak(*args):
-    # a fresh process per run: ru_maxrss of the children is a running maximum
-    runs = []
-    for _ in range(2):
-        out = subprocess.run([sys.executable, "-c",
-            "import resource, subprocess, sys\n"
-            "subprocess.run(sys.argv[1:], check=True, stdout=subprocess.DEVNULL)\n"
-            "print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)\n"] + vb + list(args),
-            check=True, capture_output=True, text=True).stdout
-        runs.append(int(out.split()[-1]) / 1024.0)
-    return min(runs)
-grids = json.load(open("info.json"))["vdb"]["grids"]
-leaves = [g["leaf_count"] for g in grids if g["name"] == "uv"][0]
-MB = 1024.0 * 1024.0
-brick = 12 + 512 * (4 + 4 + 4) + 64 + 8  # vb_brick: origin, u, v, zone, active bits, normal pointer
+    return peak_of(vb, *args)
+leaves = uv_leaves("info.json")
 bricks = leaves * brick / MB
 trees = leaves * 512 * 16 / MB  # uv + zone read, or tangent + handedness written (--no-mesh: every texel)
 tangents = leaves * 512 * 16 / MB
