@@ -53,7 +53,7 @@ const float VOLBAKE_SIDE_MAX = 2.0;           // texels: |w| = 0.5 + 0.5 * s / V
 const float VOLBAKE_HEIGHT_MAX = 2.0;                        // texels: h in [-2, 2]
 const float VOLBAKE_HEIGHT_STEP = 2.0 * VOLBAKE_HEIGHT_MAX / 31.0; // 5 bits
 const float VOLBAKE_SHEET_TOL = 0.5 * VOLBAKE_HEIGHT_STEP + 0.01;  // texels
-const float VOLBAKE_SHEET_CURV_MAX = 0.25; // kappa's cap: 1 / (2 R), R = 2 texels
+const float VOLBAKE_SHEET_CURV_UNKNOWN = 0.25; // kappa without derivatives: 1 / (2 R), R = 2 texels
 const float VOLBAKE_NO_HEIGHT = 1e30;
 
 // (s, h): the seam side and the height (VOLBAKE_NO_HEIGHT: none) |w| carries
@@ -90,7 +90,8 @@ vec4 volbake_decode(vec4 s) {
 
 // kappa: the Frobenius norm of the unit normal's derivative along the surface, radians a
 // texel (volbake_tangent.glsl: volbake_curvature), from two directions dpx, dpy (world
-// units) and n's change along them, capped at VOLBAKE_SHEET_CURV_MAX (also when undefined).
+// units) and n's change along them, not capped (a strip narrower than a texel keeps
+// the faces it joins), VOLBAKE_SHEET_CURV_UNKNOWN when undefined.
 float volbake_curvature(vec3 n, vec3 dpx, vec3 dpy, vec3 dnx, vec3 dny) {
 	vec3 dims = vec3(textureSize(volbake_tangents, 0));
 	mat3 a = mat3(volbake_world_to_texture[0].xyz * dims, volbake_world_to_texture[1].xyz * dims,
@@ -104,7 +105,7 @@ float volbake_curvature(vec3 n, vec3 dpx, vec3 dpy, vec3 dnx, vec3 dny) {
 	float g22 = dot(py, py);
 	float det = g11 * g22 - g12 * g12;
 	float k2 = (g22 * dot(gx, gx) - 2.0 * g12 * dot(gx, gy) + g11 * dot(gy, gy)) / det;
-	return det > 0.0 && k2 >= 0.0 ? min(sqrt(k2), VOLBAKE_SHEET_CURV_MAX) : VOLBAKE_SHEET_CURV_MAX;
+	return det > 0.0 && k2 >= 0.0 ? sqrt(k2) : VOLBAKE_SHEET_CURV_UNKNOWN;
 }
 
 // Returns (t, w): t unit and orthogonal to n; w = 0 when no corner has a tangent.
@@ -191,7 +192,7 @@ vec4 volbake_tangent_ngk(vec3 world_pos, vec3 n, vec3 ng, float kappa) {
 
 // ng from the caller, kappa at its cap.
 vec4 volbake_tangent_ng(vec3 world_pos, vec3 n, vec3 ng) {
-	return volbake_tangent_ngk(world_pos, n, ng, VOLBAKE_SHEET_CURV_MAX);
+	return volbake_tangent_ngk(world_pos, n, ng, VOLBAKE_SHEET_CURV_UNKNOWN);
 }
 
 // The geometric normal and kappa from the screen-space derivatives of the world position

@@ -50,7 +50,7 @@ const float VOLBAKE_SIDE_MAX = 2.0;           // texels: |w| = 0.5 + 0.5 * s / V
 const float VOLBAKE_HEIGHT_MAX = 2.0;                        // texels: h in [-2, 2]
 const float VOLBAKE_HEIGHT_STEP = 2.0 * VOLBAKE_HEIGHT_MAX / 31.0; // 5 bits
 const float VOLBAKE_SHEET_TOL = 0.5 * VOLBAKE_HEIGHT_STEP + 0.01;  // texels
-const float VOLBAKE_SHEET_CURV_MAX = 0.25; // kappa's cap: 1 / (2 R), R = 2 texels
+const float VOLBAKE_SHEET_CURV_UNKNOWN = 0.25; // kappa without derivatives: 1 / (2 R), R = 2 texels
 const float VOLBAKE_NO_HEIGHT = 1e30;
 
 // (s, h): the seam side and the height (VOLBAKE_NO_HEIGHT: none) |w| carries
@@ -85,7 +85,8 @@ vec4 volbake_decode(vec4 s)
 
 // kappa: the Frobenius norm of the unit normal's derivative along the surface, radians a
 // texel, from two independent directions dpx, dpy (world units) and n's change along them
-// (dnx, dny: dFdx(n), dFdy(n)), capped at VOLBAKE_SHEET_CURV_MAX (also when undefined):
+// (dnx, dny: dFdx(n), dFdy(n)), not capped (a strip narrower than a texel keeps
+// the faces it joins), VOLBAKE_SHEET_CURV_UNKNOWN when undefined:
 // kappa^2 = tr(Jn G^-1 Jn^T), Jn = the changes made orthogonal to n, G the Gram matrix of
 // the directions in texel units (src/pipeline/eval_fetch.c: coherent_curvature).
 float volbake_curvature(mat4 worldToTexture, ivec3 dims, vec3 n, vec3 dpx, vec3 dpy, vec3 dnx, vec3 dny)
@@ -96,7 +97,7 @@ float volbake_curvature(mat4 worldToTexture, ivec3 dims, vec3 n, vec3 dpx, vec3 
     vec3 gx = dnx - n * dot(n, dnx), gy = dny - n * dot(n, dny);
     float g11 = dot(px, px), g12 = dot(px, py), g22 = dot(py, py), det = g11 * g22 - g12 * g12;
     float k2 = (g22 * dot(gx, gx) - 2.0 * g12 * dot(gx, gy) + g11 * dot(gy, gy)) / det;
-    return det > 0.0 && k2 >= 0.0 ? min(sqrt(k2), VOLBAKE_SHEET_CURV_MAX) : VOLBAKE_SHEET_CURV_MAX;
+    return det > 0.0 && k2 >= 0.0 ? sqrt(k2) : VOLBAKE_SHEET_CURV_UNKNOWN;
 }
 
 // Returns (t, w): t unit and orthogonal to n; w = 0 when no corner has a tangent.
@@ -179,7 +180,7 @@ vec4 volbake_tangent_ngk(sampler3D tangents, mat4 worldToTexture, vec3 worldPos,
 // ng from the caller, kappa at its cap.
 vec4 volbake_tangent_ng(sampler3D tangents, mat4 worldToTexture, vec3 worldPos, vec3 n, vec3 ng)
 {
-    return volbake_tangent_ngk(tangents, worldToTexture, worldPos, n, ng, VOLBAKE_SHEET_CURV_MAX);
+    return volbake_tangent_ngk(tangents, worldToTexture, worldPos, n, ng, VOLBAKE_SHEET_CURV_UNKNOWN);
 }
 
 // The geometric normal and kappa from the screen-space derivatives of the world position

@@ -47,7 +47,7 @@ static const float VOLBAKE_SIDE_MAX = 2.0;           // texels: |w| = 0.5 + 0.5 
 static const float VOLBAKE_HEIGHT_MAX = 2.0;                        // texels: h in [-2, 2]
 static const float VOLBAKE_HEIGHT_STEP = 2.0 * VOLBAKE_HEIGHT_MAX / 31.0; // 5 bits
 static const float VOLBAKE_SHEET_TOL = 0.5 * VOLBAKE_HEIGHT_STEP + 0.01;  // texels
-static const float VOLBAKE_SHEET_CURV_MAX = 0.25; // kappa's cap: 1 / (2 R), R = 2 texels
+static const float VOLBAKE_SHEET_CURV_UNKNOWN = 0.25; // kappa without derivatives: 1 / (2 R), R = 2 texels
 static const float VOLBAKE_NO_HEIGHT = 1e30;
 
 // (s, h): the seam side and the height (VOLBAKE_NO_HEIGHT: none) |w| carries
@@ -82,7 +82,8 @@ float4 volbake_decode(float4 s)
 
 // kappa: the Frobenius norm of the unit normal's derivative along the surface, radians a
 // texel (volbake_tangent.glsl: volbake_curvature), from two directions dpx, dpy (world
-// units) and n's change along them, capped at VOLBAKE_SHEET_CURV_MAX (also when undefined).
+// units) and n's change along them, not capped (a strip narrower than a texel keeps
+// the faces it joins), VOLBAKE_SHEET_CURV_UNKNOWN when undefined.
 float volbake_curvature(float4x4 worldToTexture, int3 dims, float3 n, float3 dpx, float3 dpy, float3 dnx, float3 dny)
 {
     float3 a0 = float3(worldToTexture[0][0], worldToTexture[1][0], worldToTexture[2][0]) * float3(dims);
@@ -92,7 +93,7 @@ float volbake_curvature(float4x4 worldToTexture, int3 dims, float3 n, float3 dpx
     float3 gx = dnx - n * dot(n, dnx), gy = dny - n * dot(n, dny);
     float g11 = dot(px, px), g12 = dot(px, py), g22 = dot(py, py), det = g11 * g22 - g12 * g12;
     float k2 = (g22 * dot(gx, gx) - 2.0 * g12 * dot(gx, gy) + g11 * dot(gy, gy)) / det;
-    return det > 0.0 && k2 >= 0.0 ? min(sqrt(k2), VOLBAKE_SHEET_CURV_MAX) : VOLBAKE_SHEET_CURV_MAX;
+    return det > 0.0 && k2 >= 0.0 ? sqrt(k2) : VOLBAKE_SHEET_CURV_UNKNOWN;
 }
 
 // Returns (t, w): t unit and orthogonal to n; w = 0 when no corner has a tangent.
@@ -180,7 +181,7 @@ float4 volbake_tangent_ngk(Texture3D<float4> tangents, float4x4 worldToTexture, 
 // ng from the caller, kappa at its cap.
 float4 volbake_tangent_ng(Texture3D<float4> tangents, float4x4 worldToTexture, float3 worldPos, float3 n, float3 ng)
 {
-    return volbake_tangent_ngk(tangents, worldToTexture, worldPos, n, ng, VOLBAKE_SHEET_CURV_MAX);
+    return volbake_tangent_ngk(tangents, worldToTexture, worldPos, n, ng, VOLBAKE_SHEET_CURV_UNKNOWN);
 }
 
 // The geometric normal and kappa from the screen-space derivatives of the world position

@@ -29,13 +29,17 @@
  * texel lies about kappa rho^2 / 2 below its tangent plane; curv = kappa (twice that: the
  * turn varies over the footprint, and a corner's height is over its own triangle, not the
  * fragment's tangent plane), kappa from the shading normal's derivative along the surface
- * (coherent_curvature), at most SHEET_CURV_MAX = 1 / (2 R), R = 2 texels, the tightest
- * curvature a grid resolves (the synth torus at 32 keeps its corners).  Before, every
+ * (coherent_curvature), not capped: a fold narrower than a texel (a bevel strip between
+ * hard edges) has no texels of its own, its corners lie on the faces it joins, kappa rho^2
+ * off its plane; the old cap 1 / (2 R), R = 2 texels, dropped them all and the fragment
+ * took another chart (issue 14: button.glb at 256, near-seam 6.25 -> 5.61 deg without the
+ * cap; tests/cli/eval/hard_edge_strip.sh).  SHEET_CURV_UNKNOWN: the allowance without
+ * derivatives (a face normal; volbake_tangent_ng), the old cap.  Before, every
  * surface had the maximum: on a flat one it kept corners of another chart or sheet 0.5
  * texel off the plane at rho = 1.4 (issue 14: DamagedHelmet at 256, near-seam mean 2.16 ->
  * 1.78 deg with kappa, interior 0.43 unchanged). */
 #define COHERENT_SHEET_TOL (0.5 * COHERENT_HEIGHT_STEP + 0.01)
-#define COHERENT_SHEET_CURV_MAX 0.25
+#define COHERENT_SHEET_CURV_UNKNOWN 0.25 /* 1 / (2 R), R = 2 texels */
 
 /* t made orthogonal to the unit normal n and normalized; 0 when undefined (zero, NaN,
  * or along n), as the bake's degenerate test (SPEC §4). */
@@ -250,14 +254,14 @@ static int coherent_fetch(const float corner[8][4], const double wt[8], const do
     return 1;
 }
 
-/* The coherent fetch's curvature allowance (COHERENT_SHEET_CURV_MAX): the Frobenius norm of
+/* The coherent fetch's curvature allowance (COHERENT_SHEET_TOL's comment): the Frobenius norm of
  * the derivative of the unit shading normal along the surface, in radians a texel, as a
  * shader takes it from dFdx / dFdy of n and of the texel-space position (any two
  * independent directions in the plane give the same norm: kappa^2 = tr(Jn G^-1 Jn^T), Jn
  * the normal's derivatives along them, G the Gram matrix of the directions).  Here the
  * directions are the triangle's edges px, py (texel units) and the normal's derivatives
  * along them (I - n n^T) dN / |N|, dN the edges' change of the interpolated vertex normal
- * N.  Capped at the maximum; the maximum when undefined (degenerate edges). */
+ * N.  Not capped; COHERENT_SHEET_CURV_UNKNOWN when undefined (degenerate edges). */
 static double coherent_curvature(const double px[3], const double py[3], const double dnx[3], const double dny[3],
                                  const double n[3], double len_n)
 {
@@ -270,8 +274,8 @@ static double coherent_curvature(const double px[3], const double py[3], const d
     double g11 = dot3(px, px), g12 = dot3(px, py), g22 = dot3(py, py), det = g11 * g22 - g12 * g12;
     double k2 = (g22 * dot3(gx, gx) - 2.0 * g12 * dot3(gx, gy) + g11 * dot3(gy, gy)) / det;
     if (!(det > 0.0) || !(k2 >= 0.0) || !isfinite(k2))
-        return COHERENT_SHEET_CURV_MAX;
-    return fmin(sqrt(k2), COHERENT_SHEET_CURV_MAX);
+        return COHERENT_SHEET_CURV_UNKNOWN;
+    return sqrt(k2);
 }
 
 void vb__eval_point(const eval_ctx* c, uint32_t tri, const double b[3], int vertex, sample_out* o)
@@ -439,7 +443,7 @@ void vb__eval_point(const eval_ctx* c, uint32_t tri, const double b[3], int vert
         dnx[a] = (double)m->normals[3 * (size_t)idx[1] + a] - (double)m->normals[3 * (size_t)idx[0] + a];
         dny[a] = (double)m->normals[3 * (size_t)idx[2] + a] - (double)m->normals[3 * (size_t)idx[0] + a];
     }
-    double curv = face_normal ? COHERENT_SHEET_CURV_MAX : coherent_curvature(px, py, dnx, dny, n, len_n);
+    double curv = face_normal ? COHERENT_SHEET_CURV_UNKNOWN : coherent_curvature(px, py, dnx, dny, n, len_n);
     double ct[4];
     if (coherent_fetch(corner_t, corner_w, n, heights, corner_d, nu, curv, ct) && orthonormalize(ct, n, t)) {
         if (!(o->flags & S_REF_UNDEF))
