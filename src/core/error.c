@@ -121,3 +121,17 @@ uint64_t vb_hash64(const void* data, size_t size, uint64_t seed)
     /* FNV-1a 64 with a final avalanche (splitmix64) so that short inputs spread. */
     return vb__hash64_finish(vb__hash64_update(vb__hash64_start(seed), data, size));
 }
+
+void vb__hash64_pair(const void* data, size_t size, uint64_t seed0, uint64_t seed1, uint64_t out[2])
+{
+    /* one FNV-1a step is a multiply that waits for the last: two independent chains in one
+     * loop run side by side, in about the time of one (the .vdb UUID, issue 13) */
+    const uint8_t* p = (const uint8_t*)data;
+    uint64_t h0 = vb__hash64_start(seed0), h1 = vb__hash64_start(seed1);
+    for (size_t i = 0; i < size; ++i) {
+        h0 = (h0 ^ p[i]) * 1099511628211ull;
+        h1 = (h1 ^ p[i]) * 1099511628211ull;
+    }
+    out[0] = vb__hash64_finish(h0);
+    out[1] = vb__hash64_finish(h1);
+}

@@ -16,6 +16,12 @@ static inline int32_t vb__brick_floor(int32_t i) { return (int32_t)((uint32_t)i 
 uint64_t vb__hash64_start(uint64_t seed);
 uint64_t vb__hash64_update(uint64_t h, const void* data, size_t size);
 uint64_t vb__hash64_finish(uint64_t h);
+/* out[i] = vb_hash64(data, size, seed_i), both in one pass over data */
+#ifdef __cplusplus
+extern "C" /* the .vdb writer's UUID (io_vdb.cpp) */
+#endif
+    void
+    vb__hash64_pair(const void* data, size_t size, uint64_t seed0, uint64_t seed1, uint64_t out[2]);
 
 /* Index of the brick containing (i,j,k), or SIZE_MAX when absent. */
 size_t vb__volume_find_index(const vb_volume* vol, int32_t i, int32_t j, int32_t k);

@@ -974,7 +974,8 @@ bool stamp_uuid(char* bytes, size_t size)
             return false; /* not the layout we know: refuse rather than corrupt */
     }
     std::memset(u, '0', kUuidSize);
-    const uint64_t h[2] = {vb_hash64(bytes, size, 0x76647575696431ull), vb_hash64(bytes, size, 0x76647575696432ull)};
+    uint64_t h[2];
+    vb__hash64_pair(bytes, size, 0x76647575696431ull, 0x76647575696432ull, h);
     char hex[33], uuid[kUuidSize + 1];
     std::snprintf(hex, sizeof(hex), "%016llx%016llx", (unsigned long long)h[0], (unsigned long long)h[1]);
     hex[12] = '8';
