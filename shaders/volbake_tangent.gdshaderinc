@@ -22,7 +22,7 @@
 // each texel's height over its own plane (the plane test of shaders/volbake_tangent.glsl).
 // volbake_tangent takes the geometric normal and the curvature kappa from dFdx/dFdy of
 // the world position and of n (fragment()); volbake_tangent_ngk takes both from its
-// caller; volbake_tangent_ng takes ng and assumes kappa's cap, 1/4.
+// caller; volbake_tangent_ng takes ng and assumes kappa = 1/4 (kappa unknown).
 //
 // Use (spatial shader; Godot's NORMAL/TANGENT/BINORMAL in fragment() are view space):
 //   shader_type spatial;
@@ -190,7 +190,7 @@ vec4 volbake_tangent_ngk(vec3 world_pos, vec3 n, vec3 ng, float kappa) {
 	return vec4(normalize(t), acc.w < 0.0 ? -1.0 : 1.0);
 }
 
-// ng from the caller, kappa at its cap.
+// ng from the caller, kappa unknown: 1/4.
 vec4 volbake_tangent_ng(vec3 world_pos, vec3 n, vec3 ng) {
 	return volbake_tangent_ngk(world_pos, n, ng, VOLBAKE_SHEET_CURV_UNKNOWN);
 }

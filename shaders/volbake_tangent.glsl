@@ -19,7 +19,7 @@
 //     the fragment, |dot(d, nu) - h| > half a height step + 0.01 + kappa * rho^2 texels
 //     (d = corner - fragment, nu: the fragment's geometric normal, in texel units; rho:
 //     d's part along the fragment's plane; kappa: how fast the shading normal turns, in
-//     radians a texel, at most 1/4, a sphere of radius 2 texels: a surface falls about
+//     radians a texel, not capped (1/4, a sphere of radius 2 texels, when unknown): a surface falls about
 //     kappa * rho^2 / 2 below its tangent plane), lies on another plane (another sheet,
 //     or across a crease) and is left out, unless every corner is: exact where the
 //     surfaces are flat, whatever the borders;
@@ -31,8 +31,8 @@
 // Cost: 8 texelFetch and 64 dot products a fragment.  volbake_tangent takes the geometric
 // normal and kappa from dFdx/dFdy of the world position and of n (fragment shaders only;
 // volbake_curvature); volbake_tangent_ngk takes both from the caller (any stage, ng of
-// any sign); volbake_tangent_ng takes ng and assumes the largest kappa, 1/4 (as this
-// fetch did before kappa: looser on flat surfaces).
+// any sign); volbake_tangent_ng takes ng and assumes kappa = 1/4 (as this fetch did
+// before kappa: looser on flat surfaces, tighter on a bevel narrower than a texel).
 //
 // uTangents: the texture (any filtering; texelFetch ignores it); uWorldToTexture: the
 // KTX2 key volbake.worldToTexture (column-major) or the .raw JSON's world_to_texture.
@@ -177,7 +177,7 @@ vec4 volbake_tangent_ngk(sampler3D tangents, mat4 worldToTexture, vec3 worldPos,
     return vec4(normalize(t), acc.w < 0.0 ? -1.0 : 1.0);
 }
 
-// ng from the caller, kappa at its cap.
+// ng from the caller, kappa unknown: 1/4.
 vec4 volbake_tangent_ng(sampler3D tangents, mat4 worldToTexture, vec3 worldPos, vec3 n, vec3 ng)
 {
     return volbake_tangent_ngk(tangents, worldToTexture, worldPos, n, ng, VOLBAKE_SHEET_CURV_UNKNOWN);

@@ -24,7 +24,7 @@
 // (the plane test of volbake_tangent.glsl).  volbake_tangent takes the geometric normal
 // and the curvature kappa from ddx/ddy of the world position and of n (pixel shaders;
 // volbake_curvature); volbake_tangent_ngk takes both from its caller; volbake_tangent_ng
-// takes ng and assumes kappa's cap, 1/4.
+// takes ng and assumes kappa = 1/4 (kappa unknown).
 //
 // Unity: #include "volbake_tangent.hlsl" in the shader's HLSLPROGRAM, then
 //   float3 n = normalize(i.worldNormal);
@@ -178,7 +178,7 @@ float4 volbake_tangent_ngk(Texture3D<float4> tangents, float4x4 worldToTexture, 
     return float4(normalize(tt), acc.w < 0.0 ? -1.0 : 1.0);
 }
 
-// ng from the caller, kappa at its cap.
+// ng from the caller, kappa unknown: 1/4.
 float4 volbake_tangent_ng(Texture3D<float4> tangents, float4x4 worldToTexture, float3 worldPos, float3 n, float3 ng)
 {
     return volbake_tangent_ngk(tangents, worldToTexture, worldPos, n, ng, VOLBAKE_SHEET_CURV_UNKNOWN);
