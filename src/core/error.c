@@ -94,6 +94,8 @@ void vb_free(void* ptr)
         free(ptr);
 }
 
+#define FNV64_PRIME 1099511628211ull
+
 uint64_t vb__hash64_start(uint64_t seed) { return 1469598103934665603ull ^ seed; }
 
 uint64_t vb__hash64_update(uint64_t h, const void* data, size_t size)
@@ -101,7 +103,7 @@ uint64_t vb__hash64_update(uint64_t h, const void* data, size_t size)
     const uint8_t* p = (const uint8_t*)data;
     for (size_t i = 0; i < size; ++i) {
         h ^= p[i];
-        h *= 1099511628211ull;
+        h *= FNV64_PRIME;
     }
     return h;
 }
@@ -129,8 +131,8 @@ void vb__hash64_pair(const void* data, size_t size, uint64_t seed0, uint64_t see
     const uint8_t* p = (const uint8_t*)data;
     uint64_t h0 = vb__hash64_start(seed0), h1 = vb__hash64_start(seed1);
     for (size_t i = 0; i < size; ++i) {
-        h0 = (h0 ^ p[i]) * 1099511628211ull;
-        h1 = (h1 ^ p[i]) * 1099511628211ull;
+        h0 = (h0 ^ p[i]) * FNV64_PRIME;
+        h1 = (h1 ^ p[i]) * FNV64_PRIME;
     }
     out[0] = vb__hash64_finish(h0);
     out[1] = vb__hash64_finish(h1);

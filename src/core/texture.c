@@ -14,7 +14,32 @@
 #include <string.h>
 #ifdef __linux__
 #include <sys/mman.h>
+#include <unistd.h>
 #endif
+#ifdef __GLIBC__
+#include <malloc.h> /* malloc_trim */
+#endif
+
+void vb__heap_give_back(void)
+{
+#ifdef __GLIBC__
+    malloc_trim(0);
+#endif
+}
+
+size_t vb__release_pages(void* p, size_t from, size_t to, size_t min_bytes)
+{
+#ifdef __linux__
+    const uintptr_t page = (uintptr_t)sysconf(_SC_PAGESIZE);
+    const uintptr_t lo = ((uintptr_t)p + from + page - 1) & ~(page - 1);
+    const uintptr_t hi = ((uintptr_t)p + to) & ~(page - 1);
+    if (p && hi > lo && hi - lo >= min_bytes && madvise((void*)lo, hi - lo, MADV_DONTNEED) == 0)
+        return (size_t)(hi - (uintptr_t)p);
+#else
+    (void)p, (void)to, (void)min_bytes;
+#endif
+    return from;
+}
 
 void vb__advise_huge(void* p, size_t bytes)
 {

@@ -42,6 +42,20 @@ void vb__volume_free_normals(vb_volume* vol);
  * else nothing): a big buffer written once is a page fault a 4 KB page otherwise (issue 13:
  * ~30-50 us each on this VM, 5.5 s for a fresh 562 MB box against 0.18 s in 2 MB pages). */
 void vb__advise_huge(void* p, size_t bytes);
+#ifdef __cplusplus
+extern "C" { /* the .vdb module's reader and writer (io_vdb.cpp) give memory back too */
+#endif
+/* Gives the heap's freed pages back to the system (glibc malloc_trim; else nothing): glibc
+ * keeps them resident, so a stage's freed blocks would sit beside the next stage's arrays
+ * (issue 13, peak memory). */
+void vb__heap_give_back(void);
+/* Gives back the whole pages of [p + from, p + to) (MADV_DONTNEED: a buffer whose bytes
+ * there are consumed) once they are at least min_bytes; returns the offset released up to
+ * (a page boundary, <= to), or from when nothing was. */
+size_t vb__release_pages(void* p, size_t from, size_t to, size_t min_bytes);
+#ifdef __cplusplus
+}
+#endif
 
 /* Triangles binned to bricks, each list in mesh order (src/core/tri_bins.c). init and add
  * return 0 on out of memory; free is safe after a failed init. */

@@ -121,6 +121,13 @@ const uint8_t* vb__slab_reader_next(vb_slab_reader* s, size_t* size);
  * returns 0 with err set to stop; the result is that error). */
 typedef int (*vb_slab_sink)(void* user, const uint8_t* p, size_t n, vb_error* err);
 vb_result vb__slab_reader_drain(vb_slab_reader* s, vb_slab_sink sink, void* user, vb_error* err);
+/* The sink into a file (user: a vb_file_sink; path names it in the error), counting bytes */
+typedef struct vb_file_sink {
+    FILE* f;
+    const char* path;
+    uint64_t written;
+} vb_file_sink;
+int vb__file_sink_write(void* user, const uint8_t* p, size_t n, vb_error* err);
 
 /* ---- start-up (src/io/io_terminate.cpp) */
 /* Makes an exception that escapes every adapter (e.g. bad_alloc on a library's thread)

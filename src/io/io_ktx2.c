@@ -398,15 +398,9 @@ vb_result vb__slab_reader_drain(vb_slab_reader* s, vb_slab_sink sink, void* user
     return err->code;
 }
 
-typedef struct file_sink {
-    FILE* f;
-    const char* path;
-    uint64_t written;
-} file_sink;
-
-static int write_to_file(void* user, const uint8_t* p, size_t n, vb_error* err)
+int vb__file_sink_write(void* user, const uint8_t* p, size_t n, vb_error* err)
 {
-    file_sink* fs = (file_sink*)user;
+    vb_file_sink* fs = (vb_file_sink*)user;
     if (fwrite(p, 1, n, fs->f) != n) {
         vb_error_set(err, VB_E_IO, "%s: cannot write: %s", fs->path, strerror(errno));
         return 0;
@@ -433,8 +427,8 @@ static vb_result write_level(FILE* f, vb_slab_reader* s, int zstd_level, uint64_
     const uint8_t* p;
     size_t n;
     if (!zstd_level) {
-        file_sink fs = {f, path, 0};
-        vb_result r = vb__slab_reader_drain(s, write_to_file, &fs, err);
+        vb_file_sink fs = {f, path, 0};
+        vb_result r = vb__slab_reader_drain(s, vb__file_sink_write, &fs, err);
         *level_size = fs.written;
         return r;
     }

@@ -121,8 +121,7 @@ static char* raw_json_text(const char* path, const vb_texture* tex, uint32_t crc
 
 /* the texels on their way out: through the CRC-32, into the .raw */
 typedef struct raw_sink {
-    FILE* f;
-    const char* path;
+    vb_file_sink file;
     uint32_t crc;
 } raw_sink;
 
@@ -130,11 +129,7 @@ static int write_raw_slab(void* user, const uint8_t* p, size_t n, vb_error* err)
 {
     raw_sink* rs = (raw_sink*)user;
     rs->crc = crc32_update(rs->crc, p, n);
-    if (fwrite(p, 1, n, rs->f) != n) {
-        vb_error_set(err, VB_E_IO, "%s: cannot write: %s", rs->path, strerror(errno));
-        return 0;
-    }
-    return 1;
+    return vb__file_sink_write(&rs->file, p, n, err);
 }
 
 static vb_result raw_write(const char* path, const vb_texture* tex, vb_texture_slabs* slabs, const char* report_json,
@@ -160,9 +155,9 @@ static vb_result raw_write(const char* path, const vb_texture* tex, vb_texture_s
     vb_result r = vb_output_open(path, &raw_out, err);
     if (r == VB_OK)
         r = vb_output_open(json_path, &json_out, err);
-    raw_sink rs = {NULL, path, 0};
+    raw_sink rs = {{NULL, path, 0}, 0};
     if (r == VB_OK) {
-        rs.f = vb_output_file(raw_out);
+        rs.file.f = vb_output_file(raw_out);
         r = vb__slab_reader_drain(&s, write_raw_slab, &rs, err);
     }
     const uint32_t crc = rs.crc;

@@ -29,12 +29,7 @@
 #include <openvdb/io/Stream.h>
 #include <openvdb/openvdb.h>
 
-#include <sys/mman.h>
 #include <sys/stat.h>
-#include <unistd.h>
-#ifdef __GLIBC__
-#include <malloc.h> /* malloc_trim */
-#endif
 
 #include <algorithm>
 #include <cctype>
@@ -214,9 +209,7 @@ public:
     }
     void trim()
     {
-#ifdef __GLIBC__
-        malloc_trim(0);
-#endif
+        vb__heap_give_back();
         freed_ = 0;
     }
 
@@ -1079,20 +1072,17 @@ template <class Fn> inline void for_each_offset(Fn&& fn)
  * trees built from them were both held whole) */
 class PageRelease {
 public:
-    PageRelease(const void* data, bool on) : next_(on ? page_up(uintptr_t(data)) : 0) {}
-    void upto(const void* done)
+    PageRelease(const float* data, bool on) : data_(on ? data : nullptr) {}
+    void upto(const float* done)
     {
-        const uintptr_t hi = uintptr_t(done) & ~(page() - 1);
-        if (!next_ || hi < next_ + (uintptr_t(4) << 20))
-            return;
-        if (madvise(reinterpret_cast<void*>(next_), hi - next_, MADV_DONTNEED) == 0)
-            next_ = hi;
+        if (data_)
+            released_ = vb__release_pages(const_cast<float*>(data_), released_, size_t(done - data_) * sizeof(float),
+                                          size_t(4) << 20);
     }
 
 private:
-    static uintptr_t page() { return uintptr_t(sysconf(_SC_PAGESIZE)); }
-    static uintptr_t page_up(uintptr_t p) { return (p + page() - 1) & ~(page() - 1); }
-    uintptr_t next_;
+    const float* data_;
+    size_t released_ = 0;
 };
 
 vb_result check_transform(const char* path, const vb_volume* vol, vb_error* err)

@@ -582,11 +582,8 @@ static void run_consumed(run* x)
     const size_t done = ((size_t)(x->rd.p - x->buf) / page) * page;
     if (done <= x->released + (4u << 20))
         return;
-    if (x->pulled) { /* page-aligned inside the buffer: its own pages go back */
-        const uintptr_t lo = ((uintptr_t)x->buf + x->released + page - 1) & ~(uintptr_t)(page - 1);
-        const uintptr_t hi = ((uintptr_t)x->buf + done) & ~(uintptr_t)(page - 1);
-        if (hi > lo && madvise((void*)lo, hi - lo, MADV_DONTNEED) == 0)
-            x->released = done;
+    if (x->pulled) { /* the buffer's own whole pages go back */
+        x->released = vb__release_pages(x->buf, x->released, done, 0);
         return;
     }
     if (fallocate(x->memfd, FALLOC_FL_PUNCH_HOLE | FALLOC_FL_KEEP_SIZE, (off_t)x->released,

@@ -17,21 +17,8 @@
 #include <string.h>
 #include <sys/stat.h>
 #include <time.h>
-#ifdef __GLIBC__
-#include <malloc.h> /* malloc_trim */
-#endif
 
 #define DEFAULT_MAX_TEXELS ((uint64_t)1 << 28)
-
-/* Peak memory (issue 13): the pages of what a stage freed, given back before the next
- * stage's arrays are made.  The per-brick blocks (normals, bins) live in the heap, where
- * glibc keeps freed pages resident, and the next arrays are mapped anew beside them. */
-static void give_back_freed(void)
-{
-#ifdef __GLIBC__
-    malloc_trim(0);
-#endif
-}
 
 typedef enum out_kind { OUT_NONE, OUT_KTX2, OUT_VDB, OUT_RAW, OUT_FLIPBOOK } out_kind;
 
@@ -878,7 +865,7 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
         vb_volume_activate_all(vol);
     }
     vb_volume_compute_stats(vol, &rep->grid);
-    give_back_freed(); /* the active set's bins, before the kernel's tangents */
+    vb__heap_give_back(); /* the active set's bins, before the kernel's tangents (peak memory) */
     double t_active = vb__now_seconds();
     rep->seconds_active_set = t_active - t;
     t = t_active;
@@ -911,7 +898,7 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
      * bitangent reads them after), so the seam sides' arrays below take their room */
     if (!(kind == OUT_VDB && job->bitangent)) {
         vb__volume_free_normals(vol);
-        give_back_freed();
+        vb__heap_give_back();
     }
     const vb_format packing = kind == OUT_FLIPBOOK ? plan.packing : job->format;
     double t_border = 0.0;               /* the seam sides' own stage (seconds.border_sides), not the kernel's */

@@ -23,9 +23,6 @@
 
 #include <math.h>
 #include <stdlib.h>
-#ifdef __GLIBC__
-#include <malloc.h> /* malloc_trim */
-#endif
 #include <string.h>
 #include <fcntl.h>
 #include <spawn.h>
@@ -51,18 +48,9 @@ static double median(double* v, int n)
  * maximum (every scene showed the largest one's), so the high-water mark is reset before the
  * run (/proc/self/clear_refs "5", Linux >= 4.0: VmHWM becomes the current RSS) and read
  * after it (VmHWM).  -1 when /proc cannot do it. */
-/* Give the heap's freed pages back to the system (glibc keeps them), so that what an earlier
- * step freed is not counted, or held while a child process runs */
-static void heap_release(void)
-{
-#ifdef __GLIBC__
-    malloc_trim(0);
-#endif
-}
-
 static int rss_reset(void)
 {
-    heap_release(); /* the pages an earlier scene freed: else the start counts them (sphere32 after torus512) */
+    vb__heap_give_back(); /* the pages an earlier scene freed: else the start counts them (sphere32 after torus512) */
     FILE* f = fopen("/proc/self/clear_refs", "w");
     if (!f)
         return 0;
@@ -1426,7 +1414,7 @@ static vb_result table_stages(bench* b, int big, vb_error* err)
         /* table 9: the synth and the in-process floor leave freed heap that glibc keeps (0.75
          * GB at 1024^3): it would sit beside the bake and its helper, which need the memory */
         if (big)
-            heap_release();
+            vb__heap_give_back();
         for (int k = big ? 1 : 0; k < 2; ++k) {
             progress(b, "stages", (2.0 * i + k) / (2.0 * count));
             const char* ext = k ? "vdb" : "ktx2";

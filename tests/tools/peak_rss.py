@@ -28,3 +28,10 @@ def uv_leaves(info_json):
     """the leaf count of the uv grid in a `volbake info --json` report"""
     grids = json.load(open(info_json))["vdb"]["grids"]
     return [g["leaf_count"] for g in grids if g["name"] == "uv"][0]
+
+
+def for_volbake(vb_command, info_json):
+    """(peak, leaves): peak(*args) of the command line vb_command (a string: $VB) and the uv
+    grid's leaf count from info_json"""
+    vb = vb_command.split()
+    return (lambda *args: peak(vb, *args)), uv_leaves(info_json)

@@ -18,12 +18,8 @@ $VB info t.vdb --json > info.json
 $PY - "$VB" "$TOOLS" <<'PY'
 import os, sys
 sys.path.insert(0, sys.argv[2])
-from peak_rss import MB, BRICK_BYTES as brick, uv_leaves
-from peak_rss import peak as peak_of
-vb = sys.argv[1].split()
-def peak(*args):
-    return peak_of(vb, *args)
-leaves = uv_leaves("info.json")
+from peak_rss import MB, BRICK_BYTES as brick, for_volbake
+peak, leaves = for_volbake(sys.argv[1], "info.json")
 held = leaves * (brick + 512 * 16 + 512 * 16) / MB  # bricks, tangents, the .vdb's leaves
 normals = leaves * 512 * 12 / MB
 base = peak("bake", "b.gltf", "b.vdb", "-o", "b.out.vdb", "-q", "-j", "2", "--force")
