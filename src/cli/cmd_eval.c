@@ -15,7 +15,9 @@ void cmd_eval_usage(FILE* f)
             "normal. Reports the angle to a reference tangent, overall, in the interior and near seams;\n"
             "the same for one plain trilinear fetch (trilinear), the zone-aware variant and, with\n"
             "--ref uv and a mesh TANGENT, that per-vertex TANGENT (the baseline). The thresholds apply\n"
-            "to the coherent figures. GRID is the VEUV grid the texture was baked from.\n\n"
+            "to the coherent figures. GRID is the VEUV grid the texture was baked from. The coherent\n"
+            "fetch reads texel heights only when TANGENTS' volbake.wCode is side+height (as README\n"
+            "tells loaders); sign, side or no key: without (a note says when the key is absent).\n\n"
             "Options:\n");
     cli_settings_help(f, "eval", 0, 8);
     fprintf(f, "      --heatmap OUT.png   write the error over the mesh's uv layout (magenta: undefined)\n");
