@@ -23,6 +23,10 @@
 //     kappa * rho^2 / 2 below its tangent plane), lies on another plane (another sheet,
 //     or across a crease) and is left out, unless every corner is: exact where the
 //     surfaces are flat, whatever the borders;
+//   - with any packing, a corner whose tangent leaves the fragment's plane,
+//     |dot(t, n)| > (0.01 + kappa * rho) |t| (a tangent lies in its own surface's plane;
+//     the normal turns by about kappa * rho to a corner of the fragment's surface), is of
+//     another surface (across a crease, a bevel) and is left out likewise;
 //   - the group with the largest score wins (the first corner on a tie); its weighted
 //     mean, weights renormalized, is the tangent.
 // In a chart's interior every corner is in every group and the result is the plain
@@ -52,6 +56,7 @@ const float VOLBAKE_HEIGHT_STEP = 2.0 * VOLBAKE_HEIGHT_MAX / 31.0; // 5 bits
 const float VOLBAKE_SHEET_TOL = 0.5 * VOLBAKE_HEIGHT_STEP + 0.01;  // texels
 const float VOLBAKE_SHEET_CURV_UNKNOWN = 0.25; // kappa without derivatives: 1 / (2 R), R = 2 texels
 const float VOLBAKE_NO_HEIGHT = 1e30;
+const float VOLBAKE_TILT_TOL = 0.01; // |t.n| / |t| a corner of the fragment's surface may have, + kappa * rho
 
 // (s, h): the seam side and the height (VOLBAKE_NO_HEIGHT: none) |w| carries
 vec2 volbake_side(float w)
@@ -140,8 +145,10 @@ vec4 volbake_tangent_ngk(sampler3D tangents, mat4 worldToTexture, vec3 worldPos,
         sd[k] = sh.x;
         vec3 d = vec3(q) - x;
         float dn = dot(d, nu);
-        off[k] = plane && sh.y != VOLBAKE_NO_HEIGHT &&
-                 abs(dn - sh.y) > VOLBAKE_SHEET_TOL + kappa * (dot(d, d) - dn * dn);
+        float rho2 = max(dot(d, d) - dn * dn, 0.0);
+        off[k] = plane && sh.y != VOLBAKE_NO_HEIGHT && abs(dn - sh.y) > VOLBAKE_SHEET_TOL + kappa * rho2;
+        // another surface: the corner's tangent leaves the fragment's plane
+        off[k] = off[k] || abs(dot(c[k].xyz, n)) > (VOLBAKE_TILT_TOL + kappa * sqrt(rho2)) * length(c[k].xyz);
         onPlane = onPlane || (ok[k] && !off[k]);
     }
     for (int k = 0; k < 8; ++k) // every corner on another plane: the test says nothing

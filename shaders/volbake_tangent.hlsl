@@ -49,6 +49,7 @@ static const float VOLBAKE_HEIGHT_STEP = 2.0 * VOLBAKE_HEIGHT_MAX / 31.0; // 5 b
 static const float VOLBAKE_SHEET_TOL = 0.5 * VOLBAKE_HEIGHT_STEP + 0.01;  // texels
 static const float VOLBAKE_SHEET_CURV_UNKNOWN = 0.25; // kappa without derivatives: 1 / (2 R), R = 2 texels
 static const float VOLBAKE_NO_HEIGHT = 1e30;
+static const float VOLBAKE_TILT_TOL = 0.01; // |t.n| / |t| a corner of the fragment's surface may have, + kappa * rho
 
 // (s, h): the seam side and the height (VOLBAKE_NO_HEIGHT: none) |w| carries
 float2 volbake_side(float w)
@@ -141,8 +142,10 @@ float4 volbake_tangent_ngk(Texture3D<float4> tangents, float4x4 worldToTexture, 
         sd[k] = sh.x;
         float3 d = float3(q) - x;
         float dn = dot(d, nu);
-        off[k] = plane && sh.y != VOLBAKE_NO_HEIGHT &&
-                 abs(dn - sh.y) > VOLBAKE_SHEET_TOL + kappa * (dot(d, d) - dn * dn);
+        float rho2 = max(dot(d, d) - dn * dn, 0.0);
+        off[k] = plane && sh.y != VOLBAKE_NO_HEIGHT && abs(dn - sh.y) > VOLBAKE_SHEET_TOL + kappa * rho2;
+        // another surface: the corner's tangent leaves the fragment's plane
+        off[k] = off[k] || abs(dot(c[k].xyz, n)) > (VOLBAKE_TILT_TOL + kappa * sqrt(rho2)) * length(c[k].xyz);
         onPlane = onPlane || (ok[k] && !off[k]);
     }
     [unroll] for (int k3 = 0; k3 < 8; ++k3) // every corner on another plane: the test says nothing

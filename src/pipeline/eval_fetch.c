@@ -40,6 +40,15 @@
  * 1.78 deg with kappa, interior 0.43 unchanged). */
 #define COHERENT_SHEET_TOL (0.5 * COHERENT_HEIGHT_STEP + 0.01)
 #define COHERENT_SHEET_CURV_UNKNOWN 0.25 /* 1 / (2 R), R = 2 texels */
+/* A corner's tangent lies in the plane of its own surface.  One whose tangent leaves the
+ * fragment's plane, |t.n| > (TILT_TOL + curv * rho) |t|, is of another surface (across a
+ * crease, a bevel, another sheet) whatever its height says: the normal turns by about
+ * curv * rho radians between the fragment and a corner of its own surface (curv as above),
+ * and TILT_TOL covers the packings' direction error (rgba8: 1/127).  Any format, heights or
+ * not.  Before, such corners took part in the side score, and a sub-texel strip's side
+ * (0.1 texel) lost to its neighbour across the crease (issue 14: DamagedHelmet at 256,
+ * near-seam 1.73 -> 1.29 deg, interior 0.43 unchanged). */
+#define COHERENT_TILT_TOL 0.01
 
 /* t made orthogonal to the unit normal n and normalized; 0 when undefined (zero, NaN,
  * or along n), as the bake's degenerate test (SPEC §4). */
@@ -184,9 +193,10 @@ static double coherent_side(float w, int heights, double* height)
  * corner texels of the trilinear footprint and their weights, knowing only the shading
  * normal n.  Corners of one chart hold nearly the same tangent (a few degrees a texel);
  * corners of unrelated charts do not, and a mirrored chart has the other sign of w.  So:
- * each corner's tangent is projected onto n's plane; corner k's cluster is the non-empty
- * corners j with the same sign of w whose projected tangent is within COHERENT_COS of
- * k's.  The cluster whose side score, sum of weight * side over its corners minus the
+ * each corner's tangent is projected onto n's plane (a corner on another sheet or
+ * another surface, COHERENT_SHEET_TOL and COHERENT_TILT_TOL, is left out unless all
+ * are); corner k's cluster is the non-empty corners j with the same sign of w whose
+ * projected tangent is within COHERENT_COS of k's.  The cluster whose side score, sum of weight * side over its corners minus the
  * same over the other non-empty corners, is largest wins (the first corner on a tie):
  * that score is the trilinear blend of the signed distance to the chart border, exact
  * where the border is straight and the surface flat, so its sign says which side of the
@@ -204,8 +214,11 @@ static int coherent_fetch(const float corner[8][4], const double wt[8], const do
         ok[k] = corner[k][3] != 0.0f && orthonormalize(t, n, p[k]);
         side[k] = coherent_side(corner[k][3], heights, &h[k]);
         /* another sheet: the corner's own surface is not the fragment's plane */
-        double dn = dot3(dk[k], nu), rho2 = dot3(dk[k], dk[k]) - dn * dn;
+        double dn = dot3(dk[k], nu), rho2 = fmax(dot3(dk[k], dk[k]) - dn * dn, 0.0);
         if (ok[k] && !isnan(h[k]) && fabs(dn - h[k]) > COHERENT_SHEET_TOL + curv * rho2)
+            ok[k] = 2;
+        /* another surface: the corner's tangent leaves the fragment's plane */
+        if (ok[k] && fabs(dot3(t, n)) > (COHERENT_TILT_TOL + curv * sqrt(rho2)) * sqrt(dot3(t, t)))
             ok[k] = 2;
         same_sheet |= ok[k] == 1;
     }
@@ -432,7 +445,8 @@ void vb__eval_point(const eval_ctx* c, uint32_t tri, const double b[3], int vert
     for (int j = 0; j < 3; ++j)
         for (int r = 0; r < 3; ++r)
             nu[r] += (det < 0.0 ? -ng[j] : ng[j]) * cf[j][r];
-    int heights = c->heights && normalize3(nu); /* volbake.wCode side+height (eval.c) */
+    int plane = normalize3(nu);        /* 0: no geometric normal, rho is then |d| */
+    int heights = c->heights && plane; /* volbake.wCode side+height (eval.c) */
     double px[3] = {0, 0, 0}, py[3] = {0, 0, 0}, dnx[3], dny[3];
     for (int r = 0; r < 3; ++r)
         for (int a = 0; a < 3; ++a) {

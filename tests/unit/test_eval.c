@@ -472,6 +472,48 @@ static void thin_shell_flat(void** state)
     vb_volume_free(g);
 }
 
+/* A crease (issue 14: DamagedHelmet's near-seam flips, bevels and folds narrower than a
+ * texel): the quad (chart 1, +x) ends at x = 3.5, where a wall of another chart rises
+ * (the plane x = 3.5, tangent (0, 0.6, 0.8), owning the texels i >= 4).  The quad's texels
+ * have side 0.5 (i = 3) and 1.5 (i = 2) to the crease, the wall's 2; heights over their own
+ * planes.  The wall's layer-2 corners lie 0.5 over the quad's plane and 0.5 from the wall:
+ * they pass the plane test, and from x = 3.33 on their side outweighs the quad's (the
+ * fetch took the wall's tangent, 90 degrees off).  Their tangent leaves the quad's plane
+ * (|t.n| = 0.8, the quad is flat): another surface, dropped: exact, heights or not. */
+static void fill_crease(vb_format f, int i, int j, int k, float t[4])
+{
+    (void)j;
+    int quad = i < 4;
+    double side = quad ? (i == 3 ? 0.5 : (i == 2 ? 1.5 : 2.0)) : 2.0, h = quad ? k - PLANE_Z : i - 3.5;
+    float w = f == VB_FORMAT_RGBA8 ? vb_side_to_w_magnitude((float)side)
+                                   : vb_side_height_to_w_magnitude((float)side, (float)h);
+    t[0] = quad ? 1.0f : 0.0f, t[1] = quad ? 0.0f : 0.6f, t[2] = quad ? 0.0f : 0.8f, t[3] = w;
+}
+static void fill_crease8(int i, int j, int k, float t[4]) { fill_crease(VB_FORMAT_RGBA8, i, j, k, t); }
+static void fill_crease16(int i, int j, int k, float t[4]) { fill_crease(VB_FORMAT_RGBA16F, i, j, k, t); }
+
+static void crease_tilt_exact(void** state)
+{
+    (void)state;
+    vb_volume* g = make_grid(zone_halves);
+    const quad q = {1.25, 3.5, {1, 0, 0, 1}, 0, 0.0};
+    vb_mesh* m = make_mesh(&q, 1);
+    const vb_format formats[3] = {VB_FORMAT_RGBA32F, VB_FORMAT_RGBA16F, VB_FORMAT_RGBA8};
+    for (int f = 0; f < 3; ++f) {
+        vb_texture* t = make_texture(formats[f], f == 2 ? fill_crease8 : fill_crease16);
+        vb_eval_options o = options(20000);
+        o.heights = f < 2; /* volbake.wCode side+height */
+        vb_eval_report r = run(m, g, t, &o);
+        assert_int_equal(r.coherent.all.nan, 0);
+        assert_true(r.coherent.all.max_deg < 1e-4);
+        assert_true(r.coherent.all.handedness_agreement == 1.0);
+        assert_true(r.gpu.all.max_deg > 30.0); /* the plain fetch blends both */
+        vb_texture_free(t);
+    }
+    vb_mesh_free(m);
+    vb_volume_free(g);
+}
+
 static void fill_turn(int i, int j, int k, float t[4]) /* +x in zone 1, +y in zone 2 */
 {
     (void)j, (void)k;
@@ -613,19 +655,13 @@ static void errors(void** state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(constant_field_exact),
-        cmocka_unit_test(known_angle),
-        cmocka_unit_test(orthogonalized_and_nan),
-        cmocka_unit_test(outside_and_edges),
-        cmocka_unit_test(mirror_zones),
-        cmocka_unit_test(seam_side_exact),
-        cmocka_unit_test(sheet_height_exact),
-        cmocka_unit_test(thin_shell_flat),
-        cmocka_unit_test(chart_cut_blend),
-        cmocka_unit_test(ref_uv_definitions),
-        cmocka_unit_test(deterministic),
-        cmocka_unit_test(heatmap_pixels),
-        cmocka_unit_test(errors),
+        cmocka_unit_test(constant_field_exact),   cmocka_unit_test(known_angle),
+        cmocka_unit_test(orthogonalized_and_nan), cmocka_unit_test(outside_and_edges),
+        cmocka_unit_test(mirror_zones),           cmocka_unit_test(seam_side_exact),
+        cmocka_unit_test(sheet_height_exact),     cmocka_unit_test(thin_shell_flat),
+        cmocka_unit_test(crease_tilt_exact),      cmocka_unit_test(chart_cut_blend),
+        cmocka_unit_test(ref_uv_definitions),     cmocka_unit_test(deterministic),
+        cmocka_unit_test(heatmap_pixels),         cmocka_unit_test(errors),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
