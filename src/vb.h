@@ -601,6 +601,10 @@ vb_vdb_reader* vb_vdb_reader_start(const char* name, int load_here);
 vb_result vb_vdb_read_veuv_memory_with(vb_vdb_reader* reader, const void* data, size_t size, const char* name,
                                        vb_volume** out, vb_vdb_info* info, vb_error* err);
 void vb_vdb_reader_cancel(vb_vdb_reader* reader);
+/* Hands the grid's bytes to the reader now, so it parses them while the caller reads its
+ * other inputs (the mesh); the read then only collects.  The same data and size must go
+ * to the read (else it parses them itself); NULL reader: nothing. */
+void vb_vdb_reader_send(vb_vdb_reader* reader, const void* data, size_t size);
 /* Writes a VEUV grid: `uv` (Vec3SGrid, z = 0) and `zone` (Int32Grid) with the volume's
  * transform and the given file metadata.  Deterministic bytes (SPEC §4). */
 vb_result vb_vdb_write_veuv(const char* path, const vb_volume* vol, const vb_kv* meta, size_t meta_count,
@@ -792,10 +796,17 @@ typedef struct vb_vdb_desc {
 /* Describes every grid of a .vdb file (src/io/io_vdb_tangents.cpp). */
 vb_result vb_vdb_describe(const char* path, vb_vdb_desc** out, vb_error* err);
 void vb_vdb_desc_free(vb_vdb_desc* desc);
+/* All that `info` shows of a .vdb in one parse (one helper: OpenVDB is loaded once, issue
+ * 13): its description (*desc), its VEUV grid when it has one (a "uv" grid, or "u" and
+ * "v": *vol and *info, else NULL), its "tangent" grid when it has one (*tex, as
+ * vb_vdb_read_tangents with max_texels, else NULL).  The first error of the three reads
+ * in that order, with nothing returned. */
+vb_result vb_vdb_read_whole(const char* path, uint64_t max_texels, vb_vdb_desc** desc, vb_volume** vol,
+                            vb_vdb_info* info, vb_texture** tex, vb_error* err);
 
 /* src/io/io_vdb_isolate.c: OpenVDB can corrupt memory on a corrupt file, so with a helper
  * registered every .vdb reader above (vb_vdb_read_veuv[_memory], vb_vdb_read_tangents,
- * vb_vdb_describe) parses in a helper process: helper_exe run with argv[1] ==
+ * vb_vdb_describe, vb_vdb_read_whole) parses in a helper process: helper_exe run with argv[1] ==
  * VB_VDB_HELPER_COMMAND, which must call vb_vdb_helper_main(argc - 1, argv + 1).  A crash
  * there is VB_E_INPUT "FILE: corrupt OpenVDB file (the reader crashed: signal N, ...)".
  * Call once before starting threads; NULL (the default) parses in this process. */

@@ -234,6 +234,44 @@ vb_result vb_vdb_describe(const char* path, vb_vdb_desc** out, vb_error* err)
     return r == VB_OK ? m->describe(path, out, err) : r;
 }
 
+vb_result vb__vdb_read_whole_here(const char* path, uint64_t max_texels, vb_vdb_desc** desc, vb_volume** vol,
+                                  vb_vdb_info* info, vb_texture** tex, vb_error* err)
+{
+    *vol = NULL;
+    *tex = NULL;
+    vb_result r = vb_vdb_describe(path, desc, err);
+    if (r != VB_OK)
+        return r;
+    int has_uv = 0, has_u = 0, has_v = 0, has_tangent = 0;
+    for (size_t i = 0; i < (*desc)->grid_count; ++i) {
+        const char* n = (*desc)->grids[i].name;
+        has_uv |= !strcmp(n, "uv");
+        has_u |= !strcmp(n, "u");
+        has_v |= !strcmp(n, "v");
+        has_tangent |= !strcmp(n, "tangent");
+    }
+    if (has_uv || (has_u && has_v))
+        r = vb_vdb_read_veuv(path, vol, info, err);
+    if (r == VB_OK && has_tangent)
+        r = vb_vdb_read_tangents(path, max_texels, tex, NULL, err);
+    if (r != VB_OK) {
+        vb_vdb_desc_free(*desc);
+        vb_volume_free(*vol);
+        *desc = NULL;
+        *vol = NULL;
+    }
+    return r;
+}
+
+vb_result vb_vdb_read_whole(const char* path, uint64_t max_texels, vb_vdb_desc** desc, vb_volume** vol,
+                            vb_vdb_info* info, vb_texture** tex, vb_error* err)
+{
+    *desc = NULL;
+    if (vb__vdb_isolated()) /* one helper for the three parses: OpenVDB loaded once */
+        return vb__vdb_isolated_whole(path, max_texels, desc, vol, info, tex, err);
+    return vb__vdb_read_whole_here(path, max_texels, desc, vol, info, tex, err);
+}
+
 void vb_vdb_desc_free(vb_vdb_desc* desc)
 {
     if (!desc)

@@ -224,15 +224,25 @@ static void put_desc(writer* w, const vb_vdb_desc* d)
     put_text(w, d->metadata);
 }
 
-/* The whole result (the frame of the format above) */
+/* The whole result (the frame of the format above).  whole (kind "whole"): the
+ * description, then uint64 1 and the volume or 0, then uint64 1 and the texture or 0. */
 static void put_result(writer* w, int32_t code, uint32_t msg_bytes, const char* msg, const vb_volume* vol,
-                       const vb_vdb_info* info, const vb_texture* tex, const char* kv, const vb_vdb_desc* desc)
+                       const vb_vdb_info* info, const vb_texture* tex, const char* kv, const vb_vdb_desc* desc,
+                       int whole)
 {
     put(w, kMagic, sizeof(kMagic));
     put(w, &code, sizeof(code));
     put(w, &msg_bytes, sizeof(msg_bytes));
     put(w, msg, msg_bytes);
-    if (code == VB_OK) {
+    if (code == VB_OK && whole) {
+        put_desc(w, desc);
+        put_u64(w, vol != NULL);
+        if (vol)
+            put_volume(w, vol, info);
+        put_u64(w, tex != NULL);
+        if (tex)
+            put_texture(w, tex, kv);
+    } else if (code == VB_OK) {
         if (vol)
             put_volume(w, vol, info);
         else if (tex)
@@ -300,18 +310,19 @@ static int offer_pull_direct(int32_t code, const vb_volume* vol, const vb_vdb_in
  * VOLBAKE_TEST_VDB_NO_PULL=1 (tests) skips it, so the memfd and socket paths stay tested;
  * =2 makes the parent refuse the offer (as where process_vm_readv is not allowed). */
 static int offer_pull(const writer* count, int32_t code, uint32_t msg_bytes, const char* msg, const vb_volume* vol,
-                      const vb_vdb_info* info, const vb_texture* tex, const char* kv, const vb_vdb_desc* desc)
+                      const vb_vdb_info* info, const vb_texture* tex, const char* kv, const vb_vdb_desc* desc,
+                      int whole)
 {
     const char* no_pull = getenv("VOLBAKE_TEST_VDB_NO_PULL");
     if ((no_pull && !strcmp(no_pull, "1")) || count->pos == 0)
         return 0;
-    if (code == VB_OK && vol)
+    if (code == VB_OK && vol && !whole)
         return offer_pull_direct(code, vol, info);
     uint8_t* buf = (uint8_t*)vb_malloc(count->pos);
     if (!buf)
         return 0;
     writer w = {NULL, buf, 0};
-    put_result(&w, code, msg_bytes, msg, vol, info, tex, kv, desc);
+    put_result(&w, code, msg_bytes, msg, vol, info, tex, kv, desc, whole);
     uint8_t offer[PULL_OFFER_BYTES];
     const uint64_t addr = (uint64_t)(uintptr_t)buf, size = (uint64_t)count->pos;
     memcpy(offer, kPull, 8);
@@ -442,6 +453,8 @@ int vb_vdb_helper_main(int argc, char** argv)
         r = vb_vdb_read_tangents(path, arg >> 1, &tex, (arg & 1) ? &kv : NULL, &err);
     } else if (!strcmp(kind, "describe")) {
         r = vb_vdb_describe(path, &desc, &err);
+    } else if (!strcmp(kind, "whole")) {
+        r = vb__vdb_read_whole_here(path, arg, &desc, &vol, &info, &tex, &err);
     } else if (!strcmp(kind, "floor")) {
         /* bench table 8's process floor: OpenVDB loaded, the file read into its trees, no
          * result (a process of its own, spawned by the bench, fds 3.. unused) */
@@ -451,6 +464,7 @@ int vb_vdb_helper_main(int argc, char** argv)
         vb_error_set(&err, VB_E_USAGE, "%s: unknown reader kind '%s'", path, kind);
     }
     debug_mark("helper", "parsed");
+    const int whole = !strcmp(kind, "whole");
     const int32_t code = (int32_t)r;
     const uint32_t msg_bytes = r == VB_OK ? 0 : (uint32_t)strlen(err.msg);
     /* pass 0 counts the bytes, pass 1 writes them into the memfd (fd 5); when that cannot
@@ -480,8 +494,8 @@ int vb_vdb_helper_main(int argc, char** argv)
             }
         }
         w.pos = 0;
-        put_result(&w, code, msg_bytes, err.msg, vol, &info, tex, kv, desc);
-        if (pass == 0 && offer_pull(&w, code, msg_bytes, err.msg, vol, &info, tex, kv, desc))
+        put_result(&w, code, msg_bytes, err.msg, vol, &info, tex, kv, desc, whole);
+        if (pass == 0 && offer_pull(&w, code, msg_bytes, err.msg, vol, &info, tex, kv, desc, whole))
             break; /* the parent copied it */
         if (pass == 0)
             count = w;
@@ -1126,8 +1140,11 @@ static vb_result run_helper(const char* kind, const char* path, const char* name
  * the mesh, then waits on fd 3 for the go:
  *   "VBVDBG1\n", uint64 budget limit, uint64 budget used, uint32 source bytes, source
  * sent once the grid's bytes are in its input memfd (fd 4); from there it is the
- * veuv-memory run above, with the budget the parent has at the read, as a helper started
- * there.  An unused reader (the bake failed before its read) is killed and reaped: no
+ * veuv-memory run above, with the budget the parent has at the go, as a helper started
+ * there.  The go is given as soon as the bytes are read (vb_vdb_reader_send: the bake,
+ * before it parses the mesh), so the helper parses on the other core while the parent
+ * parses the mesh; the read collects (a bake's budget holds no volume before the read,
+ * so the helper's checks are those of a go given at the read).  An unused reader (the bake failed before its read) is killed and reaped: no
  * process is left, and no file (memfds only).  When the go cannot be given (the helper
  * died, the bytes do not fit a memfd), the read starts a helper of its own, as without a
  * reader: the same outcomes and messages. */
@@ -1138,6 +1155,9 @@ struct vb_vdb_reader {
     int res_fd;    /* its result memfd (fd 5), or -1 */
     char* name;    /* the name given to vb_vdb_reader_start (its messages') */
     int load_here; /* this process loads the OpenVDB module too, while the helper parses */
+    int sent;      /* vb_vdb_reader_send: 1 the go is given, -1 it could not be, 0 not yet */
+    const void* sent_data;
+    size_t sent_size;
 };
 
 /* vb_vdb_reader_start's load_here: the module this process needs anyway (a bake to .vdb
@@ -1238,10 +1258,186 @@ static int reader_go(vb_vdb_reader* p, const void* data, size_t size)
     return send_all(p->sock, go, 28 + source_bytes);
 }
 
+void vb_vdb_reader_send(vb_vdb_reader* p, const void* data, size_t size)
+{
+    if (!p || p->sent)
+        return;
+    p->sent = reader_go(p, data, size) ? 1 : -1;
+    p->sent_data = data;
+    p->sent_size = size;
+    if (p->sent == 1) {
+        close(p->in_fd); /* the helper has its own */
+        p->in_fd = -1;
+        debug_mark("parent", "go");
+    }
+}
+
 static vb_result bad_result(run* x, const char* name, vb_error* err)
 {
     run_free(x);
     return vb_error_set(err, VB_E_INPUT, "%s: corrupt OpenVDB file (the reader's result is inconsistent)", name);
+}
+
+/* The volume of a result at x's reader into *out (VB_OK), else an error with x freed.
+ * last: the volume ends the result (its bytes must be all that is left), and x is freed
+ * before the bricks are sorted (the result and the grid are not both held longer). */
+static vb_result take_volume(run* x, const char* name, int last, vb_volume** out, vb_vdb_info* info, vb_error* err)
+{
+    vb_affine xform;
+    vb_vdb_info got;
+    get(&x->rd, &xform, sizeof(xform));
+    get(&x->rd, &got, sizeof(got));
+    const uint64_t n = get_u64(&x->rd);
+    got.uv_source[sizeof(got.uv_source) - 1] = 0;
+    got.zone_source[sizeof(got.zone_source) - 1] = 0;
+    if (x->direct) { /* pulled brick by brick (pull_direct): the head's count must match */
+        if (!x->rd.ok || x->rd.left || n != vb_volume_brick_count(x->direct))
+            return bad_result(x, name, err);
+        vb_volume* vol = x->direct;
+        x->direct = NULL;
+        run_free(x);
+        vb_volume_sort_bricks(vol);
+        debug_mark("parent", "bricks");
+        if (info)
+            *info = got;
+        *out = vol;
+        return VB_OK;
+    }
+    const size_t brick_bytes = 3 * sizeof(int32_t) + 3 * VB_BRICK_TEXELS * 4;
+    if (!x->rd.ok || n > x->rd.left / brick_bytes || (last && n * brick_bytes != x->rd.left))
+        return bad_result(x, name, err);
+    vb_volume* vol = NULL;
+    vb_result r = vb_volume_create(&xform, &vol, err);
+    if (r != VB_OK) {
+        run_free(x);
+        return r;
+    }
+    if (!vb__volume_reserve(vol, (size_t)n)) { /* one block, in 2 MB pages where possible */
+        vb_volume_free(vol);
+        run_free(x);
+        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory reading the grid", name);
+    }
+    for (uint64_t i = 0; i < n; ++i) {
+        int32_t o[3];
+        get(&x->rd, o, sizeof(o));
+        if ((o[0] | o[1] | o[2]) & (VB_BRICK_DIM - 1) || vb_volume_brick_find(vol, o[0], o[1], o[2])) {
+            vb_volume_free(vol);
+            return bad_result(x, name, err);
+        }
+        vb_brick* b = vb_volume_brick_at(vol, o[0], o[1], o[2], 1);
+        if (!b) {
+            vb_volume_free(vol);
+            run_free(x);
+            return vb_error_set(err, VB_E_NOMEM, "%s: out of memory reading the grid", name);
+        }
+        get(&x->rd, b->u, sizeof(b->u));
+        get(&x->rd, b->v, sizeof(b->v));
+        get(&x->rd, b->zone, sizeof(b->zone));
+        run_consumed(x);
+    }
+    if (last)
+        run_free(x);
+    vb_volume_sort_bricks(vol);
+    debug_mark("parent", "bricks");
+    if (info)
+        *info = got;
+    *out = vol;
+    return VB_OK;
+}
+
+/* The texture (and its key/values when kv_out) of a result at x's reader: VB_OK, else an
+ * error with x freed.  The caller checks that nothing is left. */
+static vb_result take_texture(run* x, const char* path, vb_texture** out, char** kv_out, vb_error* err)
+{
+    vb_texture* t = (vb_texture*)vb_calloc(1, sizeof(vb_texture));
+    if (!t) {
+        run_free(x);
+        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", path);
+    }
+    int32_t format = 0;
+    get(&x->rd, &format, sizeof(format));
+    get(&x->rd, t->dims, sizeof(t->dims));
+    get(&x->rd, t->index_min, sizeof(t->index_min));
+    get(&x->rd, &t->index_to_world, sizeof(t->index_to_world));
+    get(&x->rd, t->world_to_texture, sizeof(t->world_to_texture));
+    const uint64_t bytes = get_u64(&x->rd);
+    const vb_format_info* fi = x->rd.ok && format >= 0 ? vb_format_get((vb_format)format) : NULL;
+    uint64_t want = fi ? fi->bytes : 0;
+    for (int a = 0; a < 3 && want; ++a)
+        want = t->dims[a] && want <= UINT64_MAX / t->dims[a] ? want * t->dims[a] : 0;
+    /* the in-process reader's checks, again on what came back (a helper gone wrong) */
+    if (!fi || !want || want != bytes || bytes > x->rd.left || vb_world_to_texture_problem(t->world_to_texture)) {
+        vb_texture_free(t);
+        return bad_result(x, path, err);
+    }
+    t->format = (vb_format)format;
+    t->data_bytes = (size_t)bytes;
+    t->data = (uint8_t*)vb_malloc((size_t)bytes);
+    if (!t->data) {
+        vb_texture_free(t);
+        run_free(x);
+        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory for %llu texels", path,
+                            (unsigned long long)(bytes / fi->bytes));
+    }
+    get(&x->rd, t->data, (size_t)bytes);
+    char* kv = NULL;
+    get_text(&x->rd, &kv);
+    if (!x->rd.ok) {
+        vb_free(kv);
+        vb_texture_free(t);
+        return bad_result(x, path, err);
+    }
+    if (kv_out)
+        *kv_out = kv;
+    else
+        vb_free(kv);
+    *out = t;
+    return VB_OK;
+}
+
+/* The description of a result at x's reader: VB_OK, else an error with x freed.  The
+ * caller checks that nothing is left. */
+static vb_result take_desc(run* x, const char* path, vb_vdb_desc** out, vb_error* err)
+{
+    vb_vdb_desc* d = (vb_vdb_desc*)vb_calloc(1, sizeof(vb_vdb_desc));
+    if (!d) {
+        run_free(x);
+        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", path);
+    }
+    get(&x->rd, &d->file_version, sizeof(d->file_version));
+    get(&x->rd, &d->library_major, sizeof(d->library_major));
+    get(&x->rd, &d->library_minor, sizeof(d->library_minor));
+    get(&x->rd, d->uuid, sizeof(d->uuid));
+    d->uuid[sizeof(d->uuid) - 1] = 0;
+    const uint64_t n = get_u64(&x->rd);
+    if (!x->rd.ok || n > x->rd.left / (sizeof(vb_vdb_grid_desc) + 8)) {
+        vb_vdb_desc_free(d);
+        return bad_result(x, path, err);
+    }
+    if (n && !(d->grids = (vb_vdb_grid_desc*)vb_calloc((size_t)n, sizeof(vb_vdb_grid_desc)))) {
+        vb_vdb_desc_free(d);
+        run_free(x);
+        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", path);
+    }
+    for (uint64_t i = 0; i < n && x->rd.ok; ++i) {
+        vb_vdb_grid_desc* g = &d->grids[d->grid_count++];
+        get(&x->rd, g, sizeof(*g));
+        g->metadata = NULL;
+        g->name[sizeof(g->name) - 1] = 0;
+        g->type[sizeof(g->type) - 1] = 0;
+        g->value_type[sizeof(g->value_type) - 1] = 0;
+        g->grid_class[sizeof(g->grid_class) - 1] = 0;
+        g->vector_type[sizeof(g->vector_type) - 1] = 0;
+        g->map_type[sizeof(g->map_type) - 1] = 0;
+        get_text(&x->rd, &g->metadata);
+    }
+    get_text(&x->rd, &d->metadata);
+    if (!x->rd.ok) {
+        vb_vdb_desc_free(d);
+        return bad_result(x, path, err);
+    }
+    *out = d;
+    return VB_OK;
 }
 
 vb_result vb__vdb_isolated_veuv(vb_vdb_reader* pre, const char* path, const void* data, size_t size, const char* name,
@@ -1254,11 +1450,13 @@ vb_result vb__vdb_isolated_veuv(vb_vdb_reader* pre, const char* path, const void
         name = path ? path : "(memory)";
     run x;
     vb_result r;
-    if (pre && !path && !strcmp(pre->name, name) && reader_go(pre, data, size)) {
+    debug_mark("parent", "read");
+    if (pre && !pre->sent && !path)
+        vb_vdb_reader_send(pre, data, size);
+    if (pre && pre->sent == 1 && !path && !strcmp(pre->name, name) && pre->sent_data == data &&
+        pre->sent_size == size) {
         memset(&x, 0, sizeof(x));
         x.memfd = -1;
-        close(pre->in_fd); /* the helper has its own */
-        debug_mark("parent", "go");
         pthread_t loader;
         const int loading = pre->load_here && pthread_create(&loader, NULL, preload_thread, NULL) == 0;
         r = collect(pre->pid, pre->sock, -1, pre->res_fd, NULL, 0, name, &x, err);
@@ -1276,65 +1474,9 @@ vb_result vb__vdb_isolated_veuv(vb_vdb_reader* pre, const char* path, const void
     debug_mark("parent", "collected");
     if (r != VB_OK)
         return r;
-    vb_affine xform;
-    vb_vdb_info got;
-    get(&x.rd, &xform, sizeof(xform));
-    get(&x.rd, &got, sizeof(got));
-    const uint64_t n = get_u64(&x.rd);
-    if (x.direct) { /* pulled brick by brick (pull_direct): the head's count must match */
-        if (!x.rd.ok || x.rd.left || n != vb_volume_brick_count(x.direct))
-            return bad_result(&x, name, err);
-        got.uv_source[sizeof(got.uv_source) - 1] = 0;
-        got.zone_source[sizeof(got.zone_source) - 1] = 0;
-        vb_volume* vol = x.direct;
-        x.direct = NULL;
-        run_free(&x);
-        vb_volume_sort_bricks(vol);
-        debug_mark("parent", "bricks");
-        if (info)
-            *info = got;
-        *out = vol;
-        return VB_OK;
-    }
-    const size_t brick_bytes = 3 * sizeof(int32_t) + 3 * VB_BRICK_TEXELS * 4;
-    if (!x.rd.ok || n > x.rd.left / brick_bytes || n * brick_bytes != x.rd.left)
-        return bad_result(&x, name, err);
-    got.uv_source[sizeof(got.uv_source) - 1] = 0;
-    got.zone_source[sizeof(got.zone_source) - 1] = 0;
-    vb_volume* vol = NULL;
-    if ((r = vb_volume_create(&xform, &vol, err)) != VB_OK) {
-        run_free(&x);
+    if ((r = take_volume(&x, name, 1, out, info, err)) != VB_OK)
         return r;
-    }
-    if (!vb__volume_reserve(vol, (size_t)n)) { /* one block, in 2 MB pages where possible */
-        vb_volume_free(vol);
-        run_free(&x);
-        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory reading the grid", name);
-    }
-    for (uint64_t i = 0; i < n; ++i) {
-        int32_t o[3];
-        get(&x.rd, o, sizeof(o));
-        if ((o[0] | o[1] | o[2]) & (VB_BRICK_DIM - 1) || vb_volume_brick_find(vol, o[0], o[1], o[2])) {
-            vb_volume_free(vol);
-            return bad_result(&x, name, err);
-        }
-        vb_brick* b = vb_volume_brick_at(vol, o[0], o[1], o[2], 1);
-        if (!b) {
-            vb_volume_free(vol);
-            run_free(&x);
-            return vb_error_set(err, VB_E_NOMEM, "%s: out of memory reading the grid", name);
-        }
-        get(&x.rd, b->u, sizeof(b->u));
-        get(&x.rd, b->v, sizeof(b->v));
-        get(&x.rd, b->zone, sizeof(b->zone));
-        run_consumed(&x);
-    }
     run_free(&x);
-    vb_volume_sort_bricks(vol);
-    debug_mark("parent", "bricks");
-    if (info)
-        *info = got;
-    *out = vol;
     return VB_OK;
 }
 
@@ -1351,50 +1493,18 @@ vb_result vb__vdb_isolated_tangents(const char* path, uint64_t max_texels, vb_te
         run_helper("tangents", path, path, (unsigned long long)(max_texels << 1 | (kv_out ? 1 : 0)), NULL, 0, &x, err);
     if (r != VB_OK)
         return r;
-    vb_texture* t = (vb_texture*)vb_calloc(1, sizeof(vb_texture));
-    if (!t) {
-        run_free(&x);
-        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", path);
-    }
-    int32_t format = 0;
-    get(&x.rd, &format, sizeof(format));
-    get(&x.rd, t->dims, sizeof(t->dims));
-    get(&x.rd, t->index_min, sizeof(t->index_min));
-    get(&x.rd, &t->index_to_world, sizeof(t->index_to_world));
-    get(&x.rd, t->world_to_texture, sizeof(t->world_to_texture));
-    const uint64_t bytes = get_u64(&x.rd);
-    const vb_format_info* fi = x.rd.ok && format >= 0 ? vb_format_get((vb_format)format) : NULL;
-    uint64_t want = fi ? fi->bytes : 0;
-    for (int a = 0; a < 3 && want; ++a)
-        want = t->dims[a] && want <= UINT64_MAX / t->dims[a] ? want * t->dims[a] : 0;
-    /* the in-process reader's checks, again on what came back (a helper gone wrong) */
-    if (!fi || !want || want != bytes || bytes > x.rd.left || vb_world_to_texture_problem(t->world_to_texture)) {
-        vb_texture_free(t);
-        return bad_result(&x, path, err);
-    }
-    t->format = (vb_format)format;
-    t->data_bytes = (size_t)bytes;
-    t->data = (uint8_t*)vb_malloc((size_t)bytes);
-    if (!t->data) {
-        vb_texture_free(t);
-        run_free(&x);
-        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory for %llu texels", path,
-                            (unsigned long long)(bytes / fi->bytes));
-    }
-    get(&x.rd, t->data, (size_t)bytes);
-    char* kv = NULL;
-    get_text(&x.rd, &kv);
+    if ((r = take_texture(&x, path, out, kv_out, err)) != VB_OK)
+        return r;
     if (!x.rd.ok || x.rd.left) {
-        vb_free(kv);
-        vb_texture_free(t);
+        vb_texture_free(*out);
+        *out = NULL;
+        if (kv_out) {
+            vb_free(*kv_out);
+            *kv_out = NULL;
+        }
         return bad_result(&x, path, err);
     }
     run_free(&x);
-    if (kv_out)
-        *kv_out = kv;
-    else
-        vb_free(kv);
-    *out = t;
     return VB_OK;
 }
 
@@ -1405,44 +1515,45 @@ vb_result vb__vdb_isolated_describe(const char* path, vb_vdb_desc** out, vb_erro
     vb_result r = run_helper("describe", path, path, 0, NULL, 0, &x, err);
     if (r != VB_OK)
         return r;
-    vb_vdb_desc* d = (vb_vdb_desc*)vb_calloc(1, sizeof(vb_vdb_desc));
-    if (!d) {
-        run_free(&x);
-        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", path);
-    }
-    get(&x.rd, &d->file_version, sizeof(d->file_version));
-    get(&x.rd, &d->library_major, sizeof(d->library_major));
-    get(&x.rd, &d->library_minor, sizeof(d->library_minor));
-    get(&x.rd, d->uuid, sizeof(d->uuid));
-    d->uuid[sizeof(d->uuid) - 1] = 0;
-    const uint64_t n = get_u64(&x.rd);
-    if (!x.rd.ok || n > x.rd.left / (sizeof(vb_vdb_grid_desc) + 8)) {
-        vb_vdb_desc_free(d);
-        return bad_result(&x, path, err);
-    }
-    if (n && !(d->grids = (vb_vdb_grid_desc*)vb_calloc((size_t)n, sizeof(vb_vdb_grid_desc)))) {
-        vb_vdb_desc_free(d);
-        run_free(&x);
-        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", path);
-    }
-    for (uint64_t i = 0; i < n && x.rd.ok; ++i) {
-        vb_vdb_grid_desc* g = &d->grids[d->grid_count++];
-        get(&x.rd, g, sizeof(*g));
-        g->metadata = NULL;
-        g->name[sizeof(g->name) - 1] = 0;
-        g->type[sizeof(g->type) - 1] = 0;
-        g->value_type[sizeof(g->value_type) - 1] = 0;
-        g->grid_class[sizeof(g->grid_class) - 1] = 0;
-        g->vector_type[sizeof(g->vector_type) - 1] = 0;
-        g->map_type[sizeof(g->map_type) - 1] = 0;
-        get_text(&x.rd, &g->metadata);
-    }
-    get_text(&x.rd, &d->metadata);
+    if ((r = take_desc(&x, path, out, err)) != VB_OK)
+        return r;
     if (!x.rd.ok || x.rd.left) {
-        vb_vdb_desc_free(d);
+        vb_vdb_desc_free(*out);
+        *out = NULL;
         return bad_result(&x, path, err);
     }
     run_free(&x);
-    *out = d;
     return VB_OK;
+}
+
+vb_result vb__vdb_isolated_whole(const char* path, uint64_t max_texels, vb_vdb_desc** desc, vb_volume** vol,
+                                 vb_vdb_info* info, vb_texture** tex, vb_error* err)
+{
+    *desc = NULL;
+    *vol = NULL;
+    *tex = NULL;
+    if (max_texels > (UINT64_MAX >> 2))
+        max_texels = UINT64_MAX >> 2;
+    run x;
+    vb_result r = run_helper("whole", path, path, (unsigned long long)max_texels, NULL, 0, &x, err);
+    if (r != VB_OK)
+        return r;
+    if ((r = take_desc(&x, path, desc, err)) != VB_OK)
+        return r;
+    if (get_u64(&x.rd) == 1 && x.rd.ok)
+        r = take_volume(&x, path, 0, vol, info, err);
+    if (r == VB_OK && get_u64(&x.rd) == 1 && x.rd.ok)
+        r = take_texture(&x, path, tex, NULL, err);
+    if (r == VB_OK && (!x.rd.ok || x.rd.left))
+        r = bad_result(&x, path, err);
+    run_free(&x);
+    if (r != VB_OK) {
+        vb_vdb_desc_free(*desc);
+        vb_volume_free(*vol);
+        vb_texture_free(*tex);
+        *desc = NULL;
+        *vol = NULL;
+        *tex = NULL;
+    }
+    return r;
 }

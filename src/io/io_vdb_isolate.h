@@ -24,6 +24,12 @@ vb_result vb__vdb_isolated_tangents(const char* path, uint64_t max_texels, vb_te
  * left to the read, which meets them again */
 void vb__vdb_preload(void);
 vb_result vb__vdb_isolated_describe(const char* path, vb_vdb_desc** out, vb_error* err);
+/* vb_vdb_read_whole in one helper; vb__vdb_read_whole_here: in this process (the helper's
+ * side, and without a helper) */
+vb_result vb__vdb_isolated_whole(const char* path, uint64_t max_texels, vb_vdb_desc** desc, vb_volume** vol,
+                                 vb_vdb_info* info, vb_texture** tex, vb_error* err);
+vb_result vb__vdb_read_whole_here(const char* path, uint64_t max_texels, vb_vdb_desc** desc, vb_volume** vol,
+                                  vb_vdb_info* info, vb_texture** tex, vb_error* err);
 
 #ifdef __cplusplus
 }

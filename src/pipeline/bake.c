@@ -749,6 +749,8 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
     }
     if (r != VB_OK)
         goto done;
+    if (!listed) /* the reader parses the grid while the mesh is read (issue 13) */
+        vb_vdb_reader_send(reader, grid_bytes, grid_size);
     if (job->mesh_path && !listed) {
         vb_mesh_read_options mopt;
         memset(&mopt, 0, sizeof(mopt));

@@ -115,35 +115,25 @@ static vb_result read_texture(const char* path, vb_info_report* rep, vb_error* e
 
 static vb_result info_vdb(const vb_info_job* job, vb_info_report* rep, vb_error* err)
 {
-    vb_result r = vb_vdb_describe(job->path, &rep->vdb, err);
+    /* the description, the VEUV grid and the tangents in one parse (one OpenVDB helper) */
+    vb_volume* vol = NULL;
+    vb_texture* tex = NULL;
+    vb_result r = vb_vdb_read_whole(job->path, job->max_texels, &rep->vdb, &vol, &rep->veuv_info, &tex, err);
     if (r != VB_OK)
         return r;
-    int has_uv = 0, has_u = 0, has_v = 0, has_tangent = 0;
-    for (size_t i = 0; i < rep->vdb->grid_count; ++i) {
-        const char* n = rep->vdb->grids[i].name;
-        has_uv |= !strcmp(n, "uv");
-        has_u |= !strcmp(n, "u");
-        has_v |= !strcmp(n, "v");
-        has_tangent |= !strcmp(n, "tangent");
-    }
     rep->keys = copy_text(rep->vdb->metadata);
-    if (!rep->keys)
+    if (!rep->keys) {
+        vb_volume_free(vol);
+        vb_texture_free(tex);
         return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", job->path);
-    if (has_uv || (has_u && has_v)) {
-        vb_volume* vol = NULL;
-        r = vb_vdb_read_veuv(job->path, &vol, &rep->veuv_info, err);
-        if (r != VB_OK)
-            return r;
+    }
+    if (vol) {
         rep->veuv_invalid = vb_volume_drop_invalid(vol);
         vb_volume_compute_stats(vol, &rep->veuv);
         vb_volume_free(vol);
         rep->has_veuv = 1;
     }
-    if (has_tangent) {
-        vb_texture* tex = NULL;
-        r = vb_vdb_read_tangents(job->path, job->max_texels, &tex, NULL, err);
-        if (r != VB_OK)
-            return r;
+    if (tex) {
         vb_texture_compute_stats(tex, &rep->stats);
         rep->texture = *tex;
         rep->texture.data = NULL;
