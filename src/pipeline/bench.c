@@ -1518,6 +1518,12 @@ static vb_result table_stages(bench* b, int big, vb_error* err)
                  "(12 per present texel) + output bytes; over baseline: less the peak of the same bake "
                  "(same mesh, same output kind, the same modules loaded) of a 16^3 grid, the code and "
                  "data pages of the libraries, which no grid needs.\n");
+    vb_sb_printf(&b->md,
+                 "\nRead: what the bake waits for from its start to the grid in memory (the bake's own "
+                 "seconds_read): the grid's bytes, the mesh's parse, and the OpenVDB helper, which loads "
+                 "OpenVDB and parses the grid while the mesh is parsed (started at once, given the bytes "
+                 "before the mesh), then the copy of its result and the grid's checks.  Both floors read "
+                 "the grid alone, no mesh.\n");
     vb_sb_printf(&b->md, "\n");
     return VB_OK;
 }
