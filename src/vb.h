@@ -608,8 +608,11 @@ vb_result vb_vdb_write_veuv(const char* path, const vb_volume* vol, const vb_kv*
 
 typedef struct vb_vdb_tangent_options {
     int bitangent; /* 1: also write `bitangent` = cross(n, t) * w where a normal exists */
-    int consume;   /* 1: the tangents are dead after the call: their pages go back to the
-                    * system as the leaves are built (peak memory), the values are then undefined */
+    int consume;   /* 1: the tangents and the volume are dead after the call: the pages of the
+                    * tangents and of the bricks (without bitangent) go back to the system as the
+                    * leaves are built (peak memory); their values are then undefined and only
+                    * vb_volume_free may follow */
+    int threads;   /* the leaves are built on these (0 == all cores; the file does not depend on it) */
 } vb_vdb_tangent_options;
 /* Writes `tangent` (Vec3SGrid, covariant-normalize) and `handedness` (FloatGrid, +-1)
  * with only the baked texels (w != 0) active, the volume's transform and metadata. */

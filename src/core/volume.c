@@ -33,6 +33,8 @@ struct vb_volume {
     size_t chunk_used;    /* bricks used in the last chunk */
     size_t chunk_cap;     /* bricks the last chunk holds (CHUNK_BRICKS, or a reserve) */
     uint64_t chunk_bytes; /* all chunks' bytes, counted against the memory budget */
+    size_t normal_bricks; /* bricks given normals since they were last all freed: 0 lets
+                           * vb_volume_free read no brick (a .vdb writer gives their pages back) */
 };
 
 static uint32_t hash_origin(int32_t x, int32_t y, int32_t z)
@@ -91,7 +93,7 @@ void vb_volume_free(vb_volume* vol)
 {
     if (!vol)
         return;
-    for (size_t i = 0; i < vol->brick_count; ++i)
+    for (size_t i = 0; vol->normal_bricks && i < vol->brick_count; ++i)
         free_normals(vol->bricks[i]);
     for (size_t i = 0; i < vol->chunk_count; ++i)
         vb_free(vol->chunks[i]);
@@ -424,6 +426,7 @@ void vb_volume_clear_active(vb_volume* vol)
         memset(b->active, 0, sizeof(b->active));
         free_normals(b);
     }
+    vol->normal_bricks = 0;
 }
 
 int vb__volume_alloc_normals(vb_volume* vol)
@@ -436,6 +439,7 @@ int vb__volume_alloc_normals(vb_volume* vol)
         if (!b->normal)
             return 0;
         vb_budget_add(NORMAL_BYTES); /* given back by free_normals */
+        ++vol->normal_bricks;
     }
     return 1;
 }
@@ -444,4 +448,5 @@ void vb__volume_free_normals(vb_volume* vol)
 {
     for (size_t bi = 0; bi < vol->brick_count; ++bi)
         free_normals(vol->bricks[bi]);
+    vol->normal_bricks = 0;
 }

@@ -32,6 +32,7 @@
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <climits>
 #include <cerrno>
@@ -1067,23 +1068,116 @@ template <class Fn> inline void for_each_offset(Fn&& fn)
                 fn(x + VB_BRICK_DIM * (y + VB_BRICK_DIM * z), openvdb::Index((x << 6) | (y << 3) | z));
 }
 
-/* vb_vdb_tangent_options.consume: the pages of [data, done) go back to the system, a few
- * MB at a time, while the writer's leaves take their place (issue 13: the tangents and the
- * trees built from them were both held whole) */
-class PageRelease {
-public:
-    PageRelease(const float* data, bool on) : data_(on ? data : nullptr) {}
-    void upto(const float* done)
-    {
-        if (data_)
-            released_ = vb__release_pages(const_cast<float*>(data_), released_, size_t(done - data_) * sizeof(float),
-                                          size_t(4) << 20);
-    }
-
-private:
-    const float* data_;
-    size_t released_ = 0;
+/* The tangent writer's leaves, built a block of bricks at a time on the -j threads
+ * (vb_vdb_tangent_options.threads; issue 13: the leaves were built on one thread while the
+ * other waited).  Each brick's leaves depend on that brick only, and they go into the trees
+ * in brick order after, so the file is the same for any thread count. */
+struct BrickLeaves {
+    std::unique_ptr<openvdb::Vec3STree::LeafNodeType> tangent, bitangent;
+    std::unique_ptr<openvdb::FloatTree::LeafNodeType> handed;
+    bool bad = false; /* a non-finite texel, the first in slot order at `at` */
+    Coord at;
 };
+
+struct LeafBuild {
+    const vb_volume* vol;
+    const float* tangents;
+    bool with_bitangent, consume;
+    std::vector<BrickLeaves>* out;
+    std::atomic<bool> no_memory{false};
+};
+
+/* Bricks a task: 64 (2 MB of tangents) keeps both threads busy to the end */
+const size_t kLeafBlock = 64;
+
+/* A brick's three leaves (none where it has no baked texel) */
+void build_brick(const vb_brick* b, const float* t4, bool with_bitangent, BrickLeaves& out)
+{
+    /* one pass checks (the first non-finite texel in slot order) and finds which leaves the
+     * brick gets; the second fills them */
+    bool any = false, any_bitangent = false;
+    for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+        const float* t = t4 + 4 * s;
+        if (t[3] == 0.0f)
+            continue; /* only baked texels are active (SPEC §5) */
+        if (!(std::isfinite(t[0]) && std::isfinite(t[1]) && std::isfinite(t[2]) && std::isfinite(t[3]))) {
+            out.bad = true;
+            out.at = slot_coord(b, s);
+            return;
+        }
+        any = true;
+        const float* nrm = with_bitangent && b->normal ? b->normal + 3 * s : nullptr;
+        any_bitangent |= nrm && !(nrm[0] == 0.0f && nrm[1] == 0.0f && nrm[2] == 0.0f);
+    }
+    if (!any)
+        return;
+    /* a leaf of the background value, all inactive, as touchLeaf makes it; its buffer and
+     * value mask are filled here (issue 13: no per-voxel setValueOn through the tree) */
+    const Coord o(b->origin[0], b->origin[1], b->origin[2]);
+    out.tangent.reset(new openvdb::Vec3STree::LeafNodeType(o, openvdb::Vec3s(0.0f), false));
+    out.handed.reset(new openvdb::FloatTree::LeafNodeType(o, 0.0f, false));
+    if (any_bitangent)
+        out.bitangent.reset(new openvdb::Vec3STree::LeafNodeType(o, openvdb::Vec3s(0.0f), false));
+    openvdb::Vec3s* t_values = out.tangent->buffer().data();
+    float* w_values = out.handed->buffer().data();
+    openvdb::Vec3s* b_values = any_bitangent ? out.bitangent->buffer().data() : nullptr;
+    for_each_offset([&](int s, openvdb::Index off) {
+        const float* t = t4 + 4 * s;
+        if (t[3] == 0.0f)
+            return;
+        t_values[off] = openvdb::Vec3s(t[0], t[1], t[2]);
+        w_values[off] = t[3];
+        out.tangent->setActiveState(off, true);
+        out.handed->setActiveState(off, true);
+        if (!b_values)
+            return;
+        const float* nrm = b->normal + 3 * s;
+        if (nrm[0] == 0.0f && nrm[1] == 0.0f && nrm[2] == 0.0f)
+            return; /* no shading normal: no bitangent */
+        /* the shader's b' = cross(n, t) * w (SPEC §1) */
+        b_values[off] = openvdb::Vec3s(nrm[0], nrm[1], nrm[2]).cross(openvdb::Vec3s(t[0], t[1], t[2])) * t[3];
+        out.bitangent->setActiveState(off, true);
+    });
+}
+
+/* vb_vdb_tangent_options.consume: once a block's leaves are built, the whole pages of its
+ * tangents and of its bricks go back to the system, so the trees take their room (issue 13:
+ * the tangents, the bricks and the trees built from them were all held whole at the write).
+ * Only pages wholly inside the block's own bytes: no other thread reads them.  A brick is
+ * released only without bitangents: its `normal` pointer lives in it (NULL by then). */
+void release_block(const LeafBuild& lb, size_t lo, size_t hi)
+{
+    const size_t slot_floats = 4 * size_t(VB_BRICK_TEXELS);
+    vb__release_pages(const_cast<float*>(lb.tangents + slot_floats * lo), 0, (hi - lo) * slot_floats * sizeof(float),
+                      0);
+    if (lb.with_bitangent)
+        return;
+    for (size_t i = lo; i < hi;) { /* runs of bricks that lie one after the other in memory */
+        const vb_brick* first = vb_volume_brick_const(lb.vol, i);
+        size_t n = 1;
+        while (i + n < hi && vb_volume_brick_const(lb.vol, i + n) == first + n)
+            ++n;
+        vb__release_pages(const_cast<vb_brick*>(first), 0, n * sizeof(vb_brick), 0);
+        i += n;
+    }
+}
+
+void build_block(void* ctx, size_t block, int /*thread*/)
+{
+    LeafBuild& lb = *static_cast<LeafBuild*>(ctx);
+    const size_t n = vb_volume_brick_count(lb.vol);
+    const size_t lo = block * kLeafBlock, hi = std::min(n, lo + kLeafBlock);
+    try {
+        for (size_t i = lo; i < hi; ++i)
+            build_brick(vb_volume_brick_const(lb.vol, i), lb.tangents + 4 * (size_t(VB_BRICK_TEXELS) * i),
+                        lb.with_bitangent, (*lb.out)[i]);
+    } catch (const std::bad_alloc&) { /* no exception crosses vb_parallel_for */
+        lb.no_memory = true;
+        return;
+    }
+    if (lb.consume)
+        release_block(lb, lo, hi);
+}
 
 vb_result check_transform(const char* path, const vb_volume* vol, vb_error* err)
 {
@@ -1185,57 +1279,28 @@ vb_result vbm_vdb_write_tangents(const char* path, const vb_volume* vol, const f
             bitangent->setVectorType(openvdb::VEC_COVARIANT_NORMALIZE); /* a direction, like tangent */
             bitangent->setTransform(make_transform(xform));
         }
-        PageRelease release(tangents, opt && opt->consume);
-        for (size_t i = 0, n = vb_volume_brick_count(vol); i < n; ++i) {
-            const vb_brick* b = vb_volume_brick_const(vol, i);
-            const Coord o(b->origin[0], b->origin[1], b->origin[2]);
-            const float* t4 = tangents + 4 * (size_t(VB_BRICK_TEXELS) * i);
-            /* one pass checks (the first non-finite texel in slot order) and finds which
-             * leaves the brick gets; the second fills them */
-            bool any = false, any_bitangent = false;
-            for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
-                const float* t = t4 + 4 * s;
-                if (t[3] == 0.0f)
-                    continue; /* only baked texels are active (SPEC §5) */
-                if (!(std::isfinite(t[0]) && std::isfinite(t[1]) && std::isfinite(t[2]) && std::isfinite(t[3]))) {
-                    const Coord c = slot_coord(b, s);
-                    return vb_error_set(err, VB_E_INTERNAL, "%s: non-finite tangent at texel (%d,%d,%d)", path, c.x(),
-                                        c.y(), c.z());
-                }
-                any = true;
-                const float* nrm = with_bitangent && b->normal ? b->normal + 3 * s : nullptr;
-                any_bitangent |= nrm && !(nrm[0] == 0.0f && nrm[1] == 0.0f && nrm[2] == 0.0f);
-            }
-            if (!any)
+        std::vector<BrickLeaves> leaves(vb_volume_brick_count(vol));
+        LeafBuild lb;
+        lb.vol = vol;
+        lb.tangents = tangents;
+        lb.with_bitangent = with_bitangent;
+        lb.consume = opt && opt->consume;
+        lb.out = &leaves;
+        vb_parallel_for((leaves.size() + kLeafBlock - 1) / kLeafBlock, opt ? opt->threads : 0, build_block, &lb);
+        if (lb.no_memory)
+            throw std::bad_alloc();
+        for (BrickLeaves& l : leaves) { /* brick order: the first bad texel is the one reported */
+            if (l.bad)
+                return vb_error_set(err, VB_E_INTERNAL, "%s: non-finite tangent at texel (%d,%d,%d)", path, l.at.x(),
+                                    l.at.y(), l.at.z());
+            if (!l.tangent)
                 continue;
-            Leaves<openvdb::Vec3STree> t_leaf(tangent->tree(), o);
-            Leaves<openvdb::FloatTree> w_leaf(handed->tree(), o);
-            Leaves<openvdb::Vec3STree> b_leaf(any_bitangent ? &bitangent->tree() : nullptr, o);
-            openvdb::Vec3s* t_values = t_leaf.values();
-            float* w_values = w_leaf.values();
-            openvdb::Vec3s* b_values = b_leaf.values();
-            for_each_offset([&](int s, openvdb::Index off) {
-                const float* t = t4 + 4 * s;
-                if (t[3] == 0.0f)
-                    return;
-                t_values[off] = openvdb::Vec3s(t[0], t[1], t[2]);
-                w_values[off] = t[3];
-                t_leaf.on(off);
-                w_leaf.on(off);
-                if (!b_values)
-                    return;
-                const float* nrm = b->normal + 3 * s;
-                if (nrm[0] == 0.0f && nrm[1] == 0.0f && nrm[2] == 0.0f)
-                    return; /* no shading normal: no bitangent */
-                /* the shader's b' = cross(n, t) * w (SPEC §1) */
-                b_values[off] = openvdb::Vec3s(nrm[0], nrm[1], nrm[2]).cross(openvdb::Vec3s(t[0], t[1], t[2])) * t[3];
-                b_leaf.on(off);
-            });
-            t_leaf.add();
-            w_leaf.add();
-            b_leaf.add();
-            release.upto(t4 + 4 * VB_BRICK_TEXELS);
+            tangent->tree().addLeaf(l.tangent.release()); /* the trees own them from here */
+            handed->tree().addLeaf(l.handed.release());
+            if (l.bitangent)
+                bitangent->tree().addLeaf(l.bitangent.release());
         }
+        leaves = std::vector<BrickLeaves>();
         openvdb::GridCPtrVec grids{tangent, handed};
         if (bitangent)
             grids.push_back(bitangent);

@@ -608,7 +608,8 @@ static vb_result write_output(const vb_bake_job* job, out_kind kind, const vb_fl
         size_t nmeta = 4 + vb_bake_metadata(job, VB_IN_VDB, meta + 4, values); /* volbake.tangent, ... */
         if (mesh_files)
             meta[nmeta].key = VB_MESH_FILES_KEY, meta[nmeta++].value = mesh_files;
-        vb_vdb_tangent_options vopt = {job->bitangent, 1}; /* the tangents die with the write (peak memory) */
+        /* the tangents and the bricks die with the write (peak memory) */
+        vb_vdb_tangent_options vopt = {job->bitangent, 1, job->bake.threads};
         vb_result r = vb_vdb_write_tangents(job->output_path, vol, tangents, &vopt, meta, nmeta, err);
         if (r == VB_OK)
             rep->output_bytes = vb__file_size(job->output_path);

@@ -492,7 +492,7 @@ static void tangents_read_back_by_python(void** state)
     const char* vdb_path = tmp_path("tangents.vdb");
     const char* raw_path = tmp_path("tangents.raw");
     const vb_kv meta[] = {{"volbake.options", "--no-mesh --format rgba32f"}};
-    const vb_vdb_tangent_options opt = {1, 0};
+    const vb_vdb_tangent_options opt = {1, 0, 1};
     vb_error err = {0};
     assert_int_equal(vb_vdb_write_tangents(vdb_path, vol, t, &opt, meta, 1, &err), VB_OK);
 
@@ -502,7 +502,7 @@ static void tangents_read_back_by_python(void** state)
         float* dead = (float*)vb_malloc(bytes);
         assert_non_null(dead);
         memcpy(dead, t, bytes);
-        const vb_vdb_tangent_options consume = {1, 1};
+        const vb_vdb_tangent_options consume = {1, 1, 2}; /* and on two threads */
         const char* consumed_path = tmp_path("tangents_consumed.vdb");
         assert_int_equal(vb_vdb_write_tangents(consumed_path, vol, dead, &consume, meta, 1, &err), VB_OK);
         vb_free(dead);

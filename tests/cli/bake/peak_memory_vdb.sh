@@ -6,9 +6,11 @@
 #   Bound: trees + input + half the bricks (before, 66 MB against 57 MB on this 256^3
 #   torus; after, 42 MB).
 # - a --no-mesh bake to .vdb: the writer's trees (tangent + handedness, 16 B a voxel) take
-#   the pages of the tangents it has read (vb_vdb_tangent_options.consume), and the encoded
-#   file is held once.  Bound: bricks + tangents + 3/4 of the trees (before, 129 MB against
-#   93 MB; after, 78 MB).
+#   the pages of the tangents and of the bricks it has read (vb_vdb_tangent_options.consume),
+#   and the encoded file is held once, so the write needs less than the kernel (bricks +
+#   tangents): the peak is the larger of the two, not their sum.  Bound: bricks + tangents +
+#   1/10 of the trees (before, 129 MB against 93 MB; then 78 MB with the tangents' pages
+#   given back; now 62 MB with the bricks' too, against 69 MB).
 # Each peak is the smaller of two runs, each its own process tree (wait4: the helper
 # included).  RSS does not follow the machine's load; an ASan build keeps freed blocks in
 # its quarantine: skipped.
@@ -29,7 +31,7 @@ failed = []
 for what, full_args, base_args, bound in [
         ("info (read helper)", ["info", "t.vdb"], ["info", "b.vdb"], trees + os.path.getsize("t.vdb") / MB + 0.5 * bricks),
         ("--no-mesh bake to .vdb (writer)", ["bake", "--no-mesh", "t.vdb", "-o", "t.out.vdb", "-q", "-j", "2", "--force"],
-         ["bake", "--no-mesh", "b.vdb", "-o", "b.out.vdb", "-q", "-j", "2", "--force"], bricks + tangents + 0.75 * trees)]:
+         ["bake", "--no-mesh", "b.vdb", "-o", "b.out.vdb", "-q", "-j", "2", "--force"], bricks + tangents + 0.1 * trees)]:
     base = peak(*base_args)
     full = peak(*full_args)
     print("%s: peak %.1f MB, baseline %.1f MB: growth %.1f MB, bound %.1f MB" % (what, full, base, full - base, bound))
