@@ -1518,6 +1518,13 @@ static vb_result table_stages(bench* b, int big, vb_error* err)
                  "(12 per present texel) + output bytes; over baseline: less the peak of the same bake "
                  "(same mesh, same output kind, the same modules loaded) of a 16^3 grid, the code and "
                  "data pages of the libraries, which no grid needs.\n");
+    /* what the .vdb write pays beyond its floor, and keeps (measured: E5, session 8) */
+    vb_sb_printf(&b->md,
+                 "\n.vdb pack + write: beyond its floor (OpenVDB's io::File write of the same grids, which "
+                 "neither hashes nor syncs), the bake builds the leaves from the tangents (on the -j threads), "
+                 "hashes the file's bytes into its UUID (SPEC 4: about 25 ms for 5 MB) and writes it atomically "
+                 "(a temporary file, fsync, rename: 10-50 ms here). The hash and the atomic write are kept: "
+                 "byte-identical outputs and no half-written file.\n");
     vb_sb_printf(&b->md, "\n");
     return VB_OK;
 }
