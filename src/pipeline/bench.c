@@ -1524,6 +1524,13 @@ static vb_result table_stages(bench* b, int big, vb_error* err)
                  "OpenVDB and parses the grid while the mesh is parsed (started at once, given the bytes "
                  "before the mesh), then the copy of its result and the grid's checks.  Both floors read "
                  "the grid alone, no mesh.\n");
+    /* what the .vdb write pays beyond its floor, and keeps */
+    vb_sb_printf(&b->md,
+                 "\n.vdb pack + write: beyond its floor (OpenVDB's io::File write of the same grids, which "
+                 "neither hashes nor syncs), the bake builds the leaves from the tangents (on the -j threads), "
+                 "hashes the file's bytes into its UUID (SPEC 4: about 25 ms for 5 MB) and writes it atomically "
+                 "(a temporary file, fsync, rename: 10-50 ms here). The hash and the atomic write are kept: "
+                 "byte-identical outputs and no half-written file.\n");
     vb_sb_printf(&b->md, "\n");
     return VB_OK;
 }
