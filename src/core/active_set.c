@@ -87,6 +87,76 @@ int vb_triangle_box_overlap(const double center[3], const double half[3], const 
     return 1;
 }
 
+/* The axes of vb_triangle_box_overlap from the triangle's own edges (v1 - v0 where the exact
+ * test takes (v1 - c) - (v0 - c)), with each axis's bounds widened by tol: the exact test's
+ * projections differ from these by rounding only (below 2^-45 (|l| + M (|e| + 1)) (M + 1),
+ * M the largest coordinate + 2), so a voxel past a bound by tol is decided alike by both.  A
+ * cross axis is left out where its edge components are zero: so is it by the exact test (an
+ * edge component that is zero here is zero there; one that is zero only there is tiny, and
+ * its axis decides nothing here). */
+void vb__tri_sat_init(vb_tri_sat* t, const double v0[3], const double v1[3], const double v2[3])
+{
+    const double* v[3] = {v0, v1, v2};
+    t->v0 = v0, t->v1 = v1, t->v2 = v2;
+    double e[3][3], big = 0.0, emax = 0.0;
+    sub3(v1, v0, e[0]);
+    sub3(v2, v1, e[1]);
+    sub3(v0, v2, e[2]);
+    for (int i = 0; i < 3; ++i)
+        for (int c = 0; c < 3; ++c) {
+            big = max_d(big, fabs(v[i][c]));
+            emax = max_d(emax, fabs(e[i][c]));
+        }
+    const double m = big + 2.0; /* a voxel centre tested lies within 1.5 of the triangle's box */
+    /* the plane first and the box's own axes last: the plane separates most voxels that do
+     * not overlap, the box's axes (the voxels walked are the triangle's box) almost none */
+    double l[13][3];
+    memset(l, 0, sizeof(l));
+    int n = 0;
+    cross3(e[0], e[1], l[n++]);
+    for (int i = 0; i < 3; ++i) { /* box axis x edge i: x (0, -e2, e1), y (e2, 0, -e0), z (-e1, e0, 0) */
+        const double* ei = e[i];
+        if (ei[2] != 0.0 || ei[1] != 0.0)
+            l[n][1] = -ei[2], l[n++][2] = ei[1];
+        if (ei[2] != 0.0 || ei[0] != 0.0)
+            l[n][0] = ei[2], l[n++][2] = -ei[0];
+        if (ei[1] != 0.0 || ei[0] != 0.0)
+            l[n][0] = -ei[1], l[n++][1] = ei[0];
+    }
+    for (int k = 0; k < 3; ++k)
+        l[n++][k] = 1.0;
+    t->axes = n;
+    int finite = isfinite(m) && isfinite(emax);
+    for (int k = 0; k < n; ++k) {
+        memcpy(t->l[k], l[k], sizeof(l[k]));
+        double p0 = dot3(l[k], v0), p1 = dot3(l[k], v1), p2 = dot3(l[k], v2);
+        double lo = min_d(p0, min_d(p1, p2)), hi = max_d(p0, max_d(p1, p2));
+        double l1 = fabs(l[k][0]) + fabs(l[k][1]) + fabs(l[k][2]), r = 0.5 * l1;
+        double tol = 1e-10 * (l1 + m * (emax + 1.0)) * (m + 1.0); /* 2^-33: 2^12 past the bound */
+        /* separated where lo - l.c > r or hi - l.c < -r */
+        t->sep_lo[k] = lo - r - tol, t->sep_hi[k] = hi + r + tol;
+        t->clear_lo[k] = lo - r + tol, t->clear_hi[k] = hi + r - tol;
+        finite &= isfinite(t->sep_lo[k]) && isfinite(t->sep_hi[k]) && isfinite(t->clear_lo[k]) &&
+                  isfinite(t->clear_hi[k]) && isfinite(l1);
+    }
+    t->usable = finite;
+}
+
+int vb__tri_sat_overlap(const vb_tri_sat* t, const double c[3])
+{
+    static const double half[3] = {0.5, 0.5, 0.5};
+    if (!t->usable)
+        return vb_triangle_box_overlap(c, half, t->v0, t->v1, t->v2);
+    int clear = 1;
+    for (int k = 0; k < t->axes; ++k) {
+        const double lc = t->l[k][0] * c[0] + t->l[k][1] * c[1] + t->l[k][2] * c[2];
+        if (lc < t->sep_lo[k] || lc > t->sep_hi[k])
+            return 0;
+        clear &= lc > t->clear_lo[k] && lc < t->clear_hi[k];
+    }
+    return clear ? 1 : vb_triangle_box_overlap(c, half, t->v0, t->v1, t->v2);
+}
+
 /* Closest point of triangle (a,b,c) to p as barycentric weights (closest.h), for the
  * callers that need no inlining (encode). */
 void vb__closest_barycentric(const double p[3], const double a[3], const double b[3], const double c[3], double w[3])
@@ -354,7 +424,6 @@ static void brick_marks(void* p, size_t bi, int thread)
                      ? vb_volume_brick_at(ctx->vol, (int32_t)o[0], (int32_t)o[1], (int32_t)o[2], 0)
                      : NULL;
     }
-    static const double half[3] = {0.5, 0.5, 0.5};
     uint64_t voxels = 0;
     /* the bits this item sets in each neighbour (nbr's order), merged once at the end: one
      * atomic OR a word that changed instead of one a corner */
@@ -367,6 +436,8 @@ static void brick_marks(void* p, size_t bi, int thread)
         if (tri_voxels(ctx->mesh, ctx->w2i, tri, ctx->glo, ctx->ghi, v, lo, hi) != 2)
             continue;
         int touched = 0;
+        vb_tri_sat sat;
+        vb__tri_sat_init(&sat, v[0], v[1], v[2]);
         for (int k = 0; k < owned; ++k) {
             const int64_t* cb = own[k];
             int64_t a0[3], a1[3];
@@ -382,7 +453,7 @@ static void brick_marks(void* p, size_t bi, int thread)
                 for (int64_t y = a0[1]; y <= a1[1]; ++y)
                     for (int64_t x = a0[0]; x <= a1[0]; ++x) {
                         double center[3] = {(double)x + 0.5, (double)y + 0.5, (double)z + 0.5};
-                        if (!vb_triangle_box_overlap(center, half, v[0], v[1], v[2]))
+                        if (!vb__tri_sat_overlap(&sat, center))
                             continue;
                         voxels++;
                         for (int c = 0; c < 8; ++c) {

@@ -201,10 +201,54 @@ static double slab_max(const double* rowmax)
     return m;
 }
 
-/* pass 1: every active texel's closest triangle (ties: the first in mesh order).  Each
- * texel sees the brick's triangles in mesh order and keeps the same running best as a
- * search of its own (the triangle loop is outside so that whole rows and slabs whose
- * texels cannot take the triangle are skipped at once, with the bounds of axis_d2). */
+/* The unit normals in the plane (normal n) of edges ab, bc and ca, pointing into the
+ * triangle (zero for a degenerate edge: no bound from it). */
+static void inward_normals(const double n[3], const double* a, const double* b, const double* c, double m[3][3])
+{
+    const double* v[3] = {a, b, c};
+    for (int e = 0; e < 3; ++e) {
+        const double *p = v[e], *q = v[(e + 1) % 3], *r = v[(e + 2) % 3];
+        const double d[3] = {q[0] - p[0], q[1] - p[1], q[2] - p[2]};
+        double x[3] = {n[1] * d[2] - n[2] * d[1], n[2] * d[0] - n[0] * d[2], n[0] * d[1] - n[1] * d[0]};
+        double l = sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+        double in = x[0] * (r[0] - p[0]) + x[1] * (r[1] - p[1]) + x[2] * (r[2] - p[2]);
+        double k = l > 0.0 && isfinite(l) ? (in < 0.0 ? -1.0 : 1.0) / l : 0.0;
+        for (int i = 0; i < 3; ++i)
+            m[e][i] = x[i] * k;
+    }
+}
+
+/* Twice the area against the longest edge squared (the height over it, relative) at least 1e-4. */
+static int well_shaped(const double* a, const double* b, const double* c)
+{
+    const double e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]},
+                 e3[3] = {c[0] - b[0], c[1] - b[1], c[2] - b[2]};
+    const double x[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+    const double l2 =
+        fmax(e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2],
+             fmax(e2[0] * e2[0] + e2[1] * e2[1] + e2[2] * e2[2], e3[0] * e3[0] + e3[1] * e3[1] + e3[2] * e3[2]));
+    return sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]) >= 1e-4 * l2;
+}
+
+/* How far p lies past the farthest edge of the triangle, in its plane (0 inside). */
+static double past_edges(const double m[3][3], const double* a, const double* b, const double* c, const double p[3])
+{
+    const double* v[3] = {a, b, c};
+    double o = 0.0;
+    for (int e = 0; e < 3; ++e) {
+        const double s = m[e][0] * (p[0] - v[e][0]) + m[e][1] * (p[1] - v[e][1]) + m[e][2] * (p[2] - v[e][2]);
+        o = -s > o ? -s : o;
+    }
+    return o;
+}
+
+/* pass 1: every active texel's closest triangle (ties: the first in mesh order).  The brick's
+ * triangles are visited nearest first (vb__near_sort) and a texel keeps the closer, or as close
+ * and earlier in the bin: the same triangle as a search in mesh order that keeps the first of
+ * equals (issue 13: the best tightens early, so fewer exact tests, and the visit ends at the
+ * first triangle whose brick bound is past every texel's best).  The triangle loop is outside
+ * so that whole rows and slabs whose texels cannot take the triangle are skipped at once, with
+ * the bounds of axis_d2 (a bound equal to the best still visits: a tie may be earlier). */
 static void closest_brick(void* p, size_t bi, int thread)
 {
     (void)thread;
@@ -214,31 +258,65 @@ static void closest_brick(void* p, size_t bi, int thread)
     memset(out, 0, VB_BRICK_TEXELS * sizeof(uint32_t));
     uint8_t rows[VB_BRICK_DIM * VB_BRICK_DIM];
     double best[VB_BRICK_TEXELS], rowmax[VB_BRICK_DIM * VB_BRICK_DIM], zmax[VB_BRICK_DIM];
+    uint32_t at[VB_BRICK_TEXELS]; /* the best's place in the bin */
     search_rows(b, rows);
     double pc[3][VB_BRICK_DIM]; /* the texels' coordinates (as the per-texel pt of a search) */
     brick_coords(b, pc);
     for (int s = 0; s < VB_BRICK_TEXELS; ++s)
-        best[s] = INFINITY;
+        best[s] = INFINITY, at[s] = 0; /* no tie with "no triangle": an infinite d2 stays refused */
     for (int r = 0; r < VB_BRICK_DIM * VB_BRICK_DIM; ++r)
         rowmax[r] = rows[r] ? INFINITY : -1.0;
     for (int z = 0; z < VB_BRICK_DIM; ++z)
         zmax[z] = slab_max(&rowmax[VB_BRICK_DIM * z]);
     const uint32_t n = ctx->bins->count[bi];
+    if (!n)
+        return;
+    vb_near_item stack[256], *order = n <= 256 ? stack : (vb_near_item*)vb_malloc(n * sizeof(vb_near_item));
+    const uint32_t* bin = ctx->bins->tri[bi];
+    for (uint32_t i = 0; order && i < n; ++i) {
+        const double* bx = &ctx->box[6 * (size_t)bin[i]];
+        double key = 0.0; /* ((0 + gx) + gy) + gz: no more than any texel's d2b */
+        for (int c = 0; c < 3; ++c)
+            key += vb__gap2(pc[c][0], pc[c][VB_BRICK_DIM - 1], bx[c], bx[3 + c]);
+        order[i].key = key, order[i].pos = i;
+    }
+    if (order)
+        vb__near_sort(order, n);
+    double top = slab_max(zmax); /* the largest best of the brick (-1: no texel) */
     for (uint32_t i = 0; i < n; ++i) {
-        const uint32_t t = ctx->bins->tri[bi][i];
+        if (order && !(order[i].key <= top))
+            break; /* this and every later triangle are past every texel's best */
+        const uint32_t pos = order ? order[i].pos : i, t = bin[pos];
         const double* bx = &ctx->box[6 * (size_t)t];
         const uint32_t* idx = &ctx->mesh->indices[3 * (size_t)t];
         const double *va = &ctx->ix[3 * (size_t)idx[0]], *vb = &ctx->ix[3 * (size_t)idx[1]],
                      *vc = &ctx->ix[3 * (size_t)idx[2]];
+        /* the triangle is in its plane, inside the half-plane of each edge: the distance to
+         * it is at least that to each such half-plane, sqrt(h^2 + o^2) (h to the plane, o past
+         * the edge).  The exact test's closest point lies in them but for rounding (below
+         * 2^-48 (M + 1), M the largest coordinate), so a texel whose bound, with h and o less
+         * 1e-12 (M + 1), is past its best cannot take the triangle nor tie */
+        double big = 0.0;
+        for (int c = 0; c < 6; ++c)
+            big = fmax(big, fabs(bx[c]));
+        for (int c = 0; c < 3; ++c)
+            big = fmax(big, fmax(fabs(pc[c][0]), fabs(pc[c][VB_BRICK_DIM - 1])));
+        /* a sliver (height under 1e-4 of its longest edge) may round its closest point farther
+         * off: the exact test alone */
+        const int shaped = well_shaped(va, vb, vc);
+        const double slack = 1e-12 * (big + 1.0), *nn = &ctx->nrm[3 * (size_t)t];
+        double inward[3][3]; /* per edge (va vb, vb vc, vc va): its unit normal in the plane, inward */
+        int edges = 0;       /* set up at the first texel that needs them */
+        int zchanged = 0;
         for (int z = 0; z < VB_BRICK_DIM; ++z) {
             const double dz2 = axis_d2(pc[2][z], bx[2], bx[5]);
-            if (!(dz2 < zmax[z]))
+            if (!(dz2 <= zmax[z]))
                 continue;
             int changed = 0;
             for (int y = 0; y < VB_BRICK_DIM; ++y) {
                 const int r = y + VB_BRICK_DIM * z;
                 const double dy2 = axis_d2(pc[1][y], bx[1], bx[4]);
-                if (!rows[r] || !(dy2 + dz2 < rowmax[r]))
+                if (!rows[r] || !(dy2 + dz2 <= rowmax[r]))
                     continue;
                 double m = -1.0;
                 for (unsigned row = rows[r]; row; row &= row - 1) {
@@ -247,11 +325,27 @@ static void closest_brick(void* p, size_t bi, int thread)
                     d2b += axis_d2(pc[0][x], bx[0], bx[3]);
                     d2b += dy2;
                     d2b += dz2;
-                    if (d2b < best[s]) { /* else it cannot be closer (nor tie: ties keep the first) */
+                    if (d2b <= best[s]) { /* else it cannot be closer nor as close */
                         const double pt[3] = {pc[0][x], pc[1][y], pc[2][z]};
+                        const double h =
+                            fabs((pt[0] - va[0]) * nn[0] + (pt[1] - va[1]) * nn[1] + (pt[2] - va[2]) * nn[2]) - slack;
+                        if (shaped && h > 0.0 && h * h * (1.0 - 1e-12) > best[s]) {
+                            m = best[s] > m ? best[s] : m;
+                            continue;
+                        }
+                        if (!edges) {
+                            edges = 1;
+                            inward_normals(nn, va, vb, vc, inward);
+                        }
+                        const double o = past_edges(inward, va, vb, vc, pt) - slack, hp = h > 0.0 ? h : 0.0;
+                        if (shaped && o > 0.0 && (hp * hp + o * o) * (1.0 - 1e-12) > best[s]) {
+                            m = best[s] > m ? best[s] : m;
+                            continue;
+                        }
                         double d2 = vb__tri_dist2(pt, va, vb, vc);
-                        if (d2 < best[s]) {
+                        if (d2 < best[s] || (d2 == best[s] && pos < at[s])) {
                             best[s] = d2;
+                            at[s] = pos;
                             out[s] = t + 1;
                         }
                     }
@@ -260,10 +354,16 @@ static void closest_brick(void* p, size_t bi, int thread)
                 changed |= m != rowmax[r];
                 rowmax[r] = m;
             }
-            if (changed)
+            if (changed) {
                 zmax[z] = slab_max(&rowmax[VB_BRICK_DIM * z]);
+                zchanged = 1;
+            }
         }
+        if (zchanged)
+            top = slab_max(zmax);
     }
+    if (order != stack)
+        vb_free(order);
 }
 
 /* pass 2: the side of every active texel (as pass 1, each texel's own and other searches

@@ -6,6 +6,7 @@
 
 #include <math.h>
 #include <stdint.h>
+#include <stdlib.h>
 
 int vb__tri_bins_init(vb_tri_bins* bn, size_t bricks)
 {
@@ -104,3 +105,15 @@ int vb__tri_bins_add_near(vb_tri_bins* bn, vb_volume* vol, const double lo[3], c
     const near_arg na = {a, b, c, r * r};
     return vb__tri_bins_add_box(bn, vol, blo, bhi, tri, near_brick, &na);
 }
+
+static int near_cmp(const void* pa, const void* pb)
+{
+    const vb_near_item *a = (const vb_near_item*)pa, *b = (const vb_near_item*)pb;
+    if (a->key != b->key)
+        return a->key < b->key ? -1 : 1;
+    return a->pos < b->pos ? -1 : a->pos > b->pos;
+}
+
+/* keys are never NaN (bounds of finite boxes; +inf sorts last): a total order, so the
+ * order does not depend on qsort's */
+void vb__near_sort(vb_near_item* items, uint32_t n) { qsort(items, n, sizeof(*items), near_cmp); }

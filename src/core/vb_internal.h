@@ -81,6 +81,40 @@ int vb__tri_bins_add_box(vb_tri_bins* bn, vb_volume* vol, const int64_t blo[3], 
 int vb__tri_bins_add_near(vb_tri_bins* bn, vb_volume* vol, const double lo[3], const double hi[3], uint32_t tri,
                           const double* a, const double* b, const double* c, double reach);
 
+/* A bin's triangles nearest first (src/core/tri_bins.c): key, a lower bound of the squared
+ * distance from any texel of the brick to the triangle, then pos, the triangle's place in the
+ * bin (mesh order).  A search that keeps "closer, or as close and earlier in the bin" finds
+ * what a search in mesh order that keeps the first of equals finds, in any order; nearest
+ * first tightens each texel's best early, and the search ends at the first key past every
+ * texel's best (issue 13). */
+typedef struct vb_near_item {
+    double key;
+    uint32_t pos;
+} vb_near_item;
+void vb__near_sort(vb_near_item* items, uint32_t n);
+/* One axis's squared gap between [plo, phi] and [lo, hi] (0 where they overlap): the
+ * searches' bounds are ((0 + gx) + gy) + gz of these, which is no more than any point's. */
+static inline double vb__gap2(double plo, double phi, double lo, double hi)
+{
+    double d = phi < lo ? lo - phi : (plo > hi ? plo - hi : 0.0);
+    return d * d;
+}
+
+/* A triangle's 13 separating axes against unit voxels (Akenine-Moller), set up once for all
+ * the voxels it is tested against (src/core/active_set.c): vb__tri_sat_overlap gives exactly
+ * vb_triangle_box_overlap's answer for a voxel (centre c, half 0.5), deciding by a margin past
+ * any rounding where it can and calling the exact test where it cannot (issue 13: the exact
+ * test recomputed the triangle's edges and axes per voxel, the active set's largest cost). */
+typedef struct vb_tri_sat {
+    const double *v0, *v1, *v2; /* the triangle (index space), for the exact test */
+    int axes, usable;           /* usable: every bound finite, else always the exact test */
+    double l[13][3];
+    double sep_lo[13], sep_hi[13];     /* l.c below sep_lo or above sep_hi: separated */
+    double clear_lo[13], clear_hi[13]; /* l.c strictly inside both: not separated along l */
+} vb_tri_sat;
+void vb__tri_sat_init(vb_tri_sat* t, const double v0[3], const double v1[3], const double v2[3]);
+int vb__tri_sat_overlap(const vb_tri_sat* t, const double c[3]);
+
 /* Closest point of triangle (a,b,c) to p as barycentric weights (src/core/active_set.c). */
 void vb__closest_barycentric(const double p[3], const double a[3], const double b[3], const double c[3], double w[3]);
 
