@@ -1,9 +1,10 @@
 /* This file is part of volbake; see vb.h for version/license details */
-/* The active set's voxel test (src/core/active_set.c, issue 13): vb__tri_sat_overlap, set up
+/* The active set's searches (src/core/active_set.c, issue 13).  vb__tri_sat_overlap, set up
  * once a triangle, gives exactly vb_triangle_box_overlap's answer for every voxel, on
  * triangles that touch voxel faces, edges and corners exactly or within rounding of them
  * (lattice vertices, nudged by a few ulps), on thin and axis-aligned ones, and far from the
- * origin. */
+ * origin.  The shading normals, searched nearest first, still go to the first of equally
+ * close triangles in mesh order. */
 #include "unit.h"
 
 #include "core/vb_internal.h"
@@ -88,11 +89,64 @@ static void sat_huge_coordinates(void** state)
     }
 }
 
+/* Two sheets 0.5 from the top layer of one brick's texels (z = 7): A at z = 7.5, past the
+ * brick's texels (its bound is 0.25, so a nearest-first search meets it second), B at 6.5
+ * inside them.  Texel (2, 2, 7) is exactly 0.5 from both: its normal is the first's in mesh
+ * order, A's (0, 0, 1) with A first, B's (1, 0, 0) with B first. */
+static void tie_normal(int a_first, float out[3])
+{
+    vb_volume* vol = NULL;
+    vb_affine id = {{1, 0, 0, 0, 1, 0, 0, 0, 1}, {0, 0, 0}};
+    assert_int_equal(vb_volume_create(&id, &vol, NULL), VB_OK);
+    for (int k = 0; k < 8; ++k)
+        for (int j = 0; j < 8; ++j)
+            for (int i = 0; i < 8; ++i)
+                assert_true(vb_volume_set(vol, i, j, k, 0.1f, 0.1f, 1));
+    vb_volume_sort_bricks(vol);
+    vb_mesh* mesh = NULL;
+    assert_int_equal(vb_mesh_create(6, 2, 1, 0, 0, &mesh, NULL), VB_OK);
+    static const float xy[3][2] = {{0.5f, 0.5f}, {6.5f, 0.5f}, {0.5f, 6.5f}};
+    for (int sheet = 0; sheet < 2; ++sheet) { /* sheet 0: A */
+        const int at = a_first ? sheet : 1 - sheet;
+        for (int k = 0; k < 3; ++k) {
+            float* p = &mesh->positions[3 * (3 * at + k)];
+            float* n = &mesh->normals[3 * (3 * at + k)];
+            p[0] = xy[k][0], p[1] = xy[k][1], p[2] = sheet == 0 ? 7.5f : 6.5f;
+            n[0] = sheet == 0 ? 0.0f : 1.0f, n[1] = 0.0f, n[2] = sheet == 0 ? 1.0f : 0.0f;
+            mesh->indices[3 * at + k] = (uint32_t)(3 * at + k);
+        }
+    }
+    mesh->primitives[0].triangle_count = 2;
+    mesh->primitives[0].material = -1;
+    mesh->primitives[0].flags = VB_PRIM_NORMAL_MAP | VB_PRIM_SELECTED;
+    vb_active_options opt = {0, 0, 1};
+    vb_active_stats st;
+    assert_int_equal(vb_active_set_compute(vol, mesh, &opt, &st, NULL), VB_OK);
+    assert_int_equal(vb_volume_brick_count(vol), 1);
+    const vb_brick* b = vb_volume_brick_const(vol, 0);
+    const int s = VB_SLOT(2, 2, 7);
+    assert_true(VB_ACTIVE_GET(b, s));
+    memcpy(out, &b->normal[3 * s], 3 * sizeof(float));
+    vb_mesh_free(mesh);
+    vb_volume_free(vol);
+}
+
+static void normal_tie_goes_to_mesh_order(void** state)
+{
+    (void)state;
+    float n[3];
+    tie_normal(1, n);
+    assert_true(n[0] == 0.0f && n[1] == 0.0f && n[2] == 1.0f);
+    tie_normal(0, n);
+    assert_true(n[0] == 1.0f && n[1] == 0.0f && n[2] == 0.0f);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(sat_matches_exact_test),
         cmocka_unit_test(sat_huge_coordinates),
+        cmocka_unit_test(normal_tie_goes_to_mesh_order),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
