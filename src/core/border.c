@@ -201,47 +201,6 @@ static double slab_max(const double* rowmax)
     return m;
 }
 
-/* The unit normals in the plane (normal n) of edges ab, bc and ca, pointing into the
- * triangle (zero for a degenerate edge: no bound from it), each with its offset m.v at the
- * edge's first vertex. */
-static void inward_normals(const double n[3], const double* a, const double* b, const double* c, double m[3][4])
-{
-    const double* v[3] = {a, b, c};
-    for (int e = 0; e < 3; ++e) {
-        const double *p = v[e], *q = v[(e + 1) % 3], *r = v[(e + 2) % 3];
-        const double d[3] = {q[0] - p[0], q[1] - p[1], q[2] - p[2]};
-        double x[3] = {n[1] * d[2] - n[2] * d[1], n[2] * d[0] - n[0] * d[2], n[0] * d[1] - n[1] * d[0]};
-        double l = sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
-        double in = x[0] * (r[0] - p[0]) + x[1] * (r[1] - p[1]) + x[2] * (r[2] - p[2]);
-        double k = l > 0.0 && isfinite(l) ? (in < 0.0 ? -1.0 : 1.0) / l : 0.0;
-        for (int i = 0; i < 3; ++i)
-            m[e][i] = x[i] * k;
-        m[e][3] = m[e][0] * p[0] + m[e][1] * p[1] + m[e][2] * p[2];
-    }
-}
-
-/* How far p lies past the farthest edge of the triangle, in its plane (0 inside). */
-static inline double past_edges(const double m[3][4], const double p[3])
-{
-    const double s0 = m[0][3] - (m[0][0] * p[0] + m[0][1] * p[1] + m[0][2] * p[2]);
-    const double s1 = m[1][3] - (m[1][0] * p[0] + m[1][1] * p[1] + m[1][2] * p[2]);
-    const double s2 = m[2][3] - (m[2][0] * p[0] + m[2][1] * p[1] + m[2][2] * p[2]);
-    const double o = s0 > s1 ? s0 : s1;
-    return o > s2 ? o : s2;
-}
-
-/* Twice the area against the longest edge squared (the height over it, relative) at least 1e-4. */
-static int well_shaped(const double* a, const double* b, const double* c)
-{
-    const double e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]},
-                 e3[3] = {c[0] - b[0], c[1] - b[1], c[2] - b[2]};
-    const double x[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
-    const double l2 =
-        fmax(e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2],
-             fmax(e2[0] * e2[0] + e2[1] * e2[1] + e2[2] * e2[2], e3[0] * e3[0] + e3[1] * e3[1] + e3[2] * e3[2]));
-    return sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]) >= 1e-4 * l2;
-}
-
 /* pass 1: every active texel's closest triangle (ties: the first in mesh order).  The brick's
  * triangles are visited nearest first (vb__near_sort) and a texel keeps the closer, or as close
  * and earlier in the bin: the same triangle as a search in mesh order that keeps the first of
@@ -291,15 +250,11 @@ static void closest_brick(void* p, size_t bi, int thread)
         const uint32_t* idx = &ctx->mesh->indices[3 * (size_t)t];
         const double *va = &ctx->ix[3 * (size_t)idx[0]], *vb = &ctx->ix[3 * (size_t)idx[1]],
                      *vc = &ctx->ix[3 * (size_t)idx[2]];
-        /* the triangle is in its plane, inside the half-plane of each edge: the distance to
-         * it is at least that to each such half-plane, sqrt(h^2 + o^2) (h to the plane, o past
-         * the edge).  The exact test's closest point lies in them but for rounding (below
-         * 2^-48 (M + 1), M the largest coordinate), so a texel whose bound, with h and o less
-         * 1e-12 (M + 1), is past its best cannot take the triangle nor tie */
-        /* a sliver (height under 1e-4 of its longest edge) may round its closest point farther
-         * off: the exact test alone */
-        int shaped = -1;                  /* set up at the first texel that needs it */
-        double slack = 0.0, inward[3][4]; /* per edge (va vb, vb vc, vc va): its unit normal in the plane, inward */
+        /* the distance to the triangle's plane bounds the distance to it: the exact test's
+         * closest point lies on the plane but for rounding (below 2^-48 (M + 1), M the largest
+         * coordinate), so a texel whose plane distance, less 1e-12 (M + 1), is past its best
+         * cannot take the triangle nor tie */
+        double slack = -1.0; /* set at the first texel that needs it */
         const double* nn = &ctx->nrm[3 * (size_t)t];
         int zchanged = 0;
         for (int z = 0; z < VB_BRICK_DIM; ++z) {
@@ -321,8 +276,7 @@ static void closest_brick(void* p, size_t bi, int thread)
                     d2b += dz2;
                     if (d2b <= best[s]) { /* else it cannot be closer nor as close */
                         const double pt[3] = {pc[0][x], pc[1][y], pc[2][z]};
-                        if (shaped < 0 && (shaped = well_shaped(va, vb, vc))) {
-                            inward_normals(nn, va, vb, vc, inward);
+                        if (slack < 0.0) {
                             double big = 0.0;
                             for (int c = 0; c < 6; ++c)
                                 big = fmax(big, fabs(bx[c]));
@@ -330,16 +284,11 @@ static void closest_brick(void* p, size_t bi, int thread)
                                 big = fmax(big, fmax(fabs(pc[c][0]), fabs(pc[c][VB_BRICK_DIM - 1])));
                             slack = 1e-12 * (big + 1.0);
                         }
-                        if (shaped) {
-                            const double h = fabs((pt[0] - va[0]) * nn[0] + (pt[1] - va[1]) * nn[1] +
-                                                  (pt[2] - va[2]) * nn[2]) -
-                                             slack,
-                                         hp = h > 0.0 ? h : 0.0, o = past_edges(inward, pt) - slack,
-                                         op = o > 0.0 ? o : 0.0;
-                            if ((hp * hp + op * op) * (1.0 - 1e-12) > best[s]) {
-                                m = best[s] > m ? best[s] : m;
-                                continue;
-                            }
+                        const double h =
+                            fabs((pt[0] - va[0]) * nn[0] + (pt[1] - va[1]) * nn[1] + (pt[2] - va[2]) * nn[2]) - slack;
+                        if (h > 0.0 && h * h * (1.0 - 1e-12) > best[s]) {
+                            m = best[s] > m ? best[s] : m;
+                            continue;
                         }
                         double d2 = vb__tri_dist2(pt, va, vb, vc);
                         if (d2 < best[s] || (d2 == best[s] && pos < at[s])) {
