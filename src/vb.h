@@ -424,6 +424,8 @@ typedef struct vb_border_tangents_stats {
     uint64_t replaced;    /* of those, given the tangent of their own chart's nearest triangle */
     uint64_t no_triangle; /* no triangle within 2 texels whose uv map holds the texel's uv: kept */
     uint64_t degenerate;  /* no shading normal, or the triangle's tangent along it: kept */
+    uint64_t corrected;   /* texels with every second-order stencil whose differences were off
+                           * their chart's triangle's tangent by over 20 deg (or in w): given it */
 } vb_border_tangents_stats;
 
 /* --border-tangents mesh (src/core/border_tangents.c): after vb_tangents_bake, each active

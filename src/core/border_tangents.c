@@ -23,11 +23,15 @@
  * mirrored neighbour whose map extrapolates elsewhere is never used.  Then, as in tangent.c:
  * orthogonal to the texel's shading normal, unit, w = sign(dot(cross(n, t), B)).  A texel
  * without such a triangle, or with a degenerate one, keeps the value of the differences.
- * Other texels (central or second-order one-sided differences on every axis) are not
- * touched: the differences are
- * the method there.  Each texel reads only the grid and the mesh and writes only itself:
+ * Other texels (central or second-order one-sided differences on every axis) keep the
+ * differences while they agree with that triangle's tangent (within AGREE_COS, the same sign
+ * of w): the differences are the method there, smooth and second order on a finely
+ * tessellated curve.  Where they disagree by more, the stencil straddles what one plane's uv
+ * map cannot describe (a crease or hard edge whose faces give the stencil's texels different
+ * planes, another sheet, a coarse facet) and the triangle's exact tangent is stored instead
+ * (corrected; issue 14).  Each texel reads only the grid and the mesh and writes only itself:
  * the same bytes for any thread count.  The texels it serves are counted (replaced, no
- * triangle, degenerate: vb_border_tangents_stats) for the bake report. */
+ * triangle, degenerate, corrected: vb_border_tangents_stats) for the bake report. */
 #include "closest.h"
 #include "vb_internal.h"
 #include "tangent_math.h"
@@ -38,6 +42,15 @@
 
 #define REACH 2.0  /* texels: the triangles considered (as the shading normals, active_set.c) */
 #define UV_TOL 0.5 /* texels of surface: the triangle's uv map holds the texel's uv */
+/* The differences of a texel with every second-order stencil are kept while they are within
+ * this of its chart's nearest triangle's tangent: they are smooth where the facets are not,
+ * so the bound is above the turn between neighbouring facets of a coarse smooth-shaded mesh
+ * (the synth torus with 16 segments, 22.5 deg a segment, keeps every texel at 64; at 10 deg
+ * its mean against its exact TANGENT rose from 0.38 to 0.65 deg) and below a hard edge's.
+ * Measured at 256 (rgba16f, eval --ref uv, coherent mean) with 5 / 10 / 20 deg:
+ * DamagedHelmet_mikk 0.97 / 1.05 / 1.10 (1.13 without), spot 0.89 / 0.99 / 1.06 (1.10),
+ * NormalTangentMirrorTest 0.26 / 0.30 / 0.35 (0.45), ctrl 0.96 / 1.04 / 1.14 (1.58). */
+#define AGREE_COS 0.93969262078590838 /* cos 20 deg */
 
 typedef struct bt_tri {
     double a[3];  /* index space: vertex 0 */
@@ -174,6 +187,56 @@ static int needs_mesh(const vb_volume* vol, const vb_brick* b, int s)
     return 0;
 }
 
+/* The tangent of texel s's own chart (SPEC §4's definition) from its nearest triangle whose uv
+ * map holds the texel's uv, made as tangent.c makes it: orthogonal to the texel's shading
+ * normal, unit, with w.  0: a tangent (o), 1: no such triangle, 2: degenerate (no normal, the
+ * tangent along it, not finite). */
+static int chart_tangent(const bt_ctx* ctx, const vb_brick* b, size_t bi, int s, float o[4])
+{
+    const float* normal = b->normal ? &b->normal[3 * s] : NULL;
+    if (!vb__tm_has_normal(normal))
+        return 2;
+    double pt[3] = {b->origin[0] + (s & 7), b->origin[1] + ((s >> 3) & 7), b->origin[2] + (s >> 6)};
+    const float uv[2] = {b->u[s], b->v[s]};
+    double best = REACH * REACH;
+    uint32_t best_t = UINT32_MAX;
+    for (uint32_t i = 0; i < ctx->bins->count[bi]; ++i) {
+        uint32_t t = ctx->bins->tri[bi][i];
+        double mismatch, d2 = tri_test(ctx, t, pt, uv, &mismatch);
+        if (d2 < best && mismatch <= UV_TOL) { /* ties: the first in mesh order */
+            best = d2;
+            best_t = t;
+        }
+    }
+    if (best_t == UINT32_MAX)
+        return 1;
+    const bt_tri* tr = &ctx->tri[best_t];
+    double n[3] = {normal[0], normal[1], normal[2]}, t[3] = {tr->t[0], tr->t[1], tr->t[2]};
+    double nn = sqrt(dot3(n, n));
+    for (int c = 0; c < 3; ++c)
+        n[c] /= nn;
+    double tt = dot3(t, t);
+    if (ctx->opt->orthogonalize != VB_ORTHO_OFF) {
+        double to = vb__tm_orthogonalize_d(t, n);
+        if (!vb__tm_ortho_defined_d(to, tt, 1.0))
+            return 2; /* t parallel to n: keep the differences' value */
+        tt = to;
+    }
+    double inv = vb__tm_inv_length_d(tt);
+    for (int c = 0; c < 3; ++c)
+        o[c] = (float)(t[c] * inv);
+    o[3] = (float)vb__tm_handedness_d(n, t, tr->gv, ctx->opt->uv_origin == VB_UV_TOP_LEFT);
+    return isfinite(o[0]) && isfinite(o[1]) && isfinite(o[2]) ? 0 : 2;
+}
+
+/* Do the differences' value d and the chart's tangent o agree (AGREE_COS, the same w)? */
+static int agrees(const float d[4], const float o[4])
+{
+    double c = (double)d[0] * o[0] + (double)d[1] * o[1] + (double)d[2] * o[2];
+    double ld = sqrt((double)d[0] * d[0] + (double)d[1] * d[1] + (double)d[2] * d[2]);
+    return d[3] == o[3] && ld > 0.0 && c >= AGREE_COS * ld; /* o is unit */
+}
+
 static void border_brick(void* p, size_t bi, int thread)
 {
     bt_ctx* ctx = (bt_ctx*)p;
@@ -183,55 +246,26 @@ static void border_brick(void* p, size_t bi, int thread)
     vb_border_tangents_stats* count = &ctx->counts[thread];
     for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
         float* out = &ctx->tangents[4 * (VB_BRICK_TEXELS * bi + (size_t)s)];
-        if (!b->zone[s] || !VB_ACTIVE_GET(b, s) || !needs_mesh(ctx->vol, b, s))
+        if (!b->zone[s] || !VB_ACTIVE_GET(b, s))
             continue;
-        count->texels++;
-        const float* normal = b->normal ? &b->normal[3 * s] : NULL;
-        if (!vb__tm_has_normal(normal)) {
-            count->degenerate++;
-            continue;
-        }
-        double pt[3] = {b->origin[0] + (s & 7), b->origin[1] + ((s >> 3) & 7), b->origin[2] + (s >> 6)};
-        const float uv[2] = {b->u[s], b->v[s]};
-        double best = REACH * REACH;
-        uint32_t best_t = UINT32_MAX;
-        for (uint32_t i = 0; i < ctx->bins->count[bi]; ++i) {
-            uint32_t t = ctx->bins->tri[bi][i];
-            double mismatch, d2 = tri_test(ctx, t, pt, uv, &mismatch);
-            if (d2 < best && mismatch <= UV_TOL) { /* ties: the first in mesh order */
-                best = d2;
-                best_t = t;
-            }
-        }
-        if (best_t == UINT32_MAX) {
-            count->no_triangle++;
-            continue;
-        }
-        const bt_tri* tr = &ctx->tri[best_t];
-        double n[3] = {normal[0], normal[1], normal[2]}, t[3] = {tr->t[0], tr->t[1], tr->t[2]};
-        double nn = sqrt(dot3(n, n));
-        for (int c = 0; c < 3; ++c)
-            n[c] /= nn;
-        double tt = dot3(t, t);
-        if (ctx->opt->orthogonalize != VB_ORTHO_OFF) {
-            double to = vb__tm_orthogonalize_d(t, n);
-            if (!vb__tm_ortho_defined_d(to, tt, 1.0)) {
-                count->degenerate++; /* t parallel to n: keep the differences' value */
-                continue;
-            }
-            tt = to;
-        }
-        double inv = vb__tm_inv_length_d(tt);
         float o[4];
-        for (int c = 0; c < 3; ++c)
-            o[c] = (float)(t[c] * inv);
-        o[3] = (float)vb__tm_handedness_d(n, t, tr->gv, ctx->opt->uv_origin == VB_UV_TOP_LEFT);
-        if (!(isfinite(o[0]) && isfinite(o[1]) && isfinite(o[2]))) {
-            count->degenerate++;
+        if (!needs_mesh(ctx->vol, b, s)) { /* every second-order stencil: kept where it agrees */
+            if (chart_tangent(ctx, b, bi, s, o) == 0 && !agrees(out, o)) {
+                memcpy(out, o, sizeof(o));
+                count->corrected++;
+            }
             continue;
         }
-        memcpy(out, o, sizeof(o));
-        count->replaced++;
+        count->texels++;
+        int got = chart_tangent(ctx, b, bi, s, o);
+        if (got == 1) {
+            count->no_triangle++;
+        } else if (got == 2) {
+            count->degenerate++;
+        } else {
+            memcpy(out, o, sizeof(o));
+            count->replaced++;
+        }
     }
 }
 
@@ -294,6 +328,7 @@ vb_result vb_border_tangents_bake(vb_volume* vol, const vb_mesh* mesh, const vb_
         stats->replaced += count[t].replaced;
         stats->no_triangle += count[t].no_triangle;
         stats->degenerate += count[t].degenerate;
+        stats->corrected += count[t].corrected;
     }
 
 done:

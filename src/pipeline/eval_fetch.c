@@ -11,6 +11,8 @@
 
 /* |t - n(n.t)| below this fraction of |t|: t is along the normal, its direction undefined */
 #define ALONG_NORMAL_EPS 1e-6
+/* the zone-aware fetch's score for a tangent along the normal (no direction in the plane) */
+#define ZONE_ALONG_NORMAL_DEG 90.0
 /* vertex samples choose their zone this far (index units) inside their triangle */
 #define VERTEX_NUDGE_VOXELS 1e-4
 /* the coherent fetch: corners whose tangents are within 30 degrees are of one chart */
@@ -511,6 +513,16 @@ void vb__eval_point(const eval_ctx* c, uint32_t tri, const double b[3], int vert
     if (wsum > 0.0 && orthonormalize(zacc, n, t)) {
         if (!(o->flags & S_REF_UNDEF))
             o->zone_deg = vb__angle_deg(t, ref_t);
+        if (sign_of(zacc[3]) == ref_w)
+            o->flags |= S_ZONE_W_OK;
+    } else if (wsum > 0.0 && sqrt(dot3(zacc, zacc)) > 0.0) {
+        /* The zone's texels hold a tangent along this point's normal (a sheet across it, a
+         * thin plate's other face): the fetch has no direction in the plane, which a shader
+         * normalizes to whatever rounding leaves.  That is a wrong tangent, not an absent one:
+         * scored ZONE_ALONG_NORMAL_DEG (the mean angle of a direction taken at random in the
+         * plane) and measured, so that it weighs in the mean instead of a NaN count. */
+        if (!(o->flags & S_REF_UNDEF))
+            o->zone_deg = ZONE_ALONG_NORMAL_DEG;
         if (sign_of(zacc[3]) == ref_w)
             o->flags |= S_ZONE_W_OK;
     } else {

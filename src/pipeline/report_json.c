@@ -105,6 +105,7 @@ static char* bake_json(const vb_bake_report* rep, const vb_bake_job* job, int fo
             vb_json_u64(&sb, "replaced", rep->border.replaced);
             vb_json_u64(&sb, "no_triangle", rep->border.no_triangle);
             vb_json_u64(&sb, "degenerate", rep->border.degenerate);
+            vb_json_u64(&sb, "corrected", rep->border.corrected);
             vb_json_end(&sb, '}');
         } else {
             vb_json_raw(&sb, "border_tangents", "null");
