@@ -221,7 +221,10 @@ static uint32_t get32(const uint8_t* p)
     return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
 }
 
-void vb_pack_texel(vb_format f, const float t[4], uint8_t* out)
+/* The packing of one texel, compiled twice (below): the search's loops vectorize 4 lanes
+ * wide for the baseline ISA and 8 for AVX2, with the same float operations in every lane
+ * (IEEE, no FMA: -ffp-contract=off) and an order-free integer minimum, so the same bytes. */
+static SPECIALIZE void pack_texel(vb_format f, const float t[4], uint8_t* out)
 {
     /* Non-finite input never reaches a file (SPEC §4): such a texel packs as empty.
      * xyz = 0 with w != 0 keeps its w (a zero direction, not an empty texel). */
@@ -302,6 +305,47 @@ void vb_pack_texel(vb_format f, const float t[4], uint8_t* out)
         break;
     default: break;
     }
+}
+
+static void pack_texel_base(vb_format f, const float t[4], uint8_t* out) { pack_texel(f, t, out); }
+
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+#define VB_PACK_AVX2 1
+/* issue 13: the rgba8 search's 24 candidates (a division each) in 3 vectors, not 6 */
+__attribute__((target("avx2"))) static void pack_texel_avx2(vb_format f, const float t[4], uint8_t* out)
+{
+    pack_texel(f, t, out);
+}
+#else
+#define VB_PACK_AVX2 0
+#endif
+
+int vb__pack_texel_isa(vb_format f, const float t[4], uint8_t* out, int avx2)
+{
+#if VB_PACK_AVX2
+    if (avx2) {
+        if (!__builtin_cpu_supports("avx2"))
+            return 0;
+        pack_texel_avx2(f, t, out);
+        return 1;
+    }
+#else
+    if (avx2)
+        return 0;
+#endif
+    pack_texel_base(f, t, out);
+    return 1;
+}
+
+void vb_pack_texel(vb_format f, const float t[4], uint8_t* out)
+{
+#if VB_PACK_AVX2
+    if (__builtin_cpu_supports("avx2")) {
+        pack_texel_avx2(f, t, out);
+        return;
+    }
+#endif
+    pack_texel_base(f, t, out);
 }
 
 void vb_unpack_texel(vb_format f, const uint8_t* in, float t[4])

@@ -621,12 +621,14 @@ typedef struct row_counts {
 } row_counts;
 
 /* The float tangents of row s0's 8 lanes: bake_row_fast's operations in its order, as
- * masks and blends.  The lanes kept (returned) are those of `inner` whose float tests
- * hold; the others are zeros.  pair: the row's (t, w) texels, two a vector. */
+ * masks and blends.  The lanes kept (returned) are those of `inner` (as a vector mask, or
+ * NULL: the bits `lanes`) whose float tests hold; the others are zeros, or with a NULL
+ * inner any value (uniform_rows: the double path writes every lane it does not keep).
+ * pair: the row's (t, w) texels, two a vector. */
 static inline __attribute__((always_inline)) unsigned row_tangents(const bake_ctx* ctx, const vb_brick* b,
                                                                    const vb_brick* const nb[6], int s0,
-                                                                   const row_nb* rn, const vb_vi* inner, vb_vf pair[4],
-                                                                   row_counts* n)
+                                                                   const row_nb* rn, const vb_vi* inner, unsigned lanes,
+                                                                   vb_vf pair[4], row_counts* n)
 {
     const float* G = ctx->grad_f;
     const int gradu = ctx->opt->tangent == VB_TANGENT_GRADU;
@@ -721,8 +723,9 @@ static inline __attribute__((always_inline)) unsigned row_tangents(const bake_ct
     vb_vf len;
     sqrt_vf(&len, &tt);
     vb_vf inv = 1.0f / len;
-    vb_vi km = ok & *inner;
-    unsigned keep = lane_bits(&km);
+    /* no inner: the lanes' test is a bit mask, no vector of it (uniform_rows) */
+    vb_vi km = inner ? ok & *inner : ok;
+    unsigned keep = lane_bits(&km) & lanes;
     t0 = BLEND(km, t0 * inv, zf);
     t1 = BLEND(km, t1 * inv, zf);
     t2 = BLEND(km, t2 * inv, zf);
@@ -733,10 +736,12 @@ static inline __attribute__((always_inline)) unsigned row_tangents(const bake_ct
     pair[0] = SHUF(p01, p23, 0, 1, 8, 9, 2, 3, 10, 11), pair[1] = SHUF(p01, p23, 4, 5, 12, 13, 6, 7, 14, 15);
     pair[2] = SHUF(q01, q23, 0, 1, 8, 9, 2, 3, 10, 11), pair[3] = SHUF(q01, q23, 4, 5, 12, 13, 6, 7, 14, 15);
     n->baked += (uint64_t)__builtin_popcount(keep);
-    vb_vi wneg = w < 0.0f;
-    n->negative += (uint64_t)__builtin_popcount(keep & lane_bits(&wneg));
-    if (b->normal && ortho)
-        n->orthogonalized += (uint64_t)__builtin_popcount(keep & lane_bits(&has));
+    if (b->normal) { /* without one w is +1 */
+        vb_vi wneg = w < 0.0f;
+        n->negative += (uint64_t)__builtin_popcount(keep & lane_bits(&wneg));
+        if (ortho)
+            n->orthogonalized += (uint64_t)__builtin_popcount(keep & lane_bits(&has));
+    }
     return keep;
 }
 
@@ -768,6 +773,13 @@ static inline __attribute__((always_inline)) void row_store(float* out, float* s
     (void)stream;
 #endif
     memcpy(o, pair, 4 * sizeof(vb_vf));
+}
+
+/* Bit y of m (8 bits) to bit 8 y: bits 0..6 by one multiply (their shifted copies never
+ * meet, so no carry reaches a kept bit), bit 7 by a shift. */
+static inline uint64_t spread_bytes(unsigned m)
+{
+    return (((uint64_t)(m & 0x7fu) * 0x0002040810204081ull) & 0x0101010101010101ull) | (uint64_t)(m >> 7) << 56;
 }
 
 /* The rows of a brick all of whose texels are active and in one zone (zone-unaware: all
@@ -809,33 +821,32 @@ static inline __attribute__((always_inline)) int uniform_rows(const bake_ctx* ct
             vb_vi m = IN_ZONE(zr);
             face[f] |= (uint64_t)lane_bits(&m) << (8 * k);
         }
-#undef IN_ZONE
     /* byte y of row_lanes[z]: the lanes of row (y, z) whose 6 neighbours are in the zone;
      * lanes 0 and 7 read the x neighbours' texels (zone-unaware: z0 != 0, any present) */
     uint64_t row_lanes[VB_BRICK_DIM];
     for (int z = 0; z < VB_BRICK_DIM; ++z) {
-        uint64_t t = 0x7e7e7e7e7e7e7e7eull;
-        for (int y = 0; y < VB_BRICK_DIM; ++y) {
-            const int32_t xm = nb[NB_XM]->zone[64 * z + 8 * y + 7], xp = nb[NB_XP]->zone[64 * z + 8 * y];
-            t |= (uint64_t)((xm == z0) | (unaware & (xm != 0))) << (8 * y);
-            t |= (uint64_t)((xp == z0) | (unaware & (xp != 0))) << (8 * y + 7);
-        }
+        /* the x neighbours' columns next to slice z (x = 7 of -x, x = 0 of +x), lane y */
+        vb_vi cm, cp;
+        for (int y = 0; y < VB_BRICK_DIM; ++y)
+            cm[y] = nb[NB_XM]->zone[64 * z + 8 * y + 7], cp[y] = nb[NB_XP]->zone[64 * z + 8 * y];
+        vb_vi mm = IN_ZONE(cm), mp = IN_ZONE(cp);
+        uint64_t t = 0x7e7e7e7e7e7e7e7eull | spread_bytes(lane_bits(&mm)) | spread_bytes(lane_bits(&mp)) << 7;
         t &= ~(uint64_t)0xff | ((face[0] >> (8 * z)) & 0xff);
         t &= ~((uint64_t)0xff << 56) | ((face[1] >> (8 * z)) & 0xff) << 56;
         row_lanes[z] = t;
     }
+#undef IN_ZONE
     row_lanes[0] &= face[2];
     row_lanes[7] &= face[3];
     for (int z = 0; z < VB_BRICK_DIM; ++z) {
         uint64_t left_z = 0;
         for (int y = 0; y < VB_BRICK_DIM; ++y) {
             const int s0 = VB_BRICK_DIM * (y + VB_BRICK_DIM * z);
-            vb_vi inner = zero_i + (int32_t)((row_lanes[z] >> (8 * y)) & 0xffu);
-            inner = (inner & g_lane_bit) != zero_i;
+            const unsigned inner = (unsigned)(row_lanes[z] >> (8 * y)) & 0xffu;
             row_nb rn;
-            row_neighbours(b, nb, y, z, s0, &rn);
             vb_vf pair[4];
-            const unsigned left = 0xffu & ~row_tangents(ctx, b, nb, s0, &rn, &inner, pair, n);
+            row_neighbours(b, nb, y, z, s0, &rn);
+            const unsigned left = 0xffu & ~row_tangents(ctx, b, nb, s0, &rn, NULL, inner, pair, n);
             row_store(out, stage, staged, s0, pair, left, stream);
             left_z |= (uint64_t)left << (8 * y);
         }
@@ -892,7 +903,7 @@ static inline __attribute__((always_inline)) void simd_brick_body(const bake_ctx
             vb_vf pair[4];
             unsigned left = todo;
             if (lane_bits(&inner)) {
-                left &= ~row_tangents(ctx, b, nb, s0, &rn, &inner, pair, &n);
+                left &= ~row_tangents(ctx, b, nb, s0, &rn, &inner, 0xffu, pair, &n);
             } else {
                 memset(pair, 0, sizeof(pair));
             }

@@ -15,12 +15,13 @@
  * 0"), so it follows the KVD directly, as libktx writes it.  The DFD keeps
  * bytesPlane0 under zstd (KTX "DFD for Supercompressed Data": the current revision
  * preserves it; older ones wrote 0, which the reader accepts). */
-#define _DEFAULT_SOURCE /* madvise, MAP_ANONYMOUS, MAP_NORESERVE */
+#define _GNU_SOURCE /* madvise, MAP_ANONYMOUS, MAP_NORESERVE; sync_file_range */
 #include "../vb.h"
 #include "io_internal.h"
 #include "../core/vb_internal.h" /* vb__advise_huge */
 
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <pthread.h>
 #include <sys/mman.h>
@@ -406,6 +407,12 @@ int vb__file_sink_write(void* user, const uint8_t* p, size_t n, vb_error* err)
         return 0;
     }
     fs->written += n;
+#ifdef SYNC_FILE_RANGE_WRITE
+    /* write-behind (issue 13): the disk starts on this slab's pages now, while the next slab
+     * is packed, so that the commit's fsync waits for the last slab's, not for the whole
+     * level's.  It only starts the write-out: an advice, whose failure changes nothing */
+    (void)sync_file_range(fileno(fs->f), 0, 0, SYNC_FILE_RANGE_WRITE);
+#endif
     return 1;
 }
 

@@ -1518,6 +1518,15 @@ static vb_result table_stages(bench* b, int big, vb_error* err)
                  "(12 per present texel) + output bytes; over baseline: less the peak of the same bake "
                  "(same mesh, same output kind, the same modules loaded) of a 16^3 grid, the code and "
                  "data pages of the libraries, which no grid needs.\n");
+    if (!big) /* what the two sides of the .ktx2 pack + write row hold (issue 13) */
+        vb_sb_printf(&b->md,
+                     "\nPack + write (.ktx2): the bake's side is its write stage: the plan, the KTX2 head (header, "
+                     "level index, DFD, about 1.4 KB of key/value data), the dense box packed slab by slab (a brick "
+                     "layer each, -j threads) while a thread writes the slab before, the write-out of each slab "
+                     "started as it is written (sync_file_range), then fsync, rename and a stat of the file; no "
+                     "zstd (level 0) and no hash of the bytes.  The floor is one write of the same number of "
+                     "bytes (zeros from a fresh calloc) to a temporary, fsync and rename "
+                     "(vb_file_write_atomic).\n");
     vb_sb_printf(&b->md, "\n");
     return VB_OK;
 }

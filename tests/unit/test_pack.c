@@ -5,6 +5,7 @@
 #include <time.h>
 
 #include "unit.h"
+#include "core/vb_internal.h" /* vb__pack_texel_isa */
 
 #define SAMPLES 200000
 
@@ -606,6 +607,54 @@ static void blend_of_neighbours(void** state)
     }
 }
 
+/* The AVX2 build of the packing (issue 13: its search in 8 lanes, not 4) gives the bytes
+ * of the baseline build, for every packing: random directions of every kind the search
+ * meets (general, on a plane, near an axis, components near a rounding tie, tiny and huge
+ * lengths), the seam side codes of w, zeros of both signs, non-finite values. */
+static void isa_variants_identical(void** state)
+{
+    (void)state;
+    uint8_t base[16], avx2[16];
+    const float probe[4] = {0.6f, 0.0f, -0.8f, 1.0f};
+    if (!vb__pack_texel_isa(VB_FORMAT_RGBA8, probe, avx2, 1)) {
+        print_message("[ isa      ] avx2 not on this CPU: skipped\n");
+        skip();
+    }
+    rng_state = 20261225;
+    static const float specials[] = {0.0f, -0.0f, 1.0f, -1.0f, 1e-30f, 1e30f, 0.5f, 0.75f, 0.999f};
+    uint64_t n = 0;
+    for (int i = 0; i < 400000; ++i) {
+        float t[4];
+        random_unit(t);
+        const int kind = i % 8;
+        if (kind == 1) /* on a coordinate plane */
+            t[(i / 8) % 3] = (i / 24) % 2 ? -0.0f : 0.0f;
+        else if (kind == 2) /* near an axis */
+            t[(i / 8) % 3] = 1.0f, t[(i / 8 + 1) % 3] *= 1e-3f;
+        else if (kind == 3) { /* a component at a grid's rounding tie, +- an ulp */
+            const float tie = ((float)(i % 127) + 0.5f) / 127.0f;
+            t[(i / 8) % 3] = nextafterf(tie, (i / 8) % 2 ? 2.0f : -2.0f);
+        } else if (kind == 4) /* a length far from 1 */
+            for (int c = 0; c < 3; ++c)
+                t[c] *= (i / 8) % 2 ? 1e-20f : 1e20f;
+        else if (kind == 5) /* specials in any slot, w too */
+            t[(i / 8) % 4] = specials[(i / 32) % (sizeof(specials) / sizeof(specials[0]))];
+        else if (kind == 6) /* a seam side in |w| */
+            t[3] = (float)(0.5 + 0.5 * rng_uniform()) * ((i / 8) % 2 ? -1.0f : 1.0f);
+        else if (kind == 7 && (i / 8) % 16 == 0) /* non-finite */
+            t[(i / 128) % 4] = (i / 128) % 2 ? INFINITY : NAN;
+        for (int f = 0; f < VB_FORMAT_COUNT; ++f) {
+            memset(base, 0xa5, sizeof(base));
+            memset(avx2, 0x5a, sizeof(avx2));
+            assert_true(vb__pack_texel_isa((vb_format)f, t, base, 0));
+            assert_true(vb__pack_texel_isa((vb_format)f, t, avx2, 1));
+            assert_memory_equal(base, avx2, vb_format_get((vb_format)f)->bytes);
+            ++n;
+        }
+    }
+    print_message("[ isa      ] %llu packings: avx2 bytes = baseline bytes\n", (unsigned long long)n);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -615,6 +664,7 @@ int main(void)
         cmocka_unit_test(quantize_rgba8),         cmocka_unit_test(quantize_rgb10a2),
         cmocka_unit_test(quantize_rgba8u),        cmocka_unit_test(quantize_rgba16f),
         cmocka_unit_test(quantize_rgba32f),       cmocka_unit_test(blend_of_neighbours),
+        cmocka_unit_test(isa_variants_identical),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -872,6 +872,65 @@ static void kernels_bit_identical(void** state)
                   vb__kernel_available(VB__KERNEL_AVX2) ? "run" : "not on this CPU");
 }
 
+/* One-zone bricks (the kernels' uniform_rows, which tests a row's lanes 0 and 7 against
+ * bit masks of the x neighbours' facing columns) between x neighbours whose facing columns
+ * x = 0 and x = 7 hold, texel by texel at random, the zone, another zone or a hole, and
+ * whose y and z faces do the same: every kernel must give the scalar reference's bytes and
+ * counts, zone-aware and zone-unaware, for every row of every slice. */
+static int32_t g_column_seed;
+static int32_t column_zone(int i, int j, int k)
+{
+    const int bx = i >> 3, x = i & 7;
+    if (!(bx & 1) || (x != 0 && x != 7 && (j & 7) != 0 && (j & 7) != 7 && (k & 7) != 0 && (k & 7) != 7))
+        return 1; /* the uniform bricks (even bx), and the odd ones' inside */
+    uint32_t h =
+        (uint32_t)(i * 73856093) ^ (uint32_t)(j * 19349663) ^ (uint32_t)(k * 83492791) ^ (uint32_t)g_column_seed;
+    h *= 2654435761u;
+    const uint32_t r = h >> 28; /* 0..15: mostly the zone, now and then another or none */
+    return r < 11 ? 1 : r < 14 ? 2 : 0;
+}
+
+static void kernels_uniform_bricks_columns(void** state)
+{
+    (void)state;
+    g_rng = 2026;
+    uint64_t uniform_texels = 0;
+    for (int c = 0; c < 6; ++c) {
+        const int n = 40; /* 5 bricks along x: uniform ones at bx 0, 2, 4 */
+        vb_affine xf;
+        random_case(n, &xf);
+        g_column_seed = (int32_t)(g_rng >> 33);
+        vb_volume* vol = make_volume(&xf, n, smooth_eval, &g_field, column_zone);
+        if (c & 1)
+            set_normals(vol, 1.0);
+        size_t size = vb_tangents_size(vol);
+        float* ref = (float*)malloc(size * sizeof(float));
+        float* got = (float*)malloc(size * sizeof(float));
+        for (int v = 0; v < 4; ++v) {
+            vb_bake_options o = {0};
+            o.threads = 1 + (v & 1);
+            o.zone_unaware = v >> 1;
+            o.tangent = c & 2 ? VB_TANGENT_GRADU : VB_TANGENT_DPDU;
+            vb_bake_stats sr, sk;
+            assert_int_equal(vb__tangents_bake_kernel(vol, &o, ref, &sr, VB__KERNEL_SCALAR, NULL), VB_OK);
+            for (int k = VB__KERNEL_SIMD; k <= VB__KERNEL_BEST; ++k) {
+                if (!vb__kernel_available(k))
+                    continue;
+                memset(got, 0xa5, size * sizeof(float));
+                assert_int_equal(vb__tangents_bake_kernel(vol, &o, got, &sk, k, NULL), VB_OK);
+                assert_memory_equal(&sk, &sr, sizeof(sr));
+                assert_memory_equal(got, ref, size * sizeof(float));
+            }
+        }
+        uniform_texels += (uint64_t)3 * 8 * n * n;
+        free(ref);
+        free(got);
+        vb_volume_free(vol);
+    }
+    print_message("uniform bricks beside random x columns: %llu texels, bit-identical\n",
+                  (unsigned long long)uniform_texels);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -894,6 +953,7 @@ int main(void)
         cmocka_unit_test(inactive_skipped),
         cmocka_unit_test(fast_path_agrees),
         cmocka_unit_test(kernels_bit_identical),
+        cmocka_unit_test(kernels_uniform_bricks_columns),
 #ifdef LIB_NDEBUG
         cmocka_unit_test(fast_path_non_unit_normal),
 #endif
