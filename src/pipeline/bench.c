@@ -20,6 +20,7 @@
 #include "job.h"
 #include "../core/stats.h"
 #include "../core/vb_internal.h" /* vb__tangents_bake_kernel: the scalar reference */
+#include "../io/io_internal.h"   /* vb__file_sink_write: the write floor */
 
 #include <math.h>
 #include <stdlib.h>
@@ -1274,16 +1275,32 @@ static double memcpy_seconds(size_t bytes, int repeats)
     return m;
 }
 
-/* Write of `bytes` to a file the way outputs are written (atomic), the dense write floor */
+/* Write of `bytes` to a file the way outputs are written (atomic), the dense write floor:
+ * by the .ktx2 writer's own sink (vb__file_sink_write: each piece's write-out started as it
+ * is written), in pieces of a slab (4 MB), so that the bake's streamed write is measured
+ * against the same write of its bytes, not against one write() and a whole-file fsync */
 static double write_seconds(const char* path, size_t bytes, int repeats, vb_error* err)
 {
     uint8_t* data = (uint8_t*)vb_calloc(bytes ? bytes : 1, 1);
     double t[32];
     if (!data)
         return -1.0;
+    const size_t piece = (size_t)4 << 20;
     for (int r = 0; r < repeats; ++r) {
         double s = vb__now_seconds();
-        if (vb_file_write_atomic(path, data, bytes, err) != VB_OK) {
+        vb_output* o;
+        vb_result rr = vb_output_open(path, &o, err);
+        if (rr == VB_OK) {
+            vb_file_sink fs = {vb_output_file(o), path, 0};
+            for (size_t at = 0; at < bytes && rr == VB_OK; at += piece)
+                if (!vb__file_sink_write(&fs, data + at, bytes - at < piece ? bytes - at : piece, err))
+                    rr = err->code;
+            if (rr != VB_OK)
+                vb_output_abort(o);
+            else
+                rr = vb_output_commit(o, err);
+        }
+        if (rr != VB_OK) {
             vb_free(data);
             return -1.0;
         }
@@ -1524,9 +1541,9 @@ static vb_result table_stages(bench* b, int big, vb_error* err)
                      "level index, DFD, about 1.4 KB of key/value data), the dense box packed slab by slab (a brick "
                      "layer each, -j threads) while a thread writes the slab before, the write-out of each slab "
                      "started as it is written (sync_file_range), then fsync, rename and a stat of the file; no "
-                     "zstd (level 0) and no hash of the bytes.  The floor is one write of the same number of "
-                     "bytes (zeros from a fresh calloc) to a temporary, fsync and rename "
-                     "(vb_file_write_atomic).\n");
+                     "zstd (level 0) and no hash of the bytes.  The floor is the same writer's write of as many "
+                     "bytes (zeros from a fresh calloc) to a temporary, in 4 MB pieces each started on its "
+                     "write-out as written, then fsync and rename: no packing.\n");
     vb_sb_printf(&b->md, "\n");
     return VB_OK;
 }
