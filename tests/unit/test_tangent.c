@@ -797,6 +797,31 @@ static double step_eval(const double p[3], int which, void* user)
     return r;
 }
 
+/* The scalar reference kernel's tangents (ref) and counts (sr) of vol under o; every other
+ * kernel this CPU has must give the same bytes and counts (and, with packed, the same packed
+ * bytes in every format). */
+static void kernels_match_reference(const vb_volume* vol, const vb_bake_options* o, float* ref, float* got, size_t size,
+                                    vb_bake_stats* sr, int packed)
+{
+    assert_int_equal(vb__tangents_bake_kernel(vol, o, ref, sr, VB__KERNEL_SCALAR, NULL), VB_OK);
+    for (int k = VB__KERNEL_SIMD; k <= VB__KERNEL_BEST; ++k) {
+        if (!vb__kernel_available(k))
+            continue;
+        vb_bake_stats sk;
+        memset(got, 0xa5, size * sizeof(float));
+        assert_int_equal(vb__tangents_bake_kernel(vol, o, got, &sk, k, NULL), VB_OK);
+        assert_memory_equal(&sk, sr, sizeof(*sr));
+        assert_memory_equal(got, ref, size * sizeof(float));
+        for (size_t i = 0; packed && i < size; i += 4)
+            for (int f = 0; f < VB_FORMAT_COUNT; ++f) {
+                uint8_t pr[16], pk[16];
+                vb_pack_texel((vb_format)f, &ref[i], pr);
+                vb_pack_texel((vb_format)f, &got[i], pk);
+                assert_memory_equal(pr, pk, vb_format_get((vb_format)f)->bytes);
+            }
+    }
+}
+
 static void kernels_bit_identical(void** state)
 {
     (void)state;
@@ -842,23 +867,8 @@ static void kernels_bit_identical(void** state)
             o.zone_unaware = (bits & 0xe0) == 0xe0;
             o.seam_order = (int[]){1, 2, VB_SEAM_LSQ}[(bits >> 8) % 3];
             rnd();
-            vb_bake_stats sr, sk;
-            assert_int_equal(vb__tangents_bake_kernel(vol, &o, ref, &sr, VB__KERNEL_SCALAR, NULL), VB_OK);
-            for (int k = VB__KERNEL_SIMD; k <= VB__KERNEL_BEST; ++k) {
-                if (!vb__kernel_available(k))
-                    continue;
-                memset(got, 0xa5, size * sizeof(float));
-                assert_int_equal(vb__tangents_bake_kernel(vol, &o, got, &sk, k, NULL), VB_OK);
-                assert_memory_equal(&sk, &sr, sizeof(sr));
-                assert_memory_equal(got, ref, size * sizeof(float));
-                for (size_t i = 0; i < size; i += 4)
-                    for (int f = 0; f < VB_FORMAT_COUNT; ++f) {
-                        uint8_t pr[16], pk[16];
-                        vb_pack_texel((vb_format)f, &ref[i], pr);
-                        vb_pack_texel((vb_format)f, &got[i], pk);
-                        assert_memory_equal(pr, pk, vb_format_get((vb_format)f)->bytes);
-                    }
-            }
+            vb_bake_stats sr;
+            kernels_match_reference(vol, &o, ref, got, size, &sr, 1);
             texels += (uint64_t)n * n * n;
             baked += sr.baked;
         }
@@ -911,16 +921,8 @@ static void kernels_uniform_bricks_columns(void** state)
             o.threads = 1 + (v & 1);
             o.zone_unaware = v >> 1;
             o.tangent = c & 2 ? VB_TANGENT_GRADU : VB_TANGENT_DPDU;
-            vb_bake_stats sr, sk;
-            assert_int_equal(vb__tangents_bake_kernel(vol, &o, ref, &sr, VB__KERNEL_SCALAR, NULL), VB_OK);
-            for (int k = VB__KERNEL_SIMD; k <= VB__KERNEL_BEST; ++k) {
-                if (!vb__kernel_available(k))
-                    continue;
-                memset(got, 0xa5, size * sizeof(float));
-                assert_int_equal(vb__tangents_bake_kernel(vol, &o, got, &sk, k, NULL), VB_OK);
-                assert_memory_equal(&sk, &sr, sizeof(sr));
-                assert_memory_equal(got, ref, size * sizeof(float));
-            }
+            vb_bake_stats sr;
+            kernels_match_reference(vol, &o, ref, got, size, &sr, 0);
         }
         uniform_texels += (uint64_t)3 * 8 * n * n;
         free(ref);

@@ -7,23 +7,7 @@
 # (src/core/border_tangents.c, "corrected").  Before: coherent mean 0.43 deg, p99 21, max 33;
 # now: 0.001, max 0.6.  --border-tangents grid keeps the differences (the max stays > 10).
 set -e
-$PY - <<'PY'
-def uv_floor(x, y, z): return (0.5 + 0.2 * x + 0.1 * y, 0.1 + 0.2 * y)
-def uv_wall(x, y, z): return (0.5 + 0.1 * y, 0.1 + 0.2 * y - 0.2 * z)
-floor = [(-2, 0, 0), (0, 0, 0), (0, 2, 0), (-2, 2, 0)]
-wall = [(0, 0, 0), (0, 0, 2), (0, 2, 2), (0, 2, 0)]
-V, T, N, F = [], [], [], []
-for quad, uv, n in ((floor, uv_floor, (0, 0, 1)), (wall, uv_wall, (-1, 0, 0))):
-    b = len(V)
-    for p in quad:
-        V.append(p); T.append(uv(*p)); N.append(n)
-    F += [(b, b + 1, b + 2), (b, b + 2, b + 3)]
-with open("fold.obj", "w") as f:
-    f.writelines("v %g %g %g\n" % v for v in V)
-    f.writelines("vt %g %g\n" % t for t in T)
-    f.writelines("vn %g %g %g\n" % n for n in N)
-    f.writelines("f %d/%d/%d %d/%d/%d %d/%d/%d\n" % tuple(j + 1 for j in t for _ in range(3)) for t in F)
-PY
+$PY "$TOOLS/fold_mesh.py" --wall continuous fold.obj
 $VB encode fold.obj -o g.vdb --resolution 64 -q --json > enc.json
 $VB bake fold.obj g.vdb -o t.raw -f rgba16f -q --json > bake.json
 $VB bake fold.obj g.vdb -o d.raw -f rgba16f -q --border-tangents grid

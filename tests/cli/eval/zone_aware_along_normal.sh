@@ -5,23 +5,7 @@
 # tangent, not a missing one: it is scored 90 deg and measured (src/pipeline/eval_fetch.c).
 # Before: 785 of 100000 zone-aware samples were "nan"; the coherent fetch is exact either way.
 set -e
-$PY - <<'PY'
-def uv_floor(x, y, z): return (0.5 + 0.2 * x + 0.1 * y, 0.1 + 0.2 * y)
-def uv_wall(x, y, z): return (0.5 + 0.1 * y, 0.1 + 0.2 * y + 0.2 * z)
-floor = [(-2, 0, 0), (0, 0, 0), (0, 2, 0), (-2, 2, 0)]
-wall = [(0, 0, 0), (0, 0, 2), (0, 2, 2), (0, 2, 0)]
-V, T, N, F = [], [], [], []
-for quad, uv, n in ((floor, uv_floor, (0, 0, 1)), (wall, uv_wall, (-1, 0, 0))):
-    b = len(V)
-    for p in quad:
-        V.append(p); T.append(uv(*p)); N.append(n)
-    F += [(b, b + 1, b + 2), (b, b + 2, b + 3)]
-with open("fold.obj", "w") as f:
-    f.writelines("v %g %g %g\n" % v for v in V)
-    f.writelines("vt %g %g\n" % t for t in T)
-    f.writelines("vn %g %g %g\n" % n for n in N)
-    f.writelines("f %d/%d/%d %d/%d/%d %d/%d/%d\n" % tuple(j + 1 for j in t for _ in range(3)) for t in F)
-PY
+$PY "$TOOLS/fold_mesh.py" --wall mirrored fold.obj
 $VB encode fold.obj -o g.vdb --resolution 64 -q --json > enc.json
 $VB bake fold.obj g.vdb -o t.raw -f rgba16f -q
 $VB eval fold.obj g.vdb t.raw --ref uv --json -q > e.json
