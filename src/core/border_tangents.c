@@ -62,6 +62,9 @@ typedef struct bt_tri {
     double e2[3];
     double g[3];     /* (g11, g12, g22) of the inverse Gram matrix */
     double uv[3][2]; /* the vertices' uvs in the grid's convention */
+    double box[6];   /* index space: lo, hi, widened by a rounding margin (see bound_d2) */
+    double n[3];     /* index space: the unit normal of the plane (see nearest_holding) */
+    double big;      /* the largest coordinate of its corners */
     int ok;
 } bt_tri;
 
@@ -74,6 +77,7 @@ typedef struct bt_ctx {
     vb_tri_bins* bins;
     float* tangents;
     vb_border_tangents_stats* counts; /* per thread */
+    int plain;                        /* the reference: every triangle of the bin in mesh order */
 } bt_ctx;
 
 static double dot3(const double* a, const double* b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
@@ -124,18 +128,39 @@ static void tri_setup(const vb_mesh* mesh, const double* ix, uint32_t t, int fli
         out->t[c] = gradu ? gu : wu[c];
     }
     out->g[0] = g22 / gd, out->g[1] = -g12 / gd, out->g[2] = g11 / gd;
+    /* the closest point vb__tri_dist2 computes is a convex combination of the corners, so in
+     * their box but for rounding (a few ulps of the largest coordinate): widened by far more */
+    double big = 0.0;
+    for (int k = 0; k < 3; ++k)
+        for (int c = 0; c < 3; ++c)
+            big = fmax(big, fabs(pi[k][c]));
+    double margin = 1e-12 * (big + 1.0);
+    double nrm[3] = {out->e1[1] * out->e2[2] - out->e1[2] * out->e2[1],
+                     out->e1[2] * out->e2[0] - out->e1[0] * out->e2[2],
+                     out->e1[0] * out->e2[1] - out->e1[1] * out->e2[0]};
+    double nl = sqrt(dot3(nrm, nrm));
+    for (int c = 0; c < 3; ++c)
+        out->n[c] = nrm[c] / nl;
+    out->big = big;
+    for (int c = 0; c < 3; ++c) {
+        out->box[c] = fmin(pi[0][c], fmin(pi[1][c], pi[2][c])) - margin;
+        out->box[3 + c] = fmax(pi[0][c], fmax(pi[1][c], pi[2][c])) + margin;
+    }
     out->ok = isfinite(dot3(out->t, out->t)) && isfinite(dot3(out->gv, out->gv));
 }
 
-/* The squared distance from p to the triangle, and the mismatch (texels of surface) between
- * its uv map at p's projection onto its plane and uv. */
-static double tri_test(const bt_ctx* ctx, uint32_t t, const double p[3], const float uv[2], double* mismatch)
+/* The squared distance from p to triangle t. */
+static double tri_d2(const bt_ctx* ctx, uint32_t t, const double p[3])
+{
+    const uint32_t* idx = &ctx->mesh->indices[3 * (size_t)t];
+    return vb__tri_dist2(p, &ctx->ix[3 * (size_t)idx[0]], &ctx->ix[3 * (size_t)idx[1]], &ctx->ix[3 * (size_t)idx[2]]);
+}
+
+/* The mismatch (texels of surface) between triangle t's uv map at p's projection onto its
+ * plane and uv. */
+static double tri_mismatch(const bt_ctx* ctx, uint32_t t, const double p[3], const float uv[2])
 {
     const bt_tri* tr = &ctx->tri[t];
-    const uint32_t* idx = &ctx->mesh->indices[3 * (size_t)t];
-    const double *a = &ctx->ix[3 * (size_t)idx[0]], *b = &ctx->ix[3 * (size_t)idx[1]],
-                 *c = &ctx->ix[3 * (size_t)idx[2]];
-    double d2 = vb__tri_dist2(p, a, b, c);
     /* the plane's (unclamped) barycentric coordinates of p's projection */
     double d[3] = {p[0] - tr->a[0], p[1] - tr->a[1], p[2] - tr->a[2]};
     double r1 = dot3(d, tr->e1), r2 = dot3(d, tr->e2);
@@ -145,8 +170,90 @@ static double tri_test(const bt_ctx* ctx, uint32_t t, const double p[3], const f
     double du = (double)uv[0] - pu, dv = (double)uv[1] - pv, m[3];
     for (int k = 0; k < 3; ++k)
         m[k] = du * tr->pu[k] + dv * tr->pv[k];
-    *mismatch = sqrt(dot3(m, m));
-    return d2;
+    return sqrt(dot3(m, m));
+}
+
+/* A lower bound of tri_d2 with any point of [lo, hi] (a texel: lo = hi): the squared gap to
+ * the triangle's widened box, ((0 + gx) + gy) + gz, shrunk by far more than the rounding of
+ * either (the same bound for the brick's key and a texel's, so a texel's is never below the
+ * key). */
+static double bound_d2(const bt_tri* tr, const double lo[3], const double hi[3])
+{
+    double g = 0.0;
+    for (int c = 0; c < 3; ++c)
+        g += vb__gap2(lo[c], hi[c], tr->box[c], tr->box[3 + c]);
+    return g * (1.0 - 1e-12);
+}
+
+/* The bin of brick bi (tri[n]) and, for each of its eight 4x4x4 octants, the triangles that
+ * can be within REACH of one of its texels nearest first (vb__near_sort: the bound of any of
+ * its texels, then the place in the bin), order[8 n] (octant k from 8 k, m[k] of them); NULL
+ * (out of memory, or the reference) visits the whole bin in mesh order.  big: the largest
+ * coordinate of the brick's texels. */
+typedef struct bt_bin {
+    const uint32_t* tri;
+    uint32_t n;
+    vb_near_item* order;
+    uint32_t m[8];
+    double big;
+} bt_bin;
+
+/* Can triangle t (place pos in the bin) take texel pt from the best so far (d2 best, place
+ * at; UINT32_MAX: none yet)?  Closer, or as close and earlier in the bin; REACH itself is
+ * out, as "d2 < REACH^2" of a loop in mesh order.  The uv map is tested last, only for a
+ * triangle that would take the texel. */
+static int takes(const bt_ctx* ctx, uint32_t pos, uint32_t t, const double pt[3], const float uv[2], double best,
+                 uint32_t at, double* d2)
+{
+    *d2 = tri_d2(ctx, t, pt);
+    if (!(*d2 < best || (*d2 == best && at != UINT32_MAX && pos < at)))
+        return 0;
+    return tri_mismatch(ctx, t, pt, uv) <= UV_TOL;
+}
+
+/* Texel pt's nearest triangle of the bin whose uv map holds uv (UINT32_MAX: none within
+ * REACH): the least (d2, place in the bin), so what a loop in mesh order that keeps the first
+ * of equals finds, in any order of visit.  hint (a place in the bin, the previous texel's
+ * triangle, or UINT32_MAX) is tried first, so the best is tight from the start; then the bin
+ * nearest first: a triangle whose bound (its box's, or its plane's distance) is past the best
+ * cannot be closer nor as close and is not tested, and the visit ends at the first key past
+ * the best.  The plane's distance bounds the distance to the triangle: vb__tri_dist2's
+ * closest point lies on the plane but for rounding (a few ulps of the largest coordinate M),
+ * so the distance less 1e-12 (M + 1), squared and shrunk, is no more than its d2. */
+static uint32_t nearest_holding(const bt_ctx* ctx, const bt_bin* bin, int s, const double pt[3], const float uv[2],
+                                uint32_t hint)
+{
+    if (!bin->order) { /* the reference (or out of memory): the loop in mesh order */
+        double best = REACH * REACH;
+        uint32_t at = UINT32_MAX;
+        for (uint32_t i = 0; i < bin->n; ++i) {
+            double d2 = tri_d2(ctx, bin->tri[i], pt);
+            if (d2 < best && tri_mismatch(ctx, bin->tri[i], pt, uv) <= UV_TOL) /* ties: the first */
+                best = d2, at = i;
+        }
+        return at;
+    }
+    double best = REACH * REACH, d2;
+    uint32_t at = UINT32_MAX; /* the best's place in the bin */
+    if (hint < bin->n && takes(ctx, hint, bin->tri[hint], pt, uv, best, at, &d2))
+        best = d2, at = hint;
+    const int oct = ((s >> 2) & 1) | ((s >> 4) & 2) | ((s >> 6) & 4); /* x, y, z >= 4 */
+    const vb_near_item* order = &bin->order[(size_t)oct * bin->n];
+    for (uint32_t i = 0; i < bin->m[oct]; ++i) {
+        if (order[i].key > best)
+            break; /* this and every later triangle's bound are past the best */
+        const uint32_t pos = order[i].pos, t = bin->tri[pos];
+        const bt_tri* tr = &ctx->tri[t];
+        if (pos == at || bound_d2(tr, pt, pt) > best)
+            continue;
+        double h = fabs((pt[0] - tr->a[0]) * tr->n[0] + (pt[1] - tr->a[1]) * tr->n[1] + (pt[2] - tr->a[2]) * tr->n[2]);
+        h -= 1e-12 * (fmax(tr->big, bin->big) + 1.0);
+        if (h > 0.0 && h * h * (1.0 - 1e-12) > best)
+            continue;
+        if (takes(ctx, pos, t, pt, uv, best, at, &d2))
+            best = d2, at = pos;
+    }
+    return at;
 }
 
 /* the zone at index (x, y, z); 0 when absent */
@@ -191,26 +298,18 @@ static int needs_mesh(const vb_volume* vol, const vb_brick* b, int s)
  * map holds the texel's uv, made as tangent.c makes it: orthogonal to the texel's shading
  * normal, unit, with w.  0: a tangent (o), 1: no such triangle, 2: degenerate (no normal, the
  * tangent along it, not finite). */
-static int chart_tangent(const bt_ctx* ctx, const vb_brick* b, size_t bi, int s, float o[4])
+static int chart_tangent(const bt_ctx* ctx, const vb_brick* b, const bt_bin* bin, int s, uint32_t* hint, float o[4])
 {
     const float* normal = b->normal ? &b->normal[3 * s] : NULL;
     if (!vb__tm_has_normal(normal))
         return 2;
     double pt[3] = {b->origin[0] + (s & 7), b->origin[1] + ((s >> 3) & 7), b->origin[2] + (s >> 6)};
     const float uv[2] = {b->u[s], b->v[s]};
-    double best = REACH * REACH;
-    uint32_t best_t = UINT32_MAX;
-    for (uint32_t i = 0; i < ctx->bins->count[bi]; ++i) {
-        uint32_t t = ctx->bins->tri[bi][i];
-        double mismatch, d2 = tri_test(ctx, t, pt, uv, &mismatch);
-        if (d2 < best && mismatch <= UV_TOL) { /* ties: the first in mesh order */
-            best = d2;
-            best_t = t;
-        }
-    }
-    if (best_t == UINT32_MAX)
+    uint32_t at = nearest_holding(ctx, bin, s, pt, uv, *hint);
+    if (at == UINT32_MAX)
         return 1;
-    const bt_tri* tr = &ctx->tri[best_t];
+    *hint = at;
+    const bt_tri* tr = &ctx->tri[bin->tri[at]];
     double n[3] = {normal[0], normal[1], normal[2]}, t[3] = {tr->t[0], tr->t[1], tr->t[2]};
     double nn = sqrt(dot3(n, n));
     for (int c = 0; c < 3; ++c)
@@ -244,20 +343,41 @@ static void border_brick(void* p, size_t bi, int thread)
     if (!ctx->bins->count[bi])
         return;
     vb_border_tangents_stats* count = &ctx->counts[thread];
+    /* the brick's order of its bin (issue 13: every active texel searches it) */
+    bt_bin bin = {ctx->bins->tri[bi], ctx->bins->count[bi], NULL, {0}, 0.0};
+    vb_near_item stack[8 * 64];
+    if (!ctx->plain)
+        bin.order = bin.n <= 64 ? stack : (vb_near_item*)vb_malloc(8 * (size_t)bin.n * sizeof(vb_near_item));
+    for (int k = 0; bin.order && k < 8; ++k) {
+        vb_near_item* order = &bin.order[(size_t)k * bin.n];
+        double lo[3], hi[3];
+        for (int c = 0; c < 3; ++c) {
+            lo[c] = (double)b->origin[c] + ((k >> c) & 1) * (VB_BRICK_DIM / 2);
+            hi[c] = lo[c] + (VB_BRICK_DIM / 2 - 1);
+            bin.big = fmax(bin.big, fmax(fabs(lo[c]), fabs(hi[c])));
+        }
+        for (uint32_t i = 0; i < bin.n; ++i) {
+            double key = bound_d2(&ctx->tri[bin.tri[i]], lo, hi);
+            if (key < REACH * REACH) /* else no texel of the octant can take it (d2 < REACH^2) */
+                order[bin.m[k]].key = key, order[bin.m[k]++].pos = i;
+        }
+        vb__near_sort(order, bin.m[k]);
+    }
+    uint32_t hint = UINT32_MAX; /* the last texel's triangle (its place in the bin) */
     for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
         float* out = &ctx->tangents[4 * (VB_BRICK_TEXELS * bi + (size_t)s)];
         if (!b->zone[s] || !VB_ACTIVE_GET(b, s))
             continue;
         float o[4];
         if (!needs_mesh(ctx->vol, b, s)) { /* every second-order stencil: kept where it agrees */
-            if (chart_tangent(ctx, b, bi, s, o) == 0 && !agrees(out, o)) {
+            if (chart_tangent(ctx, b, &bin, s, &hint, o) == 0 && !agrees(out, o)) {
                 memcpy(out, o, sizeof(o));
                 count->corrected++;
             }
             continue;
         }
         count->texels++;
-        int got = chart_tangent(ctx, b, bi, s, o);
+        int got = chart_tangent(ctx, b, &bin, s, &hint, o);
         if (got == 1) {
             count->no_triangle++;
         } else if (got == 2) {
@@ -267,10 +387,12 @@ static void border_brick(void* p, size_t bi, int thread)
             count->replaced++;
         }
     }
+    if (bin.order != stack)
+        vb_free(bin.order);
 }
 
-vb_result vb_border_tangents_bake(vb_volume* vol, const vb_mesh* mesh, const vb_bake_options* opt, int all_primitives,
-                                  float* tangents, vb_border_tangents_stats* stats, vb_error* err)
+static vb_result bake(vb_volume* vol, const vb_mesh* mesh, const vb_bake_options* opt, int all_primitives,
+                      float* tangents, vb_border_tangents_stats* stats, vb_error* err, int plain)
 {
     memset(stats, 0, sizeof(*stats));
     if (!mesh->texcoords)
@@ -321,7 +443,7 @@ vb_result vb_border_tangents_bake(vb_volume* vol, const vb_mesh* mesh, const vb_
             }
         }
     }
-    bt_ctx ctx = {vol, mesh, opt, ix, tri, &bn, tangents, count};
+    bt_ctx ctx = {vol, mesh, opt, ix, tri, &bn, tangents, count, plain};
     vb_parallel_for(nb, threads, border_brick, &ctx);
     for (int t = 0; t < threads; ++t) { /* sums: the same for any thread count */
         stats->texels += count[t].texels;
@@ -337,4 +459,17 @@ done:
     vb_free(tri);
     vb_free(count);
     return r;
+}
+
+vb_result vb_border_tangents_bake(vb_volume* vol, const vb_mesh* mesh, const vb_bake_options* opt, int all_primitives,
+                                  float* tangents, vb_border_tangents_stats* stats, vb_error* err)
+{
+    return bake(vol, mesh, opt, all_primitives, tangents, stats, err, 0);
+}
+
+vb_result vb__border_tangents_bake_plain(vb_volume* vol, const vb_mesh* mesh, const vb_bake_options* opt,
+                                         int all_primitives, float* tangents, vb_border_tangents_stats* stats,
+                                         vb_error* err)
+{
+    return bake(vol, mesh, opt, all_primitives, tangents, stats, err, 1);
 }

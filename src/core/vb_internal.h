@@ -123,6 +123,12 @@ void vb__closest_barycentric(const double p[3], const double a[3], const double 
 vb_result vb__tangents_bake_general(const vb_volume* vol, const vb_bake_options* opt, float* out, vb_bake_stats* stats,
                                     vb_error* err);
 
+/* vb_border_tangents_bake with each texel's search of its brick's bin in plain mesh order (no
+ * nearest-first order, no bounds; src/core/border_tangents.c): the tests compare the two. */
+vb_result vb__border_tangents_bake_plain(vb_volume* vol, const vb_mesh* mesh, const vb_bake_options* opt,
+                                         int all_primitives, float* tangents, vb_border_tangents_stats* stats,
+                                         vb_error* err);
+
 /* The kernels of the bake (src/core/tangent.c), every one byte-identical to
  * VB__KERNEL_SCALAR, the reference (issue 13): GENERAL, every texel in double (not
  * identical: vb__tangents_bake_general); SCALAR, the float fast path a texel at a time

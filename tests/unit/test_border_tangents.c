@@ -216,12 +216,99 @@ static void no_texcoords(void** state)
     vb_volume_free(vol);
 }
 
+/* The search for a texel's chart triangle (nearest first, bounds, an early end; issue 13) finds
+ * what the plain loop over the bin in mesh order finds, ties to the first in mesh order
+ * included: a height field on the integer lattice with heights in half texels, so a texel
+ * straight above a peak is exactly as far from every triangle around it (their closest point
+ * is the vertex) while their tangents differ; the triangles in a new random order each round,
+ * the grid's uv the mesh's (u = x / 32, v = y / 32). */
+#define HF 20
+static uint32_t lcg(uint32_t* st)
+{
+    *st = *st * 1664525u + 1013904223u;
+    return *st >> 8;
+}
+
+static vb_mesh* make_height_field(uint32_t seed)
+{
+    uint32_t st = seed;
+    const size_t nv = HF * HF, nt = 2 * (HF - 1) * (HF - 1);
+    vb_mesh* mesh = NULL;
+    assert_int_equal(vb_mesh_create(nv, nt, 1, 1, 0, &mesh, NULL), VB_OK);
+    for (int j = 0; j < HF; ++j)
+        for (int i = 0; i < HF; ++i) {
+            size_t v = (size_t)(i + HF * j);
+            mesh->positions[3 * v] = (float)i, mesh->positions[3 * v + 1] = (float)j;
+            mesh->positions[3 * v + 2] = 3.0f + 0.5f * (float)(lcg(&st) % 3);
+            mesh->normals[3 * v + 2] = 1.0f;
+            mesh->texcoords[2 * v] = (float)i / 32.0f, mesh->texcoords[2 * v + 1] = (float)j / 32.0f;
+        }
+    uint32_t* tri = mesh->indices;
+    for (int j = 0; j + 1 < HF; ++j)
+        for (int i = 0; i + 1 < HF; ++i) {
+            uint32_t a = (uint32_t)(i + HF * j), b = a + 1, c = a + HF, d = c + 1;
+            uint32_t q[6] = {a, b, d, a, d, c}, r[6] = {a, b, c, b, d, c};
+            memcpy(tri, lcg(&st) & 1 ? q : r, sizeof(q));
+            tri += 6;
+        }
+    for (size_t t = nt - 1; t > 0; --t) { /* a random mesh order */
+        size_t o = lcg(&st) % (t + 1);
+        uint32_t tmp[3];
+        memcpy(tmp, &mesh->indices[3 * t], sizeof(tmp));
+        memcpy(&mesh->indices[3 * t], &mesh->indices[3 * o], sizeof(tmp));
+        memcpy(&mesh->indices[3 * o], tmp, sizeof(tmp));
+    }
+    mesh->primitives[0].triangle_count = (uint32_t)nt;
+    mesh->primitives[0].material = -1;
+    mesh->primitives[0].flags = VB_PRIM_NORMAL_MAP | VB_PRIM_SELECTED;
+    vb_mesh_compute_normals(mesh); /* tilted: the tied triangles' tangents differ in it */
+    return mesh;
+}
+
+/* charts by x: one and two texels wide below 12 (no second-order stencil along x: replaced),
+ * one chart from 12 on (kept, or corrected) */
+static int zone_of(int i) { return i < 12 ? 1 + (i / 3) * 2 + (i % 3 != 0) : 20; }
+
+static void search_as_plain_loop(void** state)
+{
+    (void)state;
+    for (uint32_t round = 0; round < 6; ++round) {
+        vb_volume* vol = NULL;
+        vb_affine id = {{1, 0, 0, 0, 1, 0, 0, 0, 1}, {0, 0, 0}};
+        assert_int_equal(vb_volume_create(&id, &vol, NULL), VB_OK);
+        for (int k = 1; k <= 6; ++k)
+            for (int j = 0; j < HF; ++j)
+                for (int i = 0; i < HF; ++i)
+                    assert_true(vb_volume_set(vol, i, j, k, (float)i / 32.0f, (float)j / 32.0f, zone_of(i)));
+        vb_volume_sort_bricks(vol);
+        vb_mesh* mesh = make_height_field(7919u * round + 1u);
+        vb_border_tangents_stats fast, plain;
+        float* a = bake(vol, mesh, 1, 1 + (int)(round & 1), &fast);
+        float* b = (float*)malloc(vb_tangents_size(vol) * sizeof(float));
+        vb_bake_options opt;
+        memset(&opt, 0, sizeof(opt));
+        opt.threads = 1;
+        vb_bake_stats st;
+        assert_int_equal(vb_tangents_bake(vol, &opt, b, &st, NULL), VB_OK);
+        assert_int_equal(vb__border_tangents_bake_plain(vol, mesh, &opt, 0, b, &plain, NULL), VB_OK);
+        print_message("replaced %zu corrected %zu texels %zu\n", (size_t)fast.replaced, (size_t)fast.corrected,
+                      (size_t)fast.texels);
+        assert_memory_equal(&fast, &plain, sizeof(fast));
+        assert_memory_equal(a, b, vb_tangents_size(vol) * sizeof(float));
+        free(a);
+        free(b);
+        vb_mesh_free(mesh);
+        vb_volume_free(vol);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(thin_chart_exact),
         cmocka_unit_test(other_uvs_unused),
         cmocka_unit_test(no_texcoords),
+        cmocka_unit_test(search_as_plain_loop),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
