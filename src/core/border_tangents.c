@@ -256,20 +256,36 @@ static uint32_t nearest_holding(const bt_ctx* ctx, const bt_bin* bin, int s, con
     return at;
 }
 
-/* the zone at index (x, y, z); 0 when absent */
-static int zone_at(const vb_volume* vol, const vb_brick* b, int64_t x, int64_t y, int64_t z)
+/* The zones of a brick and of the two layers of texels past each of its faces (the axes'
+ * stencils of needs_mesh), in a 12^3 box (index + 2; edges and corners unused); 0 where
+ * absent.  Per brick: each face's neighbour is looked up once, not at every texel. */
+#define ZP (VB_BRICK_DIM + 4)
+#define ZSLOT(x, y, z) ((x) + 2 + ZP * ((y) + 2 + ZP * ((z) + 2)))
+static void brick_zones(const vb_volume* vol, const vb_brick* b, int32_t* zp)
 {
-    if (x >= b->origin[0] && y >= b->origin[1] && z >= b->origin[2] && x < b->origin[0] + 8 && y < b->origin[1] + 8 &&
-        z < b->origin[2] + 8)
-        return b->zone[VB_SLOT((int)(x - b->origin[0]), (int)(y - b->origin[1]), (int)(z - b->origin[2]))];
-    if (x < INT32_MIN || y < INT32_MIN || z < INT32_MIN || x > INT32_MAX || y > INT32_MAX || z > INT32_MAX)
-        return 0;
-    size_t bi = vb__volume_find_index(vol, (int32_t)x, (int32_t)y, (int32_t)z);
-    if (bi == SIZE_MAX)
-        return 0;
-    const vb_brick* nb = vb_volume_brick_const(vol, bi);
-    return nb->zone[VB_SLOT((int)(x - nb->origin[0]), (int)(y - nb->origin[1]), (int)(z - nb->origin[2]))];
+    for (int s = 0; s < VB_BRICK_TEXELS; ++s)
+        zp[ZSLOT(s & 7, (s >> 3) & 7, s >> 6)] = b->zone[s];
+    for (int a = 0; a < 3; ++a)
+        for (int side = -1; side <= 1; side += 2) {
+            int64_t o[3] = {b->origin[0], b->origin[1], b->origin[2]};
+            o[a] += side * VB_BRICK_DIM;
+            size_t bi = o[a] < INT32_MIN || o[a] > INT32_MAX
+                            ? SIZE_MAX
+                            : vb__volume_find_index(vol, (int32_t)o[0], (int32_t)o[1], (int32_t)o[2]);
+            const vb_brick* nb = bi == SIZE_MAX ? NULL : vb_volume_brick_const(vol, bi);
+            for (int d = 1; d <= 2; ++d) /* the layer d texels past the face */
+                for (int j = 0; j < VB_BRICK_DIM; ++j)
+                    for (int i = 0; i < VB_BRICK_DIM; ++i) {
+                        int in[3], out[3]; /* in the neighbour, in this brick's box */
+                        in[a] = side < 0 ? VB_BRICK_DIM - d : d - 1;
+                        out[a] = side < 0 ? -d : VB_BRICK_DIM - 1 + d;
+                        in[(a + 1) % 3] = out[(a + 1) % 3] = i;
+                        in[(a + 2) % 3] = out[(a + 2) % 3] = j;
+                        zp[ZSLOT(out[0], out[1], out[2])] = nb ? nb->zone[VB_SLOT(in[0], in[1], in[2])] : 0;
+                    }
+        }
 }
+
 /* A texel with an axis that has no second-order stencil of its own zone (SPEC §4: neither the
  * central difference nor a second-order one-sided one): the zone is one or two texels deep
  * along it, and the grid has only the lsq extrapolation, the first-order rule or the fill.
@@ -277,17 +293,14 @@ static int zone_at(const vb_volume* vol, const vb_brick* b, int64_t x, int64_t y
  * while a triangle's tangent is a facet's (measured on the synth torus, rotated with 4 zones,
  * at 64 texels against its analytic tangent: replacing every texel without a central
  * difference raised the near-seam max from 0.38 to 0.73 deg, this rule leaves it at 0.38). */
-static int needs_mesh(const vb_volume* vol, const vb_brick* b, int s)
+static int needs_mesh(const int32_t* zp, int s)
 {
-    int32_t z = b->zone[s];
-    int64_t p[3] = {b->origin[0] + (s & 7), b->origin[1] + ((s >> 3) & 7), b->origin[2] + (s >> 6)};
+    const int step[3] = {1, ZP, ZP * ZP}, at = ZSLOT(s & 7, (s >> 3) & 7, s >> 6);
+    const int32_t z = zp[at];
     for (int a = 0; a < 3; ++a) {
         int same[5];
-        for (int o = -2; o <= 2; ++o) {
-            int64_t q[3] = {p[0], p[1], p[2]};
-            q[a] += o;
-            same[o + 2] = zone_at(vol, b, q[0], q[1], q[2]) == z;
-        }
+        for (int o = -2; o <= 2; ++o)
+            same[o + 2] = zp[at + o * step[a]] == z;
         if (!(same[1] && same[3]) && !(same[3] && same[4]) && !(same[1] && same[0]))
             return 1;
     }
@@ -364,12 +377,14 @@ static void border_brick(void* p, size_t bi, int thread)
         vb__near_sort(order, bin.m[k]);
     }
     uint32_t hint = UINT32_MAX; /* the last texel's triangle (its place in the bin) */
+    int32_t zp[ZP * ZP * ZP];
+    brick_zones(ctx->vol, b, zp);
     for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
         float* out = &ctx->tangents[4 * (VB_BRICK_TEXELS * bi + (size_t)s)];
         if (!b->zone[s] || !VB_ACTIVE_GET(b, s))
             continue;
         float o[4];
-        if (!needs_mesh(ctx->vol, b, s)) { /* every second-order stencil: kept where it agrees */
+        if (!needs_mesh(zp, s)) { /* every second-order stencil: kept where it agrees */
             if (chart_tangent(ctx, b, &bin, s, &hint, o) == 0 && !agrees(out, o)) {
                 memcpy(out, o, sizeof(o));
                 count->corrected++;
