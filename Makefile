@@ -36,6 +36,12 @@ else ifeq ($(config),debug)
   OPT := -O0 -g
 else ifeq ($(config),asan)
   OPT := -O1 -g -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+  # GCC 12's sanitizer runtime takes a dynamic TLS block at tls_beg % 4096 == 16 for a
+  # pre-2.25 glibc header and reads garbage bounds from it: LeakSanitizer's tracer then
+  # dies at exit ("Tracer caught signal 11"), now and then, once worker threads touch the
+  # TLS of a dlopen'd module (the .vdb writer's leaves).  Not intercepting __tls_get_addr
+  # keeps every leak check and drops only that guess (google/sanitizers#1322).
+  export ASAN_OPTIONS := intercept_tls_get_addr=0$(if $(ASAN_OPTIONS),:$(ASAN_OPTIONS))
 else ifeq ($(config),coverage)
   OPT := -O0 -g --coverage
 else

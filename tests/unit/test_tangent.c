@@ -894,7 +894,7 @@ static int32_t column_zone(int i, int j, int k)
     if (!(bx & 1) || (x != 0 && x != 7 && (j & 7) != 0 && (j & 7) != 7 && (k & 7) != 0 && (k & 7) != 7))
         return 1; /* the uniform bricks (even bx), and the odd ones' inside */
     uint32_t h =
-        (uint32_t)(i * 73856093) ^ (uint32_t)(j * 19349663) ^ (uint32_t)(k * 83492791) ^ (uint32_t)g_column_seed;
+        ((uint32_t)i * 73856093u) ^ ((uint32_t)j * 19349663u) ^ ((uint32_t)k * 83492791u) ^ (uint32_t)g_column_seed;
     h *= 2654435761u;
     const uint32_t r = h >> 28; /* 0..15: mostly the zone, now and then another or none */
     return r < 11 ? 1 : r < 14 ? 2 : 0;

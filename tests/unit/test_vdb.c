@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include "unit.h"
+#include "core/vb_internal.h" /* vb__volume_alloc_normals */
 
 #define PYTHON "/usr/bin/python3"
 
@@ -461,9 +462,9 @@ static void tangents_read_back_by_python(void** state)
     int expect_bitangents = 0, have_probe = 0;
     int probe[3] = {0, 0, 0};
     float probe_b[3] = {0, 0, 0};
+    assert_true(vb__volume_alloc_normals(vol)); /* zeros: no normal until set below */
     for (size_t bi = 0; bi < vb_volume_brick_count(vol); ++bi) {
         vb_brick* b = vb_volume_brick(vol, bi);
-        b->normal = (float*)vb_calloc(3 * VB_BRICK_TEXELS, sizeof(float));
         for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
             if (!b->zone[s] || s % 7 == 3)
                 continue; /* some present texels stay unbaked */
