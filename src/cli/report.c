@@ -42,9 +42,11 @@ void cli_report_bake(const vb_bake_report* rep, const vb_bake_job* job, int json
     if (rep->border_tangents) /* --border-tangents mesh: texels = replaced + no_triangle + degenerate */
         cli_info(3,
                  "  border tangents: %llu texels without a second-order stencil, %llu given their chart's nearest "
-                 "triangle's tangent, %llu without such a triangle within 2 texels, %llu degenerate (both kept)\n",
+                 "triangle's tangent, %llu without such a triangle within 2 texels, %llu degenerate (both kept); "
+                 "%llu corrected (differences over 20 deg off their chart's triangle)\n",
                  (unsigned long long)rep->border.texels, (unsigned long long)rep->border.replaced,
-                 (unsigned long long)rep->border.no_triangle, (unsigned long long)rep->border.degenerate);
+                 (unsigned long long)rep->border.no_triangle, (unsigned long long)rep->border.degenerate,
+                 (unsigned long long)rep->border.corrected);
 }
 
 /* ------------------------------------------------------------------ batches (issue 6) */

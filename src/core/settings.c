@@ -349,7 +349,8 @@ static const vb_setting_use g_bake[] = {
     USE(VB_SET_BORDER_TANGENTS, vb_bake_job, bake.border_tangents, VB_FIELD_INT,
         "      --border-tangents M texels of a zone too thin for a second-order difference: mesh\n"
         "                          (the tangent of their own chart's nearest triangle, from its\n"
-        "                          TEXCOORD) or grid (the differences);\n"
+        "                          TEXCOORD; also where the differences are over 20 deg off\n"
+        "                          it: a stencil across a hard edge) or grid (the differences);\n"
         "                          default: mesh with a mesh that has TEXCOORD and --seam-order lsq\n"),
     USE(VB_SET_TANGENT, vb_bake_job, bake.tangent, VB_FIELD_INT,
         "      --tangent DEF       dpdu (default, MikkTSpace-compatible) or gradu\n"),

@@ -23,7 +23,7 @@ for name in ("grid", "nomesh", "again"):  # grid, no mesh, up to date: it did no
 assert "border_tangents" not in json.load(open("t.json"))["report"]
 line = [l for l in open("mesh.err") if "border tangents:" in l]
 assert len(line) == 1, line
-g = re.search(r"(\d+) texels without .*, (\d+) given .*, (\d+) without such .*, (\d+) degenerate", line[0])
-assert [int(x) for x in g.groups()] == [b["texels"], b["replaced"], b["no_triangle"], b["degenerate"]], (line, b)
+g = re.search(r"(\d+) texels without .*, (\d+) given .*, (\d+) without such .*, (\d+) degenerate .*; (\d+) corrected", line[0])
+assert [int(x) for x in g.groups()] == [b["texels"], b["replaced"], b["no_triangle"], b["degenerate"], b["corrected"]], (line, b)
 PY
 echo ok
