@@ -801,7 +801,7 @@ typedef struct vb_vdb_desc {
 /* Describes every grid of a .vdb file (src/io/io_vdb_tangents.cpp). */
 vb_result vb_vdb_describe(const char* path, vb_vdb_desc** out, vb_error* err);
 void vb_vdb_desc_free(vb_vdb_desc* desc);
-/* All that `info` shows of a .vdb in one parse (one helper: OpenVDB is loaded once, issue
+/* All that `info` shows of a .vdb from one helper (OpenVDB is loaded once, issue
  * 13): its description (*desc), its VEUV grid when it has one (a "uv" grid, or "u" and
  * "v": *vol and *info, else NULL), its "tangent" grid when it has one (*tex, as
  * vb_vdb_read_tangents with max_texels, else NULL).  The first error of the three reads

@@ -148,11 +148,7 @@ static int compat_zones(const side_ctx* ctx, const vb_brick* b, size_t bi, int s
  * as rounding is monotonic, dz^2 alone and dy^2 + dz^2 never exceed it: a slab or a row of
  * texels whose best so far is no more than those is skipped as a whole, exactly as the
  * texels' own tests would skip it. */
-static inline double axis_d2(double p, double lo, double hi)
-{
-    double d = p < lo ? lo - p : (p > hi ? p - hi : 0.0);
-    return d * d;
-}
+static inline double axis_d2(double p, double lo, double hi) { return vb__gap2(p, p, lo, hi); }
 
 /* the signed distance from p to the plane of triangle t, along its shading-side normal */
 static double plane_height(const side_ctx* ctx, uint32_t t, const double p[3])
@@ -255,7 +251,6 @@ static void closest_brick(void* p, size_t bi, int thread)
          * coordinate), so a texel whose plane distance, less 1e-12 (M + 1), is past its best
          * cannot take the triangle nor tie */
         double slack = -1.0; /* set at the first texel that needs it */
-        const double* nn = &ctx->nrm[3 * (size_t)t];
         int zchanged = 0;
         for (int z = 0; z < VB_BRICK_DIM; ++z) {
             const double dz2 = axis_d2(pc[2][z], bx[2], bx[5]);
@@ -284,8 +279,7 @@ static void closest_brick(void* p, size_t bi, int thread)
                                 big = fmax(big, fmax(fabs(pc[c][0]), fabs(pc[c][VB_BRICK_DIM - 1])));
                             slack = 1e-12 * (big + 1.0);
                         }
-                        const double h =
-                            fabs((pt[0] - va[0]) * nn[0] + (pt[1] - va[1]) * nn[1] + (pt[2] - va[2]) * nn[2]) - slack;
+                        const double h = fabs(plane_height(ctx, t, pt)) - slack;
                         if (h > 0.0 && h * h * (1.0 - 1e-12) > best[s]) {
                             m = best[s] > m ? best[s] : m;
                             continue;
@@ -314,8 +308,9 @@ static void closest_brick(void* p, size_t bi, int thread)
         vb_free(order);
 }
 
-/* pass 2: the side of every active texel (as pass 1, each texel's own and other searches
- * see the triangles in mesh order; a row or slab is skipped when it is past both) */
+/* pass 2: the side of every active texel (each texel's own and other searches see the
+ * triangles in mesh order, pass 1 nearest first; a row or slab is skipped when it is past
+ * both) */
 static void side_brick(void* p, size_t bi, int thread)
 {
     (void)thread;

@@ -38,6 +38,13 @@ extern "C" /* the OpenVDB reader (io_vdb.cpp) calls it too */
 int vb__volume_alloc_normals(vb_volume* vol);
 /* Frees every brick's normals (the active bits stay): after the last stage that reads them. */
 void vb__volume_free_normals(vb_volume* vol);
+/* 1 while a brick holds normals (their pointers live in the bricks: a brick released to the
+ * system would lose them) */
+#ifdef __cplusplus
+extern "C" /* the .vdb writer's page release (io_vdb.cpp) */
+#endif
+    int
+    vb__volume_has_normals(const vb_volume* vol);
 /* Advises 2 MB pages for the whole 2 MB pages inside [p, p + bytes) (src/core/texture.c; Linux,
  * else nothing): a big buffer written once is a page fault a 4 KB page otherwise (issue 13:
  * ~30-50 us each on this VM, 5.5 s for a fresh 562 MB box against 0.18 s in 2 MB pages). */
@@ -84,7 +91,9 @@ int vb__tri_bins_add_near(vb_tri_bins* bn, vb_volume* vol, const double lo[3], c
 /* A bin's triangles nearest first (src/core/tri_bins.c): key, a lower bound of the squared
  * distance from any texel of the brick to the triangle, then pos, the triangle's place in the
  * bin (mesh order).  A search that keeps "closer, or as close and earlier in the bin" finds
- * what a search in mesh order that keeps the first of equals finds, in any order; nearest
+ * what a search in mesh order that keeps the first of equals finds, in any order, given keys
+ * that bound the computed distances from below (up to the rounding of the exact test's
+ * closest point, which the box culls of mesh order share); nearest
  * first tightens each texel's best early, and the search ends at the first key past every
  * texel's best (issue 13). */
 typedef struct vb_near_item {

@@ -444,6 +444,8 @@ int vb__volume_alloc_normals(vb_volume* vol)
     return 1;
 }
 
+int vb__volume_has_normals(const vb_volume* vol) { return vol->normal_bricks != 0; }
+
 void vb__volume_free_normals(vb_volume* vol)
 {
     for (size_t bi = 0; bi < vol->brick_count; ++bi)

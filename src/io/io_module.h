@@ -31,7 +31,8 @@ extern "C" {
 #define VB_MODULE_LAYOUT                                                                                               \
     ((uint64_t)sizeof(vb_brick) | (uint64_t)sizeof(vb_texture) << 12 | (uint64_t)sizeof(vb_mesh) << 24 |               \
      (uint64_t)sizeof(vb_vdb_info) << 36 | (uint64_t)sizeof(vb_vdb_desc) << 44 |                                       \
-     (uint64_t)sizeof(vb_mesh_read_options) << 52)
+     ((uint64_t)sizeof(vb_mesh_read_options) << 52 ^ (uint64_t)sizeof(vb_vdb_tangent_options)                          \
+                                                         << 28)) /* ^: 64 bits full */
 
 typedef struct vb_module_head {
     uint32_t abi;                 /* VB_MODULE_ABI */

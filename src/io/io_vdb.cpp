@@ -1087,7 +1087,7 @@ struct LeafBuild {
     std::atomic<bool> no_memory{false};
 };
 
-/* Bricks a task: 64 (2 MB of tangents) keeps both threads busy to the end */
+/* Bricks a task: 64 (512 KB of tangents) keeps every -j thread busy to the end */
 const size_t kLeafBlock = 64;
 
 /* A brick's three leaves (none where it has no baked texel) */
@@ -1144,13 +1144,14 @@ void build_brick(const vb_brick* b, const float* t4, bool with_bitangent, BrickL
  * tangents and of its bricks go back to the system, so the trees take their room (issue 13:
  * the tangents, the bricks and the trees built from them were all held whole at the write).
  * Only pages wholly inside the block's own bytes: no other thread reads them.  A brick is
- * released only without bitangents: its `normal` pointer lives in it (NULL by then). */
+ * released only while no brick holds normals (bitangents read them): a `normal` pointer
+ * lives in its brick, and a released brick would lose it. */
 void release_block(const LeafBuild& lb, size_t lo, size_t hi)
 {
     const size_t slot_floats = 4 * size_t(VB_BRICK_TEXELS);
     vb__release_pages(const_cast<float*>(lb.tangents + slot_floats * lo), 0, (hi - lo) * slot_floats * sizeof(float),
                       0);
-    if (lb.with_bitangent)
+    if (lb.with_bitangent || vb__volume_has_normals(lb.vol))
         return;
     for (size_t i = lo; i < hi;) { /* runs of bricks that lie one after the other in memory */
         const vb_brick* first = vb_volume_brick_const(lb.vol, i);

@@ -1177,7 +1177,7 @@ void vb_vdb_reader_cancel(vb_vdb_reader* p)
     if (!p)
         return;
     if (p->pid > 0) {
-        kill(p->pid, SIGKILL); /* our own child: it has done nothing but load OpenVDB */
+        kill(p->pid, SIGKILL); /* our own child: it loaded OpenVDB, and parsed at most what it was sent */
         while (waitpid(p->pid, NULL, 0) < 0 && errno == EINTR)
             ;
         debug_mark("parent", "reaped");
@@ -1451,7 +1451,7 @@ vb_result vb__vdb_isolated_veuv(vb_vdb_reader* pre, const char* path, const void
     run x;
     vb_result r;
     debug_mark("parent", "read");
-    if (pre && !pre->sent && !path)
+    if (pre && !pre->sent && !path && !strcmp(pre->name, name))
         vb_vdb_reader_send(pre, data, size);
     if (pre && pre->sent == 1 && !path && !strcmp(pre->name, name) && pre->sent_data == data &&
         pre->sent_size == size) {

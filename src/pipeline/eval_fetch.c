@@ -47,7 +47,9 @@
  * crease, a bevel, another sheet) whatever its height says: the normal turns by about
  * curv * rho radians between the fragment and a corner of its own surface (curv as above),
  * and TILT_TOL covers the packings' direction error (rgba8: 1/127).  Any format, heights or
- * not.  Before, such corners took part in the side score, and a sub-texel strip's side
+ * not.  It needs tangents orthogonal to their texel's shading normal, what a bake with a mesh
+ * stores by default (--no-orthogonalize leaves them in the face plane, up to the facet's
+ * angle off n: such a texture loses its own surface's corners here).  Before, such corners took part in the side score, and a sub-texel strip's side
  * (0.1 texel) lost to its neighbour across the crease (issue 14: DamagedHelmet at 256,
  * near-seam 1.73 -> 1.29 deg, interior 0.43 unchanged). */
 #define COHERENT_TILT_TOL 0.01

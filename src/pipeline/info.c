@@ -115,7 +115,7 @@ static vb_result read_texture(const char* path, vb_info_report* rep, vb_error* e
 
 static vb_result info_vdb(const vb_info_job* job, vb_info_report* rep, vb_error* err)
 {
-    /* the description, the VEUV grid and the tangents in one parse (one OpenVDB helper) */
+    /* the description, the VEUV grid and the tangents from one OpenVDB helper (loaded once) */
     vb_volume* vol = NULL;
     vb_texture* tex = NULL;
     vb_result r = vb_vdb_read_whole(job->path, job->max_texels, &rep->vdb, &vol, &rep->veuv_info, &tex, err);
