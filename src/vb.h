@@ -117,8 +117,41 @@ typedef struct vb_brick {
     float v[VB_BRICK_TEXELS];
     int32_t zone[VB_BRICK_TEXELS];         /* 0 = empty (not present) */
     uint64_t active[VB_BRICK_TEXELS / 64]; /* bit s of word s/64: the texel is in the active set */
-    float* normal;                         /* NULL, or 3 floats a texel: unit shading normal (0,0,0 = none) */
+    float* normal; /* NULL, or 3 floats an ACTIVE texel, in slot order (issue 13: a narrow band's
+                    * bricks are partly active; vb_brick_normal): unit shading normal (0,0,0 = none) */
 } vb_brick;
+
+/* How many of the brick's active texels come before slot s: the index of s's normal. */
+static inline int vb_brick_active_rank(const vb_brick* b, int s)
+{
+    int r = 0;
+    for (int w = 0; w < (s >> 6); ++w)
+        r += __builtin_popcountll(b->active[w]);
+    return r + __builtin_popcountll(b->active[s >> 6] & (((uint64_t)1 << (s & 63)) - 1));
+}
+/* Texel s's shading normal (3 floats), or NULL: the brick has none, or s is not active. */
+static inline float* vb_brick_normal(const vb_brick* b, int s)
+{
+    if (!b->normal || !((b->active[s >> 6] >> (s & 63)) & 1))
+        return NULL;
+    return b->normal + 3 * vb_brick_active_rank(b, s);
+}
+/* The normals of the row of slots s0 .. s0+7 (s0 a multiple of 8) into row, 3 floats a slot,
+ * (0,0,0) where a texel is not active; returns row, or NULL (row untouched) without normals. */
+static inline const float* vb_brick_row_normals(const vb_brick* b, int s0, float row[3 * VB_BRICK_DIM])
+{
+    if (!b->normal)
+        return NULL;
+    const float* n = b->normal + 3 * vb_brick_active_rank(b, s0);
+    unsigned bits = (unsigned)(b->active[s0 >> 6] >> (s0 & 63)) & 0xFFu;
+    for (int i = 0; i < VB_BRICK_DIM; ++i, bits >>= 1) {
+        const int on = bits & 1u;
+        for (int c = 0; c < 3; ++c)
+            row[3 * i + c] = on ? n[c] : 0.0f;
+        n += 3 * on;
+    }
+    return row;
+}
 
 typedef struct vb_volume vb_volume;
 
@@ -236,7 +269,7 @@ typedef struct vb_active_stats {
 /* Computes the active set (SPEC §2): every present corner texel of every voxel that a
  * selected triangle overlaps (exact triangle/box test), dilated by pad; stores the
  * texel's shading normal (the mesh normal at the closest point of the closest triangle
- * within 2 texels) in brick->normal. */
+ * within 2 texels) in brick->normal (vb_brick_normal). */
 vb_result vb_active_set_compute(vb_volume* vol, const vb_mesh* mesh, const vb_active_options* opt,
                                 vb_active_stats* stats, vb_error* err);
 

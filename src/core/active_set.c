@@ -277,8 +277,9 @@ static void brick_normals(void* p, size_t bi, int thread)
                     if (!(len > 0.0) || !isfinite(len))
                         continue;
                     dist2[s] = (float)d2;
+                    float* out = vb_brick_normal(b, s);
                     for (int c = 0; c < 3; ++c)
-                        b->normal[3 * s + c] = (float)(nn[c] / len);
+                        out[c] = (float)(nn[c] / len);
                 }
     }
 }
@@ -591,9 +592,10 @@ static vb_result dilate_once(vb_volume* vol, vb_error* err)
                 if (!VB_ACTIVE_GET(q, qs))
                     continue;
                 any = 1;
-                if (q->normal)
+                const float* qn = vb_brick_normal(q, qs);
+                if (qn)
                     for (int c = 0; c < 3; ++c)
-                        n[c] += q->normal[3 * qs + c];
+                        n[c] += qn[c];
             }
             if (!any)
                 continue;
@@ -604,18 +606,18 @@ static vb_result dilate_once(vb_volume* vol, vb_error* err)
                     gn[3 * (VB_BRICK_TEXELS * bi + s) + c] = (float)(n[c] / len);
         }
     }
-    for (size_t bi = 0; bi < nb; ++bi) {
+    int ok = 1;
+    for (size_t bi = 0; ok && bi < nb; ++bi) {
         vb_brick* b = vb_volume_brick(vol, bi);
-        for (int w = 0; w < 8; ++w)
-            b->active[w] |= grow[8 * bi + w];
-        if (b->normal)
-            for (int s = 0; s < VB_BRICK_TEXELS; ++s)
-                if ((grow[8 * bi + (s >> 6)] >> (s & 63)) & 1)
-                    memcpy(&b->normal[3 * s], &gn[3 * (VB_BRICK_TEXELS * bi + s)], 3 * sizeof(float));
+        if (!(ok = vb__volume_grow_active(vol, bi, &grow[8 * bi])) || !b->normal)
+            continue;
+        for (int s = 0; s < VB_BRICK_TEXELS; ++s)
+            if ((grow[8 * bi + (s >> 6)] >> (s & 63)) & 1)
+                memcpy(vb_brick_normal(b, s), &gn[3 * (VB_BRICK_TEXELS * bi + s)], 3 * sizeof(float));
     }
     vb_free(grow);
     vb_free(gn);
-    return VB_OK;
+    return ok ? VB_OK : vb_error_set(err, VB_E_NOMEM, "out of memory for the texel normals");
 }
 
 vb_result vb_active_set_compute(vb_volume* vol, const vb_mesh* mesh, const vb_active_options* opt_in,
@@ -624,8 +626,6 @@ vb_result vb_active_set_compute(vb_volume* vol, const vb_mesh* mesh, const vb_ac
     vb_active_options opt = opt_in ? *opt_in : (vb_active_options){0};
     memset(stats, 0, sizeof(*stats));
     vb_volume_clear_active(vol);
-    if (!vb__volume_alloc_normals(vol))
-        return vb_error_set(err, VB_E_NOMEM, "out of memory for the texel normals");
     const vb_affine* xform = vb_volume_transform(vol);
     vb_affine w2i;
     if (!vb_affine_invert(xform, &w2i))
@@ -665,6 +665,11 @@ vb_result vb_active_set_compute(vb_volume* vol, const vb_mesh* mesh, const vb_ac
     vb_parallel_for(nb, opt.threads, brick_marks, &mctx);
     stats->voxels = mctx.voxels;
     vb__tri_bins_free(&mb);
+    /* the normals, 12 bytes an active texel (issue 13), once the marks are known */
+    if (!vb__volume_alloc_normals(vol)) {
+        r = vb_error_set(err, VB_E_NOMEM, "out of memory for the texel normals");
+        goto done;
+    }
     if (!vb__tri_bins_init(&bn, nb)) {
         r = vb_error_set(err, VB_E_NOMEM, "out of memory for the active set");
         goto done;

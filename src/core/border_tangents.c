@@ -313,7 +313,7 @@ static int needs_mesh(const int32_t* zp, int s)
  * tangent along it, not finite). */
 static int chart_tangent(const bt_ctx* ctx, const vb_brick* b, const bt_bin* bin, int s, uint32_t* hint, float o[4])
 {
-    const float* normal = b->normal ? &b->normal[3 * s] : NULL;
+    const float* normal = vb_brick_normal(b, s);
     if (!vb__tm_has_normal(normal))
         return 2;
     double pt[3] = {b->origin[0] + (s & 7), b->origin[1] + ((s >> 3) & 7), b->origin[2] + (s >> 6)};

@@ -344,7 +344,7 @@ static inline void texel_finish(bake_ctx* ctx, const vb_brick* b, size_t bi, int
     st->baked++;
     st->one_sided += one_sided;
     st->filled += missing;
-    const float* normal = b->normal ? &b->normal[3 * s] : NULL;
+    const float* normal = vb_brick_normal(b, s);
     if (!tangent_from_diffs(ctx, du, dv, normal, &out[4 * s], st)) {
         out[4 * s + 0] = out[4 * s + 1] = out[4 * s + 2] = out[4 * s + 3] = 0.0f;
         ctx->degenerate[8 * bi + (s >> 6)] |= (uint64_t)1 << (s & 63);
@@ -442,7 +442,8 @@ static void bake_row_fast(bake_ctx* ctx, const block* blk, const vb_brick* b, si
         ok[i] = guu > 1e-30f && guu < 1e30f && gvv < 1e30f &&
                 (gradu || (gvv > 1e-30f && vb__tm_dpdu_defined_f(det, guu, gvv, VB_TM_FAST_MARGIN)));
     }
-    const float* nrm = b->normal ? &b->normal[3 * s0] : NULL;
+    float nrow[3 * VB_BRICK_DIM];
+    const float* nrm = vb_brick_row_normals(b, s0, nrow); /* (0,0,0) off the active set */
     const int ortho = ctx->opt->orthogonalize != VB_ORTHO_OFF;
     const int top_left = ctx->opt->uv_origin == VB_UV_TOP_LEFT;
     /* the formulas' contract: a unit normal (asserted in debug builds; the sign of w does
@@ -691,8 +692,9 @@ static inline __attribute__((always_inline)) unsigned row_tangents(const bake_ct
     vb_vf tt = t0 * t0 + t1 * t1 + t2 * t2;
     vb_vf w = {1, 1, 1, 1, 1, 1, 1, 1};
     vb_vi has = zero_i;
-    if (b->normal) {
-        const float* nr = &b->normal[3 * s0];
+    float nrow[3 * VB_BRICK_DIM];
+    const float* nr = vb_brick_row_normals(b, s0, nrow); /* (0,0,0) off the active set */
+    if (nr) {
         vb_vf n0, n1, n2;
         for (int i = 0; i < VB_BRICK_DIM; ++i)
             n0[i] = nr[3 * i], n1[i] = nr[3 * i + 1], n2[i] = nr[3 * i + 2];
@@ -1033,14 +1035,18 @@ static inline __attribute__((always_inline)) unsigned edge_finish(const bake_ctx
     vb_vl4 has = zl, ortho_ok = zl, ortho_bad = zl;
     vb_vd4 n0 = {0, 0, 0, 0}, n1 = n0, n2 = n0;
     if (b->normal) {
-        const float* nr = b->normal;
-        vb_vf4u m0, m1, m2;
-        for (int i = 0; i < 4; ++i)
-            m0[i] = nr[3 * slot[i]], m1[i] = nr[3 * slot[i] + 1], m2[i] = nr[3 * slot[i] + 2];
+        static const float none[3] = {0.0f, 0.0f, 0.0f}; /* off the active set */
+        const float* nr[4];
+        vb_vf4u m0 = {0, 0, 0, 0}, m1 = m0, m2 = m0;
+        for (int i = 0; i < 4; ++i) {
+            const float* q = vb_brick_normal(b, slot[i]);
+            nr[i] = q ? q : none;
+            m0[i] = nr[i][0], m1[i] = nr[i][1], m2[i] = nr[i][2];
+        }
         has = WIDEN(~((m0 == 0.0f) & (m1 == 0.0f) & (m2 == 0.0f)));
 #ifndef NDEBUG
         for (int i = 0; i < 4; ++i)
-            assert(!((done >> i) & 1) || vb__tm_unit_or_none_f(&nr[3 * slot[i]])); /* tangent_from_diffs' contract */
+            assert(!((done >> i) & 1) || vb__tm_unit_or_none_f(nr[i])); /* tangent_from_diffs' contract */
 #endif
         n0 = TO_D(m0), n1 = TO_D(m1), n2 = TO_D(m2);
         const vb_vd4 nn = n0 * n0 + n1 * n1 + n2 * n2;
@@ -1487,7 +1493,7 @@ static void resolve_brick(void* p, size_t bi, int thread)
                     }
             if (!count)
                 continue;
-            const float* normal = b->normal ? &b->normal[3 * s] : NULL;
+            const float* normal = vb_brick_normal(b, s);
             if (ctx->opt->orthogonalize != VB_ORTHO_OFF && vb__tm_has_normal(normal)) {
                 double n[3] = {normal[0], normal[1], normal[2]};
                 double nn = sqrt(vb__tm_dot3_d(n, n));

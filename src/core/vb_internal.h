@@ -34,8 +34,12 @@ extern "C" /* the OpenVDB reader (io_vdb.cpp) calls it too */
     int
     vb__volume_reserve(vb_volume* vol, size_t bricks);
 
-/* Ensures every brick has normal arrays (zeroed); returns 0 on out of memory. */
+/* Gives every brick with active texels its normals (zeroed, 12 bytes an active texel, at
+ * vb_brick_normal): after the active bits are set; returns 0 on out of memory. */
 int vb__volume_alloc_normals(vb_volume* vol);
+/* Adds the bits grow to brick bi's active ones; its normals (once allocated) move to their
+ * new ranks, the new texels' (0,0,0); 0 on out of memory (the brick unchanged). */
+int vb__volume_grow_active(vb_volume* vol, size_t bi, const uint64_t grow[VB_BRICK_TEXELS / 64]);
 /* Frees every brick's normals (the active bits stay): after the last stage that reads them. */
 void vb__volume_free_normals(vb_volume* vol);
 /* 1 while a brick holds normals (their pointers live in the bricks: a brick released to the

@@ -12,15 +12,6 @@
 #endif
 
 #define CHUNK_BRICKS 64
-#define NORMAL_BYTES ((uint64_t)3 * VB_BRICK_TEXELS * sizeof(float))
-
-static void free_normals(vb_brick* b)
-{
-    if (b->normal)
-        vb_budget_sub(NORMAL_BYTES);
-    vb_free(b->normal);
-    b->normal = NULL;
-}
 
 struct vb_volume {
     vb_affine xform;
@@ -30,12 +21,35 @@ struct vb_volume {
     size_t table_size;
     vb_brick** chunks; /* allocation blocks of CHUNK_BRICKS bricks */
     size_t chunk_count, chunk_capacity;
-    size_t chunk_used;    /* bricks used in the last chunk */
-    size_t chunk_cap;     /* bricks the last chunk holds (CHUNK_BRICKS, or a reserve) */
-    uint64_t chunk_bytes; /* all chunks' bytes, counted against the memory budget */
-    size_t normal_bricks; /* bricks given normals since they were last all freed: 0 lets
+    size_t chunk_used;     /* bricks used in the last chunk */
+    size_t chunk_cap;      /* bricks the last chunk holds (CHUNK_BRICKS, or a reserve) */
+    uint64_t chunk_bytes;  /* all chunks' bytes, counted against the memory budget */
+    size_t normal_bricks;  /* bricks given normals since they were last all freed: 0 lets
                            * vb_volume_free read no brick (a .vdb writer gives their pages back) */
+    int with_normals;      /* vb__volume_alloc_normals ran since the normals were last freed */
+    uint64_t normal_bytes; /* all bricks' normal arrays, counted against the memory budget */
 };
+
+/* Frees every brick's normals (they are 12 bytes an active texel: vb_brick_normal). */
+static void free_all_normals(vb_volume* vol)
+{
+    for (size_t i = 0; vol->normal_bricks && i < vol->brick_count; ++i) {
+        vb_free(vol->bricks[i]->normal);
+        vol->bricks[i]->normal = NULL;
+    }
+    vb_budget_sub(vol->normal_bytes);
+    vol->normal_bytes = 0;
+    vol->normal_bricks = 0;
+    vol->with_normals = 0;
+}
+
+static int active_count(const uint64_t active[VB_BRICK_TEXELS / 64])
+{
+    int n = 0;
+    for (int w = 0; w < VB_BRICK_TEXELS / 64; ++w)
+        n += __builtin_popcountll(active[w]);
+    return n;
+}
 
 static uint32_t hash_origin(int32_t x, int32_t y, int32_t z)
 {
@@ -93,8 +107,7 @@ void vb_volume_free(vb_volume* vol)
 {
     if (!vol)
         return;
-    for (size_t i = 0; vol->normal_bricks && i < vol->brick_count; ++i)
-        free_normals(vol->bricks[i]);
+    free_all_normals(vol);
     for (size_t i = 0; i < vol->chunk_count; ++i)
         vb_free(vol->chunks[i]);
     vb_budget_sub(vol->chunk_bytes);
@@ -421,34 +434,61 @@ void vb_volume_activate_all(vb_volume* vol)
 
 void vb_volume_clear_active(vb_volume* vol)
 {
-    for (size_t bi = 0; bi < vol->brick_count; ++bi) {
-        vb_brick* b = vol->bricks[bi];
-        memset(b->active, 0, sizeof(b->active));
-        free_normals(b);
-    }
-    vol->normal_bricks = 0;
+    free_all_normals(vol);
+    for (size_t bi = 0; bi < vol->brick_count; ++bi)
+        memset(vol->bricks[bi]->active, 0, sizeof(vol->bricks[bi]->active));
+}
+
+/* Gives brick b zeroed normals for the active bits `active` (a superset of its own), the
+ * normals of the texels active before moved to their new ranks; 0 on out of memory. */
+static int brick_regrow_normals(vb_volume* vol, vb_brick* b, const uint64_t active[VB_BRICK_TEXELS / 64])
+{
+    const int n = active_count(active), had = active_count(b->active);
+    if (n == 0 || (b->normal && n == had))
+        return 1;
+    float* nn = (float*)vb_calloc(3 * (size_t)n, sizeof(float));
+    if (!nn)
+        return 0;
+    if (b->normal)
+        for (int s = 0, r = 0, o = 0; s < VB_BRICK_TEXELS; ++s) {
+            const int now = (int)((active[s >> 6] >> (s & 63)) & 1), before = VB_ACTIVE_GET(b, s);
+            if (before)
+                memcpy(&nn[3 * r], &b->normal[3 * o++], 3 * sizeof(float));
+            r += now;
+        }
+    else
+        ++vol->normal_bricks;
+    const uint64_t bytes = (uint64_t)3 * sizeof(float) * (uint64_t)n;
+    const uint64_t old = b->normal ? (uint64_t)3 * sizeof(float) * (uint64_t)had : 0;
+    vb_free(b->normal);
+    b->normal = nn;
+    vb_budget_sub(old);
+    vb_budget_add(bytes); /* given back by free_all_normals */
+    vol->normal_bytes += bytes - old;
+    return 1;
 }
 
 int vb__volume_alloc_normals(vb_volume* vol)
 {
-    for (size_t bi = 0; bi < vol->brick_count; ++bi) {
-        vb_brick* b = vol->bricks[bi];
-        if (b->normal)
-            continue;
-        b->normal = (float*)vb_calloc(3 * VB_BRICK_TEXELS, sizeof(float));
-        if (!b->normal)
+    vol->with_normals = 1;
+    for (size_t bi = 0; bi < vol->brick_count; ++bi)
+        if (!brick_regrow_normals(vol, vol->bricks[bi], vol->bricks[bi]->active))
             return 0;
-        vb_budget_add(NORMAL_BYTES); /* given back by free_normals */
-        ++vol->normal_bricks;
-    }
+    return 1;
+}
+
+int vb__volume_grow_active(vb_volume* vol, size_t bi, const uint64_t grow[VB_BRICK_TEXELS / 64])
+{
+    vb_brick* b = vol->bricks[bi];
+    uint64_t active[VB_BRICK_TEXELS / 64];
+    for (int w = 0; w < VB_BRICK_TEXELS / 64; ++w)
+        active[w] = b->active[w] | grow[w];
+    if (vol->with_normals && !brick_regrow_normals(vol, b, active))
+        return 0;
+    memcpy(b->active, active, sizeof(active));
     return 1;
 }
 
 int vb__volume_has_normals(const vb_volume* vol) { return vol->normal_bricks != 0; }
 
-void vb__volume_free_normals(vb_volume* vol)
-{
-    for (size_t bi = 0; bi < vol->brick_count; ++bi)
-        free_normals(vol->bricks[bi]);
-    vol->normal_bricks = 0;
-}
+void vb__volume_free_normals(vb_volume* vol) { free_all_normals(vol); }

@@ -1106,7 +1106,7 @@ void build_brick(const vb_brick* b, const float* t4, bool with_bitangent, BrickL
             return;
         }
         any = true;
-        const float* nrm = with_bitangent && b->normal ? b->normal + 3 * s : nullptr;
+        const float* nrm = with_bitangent ? vb_brick_normal(b, s) : nullptr;
         any_bitangent |= nrm && !(nrm[0] == 0.0f && nrm[1] == 0.0f && nrm[2] == 0.0f);
     }
     if (!any)
@@ -1131,8 +1131,8 @@ void build_brick(const vb_brick* b, const float* t4, bool with_bitangent, BrickL
         out.handed->setActiveState(off, true);
         if (!b_values)
             return;
-        const float* nrm = b->normal + 3 * s;
-        if (nrm[0] == 0.0f && nrm[1] == 0.0f && nrm[2] == 0.0f)
+        const float* nrm = vb_brick_normal(b, s);
+        if (!nrm || (nrm[0] == 0.0f && nrm[1] == 0.0f && nrm[2] == 0.0f))
             return; /* no shading normal: no bitangent */
         /* the shader's b' = cross(n, t) * w (SPEC §1) */
         b_values[off] = openvdb::Vec3s(nrm[0], nrm[1], nrm[2]).cross(openvdb::Vec3s(t[0], t[1], t[2])) * t[3];

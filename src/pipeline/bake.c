@@ -44,8 +44,9 @@ unsigned vb_bake_container(const char* output_path)
 }
 
 /* What the bake will allocate past the grid, against the memory budget before any of it
- * (SPEC §6 exit 5): the texels' normals (12 bytes) and tangents (16 bytes) per brick
- * texel, and the dense output (unless .vdb) with its zstd buffer; named after the grid. */
+ * (SPEC §6 exit 5): the texels' normals (12 bytes an active texel; the active set is not
+ * known yet: counted a brick texel) and tangents (16 bytes a brick texel), and the dense
+ * output (unless .vdb) with its zstd buffer; named after the grid. */
 static vb_result texel_budget(const vb_bake_job* job, const vb_volume* vol, const vb_bake_report* rep, vb_error* err)
 {
     double bytes = 28.0 * VB_BRICK_TEXELS * (double)vb_volume_brick_count(vol);

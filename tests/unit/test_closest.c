@@ -126,7 +126,7 @@ static void tie_normal(int a_first, float out[3])
     const vb_brick* b = vb_volume_brick_const(vol, 0);
     const int s = VB_SLOT(2, 2, 7);
     assert_true(VB_ACTIVE_GET(b, s));
-    memcpy(out, &b->normal[3 * s], 3 * sizeof(float));
+    memcpy(out, vb_brick_normal(b, s), 3 * sizeof(float));
     vb_mesh_free(mesh);
     vb_volume_free(vol);
 }

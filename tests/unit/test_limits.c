@@ -102,10 +102,14 @@ static void huge_triangles_cost_nothing(void** state)
         assert_int_equal(vb_active_set_compute(vol, m, &opt, &st[run], NULL), VB_OK);
         const vb_brick* b = vb_volume_brick_find(vol, 8, 8, 8);
         assert_non_null(b);
-        memcpy(normal[run], &b->normal[0], sizeof(normal[run]));
+        assert_non_null(vb_brick_normal(b, 0));
+        memcpy(normal[run], vb_brick_normal(b, 0), sizeof(normal[run]));
         for (size_t bi = 0; bi < vb_volume_brick_count(vol); ++bi)
-            for (int s = 0; s < 3 * VB_BRICK_TEXELS; ++s)
-                assert_true(isfinite(vb_volume_brick_const(vol, bi)->normal[s]));
+            for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+                const float* n = vb_brick_normal(vb_volume_brick_const(vol, bi), s);
+                for (int c = 0; n && c < 3; ++c)
+                    assert_true(isfinite(n[c]));
+            }
         vb_mesh_free(m);
         vb_volume_free(vol);
     }

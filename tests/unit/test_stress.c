@@ -18,6 +18,15 @@ static int full_size(void)
 
 static void table(const char* which, const char* outcome) { print_message("| %s | %s |\n", which, outcome); }
 
+/* the bytes of a brick's normals: 3 floats an active texel (vb_brick_normal) */
+static size_t normal_bytes(const vb_brick* b)
+{
+    size_t n = 0;
+    for (int w = 0; w < VB_BRICK_TEXELS / 64; ++w)
+        n += (size_t)__builtin_popcountll(b->active[w]);
+    return 3 * n * sizeof(float);
+}
+
 typedef struct linear_field {
     double a[3], b[3]; /* world gradients of u and v */
     double cu, cv;     /* values at the world origin (offsets) */
@@ -533,11 +542,13 @@ static void stress_active_set_threads(void** state)
                 const vb_brick* b = vb_volume_brick_const(vol, bi);
                 if (ti == 0) {
                     memcpy(bits1 + 8 * bi, b->active, sizeof(b->active));
-                    memcpy(n1 + 3 * VB_BRICK_TEXELS * bi, b->normal, 3 * VB_BRICK_TEXELS * sizeof(float));
+                    if (b->normal) /* 3 floats an active texel */
+                        memcpy(n1 + 3 * VB_BRICK_TEXELS * bi, b->normal, normal_bytes(b));
                     assert_memory_equal(b->active, want + 8 * bi, sizeof(b->active));
                 } else {
                     assert_memory_equal(b->active, bits1 + 8 * bi, sizeof(b->active));
-                    assert_memory_equal(b->normal, n1 + 3 * VB_BRICK_TEXELS * bi, 3 * VB_BRICK_TEXELS * sizeof(float));
+                    if (b->normal)
+                        assert_memory_equal(b->normal, n1 + 3 * VB_BRICK_TEXELS * bi, normal_bytes(b));
                 }
             }
             if (ti == 0) {

@@ -31,6 +31,18 @@ static vb_volume* make_volume(const vb_affine* xf, int n, field_fn f, void* user
     return vol;
 }
 
+/* n = +z at every active texel (the normals follow the active bits: set after them) */
+static void set_up_normals(vb_volume* vol)
+{
+    assert_true(vb__volume_alloc_normals(vol));
+    for (size_t b = 0; b < vb_volume_brick_count(vol); ++b)
+        for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+            float* n = vb_brick_normal(vb_volume_brick(vol, b), s);
+            if (n)
+                n[2] = 1.0f;
+        }
+}
+
 static const float* texel(const vb_volume* vol, const float* out, int i, int j, int k)
 {
     size_t bi = SIZE_MAX;
@@ -453,10 +465,7 @@ static void handedness_mirror(void** state)
         for (int origin = 0; origin < 2; ++origin) {
             linear l = {{mirror ? -1.0 : 1.0, 0, 0}, {0, 1, 0}, 0, 0};
             vb_volume* vol = make_volume(&identity, 4, linear_field, &l, NULL);
-            assert_true(vb__volume_alloc_normals(vol));
-            for (size_t b = 0; b < vb_volume_brick_count(vol); ++b)
-                for (int s = 0; s < 512; ++s)
-                    vb_volume_brick(vol, b)->normal[3 * s + 2] = 1.0f; /* n = +z */
+            set_up_normals(vol); /* n = +z */
             vb_bake_options opt = {0};
             opt.uv_origin = origin ? VB_UV_BOTTOM_LEFT : VB_UV_TOP_LEFT;
             vb_bake_stats st;
@@ -477,10 +486,7 @@ static void orthogonalize(void** state)
     (void)state;
     linear l = {{1, 0, 1}, {0, 1, 0}, 0, 0};
     vb_volume* vol = make_volume(&identity, 4, linear_field, &l, NULL);
-    assert_true(vb__volume_alloc_normals(vol));
-    for (size_t b = 0; b < vb_volume_brick_count(vol); ++b)
-        for (int s = 0; s < 512; ++s)
-            vb_volume_brick(vol, b)->normal[3 * s + 2] = 1.0f;
+    set_up_normals(vol);
     vb_bake_options on = {0}, off = {0};
     off.orthogonalize = VB_ORTHO_OFF;
     on.tangent = off.tangent = VB_TANGENT_GRADU;
@@ -681,8 +687,9 @@ static void set_normals(vb_volume* vol, double scale)
             double p[3] = {b->origin[0] + (s & 7), b->origin[1] + ((s >> 3) & 7), b->origin[2] + (s >> 6)};
             double nv[3] = {sin(0.2 * p[1]) + 0.3, cos(0.15 * p[2]) - 0.2, 0.8 + 0.4 * sin(0.1 * p[0])};
             double l = sqrt(nv[0] * nv[0] + nv[1] * nv[1] + nv[2] * nv[2]);
-            for (int c = 0; c < 3; ++c)
-                b->normal[3 * s + c] = (float)(scale * (float)(nv[c] / l));
+            float* n = vb_brick_normal(b, s); /* the active texels' */
+            for (int c = 0; n && c < 3; ++c)
+                n[c] = (float)(scale * (float)(nv[c] / l));
         }
     }
 }
@@ -833,13 +840,10 @@ static void kernels_bit_identical(void** state)
         random_case(n, &xf);
         g_step = c % 3 == 2 ? 0.02 : 0.0;
         vb_volume* vol = make_volume(&xf, n, step_eval, &g_field, c % 5 == 4 ? NULL : smooth_zone);
-        if (c % 4 != 0)
-#ifdef LIB_NDEBUG
-            set_normals(vol, c % 8 == 7 ? 2.0 : 1.0); /* outside the contract: release builds only */
-#else
-            set_normals(vol, 1.0); /* debug builds assert the contract (unit normals) */
-#endif
-        for (size_t bi = 0; bi < vb_volume_brick_count(vol); ++bi) { /* holes, inactive texels, no normal */
+        /* holes, inactive texels, no normal (the normals follow the active bits: set after) */
+        const size_t nb = vb_volume_brick_count(vol);
+        uint64_t* no_normal = (uint64_t*)calloc(8 * nb + 1, sizeof(uint64_t));
+        for (size_t bi = 0; bi < nb; ++bi) {
             vb_brick* b = vb_volume_brick(vol, bi);
             for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
                 double r = rnd();
@@ -849,10 +853,23 @@ static void kernels_bit_identical(void** state)
                     b->zone[s] = 0;
                 else if (r < -0.95)
                     b->active[s >> 6] &= ~((uint64_t)1 << (s & 63));
-                else if (r < -0.9 && b->normal)
-                    b->normal[3 * s] = b->normal[3 * s + 1] = b->normal[3 * s + 2] = 0.0f;
+                else if (r < -0.9)
+                    no_normal[8 * bi + (s >> 6)] |= (uint64_t)1 << (s & 63);
             }
         }
+        if (c % 4 != 0)
+#ifdef LIB_NDEBUG
+            set_normals(vol, c % 8 == 7 ? 2.0 : 1.0); /* outside the contract: release builds only */
+#else
+            set_normals(vol, 1.0); /* debug builds assert the contract (unit normals) */
+#endif
+        for (size_t bi = 0; bi < nb; ++bi)
+            for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+                float* n = vb_brick_normal(vb_volume_brick(vol, bi), s);
+                if (n && ((no_normal[8 * bi + (s >> 6)] >> (s & 63)) & 1))
+                    n[0] = n[1] = n[2] = 0.0f;
+            }
+        free(no_normal);
         size_t size = vb_tangents_size(vol);
         float* ref = (float*)malloc(size * sizeof(float));
         float* got = (float*)malloc(size * sizeof(float));

@@ -462,6 +462,7 @@ static void tangents_read_back_by_python(void** state)
     int expect_bitangents = 0, have_probe = 0;
     int probe[3] = {0, 0, 0};
     float probe_b[3] = {0, 0, 0};
+    vb_volume_activate_all(vol);                /* the normals are the active texels' */
     assert_true(vb__volume_alloc_normals(vol)); /* zeros: no normal until set below */
     for (size_t bi = 0; bi < vb_volume_brick_count(vol); ++bi) {
         vb_brick* b = vb_volume_brick(vol, bi);
@@ -476,7 +477,8 @@ static void tangents_read_back_by_python(void** state)
                 q[c] = (float)(d[c] / len);
             q[3] = (p[0] + p[1]) & 1 ? -1.0f : 1.0f;
             if (s % 5 != 0) { /* a normal where s % 5 != 0, none elsewhere */
-                float* nrm = b->normal + 3 * s;
+                float* nrm = vb_brick_normal(b, s);
+                assert_non_null(nrm);
                 nrm[0] = 0.0f, nrm[1] = 0.0f, nrm[2] = 1.0f;
                 ++expect_bitangents;
                 if (!have_probe) {

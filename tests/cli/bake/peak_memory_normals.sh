@@ -1,0 +1,28 @@
+# Peak memory of a bake with a mesh over its 16^3 baseline (issue 13): the texels' shading
+# normals are 12 B an ACTIVE texel (vb_brick_normal), no longer 12 B a brick slot: a narrow
+# band's bricks are partly present and a quarter active.  The peak is the kernel's (bricks
+# + tangents, 16 B a brick slot, + normals).  Bound: bricks + tangents + half the old
+# per-slot normals (before, 92.6 MB against a bound of 80 MB on this 256^3 torus; after,
+# 69 MB).  Each peak is the smaller of two runs, each its own process tree (wait4: the
+# .vdb read helper included).  RSS does not follow the machine's load; an ASan build keeps
+# freed blocks in its quarantine: skipped.
+set -e
+if ldd "$VOLBAKE" 2>/dev/null | grep -q libasan; then echo "ASan build: peak RSS not measured"; exit 0; fi
+$VB synth torus --resolution 256 -q -o t
+$VB synth torus --resolution 16 -q -o b
+cmp t.bin b.bin # the same mesh
+$VB info t.vdb --json > info.json
+$PY - "$VB" "$TOOLS" <<'PY'
+import sys
+sys.path.insert(0, sys.argv[2])
+from peak_rss import MB, BRICK_BYTES as brick, for_volbake
+peak, leaves = for_volbake(sys.argv[1], "info.json")
+held = leaves * (brick + 512 * 16) / MB  # bricks, tangents
+slot_normals = leaves * 512 * 12 / MB
+base = peak("bake", "b.gltf", "b.vdb", "-o", "b.out.vdb", "-q", "-j", "2", "--force")
+full = peak("bake", "t.gltf", "t.vdb", "-o", "t.out.vdb", "-q", "-j", "2", "--force")
+bound = held + 0.5 * slot_normals
+print("peak %.1f MB, baseline %.1f MB: growth %.1f MB, bound %.1f MB (bricks + tangents %.1f + half the per-slot normals %.1f)"
+      % (full, base, full - base, bound, held, slot_normals / 2))
+assert full - base <= bound, (full, base, bound)
+PY
