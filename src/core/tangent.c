@@ -43,7 +43,8 @@ typedef struct bake_ctx {
     float grad_f[9]; /* the same, for the float fast path */
     int seam_order;
     int unaware;
-    int fast_path; /* 0: every texel by bake_texel (vb__tangents_bake_general) */
+    int fast_path;  /* 0: every texel by bake_texel (vb__tangents_bake_general) */
+    int out_zeroed; /* out is all zero already (vb__tangents_bake_zeroed) */
     /* the vectorized fast path's brick (NULL: bake_row_fast, the scalar reference) */
     void (*simd_brick)(const struct bake_ctx* ctx, const vb_brick* b, const vb_brick* const nb[6], size_t bi,
                        float* out, float* stage, uint64_t* staged, uint64_t slow[8], vb_bake_stats* st);
@@ -486,18 +487,29 @@ static void bake_row_fast(bake_ctx* ctx, const block* blk, const vb_brick* b, si
     }
 }
 
+/* A brick with no active texel: (0,0,0,0), not written when out is zero already, so that
+ * its pages are never touched (issue 13: vb__volume_sort_active_first puts these bricks
+ * last, the tangents' tail then never becomes resident). */
+static void clear_inactive(const bake_ctx* ctx, float* out)
+{
+    if (!ctx->out_zeroed)
+        memset(out, 0, 4 * VB_BRICK_TEXELS * sizeof(float));
+}
+
 static void bake_brick(void* p, size_t bi, int thread)
 {
     bake_ctx* ctx = (bake_ctx*)p;
     const vb_brick* b = vb_volume_brick_const(ctx->vol, bi);
     float* out = ctx->out + (size_t)4 * VB_BRICK_TEXELS * bi;
     vb_bake_stats* st = &ctx->thread_stats[thread];
-    memset(out, 0, 4 * VB_BRICK_TEXELS * sizeof(float));
     uint64_t any = 0;
     for (int w = 0; w < VB_BRICK_TEXELS / 64; ++w)
         any |= b->active[w];
-    if (!any)
+    if (!any) {
+        clear_inactive(ctx, out);
         return;
+    }
+    memset(out, 0, 4 * VB_BRICK_TEXELS * sizeof(float));
 
     block* blk = &ctx->blocks[thread];
     gather(ctx->vol, b, blk);
@@ -1352,7 +1364,7 @@ static void bake_brick_simd(void* p, size_t bi, int thread)
     for (int w = 0; w < VB_BRICK_TEXELS / 64; ++w)
         any |= b->active[w];
     if (!any) {
-        memset(out, 0, 4 * VB_BRICK_TEXELS * sizeof(float));
+        clear_inactive(ctx, out);
         return;
     }
     /* counts per brick, added once: no cache line written by two threads per texel */
@@ -1592,8 +1604,8 @@ int vb__kernel_available(int kernel)
 
 size_t vb_tangents_size(const vb_volume* vol) { return (size_t)4 * VB_BRICK_TEXELS * vb_volume_brick_count(vol); }
 
-static vb_result tangents_bake(const vb_volume* vol, const vb_bake_options* opt_in, float* out, vb_bake_stats* stats,
-                               int fast_path, vb_error* err)
+static vb_result tangents_bake(const vb_volume* vol, const vb_bake_options* opt_in, float* out, int out_zeroed,
+                               vb_bake_stats* stats, int fast_path, vb_error* err)
 {
     vb_bake_options opt = opt_in ? *opt_in : (vb_bake_options){0};
     if (opt.seam_order == 0)
@@ -1607,6 +1619,7 @@ static vb_result tangents_bake(const vb_volume* vol, const vb_bake_options* opt_
     ctx.vol = vol;
     ctx.opt = &opt;
     ctx.out = out;
+    ctx.out_zeroed = out_zeroed;
     ctx.seam_order = opt.seam_order;
     ctx.unaware = opt.zone_unaware;
     ctx.fast_path = fast_path != VB__KERNEL_GENERAL;
@@ -1687,17 +1700,23 @@ static vb_result tangents_bake(const vb_volume* vol, const vb_bake_options* opt_
 vb_result vb_tangents_bake(const vb_volume* vol, const vb_bake_options* opt, float* out, vb_bake_stats* stats,
                            vb_error* err)
 {
-    return tangents_bake(vol, opt, out, stats, VB__KERNEL_BEST, err);
+    return tangents_bake(vol, opt, out, 0, stats, VB__KERNEL_BEST, err);
+}
+
+vb_result vb__tangents_bake_zeroed(const vb_volume* vol, const vb_bake_options* opt, float* out, vb_bake_stats* stats,
+                                   vb_error* err)
+{
+    return tangents_bake(vol, opt, out, 1, stats, VB__KERNEL_BEST, err);
 }
 
 vb_result vb__tangents_bake_general(const vb_volume* vol, const vb_bake_options* opt, float* out, vb_bake_stats* stats,
                                     vb_error* err)
 {
-    return tangents_bake(vol, opt, out, stats, VB__KERNEL_GENERAL, err);
+    return tangents_bake(vol, opt, out, 0, stats, VB__KERNEL_GENERAL, err);
 }
 
 vb_result vb__tangents_bake_kernel(const vb_volume* vol, const vb_bake_options* opt, float* out, vb_bake_stats* stats,
                                    int kernel, vb_error* err)
 {
-    return tangents_bake(vol, opt, out, stats, kernel, err);
+    return tangents_bake(vol, opt, out, 0, stats, kernel, err);
 }

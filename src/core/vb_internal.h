@@ -37,6 +37,10 @@ extern "C" /* the OpenVDB reader (io_vdb.cpp) calls it too */
 /* Gives every brick with active texels its normals (zeroed, 12 bytes an active texel, at
  * vb_brick_normal): after the active bits are set; returns 0 on out of memory. */
 int vb__volume_alloc_normals(vb_volume* vol);
+/* Moves the bricks with no active texel after the others, each part in its own order
+ * (issue 13: their tangents, the array's tail, are never written: its pages never become
+ * resident); brick indices change, pointers do not.  0 on out of memory (unchanged). */
+int vb__volume_sort_active_first(vb_volume* vol);
 /* Adds the bits grow to brick bi's active ones; its normals (once allocated) move to their
  * new ranks, the new texels' (0,0,0); 0 on out of memory (the brick unchanged). */
 int vb__volume_grow_active(vb_volume* vol, size_t bi, const uint64_t grow[VB_BRICK_TEXELS / 64]);
@@ -131,6 +135,10 @@ int vb__tri_sat_overlap(const vb_tri_sat* t, const double c[3]);
 /* Closest point of triangle (a,b,c) to p as barycentric weights (src/core/active_set.c). */
 void vb__closest_barycentric(const double p[3], const double a[3], const double b[3], const double c[3], double w[3]);
 
+/* vb_tangents_bake into an out that is all zero already (a fresh vb_calloc): the blocks of
+ * bricks without an active texel are not written, their pages never touched (issue 13). */
+vb_result vb__tangents_bake_zeroed(const vb_volume* vol, const vb_bake_options* opt, float* out, vb_bake_stats* stats,
+                                   vb_error* err);
 /* vb_tangents_bake with every texel by the general double path, no float fast path
  * (src/core/tangent.c): the tests compare the two paths with it. */
 vb_result vb__tangents_bake_general(const vb_volume* vol, const vb_bake_options* opt, float* out, vb_bake_stats* stats,

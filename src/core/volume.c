@@ -267,6 +267,27 @@ void vb_volume_sort_bricks(vb_volume* vol)
     }
 }
 
+int vb__volume_sort_active_first(vb_volume* vol)
+{
+    vb_brick** sorted = (vb_brick**)vb_malloc((vol->brick_count + 1) * sizeof(vb_brick*));
+    if (!sorted)
+        return 0;
+    size_t n = 0;
+    for (int pass = 0; pass < 2; ++pass) /* stable: each part keeps its order */
+        for (size_t i = 0; i < vol->brick_count; ++i)
+            if ((active_count(vol->bricks[i]->active) != 0) == (pass == 0))
+                sorted[n++] = vol->bricks[i];
+    if (vol->brick_count)
+        memcpy(vol->bricks, sorted, vol->brick_count * sizeof(vb_brick*));
+    vb_free(sorted);
+    memset(vol->table, 0, vol->table_size * sizeof(uint32_t)); /* the same size: in place */
+    for (size_t i = 0; i < vol->brick_count; ++i) {
+        const vb_brick* b = vol->bricks[i];
+        vol->table[table_find(vol, b->origin[0], b->origin[1], b->origin[2])] = (uint32_t)(i + 1);
+    }
+    return 1;
+}
+
 int vb_volume_set(vb_volume* vol, int32_t i, int32_t j, int32_t k, float u, float v, int32_t zone)
 {
     vb_brick* b = vb_volume_brick_at(vol, i, j, k, 1);

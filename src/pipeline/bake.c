@@ -869,6 +869,12 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
         vb_volume_activate_all(vol);
     }
     vb_volume_compute_stats(vol, &rep->grid);
+    /* the bricks without an active texel last: their tangents, the array's tail, are never
+     * written, so its pages never become resident (peak memory, issue 13) */
+    if (!vb__volume_sort_active_first(vol)) {
+        r = vb_error_set(err, VB_E_NOMEM, "%s: out of memory", job->grid_path);
+        goto done;
+    }
     vb__heap_give_back(); /* the active set's bins, before the kernel's tangents (peak memory) */
     double t_active = vb__now_seconds();
     rep->seconds_active_set = t_active - t;
@@ -876,14 +882,16 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
 
     /* ---- tangents */
     vb__job_progress(&job->hooks, "bake", 0.0);
-    tangents = (float*)vb_malloc(vb_tangents_size(vol) * sizeof(float));
+    /* zeroed, lazily (calloc's fresh pages): the bricks without an active texel, last, are
+     * never written (vb__tangents_bake_zeroed) */
+    tangents = (float*)vb_calloc(vb_tangents_size(vol), sizeof(float));
     vb__advise_huge(tangents, vb_tangents_size(vol) * sizeof(float)); /* written once by the kernel */
     if (!tangents) {
         r = vb_error_set(err, VB_E_NOMEM, "%s: out of memory for %zu tangents", job->grid_path,
                          vb_tangents_size(vol) / 4);
         goto done;
     }
-    r = vb_tangents_bake(vol, &job->bake, tangents, &rep->bake, err);
+    r = vb__tangents_bake_zeroed(vol, &job->bake, tangents, &rep->bake, err);
     if (r != VB_OK)
         goto done;
     if (rep->bake.unresolved)
@@ -928,8 +936,9 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
         }
         r = vb_border_sides(vol, mesh, tangents, job->active.all_primitives, job->bake.threads, side, height, err);
         for (size_t i = 0; r == VB_OK && i < nt; ++i)
-            tangents[4 * i + 3] *=
-                height ? vb_side_height_to_w_magnitude(side[i], height[i]) : vb_side_to_w_magnitude(side[i]);
+            if (tangents[4 * i + 3] != 0.0f) /* 0 stays 0: an unbaked tail page stays unwritten */
+                tangents[4 * i + 3] *=
+                    height ? vb_side_height_to_w_magnitude(side[i], height[i]) : vb_side_to_w_magnitude(side[i]);
         vb_free(height);
         vb_free(side);
         t_border = vb__now_seconds() - t_border0;

@@ -950,6 +950,65 @@ static void kernels_uniform_bricks_columns(void** state)
                   (unsigned long long)uniform_texels);
 }
 
+/* The normals are 3 floats an active texel (vb_brick_normal): a grown active set moves
+ * them to their new ranks (new texels (0,0,0)); bricks without an active texel come last,
+ * each part in its order, and keep their normals; the zeroed bake equals the plain one. */
+static void normals_follow_active_ranks(void** state)
+{
+    (void)state;
+    vb_volume* vol = NULL;
+    assert_int_equal(vb_volume_create(&identity, &vol, NULL), VB_OK);
+    for (int k = 0; k < 24; ++k) /* 3 bricks along z; the middle one gets no active texel */
+        for (int j = 0; j < 8; ++j)
+            for (int i = 0; i < 8; ++i)
+                assert_true(vb_volume_set(vol, i, j, k, 0.1f * (float)i, 0.1f * (float)j + 0.01f * (float)k, 1));
+    vb_volume_sort_bricks(vol);
+    for (size_t bi = 0; bi < 3; bi += 2)
+        for (int s = 0; s < VB_BRICK_TEXELS; s += 3)
+            VB_ACTIVE_SET(vb_volume_brick(vol, bi), s);
+    assert_true(vb__volume_alloc_normals(vol));
+    assert_null(vb_volume_brick(vol, 1)->normal);
+    assert_null(vb_brick_normal(vb_volume_brick(vol, 0), 1)); /* not active */
+    for (size_t bi = 0; bi < 3; bi += 2)
+        for (int s = 0; s < VB_BRICK_TEXELS; s += 3)
+            vb_brick_normal(vb_volume_brick(vol, bi), s)[2] = 1.0f + (float)s; /* tells the slot */
+    uint64_t grow[8] = {0};
+    for (int s = 1; s < VB_BRICK_TEXELS; s += 5)
+        grow[s >> 6] |= (uint64_t)1 << (s & 63);
+    assert_true(vb__volume_grow_active(vol, 0, grow));
+    const vb_brick* b = vb_volume_brick_const(vol, 0);
+    for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+        const float* n = vb_brick_normal(b, s);
+        if (s % 3 == 0)
+            assert_true(n && n[2] == 1.0f + (float)s);
+        else if (s % 5 == 1)
+            assert_true(n && n[0] == 0.0f && n[1] == 0.0f && n[2] == 0.0f);
+        else
+            assert_null(n);
+    }
+    vb_bake_options opt = {0};
+    float* plain = bake(vol, &opt, NULL);
+    const vb_brick *first = vb_volume_brick_const(vol, 0), *last = vb_volume_brick_const(vol, 2);
+    assert_true(vb__volume_sort_active_first(vol));
+    assert_ptr_equal(vb_volume_brick_const(vol, 0), first);
+    assert_ptr_equal(vb_volume_brick_const(vol, 1), last);
+    assert_int_equal(vb_volume_brick_const(vol, 2)->origin[2], 8);
+    assert_ptr_equal(vb_volume_brick_find(vol, 0, 0, 20), last);
+    assert_true(vb_brick_normal(last, 3) && vb_brick_normal(last, 3)[2] == 4.0f);
+    const size_t n = vb_tangents_size(vol);
+    float* zeroed = (float*)calloc(n, sizeof(float));
+    vb_bake_stats st;
+    assert_int_equal(vb__tangents_bake_zeroed(vol, &opt, zeroed, &st, NULL), VB_OK);
+    /* the same texels, the bricks' blocks reordered: 0 -> 0, 2 -> 1, 1 (none) -> 2 */
+    assert_memory_equal(zeroed, plain, 4 * VB_BRICK_TEXELS * sizeof(float));
+    assert_memory_equal(zeroed + 4 * VB_BRICK_TEXELS, plain + 8 * VB_BRICK_TEXELS, 4 * VB_BRICK_TEXELS * sizeof(float));
+    for (size_t i = 8 * VB_BRICK_TEXELS; i < n; ++i)
+        assert_true(zeroed[i] == 0.0f);
+    free(zeroed);
+    free(plain);
+    vb_volume_free(vol);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -975,6 +1034,7 @@ int main(void)
         cmocka_unit_test(kernels_uniform_bricks_columns),
 #ifdef LIB_NDEBUG
         cmocka_unit_test(fast_path_non_unit_normal),
+        cmocka_unit_test(normals_follow_active_ranks),
 #endif
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

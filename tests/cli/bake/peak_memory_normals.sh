@@ -1,11 +1,14 @@
-# Peak memory of a bake with a mesh over its 16^3 baseline (issue 13): the texels' shading
-# normals are 12 B an ACTIVE texel (vb_brick_normal), no longer 12 B a brick slot: a narrow
-# band's bricks are partly present and a quarter active.  The peak is the kernel's (bricks
-# + tangents, 16 B a brick slot, + normals).  Bound: bricks + tangents + half the old
-# per-slot normals (before, 92.6 MB against a bound of 80 MB on this 256^3 torus; after,
-# 69 MB).  Each peak is the smaller of two runs, each its own process tree (wait4: the
-# .vdb read helper included).  RSS does not follow the machine's load; an ASan build keeps
-# freed blocks in its quarantine: skipped.
+# Peak memory of a bake with a mesh over its 16^3 baseline (issue 13), at the kernel (its
+# peak: bricks + tangents + normals):
+# - the texels' shading normals are 12 B an ACTIVE texel (vb_brick_normal), no longer 12 B a
+#   brick slot: a narrow band's bricks are partly present, and a quarter active;
+# - the bricks without an active texel come last and their tangents (16 B a brick slot, the
+#   array's tail, zero from calloc) are never written, so their pages never become resident.
+# Bound: bricks + tangents + a quarter of the old per-slot normals (before, 90.3 MB against
+# a bound of 71.6 MB on this 256^3 torus; after the normals, 67.7 MB; with the tail, 60 MB).
+# Each peak is the smaller of two runs, each its own process tree (wait4: the .vdb read
+# helper included).  RSS does not follow the machine's load; an ASan build keeps freed
+# blocks in its quarantine: skipped.
 set -e
 if ldd "$VOLBAKE" 2>/dev/null | grep -q libasan; then echo "ASan build: peak RSS not measured"; exit 0; fi
 $VB synth torus --resolution 256 -q -o t
@@ -21,8 +24,8 @@ held = leaves * (brick + 512 * 16) / MB  # bricks, tangents
 slot_normals = leaves * 512 * 12 / MB
 base = peak("bake", "b.gltf", "b.vdb", "-o", "b.out.vdb", "-q", "-j", "2", "--force")
 full = peak("bake", "t.gltf", "t.vdb", "-o", "t.out.vdb", "-q", "-j", "2", "--force")
-bound = held + 0.5 * slot_normals
-print("peak %.1f MB, baseline %.1f MB: growth %.1f MB, bound %.1f MB (bricks + tangents %.1f + half the per-slot normals %.1f)"
-      % (full, base, full - base, bound, held, slot_normals / 2))
+bound = held + 0.25 * slot_normals
+print("peak %.1f MB, baseline %.1f MB: growth %.1f MB, bound %.1f MB (bricks + tangents %.1f + a quarter of the per-slot normals %.1f)"
+      % (full, base, full - base, bound, held, slot_normals / 4))
 assert full - base <= bound, (full, base, bound)
 PY
