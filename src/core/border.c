@@ -47,6 +47,7 @@ typedef struct side_ctx {
     float* side;
     float* height;     /* NULL, or per texel slot: signed height over its own sheet */
     const double* nrm; /* per triangle: its unit normal in index space, shading side */
+    int plain;         /* pass 2's reference: every triangle of the bin for every texel */
 } side_ctx;
 
 #define COMPAT_MAX 8
@@ -308,9 +309,283 @@ static void closest_brick(void* p, size_t bi, int thread)
         vb_free(order);
 }
 
-/* pass 2: the side of every active texel (each texel's own and other searches see the
- * triangles in mesh order, pass 1 nearest first; a row or slab is skipped when it is past
- * both) */
+/* The zones of a brick's bin that a texel counts as its own (compat_zones), one bit each: the
+ * first 64 distinct zones of the bin in bin order (zl); a triangle of a later zone is matched
+ * against the texel's list instead. */
+typedef struct zone_bits {
+    int32_t zl[64];
+    int nz;
+    uint64_t mine[VB_BRICK_TEXELS];
+} zone_bits;
+
+static int zone_index(const zone_bits* zb, int32_t tz)
+{
+    for (int j = 0; j < zb->nz; ++j)
+        if (zb->zl[j] == tz)
+            return j;
+    return -1;
+}
+
+static int is_mine(const zone_bits* zb, int j, int32_t tz, int s, int nc, const int32_t compat[COMPAT_MAX])
+{
+    if (j >= 0)
+        return (int)(zb->mine[s] >> j & 1);
+    int mine = 0;
+    for (int c = 0; c < nc; ++c)
+        mine |= compat[c] == tz;
+    return mine;
+}
+
+/* triangle box bx widened by 1e-12 (M + 1) (M: the largest of its coordinates and bigb) into
+ * wb; returns that margin */
+static double widened_box(const double* bx, double bigb, double wb[6])
+{
+    double big = bigb;
+    for (int c = 0; c < 6; ++c)
+        big = fmax(big, fabs(bx[c]));
+    const double margin = 1e-12 * (big + 1.0);
+    for (int c = 0; c < 3; ++c)
+        wb[c] = bx[c] - margin, wb[3 + c] = bx[3 + c] + margin;
+    return margin;
+}
+
+/* Texel s's own (mine) or other distance as the loop in mesh order over the bin finds it that
+ * tests a triangle when the gap to its box, ((0 + dx^2) + dy^2) + dz^2, is below the best so
+ * far and keeps the first of equals (side_search's reference, and what it falls back to for a
+ * texel whose nearest triangle is past its box by rounding: then the loop's own bound may have
+ * skipped it, depending on the triangles before it).  *at: the place in the bin of the best
+ * (UINT32_MAX: none). */
+static double side_plain(const side_ctx* ctx, const uint32_t* bin, uint32_t n, const zone_bits* zb, int s,
+                         const double pt[3], int nc, const int32_t compat[COMPAT_MAX], int mine, uint32_t* at)
+{
+    double best = INFINITY;
+    *at = UINT32_MAX;
+    for (uint32_t i = 0; i < n; ++i) {
+        const uint32_t t = bin[i];
+        const int32_t tz = ctx->tri_zone[t];
+        if (!tz || is_mine(zb, zone_index(zb, tz), tz, s, nc, compat) != mine)
+            continue;
+        const double* bx = &ctx->box[6 * (size_t)t];
+        double d2b = 0.0;
+        d2b += axis_d2(pt[0], bx[0], bx[3]);
+        d2b += axis_d2(pt[1], bx[1], bx[4]);
+        d2b += axis_d2(pt[2], bx[2], bx[5]);
+        if (!(d2b < best))
+            continue;
+        const uint32_t* idx = &ctx->mesh->indices[3 * (size_t)t];
+        const double d2 =
+            vb__tri_dist2(pt, &ctx->ix[3 * (size_t)idx[0]], &ctx->ix[3 * (size_t)idx[1]], &ctx->ix[3 * (size_t)idx[2]]);
+        if (d2 < best)
+            best = d2, *at = i;
+    }
+    return best;
+}
+
+/* Is the least distance d2 (to triangle t) what side_plain finds?  So it is where t's box
+ * gap is no more than d2: side_plain tests t (its best is above d2 until t, which is the
+ * first of the least in the bin) and keeps it. */
+static int plain_agrees(const side_ctx* ctx, uint32_t t, const double pt[3], double d2)
+{
+    const double* bx = &ctx->box[6 * (size_t)t];
+    double d2b = 0.0;
+    d2b += axis_d2(pt[0], bx[0], bx[3]);
+    d2b += axis_d2(pt[1], bx[1], bx[4]);
+    d2b += axis_d2(pt[2], bx[2], bx[5]);
+    return d2b <= d2;
+}
+
+/* The other distance past which the side is VB_SIDE_MAX whatever it is (s = sqrt(other - own)
+ * clamped: other - own >= VB_SIDE_MAX^2), with a margin far above any rounding of own (so
+ * also for side_plain's own, which may be a rounding above it: see plain_agrees). */
+static inline double other_cap(double own) { return (own + (double)VB_SIDE_MAX * VB_SIDE_MAX) * (1.0 + 1e-9) + 1e-9; }
+
+/* What a texel's search still looks for: its own distance, and its other one up to the cap. */
+static inline double texel_bound(double own, double other)
+{
+    const double cap = other_cap(own), o = other < cap ? other : cap;
+    return own > o ? own : o;
+}
+
+/* Pass 2's search: each active texel's own distance (the least squared distance to a triangle
+ * of its own zones, and the first such triangle in the bin, own_t) and other distance (to a
+ * triangle of another zone), as side_plain finds them (the loop pass 2 has always run: the
+ * same bytes).  Issue 13: found as the exact least (the first of equals), in any order of
+ * visit, which is side_plain's but where its box bound skipped a nearer triangle (rounding:
+ * plain_agrees; side_plain then runs for that texel, 2 texels of DamagedHelmet at 256).  Each
+ * texel starts from its closest triangle of pass 1 (one of its two distances is the least from
+ * the start); then the bin is visited nearest first and a triangle, slab, row or texel whose
+ * bound is past what it could change is skipped, and the visit ends at the first triangle past
+ * every texel.  The other distance is looked for up to other_cap only.  The bounds are the gaps
+ * to the triangle's box widened by 1e-12 (M + 1), M the largest coordinate: the closest point
+ * vb__tri_dist2 computes is a convex combination of the corners but for rounding (a few ulps
+ * of M), so within the widened box, and as rounding is monotonic a gap is no more than the
+ * distance (the plane's distance, less as much, likewise).  A bound equal to the best still
+ * visits: a tie may be earlier in the bin. */
+static void side_search(const side_ctx* ctx, size_t bi, const uint8_t rows[VB_BRICK_DIM * VB_BRICK_DIM],
+                        const double pc[3][VB_BRICK_DIM], const int nc[VB_BRICK_TEXELS],
+                        const int32_t compat[VB_BRICK_TEXELS][COMPAT_MAX], double own[VB_BRICK_TEXELS],
+                        double other[VB_BRICK_TEXELS], uint32_t own_t[VB_BRICK_TEXELS])
+{
+    const uint32_t n = ctx->bins->count[bi], *bin = ctx->bins->tri[bi];
+    uint32_t at[VB_BRICK_TEXELS], ato[VB_BRICK_TEXELS]; /* the places in the bin of own's and other's */
+    for (int s = 0; s < VB_BRICK_TEXELS; ++s)
+        own[s] = other[s] = INFINITY, own_t[s] = at[s] = ato[s] = UINT32_MAX;
+    zone_bits zb;
+    zb.nz = 0;
+    for (uint32_t i = 0; i < n && zb.nz < 64; ++i) {
+        const int32_t tz = ctx->tri_zone[bin[i]];
+        if (tz && zone_index(&zb, tz) < 0)
+            zb.zl[zb.nz++] = tz;
+    }
+    for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+        zb.mine[s] = 0;
+        for (int c = 0; c < nc[s]; ++c) {
+            const int j = zone_index(&zb, compat[s][c]);
+            zb.mine[s] |= j >= 0 ? (uint64_t)1 << j : 0;
+        }
+    }
+    double bigb = 0.0; /* the largest coordinate of the brick's texels */
+    for (int c = 0; c < 3; ++c)
+        bigb = fmax(bigb, fmax(fabs(pc[c][0]), fabs(pc[c][VB_BRICK_DIM - 1])));
+    vb_near_item stack[256], *order = NULL;
+    if (!ctx->plain)
+        order = n <= 256 ? stack : (vb_near_item*)vb_malloc(n * sizeof(vb_near_item));
+    if (!order) { /* the reference (or out of memory): side_plain for every texel */
+        for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+            if (!(rows[s / VB_BRICK_DIM] >> (s % VB_BRICK_DIM) & 1))
+                continue;
+            const double pt[3] = {pc[0][s & 7], pc[1][(s >> 3) & 7], pc[2][s >> 6]};
+            own[s] = side_plain(ctx, bin, n, &zb, s, pt, nc[s], compat[s], 1, &at[s]);
+            own_t[s] = at[s] == UINT32_MAX ? UINT32_MAX : bin[at[s]];
+            other[s] = side_plain(ctx, bin, n, &zb, s, pt, nc[s], compat[s], 0, &ato[s]);
+        }
+        return;
+    }
+    uint32_t m = 0;
+    for (uint32_t i = 0; i < n; ++i) {
+        if (!ctx->tri_zone[bin[i]])
+            continue;
+        double wb[6];
+        widened_box(&ctx->box[6 * (size_t)bin[i]], bigb, wb);
+        double key = 0.0; /* ((0 + gx) + gy) + gz: no more than any texel's */
+        for (int c = 0; c < 3; ++c)
+            key += vb__gap2(pc[c][0], pc[c][VB_BRICK_DIM - 1], wb[c], wb[3 + c]);
+        order[m].key = key, order[m++].pos = i;
+    }
+    vb__near_sort(order, m);
+    /* each texel's closest triangle of pass 1 first (in the bin: the same bins; zoned: its
+     * texels voted), so one of its two distances is the least from the start */
+    const uint32_t* closest = &ctx->closest[VB_BRICK_TEXELS * bi];
+    double rowmax[VB_BRICK_DIM * VB_BRICK_DIM], zmax[VB_BRICK_DIM]; /* the largest texel_bound */
+    for (int r = 0; r < VB_BRICK_DIM * VB_BRICK_DIM; ++r) {
+        rowmax[r] = rows[r] ? -INFINITY : -1.0;
+        for (unsigned row = rows[r]; row; row &= row - 1) {
+            const int s = r * VB_BRICK_DIM + __builtin_ctz(row);
+            const uint32_t t = closest[s] - 1;
+            const int32_t tz = closest[s] ? ctx->tri_zone[t] : 0;
+            uint32_t lo = 0, hi = n; /* t's place in the bin (in mesh order: ascending) */
+            while (tz && lo < hi) {
+                const uint32_t mid = lo + (hi - lo) / 2;
+                if (bin[mid] < t)
+                    lo = mid + 1;
+                else
+                    hi = mid;
+            }
+            if (tz && lo < n && bin[lo] == t) {
+                const double pt[3] = {pc[0][s & 7], pc[1][(s >> 3) & 7], pc[2][s >> 6]};
+                const uint32_t* idx = &ctx->mesh->indices[3 * (size_t)t];
+                const double d2 = vb__tri_dist2(pt, &ctx->ix[3 * (size_t)idx[0]], &ctx->ix[3 * (size_t)idx[1]],
+                                                &ctx->ix[3 * (size_t)idx[2]]);
+                if (is_mine(&zb, zone_index(&zb, tz), tz, s, nc[s], compat[s]))
+                    own[s] = d2, own_t[s] = t, at[s] = lo;
+                else
+                    other[s] = d2, ato[s] = lo;
+            }
+            const double tb = texel_bound(own[s], other[s]);
+            rowmax[r] = tb > rowmax[r] ? tb : rowmax[r];
+        }
+    }
+    for (int z = 0; z < VB_BRICK_DIM; ++z)
+        zmax[z] = slab_max(&rowmax[VB_BRICK_DIM * z]);
+    double top = slab_max(zmax);
+    for (uint32_t i = 0; i < m; ++i) {
+        if (order[i].key > top)
+            break; /* this and every later triangle are past every texel's own and other */
+        const uint32_t pos = order[i].pos, t = bin[pos];
+        const int32_t tz = ctx->tri_zone[t];
+        const int j = zone_index(&zb, tz);
+        double wb[6];
+        const double slack = widened_box(&ctx->box[6 * (size_t)t], bigb, wb);
+        const uint32_t* idx = &ctx->mesh->indices[3 * (size_t)t];
+        const double *va = &ctx->ix[3 * (size_t)idx[0]], *vb = &ctx->ix[3 * (size_t)idx[1]],
+                     *vc = &ctx->ix[3 * (size_t)idx[2]];
+        int zchanged = 0;
+        for (int z = 0; z < VB_BRICK_DIM; ++z) {
+            const double dz2 = axis_d2(pc[2][z], wb[2], wb[5]);
+            if (dz2 > zmax[z])
+                continue;
+            int changed = 0;
+            for (int y = 0; y < VB_BRICK_DIM; ++y) {
+                const int r = y + VB_BRICK_DIM * z;
+                const double dy2 = axis_d2(pc[1][y], wb[1], wb[4]);
+                if (!rows[r] || dy2 + dz2 > rowmax[r])
+                    continue;
+                double mx = -1.0;
+                for (unsigned row = rows[r]; row; row &= row - 1) {
+                    const int x = __builtin_ctz(row), s = r * VB_BRICK_DIM + x;
+                    const int mine = is_mine(&zb, j, tz, s, nc[s], compat[s]);
+                    double d2b = 0.0;
+                    d2b += axis_d2(pc[0][x], wb[0], wb[3]);
+                    d2b += dy2;
+                    d2b += dz2;
+                    const double cur = mine ? own[s] : (other[s] < other_cap(own[s]) ? other[s] : other_cap(own[s]));
+                    if (d2b <= cur) {
+                        const double pt[3] = {pc[0][x], pc[1][y], pc[2][z]};
+                        const double h = fabs(plane_height(ctx, t, pt)) - slack;
+                        if (!(h > 0.0 && h * h * (1.0 - 1e-12) > cur)) {
+                            const double d2 = vb__tri_dist2(pt, va, vb, vc);
+                            if (mine) {
+                                if (d2 < own[s] || (d2 == own[s] && pos < at[s]))
+                                    own[s] = d2, own_t[s] = t, at[s] = pos;
+                            } else if (d2 < other[s] || (d2 == other[s] && pos < ato[s])) {
+                                other[s] = d2, ato[s] = pos;
+                            }
+                        }
+                    }
+                    const double hi = texel_bound(own[s], other[s]);
+                    mx = hi > mx ? hi : mx;
+                }
+                changed |= mx != rowmax[r];
+                rowmax[r] = mx;
+            }
+            if (changed) {
+                zmax[z] = slab_max(&rowmax[VB_BRICK_DIM * z]);
+                zchanged = 1;
+            }
+        }
+        if (zchanged)
+            top = slab_max(zmax);
+    }
+    if (order != stack)
+        vb_free(order);
+    for (int s = 0; s < VB_BRICK_TEXELS; ++s) { /* where side_plain may differ, side_plain */
+        if (!(rows[s / VB_BRICK_DIM] >> (s % VB_BRICK_DIM) & 1))
+            continue;
+        const double pt[3] = {pc[0][s & 7], pc[1][(s >> 3) & 7], pc[2][s >> 6]};
+        /* past the cap of the own distance found (every triangle nearer was visited, so the
+         * least is past it too): side VB_SIDE_MAX, as side_plain's */
+        if (!(other[s] <= other_cap(own[s])))
+            other[s] = INFINITY;
+        else if (!plain_agrees(ctx, bin[ato[s]], pt, other[s]))
+            other[s] = side_plain(ctx, bin, n, &zb, s, pt, nc[s], compat[s], 0, &ato[s]);
+        if (at[s] != UINT32_MAX && !plain_agrees(ctx, own_t[s], pt, own[s])) {
+            own[s] = side_plain(ctx, bin, n, &zb, s, pt, nc[s], compat[s], 1, &at[s]);
+            own_t[s] = bin[at[s]];
+        }
+    }
+}
+
+/* pass 2: the side of every active texel (side_search: each texel's own and other distance) */
 static void side_brick(void* p, size_t bi, int thread)
 {
     (void)thread;
@@ -346,70 +621,13 @@ static void side_brick(void* p, size_t bi, int thread)
     double pc[3][VB_BRICK_DIM]; /* the texels' coordinates (as the per-texel pt of a search) */
     brick_coords(b, pc);
     double own[VB_BRICK_TEXELS], other[VB_BRICK_TEXELS];
-    double rowmax[VB_BRICK_DIM * VB_BRICK_DIM], zmax[VB_BRICK_DIM];
     uint32_t own_t[VB_BRICK_TEXELS];
     int32_t compat[VB_BRICK_TEXELS][COMPAT_MAX];
     int nc[VB_BRICK_TEXELS];
     for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
-        own[s] = other[s] = INFINITY;
-        own_t[s] = UINT32_MAX;
         nc[s] = rows[s / VB_BRICK_DIM] >> (s % VB_BRICK_DIM) & 1 ? compat_zones(ctx, b, bi, s, &nh, compat[s]) : 0;
     }
-    for (int r = 0; r < VB_BRICK_DIM * VB_BRICK_DIM; ++r)
-        rowmax[r] = rows[r] ? INFINITY : -1.0;
-    for (int z = 0; z < VB_BRICK_DIM; ++z)
-        zmax[z] = slab_max(&rowmax[VB_BRICK_DIM * z]);
-    for (uint32_t i = 0; i < ctx->bins->count[bi]; ++i) {
-        const uint32_t t = ctx->bins->tri[bi][i];
-        const int32_t tz = ctx->tri_zone[t];
-        if (!tz)
-            continue;
-        const double* bx = &ctx->box[6 * (size_t)t];
-        const uint32_t* idx = &ctx->mesh->indices[3 * (size_t)t];
-        const double *va = &ctx->ix[3 * (size_t)idx[0]], *vb = &ctx->ix[3 * (size_t)idx[1]],
-                     *vc = &ctx->ix[3 * (size_t)idx[2]];
-        for (int z = 0; z < VB_BRICK_DIM; ++z) {
-            const double dz2 = axis_d2(pc[2][z], bx[2], bx[5]);
-            if (!(dz2 < zmax[z]))
-                continue;
-            int changed = 0;
-            for (int y = 0; y < VB_BRICK_DIM; ++y) {
-                const int r = y + VB_BRICK_DIM * z;
-                const double dy2 = axis_d2(pc[1][y], bx[1], bx[4]);
-                if (!rows[r] || !(dy2 + dz2 < rowmax[r]))
-                    continue;
-                double m = -1.0;
-                for (unsigned row = rows[r]; row; row &= row - 1) {
-                    const int x = __builtin_ctz(row), s = r * VB_BRICK_DIM + x;
-                    int mine = 0;
-                    for (int c = 0; c < nc[s]; ++c)
-                        mine |= compat[s][c] == tz;
-                    double d2b = 0.0; /* box_dist2, as in pass 1 */
-                    d2b += axis_d2(pc[0][x], bx[0], bx[3]);
-                    d2b += dy2;
-                    d2b += dz2;
-                    if (d2b < (mine ? own[s] : other[s])) {
-                        const double pt[3] = {pc[0][x], pc[1][y], pc[2][z]};
-                        double d2 = vb__tri_dist2(pt, va, vb, vc);
-                        if (mine) {
-                            if (d2 < own[s]) {
-                                own[s] = d2;
-                                own_t[s] = t;
-                            }
-                        } else if (d2 < other[s]) {
-                            other[s] = d2;
-                        }
-                    }
-                    const double hi = own[s] > other[s] ? own[s] : other[s];
-                    m = hi > m ? hi : m;
-                }
-                changed |= m != rowmax[r];
-                rowmax[r] = m;
-            }
-            if (changed)
-                zmax[z] = slab_max(&rowmax[VB_BRICK_DIM * z]);
-        }
-    }
+    side_search(ctx, bi, rows, pc, nc, compat, own, other, own_t);
     for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
         double pt[3] = {b->origin[0] + (s & 7), b->origin[1] + ((s >> 3) & 7), b->origin[2] + (s >> 6)};
         if (closest[s] && ctx->height) /* the closest sheet; the own chart's below */
@@ -489,8 +707,8 @@ static vb_result fill_unvoted(const vb_mesh* mesh, int32_t* tri_zone, vb_error* 
     return VB_OK;
 }
 
-vb_result vb_border_sides(vb_volume* vol, const vb_mesh* mesh, const float* tangents, int all_primitives, int threads,
-                          float* side, float* height, vb_error* err)
+static vb_result sides(vb_volume* vol, const vb_mesh* mesh, const float* tangents, int all_primitives, int threads,
+                       float* side, float* height, vb_error* err, int plain)
 {
     size_t nb = vb_volume_brick_count(vol);
     for (size_t i = 0; i < nb * VB_BRICK_TEXELS; ++i) {
@@ -573,7 +791,7 @@ vb_result vb_border_sides(vb_volume* vol, const vb_mesh* mesh, const float* tang
             }
         }
     }
-    side_ctx ctx = {vol, mesh, ix, box, &bn, closest, tri_zone, tangents, side, height, nrm};
+    side_ctx ctx = {vol, mesh, ix, box, &bn, closest, tri_zone, tangents, side, height, nrm, plain};
     vb_parallel_for(nb, threads, closest_brick, &ctx);
     /* a triangle's zone: the majority (Boyer-Moore, in texel order) of its closest texels */
     for (size_t bi = 0; bi < nb; ++bi) {
@@ -605,6 +823,18 @@ done:
     vb_free(nrm);
     vb_free(closest);
     return r;
+}
+
+vb_result vb_border_sides(vb_volume* vol, const vb_mesh* mesh, const float* tangents, int all_primitives, int threads,
+                          float* side, float* height, vb_error* err)
+{
+    return sides(vol, mesh, tangents, all_primitives, threads, side, height, err, 0);
+}
+
+vb_result vb__border_sides_plain(vb_volume* vol, const vb_mesh* mesh, const float* tangents, int all_primitives,
+                                 int threads, float* side, float* height, vb_error* err)
+{
+    return sides(vol, mesh, tangents, all_primitives, threads, side, height, err, 1);
 }
 
 float vb_side_to_w_magnitude(float side)

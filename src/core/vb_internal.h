@@ -137,6 +137,10 @@ vb_result vb__tangents_bake_general(const vb_volume* vol, const vb_bake_options*
 vb_result vb__border_tangents_bake_plain(vb_volume* vol, const vb_mesh* mesh, const vb_bake_options* opt,
                                          int all_primitives, float* tangents, vb_border_tangents_stats* stats,
                                          vb_error* err);
+/* vb_border_sides with pass 2's search (each texel's own and other distance) a plain loop over
+ * its brick's bin in mesh order for every texel (src/core/border.c): the tests compare the two. */
+vb_result vb__border_sides_plain(vb_volume* vol, const vb_mesh* mesh, const float* tangents, int all_primitives,
+                                 int threads, float* side, float* height, vb_error* err);
 
 /* The kernels of the bake (src/core/tangent.c), every one byte-identical to
  * VB__KERNEL_SCALAR, the reference (issue 13): GENERAL, every texel in double (not

@@ -1,0 +1,158 @@
+/* This file is part of volbake; see vb.h for version/license details */
+/* The seam sides' search (src/core/border.c, pass 2, issue 13: each texel's nearest triangle of
+ * its own zones and of the others, visited nearest first with bounds and an early end) finds
+ * what the plain loop over the brick's bin in mesh order finds (vb__border_sides_plain): the
+ * same side and height of every texel, bit for bit, for any thread count.  The meshes: a
+ * height field on the integer lattice with heights in half texels (a texel straight above a
+ * vertex is exactly as far from every triangle around it: ties, whose first in mesh order
+ * gives the height), and the same field jittered and seen through a rotated, anisotropic grid
+ * transform (distances in general position); in a new random mesh order each round, over a
+ * grid of several zones whose tangents make some zones compatible (one chart for the fetch)
+ * and some not. */
+#include "unit.h"
+
+#include "core/border.h"
+#include "core/vb_internal.h"
+
+#include <math.h>
+
+#define HF 26 /* vertices a side: the field spans 25 texels, over 4 x 4 bricks */
+#define NZ 9
+
+static uint32_t lcg(uint32_t* st)
+{
+    *st = *st * 1664525u + 1013904223u;
+    return *st >> 8;
+}
+
+static double jitter(uint32_t* st, double amount) { return amount * ((double)(lcg(st) % 2001) / 1000.0 - 1.0); }
+
+/* zones by (x, y): bands of a few texels, so most bricks hold two or three */
+static int zone_at(int i, int j) { return 1 + (i / 4 + 2 * (j / 6)) % 5; }
+
+static vb_mesh* make_field(uint32_t seed, int jittered, int flat)
+{
+    uint32_t st = seed;
+    const size_t nv = HF * HF, nt = 2 * (HF - 1) * (HF - 1);
+    vb_mesh* mesh = NULL;
+    assert_int_equal(vb_mesh_create(nv, nt, 1, 1, 0, &mesh, NULL), VB_OK);
+    for (int j = 0; j < HF; ++j)
+        for (int i = 0; i < HF; ++i) {
+            size_t v = (size_t)(i + HF * j);
+            double x = i - 0.5, y = j - 0.5, z = flat ? 3.1 : 3.0 + 0.5 * (double)(lcg(&st) % 4);
+            if (jittered)
+                x += jitter(&st, 0.3), y += jitter(&st, 0.3), z += flat ? 0.0 : jitter(&st, 0.4);
+            mesh->positions[3 * v] = (float)x, mesh->positions[3 * v + 1] = (float)y;
+            mesh->positions[3 * v + 2] = (float)z;
+            mesh->texcoords[2 * v] = (float)i / 32.0f, mesh->texcoords[2 * v + 1] = (float)j / 32.0f;
+        }
+    uint32_t* tri = mesh->indices;
+    for (int j = 0; j + 1 < HF; ++j)
+        for (int i = 0; i + 1 < HF; ++i) {
+            uint32_t a = (uint32_t)(i + HF * j), b = a + 1, c = a + HF, d = c + 1;
+            uint32_t q[6] = {a, b, d, a, d, c}, r[6] = {a, b, c, b, d, c};
+            memcpy(tri, lcg(&st) & 1 ? q : r, sizeof(q));
+            tri += 6;
+        }
+    for (size_t t = nt - 1; t > 0; --t) { /* a random mesh order */
+        size_t o = lcg(&st) % (t + 1);
+        uint32_t tmp[3];
+        memcpy(tmp, &mesh->indices[3 * t], sizeof(tmp));
+        memcpy(&mesh->indices[3 * t], &mesh->indices[3 * o], sizeof(tmp));
+        memcpy(&mesh->indices[3 * o], tmp, sizeof(tmp));
+    }
+    mesh->primitives[0].triangle_count = (uint32_t)nt;
+    mesh->primitives[0].material = -1;
+    mesh->primitives[0].flags = VB_PRIM_NORMAL_MAP | VB_PRIM_SELECTED;
+    vb_mesh_compute_normals(mesh);
+    return mesh;
+}
+
+/* the grid over the field's box; world = index space, or rotated and stretched */
+static vb_volume* make_grid(int rotated)
+{
+    vb_volume* vol = NULL;
+    vb_affine id = {{1, 0, 0, 0, 1, 0, 0, 0, 1}, {0, 0, 0}};
+    const double c = cos(0.3), s = sin(0.3);
+    vb_affine rot = {{1.1 * c, -0.9 * s, 0, 1.1 * s, 0.9 * c, 0, 0, 0, 1.05}, {0.37, -0.21, 0.13}};
+    assert_int_equal(vb_volume_create(rotated ? &rot : &id, &vol, NULL), VB_OK);
+    const int lo = rotated ? -8 : 0, hi = rotated ? 32 : HF - 1;
+    for (int k = 0; k < NZ; ++k)
+        for (int j = lo; j < hi; ++j)
+            for (int i = lo; i < hi; ++i)
+                assert_true(vb_volume_set(vol, i, j, k, (float)i / 32.0f, (float)j / 32.0f,
+                                          zone_at(i < 0 ? 0 : i, j < 0 ? 0 : j)));
+    vb_volume_sort_bricks(vol);
+    return vol;
+}
+
+/* each zone's tangent: zones 1, 2 within 30 degrees (one chart for the fetch), the others
+ * apart, zone 4 mirrored; a texel in 7 turned further (compat_zones sees it) */
+static float* make_tangents(const vb_volume* vol, uint32_t seed)
+{
+    static const double deg[6] = {0, 0, 12, 75, 140, 215};
+    uint32_t st = seed;
+    float* t = (float*)calloc(vb_tangents_size(vol), sizeof(float));
+    assert_non_null(t);
+    for (size_t bi = 0; bi < vb_volume_brick_count(vol); ++bi) {
+        const vb_brick* b = vb_volume_brick_const(vol, bi);
+        for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+            if (!b->zone[s])
+                continue;
+            double a = (deg[b->zone[s]] + (lcg(&st) % 7 == 0 ? 40.0 : 0.0)) * 3.14159265358979323846 / 180.0;
+            float* o = &t[4 * (VB_BRICK_TEXELS * bi + (size_t)s)];
+            o[0] = (float)cos(a), o[1] = (float)sin(a), o[2] = 0.0f, o[3] = b->zone[s] == 4 ? -1.0f : 1.0f;
+        }
+    }
+    return t;
+}
+
+static void search_as_plain_loop(void** state)
+{
+    (void)state;
+    size_t borders = 0;
+    for (uint32_t round = 0; round < 8; ++round) {
+        const int jittered = (int)(round & 1), rotated = round == 4 || round == 5, flat = round >= 6;
+        vb_volume* vol = make_grid(rotated);
+        vb_mesh* mesh = make_field(104729u * round + 17u, jittered || rotated, flat);
+        vb_active_options ao = {0, 0, 1};
+        vb_active_stats as;
+        assert_int_equal(vb_active_set_compute(vol, mesh, &ao, &as, NULL), VB_OK);
+        assert_true(as.active > 1000);
+        float* tangents = make_tangents(vol, round + 1u);
+        const size_t n = vb_volume_brick_count(vol) * VB_BRICK_TEXELS;
+        float *side[3], *height[3];
+        for (int k = 0; k < 3; ++k) {
+            side[k] = (float*)calloc(n, sizeof(float));
+            height[k] = (float*)calloc(n, sizeof(float));
+            assert_non_null(side[k]);
+            assert_non_null(height[k]);
+        }
+        assert_int_equal(vb__border_sides_plain(vol, mesh, tangents, 0, 1, side[0], height[0], NULL), VB_OK);
+        assert_int_equal(vb_border_sides(vol, mesh, tangents, 0, 1, side[1], height[1], NULL), VB_OK);
+        assert_int_equal(vb_border_sides(vol, mesh, tangents, 0, 3, side[2], height[2], NULL), VB_OK);
+        for (size_t i = 0; i < n; ++i)
+            borders += side[0][i] < (float)VB_SIDE_MAX;
+        for (int k = 1; k < 3; ++k) {
+            assert_memory_equal(side[0], side[k], n * sizeof(float));
+            assert_memory_equal(height[0], height[k], n * sizeof(float));
+        }
+        for (int k = 0; k < 3; ++k) {
+            free(side[k]);
+            free(height[k]);
+        }
+        free(tangents);
+        vb_mesh_free(mesh);
+        vb_volume_free(vol);
+    }
+    print_message("texels near a border: %zu\n", borders);
+    assert_true(borders > 1000); /* the search decides sides, not only the all-one-zone bricks */
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(search_as_plain_loop),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
