@@ -149,10 +149,54 @@ static void search_as_plain_loop(void** state)
     assert_true(borders > 1000); /* the search decides sides, not only the all-one-zone bricks */
 }
 
+/* The border tangents' search (src/core/border_tangents.c, issue 13: a texel's nearest
+ * triangle whose uv map holds its uv, from the previous texel's, then its octant's triangles
+ * nearest first, with bounds and an early end) finds what the plain loop over the bin in mesh order finds, ties to the
+ * first in mesh order included: the same fields, the active set dilated by 2 (texels up to
+ * REACH and past it from the surface), the grid's uv half a texel off the mesh's (the uv map
+ * holds some texels and not others), so the values and the counts are the plain loop's. */
+static void tangent_search_as_plain_loop(void** state)
+{
+    (void)state;
+    size_t replaced = 0, corrected = 0, none = 0;
+    for (uint32_t round = 0; round < 6; ++round) {
+        const int jittered = (int)(round & 1), rotated = round >= 4;
+        vb_volume* vol = make_grid(rotated);
+        vb_mesh* mesh = make_field(7919u * round + 3u, jittered || rotated, 0);
+        vb_active_options ao = {2, 0, 1};
+        vb_active_stats as;
+        assert_int_equal(vb_active_set_compute(vol, mesh, &ao, &as, NULL), VB_OK);
+        vb_bake_options opt;
+        memset(&opt, 0, sizeof(opt));
+        opt.threads = 1 + (int)(round % 3);
+        const size_t n = vb_tangents_size(vol);
+        float* a = (float*)malloc(n * sizeof(float));
+        float* b = (float*)malloc(n * sizeof(float));
+        assert_non_null(a);
+        assert_non_null(b);
+        vb_bake_stats st;
+        assert_int_equal(vb_tangents_bake(vol, &opt, a, &st, NULL), VB_OK);
+        memcpy(b, a, n * sizeof(float));
+        vb_border_tangents_stats fast, plain;
+        assert_int_equal(vb_border_tangents_bake(vol, mesh, &opt, 0, a, &fast, NULL), VB_OK);
+        assert_int_equal(vb__border_tangents_bake_plain(vol, mesh, &opt, 0, b, &plain, NULL), VB_OK);
+        assert_memory_equal(&fast, &plain, sizeof(fast));
+        assert_memory_equal(a, b, n * sizeof(float));
+        replaced += fast.replaced, corrected += fast.corrected, none += fast.no_triangle;
+        free(a);
+        free(b);
+        vb_mesh_free(mesh);
+        vb_volume_free(vol);
+    }
+    print_message("replaced %zu corrected %zu no triangle %zu\n", replaced, corrected, none);
+    assert_true(replaced > 300 && corrected > 300 && none > 300); /* every outcome, often */
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(search_as_plain_loop),
+        cmocka_unit_test(tangent_search_as_plain_loop),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
