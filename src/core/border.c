@@ -538,7 +538,7 @@ static void side_search(const side_ctx* ctx, size_t bi, const uint8_t rows[VB_BR
                     d2b += axis_d2(pc[0][x], wb[0], wb[3]);
                     d2b += dy2;
                     d2b += dz2;
-                    const double cur = mine ? own[s] : (other[s] < other_cap(own[s]) ? other[s] : other_cap(own[s]));
+                    const double cap = other_cap(own[s]), cur = mine ? own[s] : (other[s] < cap ? other[s] : cap);
                     if (d2b <= cur) {
                         const double pt[3] = {pc[0][x], pc[1][y], pc[2][z]};
                         const double h = fabs(plane_height(ctx, t, pt)) - slack;

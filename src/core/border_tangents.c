@@ -247,7 +247,7 @@ static uint32_t nearest_holding(const bt_ctx* ctx, const bt_bin* bin, int s, con
         if (pos == at || bound_d2(tr, pt, pt) > best)
             continue;
         double h = fabs((pt[0] - tr->a[0]) * tr->n[0] + (pt[1] - tr->a[1]) * tr->n[1] + (pt[2] - tr->a[2]) * tr->n[2]);
-        h -= 1e-12 * (fmax(tr->big, bin->big) + 1.0);
+        h -= 1e-12 * ((tr->big > bin->big ? tr->big : bin->big) + 1.0); /* both finite: fmax, inline */
         if (h > 0.0 && h * h * (1.0 - 1e-12) > best)
             continue;
         if (takes(ctx, pos, t, pt, uv, best, at, &d2))
