@@ -655,8 +655,9 @@ vb_result read_grids(const openvdb::GridPtrVec& grids, const char* name, vb_volu
 }
 
 /* Walks the header, the file metadata and the grid table (not the trees) and checks
- * that every grid ends inside the file: a truncated file is refused before OpenVDB
- * parses it, which leaks the nodes it was reading when a read throws.  Layout
+ * that every grid ends inside the file and has a tree of its own (no instance parent): a
+ * truncated file is refused before OpenVDB parses it, which leaks the nodes it was reading
+ * when a read throws.  Layout
  * (file format >= 222): magic (8), format, library major, minor (4 each), has-offsets
  * (1), UUID (36), metadata count + (name, type, sized value), grid count + per grid
  * (unique name, type, instance parent, grid/block/end offsets (8 each), then at the grid
@@ -757,10 +758,18 @@ vb_result check_layout(std::istream& is, const char* name, vb_error* err)
             ok = false;
             break;
         }
-        std::string grid(size_t(len), '\0');
+        std::string grid(size_t(len), '\0'), parent;
         int64_t off[3] = {0, 0, 0};
-        if (!(take(&grid[0], len) && skip_string() && skip_string() && take(off, sizeof(off))))
+        if (!(take(&grid[0], len) && skip_string() && read_string(&parent) && take(off, sizeof(off))))
             break;
+        /* an instance (a grid sharing another's tree, io::File's default for shallow copies)
+         * stores no tree of its own: its offsets would read as a truncated grid */
+        if (!parent.empty())
+            return vb_error_set(err, VB_E_INPUT,
+                                "%s: grid `%s` is an instance of grid `%s` (the two share one tree), which volbake "
+                                "does not read: write each grid with a tree of its own",
+                                name, one_line(openvdb::io::GridDescriptor::nameAsString(grid).c_str()).c_str(),
+                                one_line(openvdb::io::GridDescriptor::nameAsString(parent).c_str()).c_str());
         if (has_offsets && !(off[0] >= pos && off[1] >= off[0] && off[2] >= off[1] && off[2] <= size))
             return vb_error_set(err, VB_E_INPUT,
                                 "%s: truncated or corrupt VDB file (grid `%s` ends at byte %lld of %lld)", name,
