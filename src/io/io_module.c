@@ -164,6 +164,7 @@ vb_result vb_vdb_read_veuv(const char* path, vb_volume** out, vb_vdb_info* info,
         return vb__vdb_isolated_veuv(NULL, path, NULL, 0, path, out, info, err);
     const vb_vdb_module* m;
     vb_result r = vdb(path, &m, err);
+    vb__vdb_debug_mark("reader", "parse");
     return r == VB_OK ? m->read_veuv(path, out, info, err) : r;
 }
 
@@ -184,6 +185,7 @@ vb_result vb_vdb_read_veuv_memory_with(vb_vdb_reader* reader, const void* data, 
     vb_vdb_reader_cancel(reader);
     const vb_vdb_module* m;
     vb_result r = vdb(name, &m, err);
+    vb__vdb_debug_mark("reader", "parse");
     return r == VB_OK ? m->read_veuv_memory(data, size, name, out, info, err) : r;
 }
 
@@ -221,6 +223,7 @@ vb_result vb_vdb_read_tangents(const char* path, uint64_t max_texels, vb_texture
         return vb__vdb_isolated_tangents(path, max_texels, out, kv_out, err);
     const vb_vdb_module* m;
     vb_result r = vdb(path, &m, err);
+    vb__vdb_debug_mark("reader", "parse");
     return r == VB_OK ? m->read_tangents(path, max_texels, out, kv_out, err) : r;
 }
 
@@ -231,36 +234,21 @@ vb_result vb_vdb_describe(const char* path, vb_vdb_desc** out, vb_error* err)
         return vb__vdb_isolated_describe(path, out, err);
     const vb_vdb_module* m;
     vb_result r = vdb(path, &m, err);
+    vb__vdb_debug_mark("reader", "parse");
     return r == VB_OK ? m->describe(path, out, err) : r;
 }
 
+/* one parse for the three reads (issue 13: `info` parsed the file three times) */
 vb_result vb__vdb_read_whole_here(const char* path, uint64_t max_texels, vb_vdb_desc** desc, vb_volume** vol,
                                   vb_vdb_info* info, vb_texture** tex, vb_error* err)
 {
+    *desc = NULL;
     *vol = NULL;
     *tex = NULL;
-    vb_result r = vb_vdb_describe(path, desc, err);
-    if (r != VB_OK)
-        return r;
-    int has_uv = 0, has_u = 0, has_v = 0, has_tangent = 0;
-    for (size_t i = 0; i < (*desc)->grid_count; ++i) {
-        const char* n = (*desc)->grids[i].name;
-        has_uv |= !strcmp(n, "uv");
-        has_u |= !strcmp(n, "u");
-        has_v |= !strcmp(n, "v");
-        has_tangent |= !strcmp(n, "tangent");
-    }
-    if (has_uv || (has_u && has_v))
-        r = vb_vdb_read_veuv(path, vol, info, err);
-    if (r == VB_OK && has_tangent)
-        r = vb_vdb_read_tangents(path, max_texels, tex, NULL, err);
-    if (r != VB_OK) {
-        vb_vdb_desc_free(*desc);
-        vb_volume_free(*vol);
-        *desc = NULL;
-        *vol = NULL;
-    }
-    return r;
+    const vb_vdb_module* m;
+    vb_result r = vdb(path, &m, err);
+    vb__vdb_debug_mark("reader", "parse");
+    return r == VB_OK ? m->read_whole(path, max_texels, desc, vol, info, tex, err) : r;
 }
 
 vb_result vb_vdb_read_whole(const char* path, uint64_t max_texels, vb_vdb_desc** desc, vb_volume** vol,

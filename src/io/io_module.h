@@ -26,7 +26,7 @@
 extern "C" {
 #endif
 
-#define VB_MODULE_ABI 1u
+#define VB_MODULE_ABI 2u /* 2: vb_vdb_module.read_whole */
 /* The struct sizes both sides must agree on (a module from another build is refused). */
 #define VB_MODULE_LAYOUT                                                                                               \
     ((uint64_t)sizeof(vb_brick) | (uint64_t)sizeof(vb_texture) << 12 | (uint64_t)sizeof(vb_mesh) << 24 |               \
@@ -58,6 +58,8 @@ typedef struct vb_vdb_module {
     vb_result (*bench_read_write)(const char* path, const char* out_path, double* read_s, double* write_s,
                                   vb_error* err);
     void (*preload)(void); /* openvdb::initialize (the prestarted helper, io_vdb_isolate.c) */
+    vb_result (*read_whole)(const char* path, uint64_t max_texels, vb_vdb_desc** desc, vb_volume** vol,
+                            vb_vdb_info* info, vb_texture** tex, vb_error* err); /* one parse */
 } vb_vdb_module;
 
 typedef struct vb_mesh_module {
@@ -104,6 +106,8 @@ vb_result vbm_vdb_describe(const char* path, vb_vdb_desc** out, vb_error* err);
 vb_result vbm_vdb_mesh_band(const vb_mesh* mesh, const uint8_t* use, const vb_affine* index_to_world, double band,
                             int threads, vb_band_texel** out, size_t* count, vb_error* err);
 void vbm_vdb_preload(void);
+vb_result vbm_vdb_read_whole(const char* path, uint64_t max_texels, vb_vdb_desc** desc, vb_volume** vol,
+                             vb_vdb_info* info, vb_texture** tex, vb_error* err);
 vb_result vbm_vdb_bench_gradient(const float* u, int n, int repeats, double* median_seconds, vb_error* err);
 vb_result vbm_vdb_bench_read_write(const char* path, const char* out_path, double* read_s, double* write_s,
                                    vb_error* err);

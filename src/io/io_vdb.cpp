@@ -1343,6 +1343,7 @@ const vb_vdb_module* vb_vdb_module_table(void)
         vbm_vdb_bench_gradient,
         vbm_vdb_bench_read_write,
         vbm_vdb_preload,
+        vbm_vdb_read_whole,
     };
     return &table;
 }
@@ -1358,6 +1359,11 @@ bool affine_equal(const vb_affine& x, const vb_affine& y) { return ::affine_equa
 const char* type_label(const openvdb::GridBase& g) { return ::type_label(g); }
 std::string grid_list(const openvdb::GridPtrVec& grids) { return ::grid_list(grids); }
 vb_result check_layout(std::istream& is, const char* name, vb_error* err) { return ::check_layout(is, name, err); }
+vb_result read_grids(const openvdb::GridPtrVec& grids, const char* name, vb_volume** out, vb_vdb_info* info,
+                     vb_error* err)
+{
+    return ::read_grids(grids, name, out, info, err);
+}
 vb_result read_bad_alloc(const char* name, uint64_t file_bytes, vb_error* err)
 {
     return ::read_bad_alloc(name, file_bytes, err);

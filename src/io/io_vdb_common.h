@@ -26,6 +26,10 @@ bool affine_equal(const vb_affine& x, const vb_affine& y);
 const char* type_label(const openvdb::GridBase& g);
 /* "`uv` (Vec3SGrid), `zone` (Int32Grid)" for messages */
 std::string grid_list(const openvdb::GridPtrVec& grids);
+/* The VEUV volume of a parsed file's grids (SPEC §3.1; io_vdb.cpp's reader): the leaves
+ * of its uv and zone trees are taken out and freed as their bricks fill */
+vb_result read_grids(const openvdb::GridPtrVec& grids, const char* name, vb_volume** out, vb_vdb_info* info,
+                     vb_error* err);
 /* Header and grid table against the file size, before OpenVDB parses anything */
 vb_result check_layout(std::istream& is, const char* name, vb_error* err);
 /* A std::bad_alloc while reading a file of file_bytes: a corrupt size field (VB_E_INPUT)

@@ -69,7 +69,7 @@ int vb__vdb_isolated(void) { return g_helper != NULL; }
 /* VOLBAKE_DEBUG_VDB_TIMES=FILE: both sides append "SIDE PID EVENT SECONDS" lines (CLOCK_MONOTONIC,
  * one clock for both processes) to FILE, the timeline of a read (issue 13: what the
  * helper's time is made of, and how much of it the parent's own work hides). */
-static void debug_mark(const char* side, const char* event)
+void vb__vdb_debug_mark(const char* side, const char* event)
 {
     const char* path = getenv("VOLBAKE_DEBUG_VDB_TIMES");
     if (!path || !*path)
@@ -378,7 +378,7 @@ int vb_vdb_helper_main(int argc, char** argv)
     /* argv: VB_VDB_HELPER_COMMAND kind path arg budget-limit budget-used budget-source */
     if (argc != 7)
         return 2;
-    debug_mark("helper", "main");
+    vb__vdb_debug_mark("helper", "main");
     const int prestart = !strcmp(argv[1], "prestart"); /* vb_vdb_reader_start: the budget comes with the go */
     /* the parent's memory budget (exit 5 on a tile that expands past it), with what the
      * parent already holds counted */
@@ -397,10 +397,10 @@ int vb_vdb_helper_main(int argc, char** argv)
     const char* kind = argv[1];
     if (prestart) { /* OpenVDB loaded and initialised while the parent reads its inputs */
         vb__vdb_preload();
-        debug_mark("helper", "preloaded");
+        vb__vdb_debug_mark("helper", "preloaded");
         if (!helper_await_go())
             return 0;
-        debug_mark("helper", "go");
+        vb__vdb_debug_mark("helper", "go");
         kind = "veuv-memory";
     }
     const char* path = argv[2];
@@ -463,7 +463,7 @@ int vb_vdb_helper_main(int argc, char** argv)
     } else {
         vb_error_set(&err, VB_E_USAGE, "%s: unknown reader kind '%s'", path, kind);
     }
-    debug_mark("helper", "parsed");
+    vb__vdb_debug_mark("helper", "parsed");
     const int whole = !strcmp(kind, "whole");
     const int32_t code = (int32_t)r;
     const uint32_t msg_bytes = r == VB_OK ? 0 : (uint32_t)strlen(err.msg);
@@ -504,12 +504,12 @@ int vb_vdb_helper_main(int argc, char** argv)
         else
             failed = munmap(map, count.pos) != 0;
     }
-    debug_mark("helper", "delivered");
+    vb__vdb_debug_mark("helper", "delivered");
     vb_volume_free(vol);
     vb_texture_free(tex);
     vb_free(kv);
     vb_vdb_desc_free(desc);
-    debug_mark("helper", "freed");
+    vb__vdb_debug_mark("helper", "freed");
     return failed ? 3 : 0;
 }
 
@@ -1180,7 +1180,7 @@ void vb_vdb_reader_cancel(vb_vdb_reader* p)
         kill(p->pid, SIGKILL); /* our own child: it loaded OpenVDB, and parsed at most what it was sent */
         while (waitpid(p->pid, NULL, 0) < 0 && errno == EINTR)
             ;
-        debug_mark("parent", "reaped");
+        vb__vdb_debug_mark("parent", "reaped");
     }
     if (p->sock >= 0)
         close(p->sock);
@@ -1216,7 +1216,7 @@ vb_vdb_reader* vb_vdb_reader_start(const char* name, int load_here)
     char exe_name[] = "volbake", command[] = VB_VDB_HELPER_COMMAND, kind[] = "prestart", zero[] = "0",
          source[] = "prestart";
     char* argv[] = {exe_name, command, kind, p->name, zero, zero, zero, source, NULL};
-    debug_mark("parent", "prestart");
+    vb__vdb_debug_mark("parent", "prestart");
     const int rc = spawn_helper(argv, out_fd[1], p->in_fd, p->res_fd, &p->pid);
     close(out_fd[1]);
     if (rc != 0) {
@@ -1268,7 +1268,7 @@ void vb_vdb_reader_send(vb_vdb_reader* p, const void* data, size_t size)
     if (p->sent == 1) {
         close(p->in_fd); /* the helper has its own */
         p->in_fd = -1;
-        debug_mark("parent", "go");
+        vb__vdb_debug_mark("parent", "go");
     }
 }
 
@@ -1297,7 +1297,7 @@ static vb_result take_volume(run* x, const char* name, int last, vb_volume** out
         x->direct = NULL;
         run_free(x);
         vb_volume_sort_bricks(vol);
-        debug_mark("parent", "bricks");
+        vb__vdb_debug_mark("parent", "bricks");
         if (info)
             *info = got;
         *out = vol;
@@ -1338,7 +1338,7 @@ static vb_result take_volume(run* x, const char* name, int last, vb_volume** out
     if (last)
         run_free(x);
     vb_volume_sort_bricks(vol);
-    debug_mark("parent", "bricks");
+    vb__vdb_debug_mark("parent", "bricks");
     if (info)
         *info = got;
     *out = vol;
@@ -1450,7 +1450,7 @@ vb_result vb__vdb_isolated_veuv(vb_vdb_reader* pre, const char* path, const void
         name = path ? path : "(memory)";
     run x;
     vb_result r;
-    debug_mark("parent", "read");
+    vb__vdb_debug_mark("parent", "read");
     if (pre && !pre->sent && !path && !strcmp(pre->name, name))
         vb_vdb_reader_send(pre, data, size);
     if (pre && pre->sent == 1 && !path && !strcmp(pre->name, name) && pre->sent_data == data &&
@@ -1462,16 +1462,16 @@ vb_result vb__vdb_isolated_veuv(vb_vdb_reader* pre, const char* path, const void
         r = collect(pre->pid, pre->sock, -1, pre->res_fd, NULL, 0, name, &x, err);
         if (loading) {
             pthread_join(loader, NULL);
-            debug_mark("parent", "loaded");
+            vb__vdb_debug_mark("parent", "loaded");
         }
         vb_free(pre->name);
         vb_free(pre);
     } else {
         vb_vdb_reader_cancel(pre);
-        debug_mark("parent", "spawn");
+        vb__vdb_debug_mark("parent", "spawn");
         r = run_helper(path ? "veuv" : "veuv-memory", path, name, 0, data, size, &x, err);
     }
-    debug_mark("parent", "collected");
+    vb__vdb_debug_mark("parent", "collected");
     if (r != VB_OK)
         return r;
     if ((r = take_volume(&x, name, 1, out, info, err)) != VB_OK)

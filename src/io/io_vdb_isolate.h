@@ -12,6 +12,9 @@
 extern "C" {
 #endif
 
+/* VOLBAKE_DEBUG_VDB_TIMES=FILE: appends "SIDE PID EVENT SECONDS" to FILE (the timeline of a
+ * read, io_vdb_isolate.c; io_module.c marks each parse by the module as "reader parse") */
+void vb__vdb_debug_mark(const char* side, const char* event);
 /* 1 when a helper is registered: the entry points call the functions below */
 int vb__vdb_isolated(void);
 /* path != NULL: the file; else data/size (copied to the helper), name in messages */

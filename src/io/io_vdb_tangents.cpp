@@ -144,12 +144,11 @@ inline void put_f32(uint8_t* p, float f)
     p[0] = uint8_t(u), p[1] = uint8_t(u >> 8), p[2] = uint8_t(u >> 16), p[3] = uint8_t(u >> 24);
 }
 
-vb_result read_tangents(const char* path, uint64_t max_texels, vb_texture** out, char** kv_out, vb_error* err)
+/* The texture of a parsed file's `tangent` and `handedness` grids (and its metadata lines) */
+vb_result tangents_from(const Parsed& p, const char* path, uint64_t max_texels, vb_texture** out, char** kv_out,
+                        vb_error* err)
 {
-    Parsed p;
-    vb_result rc = parse_file(path, p, err);
-    if (rc != VB_OK)
-        return rc;
+    vb_result rc;
     openvdb::Vec3SGrid::Ptr tangent;
     openvdb::FloatGrid::Ptr handed;
     if ((rc = find_grid<openvdb::Vec3SGrid>(p, path, "tangent", "Vec3SGrid", &tangent, err)) != VB_OK ||
@@ -233,6 +232,13 @@ vb_result read_tangents(const char* path, uint64_t max_texels, vb_texture** out,
     return VB_OK;
 }
 
+vb_result read_tangents(const char* path, uint64_t max_texels, vb_texture** out, char** kv_out, vb_error* err)
+{
+    Parsed p;
+    vb_result rc = parse_file(path, p, err);
+    return rc == VB_OK ? tangents_from(p, path, max_texels, out, kv_out, err) : rc;
+}
+
 /* Distinct non-zero stored values (voxels of every leaf, active or not, and tiles):
  * the zones of SPEC §3.1. */
 template <class GridT> int64_t count_zones(const GridT& g)
@@ -284,12 +290,9 @@ void describe_grid(const openvdb::GridBase& g, vb_vdb_grid_desc* d)
     d->metadata = meta_lines(g, openvdb::GridBase::META_GRID_NAME);
 }
 
-vb_result describe(const char* path, vb_vdb_desc** out, vb_error* err)
+/* Every grid of a parsed file (read only: before read_grids takes the VEUV trees apart) */
+vb_result describe_parsed(const Parsed& p, const char* path, vb_vdb_desc** out, vb_error* err)
 {
-    Parsed p;
-    vb_result rc = parse_file(path, p, err);
-    if (rc != VB_OK)
-        return rc;
     vb_vdb_desc* d = static_cast<vb_vdb_desc*>(vb_calloc(1, sizeof(vb_vdb_desc)));
     size_t n = 0;
     for (const openvdb::GridBase::Ptr& g : *p.grids)
@@ -317,6 +320,39 @@ vb_result describe(const char* path, vb_vdb_desc** out, vb_error* err)
     return VB_OK;
 }
 
+vb_result describe(const char* path, vb_vdb_desc** out, vb_error* err)
+{
+    Parsed p;
+    vb_result rc = parse_file(path, p, err);
+    return rc == VB_OK ? describe_parsed(p, path, out, err) : rc;
+}
+
+/* vb_vdb_read_whole from one parse of the file (issue 13: `info` parsed it three times):
+ * the description, then the VEUV grid when there is one (vbvdb::read_grids, which empties
+ * the uv and zone trees), then the tangents when there are: the same results and the same
+ * first error as vb_vdb_describe, vb_vdb_read_veuv and vb_vdb_read_tangents in turn. */
+vb_result read_whole(const char* path, uint64_t max_texels, vb_vdb_desc** desc, vb_volume** vol, vb_vdb_info* info,
+                     vb_texture** tex, vb_error* err)
+{
+    Parsed p;
+    vb_result rc = parse_file(path, p, err);
+    if (rc == VB_OK)
+        rc = describe_parsed(p, path, desc, err);
+    int has_uv = 0, has_u = 0, has_v = 0, has_tangent = 0;
+    for (size_t i = 0; rc == VB_OK && i < (*desc)->grid_count; ++i) {
+        const char* n = (*desc)->grids[i].name;
+        has_uv |= !std::strcmp(n, "uv");
+        has_u |= !std::strcmp(n, "u");
+        has_v |= !std::strcmp(n, "v");
+        has_tangent |= !std::strcmp(n, "tangent");
+    }
+    if (rc == VB_OK && (has_uv || (has_u && has_v)))
+        rc = vbvdb::read_grids(*p.grids, path, vol, info, err);
+    if (rc == VB_OK && has_tangent)
+        rc = tangents_from(p, path, max_texels, tex, nullptr, err);
+    return rc;
+}
+
 /* vbvdb::guarded_read (io_vdb_common.h) for path, with its size for read_bad_alloc */
 template <class Fn> vb_result guarded(const char* path, vb_error* err, Fn&& fn)
 {
@@ -340,6 +376,26 @@ vb_result vbm_vdb_describe(const char* path, vb_vdb_desc** out, vb_error* err)
 {
     *out = nullptr;
     return guarded(path, err, [&] { return describe(path, out, err); });
+}
+
+vb_result vbm_vdb_read_whole(const char* path, uint64_t max_texels, vb_vdb_desc** desc, vb_volume** vol,
+                             vb_vdb_info* info, vb_texture** tex, vb_error* err)
+{
+    *desc = nullptr;
+    *vol = nullptr;
+    *tex = nullptr;
+    if (info)
+        std::memset(info, 0, sizeof(*info));
+    const vb_result rc = guarded(path, err, [&] { return read_whole(path, max_texels, desc, vol, info, tex, err); });
+    if (rc != VB_OK) { /* nothing returned on an error, also one thrown midway */
+        vb_vdb_desc_free(*desc);
+        vb_volume_free(*vol);
+        vb_texture_free(*tex);
+        *desc = nullptr;
+        *vol = nullptr;
+        *tex = nullptr;
+    }
+    return rc;
 }
 
 } /* extern "C" */

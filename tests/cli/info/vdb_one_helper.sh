@@ -1,7 +1,8 @@
 # info of a .vdb parses it once, in one OpenVDB helper (vb_vdb_read_whole, issue 13: each
-# helper pays ~50 ms of CPU loading OpenVDB): the description, the VEUV grid and the
-# tangents of one file come back together, the same report as the in-process reader, by
-# every way the result travels (pulled, memfd, socket); a crashing reader is still exit 3.
+# helper pays ~50 ms of CPU loading OpenVDB, each parse reads the whole file): the
+# description, the VEUV grid and the tangents of one file come back together, the same
+# report as the in-process reader, by every way the result travels (pulled, memfd,
+# socket); a crashing reader is still exit 3.
 set -e
 $VB synth torus --resolution 16 -q -o t
 $VB bake t.gltf t.vdb -o out.vdb -q
@@ -17,6 +18,7 @@ for f in t.vdb out.vdb both.vdb; do
     VOLBAKE_TEST_VDB_NO_PULL=$pull VOLBAKE_DEBUG_VDB_TIMES=$PWD/times.txt $VB info $f --json > got.json
     cmp ref.json got.json
     [ "$(grep -c '^helper [0-9]* main ' times.txt)" = 1 ] || { echo "$f: not one helper"; cat times.txt; exit 1; }
+    [ "$(grep -c '^reader [0-9]* parse ' times.txt)" = 1 ] || { echo "$f: not one parse"; cat times.txt; exit 1; }
   done
 done
 $PY -c "
