@@ -536,6 +536,10 @@ typedef struct vb_output vb_output;
 /* Opens a temporary file next to path.  The temporary is registered so that
  * vb_output_cleanup_all (e.g. from a signal handler) can remove it. */
 vb_result vb_output_open(const char* path, vb_output** out, vb_error* err);
+/* VB_OK if path can be an output: it is not a folder's name, it does not exist or is a
+ * regular file (a device, FIFO or folder is never replaced), and its folder exists and is
+ * writable.  vb_output_open checks it; a job checks every output before any work. */
+vb_result vb_output_check(const char* path, vb_error* err);
 FILE* vb_output_file(vb_output* o);                  /* the open temporary (binary) */
 const char* vb_output_temp_path(const vb_output* o); /* for libraries that write by path */
 const char* vb_output_path(const vb_output* o);

@@ -196,9 +196,43 @@ static char* dup_str(const char* s)
  * name the file system accepts for the output works, 255 bytes included (issue 10). */
 #define TEMP_NAME ".volbake-XXXXXX"
 
+vb_result vb_output_check(const char* path, vb_error* err)
+{
+    size_t len = strlen(path);
+    if (len == 0 || path[len - 1] == '/')
+        return vb_error_set(err, VB_E_IO, "%s: names a folder, not a file", path);
+    /* rename() would replace a device or FIFO node itself (as root: /dev/full, or
+     * /dev/stdout's symlink); stat follows symlinks, so a link to a regular file is
+     * replaced as before and a link to anything else is refused */
+    struct stat st;
+    if (stat(path, &st) == 0 && !S_ISREG(st.st_mode))
+        return vb_error_set(err, VB_E_IO, "%s: exists and is not a regular file (%s): not replaced", path,
+                            S_ISDIR(st.st_mode) ? "a directory" : "a device, FIFO or socket");
+    const char* slash = strrchr(path, '/');
+    char* dir = slash ? dup_str(path) : NULL;
+    if (slash && !dir)
+        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", path);
+    if (dir)
+        dir[slash == path ? 1 : slash - path] = 0; /* "/x" lives in "/" */
+    int e = 0;
+    if (stat(dir ? dir : ".", &st) != 0)
+        e = errno;
+    else if (!S_ISDIR(st.st_mode))
+        e = ENOTDIR;
+    else if (access(dir ? dir : ".", W_OK | X_OK) != 0)
+        e = errno;
+    vb_free(dir);
+    if (e)
+        return vb_error_set(err, VB_E_IO, "%s: cannot create a file in its folder: %s", path, strerror(e));
+    return VB_OK;
+}
+
 vb_result vb_output_open(const char* path, vb_output** out, vb_error* err)
 {
     *out = NULL;
+    vb_result checked = vb_output_check(path, err);
+    if (checked != VB_OK)
+        return checked;
     vb_output* o = (vb_output*)vb_calloc(1, sizeof(vb_output));
     if (o)
         o->slot = -1;

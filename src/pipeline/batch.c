@@ -39,6 +39,33 @@ static void item_warn(void* user, const char* msg)
     pthread_mutex_unlock(&h->batch->lock);
 }
 
+/* Every file the job writes can be written, checked before any work: the depfile is
+ * written after the output, and a depfile in a missing folder (or naming a folder or a
+ * device) must not fail the job with the output already in place (SPEC §5). */
+static vb_result check_writes(const vb_bake_job* j, vb_error* err)
+{
+    if (j->dry_run || !j->output_path)
+        return VB_OK;
+    vb_result r = vb_output_check(j->output_path, err);
+    char ext[16];
+    int raw = !strcmp(vb_path_ext(j->output_path, ext, sizeof(ext)), "raw");
+    if (r == VB_OK && (raw || vb_flipbook_kind_of(j->output_path) != VB_FLIPBOOK_NONE)) {
+        size_t len = strlen(j->output_path) + 6;
+        char* json = vb_malloc(len);
+        if (!json)
+            return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", j->output_path);
+        if (raw)
+            vb_raw_json_path(j->output_path, json, len);
+        else
+            vb_flipbook_sidecar_path(j->output_path, json, len);
+        r = vb_output_check(json, err);
+        vb_free(json);
+    }
+    if (r == VB_OK && j->depfile_path)
+        r = vb_output_check(j->depfile_path, err);
+    return r;
+}
+
 /* One bake, its status and its exit code: the same for a batch's jobs and a single bake. */
 vb_result vb_batch_run_one(vb_batch_item* it, int threads, const vb_job_hooks* hooks)
 {
@@ -46,7 +73,9 @@ vb_result vb_batch_run_one(vb_batch_item* it, int threads, const vb_job_hooks* h
     job.bake.threads = threads;
     job.hooks = *hooks;
     memset(&it->error, 0, sizeof(it->error));
-    vb_result r = vb_bake_run(&job, &it->report, &it->error);
+    vb_result r = check_writes(&job, &it->error);
+    if (r == VB_OK)
+        r = vb_bake_run(&job, &it->report, &it->error);
     it->exit_code = vb_result_exit_code(r);
     if (r != VB_OK)
         it->status = VB_BATCH_FAILED;
