@@ -1057,8 +1057,9 @@ typedef struct vb_batch_summary {
  * writes (output, .raw's .json, depfile; none with dry_run) is one another job writes or
  * reads as MESH or GRID.  Existing files are compared by identity (device + inode), the
  * others by vb_path_canonical text.  A mesh's own files (glTF buffers, .mtl) are known only
- * once it is read: each bake checks its own (vb_bake_run), not against other jobs. */
-vb_result vb_batch_check_collisions(const vb_batch_item* items, size_t count, vb_error* err);
+ * once it is read: each bake checks its own (vb_bake_run), not against other jobs.  MANIFEST
+ * (NULL: none, e.g. stdin) is read too: no job may write it. */
+vb_result vb_batch_check_collisions(const vb_batch_item* items, size_t count, const char* manifest, vb_error* err);
 /* One item's bake with these kernel threads and hooks: report, error, status, exit_code
  * (the single bake of the CLI runs through it too). */
 vb_result vb_batch_run_one(vb_batch_item* item, int threads, const vb_job_hooks* hooks);

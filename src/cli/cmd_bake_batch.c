@@ -233,10 +233,11 @@ static void batch_warn(void* user, const char* name, const char* msg)
 
 /* No job may write a file another job writes or reads (MESH, GRID): refused before any job
  * starts, exit 2 naming both lines (vb_batch_check_collisions; man: BATCHES). */
-static int check_collisions(const batch* b)
+static int check_collisions(const batch* b, const char* manifest)
 {
     vb_error err = {VB_OK, {0}};
-    vb_result r = vb_batch_check_collisions(b->items, b->count, &err);
+    vb_result r =
+        vb_batch_check_collisions(b->items, b->count, manifest && strcmp(manifest, "-") ? manifest : NULL, &err);
     if (r == VB_OK)
         return -1;
     cli_error("%s", err.msg);
@@ -290,7 +291,7 @@ int cmd_bake_batch(cli_bake_args* a)
         cli_strings_free(&b.strings);
         return rc;
     }
-    if ((rc = check_collisions(&b)) >= 0) {
+    if ((rc = check_collisions(&b, a->batch)) >= 0) {
         free(b.items);
         cli_strings_free(&b.strings);
         return rc;

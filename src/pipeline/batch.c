@@ -39,6 +39,28 @@ static void item_warn(void* user, const char* msg)
     pthread_mutex_unlock(&h->batch->lock);
 }
 
+/* The .json a job writes beside its output (a .raw's report, a flipbook's sidecar), or NULL
+ * (*nomem set when it could not be made); vb_free it. */
+static char* sidecar_of(const vb_bake_job* j, int* nomem)
+{
+    char ext[16];
+    *nomem = 0;
+    if (!j->output_path)
+        return NULL;
+    int raw = !strcmp(vb_path_ext(j->output_path, ext, sizeof(ext)), "raw");
+    if (!raw && vb_flipbook_kind_of(j->output_path) == VB_FLIPBOOK_NONE)
+        return NULL;
+    size_t len = strlen(j->output_path) + 6;
+    char* json = vb_malloc(len);
+    if (!json)
+        *nomem = 1;
+    else if (raw)
+        vb_raw_json_path(j->output_path, json, len);
+    else
+        vb_flipbook_sidecar_path(j->output_path, json, len);
+    return json;
+}
+
 /* Every file the job writes can be written, checked before any work: the depfile is
  * written after the output, and a depfile in a missing folder (or naming a folder or a
  * device) must not fail the job with the output already in place (SPEC §5). */
@@ -47,20 +69,13 @@ static vb_result check_writes(const vb_bake_job* j, vb_error* err)
     if (j->dry_run || !j->output_path)
         return VB_OK;
     vb_result r = vb_output_check(j->output_path, err);
-    char ext[16];
-    int raw = !strcmp(vb_path_ext(j->output_path, ext, sizeof(ext)), "raw");
-    if (r == VB_OK && (raw || vb_flipbook_kind_of(j->output_path) != VB_FLIPBOOK_NONE)) {
-        size_t len = strlen(j->output_path) + 6;
-        char* json = vb_malloc(len);
-        if (!json)
-            return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", j->output_path);
-        if (raw)
-            vb_raw_json_path(j->output_path, json, len);
-        else
-            vb_flipbook_sidecar_path(j->output_path, json, len);
+    int nomem;
+    char* json = r == VB_OK ? sidecar_of(j, &nomem) : NULL;
+    if (r == VB_OK && nomem)
+        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", j->output_path);
+    if (json)
         r = vb_output_check(json, err);
-        vb_free(json);
-    }
+    vb_free(json);
     if (r == VB_OK && j->depfile_path)
         r = vb_output_check(j->depfile_path, err);
     return r;
@@ -165,8 +180,8 @@ const char* vb_batch_status_name(vb_batch_status s)
 typedef struct path_use {
     char* key;
     const char* path;
-    const char* what; /* "output", "output's .json", "depfile", "mesh", "grid" */
-    size_t job;
+    const char* what; /* "output", "output's .json", "depfile", "mesh", "grid", "manifest" */
+    size_t job;       /* SIZE_MAX: the manifest, read by every job */
     int writes;
 } path_use;
 
@@ -204,9 +219,9 @@ static char* use_key(const char* path)
 
 static const char* job_where(const vb_batch_item* it) { return it->origin ? it->origin : it->name ? it->name : "?"; }
 
-vb_result vb_batch_check_collisions(const vb_batch_item* items, size_t count, vb_error* err)
+vb_result vb_batch_check_collisions(const vb_batch_item* items, size_t count, const char* manifest, vb_error* err)
 {
-    size_t cap = count * 5, n = 0;
+    size_t cap = count * 5 + 1, n = 0;
     path_use* use = cap ? vb_calloc(cap, sizeof(path_use)) : NULL;
     char** jsons = cap ? vb_calloc(count, sizeof(char*)) : NULL; /* the .raw outputs' .json paths */
     vb_result r = VB_OK;
@@ -218,19 +233,11 @@ vb_result vb_batch_check_collisions(const vb_batch_item* items, size_t count, vb
         static const char* const what[5] = {"mesh", "grid", "output", "output's .json", "depfile"};
         if (!j->dry_run) {
             path[2] = j->output_path;
-            char ext[16];
-            int raw = j->output_path && !strcmp(vb_path_ext(j->output_path, ext, sizeof(ext)), "raw");
-            if (raw || (j->output_path && vb_flipbook_kind_of(j->output_path) != VB_FLIPBOOK_NONE)) {
-                size_t len = strlen(j->output_path) + 6;
-                if (!(jsons[i] = vb_malloc(len))) {
-                    r = vb_error_set(err, VB_E_NOMEM, "out of memory checking %zu jobs", count);
-                    break;
-                }
-                if (raw)
-                    vb_raw_json_path(j->output_path, jsons[i], len);
-                else /* a flipbook's sidecar OUT.json */
-                    vb_flipbook_sidecar_path(j->output_path, jsons[i], len);
-                path[3] = jsons[i];
+            int nomem;
+            path[3] = jsons[i] = sidecar_of(j, &nomem);
+            if (nomem) {
+                r = vb_error_set(err, VB_E_NOMEM, "out of memory checking %zu jobs", count);
+                break;
             }
             path[4] = j->depfile_path;
         }
@@ -247,6 +254,14 @@ vb_result vb_batch_check_collisions(const vb_batch_item* items, size_t count, vb
             ++n;
         }
     }
+    /* the manifest is read by every job (a depfile or a .raw's .json could name it) */
+    if (r == VB_OK && manifest && count) {
+        use[n].key = use_key(manifest);
+        if (!use[n].key)
+            r = vb_error_set(err, VB_E_NOMEM, "%s: out of memory", manifest);
+        else
+            use[n].path = manifest, use[n].what = "manifest", use[n++].job = SIZE_MAX;
+    }
     if (r == VB_OK && n)
         qsort(use, n, sizeof(path_use), cmp_use);
     /* in each run of one key: a write of one job against any use by another job */
@@ -258,6 +273,11 @@ vb_result vb_batch_check_collisions(const vb_batch_item* items, size_t count, vb
             for (size_t y = a; y < b; ++y) {
                 if (use[x].job == use[y].job || !use[y].writes || (use[x].writes && x > y))
                     continue;
+                if (use[x].job == SIZE_MAX) { /* no job of its own: no line to name */
+                    r = vb_error_set(err, VB_E_USAGE, "%s: its %s %s is the manifest (%s): not overwritten",
+                                     job_where(&items[use[y].job]), use[y].what, use[y].path, use[x].path);
+                    break;
+                }
                 /* use[y] writes the file use[x] reads or writes: name the earlier line first */
                 const path_use* first = use[x].job < use[y].job ? &use[x] : &use[y];
                 const path_use* second = first == &use[x] ? &use[y] : &use[x];
