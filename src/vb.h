@@ -569,6 +569,10 @@ typedef struct vb_output vb_output;
 /* Opens a temporary file next to path.  The temporary is registered so that
  * vb_output_cleanup_all (e.g. from a signal handler) can remove it. */
 vb_result vb_output_open(const char* path, vb_output** out, vb_error* err);
+/* VB_OK if path can be an output: it is not a folder's name, it does not exist or is a
+ * regular file (a device, FIFO or folder is never replaced), and its folder exists and is
+ * writable.  vb_output_open checks it; a job checks every output before any work. */
+vb_result vb_output_check(const char* path, vb_error* err);
 FILE* vb_output_file(vb_output* o);                  /* the open temporary (binary) */
 const char* vb_output_temp_path(const vb_output* o); /* for libraries that write by path */
 const char* vb_output_path(const vb_output* o);
@@ -1086,8 +1090,9 @@ typedef struct vb_batch_summary {
  * writes (output, .raw's .json, depfile; none with dry_run) is one another job writes or
  * reads as MESH or GRID.  Existing files are compared by identity (device + inode), the
  * others by vb_path_canonical text.  A mesh's own files (glTF buffers, .mtl) are known only
- * once it is read: each bake checks its own (vb_bake_run), not against other jobs. */
-vb_result vb_batch_check_collisions(const vb_batch_item* items, size_t count, vb_error* err);
+ * once it is read: each bake checks its own (vb_bake_run), not against other jobs.  MANIFEST
+ * (NULL: none, e.g. stdin) is read too: no job may write it. */
+vb_result vb_batch_check_collisions(const vb_batch_item* items, size_t count, const char* manifest, vb_error* err);
 /* One item's bake with these kernel threads and hooks: report, error, status, exit_code
  * (the single bake of the CLI runs through it too). */
 vb_result vb_batch_run_one(vb_batch_item* item, int threads, const vb_job_hooks* hooks);
