@@ -310,43 +310,58 @@ static SPECIALIZE void pack_texel(vb_format f, const float t[4], uint8_t* out)
 static void pack_texel_base(vb_format f, const float t[4], uint8_t* out) { pack_texel(f, t, out); }
 
 #if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
-#define VB_PACK_AVX2 1
+#define VB_PACK_X86 1
 /* issue 13: the rgba8 search's 24 candidates (a division each) in 3 vectors, not 6 */
 __attribute__((target("avx2"))) static void pack_texel_avx2(vb_format f, const float t[4], uint8_t* out)
 {
     pack_texel(f, t, out);
 }
+/* and in 2 of 16 lanes (24 = 16 + 8) */
+__attribute__((target("avx512f,avx512vl,avx512bw,avx512dq"))) static void
+pack_texel_avx512(vb_format f, const float t[4], uint8_t* out)
+{
+    pack_texel(f, t, out);
+}
 #else
-#define VB_PACK_AVX2 0
+#define VB_PACK_X86 0
 #endif
 
-int vb__pack_texel_isa(vb_format f, const float t[4], uint8_t* out, int avx2)
+/* the variant of an ISA (vb__pack_texel_isa's numbering), NULL where not built in or not
+ * on this CPU */
+static vb__pack_fn pack_variant(int isa)
 {
-#if VB_PACK_AVX2
-    if (avx2) {
-        if (!__builtin_cpu_supports("avx2"))
-            return 0;
-        pack_texel_avx2(f, t, out);
-        return 1;
-    }
-#else
-    if (avx2)
-        return 0;
+    switch (isa) {
+    case 0: return pack_texel_base;
+#if VB_PACK_X86
+    case 1: return __builtin_cpu_supports("avx2") ? pack_texel_avx2 : NULL;
+    case 2:
+        return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
+                       __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512dq")
+                   ? pack_texel_avx512
+                   : NULL;
 #endif
-    pack_texel_base(f, t, out);
+    default: return NULL;
+    }
+}
+
+int vb__pack_texel_isa(vb_format f, const float t[4], uint8_t* out, int isa)
+{
+    vb__pack_fn fn = pack_variant(isa);
+    if (!fn)
+        return 0;
+    fn(f, t, out);
     return 1;
 }
 
-void vb_pack_texel(vb_format f, const float t[4], uint8_t* out)
+vb__pack_fn vb__pack_texel_best(void)
 {
-#if VB_PACK_AVX2
-    if (__builtin_cpu_supports("avx2")) {
-        pack_texel_avx2(f, t, out);
-        return;
-    }
-#endif
-    pack_texel_base(f, t, out);
+    for (int isa = 2; isa > 0; --isa)
+        if (pack_variant(isa))
+            return pack_variant(isa);
+    return pack_texel_base;
 }
+
+void vb_pack_texel(vb_format f, const float t[4], uint8_t* out) { vb__pack_texel_best()(f, t, out); }
 
 void vb_unpack_texel(vb_format f, const uint8_t* in, float t[4])
 {

@@ -63,6 +63,7 @@ typedef struct pack_ctx {
     uint32_t dims[3];
     uint8_t* data;
     uint8_t empty[16]; /* the packed empty texel */
+    vb__pack_fn pack;  /* vb_pack_texel's ISA variant, picked once (issue 13) */
 } pack_ctx;
 
 static void fill_slice(void* p, size_t z, int thread)
@@ -109,7 +110,7 @@ static void pack_brick(void* p, size_t bi, int thread)
                 const float* t = tb + 4 * VB_SLOT(x, y, z);
                 if (t[0] == 0.0f && t[1] == 0.0f && t[2] == 0.0f && t[3] == 0.0f)
                     continue; /* already the empty texel */
-                vb_pack_texel(c->format, t, c->data + (row + (size_t)x) * c->bytes);
+                c->pack(c->format, t, c->data + (row + (size_t)x) * c->bytes);
             }
         }
 }
@@ -199,6 +200,7 @@ vb_result vb_texture_slabs_create(const vb_volume* vol, const float* tangents, c
     }
     const float empty[4] = {0.0f, 0.0f, 0.0f, 0.0f};
     vb_pack_texel(plan->format, empty, c->empty);
+    c->pack = vb__pack_texel_best();
     s->threads = threads;
     s->z_base = vb__brick_floor(c->lo[2]);
     s->layers = (size_t)(((int64_t)c->hi[2] - s->z_base) / VB_BRICK_DIM + 1);

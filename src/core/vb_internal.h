@@ -148,9 +148,12 @@ int vb__kernel_available(int kernel); /* 0: not built in or not on this CPU */
 vb_result vb__tangents_bake_kernel(const vb_volume* vol, const vb_bake_options* opt, float* out, vb_bake_stats* stats,
                                    int kernel, vb_error* err);
 
-/* vb_pack_texel by one ISA variant (src/core/pack.c): avx2 0, the baseline; 1, AVX2 (what
- * vb_pack_texel runs where the CPU has it).  Both give the same bytes (test_pack); returns
- * 0, having written nothing, for a variant not built in or not on this CPU. */
-int vb__pack_texel_isa(vb_format f, const float t[4], uint8_t* out, int avx2);
+/* vb_pack_texel by one ISA variant (src/core/pack.c): isa 0, the baseline; 1, AVX2; 2,
+ * AVX-512 (F, VL, BW, DQ).  All give the same bytes (test_pack); returns 0, having written
+ * nothing, for a variant not built in or not on this CPU. */
+int vb__pack_texel_isa(vb_format f, const float t[4], uint8_t* out, int isa);
+/* The variant vb_pack_texel runs (the widest this CPU has), for loops that pick it once */
+typedef void (*vb__pack_fn)(vb_format f, const float t[4], uint8_t* out);
+vb__pack_fn vb__pack_texel_best(void);
 
 #endif

@@ -24,6 +24,7 @@
  *   the CLI runs every reader below in a helper process (io_vdb_isolate.c), so such a
  *   crash is exit 3 there. */
 #include "../core/vb_internal.h"
+#include "io_internal.h"
 
 #include <openvdb/io/GridDescriptor.h>
 #include <openvdb/io/Stream.h>
@@ -46,6 +47,8 @@
 #include <sstream>
 #include <streambuf>
 #include <string>
+#include <system_error>
+#include <thread>
 #include <vector>
 
 #include "io_vdb_common.h"
@@ -956,8 +959,10 @@ const size_t kUuidOffset = 21;
 const size_t kUuidSize = 36;
 
 /* SPEC §4: the random UUID becomes one derived from the other bytes, formatted
- * 8-4-4-4-12 lowercase hex with the RFC 9562 version 8 (custom) and variant bits. */
-bool stamp_uuid(char* bytes, size_t size)
+ * 8-4-4-4-12 lowercase hex with the RFC 9562 version 8 (custom) and variant bits.
+ * uuid_clear sets the field to '0' (the bytes the hash reads), false when the header is
+ * not the layout we know (refuse rather than corrupt); uuid_stamp hashes and fills it. */
+bool uuid_clear(char* bytes, size_t size)
 {
     if (size < kUuidOffset + kUuidSize)
         return false;
@@ -965,9 +970,14 @@ bool stamp_uuid(char* bytes, size_t size)
     for (size_t i = 0; i < kUuidSize; ++i) {
         const bool dash = i == 8 || i == 13 || i == 18 || i == 23;
         if (dash ? u[i] != '-' : !std::isxdigit((unsigned char)u[i]))
-            return false; /* not the layout we know: refuse rather than corrupt */
+            return false;
     }
     std::memset(u, '0', kUuidSize);
+    return true;
+}
+
+void uuid_stamp(char* bytes, size_t size)
+{
     uint64_t h[2];
     vb__hash64_pair(bytes, size, 0x76647575696431ull, 0x76647575696432ull, h);
     char hex[33], uuid[kUuidSize + 1];
@@ -975,9 +985,26 @@ bool stamp_uuid(char* bytes, size_t size)
     hex[12] = '8';
     hex[16] = "89ab"[(hex[16] >= 'a' ? hex[16] - 'a' + 10 : hex[16] - '0') & 3];
     std::snprintf(uuid, sizeof(uuid), "%.8s-%.4s-%.4s-%.4s-%.12s", hex, hex + 8, hex + 12, hex + 16, hex + 20);
-    std::memcpy(u, uuid, kUuidSize);
-    return true;
+    std::memcpy(bytes + kUuidOffset, uuid, kUuidSize);
 }
+
+/* The archive's bytes to the temporary of an atomic write, its UUID field still '0', in
+ * pieces each started on its write-out (vb__file_sink_write), on a thread of its own
+ * while the caller hashes the same bytes (read-only on both sides) */
+struct BodyWrite {
+    vb_file_sink sink;
+    const char* bytes;
+    size_t size;
+    bool ok = true;
+    vb_error err = {VB_OK, {0}}; /* the sink's message (errno is the writing thread's) */
+    void run()
+    {
+        const size_t piece = size_t(1) << 20;
+        for (size_t at = 0; at < size && ok; at += piece)
+            ok = vb__file_sink_write(&sink, reinterpret_cast<const uint8_t*>(bytes) + at, std::min(piece, size - at),
+                                     &err) != 0;
+    }
+};
 
 /* Transform's constructor "simplifies" linear maps: a diagonal one's scale is recomputed
  * as applyMap(1,1,1) - translation (inexact with a large translation) and scales within
@@ -1011,10 +1038,42 @@ vb_result finish_write(const char* path, const openvdb::GridCPtrVec& grids, cons
     add_meta(file_meta, meta, meta_count);
     GrowBuf bytes;
     MemoryArchive().encode(grids, file_meta, bytes);
-    if (!stamp_uuid(bytes.data(), bytes.size()))
+    char* data = bytes.data();
+    const size_t size = bytes.size();
+    if (!uuid_clear(data, size))
         return vb_error_set(err, VB_E_INTERNAL, "%s: unexpected OpenVDB header layout (no UUID at byte %zu)", path,
                             kUuidOffset);
-    return vb_file_write_atomic(path, bytes.data(), bytes.size(), err);
+    /* issue 13: the hash (SPEC §4, ~25 ms for 5 MB) runs while the bytes are written; the
+     * UUID's 36 bytes go in last, before the commit's fsync and rename */
+    vb_output* o;
+    vb_result r = vb_output_open(path, &o, err);
+    if (r != VB_OK)
+        return r;
+    BodyWrite body;
+    body.sink = {vb_output_file(o), path, 0};
+    body.bytes = data;
+    body.size = size;
+    std::thread writer;
+    try {
+        writer = std::thread(&BodyWrite::run, &body);
+    } catch (const std::system_error&) { /* no thread: one after the other */
+        body.run();
+    }
+    uuid_stamp(data, size);
+    if (writer.joinable())
+        writer.join();
+    FILE* f = vb_output_file(o);
+    if (body.ok && (std::fseek(f, long(kUuidOffset), SEEK_SET) != 0 ||
+                    std::fwrite(data + kUuidOffset, 1, kUuidSize, f) != kUuidSize)) {
+        body.ok = false;
+        vb_error_set(&body.err, VB_E_IO, "%s: cannot write: %s", path, std::strerror(errno));
+    }
+    if (!body.ok) {
+        vb_output_abort(o);
+        *err = body.err;
+        return err->code;
+    }
+    return vb_output_commit(o, err);
 }
 
 template <class Fn> vb_result guarded_write(const char* path, vb_error* err, Fn&& fn)
@@ -1180,6 +1239,77 @@ void build_block(void* ctx, size_t block, int /*thread*/)
         release_block(lb, lo, hi);
 }
 
+/* Issue 13: io::Archive writes a grid's leaf buffers one leaf after the other on one
+ * thread, a zlib stream each: half the encode (the delayed-load sizes it computes before,
+ * the other half, already run on TBB's threads).  This grid writes the same bytes on the
+ * -j threads: each block of leaves into a buffer of its own through the leaf's own
+ * LeafNode::writeBuffers (zlib: a pure function of the leaf), with the stream state that
+ * reads (compression, background), then the blocks in Tree::writeBuffers's order (the
+ * root table, each internal node's children in index order: the leaf iterator's order). */
+template <class GridT> class ParallelBuffersGrid : public GridT {
+public:
+    using LeafT = typename GridT::TreeType::LeafNodeType;
+    ParallelBuffersGrid(const typename GridT::ValueType& background, int threads) : GridT(background), threads_(threads)
+    {
+    }
+    void writeBuffers(std::ostream& os) const override
+    {
+        if (this->hasMultiPassIO()) { /* not the trees volbake writes: as OpenVDB does */
+            GridT::writeBuffers(os);
+            return;
+        }
+        Blocks b;
+        b.compression = openvdb::io::getDataCompression(os);
+        b.background = openvdb::io::getGridBackgroundValuePtr(os);
+        b.half = this->saveFloatAsHalf();
+        for (auto it = this->tree().cbeginLeaf(); it; ++it)
+            b.leaves.push_back(&*it);
+        b.bufs.resize((b.leaves.size() + kLeavesABlock - 1) / kLeavesABlock);
+        for (auto& buf : b.bufs)
+            buf.reset(new GrowBuf());
+        vb_parallel_for(b.bufs.size(), threads_, write_block, &b);
+        if (b.no_memory)
+            throw std::bad_alloc();
+        if (b.failed)
+            throw std::runtime_error("writing the leaf buffers failed");
+        for (auto& buf : b.bufs) { /* in block order, each given back once copied */
+            os.write(buf->data(), std::streamsize(buf->size()));
+            buf.reset();
+        }
+    }
+
+private:
+    /* leaves a task: 64 Vec3 leaves are ~400 KB of values, a few ms of zlib */
+    static const size_t kLeavesABlock = 64;
+    struct Blocks {
+        uint32_t compression = 0;
+        const void* background = nullptr;
+        bool half = false;
+        std::vector<const LeafT*> leaves;
+        std::vector<std::unique_ptr<GrowBuf>> bufs;
+        std::atomic<bool> no_memory{false}, failed{false};
+    };
+    static void write_block(void* ctx, size_t block, int /*thread*/)
+    {
+        Blocks& b = *static_cast<Blocks*>(ctx);
+        try { /* no exception crosses vb_parallel_for */
+            std::ostream os(b.bufs[block].get());
+            openvdb::io::setDataCompression(os, b.compression);
+            openvdb::io::setGridBackgroundValuePtr(os, b.background);
+            const size_t lo = block * kLeavesABlock, hi = std::min(b.leaves.size(), lo + kLeavesABlock);
+            for (size_t i = lo; i < hi; ++i)
+                b.leaves[i]->writeBuffers(os, b.half);
+            if (!os)
+                b.no_memory = true; /* GrowBuf fails only to grow */
+        } catch (const std::bad_alloc&) {
+            b.no_memory = true;
+        } catch (...) {
+            b.failed = true;
+        }
+    }
+    int threads_;
+};
+
 vb_result check_transform(const char* path, const vb_volume* vol, vb_error* err)
 {
     vb_affine inv;
@@ -1266,8 +1396,10 @@ vb_result vbm_vdb_write_tangents(const char* path, const vb_volume* vol, const f
         if (rc != VB_OK)
             return rc;
         const vb_affine& xform = *vb_volume_transform(vol);
-        openvdb::Vec3SGrid::Ptr tangent = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
-        openvdb::FloatGrid::Ptr handed = openvdb::FloatGrid::create(0.0f);
+        const int threads = opt ? opt->threads : 0;
+        openvdb::Vec3SGrid::Ptr tangent =
+            std::make_shared<ParallelBuffersGrid<openvdb::Vec3SGrid>>(openvdb::Vec3s(0.0f), threads);
+        openvdb::FloatGrid::Ptr handed = std::make_shared<ParallelBuffersGrid<openvdb::FloatGrid>>(0.0f, threads);
         openvdb::Vec3SGrid::Ptr bitangent;
         tangent->setName("tangent");
         handed->setName("handedness");
@@ -1275,7 +1407,7 @@ vb_result vbm_vdb_write_tangents(const char* path, const vb_volume* vol, const f
         tangent->setTransform(make_transform(xform));
         handed->setTransform(make_transform(xform));
         if (with_bitangent) {
-            bitangent = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
+            bitangent = std::make_shared<ParallelBuffersGrid<openvdb::Vec3SGrid>>(openvdb::Vec3s(0.0f), threads);
             bitangent->setName("bitangent");
             bitangent->setVectorType(openvdb::VEC_COVARIANT_NORMALIZE); /* a direction, like tangent */
             bitangent->setTransform(make_transform(xform));
@@ -1287,7 +1419,7 @@ vb_result vbm_vdb_write_tangents(const char* path, const vb_volume* vol, const f
         lb.with_bitangent = with_bitangent;
         lb.consume = opt && opt->consume;
         lb.out = &leaves;
-        vb_parallel_for((leaves.size() + kLeafBlock - 1) / kLeafBlock, opt ? opt->threads : 0, build_block, &lb);
+        vb_parallel_for((leaves.size() + kLeafBlock - 1) / kLeafBlock, threads, build_block, &lb);
         if (lb.no_memory)
             throw std::bad_alloc();
         for (BrickLeaves& l : leaves) { /* brick order: the first bad texel is the one reported */

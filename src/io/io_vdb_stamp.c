@@ -4,7 +4,7 @@
  * existing output would crash the library before every bake).
  *
  * volbake's writer replaces the random header UUID by a hash of the file's other bytes
- * (io_vdb.cpp, stamp_uuid: the UUID's 36 bytes set to '0', vb_hash64 with two seeds,
+ * (io_vdb.cpp, uuid_clear and uuid_stamp: the UUID's 36 bytes set to '0', vb_hash64 with two seeds,
  * formatted 8-4-4-4-12 with the version 8 and variant bits).  A file whose UUID matches
  * is byte for byte what volbake wrote, so its metadata can be trusted; any other file
  * (another writer, one flipped bit, truncation) is "not stamped" and simply rebuilt.

@@ -607,17 +607,20 @@ static void blend_of_neighbours(void** state)
     }
 }
 
-/* The AVX2 build of the packing (issue 13: its search in 8 lanes, not 4) gives the bytes
- * of the baseline build, for every packing: random directions of every kind the search
+/* The AVX2 and AVX-512 builds of the packing (issue 13: the search in 8 and 16 lanes, not
+ * 4) give the bytes of the baseline build, for every packing: random directions of every kind the search
  * meets (general, on a plane, near an axis, components near a rounding tie, tiny and huge
  * lengths), the seam side codes of w, zeros of both signs, non-finite values. */
 static void isa_variants_identical(void** state)
 {
     (void)state;
-    uint8_t base[16], avx2[16];
+    uint8_t base[16], wide[16];
     const float probe[4] = {0.6f, 0.0f, -0.8f, 1.0f};
-    if (!vb__pack_texel_isa(VB_FORMAT_RGBA8, probe, avx2, 1)) {
-        print_message("[ isa      ] avx2 not on this CPU: skipped\n");
+    int have[3] = {1, 0, 0};
+    for (int isa = 1; isa <= 2; ++isa)
+        have[isa] = vb__pack_texel_isa(VB_FORMAT_RGBA8, probe, wide, isa);
+    if (!have[1] && !have[2]) {
+        print_message("[ isa      ] neither avx2 nor avx-512 on this CPU: skipped\n");
         skip();
     }
     rng_state = 20261225;
@@ -645,14 +648,19 @@ static void isa_variants_identical(void** state)
             t[(i / 128) % 4] = (i / 128) % 2 ? INFINITY : NAN;
         for (int f = 0; f < VB_FORMAT_COUNT; ++f) {
             memset(base, 0xa5, sizeof(base));
-            memset(avx2, 0x5a, sizeof(avx2));
             assert_true(vb__pack_texel_isa((vb_format)f, t, base, 0));
-            assert_true(vb__pack_texel_isa((vb_format)f, t, avx2, 1));
-            assert_memory_equal(base, avx2, vb_format_get((vb_format)f)->bytes);
-            ++n;
+            for (int isa = 1; isa <= 2; ++isa) {
+                if (!have[isa])
+                    continue;
+                memset(wide, 0x5a, sizeof(wide));
+                assert_true(vb__pack_texel_isa((vb_format)f, t, wide, isa));
+                assert_memory_equal(base, wide, vb_format_get((vb_format)f)->bytes);
+                ++n;
+            }
         }
     }
-    print_message("[ isa      ] %llu packings: avx2 bytes = baseline bytes\n", (unsigned long long)n);
+    print_message("[ isa      ] %llu packings (avx2: %s, avx-512: %s): the bytes of the baseline\n",
+                  (unsigned long long)n, have[1] ? "yes" : "no", have[2] ? "yes" : "no");
 }
 
 int main(void)
