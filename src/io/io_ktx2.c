@@ -468,6 +468,7 @@ static vb_result write_level(FILE* f, vb_slab_reader* s, int zstd_level, uint64_
     const size_t page = (size_t)sysconf(_SC_PAGESIZE) > 0 ? (size_t)sysconf(_SC_PAGESIZE) : 4096;
     const size_t keep = ((size_t)1 << cp.windowLog) + 2 * (size_t)ZSTD_BLOCKSIZE_MAX + page;
     size_t filled = 0, dropped = 0;
+    vb_file_sink fs = {f, path, 0};
     ZSTD_inBuffer in = {base, 0, 0};
     vb_result r = VB_OK;
     int last = 0;
@@ -486,20 +487,17 @@ static vb_result write_level(FILE* f, vb_slab_reader* s, int zstd_level, uint64_
             zr = ZSTD_compressStream2(cctx, &o, &in, last ? ZSTD_e_end : ZSTD_e_continue);
             if (ZSTD_isError(zr))
                 break;
-            if (o.pos && fwrite(out, 1, o.pos, f) != o.pos) {
-                r = vb_error_set(err, VB_E_IO, "%s: cannot write: %s", path, strerror(errno));
+            if (o.pos && !vb__file_sink_write(&fs, out, o.pos, err)) {
+                r = err->code;
                 break;
             }
-            *level_size += o.pos;
             if (last ? zr == 0 : in.pos == in.size)
                 break;
         }
-        if (mapped && in.pos > keep && (in.pos - keep) / page * page > dropped) {
-            const size_t upto = (in.pos - keep) / page * page;
-            (void)madvise(base + dropped, upto - dropped, MADV_DONTNEED); /* an advice: at worst kept */
-            dropped = upto;
-        }
+        if (mapped && in.pos > keep) /* an advice: at worst kept */
+            dropped = vb__release_pages(mapped, dropped, in.pos - keep, 0);
     }
+    *level_size = fs.written;
     if (r == VB_OK && ZSTD_isError(zr))
         r = vb_error_set(err, VB_E_INTERNAL, "%s: zstd: %s", path, ZSTD_getErrorName(zr));
     vb_free(out);
