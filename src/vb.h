@@ -683,6 +683,9 @@ typedef struct vb_mesh_read_options {
      * its bytes, in reading order: dependency files and input hashes (NULL: none). */
     void (*on_file)(void* user, const char* path, const uint8_t* data, size_t size);
     void* on_file_user;
+    /* Called (with on_file_user) with every file the mesh names but volbake never reads: a
+     * glTF's images, its normal map among them.  No output may overwrite them (NULL: none). */
+    void (*on_reference)(void* user, const char* path);
 } vb_mesh_read_options;
 
 typedef struct vb_mesh_info {

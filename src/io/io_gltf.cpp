@@ -477,6 +477,18 @@ vb_result prepass(Reader* r, const json& doc)
         }
     }
 
+    /* Images are never read (SPEC §3.2), but outputs must not overwrite them: a heatmap or a
+     * depfile named like the normal map would replace the artist's image. */
+    auto images = doc.find("images");
+    if (r->opt.on_reference && r->base_dir && images != doc.end() && images->is_array()) {
+        for (const json& img : *images) {
+            std::string file;
+            if (img.is_object() && img.contains("uri") && img["uri"].is_string() &&
+                !tinygltf::IsDataURI(img["uri"].get<std::string>()) && uri_decode(img["uri"].get<std::string>(), &file))
+                r->opt.on_reference(r->opt.on_file_user, real_path(r, file).c_str());
+        }
+    }
+
     /* tinygltf hands image bufferViews to the image callback without a bounds check */
     auto views = doc.find("bufferViews");
     if (views != doc.end() && views->is_array()) {

@@ -136,34 +136,48 @@ typedef struct input_files {
     char** paths;    /* the mesh and its files in reading order (the grid is added last) */
     uint64_t* sizes; /* their byte counts */
     size_t count, cap;
+    char** refs; /* files the mesh names but the bake never reads (a glTF's images) */
+    size_t ref_count, ref_cap;
     int failed; /* out of memory while recording */
 } input_files;
+
+/* Appends a copy of PATH to a list of *COUNT paths (room for *CAP); 0 on out of memory. */
+static int paths_push(char*** paths, size_t* count, size_t* cap, const char* path)
+{
+    if (*count == *cap) {
+        size_t grown_cap = *cap ? 2 * *cap : 8;
+        char** grown = vb_realloc(*paths, *cap * sizeof(char*), grown_cap * sizeof(char*));
+        if (!grown)
+            return 0;
+        *paths = grown;
+        *cap = grown_cap;
+    }
+    size_t len = strlen(path) + 1;
+    char* copy = vb_malloc(len);
+    if (!copy)
+        return 0;
+    memcpy(copy, path, len);
+    (*paths)[(*count)++] = copy;
+    return 1;
+}
 
 /* Records a file whose bytes are in the hash. */
 static void input_record(input_files* in, const char* path, uint64_t n)
 {
-    if (in->count == in->cap) {
-        size_t cap = in->cap ? 2 * in->cap : 8;
-        char** grown = vb_realloc(in->paths, in->cap * sizeof(char*), cap * sizeof(char*));
-        if (grown)
-            in->paths = grown;
-        uint64_t* sizes = grown ? vb_realloc(in->sizes, in->cap * sizeof(uint64_t), cap * sizeof(uint64_t)) : NULL;
-        if (!sizes) {
-            in->failed = 1;
-            return;
-        }
-        in->sizes = sizes;
-        in->cap = cap;
-    }
-    in->sizes[in->count] = n;
-    size_t len = strlen(path) + 1;
-    char* copy = vb_malloc(len);
-    if (!copy) {
+    const size_t had = in->cap;
+    if (!paths_push(&in->paths, &in->count, &in->cap, path)) {
         in->failed = 1;
         return;
     }
-    memcpy(copy, path, len);
-    in->paths[in->count++] = copy;
+    uint64_t* sizes =
+        in->cap == had ? in->sizes : vb_realloc(in->sizes, had * sizeof(uint64_t), in->cap * sizeof(uint64_t));
+    if (!sizes) {
+        vb_free(in->paths[--in->count]);
+        in->failed = 1;
+        return;
+    }
+    in->sizes = sizes;
+    in->sizes[in->count - 1] = n;
 }
 
 static void input_add(input_files* in, const char* path, const uint8_t* data, size_t size)
@@ -208,12 +222,22 @@ static void on_mesh_file(void* user, const char* path, const uint8_t* data, size
     input_add(user, path, data, size);
 }
 
+static void on_mesh_reference(void* user, const char* path)
+{
+    input_files* in = user;
+    if (!paths_push(&in->refs, &in->ref_count, &in->ref_cap, path))
+        in->failed = 1;
+}
+
 static void inputs_free(input_files* in)
 {
     for (size_t i = 0; i < in->count; ++i)
         vb_free(in->paths[i]);
     vb_free(in->paths);
     vb_free(in->sizes);
+    for (size_t i = 0; i < in->ref_count; ++i)
+        vb_free(in->refs[i]);
+    vb_free(in->refs);
     memset(in, 0, sizeof(*in));
 }
 
@@ -762,6 +786,7 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
         if (use_border_tangents(job))
             mopt.want_texcoords = job->bake.border_tangents == VB_BORDER_TANGENTS_MESH ? 1 : 2;
         mopt.on_file = on_mesh_file;
+        mopt.on_reference = on_mesh_reference;
         mopt.on_file_user = &in;
         vb_mesh_info info;
         memset(&info, 0, sizeof(info));
@@ -784,7 +809,8 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
         goto done;
     }
     /* every file read is known now: none may be written (before any write, SPEC §5) */
-    if ((r = check_not_input(job, kind, (const char* const*)in.paths, in.count, err)) != VB_OK)
+    if ((r = check_not_input(job, kind, (const char* const*)in.paths, in.count, err)) != VB_OK ||
+        (r = check_not_input(job, kind, (const char* const*)in.refs, in.ref_count, err)) != VB_OK)
         goto done;
     rep->inputs_hash = in.hash;
     rep->input_files = (uint32_t)in.count;

@@ -356,6 +356,8 @@ vb_result vb_encode_run(const vb_encode_job* job, vb_encode_report* rep, vb_erro
     mo.all_primitives = 1;
     mo.uv_set = job->uv_set;
     mo.uv_set_given = job->uv_set_given;
+    vb_output_guard guard; /* a glTF buffer, an .mtl or an image named like the grid */
+    vb__output_guard_attach(&guard, job->output_path, &mo);
     vb_mesh* read_mesh = NULL;
     vb_mesh_info mi;
     uint8_t* use = NULL;
@@ -374,7 +376,8 @@ vb_result vb_encode_run(const vb_encode_job* job, vb_encode_report* rep, vb_erro
             rc = vb_error_set(err, VB_E_INPUT, "%s: the mesh has no texture coordinates", job->mesh_path);
             goto done;
         }
-    } else if ((rc = vb_mesh_read(job->mesh_path, &mo, &read_mesh, &mi, err)) != VB_OK) {
+    } else if ((rc = vb_mesh_read(job->mesh_path, &mo, &read_mesh, &mi, err)) != VB_OK ||
+               (rc = vb__output_guard_result(&guard, "output", err)) != VB_OK) {
         goto done;
     } else {
         mesh = read_mesh;

@@ -356,6 +356,8 @@ vb_result vb_eval_run(const vb_eval_job* job, vb_eval_report* rep, vb_error* err
     mopt.all_primitives = opt.all_primitives;
     mopt.want_tangents = opt.ref == VB_EVAL_REF_TANGENTS;
     mopt.want_texcoords = opt.ref == VB_EVAL_REF_UV || job->heatmap_path != NULL;
+    vb_output_guard guard;
+    vb__output_guard_attach(&guard, job->heatmap_path, &mopt);
     vb_mesh_info info;
     memset(&info, 0, sizeof(info));
     if (opt.ref == VB_EVAL_REF_UV) {
@@ -376,6 +378,8 @@ vb_result vb_eval_run(const vb_eval_job* job, vb_eval_report* rep, vb_error* err
             snprintf(err->msg + len, sizeof(err->msg) - len, " (--ref uv compares with its uv map instead)");
         goto done;
     }
+    if ((r = vb__output_guard_result(&guard, "heatmap", err)) != VB_OK)
+        goto done;
     rep->primitives = info.primitives;
     for (size_t i = 0; i < mesh->primitive_count; ++i)
         rep->primitives_selected += (mesh->primitives[i].flags & VB_PRIM_SELECTED) != 0;

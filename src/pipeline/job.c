@@ -5,6 +5,7 @@
 
 #include <stdarg.h>
 #include <stdio.h>
+#include <string.h>
 #include <sys/stat.h>
 #include <time.h>
 
@@ -37,4 +38,36 @@ uint64_t vb__file_size(const char* path)
 {
     struct stat st;
     return stat(path, &st) == 0 ? (uint64_t)st.st_size : 0;
+}
+
+static void output_guard_check(void* user, const char* path)
+{
+    vb_output_guard* g = user;
+    if (!g->hit[0] && (!strcmp(path, g->output) || vb_path_same_file(path, g->output)))
+        snprintf(g->hit, sizeof(g->hit), "%s", path);
+}
+
+static void output_guard_file(void* user, const char* path, const uint8_t* data, size_t size)
+{
+    (void)data;
+    (void)size;
+    output_guard_check(user, path);
+}
+
+void vb__output_guard_attach(vb_output_guard* g, const char* output, vb_mesh_read_options* mopt)
+{
+    g->output = output;
+    g->hit[0] = 0;
+    if (!output)
+        return;
+    mopt->on_file = output_guard_file;
+    mopt->on_reference = output_guard_check;
+    mopt->on_file_user = g;
+}
+
+vb_result vb__output_guard_result(const vb_output_guard* g, const char* what, vb_error* err)
+{
+    if (!g->output || !g->hit[0])
+        return VB_OK;
+    return vb_error_set(err, VB_E_USAGE, "%s: the %s would overwrite an input (%s)", g->output, what, g->hit);
 }

@@ -25,6 +25,17 @@ void vb__job_progress(const vb_job_hooks* hooks, const char* stage, double fract
 char* vb__bake_output_json(const vb_bake_report* rep, const vb_bake_job* job, const char* mesh_files,
                            const char* w_code);
 
+/* One output against every file a mesh read reads or names (its buffers, an .mtl, a glTF's
+ * images: the normal map among them): attached to the read's options, it notes the first
+ * such file the output is (by name or by file identity: SPEC §5, inputs are never outputs). */
+typedef struct vb_output_guard {
+    const char* output;
+    char hit[512]; /* "" = none */
+} vb_output_guard;
+void vb__output_guard_attach(vb_output_guard* g, const char* output, vb_mesh_read_options* mopt);
+/* VB_OK, or the usage error "OUTPUT: the WHAT would overwrite an input (FILE)". */
+vb_result vb__output_guard_result(const vb_output_guard* g, const char* what, vb_error* err);
+
 /* Bytes of a file just written (0 if it cannot be stat'ed: reports are informative). */
 uint64_t vb__file_size(const char* path);
 

@@ -627,6 +627,10 @@ vb_result vb_synth_run(const vb_synth_options* opt, const char* prefix, vb_synth
         return r;
     if (!prefix || !*prefix)
         return vb_error_set(err, VB_E_USAGE, "synth: empty output prefix");
+    const size_t prefix_len = strlen(prefix);
+    if (prefix[prefix_len - 1] == '/') /* "d/" would write the hidden files d/.gltf, d/.vdb, ... */
+        return vb_error_set(err, VB_E_USAGE, "%s: the output prefix names a folder: add a file name (%sNAME)", prefix,
+                            prefix);
     vb_mesh* mesh = NULL;
     vb_volume* vol = NULL;
     vb_synth_report rep;
