@@ -707,10 +707,28 @@ static vb_result fill_unvoted(const vb_mesh* mesh, int32_t* tri_zone, vb_error* 
     return VB_OK;
 }
 
+size_t vb_border_slots(vb_volume* vol)
+{
+    size_t nb = vb_volume_brick_count(vol);
+    while (nb) {
+        const vb_brick* b = vb_volume_brick(vol, nb - 1);
+        uint64_t any = 0;
+        for (int w = 0; w < VB_BRICK_TEXELS / 64; ++w)
+            any |= b->active[w];
+        if (any)
+            break;
+        --nb;
+    }
+    return nb * VB_BRICK_TEXELS;
+}
+
 static vb_result sides(vb_volume* vol, const vb_mesh* mesh, const float* tangents, int all_primitives, int threads,
                        float* side, float* height, vb_error* err, int plain)
 {
-    size_t nb = vb_volume_brick_count(vol);
+    /* peak memory (issue 13): side, height and closest cover only the bricks up to the last
+     * with an active texel (vb_border_slots); a brick past it has no active texel to search
+     * for, so its slots would hold VB_SIDE_MAX and height 0, which no reader takes */
+    const size_t nb = vb_border_slots(vol) / VB_BRICK_TEXELS;
     for (size_t i = 0; i < nb * VB_BRICK_TEXELS; ++i) {
         side[i] = (float)VB_SIDE_MAX;
         if (height)
@@ -727,7 +745,8 @@ static vb_result sides(vb_volume* vol, const vb_mesh* mesh, const float* tangent
     double* box = (double*)vb_calloc(6 * (size_t)mesh->triangle_count + 1, sizeof(double));
     double* nrm = (double*)vb_calloc(3 * (size_t)mesh->triangle_count + 1, sizeof(double));
     uint32_t* closest = (uint32_t*)vb_malloc((nb * VB_BRICK_TEXELS + 1) * sizeof(uint32_t));
-    if (!vb__tri_bins_init(&bn, nb) || !ix || !tri_zone || !votes || !box || !nrm || !closest) {
+    /* the bins cover every brick: the binning indexes bricks by the volume's table */
+    if (!vb__tri_bins_init(&bn, vb_volume_brick_count(vol)) || !ix || !tri_zone || !votes || !box || !nrm || !closest) {
         r = vb_error_set(err, VB_E_NOMEM, "out of memory for the seam sides");
         goto done;
     }

@@ -11,7 +11,12 @@
 #define VB_HEIGHT_MAX 2.0
 #define VB_HEIGHT_BITS 5
 
-/* Per texel slot (VB_BRICK_TEXELS a brick, in brick order) of every active present texel:
+/* How many texel slots vb_border_sides fills: VB_BRICK_TEXELS a brick, up to the last brick
+ * with an active texel (vb__volume_sort_active_first puts those first); the slots past it
+ * hold no active texel (their side would be VB_SIDE_MAX, their height 0). */
+size_t vb_border_slots(vb_volume* vol);
+
+/* Per texel slot (vb_border_slots of them, in brick order) of every active present texel:
  * its distance in texels from the border of its own chart (VB_SIDE_MAX when no other chart
  * is near, 0 when its own chart has no triangle near).  Needs the active set's mesh and
  * the baked tangents (vb_tangents_bake's layout): zones whose tangents the fetch groups

@@ -946,7 +946,7 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
         !(job->bake.seam_order == 1 && job->bake.fill == VB_FILL_NONE)) {
         /* the seam side in |w| (src/core/border.c; the seed's options keep w = +-1) */
         const double t_border0 = vb__now_seconds();
-        size_t nt = vb_tangents_size(vol) / 4;
+        size_t nt = vb_border_slots(vol); /* a prefix of the tangents: w = 0 past it */
         float* side = (float*)vb_malloc((nt + 1) * sizeof(float));
         if (!side) {
             r = vb_error_set(err, VB_E_NOMEM, "%s: out of memory for %zu seam sides", job->grid_path, nt);
