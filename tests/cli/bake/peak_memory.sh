@@ -10,11 +10,7 @@
 # of two runs, each its own process tree (the .vdb read helper included).  RSS does not
 # follow the machine's load; an ASan build keeps freed blocks in its quarantine: skipped.
 set -e
-if ldd "$VOLBAKE" 2>/dev/null | grep -q libasan; then echo "ASan build: peak RSS not measured"; exit 0; fi
-$VB synth torus --resolution 128 -q -o t
-$VB synth torus --resolution 16 -q -o b
-cmp t.bin b.bin # the same mesh
-$VB info t.vdb --json > info.json
+TORUS_RES=128 . "$TOOLS/peak_torus_pair.sh"
 $PY - "$VB" "$TOOLS" <<'PY'
 import os, sys
 sys.path.insert(0, sys.argv[2])
