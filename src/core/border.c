@@ -59,10 +59,88 @@ typedef struct side_ctx {
  * every texel (issue 13: 125 lookups a texel cost more than the rest of the side). */
 #define NB_DIM (VB_BRICK_DIM + 4)
 #define NB_AT(x, y, z) (((z) + 2) * NB_DIM * NB_DIM + ((y) + 2) * NB_DIM + ((x) + 2))
+#define NB_TEXELS (NB_DIM * NB_DIM * NB_DIM)
 typedef struct neighbourhood {
-    int32_t zone[NB_DIM * NB_DIM * NB_DIM];         /* 0: absent (no brick, past int32, empty) */
-    const float* tangent[NB_DIM * NB_DIM * NB_DIM]; /* the bake's 4 floats, where zone != 0 */
+    int32_t zone[NB_TEXELS];         /* 0: absent (no brick, past int32, empty) */
+    const float* tangent[NB_TEXELS]; /* the bake's 4 floats, where zone != 0 */
+    /* what compat_zones asks of each neighbour, once a brick instead of once a texel whose
+     * reach holds it (issue 13: 125 a texel): its zone where it has a tangent (0: it says
+     * nothing), that tangent's length (the same expression, so the same double) and sign */
+    int32_t voice[NB_TEXELS];
+    double len[NB_TEXELS];
+    uint8_t neg[NB_TEXELS];
+    /* the least and greatest speaking zone (INT32_MAX, INT32_MIN: none) within reach in x of
+     * each texel of each x row (z, y of the neighbourhood; x of the brick), within reach in x
+     * and y of each texel of each slab (z of the neighbourhood; y, x of the brick), and per
+     * texel of the brick whether a zone other than its own speaks within reach */
+    int32_t row_lo[NB_DIM * NB_DIM * VB_BRICK_DIM], row_hi[NB_DIM * NB_DIM * VB_BRICK_DIM];
+    int32_t slab_lo[NB_DIM * VB_BRICK_DIM * VB_BRICK_DIM], slab_hi[NB_DIM * VB_BRICK_DIM * VB_BRICK_DIM];
+    uint8_t others[VB_BRICK_TEXELS];
 } neighbourhood;
+
+/* Does no zone but own speak where the least speaking zone is lo and the greatest hi?  So it
+ * is where they are both own, or none speaks (lo, hi at their starts; a zone of either value
+ * shows in the other bound). */
+static inline int only_own(int32_t lo, int32_t hi, int32_t own)
+{
+    return (lo == INT32_MAX || lo == own) && (hi == INT32_MIN || hi == own);
+}
+
+static inline double tangent_length(const float* t)
+{
+    return sqrt((double)t[0] * t[0] + (double)t[1] * t[1] + (double)t[2] * t[2]);
+}
+
+/* neighbour k's zone where it has a tangent, else 0 (it says nothing) */
+static inline int32_t voice_of(const neighbourhood* nh, int k)
+{
+    return nh->zone[k] && nh->tangent[k][3] != 0.0f ? nh->zone[k] : 0;
+}
+
+/* The least and greatest speaking zone within reach of each texel of the brick (a 5^3 box
+ * filter, separable: x rows, then y, then z).  Where both are the texel's own zone, or none
+ * speaks, compat_zones finds no other zone (DamagedHelmet at 256: 38 % of the texels it is
+ * asked about); elsewhere the rows' and slabs' bounds skip the parts of its reach that hold
+ * no other zone (the first appearances of the others, their order, are not changed). */
+static void find_others(const vb_brick* b, neighbourhood* nh)
+{
+    enum { D = NB_DIM, B = VB_BRICK_DIM };
+    for (int r = 0; r < D * D; ++r) /* rows of x: (z, y) */
+        for (int x = 0; x < B; ++x) {
+            int32_t lo = INT32_MAX, hi = INT32_MIN;
+            for (int d = 0; d < 5; ++d) {
+                const int32_t v = nh->voice[r * D + x + d];
+                if (v) {
+                    lo = v < lo ? v : lo;
+                    hi = v > hi ? v : hi;
+                }
+            }
+            nh->row_lo[r * B + x] = lo;
+            nh->row_hi[r * B + x] = hi;
+        }
+    for (int z = 0; z < D; ++z)
+        for (int y = 0; y < B; ++y)
+            for (int x = 0; x < B; ++x) {
+                int32_t lo = INT32_MAX, hi = INT32_MIN;
+                for (int d = 0; d < 5; ++d) {
+                    const int k = (z * D + y + d) * B + x;
+                    lo = nh->row_lo[k] < lo ? nh->row_lo[k] : lo;
+                    hi = nh->row_hi[k] > hi ? nh->row_hi[k] : hi;
+                }
+                nh->slab_lo[(z * B + y) * B + x] = lo;
+                nh->slab_hi[(z * B + y) * B + x] = hi;
+            }
+    for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
+        const int x = s & 7, y = (s >> 3) & 7, z = s >> 6;
+        int32_t lo = INT32_MAX, hi = INT32_MIN;
+        for (int d = 0; d < 5; ++d) {
+            const int k = ((z + d) * B + y) * B + x;
+            lo = nh->slab_lo[k] < lo ? nh->slab_lo[k] : lo;
+            hi = nh->slab_hi[k] > hi ? nh->slab_hi[k] : hi;
+        }
+        nh->others[s] = (uint8_t)!only_own(lo, hi, b->zone[s]);
+    }
+}
 
 static void gather_neighbourhood(const side_ctx* ctx, const vb_brick* b, neighbourhood* nh)
 {
@@ -93,6 +171,14 @@ static void gather_neighbourhood(const side_ctx* ctx, const vb_brick* b, neighbo
                     nh->tangent[NB_AT(x, y, z)] = &ctx->tangents[4 * (VB_BRICK_TEXELS * nbi + (size_t)qs)];
                 }
     }
+    for (int k = 0; k < NB_TEXELS; ++k) {
+        nh->voice[k] = voice_of(nh, k);
+        if (nh->voice[k]) {
+            nh->len[k] = tangent_length(nh->tangent[k]);
+            nh->neg[k] = nh->tangent[k][3] < 0.0f;
+        }
+    }
+    find_others(b, nh);
 }
 
 /* The zones that the fetch groups with texel s of brick bi: its own, and those whose
@@ -111,26 +197,35 @@ static int compat_zones(const side_ctx* ctx, const vb_brick* b, size_t bi, int s
     const float* t = &ctx->tangents[4 * (VB_BRICK_TEXELS * bi + (size_t)s)];
     int n = 0;
     out[n++] = b->zone[s];
-    if (t[3] == 0.0f)
+    if (t[3] == 0.0f || (!ctx->plain && !nh->others[s])) /* the reference looks at every neighbour */
         return n;
-    double tl = sqrt((double)t[0] * t[0] + (double)t[1] * t[1] + (double)t[2] * t[2]);
+    double tl = tangent_length(t);
     const int sx = s & 7, sy = (s >> 3) & 7, sz = s >> 6;
     int32_t seen[125]; /* the other zones within reach, and whether each is still compatible */
     int ok[125], ns = 0;
-    for (int dz = -2; dz <= 2; ++dz)
-        for (int dy = -2; dy <= 2; ++dy)
+    for (int dz = -2; dz <= 2; ++dz) {
+        const int sk = ((sz + dz + 2) * VB_BRICK_DIM + sy) * VB_BRICK_DIM + sx;
+        if (!ctx->plain && only_own(nh->slab_lo[sk], nh->slab_hi[sk], out[0]))
+            continue; /* the reference looks at every neighbour */
+        for (int dy = -2; dy <= 2; ++dy) {
+            const int rk = ((sz + dz + 2) * NB_DIM + sy + dy + 2) * VB_BRICK_DIM + sx;
+            if (!ctx->plain && only_own(nh->row_lo[rk], nh->row_hi[rk], out[0]))
+                continue;
             for (int dx = -2; dx <= 2; ++dx) {
                 const int k = NB_AT(sx + dx, sy + dy, sz + dz);
-                const int32_t zq = nh->zone[k];
-                const float* u = nh->tangent[k];
-                if (!zq || zq == out[0] || u[3] == 0.0f)
+                const int32_t zq = ctx->plain ? voice_of(nh, k) : nh->voice[k];
+                if (!zq || zq == out[0])
                     continue;
-                double ul = sqrt((double)u[0] * u[0] + (double)u[1] * u[1] + (double)u[2] * u[2]);
-                double d = (double)t[0] * u[0] + (double)t[1] * u[1] + (double)t[2] * u[2];
-                int same = (u[3] < 0.0f) == (t[3] < 0.0f) && d >= COMPAT_COS * tl * ul;
                 int i = 0;
                 while (i < ns && seen[i] != zq)
                     ++i;
+                if (i < ns && !ok[i] && !ctx->plain)
+                    continue; /* already incompatible: only its place in the order counts */
+                const float* u = nh->tangent[k];
+                const int neg = ctx->plain ? u[3] < 0.0f : nh->neg[k];
+                const double ul = ctx->plain ? tangent_length(u) : nh->len[k];
+                double d = (double)t[0] * u[0] + (double)t[1] * u[1] + (double)t[2] * u[2];
+                int same = neg == (t[3] < 0.0f) && d >= COMPAT_COS * tl * ul;
                 if (i == ns) {
                     seen[ns] = zq;
                     ok[ns++] = same;
@@ -138,6 +233,8 @@ static int compat_zones(const side_ctx* ctx, const vb_brick* b, size_t bi, int s
                     ok[i] &= same;
                 }
             }
+        }
+    }
     for (int i = 0; i < ns && n < COMPAT_MAX; ++i)
         if (ok[i])
             out[n++] = seen[i];

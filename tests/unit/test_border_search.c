@@ -8,7 +8,8 @@
  * gives the height), and the same field jittered and seen through a rotated, anisotropic grid
  * transform (distances in general position); in a new random mesh order each round, over a
  * grid of several zones whose tangents make some zones compatible (one chart for the fetch)
- * and some not. */
+ * and some not.  The plain loop's zones of a texel (compat_zones) look at each of its 125
+ * neighbours; the search's skip the texels the brick's summary says see no other zone. */
 #include "unit.h"
 
 #include "core/border.h"
@@ -27,8 +28,13 @@ static uint32_t lcg(uint32_t* st)
 
 static double jitter(uint32_t* st, double amount) { return amount * ((double)(lcg(st) % 2001) / 1000.0 - 1.0); }
 
-/* zones by (x, y): bands of a few texels, so most bricks hold two or three */
-static int zone_at(int i, int j) { return 1 + (i / 4 + 2 * (j / 6)) % 5; }
+/* zones by (x, y): bands of a few texels, so most bricks hold two or three; or wide blocks
+ * (9 by 10 by 5, across brick edges), so that many texels of a brick a border crosses have
+ * no other zone within reach (compat_zones' early out) and their neighbours do */
+static int zone_at(int i, int j, int k, int wide)
+{
+    return wide ? 1 + (i / 9 + 2 * (j / 10) + 3 * (k / 5)) % 5 : 1 + (i / 4 + 2 * (j / 6)) % 5;
+}
 
 static vb_mesh* make_field(uint32_t seed, int jittered, int flat)
 {
@@ -69,7 +75,7 @@ static vb_mesh* make_field(uint32_t seed, int jittered, int flat)
 }
 
 /* the grid over the field's box; world = index space, or rotated and stretched */
-static vb_volume* make_grid(int rotated)
+static vb_volume* make_grid(int rotated, int wide)
 {
     vb_volume* vol = NULL;
     vb_affine id = {{1, 0, 0, 0, 1, 0, 0, 0, 1}, {0, 0, 0}};
@@ -81,16 +87,20 @@ static vb_volume* make_grid(int rotated)
         for (int j = lo; j < hi; ++j)
             for (int i = lo; i < hi; ++i)
                 assert_true(vb_volume_set(vol, i, j, k, (float)i / 32.0f, (float)j / 32.0f,
-                                          zone_at(i < 0 ? 0 : i, j < 0 ? 0 : j)));
+                                          zone_at(i < 0 ? 0 : i, j < 0 ? 0 : j, k, wide)));
     vb_volume_sort_bricks(vol);
     return vol;
 }
 
 /* each zone's tangent: zones 1, 2 within 30 degrees (one chart for the fetch), the others
- * apart, zone 4 mirrored; a texel in 7 turned further (compat_zones sees it) */
-static float* make_tangents(const vb_volume* vol, uint32_t seed)
+ * apart, zone 4 mirrored; a texel in 7 turned further (compat_zones sees it), one in 13
+ * without a tangent (w = 0: it says nothing).  Wide: zones 9 degrees apart, so most pairs of
+ * neighbours are one chart, but 1 and 5 and the mirrored 4; a texel in 97 turned, so
+ * whether a zone is one chart with a texel's depends on exactly which texels are in reach;
+ * lengths 0.5 to 2 (the cosine test scales by both) */
+static float* make_tangents(const vb_volume* vol, uint32_t seed, int wide)
 {
-    static const double deg[6] = {0, 0, 12, 75, 140, 215};
+    static const double deg[2][6] = {{0, 0, 12, 75, 140, 215}, {0, 0, 9, 18, 27, 36}};
     uint32_t st = seed;
     float* t = (float*)calloc(vb_tangents_size(vol), sizeof(float));
     assert_non_null(t);
@@ -99,9 +109,13 @@ static float* make_tangents(const vb_volume* vol, uint32_t seed)
         for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
             if (!b->zone[s])
                 continue;
-            double a = (deg[b->zone[s]] + (lcg(&st) % 7 == 0 ? 40.0 : 0.0)) * 3.14159265358979323846 / 180.0;
+            const int turned = lcg(&st) % (wide ? 97 : 7) == 0;
+            double a = (deg[wide][b->zone[s]] + (turned ? 40.0 : 0.0)) * 3.14159265358979323846 / 180.0;
             float* o = &t[4 * (VB_BRICK_TEXELS * bi + (size_t)s)];
-            o[0] = (float)cos(a), o[1] = (float)sin(a), o[2] = 0.0f, o[3] = b->zone[s] == 4 ? -1.0f : 1.0f;
+            const float len = wide ? 0.5f + 0.25f * (float)(lcg(&st) % 7) : 1.0f; /* the test scales */
+            o[0] = len * (float)cos(a), o[1] = len * (float)sin(a), o[2] = 0.0f, o[3] = b->zone[s] == 4 ? -1.0f : 1.0f;
+            if (lcg(&st) % 13 == 0)
+                o[3] = 0.0f;
         }
     }
     return t;
@@ -111,15 +125,15 @@ static void search_as_plain_loop(void** state)
 {
     (void)state;
     size_t borders = 0;
-    for (uint32_t round = 0; round < 8; ++round) {
-        const int jittered = (int)(round & 1), rotated = round == 4 || round == 5, flat = round >= 6;
-        vb_volume* vol = make_grid(rotated);
+    for (uint32_t round = 0; round < 10; ++round) {
+        const int jittered = (int)(round & 1), rotated = round == 4 || round == 5, flat = round == 6 || round == 7;
+        vb_volume* vol = make_grid(rotated, round >= 8);
         vb_mesh* mesh = make_field(104729u * round + 17u, jittered || rotated, flat);
         vb_active_options ao = {0, 0, 1};
         vb_active_stats as;
         assert_int_equal(vb_active_set_compute(vol, mesh, &ao, &as, NULL), VB_OK);
         assert_true(as.active > 1000);
-        float* tangents = make_tangents(vol, round + 1u);
+        float* tangents = make_tangents(vol, round + 1u, round >= 8);
         const size_t n = vb_volume_brick_count(vol) * VB_BRICK_TEXELS;
         float *side[3], *height[3];
         for (int k = 0; k < 3; ++k) {
@@ -161,7 +175,7 @@ static void tangent_search_as_plain_loop(void** state)
     size_t replaced = 0, corrected = 0, none = 0;
     for (uint32_t round = 0; round < 6; ++round) {
         const int jittered = (int)(round & 1), rotated = round >= 4;
-        vb_volume* vol = make_grid(rotated);
+        vb_volume* vol = make_grid(rotated, 0);
         vb_mesh* mesh = make_field(7919u * round + 3u, jittered || rotated, 0);
         vb_active_options ao = {2, 0, 1};
         vb_active_stats as;
