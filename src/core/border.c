@@ -60,86 +60,92 @@ typedef struct side_ctx {
 #define NB_DIM (VB_BRICK_DIM + 4)
 #define NB_AT(x, y, z) (((z) + 2) * NB_DIM * NB_DIM + ((y) + 2) * NB_DIM + ((x) + 2))
 #define NB_TEXELS (NB_DIM * NB_DIM * NB_DIM)
+#define NB_SILENT 0xFF
 typedef struct neighbourhood {
     int32_t zone[NB_TEXELS];         /* 0: absent (no brick, past int32, empty) */
     const float* tangent[NB_TEXELS]; /* the bake's 4 floats, where zone != 0 */
-    /* what compat_zones asks of each neighbour, once a brick instead of once a texel whose
-     * reach holds it (issue 13: 125 a texel): its zone where it has a tangent (0: it says
-     * nothing), that tangent's length (the same expression, so the same double) and sign */
-    int32_t voice[NB_TEXELS];
+    /* What compat_zones asks of each neighbour, once a brick instead of once for each texel
+     * whose reach holds it (issue 13: 125 a texel).  The zones that speak (have a tangent
+     * somewhere in the neighbourhood), the first 64 (nz; -1: more, compat_zones then takes
+     * compat_reference); per neighbour its zone's index (NB_SILENT: no tangent, says
+     * nothing), its tangent's length (the same expression, so the same double) and sign. */
+    int nz;
+    int32_t zl[64];
+    uint8_t id[NB_TEXELS];
     double len[NB_TEXELS];
     uint8_t neg[NB_TEXELS];
-    /* the least and greatest speaking zone (INT32_MAX, INT32_MIN: none) within reach in x of
-     * each texel of each x row (z, y of the neighbourhood; x of the brick), within reach in x
-     * and y of each texel of each slab (z of the neighbourhood; y, x of the brick), and per
-     * texel of the brick whether a zone other than its own speaks within reach */
-    int32_t row_lo[NB_DIM * NB_DIM * VB_BRICK_DIM], row_hi[NB_DIM * NB_DIM * VB_BRICK_DIM];
-    int32_t slab_lo[NB_DIM * VB_BRICK_DIM * VB_BRICK_DIM], slab_hi[NB_DIM * VB_BRICK_DIM * VB_BRICK_DIM];
-    uint8_t others[VB_BRICK_TEXELS];
+    /* the zones (bits of zl) that speak within reach in x of each texel of each x row (z, y of
+     * the neighbourhood, x of the brick), within reach in x and y of each texel of each slab
+     * (z of the neighbourhood, y and x of the brick), and within reach of each brick texel */
+    uint64_t row[NB_DIM * NB_DIM * VB_BRICK_DIM];
+    uint64_t slab[NB_DIM * VB_BRICK_DIM * VB_BRICK_DIM];
+    uint64_t reach[VB_BRICK_TEXELS];
 } neighbourhood;
-
-/* Does no zone but own speak where the least speaking zone is lo and the greatest hi?  So it
- * is where they are both own, or none speaks (lo, hi at their starts; a zone of either value
- * shows in the other bound). */
-static inline int only_own(int32_t lo, int32_t hi, int32_t own)
-{
-    return (lo == INT32_MAX || lo == own) && (hi == INT32_MIN || hi == own);
-}
 
 static inline double tangent_length(const float* t)
 {
     return sqrt((double)t[0] * t[0] + (double)t[1] * t[1] + (double)t[2] * t[2]);
 }
 
-/* neighbour k's zone where it has a tangent, else 0 (it says nothing) */
-static inline int32_t voice_of(const neighbourhood* nh, int k)
-{
-    return nh->zone[k] && nh->tangent[k][3] != 0.0f ? nh->zone[k] : 0;
-}
-
-/* The least and greatest speaking zone within reach of each texel of the brick (a 5^3 box
- * filter, separable: x rows, then y, then z).  Where both are the texel's own zone, or none
- * speaks, compat_zones finds no other zone (DamagedHelmet at 256: 38 % of the texels it is
- * asked about); elsewhere the rows' and slabs' bounds skip the parts of its reach that hold
- * no other zone (the first appearances of the others, their order, are not changed). */
-static void find_others(const vb_brick* b, neighbourhood* nh)
+/* The zones within reach (2) of each texel: a 5^3 box filter of the zone bits, separable (x
+ * rows, then y, then z). */
+static void summarize_reach(neighbourhood* nh, const uint64_t bit[NB_TEXELS])
 {
     enum { D = NB_DIM, B = VB_BRICK_DIM };
     for (int r = 0; r < D * D; ++r) /* rows of x: (z, y) */
         for (int x = 0; x < B; ++x) {
-            int32_t lo = INT32_MAX, hi = INT32_MIN;
-            for (int d = 0; d < 5; ++d) {
-                const int32_t v = nh->voice[r * D + x + d];
-                if (v) {
-                    lo = v < lo ? v : lo;
-                    hi = v > hi ? v : hi;
-                }
-            }
-            nh->row_lo[r * B + x] = lo;
-            nh->row_hi[r * B + x] = hi;
+            uint64_t m = 0;
+            for (int d = 0; d < 5; ++d)
+                m |= bit[r * D + x + d];
+            nh->row[r * B + x] = m;
         }
     for (int z = 0; z < D; ++z)
         for (int y = 0; y < B; ++y)
             for (int x = 0; x < B; ++x) {
-                int32_t lo = INT32_MAX, hi = INT32_MIN;
-                for (int d = 0; d < 5; ++d) {
-                    const int k = (z * D + y + d) * B + x;
-                    lo = nh->row_lo[k] < lo ? nh->row_lo[k] : lo;
-                    hi = nh->row_hi[k] > hi ? nh->row_hi[k] : hi;
-                }
-                nh->slab_lo[(z * B + y) * B + x] = lo;
-                nh->slab_hi[(z * B + y) * B + x] = hi;
+                uint64_t m = 0;
+                for (int d = 0; d < 5; ++d)
+                    m |= nh->row[(z * D + y + d) * B + x];
+                nh->slab[(z * B + y) * B + x] = m;
             }
     for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
         const int x = s & 7, y = (s >> 3) & 7, z = s >> 6;
-        int32_t lo = INT32_MAX, hi = INT32_MIN;
-        for (int d = 0; d < 5; ++d) {
-            const int k = ((z + d) * B + y) * B + x;
-            lo = nh->slab_lo[k] < lo ? nh->slab_lo[k] : lo;
-            hi = nh->slab_hi[k] > hi ? nh->slab_hi[k] : hi;
-        }
-        nh->others[s] = (uint8_t)!only_own(lo, hi, b->zone[s]);
+        uint64_t m = 0;
+        for (int d = 0; d < 5; ++d)
+            m |= nh->slab[((z + d) * B + y) * B + x];
+        nh->reach[s] = m;
     }
+}
+
+/* the speaking zones' list and indices, each neighbour's length and sign, the reach bits */
+static void index_zones(neighbourhood* nh)
+{
+    uint64_t bit[NB_TEXELS]; /* each neighbour's zone bit, 0 where it is silent */
+    nh->nz = 0;
+    int last = 0;
+    for (int k = 0; k < NB_TEXELS; ++k) {
+        nh->id[k] = NB_SILENT;
+        bit[k] = 0;
+        if (!nh->zone[k] || nh->tangent[k][3] == 0.0f)
+            continue;
+        const int32_t z = nh->zone[k];
+        if (!(last < nh->nz && nh->zl[last] == z)) {
+            last = 0;
+            while (last < nh->nz && nh->zl[last] != z)
+                ++last;
+            if (last == nh->nz) {
+                if (nh->nz == 64) {
+                    nh->nz = -1;
+                    return;
+                }
+                nh->zl[nh->nz++] = z;
+            }
+        }
+        nh->id[k] = (uint8_t)last;
+        bit[k] = UINT64_C(1) << last;
+        nh->len[k] = tangent_length(nh->tangent[k]);
+        nh->neg[k] = nh->tangent[k][3] < 0.0f;
+    }
+    summarize_reach(nh, bit);
 }
 
 static void gather_neighbourhood(const side_ctx* ctx, const vb_brick* b, neighbourhood* nh)
@@ -171,14 +177,7 @@ static void gather_neighbourhood(const side_ctx* ctx, const vb_brick* b, neighbo
                     nh->tangent[NB_AT(x, y, z)] = &ctx->tangents[4 * (VB_BRICK_TEXELS * nbi + (size_t)qs)];
                 }
     }
-    for (int k = 0; k < NB_TEXELS; ++k) {
-        nh->voice[k] = voice_of(nh, k);
-        if (nh->voice[k]) {
-            nh->len[k] = tangent_length(nh->tangent[k]);
-            nh->neg[k] = nh->tangent[k][3] < 0.0f;
-        }
-    }
-    find_others(b, nh);
+    index_zones(nh);
 }
 
 /* The zones that the fetch groups with texel s of brick bi: its own, and those whose
@@ -191,41 +190,26 @@ static void gather_neighbourhood(const side_ctx* ctx, const vb_brick* b, neighbo
  * measured: a chart 46 degrees off its neighbour at the fragment took DamagedHelmet's
  * fragments; 256: near-seam 1.78 -> 1.73 deg, spot 2.51 -> 2.39, the rotated mirrored synth
  * torus 1.59 -> 1.31).  In z, y, x order of first appearance (the first COMPAT_MAX zones). */
-static int compat_zones(const side_ctx* ctx, const vb_brick* b, size_t bi, int s, const neighbourhood* nh,
-                        int32_t out[COMPAT_MAX])
+static int compat_reference(const float* t, int sx, int sy, int sz, const neighbourhood* nh, int32_t out[COMPAT_MAX])
 {
-    const float* t = &ctx->tangents[4 * (VB_BRICK_TEXELS * bi + (size_t)s)];
-    int n = 0;
-    out[n++] = b->zone[s];
-    if (t[3] == 0.0f || (!ctx->plain && !nh->others[s])) /* the reference looks at every neighbour */
-        return n;
+    int n = 1;
     double tl = tangent_length(t);
-    const int sx = s & 7, sy = (s >> 3) & 7, sz = s >> 6;
     int32_t seen[125]; /* the other zones within reach, and whether each is still compatible */
     int ok[125], ns = 0;
-    for (int dz = -2; dz <= 2; ++dz) {
-        const int sk = ((sz + dz + 2) * VB_BRICK_DIM + sy) * VB_BRICK_DIM + sx;
-        if (!ctx->plain && only_own(nh->slab_lo[sk], nh->slab_hi[sk], out[0]))
-            continue; /* the reference looks at every neighbour */
-        for (int dy = -2; dy <= 2; ++dy) {
-            const int rk = ((sz + dz + 2) * NB_DIM + sy + dy + 2) * VB_BRICK_DIM + sx;
-            if (!ctx->plain && only_own(nh->row_lo[rk], nh->row_hi[rk], out[0]))
-                continue;
+    for (int dz = -2; dz <= 2; ++dz)
+        for (int dy = -2; dy <= 2; ++dy)
             for (int dx = -2; dx <= 2; ++dx) {
                 const int k = NB_AT(sx + dx, sy + dy, sz + dz);
-                const int32_t zq = ctx->plain ? voice_of(nh, k) : nh->voice[k];
-                if (!zq || zq == out[0])
+                const int32_t zq = nh->zone[k];
+                const float* u = nh->tangent[k];
+                if (!zq || zq == out[0] || u[3] == 0.0f)
                     continue;
+                double ul = tangent_length(u);
+                double d = (double)t[0] * u[0] + (double)t[1] * u[1] + (double)t[2] * u[2];
+                int same = (u[3] < 0.0f) == (t[3] < 0.0f) && d >= COMPAT_COS * tl * ul;
                 int i = 0;
                 while (i < ns && seen[i] != zq)
                     ++i;
-                if (i < ns && !ok[i] && !ctx->plain)
-                    continue; /* already incompatible: only its place in the order counts */
-                const float* u = nh->tangent[k];
-                const int neg = ctx->plain ? u[3] < 0.0f : nh->neg[k];
-                const double ul = ctx->plain ? tangent_length(u) : nh->len[k];
-                double d = (double)t[0] * u[0] + (double)t[1] * u[1] + (double)t[2] * u[2];
-                int same = neg == (t[3] < 0.0f) && d >= COMPAT_COS * tl * ul;
                 if (i == ns) {
                     seen[ns] = zq;
                     ok[ns++] = same;
@@ -233,11 +217,62 @@ static int compat_zones(const side_ctx* ctx, const vb_brick* b, size_t bi, int s
                     ok[i] &= same;
                 }
             }
-        }
-    }
     for (int i = 0; i < ns && n < COMPAT_MAX; ++i)
         if (ok[i])
             out[n++] = seen[i];
+    return n;
+}
+
+/* compat_reference with the brick's zone bits: only the zones still compatible (live) are
+ * looked at, slabs and rows holding none of them skipped, and the scan ends when none is
+ * left.  The same list: an incompatible zone is not in it, so where its texels are does not
+ * matter, and the others keep their order of first appearance. */
+static int compat_zones(const side_ctx* ctx, const vb_brick* b, size_t bi, int s, const neighbourhood* nh,
+                        int32_t out[COMPAT_MAX])
+{
+    const float* t = &ctx->tangents[4 * (VB_BRICK_TEXELS * bi + (size_t)s)];
+    int n = 0;
+    out[n++] = b->zone[s];
+    if (t[3] == 0.0f)
+        return n;
+    const int sx = s & 7, sy = (s >> 3) & 7, sz = s >> 6;
+    if (ctx->plain || nh->nz < 0)
+        return compat_reference(t, sx, sy, sz, nh, out);
+    /* s speaks (zone, tangent): its zone is in the list */
+    uint64_t live = nh->reach[s] & ~(UINT64_C(1) << nh->id[NB_AT(sx, sy, sz)]);
+    if (!live)
+        return n;
+    double tl = tangent_length(t);
+    uint64_t seen = 0;
+    uint8_t order[64];
+    int ns = 0;
+    for (int dz = -2; dz <= 2 && live; ++dz) {
+        if (!(nh->slab[((sz + dz + 2) * VB_BRICK_DIM + sy) * VB_BRICK_DIM + sx] & live))
+            continue;
+        for (int dy = -2; dy <= 2 && live; ++dy) {
+            if (!(nh->row[((sz + dz + 2) * NB_DIM + sy + dy + 2) * VB_BRICK_DIM + sx] & live))
+                continue;
+            for (int dx = -2; dx <= 2; ++dx) {
+                const int k = NB_AT(sx + dx, sy + dy, sz + dz);
+                const uint8_t j = nh->id[k];
+                if (j == NB_SILENT || !(live >> j & 1))
+                    continue;
+                const float* u = nh->tangent[k];
+                double d = (double)t[0] * u[0] + (double)t[1] * u[1] + (double)t[2] * u[2];
+                if (!(nh->neg[k] == (t[3] < 0.0f) && d >= COMPAT_COS * tl * nh->len[k])) {
+                    live &= ~(UINT64_C(1) << j);
+                    continue;
+                }
+                if (!(seen >> j & 1)) {
+                    seen |= UINT64_C(1) << j;
+                    order[ns++] = j;
+                }
+            }
+        }
+    }
+    for (int i = 0; i < ns && n < COMPAT_MAX; ++i)
+        if (live >> order[i] & 1)
+            out[n++] = nh->zl[order[i]];
     return n;
 }
 

@@ -8,8 +8,9 @@
  * gives the height), and the same field jittered and seen through a rotated, anisotropic grid
  * transform (distances in general position); in a new random mesh order each round, over a
  * grid of several zones whose tangents make some zones compatible (one chart for the fetch)
- * and some not.  The plain loop's zones of a texel (compat_zones) look at each of its 125
- * neighbours; the search's skip the texels the brick's summary says see no other zone. */
+ * and some not.  The plain loop's zones of a texel (compat_reference) look at each of its
+ * 125 neighbours; the search's (compat_zones) only at those of zones still compatible, by the
+ * brick's zone bits within reach (rows and slabs without such a zone skipped). */
 #include "unit.h"
 
 #include "core/border.h"
