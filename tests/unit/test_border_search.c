@@ -21,13 +21,7 @@
 #define HF 26 /* vertices a side: the field spans 25 texels, over 4 x 4 bricks */
 #define NZ 9
 
-static uint32_t lcg(uint32_t* st)
-{
-    *st = *st * 1664525u + 1013904223u;
-    return *st >> 8;
-}
-
-static double jitter(uint32_t* st, double amount) { return amount * ((double)(lcg(st) % 2001) / 1000.0 - 1.0); }
+static double jitter(uint32_t* st, double amount) { return amount * ((double)(unit_lcg(st) % 2001) / 1000.0 - 1.0); }
 
 /* zones by (x, y): bands of a few texels, so most bricks hold two or three; or wide blocks
  * (9 by 10 by 5, across brick edges), so that many texels of a brick a border crosses have
@@ -46,31 +40,14 @@ static vb_mesh* make_field(uint32_t seed, int jittered, int flat)
     for (int j = 0; j < HF; ++j)
         for (int i = 0; i < HF; ++i) {
             size_t v = (size_t)(i + HF * j);
-            double x = i - 0.5, y = j - 0.5, z = flat ? 3.1 : 3.0 + 0.5 * (double)(lcg(&st) % 4);
+            double x = i - 0.5, y = j - 0.5, z = flat ? 3.1 : 3.0 + 0.5 * (double)(unit_lcg(&st) % 4);
             if (jittered)
                 x += jitter(&st, 0.3), y += jitter(&st, 0.3), z += flat ? 0.0 : jitter(&st, 0.4);
             mesh->positions[3 * v] = (float)x, mesh->positions[3 * v + 1] = (float)y;
             mesh->positions[3 * v + 2] = (float)z;
             mesh->texcoords[2 * v] = (float)i / 32.0f, mesh->texcoords[2 * v + 1] = (float)j / 32.0f;
         }
-    uint32_t* tri = mesh->indices;
-    for (int j = 0; j + 1 < HF; ++j)
-        for (int i = 0; i + 1 < HF; ++i) {
-            uint32_t a = (uint32_t)(i + HF * j), b = a + 1, c = a + HF, d = c + 1;
-            uint32_t q[6] = {a, b, d, a, d, c}, r[6] = {a, b, c, b, d, c};
-            memcpy(tri, lcg(&st) & 1 ? q : r, sizeof(q));
-            tri += 6;
-        }
-    for (size_t t = nt - 1; t > 0; --t) { /* a random mesh order */
-        size_t o = lcg(&st) % (t + 1);
-        uint32_t tmp[3];
-        memcpy(tmp, &mesh->indices[3 * t], sizeof(tmp));
-        memcpy(&mesh->indices[3 * t], &mesh->indices[3 * o], sizeof(tmp));
-        memcpy(&mesh->indices[3 * o], tmp, sizeof(tmp));
-    }
-    mesh->primitives[0].triangle_count = (uint32_t)nt;
-    mesh->primitives[0].material = -1;
-    mesh->primitives[0].flags = VB_PRIM_NORMAL_MAP | VB_PRIM_SELECTED;
+    unit_lattice_triangles(mesh, HF, &st);
     vb_mesh_compute_normals(mesh);
     return mesh;
 }
@@ -110,12 +87,12 @@ static float* make_tangents(const vb_volume* vol, uint32_t seed, int wide)
         for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
             if (!b->zone[s])
                 continue;
-            const int turned = lcg(&st) % (wide ? 97 : 7) == 0;
+            const int turned = unit_lcg(&st) % (wide ? 97 : 7) == 0;
             double a = (deg[wide][b->zone[s]] + (turned ? 40.0 : 0.0)) * 3.14159265358979323846 / 180.0;
             float* o = &t[4 * (VB_BRICK_TEXELS * bi + (size_t)s)];
-            const float len = wide ? 0.5f + 0.25f * (float)(lcg(&st) % 7) : 1.0f; /* the test scales */
+            const float len = wide ? 0.5f + 0.25f * (float)(unit_lcg(&st) % 7) : 1.0f; /* the test scales */
             o[0] = len * (float)cos(a), o[1] = len * (float)sin(a), o[2] = 0.0f, o[3] = b->zone[s] == 4 ? -1.0f : 1.0f;
-            if (lcg(&st) % 13 == 0)
+            if (unit_lcg(&st) % 13 == 0)
                 o[3] = 0.0f;
         }
     }

@@ -223,12 +223,6 @@ static void no_texcoords(void** state)
  * is the vertex) while their tangents differ; the triangles in a new random order each round,
  * the grid's uv the mesh's (u = x / 32, v = y / 32). */
 #define HF 20
-static uint32_t lcg(uint32_t* st)
-{
-    *st = *st * 1664525u + 1013904223u;
-    return *st >> 8;
-}
-
 static vb_mesh* make_height_field(uint32_t seed)
 {
     uint32_t st = seed;
@@ -239,28 +233,11 @@ static vb_mesh* make_height_field(uint32_t seed)
         for (int i = 0; i < HF; ++i) {
             size_t v = (size_t)(i + HF * j);
             mesh->positions[3 * v] = (float)i, mesh->positions[3 * v + 1] = (float)j;
-            mesh->positions[3 * v + 2] = 3.0f + 0.5f * (float)(lcg(&st) % 3);
+            mesh->positions[3 * v + 2] = 3.0f + 0.5f * (float)(unit_lcg(&st) % 3);
             mesh->normals[3 * v + 2] = 1.0f;
             mesh->texcoords[2 * v] = (float)i / 32.0f, mesh->texcoords[2 * v + 1] = (float)j / 32.0f;
         }
-    uint32_t* tri = mesh->indices;
-    for (int j = 0; j + 1 < HF; ++j)
-        for (int i = 0; i + 1 < HF; ++i) {
-            uint32_t a = (uint32_t)(i + HF * j), b = a + 1, c = a + HF, d = c + 1;
-            uint32_t q[6] = {a, b, d, a, d, c}, r[6] = {a, b, c, b, d, c};
-            memcpy(tri, lcg(&st) & 1 ? q : r, sizeof(q));
-            tri += 6;
-        }
-    for (size_t t = nt - 1; t > 0; --t) { /* a random mesh order */
-        size_t o = lcg(&st) % (t + 1);
-        uint32_t tmp[3];
-        memcpy(tmp, &mesh->indices[3 * t], sizeof(tmp));
-        memcpy(&mesh->indices[3 * t], &mesh->indices[3 * o], sizeof(tmp));
-        memcpy(&mesh->indices[3 * o], tmp, sizeof(tmp));
-    }
-    mesh->primitives[0].triangle_count = (uint32_t)nt;
-    mesh->primitives[0].material = -1;
-    mesh->primitives[0].flags = VB_PRIM_NORMAL_MAP | VB_PRIM_SELECTED;
+    unit_lattice_triangles(mesh, HF, &st);
     vb_mesh_compute_normals(mesh); /* tilted: the tied triangles' tangents differ in it */
     return mesh;
 }

@@ -43,4 +43,37 @@ static inline const char* unit_tmpdir(void)
     }
     return dir;
 }
+
+/* A small deterministic generator (numerical recipes' LCG; the top 24 bits). */
+static inline uint32_t unit_lcg(uint32_t* st)
+{
+    *st = *st * 1664525u + 1013904223u;
+    return *st >> 8;
+}
+
+/* The triangles of an HF x HF vertex lattice (vertex i + HF*j), one diagonal of each quad
+ * chosen at random, in a random mesh order (searches must not depend on it), as the one
+ * selected primitive of MESH (its index array holds 6 (HF-1)^2 entries). */
+static inline void unit_lattice_triangles(vb_mesh* mesh, int hf, uint32_t* st)
+{
+    uint32_t* tri = mesh->indices;
+    for (int j = 0; j + 1 < hf; ++j)
+        for (int i = 0; i + 1 < hf; ++i) {
+            uint32_t a = (uint32_t)(i + hf * j), b = a + 1, c = a + (uint32_t)hf, d = c + 1;
+            uint32_t q[6] = {a, b, d, a, d, c}, r[6] = {a, b, c, b, d, c};
+            memcpy(tri, unit_lcg(st) & 1 ? q : r, sizeof(q));
+            tri += 6;
+        }
+    const size_t nt = 2 * (size_t)(hf - 1) * (size_t)(hf - 1);
+    for (size_t t = nt - 1; t > 0; --t) {
+        size_t o = unit_lcg(st) % (t + 1);
+        uint32_t tmp[3];
+        memcpy(tmp, &mesh->indices[3 * t], sizeof(tmp));
+        memcpy(&mesh->indices[3 * t], &mesh->indices[3 * o], sizeof(tmp));
+        memcpy(&mesh->indices[3 * o], tmp, sizeof(tmp));
+    }
+    mesh->primitives[0].triangle_count = (uint32_t)nt;
+    mesh->primitives[0].material = -1;
+    mesh->primitives[0].flags = VB_PRIM_NORMAL_MAP | VB_PRIM_SELECTED;
+}
 #endif
