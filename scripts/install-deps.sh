@@ -15,9 +15,10 @@ build_pkgs="build-essential pkg-config libopenvdb-dev libboost-dev libtbb-dev li
 # stops a bake at its commit to signal it there; chromium: tests/cli/engines/threejs.sh renders
 # with three.js in headless Chromium (SwiftShader WebGL2, no GPU); python3-jsonschema:
 # tests/cli/basic/report_schemas.sh validates every report kind against tests/schema/; python3-pil and
-# openexr (exrheader): third-party readers of the flipbooks (tests/cli/flipbook/)
+# openexr (exrheader): third-party readers of the flipbooks (tests/cli/flipbook/); groff-base:
+# tests/cli/basic/man_renders.sh renders man/volbake.1 with every warning on
 test_pkgs="libcmocka-dev python3-openvdb python3-numpy zstd ninja-build gdb glslang-tools chromium python3-jsonschema
-  python3-pil openexr"
+  python3-pil openexr groff-base"
 
 pkgs=$build_pkgs
 [ "$want" = test ] && pkgs="$pkgs $test_pkgs"
