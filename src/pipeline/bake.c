@@ -164,6 +164,8 @@ static int paths_push(char*** paths, size_t* count, size_t* cap, const char* pat
 /* Records a file whose bytes are in the hash. */
 static void input_record(input_files* in, const char* path, uint64_t n)
 {
+    if (in->failed) /* after a failed growth paths and sizes may differ in room: add nothing */
+        return;
     const size_t had = in->cap;
     if (!paths_push(&in->paths, &in->count, &in->cap, path)) {
         in->failed = 1;
