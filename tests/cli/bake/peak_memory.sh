@@ -11,17 +11,13 @@
 # follow the machine's load; an ASan build keeps freed blocks in its quarantine: skipped.
 set -e
 TORUS_RES=128 . "$TOOLS/peak_torus_pair.sh"
-$PY - "$VB" "$TOOLS" <<'PY'
+$PY - <<'PY'
 import os, sys
-sys.path.insert(0, sys.argv[2])
-from peak_rss import MB, BRICK_BYTES as brick, for_volbake
-peak, leaves = for_volbake(sys.argv[1], "info.json")
-held = leaves * (brick + 512 * 16 + 512 * 16) / MB  # bricks, tangents, the .vdb's leaves
-normals = leaves * 512 * 12 / MB
-base = peak("bake", "b.gltf", "b.vdb", "-o", "b.out.vdb", "-q", "-j", "2", "--force")
-full = peak("bake", "t.gltf", "t.vdb", "-o", "t.out.vdb", "-q", "-j", "2", "--force")
-bound = held + 0.5 * normals
-print("peak %.1f MB, baseline %.1f MB: growth %.1f MB, bound %.1f MB (held %.1f + half the normals %.1f)"
-      % (full, base, full - base, bound, held, normals / 2))
-assert full - base <= bound, (full, base, bound)
+sys.path.insert(0, os.environ["TOOLS"])
+from peak_rss import for_test, torus_bakes, within
+peak, _, grid = for_test()
+held = grid.bricks + grid.per_slot(16 + 16)  # bricks, tangents, the .vdb's leaves
+normals = grid.per_slot(12)
+full, base = torus_bakes(peak, "vdb")
+assert within(full, base, held + 0.5 * normals, "held %.1f + half the normals %.1f" % (held, normals / 2))
 PY

@@ -10,18 +10,15 @@
 # load; an ASan build keeps freed blocks in its quarantine: skipped.
 set -e
 TORUS_RES=256 . "$TOOLS/peak_torus_pair.sh"
-$PY - "$VB" "$TOOLS" <<'PY'
-import sys
-sys.path.insert(0, sys.argv[2])
-from peak_rss import MB, BRICK_BYTES as brick, for_volbake
-peak, leaves = for_volbake(sys.argv[1], "info.json")
-held = leaves * (brick + 512 * 16) / MB  # bricks, tangents
-slot_array = leaves * 512 * 4 / MB
-args = ("-q", "-j", "2", "--force", "--format", "rgba16f", "--seam-fit", "off")  # the sides alone: the fit is measured apart
-base = peak("bake", "b.gltf", "b.vdb", "-o", "b.out.ktx2", *args)
-full = peak("bake", "t.gltf", "t.vdb", "-o", "t.out.ktx2", *args)
-bound = held - 0.5 * slot_array
-print("peak %.1f MB, baseline %.1f MB: growth %.1f MB, bound %.1f MB (bricks + tangents %.1f less half a 4 B-a-slot array %.1f)"
-      % (full, base, full - base, bound, held, slot_array / 2))
-assert full - base <= bound, (full, base, bound)
+$PY - <<'PY'
+import os, sys
+sys.path.insert(0, os.environ["TOOLS"])
+from peak_rss import for_test, torus_bakes, within
+peak, _, grid = for_test()
+held = grid.bricks + grid.per_slot(16)  # bricks, tangents
+slot_array = grid.per_slot(4)
+# the sides alone: the fit is measured apart (bake/peak_memory_seam_fit.sh)
+full, base = torus_bakes(peak, "ktx2", "--format", "rgba16f", "--seam-fit", "off")
+assert within(full, base, held - 0.5 * slot_array,
+              "bricks + tangents %.1f less half a 4 B-a-slot array %.1f" % (held, slot_array / 2))
 PY

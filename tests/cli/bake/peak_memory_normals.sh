@@ -11,17 +11,14 @@
 # blocks in its quarantine: skipped.
 set -e
 TORUS_RES=256 . "$TOOLS/peak_torus_pair.sh"
-$PY - "$VB" "$TOOLS" <<'PY'
-import sys
-sys.path.insert(0, sys.argv[2])
-from peak_rss import MB, BRICK_BYTES as brick, for_volbake
-peak, leaves = for_volbake(sys.argv[1], "info.json")
-held = leaves * (brick + 512 * 16) / MB  # bricks, tangents
-slot_normals = leaves * 512 * 12 / MB
-base = peak("bake", "b.gltf", "b.vdb", "-o", "b.out.vdb", "-q", "-j", "2", "--force")
-full = peak("bake", "t.gltf", "t.vdb", "-o", "t.out.vdb", "-q", "-j", "2", "--force")
-bound = held + 0.25 * slot_normals
-print("peak %.1f MB, baseline %.1f MB: growth %.1f MB, bound %.1f MB (bricks + tangents %.1f + a quarter of the per-slot normals %.1f)"
-      % (full, base, full - base, bound, held, slot_normals / 4))
-assert full - base <= bound, (full, base, bound)
+$PY - <<'PY'
+import os, sys
+sys.path.insert(0, os.environ["TOOLS"])
+from peak_rss import for_test, torus_bakes, within
+peak, _, grid = for_test()
+held = grid.bricks + grid.per_slot(16)  # bricks, tangents
+slot_normals = grid.per_slot(12)
+full, base = torus_bakes(peak, "vdb")
+assert within(full, base, held + 0.25 * slot_normals,
+              "bricks + tangents %.1f + a quarter of the per-slot normals %.1f" % (held, slot_normals / 4))
 PY

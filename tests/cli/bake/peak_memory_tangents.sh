@@ -10,17 +10,13 @@
 # blocks in its quarantine: skipped.
 set -e
 TORUS_RES=256 . "$TOOLS/peak_torus_pair.sh"
-$PY - "$VB" "$TOOLS" <<'PY'
-import sys
-sys.path.insert(0, sys.argv[2])
-from peak_rss import MB, BRICK_BYTES as brick, for_volbake
-peak, leaves = for_volbake(sys.argv[1], "info.json")
-bricks = leaves * brick / MB
-slot_tangents = leaves * 512 * 16 / MB
-base = peak("bake", "b.gltf", "b.vdb", "-o", "b.out.vdb", "-q", "-j", "2", "--force")
-full = peak("bake", "t.gltf", "t.vdb", "-o", "t.out.vdb", "-q", "-j", "2", "--force")
-bound = bricks + slot_tangents / 2
-print("peak %.1f MB, baseline %.1f MB: growth %.1f MB, bound %.1f MB (bricks %.1f + half the per-slot tangents %.1f)"
-      % (full, base, full - base, bound, bricks, slot_tangents / 2))
-assert full - base <= bound, (full, base, bound)
+$PY - <<'PY'
+import os, sys
+sys.path.insert(0, os.environ["TOOLS"])
+from peak_rss import for_test, torus_bakes, within
+peak, _, grid = for_test()
+slot_tangents = grid.per_slot(16)
+full, base = torus_bakes(peak, "vdb")
+assert within(full, base, grid.bricks + slot_tangents / 2,
+              "bricks %.1f + half the per-slot tangents %.1f" % (grid.bricks, slot_tangents / 2))
 PY

@@ -16,23 +16,19 @@
 # its quarantine: skipped.
 set -e
 TORUS_RES=256 . "$TOOLS/peak_torus_pair.sh"
-$PY - "$VB" "$TOOLS" <<'PY'
+$PY - <<'PY'
 import os, sys
-sys.path.insert(0, sys.argv[2])
-from peak_rss import MB, BRICK_BYTES as brick, for_volbake
-peak, leaves = for_volbake(sys.argv[1], "info.json")
-bricks = leaves * brick / MB
-trees = leaves * 512 * 16 / MB  # uv + zone read, or tangent + handedness written (--no-mesh: every texel)
-tangents = leaves * 512 * 16 / MB
+sys.path.insert(0, os.environ["TOOLS"])
+from peak_rss import MB, for_test, within
+peak, _, grid = for_test()
+trees = grid.per_slot(16)  # uv + zone read, or tangent + handedness written (--no-mesh: every texel)
+tangents = grid.per_slot(16)
 failed = []
 for what, full_args, base_args, bound in [
-        ("info (read helper)", ["info", "t.vdb"], ["info", "b.vdb"], trees + os.path.getsize("t.vdb") / MB + 0.5 * bricks),
+        ("info (read helper)", ["info", "t.vdb"], ["info", "b.vdb"], trees + os.path.getsize("t.vdb") / MB + 0.5 * grid.bricks),
         ("--no-mesh bake to .vdb (writer)", ["bake", "--no-mesh", "t.vdb", "-o", "t.out.vdb", "-q", "-j", "2", "--force"],
-         ["bake", "--no-mesh", "b.vdb", "-o", "b.out.vdb", "-q", "-j", "2", "--force"], bricks + tangents + 0.1 * trees)]:
-    base = peak(*base_args)
-    full = peak(*full_args)
-    print("%s: peak %.1f MB, baseline %.1f MB: growth %.1f MB, bound %.1f MB" % (what, full, base, full - base, bound))
-    if full - base > bound:
+         ["bake", "--no-mesh", "b.vdb", "-o", "b.out.vdb", "-q", "-j", "2", "--force"], grid.bricks + tangents + 0.1 * trees)]:
+    if not within(peak(*full_args), peak(*base_args), bound, what=what + ": peak"):
         failed.append(what)
 assert not failed, failed
 PY
