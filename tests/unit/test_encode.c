@@ -461,13 +461,46 @@ static void encode_blob_mirrored_handedness(void** state)
     vb_mesh_free(m);
 }
 
-/* issue 14: the zones of a chart do not depend on the grid.  One chart (1 x 1 in space,
- * 0.25 x 0.25 in uv) meeting itself across seams of several jumps, planned at voxel sizes
- * from 1/32 to 1/1024 (uv steps of 16 down to 0.5 texels of 2048^2): a jump of 1.36 texels
- * (DamagedHelmet's chart 0) was whole at 128 and cut at 256 by the old rule (a quarter of a
- * grid texel's uv step); now whole at every size, and real seams are cut at every size.
- * Two seams whose intervals overlap share one cut at every size (the margins, which shrink
- * with the voxel, no longer decide the grouping). */
+/* The two-chart cases below (issue 14): a mesh of two uv charts on a grid of step h (texel
+ * (i, j, k) at ((i - 1/2) h, (j - 1/2) h, (k - 1/2) h)), its band of 3 texels and the plane
+ * rule's volume, encoded at -j2 and at -j1: the same volume for any thread count. */
+typedef struct two_charts {
+    vb_mesh* mesh;
+    vb_charts charts;
+    vb_band_texel* band;
+    vb_volume* vol;
+    vb_encode_stats stats; /* of the -j2 encode */
+} two_charts;
+
+static void two_charts_encode(two_charts* c, vb_mesh* m, double h)
+{
+    c->mesh = m;
+    assert_int_equal(vb_mesh_charts(m, NULL, &c->charts, NULL), VB_OK);
+    assert_int_equal(c->charts.count, 2);
+    vb_affine xf = {{h, 0, 0, 0, h, 0, 0, 0, h}, {-0.5 * h, -0.5 * h, -0.5 * h}};
+    size_t count;
+    assert_int_equal(vb_vdb_mesh_band(m, NULL, &xf, 3.0, 0, &c->band, &count, NULL), VB_OK);
+    vb_volume* vol1;
+    vb_encode_stats st1;
+    assert_int_equal(
+        vb_encode_volume(m, &c->charts, &xf, c->band, count, VB_UV_RULE_PLANE, 2, &c->vol, NULL, &c->stats, NULL),
+        VB_OK);
+    assert_int_equal(vb_encode_volume(m, &c->charts, &xf, c->band, count, VB_UV_RULE_PLANE, 1, &vol1, NULL, &st1, NULL),
+                     VB_OK);
+    assert_true(volumes_equal(c->vol, vol1));
+    assert_int_equal(st1.zones, c->stats.zones);
+    assert_int_equal(st1.owned_by_cover, c->stats.owned_by_cover);
+    vb_volume_free(vol1);
+}
+
+static void two_charts_free(two_charts* c)
+{
+    vb_volume_free(c->vol);
+    vb_free(c->band);
+    vb_charts_free(&c->charts);
+    vb_mesh_free(c->mesh);
+}
+
 /* issue 14: a chart smaller than a texel keeps a texel.  A flat sheet at z = 0.1 h (chart A,
  * a 3 x 3 grid of quads) with a 0.6 x 0.6 texel quad of its own uv island in the middle
  * (chart B, [0.75 h, 1.35 h] x [0.65 h, 1.25 h]); the texels sit at ((i - 1/2) h, ...), so
@@ -500,22 +533,12 @@ static void encode_sliver_chart_keeps_a_texel(void** state)
             idx[3 * nt] = a, idx[3 * nt + 1] = b, idx[3 * nt + 2] = c, ++nt;
             idx[3 * nt] = a, idx[3 * nt + 1] = c, idx[3 * nt + 2] = d, ++nt;
         }
-    vb_mesh* m = make_mesh((size_t)nv, (size_t)nt, pos, uv, idx);
-    vb_charts ch;
-    assert_int_equal(vb_mesh_charts(m, NULL, &ch, NULL), VB_OK);
-    assert_int_equal(ch.count, 2);
-    const uint32_t chart_b = ch.triangle_chart[8]; /* the middle quad's triangles are 8, 9 */
-    vb_affine xf = {{h, 0, 0, 0, h, 0, 0, 0, h}, {-0.5 * h, -0.5 * h, -0.5 * h}};
-    vb_band_texel* band;
-    size_t count;
-    assert_int_equal(vb_vdb_mesh_band(m, NULL, &xf, 3.0, 0, &band, &count, NULL), VB_OK);
-    vb_volume *vol, *vol1;
-    vb_encode_stats st;
-    assert_int_equal(vb_encode_volume(m, &ch, &xf, band, count, VB_UV_RULE_PLANE, 2, &vol, NULL, &st, NULL), VB_OK);
-    assert_int_equal(st.zones, 2);
-    assert_int_equal(st.owned_by_cover, 1);
-    assert_int_equal(vb_encode_volume(m, &ch, &xf, band, count, VB_UV_RULE_PLANE, 1, &vol1, NULL, &st, NULL), VB_OK);
-    assert_true(volumes_equal(vol, vol1));
+    two_charts fx;
+    two_charts_encode(&fx, make_mesh((size_t)nv, (size_t)nt, pos, uv, idx), h);
+    const uint32_t chart_b = fx.charts.triangle_chart[8]; /* the middle quad's triangles are 8, 9 */
+    vb_volume* vol = fx.vol;
+    assert_int_equal(fx.stats.zones, 2);
+    assert_int_equal(fx.stats.owned_by_cover, 1);
     float u, v;
     const int32_t zone_b = (int32_t)chart_b + 1; /* no self seam: zone = 1 + chart */
     assert_int_equal(vb_volume_get(vol, 2, 1, 1, &u, &v), zone_b);
@@ -530,13 +553,9 @@ static void encode_sliver_chart_keeps_a_texel(void** state)
     }
     assert_int_equal(of_b, 1); /* A keeps every other texel */
     vb_fidelity f;
-    assert_int_equal(vb_encode_fidelity(m, &ch, vol, NULL, &f, NULL, NULL), VB_OK);
+    assert_int_equal(vb_encode_fidelity(fx.mesh, &fx.charts, vol, NULL, &f, NULL, NULL), VB_OK);
     assert_int_equal(f.unreconstructed, 0); /* before: B's 4 vertices */
-    vb_volume_free(vol);
-    vb_volume_free(vol1);
-    vb_free(band);
-    vb_charts_free(&ch);
-    vb_mesh_free(m);
+    two_charts_free(&fx);
 }
 
 /* issue 14: a wall standing on a plate at a 90 deg crease keeps a corner in every cell of its
@@ -563,21 +582,11 @@ static void encode_crease_foot_keeps_a_corner(void** state)
         uv[2 * (k + 4)] = 0.6f + 0.1f * pos[3 * (k + 4) + 1], uv[2 * (k + 4) + 1] = 0.6f + 0.1f * pos[3 * (k + 4) + 2];
     }
     const uint32_t idx[4 * 3] = {0, 1, 2, 0, 2, 3, 4, 5, 6, 4, 6, 7};
-    vb_mesh* m = make_mesh(8, 4, pos, uv, idx);
-    vb_charts ch;
-    assert_int_equal(vb_mesh_charts(m, NULL, &ch, NULL), VB_OK);
-    assert_int_equal(ch.count, 2);
-    const int32_t zone_a = (int32_t)ch.triangle_chart[0] + 1, zone_b = (int32_t)ch.triangle_chart[2] + 1;
-    vb_affine xf = {{h, 0, 0, 0, h, 0, 0, 0, h}, {-0.5 * h, -0.5 * h, -0.5 * h}};
-    vb_band_texel* band;
-    size_t count;
-    assert_int_equal(vb_vdb_mesh_band(m, NULL, &xf, 3.0, 0, &band, &count, NULL), VB_OK);
-    vb_volume *vol, *vol1;
-    vb_encode_stats st;
-    assert_int_equal(vb_encode_volume(m, &ch, &xf, band, count, VB_UV_RULE_PLANE, 2, &vol, NULL, &st, NULL), VB_OK);
-    assert_int_equal(vb_encode_volume(m, &ch, &xf, band, count, VB_UV_RULE_PLANE, 1, &vol1, NULL, &st, NULL), VB_OK);
-    assert_true(volumes_equal(vol, vol1));
-    assert_int_equal(st.zones, 2);
+    two_charts fx;
+    two_charts_encode(&fx, make_mesh(8, 4, pos, uv, idx), h);
+    const int32_t zone_a = (int32_t)fx.charts.triangle_chart[0] + 1, zone_b = (int32_t)fx.charts.triangle_chart[2] + 1;
+    vb_volume* vol = fx.vol;
+    assert_int_equal(fx.stats.zones, 2);
     int taken = 0;
     for (int j = -8; j < 8; ++j) { /* foot cells well inside the wall's y range */
         int of_a = 0, of_b = 0;
@@ -600,7 +609,7 @@ static void encode_crease_foot_keeps_a_corner(void** state)
                 assert_true((c & 1) == 0 && (c >> 2) == 1);
     }
     vb_active_stats ast;
-    assert_int_equal(vb_active_set_compute(vol, m, NULL, &ast, NULL), VB_OK);
+    assert_int_equal(vb_active_set_compute(vol, fx.mesh, NULL, &ast, NULL), VB_OK);
     for (int j = -8; j <= 8; ++j) {
         if (vb_volume_get(vol, 1, j, 1, NULL, NULL) != zone_b)
             continue;
@@ -613,13 +622,16 @@ static void encode_crease_foot_keeps_a_corner(void** state)
         ++taken;
     }
     assert_true(taken >= 8); /* every foot cell's taken corner is one of these 17 */
-    vb_volume_free(vol);
-    vb_volume_free(vol1);
-    vb_free(band);
-    vb_charts_free(&ch);
-    vb_mesh_free(m);
+    two_charts_free(&fx);
 }
 
+/* issue 14: the zones of a chart do not depend on the grid.  One chart (1 x 1 in space,
+ * 0.25 x 0.25 in uv) meeting itself across seams of several jumps, planned at voxel sizes
+ * from 1/32 to 1/1024 (uv steps of 16 down to 0.5 texels of 2048^2): a jump of 1.36 texels
+ * (DamagedHelmet's chart 0) was whole at 128 and cut at 256 by the old rule (a quarter of a
+ * grid texel's uv step); now whole at every size, and real seams are cut at every size.
+ * Two seams whose intervals overlap share one cut at every size (the margins, which shrink
+ * with the voxel, no longer decide the grouping). */
 static void zone_plan_resolution_independent(void** state)
 {
     (void)state;
