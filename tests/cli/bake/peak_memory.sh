@@ -11,9 +11,7 @@
 # follow the machine's load; an ASan build keeps freed blocks in its quarantine: skipped.
 set -e
 TORUS_RES=128 . "$TOOLS/peak_torus_pair.sh"
-$PY - <<'PY'
-import os, sys
-sys.path.insert(0, os.environ["TOOLS"])
+PYTHONPATH="$TOOLS" $PY - <<'PY'
 from peak_rss import for_test, torus_bakes, within
 peak, _, grid = for_test()
 held = grid.bricks + grid.per_slot(16 + 16)  # bricks, tangents, the .vdb's leaves

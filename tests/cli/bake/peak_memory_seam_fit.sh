@@ -20,9 +20,8 @@ set -e
 . "$TOOLS/peak_skip_asan.sh"
 $VB encode "$ROOT/tests/assets/spot_mikk.glb" -o t.vdb --resolution 256 -q
 $VB info t.vdb --json > info.json
-$PY - "$ROOT/tests/assets/spot_mikk.glb" <<'PY'
-import json, os, sys
-sys.path.insert(0, os.environ["TOOLS"])
+PYTHONPATH="$TOOLS" $PY - "$ROOT/tests/assets/spot_mikk.glb" <<'PY'
+import json, sys
 from peak_rss import MB, for_test, within
 _, own_peak, grid = for_test()
 args = ("bake", sys.argv[1], "t.vdb", "-o", "t.ktx2", "-f", "rgba16f", "--all-primitives", "-q", "-j", "2", "--force")

@@ -16,9 +16,8 @@
 # its quarantine: skipped.
 set -e
 TORUS_RES=256 . "$TOOLS/peak_torus_pair.sh"
-$PY - <<'PY'
-import os, sys
-sys.path.insert(0, os.environ["TOOLS"])
+PYTHONPATH="$TOOLS" $PY - <<'PY'
+import os
 from peak_rss import MB, for_test, within
 peak, _, grid = for_test()
 trees = grid.per_slot(16)  # uv + zone read, or tangent + handedness written (--no-mesh: every texel)
