@@ -27,7 +27,10 @@
 //     |dot(t, n)| > (0.01 + kappa * rho) |t| (a tangent lies in its own surface's plane;
 //     the normal turns by about kappa * rho to a corner of the fragment's surface), is of
 //     another surface (across a crease, a bevel) and is left out likewise (this needs the
-//     bake's default, tangents orthogonal to the shading normal: not --no-orthogonalize);
+//     bake's default, tangents orthogonal to the shading normal: not --no-orthogonalize;
+//     the seam fit's texels near chart borders may leave that plane on purpose, fitted
+//     through this test: one value projected onto each fragment's plane can serve both
+//     faces of a bevel narrower than a texel, so always project and renormalize);
 //   - the group with the largest score wins (the first corner on a tie); its weighted
 //     mean, weights renormalized, is the tangent.
 // In a chart's interior every corner is in every group and the result is the plain

@@ -1,6 +1,7 @@
 /* This file is part of volbake; see vb.h for version/license details */
 /* The seam-aware fetch the README ships (fetch_coherent.h; shaders/volbake_tangent.glsl). */
 #include "fetch_coherent.h"
+#include "vec3.h"
 
 #include <math.h>
 
@@ -39,30 +40,12 @@
  * curv * rho radians between the fragment and a corner of its own surface (curv as above),
  * and TILT_TOL covers the packings' direction error (rgba8: 1/127).  Any format, heights or
  * not.  It needs tangents orthogonal to their texel's shading normal, what a bake with a mesh
- * stores by default (--no-orthogonalize leaves them in the face plane, up to the facet's
+ * stores by default (the seam fit's texels may leave that plane: seam_fit.c fits them through
+ * this test) (--no-orthogonalize leaves them in the face plane, up to the facet's
  * angle off n: such a texture loses its own surface's corners here).  Before, such corners took part in the side score, and a sub-texel strip's side
  * (0.1 texel) lost to its neighbour across the crease (issue 14: DamagedHelmet at 256,
  * near-seam 1.73 -> 1.29 deg, interior 0.43 unchanged). */
 #define COHERENT_TILT_TOL 0.01
-
-static double dot3(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-
-static void cross3(const double a[3], const double b[3], double c[3])
-{
-    c[0] = a[1] * b[2] - a[2] * b[1];
-    c[1] = a[2] * b[0] - a[0] * b[2];
-    c[2] = a[0] * b[1] - a[1] * b[0];
-}
-
-static int normalize3(double v[3])
-{
-    double len = sqrt(dot3(v, v));
-    if (!(len > 0.0) || !isfinite(len))
-        return 0;
-    for (int a = 0; a < 3; ++a)
-        v[a] /= len;
-    return 1;
-}
 
 /* t made orthogonal to the unit normal n and normalized; 0 when undefined (zero, NaN,
  * or along n), as the bake's degenerate test (SPEC §4). */
@@ -138,23 +121,38 @@ int vb_coherent_fetch(const float corner[8][4], const double wt[8], const double
     }
     for (int k = 0; k < 8; ++k) /* all on other sheets: the test says nothing, keep them all */
         ok[k] = same_sheet ? ok[k] == 1 : ok[k] != 0;
+    /* the clusters: corner k's is group[k] (the relation is symmetric: each pair tested once) */
+    unsigned group[8] = {0};
+    for (int k = 0; k < 8; ++k) {
+        if (!ok[k])
+            continue;
+        group[k] |= 1u << k;
+        for (int j = k + 1; j < 8; ++j)
+            if (ok[j] && (corner[j][3] < 0.0f) == (corner[k][3] < 0.0f) && dot3(p[j], p[k]) >= COHERENT_COS) {
+                group[k] |= 1u << j;
+                group[j] |= 1u << k;
+            }
+    }
     int best = -1;
     double best_w = -INFINITY;
     unsigned best_set = 0;
     for (int k = 0; k < 8; ++k) {
         if (!ok[k])
             continue;
+        unsigned set = group[k];
+        int seen = 0; /* an earlier corner's cluster: the same score, which cannot win a tie */
+        for (int i = 0; i < k && !seen; ++i)
+            seen = ok[i] && group[i] == set;
+        if (seen)
+            continue;
         double sum = 0.0;
-        unsigned set = 0;
         for (int j = 0; j < 8; ++j) {
             if (!ok[j])
                 continue;
-            if ((corner[j][3] < 0.0f) == (corner[k][3] < 0.0f) && dot3(p[j], p[k]) >= COHERENT_COS) {
+            if ((set >> j) & 1)
                 sum += wt[j] * side[j];
-                set |= 1u << j;
-            } else {
+            else
                 sum -= wt[j] * side[j];
-            }
         }
         if (sum > best_w) {
             best_w = sum;

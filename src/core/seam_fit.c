@@ -18,24 +18,46 @@
  * `eval --ref uv` measures against) and w.  The fetch is vb_coherent_fetch on the values the
  * texture will hold; a sample whose winning cluster has the other sign of w (the fit cannot
  * change w) is left out.  With the winners fixed, the fetch is linear in the values: least
- * squares (vb__seam_fit_solve) with a prior towards the bake's value (VB_SEAM_FIT_PRIOR of the
- * texel's own sample weight), which keeps a texel that its samples do not determine (they all
- * fetch it with its neighbours in one ratio) near where the bake put it.  The winners are then taken again from the
- * new values (ROUNDS times).  Texels that are not border texels keep their value; a border
+ * squares (vb__seam_fit_solve) over free unit 3D values (below) with a prior towards the bake's
+ * value (VB_SEAM_FIT_PRIOR of the texel's own sample weight), which keeps a texel that its
+ * samples do not determine (they all fetch it with its neighbours in one ratio) near where the
+ * bake put it.  The winners are then taken again from the new values (ROUNDS times).  Texels that are not border texels keep their value; a border
  * texel without a sample keeps its value.  Read through fit_load, written through fit_store
  * only.  Memory (issue 13): the samples are never stored; each pass (count, fill, the rounds)
  * makes them again on the -j threads, numbered by the count pass, and only the solve's
  * per-sample arrays and the border texels' normals are kept (DamagedHelmet at 256: peak RSS
- * +17 MB over --seam-fit off, +62 MB when all samples were stored).  Measured at 256 (bake -f rgba16f, eval --ref uv, coherent mean, near-seam /
- * interior): DamagedHelmet 0.725 -> 0.621 deg (2.92x -> 2.36x), DamagedHelmet_mikk 1.015 ->
- * 0.903 (4.74x -> 4.15x), controller 1.042 -> 0.894 (5.64x -> 4.36x), button 0.797 -> 0.646
- * (13.8x -> 10.0x), spot, NormalTangentMirrorTest and ClearCoatTest no worse (README).  A
- * lattice step of one texel (SAMPLES_PER_TEXEL 1) gains a little more (DamagedHelmet 0.604,
- * button 9.6x) for three times the cost (DamagedHelmet: +2.2 s CPU against +0.8 s). */
+ * +17 MB over --seam-fit off, +62 MB when all samples were stored).  Measured at 256 (bake -f
+ * rgba16f, eval --ref uv, coherent mean, near-seam / interior): DamagedHelmet 0.725 -> 0.621
+ * deg (2.92x -> 2.36x), DamagedHelmet_mikk 1.015 -> 0.903 (4.74x -> 4.15x), controller 1.042 ->
+ * 0.894 (5.64x -> 4.36x), button 0.797 -> 0.646 (13.8x -> 10.0x), spot, NormalTangentMirrorTest
+ * and ClearCoatTest no worse (README).  A lattice step of one texel (SAMPLES_PER_TEXEL 1) gains
+ * a little more (DamagedHelmet 0.604, button 9.6x) for three times the cost (DamagedHelmet:
+ * +2.2 s CPU against +0.8 s).
+ *
+ * Free values (issue 14, bevels narrower than a texel): a texel's value is a unit 3D direction,
+ * not held orthogonal to its texel's normal.  The fetch projects each corner onto the fragment's
+ * plane, so one value serves both faces of a fold (faces z and x wanting x and -z: (1, 0, -1));
+ * held in the texel's plane it served one.  The fetch's tilt test (fetch_coherent.c) drops a
+ * corner tilted off the fragment's plane, so the rounds matter: the winners taken again from
+ * the fitted values see which fragments drop a tilted value, hence ROUNDS 4 (2 before).
+ * Measured on the encodes of grids256e5 (near-seam / interior, rgba16f; rgba8 mean after ";"),
+ * held -> free: DamagedHelmet 1.93x -> 1.64x; 0.794 -> 0.729, DamagedHelmet_mikk 4.09x ->
+ * 3.77x; 1.468 -> 1.380, controller 4.37x -> 3.79x; 1.129 -> 1.063, button 10.0x -> 8.59x;
+ * 0.750 -> 0.670, spot 1.87x -> 1.81x, NormalTangentMirrorTest and ClearCoatTest unchanged; the
+ * plain trilinear fetch within 3 % (DamagedHelmet_mikk rgba8 4.06 -> 4.18 deg).  Tried: the
+ * exact per-texel H = sum area a^2 P_s (a 3x3 solve): at rgba16f the same within 0.1x, at rgba8
+ * worse than held (DamagedHelmet 0.846): along the shared normal the samples say little and it
+ * amplified their normals' scatter into tilts the tilt test dropped; in between (H + p times
+ * the normal part) p = 0.5 .. 0.99 moved towards the isotropic H used here.  Free values with 2
+ * rounds: button 9.2x, 3 rounds 8.6x, 4 rounds 8.6x, 6 rounds 8.7x; held values with 4 rounds:
+ * button 10.3x (the rounds alone do not help); the tilt test off (fit and fetch) lost on every
+ * asset (DamagedHelmet 3.0x held, 2.6x free).  Of the fitted texels, tilted off their normal by
+ * more than 5 deg: button 20 %, DamagedHelmet 1.6 %. */
 #include "seam_fit.h"
 #include "border.h"
 #include "fetch_coherent.h"
 #include "tangent_math.h"
+#include "vec3.h"
 #include "vb_internal.h"
 
 #include <math.h>
@@ -43,12 +65,10 @@
 
 #define SAMPLES_PER_TEXEL 0.5 /* lattice steps a texel along a triangle's longest edge (see above) */
 #define MAX_SUBDIV 256        /* a triangle's lattice is at most this many steps a side */
-#define ROUNDS 2              /* fetch winners taken from the bake's values, then once from the fit's */
-#define SWEEPS 6              /* Jacobi sweeps a round */
+#define ROUNDS 4              /* fetch winners taken from the bake's values, then again from the fit's */
+#define SWEEPS 3              /* Jacobi sweeps a round (6 before ROUNDS 4: the same within 0.05x) */
 #define DAMPING 0.5           /* a sweep moves each value half-way to its own optimum */
 #define VB_SEAM_FIT_PRIOR VB_SEAM_FIT_PRIOR_DEFAULT /* seam_fit.h */
-
-static double dot3(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
 /* v made orthogonal to the unit normal n and unit; 0 when undefined. */
 static int in_plane_unit(double v[3], const double n[3])
@@ -133,8 +153,13 @@ void vb__seam_fit_solve(const vb_seam_fit_problem* pb, int sweeps, int threads, 
         else
             vb_parallel_for(x.parts, threads, solve_part, &x);
         /* each variable's step: the optimum of its own terms with the others held, b / H for
-         * H ~ (sum area a^2 + prior m) I, made unit in its plane (for H a multiple of I the
-         * constrained optimum is P_j b normalized), then a damped step towards it */
+         * H ~ (sum area a^2 + prior m) I, made unit, then a damped step towards it.  A free 3D
+         * direction, not held orthogonal to the texel's normal: the fetch projects every corner
+         * onto the fragment's plane, so one value serves both faces of a bevel narrower than a
+         * texel (faces z and x wanting x and -z: b ~ x - z, whose projections are x and -z).
+         * H isotropic, not sum area a^2 P_s: along the normal the samples say little, and the
+         * exact H amplified their normals' scatter into tilts that the fetch's tilt test then
+         * dropped (DamagedHelmet at 256, rgba8: 0.846 deg against 0.729) */
         for (size_t j = 0; j < pb->vars; ++j) {
             double* bj = &acc[4 * j];
             double* tj = &t[3 * j];
@@ -142,14 +167,12 @@ void vb__seam_fit_solve(const vb_seam_fit_problem* pb, int sweeps, int threads, 
                 continue;
             for (int c = 0; c < 3; ++c)
                 bj[c] += VB_SEAM_FIT_PRIOR * bj[3] * pb->t0[3 * j + c];
-            if (!in_plane_unit(bj, &pb->tn[3 * j]))
+            if (!normalize3(bj))
                 continue;
             double o[3];
             for (int c = 0; c < 3; ++c)
                 o[c] = (1.0 - DAMPING) * tj[c] + DAMPING * bj[c];
-            if (!in_plane_unit(o, &pb->tn[3 * j]))
-                memcpy(o, bj, sizeof(o));
-            memcpy(tj, o, sizeof(o));
+            memcpy(tj, normalize3(o) ? o : bj, sizeof(o));
         }
     }
 }
@@ -533,7 +556,7 @@ vb_result vb_seam_fit(vb_volume* vol, const vb_mesh* mesh, const vb_bake_options
     st.heights = heights;
     st.slots = vb_border_slots(vol);
     st.w2i = &w2i;
-    double *ix = NULL, *t = NULL, *t0 = NULL, *tn = NULL;
+    double *ix = NULL, *t = NULL, *t0 = NULL;
     float *a = NULL, *fix = NULL, *area = NULL, *err_deg = NULL, *nrm = NULL, *ref = NULL;
     int32_t* var = NULL;
     double* acc = NULL;
@@ -603,8 +626,18 @@ vb_result vb_seam_fit(vb_volume* vol, const vb_mesh* mesh, const vb_bake_options
             goto nomem;
         tri_first[i + 1] += tri_first[i];
     }
-    st.tri_first = tri_first;
     size_t ns = tri_first[nt];
+    /* the later passes visit only the triangles with samples (most are far from any border:
+     * the count pass made their samples and dropped them all); a triangle keeps its numbers */
+    size_t nk = 0;
+    for (size_t i = 0; i < nt; ++i)
+        if (tri_first[i + 1] > tri_first[i]) {
+            tris[nk] = tris[i];
+            tri_first[nk++] = tri_first[i];
+        }
+    tri_first[nk] = (uint32_t)ns;
+    nt = nk;
+    st.tri_first = tri_first;
     stats->samples = ns;
     var = (int32_t*)vb_malloc((8 * ns + 1) * sizeof(int32_t));
     nrm = (float*)vb_malloc((3 * ns + 1) * sizeof(float));
@@ -650,20 +683,20 @@ vb_result vb_seam_fit(vb_volume* vol, const vb_mesh* mesh, const vb_bake_options
     err_deg = (float*)vb_malloc(2 * ns * sizeof(float));
     t = (double*)vb_malloc(3 * nv * sizeof(double));
     t0 = (double*)vb_malloc(3 * nv * sizeof(double));
-    tn = (double*)vb_malloc(3 * nv * sizeof(double));
     acc = (double*)vb_malloc(4 * nv * sizeof(double));
-    if (!a || !fix || !area || !err_deg || !t || !t0 || !tn || !acc)
+    if (!a || !fix || !area || !err_deg || !t || !t0 || !acc)
         goto nomem;
     for (size_t j = 0; j < nv; ++j) {
         size_t slot = var_slot[j];
         const float* n = &border_nrm[3 * j];
         double nn = sqrt((double)n[0] * n[0] + (double)n[1] * n[1] + (double)n[2] * n[2]);
         const float* tv = fit_load(vol, tangents, slot);
+        double tn[3];
         for (int c = 0; c < 3; ++c) {
-            tn[3 * j + c] = n[c] / nn;
+            tn[c] = n[c] / nn;
             t0[3 * j + c] = tv[c];
         }
-        if (!in_plane_unit(&t0[3 * j], &tn[3 * j]))
+        if (!in_plane_unit(&t0[3 * j], tn))
             for (int c = 0; c < 3; ++c)
                 t0[3 * j + c] = tv[c];
         memcpy(&t[3 * j], &t0[3 * j], 3 * sizeof(double));
@@ -672,7 +705,7 @@ vb_result vb_seam_fit(vb_volume* vol, const vb_mesh* mesh, const vb_bake_options
     rx.a = a;
     rx.fix = fix;
     rx.area = area;
-    vb_seam_fit_problem pb = {ns, nv, area, nrm, ref, fix, var, a, tn, t0};
+    vb_seam_fit_problem pb = {ns, nv, area, nrm, ref, fix, var, a, t0};
     for (int round = 0; round < ROUNDS; ++round) {
         rx.err = round == 0 ? err_deg : NULL;
         run_pass(&st, nt, threads, visit_round, &rx);
@@ -702,7 +735,6 @@ done:
     vb_free(err_deg);
     vb_free(t);
     vb_free(t0);
-    vb_free(tn);
     vb_free(var_slot);
     vb_free(acc);
     vb_free(border_nrm);

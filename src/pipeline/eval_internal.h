@@ -6,6 +6,7 @@
 #ifndef VB_PIPELINE_EVAL_INTERNAL_H
 #define VB_PIPELINE_EVAL_INTERNAL_H
 
+#include "../core/vec3.h"
 #include "../vb.h"
 
 #include <math.h>
@@ -71,27 +72,6 @@ typedef struct eval_ctx {
     int heights;  /* |w| holds side and height (vb_eval_options.heights) */
     sample_out* out;
 } eval_ctx;
-
-/* ------------------------------------------------------------------ small vector helpers */
-
-static inline double dot3(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-
-static inline void cross3(const double a[3], const double b[3], double c[3])
-{
-    c[0] = a[1] * b[2] - a[2] * b[1];
-    c[1] = a[2] * b[0] - a[0] * b[2];
-    c[2] = a[0] * b[1] - a[1] * b[0];
-}
-
-static inline int normalize3(double v[3])
-{
-    double len = sqrt(dot3(v, v));
-    if (!(len > 0.0) || !isfinite(len))
-        return 0;
-    for (int a = 0; a < 3; ++a)
-        v[a] /= len;
-    return 1;
-}
 
 /* ------------------------------------------------------------------ across the files */
 

@@ -1,8 +1,8 @@
 /* This file is part of volbake; see vb.h for version/license details */
 /* The seam fit's least squares (src/core/seam_fit.c, issue 14): its optimum where the math
- * gives it in closed form, its constraint (unit, orthogonal to the texel's normal), and a
- * coupled problem's objective falling (tests/cli/bake/seam_fit.sh: the bake's bytes for any
- * thread count). */
+ * gives it in closed form, a value free in 3D (one value serving both faces of a bevel, which a
+ * value held orthogonal to its texel's normal cannot), unit results, and a coupled problem's
+ * objective falling (tests/cli/bake/seam_fit.sh: the bake's bytes for any thread count). */
 #include "unit.h"
 
 #include "core/seam_fit.h"
@@ -34,8 +34,8 @@ static void single_var_closed_form(void** state)
             a[8 * s + k] = k == 3 ? 1.0f : 0.0f;
         }
     }
-    double tn[3] = {0, 0, 1}, t0[3] = {1, 0, 0}, t[3] = {1, 0, 0}, acc[4];
-    vb_seam_fit_problem pb = {NS, 1, area, nrm, ref, fix, var, a, tn, t0};
+    double t0[3] = {1, 0, 0}, t[3] = {1, 0, 0}, acc[4];
+    vb_seam_fit_problem pb = {NS, 1, area, nrm, ref, fix, var, a, t0};
     vb__seam_fit_solve(&pb, 80, 1, t, acc);
     double l = sqrt(1.0 + VB_SEAM_FIT_PRIOR_DEFAULT * VB_SEAM_FIT_PRIOR_DEFAULT);
     assert_true(fabs(t[0] - VB_SEAM_FIT_PRIOR_DEFAULT / l) < TOL);
@@ -43,9 +43,10 @@ static void single_var_closed_form(void** state)
     assert_true(fabs(t[2]) < 1e-15);
 }
 
-/* A fixed corner's part: one sample, a = 1/2 for the variable and fix = u / 2 (u = +y, a
- * fixed corner), reference r = (cos 60, sin 60, 0): the optimum is normalize(P((r - fix) +
- * PRIOR t0)) with t0 = +x; a tilted normal makes P matter. */
+/* A fixed corner's part: one sample (normal +z), a = 1/2 for the variable and fix = u / 2 (u =
+ * +y, a fixed corner), reference r = (cos 60, sin 60, 0), a prior t0 off the sample's plane: the
+ * step is normalize(b), b = (r - fix) + PRIOR t0 (area a = 1; b does not depend on t), a free 3D
+ * direction: its normal part, the prior's, is kept, not projected away. */
 static void fixed_part(void** state)
 {
     (void)state;
@@ -53,18 +54,53 @@ static void fixed_part(void** state)
     float a[8] = {0.5f, 0.5f, 0, 0, 0, 0, 0, 0};
     int32_t var[8] = {0, -1, -1, -1, -1, -1, -1, -1};
     double c = cos(0.3), sn = sin(0.3);
-    double tn[3] = {sn, 0, c}, t0[3] = {c, 0, -sn}, t[3] = {c, 0, -sn}, acc[4];
-    vb_seam_fit_problem pb = {1, 1, area, nrm, ref, fix, var, a, tn, t0};
+    double t0[3] = {c, 0, -sn}, t[3] = {c, 0, -sn}, acc[4];
+    vb_seam_fit_problem pb = {1, 1, area, nrm, ref, fix, var, a, t0};
     vb__seam_fit_solve(&pb, 80, 1, t, acc);
     double b[3];
     for (int k = 0; k < 3; ++k)
         b[k] = ((double)ref[k] - (double)fix[k]) + VB_SEAM_FIT_PRIOR_DEFAULT * t0[k];
-    double d = b[0] * tn[0] + b[1] * tn[1] + b[2] * tn[2];
-    for (int k = 0; k < 3; ++k)
-        b[k] -= d * tn[k];
     double l = sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
     for (int k = 0; k < 3; ++k)
         assert_true(fabs(t[k] - b[k] / l) < TOL);
+}
+
+/* A bevel narrower than a texel: one texel (normal +z, prior +x) fetched alone by samples on
+ * two faces, normals +z wanting +x and +x wanting -z.  A value orthogonal to the texel's normal
+ * is +x, which projects to nothing on the +x face (90 deg off there); a free value near
+ * (1, 0, -1) projects onto both faces' wanted directions (the fetch normalizes): within 0.1 deg
+ * on both, and unit. */
+static void bevel_two_faces(void** state)
+{
+    (void)state;
+    enum { NS = 6 };
+    float area[NS], nrm[3 * NS], ref[3 * NS], fix[3 * NS] = {0}, a[8 * NS];
+    int32_t var[8 * NS];
+    for (int s = 0; s < NS; ++s) {
+        int side = s & 1; /* 0: the +z face, 1: the +x face */
+        area[s] = 1.0f + 0.25f * (float)s;
+        nrm[3 * s] = side ? 1.0f : 0.0f, nrm[3 * s + 1] = 0.0f, nrm[3 * s + 2] = side ? 0.0f : 1.0f;
+        ref[3 * s] = side ? 0.0f : 1.0f, ref[3 * s + 1] = 0.0f, ref[3 * s + 2] = side ? -1.0f : 0.0f;
+        for (int k = 0; k < 8; ++k) {
+            var[8 * s + k] = k == 5 ? 0 : -1;
+            a[8 * s + k] = k == 5 ? 1.0f : 0.0f;
+        }
+    }
+    double t0[3] = {1, 0, 0}, t[3] = {1, 0, 0}, acc[4];
+    vb_seam_fit_problem pb = {NS, 1, area, nrm, ref, fix, var, a, t0};
+    vb__seam_fit_solve(&pb, 80, 1, t, acc);
+    assert_true(fabs(t[0] * t[0] + t[1] * t[1] + t[2] * t[2] - 1.0) < 1e-12);
+    for (int s = 0; s < 2; ++s) { /* the fetch on each face: t projected, normalized */
+        const float* n = &nrm[3 * s];
+        double d = t[0] * n[0] + t[1] * n[1] + t[2] * n[2], p[3], l = 0.0, cs = 0.0;
+        for (int k = 0; k < 3; ++k) {
+            p[k] = t[k] - d * n[k];
+            l += p[k] * p[k];
+        }
+        for (int k = 0; k < 3; ++k)
+            cs += p[k] / sqrt(l) * ref[3 * s + k];
+        assert_true(l > 0.25 && cs > cos(0.1 * 3.14159265358979323846 / 180.0));
+    }
 }
 
 /* The objective of vb__seam_fit_solve (seam_fit.h) at t. */
@@ -94,7 +130,8 @@ static double objective(const vb_seam_fit_problem* pb, const double* t)
 }
 
 /* A random coupled problem (8 neighbouring variables a sample, references within 43 deg of
- * +x): every result unit and orthogonal to its normal, and the objective falls from the prior's. */
+ * +x, priors orthogonal to normals near +z): every result unit, and the objective falls from
+ * the prior's. */
 static void coupled(void** state)
 {
     (void)state;
@@ -105,17 +142,16 @@ static void coupled(void** state)
     float* fix = (float*)test_calloc(3 * NS, sizeof(float));
     float* a = (float*)test_malloc(8 * NS * sizeof(float));
     int32_t* var = (int32_t*)test_malloc(8 * NS * sizeof(int32_t));
-    double* tn = (double*)test_malloc(3 * NV * sizeof(double));
     double* t0 = (double*)test_malloc(3 * NV * sizeof(double));
     double* t = (double*)test_malloc(3 * NV * sizeof(double));
     double* acc = (double*)test_malloc(4 * NV * sizeof(double));
     uint32_t seed = 7;
     for (int j = 0; j < NV; ++j) { /* normals near +z, priors along x in their planes */
-        double n[3] = {0.3 * (uniform(&seed) - 0.5), 0.3 * (uniform(&seed) - 0.5), 1.0};
+        double n[3] = {0.3 * (uniform(&seed) - 0.5), 0.3 * (uniform(&seed) - 0.5), 1.0}, tn[3];
         double l = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
         for (int k = 0; k < 3; ++k)
-            tn[3 * j + k] = n[k] / l;
-        double x[3] = {1.0 - tn[3 * j] * tn[3 * j], -tn[3 * j] * tn[3 * j + 1], -tn[3 * j] * tn[3 * j + 2]};
+            tn[k] = n[k] / l;
+        double x[3] = {1.0 - tn[0] * tn[0], -tn[0] * tn[1], -tn[0] * tn[2]};
         l = sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
         for (int k = 0; k < 3; ++k)
             t0[3 * j + k] = x[k] / l;
@@ -133,16 +169,14 @@ static void coupled(void** state)
             a[8 * s + k] = (float)(w[k] / sum);
         }
     }
-    vb_seam_fit_problem pb = {NS, NV, area, nrm, ref, fix, var, a, tn, t0};
+    vb_seam_fit_problem pb = {NS, NV, area, nrm, ref, fix, var, a, t0};
     memcpy(t, t0, 3 * NV * sizeof(double));
     double before = objective(&pb, t);
     vb__seam_fit_solve(&pb, 12, 1, t, acc);
     assert_true(objective(&pb, t) < 0.9 * before);
     for (int j = 0; j < NV; ++j) {
         const double* tj = &t[3 * j];
-        const double* n = &tn[3 * j];
         assert_true(fabs(tj[0] * tj[0] + tj[1] * tj[1] + tj[2] * tj[2] - 1.0) < 1e-12);
-        assert_true(fabs(tj[0] * n[0] + tj[1] * n[1] + tj[2] * n[2]) < 1e-12);
     }
     /* the same bits on 2, 3 and 7 threads (each variable's sums in the samples' order) */
     double* tp = (double*)test_malloc(3 * NV * sizeof(double));
@@ -153,7 +187,7 @@ static void coupled(void** state)
     }
     test_free(tp);
     test_free(area), test_free(nrm), test_free(ref), test_free(fix), test_free(a), test_free(var);
-    test_free(tn), test_free(t0), test_free(t), test_free(acc);
+    test_free(t0), test_free(t), test_free(acc);
 }
 
 int main(void)
@@ -161,6 +195,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(single_var_closed_form),
         cmocka_unit_test(fixed_part),
+        cmocka_unit_test(bevel_two_faces),
         cmocka_unit_test(coupled),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
