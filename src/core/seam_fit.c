@@ -41,17 +41,18 @@
  * corner tilted off the fragment's plane, so the rounds matter: the winners taken again from
  * the fitted values see which fragments drop a tilted value, hence ROUNDS 4 (2 before).
  * Measured on the encodes of grids256e5 (near-seam / interior, rgba16f; rgba8 mean after ";"),
- * held -> free: DamagedHelmet 1.93x -> 1.64x; 0.794 -> 0.729, DamagedHelmet_mikk 4.09x ->
- * 3.77x; 1.468 -> 1.380, controller 4.37x -> 3.79x; 1.129 -> 1.063, button 10.0x -> 8.59x;
- * 0.750 -> 0.670, spot 1.87x -> 1.81x, NormalTangentMirrorTest and ClearCoatTest unchanged; the
- * plain trilinear fetch within 3 % (DamagedHelmet_mikk rgba8 4.06 -> 4.18 deg).  Tried: the
- * exact per-texel H = sum area a^2 P_s (a 3x3 solve): at rgba16f the same within 0.1x, at rgba8
- * worse than held (DamagedHelmet 0.846): along the shared normal the samples say little and it
+ * held -> free: DamagedHelmet 1.93x -> 1.66x; 0.794 -> 0.741, DamagedHelmet_mikk 4.09x ->
+ * 3.78x; 1.468 -> 1.377, controller 4.37x -> 3.84x; 1.129 -> 1.042, button 10.0x -> 8.59x;
+ * 0.750 -> 0.673, spot 1.87x -> 1.83x, NormalTangentMirrorTest and ClearCoatTest unchanged; the
+ * plain trilinear fetch within 3 % (DamagedHelmet_mikk rgba8 4.06 -> 4.17 deg).  Tried (6
+ * sweeps a round; 3 give the same within 0.05x and a mean within 0.02 deg): the
+ * exact per-texel H = sum area a^2 P_s (a 3x3 solve): at rgba16f the same within 0.25x, at
+ * rgba8 worse than held (DamagedHelmet 0.846): along the shared normal the samples say little and it
  * amplified their normals' scatter into tilts the tilt test dropped; in between (H + p times
  * the normal part) p = 0.5 .. 0.99 moved towards the isotropic H used here.  Free values with 2
- * rounds: button 9.2x, 3 rounds 8.6x, 4 rounds 8.6x, 6 rounds 8.7x; held values with 4 rounds:
+ * rounds: button 9.2x, 3 rounds 8.6x, 4 rounds 8.6x (6 rounds, exact H: 8.7x); held values, 4 rounds:
  * button 10.3x (the rounds alone do not help); the tilt test off (fit and fetch) lost on every
- * asset (DamagedHelmet 3.0x held, 2.6x free).  Of the fitted texels, tilted off their normal by
+ * asset measured (DamagedHelmet 3.0x held, 2.6x free).  Of the fitted texels, tilted off their normal by
  * more than 5 deg: button 20 %, DamagedHelmet 1.6 %. */
 #include "seam_fit.h"
 #include "border.h"
