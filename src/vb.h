@@ -125,13 +125,28 @@ typedef struct vb_brick {
     uint16_t word_rank[8]; /* active texels of active[0 .. w-1] */
 } vb_brick;
 
+/* The set bits of x.  Without the POPCNT instruction (the baseline x86-64 build),
+ * __builtin_popcountll is a call into libgcc: 21 instructions a call, 2.3 % of a DamagedHelmet
+ * bake's (issue 13: the ranks of the normal and tangent accessors); inline, the same count. */
+static inline int vb_popcount64(uint64_t x)
+{
+#if defined(__POPCNT__)
+    return __builtin_popcountll(x);
+#else
+    x = x - ((x >> 1) & UINT64_C(0x5555555555555555));
+    x = (x & UINT64_C(0x3333333333333333)) + ((x >> 2) & UINT64_C(0x3333333333333333));
+    x = (x + (x >> 4)) & UINT64_C(0x0F0F0F0F0F0F0F0F);
+    return (int)((x * UINT64_C(0x0101010101010101)) >> 56);
+#endif
+}
+
 /* How many of the brick's active texels come before slot s: the index of s's normal. */
 static inline int vb_brick_active_rank(const vb_brick* b, int s)
 {
     int r = 0;
     for (int w = 0; w < (s >> 6); ++w)
-        r += __builtin_popcountll(b->active[w]);
-    return r + __builtin_popcountll(b->active[s >> 6] & (((uint64_t)1 << (s & 63)) - 1));
+        r += vb_popcount64(b->active[w]);
+    return r + vb_popcount64(b->active[s >> 6] & (((uint64_t)1 << (s & 63)) - 1));
 }
 /* Texel s's shading normal (3 floats), or NULL: the brick has none, or s is not active. */
 static inline float* vb_brick_normal(const vb_brick* b, int s)
@@ -163,7 +178,7 @@ static inline const float* vb_brick_row_normals(const vb_brick* b, int s0, float
 static inline size_t vb_brick_tangent_rank(const vb_brick* b, int s)
 {
     const uint64_t below = b->active[s >> 6] & (((uint64_t)1 << (s & 63)) - 1);
-    return (size_t)b->tangent_base + b->word_rank[s >> 6] + (size_t)__builtin_popcountll(below);
+    return (size_t)b->tangent_base + b->word_rank[s >> 6] + (size_t)vb_popcount64(below);
 }
 /* THE accessor of a texel's tangent (t.x, t.y, t.z, w) in a tangents array (vb_tangents_size),
  * or NULL: s is not active (its tangent is (0,0,0,0) and has no room).  As strchr: writable

@@ -600,6 +600,8 @@ static void brick_marks(void* p, size_t bi, int thread)
      * atomic OR a word that changed instead of one a corner */
     uint64_t marks[27][VB_BRICK_TEXELS / 64];
     memset(marks, 0, sizeof(marks));
+    uint64_t present[27][VB_BRICK_TEXELS / 64]; /* each neighbour's zoned slots, found at its first corner */
+    uint32_t have_present = 0;
     for (uint32_t ti = 0; ti < n; ++ti) {
         const uint32_t tri = ctx->bins->tri[bi][ti];
         double v[3][3];
@@ -620,37 +622,59 @@ static void brick_marks(void* p, size_t bi, int thread)
             }
             if (out)
                 continue;
+            /* the overlapped voxels of the chunk (min corners, bit x + 8 y of word z) */
+            uint64_t vox[VB_BRICK_DIM];
+            memset(vox, 0, sizeof(vox));
+            const int sx = (int)(a0[0] - cb[0]);
             for (int64_t z = a0[2]; z <= a1[2]; ++z)
-                for (int64_t y = a0[1]; y <= a1[1]; ++y)
-                    for (unsigned row = vb__tri_sat_row(&sat, a0[0], (int)(a1[0] - a0[0] + 1), y, z); row;
-                         row &= row - 1) {
-                        const int64_t x = a0[0] + __builtin_ctz(row);
-                        voxels++;
-                        for (int c = 0; c < 8; ++c) {
-                            /* the corner relative to B: in [-8, 8] on each axis */
-                            const int rx = (int)(x + (c & 1) - b->origin[0]),
-                                      ry = (int)(y + ((c >> 1) & 1) - b->origin[1]),
-                                      rz = (int)(z + (c >> 2) - b->origin[2]);
-                            const int qx = rx < 0   ? 0
-                                           : rx < 8 ? 1
-                                                    : 2,
-                                      qy = ry < 0   ? 0
-                                           : ry < 8 ? 1
-                                                    : 2,
-                                      qz = rz < 0   ? 0
-                                           : rz < 8 ? 1
-                                                    : 2;
-                            const int q = qx + 3 * qy + 9 * qz;
-                            const vb_brick* t = nbr[q];
-                            if (!t)
-                                continue;
-                            const int s = VB_SLOT(rx - 8 * (qx - 1), ry - 8 * (qy - 1), rz - 8 * (qz - 1));
-                            if (t->zone[s] == 0)
-                                continue;
-                            marks[q][s >> 6] |= (uint64_t)1 << (s & 63);
-                            touched = 1;
-                        }
+                for (int64_t y = a0[1]; y <= a1[1]; ++y) {
+                    const unsigned row = vb__tri_sat_row(&sat, a0[0], (int)(a1[0] - a0[0] + 1), y, z);
+                    voxels += (uint64_t)vb_popcount64(row);
+                    vox[z - cb[2]] |= (uint64_t)(row << sx) << (8 * (y - cb[1]));
+                }
+            /* their corners (voxel + {0,1}^3), in the chunk's brick (e = 0) and in the next
+             * one along each axis (e = 1: the corners at 8) */
+            uint64_t cx[2][VB_BRICK_DIM], cy[4][VB_BRICK_DIM];
+            for (int z = 0; z < VB_BRICK_DIM; ++z) {
+                cx[0][z] = vox[z] | ((vox[z] << 1) & ~UINT64_C(0x0101010101010101));
+                cx[1][z] = (vox[z] >> 7) & UINT64_C(0x0101010101010101);
+                for (int ex = 0; ex < 2; ++ex) {
+                    cy[ex][z] = cx[ex][z] | (cx[ex][z] << 8);
+                    cy[2 + ex][z] = cx[ex][z] >> 56;
+                }
+            }
+            for (int e = 0; e < 8; ++e) { /* e = ex + 2 ey + 4 ez */
+                const int ex = e & 1, ey = (e >> 1) & 1, ez = e >> 2;
+                const uint64_t* src = cy[ex + 2 * ey];
+                uint64_t c[VB_BRICK_DIM], any = 0;
+                for (int z = 0; z < VB_BRICK_DIM; ++z) {
+                    c[z] = ez ? (z == 0 ? src[VB_BRICK_DIM - 1] : 0) : src[z] | (z ? src[z - 1] : 0);
+                    any |= c[z];
+                }
+                if (!any)
+                    continue;
+                /* the brick at cb + 8 e relative to B: cb = B - 8 d */
+                const int64_t o[3] = {cb[0] + 8 * ex - b->origin[0], cb[1] + 8 * ey - b->origin[1],
+                                      cb[2] + 8 * ez - b->origin[2]};
+                const int q = (int)(o[0] / 8 + 1) + 3 * (int)(o[1] / 8 + 1) + 9 * (int)(o[2] / 8 + 1);
+                const vb_brick* t = nbr[q];
+                if (!t)
+                    continue;
+                if (!(have_present >> q & 1)) {
+                    for (int w = 0; w < VB_BRICK_TEXELS / 64; ++w) {
+                        uint64_t m = 0;
+                        for (int i = 0; i < 64; ++i)
+                            m |= (uint64_t)(t->zone[64 * w + i] != 0) << i;
+                        present[q][w] = m;
                     }
+                    have_present |= UINT32_C(1) << q;
+                }
+                for (int z = 0; z < VB_BRICK_DIM; ++z) {
+                    const uint64_t hit = c[z] & present[q][z];
+                    marks[q][z] |= hit;
+                    touched |= hit != 0;
+                }
+            }
         }
         if (touched)
             __atomic_store_n(&ctx->touched[tri], (uint8_t)1, __ATOMIC_RELAXED);
