@@ -530,7 +530,32 @@ typedef struct mark_ctx {
     int64_t glo[3], ghi[3];
     uint8_t* touched; /* per triangle: marked a present texel (relaxed atomic stores of 1) */
     uint64_t voxels;  /* atomic sum */
+    /* per brick: its zoned slots as bits (8 words), found by the first item that needs them
+     * (present_done, release / acquire; two finding them at once store the same words) */
+    uint64_t* present;
+    uint8_t* present_done;
 } mark_ctx;
+
+/* brick bi's zoned slots as 8 words of bits into mask (bit s % 64 of word s / 64: zone != 0);
+ * every access atomic (a second item may store the same words while this one reads) */
+static void brick_present(const mark_ctx* ctx, size_t bi, uint64_t mask[VB_BRICK_TEXELS / 64])
+{
+    uint64_t* at = &ctx->present[VB_BRICK_TEXELS / 64 * bi];
+    if (__atomic_load_n(&ctx->present_done[bi], __ATOMIC_ACQUIRE)) {
+        for (int w = 0; w < VB_BRICK_TEXELS / 64; ++w)
+            mask[w] = __atomic_load_n(&at[w], __ATOMIC_RELAXED);
+        return;
+    }
+    const vb_brick* t = vb_volume_brick(ctx->vol, bi);
+    for (int w = 0; w < VB_BRICK_TEXELS / 64; ++w) {
+        uint64_t m = 0;
+        for (int i = 0; i < 64; ++i)
+            m |= (uint64_t)(t->zone[64 * w + i] != 0) << i;
+        mask[w] = m;
+        __atomic_store_n(&at[w], m, __ATOMIC_RELAXED);
+    }
+    __atomic_store_n(&ctx->present_done[bi], (uint8_t)1, __ATOMIC_RELEASE);
+}
 
 /* Bins a triangle to the bricks that own its voxels' chunks (the chunk at c is walked
  * by its first brick c + 8 d, chunk_first_brick).  A box of more chunks than 8 bricks
@@ -588,20 +613,20 @@ static void brick_marks(void* p, size_t bi, int thread)
     if (!owned)
         return;
     vb_brick* nbr[27]; /* the bricks at B + 8 (dx, dy, dz), d in -1..1: (dx+1) + 3 (dy+1) + 9 (dz+1) */
+    size_t nbi[27];    /* and their indices */
     for (int q = 0; q < 27; ++q) {
         int64_t o[3] = {(int64_t)b->origin[0] + 8 * (q % 3 - 1), (int64_t)b->origin[1] + 8 * (q / 3 % 3 - 1),
                         (int64_t)b->origin[2] + 8 * (q / 9 - 1)};
-        nbr[q] = in_i32(o[0]) && in_i32(o[1]) && in_i32(o[2])
-                     ? vb_volume_brick_at(ctx->vol, (int32_t)o[0], (int32_t)o[1], (int32_t)o[2], 0)
-                     : NULL;
+        nbi[q] = in_i32(o[0]) && in_i32(o[1]) && in_i32(o[2])
+                     ? vb__volume_find_index(ctx->vol, (int32_t)o[0], (int32_t)o[1], (int32_t)o[2])
+                     : SIZE_MAX;
+        nbr[q] = nbi[q] == SIZE_MAX ? NULL : vb_volume_brick(ctx->vol, nbi[q]);
     }
     uint64_t voxels = 0;
     /* the bits this item sets in each neighbour (nbr's order), merged once at the end: one
      * atomic OR a word that changed instead of one a corner */
     uint64_t marks[27][VB_BRICK_TEXELS / 64];
     memset(marks, 0, sizeof(marks));
-    uint64_t present[27][VB_BRICK_TEXELS / 64]; /* each neighbour's zoned slots, found at its first corner */
-    uint32_t have_present = 0;
     for (uint32_t ti = 0; ti < n; ++ti) {
         const uint32_t tri = ctx->bins->tri[bi][ti];
         double v[3][3];
@@ -660,17 +685,10 @@ static void brick_marks(void* p, size_t bi, int thread)
                 const vb_brick* t = nbr[q];
                 if (!t)
                     continue;
-                if (!(have_present >> q & 1)) {
-                    for (int w = 0; w < VB_BRICK_TEXELS / 64; ++w) {
-                        uint64_t m = 0;
-                        for (int i = 0; i < 64; ++i)
-                            m |= (uint64_t)(t->zone[64 * w + i] != 0) << i;
-                        present[q][w] = m;
-                    }
-                    have_present |= UINT32_C(1) << q;
-                }
+                uint64_t present[VB_BRICK_TEXELS / 64];
+                brick_present(ctx, nbi[q], present);
                 for (int z = 0; z < VB_BRICK_DIM; ++z) {
-                    const uint64_t hit = c[z] & present[q][z];
+                    const uint64_t hit = c[z] & present[z];
                     marks[q][z] |= hit;
                     touched |= hit != 0;
                 }
@@ -840,9 +858,11 @@ vb_result vb_active_set_compute(vb_volume* vol, const vb_mesh* mesh, const vb_ac
     memcpy(mctx.glo, glo, sizeof(glo));
     memcpy(mctx.ghi, ghi, sizeof(ghi));
     mctx.touched = (uint8_t*)vb_calloc(mesh->triangle_count + 1, 1);
+    mctx.present = (uint64_t*)vb_malloc((nb + 1) * (VB_BRICK_TEXELS / 64) * sizeof(uint64_t));
+    mctx.present_done = (uint8_t*)vb_calloc(nb + 1, 1);
     vb_tri_bins mb; /* pass 1's bins: the triangles whose voxels reach a chunk a brick may own */
     memset(&mb, 0, sizeof(mb));
-    if (!mctx.touched || !vb__tri_bins_init(&mb, nb)) {
+    if (!mctx.touched || !mctx.present || !mctx.present_done || !vb__tri_bins_init(&mb, nb)) {
         r = vb_error_set(err, VB_E_NOMEM, "out of memory for the active set");
         goto done;
     }
@@ -858,6 +878,9 @@ vb_result vb_active_set_compute(vb_volume* vol, const vb_mesh* mesh, const vb_ac
     vb_parallel_for(nb, opt.threads, brick_marks, &mctx);
     stats->voxels = mctx.voxels;
     vb__tri_bins_free(&mb);
+    vb_free(mctx.present);
+    vb_free(mctx.present_done);
+    mctx.present = NULL, mctx.present_done = NULL;
     /* the normals, 12 bytes an active texel (issue 13), once the marks are known */
     if (!vb__volume_alloc_normals(vol)) {
         r = vb_error_set(err, VB_E_NOMEM, "out of memory for the texel normals");
@@ -880,6 +903,8 @@ done:
     vb__tri_bins_free(&mb);
     vb__tri_bins_free(&bn);
     vb_free(mctx.touched);
+    vb_free(mctx.present);
+    vb_free(mctx.present_done);
     if (r != VB_OK)
         return r;
     for (int step = 0; step < opt.pad; ++step) {
