@@ -530,7 +530,32 @@ typedef struct mark_ctx {
     int64_t glo[3], ghi[3];
     uint8_t* touched; /* per triangle: marked a present texel (relaxed atomic stores of 1) */
     uint64_t voxels;  /* atomic sum */
+    /* per brick: its zoned slots as bits (8 words), found by the first item that needs them
+     * (present_done, release / acquire; two finding them at once store the same words) */
+    uint64_t* present;
+    uint8_t* present_done;
 } mark_ctx;
+
+/* brick bi's zoned slots as 8 words of bits into mask (bit s % 64 of word s / 64: zone != 0);
+ * every access atomic (a second item may store the same words while this one reads) */
+static void brick_present(const mark_ctx* ctx, size_t bi, uint64_t mask[VB_BRICK_TEXELS / 64])
+{
+    uint64_t* at = &ctx->present[VB_BRICK_TEXELS / 64 * bi];
+    if (__atomic_load_n(&ctx->present_done[bi], __ATOMIC_ACQUIRE)) {
+        for (int w = 0; w < VB_BRICK_TEXELS / 64; ++w)
+            mask[w] = __atomic_load_n(&at[w], __ATOMIC_RELAXED);
+        return;
+    }
+    const vb_brick* t = vb_volume_brick(ctx->vol, bi);
+    for (int w = 0; w < VB_BRICK_TEXELS / 64; ++w) {
+        uint64_t m = 0;
+        for (int i = 0; i < 64; ++i)
+            m |= (uint64_t)(t->zone[64 * w + i] != 0) << i;
+        mask[w] = m;
+        __atomic_store_n(&at[w], m, __ATOMIC_RELAXED);
+    }
+    __atomic_store_n(&ctx->present_done[bi], (uint8_t)1, __ATOMIC_RELEASE);
+}
 
 /* Bins a triangle to the bricks that own its voxels' chunks (the chunk at c is walked
  * by its first brick c + 8 d, chunk_first_brick).  A box of more chunks than 8 bricks
@@ -588,12 +613,14 @@ static void brick_marks(void* p, size_t bi, int thread)
     if (!owned)
         return;
     vb_brick* nbr[27]; /* the bricks at B + 8 (dx, dy, dz), d in -1..1: (dx+1) + 3 (dy+1) + 9 (dz+1) */
+    size_t nbi[27];    /* and their indices */
     for (int q = 0; q < 27; ++q) {
         int64_t o[3] = {(int64_t)b->origin[0] + 8 * (q % 3 - 1), (int64_t)b->origin[1] + 8 * (q / 3 % 3 - 1),
                         (int64_t)b->origin[2] + 8 * (q / 9 - 1)};
-        nbr[q] = in_i32(o[0]) && in_i32(o[1]) && in_i32(o[2])
-                     ? vb_volume_brick_at(ctx->vol, (int32_t)o[0], (int32_t)o[1], (int32_t)o[2], 0)
-                     : NULL;
+        nbi[q] = in_i32(o[0]) && in_i32(o[1]) && in_i32(o[2])
+                     ? vb__volume_find_index(ctx->vol, (int32_t)o[0], (int32_t)o[1], (int32_t)o[2])
+                     : SIZE_MAX;
+        nbr[q] = nbi[q] == SIZE_MAX ? NULL : vb_volume_brick(ctx->vol, nbi[q]);
     }
     uint64_t voxels = 0;
     /* the bits this item sets in each neighbour (nbr's order), merged once at the end: one
@@ -620,37 +647,52 @@ static void brick_marks(void* p, size_t bi, int thread)
             }
             if (out)
                 continue;
+            /* the overlapped voxels of the chunk (min corners, bit x + 8 y of word z) */
+            uint64_t vox[VB_BRICK_DIM];
+            memset(vox, 0, sizeof(vox));
+            const int sx = (int)(a0[0] - cb[0]);
             for (int64_t z = a0[2]; z <= a1[2]; ++z)
-                for (int64_t y = a0[1]; y <= a1[1]; ++y)
-                    for (unsigned row = vb__tri_sat_row(&sat, a0[0], (int)(a1[0] - a0[0] + 1), y, z); row;
-                         row &= row - 1) {
-                        const int64_t x = a0[0] + __builtin_ctz(row);
-                        voxels++;
-                        for (int c = 0; c < 8; ++c) {
-                            /* the corner relative to B: in [-8, 8] on each axis */
-                            const int rx = (int)(x + (c & 1) - b->origin[0]),
-                                      ry = (int)(y + ((c >> 1) & 1) - b->origin[1]),
-                                      rz = (int)(z + (c >> 2) - b->origin[2]);
-                            const int qx = rx < 0   ? 0
-                                           : rx < 8 ? 1
-                                                    : 2,
-                                      qy = ry < 0   ? 0
-                                           : ry < 8 ? 1
-                                                    : 2,
-                                      qz = rz < 0   ? 0
-                                           : rz < 8 ? 1
-                                                    : 2;
-                            const int q = qx + 3 * qy + 9 * qz;
-                            const vb_brick* t = nbr[q];
-                            if (!t)
-                                continue;
-                            const int s = VB_SLOT(rx - 8 * (qx - 1), ry - 8 * (qy - 1), rz - 8 * (qz - 1));
-                            if (t->zone[s] == 0)
-                                continue;
-                            marks[q][s >> 6] |= (uint64_t)1 << (s & 63);
-                            touched = 1;
-                        }
-                    }
+                for (int64_t y = a0[1]; y <= a1[1]; ++y) {
+                    const unsigned row = vb__tri_sat_row(&sat, a0[0], (int)(a1[0] - a0[0] + 1), y, z);
+                    voxels += (uint64_t)vb_popcount64(row);
+                    vox[z - cb[2]] |= (uint64_t)(row << sx) << (8 * (y - cb[1]));
+                }
+            /* their corners (voxel + {0,1}^3), in the chunk's brick (e = 0) and in the next
+             * one along each axis (e = 1: the corners at 8) */
+            uint64_t cx[2][VB_BRICK_DIM], cy[4][VB_BRICK_DIM];
+            for (int z = 0; z < VB_BRICK_DIM; ++z) {
+                cx[0][z] = vox[z] | ((vox[z] << 1) & ~UINT64_C(0x0101010101010101));
+                cx[1][z] = (vox[z] >> 7) & UINT64_C(0x0101010101010101);
+                for (int ex = 0; ex < 2; ++ex) {
+                    cy[ex][z] = cx[ex][z] | (cx[ex][z] << 8);
+                    cy[2 + ex][z] = cx[ex][z] >> 56;
+                }
+            }
+            for (int e = 0; e < 8; ++e) { /* e = ex + 2 ey + 4 ez */
+                const int ex = e & 1, ey = (e >> 1) & 1, ez = e >> 2;
+                const uint64_t* src = cy[ex + 2 * ey];
+                uint64_t c[VB_BRICK_DIM], any = 0;
+                for (int z = 0; z < VB_BRICK_DIM; ++z) {
+                    c[z] = ez ? (z == 0 ? src[VB_BRICK_DIM - 1] : 0) : src[z] | (z ? src[z - 1] : 0);
+                    any |= c[z];
+                }
+                if (!any)
+                    continue;
+                /* the brick at cb + 8 e relative to B: cb = B - 8 d */
+                const int64_t o[3] = {cb[0] + 8 * ex - b->origin[0], cb[1] + 8 * ey - b->origin[1],
+                                      cb[2] + 8 * ez - b->origin[2]};
+                const int q = (int)(o[0] / 8 + 1) + 3 * (int)(o[1] / 8 + 1) + 9 * (int)(o[2] / 8 + 1);
+                const vb_brick* t = nbr[q];
+                if (!t)
+                    continue;
+                uint64_t present[VB_BRICK_TEXELS / 64];
+                brick_present(ctx, nbi[q], present);
+                for (int z = 0; z < VB_BRICK_DIM; ++z) {
+                    const uint64_t hit = c[z] & present[z];
+                    marks[q][z] |= hit;
+                    touched |= hit != 0;
+                }
+            }
         }
         if (touched)
             __atomic_store_n(&ctx->touched[tri], (uint8_t)1, __ATOMIC_RELAXED);
@@ -816,9 +858,11 @@ vb_result vb_active_set_compute(vb_volume* vol, const vb_mesh* mesh, const vb_ac
     memcpy(mctx.glo, glo, sizeof(glo));
     memcpy(mctx.ghi, ghi, sizeof(ghi));
     mctx.touched = (uint8_t*)vb_calloc(mesh->triangle_count + 1, 1);
+    mctx.present = (uint64_t*)vb_malloc((nb + 1) * (VB_BRICK_TEXELS / 64) * sizeof(uint64_t));
+    mctx.present_done = (uint8_t*)vb_calloc(nb + 1, 1);
     vb_tri_bins mb; /* pass 1's bins: the triangles whose voxels reach a chunk a brick may own */
     memset(&mb, 0, sizeof(mb));
-    if (!mctx.touched || !vb__tri_bins_init(&mb, nb)) {
+    if (!mctx.touched || !mctx.present || !mctx.present_done || !vb__tri_bins_init(&mb, nb)) {
         r = vb_error_set(err, VB_E_NOMEM, "out of memory for the active set");
         goto done;
     }
@@ -834,6 +878,9 @@ vb_result vb_active_set_compute(vb_volume* vol, const vb_mesh* mesh, const vb_ac
     vb_parallel_for(nb, opt.threads, brick_marks, &mctx);
     stats->voxels = mctx.voxels;
     vb__tri_bins_free(&mb);
+    vb_free(mctx.present);
+    vb_free(mctx.present_done);
+    mctx.present = NULL, mctx.present_done = NULL;
     /* the normals, 12 bytes an active texel (issue 13), once the marks are known */
     if (!vb__volume_alloc_normals(vol)) {
         r = vb_error_set(err, VB_E_NOMEM, "out of memory for the texel normals");
@@ -856,6 +903,8 @@ done:
     vb__tri_bins_free(&mb);
     vb__tri_bins_free(&bn);
     vb_free(mctx.touched);
+    vb_free(mctx.present);
+    vb_free(mctx.present_done);
     if (r != VB_OK)
         return r;
     for (int step = 0; step < opt.pad; ++step) {
