@@ -176,6 +176,7 @@ typedef struct fit_state {
     uint64_t* border_bits; /* per slot: 1 for a border texel (the samples' test) */
     int heights;
     uint8_t* brick_border; /* per brick: 1 when it holds a border texel */
+    double border_lo[3], border_hi[3]; /* the index box of those bricks (add_sample's first test) */
     const double* ix;      /* the vertices in index space */
     const vb_affine* w2i;
     const uint32_t* tris;      /* the selected triangles, in mesh order */
@@ -250,6 +251,12 @@ static void add_sample(fit_sampler* sp, const double bc[3], double area, const d
             q[a] += bc[v] * ix[v][a];
             n[a] += bc[v] * N[v][a];
         }
+    /* a footprint off the border bricks' box holds no border texel: out before the lookups (a
+     * triangle to an outlier vertex far off the grid has MAX_SUBDIV^2 samples, nearly all of
+     * them there; hostile/seam_fit_outlier) */
+    for (int a = 0; a < 3; ++a)
+        if (!(q[a] >= st->border_lo[a] - 2.0 && q[a] <= st->border_hi[a] + 1.0))
+            return;
     fit_sample smp;
     memset(&smp, 0, sizeof(smp));
     int64_t i0[3];
@@ -533,6 +540,10 @@ vb_result vb_seam_fit(vb_volume* vol, const vb_mesh* mesh, const vb_bake_options
     st.heights = heights;
     st.slots = vb_border_slots(vol);
     st.w2i = &w2i;
+    for (int a = 0; a < 3; ++a) {
+        st.border_lo[a] = INFINITY;
+        st.border_hi[a] = -INFINITY;
+    }
     double *ix = NULL, *t = NULL, *t0 = NULL, *tn = NULL;
     float *a = NULL, *fix = NULL, *area = NULL, *err_deg = NULL, *nrm = NULL, *ref = NULL;
     int32_t* var = NULL;
@@ -565,6 +576,10 @@ vb_result vb_seam_fit(vb_volume* vol, const vb_mesh* mesh, const vb_bake_options
             if (tv[3] != 0.0f && vb__tm_has_normal(vb_brick_normal(b, s)) &&
                 vb_coherent_side(tv[3], heights, &h) < VB_SIDE_MAX) {
                 st.var_of[slot] = -2;
+                for (int a = 0; a < 3; ++a) {
+                    st.border_lo[a] = fmin(st.border_lo[a], b->origin[a]);
+                    st.border_hi[a] = fmax(st.border_hi[a], b->origin[a] + (VB_BRICK_DIM - 1));
+                }
                 st.brick_border[bi] = 1;
                 st.border_bits[slot / 64] |= (uint64_t)1 << (slot % 64);
             }
