@@ -359,6 +359,10 @@ static void brick_normals(void* p, size_t bi, int thread)
     float* normal_of[VB_BRICK_TEXELS];
     uint32_t near[VB_BRICK_TEXELS]; /* the closest triangle so far, UINT32_MAX: none */
     double near_bc[VB_BRICK_TEXELS][3];
+    /* dist2 times vb__affine_area_unit (1 at common voxel sizes): a world d2 past FLT_MAX (voxels
+     * over ~1e19) was inf, and the last triangle in range won, not the closest
+     * (stress/voxel_size_huge) */
+    const double unit = vb__affine_area_unit(ctx->w2i);
     for (int s = 0; s < VB_BRICK_TEXELS; ++s) {
         dist2[s] = INFINITY;
         near[s] = UINT32_MAX;
@@ -416,21 +420,21 @@ static void brick_normals(void* p, size_t bi, int thread)
                     double rel[3], bc[3];
                     sub3(pw, w[0], rel);
                     double pd = dot3(rel, fn);
-                    if (!(pd * pd < dist2[s]))
+                    if (!(pd * pd * unit < dist2[s]))
                         continue;
                     double bd2 = 0.0; /* squared distance to the widened box: a lower bound */
                     for (int c = 0; c < 3; ++c) {
                         const double e = pw[c] < wlo[c] ? wlo[c] - pw[c] : pw[c] > whi[c] ? pw[c] - whi[c] : 0.0;
                         bd2 += e * e;
                     }
-                    if (bd2 > 1.000001 * (double)dist2[s])
+                    if (bd2 * unit > 1.000001 * (double)dist2[s])
                         continue;
                     vb__closest_barycentric_inline(pw, w[0], w[1], w[2], bc);
                     double q[3], d[3];
                     for (int c = 0; c < 3; ++c)
                         q[c] = bc[0] * w[0][c] + bc[1] * w[1][c] + bc[2] * w[2][c];
                     sub3(pw, q, d);
-                    double d2 = dot3(d, d);
+                    double d2 = dot3(d, d) * unit;
                     if (!(d2 < dist2[s]))
                         continue;
                     double nn[3];

@@ -36,6 +36,19 @@ int vb_affine_invert(const vb_affine* m, vb_affine* inv)
     return 1;
 }
 
+/* 1 for voxels (s = |det|^(-1/3), w2i the world -> index map) from about 2^-32 to 2^32, where a
+ * float holds every world distance squared and area a bake compares or weighs; past them a power
+ * of two near 1 / s^2, so that such a square times it is about texels squared (at a voxel of
+ * 1e20 a world square overflowed FLT_MAX: SPEC §4, results do not depend on the voxel size).  A
+ * power of two scales exactly: the comparisons built on it are those at any other scale. */
+double vb__affine_area_unit(const vb_affine* w2i)
+{
+    const double* l = w2i->a;
+    double det = l[0] * (l[4] * l[8] - l[5] * l[7]) - l[1] * (l[3] * l[8] - l[5] * l[6]) + l[2] * (l[3] * l[7] - l[4] * l[6]);
+    int k = isnormal(det) ? ilogb(det) / 3 : 0; /* about -log2 s */
+    return k > -32 && k < 32 ? 1.0 : ldexp(1.0, 2 * k);
+}
+
 void vb_affine_to_mat4(const vb_affine* m, double out[16])
 {
     /* column-major: out[4*col + row] */

@@ -179,6 +179,7 @@ typedef struct fit_state {
     double border_lo[3], border_hi[3]; /* the index box of those bricks (add_sample's first test) */
     const double* ix;      /* the vertices in index space */
     const vb_affine* w2i;
+    double area_unit; /* vb__affine_area_unit: world areas as floats at any voxel size */
     const uint32_t* tris;      /* the selected triangles, in mesh order */
     const uint32_t* tri_first; /* per triangle: its first sample (samples are not stored: each pass
                                 * makes them again, in the same order) */
@@ -362,7 +363,7 @@ static void triangle_samples(fit_sampler* sp, uint32_t t)
         return;
     int n = (int)ceil(SAMPLES_PER_TEXEL * longest);
     n = n < 1 ? 1 : (n > MAX_SUBDIV ? MAX_SUBDIV : n);
-    double sub = area / ((double)n * n);
+    double sub = area * st->area_unit / ((double)n * n);
     for (int i = 0; i < n; ++i)
         for (int j = 0; i + j < n; ++j)
             for (int up = 0; up < 2; ++up) {
@@ -540,9 +541,12 @@ vb_result vb_seam_fit(vb_volume* vol, const vb_mesh* mesh, const vb_bake_options
     st.heights = heights;
     st.slots = vb_border_slots(vol);
     st.w2i = &w2i;
-    for (int a = 0; a < 3; ++a) {
-        st.border_lo[a] = INFINITY;
-        st.border_hi[a] = -INFINITY;
+    /* a sample's area is a float: a world area past FLT_MAX (voxels over ~1e17) made every weight
+     * inf and the fit a no-op (stress/voxel_size_huge) */
+    st.area_unit = vb__affine_area_unit(&w2i);
+    for (int c = 0; c < 3; ++c) {
+        st.border_lo[c] = INFINITY;
+        st.border_hi[c] = -INFINITY;
     }
     double *ix = NULL, *t = NULL, *t0 = NULL, *tn = NULL;
     float *a = NULL, *fix = NULL, *area = NULL, *err_deg = NULL, *nrm = NULL, *ref = NULL;
@@ -576,9 +580,9 @@ vb_result vb_seam_fit(vb_volume* vol, const vb_mesh* mesh, const vb_bake_options
             if (tv[3] != 0.0f && vb__tm_has_normal(vb_brick_normal(b, s)) &&
                 vb_coherent_side(tv[3], heights, &h) < VB_SIDE_MAX) {
                 st.var_of[slot] = -2;
-                for (int a = 0; a < 3; ++a) {
-                    st.border_lo[a] = fmin(st.border_lo[a], b->origin[a]);
-                    st.border_hi[a] = fmax(st.border_hi[a], b->origin[a] + (VB_BRICK_DIM - 1));
+                for (int c = 0; c < 3; ++c) {
+                    st.border_lo[c] = fmin(st.border_lo[c], b->origin[c]);
+                    st.border_hi[c] = fmax(st.border_hi[c], b->origin[c] + (VB_BRICK_DIM - 1));
                 }
                 st.brick_border[bi] = 1;
                 st.border_bits[slot / 64] |= (uint64_t)1 << (slot % 64);

@@ -13,6 +13,10 @@
  * the bake gives such a texel its own triangle's normal (encode.c "ownership", active_set.c). */
 #define VB_CREASE_COS 0.5
 
+/* 1, or for voxels past 2^+-32 a power of two near 1 / voxel^2 (w2i the world -> index map;
+ * affine.c): world squares and areas times it fit a float at any voxel size (SPEC §4). */
+double vb__affine_area_unit(const vb_affine* w2i);
+
 static inline int32_t vb__brick_floor(int32_t i) { return (int32_t)((uint32_t)i & ~(uint32_t)(VB_BRICK_DIM - 1)); }
 
 /* vb_hash64 in pieces (src/core/error.c): finish(update(update(start(seed), a), b)) is
