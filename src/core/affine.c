@@ -44,7 +44,8 @@ int vb_affine_invert(const vb_affine* m, vb_affine* inv)
 double vb__affine_area_unit(const vb_affine* w2i)
 {
     const double* l = w2i->a;
-    double det = l[0] * (l[4] * l[8] - l[5] * l[7]) - l[1] * (l[3] * l[8] - l[5] * l[6]) + l[2] * (l[3] * l[7] - l[4] * l[6]);
+    double det =
+        l[0] * (l[4] * l[8] - l[5] * l[7]) - l[1] * (l[3] * l[8] - l[5] * l[6]) + l[2] * (l[3] * l[7] - l[4] * l[6]);
     int k = isnormal(det) ? ilogb(det) / 3 : 0; /* about -log2 s */
     return k > -32 && k < 32 ? 1.0 : ldexp(1.0, 2 * k);
 }
