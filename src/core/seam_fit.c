@@ -175,14 +175,15 @@ typedef struct fit_state {
     int32_t* var_of;
     uint64_t* border_bits; /* per slot: 1 for a border texel (the samples' test) */
     int heights;
-    uint8_t* brick_border;             /* per brick: 1 when it holds a border texel */
-    double border_lo[3], border_hi[3]; /* the index box of those bricks (add_sample's first test) */
-    const double* ix;                  /* the vertices in index space */
+    uint8_t* brick_border; /* per brick: 1 when it holds a border texel */
+    const double* ix;      /* the vertices in index space */
     const vb_affine* w2i;
-    double area_unit;          /* vb__affine_area_unit: world areas as floats at any voxel size */
     const uint32_t* tris;      /* the selected triangles, in mesh order */
     const uint32_t* tri_first; /* per triangle: its first sample (samples are not stored: each pass
                                 * makes them again, in the same order) */
+
+    double border_lo[3], border_hi[3]; /* the index box of the border bricks (add_sample's first test) */
+    double area_unit;                  /* vb__affine_area_unit: world areas as floats at any voxel size */
 } fit_state;
 
 /* One thread's samples: the brick slot_at found last, and what is done with each sample. */
