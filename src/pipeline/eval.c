@@ -432,13 +432,14 @@ vb_result vb_eval_run(const vb_eval_job* job, vb_eval_report* rep, vb_error* err
                              "%s: none of %llu samples falls inside the texture on a present texel: nothing measured "
                              "(is it baked from %s?)",
                              job->tangents_path, (unsigned long long)rep->samples, job->grid_path);
-        else
-            r = vb_error_set(err, VB_E_INPUT,
-                             "%s: no sample could be measured (%llu samples: %llu outside, %llu NaN, %llu without a "
-                             "reference tangent)",
-                             job->tangents_path, (unsigned long long)rep->samples, (unsigned long long)rep->outside,
-                             (unsigned long long)rep->zone_aware.all.nan,
-                             (unsigned long long)rep->zone_aware.all.ref_undefined);
+        else /* none with a reference: the mesh's TEXCOORD / TANGENT is degenerate, not the texture */
+            r = vb_error_set(
+                err, VB_E_INPUT,
+                "%s: no sample could be measured (%llu samples: %llu outside, %llu NaN, %llu without a "
+                "reference tangent)",
+                rep->zone_aware.all.ref_undefined == rep->samples - rep->outside ? job->mesh_path : job->tangents_path,
+                (unsigned long long)rep->samples, (unsigned long long)rep->outside,
+                (unsigned long long)rep->zone_aware.all.nan, (unsigned long long)rep->zone_aware.all.ref_undefined);
         goto done;
     }
     if (rep->area_outside > 0.0) /* a texture that covers only part of the mesh says so */
