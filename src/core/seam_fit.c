@@ -205,6 +205,9 @@ typedef struct fit_state {
     const uint32_t* tris;      /* the selected triangles, in mesh order */
     const uint32_t* tri_first; /* per triangle: its first sample (samples are not stored: each pass
                                 * makes them again, in the same order) */
+
+    double border_lo[3], border_hi[3]; /* the index box of the border bricks (add_sample's first test) */
+    double area_unit;                  /* vb__affine_area_unit: world areas as floats at any voxel size */
 } fit_state;
 
 /* One thread's samples: the brick slot_at found last, and what is done with each sample. */
@@ -274,6 +277,12 @@ static void add_sample(fit_sampler* sp, const double bc[3], double area, const d
             q[a] += bc[v] * ix[v][a];
             n[a] += bc[v] * N[v][a];
         }
+    /* a footprint off the border bricks' box holds no border texel: out before the lookups (a
+     * triangle to an outlier vertex far off the grid has MAX_SUBDIV^2 samples, nearly all of
+     * them there; hostile/seam_fit_outlier) */
+    for (int a = 0; a < 3; ++a)
+        if (!(q[a] >= st->border_lo[a] - 2.0 && q[a] <= st->border_hi[a] + 1.0))
+            return;
     fit_sample smp;
     memset(&smp, 0, sizeof(smp));
     int64_t i0[3];
@@ -379,7 +388,7 @@ static void triangle_samples(fit_sampler* sp, uint32_t t)
         return;
     int n = (int)ceil(SAMPLES_PER_TEXEL * longest);
     n = n < 1 ? 1 : (n > MAX_SUBDIV ? MAX_SUBDIV : n);
-    double sub = area / ((double)n * n);
+    double sub = area * st->area_unit / ((double)n * n);
     for (int i = 0; i < n; ++i)
         for (int j = 0; i + j < n; ++j)
             for (int up = 0; up < 2; ++up) {
@@ -557,6 +566,13 @@ vb_result vb_seam_fit(vb_volume* vol, const vb_mesh* mesh, const vb_bake_options
     st.heights = heights;
     st.slots = vb_border_slots(vol);
     st.w2i = &w2i;
+    /* a sample's area is a float: a world area past FLT_MAX (voxels over ~1e17) made every weight
+     * inf and the fit a no-op (stress/voxel_size_huge) */
+    st.area_unit = vb__affine_area_unit(&w2i);
+    for (int c = 0; c < 3; ++c) {
+        st.border_lo[c] = INFINITY;
+        st.border_hi[c] = -INFINITY;
+    }
     double *ix = NULL, *t = NULL, *t0 = NULL;
     float *a = NULL, *fix = NULL, *area = NULL, *err_deg = NULL, *nrm = NULL, *ref = NULL;
     int32_t* var = NULL;
@@ -589,6 +605,10 @@ vb_result vb_seam_fit(vb_volume* vol, const vb_mesh* mesh, const vb_bake_options
             if (tv[3] != 0.0f && vb__tm_has_normal(vb_brick_normal(b, s)) &&
                 vb_coherent_side(tv[3], heights, &h) < VB_SIDE_MAX) {
                 st.var_of[slot] = -2;
+                for (int c = 0; c < 3; ++c) {
+                    st.border_lo[c] = fmin(st.border_lo[c], b->origin[c]);
+                    st.border_hi[c] = fmax(st.border_hi[c], b->origin[c] + (VB_BRICK_DIM - 1));
+                }
                 st.brick_border[bi] = 1;
                 st.border_bits[slot / 64] |= (uint64_t)1 << (slot % 64);
             }
