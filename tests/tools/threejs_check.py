@@ -1,5 +1,5 @@
 # This file is part of volbake; see vb.h for version/license details
-"""The checks tests/cli/engines/threejs.sh and threejs_flipbook.sh share on the out.json of
+"""The checks tests/cli/engines/threejs*.sh share on the out.json of
 tests/tools/threejs_render.mjs (differences in 1/255 per channel over the object)."""
 import json
 

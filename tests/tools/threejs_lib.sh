@@ -1,10 +1,10 @@
 # This file is part of volbake; see vb.h for version/license details
-# The shared part of tests/cli/engines/threejs.sh and threejs_flipbook.sh, sourced by both
-# (so not a test of its own): three and puppeteer-core must be in tests/tools (make deps);
+# The shared part of tests/cli/engines/threejs.sh, threejs_flipbook.sh and threejs_spot.sh,
+# sourced by each (so not a test of its own): three and puppeteer-core must be in tests/tools (make deps);
 # threejs_assets makes the two synth assets both render (t: the torus at 32; b: the blob
 # at 32, encoded at 48); threejs_render CASES.json renders every case with
 # tests/tools/threejs_render.mjs into out.json and sets $timing for the report's last line.
-# The checks of out.json both share are tests/tools/threejs_check.py.
+# The checks of out.json they share are tests/tools/threejs_check.py.
 set -eu
 start=$(date +%s)
 [ -d "$TOOLS/node_modules/three" ] && [ -d "$TOOLS/node_modules/puppeteer-core" ] ||

@@ -1,8 +1,10 @@
 // Renders volbake outputs with three.js in headless Chromium (tests/cli/engines/threejs.sh).
 //   node threejs_render.mjs CASES.json OUT.json
 // CASES.json: { "view": [x,y,z], "page": PAGE.mjs (default threejs_page.mjs), "cases": [ {
-//   "name", "gltf", "tex", "kind": "ktx2"|"raw"|"png"|"exr", "format", "define", "flipW", ... } ]
-// } with paths relative to CASES.json's folder ("define": the packing's decode, VOLBAKE_RGB10A2
+//   "name", "gltf", "tex", "kind": "ktx2"|"raw"|"png"|"exr", "format", "define", "flipW",
+//   "fetch": "plain" (the trilinear texture() call, not the shipped one), ... } ],
+//   "normalMap": PNG (for an asset without one), "border": {"jump", "radius"} (out.json then
+//   splits each case's figures: near the rendered uv's jumps and elsewhere) } with paths relative to CASES.json's folder ("define": the packing's decode, VOLBAKE_RGB10A2
 // or VOLBAKE_RGBA8U; VOLBAKE_HEIGHTS is the loader's, from the texture's volbake.wCode, and
 // out.json's "defines" says what each case got).  Serves
 // that folder, three (tests/tools/node_modules) and shaders/ from a local http server on
@@ -63,6 +65,9 @@ for (const c of spec.cases) {
     c.url = `/data/${c.tex}`;
     c.gltf = `/data/${c.gltf}`;
 }
+
+if (spec.normalMap) // a PNG in CASES.json's folder, for an asset without a normal map
+    spec.normalMap = `/data/${spec.normalMap}`;
 
 const mounts = [['/three/', join(here, 'node_modules/three/')], ['/data/', dataDir + '/'],
     ['/shaders/', join(root, 'shaders/')], ['/tools/', here + '/']];
