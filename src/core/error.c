@@ -124,16 +124,28 @@ uint64_t vb_hash64(const void* data, size_t size, uint64_t seed)
     return vb__hash64_finish(vb__hash64_update(vb__hash64_start(seed), data, size));
 }
 
-void vb__hash64_pair(const void* data, size_t size, uint64_t seed0, uint64_t seed1, uint64_t out[2])
+void vb__hash64_pair_start(uint64_t seed0, uint64_t seed1, uint64_t h[2])
+{
+    h[0] = vb__hash64_start(seed0);
+    h[1] = vb__hash64_start(seed1);
+}
+
+void vb__hash64_pair_update(uint64_t h[2], const void* data, size_t size)
 {
     /* one FNV-1a step is a multiply that waits for the last: two independent chains in one
      * loop run side by side, in about the time of one (the .vdb UUID, issue 13) */
     const uint8_t* p = (const uint8_t*)data;
-    uint64_t h0 = vb__hash64_start(seed0), h1 = vb__hash64_start(seed1);
+    uint64_t h0 = h[0], h1 = h[1];
     for (size_t i = 0; i < size; ++i) {
         h0 = (h0 ^ p[i]) * FNV64_PRIME;
         h1 = (h1 ^ p[i]) * FNV64_PRIME;
     }
-    out[0] = vb__hash64_finish(h0);
-    out[1] = vb__hash64_finish(h1);
+    h[0] = h0;
+    h[1] = h1;
+}
+
+void vb__hash64_pair_finish(uint64_t h[2])
+{
+    h[0] = vb__hash64_finish(h[0]);
+    h[1] = vb__hash64_finish(h[1]);
 }

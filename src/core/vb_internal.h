@@ -20,12 +20,18 @@ static inline int32_t vb__brick_floor(int32_t i) { return (int32_t)((uint32_t)i 
 uint64_t vb__hash64_start(uint64_t seed);
 uint64_t vb__hash64_update(uint64_t h, const void* data, size_t size);
 uint64_t vb__hash64_finish(uint64_t h);
-/* out[i] = vb_hash64(data, size, seed_i), both in one pass over data */
+/* h[i] = vb_hash64(data, size, seed_i), both chains in one pass over the data, in pieces as
+ * above: finish(update(update(start(seeds), a), b)) (the .vdb writer's UUID, io_vdb.cpp, hashes
+ * the file it wrote a piece at a time) */
 #ifdef __cplusplus
-extern "C" /* the .vdb writer's UUID (io_vdb.cpp) */
+extern "C" {
 #endif
-    void
-    vb__hash64_pair(const void* data, size_t size, uint64_t seed0, uint64_t seed1, uint64_t out[2]);
+void vb__hash64_pair_start(uint64_t seed0, uint64_t seed1, uint64_t h[2]);
+void vb__hash64_pair_update(uint64_t h[2], const void* data, size_t size);
+void vb__hash64_pair_finish(uint64_t h[2]);
+#ifdef __cplusplus
+}
+#endif
 
 /* Index of the brick containing (i,j,k), or SIZE_MAX when absent. */
 size_t vb__volume_find_index(const vb_volume* vol, int32_t i, int32_t j, int32_t k);

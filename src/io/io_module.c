@@ -197,6 +197,16 @@ vb_result vb_vdb_read_veuv(const char* path, vb_volume** out, vb_vdb_info* info,
     return r == VB_OK ? m->read_veuv(path, out, info, err) : r;
 }
 
+vb_result vb__vdb_read_veuv_fd_here(int fd, size_t size, const char* name, vb_volume** out, vb_vdb_info* info,
+                                    vb_error* err)
+{
+    *out = NULL;
+    const vb_vdb_module* m;
+    vb_result r = vdb(name, &m, err);
+    vb__vdb_debug_mark("reader", "parse");
+    return r == VB_OK ? m->read_veuv_fd(fd, size, name, out, info, err) : r;
+}
+
 vb_result vb_vdb_read_veuv_memory(const void* data, size_t size, const char* name, vb_volume** out, vb_vdb_info* info,
                                   vb_error* err)
 {

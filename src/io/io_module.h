@@ -60,6 +60,8 @@ typedef struct vb_vdb_module {
     void (*preload)(void); /* openvdb::initialize (the prestarted helper, io_vdb_isolate.c) */
     vb_result (*read_whole)(const char* path, uint64_t max_texels, vb_vdb_desc** desc, vb_volume** vol,
                             vb_vdb_info* info, vb_texture** tex, vb_error* err); /* one parse */
+    /* read_veuv_memory of size bytes read from fd (the helper's memfd, io_vdb_isolate.c) */
+    vb_result (*read_veuv_fd)(int fd, size_t size, const char* name, vb_volume** out, vb_vdb_info* info, vb_error* err);
 } vb_vdb_module;
 
 typedef struct vb_mesh_module {
@@ -96,6 +98,8 @@ void vbm_guard_uncaught(void);
 vb_result vbm_vdb_read_veuv(const char* path, vb_volume** out, vb_vdb_info* info, vb_error* err);
 vb_result vbm_vdb_read_veuv_memory(const void* data, size_t size, const char* name, vb_volume** out, vb_vdb_info* info,
                                    vb_error* err);
+vb_result vbm_vdb_read_veuv_fd(int fd, size_t size, const char* name, vb_volume** out, vb_vdb_info* info,
+                               vb_error* err);
 vb_result vbm_vdb_write_veuv(const char* path, const vb_volume* vol, const vb_kv* meta, size_t meta_count,
                              vb_error* err);
 vb_result vbm_vdb_write_tangents(const char* path, const vb_volume* vol, const float* tangents,

@@ -31,6 +31,7 @@
 #include <openvdb/openvdb.h>
 
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
@@ -48,7 +49,6 @@
 #include <streambuf>
 #include <string>
 #include <system_error>
-#include <thread>
 #include <vector>
 
 #include "io_vdb_common.h"
@@ -165,6 +165,69 @@ const char* type_label(const openvdb::GridBase& g)
 }
 
 /* ------------------------------------------------------------------ reading */
+
+/* A read-only, seekable streambuf over size bytes of a file descriptor, read a window at a
+ * time (pread).  The helper's parse of the parent's memfd (io_vdb_isolate.c; issue 13, peak
+ * memory): a mapping of the input stayed resident beside OpenVDB's trees, all of it by the
+ * end of the parse. */
+class FdBuf : public std::streambuf {
+public:
+    FdBuf(int fd, size_t size) : fd_(fd), size_(off_type(size)), buf_(kWindow) { setg(nullptr, nullptr, nullptr); }
+    bool failed() const { return failed_; } /* a read error (errno), not the end */
+
+protected:
+    int_type underflow() override
+    {
+        if (gptr() < egptr())
+            return traits_type::to_int_type(*gptr());
+        const off_type at = window_ + (egptr() - eback());
+        return fill(at) ? traits_type::to_int_type(*gptr()) : traits_type::eof();
+    }
+    pos_type seekoff(off_type off, std::ios_base::seekdir dir, std::ios_base::openmode which) override
+    {
+        if (!(which & std::ios_base::in))
+            return pos_type(off_type(-1));
+        const off_type cur = window_ + (gptr() - eback());
+        const off_type pos = (dir == std::ios_base::beg ? 0 : dir == std::ios_base::cur ? cur : size_) + off;
+        if (pos < 0 || pos > size_)
+            return pos_type(off_type(-1));
+        if (pos >= window_ && pos <= window_ + (egptr() - eback()))
+            setg(eback(), eback() + (pos - window_), egptr()); /* inside the window */
+        else {
+            window_ = pos;
+            setg(buf_.data(), buf_.data(), buf_.data()); /* read at the next underflow */
+        }
+        return pos_type(pos);
+    }
+    pos_type seekpos(pos_type pos, std::ios_base::openmode which) override
+    {
+        return seekoff(off_type(pos), std::ios_base::beg, which);
+    }
+
+private:
+    static const size_t kWindow = size_t(1) << 20;
+    bool fill(off_type at)
+    {
+        if (at >= size_)
+            return false;
+        const size_t want = size_t(std::min<off_type>(off_type(buf_.size()), size_ - at));
+        ssize_t got;
+        do
+            got = pread(fd_, buf_.data(), want, off_t(at));
+        while (got < 0 && errno == EINTR);
+        if (got <= 0) {
+            failed_ = got < 0;
+            return false;
+        }
+        window_ = at;
+        setg(buf_.data(), buf_.data(), buf_.data() + got);
+        return true;
+    }
+    int fd_;
+    off_type size_, window_ = 0; /* the file offset of eback() */
+    std::vector<char> buf_;
+    bool failed_ = false;
+};
 
 /* A read-only streambuf over caller memory (no copy). */
 class MemoryBuf : public std::streambuf {
@@ -858,9 +921,8 @@ vb_result guarded_read(const char* name, uint64_t file_bytes, vb_volume** out, v
 
 /* ------------------------------------------------------------------ writing */
 
-/* The archive's bytes, grown in place (vb_realloc: glibc moves a large block with mremap,
- * no copy), seekable for the grid offsets Archive::write patches in.  Issue 13, peak
- * memory: an ostringstream held the bytes and str() copied them, twice the file at once. */
+/* A block of leaf buffers' bytes (ParallelBuffersGrid), grown in place (vb_realloc: glibc
+ * moves a large block with mremap, no copy), seekable. */
 class GrowBuf : public std::streambuf {
 public:
     GrowBuf() = default;
@@ -943,8 +1005,77 @@ private:
     size_t cap_ = 0, size_ = 0;
 };
 
-/* io::Archive::write with seekable = true, into memory: the file keeps its grid offsets
- * (io::Stream would write none) and nothing touches the disk until the atomic write. */
+/* The encoded file straight into the output's temporary (issue 13, peak memory: the whole
+ * file was built in memory beside the trees it came from), through a buffer of kBytes, seekable
+ * for the grid offsets Archive::write patches in.  The first failure is kept in err. */
+class SinkBuf : public std::streambuf {
+public:
+    explicit SinkBuf(vb_file_sink* sink) : sink_(sink), buf_(kBytes) { setp(buf_.data(), buf_.data() + buf_.size()); }
+    SinkBuf(const SinkBuf&) = delete;
+    SinkBuf& operator=(const SinkBuf&) = delete;
+    bool failed() const { return failed_; }
+    const vb_error& error() const { return err_; }
+    size_t size() const { return size_t(end_); } /* once flushed */
+
+protected:
+    int_type overflow(int_type c) override
+    {
+        if (!flush())
+            return traits_type::eof();
+        if (!traits_type::eq_int_type(c, traits_type::eof())) {
+            *pptr() = traits_type::to_char_type(c);
+            pbump(1);
+        }
+        return traits_type::not_eof(c);
+    }
+    int sync() override { return flush() ? 0 : -1; }
+    pos_type seekoff(off_type off, std::ios_base::seekdir dir, std::ios_base::openmode which) override
+    {
+        if (!(which & std::ios_base::out) || !flush())
+            return pos_type(off_type(-1));
+        const off_type base = dir == std::ios_base::beg ? 0 : dir == std::ios_base::cur ? pos_ : end_;
+        if (base + off < 0 || base + off > end_)
+            return pos_type(off_type(-1));
+        if (base + off != pos_ && std::fseek(sink_->f, long(base + off), SEEK_SET) != 0)
+            return fail_errno();
+        pos_ = base + off;
+        return pos_type(pos_);
+    }
+    pos_type seekpos(pos_type pos, std::ios_base::openmode which) override
+    {
+        return seekoff(off_type(pos), std::ios_base::beg, which);
+    }
+
+private:
+    static const size_t kBytes = size_t(1) << 20;
+    bool flush()
+    {
+        const size_t n = size_t(pptr() - pbase());
+        if (failed_ || (n && !vb__file_sink_write(sink_, reinterpret_cast<const uint8_t*>(pbase()), n, &err_))) {
+            failed_ = true;
+            return false;
+        }
+        pos_ += off_type(n);
+        end_ = std::max(end_, pos_);
+        setp(buf_.data(), buf_.data() + buf_.size());
+        return true;
+    }
+    pos_type fail_errno()
+    {
+        vb_error_set(&err_, VB_E_IO, "%s: cannot write: %s", sink_->path, std::strerror(errno));
+        failed_ = true;
+        return pos_type(off_type(-1));
+    }
+    vb_file_sink* sink_;
+    std::vector<char> buf_;
+    off_type pos_ = 0, end_ = 0; /* the file position of pbase(), and the file's size */
+    bool failed_ = false;
+    vb_error err_ = {VB_OK, {0}};
+};
+
+/* io::Archive::write with seekable = true: the file keeps its grid offsets (io::Stream
+ * would write none).  false when the stream failed: the sink's error (SinkBuf) or, from a
+ * GrowBuf, memory. */
 class MemoryArchive : public openvdb::io::Archive {
 public:
     MemoryArchive()
@@ -953,12 +1084,11 @@ public:
         setGridStatsMetadataEnabled(false); /* file_mem_bytes is an in-memory size */
         setInstancingEnabled(false);
     }
-    void encode(const openvdb::GridCPtrVec& grids, const openvdb::MetaMap& meta, GrowBuf& buf) const
+    bool encode(const openvdb::GridCPtrVec& grids, const openvdb::MetaMap& meta, std::streambuf& buf) const
     {
         std::ostream os(&buf);
         openvdb::io::Archive::write(os, grids, /*seekable=*/true, meta);
-        if (!os)
-            throw std::bad_alloc(); /* GrowBuf fails only to grow */
+        return bool(os.flush());
     }
 };
 
@@ -970,7 +1100,7 @@ const size_t kUuidSize = 36;
 /* SPEC §4: the random UUID becomes one derived from the other bytes, formatted
  * 8-4-4-4-12 lowercase hex with the RFC 9562 version 8 (custom) and variant bits.
  * uuid_clear sets the field to '0' (the bytes the hash reads), false when the header is
- * not the layout we know (refuse rather than corrupt); uuid_stamp hashes and fills it. */
+ * not the layout we know (refuse rather than corrupt); uuid_format formats the hash. */
 bool uuid_clear(char* bytes, size_t size)
 {
     if (size < kUuidOffset + kUuidSize)
@@ -985,35 +1115,15 @@ bool uuid_clear(char* bytes, size_t size)
     return true;
 }
 
-void uuid_stamp(char* bytes, size_t size)
+void uuid_format(const uint64_t h[2], char uuid[kUuidSize])
 {
-    uint64_t h[2];
-    vb__hash64_pair(bytes, size, 0x76647575696431ull, 0x76647575696432ull, h);
-    char hex[33], uuid[kUuidSize + 1];
+    char hex[33], text[kUuidSize + 1];
     std::snprintf(hex, sizeof(hex), "%016llx%016llx", (unsigned long long)h[0], (unsigned long long)h[1]);
     hex[12] = '8';
     hex[16] = "89ab"[(hex[16] >= 'a' ? hex[16] - 'a' + 10 : hex[16] - '0') & 3];
-    std::snprintf(uuid, sizeof(uuid), "%.8s-%.4s-%.4s-%.4s-%.12s", hex, hex + 8, hex + 12, hex + 16, hex + 20);
-    std::memcpy(bytes + kUuidOffset, uuid, kUuidSize);
+    std::snprintf(text, sizeof(text), "%.8s-%.4s-%.4s-%.4s-%.12s", hex, hex + 8, hex + 12, hex + 16, hex + 20);
+    std::memcpy(uuid, text, kUuidSize);
 }
-
-/* The archive's bytes to the temporary of an atomic write, its UUID field still '0', in
- * pieces each started on its write-out (vb__file_sink_write), on a thread of its own
- * while the caller hashes the same bytes (read-only on both sides) */
-struct BodyWrite {
-    vb_file_sink sink;
-    const char* bytes;
-    size_t size;
-    bool ok = true;
-    vb_error err = {VB_OK, {0}}; /* the sink's message (errno is the writing thread's) */
-    void run()
-    {
-        const size_t piece = size_t(1) << 20;
-        for (size_t at = 0; at < size && ok; at += piece)
-            ok = vb__file_sink_write(&sink, reinterpret_cast<const uint8_t*>(bytes) + at, std::min(piece, size - at),
-                                     &err) != 0;
-    }
-};
 
 /* Transform's constructor "simplifies" linear maps: a diagonal one's scale is recomputed
  * as applyMap(1,1,1) - translation (inexact with a large translation) and scales within
@@ -1040,46 +1150,76 @@ void add_meta(openvdb::MetaMap& m, const vb_kv* kv, size_t count)
             m.insertMeta(kv[i].key, openvdb::StringMetadata(kv[i].value ? kv[i].value : ""));
 }
 
-vb_result finish_write(const char* path, const openvdb::GridCPtrVec& grids, const vb_kv* meta, size_t meta_count,
+/* The hash of the size bytes f holds (SPEC §4: its UUID field read as '0'), read back a piece
+ * at a time: VB_E_IO on a read error, VB_E_INTERNAL when the header is not the layout we know. */
+vb_result hash_written(const char* path, FILE* f, size_t size, uint64_t h[2], vb_error* err)
+{
+    std::vector<char> piece(size_t(1) << 20);
+    vb__hash64_pair_start(0x76647575696431ull, 0x76647575696432ull, h);
+    for (size_t at = 0; at < size;) {
+        const ssize_t got = pread(fileno(f), piece.data(), std::min(piece.size(), size - at), off_t(at));
+        if (got <= 0)
+            return vb_error_set(err, VB_E_IO, "%s: cannot read back: %s", path,
+                                got < 0 ? std::strerror(errno) : "the file is shorter than written");
+        if (at == 0 && !uuid_clear(piece.data(), size_t(got)))
+            return vb_error_set(err, VB_E_INTERNAL, "%s: unexpected OpenVDB header layout (no UUID at byte %zu)", path,
+                                kUuidOffset);
+        vb__hash64_pair_update(h, piece.data(), size_t(got));
+        at += size_t(got);
+    }
+    vb__hash64_pair_finish(h);
+    return VB_OK;
+}
+
+/* grids: given up once encoded (their trees freed before the file is read back) */
+vb_result finish_write(const char* path, openvdb::GridCPtrVec&& grids, const vb_kv* meta, size_t meta_count,
                        vb_error* err)
 {
     openvdb::MetaMap file_meta;
     add_meta(file_meta, meta, meta_count);
-    GrowBuf bytes;
-    MemoryArchive().encode(grids, file_meta, bytes);
-    char* data = bytes.data();
-    const size_t size = bytes.size();
-    if (!uuid_clear(data, size))
-        return vb_error_set(err, VB_E_INTERNAL, "%s: unexpected OpenVDB header layout (no UUID at byte %zu)", path,
-                            kUuidOffset);
-    /* issue 13: the hash (SPEC §4, ~25 ms for 5 MB) runs while the bytes are written; the
-     * UUID's 36 bytes go in last, before the commit's fsync and rename */
     vb_output* o;
     vb_result r = vb_output_open(path, &o, err);
     if (r != VB_OK)
         return r;
-    BodyWrite body;
-    body.sink = {vb_output_file(o), path, 0};
-    body.bytes = data;
-    body.size = size;
-    std::thread writer;
-    try {
-        writer = std::thread(&BodyWrite::run, &body);
-    } catch (const std::system_error&) { /* no thread: one after the other */
-        body.run();
-    }
-    uuid_stamp(data, size);
-    if (writer.joinable())
-        writer.join();
     FILE* f = vb_output_file(o);
-    if (body.ok && (std::fseek(f, long(kUuidOffset), SEEK_SET) != 0 ||
-                    std::fwrite(data + kUuidOffset, 1, kUuidSize, f) != kUuidSize)) {
-        body.ok = false;
-        vb_error_set(&body.err, VB_E_IO, "%s: cannot write: %s", path, std::strerror(errno));
+    vb_file_sink sink = {f, path, 0};
+    size_t size = 0;
+    {
+        SinkBuf buf(&sink);
+        bool encoded;
+        try {
+            encoded = MemoryArchive().encode(grids, file_meta, buf);
+        } catch (...) {
+            vb_output_abort(o);
+            throw;
+        }
+        if (!encoded) {
+            vb_output_abort(o);
+            if (!buf.failed())
+                return vb_error_set(err, VB_E_NOMEM, "%s: out of memory building the grids", path);
+            *err = buf.error();
+            return err->code;
+        }
+        size = buf.size();
     }
-    if (!body.ok) {
+    grids.clear();
+    vb__heap_give_back(); /* the trees' pages, before the file is read back */
+    /* SPEC §4: OpenVDB's random UUID becomes the hash of the other bytes; the UUID's 36 bytes
+     * go in last, before the commit's fsync and rename */
+    uint64_t h[2];
+    if (std::fflush(f) != 0)
+        r = vb_error_set(err, VB_E_IO, "%s: cannot write: %s", path, std::strerror(errno));
+    else
+        r = hash_written(path, f, size, h, err);
+    if (r != VB_OK) {
         vb_output_abort(o);
-        *err = body.err;
+        return r;
+    }
+    char uuid[kUuidSize];
+    uuid_format(h, uuid);
+    if (std::fseek(f, long(kUuidOffset), SEEK_SET) != 0 || std::fwrite(uuid, 1, kUuidSize, f) != kUuidSize) {
+        vb_error_set(err, VB_E_IO, "%s: cannot write: %s", path, std::strerror(errno));
+        vb_output_abort(o);
         return err->code;
     }
     return vb_output_commit(o, err);
@@ -1283,33 +1423,45 @@ public:
         for (auto it = this->tree().cbeginLeaf(); it; ++it)
             b.leaves.push_back(&*it);
         b.bufs.resize((b.leaves.size() + kLeavesABlock - 1) / kLeavesABlock);
-        for (auto& buf : b.bufs)
-            buf.reset(new GrowBuf());
-        vb_parallel_for(b.bufs.size(), threads_, write_block, &b);
-        if (b.no_memory)
-            throw std::bad_alloc();
-        if (b.failed)
-            throw std::runtime_error("writing the leaf buffers failed");
-        for (auto& buf : b.bufs) { /* in block order, each given back once copied */
-            os.write(buf->data(), std::streamsize(buf->size()));
-            buf.reset();
+        /* a wave of blocks at a time, each written in block order and given back once copied
+         * (issue 13: the whole grid's compressed bytes were held at once beside the file) */
+        const size_t wave = kBlocksAWave * size_t(threads_ > 1 ? threads_ : 1);
+        for (b.first = 0; b.first < b.bufs.size(); b.first += wave) {
+            const size_t n = std::min(wave, b.bufs.size() - b.first);
+            for (size_t i = 0; i < n; ++i)
+                b.bufs[b.first + i].reset(new GrowBuf());
+            vb_parallel_for(n, threads_, write_block, &b);
+            if (b.no_memory)
+                throw std::bad_alloc();
+            if (b.failed)
+                throw std::runtime_error("writing the leaf buffers failed");
+            for (size_t i = 0; i < n; ++i) {
+                std::unique_ptr<GrowBuf>& buf = b.bufs[b.first + i];
+                os.write(buf->data(), std::streamsize(buf->size()));
+                buf.reset();
+            }
+            vb__heap_give_back();
         }
     }
 
 private:
     /* leaves a task: 64 Vec3 leaves are ~400 KB of values, a few ms of zlib */
     static const size_t kLeavesABlock = 64;
+    /* blocks a wave, a thread: 16 (~1.3 MB of compressed Vec3 leaves) keep the threads busy */
+    static const size_t kBlocksAWave = 16;
     struct Blocks {
         uint32_t compression = 0;
         const void* background = nullptr;
         bool half = false;
         std::vector<const LeafT*> leaves;
         std::vector<std::unique_ptr<GrowBuf>> bufs;
+        size_t first = 0; /* the wave's first block */
         std::atomic<bool> no_memory{false}, failed{false};
     };
     static void write_block(void* ctx, size_t block, int /*thread*/)
     {
         Blocks& b = *static_cast<Blocks*>(ctx);
+        block += b.first;
         try { /* no exception crosses vb_parallel_for */
             std::ostream os(b.bufs[block].get());
             openvdb::io::setDataCompression(os, b.compression);
@@ -1363,6 +1515,15 @@ vb_result vbm_vdb_read_veuv_memory(const void* data, size_t size, const char* na
     });
 }
 
+vb_result vbm_vdb_read_veuv_fd(int fd, size_t size, const char* name, vb_volume** out, vb_vdb_info* info, vb_error* err)
+{
+    return guarded_read(name, size, out, info, err, [&]() -> vb_result {
+        FdBuf buf(fd, size);
+        std::istream is(&buf);
+        return read_stream(is, name, out, info, err);
+    });
+}
+
 vb_result vbm_vdb_write_veuv(const char* path, const vb_volume* vol, const vb_kv* meta, size_t meta_count,
                              vb_error* err)
 {
@@ -1399,7 +1560,7 @@ vb_result vbm_vdb_write_veuv(const char* path, const vb_volume* vol, const vb_kv
             uv_leaf.add();
             zone_leaf.add();
         }
-        return finish_write(path, openvdb::GridCPtrVec{uv, zone}, meta, meta_count, err);
+        return finish_write(path, openvdb::GridCPtrVec{std::move(uv), std::move(zone)}, meta, meta_count, err);
     });
 }
 
@@ -1452,10 +1613,10 @@ vb_result vbm_vdb_write_tangents(const char* path, const vb_volume* vol, const f
                 bitangent->tree().addLeaf(l.bitangent.release());
         }
         leaves = std::vector<BrickLeaves>();
-        openvdb::GridCPtrVec grids{tangent, handed};
+        openvdb::GridCPtrVec grids{std::move(tangent), std::move(handed)};
         if (bitangent)
-            grids.push_back(bitangent);
-        return finish_write(path, grids, meta, meta_count, err);
+            grids.push_back(std::move(bitangent));
+        return finish_write(path, std::move(grids), meta, meta_count, err);
     });
 }
 
@@ -1485,6 +1646,7 @@ const vb_vdb_module* vb_vdb_module_table(void)
         vbm_vdb_bench_read_write,
         vbm_vdb_preload,
         vbm_vdb_read_whole,
+        vbm_vdb_read_veuv_fd,
     };
     return &table;
 }

@@ -426,11 +426,10 @@ int vb_vdb_helper_main(int argc, char** argv)
         uint8_t* data = NULL;
         struct stat in_st;
         void* map = MAP_FAILED;
-        if (fstat(4, &in_st) == 0 && S_ISREG(in_st.st_mode)) { /* the parent's memfd */
-            size = (size_t)in_st.st_size;
-            map = size ? mmap(NULL, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, 4, 0) : NULL;
-            if (map == MAP_FAILED)
-                return 3;
+        if (fstat(4, &in_st) == 0 && S_ISREG(in_st.st_mode)) { /* the parent's memfd, read a window at a */
+            r = vb__vdb_read_veuv_fd_here(4, (size_t)in_st.st_size, path, &vol, &info, &err); /* time, not mapped */
+            close(4);
+            map = NULL;
         }
         while (map == MAP_FAILED) { /* else the bytes come through the socket */
             if (size == cap) {
@@ -450,10 +449,10 @@ int vb_vdb_helper_main(int argc, char** argv)
                 break;
             size += (size_t)n;
         }
-        close(4);
-        r = vb_vdb_read_veuv_memory(map != MAP_FAILED ? map : data, size, path, &vol, &info, &err);
-        if (map != MAP_FAILED && map)
-            munmap(map, size);
+        if (map == MAP_FAILED) {
+            close(4);
+            r = vb_vdb_read_veuv_memory(data, size, path, &vol, &info, &err);
+        }
         vb_free(data);
     } else if (!strcmp(kind, "tangents")) {
         r = vb_vdb_read_tangents(path, arg >> 1, &tex, (arg & 1) ? &kv : NULL, &err);

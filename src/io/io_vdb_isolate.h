@@ -31,6 +31,10 @@ vb_result vb__vdb_isolated_describe(const char* path, vb_vdb_desc** out, vb_erro
  * side, and without a helper) */
 vb_result vb__vdb_isolated_whole(const char* path, uint64_t max_texels, vb_vdb_desc** desc, vb_volume** vol,
                                  vb_vdb_info* info, vb_texture** tex, vb_error* err);
+/* vb_vdb_read_veuv_memory of size bytes read from fd, in this process (the helper's side:
+ * the parent's memfd, read a window at a time, never mapped whole) */
+vb_result vb__vdb_read_veuv_fd_here(int fd, size_t size, const char* name, vb_volume** out, vb_vdb_info* info,
+                                    vb_error* err);
 vb_result vb__vdb_read_whole_here(const char* path, uint64_t max_texels, vb_vdb_desc** desc, vb_volume** vol,
                                   vb_vdb_info* info, vb_texture** tex, vb_error* err);
 
