@@ -45,12 +45,13 @@ unsigned vb_bake_container(const char* output_path)
 }
 
 /* What the bake will allocate past the grid, against the memory budget before any of it
- * (SPEC §6 exit 5): the texels' normals (12 bytes an active texel; the active set is not
- * known yet: counted a brick texel) and tangents (16 bytes a brick texel), and the dense
- * output (unless .vdb) with its zstd buffer; named after the grid. */
-static vb_result texel_budget(const vb_bake_job* job, const vb_volume* vol, const vb_bake_report* rep, vb_error* err)
+ * (SPEC §6 exit 5): the texels' normals (12 bytes an active texel, with a mesh) and
+ * tangents (16 bytes an active texel: vb_brick_tangent; the active set is not known yet,
+ * and is a part of the present texels: counted a present texel), and the dense output
+ * (unless .vdb) with its zstd buffer; named after the grid. */
+static vb_result texel_budget(const vb_bake_job* job, const vb_bake_report* rep, vb_error* err)
 {
-    double bytes = 28.0 * VB_BRICK_TEXELS * (double)vb_volume_brick_count(vol);
+    double bytes = (job->mesh_path ? 28.0 : 16.0) * (double)rep->grid.present;
     const vb_format_info* fi = vb_format_get(job->format);
     /* .ktx2 and .raw stream their dense bytes slab by slab (write_output): only a
      * flipbook's image is whole in memory */
@@ -887,7 +888,7 @@ vb_result vb_bake_run(const vb_bake_job* job, vb_bake_report* rep, vb_error* err
             vb__job_warn(&job->hooks, &rep->warnings, "%s: %s", job->output_path, line);
         }
     }
-    if ((r = texel_budget(job, vol, rep, err)) != VB_OK)
+    if ((r = texel_budget(job, rep, err)) != VB_OK)
         goto done;
     double t_read = vb__now_seconds();
     rep->seconds_read = t_read - t;

@@ -1,12 +1,15 @@
 # --max-memory is a budget volbake's own accounting checks (bricks, normals, tangents,
 # dense outputs): past it, exit 5 with one line naming the grid, the need and the limit,
 # and no output; a small bake fits in the least ceiling (16M), whatever the address space
-# libraries map (it was an address-space limit, and a 4k-texel bake failed at 64M).
+# libraries map (it was an address-space limit, and a 4k-texel bake failed at 64M).  The
+# estimate counts 28 bytes a present texel (normals + tangents of the active set, a part of
+# them): a 192^3 torus is over 16M, a 128^3 one (263600 present) fits since it stopped counting
+# every brick slot.
 set -e
 $VB synth torus --resolution 16 -q -o s
 $VB bake s.gltf s.vdb -o s.ktx2 --max-memory 16M -q
 [ -s s.ktx2 ]
-$VB synth torus --resolution 128 -q -o t
+$VB synth torus --resolution 192 -q -o t
 set +e
 $VB bake t.gltf t.vdb -o out.ktx2 --max-memory 16M 2> err.txt; rc=$?
 set -e
