@@ -10,7 +10,10 @@
 #   and the encoded file is held once, so the write needs less than the kernel (bricks +
 #   tangents): the peak is the larger of the two, not their sum.  Bound: bricks + tangents +
 #   1/10 of the trees (before, 129 MB against 93 MB; then 78 MB with the tangents' pages
-#   given back; now 62 MB with the bricks' too, against 69 MB).
+#   given back; 62 MB with the bricks' too, against 69 MB).  Then the encoded file went
+#   straight to the output (it was built whole in memory, with each grid's compressed leaf
+#   blocks, beside the trees): bound bricks + tangents less the output's bytes, the file
+#   never in memory (63 MB before against 56 MB; now 46 MB).
 # Each peak is the smaller of two runs, each its own process tree (wait4: the helper
 # included).  RSS does not follow the machine's load; an ASan build keeps freed blocks in
 # its quarantine: skipped.
@@ -28,9 +31,11 @@ failed = []
 for what, full_args, base_args, bound in [
         ("info (read helper)", ["info", "t.vdb"], ["info", "b.vdb"], trees + os.path.getsize("t.vdb") / MB + 0.5 * bricks),
         ("--no-mesh bake to .vdb (writer)", ["bake", "--no-mesh", "t.vdb", "-o", "t.out.vdb", "-q", "-j", "2", "--force"],
-         ["bake", "--no-mesh", "b.vdb", "-o", "b.out.vdb", "-q", "-j", "2", "--force"], bricks + tangents + 0.1 * trees)]:
+         ["bake", "--no-mesh", "b.vdb", "-o", "b.out.vdb", "-q", "-j", "2", "--force"], None)]:
     base = peak(*base_args)
     full = peak(*full_args)
+    if bound is None:  # the output's size, once written
+        bound = bricks + tangents - os.path.getsize("t.out.vdb") / MB
     print("%s: peak %.1f MB, baseline %.1f MB: growth %.1f MB, bound %.1f MB" % (what, full, base, full - base, bound))
     if full - base > bound:
         failed.append(what)
