@@ -13,7 +13,8 @@
  * neighbours used by the missing-component fill) and writes only its own texels, so
  * the result never depends on the thread count.  A zone's interior takes the fast path in
  * float: bake_row_fast a texel at a time (the scalar reference), or the same operations
- * on 8-lane vectors (simd_brick_body, AVX2 picked at run time), byte-identical to it. */
+ * on 8-lane vectors (simd_brick_body, AVX2 picked at run time; AVX-512: a one-zone brick's
+ * rows two a 16-lane vector), byte-identical to it. */
 #include "vb_internal.h"
 #include "tangent_math.h"
 
@@ -644,140 +645,111 @@ typedef struct row_counts {
     uint64_t baked, negative, orthogonalized;
 } row_counts;
 
-/* The float tangents of row s0's 8 lanes: bake_row_fast's operations in its order, as
- * masks and blends.  The lanes kept (returned) are those of `inner` (as a vector mask, or
- * NULL: the bits `lanes`) whose float tests hold; the others are zeros, or with a NULL
- * inner any value (uniform_rows: the double path writes every lane it does not keep).
- * pair: the row's (t, w) texels, two a vector. */
-static inline __attribute__((always_inline)) unsigned row_tangents(const bake_ctx* ctx, const vb_brick* b,
-                                                                   const vb_brick* const nb[6], int s0,
-                                                                   const row_nb* rn, const vb_vi* inner, unsigned lanes,
-                                                                   vb_vf pair[4], row_counts* n)
-{
-    const float* G = ctx->grad_f;
-    const int gradu = ctx->opt->tangent == VB_TANGENT_GRADU;
-    const int ortho = ctx->opt->orthogonalize != VB_ORTHO_OFF;
-    const int top_left = ctx->opt->uv_origin == VB_UV_TOP_LEFT;
-    /* gradu: the dP/du combination with (1, 0), as bake_row_fast does */
-    const float ka = 1.0f, kb = 0.0f;
-    const vb_vi zero_i = {0, 0, 0, 0, 0, 0, 0, 0};
-    /* central differences (SPEC §4), then g = A^-T d; x +- 1: the row shifted by a lane,
-     * the neighbour's texel shifted in (in registers: a store and a wider load from it
-     * would stall the load) */
-    vb_vf du0, du1, du2, dv0, dv1, dv2, fp, fm, fc, zf = {0, 0, 0, 0, 0, 0, 0, 0}, fe;
-    LOADV(fc, &b->u[s0]);
-    fe = (vb_vf){nb[NB_XM]->u[s0 + 7]}; /* SHIFT_* read lane 0 only */
-    fm = SHIFT_UP(fc, fe);
-    fe = (vb_vf){nb[NB_XP]->u[s0]};
-    fp = SHIFT_DOWN(fc, fe);
-    du0 = (fp - fm) * 0.5f;
-    LOADV(fc, &b->v[s0]);
-    fe = (vb_vf){nb[NB_XM]->v[s0 + 7]};
-    fm = SHIFT_UP(fc, fe);
-    fe = (vb_vf){nb[NB_XP]->v[s0]};
-    fp = SHIFT_DOWN(fc, fe);
-    dv0 = (fp - fm) * 0.5f;
-    const float *r_ym, *r_yp, *r_zm, *r_zp;
-    ROW_PTRS(r_ym, r_yp, r_zm, r_zp, rn, u);
-    LOADV(fp, r_yp), LOADV(fm, r_ym);
-    du1 = (fp - fm) * 0.5f;
-    LOADV(fp, r_zp), LOADV(fm, r_zm);
-    du2 = (fp - fm) * 0.5f;
-    ROW_PTRS(r_ym, r_yp, r_zm, r_zp, rn, v);
-    LOADV(fp, r_yp), LOADV(fm, r_ym);
-    dv1 = (fp - fm) * 0.5f;
-    LOADV(fp, r_zp), LOADV(fm, r_zm);
-    dv2 = (fp - fm) * 0.5f;
-    vb_vf gu0 = G[0] * du0 + G[1] * du1 + G[2] * du2;
-    vb_vf gu1 = G[3] * du0 + G[4] * du1 + G[5] * du2;
-    vb_vf gu2 = G[6] * du0 + G[7] * du1 + G[8] * du2;
-    vb_vf gv0 = G[0] * dv0 + G[1] * dv1 + G[2] * dv2;
-    vb_vf gv1 = G[3] * dv0 + G[4] * dv1 + G[5] * dv2;
-    vb_vf gv2 = G[6] * dv0 + G[7] * dv1 + G[8] * dv2;
+/* The float tangents of 8 lanes (one row), and for the AVX-512 variant of 16 (two rows):
+ * tangent_rows.inc, over each vector type. */
+#define RT_L 8
+#define RT_ATTR
+#define RT_VF vb_vf
+#define RT_VI vb_vi
+#define RT(name) name##8
+#define RT_EDGE(f, field) ((vb_vf){f ? nb[NB_XP]->field[s0] : nb[NB_XM]->field[s0 + 7]}) /* lane 0 only read */
+#define RT_LOAD_ROWS(var, p, q) LOADV(var, p)
+#define RT_SHIFT_UP(v, e) SHIFT_UP(v, e)
+#define RT_SHIFT_DOWN(v, e) SHIFT_DOWN(v, e)
+#define RT_LANE_BITS(m) lane_bits(&(m))
+#define RT_BLEND(m, a, b) BLEND(m, a, b)
+/* (t, w) a texel, transposed in registers: two texels a vector */
+#define RT_TRANSPOSE(t0, t1, t2, w, pair)                                                                              \
+    do {                                                                                                               \
+        vb_vf p01 = SHUF(t0, t1, 0, 8, 1, 9, 2, 10, 3, 11), q01 = SHUF(t0, t1, 4, 12, 5, 13, 6, 14, 7, 15);            \
+        vb_vf p23 = SHUF(t2, w, 0, 8, 1, 9, 2, 10, 3, 11), q23 = SHUF(t2, w, 4, 12, 5, 13, 6, 14, 7, 15);              \
+        pair[0] = SHUF(p01, p23, 0, 1, 8, 9, 2, 3, 10, 11), pair[1] = SHUF(p01, p23, 4, 5, 12, 13, 6, 7, 14, 15);      \
+        pair[2] = SHUF(q01, q23, 0, 1, 8, 9, 2, 3, 10, 11), pair[3] = SHUF(q01, q23, 4, 5, 12, 13, 6, 7, 14, 15);      \
+    } while (0)
+#include "tangent_rows.inc"
+#undef RT_L
+#undef RT_ATTR
+#undef RT_VF
+#undef RT_VI
+#undef RT
+#undef RT_EDGE
+#undef RT_LOAD_ROWS
+#undef RT_SHIFT_UP
+#undef RT_SHIFT_DOWN
+#undef RT_LANE_BITS
+#undef RT_BLEND
+#undef RT_TRANSPOSE
 
-    vb_vf guu = gu0 * gu0 + gu1 * gu1 + gu2 * gu2;
-    vb_vf gvv = gv0 * gv0 + gv1 * gv1 + gv2 * gv2;
-    vb_vf guv = gu0 * gv0 + gu1 * gv1 + gu2 * gv2;
-    vb_vf t0, t1, t2;
-    vb_vi ok = (guu > 1e-30f) & (guu < 1e30f) & (gvv < 1e30f);
-    if (gradu) {
-        t0 = ka * gu0 - kb * gv0;
-        t1 = ka * gu1 - kb * gv1;
-        t2 = ka * gu2 - kb * gv2;
-    } else {
-        vb_vf det = guu * gvv - guv * guv;
-        t0 = gvv * gu0 - guv * gv0;
-        t1 = gvv * gu1 - guv * gv1;
-        t2 = gvv * gu2 - guv * gv2;
-        /* vb__tm_dpdu_defined_f with the margin */
-        ok &= (gvv > 1e-30f) & (det > VB_TM_FAST_MARGIN * (float)VB_TM_DPDU_PARALLEL_SIN2 * guu * gvv);
-    }
-    vb_vf tt = t0 * t0 + t1 * t1 + t2 * t2;
-    vb_vf w = {1, 1, 1, 1, 1, 1, 1, 1};
-    vb_vi has = zero_i;
-    float nrow[3 * VB_BRICK_DIM];
-    const float* nr = vb_brick_row_normals(b, s0, nrow); /* (0,0,0) off the active set */
-    if (nr) {
-        vb_vf n0, n1, n2;
-        for (int i = 0; i < VB_BRICK_DIM; ++i)
-            n0[i] = nr[3 * i], n1[i] = nr[3 * i + 1], n2[i] = nr[3 * i + 2];
-        vb_vi nz = (n0 == 0.0f) & (n1 == 0.0f) & (n2 == 0.0f);
-        has = ~nz;
-        if (ortho) {
-            /* vb__tm_unit_or_none_f: other lanes go to the double path */
-            vb_vf nn = n0 * n0 + n1 * n1 + n2 * n2;
-            vb_vf dn = (vb_vf)((vb_vi)(nn - 1.0f) & 0x7fffffff);
-            ok &= (dn <= (float)VB_TM_UNIT_TOL) | nz;
-            /* vb__tm_orthogonalize_f, vb__tm_ortho_defined_f */
-            vb_vf tn = t0 * n0 + t1 * n1 + t2 * n2;
-            vb_vf o0 = t0 - tn * n0, o1 = t1 - tn * n1, o2 = t2 - tn * n2;
-            vb_vf to = o0 * o0 + o1 * o1 + o2 * o2;
-            ok &= nz | (to > VB_TM_FAST_MARGIN * (float)VB_TM_ORTHO_PARALLEL_SIN2 * tt);
-            t0 = BLEND(has, o0, t0), t1 = BLEND(has, o1, t1), t2 = BLEND(has, o2, t2);
-            tt = BLEND(has, to, tt);
-        }
-        /* vb__tm_handedness_f: sign(dot(cross(n, t), g_v)), turned for top-left */
-        vb_vf c0 = n1 * t2 - n2 * t1, c1 = n2 * t0 - n0 * t2, c2 = n0 * t1 - n1 * t0;
-        vb_vf sd = c0 * gv0 + c1 * gv1 + c2 * gv2;
-        if (top_left)
-            sd = -sd;
-        vb_vi neg = has & (sd < 0.0f);
-        w = BLEND(neg, -w, w);
-    }
-    ok &= (tt > 1e-30f) & (tt < 1e30f);
-    vb_vf len;
-    sqrt_vf(&len, &tt);
-    vb_vf inv = 1.0f / len;
-    /* no inner: the lanes' test is a bit mask, no vector of it (uniform_rows) */
-    vb_vi km = inner ? ok & *inner : ok;
-    unsigned keep = lane_bits(&km) & lanes;
-    t0 = BLEND(km, t0 * inv, zf);
-    t1 = BLEND(km, t1 * inv, zf);
-    t2 = BLEND(km, t2 * inv, zf);
-    w = BLEND(km, w, zf);
-    /* (t, w) a texel, transposed in registers: two texels a vector */
-    vb_vf p01 = SHUF(t0, t1, 0, 8, 1, 9, 2, 10, 3, 11), q01 = SHUF(t0, t1, 4, 12, 5, 13, 6, 14, 7, 15);
-    vb_vf p23 = SHUF(t2, w, 0, 8, 1, 9, 2, 10, 3, 11), q23 = SHUF(t2, w, 4, 12, 5, 13, 6, 14, 7, 15);
-    pair[0] = SHUF(p01, p23, 0, 1, 8, 9, 2, 3, 10, 11), pair[1] = SHUF(p01, p23, 4, 5, 12, 13, 6, 7, 14, 15);
-    pair[2] = SHUF(q01, q23, 0, 1, 8, 9, 2, 3, 10, 11), pair[3] = SHUF(q01, q23, 4, 5, 12, 13, 6, 7, 14, 15);
-    n->baked += (uint64_t)__builtin_popcount(keep);
-    if (b->normal) { /* without one w is +1 */
-        vb_vi wneg = w < 0.0f;
-        n->negative += (uint64_t)__builtin_popcount(keep & lane_bits(&wneg));
-        if (ortho)
-            n->orthogonalized += (uint64_t)__builtin_popcount(keep & lane_bits(&has));
-    }
-    return keep;
+#if defined(__x86_64__) || defined(__i386__)
+#define VB_SIMD_WIDE 1
+#define VB_TARGET_AVX512 __attribute__((target("avx2,avx512f,avx512vl,avx512bw,avx512dq")))
+typedef float vb_vf16 __attribute__((vector_size(64), aligned(4)));
+typedef int32_t vb_vi16 __attribute__((vector_size(64), aligned(4)));
+
+static inline __attribute__((always_inline)) VB_TARGET_AVX512 unsigned lane_bits16(const vb_vi16* m)
+{
+    vb_vi lo = SHUF(*m, *m, 0, 1, 2, 3, 4, 5, 6, 7), hi = SHUF(*m, *m, 8, 9, 10, 11, 12, 13, 14, 15);
+    return lane_bits(&lo) | lane_bits(&hi) << 8;
 }
+
+#define RT_L 16
+#define RT_ATTR VB_TARGET_AVX512
+#define RT_VF vb_vf16
+#define RT_VI vb_vi16
+#define RT(name) name##16
+/* lanes 0 and 8: the neighbour's texels next to rows s0 and s0 + 8 (only those are read) */
+#define RT_EDGE(f, field)                                                                                              \
+    ((vb_vf16){f ? nb[NB_XP]->field[s0] : nb[NB_XM]->field[s0 + 7], 0, 0, 0, 0, 0, 0, 0,                            \
+               f ? nb[NB_XP]->field[s0 + 8] : nb[NB_XM]->field[s0 + 15]})
+/* two rows' loads, then one vector of them (a wide load of two narrow stores stalls) */
+#define RT_LOAD_ROWS(var, p, q)                                                                                        \
+    do {                                                                                                               \
+        vb_vf lo_, hi_;                                                                                                \
+        LOADV(lo_, p), LOADV(hi_, q);                                                                                  \
+        var = SHUF(lo_, hi_, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);                                    \
+    } while (0)
+#define RT_SHIFT_UP(v, e) SHUF(v, e, 16, 0, 1, 2, 3, 4, 5, 6, 24, 8, 9, 10, 11, 12, 13, 14)
+#define RT_SHIFT_DOWN(v, e) SHUF(v, e, 1, 2, 3, 4, 5, 6, 7, 16, 9, 10, 11, 12, 13, 14, 15, 24)
+#define RT_LANE_BITS(m) lane_bits16(&(m))
+#define RT_BLEND(m, a, b) ((vb_vf16)(((vb_vi16)(a) & (m)) | ((vb_vi16)(b) & ~(m))))
+/* 16 texels: (t0, t1) and (t2, w) interleaved, then two of each a texel */
+#define RT_TRANSPOSE(t0, t1, t2, w, pair)                                                                              \
+    do {                                                                                                               \
+        vb_vf16 p01 = SHUF(t0, t1, 0, 16, 1, 17, 2, 18, 3, 19, 4, 20, 5, 21, 6, 22, 7, 23);                             \
+        vb_vf16 q01 = SHUF(t0, t1, 8, 24, 9, 25, 10, 26, 11, 27, 12, 28, 13, 29, 14, 30, 15, 31);                       \
+        vb_vf16 p23 = SHUF(t2, w, 0, 16, 1, 17, 2, 18, 3, 19, 4, 20, 5, 21, 6, 22, 7, 23);                              \
+        vb_vf16 q23 = SHUF(t2, w, 8, 24, 9, 25, 10, 26, 11, 27, 12, 28, 13, 29, 14, 30, 15, 31);                        \
+        pair[0] = SHUF(p01, p23, 0, 1, 16, 17, 2, 3, 18, 19, 4, 5, 20, 21, 6, 7, 22, 23);                               \
+        pair[1] = SHUF(p01, p23, 8, 9, 24, 25, 10, 11, 26, 27, 12, 13, 28, 29, 14, 15, 30, 31);                         \
+        pair[2] = SHUF(q01, q23, 0, 1, 16, 17, 2, 3, 18, 19, 4, 5, 20, 21, 6, 7, 22, 23);                               \
+        pair[3] = SHUF(q01, q23, 8, 9, 24, 25, 10, 11, 26, 27, 12, 13, 28, 29, 14, 15, 30, 31);                         \
+    } while (0)
+#include "tangent_rows.inc"
+#undef RT_L
+#undef RT_ATTR
+#undef RT_VF
+#undef RT_VI
+#undef RT
+#undef RT_EDGE
+#undef RT_LOAD_ROWS
+#undef RT_SHIFT_UP
+#undef RT_SHIFT_DOWN
+#undef RT_LANE_BITS
+#undef RT_BLEND
+#undef RT_TRANSPOSE
+#else
+#define VB_SIMD_WIDE 0
+#endif
 
 /* Where a row's 32 floats go: a row with lanes `left` for the double path is kept in
  * stage (the edge passes write those lanes there; bake_brick_simd streams the staged rows
  * at the brick's end), any other is streamed to out: each line of out is written once. */
 static inline __attribute__((always_inline)) void row_store(float* out, float* stage, uint64_t* staged, int s0,
-                                                            const vb_vf pair[4], unsigned left, int stream)
+                                                            const float row[4 * VB_BRICK_DIM], unsigned left,
+                                                            int stream)
 {
     if (left) {
-        memcpy(&stage[4 * s0], pair, 4 * sizeof(vb_vf));
+        memcpy(&stage[4 * s0], row, 4 * VB_BRICK_DIM * sizeof(float));
         *staged |= (uint64_t)1 << (s0 >> 3);
         return;
     }
@@ -786,18 +758,17 @@ static inline __attribute__((always_inline)) void row_store(float* out, float* s
     /* streaming stores where out is 16-byte aligned (malloc's): they skip reading the
      * lines first, as a large memcpy does; bake_brick_simd fences */
     if (stream) {
-        for (int i = 0; i < 4; ++i) {
-            vb_vf4 lo = __builtin_shufflevector(pair[i], pair[i], 0, 1, 2, 3);
-            vb_vf4 hi = __builtin_shufflevector(pair[i], pair[i], 4, 5, 6, 7);
-            _mm_stream_ps(&o[8 * i], (__m128)lo);
-            _mm_stream_ps(&o[8 * i + 4], (__m128)hi);
+        for (int i = 0; i < 4 * VB_BRICK_DIM; i += 4) {
+            vb_vf4 q;
+            memcpy(&q, &row[i], sizeof(q));
+            _mm_stream_ps(&o[i], (__m128)q);
         }
         return;
     }
 #else
     (void)stream;
 #endif
-    memcpy(o, pair, 4 * sizeof(vb_vf));
+    memcpy(o, row, 4 * VB_BRICK_DIM * sizeof(float));
 }
 
 /* Bit y of m (8 bits) to bit 8 y: bits 0..6 by one multiply (their shifted copies never
@@ -812,10 +783,9 @@ static inline uint64_t spread_bytes(unsigned m)
  * across a face, so the 36 rows away from the y and z faces test only their lanes 0 and
  * 7 (one neighbour texel each), and the face rows a bit of a per-brick mask.  Returns 0,
  * having done nothing, for any other brick (simd_brick_body's general rows do it). */
-static inline __attribute__((always_inline)) int uniform_rows(const bake_ctx* ctx, const vb_brick* b,
-                                                              const vb_brick* const nb[6], float* out, float* stage,
-                                                              uint64_t* staged, uint64_t slow[8], row_counts* n,
-                                                              int stream)
+static inline __attribute__((always_inline)) int uniform_lanes(const bake_ctx* ctx, const vb_brick* b,
+                                                               const vb_brick* const nb[6],
+                                                               uint64_t row_lanes[VB_BRICK_DIM])
 {
     const int unaware = ctx->unaware;
     const int32_t z0 = b->zone[0];
@@ -848,7 +818,6 @@ static inline __attribute__((always_inline)) int uniform_rows(const bake_ctx* ct
         }
     /* byte y of row_lanes[z]: the lanes of row (y, z) whose 6 neighbours are in the zone;
      * lanes 0 and 7 read the x neighbours' texels (zone-unaware: z0 != 0, any present) */
-    uint64_t row_lanes[VB_BRICK_DIM];
     for (int z = 0; z < VB_BRICK_DIM; ++z) {
         /* the x neighbours' columns next to slice z (x = 7 of -x, x = 0 of +x), lane y */
         vb_vi cm, cp;
@@ -863,6 +832,18 @@ static inline __attribute__((always_inline)) int uniform_rows(const bake_ctx* ct
 #undef IN_ZONE
     row_lanes[0] &= face[2];
     row_lanes[7] &= face[3];
+    return 1;
+}
+
+/* uniform_lanes' bricks, a row a vector. */
+static inline __attribute__((always_inline)) int uniform_rows(const bake_ctx* ctx, const vb_brick* b,
+                                                              const vb_brick* const nb[6], float* out, float* stage,
+                                                              uint64_t* staged, uint64_t slow[8], row_counts* n,
+                                                              int stream)
+{
+    uint64_t row_lanes[VB_BRICK_DIM];
+    if (!uniform_lanes(ctx, b, nb, row_lanes))
+        return 0;
     for (int z = 0; z < VB_BRICK_DIM; ++z) {
         uint64_t left_z = 0;
         for (int y = 0; y < VB_BRICK_DIM; ++y) {
@@ -871,8 +852,8 @@ static inline __attribute__((always_inline)) int uniform_rows(const bake_ctx* ct
             row_nb rn;
             vb_vf pair[4];
             row_neighbours(b, nb, y, z, s0, &rn);
-            const unsigned left = 0xffu & ~row_tangents(ctx, b, nb, s0, &rn, NULL, inner, pair, n);
-            row_store(out, stage, staged, s0, pair, left, stream);
+            const unsigned left = 0xffu & ~row_tangents8(ctx, b, nb, s0, &rn, NULL, inner, pair, n);
+            row_store(out, stage, staged, s0, (const float*)pair, left, stream);
             left_z |= (uint64_t)left << (8 * y);
         }
         slow[z] |= left_z;
@@ -880,13 +861,45 @@ static inline __attribute__((always_inline)) int uniform_rows(const bake_ctx* ct
     return 1;
 }
 
+#if VB_SIMD_WIDE
+/* uniform_lanes' bricks, the rows y and y + 1 a vector (16 slots from s0): the AVX-512
+ * variant's (a function of that target: GCC lowers a 64-byte vector's comparisons lane by
+ * lane in any function compiled without it, even one inlined into it later). */
+VB_TARGET_AVX512 static int uniform_rows_wide(const bake_ctx* ctx, const vb_brick* b, const vb_brick* const nb[6],
+                                              float* out, float* stage, uint64_t* staged, uint64_t slow[8],
+                                              row_counts* n, int stream)
+{
+    uint64_t row_lanes[VB_BRICK_DIM];
+    if (!uniform_lanes(ctx, b, nb, row_lanes))
+        return 0;
+    for (int z = 0; z < VB_BRICK_DIM; ++z) {
+        uint64_t left_z = 0;
+        for (int y = 0; y < VB_BRICK_DIM; y += 2) {
+            const int s0 = VB_BRICK_DIM * (y + VB_BRICK_DIM * z);
+            const unsigned inner = (unsigned)(row_lanes[z] >> (8 * y)) & 0xffffu;
+            row_nb rn[2];
+            vb_vf16 pair[4];
+            row_neighbours(b, nb, y, z, s0, &rn[0]);
+            row_neighbours(b, nb, y + 1, z, s0 + VB_BRICK_DIM, &rn[1]);
+            const unsigned left = 0xffffu & ~row_tangents16(ctx, b, nb, s0, rn, NULL, inner, pair, n);
+            row_store(out, stage, staged, s0, (const float*)&pair[0], left & 0xffu, stream);
+            row_store(out, stage, staged, s0 + VB_BRICK_DIM, (const float*)&pair[2], left >> 8, stream);
+            left_z |= (uint64_t)left << (8 * y);
+        }
+        slow[z] |= left_z;
+    }
+    return 1;
+}
+#endif
+
 /* One brick: writes the 512 texel slots (zeros where not kept) to out, or for a row with
  * texels left to stage (row_store), and sets in slow[] the active present texels the
  * double path must do.  nb: the 6 face neighbours, g_zero_brick where absent.  The body of
  * both ISA variants. */
 static inline __attribute__((always_inline)) void simd_brick_body(const bake_ctx* ctx, const vb_brick* b,
                                                                   const vb_brick* const nb[6], float* out, float* stage,
-                                                                  uint64_t* staged, uint64_t slow[8], vb_bake_stats* st)
+                                                                  uint64_t* staged, uint64_t slow[8], vb_bake_stats* st,
+                                                                  int wide)
 {
     const int unaware = ctx->unaware;
     row_counts n = {0, 0, 0};
@@ -895,7 +908,14 @@ static inline __attribute__((always_inline)) void simd_brick_body(const bake_ctx
 #else
     const int stream = 0;
 #endif
-    if (!uniform_rows(ctx, b, nb, out, stage, staged, slow, &n, stream))
+#if VB_SIMD_WIDE
+    const int uniform = wide ? uniform_rows_wide(ctx, b, nb, out, stage, staged, slow, &n, stream)
+                             : uniform_rows(ctx, b, nb, out, stage, staged, slow, &n, stream);
+#else
+    (void)wide;
+    const int uniform = uniform_rows(ctx, b, nb, out, stage, staged, slow, &n, stream);
+#endif
+    if (!uniform)
         for (int s0 = 0; s0 < VB_BRICK_TEXELS; s0 += VB_BRICK_DIM) {
             unsigned act = (unsigned)(b->active[s0 >> 6] >> (s0 & 63)) & 0xffu;
             if (!act) {
@@ -928,11 +948,11 @@ static inline __attribute__((always_inline)) void simd_brick_body(const bake_ctx
             vb_vf pair[4];
             unsigned left = todo;
             if (lane_bits(&inner)) {
-                left &= ~row_tangents(ctx, b, nb, s0, &rn, &inner, 0xffu, pair, &n);
+                left &= ~row_tangents8(ctx, b, nb, s0, &rn, &inner, 0xffu, pair, &n);
             } else {
                 memset(pair, 0, sizeof(pair));
             }
-            row_store(out, stage, staged, s0, pair, left, stream);
+            row_store(out, stage, staged, s0, (const float*)pair, left, stream);
             slow[s0 >> 6] |= (uint64_t)left << (s0 & 63);
         }
     st->baked += n.baked;
@@ -1284,16 +1304,16 @@ static inline __attribute__((always_inline)) void simd_edges_body(const bake_ctx
 static inline __attribute__((always_inline)) void simd_brick_all(const bake_ctx* ctx, const vb_brick* b,
                                                                  const vb_brick* const nb[6], size_t bi, float* out,
                                                                  float* stage, uint64_t* staged, uint64_t slow[8],
-                                                                 vb_bake_stats* st)
+                                                                 vb_bake_stats* st, int wide)
 {
-    simd_brick_body(ctx, b, nb, out, stage, staged, slow, st);
+    simd_brick_body(ctx, b, nb, out, stage, staged, slow, st, wide);
     simd_edges_body(ctx, b, nb, bi, stage, slow, st);
 }
 
 static void simd_brick_base(const bake_ctx* ctx, const vb_brick* b, const vb_brick* const nb[6], size_t bi, float* out,
                             float* stage, uint64_t* staged, uint64_t slow[8], vb_bake_stats* st)
 {
-    simd_brick_all(ctx, b, nb, bi, out, stage, staged, slow, st);
+    simd_brick_all(ctx, b, nb, bi, out, stage, staged, slow, st, 0);
 }
 
 #if defined(__x86_64__) || defined(__i386__)
@@ -1303,7 +1323,13 @@ __attribute__((target("avx2"))) static void simd_brick_avx2(const bake_ctx* ctx,
                                                             float* stage, uint64_t* staged, uint64_t slow[8],
                                                             vb_bake_stats* st)
 {
-    simd_brick_all(ctx, b, nb, bi, out, stage, staged, slow, st);
+    simd_brick_all(ctx, b, nb, bi, out, stage, staged, slow, st, 0);
+}
+#define VB_SIMD_AVX512 1
+VB_TARGET_AVX512 static void simd_brick_avx512(const bake_ctx* ctx, const vb_brick* b, const vb_brick* const nb[6], size_t bi, float* out,
+                  float* stage, uint64_t* staged, uint64_t slow[8], vb_bake_stats* st)
+{
+    simd_brick_all(ctx, b, nb, bi, out, stage, staged, slow, st, 1);
 }
 #endif
 
@@ -1401,6 +1427,18 @@ static void bake_brick_simd(void* p, size_t bi, int thread)
                 __builtin_prefetch(base + 4 * slot[k]);
             }
         }
+    /* the next brick, most often this thread's next one (vb_parallel_for hands out runs of
+     * consecutive indices): its u, v and zone (2 KB each, its own allocation) start streams
+     * the hardware prefetchers find late (measured: the kernel's loads stalled); fetched
+     * while this brick is baked */
+    if (bi + 1 < vb_volume_brick_count(ctx->vol)) {
+        const vb_brick* next = vb_volume_brick_const(ctx->vol, bi + 1);
+        for (int i = 0; i < VB_BRICK_TEXELS; i += 64 / sizeof(float)) {
+            __builtin_prefetch(&next->u[i]);
+            __builtin_prefetch(&next->v[i]);
+            __builtin_prefetch(&next->zone[i]);
+        }
+    }
     uint64_t slow[8] = {0, 0, 0, 0, 0, 0, 0, 0};
     /* the rows with texels for the double path: written there, then streamed to out */
     float stage[4 * VB_BRICK_TEXELS] __attribute__((aligned(64)));
@@ -1478,6 +1516,9 @@ static void bake_brick_simd(void* p, size_t bi, int thread)
 #endif
 #ifndef VB_SIMD_AVX2
 #define VB_SIMD_AVX2 0
+#endif
+#ifndef VB_SIMD_AVX512
+#define VB_SIMD_AVX512 0
 #endif
 
 /* Degenerate texels take the normalized mean of the same-zone neighbours' tangents,
@@ -1593,20 +1634,28 @@ static void extend_fill(bake_ctx* ctx, size_t nb, int threads)
 }
 
 /* The brick function of a kernel (vb__kernel, vb_internal.h); NULL: the scalar paths.
- * VB__KERNEL_BEST: AVX2 where the CPU has it, else the scalar reference: the baseline
- * vectors (two SSE2 registers each, 16 of them) spill, and measured 1.6-1.9x slower than
- * the scalar path (dense 160^3, one thread); AVX2 measured 1.5-2.3x faster. */
+ * VB__KERNEL_BEST: AVX-512, else AVX2, where the CPU has it, else the scalar reference: the
+ * baseline vectors (two SSE2 registers each, 16 of them) spill, and measured 1.6-1.9x slower
+ * than the scalar path (dense 160^3, one thread); AVX2 measured 1.5-2.3x faster; AVX-512
+ * (16 lanes in the one-zone bricks, 32 registers) 1.2x faster than AVX2 (dense 256^3, one
+ * thread, CPU time). */
 static void (*kernel_pick(int kernel))(const bake_ctx*, const vb_brick*, const vb_brick* const[6], size_t, float*,
                                        float*, uint64_t*, uint64_t[8], vb_bake_stats*)
 {
 #if VB_SIMD
     if (kernel == VB__KERNEL_BEST)
-        kernel = vb__kernel_available(VB__KERNEL_AVX2) ? VB__KERNEL_AVX2 : VB__KERNEL_SCALAR;
+        kernel = vb__kernel_available(VB__KERNEL_AVX512) ? VB__KERNEL_AVX512
+                 : vb__kernel_available(VB__KERNEL_AVX2) ? VB__KERNEL_AVX2
+                                                         : VB__KERNEL_SCALAR;
+#if VB_SIMD_AVX512
+    if (kernel == VB__KERNEL_AVX512 && vb__kernel_available(VB__KERNEL_AVX512))
+        return simd_brick_avx512;
+#endif
 #if VB_SIMD_AVX2
     if (kernel == VB__KERNEL_AVX2 && vb__kernel_available(VB__KERNEL_AVX2))
         return simd_brick_avx2;
 #endif
-    if (kernel == VB__KERNEL_SIMD || kernel == VB__KERNEL_AVX2)
+    if (kernel == VB__KERNEL_SIMD || kernel == VB__KERNEL_AVX2 || kernel == VB__KERNEL_AVX512)
         return simd_brick_base;
 #else
     (void)kernel;
@@ -1624,6 +1673,12 @@ int vb__kernel_available(int kernel)
     case VB__KERNEL_SIMD: return 1;
 #if VB_SIMD_AVX2
     case VB__KERNEL_AVX2: return __builtin_cpu_supports("avx2") != 0;
+#endif
+#if VB_SIMD_AVX512
+    case VB__KERNEL_AVX512:
+        return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("avx512f") &&
+               __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512bw") &&
+               __builtin_cpu_supports("avx512dq");
 #endif
 #endif
     default: return 0;

@@ -177,8 +177,9 @@ vb_result vb__border_sides_plain(vb_volume* vol, const vb_mesh* mesh, const floa
  * VB__KERNEL_SCALAR, the reference (issue 13): GENERAL, every texel in double (not
  * identical: vb__tangents_bake_general); SCALAR, the float fast path a texel at a time
  * (bake_row_fast); SIMD, 8-lane vectors for the baseline ISA; AVX2, the same compiled for
- * AVX2; BEST, what vb_tangents_bake runs (AVX2 where the CPU has it, else SCALAR). */
-enum { VB__KERNEL_GENERAL = 0, VB__KERNEL_SCALAR, VB__KERNEL_SIMD, VB__KERNEL_AVX2, VB__KERNEL_BEST };
+ * AVX2; AVX512, the same for AVX-512 with a one-zone brick's rows two a 16-lane vector; BEST,
+ * what vb_tangents_bake runs (AVX512, else AVX2, where the CPU has it, else SCALAR). */
+enum { VB__KERNEL_GENERAL = 0, VB__KERNEL_SCALAR, VB__KERNEL_SIMD, VB__KERNEL_AVX2, VB__KERNEL_AVX512, VB__KERNEL_BEST };
 int vb__kernel_available(int kernel); /* 0: not built in or not on this CPU */
 vb_result vb__tangents_bake_kernel(const vb_volume* vol, const vb_bake_options* opt, float* out, vb_bake_stats* stats,
                                    int kernel, vb_error* err);

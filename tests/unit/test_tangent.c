@@ -898,9 +898,10 @@ static void kernels_bit_identical(void** state)
         vb_volume_free(vol);
     }
     g_step = 0.0;
-    print_message("kernels: %llu texels, %llu baked, bit-identical to the scalar reference (avx2: %s)\n",
+    print_message("kernels: %llu texels, %llu baked, bit-identical to the scalar reference (avx2: %s, avx512: %s)\n",
                   (unsigned long long)texels, (unsigned long long)baked,
-                  vb__kernel_available(VB__KERNEL_AVX2) ? "run" : "not on this CPU");
+                  vb__kernel_available(VB__KERNEL_AVX2) ? "run" : "not on this CPU",
+                  vb__kernel_available(VB__KERNEL_AVX512) ? "run" : "not on this CPU");
 }
 
 /* One-zone bricks (the kernels' uniform_rows, which tests a row's lanes 0 and 7 against
