@@ -612,12 +612,6 @@ static inline __attribute__((always_inline)) unsigned lane_bits(const vb_vi* m) 
 #endif
 }
 
-static inline __attribute__((always_inline)) void sqrt_vf(vb_vf* r, const vb_vf* x)
-{
-    for (int i = 0; i < VB_BRICK_DIM; ++i)
-        (*r)[i] = sqrtf((*x)[i]); /* -fno-math-errno: the correctly rounded instruction */
-}
-
 /* The bricks and slots of the rows -y, +y, -z, +z of row s0 = (y, z), picked once a row
  * for all three fields (an absent neighbour is g_zero_brick: no test). */
 typedef struct row_nb {
@@ -699,7 +693,7 @@ static inline __attribute__((always_inline)) VB_TARGET_AVX512 unsigned lane_bits
 #define RT(name) name##16
 /* lanes 0 and 8: the neighbour's texels next to rows s0 and s0 + 8 (only those are read) */
 #define RT_EDGE(f, field)                                                                                              \
-    ((vb_vf16){f ? nb[NB_XP]->field[s0] : nb[NB_XM]->field[s0 + 7], 0, 0, 0, 0, 0, 0, 0,                            \
+    ((vb_vf16){f ? nb[NB_XP]->field[s0] : nb[NB_XM]->field[s0 + 7], 0, 0, 0, 0, 0, 0, 0,                               \
                f ? nb[NB_XP]->field[s0 + 8] : nb[NB_XM]->field[s0 + 15]})
 /* two rows' loads, then one vector of them (a wide load of two narrow stores stalls) */
 #define RT_LOAD_ROWS(var, p, q)                                                                                        \
@@ -715,14 +709,14 @@ static inline __attribute__((always_inline)) VB_TARGET_AVX512 unsigned lane_bits
 /* 16 texels: (t0, t1) and (t2, w) interleaved, then two of each a texel */
 #define RT_TRANSPOSE(t0, t1, t2, w, pair)                                                                              \
     do {                                                                                                               \
-        vb_vf16 p01 = SHUF(t0, t1, 0, 16, 1, 17, 2, 18, 3, 19, 4, 20, 5, 21, 6, 22, 7, 23);                             \
-        vb_vf16 q01 = SHUF(t0, t1, 8, 24, 9, 25, 10, 26, 11, 27, 12, 28, 13, 29, 14, 30, 15, 31);                       \
-        vb_vf16 p23 = SHUF(t2, w, 0, 16, 1, 17, 2, 18, 3, 19, 4, 20, 5, 21, 6, 22, 7, 23);                              \
-        vb_vf16 q23 = SHUF(t2, w, 8, 24, 9, 25, 10, 26, 11, 27, 12, 28, 13, 29, 14, 30, 15, 31);                        \
-        pair[0] = SHUF(p01, p23, 0, 1, 16, 17, 2, 3, 18, 19, 4, 5, 20, 21, 6, 7, 22, 23);                               \
-        pair[1] = SHUF(p01, p23, 8, 9, 24, 25, 10, 11, 26, 27, 12, 13, 28, 29, 14, 15, 30, 31);                         \
-        pair[2] = SHUF(q01, q23, 0, 1, 16, 17, 2, 3, 18, 19, 4, 5, 20, 21, 6, 7, 22, 23);                               \
-        pair[3] = SHUF(q01, q23, 8, 9, 24, 25, 10, 11, 26, 27, 12, 13, 28, 29, 14, 15, 30, 31);                         \
+        vb_vf16 p01 = SHUF(t0, t1, 0, 16, 1, 17, 2, 18, 3, 19, 4, 20, 5, 21, 6, 22, 7, 23);                            \
+        vb_vf16 q01 = SHUF(t0, t1, 8, 24, 9, 25, 10, 26, 11, 27, 12, 28, 13, 29, 14, 30, 15, 31);                      \
+        vb_vf16 p23 = SHUF(t2, w, 0, 16, 1, 17, 2, 18, 3, 19, 4, 20, 5, 21, 6, 22, 7, 23);                             \
+        vb_vf16 q23 = SHUF(t2, w, 8, 24, 9, 25, 10, 26, 11, 27, 12, 28, 13, 29, 14, 30, 15, 31);                       \
+        pair[0] = SHUF(p01, p23, 0, 1, 16, 17, 2, 3, 18, 19, 4, 5, 20, 21, 6, 7, 22, 23);                              \
+        pair[1] = SHUF(p01, p23, 8, 9, 24, 25, 10, 11, 26, 27, 12, 13, 28, 29, 14, 15, 30, 31);                        \
+        pair[2] = SHUF(q01, q23, 0, 1, 16, 17, 2, 3, 18, 19, 4, 5, 20, 21, 6, 7, 22, 23);                              \
+        pair[3] = SHUF(q01, q23, 8, 9, 24, 25, 10, 11, 26, 27, 12, 13, 28, 29, 14, 15, 30, 31);                        \
     } while (0)
 #include "tangent_rows.inc"
 #undef RT_L
@@ -756,7 +750,12 @@ static inline __attribute__((always_inline)) void row_store(float* out, float* s
     float* o = &out[4 * s0];
 #if VB_SIMD_STREAM
     /* streaming stores where out is 16-byte aligned (malloc's): they skip reading the
-     * lines first, as a large memcpy does; bake_brick_simd fences */
+     * lines first, as a large memcpy does.  Correct with the rank storage (vb_brick_tangent):
+     * out is here a whole-active brick's room, its slots in order at tangent_base, so a row
+     * is 128 bytes of its own, 16-byte aligned with out (16 bytes a texel); a line shared
+     * with the next brick's room gets disjoint bytes from each thread (a streaming store
+     * writes only its own).  bake_brick_simd fences after its last one, and
+     * vb_parallel_for's join orders that before any read of out. */
     if (stream) {
         for (int i = 0; i < 4 * VB_BRICK_DIM; i += 4) {
             vb_vf4 q;
@@ -783,9 +782,8 @@ static inline uint64_t spread_bytes(unsigned m)
  * across a face, so the 36 rows away from the y and z faces test only their lanes 0 and
  * 7 (one neighbour texel each), and the face rows a bit of a per-brick mask.  Returns 0,
  * having done nothing, for any other brick (simd_brick_body's general rows do it). */
-static inline __attribute__((always_inline)) int uniform_lanes(const bake_ctx* ctx, const vb_brick* b,
-                                                               const vb_brick* const nb[6],
-                                                               uint64_t row_lanes[VB_BRICK_DIM])
+static inline __attribute__((always_inline)) int
+uniform_lanes(const bake_ctx* ctx, const vb_brick* b, const vb_brick* const nb[6], uint64_t row_lanes[VB_BRICK_DIM])
 {
     const int unaware = ctx->unaware;
     const int32_t z0 = b->zone[0];
@@ -1326,8 +1324,9 @@ __attribute__((target("avx2"))) static void simd_brick_avx2(const bake_ctx* ctx,
     simd_brick_all(ctx, b, nb, bi, out, stage, staged, slow, st, 0);
 }
 #define VB_SIMD_AVX512 1
-VB_TARGET_AVX512 static void simd_brick_avx512(const bake_ctx* ctx, const vb_brick* b, const vb_brick* const nb[6], size_t bi, float* out,
-                  float* stage, uint64_t* staged, uint64_t slow[8], vb_bake_stats* st)
+VB_TARGET_AVX512 static void simd_brick_avx512(const bake_ctx* ctx, const vb_brick* b, const vb_brick* const nb[6],
+                                               size_t bi, float* out, float* stage, uint64_t* staged, uint64_t slow[8],
+                                               vb_bake_stats* st)
 {
     simd_brick_all(ctx, b, nb, bi, out, stage, staged, slow, st, 1);
 }
@@ -1661,6 +1660,19 @@ static void (*kernel_pick(int kernel))(const bake_ctx*, const vb_brick*, const v
     (void)kernel;
 #endif
     return NULL;
+}
+
+const char* vb__kernel_best_name(void)
+{
+#if VB_SIMD_AVX512
+    if (kernel_pick(VB__KERNEL_BEST) == simd_brick_avx512)
+        return "avx512";
+#endif
+#if VB_SIMD_AVX2
+    if (kernel_pick(VB__KERNEL_BEST) == simd_brick_avx2)
+        return "avx2";
+#endif
+    return kernel_pick(VB__KERNEL_BEST) ? "simd" : "scalar";
 }
 
 int vb__kernel_available(int kernel)

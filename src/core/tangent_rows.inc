@@ -11,8 +11,8 @@
  *   RT_SHIFT_UP(v, e) / RT_SHIFT_DOWN(v, e): each row's lanes shifted by one, e's in;
  *   RT_LOAD_ROWS(var, p, q): var from the row at p (and for 16 the row at q);
  *   RT_LANE_BITS(m): the lanes of a mask as bits;
- *   RT_TRANSPOSE(t0, t1, t2, w, pair): the (t, w) texels, 4 floats each, in slot order
- *                      (RT_L / 2 texels... four vectors of RT_L floats).
+ *   RT_TRANSPOSE(t0, t1, t2, w, pair): the RT_L texels' (t, w), 4 floats each in slot
+ *                      order, as four vectors of RT_L floats.
  * Every lane's operations are those of its texel in bake_row_fast (IEEE add, mul, div and
  * sqrt round the same in every lane and vector width), so each lane's bits are the scalar
  * reference's: tests/unit/test_tangent.c kernels_bit_identical runs each variant.
@@ -21,10 +21,9 @@
  * (returned) are those of `inner` (as a vector mask, or NULL: the bits `lanes`, and the
  * brick is all active) whose float tests hold; the others are zeros, or with a NULL inner
  * any value (uniform_rows: the double path writes every lane it does not keep). */
-static inline __attribute__((always_inline)) RT_ATTR unsigned RT(row_tangents)(const bake_ctx* ctx, const vb_brick* b,
-                                                                       const vb_brick* const nb[6], int s0,
-                                                                       const row_nb rn[RT_L / 8], const RT_VI* inner,
-                                                                       unsigned lanes, RT_VF pair[4], row_counts* n)
+static inline __attribute__((always_inline)) RT_ATTR unsigned
+RT(row_tangents)(const bake_ctx* ctx, const vb_brick* b, const vb_brick* const nb[6], int s0, const row_nb rn[RT_L / 8],
+                 const RT_VI* inner, unsigned lanes, RT_VF pair[4], row_counts* n)
 {
     const float* G = ctx->grad_f;
     const int gradu = ctx->opt->tangent == VB_TANGENT_GRADU;
@@ -51,7 +50,8 @@ static inline __attribute__((always_inline)) RT_ATTR unsigned RT(row_tangents)(c
     fp = RT_SHIFT_DOWN(fc, fe);
     dv0 = (fp - fm) * 0.5f;
     /* the -y, +y, -z, +z rows (k 0..3) of each row */
-#define RT_LOAD_NB(var, k, field) RT_LOAD_ROWS(var, &rn[0].src[k]->field[rn[0].slot[k]], &rn[RT_L / 16].src[k]->field[rn[RT_L / 16].slot[k]])
+#define RT_LOAD_NB(var, k, field)                                                                                      \
+    RT_LOAD_ROWS(var, &rn[0].src[k]->field[rn[0].slot[k]], &rn[RT_L / 16].src[k]->field[rn[RT_L / 16].slot[k]])
     RT_LOAD_NB(fp, 1, u);
     RT_LOAD_NB(fm, 0, u);
     du1 = (fp - fm) * 0.5f;

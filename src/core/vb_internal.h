@@ -179,8 +179,16 @@ vb_result vb__border_sides_plain(vb_volume* vol, const vb_mesh* mesh, const floa
  * (bake_row_fast); SIMD, 8-lane vectors for the baseline ISA; AVX2, the same compiled for
  * AVX2; AVX512, the same for AVX-512 with a one-zone brick's rows two a 16-lane vector; BEST,
  * what vb_tangents_bake runs (AVX512, else AVX2, where the CPU has it, else SCALAR). */
-enum { VB__KERNEL_GENERAL = 0, VB__KERNEL_SCALAR, VB__KERNEL_SIMD, VB__KERNEL_AVX2, VB__KERNEL_AVX512, VB__KERNEL_BEST };
-int vb__kernel_available(int kernel); /* 0: not built in or not on this CPU */
+enum {
+    VB__KERNEL_GENERAL = 0,
+    VB__KERNEL_SCALAR,
+    VB__KERNEL_SIMD,
+    VB__KERNEL_AVX2,
+    VB__KERNEL_AVX512,
+    VB__KERNEL_BEST
+};
+int vb__kernel_available(int kernel);   /* 0: not built in or not on this CPU */
+const char* vb__kernel_best_name(void); /* what BEST runs here: "avx512", "avx2", "simd" or "scalar" */
 vb_result vb__tangents_bake_kernel(const vb_volume* vol, const vb_bake_options* opt, float* out, vb_bake_stats* stats,
                                    int kernel, vb_error* err);
 

@@ -184,12 +184,12 @@ static vb_result table_kernel(bench* b, vb_error* err)
     const int* sizes = b->opt->quick ? sizes_quick : sizes_full;
     int count = b->opt->quick ? 2 : 3;
     vb_sb_printf(&b->md,
-                 "## 1. Kernel: dense grids, two zones (median of %d)\n\n"
+                 "## 1. Kernel: dense grids, two zones (median of %d; the %s kernel)\n\n"
                  "| grid | texels | bake 1 thread | bake %d threads | ns/texel (%d thr) | 1 thr/%d thr | memcpy "
                  "| bake/memcpy | scalar ref 1 thr | ref/bake(1) | naive 1 thr | naive/bake(1) | vdb gradient "
                  "| gradient/bake |\n"
                  "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
-                 b->repeats, b->threads, b->threads, b->threads);
+                 b->repeats, vb__kernel_best_name(), b->threads, b->threads, b->threads);
     double last_ratio_memcpy = 0, last_ratio_vdb = 0, last_ratio_threads = 0;
     size_t differ = 0; /* texel slots where the kernel's bytes are not the scalar reference's */
     for (int si = 0; si < count; ++si) {
