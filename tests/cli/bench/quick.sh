@@ -41,15 +41,15 @@ for scene in ("torus32", "torus48"):
     # bake has them, a .vdb's none
     assert s[(scene + "_ktx2_border sides", "seconds")] > 0, s
     assert s[(scene + "_vdb_border sides", "seconds")] == 0, s
-# each run's own peak RSS (issue 13): a .ktx2 bake of a 32^3 torus (no OpenVDB in the
-# process) is smaller than the bench process (OpenVDB loaded, table 1 done), whose peak every
-# run reported before (a process spawned from the bench starts with its resident pages as
-# ru_maxrss).  Not the .vdb bake: with OpenVDB loaded for the write, under ASan its own peak
-# (153 MB) passes the bench's start (143 MB).  Table 2's per scene, not the running maximum
-# (sphere32 after torus64)
+# each run's own peak RSS (issue 13): a .ktx2 bake of a 32^3 torus (OpenVDB only in its read
+# helper) peaks below the .vdb bake of the same grid (OpenVDB in the parent too, for the
+# write: 39 against 49 MB).  Not against the bench's own size, as before: at --quick's sizes
+# the bench holds 38-40 MB, as much as the .ktx2 bake's helper, and the margin was 0.4 MB
+# (a clean clone's CI failed at 40.4 against 38.4 MB).  The inherited-maxrss bug it guards
+# (every run reporting the bench's 1975 MB) shows at full sizes, in make bench's table 8.
+# Table 2's per scene, not the running maximum (sphere32 after torus64)
 sc = {(r["case"], r["metric"]): float(r["value"]) for r in rows if r["table"] == "scene"}
-assert 0 < s[("torus32_ktx2", "peak_rss_mb")] < sc[("torus32", "rss_start_mb")], (s, sc)
-assert s[("torus32_vdb", "peak_rss_mb")] > 0, s
+assert 0 < s[("torus32_ktx2", "peak_rss_mb")] < s[("torus32_vdb", "peak_rss_mb")] - 4, s
 for name in ("torus32", "torus64", "sphere32", "sphere64"):
     assert sc[(name, "peak_rss_mb")] >= sc[(name, "rss_start_mb")] > 0, sc
 PY
