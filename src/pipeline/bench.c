@@ -238,9 +238,11 @@ static vb_result table_kernel(bench* b, vb_error* err)
             t = vb__now_seconds();
             vb__tangents_bake_kernel(vol, &o1, ref, &st, VB__KERNEL_SCALAR, NULL);
             tref[r] = vb__now_seconds() - t;
-            if (r == 0)
-                for (size_t i = 0; i < vb_tangents_size(vol); i += 4)
+            if (r == 0) {
+                const size_t floats = vb_tangents_size(vol); /* a count over every brick: once, not a texel */
+                for (size_t i = 0; i < floats; i += 4)
                     differ += memcmp(&ref[i], &out[i], 4 * sizeof(float)) != 0;
+            }
             if (r < naive_repeats) {
                 t = vb__now_seconds();
                 naive_kernel(vol, &inv, out);
