@@ -18,11 +18,22 @@
 #endif
 #ifdef __GLIBC__
 #include <malloc.h> /* malloc_trim */
+#include <pthread.h>
+#endif
+
+#ifdef __GLIBC__
+static void heap_give_back_first(void) { malloc_trim(0); }
 #endif
 
 void vb__heap_give_back(void)
 {
 #ifdef __GLIBC__
+    /* The first call on its own: glibc's malloc_trim initialises its arenas when malloc never
+     * did (an interposed allocator: ASan, jemalloc), and two threads doing that at once read
+     * half-made bins (a batch's jobs crashed in mtrim under ASan). Later calls take the
+     * arenas' locks. */
+    static pthread_once_t once = PTHREAD_ONCE_INIT;
+    pthread_once(&once, heap_give_back_first);
     malloc_trim(0);
 #endif
 }

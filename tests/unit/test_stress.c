@@ -4,9 +4,15 @@
  * central and second-order one-sided differences are exact, whatever the transform.
  * `make stress` runs it at full size (VB_STRESS_FULL=1: a million-triangle mesh, larger
  * grids); `make test` at the quick size.  Every case prints one line of the stress table. */
+#define _POSIX_C_SOURCE 200809L /* pthread_barrier_t, fork, waitpid */
 #include "unit.h"
+#include "core/vb_internal.h" /* vb__heap_give_back */
 
+#include <pthread.h>
+#include <signal.h>
+#include <sys/wait.h>
 #include <time.h>
+#include <unistd.h>
 
 #define RAD2DEG (180.0 / 3.14159265358979323846)
 
@@ -567,10 +573,61 @@ static void stress_active_set_threads(void** state)
     table("active set, 1/2/3/7 threads, rotated and scattered grids", "bits = the plain definition, all identical");
 }
 
+/* A batch's jobs give the heap back at once (bake.c). Under an interposed allocator (ASan,
+ * jemalloc) glibc's malloc_trim initialises its arenas on its first call, and two threads
+ * doing that at once crashed in mtrim (1 child in 10 before the fix). A fresh child per
+ * try: the state the race needs exists only before the process's first call. */
+static pthread_barrier_t give_back_start;
+static void* give_back_at_once(void* arg)
+{
+    (void)arg;
+    pthread_barrier_wait(&give_back_start);
+    vb__heap_give_back();
+    return NULL;
+}
+
+static void stress_heap_give_back_threads(void** state)
+{
+    (void)state;
+    enum { tries = 64, threads = 4 };
+    int crashed = 0;
+    for (int t = 0; t < tries && !crashed; ++t) {
+        const pid_t pid = fork();
+        assert_true(pid >= 0);
+        if (pid == 0) {
+            pthread_t th[threads];
+            pthread_barrier_init(&give_back_start, NULL, threads);
+            for (int i = 0; i < threads; ++i)
+                if (pthread_create(&th[i], NULL, give_back_at_once, NULL) != 0)
+                    _exit(2);
+            for (int i = 0; i < threads; ++i)
+                pthread_join(th[i], NULL);
+            _exit(0);
+        }
+        /* the race can also hang a child (a thread dead inside an arena's lock): 10 s */
+        int status = 0, waited_ms = 0;
+        pid_t r;
+        while ((r = waitpid(pid, &status, WNOHANG)) == 0 && waited_ms < 10000) {
+            const struct timespec ms = {0, 1000000};
+            nanosleep(&ms, NULL);
+            ++waited_ms;
+        }
+        if (r == 0) {
+            kill(pid, SIGKILL);
+            r = waitpid(pid, &status, 0);
+        }
+        assert_int_equal(r, pid);
+        crashed += !(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+    }
+    assert_int_equal(crashed, 0);
+    table("heap give-back from 4 threads at once, 64 fresh processes", "none crashed");
+}
+
 int main(void)
 {
     print_message("| stress case | outcome |\n|---|---|\n");
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(stress_heap_give_back_threads), /* first: before any give-back here */
         cmocka_unit_test(stress_voxel_sizes_and_transforms),
         cmocka_unit_test(stress_uv_offsets),
         cmocka_unit_test(stress_zone_patterns),
