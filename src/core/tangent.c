@@ -660,19 +660,7 @@ typedef struct row_counts {
         pair[0] = SHUF(p01, p23, 0, 1, 8, 9, 2, 3, 10, 11), pair[1] = SHUF(p01, p23, 4, 5, 12, 13, 6, 7, 14, 15);      \
         pair[2] = SHUF(q01, q23, 0, 1, 8, 9, 2, 3, 10, 11), pair[3] = SHUF(q01, q23, 4, 5, 12, 13, 6, 7, 14, 15);      \
     } while (0)
-#include "tangent_rows.inc"
-#undef RT_L
-#undef RT_ATTR
-#undef RT_VF
-#undef RT_VI
-#undef RT
-#undef RT_EDGE
-#undef RT_LOAD_ROWS
-#undef RT_SHIFT_UP
-#undef RT_SHIFT_DOWN
-#undef RT_LANE_BITS
-#undef RT_BLEND
-#undef RT_TRANSPOSE
+#include "tangent_rows.inc" /* #undefs its RT_* parameters */
 
 #if defined(__x86_64__) || defined(__i386__)
 #define VB_SIMD_WIDE 1
@@ -718,19 +706,7 @@ static inline __attribute__((always_inline)) VB_TARGET_AVX512 unsigned lane_bits
         pair[2] = SHUF(q01, q23, 0, 1, 16, 17, 2, 3, 18, 19, 4, 5, 20, 21, 6, 7, 22, 23);                              \
         pair[3] = SHUF(q01, q23, 8, 9, 24, 25, 10, 11, 26, 27, 12, 13, 28, 29, 14, 15, 30, 31);                        \
     } while (0)
-#include "tangent_rows.inc"
-#undef RT_L
-#undef RT_ATTR
-#undef RT_VF
-#undef RT_VI
-#undef RT
-#undef RT_EDGE
-#undef RT_LOAD_ROWS
-#undef RT_SHIFT_UP
-#undef RT_SHIFT_DOWN
-#undef RT_LANE_BITS
-#undef RT_BLEND
-#undef RT_TRANSPOSE
+#include "tangent_rows.inc" /* #undefs its RT_* parameters */
 #else
 #define VB_SIMD_WIDE 0
 #endif

@@ -144,3 +144,17 @@ RT(row_tangents)(const bake_ctx* ctx, const vb_brick* b, const vb_brick* const n
     }
     return keep;
 }
+
+/* The parameters are the includer's, one set per include: undone here, in one place. */
+#undef RT_L
+#undef RT_ATTR
+#undef RT_VF
+#undef RT_VI
+#undef RT
+#undef RT_EDGE
+#undef RT_LOAD_ROWS
+#undef RT_SHIFT_UP
+#undef RT_SHIFT_DOWN
+#undef RT_LANE_BITS
+#undef RT_BLEND
+#undef RT_TRANSPOSE

@@ -388,7 +388,8 @@ static void isolated_zones_unresolved(void** state)
         assert_int_equal(st.degenerate, 125);
         if (f == 1)
             assert_int_equal(st.unresolved, 125);
-        for (size_t i = 0; i < vb_tangents_size(vol); ++i)
+        const size_t n = vb_tangents_size(vol); /* a pass over every brick: once */
+        for (size_t i = 0; i < n; ++i)
             assert_true(isfinite(out[i]));
         const float* t = texel(vol, out, 2, 2, 2);
         if (f == 1)
@@ -449,7 +450,8 @@ static void nan_inf_are_empty(void** state)
     vb_bake_stats st;
     float* out = bake(vol, NULL, &st);
     assert_int_equal(st.baked, 216 - 2);
-    for (size_t i = 0; i < vb_tangents_size(vol); ++i)
+    const size_t n = vb_tangents_size(vol); /* a pass over every brick: once */
+    for (size_t i = 0; i < n; ++i)
         assert_true(isfinite(out[i]));
     double ex[3] = {1, 0, 0};
     assert_dir(texel(vol, out, 4, 3, 3), ex, 1e-5); /* one-sided next to the hole */
@@ -519,8 +521,9 @@ static void deterministic_threads(void** state)
     float* a = bake(vol, &o1, NULL);
     float* b = bake(vol, &o2, NULL);
     float* c = bake(vol, &o8, NULL);
-    assert_memory_equal(a, b, vb_tangents_size(vol) * sizeof(float));
-    assert_memory_equal(a, c, vb_tangents_size(vol) * sizeof(float));
+    const size_t bytes = vb_tangents_size(vol) * sizeof(float);
+    assert_memory_equal(a, b, bytes);
+    assert_memory_equal(a, c, bytes);
     free(a);
     free(b);
     free(c);
@@ -549,7 +552,8 @@ static void offset_and_scale_invariance(void** state)
     vb_volume* vh = make_volume(&huge, 8, linear_field, &lh, NULL);
     float* t = bake(vt, NULL, NULL);
     float* h = bake(vh, NULL, NULL);
-    for (size_t i = 0; i < vb_tangents_size(base); ++i) {
+    const size_t n = vb_tangents_size(base); /* a pass over every brick: once */
+    for (size_t i = 0; i < n; ++i) {
         /* the offset costs input precision: ulp(4..8) / (0.01 per texel) ~ 1e-4 */
         assert_near(o[i], ref[i], 3e-4);
         assert_near(t[i], ref[i], 2e-5);
