@@ -15,6 +15,26 @@
 
 static double uniform(uint32_t* seed) { return unit_lcg(seed) / 4294967296.0; }
 
+/* The set-up the one-variable tests share: one variable, prior +x, that each of ns samples
+ * fetches alone (a = 1, at its corner `corner`); t: the solve's result. */
+enum { ONE_VAR_MAX_NS = 8 };
+static void solve_one_var(int ns, const float* area, const float* nrm, const float* ref, const float* fix, int corner,
+                          double t[3])
+{
+    float a[8 * ONE_VAR_MAX_NS];
+    int32_t var[8 * ONE_VAR_MAX_NS];
+    assert_true(ns <= ONE_VAR_MAX_NS);
+    for (int s = 0; s < ns; ++s)
+        for (int k = 0; k < 8; ++k) {
+            var[8 * s + k] = k == corner ? 0 : -1;
+            a[8 * s + k] = k == corner ? 1.0f : 0.0f;
+        }
+    double t0[3] = {1, 0, 0}, acc[4];
+    t[0] = 1, t[1] = 0, t[2] = 0;
+    vb_seam_fit_problem pb = {(size_t)ns, 1, area, nrm, ref, fix, var, a, t0};
+    vb__seam_fit_solve(&pb, 80, 1, t, acc);
+}
+
 /* One variable (normal +z, prior +x), samples that fetch it alone (a = 1) with reference +y:
  * every term but the prior wants +y, so the optimum over unit t in the plane is
  * normalize(y + PRIOR x) (b of seam_fit.c does not depend on t: e + a P t = ref - fix). */
@@ -22,21 +42,15 @@ static void single_var_closed_form(void** state)
 {
     (void)state;
     enum { NS = 5 };
-    float area[NS], nrm[3 * NS], ref[3 * NS], fix[3 * NS], a[8 * NS];
-    int32_t var[8 * NS];
+    float area[NS], nrm[3 * NS], ref[3 * NS], fix[3 * NS];
     for (int s = 0; s < NS; ++s) {
         area[s] = 1.0f + 0.5f * (float)s;
         nrm[3 * s] = 0.0f, nrm[3 * s + 1] = 0.0f, nrm[3 * s + 2] = 1.0f;
         ref[3 * s] = 0.0f, ref[3 * s + 1] = 1.0f, ref[3 * s + 2] = 0.0f;
         fix[3 * s] = fix[3 * s + 1] = fix[3 * s + 2] = 0.0f;
-        for (int k = 0; k < 8; ++k) {
-            var[8 * s + k] = k == 3 ? 0 : -1;
-            a[8 * s + k] = k == 3 ? 1.0f : 0.0f;
-        }
     }
-    double t0[3] = {1, 0, 0}, t[3] = {1, 0, 0}, acc[4];
-    vb_seam_fit_problem pb = {NS, 1, area, nrm, ref, fix, var, a, t0};
-    vb__seam_fit_solve(&pb, 80, 1, t, acc);
+    double t[3];
+    solve_one_var(NS, area, nrm, ref, fix, 3, t);
     double l = sqrt(1.0 + VB_SEAM_FIT_PRIOR_DEFAULT * VB_SEAM_FIT_PRIOR_DEFAULT);
     assert_true(fabs(t[0] - VB_SEAM_FIT_PRIOR_DEFAULT / l) < TOL);
     assert_true(fabs(t[1] - 1.0 / l) < TOL);
@@ -74,21 +88,15 @@ static void bevel_two_faces(void** state)
 {
     (void)state;
     enum { NS = 6 };
-    float area[NS], nrm[3 * NS], ref[3 * NS], fix[3 * NS] = {0}, a[8 * NS];
-    int32_t var[8 * NS];
+    float area[NS], nrm[3 * NS], ref[3 * NS], fix[3 * NS] = {0};
     for (int s = 0; s < NS; ++s) {
         int side = s & 1; /* 0: the +z face, 1: the +x face */
         area[s] = 1.0f + 0.25f * (float)s;
         nrm[3 * s] = side ? 1.0f : 0.0f, nrm[3 * s + 1] = 0.0f, nrm[3 * s + 2] = side ? 0.0f : 1.0f;
         ref[3 * s] = side ? 0.0f : 1.0f, ref[3 * s + 1] = 0.0f, ref[3 * s + 2] = side ? -1.0f : 0.0f;
-        for (int k = 0; k < 8; ++k) {
-            var[8 * s + k] = k == 5 ? 0 : -1;
-            a[8 * s + k] = k == 5 ? 1.0f : 0.0f;
-        }
     }
-    double t0[3] = {1, 0, 0}, t[3] = {1, 0, 0}, acc[4];
-    vb_seam_fit_problem pb = {NS, 1, area, nrm, ref, fix, var, a, t0};
-    vb__seam_fit_solve(&pb, 80, 1, t, acc);
+    double t[3];
+    solve_one_var(NS, area, nrm, ref, fix, 5, t);
     assert_true(fabs(t[0] * t[0] + t[1] * t[1] + t[2] * t[2] - 1.0) < 1e-12);
     for (int s = 0; s < 2; ++s) { /* the fetch on each face: t projected, normalized */
         const float* n = &nrm[3 * s];
