@@ -2,6 +2,7 @@
 /* volbake COMMAND [OPTIONS] ARGS: the command table dispatches and lists commands. */
 #define _POSIX_C_SOURCE 200809L
 #include "cli.h"
+#include "../core/vb_internal.h" /* vb__kernel_force */
 
 #include <signal.h>
 #include <stdlib.h>
@@ -93,6 +94,18 @@ int main(int argc, char** argv)
     const char* in_process = getenv("VOLBAKE_VDB_IN_PROCESS");
     if (!(in_process && !strcmp(in_process, "1")))
         vb_vdb_isolate("/proc/self/exe");
+    /* tests: VOLBAKE_TEST_KERNEL names the tangent kernel every bake runs (all are
+     * byte-identical: tests/cli/bake/kernels.sh compares them on the samples) */
+    const char* kernel = getenv("VOLBAKE_TEST_KERNEL");
+    if (kernel && *kernel) {
+        int k = vb__kernel_force(kernel);
+        if (k) {
+            cli_error("VOLBAKE_TEST_KERNEL='%s': %s", kernel,
+                      k == -1 ? "not available on this CPU or build" : "not scalar, simd, avx2 or avx512");
+            return 2;
+        }
+        cli_note("tangent kernel %s (VOLBAKE_TEST_KERNEL)", vb__kernel_best_name());
+    }
     g_command = c->name;
     return c->run(argc - 1, argv + 1);
 }

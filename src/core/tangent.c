@@ -1608,6 +1608,10 @@ static void extend_fill(bake_ctx* ctx, size_t nb, int threads)
     }
 }
 
+/* What VB__KERNEL_BEST runs when vb__kernel_force named one (tests: VOLBAKE_TEST_KERNEL,
+ * src/cli/main.c); VB__KERNEL_BEST: the CPU's choice (kernel_pick).  Set before any bake. */
+static int g_forced_best = VB__KERNEL_BEST;
+
 /* The brick function of a kernel (vb__kernel, vb_internal.h); NULL: the scalar paths.
  * VB__KERNEL_BEST: AVX-512, else AVX2, where the CPU has it, else the scalar reference: the
  * baseline vectors (two SSE2 registers each, 16 of them) spill, and measured 1.6-1.9x slower
@@ -1617,6 +1621,8 @@ static void extend_fill(bake_ctx* ctx, size_t nb, int threads)
 static void (*kernel_pick(int kernel))(const bake_ctx*, const vb_brick*, const vb_brick* const[6], size_t, float*,
                                        float*, uint64_t*, uint64_t[8], vb_bake_stats*)
 {
+    if (kernel == VB__KERNEL_BEST)
+        kernel = g_forced_best;
 #if VB_SIMD
     if (kernel == VB__KERNEL_BEST)
         kernel = vb__kernel_available(VB__KERNEL_AVX512) ? VB__KERNEL_AVX512
@@ -1649,6 +1655,25 @@ const char* vb__kernel_best_name(void)
         return "avx2";
 #endif
     return kernel_pick(VB__KERNEL_BEST) ? "simd" : "scalar";
+}
+
+/* the names vb__kernel_best_name returns, by kernel */
+static const struct {
+    const char* name;
+    int kernel;
+} g_kernel_names[] = {
+    {"scalar", VB__KERNEL_SCALAR}, {"simd", VB__KERNEL_SIMD}, {"avx2", VB__KERNEL_AVX2}, {"avx512", VB__KERNEL_AVX512}};
+
+int vb__kernel_force(const char* name)
+{
+    for (size_t i = 0; i < sizeof(g_kernel_names) / sizeof(g_kernel_names[0]); ++i)
+        if (!strcmp(name, g_kernel_names[i].name)) {
+            if (!vb__kernel_available(g_kernel_names[i].kernel))
+                return -1;
+            g_forced_best = g_kernel_names[i].kernel;
+            return 0;
+        }
+    return -2;
 }
 
 int vb__kernel_available(int kernel)

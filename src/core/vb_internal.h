@@ -199,6 +199,9 @@ enum {
 };
 int vb__kernel_available(int kernel);   /* 0: not built in or not on this CPU */
 const char* vb__kernel_best_name(void); /* what BEST runs here: "avx512", "avx2", "simd" or "scalar" */
+/* BEST runs the kernel of that name from now on (tests; call before any bake): 0; -1: not
+ * available here (vb__kernel_available), -2: no such name; either way BEST is unchanged. */
+int vb__kernel_force(const char* name);
 vb_result vb__tangents_bake_kernel(const vb_volume* vol, const vb_bake_options* opt, float* out, vb_bake_stats* stats,
                                    int kernel, vb_error* err);
 
