@@ -15,6 +15,7 @@
  * open the buffer files the pre-pass allowed, and every accessor is read by one checked
  * path (read_accessor). */
 #include "io_internal.h"
+#include "io_mesh_file.h"
 #include "io_module.h"
 
 #include <algorithm>
@@ -172,15 +173,8 @@ std::string path_refusal(const std::string& s)
         if (i < s.size() && s[i] == ':')
             return "uses the URI scheme \"" + s.substr(0, i + 1) + "\" (only data: URIs and relative paths are read)";
     }
-    size_t start = 0;
-    while (start <= s.size()) {
-        size_t end = s.find_first_of("/\\", start);
-        if (end == std::string::npos)
-            end = s.size();
-        if (s.compare(start, end - start, "..") == 0)
-            return "escapes the asset's directory (\"..\")";
-        start = end + 1;
-    }
+    if (vbmesh::has_parent_segment(s))
+        return "escapes the asset's directory (\"..\")";
     return "";
 }
 
@@ -1190,13 +1184,6 @@ vb_result build_mesh(Reader* r, vb_mesh** out)
     return VB_OK;
 }
 
-/* The first line of tinygltf's error text. */
-std::string first_line(const std::string& s)
-{
-    std::string l = s.substr(0, s.find('\n'));
-    return l.empty() ? "tinygltf could not load it" : l;
-}
-
 vb_result read_gltf(Reader* r, const uint8_t* data, size_t size, vb_mesh** out)
 {
     if (size > UINT32_MAX)
@@ -1233,7 +1220,7 @@ vb_result read_gltf(Reader* r, const uint8_t* data, size_t size, vb_mesh** out)
         return vb_error_set(r->err, r->fs_err.code, "%s", r->fs_err.msg);
     if (!ok) {
         /* tinygltf names files by the path it resolved: show the real directory */
-        std::string msg = first_line(terr);
+        std::string msg = vbmesh::first_line(terr, "tinygltf could not load it");
         const std::string dir = r->base_dir ? r->base_dir : "";
         for (size_t at; (at = msg.find(kBaseMarker)) != std::string::npos;)
             msg.replace(at, sizeof(kBaseMarker) - 1, dir);
@@ -1245,31 +1232,16 @@ vb_result read_gltf(Reader* r, const uint8_t* data, size_t size, vb_mesh** out)
     return build_mesh(r, out);
 }
 
-/* Runs fn, turning every exception into a vb_result at the extern "C" boundary. */
+/* vbmesh::guarded, with nlohmann's exceptions (the pre-pass reads the JSON) input errors. */
 template <class F> vb_result guarded(const char* name, vb_error* err, F fn)
 {
-    try {
-        return fn();
-    } catch (const std::bad_alloc&) {
-        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", name);
-    } catch (const nlohmann::json::exception& e) {
-        return vb_error_set(err, VB_E_INPUT, "%s: %s", name, e.what());
-    } catch (const std::exception& e) {
-        return vb_error_set(err, VB_E_INTERNAL, "%s: unexpected exception: %s", name, e.what());
-    } catch (...) {
-        return vb_error_set(err, VB_E_INTERNAL, "%s: unexpected exception", name);
-    }
-}
-
-/* The directory a path's relative references resolve in. */
-std::string dir_of(const char* path)
-{
-    const char* slash = strrchr(path, '/');
-    if (!slash)
-        return ".";
-    if (slash == path)
-        return "/";
-    return std::string(path, (size_t)(slash - path));
+    return vbmesh::guarded(name, err, [&]() {
+        try {
+            return fn();
+        } catch (const nlohmann::json::exception& e) {
+            return vb_error_set(err, VB_E_INPUT, "%s: %s", name, e.what());
+        }
+    });
 }
 
 } /* namespace */
@@ -1305,18 +1277,9 @@ vb_result vbm_gltf_read_memory(const void* data, size_t size, const char* name, 
 vb_result vbm_gltf_read(const char* path, const vb_mesh_read_options* opt, vb_mesh** out, vb_mesh_info* info,
                         vb_error* err)
 {
-    *out = NULL;
-    uint8_t* data = NULL;
-    size_t size = 0;
-    vb_result rc = vb__mesh_file_read(path, opt, &data, &size, err);
-    if (rc != VB_OK)
-        return rc;
-    rc = guarded(path, err, [&]() {
-        const std::string dir = dir_of(path);
-        return vbm_gltf_read_memory(data, size, path, dir.c_str(), opt, out, info, err);
+    return vbmesh::read_file(path, opt, out, err, [&](const uint8_t* data, size_t size, const char* dir) {
+        return vbm_gltf_read_memory(data, size, path, dir, opt, out, info, err);
     });
-    vb_free(data);
-    return rc;
 }
 
 /* The module's one exported symbol (io_module.h). */

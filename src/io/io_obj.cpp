@@ -2,6 +2,7 @@
 /* Wavefront OBJ reader (SPEC §3.2) on tinyobjloader (Debian's float build: real_t = float,
  * so TINYOBJLOADER_USE_DOUBLE stays undefined to match the library). */
 #include "io_internal.h"
+#include "io_mesh_file.h"
 #include "io_module.h"
 
 #include <algorithm>
@@ -31,32 +32,13 @@ struct MemoryBuf : std::streambuf {
     }
 };
 
-std::string dir_of(const char* path)
-{
-    const char* slash = strrchr(path, '/');
-    if (!slash)
-        return ".";
-    if (slash == path)
-        return "/";
-    return std::string(path, (size_t)(slash - path));
-}
-
 /* mtllib is a plain relative path: confined to the asset's directory like glTF URIs
  * (no absolute path, no ".." segment). */
 bool mtl_path_ok(const std::string& s)
 {
     if (s.empty() || s.find('\0') != std::string::npos || s[0] == '/' || s[0] == '\\' || (s.size() > 1 && s[1] == ':'))
         return false;
-    size_t start = 0;
-    while (start <= s.size()) {
-        size_t end = s.find_first_of("/\\", start);
-        if (end == std::string::npos)
-            end = s.size();
-        if (s.compare(start, end - start, "..") == 0)
-            return false;
-        start = end + 1;
-    }
-    return true;
+    return !vbmesh::has_parent_segment(s);
 }
 
 /* Materials only name a primitive's material id for OBJ (nothing selects by them), so a
@@ -110,12 +92,6 @@ struct CornerHash {
         return (size_t)c.v * 73856093u ^ (size_t)c.t * 19349663u ^ (size_t)c.n * 83492791u;
     }
 };
-
-std::string first_line(const std::string& s)
-{
-    std::string l = s.substr(0, s.find('\n'));
-    return l.empty() ? "tinyobjloader could not parse it" : l;
-}
 
 /* tinyobjloader reads a number it cannot parse ("nan", "inf", "1x") as 0 without a word,
  * so every number of a v, vt and vn line is checked first: a finite decimal number in
@@ -182,7 +158,8 @@ vb_result read_obj(const char* data, size_t size, const char* name, const char* 
     std::string warn, terr;
     if (!tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &terr, &in, &mtl, /*triangulate*/ true,
                           /*default_vcols_fallback*/ false))
-        return vb_error_set(err, VB_E_INPUT, "%s: %s", name, first_line(terr).c_str()); /* names the line */
+        return vb_error_set(err, VB_E_INPUT, "%s: %s", name,
+                            vbmesh::first_line(terr, "tinyobjloader could not parse it").c_str()); /* names the line */
 
     const int texcoord_set = opt.uv_set_given ? opt.uv_set : 0;
     if (opt.want_texcoords && texcoord_set != 0)
@@ -318,15 +295,8 @@ vb_result guarded_read(const void* data, size_t size, const char* name, const ch
     memset(&o, 0, sizeof(o));
     if (opt)
         o = *opt;
-    try {
-        return read_obj(static_cast<const char*>(data), size, name, base_dir, o, out, info, err);
-    } catch (const std::bad_alloc&) {
-        return vb_error_set(err, VB_E_NOMEM, "%s: out of memory", name);
-    } catch (const std::exception& e) {
-        return vb_error_set(err, VB_E_INTERNAL, "%s: unexpected exception: %s", name, e.what());
-    } catch (...) {
-        return vb_error_set(err, VB_E_INTERNAL, "%s: unexpected exception", name);
-    }
+    return vbmesh::guarded(
+        name, err, [&]() { return read_obj(static_cast<const char*>(data), size, name, base_dir, o, out, info, err); });
 }
 
 } /* namespace */
@@ -343,20 +313,9 @@ vb_result vbm_obj_read_memory(const void* data, size_t size, const char* name, c
 vb_result vbm_obj_read(const char* path, const vb_mesh_read_options* opt, vb_mesh** out, vb_mesh_info* info,
                        vb_error* err)
 {
-    *out = NULL;
-    uint8_t* data = NULL;
-    size_t size = 0;
-    vb_result rc = vb__mesh_file_read(path, opt, &data, &size, err);
-    if (rc != VB_OK)
-        return rc;
-    try {
-        const std::string dir = dir_of(path);
-        rc = guarded_read(data, size, path, dir.c_str(), opt, out, info, err);
-    } catch (...) {
-        rc = vb_error_set(err, VB_E_NOMEM, "%s: out of memory", path);
-    }
-    vb_free(data);
-    return rc;
+    return vbmesh::read_file(path, opt, out, err, [&](const uint8_t* data, size_t size, const char* dir) {
+        return guarded_read(data, size, path, dir, opt, out, info, err);
+    });
 }
 
 } /* extern "C" */
