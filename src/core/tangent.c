@@ -660,19 +660,7 @@ typedef struct row_counts {
         pair[0] = SHUF(p01, p23, 0, 1, 8, 9, 2, 3, 10, 11), pair[1] = SHUF(p01, p23, 4, 5, 12, 13, 6, 7, 14, 15);      \
         pair[2] = SHUF(q01, q23, 0, 1, 8, 9, 2, 3, 10, 11), pair[3] = SHUF(q01, q23, 4, 5, 12, 13, 6, 7, 14, 15);      \
     } while (0)
-#include "tangent_rows.inc"
-#undef RT_L
-#undef RT_ATTR
-#undef RT_VF
-#undef RT_VI
-#undef RT
-#undef RT_EDGE
-#undef RT_LOAD_ROWS
-#undef RT_SHIFT_UP
-#undef RT_SHIFT_DOWN
-#undef RT_LANE_BITS
-#undef RT_BLEND
-#undef RT_TRANSPOSE
+#include "tangent_rows.inc" /* #undefs its RT_* parameters */
 
 #if defined(__x86_64__) || defined(__i386__)
 #define VB_SIMD_WIDE 1
@@ -718,19 +706,7 @@ static inline __attribute__((always_inline)) VB_TARGET_AVX512 unsigned lane_bits
         pair[2] = SHUF(q01, q23, 0, 1, 16, 17, 2, 3, 18, 19, 4, 5, 20, 21, 6, 7, 22, 23);                              \
         pair[3] = SHUF(q01, q23, 8, 9, 24, 25, 10, 11, 26, 27, 12, 13, 28, 29, 14, 15, 30, 31);                        \
     } while (0)
-#include "tangent_rows.inc"
-#undef RT_L
-#undef RT_ATTR
-#undef RT_VF
-#undef RT_VI
-#undef RT
-#undef RT_EDGE
-#undef RT_LOAD_ROWS
-#undef RT_SHIFT_UP
-#undef RT_SHIFT_DOWN
-#undef RT_LANE_BITS
-#undef RT_BLEND
-#undef RT_TRANSPOSE
+#include "tangent_rows.inc" /* #undefs its RT_* parameters */
 #else
 #define VB_SIMD_WIDE 0
 #endif
@@ -1632,6 +1608,10 @@ static void extend_fill(bake_ctx* ctx, size_t nb, int threads)
     }
 }
 
+/* What VB__KERNEL_BEST runs when vb__kernel_force named one (tests: VOLBAKE_TEST_KERNEL,
+ * src/cli/main.c); VB__KERNEL_BEST: the CPU's choice (kernel_pick).  Set before any bake. */
+static int g_forced_best = VB__KERNEL_BEST;
+
 /* The brick function of a kernel (vb__kernel, vb_internal.h); NULL: the scalar paths.
  * VB__KERNEL_BEST: AVX-512, else AVX2, where the CPU has it, else the scalar reference: the
  * baseline vectors (two SSE2 registers each, 16 of them) spill, and measured 1.6-1.9x slower
@@ -1641,6 +1621,8 @@ static void extend_fill(bake_ctx* ctx, size_t nb, int threads)
 static void (*kernel_pick(int kernel))(const bake_ctx*, const vb_brick*, const vb_brick* const[6], size_t, float*,
                                        float*, uint64_t*, uint64_t[8], vb_bake_stats*)
 {
+    if (kernel == VB__KERNEL_BEST)
+        kernel = g_forced_best;
 #if VB_SIMD
     if (kernel == VB__KERNEL_BEST)
         kernel = vb__kernel_available(VB__KERNEL_AVX512) ? VB__KERNEL_AVX512
@@ -1673,6 +1655,25 @@ const char* vb__kernel_best_name(void)
         return "avx2";
 #endif
     return kernel_pick(VB__KERNEL_BEST) ? "simd" : "scalar";
+}
+
+/* the names vb__kernel_best_name returns, by kernel */
+static const struct {
+    const char* name;
+    int kernel;
+} g_kernel_names[] = {
+    {"scalar", VB__KERNEL_SCALAR}, {"simd", VB__KERNEL_SIMD}, {"avx2", VB__KERNEL_AVX2}, {"avx512", VB__KERNEL_AVX512}};
+
+int vb__kernel_force(const char* name)
+{
+    for (size_t i = 0; i < sizeof(g_kernel_names) / sizeof(g_kernel_names[0]); ++i)
+        if (!strcmp(name, g_kernel_names[i].name)) {
+            if (!vb__kernel_available(g_kernel_names[i].kernel))
+                return -1;
+            g_forced_best = g_kernel_names[i].kernel;
+            return 0;
+        }
+    return -2;
 }
 
 int vb__kernel_available(int kernel)
