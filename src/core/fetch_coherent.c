@@ -79,6 +79,10 @@ double vb_coherent_side(float w, int heights, double* height)
     *height = NAN;
     if (heights && m < 1.0) {
         int code = (int)lrint((m - 0.5) * 2048.0);
+        /* |w| past the last code (0.5 + 1023 / 2048) reads as it, not as side code 32 (2.06
+         * texels, past the side's range; a float texture's w of 1 - 2^-24, fuzz_coherent) */
+        const int last = (int)COHERENT_SIDE_CODES << COHERENT_HEIGHT_BITS | COHERENT_HEIGHT_CODES;
+        code = code < last ? code : last;
         int sc = code >> COHERENT_HEIGHT_BITS, hc = code & COHERENT_HEIGHT_CODES;
         *height = hc * COHERENT_HEIGHT_STEP - COHERENT_HEIGHT_MAX;
         return sc * COHERENT_SIDE_MAX / COHERENT_SIDE_CODES;

@@ -16,14 +16,20 @@ static inline void cross3(const double a[3], const double b[3], double c[3])
     c[2] = a[0] * b[1] - a[1] * b[0];
 }
 
-/* v made unit; 0 (v unchanged) when its length is 0 or not finite */
+/* v made unit; 0 (v unchanged) when its length is 0 or not finite.  A v whose square
+ * under- or overflows (components past 2^-500 or 2^500: a sliver triangle's geometric normal
+ * in index units, vb_coherent_frame) is scaled by a power of two first, exactly: its square
+ * in subnormals gave a length 1e-4 off, and "unit" normals that were not (fuzz_coherent). */
 static inline int normalize3(double v[3])
 {
-    double len = sqrt(dot3(v, v));
+    const double m = fmax(fabs(v[0]), fmax(fabs(v[1]), fabs(v[2])));
+    const double scale = m < 0x1p-500 ? 0x1p+600 : m > 0x1p+500 ? 0x1p-600 : 1.0;
+    const double w[3] = {v[0] * scale, v[1] * scale, v[2] * scale};
+    double len = sqrt(dot3(w, w));
     if (!(len > 0.0) || !isfinite(len))
         return 0;
     for (int a = 0; a < 3; ++a)
-        v[a] /= len;
+        v[a] = w[a] / len;
     return 1;
 }
 

@@ -14,7 +14,7 @@
 #       and replays tests/fuzz/corpus/T and tests/fuzz/crashes/T; fails if any replay fails.
 #       With config=asan the replay runs under ASan/UBSan.
 
-FUZZ_TARGETS ?= ktx2 raw gltf obj vdb manifest
+FUZZ_TARGETS ?= ktx2 raw gltf obj vdb manifest coherent
 FUZZ_SECONDS ?= 60
 FUZZ_CC ?= clang
 FUZZ_CXX ?= clang++
@@ -31,6 +31,8 @@ FUZZ_MAX_LEN_obj := 16384
 FUZZ_MAX_LEN_vdb := 65536
 # manifests: many lines and the 128-word limit fit; the 64 KiB line limit is a CLI test
 FUZZ_MAX_LEN_manifest := 8192
+# the coherent fetch: a fixed record of 265 bytes (tests/fuzz/fuzz_coherent.c); longer is ignored
+FUZZ_MAX_LEN_coherent := 512
 
 # extra libFuzzer flags of one target, and an ERE: a finding whose first frames match it
 # is a known third-party one (moved to build/fuzz/artifacts/T/known/, not a failure).

@@ -36,7 +36,7 @@ def read(path):
 class Out:
     def __init__(self, root):
         self.root = root
-        for t in ("ktx2", "raw", "gltf", "obj", "vdb"):
+        for t in ("ktx2", "raw", "gltf", "obj", "vdb", "coherent"):
             d = os.path.join(root, t)
             if os.path.isdir(d):
                 for name in os.listdir(d):
@@ -434,6 +434,39 @@ def tiny_vdbs(work):
     return paths
 
 
+def coherent_record(flags, corners, f, n, len_n, P, N, ax):
+    """One input of the coherent target (tests/fuzz/fuzz_coherent.c): flags, then floats."""
+    vals = [c for corner in corners for c in corner] + list(f) + list(n) + [len_n]
+    vals += [x for m in (P, N, ax) for row in m for x in row]
+    return bytes([flags]) + struct.pack("<%df" % len(vals), *vals)
+
+
+def coherent_seeds():
+    """Footprints eval and the seam fit meet: a chart interior, a seam between two charts,
+    a mirror cut (opposite w), corners on another sheet (heights), empty corners, and
+    non-finite and huge texels."""
+    P = ((0, 0, 0), (1, 0, 0), (0, 1, 0))
+    N = ((0, 0, 1), (0, 0, 1), (0, 0, 1))
+    ax = ((8, 0, 0), (0, 8, 0), (0, 0, 8))
+    n = (0, 0, 1)
+    f = (0.3, 0.6, 0.5)
+    one = [(1, 0, 0, 1)] * 8
+    seam = [(1, 0, 0, 1) if k & 1 else (0, 1, 0, 0.75) for k in range(8)]
+    mirror = [(1, 0, 0, 1) if k & 2 else (1, 0, 0, -0.9) for k in range(8)]
+    sheet = [(1, 0, 0, 0.5 + (16 * 31 + (31 if k & 4 else 15)) / 2048.0) for k in range(8)]
+    empty = [(0, 0, 0, 0) if k % 3 else (0.6, 0.8, 0, 1) for k in range(8)]
+    bad = [(float("nan"), 0, 0, 1), (float("inf"), 0, 0, 1), (1, 0, 0, float("nan")), (1, 0, 0, float("inf")),
+           (3e38, 3e38, 0, -1), (1e-38, 0, 0, 1), (0, 0, 1, 1), (1, 0, 0, -float("inf"))]
+    yield "interior", coherent_record(0, one, f, n, 1.0, P, N, ax)
+    yield "seam", coherent_record(0, seam, f, n, 1.0, P, N, ax)
+    yield "mirror_face_normal", coherent_record(2, mirror, f, n, 1.0, P, N, ax)
+    yield "sheet_heights", coherent_record(1, sheet, (0.5, 0.5, 0.5), n, 1.0, P, N, ax)
+    yield "empty_no_set", coherent_record(4, empty, (1, 0, 0), n, 1.0, P, N, ax)
+    flat = ((0, 0, 0), (0, 0, 0), (0, 0, 0))
+    nan_axis = ((float("nan"), 0, 0), (0, 8, 0), (0, 0, 8))
+    yield "nonfinite", coherent_record(1, bad, (float("nan"), 2, -1), (0, 1e-30, 1), float("inf"), flat, N, nan_axis)
+
+
 def put_structure(out, raw_json, raw_bytes):
     for name, opt, data in structure_gltf():
         out.put("gltf", "st_" + name, bytes([opt]) + data)
@@ -441,6 +474,8 @@ def put_structure(out, raw_json, raw_bytes):
         out.put("obj", "st_" + name, bytes([opt]) + data)
     for name, data in structure_raw(raw_json, raw_bytes):
         out.put("raw", "st_" + name, data)
+    for name, data in coherent_seeds():
+        out.put("coherent", name, data)
 
 
 def main():
