@@ -337,6 +337,22 @@ static double slab_max(const double* rowmax)
     return m;
 }
 
+/* Row r's bound is now m; returns whether that changed it. */
+static int set_row_bound(double* rowmax, int r, double m)
+{
+    const int changed = m != rowmax[r];
+    rowmax[r] = m;
+    return changed;
+}
+
+/* After slab z's rows: its bound again where one of them changed; returns changed. */
+static int slab_done(const double* rowmax, double zmax[VB_BRICK_DIM], int z, int changed)
+{
+    if (changed)
+        zmax[z] = slab_max(&rowmax[VB_BRICK_DIM * z]);
+    return changed;
+}
+
 /* pass 1: every active texel's closest triangle (ties: the first in mesh order).  The brick's
  * triangles are visited nearest first (vb__near_sort) and a texel keeps the closer, or as close
  * and earlier in the bin: the same triangle as a search in mesh order that keeps the first of
@@ -433,16 +449,11 @@ static void closest_brick(void* p, size_t bi, int thread)
                     }
                     m = best[s] > m ? best[s] : m;
                 }
-                changed |= m != rowmax[r];
-                rowmax[r] = m;
+                changed |= set_row_bound(rowmax, r, m);
             }
-            if (changed) {
-                zmax[z] = slab_max(&rowmax[VB_BRICK_DIM * z]);
-                zchanged = 1;
-            }
+            zchanged |= slab_done(rowmax, zmax, z, changed);
         }
-        if (zchanged)
-            top = slab_max(zmax);
+        top = zchanged ? slab_max(zmax) : top;
     }
     if (order != stack)
         vb_free(order);
@@ -694,16 +705,11 @@ static void side_search(const side_ctx* ctx, size_t bi, const uint8_t rows[VB_BR
                     const double hi = texel_bound(own[s], other[s]);
                     mx = hi > mx ? hi : mx;
                 }
-                changed |= mx != rowmax[r];
-                rowmax[r] = mx;
+                changed |= set_row_bound(rowmax, r, mx);
             }
-            if (changed) {
-                zmax[z] = slab_max(&rowmax[VB_BRICK_DIM * z]);
-                zchanged = 1;
-            }
+            zchanged |= slab_done(rowmax, zmax, z, changed);
         }
-        if (zchanged)
-            top = slab_max(zmax);
+        top = zchanged ? slab_max(zmax) : top;
     }
     if (order != stack)
         vb_free(order);

@@ -285,16 +285,19 @@ static void brick_zones(const vb_volume* vol, const vb_brick* b, int32_t* zp)
                             ? SIZE_MAX
                             : vb__volume_find_index(vol, (int32_t)o[0], (int32_t)o[1], (int32_t)o[2]);
             const vb_brick* nb = bi == SIZE_MAX ? NULL : vb_volume_brick_const(vol, bi);
-            for (int d = 1; d <= 2; ++d) /* the layer d texels past the face */
+            /* the layer's texels (i, j along the two other axes) by strides: both slot maps are
+             * linear in x, y, z */
+            const int zstep[3] = {1, ZP, ZP * ZP}, bstep[3] = {1, VB_BRICK_DIM, VB_BRICK_DIM * VB_BRICK_DIM};
+            const int a1 = (a + 1) % 3, a2 = (a + 2) % 3;
+            for (int d = 1; d <= 2; ++d) {                            /* the layer d texels past the face */
+                const int in = side < 0 ? VB_BRICK_DIM - d : d - 1;   /* in the neighbour */
+                const int out = side < 0 ? -d : VB_BRICK_DIM - 1 + d; /* in this brick's box */
+                int32_t* dst = &zp[ZSLOT(0, 0, 0) + out * zstep[a]];
                 for (int j = 0; j < VB_BRICK_DIM; ++j)
-                    for (int i = 0; i < VB_BRICK_DIM; ++i) {
-                        int in[3], out[3]; /* in the neighbour, in this brick's box */
-                        in[a] = side < 0 ? VB_BRICK_DIM - d : d - 1;
-                        out[a] = side < 0 ? -d : VB_BRICK_DIM - 1 + d;
-                        in[(a + 1) % 3] = out[(a + 1) % 3] = i;
-                        in[(a + 2) % 3] = out[(a + 2) % 3] = j;
-                        zp[ZSLOT(out[0], out[1], out[2])] = nb ? nb->zone[VB_SLOT(in[0], in[1], in[2])] : 0;
-                    }
+                    for (int i = 0; i < VB_BRICK_DIM; ++i)
+                        dst[i * zstep[a1] + j * zstep[a2]] =
+                            nb ? nb->zone[in * bstep[a] + i * bstep[a1] + j * bstep[a2]] : 0;
+            }
         }
 }
 
