@@ -6,7 +6,10 @@
  * Decisions, written down where SPEC is silent:
  * - Readers parse with io::Stream on an istream (std::ifstream or a buffer), so files
  *   and memory take one code path.  Every grid of the file is parsed (VEUV files hold
- *   few grids); delayed loading is off, so no temporary copy is made.
+ *   few grids); OpenVDB's delayed loading is off (io::Stream would copy the input to a
+ *   temporary file).  From a buffer or a file descriptor (the bake's read helper), the
+ *   values of the grids used are read a leaf at a time instead (DeferredArchive: peak
+ *   memory, issue 13), through a second stream over the same bytes.
  * - With a `zone` grid its background must be 0; presence is zone != 0 over every
  *   stored value (leaf voxels active or not, tiles active or not).  Without one, the
  *   active topology of `uv` (or the union of `u` and `v`) is zone 1.  Tiles expand to
@@ -42,6 +45,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <new>
@@ -260,6 +264,155 @@ protected:
 
 const uint64_t kMaxTileTexels = uint64_t(1) << 31;
 
+/* Peak memory (issue 13): a grid whose leaf values are read a leaf at a time, when the
+ * brick that needs them is filled, not all at once with the tree (a 256^3 DamagedHelmet
+ * grid's trees held 66 MB beside the bricks made from them; the topology is a few MB).
+ * Archive::readGrid reads the metadata, transform and topology as for any grid (leaves
+ * made with PartialCreate: no value buffer) and calls readBuffers, which here only keeps
+ * where the values start and the stream's settings for this grid.  load() then reads the
+ * leaves' buffers in the file's order (Tree::readBuffers: the tree's leaf order), up to the
+ * one asked for, from a stream of its own over the same bytes, which throws on a short
+ * read as the parse's stream does (read_stream). */
+class Deferred {
+public:
+    virtual ~Deferred() = default;
+    /* buf: the file's bytes from offset 0, held until the grid is freed */
+    virtual void start(std::unique_ptr<std::streambuf> buf) = 0;
+    /* 1 when a read stopped short (the stream's state, not the exception's type) */
+    virtual bool short_read() const = 0;
+};
+
+template <class GridT> class DeferredValues final : public GridT, public Deferred {
+public:
+    using LeafT = typename GridT::TreeType::LeafNodeType;
+    using GridT::readBuffers;
+    void readBuffers(std::istream& is) override
+    {
+        meta_ = openvdb::io::getStreamMetadataPtr(is);
+        compression_ = openvdb::io::getDataCompression(is);
+        file_version_ = openvdb::io::getFormatVersion(is);
+        library_version_ = openvdb::io::getLibraryVersion(is);
+        values_at_ = is.tellg();
+    }
+    void start(std::unique_ptr<std::streambuf> buf) override
+    {
+        buf_ = std::move(buf);
+        is_.reset(new std::istream(buf_.get()));
+        is_->exceptions(std::ios_base::failbit | std::ios_base::badbit | std::ios_base::eofbit);
+        if (meta_)
+            openvdb::io::setStreamMetadataPtr(*is_, meta_, /*transfer=*/true);
+        openvdb::io::setVersion(*is_, library_version_, file_version_);
+        openvdb::io::setDataCompression(*is_, compression_);
+        openvdb::io::setGridBackgroundValuePtr(*is_, &this->tree().background());
+        is_->seekg(values_at_);
+        leaves_.reserve(this->tree().leafCount());
+        for (auto it = this->tree().beginLeaf(); it; ++it)
+            leaves_.push_back(it.getLeaf());
+    }
+    /* leaf (of this tree, not yet freed) with its values */
+    void load(const LeafT* leaf)
+    {
+        while (leaf->buffer().empty() && next_ < leaves_.size())
+            leaves_[next_++]->readBuffers(*is_, this->saveFloatAsHalf());
+    }
+    bool short_read() const override { return is_ && is_->rdstate() != std::ios_base::goodbit; }
+
+private:
+    openvdb::io::StreamMetadata::Ptr meta_;
+    uint32_t compression_ = 0, file_version_ = 0;
+    openvdb::VersionId library_version_;
+    std::streamoff values_at_ = 0;
+    std::unique_ptr<std::streambuf> buf_;
+    std::unique_ptr<std::istream> is_;
+    std::vector<LeafT*> leaves_;
+    size_t next_ = 0; /* leaves_[0, next_) have been read */
+};
+
+/* The leaves of grid's tree when it defers its values (DeferredValues), else nothing to do */
+template <class GridT> class LeafLoader {
+public:
+    explicit LeafLoader(GridT& g) : deferred_(dynamic_cast<DeferredValues<GridT>*>(&g)) {}
+    void load(const typename GridT::TreeType::LeafNodeType* leaf)
+    {
+        if (deferred_)
+            deferred_->load(leaf);
+    }
+
+private:
+    DeferredValues<GridT>* deferred_;
+};
+
+/* The reader of the file's grids with the values of `uv`, `u`, `v` and `zone` deferred
+ * (DeferredValues; the other grids are read whole, as io::Stream reads every grid).  Only
+ * for a file with grid offsets (each grid's end, to go on to the next without reading its
+ * values), which check_layout has checked against the file's size; else (0 returned) the
+ * caller reads with io::Stream. */
+class DeferredArchive final : public openvdb::io::Archive {
+public:
+    openvdb::io::Archive::Ptr copy() const override { return openvdb::io::Archive::Ptr(new DeferredArchive(*this)); }
+    /* reopen: a new streambuf over the same bytes, for each deferred grid */
+    bool read(std::istream& is, const std::function<std::unique_ptr<std::streambuf>()>& reopen,
+              openvdb::GridPtrVec& grids)
+    {
+        namespace io = openvdb::io;
+        if (!readHeader(is) || !inputHasGridOffsets())
+            return false;
+        io::StreamMetadata::Ptr meta(new io::StreamMetadata);
+        io::setStreamMetadataPtr(is, meta, /*transfer=*/false);
+        io::setVersion(is, libraryVersion(), fileVersion());
+        io::setDataCompression(is, compression());
+        openvdb::MetaMap file_meta;
+        file_meta.readMeta(is);
+        const int32_t count = readGridCount(is);
+        for (int32_t i = 0; i < count; ++i) {
+            io::GridDescriptor gd;
+            gd.read(is);
+            openvdb::GridBase::Ptr grid = make_grid(gd);
+            grid->setSaveFloatAsHalf(gd.saveFloatAsHalf());
+            readGrid(grid, gd, is);
+            gd.seekToEnd(is);
+            grids.push_back(grid);
+        }
+        for (const openvdb::GridBase::Ptr& g : grids)
+            if (auto* d = dynamic_cast<Deferred*>(g.get()))
+                d->start(reopen());
+        return true;
+    }
+
+private:
+    static openvdb::GridBase::Ptr make_grid(const openvdb::io::GridDescriptor& gd)
+    {
+        const std::string& name = gd.gridName();
+        const std::string& type = gd.gridType();
+        if (name == "uv" || name == "u" || name == "v" || name == "zone") {
+            if (type == openvdb::Vec3SGrid::gridType())
+                return std::make_shared<DeferredValues<openvdb::Vec3SGrid>>();
+            if (type == openvdb::FloatGrid::gridType())
+                return std::make_shared<DeferredValues<openvdb::FloatGrid>>();
+            if (type == openvdb::Int32Grid::gridType())
+                return std::make_shared<DeferredValues<openvdb::Int32Grid>>();
+        }
+        if (!openvdb::GridBase::isRegistered(type)) /* io::Stream's message */
+            OPENVDB_THROW(openvdb::TypeError, "can't read grid \"" << io_name(gd)
+                                                                   << "\" from input stream because grid type " << type
+                                                                   << " is unknown");
+        return openvdb::GridBase::createGrid(type);
+    }
+    static std::string io_name(const openvdb::io::GridDescriptor& gd)
+    {
+        return openvdb::io::GridDescriptor::nameAsString(gd.uniqueName());
+    }
+};
+
+/* 1 when a deferred grid's read stopped short */
+bool deferred_short_read(const openvdb::GridPtrVec& grids)
+{
+    for (const openvdb::GridBase::Ptr& g : grids)
+        if (auto* d = dynamic_cast<const Deferred*>(g.get()); d && d->short_read())
+            return true;
+    return false;
+}
+
 /* Peak memory (issue 13): OpenVDB's trees and the bricks made from them are not held whole
  * at once.  Each leaf is taken out of its tree (stealNode / stealNodes: a background tile
  * is left in its place) and deleted once its brick is filled, and the freed heap goes back
@@ -292,7 +445,7 @@ private:
  * value that covers the whole brick. */
 class UvVec3 {
 public:
-    UvVec3(openvdb::Vec3SGrid& g, LeafRelease& release) : tree_(g.tree()), acc_(tree_), release_(release) {}
+    UvVec3(openvdb::Vec3SGrid& g, LeafRelease& release) : tree_(g.tree()), acc_(tree_), loader_(g), release_(release) {}
     void fill(vb_brick* b)
     {
         using LeafT = openvdb::Vec3STree::LeafNodeType;
@@ -300,6 +453,7 @@ public:
         LeafT* leaf = tree_.root().template stealNode<LeafT>(o, tree_.background(), false);
         if (leaf) {       /* an empty texel keeps the brick's 0 */
             acc_.clear(); /* it may have cached the leaf */
+            loader_.load(leaf);
             for_each_slot(leaf->buffer().data(), [b](int s, const openvdb::Vec3s& uv) {
                 const bool present = b->zone[s] != 0;
                 b->u[s] = present ? uv[0] : b->u[s];
@@ -320,29 +474,32 @@ public:
 private:
     openvdb::Vec3STree& tree_;
     openvdb::Vec3SGrid::ConstAccessor acc_;
+    LeafLoader<openvdb::Vec3SGrid> loader_;
     LeafRelease& release_;
 };
 
 class UvPair {
 public:
     UvPair(openvdb::FloatGrid& u, openvdb::FloatGrid& v, LeafRelease& release)
-        : u_(u.tree()), v_(v.tree()), u_acc_(u_), v_acc_(v_), release_(release)
+        : u_(u.tree()), v_(v.tree()), u_acc_(u_), v_acc_(v_), u_loader_(u), v_loader_(v), release_(release)
     {
     }
     void fill(vb_brick* b)
     {
-        fill_one(b, u_, u_acc_, b->u);
-        fill_one(b, v_, v_acc_, b->v);
+        fill_one(b, u_, u_acc_, u_loader_, b->u);
+        fill_one(b, v_, v_acc_, v_loader_, b->v);
     }
 
 private:
-    void fill_one(const vb_brick* b, openvdb::FloatTree& tree, openvdb::FloatGrid::ConstAccessor& acc, float* out)
+    void fill_one(const vb_brick* b, openvdb::FloatTree& tree, openvdb::FloatGrid::ConstAccessor& acc,
+                  LeafLoader<openvdb::FloatGrid>& loader, float* out)
     {
         using LeafT = openvdb::FloatTree::LeafNodeType;
         const Coord o(b->origin[0], b->origin[1], b->origin[2]);
         LeafT* leaf = tree.root().template stealNode<LeafT>(o, tree.background(), false);
         if (leaf) {
             acc.clear();
+            loader.load(leaf);
             for_each_slot(leaf->buffer().data(), [b, out](int s, float f) { out[s] = b->zone[s] != 0 ? f : out[s]; });
             release_.done(leaf);
             return;
@@ -354,6 +511,7 @@ private:
     }
     openvdb::FloatTree &u_, &v_;
     openvdb::FloatGrid::ConstAccessor u_acc_, v_acc_;
+    LeafLoader<openvdb::FloatGrid> u_loader_, v_loader_;
     LeafRelease& release_;
 };
 
@@ -498,6 +656,7 @@ template <class ZoneGridT, class UvT> vb_result read_with_zone(ReadState& r, Zon
     /* the leaves out of the tree (background tiles in their place, which the tile pass
      * below skips), each freed once read (LeafRelease) */
     using LeafT = typename ZoneGridT::TreeType::LeafNodeType;
+    LeafLoader<ZoneGridT> loader(zone);
     std::vector<LeafT*> leaves;
     leaves.reserve(tree.leafCount());
     tree.stealNodes(leaves);
@@ -514,6 +673,7 @@ template <class ZoneGridT, class UvT> vb_result read_with_zone(ReadState& r, Zon
         const LeafT* leaf = leaves[owned.next];
         int32_t zones[VB_BRICK_TEXELS];
         bool any = false;
+        loader.load(leaf);
         const ValueT* values = leaf->buffer().data();
         if (!values || !zone_leaf(values, zones, &any)) {
             for (int s = 0; s < VB_BRICK_TEXELS; ++s) { /* the first bad value, in slot order */
@@ -678,30 +838,35 @@ vb_result read_grids(const openvdb::GridPtrVec& grids, const char* name, vb_volu
     vb_result rc = vb_volume_create(&xform, &r.vol, err);
     if (rc != VB_OK)
         return rc;
-    if (uv3) {
-        UvVec3 src(*uv3, r.release);
-        if (zone_i)
-            rc = read_with_zone(r, *zone_i, src);
-        else if (zone_f)
-            rc = read_with_zone(r, *zone_f, src);
-        else {
-            openvdb::MaskTree mask;
-            mask.topologyUnion(uv3->tree());
-            rc = read_active(r, mask, src);
+    try { /* a deferred leaf's read may throw (DeferredValues; read_stream reports it) */
+        if (uv3) {
+            UvVec3 src(*uv3, r.release);
+            if (zone_i)
+                rc = read_with_zone(r, *zone_i, src);
+            else if (zone_f)
+                rc = read_with_zone(r, *zone_f, src);
+            else {
+                openvdb::MaskTree mask;
+                mask.topologyUnion(uv3->tree());
+                rc = read_active(r, mask, src);
+            }
+        } else {
+            UvPair src(*ug, *vg, r.release);
+            if (zone_i)
+                rc = read_with_zone(r, *zone_i, src);
+            else if (zone_f)
+                rc = read_with_zone(r, *zone_f, src);
+            else {
+                /* u and v are pruned independently: a texel is present if active in either */
+                openvdb::MaskTree mask;
+                mask.topologyUnion(ug->tree());
+                mask.topologyUnion(vg->tree());
+                rc = read_active(r, mask, src);
+            }
         }
-    } else {
-        UvPair src(*ug, *vg, r.release);
-        if (zone_i)
-            rc = read_with_zone(r, *zone_i, src);
-        else if (zone_f)
-            rc = read_with_zone(r, *zone_f, src);
-        else {
-            /* u and v are pruned independently: a texel is present if active in either */
-            openvdb::MaskTree mask;
-            mask.topologyUnion(ug->tree());
-            mask.topologyUnion(vg->tree());
-            rc = read_active(r, mask, src);
-        }
+    } catch (...) {
+        vb_volume_free(r.vol);
+        throw;
     }
     if (rc != VB_OK) {
         vb_volume_free(r.vol);
@@ -861,7 +1026,10 @@ vb_result check_layout(std::istream& is, const char* name, vb_error* err)
     return VB_OK;
 }
 
-vb_result read_stream(std::istream& is, const char* name, vb_volume** out, vb_vdb_info* info, vb_error* err)
+/* reopen (may be empty): a new streambuf over the same bytes as is, so that the values of
+ * the grids used are read a leaf at a time (DeferredArchive) */
+vb_result read_stream(std::istream& is, const char* name, vb_volume** out, vb_vdb_info* info, vb_error* err,
+                      const std::function<std::unique_ptr<std::streambuf>()>& reopen = nullptr)
 {
     vb_result rc = check_layout(is, name, err);
     if (rc != VB_OK)
@@ -871,20 +1039,26 @@ vb_result read_stream(std::istream& is, const char* name, vb_volume** out, vb_vd
 
     /* OpenVDB does not check its reads: past the end it would keep looping over garbage
      * counts (allocating a node per iteration).  A short read throws instead. */
-    openvdb::GridPtrVecPtr grids;
+    openvdb::GridPtrVec grids;
     try {
         is.exceptions(std::ios_base::failbit | std::ios_base::badbit | std::ios_base::eofbit);
-        openvdb::io::Stream stream(is, /*delayLoad=*/false);
-        grids = stream.getGrids();
+        if (!reopen || !DeferredArchive().read(is, reopen, grids)) {
+            grids.clear();
+            is.clear();
+            is.seekg(0, std::ios_base::beg);
+            openvdb::io::Stream stream(is, /*delayLoad=*/false);
+            if (openvdb::GridPtrVecPtr all = stream.getGrids())
+                grids = *all;
+            else
+                return vb_error_set(err, VB_E_INPUT, "%s: corrupt VDB file (no grid table)", name);
+        }
+        return read_grids(grids, name, out, info, err);
     } catch (const std::exception&) {
         /* by the stream state, not the exception type: ios_base::failure has two ABIs */
-        if (is.rdstate() != std::ios_base::goodbit)
+        if (is.rdstate() != std::ios_base::goodbit || deferred_short_read(grids))
             return vb_error_set(err, VB_E_INPUT, "%s: truncated or corrupt VDB file (read past the end)", name);
         throw;
     }
-    if (!grids)
-        return vb_error_set(err, VB_E_INPUT, "%s: corrupt VDB file (no grid table)", name);
-    return read_grids(*grids, name, out, info, err);
 }
 
 /* A std::bad_alloc while reading a file of file_bytes (0: unknown).  OpenVDB sizes chunk
@@ -1511,7 +1685,8 @@ vb_result vbm_vdb_read_veuv_memory(const void* data, size_t size, const char* na
     return guarded_read(name, data ? size : 0, out, info, err, [&]() -> vb_result {
         MemoryBuf buf(data, data ? size : 0);
         std::istream is(&buf);
-        return read_stream(is, name, out, info, err);
+        return read_stream(is, name, out, info, err,
+                           [data, size] { return std::make_unique<MemoryBuf>(data, data ? size : 0); });
     });
 }
 
@@ -1520,7 +1695,7 @@ vb_result vbm_vdb_read_veuv_fd(int fd, size_t size, const char* name, vb_volume*
     return guarded_read(name, size, out, info, err, [&]() -> vb_result {
         FdBuf buf(fd, size);
         std::istream is(&buf);
-        return read_stream(is, name, out, info, err);
+        return read_stream(is, name, out, info, err, [fd, size] { return std::make_unique<FdBuf>(fd, size); });
     });
 }
 
