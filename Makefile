@@ -1,4 +1,4 @@
-# volbake: one Makefile.  config=release|debug|asan|coverage picks the flags; objects
+# volbake: one Makefile.  config=release|debug|asan|tsan|coverage picks the flags; objects
 # go under build/$(config)/; dependencies come from -MMD -MP.
 config ?= release
 werror ?= 0
@@ -42,10 +42,15 @@ else ifeq ($(config),asan)
   # TLS of a dlopen'd module (the .vdb writer's leaves).  Not intercepting __tls_get_addr
   # keeps every leak check and drops only that guess (google/sanitizers#1322).
   export ASAN_OPTIONS := intercept_tls_get_addr=0$(if $(ASAN_OPTIONS),:$(ASAN_OPTIONS))
+else ifeq ($(config),tsan)
+  # ThreadSanitizer, by hand only (not in make test or .ci/run: CI time; README: Testing).
+  # OpenVDB/TBB/OIIO are not instrumented: tests/tsan.supp drops reports only they make.
+  OPT := -O1 -g -fsanitize=thread -fno-omit-frame-pointer
+  export TSAN_OPTIONS := suppressions=$(abspath tests/tsan.supp)$(if $(TSAN_OPTIONS),:$(TSAN_OPTIONS))
 else ifeq ($(config),coverage)
   OPT := -O0 -g --coverage
 else
-  $(error unknown config '$(config)': use release, debug, asan or coverage)
+  $(error unknown config '$(config)': use release, debug, asan, tsan or coverage)
 endif
 
 CFLAGS_ALL := -std=c11 $(WARN_C) $(COMMON) $(OPT) $(CFLAGS)
