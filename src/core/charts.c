@@ -24,8 +24,9 @@ typedef struct weld_ctx {
     const float* uv; /* NULL: weld by position only */
 } weld_ctx;
 
-/* qsort has no context argument; the sort is single-threaded and not reentrant. */
-static weld_ctx g_weld;
+/* qsort has no context argument: the sort's context is per thread, since two threads (two
+ * jobs of a batch, a library caller's threads) may build charts at once. */
+static _Thread_local weld_ctx g_weld;
 
 static int cmp_float(float a, float b) { return a < b ? -1 : (a > b ? 1 : 0); }
 

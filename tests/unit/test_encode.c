@@ -3,6 +3,8 @@
  * its analytic grid, thread independence, and w = -1 on the blob's mirrored chart. */
 #include "unit.h"
 
+#include <pthread.h>
+
 static vb_mesh* make_mesh(size_t nv, size_t nt, const float* pos, const float* uv, const uint32_t* idx)
 {
     vb_mesh* m;
@@ -235,6 +237,82 @@ static void charts_noisy_seam_welded(void** state)
     }
     assert_int_equal(zones[0], zones[1]);
     vb_mesh_free(m);
+}
+
+/* ------------------------------------------------------------------ charts on two threads
+ * The weld sorts with qsort, whose comparator finds the mesh through a file-scope context:
+ * two threads building charts at once (two jobs of a batch, a library caller's threads)
+ * must each sort by their own mesh.  A grid of n x n quads as an unwelded triangle soup
+ * (every triangle its own three vertices, shared uvs): one chart when welded right.  The
+ * second mesh lists the same triangles in reverse, so sorted by the other mesh's positions
+ * a mesh's equal vertices are no longer neighbours and the grid falls apart into charts.
+ * Under make config=tsan the shared context is reported whatever the timing; in a release
+ * build the 2 x 24 overlapping sorts of 24576 vertices break some welds (3 of 24 runs on a
+ * loaded 2-core machine before the fix). */
+typedef struct charts_thread {
+    vb_mesh* mesh;
+    int wrong; /* runs whose chart count was not 1 */
+} charts_thread;
+
+#define SOUP_QUADS 64
+#define SOUP_RUNS 24
+
+static vb_mesh* make_soup(int reversed)
+{
+    const size_t n = SOUP_QUADS, nt = 2 * n * n;
+    vb_mesh* m;
+    assert_int_equal(vb_mesh_create(3 * nt, nt, 1, 1, 0, &m, NULL), VB_OK);
+    static const int corner[6][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 0}, {1, 1}, {0, 1}};
+    for (size_t t = 0; t < nt; ++t) {
+        const size_t q = reversed ? (nt - 1 - t) / 2 : t / 2, half = reversed ? (nt - 1 - t) % 2 : t % 2;
+        for (int k = 0; k < 3; ++k) {
+            const size_t v = 3 * t + (size_t)k;
+            const float x = (float)(q % n + (size_t)corner[3 * half + (size_t)k][0]) / (float)n;
+            const float y = (float)(q / n + (size_t)corner[3 * half + (size_t)k][1]) / (float)n;
+            m->positions[3 * v] = x, m->positions[3 * v + 1] = y, m->positions[3 * v + 2] = 0;
+            m->texcoords[2 * v] = x, m->texcoords[2 * v + 1] = 1 - y;
+            m->indices[v] = (uint32_t)v;
+        }
+    }
+    m->primitives[0].triangle_count = (uint32_t)nt;
+    m->primitives[0].flags = VB_PRIM_NORMAL_MAP | VB_PRIM_SELECTED;
+    vb_mesh_compute_normals(m);
+    return m;
+}
+
+static void* charts_runs(void* p)
+{
+    charts_thread* t = p;
+    for (int i = 0; i < SOUP_RUNS; ++i) {
+        vb_charts ch;
+        if (vb_mesh_charts(t->mesh, NULL, &ch, NULL) != VB_OK) {
+            t->wrong++;
+            continue;
+        }
+        t->wrong += ch.count != 1;
+        vb_charts_free(&ch);
+    }
+    return NULL;
+}
+
+static void charts_two_threads(void** state)
+{
+    (void)state;
+    charts_thread t[2] = {{make_soup(0), 0}, {make_soup(1), 0}};
+    charts_runs(&t[0]); /* alone: both meshes are one chart */
+    charts_runs(&t[1]);
+    assert_int_equal(t[0].wrong + t[1].wrong, 0);
+    pthread_t other;
+    const int started = pthread_create(&other, NULL, charts_runs, &t[1]) == 0;
+    charts_runs(&t[0]);
+    if (started)
+        pthread_join(other, NULL); /* bounded: SOUP_RUNS runs, no wait on the other thread */
+    else
+        print_message("charts_two_threads: no second thread, checked on one\n");
+    assert_int_equal(t[0].wrong, 0);
+    assert_int_equal(t[1].wrong, 0);
+    vb_mesh_free(t[0].mesh);
+    vb_mesh_free(t[1].mesh);
 }
 
 /* issue 14: two triangles whose shared edge's copies differ by noise are one chart once
@@ -679,11 +757,17 @@ static void uv_rule_names(void** state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(charts_join_split_mirror),          cmocka_unit_test(charts_self_seam),
-        cmocka_unit_test(charts_noisy_seam_welded),          cmocka_unit_test(charts_weld_noise_joins),
-        cmocka_unit_test(encode_linear_field_exact),         cmocka_unit_test(encode_torus_against_analytic),
-        cmocka_unit_test(encode_blob_mirrored_handedness),   cmocka_unit_test(uv_rule_names),
-        cmocka_unit_test(zone_plan_resolution_independent),  cmocka_unit_test(encode_sliver_chart_keeps_a_texel),
+        cmocka_unit_test(charts_join_split_mirror),
+        cmocka_unit_test(charts_self_seam),
+        cmocka_unit_test(charts_noisy_seam_welded),
+        cmocka_unit_test(charts_weld_noise_joins),
+        cmocka_unit_test(charts_two_threads),
+        cmocka_unit_test(encode_linear_field_exact),
+        cmocka_unit_test(encode_torus_against_analytic),
+        cmocka_unit_test(encode_blob_mirrored_handedness),
+        cmocka_unit_test(uv_rule_names),
+        cmocka_unit_test(zone_plan_resolution_independent),
+        cmocka_unit_test(encode_sliver_chart_keeps_a_texel),
         cmocka_unit_test(encode_crease_foot_keeps_a_corner),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
