@@ -1,6 +1,7 @@
 /* This file is part of volbake; see vb.h for version/license details */
 /* Atomic outputs (SPEC §5): write a temporary in the target folder, fsync, rename.
  * Temporaries are registered so a signal handler can remove them (no partial output). */
+#define _GNU_SOURCE /* mkostemp */
 #define _POSIX_C_SOURCE 200809L
 #define _XOPEN_SOURCE 700 /* realpath */
 #include "../vb.h"
@@ -125,7 +126,7 @@ static void umask_lazy(void)
 {
     if (g_umask_known)
         return;
-    FILE* f = fopen("/proc/self/status", "r");
+    FILE* f = fopen("/proc/self/status", "re");
     char line[256];
     while (f && fgets(line, sizeof(line), f))
         if (!strncmp(line, "Umask:", 6)) {
@@ -254,11 +255,11 @@ vb_result vb_output_open(const char* path, vb_output** out, vb_error* err)
         vb_output_abort(o);
         return vb_error_set(err, VB_E_NOMEM, "%s: out of memory registering its temporary", path);
     }
-    int fd = mkstemp(o->temp);
-    if (fd >= 0) {
+    /* close-on-exec from the start: another job's thread may spawn the OpenVDB helper
+     * (io_vdb_isolate.c) between a mkstemp and an fcntl, and the helper would inherit it */
+    int fd = mkostemp(o->temp, O_CLOEXEC);
+    if (fd >= 0)
         stop_if_cleaning(o->temp);
-        (void)fcntl(fd, F_SETFD, FD_CLOEXEC); /* no helper process (io_vdb_isolate.c) inherits it */
-    }
     if (fd < 0) {
         int e = errno;
         unregister_temp(o->slot); /* before the name is freed: the handler may read it */
