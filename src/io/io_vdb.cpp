@@ -740,6 +740,21 @@ template <class UvT> vb_result read_active(ReadState& r, const openvdb::MaskTree
     return VB_OK;
 }
 
+/* The bricks from uv's values, with presence from the zone grid (either kind), or without
+ * one from the uv grids' active topology (active_mask fills it). */
+template <class UvT, class MaskFn>
+vb_result read_present(ReadState& r, openvdb::Int32Grid* zone_i, openvdb::FloatGrid* zone_f, UvT& uv,
+                       MaskFn active_mask)
+{
+    if (zone_i)
+        return read_with_zone(r, *zone_i, uv);
+    if (zone_f)
+        return read_with_zone(r, *zone_f, uv);
+    openvdb::MaskTree mask;
+    active_mask(mask);
+    return read_active(r, mask, uv);
+}
+
 /* "a (FloatGrid), b (Int32Grid)" for messages. */
 std::string grid_list(const openvdb::GridPtrVec& grids)
 {
@@ -841,28 +856,15 @@ vb_result read_grids(const openvdb::GridPtrVec& grids, const char* name, vb_volu
     try { /* a deferred leaf's read may throw (DeferredValues; read_stream reports it) */
         if (uv3) {
             UvVec3 src(*uv3, r.release);
-            if (zone_i)
-                rc = read_with_zone(r, *zone_i, src);
-            else if (zone_f)
-                rc = read_with_zone(r, *zone_f, src);
-            else {
-                openvdb::MaskTree mask;
-                mask.topologyUnion(uv3->tree());
-                rc = read_active(r, mask, src);
-            }
+            rc = read_present(r, zone_i.get(), zone_f.get(), src,
+                              [&](openvdb::MaskTree& mask) { mask.topologyUnion(uv3->tree()); });
         } else {
             UvPair src(*ug, *vg, r.release);
-            if (zone_i)
-                rc = read_with_zone(r, *zone_i, src);
-            else if (zone_f)
-                rc = read_with_zone(r, *zone_f, src);
-            else {
+            rc = read_present(r, zone_i.get(), zone_f.get(), src, [&](openvdb::MaskTree& mask) {
                 /* u and v are pruned independently: a texel is present if active in either */
-                openvdb::MaskTree mask;
                 mask.topologyUnion(ug->tree());
                 mask.topologyUnion(vg->tree());
-                rc = read_active(r, mask, src);
-            }
+            });
         }
     } catch (...) {
         vb_volume_free(r.vol);

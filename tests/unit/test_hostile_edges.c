@@ -21,18 +21,6 @@ static vb_volume* empty_volume(void)
     return vol;
 }
 
-static vb_mesh* make_mesh(const float (*pos)[3], size_t nv, const uint32_t* idx, size_t nt)
-{
-    vb_mesh* m = NULL;
-    assert_int_equal(vb_mesh_create(nv, nt, 1, 0, 0, &m, NULL), VB_OK);
-    memcpy(m->positions, pos, nv * 3 * sizeof(float));
-    memcpy(m->indices, idx, nt * 3 * sizeof(uint32_t));
-    m->primitives[0].triangle_count = (uint32_t)nt;
-    m->primitives[0].flags = VB_PRIM_SELECTED;
-    vb_mesh_compute_normals(m);
-    return m;
-}
-
 /* every kernel against the scalar one, and finite tangents, for each option set */
 static void check_kernels(vb_volume* vol)
 {
@@ -177,7 +165,7 @@ static void active_set_at_index_ends(void** state)
                 const float d = (float)ends[e].dir, off = tri ? -0.5f * d : 2.5f * d;
                 const float pos[3][3] = {{-8 * d, -8 * d, off}, {40 * d, -8 * d, off}, {-8 * d, 40 * d, off}};
                 const uint32_t idx[3] = {0, 1, 2};
-                vb_mesh* m = make_mesh(pos, 3, idx, 1);
+                vb_mesh* m = unit_mesh(pos, 3, idx, 1);
                 vb_active_options opt = {0};
                 opt.pad = pad;
                 vb_active_stats st[2];

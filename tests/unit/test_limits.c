@@ -39,18 +39,6 @@ static void bake_at_int32_limits(void** state)
     vb_volume_free(vol);
 }
 
-static vb_mesh* make_mesh(const float (*pos)[3], size_t nv, const uint32_t* idx, size_t nt)
-{
-    vb_mesh* m = NULL;
-    assert_int_equal(vb_mesh_create(nv, nt, 1, 0, 0, &m, NULL), VB_OK);
-    memcpy(m->positions, pos, nv * 3 * sizeof(float));
-    memcpy(m->indices, idx, nt * 3 * sizeof(uint32_t));
-    m->primitives[0].triangle_count = (uint32_t)nt;
-    m->primitives[0].flags = VB_PRIM_SELECTED;
-    vb_mesh_compute_normals(m);
-    return m;
-}
-
 /* The grid's index box touches INT32_MAX (a translation maps world 0 near it): the
  * active set and its dilation stay in range. */
 static void active_set_at_int32_limits(void** state)
@@ -63,7 +51,7 @@ static void active_set_at_int32_limits(void** state)
     vb_volume_sort_bricks(vol);
     const float pos[3][3] = {{-8, -8, 4.5f}, {40, -8, 4.5f}, {-8, 40, 4.5f}};
     const uint32_t idx[3] = {0, 1, 2};
-    vb_mesh* m = make_mesh(pos, 3, idx, 1);
+    vb_mesh* m = unit_mesh(pos, 3, idx, 1);
     vb_active_options opt = {0};
     opt.pad = 3;
     vb_active_stats st;
@@ -96,7 +84,7 @@ static void huge_triangles_cost_nothing(void** state)
                 for (int i = 0; i < 16; ++i)
                     assert_true(vb_volume_set(vol, i, j, k, 0.1f * i, 0.1f * j, 1));
         vb_volume_sort_bricks(vol);
-        vb_mesh* m = make_mesh(pos, 9, idx, (size_t)run + 1);
+        vb_mesh* m = unit_mesh(pos, 9, idx, (size_t)run + 1);
         vb_active_options opt = {0};
         opt.pad = 1;
         assert_int_equal(vb_active_set_compute(vol, m, &opt, &st[run], NULL), VB_OK);

@@ -63,6 +63,20 @@ static inline uint32_t unit_lcg(uint32_t* st)
     return *st >> 8;
 }
 
+/* A mesh of nv positions and nt triangles (no uv), its one primitive selected, with its
+ * normals computed. */
+static inline vb_mesh* unit_mesh(const float (*pos)[3], size_t nv, const uint32_t* idx, size_t nt)
+{
+    vb_mesh* m = NULL;
+    assert_int_equal(vb_mesh_create(nv, nt, 1, 0, 0, &m, NULL), VB_OK);
+    memcpy(m->positions, pos, nv * 3 * sizeof(float));
+    memcpy(m->indices, idx, nt * 3 * sizeof(uint32_t));
+    m->primitives[0].triangle_count = (uint32_t)nt;
+    m->primitives[0].flags = VB_PRIM_SELECTED;
+    vb_mesh_compute_normals(m);
+    return m;
+}
+
 /* The triangles of an HF x HF vertex lattice (vertex i + HF*j), one diagonal of each quad
  * chosen at random, in a random mesh order (searches must not depend on it), as the one
  * selected primitive of MESH (its index array holds 6 (HF-1)^2 entries). */
